@@ -1,0 +1,108 @@
+# usvuav: every parameter of every node, as a ROS 2 params file.
+# Scenarios in scenarios/ override parts of it; run.sh merges, validates and
+# hands the merged file to each node with --params-file.
+# Angles are in degrees here (the edges), radians inside the code.
+# Each choice the paper leaves open is explained in docs/equations.md.
+
+/**:
+  ros__parameters:
+    control_period_s: 0.1      # Section 5: 0.1 s sampling
+    seed: 1                    # the run's one random generator
+
+plant:
+  ros__parameters:
+    internal_step_s: 0.02      # RK4 step inside a control period
+    command_timeout_s: 5.0     # wall time before a step's command counts as lost
+    startup_timeout_s: 60.0
+    startup_settle_s: 0.5
+    wait_for_nodes: [guidance, usv_controller, quantizer_channel, recorder]
+    max_steps: 100000
+    usv:
+      # Section 5.1: [x, y, psi, u, v, r] = [-10 m, 2001 m, 17.2 deg, 0, 0, 0]
+      initial_state: [-10.0, 2001.0, 17.2, 0.0, 0.0, 0.0]
+      # Do-Jiang-Pan monohull (reference sheet section 1)
+      m_u: 1.200e+5
+      m_v: 1.779e+5
+      m_r: 6.360e+7
+      d_u1: 2.150e+4
+      d_v1: 1.470e+5
+      d_r1: 8.020e+6
+      d_u2_ratio: 0.2
+      d_u3_ratio: 0.1
+      d_v2_ratio: 0.2
+      d_v3_ratio: 0.1
+      d_r2_ratio: 0.2
+      d_r3_ratio: 0.1
+      completion_radius_m: 25.0
+
+guidance:
+  ros__parameters:
+    usv:
+      mode: waypoints          # waypoints (Section 5.1) | yaw_rate_profile (Section 5.2)
+      # Section 5.1: W1 (0, 2000), W2 (1000, 2000), W3 (2200, 200), W4 (2200, 80)
+      waypoints_x: [0.0, 1000.0, 2200.0, 2200.0]
+      waypoints_y: [2000.0, 2000.0, 200.0, 80.0]
+      u_d: 4.0                 # LVS surge speed u_sl [m/s]
+      lookahead_m: 100.0       # l_i of eq (11): not given by the paper
+      substeps: 5
+      # eq (59) as read in the reference sheet: 0.005 exp(t/300) on [0, 30], 0, -0.05
+      profile_t_end: [30.0, 70.0, 170.0]
+      profile_r0: [0.005, 0.0, -0.05]
+      profile_tau: [300.0, 0.0, 0.0]
+      profile_start: [0.0, 0.0, 0.0]
+
+usv_controller:
+  ros__parameters:
+    # eq (58)
+    k_ue: 5.1
+    k_re: 1.0                  # eq (58) gives 3.7: retuned, see docs/equations.md
+    k_u: 130.0
+    k_r: 6.0e+5
+    k_lambda_rate: 1.0         # k_lambda_zeta = k_lambda_sigma
+    k_lambda_leak: 0.05        # k_lambda^zeta = k_lambda^sigma
+    k_gamma_rate: 0.1          # k_Gamma_zeta = k_Gamma_sigma
+    k_gamma_leak: 1.0e+3       # k_Gamma^zeta = k_Gamma^sigma
+    # left free by the paper (docs/equations.md)
+    delta: 5.0
+    eps_u: 0.2
+    eps_r: 0.05
+    cos_min: 0.2
+    gamma0_u: 150.0
+    gamma_min_u: 1.0
+    gamma_max_u: 1.0e+6
+    lambda0_u: 0.0
+    lambda_max_u: 1.0
+    a_u: 0.7071
+    gamma0_r: 500.0
+    gamma_min_r: 1.0
+    gamma_max_r: 1.0e+6
+    lambda0_r: 0.0
+    lambda_max_r: 1.0
+    a_r: 0.7071
+    fls_u_centres: [-8.0, -4.0, 0.0, 4.0, 8.0]
+    fls_u_width: 2.0
+    fls_r_centres: [-0.2, -0.1, 0.0, 0.1, 0.2]
+    fls_r_width: 0.05
+    tau_u_max: 1.0e+7
+    tau_r_max: 1.0e+9
+
+quantizer_channel:
+  ros__parameters:
+    diagnostics_period_s: 10.0
+    tau_u:
+      mode: hysteresis         # hysteresis (proposed) | static_trigger ([41]) | pass_through ([42])
+      rho: 0.7
+      u_min: 1.0e+3
+      trigger_d: 0.1
+      trigger_m: 1.0e+3
+    tau_r:
+      mode: hysteresis
+      rho: 0.7
+      u_min: 3.0e+6
+      trigger_d: 0.1
+      trigger_m: 1.0e+5
+
+recorder:
+  ros__parameters:
+    bag_path: runs/bag
+    idle_drain_s: 0.5

@@ -1,0 +1,1 @@
+"""usvuav_control: adaptive fuzzy DSC controllers, the hysteresis quantizer and the link node."""

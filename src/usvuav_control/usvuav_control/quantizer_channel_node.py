@@ -1,0 +1,69 @@
+"""Quantizer-channel node: the communication link from the controllers to the plant.
+
+Per channel (tau_u, tau_r) a link mode (eq (8) hysteresis quantizer, static
+event trigger, or pass-through) turns /usv/cmd_raw into /usv/cmd, same stamp.
+Transmissions (changes of the delivered value) are reported on /diagnostics.
+"""
+from __future__ import annotations
+
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import WrenchStamped
+from rclpy.node import Node
+
+from usvuav_msgs_py import conversions as cv
+from usvuav_msgs_py import qos, topics
+from usvuav_msgs_py.ros_params import declare_validated
+from usvuav_msgs_py.runtime import main_for
+
+from .quantizer import make_link
+
+USV_CHANNELS = ("tau_u", "tau_r")
+
+
+def channel_links(p: dict, channels) -> dict:
+    """One link per channel from the parameters `<channel>.mode`, `.rho`, ..."""
+    links = {}
+    for ch in channels:
+        c = {k.split(".", 1)[1]: v for k, v in p.items() if k.startswith(ch + ".")}
+        links[ch] = make_link(c["mode"], c)
+    return links
+
+
+class QuantizerChannelNode(Node):
+    def __init__(self, **kwargs):
+        super().__init__("quantizer_channel", **kwargs)
+        p = self.cfg = declare_validated(self, "quantizer_channel")
+        self.links = channel_links(p, USV_CHANNELS)
+        self.samples = 0
+        self.rejected_messages = 0
+        self.diag_every = max(1, int(round(p["diagnostics_period_s"] / p["control_period_s"])))
+        self.pub_cmd = self.create_publisher(WrenchStamped, topics.USV_CMD, qos.LOOP)
+        self.pub_diag = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, qos.LOOP)
+        self.create_subscription(WrenchStamped, topics.USV_CMD_RAW, self.on_cmd_raw, qos.LOOP)
+        self.last_t = 0
+
+    def on_cmd_raw(self, msg: WrenchStamped) -> None:
+        tau_u, tau_r = cv.unpack_ship_wrench(msg)
+        if not cv.is_finite_msg(tau_u, tau_r):
+            self.rejected_messages += 1
+            self.get_logger().warn("non-finite raw command rejected", throttle_duration_sec=1.0)
+            return
+        t = self.last_t = cv.stamp_to_ns(msg.header.stamp)
+        q_u = self.links["tau_u"](tau_u)
+        q_r = self.links["tau_r"](tau_r)
+        self.pub_cmd.publish(cv.ship_wrench(t, q_u, q_r, msg.header.frame_id))
+        self.samples += 1
+        if self.samples % self.diag_every == 0:
+            self.publish_diagnostics()
+
+    def publish_diagnostics(self) -> None:
+        values = {"samples": self.samples, "rejected_messages": self.rejected_messages}
+        for ch, link in self.links.items():
+            values[f"transmissions_{ch}"] = link.transmissions
+        self.pub_diag.publish(cv.diagnostic_array(self.last_t, "quantizer_channel", values))
+
+
+main = main_for(QuantizerChannelNode)
+
+if __name__ == "__main__":
+    main()

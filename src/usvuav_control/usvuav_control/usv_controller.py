@@ -1,0 +1,120 @@
+"""The ship's adaptive fuzzy DSC controller: position loop eq (16)-(28), heading loop eq (30)-(42).
+
+Inputs per sample: the ship state [x, y, psi, u, v, r] and the LVS reference
+(x_sl, y_sl, psi_sl, u_sl, r_sl). Outputs tau_u [N] and tau_r [N m].
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from usvuav_guidance.lvs import LvsState, desired_heading, wrap_angle
+
+from .fuzzy_dsc import AdaptiveFuzzyLoop, DscFilter, GaussianFLS, LoopGains
+
+
+@dataclass(frozen=True)
+class UsvControllerParams:
+    k_ue: float  # eq (18)
+    k_re: float  # eq (32)
+    delta: float  # eq (18): distance kept between the ship and the LVS ahead [m]
+    eps_u: float  # eq (19)
+    eps_r: float  # eq (33)
+    cos_min: float  # lower bound on cos(psi_se) in eq (18)
+    surge: LoopGains
+    yaw: LoopGains
+    fls_u_centres: tuple
+    fls_u_width: float
+    fls_r_centres: tuple
+    fls_r_width: float
+    tau_u_max: float
+    tau_r_max: float
+
+    @staticmethod
+    def from_config(c: dict) -> "UsvControllerParams":
+        def loop(ch: str) -> LoopGains:
+            return LoopGains(
+                k=float(c[f"k_{ch}"]), k_lambda_rate=float(c["k_lambda_rate"]),
+                k_lambda_leak=float(c["k_lambda_leak"]), k_gamma_rate=float(c["k_gamma_rate"]),
+                k_gamma_leak=float(c["k_gamma_leak"]), lambda0=float(c[f"lambda0_{ch}"]),
+                gamma0=float(c[f"gamma0_{ch}"]), a=float(c[f"a_{ch}"]),
+                gamma_min=float(c[f"gamma_min_{ch}"]), gamma_max=float(c[f"gamma_max_{ch}"]),
+                lambda_max=float(c[f"lambda_max_{ch}"]))
+
+        return UsvControllerParams(
+            k_ue=float(c["k_ue"]), k_re=float(c["k_re"]), delta=float(c["delta"]),
+            eps_u=float(c["eps_u"]), eps_r=float(c["eps_r"]), cos_min=float(c["cos_min"]),
+            surge=loop("u"), yaw=loop("r"),
+            fls_u_centres=tuple(float(v) for v in c["fls_u_centres"]), fls_u_width=float(c["fls_u_width"]),
+            fls_r_centres=tuple(float(v) for v in c["fls_r_centres"]), fls_r_width=float(c["fls_r_width"]),
+            tau_u_max=float(c["tau_u_max"]), tau_r_max=float(c["tau_r_max"]))
+
+
+@dataclass(frozen=True)
+class UsvErrors:
+    """Tracking errors at one sample: z_se [m] (eq 16), psi_se [rad] (eq 30), u_ue, r_re (step 2)."""
+
+    z_se: float
+    psi_se: float
+    psi_sd: float
+    u_ue: float
+    r_re: float
+
+
+class UsvController:
+    """Discrete-time implementation of the ship controller at sample period dt."""
+
+    def __init__(self, p: UsvControllerParams):
+        self.p = p
+        self.fls_u = GaussianFLS(p.fls_u_centres, p.fls_u_width)
+        self.fls_r = GaussianFLS(p.fls_r_centres, p.fls_r_width)
+        self.filter_u = DscFilter(p.eps_u)
+        self.filter_r = DscFilter(p.eps_r)
+        self.surge = AdaptiveFuzzyLoop(p.surge)
+        self.yaw = AdaptiveFuzzyLoop(p.yaw)
+        self.errors = None
+
+    def reset(self) -> None:
+        """Re-initialise filters and adaptive estimates from the configuration."""
+        for part in (self.filter_u, self.filter_r, self.surge, self.yaw):
+            part.reset()
+        self.errors = None
+
+    def compute(self, ship, ref: LvsState, dt: float) -> tuple[float, float]:
+        """tau_u, tau_r for ship state [x, y, psi, u, v, r] and LVS reference ``ref``."""
+        p = self.p
+        x, y, psi, u, v, r = ship
+        dx, dy = ref.x - x, ref.y - y
+        z_se = math.hypot(dx, dy)  # eq (16): z_se = sqrt(x_se^2 + y_se^2)
+        psi_sd = desired_heading(ref.x, ref.y, x, y)
+        psi_se = wrap_angle(psi - psi_sd)  # eq (30)
+        # eq (17): z_se_dot = omega - u cos(psi_se), omega = LVS speed along the line of
+        # sight plus the ship's sway contribution (our reading of the garbled omega)
+        omega = ref.u * math.cos(ref.psi - psi_sd) + v * math.sin(psi_se)
+        cos_e = max(math.cos(psi_se), p.cos_min)
+        alpha_u = (p.k_ue * (z_se - p.delta) + omega) / cos_e  # eq (18)
+        # psi_sd_dot: rate of the line-of-sight angle from the relative velocity
+        vx_s = u * math.cos(psi) - v * math.sin(psi)
+        vy_s = u * math.sin(psi) + v * math.cos(psi)
+        dvx = ref.u * math.cos(ref.psi) - vx_s
+        dvy = ref.u * math.sin(ref.psi) - vy_s
+        psi_sd_dot = (dx * dvy - dy * dvx) / max(z_se * z_se, 1e-6)
+        alpha_r = -p.k_re * psi_se + psi_sd_dot  # eq (32)
+
+        beta_u_dot = self.filter_u.derivative(alpha_u)  # eq (19)-(20)
+        beta_r_dot = self.filter_r.derivative(alpha_r)  # eq (33)-(34)
+        u_ue = u - self.filter_u.beta  # step 2 error of Section 4.1
+        r_re = r - self.filter_r.beta  # step 2 error of Section 4.2
+        gamma_u = 0.5 * (v * v + r * r) + self.fls_u.norm(u) + 1.0  # eq (23)
+        gamma_r = 0.5 * (v * v + u * u) + self.fls_r.norm(r) + 1.0  # eq (37)
+        tau_u = self.surge.compute(u_ue, beta_u_dot, gamma_u)  # eq (26)-(27)
+        tau_r = self.yaw.compute(r_re, beta_r_dot, gamma_r)  # eq (40)-(41)
+        tau_u = min(max(tau_u, -p.tau_u_max), p.tau_u_max)
+        tau_r = min(max(tau_r, -p.tau_r_max), p.tau_r_max)
+
+        self.surge.adapt(dt)  # eq (28)
+        self.yaw.adapt(dt)  # eq (42)
+        self.filter_u.advance(alpha_u, dt)
+        self.filter_r.advance(alpha_r, dt)
+        self.errors = UsvErrors(z_se, psi_se, psi_sd, u_ue, r_re)
+        return tau_u, tau_r

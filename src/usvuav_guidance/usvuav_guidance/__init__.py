@@ -1,0 +1,1 @@
+"""usvuav_guidance: the asynchronous separate guidance of Section 3 (LVS, LVA) and reference profiles."""

@@ -1,0 +1,71 @@
+"""Guidance node: the LVS of Section 3.1 (or the eq (59) profile) as ROS topics.
+
+It is one step ahead of the plant: on /clock = t_k it advances the LVS to
+t_(k+1) and publishes the reference (and status) stamped t_(k+1), so the
+controller already holds the reference when the plant's state for that step
+arrives (one hop less per step). The LVS does not depend on the vehicles, so
+this changes nothing in the result.
+"""
+from __future__ import annotations
+
+import math
+
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PoseStamped, TwistStamped
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock
+
+from usvuav_msgs_py import conversions as cv
+from usvuav_msgs_py import qos, topics
+from usvuav_msgs_py.ros_params import declare_validated
+from usvuav_msgs_py.runtime import main_for
+
+from .lvs import LogicVirtualShip, ProfileVirtualShip, WaypointPath, YawRateProfile
+
+
+def make_ship_reference(p: dict):
+    """The ship's reference generator from the guidance parameters."""
+    if p["usv.mode"] == "waypoints":
+        path = WaypointPath(p["usv.waypoints_x"], p["usv.waypoints_y"])
+        return LogicVirtualShip(path, p["usv.u_d"], p["usv.lookahead_m"], p["usv.substeps"])
+    prof = YawRateProfile(tuple(p["usv.profile_t_end"]), tuple(p["usv.profile_r0"]), tuple(p["usv.profile_tau"]))
+    x0, y0, psi0 = p["usv.profile_start"][:3]
+    return ProfileVirtualShip(prof, p["usv.u_d"], x0, y0, math.radians(psi0), p["usv.substeps"])
+
+
+class GuidanceNode(Node):
+    def __init__(self, **kwargs):
+        super().__init__("guidance", **kwargs)
+        p = self.cfg = declare_validated(self, "guidance")
+        self.dt_ns = int(round(p["control_period_s"] * cv.NS_PER_S))
+        self.lvs = make_ship_reference(p)
+        self.k = 0
+        self.pub_pose = self.create_publisher(PoseStamped, topics.USV_REF_POSE, qos.LOOP)
+        self.pub_twist = self.create_publisher(TwistStamped, topics.USV_REF_TWIST, qos.LOOP)
+        self.pub_status = self.create_publisher(DiagnosticArray, topics.GUIDANCE_STATUS, qos.LOOP)
+        self.create_subscription(Clock, topics.CLOCK, self.on_clock, qos.LOOP)
+        self._publish(0)
+
+    def _publish(self, k: int) -> None:
+        t = k * self.dt_ns
+        s = self.lvs.state()
+        self.pub_pose.publish(cv.planar_pose(t, s.x, s.y, s.psi, topics.MAP_FRAME))
+        self.pub_twist.publish(cv.planar_twist(t, s.u, 0.0, s.r, topics.LVS_FRAME))
+        self.pub_status.publish(cv.diagnostic_array(t, "guidance", {
+            "progress": round(self.lvs.progress, 6), "finished": self.lvs.finished,
+            "lvs_distance_m": round(self.lvs.distance, 3)}))
+
+    def on_clock(self, msg: Clock) -> None:
+        k = cv.stamp_to_ns(msg.clock) // self.dt_ns
+        if k != self.k:
+            return  # not the step we are at (a duplicate or an out-of-order clock)
+        if not self.lvs.finished:
+            self.lvs.step(self.dt_ns / cv.NS_PER_S)
+        self.k = k + 1
+        self._publish(self.k)
+
+
+main = main_for(GuidanceNode)
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,217 @@
+"""Logic virtual ship (LVS) of Section 3.1 and the yaw-rate-profile reference of eq (59).
+
+The LVS is a kinematic virtual vessel (eq 13) that advances with the desired
+speed u_sl. On a waypoint path its yaw rate comes from the lateral-acceleration
+law of eq (11) (nonlinear L1 guidance, Park-Deyst-How 2004): straight legs are
+followed exactly and the corners are rounded into arcs whose radius follows
+from the speed and the look-ahead distance, not from a precomputed timetable.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+
+def wrap_angle(a: float) -> float:
+    """Wrap an angle to (-pi, pi]."""
+    return math.atan2(math.sin(a), math.cos(a))
+
+
+@dataclass(frozen=True)
+class LvsState:
+    """LVS pose and velocity: x_sl, y_sl [m], psi_sl [rad], u_sl [m/s], r_sl [rad/s]."""
+
+    x: float
+    y: float
+    psi: float
+    u: float
+    r: float
+
+
+class WaypointPath:
+    """Polyline through waypoints W_1..W_n (straight legs L_wi of Section 3.1)."""
+
+    def __init__(self, xs, ys):
+        pts = np.column_stack([np.asarray(xs, float), np.asarray(ys, float)])
+        if len(pts) < 2:
+            raise ValueError("a waypoint path needs at least two waypoints")
+        seg = np.diff(pts, axis=0)
+        lengths = np.hypot(seg[:, 0], seg[:, 1])
+        if np.any(lengths <= 0.0):
+            raise ValueError("consecutive waypoints must differ")
+        self.points = pts
+        self.lengths = lengths
+        self.directions = seg / lengths[:, None]
+        self.cumulative = np.concatenate([[0.0], np.cumsum(lengths)])
+        self.total_length = float(self.cumulative[-1])
+
+    @property
+    def n_segments(self) -> int:
+        return len(self.lengths)
+
+    def point_at(self, s: float) -> np.ndarray:
+        """Point at arc length s along the polyline (clamped to its ends)."""
+        s = min(max(s, 0.0), self.total_length)
+        i = int(np.searchsorted(self.cumulative, s, side="right") - 1)
+        i = min(i, self.n_segments - 1)
+        return self.points[i] + self.directions[i] * (s - self.cumulative[i])
+
+    def project(self, p, segment: int) -> tuple[float, int]:
+        """Arc length of p projected on the current leg; moves to the next leg once past its end."""
+        while True:
+            t = float(np.dot(np.asarray(p) - self.points[segment], self.directions[segment]))
+            if t > self.lengths[segment] and segment < self.n_segments - 1:
+                segment += 1
+                continue
+            t = min(max(t, 0.0), self.lengths[segment]) if segment < self.n_segments - 1 else max(t, 0.0)
+            return float(self.cumulative[segment] + t), segment
+
+    def leg_heading(self, segment: int) -> float:
+        d = self.directions[segment]
+        return math.atan2(d[1], d[0])
+
+
+def l1_lateral_acceleration(speed: float, heading: float, position, target) -> float:
+    """a_cmd = 2 V^2 / l sin(eta), eq (11)-(12); eta from the velocity to the line of sight."""
+    dx, dy = target[0] - position[0], target[1] - position[1]
+    dist = math.hypot(dx, dy)
+    if dist < 1e-9:
+        return 0.0
+    eta = wrap_angle(math.atan2(dy, dx) - heading)
+    eta = max(-math.pi / 2, min(math.pi / 2, eta))  # steer at most a quarter turn from the LOS
+    return 2.0 * speed * speed / dist * math.sin(eta)
+
+
+def _advance_unicycle(x, y, psi, u, r, h):
+    """Exact solution of eq (13) over h with constant u_sl and r_sl (an arc)."""
+    if abs(r) < 1e-12:
+        return x + u * h * math.cos(psi), y + u * h * math.sin(psi), psi
+    psi1 = psi + r * h
+    return (x + u / r * (math.sin(psi1) - math.sin(psi)),
+            y - u / r * (math.cos(psi1) - math.cos(psi)), psi1)
+
+
+class LogicVirtualShip:
+    """LVS on a waypoint path, eq (11) and (13).
+
+    Parameters
+    ----------
+    path : WaypointPath
+    speed : desired surge speed u_sl [m/s]
+    lookahead : l_i, distance of the reference point ahead on the path [m]
+    substeps : integration sub-steps per call of :meth:`step`
+    """
+
+    def __init__(self, path: WaypointPath, speed: float, lookahead: float, substeps: int = 5):
+        self.path = path
+        self.speed = float(speed)
+        self.lookahead = float(lookahead)
+        self.substeps = int(substeps)
+        p0 = path.points[0]
+        self.x, self.y = float(p0[0]), float(p0[1])
+        self.psi = path.leg_heading(0)
+        self.segment = 0
+        self.s = 0.0
+        self.r = 0.0
+        self.distance = 0.0  # distance travelled by the LVS [m]
+        self.finished = False
+
+    def _yaw_rate(self) -> float:
+        self.s, self.segment = self.path.project((self.x, self.y), self.segment)
+        target = self.path.point_at(self.s + self.lookahead)
+        a_cmd = l1_lateral_acceleration(self.speed, self.psi, (self.x, self.y), target)
+        return a_cmd / self.speed if self.speed > 0 else 0.0  # r_sl = a_cmd / u_sl
+
+    def state(self) -> LvsState:
+        u = 0.0 if self.finished else self.speed
+        return LvsState(self.x, self.y, self.psi, u, 0.0 if self.finished else self.r)
+
+    @property
+    def progress(self) -> float:
+        """Fraction of the path covered (arc length of the projection / total length)."""
+        return min(1.0, self.s / self.path.total_length)
+
+    def step(self, dt: float) -> LvsState:
+        """Advance the LVS by dt [s]; it stops at the last waypoint and sets ``finished``."""
+        if self.finished:
+            return self.state()
+        h = dt / self.substeps
+        for _ in range(self.substeps):
+            self.r = self._yaw_rate()
+            self.x, self.y, self.psi = _advance_unicycle(self.x, self.y, self.psi, self.speed, self.r, h)
+            self.distance += self.speed * h
+        self.s, self.segment = self.path.project((self.x, self.y), self.segment)
+        if self.segment == self.path.n_segments - 1 and self.s >= self.path.total_length:
+            self.finished = True
+        self.r = self._yaw_rate() if not self.finished else 0.0
+        return self.state()
+
+
+@dataclass(frozen=True)
+class YawRateProfile:
+    """Piecewise yaw-rate profile r_d(t) of eq (59).
+
+    Segment i covers (t_end[i-1], t_end[i]] with r_d = r0[i] exp(t / tau[i]) when
+    tau[i] > 0, else the constant r0[i]. Read of the garbled eq (59) per the
+    reference sheet: 0.005 exp(t/300) on [0, 30], 0 on (30, 70], -0.05 on (70, 170].
+    """
+
+    t_end: tuple
+    r0: tuple
+    tau: tuple
+
+    def __call__(self, t: float) -> float:
+        for te, r0, tau in zip(self.t_end, self.r0, self.tau):
+            if t <= te:
+                return r0 * math.exp(t / tau) if tau > 0 else r0
+        return 0.0
+
+    @property
+    def duration(self) -> float:
+        return float(self.t_end[-1])
+
+
+class ProfileVirtualShip:
+    """LVS driven by a yaw-rate profile (Section 5.2): eq (13) with r_sl = r_d(t)."""
+
+    def __init__(self, profile: YawRateProfile, speed: float, x0=0.0, y0=0.0, psi0=0.0, substeps: int = 5):
+        self.profile = profile
+        self.speed = float(speed)
+        self.x, self.y, self.psi = float(x0), float(y0), float(psi0)
+        self.t = 0.0
+        self.substeps = int(substeps)
+        self.r = profile(0.0)
+        self.distance = 0.0
+        self.finished = False
+
+    def state(self) -> LvsState:
+        return LvsState(self.x, self.y, self.psi, 0.0 if self.finished else self.speed,
+                        0.0 if self.finished else self.r)
+
+    @property
+    def progress(self) -> float:
+        return min(1.0, self.t / self.profile.duration)
+
+    def step(self, dt: float) -> LvsState:
+        if self.finished:
+            return self.state()
+        h = dt / self.substeps
+        for _ in range(self.substeps):
+            r = self.profile(self.t + 0.5 * h)  # midpoint rate over the sub-step
+            self.x, self.y, self.psi = _advance_unicycle(self.x, self.y, self.psi, self.speed, r, h)
+            self.t += h
+            self.distance += self.speed * h
+        self.r = self.profile(self.t)
+        if self.t >= self.profile.duration - 1e-9:
+            self.finished = True
+        return self.state()
+
+
+def desired_heading(x_sl: float, y_sl: float, x_s: float, y_s: float) -> float:
+    """psi_sd of Section 3.1: the line-of-sight angle from the ship to the LVS.
+
+    The paper's arctan(dy/dx) + [1 - sgn(dx)] sgn(dy) pi / 2 is atan2(dy, dx).
+    """
+    return math.atan2(y_sl - y_s, x_sl - x_s)

@@ -1,0 +1,366 @@
+"""Parameters: the schema (type, range, description) of every node's parameters,
+loading of `config/` YAML (defaults + scenario overrides) and validation.
+
+Values live only in `config/*.yaml`; this module knows what each parameter is
+and what it may be, so a bad value stops a node (or run.sh) before anything
+starts, with a message naming the parameter and the allowed range.
+"""
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import yaml
+
+INF = math.inf
+
+
+class ConfigError(ValueError):
+    """A configuration problem; the message names the file, node and parameter."""
+
+
+@dataclass(frozen=True)
+class Spec:
+    kind: str  # float | int | bool | str | float_array | str_array
+    description: str
+    lo: float = -INF  # inclusive bounds unless open_lo / open_hi
+    hi: float = INF
+    open_lo: bool = False
+    open_hi: bool = False
+    choices: tuple = ()
+    min_len: int = 0
+
+    def allowed(self) -> str:
+        if self.choices:
+            return "one of " + ", ".join(self.choices)
+        if self.kind in ("str", "bool", "str_array"):
+            return self.kind
+        lo = "(" if self.open_lo else "["
+        hi = ")" if self.open_hi else "]"
+        rng = f"{lo}{self.lo:g}, {self.hi:g}{hi}"
+        if self.kind == "float_array":
+            return f"a list of at least {self.min_len} finite numbers in {rng}"
+        return f"a finite {self.kind} in {rng}"
+
+
+def F(desc, lo=-INF, hi=INF, open_lo=False, open_hi=False):
+    return Spec("float", desc, lo, hi, open_lo, open_hi)
+
+
+def POS(desc):
+    return Spec("float", desc, 0.0, INF, open_lo=True)
+
+
+def NONNEG(desc):
+    return Spec("float", desc, 0.0, INF)
+
+
+def I(desc, lo=-INF, hi=INF):
+    return Spec("int", desc, lo, hi)
+
+
+def S(desc, choices=()):
+    return Spec("str", desc, choices=tuple(choices))
+
+
+def A(desc, min_len=1, lo=-INF, hi=INF):
+    return Spec("float_array", desc, lo, hi, min_len=min_len)
+
+
+SHARED = {
+    "control_period_s": Spec("float", "control (sample) period dt [s]", 0.0, 10.0, open_lo=True),
+    "seed": I("seed of the run's one random generator", 0, 2**31 - 1),
+}
+
+
+def _link_channel(ch: str, unit: str) -> dict:
+    return {
+        f"{ch}.mode": S(f"link mode of {ch}", ("hysteresis", "static_trigger", "pass_through")),
+        f"{ch}.rho": Spec("float", f"quantization density rho of {ch}, eq (8)", 0.0, 1.0, True, True),
+        f"{ch}.u_min": POS(f"dead zone u_min of {ch}, eq (8) [{unit}]"),
+        f"{ch}.trigger_d": Spec("float", f"static trigger relative threshold d of {ch}", 0.0, 1.0, True, True),
+        f"{ch}.trigger_m": POS(f"static trigger absolute threshold m of {ch} [{unit}]"),
+    }
+
+
+def _loop_gains(ch: str) -> dict:
+    return {
+        f"k_{ch}": POS(f"gain k_{ch} of eq (27)/(41)"),
+        f"gamma0_{ch}": POS(f"initial adaptive gain hat-Gamma_{ch}(0), absorbs the unknown inertia [kg or kg m^2]"),
+        f"gamma_min_{ch}": POS(f"projection lower bound of hat-Gamma_{ch}"),
+        f"gamma_max_{ch}": POS(f"projection upper bound of hat-Gamma_{ch}"),
+        f"lambda0_{ch}": NONNEG(f"initial hat-lambda_{ch}(0) of eq (28)/(42)"),
+        f"lambda_max_{ch}": NONNEG(f"projection upper bound of hat-lambda_{ch}"),
+        f"a_{ch}": POS(f"design constant a_{ch} of kappa = gamma^2/(2 a^2)"),
+    }
+
+
+SCHEMA = {
+    "plant": {
+        **SHARED,
+        "internal_step_s": POS("RK4 internal integration step [s]"),
+        "command_timeout_s": POS("wall time to wait for a step's command before it counts as lost [s]"),
+        "startup_timeout_s": POS("wall time to wait for the other nodes before giving up [s]"),
+        "startup_settle_s": NONNEG("wall time to let discovery settle once every node is seen [s]"),
+        "wait_for_nodes": Spec("str_array", "node names the plant waits for before step 0"),
+        "max_steps": I("hard cap on the number of steps", 1, 10**9),
+        "usv.initial_state": A("ship initial state [x m, y m, psi deg, u m/s, v m/s, r deg/s]", 6),
+        "usv.m_u": POS("surge mass m_u [kg]"),
+        "usv.m_v": POS("sway mass m_v [kg]"),
+        "usv.m_r": POS("yaw inertia m_r [kg m^2]"),
+        "usv.d_u1": NONNEG("linear surge damping d_u1 [kg/s]"),
+        "usv.d_v1": NONNEG("linear sway damping d_v1 [kg/s]"),
+        "usv.d_r1": NONNEG("linear yaw damping d_r1 [kg m^2/s]"),
+        "usv.d_u2_ratio": NONNEG("d_u2 / d_u1"), "usv.d_u3_ratio": NONNEG("d_u3 / d_u1"),
+        "usv.d_v2_ratio": NONNEG("d_v2 / d_v1"), "usv.d_v3_ratio": NONNEG("d_v3 / d_v1"),
+        "usv.d_r2_ratio": NONNEG("d_r2 / d_r1"), "usv.d_r3_ratio": NONNEG("d_r3 / d_r1"),
+        "usv.completion_radius_m": POS("the path counts as completed when the ship ends this close to the last point [m]"),
+    },
+    "guidance": {
+        **SHARED,
+        "usv.mode": S("reference of the ship", ("waypoints", "yaw_rate_profile")),
+        "usv.waypoints_x": A("waypoint x coordinates W_i [m]", 2),
+        "usv.waypoints_y": A("waypoint y coordinates W_i [m]", 2),
+        "usv.u_d": POS("desired LVS surge speed u_sl [m/s]"),
+        "usv.lookahead_m": POS("look-ahead l_i of the lateral-acceleration law, eq (11) [m]"),
+        "usv.substeps": I("LVS integration sub-steps per control period", 1, 1000),
+        "usv.profile_t_end": A("end times of the yaw-rate profile segments, eq (59) [s]", 1, 0.0),
+        "usv.profile_r0": A("yaw rate r0 of each segment [rad/s]", 1),
+        "usv.profile_tau": A("growth time constant of each segment, 0 = constant [s]", 1, 0.0),
+        "usv.profile_start": A("LVS start [x m, y m, psi deg] for the profile", 3),
+    },
+    "usv_controller": {
+        **SHARED,
+        "k_ue": POS("position-loop gain k_ue of eq (18)"),
+        "k_re": POS("heading-loop gain k_re of eq (32)"),
+        "delta": NONNEG("distance delta kept behind the LVS, eq (18) [m]"),
+        "eps_u": POS("DSC filter time constant eps_u, eq (19) [s]"),
+        "eps_r": POS("DSC filter time constant eps_r, eq (33) [s]"),
+        "cos_min": Spec("float", "lower bound on cos(psi_se) in eq (18)", 0.0, 1.0, True, False),
+        "k_lambda_rate": POS("k_lambda_zeta of eq (28)"),
+        "k_lambda_leak": NONNEG("k_lambda^zeta of eq (28)"),
+        "k_gamma_rate": POS("k_Gamma_zeta of eq (28)"),
+        "k_gamma_leak": NONNEG("k_Gamma^zeta of eq (28)"),
+        **_loop_gains("u"), **_loop_gains("r"),
+        "fls_u_centres": A("FLS centres mu_l for the surge input u [m/s]", 2),
+        "fls_u_width": POS("FLS width sigma for u [m/s]"),
+        "fls_r_centres": A("FLS centres mu_l for the yaw-rate input r [rad/s]", 2),
+        "fls_r_width": POS("FLS width sigma for r [rad/s]"),
+        "tau_u_max": POS("actuator limit on |tau_u| [N]"),
+        "tau_r_max": POS("actuator limit on |tau_r| [N m]"),
+    },
+    "quantizer_channel": {
+        **SHARED,
+        **_link_channel("tau_u", "N"), **_link_channel("tau_r", "N m"),
+        "diagnostics_period_s": POS("sim-time period of the link statistics on /diagnostics [s]"),
+    },
+    "recorder": {
+        **SHARED,
+        "bag_path": S("directory of the rosbag2 MCAP bag to write (must not exist)"),
+        "idle_drain_s": POS("on shutdown, keep taking messages until none came for this long [s]"),
+    },
+}
+
+
+def check_value(node: str, name: str, value, spec: Spec, source: str = ""):
+    """Return the value converted to its kind, or raise ConfigError naming it."""
+    where = f"{source}: " if source else ""
+    label = f"{where}{node}.{name}"
+
+    def bad(why=""):
+        return ConfigError(f"{label} = {value!r} is not allowed{why}: must be {spec.allowed()} ({spec.description})")
+
+    def num(v):
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            raise bad(" (not a number)")
+        v = float(v)
+        if not math.isfinite(v):
+            raise bad(" (not finite)")
+        lo_ok = v > spec.lo if spec.open_lo else v >= spec.lo
+        hi_ok = v < spec.hi if spec.open_hi else v <= spec.hi
+        if not (lo_ok and hi_ok):
+            raise bad()
+        return v
+
+    k = spec.kind
+    if k == "float":
+        return num(value)
+    if k == "int":
+        v = num(value)
+        if v != int(v):
+            raise bad(" (not an integer)")
+        return int(v)
+    if k == "bool":
+        if not isinstance(value, bool):
+            raise bad()
+        return value
+    if k == "str":
+        if not isinstance(value, str) or (spec.choices and value not in spec.choices):
+            raise bad()
+        return value
+    if k == "str_array":
+        if not isinstance(value, (list, tuple)) or not all(isinstance(v, str) for v in value):
+            raise bad()
+        return list(value)
+    if k == "float_array":
+        if not isinstance(value, (list, tuple)) or len(value) < spec.min_len:
+            raise bad(f" (need at least {spec.min_len} values)")
+        return [num(v) for v in value]
+    raise AssertionError(k)
+
+
+def validate_node(node: str, params: dict, source: str = "") -> dict:
+    """Validate and convert all parameters of one node; unknown or missing keys are errors."""
+    schema = SCHEMA.get(node)
+    if schema is None:
+        raise ConfigError(f"{source}: unknown node {node!r} (known: {', '.join(SCHEMA)})")
+    for key in params:
+        if key not in schema and key != "use_sim_time":
+            raise ConfigError(f"{source}: unknown parameter {node}.{key}")
+    out = {}
+    for key, spec in schema.items():
+        if key not in params:
+            raise ConfigError(f"{source}: missing parameter {node}.{key} ({spec.description})")
+        out[key] = check_value(node, key, params[key], spec, source)
+    cross_checks(node, out, source)
+    return out
+
+
+def cross_checks(node: str, p: dict, source: str = "") -> None:
+    """Constraints between parameters."""
+    def fail(msg):
+        raise ConfigError(f"{source}: {node}.{msg}")
+
+    if node == "guidance" and p["usv.mode"] == "waypoints":
+        if len(p["usv.waypoints_x"]) != len(p["usv.waypoints_y"]):
+            fail("usv.waypoints_x and usv.waypoints_y must have the same length")
+        pts = list(zip(p["usv.waypoints_x"], p["usv.waypoints_y"]))
+        if any(a == b for a, b in zip(pts, pts[1:])):
+            fail("usv.waypoints_x/y: consecutive waypoints must differ")
+    if node == "guidance" and p["usv.mode"] == "yaw_rate_profile":
+        n = len(p["usv.profile_t_end"])
+        if len(p["usv.profile_r0"]) != n or len(p["usv.profile_tau"]) != n:
+            fail("usv.profile_t_end, usv.profile_r0 and usv.profile_tau must have the same length")
+        if any(b <= a for a, b in zip(p["usv.profile_t_end"], p["usv.profile_t_end"][1:])):
+            fail("usv.profile_t_end must be increasing")
+    if node == "usv_controller":
+        for ch in ("u", "r"):
+            if not p[f"gamma_min_{ch}"] <= p[f"gamma0_{ch}"] <= p[f"gamma_max_{ch}"]:
+                fail(f"gamma0_{ch} must lie in [gamma_min_{ch}, gamma_max_{ch}]")
+            if p[f"lambda0_{ch}"] > p[f"lambda_max_{ch}"]:
+                fail(f"lambda0_{ch} must not exceed lambda_max_{ch}")
+    if node == "plant" and p["internal_step_s"] > p["control_period_s"]:
+        fail("internal_step_s must not exceed control_period_s")
+
+
+# ---------------------------------------------------------------- files
+
+def config_dir() -> Path:
+    """Where `config/` is: $USVUAV_CONFIG_DIR, the ament index share, or the source tree."""
+    env = os.environ.get("USVUAV_CONFIG_DIR")
+    if env:
+        return Path(env)
+    try:
+        from ament_index_python.packages import get_package_share_directory
+        p = Path(get_package_share_directory("usvuav_msgs_py")) / "config"
+        if (p / "defaults.yaml").is_file():
+            return p
+    except Exception:  # not on an ament index: fall back to the source tree
+        pass
+    here = Path(__file__).resolve()
+    for parent in here.parents:
+        if (parent / "config" / "defaults.yaml").is_file():
+            return parent / "config"
+    raise ConfigError("cannot find config/defaults.yaml: set USVUAV_CONFIG_DIR")
+
+
+def _flatten(d: dict, prefix: str = "") -> dict:
+    out = {}
+    for k, v in d.items():
+        key = f"{prefix}{k}"
+        if isinstance(v, dict):
+            out.update(_flatten(v, key + "."))
+        else:
+            out[key] = v
+    return out
+
+
+def read_params_file(path: Path) -> tuple[dict, dict]:
+    """Read a ROS 2 params YAML: returns ({node: {param: value}}, shared `/**` params)."""
+    path = Path(path)
+    if not path.is_file():
+        raise ConfigError(f"scenario file not found: {path}")
+    try:
+        data = yaml.safe_load(path.read_text()) or {}
+    except yaml.YAMLError as e:
+        raise ConfigError(f"{path}: not valid YAML: {e}") from None
+    if not isinstance(data, dict):
+        raise ConfigError(f"{path}: top level must be a mapping of node names")
+    nodes, shared = {}, {}
+    for node, body in data.items():
+        if node == "scenario":
+            continue  # metadata block (name, description)
+        if not isinstance(body, dict) or set(body) != {"ros__parameters"}:
+            raise ConfigError(f"{path}: {node} must hold exactly one key, ros__parameters")
+        params = _flatten(body["ros__parameters"] or {})
+        if node == "/**":
+            shared.update(params)
+        else:
+            if node not in SCHEMA:
+                raise ConfigError(f"{path}: unknown node {node!r} (known: {', '.join(SCHEMA)})")
+            nodes[node] = params
+    for key in shared:
+        if key not in SHARED:
+            raise ConfigError(f"{path}: unknown shared parameter /**.{key} (known: {', '.join(SHARED)})")
+    for node, params in nodes.items():
+        for key in params:
+            if key not in SCHEMA[node]:
+                raise ConfigError(f"{path}: unknown parameter {node}.{key}")
+    return nodes, shared
+
+
+def scenario_path(name_or_file: str) -> Path:
+    p = Path(name_or_file)
+    if p.suffix in (".yaml", ".yml") or "/" in name_or_file:
+        return p
+    return config_dir() / "scenarios" / f"{name_or_file}.yaml"
+
+
+def load_config(scenario: str | None = None, overrides: dict | None = None) -> dict:
+    """Defaults, then the scenario file, then `overrides` ({node: {k: v}} or {"/**": {...}}).
+
+    Returns {node: validated params} for every node of the schema.
+    """
+    defaults_file = config_dir() / "defaults.yaml"
+    nodes, shared = read_params_file(defaults_file)
+    merged = {n: dict(shared, **nodes.get(n, {})) for n in SCHEMA}
+    sources = {n: str(defaults_file) for n in SCHEMA}
+    layers = []
+    if scenario:
+        sp = scenario_path(scenario)
+        layers.append((str(sp), *read_params_file(sp)))
+    if overrides:
+        layers.append(("overrides", {k: v for k, v in overrides.items() if k != "/**"}, overrides.get("/**", {})))
+    for src, lnodes, lshared in layers:
+        for n in SCHEMA:
+            for k, v in lshared.items():
+                if k in SCHEMA[n]:
+                    merged[n][k] = v
+            if n in lnodes:
+                merged[n].update(lnodes[n])
+                sources[n] = src
+    return {n: validate_node(n, merged[n], sources[n]) for n in SCHEMA}
+
+
+def scenario_name(scenario: str | None) -> str:
+    if not scenario:
+        return "default"
+    return Path(scenario).stem
+
+
+def write_params_file(cfg: dict, path: Path) -> None:
+    """Write validated config as a ROS 2 params file (one section per node)."""
+    data = {n: {"ros__parameters": dict(p)} for n, p in cfg.items()}
+    Path(path).write_text(yaml.safe_dump(data, sort_keys=False, default_flow_style=None))

@@ -1,0 +1,22 @@
+"""QoS profiles, chosen on purpose.
+
+LOOP: the lock-step loop. Reliable (a lost sample would stall or desynchronise
+the step protocol) and transient-local (a node that matches late, e.g. the
+recorder, still gets what was published before the match), with a history deep
+enough that a slow reader never loses a sample of the run.
+RECORDER: the recorder's subscriptions, same contract, deep queue.
+"""
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+LOOP = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST, depth=200,
+    reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+RECORDER = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST, depth=2000,
+    reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+# a viewer (progress display, inspection tools): reliable, volatile, shallow
+VIEWER = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST, depth=10,
+    reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)

@@ -1,0 +1,22 @@
+"""Declaring a node's parameters from the schema, with descriptors, and validating them at start."""
+from __future__ import annotations
+
+from rcl_interfaces.msg import ParameterDescriptor
+
+from .params import SCHEMA, load_config, validate_node
+
+
+def declare_validated(node, schema_key: str) -> dict:
+    """Declare every parameter of ``schema_key`` on ``node`` (defaults from config/defaults.yaml,
+    overridable by --params-file / -p / parameter_overrides) and return the validated values.
+
+    Raises ConfigError naming the parameter and its allowed range.
+    """
+    defaults = load_config()[schema_key]
+    for name, spec in SCHEMA[schema_key].items():
+        desc = ParameterDescriptor(name=name, description=spec.description,
+                                   additional_constraints=f"must be {spec.allowed()}",
+                                   dynamic_typing=True)
+        node.declare_parameter(name, defaults[name], desc)
+    values = {name: node.get_parameter(name).value for name in SCHEMA[schema_key]}
+    return validate_node(schema_key, values, source=f"node {node.get_fully_qualified_name()}")

@@ -1,0 +1,28 @@
+from glob import glob
+
+from setuptools import find_packages, setup
+
+package_name = 'usvuav_sim'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+    ],
+    install_requires=['numpy', 'rosbags', 'mcap'],
+    zip_safe=True,
+    maintainer='usvuav developers',
+    maintainer_email='dev@usvuav.invalid',
+    description='Plant simulator (USV, UAV), environment, recorder and run tools of usvuav',
+    license='Apache-2.0',
+    entry_points={
+        'console_scripts': [
+            'plant = usvuav_sim.plant_node:main',
+            'recorder = usvuav_sim.recorder_node:main',
+            'usvuav-run = usvuav_sim.launcher:main'
+        ],
+    },
+)

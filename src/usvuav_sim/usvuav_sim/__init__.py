@@ -1,0 +1,1 @@
+"""usvuav_sim: plant models, environment, simulator node, recorder and run tools."""

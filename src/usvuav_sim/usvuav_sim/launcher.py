@@ -1,0 +1,251 @@
+"""`usvuav-run` (behind scripts/run.sh): start every node as its own process, show
+progress, stop them all at the end or on Ctrl-C, write the bag and metrics.json.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from datetime import datetime
+from pathlib import Path
+
+import numpy as np
+
+from usvuav_msgs_py.params import ConfigError, load_config, scenario_name, write_params_file
+
+from . import bagio
+from .metrics import usv_metrics
+
+# (node name, module): the recorder first so it is listening before anything is published
+NODES = [
+    ("recorder", "usvuav_sim.recorder_node"),
+    ("guidance", "usvuav_guidance.guidance_node"),
+    ("usv_controller", "usvuav_control.usv_controller_node"),
+    ("quantizer_channel", "usvuav_control.quantizer_channel_node"),
+    ("plant", "usvuav_sim.plant_node"),
+]
+
+
+def parse_args(argv=None):
+    ap = argparse.ArgumentParser(prog="run.sh", description="Run a usvuav scenario: five ROS 2 nodes, one bag.")
+    ap.add_argument("--scenario", default="ship_waypoints", help="scenario name in config/scenarios or a YAML file")
+    ap.add_argument("--out", type=Path, help="run folder (default runs/<scenario>-<time>)")
+    ap.add_argument("--seed", type=int, help="seed of the run's random generator (overrides the scenario)")
+    ap.add_argument("--quiet", action="store_true", help="no progress line")
+    return ap.parse_args(argv)
+
+
+def ros_env() -> dict:
+    env = dict(os.environ)
+    if "ROS_DOMAIN_ID" not in env:
+        env["ROS_DOMAIN_ID"] = str(1 + os.getpid() % 200)  # one domain per run
+    env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    env.setdefault("PYTHONUNBUFFERED", "1")
+    return env
+
+
+class Progress:
+    """Follows /guidance/status from its own ROS node (off the loop's critical path)."""
+
+    def __init__(self, env_domain: int):
+        import rclpy
+        from diagnostic_msgs.msg import DiagnosticArray
+        from usvuav_msgs_py import qos, topics
+        from usvuav_msgs_py.runtime import make_executor
+
+        self.rclpy = rclpy
+        self.ctx = rclpy.context.Context()
+        rclpy.init(context=self.ctx, domain_id=env_domain, signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
+        self.node = rclpy.create_node("run_progress", context=self.ctx)
+        self.t = 0.0
+        self.progress = 0.0
+        self.node.create_subscription(DiagnosticArray, topics.GUIDANCE_STATUS, self._cb, qos.VIEWER)
+        self.executor = make_executor(self.ctx)
+        self.executor.add_node(self.node)
+
+    def _cb(self, msg) -> None:
+        self.t = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+        for kv in msg.status[0].values if msg.status else []:
+            if kv.key == "progress":
+                self.progress = float(kv.value)
+
+    def spin(self, timeout: float) -> None:
+        self.executor.spin_once(timeout_sec=timeout)
+
+    def close(self) -> None:
+        self.node.destroy_node()
+        self.rclpy.try_shutdown(context=self.ctx)
+
+
+def _stop(procs: dict, names, sig, timeout: float) -> None:
+    for n in names:
+        p = procs.get(n)
+        if p is not None and p.poll() is None:
+            p.send_signal(sig)
+    deadline = time.monotonic() + timeout
+    for n in names:
+        p = procs.get(n)
+        if p is None:
+            continue
+        try:
+            p.wait(timeout=max(0.0, deadline - time.monotonic()))
+        except subprocess.TimeoutExpired:
+            p.kill()
+            p.wait()
+
+
+def compute_metrics(run_dir: Path, cfg: dict) -> dict:
+    """metrics.json content from the run's bag."""
+    from usvuav_msgs_py import topics as T
+
+    data = bagio.read_bag(run_dir / "bag")
+    if T.resolve(T.USV_POSE) not in data:
+        return {"steps": 0, "sim_time_s": 0.0}
+    t_pose, ship = bagio.poses(data[T.resolve(T.USV_POSE)])
+    t_ref, lvs = bagio.poses(data.get(T.resolve(T.USV_REF_POSE), []))
+    t_cmd, cmd = bagio.wrenches(data.get(T.resolve(T.USV_CMD), []))
+    # align on the steps that have the ship state, its reference and the delivered command
+    ref_at = dict(zip(t_ref.tolist(), range(len(t_ref))))
+    cmd_at = dict(zip(t_cmd.tolist(), range(len(t_cmd))))
+    steps = [i for i, t in enumerate(t_pose.tolist()) if t in ref_at and t in cmd_at]
+    ship_k = ship[steps]
+    lvs_k = lvs[[ref_at[t_pose[i]] for i in steps]]
+    cmd_k = cmd[[cmd_at[t_pose[i]] for i in steps]]
+    plant_diag = bagio.diagnostics(data.get(T.resolve(T.DIAGNOSTICS), []), "plant")
+    status = bagio.diagnostics(data.get(T.resolve(T.GUIDANCE_STATUS), []), "guidance")
+    last_plant = plant_diag[-1][1] if plant_diag else {}
+    finished = any(v.get("finished") == "True" for t, v in status if t <= (t_pose[-1] if len(t_pose) else 0))
+    g = cfg["guidance"]
+    end = (g["usv.waypoints_x"][-1], g["usv.waypoints_y"][-1]) if g["usv.mode"] == "waypoints" else \
+        tuple(lvs[-1, :2]) if len(lvs) else (math.nan, math.nan)
+    usv = usv_metrics(ship_k, lvs_k, cmd_k, end, cfg["plant"]["usv.completion_radius_m"], finished,
+                      int(last_plant.get("lost_commands", 0)))
+    return {"steps": len(t_pose), "sim_time_s": float(t_pose[-1]) / 1e9 if len(t_pose) else 0.0, "usv": usv}
+
+
+def run(args) -> int:
+    overrides = {"/**": {"seed": args.seed}} if args.seed is not None else None
+    try:
+        cfg = load_config(args.scenario, overrides)
+    except ConfigError as e:
+        print(f"run.sh: configuration error: {e}", file=sys.stderr)
+        return 2
+    name = scenario_name(args.scenario)
+    run_dir = args.out or Path("runs") / f"{name}-{datetime.now().strftime('%Y%m%d-%H%M%S')}"
+    if (run_dir / "bag").exists():
+        print(f"run.sh: {run_dir}/bag already exists: choose another --out", file=sys.stderr)
+        return 2
+    (run_dir / "logs").mkdir(parents=True, exist_ok=True)
+    cfg["recorder"]["bag_path"] = str((run_dir / "bag").resolve())
+    params = run_dir / "params.yaml"
+    write_params_file(cfg, params)
+    env = ros_env()
+    print(f"run.sh: scenario {name}, seed {cfg['plant']['seed']}, ROS_DOMAIN_ID={env['ROS_DOMAIN_ID']}, "
+          f"output {run_dir}", file=sys.stderr)
+
+    interrupted = {"sig": None}
+
+    def on_signal(signum, frame):
+        interrupted["sig"] = signum
+
+    old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+    procs: dict = {}
+    logs = {}
+    t0 = time.monotonic()
+    reason = None
+    progress = None
+    try:
+        for n, module in NODES:
+            logs[n] = open(run_dir / "logs" / f"{n}.log", "w")
+            procs[n] = subprocess.Popen([sys.executable, "-m", module, "--ros-args", "--params-file", str(params)],
+                                        env=env, stdout=logs[n], stderr=subprocess.STDOUT)
+        progress = Progress(int(env["ROS_DOMAIN_ID"]))
+        tty = sys.stderr.isatty() and not args.quiet
+        last_print = 0.0
+        last_decile = -1
+        while True:
+            progress.spin(0.1)
+            if interrupted["sig"] is not None:
+                reason = f"interrupted by signal {signal.Signals(interrupted['sig']).name}"
+                break
+            rc = procs["plant"].poll()
+            if rc is not None:
+                if rc != 0:
+                    reason = f"plant exited with code {rc}"
+                break
+            dead = [(n, p.returncode) for n, p in procs.items() if n != "plant" and p.poll() is not None]
+            if dead:
+                n, rc = dead[0]
+                reason = f"node {n} died with exit code {rc}"
+                print(f"\nrun.sh: {reason}", file=sys.stderr)
+                break
+            now = time.monotonic()
+            if not args.quiet and now - last_print > 0.5:
+                last_print = now
+                line = f"sim t = {progress.t:7.1f} s | path {100 * progress.progress:5.1f} % | wall {now - t0:6.1f} s"
+                if tty:
+                    print("\r" + line, end="", file=sys.stderr, flush=True)
+                elif int(10 * progress.progress) > last_decile:
+                    last_decile = int(10 * progress.progress)
+                    print(line, file=sys.stderr, flush=True)
+    finally:
+        _stop(procs, [n for n, _ in NODES if n != "recorder"], signal.SIGINT, 5.0)
+        _stop(procs, ["recorder"], signal.SIGINT, 20.0)
+        if progress is not None:
+            progress.close()
+        for f in logs.values():
+            f.close()
+        for s, h in old.items():
+            signal.signal(s, h)
+    wall = time.monotonic() - t0
+    if sys.stderr.isatty() and not args.quiet:
+        print(file=sys.stderr)
+    if procs.get("recorder") is not None and procs["recorder"].returncode not in (0, None):
+        reason = reason or f"recorder exited with code {procs['recorder'].returncode}"
+    if reason:
+        for n in procs:
+            tail = (run_dir / "logs" / f"{n}.log").read_text().strip().splitlines()[-5:]
+            if any("ERROR" in line or "Traceback" in line for line in tail):
+                print(f"--- {n} log (last lines) ---\n" + "\n".join(tail), file=sys.stderr)
+    metrics = {"scenario": name, "seed": cfg["plant"]["seed"], "aborted": reason is not None,
+               "reason": reason or "", "wall_time_s": wall}
+    try:
+        metrics.update(compute_metrics(run_dir, cfg))
+    except Exception as e:  # a bag that cannot be read is itself a result to report
+        metrics["aborted"] = True
+        metrics["reason"] = (reason + "; " if reason else "") + f"bag unreadable: {e}"
+    (run_dir / "metrics.json").write_text(json.dumps(metrics, indent=2, default=_json_default) + "\n")
+    print_summary(metrics, run_dir)
+    return 1 if metrics["aborted"] else 0
+
+
+def _json_default(o):
+    if isinstance(o, (np.floating, np.integer)):
+        return o.item()
+    raise TypeError(type(o))
+
+
+def print_summary(m: dict, run_dir: Path) -> None:
+    u = m.get("usv", {})
+    print(f"run.sh: {'ABORTED: ' + m['reason'] if m['aborted'] else 'done'}: {m.get('steps', 0)} steps, "
+          f"{m.get('sim_time_s', 0):.1f} s sim in {m['wall_time_s']:.1f} s wall", file=sys.stderr)
+    if u:
+        print(f"  USV: path_completed {u['path_completed']}, MAE z_se {u['mae_z_se_m']:.3f} m, "
+              f"MAE psi_e {u['mae_psi_e_deg']:.3f} deg, MCI tau_u {u['mci_tau_u']:.4g} N, tau_r {u['mci_tau_r']:.4g} N m, "
+              f"transmissions tau_u {u['transmissions_tau_u']} ({100 * u['transmission_fraction_tau_u']:.1f} %), "
+              f"tau_r {u['transmissions_tau_r']} ({100 * u['transmission_fraction_tau_r']:.1f} %), "
+              f"lost {u['lost_commands']}", file=sys.stderr)
+    print(f"  bag: {run_dir / 'bag'}\n  metrics: {run_dir / 'metrics.json'}", file=sys.stderr)
+
+
+def main(argv=None) -> None:
+    sys.exit(run(parse_args(argv)))
+
+
+if __name__ == "__main__":
+    main()

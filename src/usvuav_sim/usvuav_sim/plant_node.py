@@ -1,0 +1,156 @@
+"""Plant simulator node: owns simulated time and advances the vehicles in lock-step.
+
+Step protocol (one control period dt per step k, t_k = k dt):
+1. publish /clock = t_k and the vehicle states stamped t_k;
+2. wait until the delivered command stamped t_k (from the link) and the
+   guidance status stamped t_k have arrived;
+3. integrate the plant over dt with the command held (RK4), k += 1, go to 1.
+A command that does not arrive within ``command_timeout_s`` of wall time is
+lost: the plant holds the last delivered command and counts the loss. The run
+ends after the step whose guidance status says the path is finished.
+"""
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PoseStamped, TwistStamped, WrenchStamped
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock
+
+from usvuav_msgs_py import conversions as cv
+from usvuav_msgs_py import qos, topics
+from usvuav_msgs_py.ros_params import declare_validated
+from usvuav_msgs_py.runtime import main_for
+from usvuav_msgs_py.sync import StampSync
+
+from .ship_model import Ship, ShipParams
+
+
+def _prefixed(cfg: dict, prefix: str) -> dict:
+    return {k[len(prefix):]: v for k, v in cfg.items() if k.startswith(prefix)}
+
+
+class PlantNode(Node):
+    def __init__(self, **kwargs):
+        super().__init__("plant", **kwargs)
+        p = self.cfg = declare_validated(self, "plant")
+        self.dt_ns = int(round(p["control_period_s"] * cv.NS_PER_S))
+        self.dt = self.dt_ns / cv.NS_PER_S
+        s0 = p["usv.initial_state"]
+        x0 = [s0[0], s0[1], math.radians(s0[2]), s0[3], s0[4], math.radians(s0[5])]
+        self.ship = Ship(ShipParams.from_config(_prefixed(p, "usv.")), x0, p["internal_step_s"])
+        self.k = 0
+        self.cmd_usv = (0.0, 0.0)  # zero-order hold of the last delivered command
+        self.sync = StampSync(("cmd", "status"))
+        self.lost_commands = 0
+        self.rejected_messages = 0
+        self.finished = False
+        self.done = False
+        self.exit_code = 0
+        self.started = False
+        self.spin_timeout_s = 0.05
+        self._t_wait0 = time.monotonic()
+        self._t_published = None
+
+        self.pub_clock = self.create_publisher(Clock, topics.CLOCK, qos.LOOP)
+        self.pub_pose = self.create_publisher(PoseStamped, topics.USV_POSE, qos.LOOP)
+        self.pub_twist = self.create_publisher(TwistStamped, topics.USV_TWIST, qos.LOOP)
+        self.pub_diag = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, qos.LOOP)
+        self.create_subscription(WrenchStamped, topics.USV_CMD, self.on_cmd, qos.LOOP)
+        self.create_subscription(DiagnosticArray, topics.GUIDANCE_STATUS, self.on_status, qos.LOOP)
+
+    # ------------------------------------------------------------ protocol
+    @property
+    def t_ns(self) -> int:
+        return self.k * self.dt_ns
+
+    def on_cmd(self, msg: WrenchStamped) -> None:
+        t = cv.stamp_to_ns(msg.header.stamp)
+        if t != self.t_ns or not self.started:
+            return  # a command for another step (late, after a timeout): ignore
+        tau = cv.unpack_ship_wrench(msg)
+        if not cv.is_finite_msg(*tau):
+            self.rejected_messages += 1
+            self.get_logger().warn("non-finite command rejected", throttle_duration_sec=1.0)
+            return
+        self._joined(self.sync.put("cmd", t, tau))
+
+    def on_status(self, msg: DiagnosticArray) -> None:
+        self._joined(self.sync.put("status", cv.stamp_to_ns(msg.header.stamp), cv.diagnostic_values(msg)))
+
+    def _joined(self, done) -> None:
+        if done is None or done[0] != self.t_ns:
+            return
+        self.cmd_usv = done[1]["cmd"]
+        self._advance(done[1]["status"].get("finished") == "True")
+
+    def _publish_state(self) -> None:
+        t = self.t_ns
+        x = self.ship.x
+        self.pub_clock.publish(cv.clock_msg(t))
+        self.pub_pose.publish(cv.planar_pose(t, x[0], x[1], x[2], topics.MAP_FRAME))
+        self.pub_twist.publish(cv.planar_twist(t, x[3], x[4], x[5], topics.USV_FRAME))
+        self._t_published = time.monotonic()
+
+    def _advance(self, finished: bool) -> None:
+        if finished or self.k + 1 >= self.cfg["max_steps"]:
+            self.finished = finished
+            self._publish_diagnostics()
+            self.get_logger().info(
+                f"run ends at t = {self.t_ns / 1e9:.1f} s after {self.k + 1} steps "
+                f"({'path finished' if finished else 'max_steps reached'}), lost commands: {self.lost_commands}")
+            self.done = True
+            return
+        self.ship.step(self.cmd_usv[0], self.cmd_usv[1], self.dt)
+        if not np.all(np.isfinite(self.ship.x)):
+            self.get_logger().error(f"ship state became non-finite at t = {self.t_ns / 1e9:.1f} s")
+            self.exit_code = 3
+            self.done = True
+            return
+        self.k += 1
+        if self.k % max(1, int(round(10.0 / self.dt))) == 0:
+            self._publish_diagnostics()
+        self._publish_state()
+
+    def _publish_diagnostics(self) -> None:
+        self.pub_diag.publish(cv.diagnostic_array(self.t_ns, "plant", {
+            "step": self.k, "lost_commands": self.lost_commands,
+            "rejected_messages": self.rejected_messages, "finished": self.finished}))
+
+    # ------------------------------------------------------------ wall-clock duties
+    def _graph_ready(self) -> bool:
+        names = set(self.get_node_names())
+        return all(n in names for n in self.cfg["wait_for_nodes"])
+
+    def tick(self) -> None:
+        now = time.monotonic()
+        if not self.started:
+            if self._graph_ready():
+                if getattr(self, "_t_ready", None) is None:
+                    self._t_ready = now
+                elif now - self._t_ready >= self.cfg["startup_settle_s"]:
+                    self.started = True
+                    self.get_logger().info(f"all nodes up, starting lock-step at dt = {self.dt} s")
+                    self._publish_state()
+            elif now - self._t_wait0 > self.cfg["startup_timeout_s"]:
+                missing = set(self.cfg["wait_for_nodes"]) - set(self.get_node_names())
+                self.get_logger().error(f"nodes not up after {self.cfg['startup_timeout_s']} s: {sorted(missing)}")
+                self.exit_code = 4
+                self.done = True
+            return
+        if self._t_published is not None and now - self._t_published > self.cfg["command_timeout_s"]:
+            self.lost_commands += 1
+            self.get_logger().warn(f"step {self.k}: no command within {self.cfg['command_timeout_s']} s, "
+                                   "holding the last one", throttle_duration_sec=1.0)
+            status = self.sync.get("status", self.t_ns) or {}
+            self.sync.last_done = self.t_ns  # this step is closed: a late command is ignored
+            self._advance(status.get("finished") == "True")
+
+
+main = main_for(PlantNode)
+
+if __name__ == "__main__":
+    main()

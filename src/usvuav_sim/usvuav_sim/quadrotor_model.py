@@ -1,0 +1,189 @@
+"""The UAV of eq (1)-(3): a 6-DOF quadrotor, read as the standard model (reference sheet section 2).
+
+State ``x = [x, y, z, phi, theta, psi, xdot, ydot, zdot, phi_dot, theta_dot, psi_dot]``
+in SI units (m, rad, m/s, rad/s). Positions and translational velocities are in
+the earth-fixed frame (``map``, z up); the last three entries are the Euler-angle
+rates, as eq (1) writes them (d phi/dt = r_aphi, ...), not body rates.
+Inputs: total thrust ``F_f`` [N] along body z, and the moments ``tau_phi``,
+``tau_theta``, ``tau_psi`` [N m]. Euler angles are ZYX (yaw, then pitch, then
+roll), so R e3 = [c psi s theta c phi + s psi s phi, s psi s theta c phi - c psi s phi,
+c theta c phi].
+
+Sign conventions (z up, right-handed): theta > 0 tilts the thrust toward +x
+(nose down toward +x when psi = 0); phi > 0 tilts it toward -y.
+
+Disturbance ``d_w = [F_x, F_y, F_z, tau_x, tau_y, tau_z]``: forces [N] in the
+earth frame (divided by m inside) and moments [N m] about the roll, pitch and yaw
+axes (divided by I_xx, I_yy, I_zz inside), so it is a physical load like the
+ship's d_w rather than the acceleration that eq (2) adds directly.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .integrators import integrate_zoh
+
+# named slices of the state vector; P, Q, R hold the Euler-angle rates of eq (1)
+X, Y, Z, PHI, THETA, PSI, VX, VY, VZ, P, Q, R = range(12)
+POS, ATT, VEL, RATE = slice(0, 3), slice(3, 6), slice(6, 9), slice(9, 12)
+
+
+@dataclass(frozen=True)
+class QuadrotorParams:
+    """Quadrotor mass, inertia and drag (reference sheet section 2)."""
+
+    m: float = 2.0  # mass [kg]
+    g: float = 9.81  # gravitational acceleration [m/s^2]
+    I_xx: float = 1.25  # roll inertia [kg m^2]
+    I_yy: float = 1.25  # pitch inertia [kg m^2]
+    I_zz: float = 2.5  # yaw inertia [kg m^2]
+    k_dx: float = 0.01  # translational drag [N s/m]
+    k_dy: float = 0.01
+    k_dz: float = 0.01
+    k_ax: float = 0.012  # rotational drag [N m s^2], times |w| w
+    k_ay: float = 0.012
+    k_az: float = 0.012
+    d: float = 0.2  # arm length in the roll/pitch torque terms [m]
+    ir_omega_r: float = 0.0  # rotor gyro term I_r omega_r [kg m^2/s]
+
+    @staticmethod
+    def from_config(cfg: dict) -> "QuadrotorParams":
+        keys = ("m", "g", "I_xx", "I_yy", "I_zz", "k_dx", "k_dy", "k_dz",
+                "k_ax", "k_ay", "k_az", "d")
+        vals = {k: float(cfg[k]) for k in keys}
+        return QuadrotorParams(**vals, ir_omega_r=float(cfg.get("ir_omega_r", 0.0)))
+
+
+def thrust_direction(phi: float, theta: float, psi: float) -> np.ndarray:
+    """R(phi, theta, psi) e3, the body z axis in the earth frame (ZYX Euler), eq (2)."""
+    cf, sf = np.cos(phi), np.sin(phi)
+    ct, st = np.cos(theta), np.sin(theta)
+    cp, sp = np.cos(psi), np.sin(psi)
+    return np.array([cp * st * cf + sp * sf, sp * st * cf - cp * sf, ct * cf])
+
+
+def quadrotor_derivative(p: QuadrotorParams, x: np.ndarray, F_f: float, tau_phi: float,
+                         tau_theta: float, tau_psi: float,
+                         d_w: np.ndarray | None = None) -> np.ndarray:
+    """Right-hand side of eq (1)-(3) for the quadrotor, with the torque labels fixed.
+
+    Roll and pitch moments enter as d/I (eq 2), yaw as 1/I_zz, as the paper
+    writes eq (2); the rotational drag is the dissipative k |w| w (eq 3 has k w^2).
+    """
+    dw = np.zeros(6) if d_w is None else np.asarray(d_w, dtype=float)
+    wphi, wthe, wpsi = x[P], x[Q], x[R]
+    dx = np.empty(12)
+    dx[POS] = x[VEL]  # eq (1)
+    dx[ATT] = x[RATE]
+    e3 = thrust_direction(x[PHI], x[THETA], x[PSI])
+    k_d = np.array([p.k_dx, p.k_dy, p.k_dz])
+    dx[VEL] = e3 * (F_f / p.m) - k_d * x[VEL] / p.m + dw[0:3] / p.m  # eq (2), f_x..f_z of eq (3)
+    dx[VZ] -= p.g
+    dx[P] = (((p.I_yy - p.I_zz) / p.I_xx) * wthe * wpsi  # f_phi, eq (3)
+             - (p.ir_omega_r / p.I_xx) * wthe
+             - (p.k_ax / p.I_xx) * abs(wphi) * wphi
+             + (p.d * tau_phi + dw[3]) / p.I_xx)  # eq (2)
+    dx[Q] = (((p.I_zz - p.I_xx) / p.I_yy) * wphi * wpsi  # f_theta, eq (3)
+             + (p.ir_omega_r / p.I_yy) * wphi
+             - (p.k_ay / p.I_yy) * abs(wthe) * wthe
+             + (p.d * tau_theta + dw[4]) / p.I_yy)
+    dx[R] = (((p.I_xx - p.I_yy) / p.I_zz) * wphi * wthe  # f_psi, eq (3) (k_az/I_zz, not /I_xx)
+             - (p.k_az / p.I_zz) * abs(wpsi) * wpsi
+             + (tau_psi + dw[5]) / p.I_zz)
+    return dx
+
+
+def hover_thrust(p: QuadrotorParams) -> float:
+    """Thrust that holds a level hover, F_f = m g [N]."""
+    return p.m * p.g
+
+
+def tilt_angle(phi: float, theta: float) -> float:
+    """Angle between body z and earth z, arccos(cos phi cos theta) [rad]."""
+    return float(np.arccos(np.clip(np.cos(phi) * np.cos(theta), -1.0, 1.0)))
+
+
+def rotational_kinetic_energy(p: QuadrotorParams, x: np.ndarray) -> float:
+    """E = (I_xx phi_dot^2 + I_yy theta_dot^2 + I_zz psi_dot^2)/2 [J] in the Euler-rate model.
+
+    The coupling terms of eq (3) cancel in dE/dt, so E is constant without
+    torques and drag, and non-increasing with drag only.
+    """
+    return 0.5 * (p.I_xx * x[P] ** 2 + p.I_yy * x[Q] ** 2 + p.I_zz * x[R] ** 2)
+
+
+def attitude_references(chi_x: float, chi_y: float, chi_z: float, psi_ref: float,
+                        g: float, m: float, max_tilt: float | None = None,
+                        min_lift_frac: float = 0.1) -> tuple[float, float, float]:
+    """Thrust and roll/pitch references from the position-loop accelerations, eq (29).
+
+    Inverts ``chi = R(phi, theta, psi) e3 F_f / m - g e3`` for the ZYX Euler
+    angles of this module. With ``A = c psi chi_x + s psi chi_y``,
+    ``B = s psi chi_x - c psi chi_y`` and ``C = chi_z + g``:
+    ``F_f = m sqrt(chi_x^2 + chi_y^2 + C^2)``, ``theta_d = atan2(A, C)``,
+    ``phi_d = atan2(B, sqrt(A^2 + C^2))``.
+
+    Relation to the paper: eq (29) as converted reads
+    ``theta_al = arctan((c psi chi_x - s psi chi_y)/(chi_z + g))``; for the
+    R e3 of eq (2) the yaw rotation gives ``+ s psi chi_y`` (the two agree
+    at psi = 0), so we read the minus as a sign typo, or a yaw measured the
+    other way. The numerator of the paper's phi_al,
+    ``c theta (s psi chi_x - c psi chi_y)/(chi_z + g)``, is exactly
+    ``tan phi_d`` here; its extra denominator is taken as a conversion artefact.
+    The atan2 forms are the same angles without the quadrant ambiguity.
+
+    Parameters
+    ----------
+    chi_x, chi_y, chi_z : float
+        Desired earth-frame acceleration [m/s^2], z up.
+    psi_ref : float
+        Yaw at which the thrust will be applied [rad].
+    g, m : float
+        Gravity [m/s^2] and mass [kg].
+    max_tilt : float or None
+        Largest tilt of the thrust from vertical [rad], in (0, pi/2). Above it
+        the horizontal demand is scaled down along its own direction, keeping
+        chi_z (altitude has priority). None: no limit.
+    min_lift_frac : float
+        Floor on ``chi_z + g`` as a fraction of g. Thrust cannot pull down, so a
+        demand at or below free fall (chi_z + g <= 0) is raised to
+        ``min_lift_frac * g`` to keep F_f > 0 and the attitude defined.
+
+    Returns
+    -------
+    (F_f, phi_d, theta_d) : tuple of float
+        Thrust [N] and the roll and pitch references [rad].
+    """
+    c = max(chi_z + g, min_lift_frac * g)
+    hx, hy = chi_x, chi_y
+    if max_tilt is not None:
+        h = np.hypot(hx, hy)
+        h_max = c * np.tan(max_tilt)
+        if h > h_max:
+            hx, hy = hx * (h_max / h), hy * (h_max / h)
+    cp, sp = np.cos(psi_ref), np.sin(psi_ref)
+    a = cp * hx + sp * hy  # demand along the heading
+    b = sp * hx - cp * hy  # demand to the left of the heading, sign-flipped
+    F_f = m * float(np.sqrt(hx * hx + hy * hy + c * c))
+    theta_d = float(np.arctan2(a, c))
+    phi_d = float(np.arctan2(b, np.hypot(a, c)))
+    return F_f, phi_d, theta_d
+
+
+class Quadrotor:
+    """Quadrotor plant: holds the state and advances it over one control period by RK4."""
+
+    def __init__(self, params: QuadrotorParams, x0, internal_step_s: float):
+        self.params = params
+        self.x = np.asarray(x0, dtype=float).copy()
+        self.internal_step_s = float(internal_step_s)
+
+    def step(self, F_f: float, tau_phi: float, tau_theta: float, tau_psi: float,
+             period_s: float, d_w=None) -> np.ndarray:
+        p = self.params
+        self.x = integrate_zoh(
+            lambda s: quadrotor_derivative(p, s, F_f, tau_phi, tau_theta, tau_psi, d_w),
+            self.x, period_s, self.internal_step_s)
+        return self.x

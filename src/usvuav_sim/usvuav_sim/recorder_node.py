@@ -1,0 +1,141 @@
+"""Recorder node: every topic of the run into a rosbag2 MCAP bag (rosbags writer).
+
+- Raw subscriptions: the CDR bytes go straight into the bag, no deserialisation.
+- Message definitions are embedded (rosbags typestore), so Foxglove and
+  PlotJuggler decode the topics.
+- Log time = the message's own stamp (header.stamp, or the Clock value), i.e.
+  sim time, as `ros2 bag record --use-sim-time` would write, and deterministic.
+- SIGINT/SIGTERM do not kill it mid-write: they set a flag, the node keeps
+  taking messages until none came for ``idle_drain_s``, then closes the bag
+  (rosbags' Writer aborts instead of closing when left by an exception).
+"""
+from __future__ import annotations
+
+import importlib
+import signal
+import struct
+import sys
+import time
+from pathlib import Path
+
+import rclpy
+from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
+
+from usvuav_msgs_py import qos, topics
+from usvuav_msgs_py.params import ConfigError
+from usvuav_msgs_py.ros_params import declare_validated
+from usvuav_msgs_py.runtime import make_executor
+
+_TIME = struct.Struct("<iI")
+
+
+def msg_class(type_name: str):
+    pkg, _, name = type_name.split("/")
+    return getattr(importlib.import_module(f"{pkg}.msg"), name)
+
+
+def cdr_stamp_ns(data: bytes) -> int | None:
+    """Stamp of a little-endian CDR message whose first field is a Time (header or Clock)."""
+    if len(data) < 12 or data[1] != 0x01:
+        return None
+    sec, nsec = _TIME.unpack_from(data, 4)
+    return sec * 1_000_000_000 + nsec
+
+
+class BagWriter:
+    """rosbag2 (MCAP storage) writer of raw CDR messages."""
+
+    def __init__(self, path: Path, topic_types: dict):
+        from rosbags.rosbag2 import StoragePlugin, Writer
+        from rosbags.typesys import Stores, get_typestore
+
+        self.path = Path(path)
+        self.writer = Writer(self.path, version=9, storage_plugin=StoragePlugin.MCAP)
+        self.writer.open()
+        store = get_typestore(Stores.ROS2_JAZZY)
+        self.connections = {t: self.writer.add_connection(t, ty, typestore=store) for t, ty in topic_types.items()}
+        self.count = 0
+        self.closed = False
+
+    def write(self, topic: str, t_ns: int, data: bytes) -> None:
+        self.writer.write(self.connections[topic], t_ns, data)
+        self.count += 1
+
+    def close(self) -> None:
+        if not self.closed:
+            self.closed = True
+            self.writer.close()
+
+
+class RecorderNode(Node):
+    def __init__(self, topic_types: dict | None = None, **kwargs):
+        super().__init__("recorder", **kwargs)
+        p = self.cfg = declare_validated(self, "recorder")
+        ns = self.get_namespace()
+        self.topic_types = topic_types or topics.recorded_topics("" if ns == "/" else ns)
+        bag = Path(p["bag_path"])
+        if bag.exists():
+            raise ConfigError(f"recorder.bag_path = {str(bag)!r}: the bag directory already exists")
+        bag.parent.mkdir(parents=True, exist_ok=True)
+        self.bag = BagWriter(bag, self.topic_types)
+        self.last_clock_ns = 0
+        self.last_message_wall = time.monotonic()
+        for topic, type_name in self.topic_types.items():
+            self.create_subscription(msg_class(type_name), topic, self._make_cb(topic), qos.RECORDER, raw=True)
+        self.get_logger().info(f"recording {len(self.topic_types)} topics to {bag}")
+
+    def _make_cb(self, topic: str):
+        def cb(data: bytes) -> None:
+            t = cdr_stamp_ns(data)
+            if t is None:
+                t = self.last_clock_ns
+            elif topic == topics.CLOCK:
+                self.last_clock_ns = t
+            self.bag.write(topic, t, data)
+            self.last_message_wall = time.monotonic()
+        return cb
+
+    def close(self) -> None:
+        self.bag.close()
+        self.get_logger().info(f"bag closed: {self.bag.count} messages in {self.bag.path}")
+
+
+def main(args=None) -> None:
+    stop = {"requested": False}
+
+    def request_stop(signum, frame):
+        stop["requested"] = True
+
+    rclpy.init(args=args if args is not None else sys.argv, signal_handler_options=SignalHandlerOptions.NO)
+    signal.signal(signal.SIGINT, request_stop)
+    signal.signal(signal.SIGTERM, request_stop)
+    node = None
+    code = 0
+    try:
+        try:
+            node = RecorderNode()
+        except ConfigError as e:
+            print(f"[ERROR] recorder: {e}", file=sys.stderr, flush=True)
+            code = 2
+            return
+        executor = make_executor()
+        executor.add_node(node)
+        while rclpy.ok() and not stop["requested"]:
+            executor.spin_once(timeout_sec=0.1)
+        # drain: take what is still queued until the line has been quiet for idle_drain_s
+        deadline = time.monotonic() + 10.0
+        node.last_message_wall = time.monotonic()
+        while rclpy.ok() and time.monotonic() < deadline and \
+                time.monotonic() - node.last_message_wall < node.cfg["idle_drain_s"]:
+            executor.spin_once(timeout_sec=0.05)
+    finally:
+        if node is not None:
+            node.close()
+            node.destroy_node()
+        rclpy.try_shutdown()
+        sys.exit(code)
+
+
+if __name__ == "__main__":
+    main()
