@@ -1,0 +1,64 @@
+"""All five nodes in one process on one executor close the ship's loop (no DDS traffic
+leaves the test's context)."""
+import time
+
+import numpy as np
+import pytest
+
+from conftest import overrides
+
+SHORT_PATH = {"usv.waypoints_x": [0.0, 150.0, 250.0], "usv.waypoints_y": [2000.0, 2000.0, 1900.0]}
+
+
+def build_system(ctx, bag_path, guidance_params=None):
+    from usvuav_control.quantizer_channel_node import QuantizerChannelNode
+    from usvuav_control.usv_controller_node import UsvControllerNode
+    from usvuav_guidance.guidance_node import GuidanceNode
+    from usvuav_sim.plant_node import PlantNode
+    from usvuav_sim.recorder_node import RecorderNode
+
+    rec = RecorderNode(context=ctx, parameter_overrides=overrides({"bag_path": str(bag_path)}))
+    gui = GuidanceNode(context=ctx, parameter_overrides=overrides(guidance_params or SHORT_PATH))
+    ctl = UsvControllerNode(context=ctx)
+    lnk = QuantizerChannelNode(context=ctx)
+    plant = PlantNode(context=ctx, parameter_overrides=overrides({"startup_settle_s": 0.2}))
+    return [rec, gui, ctl, lnk, plant]
+
+
+def spin_until(executor, plant, wall_limit_s):
+    t_end = time.monotonic() + wall_limit_s
+    while not plant.done and time.monotonic() < t_end:
+        executor.spin_once(timeout_sec=0.05)
+        plant.tick()
+    return plant.done
+
+
+def test_inprocess_closed_loop_few_hundred_steps(ros_context, tmp_path):
+    from usvuav_msgs_py.runtime import make_executor
+    from usvuav_sim import bagio
+
+    nodes = build_system(ros_context, tmp_path / "bag")
+    rec, plant = nodes[0], nodes[-1]
+    ex = make_executor(ros_context)
+    for n in nodes:
+        ex.add_node(n)
+    try:
+        assert spin_until(ex, plant, 120.0), "loop did not finish within 120 s wall"
+        # let the recorder take what is still queued, then close the bag
+        t_end = time.monotonic() + 2.0
+        while time.monotonic() < t_end:
+            ex.spin_once(timeout_sec=0.05)
+    finally:
+        rec.close()
+        for n in nodes:
+            n.destroy_node()
+    assert plant.finished and plant.lost_commands == 0
+    steps = plant.k + 1
+    assert 300 <= steps <= 2000  # the short path takes about 70 s of sim time
+    data = bagio.read_bag(tmp_path / "bag")
+    t_pose, ship = bagio.poses(data["/usv/pose"])
+    t_cmd, cmd = bagio.wrenches(data["/usv/cmd"])
+    assert len(t_pose) == steps and len(t_cmd) == steps
+    assert np.all(np.diff(t_pose) == 100_000_000)  # one state per 0.1 s step, in order
+    # the ship reaches the end of the short path
+    assert np.hypot(ship[-1, 0] - 250.0, ship[-1, 1] - 1900.0) < 25.0

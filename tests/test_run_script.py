@@ -1,0 +1,127 @@
+"""End to end: scripts/run.sh starts five processes, records a bag, writes metrics.json."""
+import json
+import os
+import subprocess
+
+import numpy as np
+import pytest
+
+from conftest import ROOT, free_domain_id
+
+RUN = str(ROOT / "scripts" / "run.sh")
+LOOP_TOPICS = ["/clock", "/usv/pose", "/usv/twist", "/usv/reference/pose", "/usv/reference/twist",
+               "/usv/cmd_raw", "/usv/cmd", "/guidance/status"]
+
+
+def run_sh(*args, domain_offset=0, timeout=300):
+    env = dict(os.environ, ROS_DOMAIN_ID=str(free_domain_id(domain_offset)),
+               ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
+    return subprocess.run([RUN, *args], env=env, capture_output=True, text=True, timeout=timeout)
+
+
+@pytest.fixture(scope="module")
+def short_runs(tmp_path_factory):
+    base = tmp_path_factory.mktemp("runs")
+    out = []
+    for i in range(2):
+        d = base / f"run{i}"
+        p = run_sh("--scenario", "ship_short", "--out", str(d), "--seed", "7", "--quiet", domain_offset=i)
+        assert p.returncode == 0, p.stderr[-3000:]
+        out.append(d)
+    return out
+
+
+def load_metrics(d):
+    return json.loads((d / "metrics.json").read_text())
+
+
+def test_short_run_completes_and_reports(short_runs):
+    m = load_metrics(short_runs[0])
+    assert m["scenario"] == "ship_short" and m["seed"] == 7 and not m["aborted"]
+    u = m["usv"]
+    assert u["path_completed"] and u["lost_commands"] == 0
+    for key in ("mae_z_se_m", "mae_psi_e_deg", "mci_tau_u", "mci_tau_r", "mvc_tau_u", "mvc_tau_r",
+                "transmissions_tau_u", "transmissions_tau_r"):
+        assert np.isfinite(u[key])
+    assert m["steps"] == round(m["sim_time_s"] / 0.1) + 1
+
+
+def test_same_seed_same_metrics(short_runs):
+    a, b = (load_metrics(d) for d in short_runs)
+    a.pop("wall_time_s"), b.pop("wall_time_s")
+    assert a == b
+
+
+def test_bag_has_every_loop_topic_once_per_step_in_order(short_runs):
+    from usvuav_sim import bagio
+
+    d = short_runs[0]
+    steps = load_metrics(d)["steps"]
+    data = bagio.read_bag(d / "bag")
+    for topic in LOOP_TOPICS:
+        msgs = data[topic]
+        if topic == "/clock":
+            stamps = [m.clock.sec * 10**9 + m.clock.nanosec for _, m in msgs]
+        else:
+            stamps = [bagio.stamp_ns(m) for _, m in msgs]
+        # the guidance publishes one step ahead: it may hold one reference more
+        extra = 1 if topic.startswith(("/usv/reference", "/guidance")) else 0
+        assert steps <= len(msgs) <= steps + extra, topic
+        assert stamps[:steps] == [k * 100_000_000 for k in range(steps)], topic
+        log_times = [t for t, _ in msgs]
+        assert log_times == stamps, f"{topic}: log time must be the sim-time stamp"
+
+
+def test_bag_is_rosbag2_mcap_with_definitions(short_runs):
+    import yaml
+    from mcap.reader import make_reader
+
+    bag = short_runs[0] / "bag"
+    meta = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    assert meta["storage_identifier"] == "mcap"
+    mcap_files = list(bag.glob("*.mcap"))
+    assert len(mcap_files) == 1
+    with open(mcap_files[0], "rb") as f:
+        summary = make_reader(f).get_summary()
+    schemas = {s.name: s for s in summary.schemas.values()}
+    assert "geometry_msgs/msg/WrenchStamped" in schemas
+    assert all(s.encoding == "ros2msg" and len(s.data) > 0 for s in schemas.values())
+
+
+@pytest.mark.parametrize("args, needle", [
+    (["--scenario", "no_such_scenario"], "not found"),
+])
+def test_bad_scenario_stops_before_start(args, needle, tmp_path):
+    p = run_sh(*args, "--out", str(tmp_path / "x"), domain_offset=5, timeout=60)
+    assert p.returncode == 2
+    assert needle in p.stderr
+    assert not (tmp_path / "x" / "bag").exists()
+
+
+@pytest.mark.parametrize("body, needle", [
+    ("usv_controller:\n  ros__parameters:\n    k_u: -1.0\n", "usv_controller.k_u"),
+    ("quantizer_channel:\n  ros__parameters:\n    tau_u:\n      rho: 1.0\n", "tau_u.rho"),
+    ("guidance:\n  ros__parameters:\n    usv:\n      waypoints_x: [0.0]\n      waypoints_y: [0.0]\n", "usv.waypoints_x"),
+    ("usv_controller:\n  ros__parameters:\n    k_ue: .nan\n", "not finite"),
+])
+def test_bad_parameter_stops_with_named_message(body, needle, tmp_path):
+    f = tmp_path / "bad.yaml"
+    f.write_text(body)
+    p = run_sh("--scenario", str(f), "--out", str(tmp_path / "x"), domain_offset=6, timeout=60)
+    assert p.returncode == 2, p.stderr
+    assert needle in p.stderr and "must be" in p.stderr
+    assert not (tmp_path / "x").exists()
+
+
+def test_default_mission_meets_the_ship_bounds(tmp_path):
+    """The README's main job: the Section 5.1 path with the ship (issue bounds)."""
+    p = run_sh("--out", str(tmp_path / "mission"), "--quiet", domain_offset=9, timeout=600)
+    assert p.returncode == 0, p.stderr[-3000:]
+    m = load_metrics(tmp_path / "mission")
+    u = m["usv"]
+    assert u["path_completed"]
+    assert u["mae_z_se_m"] <= 10.0
+    assert u["mae_psi_e_deg"] <= 5.0
+    assert u["lost_commands"] == 0
+    assert u["transmission_fraction_tau_u"] <= 0.05
+    assert u["transmission_fraction_tau_r"] <= 0.05
