@@ -96,3 +96,67 @@ def diagnostic_values(arr: DiagnosticArray) -> dict:
     if not arr.status:
         return {}
     return {kv.key: kv.value for kv in arr.status[0].values}
+
+
+# ------------------------------------------------------------------ UAV (6 DOF)
+
+def uav_pose(t_ns: int, x: float, y: float, z: float, phi: float, theta: float, psi: float,
+             frame: str) -> PoseStamped:
+    from .frames import euler_to_quaternion
+
+    m = PoseStamped()
+    m.header.stamp = stamp_from_ns(t_ns)
+    m.header.frame_id = frame
+    m.pose.position.x, m.pose.position.y, m.pose.position.z = float(x), float(y), float(z)
+    o = m.pose.orientation
+    o.x, o.y, o.z, o.w = euler_to_quaternion(phi, theta, psi)
+    return m
+
+
+def unpack_uav_pose(m: PoseStamped) -> tuple[float, float, float, float, float, float]:
+    """(x, y, z, phi, theta, psi)."""
+    from .frames import quaternion_to_euler
+
+    p, o = m.pose.position, m.pose.orientation
+    return (p.x, p.y, p.z, *quaternion_to_euler(o.x, o.y, o.z, o.w))
+
+
+def uav_twist(t_ns: int, state, frame: str) -> TwistStamped:
+    """Body-frame twist of a quadrotor state [x,y,z,phi,theta,psi, xd,yd,zd, phid,thetad,psid]."""
+    from .frames import euler_rates_to_body_rates, rotation
+
+    phi, theta, psi = state[3], state[4], state[5]
+    v_body = rotation(phi, theta, psi).T @ [state[6], state[7], state[8]]
+    p, q, r = euler_rates_to_body_rates(phi, theta, state[9], state[10], state[11])
+    m = TwistStamped()
+    m.header.stamp = stamp_from_ns(t_ns)
+    m.header.frame_id = frame
+    m.twist.linear.x, m.twist.linear.y, m.twist.linear.z = (float(v) for v in v_body)
+    m.twist.angular.x, m.twist.angular.y, m.twist.angular.z = float(p), float(q), float(r)
+    return m
+
+
+def unpack_uav_state(pose: PoseStamped, twist: TwistStamped) -> list[float]:
+    """Quadrotor state vector (map-frame velocity, Euler rates) from a pose and a body twist."""
+    from .frames import body_rates_to_euler_rates, rotation
+
+    x, y, z, phi, theta, psi = unpack_uav_pose(pose)
+    lin, ang = twist.twist.linear, twist.twist.angular
+    v = rotation(phi, theta, psi) @ [lin.x, lin.y, lin.z]
+    rates = body_rates_to_euler_rates(phi, theta, ang.x, ang.y, ang.z)
+    return [x, y, z, phi, theta, psi, float(v[0]), float(v[1]), float(v[2]), *rates]
+
+
+def uav_wrench(t_ns: int, f_f: float, tau_phi: float, tau_theta: float, tau_psi: float, frame: str) -> WrenchStamped:
+    """UAV command: total thrust F_f [N] on force.z (body), torques [N m] on torque.x/y/z."""
+    m = WrenchStamped()
+    m.header.stamp = stamp_from_ns(t_ns)
+    m.header.frame_id = frame
+    m.wrench.force.z = float(f_f)
+    m.wrench.torque.x, m.wrench.torque.y, m.wrench.torque.z = float(tau_phi), float(tau_theta), float(tau_psi)
+    return m
+
+
+def unpack_uav_wrench(m: WrenchStamped) -> tuple[float, float, float, float]:
+    w = m.wrench
+    return w.force.z, w.torque.x, w.torque.y, w.torque.z

@@ -11,7 +11,16 @@ USV_REF_TWIST = "usv/reference/twist"  # LVS velocity (u_sl, 0, r_sl)
 USV_CMD_RAW = "usv/cmd_raw"  # geometry_msgs/WrenchStamped: controller output (tau_u, tau_r)
 USV_CMD = "usv/cmd"  # geometry_msgs/WrenchStamped: what the link delivers to the plant
 
+UAV_POSE = "uav/pose"  # geometry_msgs/PoseStamped, frame map (3D)
+UAV_TWIST = "uav/twist"  # geometry_msgs/TwistStamped, frame uav/base_link
+UAV_REF_POSE = "uav/reference/pose"  # LVA pose (x_al, y_al, z_al, psi_al)
+UAV_REF_TWIST = "uav/reference/twist"  # LVA velocity in its own frame (u_al, 0, z_dot_al; r_al)
+UAV_CMD_RAW = "uav/cmd_raw"  # geometry_msgs/WrenchStamped: F_f on force.z, torques on torque.x/y/z
+UAV_CMD = "uav/cmd"
+
 USV_FRAME = "usv/base_link"
+UAV_FRAME = "uav/base_link"
+LVA_FRAME = "uav/lva"
 LVS_FRAME = "usv/lvs"
 MAP_FRAME = "map"
 
@@ -29,6 +38,16 @@ USV_TOPICS = {
 }
 
 
+UAV_TOPICS = {
+    UAV_POSE: "geometry_msgs/msg/PoseStamped",
+    UAV_TWIST: "geometry_msgs/msg/TwistStamped",
+    UAV_REF_POSE: "geometry_msgs/msg/PoseStamped",
+    UAV_REF_TWIST: "geometry_msgs/msg/TwistStamped",
+    UAV_CMD_RAW: "geometry_msgs/msg/WrenchStamped",
+    UAV_CMD: "geometry_msgs/msg/WrenchStamped",
+}
+
+
 def resolve(name: str, namespace: str = "") -> str:
     """Fully qualified name of a topic under a namespace ("" or "/ns")."""
     if name.startswith("/"):
@@ -37,6 +56,7 @@ def resolve(name: str, namespace: str = "") -> str:
     return f"{ns}/{name}" if ns else f"/{name}"
 
 
-def recorded_topics(namespace: str = "") -> dict:
+def recorded_topics(namespace: str = "", uav: bool = False) -> dict:
     """Absolute topic name -> type for the recorder."""
-    return {resolve(k, namespace): v for k, v in USV_TOPICS.items()}
+    names = dict(USV_TOPICS, **(UAV_TOPICS if uav else {}))
+    return {resolve(k, namespace): v for k, v in names.items()}
