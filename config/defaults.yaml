@@ -8,6 +8,7 @@
   ros__parameters:
     control_period_s: 0.1      # Section 5: 0.1 s sampling
     seed: 1                    # the run's one random generator
+    uav_enabled: false         # the scenarios with the drone set it true
 
 plant:
   ros__parameters:
@@ -34,6 +35,23 @@ plant:
       d_r2_ratio: 0.2
       d_r3_ratio: 0.1
       completion_radius_m: 25.0
+    uav:
+      # Section 5.1: [x, y, z, phi, theta, psi] = [-5 m, 2005 m, 0 m, 0, 0, 0]
+      initial_state: [-5.0, 2005.0, 0.0, 0.0, 0.0, 0.0]
+      # quadrotor of the reference sheet section 2
+      m: 2.0
+      g: 9.81
+      I_xx: 1.25
+      I_yy: 1.25
+      I_zz: 2.5
+      k_dx: 0.01
+      k_dy: 0.01
+      k_dz: 0.01
+      k_ax: 0.012
+      k_ay: 0.012
+      k_az: 0.012
+      d: 0.2
+      ir_omega_r: 0.0
 
 guidance:
   ros__parameters:
@@ -50,6 +68,19 @@ guidance:
       profile_r0: [0.005, 0.0, -0.05]
       profile_tau: [300.0, 0.0, 0.0]
       profile_start: [0.0, 0.0, 0.0]
+    uav:
+      # Section 3.2 separation and rendezvous on the W2 -> W3 leg (s in [1000, 3163] m);
+      # the paper gives no numbers: L_w = 1500 m, detour 1831 m, u_al = 4.88 m/s (eq 15)
+      w_start_s_m: 1300.0
+      w_end_s_m: 2800.0
+      l_a_m: 200.0
+      w_set_m: 1000.0
+      r_turn_m: 40.0
+      z_set_m: 30.0
+      climb_rate_mps: 1.0
+      side: left
+      offset_m: [0.0, 0.0]
+      rendezvous_radius_m: 10.0
 
 usv_controller:
   ros__parameters:

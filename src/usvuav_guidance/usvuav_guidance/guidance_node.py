@@ -20,6 +20,9 @@ from usvuav_msgs_py import qos, topics
 from usvuav_msgs_py.ros_params import declare_validated
 from usvuav_msgs_py.runtime import main_for
 
+from usvuav_msgs_py.sync import StampSync
+
+from .lva import LogicVirtualAircraft, LvaParams
 from .lvs import LogicVirtualShip, ProfileVirtualShip, WaypointPath, YawRateProfile
 
 
@@ -39,11 +42,22 @@ class GuidanceNode(Node):
         p = self.cfg = declare_validated(self, "guidance")
         self.dt_ns = int(round(p["control_period_s"] * cv.NS_PER_S))
         self.lvs = make_ship_reference(p)
+        self.lva = None
         self.k = 0
         self.pub_pose = self.create_publisher(PoseStamped, topics.USV_REF_POSE, qos.LOOP)
         self.pub_twist = self.create_publisher(TwistStamped, topics.USV_REF_TWIST, qos.LOOP)
         self.pub_status = self.create_publisher(DiagnosticArray, topics.GUIDANCE_STATUS, qos.LOOP)
         self.create_subscription(Clock, topics.CLOCK, self.on_clock, qos.LOOP)
+        if p["uav_enabled"]:
+            # the altitude reference climbs from sea level (the paper's UAV starts at z = 0)
+            self.lva = LogicVirtualAircraft(
+                self.lvs, LvaParams.from_config({k[4:]: v for k, v in p.items() if k.startswith("uav.")}), z0=0.0)
+            self.phase = self.lva.phase
+            self.pub_uav_pose = self.create_publisher(PoseStamped, topics.UAV_REF_POSE, qos.LOOP)
+            self.pub_uav_twist = self.create_publisher(TwistStamped, topics.UAV_REF_TWIST, qos.LOOP)
+            # the rendezvous needs the UAV's position: join the clock with the UAV pose of that step
+            self.sync = StampSync(("clock", "uav_pose"))
+            self.create_subscription(PoseStamped, topics.UAV_POSE, self.on_uav_pose, qos.LOOP)
         self._publish(0)
 
     def _publish(self, k: int) -> None:
@@ -51,16 +65,48 @@ class GuidanceNode(Node):
         s = self.lvs.state()
         self.pub_pose.publish(cv.planar_pose(t, s.x, s.y, s.psi, topics.MAP_FRAME))
         self.pub_twist.publish(cv.planar_twist(t, s.u, 0.0, s.r, topics.LVS_FRAME))
-        self.pub_status.publish(cv.diagnostic_array(t, "guidance", {
-            "progress": round(self.lvs.progress, 6), "finished": self.lvs.finished,
-            "lvs_distance_m": round(self.lvs.distance, 3)}))
+        status = {"progress": round(self.lvs.progress, 6), "finished": self.lvs.finished,
+                  "lvs_distance_m": round(self.lvs.distance, 3)}
+        if self.lva is not None:
+            a = self.lva.state()
+            c, sn = math.cos(a.psi), math.sin(a.psi)
+            self.pub_uav_pose.publish(cv.uav_pose(t, a.x, a.y, a.z, 0.0, 0.0, a.psi, topics.MAP_FRAME))
+            # reference velocity in the LVA frame (x along psi_al), yaw rate r_al
+            tw = cv.planar_twist(t, c * a.vx + sn * a.vy, -sn * a.vx + c * a.vy, a.r, topics.LVA_FRAME)
+            tw.twist.linear.z = float(a.vz)
+            self.pub_uav_twist.publish(tw)
+            status["phase"] = a.phase
+        self.pub_status.publish(cv.diagnostic_array(t, "guidance", status))
 
     def on_clock(self, msg: Clock) -> None:
-        k = cv.stamp_to_ns(msg.clock) // self.dt_ns
+        t = cv.stamp_to_ns(msg.clock)
+        if self.lva is None:
+            self._advance(t, None)
+        else:
+            done = self.sync.put("clock", t, None)
+            if done is not None:
+                self._advance(*done)
+
+    def on_uav_pose(self, msg: PoseStamped) -> None:
+        x, y = msg.pose.position.x, msg.pose.position.y
+        if not cv.is_finite_msg(x, y):
+            return
+        done = self.sync.put("uav_pose", cv.stamp_to_ns(msg.header.stamp), (x, y))
+        if done is not None:
+            self._advance(*done)
+
+    def _advance(self, t: int, joined) -> None:
+        k = t // self.dt_ns
         if k != self.k:
             return  # not the step we are at (a duplicate or an out-of-order clock)
+        dt = self.dt_ns / cv.NS_PER_S
         if not self.lvs.finished:
-            self.lvs.step(self.dt_ns / cv.NS_PER_S)
+            self.lvs.step(dt)
+            if self.lva is not None:
+                self.lva.step(dt, (k + 1) * dt, joined["uav_pose"])
+                if self.lva.phase != self.phase:
+                    self.phase = self.lva.phase
+                    self.get_logger().info(f"t = {(k + 1) * dt:.1f} s: UAV phase -> {self.phase}")
         self.k = k + 1
         self._publish(self.k)
 

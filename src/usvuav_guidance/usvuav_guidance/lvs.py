@@ -142,9 +142,10 @@ class LogicVirtualShip:
             self.r = self._yaw_rate()
             self.x, self.y, self.psi = _advance_unicycle(self.x, self.y, self.psi, self.speed, self.r, h)
             self.distance += self.speed * h
-        self.s, self.segment = self.path.project((self.x, self.y), self.segment)
-        if self.segment == self.path.n_segments - 1 and self.s >= self.path.total_length:
-            self.finished = True
+            self.s, self.segment = self.path.project((self.x, self.y), self.segment)
+            if self.segment == self.path.n_segments - 1 and self.s >= self.path.total_length:
+                self.finished = True  # at the last waypoint: stop here, do not steer back to it
+                break
         self.r = self._yaw_rate() if not self.finished else 0.0
         return self.state()
 

@@ -72,6 +72,7 @@ def A(desc, min_len=1, lo=-INF, hi=INF):
 SHARED = {
     "control_period_s": Spec("float", "control (sample) period dt [s]", 0.0, 10.0, open_lo=True),
     "seed": I("seed of the run's one random generator", 0, 2**31 - 1),
+    "uav_enabled": Spec("bool", "the UAV takes part (Section 5.1 mission)"),
 }
 
 
@@ -117,6 +118,20 @@ SCHEMA = {
         "usv.d_v2_ratio": NONNEG("d_v2 / d_v1"), "usv.d_v3_ratio": NONNEG("d_v3 / d_v1"),
         "usv.d_r2_ratio": NONNEG("d_r2 / d_r1"), "usv.d_r3_ratio": NONNEG("d_r3 / d_r1"),
         "usv.completion_radius_m": POS("the path counts as completed when the ship ends this close to the last point [m]"),
+        "uav.initial_state": A("UAV initial state [x m, y m, z m, phi deg, theta deg, psi deg]", 6),
+        "uav.m": POS("UAV mass m [kg]"),
+        "uav.g": POS("gravitational acceleration g [m/s^2]"),
+        "uav.I_xx": POS("roll inertia I_xx [kg m^2]"),
+        "uav.I_yy": POS("pitch inertia I_yy [kg m^2]"),
+        "uav.I_zz": POS("yaw inertia I_zz [kg m^2]"),
+        "uav.k_dx": NONNEG("translational drag k_dx [N s/m]"),
+        "uav.k_dy": NONNEG("translational drag k_dy [N s/m]"),
+        "uav.k_dz": NONNEG("translational drag k_dz [N s/m]"),
+        "uav.k_ax": NONNEG("rotational drag k_ax [N m s^2]"),
+        "uav.k_ay": NONNEG("rotational drag k_ay [N m s^2]"),
+        "uav.k_az": NONNEG("rotational drag k_az [N m s^2]"),
+        "uav.d": POS("arm length d in the roll/pitch torque terms [m]"),
+        "uav.ir_omega_r": NONNEG("rotor gyro term I_r omega_r [kg m^2/s]"),
     },
     "guidance": {
         **SHARED,
@@ -130,6 +145,16 @@ SCHEMA = {
         "usv.profile_r0": A("yaw rate r0 of each segment [rad/s]", 1),
         "usv.profile_tau": A("growth time constant of each segment, 0 = constant [s]", 1, 0.0),
         "usv.profile_start": A("LVS start [x m, y m, psi deg] for the profile", 3),
+        "uav.w_start_s_m": NONNEG("W_start: arc length along the ship path where the UAV separates [m]"),
+        "uav.w_end_s_m": NONNEG("W_end: arc length along the ship path where the UAV is back [m]"),
+        "uav.l_a_m": POS("L_a: distance of the target area from the ship path [m]"),
+        "uav.w_set_m": POS("W_set: length of the target area [m]"),
+        "uav.r_turn_m": POS("r_turn: radius of the detour's corners [m]"),
+        "uav.z_set_m": POS("z_set: flight altitude, eq (14) [m]"),
+        "uav.climb_rate_mps": POS("z_dot_set: climb rate of the altitude reference [m/s]"),
+        "uav.side": S("side of the ship path the target area lies on", ("left", "right")),
+        "uav.offset_m": A("[along-track, cross-track] offset of the UAV reference from the LVS [m]", 2),
+        "uav.rendezvous_radius_m": POS("rendezvous ends when the UAV is this close to its accompany reference [m]"),
     },
     "usv_controller": {
         **SHARED,
@@ -251,8 +276,23 @@ def cross_checks(node: str, p: dict, source: str = "") -> None:
                 fail(f"gamma0_{ch} must lie in [gamma_min_{ch}, gamma_max_{ch}]")
             if p[f"lambda0_{ch}"] > p[f"lambda_max_{ch}"]:
                 fail(f"lambda0_{ch} must not exceed lambda_max_{ch}")
+    if node == "guidance" and p["uav_enabled"]:
+        if p["usv.mode"] != "waypoints":
+            fail("uav_enabled needs usv.mode = waypoints (the separation lies on a waypoint leg)")
+        from usvuav_guidance.lva import LvaParams
+        from usvuav_guidance.lvs import WaypointPath
+
+        try:
+            LvaParams.from_config(_prefixed(p, "uav.")).validate(
+                WaypointPath(p["usv.waypoints_x"], p["usv.waypoints_y"]))
+        except ValueError as e:
+            fail(f"uav: {e}")
     if node == "plant" and p["internal_step_s"] > p["control_period_s"]:
         fail("internal_step_s must not exceed control_period_s")
+
+
+def _prefixed(p: dict, prefix: str) -> dict:
+    return {k[len(prefix):]: v for k, v in p.items() if k.startswith(prefix)}
 
 
 # ---------------------------------------------------------------- files

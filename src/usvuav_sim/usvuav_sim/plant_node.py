@@ -26,6 +26,7 @@ from usvuav_msgs_py.ros_params import declare_validated
 from usvuav_msgs_py.runtime import main_for
 from usvuav_msgs_py.sync import StampSync
 
+from .quadrotor_model import Quadrotor, QuadrotorParams
 from .ship_model import Ship, ShipParams
 
 
@@ -42,9 +43,15 @@ class PlantNode(Node):
         s0 = p["usv.initial_state"]
         x0 = [s0[0], s0[1], math.radians(s0[2]), s0[3], s0[4], math.radians(s0[5])]
         self.ship = Ship(ShipParams.from_config(_prefixed(p, "usv.")), x0, p["internal_step_s"])
+        self.uav = None
+        if p["uav_enabled"]:
+            a0 = p["uav.initial_state"]
+            qx0 = [a0[0], a0[1], a0[2], *(math.radians(v) for v in a0[3:6]), 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+            self.uav = Quadrotor(QuadrotorParams.from_config(_prefixed(p, "uav.")), qx0, p["internal_step_s"])
         self.k = 0
-        self.cmd_usv = (0.0, 0.0)  # zero-order hold of the last delivered command
-        self.sync = StampSync(("cmd", "status"))
+        self.cmd_usv = (0.0, 0.0)  # zero-order hold of the last delivered commands
+        self.cmd_uav = (0.0, 0.0, 0.0, 0.0)
+        self.sync = StampSync(("cmd", "status") + (("uav_cmd",) if self.uav else ()))
         self.lost_commands = 0
         self.rejected_messages = 0
         self.finished = False
@@ -60,6 +67,10 @@ class PlantNode(Node):
         self.pub_twist = self.create_publisher(TwistStamped, topics.USV_TWIST, qos.LOOP)
         self.pub_diag = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, qos.LOOP)
         self.create_subscription(WrenchStamped, topics.USV_CMD, self.on_cmd, qos.LOOP)
+        if self.uav is not None:
+            self.pub_uav_pose = self.create_publisher(PoseStamped, topics.UAV_POSE, qos.LOOP)
+            self.pub_uav_twist = self.create_publisher(TwistStamped, topics.UAV_TWIST, qos.LOOP)
+            self.create_subscription(WrenchStamped, topics.UAV_CMD, self.on_uav_cmd, qos.LOOP)
         self.create_subscription(DiagnosticArray, topics.GUIDANCE_STATUS, self.on_status, qos.LOOP)
 
     # ------------------------------------------------------------ protocol
@@ -78,6 +89,17 @@ class PlantNode(Node):
             return
         self._joined(self.sync.put("cmd", t, tau))
 
+    def on_uav_cmd(self, msg: WrenchStamped) -> None:
+        t = cv.stamp_to_ns(msg.header.stamp)
+        if t != self.t_ns or not self.started:
+            return
+        cmd = cv.unpack_uav_wrench(msg)
+        if not cv.is_finite_msg(*cmd):
+            self.rejected_messages += 1
+            self.get_logger().warn("non-finite UAV command rejected", throttle_duration_sec=1.0)
+            return
+        self._joined(self.sync.put("uav_cmd", t, cmd))
+
     def on_status(self, msg: DiagnosticArray) -> None:
         self._joined(self.sync.put("status", cv.stamp_to_ns(msg.header.stamp), cv.diagnostic_values(msg)))
 
@@ -85,6 +107,8 @@ class PlantNode(Node):
         if done is None or done[0] != self.t_ns:
             return
         self.cmd_usv = done[1]["cmd"]
+        if self.uav is not None:
+            self.cmd_uav = done[1]["uav_cmd"]
         self._advance(done[1]["status"].get("finished") == "True")
 
     def _publish_state(self) -> None:
@@ -93,6 +117,10 @@ class PlantNode(Node):
         self.pub_clock.publish(cv.clock_msg(t))
         self.pub_pose.publish(cv.planar_pose(t, x[0], x[1], x[2], topics.MAP_FRAME))
         self.pub_twist.publish(cv.planar_twist(t, x[3], x[4], x[5], topics.USV_FRAME))
+        if self.uav is not None:
+            q = self.uav.x
+            self.pub_uav_pose.publish(cv.uav_pose(t, q[0], q[1], q[2], q[3], q[4], q[5], topics.MAP_FRAME))
+            self.pub_uav_twist.publish(cv.uav_twist(t, q, topics.UAV_FRAME))
         self._t_published = time.monotonic()
 
     def _advance(self, finished: bool) -> None:
@@ -105,8 +133,10 @@ class PlantNode(Node):
             self.done = True
             return
         self.ship.step(self.cmd_usv[0], self.cmd_usv[1], self.dt)
-        if not np.all(np.isfinite(self.ship.x)):
-            self.get_logger().error(f"ship state became non-finite at t = {self.t_ns / 1e9:.1f} s")
+        if self.uav is not None:
+            self.uav.step(*self.cmd_uav, self.dt)
+        if not (np.all(np.isfinite(self.ship.x)) and (self.uav is None or np.all(np.isfinite(self.uav.x)))):
+            self.get_logger().error(f"vehicle state became non-finite at t = {self.t_ns / 1e9:.1f} s")
             self.exit_code = 3
             self.done = True
             return

@@ -1,0 +1,486 @@
+"""Logic virtual aircraft (LVA) of Section 3.2: separation, survey and rendezvous.
+
+The LVA is the UAV's reference (eq 14). While the UAV accompanies the ship it
+is the LVS of Section 3.1 plus a fixed offset, at the altitude z_set. When the
+LVS passes W_start the LVA leaves the ship's path: it flies out L_a to one
+side, along a line parallel to the leg (the target area of length W_set is
+the middle of it) and back to the path at W_end, with four rounded corners of
+radius r_turn (Figure 3). Its speed is fixed by eq (15) so that it covers the
+2 L_a + L_w + (2 pi - 8) r_turn of the detour while the LVS covers the
+L_w = W_end - W_start of the leg: both reach W_end together. After W_end the
+reference is the LVS again, and the rendezvous is over once the real UAV is
+back within a radius of it.
+
+Pure numpy/math: no rclpy here.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+
+import numpy as np
+
+from .lvs import LogicVirtualShip, WaypointPath, desired_heading
+
+# phase names, in the order they occur
+ACCOMPANY = "accompany"
+SEPARATE = "separate"
+SURVEY = "survey"
+RETURN = "return"
+RENDEZVOUS = "rendezvous"
+ACCOMPANY_AGAIN = "accompany_again"  # key of the second accompany in phase_times; the phase reads "accompany"
+PHASES = (ACCOMPANY, SEPARATE, SURVEY, RETURN, RENDEZVOUS)
+_DETOUR = (SEPARATE, SURVEY, RETURN)
+
+_SIGMA_TOL = 1e-6  # [m] arc length within which the end of the detour counts as reached
+_SIDES = {"left": 1.0, "right": -1.0}
+
+
+@dataclass(frozen=True)
+class LvaParams:
+    """Separation geometry, altitude and rendezvous settings of Section 3.2.
+
+    Defaults: the Section 5.1 mission (W1 (0, 2000), W2 (1000, 2000),
+    W3 (2200, 200), W4 (2200, 80)), separating on the W2 -> W3 leg, which
+    spans s in [1000, 3163.3] m. The paper gives no numbers for these.
+
+    Attributes
+    ----------
+    w_start_s_m, w_end_s_m : arc lengths along the ship's waypoint path of W_start
+        (separation begins) and W_end (the UAV is back on the path) [m]; both on one
+        straight leg, at least r_turn_m inside its ends. L_w = w_end_s_m - w_start_s_m.
+    l_a_m : L_a, distance of the target area from the ship's path [m], > 0
+    w_set_m : W_set, length of the target area [m], in (0, L_w - 4 r_turn]
+        (the straight part of the parallel leg)
+    r_turn_m : radius of the four corners of the detour [m], in (0, min(L_a/2, L_w/4)]
+    z_set_m : z_set, the flight altitude [m], > 0 (z up)
+    climb_rate_mps : z_dot_set of eq (14): rate at which the altitude reference
+        moves from the start altitude to z_set [m/s], > 0
+    side : "left" or "right" of the ship's direction of travel
+    offset_m : [along-track, cross-track (left > 0)] offset of the accompany
+        reference from the LVS, in the LVS frame [m]
+    rendezvous_radius_m : the rendezvous ends when the UAV is within this
+        horizontal distance of its accompany reference [m], > 0
+    """
+
+    w_start_s_m: float = 1300.0
+    w_end_s_m: float = 2800.0
+    l_a_m: float = 200.0
+    w_set_m: float = 1000.0
+    r_turn_m: float = 40.0
+    z_set_m: float = 30.0
+    climb_rate_mps: float = 1.0
+    side: str = "left"
+    offset_m: tuple = (0.0, 0.0)
+    rendezvous_radius_m: float = 10.0
+
+    @staticmethod
+    def from_config(cfg: dict) -> "LvaParams":
+        """Build from a dict of the field names (all required; unknown keys are errors)."""
+        names = [f.name for f in fields(LvaParams)]
+        unknown = set(cfg) - set(names)
+        if unknown:
+            raise KeyError(f"unknown LvaParams keys: {sorted(unknown)}")
+        missing = [n for n in names if n not in cfg]
+        if missing:
+            raise KeyError(f"missing LvaParams keys: {missing}")
+        vals = {n: float(cfg[n]) for n in names if n not in ("side", "offset_m")}
+        offset = tuple(float(v) for v in cfg["offset_m"])
+        return LvaParams(**vals, side=str(cfg["side"]), offset_m=offset)
+
+    @property
+    def l_w(self) -> float:
+        """L_w of eq (15): the ship's distance from W_start to W_end [m]."""
+        return self.w_end_s_m - self.w_start_s_m
+
+    @property
+    def side_sign(self) -> float:
+        """+1 for a detour to the left of the direction of travel, -1 to the right."""
+        return _SIDES[self.side]
+
+    @property
+    def excursion_m(self) -> float:
+        """Distance the UAV flies out from its accompany line: L_a less the cross-track
+        offset toward the detour side, so the target area stays L_a from the ship's path [m]."""
+        return self.l_a_m - self.side_sign * self.offset_m[1]
+
+    def validate(self, path: WaypointPath | None = None) -> "LvaParams":
+        """Raise ValueError naming the parameter and its allowed range; return self.
+
+        With ``path``, also check that W_start and W_end lie on one straight leg,
+        at least r_turn_m inside it (where the LVS's arc length s is exact).
+        """
+        if self.side not in _SIDES:
+            raise ValueError(f"side must be 'left' or 'right', got {self.side!r}")
+        if len(self.offset_m) != 2 or not all(math.isfinite(v) for v in self.offset_m):
+            raise ValueError(f"offset_m must be two finite numbers [along, cross] in m, got {self.offset_m!r}")
+        for name in ("w_start_s_m", "w_end_s_m", "l_a_m", "w_set_m", "r_turn_m", "z_set_m",
+                     "climb_rate_mps", "rendezvous_radius_m"):
+            if not math.isfinite(getattr(self, name)):
+                raise ValueError(f"{name} must be finite, got {getattr(self, name)}")
+        if self.w_start_s_m < 0.0:
+            raise ValueError(f"w_start_s_m must be >= 0 m, got {self.w_start_s_m}")
+        if self.w_end_s_m <= self.w_start_s_m:
+            raise ValueError(f"w_start_s_m ({self.w_start_s_m} m) must come before w_end_s_m "
+                             f"({self.w_end_s_m} m): need w_start_s_m < w_end_s_m")
+        if self.l_a_m <= 0.0:
+            raise ValueError(f"l_a_m (L_a) must be > 0 m, got {self.l_a_m}")
+        if self.z_set_m <= 0.0:
+            raise ValueError(f"z_set_m must be > 0 m, got {self.z_set_m}")
+        if self.climb_rate_mps <= 0.0:
+            raise ValueError(f"climb_rate_mps must be > 0 m/s, got {self.climb_rate_mps}")
+        if self.rendezvous_radius_m <= 0.0:
+            raise ValueError(f"rendezvous_radius_m must be > 0 m, got {self.rendezvous_radius_m}")
+        e, lw, r = self.excursion_m, self.l_w, self.r_turn_m
+        if e <= 0.0:
+            raise ValueError(f"offset_m cross-track ({self.offset_m[1]} m) puts the accompany line beyond "
+                             f"the target area: need side-ward offset < l_a_m = {self.l_a_m} m")
+        r_max = min(e / 2.0, lw / 4.0)  # a quarter arc out and one back on each side
+        if not 0.0 < r <= r_max:
+            raise ValueError(f"r_turn_m must be in (0, {r_max:g}] m = (0, min(L_a/2 = {e / 2:g}, "
+                             f"L_w/4 = {lw / 4:g})] (L_a less any side-ward offset), got {r}")
+        if not 0.0 < self.w_set_m <= lw - 4.0 * r:
+            raise ValueError(f"w_set_m (W_set) must be in (0, L_w - 4 r_turn = {lw - 4 * r:g}] m "
+                             f"(the straight of the parallel leg), got {self.w_set_m}")
+        if path is not None:
+            self._validate_on(path)
+        return self
+
+    def _validate_on(self, path: WaypointPath) -> None:
+        cum, r = path.cumulative, self.r_turn_m
+        i = int(np.searchsorted(cum, self.w_start_s_m, side="right") - 1)
+        i = min(max(i, 0), path.n_segments - 1)
+        lo, hi = cum[i] + r, cum[i + 1] - r
+        if not (lo <= self.w_start_s_m and self.w_end_s_m <= hi):
+            raise ValueError(
+                f"w_start_s_m ({self.w_start_s_m} m) and w_end_s_m ({self.w_end_s_m} m) must lie on one "
+                f"straight leg, r_turn_m inside it: w_start_s_m is on leg {i} (s in [{cum[i]:g}, "
+                f"{cum[i + 1]:g}] m), so both must be in [{lo:g}, {hi:g}] m")
+
+    def leg_index(self, path: WaypointPath) -> int:
+        """Index of the leg that holds W_start and W_end."""
+        i = int(np.searchsorted(path.cumulative, self.w_start_s_m, side="right") - 1)
+        return min(max(i, 0), path.n_segments - 1)
+
+
+def separation_length_closed_form(l_a: float, l_w: float, r_turn: float) -> float:
+    """2 L_a + L_w + (2 pi - 8) r_turn [m], the detour length of eq (15)."""
+    return 2.0 * l_a + l_w + (2.0 * math.pi - 8.0) * r_turn
+
+
+def separation_speed_closed_form(l_a: float, l_w: float, r_turn: float, u_sl: float) -> float:
+    """u_al of eq (15): the detour length over the ship's time L_w / u_sl [m/s]."""
+    return separation_length_closed_form(l_a, l_w, r_turn) / (l_w / u_sl)
+
+
+@dataclass(frozen=True)
+class _Primitive:
+    """A constant-curvature piece (straight when kappa = 0) from p0 with heading psi0."""
+
+    sigma0: float  # arc length at its start [m]
+    length: float  # [m]
+    p0: tuple  # start point [m]
+    psi0: float  # start heading [rad]
+    kappa: float  # signed curvature [1/m], > 0 turning left
+
+    def point(self, l: float) -> np.ndarray:
+        x0, y0 = self.p0
+        if self.kappa == 0.0:
+            return np.array([x0 + l * math.cos(self.psi0), y0 + l * math.sin(self.psi0)])
+        psi1 = self.psi0 + self.kappa * l
+        return np.array([x0 + (math.sin(psi1) - math.sin(self.psi0)) / self.kappa,
+                         y0 - (math.cos(psi1) - math.cos(self.psi0)) / self.kappa])
+
+
+class SeparationPath:
+    """The detour of Figure 3 as straight and quarter-arc primitives, by arc length sigma.
+
+    Out-turn, out-leg (excursion - 2 r), in-turn, parallel leg (L_w - 4 r),
+    in-turn, back-leg (excursion - 2 r), out-turn: length
+    2 e + L_w + (2 pi - 8) r, eq (15) with e = L_a for a zero cross-track offset.
+
+    Parameters
+    ----------
+    start : (2,) start point [m] (on the accompany line at W_start)
+    heading : direction of the leg [rad]
+    l_w : along-track length L_w [m]
+    excursion : cross-track distance e flown out [m]
+    r_turn : corner radius [m]
+    side_sign : +1 for a detour to the left, -1 to the right
+    w_set : length of the target area, centred on the parallel leg [m]
+    """
+
+    def __init__(self, start, heading: float, l_w: float, excursion: float, r_turn: float,
+                 side_sign: float, w_set: float):
+        k = side_sign / r_turn
+        quarter = 0.5 * math.pi * r_turn
+        spec = [(quarter, k), (excursion - 2 * r_turn, 0.0), (quarter, -k), (l_w - 4 * r_turn, 0.0),
+                (quarter, -k), (excursion - 2 * r_turn, 0.0), (quarter, k)]
+        prims, p, psi, sigma = [], np.asarray(start, float), float(heading), 0.0
+        for length, kappa in spec:
+            prim = _Primitive(sigma, length, (float(p[0]), float(p[1])), psi, kappa)
+            prims.append(prim)
+            p, psi, sigma = prim.point(length), psi + kappa * length, sigma + length
+        self.primitives = tuple(prims)
+        self.length = sigma
+        self.start = np.asarray(start, float)
+        self.heading = float(heading)
+        self.end = p
+        par = prims[3]  # the straight of the parallel leg: the target area is its middle W_set
+        self.survey_start = par.sigma0 + 0.5 * (par.length - w_set)
+        self.survey_end = self.survey_start + w_set
+        self._starts = np.array([q.sigma0 for q in prims])
+
+    def _locate(self, sigma: float) -> tuple[_Primitive, float]:
+        sigma = min(max(sigma, 0.0), self.length)
+        i = int(np.searchsorted(self._starts, sigma, side="right") - 1)
+        prim = self.primitives[min(max(i, 0), len(self.primitives) - 1)]
+        return prim, sigma - prim.sigma0
+
+    def point_at(self, sigma: float) -> np.ndarray:
+        """(2,) point at arc length sigma [m] (clamped to [0, length])."""
+        prim, l = self._locate(sigma)
+        return prim.point(l)
+
+    def heading_at(self, sigma: float) -> float:
+        """Tangent heading psi_al at sigma [rad] (unwrapped from the leg heading)."""
+        prim, l = self._locate(sigma)
+        return prim.psi0 + prim.kappa * l
+
+    def curvature_at(self, sigma: float) -> float:
+        """Signed curvature at sigma [1/m] (> 0 turning left)."""
+        return self._locate(sigma)[0].kappa
+
+
+@dataclass(frozen=True)
+class LvaState:
+    """LVA reference: x_al, y_al, z_al [m], psi_al [rad], u_al [m/s] (speed along its path),
+    r_al [rad/s], earth-frame velocity x_dot_al, y_dot_al, z_dot_al [m/s], and the phase."""
+
+    x: float
+    y: float
+    z: float
+    psi: float
+    u: float
+    r: float
+    vx: float
+    vy: float
+    vz: float
+    phase: str
+
+
+@dataclass(frozen=True)
+class LvaEvent:
+    """Something that happened at sim time t [s], with the reference position then [m]."""
+
+    name: str
+    t: float
+    x: float
+    y: float
+
+
+def psi_ad(x_al: float, y_al: float, x_a: float, y_a: float) -> float:
+    """psi_ad of eq (15): line-of-sight angle from the UAV (x_a, y_a) to the LVA [rad] (atan2)."""
+    return desired_heading(x_al, y_al, x_a, y_a)
+
+
+class LogicVirtualAircraft:
+    """LVA of Section 3.2 (eq 14-15), computed each step from a LogicVirtualShip.
+
+    Stepping contract: the LVA never steps the LVS. Each control period the
+    caller steps the LVS once (``lvs.step(dt)``) and then calls
+    ``lva.step(dt, t, uav_xy)`` with the same dt, t being the sim time the new
+    states refer to (the end of the step). The LVA checks this: if the LVS
+    moved by other than ``lvs.speed * dt`` since the last ``lva.step`` (not
+    stepped, or stepped twice), ``step`` raises RuntimeError. One LVS so
+    drives both the ship's and the UAV's guidance.
+
+    Phases: "accompany" (reference = LVS + offset), "separate" (from the
+    LVS's arc length s reaching W_start, on the detour), "survey" (in the
+    target area), "return" (on the detour after it), "rendezvous" (from s
+    reaching W_end: reference = LVS + offset again, until the UAV position
+    passed to ``step`` is within rendezvous_radius_m of it; without a UAV
+    position it stays in "rendezvous"), then "accompany" again (recorded as
+    "accompany_again" in ``phase_times``).
+
+    On the detour the arc length sigma advances by u_al dt per step with the
+    eq (15) speed; it starts from the LVS's overshoot past W_start converted
+    to the LVA's speed, so the two are in step. If sigma reaches the end of
+    the detour before the LVS reaches W_end, the reference holds there. Any
+    gap between the accompany reference and the detour's start at W_start
+    (the LVS a little off the leg) fades out over the out-turn and out-leg.
+
+    Parameters
+    ----------
+    lvs : the ship's LogicVirtualShip on its WaypointPath (not yet past W_start)
+    params : LvaParams (validated against ``lvs.path`` here)
+    z0 : start altitude of the altitude reference [m], e.g. the UAV's z_a(0)
+    """
+
+    def __init__(self, lvs: LogicVirtualShip, params: LvaParams, z0: float = 0.0):
+        params.validate(lvs.path)
+        if not lvs.speed > 0.0:
+            raise ValueError(f"the LVS speed u_sl must be > 0 m/s for eq (15), got {lvs.speed}")
+        if lvs.s >= params.w_start_s_m:
+            raise ValueError(f"the LVS (s = {lvs.s:g} m) is already past w_start_s_m = {params.w_start_s_m:g} m")
+        self.lvs = lvs
+        self.params = params
+        path = lvs.path
+        self.leg = params.leg_index(path)
+        self.leg_heading = path.leg_heading(self.leg)
+        d = path.directions[self.leg]
+        n = np.array([-d[1], d[0]])  # left normal of the leg
+        a, c = params.offset_m
+        start = path.point_at(params.w_start_s_m) + a * d + c * n
+        self.detour = SeparationPath(start, self.leg_heading, params.l_w, params.excursion_m,
+                                     params.r_turn_m, params.side_sign, params.w_set_m)
+        self.u_al_sep = self.detour.length / (params.l_w / lvs.speed)  # eq (15)
+        self.sigma = 0.0  # arc length flown on the detour [m]
+        self.z = float(z0)
+        self.phase = ACCOMPANY
+        self.phase_times = {ACCOMPANY: 0.0}
+        self.events: list[LvaEvent] = []
+        self.completed = False  # rendezvous over, accompanying again
+        self._last_distance = lvs.distance
+        self._last_finished = lvs.finished
+        self._vz = 0.0  # z_dot_al over the last step [m/s]
+        self._fade = np.zeros(2)  # see _start_fade [m]
+        self._fade_length = self.detour.primitives[2].sigma0  # out-turn + out-leg [m]
+        self._state = self._compute()
+        if abs(self.z - params.z_set_m) <= 1e-12:
+            self.events.append(LvaEvent("altitude_reached", 0.0, self._state.x, self._state.y))
+
+    # --- geometry ------------------------------------------------------------
+
+    def separation_length(self) -> float:
+        """Length of the detour [m]: 2 L_a + L_w + (2 pi - 8) r_turn (eq 15, L_a from the accompany line)."""
+        return self.detour.length
+
+    def separation_speed(self) -> float:
+        """u_al during separation [m/s], eq (15)."""
+        return self.u_al_sep
+
+    def event_time(self, name: str) -> float | None:
+        """Sim time of the first event called ``name`` [s], or None."""
+        return next((e.t for e in self.events if e.name == name), None)
+
+    # --- stepping ------------------------------------------------------------
+
+    def state(self) -> LvaState:
+        """The current reference, without stepping."""
+        return self._state
+
+    def step(self, dt: float, t: float, uav_xy=None) -> LvaState:
+        """Update the LVA after the LVS has been stepped by dt [s]; t is the new sim time [s].
+
+        ``uav_xy``: the UAV's actual horizontal position [m], used only to end the rendezvous.
+        """
+        self._check_lvs_stepped(dt)
+        p, s = self.params, self.lvs.s
+        was_rendezvous = self.phase == RENDEZVOUS  # the rendezvous lasts at least one step
+        if self.phase == ACCOMPANY and not self.completed and s >= p.w_start_s_m:
+            # the LVS passed W_start during this step: start at the matching arc length
+            self.sigma = min((s - p.w_start_s_m) * self.u_al_sep / self.lvs.speed, self.detour.length)
+            self._start_fade()
+            self._enter(SEPARATE, t, "w_start")
+        elif self.phase in _DETOUR:
+            self.sigma = min(self.sigma + self.u_al_sep * dt, self.detour.length)  # eq (14), u_al of eq (15)
+        if self.phase in _DETOUR:
+            if self.phase == SEPARATE and self.sigma >= self.detour.survey_start:
+                self._enter(SURVEY, t, "target_area_entered")
+            if self.phase == SURVEY and self.sigma >= self.detour.survey_end:
+                self._enter(RETURN, t, "target_area_left")
+            if self.sigma >= self.detour.length - _SIGMA_TOL and self.event_time("detour_end") is None:
+                self._event("detour_end", t, self.detour.end)
+            if s >= p.w_end_s_m:
+                self._enter(RENDEZVOUS, t, "w_end")
+        self._climb(dt, t)
+        state = self._compute()
+        if was_rendezvous and uav_xy is not None:
+            if math.hypot(uav_xy[0] - state.x, uav_xy[1] - state.y) <= p.rendezvous_radius_m:
+                self.phase, self.completed = ACCOMPANY, True
+                self.phase_times[ACCOMPANY_AGAIN] = float(t)
+                self._event("rendezvous_complete", t, (state.x, state.y))
+                state = LvaState(state.x, state.y, state.z, state.psi, state.u, state.r,
+                                 state.vx, state.vy, state.vz, ACCOMPANY)
+        self._state = state
+        return state
+
+    def _start_fade(self) -> None:
+        """Offset that joins the detour to where the accompany reference is now.
+
+        The L1 LVS may still be a metre or so off the leg at W_start (it converges
+        after a corner); rather than a step in the UAV's reference, that gap fades
+        out linearly over the out-turn and out-leg.
+        """
+        gap = np.array(self._accompany(self.lvs.state())[:2]) - self.detour.point_at(self.sigma)
+        left = 1.0 - self.sigma / self._fade_length
+        self._fade = gap / left if left > 0.0 else np.zeros(2)
+
+    def _fade_at(self, sigma: float) -> np.ndarray:
+        return self._fade * max(0.0, 1.0 - sigma / self._fade_length)
+
+    def _check_lvs_stepped(self, dt: float) -> None:
+        moved = self.lvs.distance - self._last_distance
+        expected = 0.0 if self._last_finished else self.lvs.speed * dt
+        if abs(moved - expected) > 1e-6 * max(1.0, expected):
+            raise RuntimeError(f"the LVS moved {moved:.6g} m since the last LVA step, expected {expected:.6g} m: "
+                               "step the LVS exactly once, with the same dt, before LogicVirtualAircraft.step")
+        self._last_distance = self.lvs.distance
+        self._last_finished = self.lvs.finished
+
+    def _enter(self, phase: str, t: float, event: str) -> None:
+        self.phase = phase
+        self.phase_times.setdefault(phase, float(t))
+        if phase in _DETOUR:
+            pos = self.detour.point_at(self.sigma) + self._fade_at(self.sigma)
+        else:
+            pos = self._accompany(self.lvs.state())[:2]
+        self._event(event, t, pos)
+
+    def _event(self, name: str, t: float, pos) -> None:
+        self.events.append(LvaEvent(name, float(t), float(pos[0]), float(pos[1])))
+
+    def _climb(self, dt: float, t: float) -> None:
+        """z_dot_al = z_dot_set (eq 14) until z_set is reached, then hold."""
+        gap = self.params.z_set_m - self.z
+        if gap == 0.0:
+            self._vz = 0.0
+            return
+        dz = math.copysign(min(abs(gap), self.params.climb_rate_mps * dt), gap)
+        self.z += dz
+        self._vz = dz / dt if dt > 0 else 0.0
+        if self.z == self.params.z_set_m or abs(self.params.z_set_m - self.z) <= 1e-12:
+            self.z = self.params.z_set_m
+            pos = (self._state.x, self._state.y)
+            self.events.append(LvaEvent("altitude_reached", float(t), float(pos[0]), float(pos[1])))
+
+    # --- reference -----------------------------------------------------------
+
+    def _accompany(self, ls) -> tuple[float, float, float, float]:
+        """LVS + offset rotated by psi_sl, and its velocity (d/dt of that point) [m, m/s]."""
+        a, c = self.params.offset_m
+        cp, sp = math.cos(ls.psi), math.sin(ls.psi)
+        x = ls.x + a * cp - c * sp
+        y = ls.y + a * sp + c * cp
+        vx = ls.u * cp + ls.r * (-a * sp - c * cp)
+        vy = ls.u * sp + ls.r * (a * cp - c * sp)
+        return x, y, vx, vy
+
+    def _compute(self) -> LvaState:
+        vz = self._vz
+        if self.phase in _DETOUR:
+            sig = self.sigma
+            x, y = self.detour.point_at(sig) + self._fade_at(sig)
+            psi = self.detour.heading_at(sig)
+            at_end = sig >= self.detour.length - _SIGMA_TOL
+            u = 0.0 if at_end else self.u_al_sep  # holds at the end if the LVS is late
+            r = u * self.detour.curvature_at(sig)  # r_al = a_cmd / u_al = u_al / r_turn on an arc (eq 12, 14)
+            vx, vy = u * math.cos(psi), u * math.sin(psi)  # eq (14)
+            if sig < self._fade_length:
+                vx, vy = vx - self._fade[0] * u / self._fade_length, vy - self._fade[1] * u / self._fade_length
+            return LvaState(float(x), float(y), self.z, math.atan2(math.sin(psi), math.cos(psi)), u, r,
+                            vx, vy, vz, self.phase)
+        ls = self.lvs.state()
+        x, y, vx, vy = self._accompany(ls)
+        return LvaState(x, y, self.z, ls.psi, math.hypot(vx, vy), ls.r, vx, vy, vz, self.phase)

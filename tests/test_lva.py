@@ -1,0 +1,262 @@
+"""Tests of the pure LVA module (Section 3.2, eq 14-15): detour geometry, timing, phases, altitude."""
+import math
+
+import numpy as np
+import pytest
+
+from usvuav_guidance.lva import (
+    LogicVirtualAircraft, LvaParams, SeparationPath, psi_ad, separation_length_closed_form,
+)
+from usvuav_guidance.lvs import LogicVirtualShip, WaypointPath
+
+# Section 5.1: W1 (0, 2000), W2 (1000, 2000), W3 (2200, 200), W4 (2200, 80); u_d = 4 m/s
+WX, WY = [0.0, 1000.0, 2200.0, 2200.0], [2000.0, 2000.0, 200.0, 80.0]
+U_D, LOOKAHEAD, DT = 4.0, 100.0, 0.1
+MISSION = dict(w_start_s_m=1000.0 + 300.0, w_end_s_m=1000.0 + 1800.0, l_a_m=150.0, r_turn_m=30.0,
+               w_set_m=1000.0, z_set_m=30.0, climb_rate_mps=1.0, side="left", offset_m=(0.0, 0.0),
+               rendezvous_radius_m=5.0)
+# a short single-leg path for the phase tests: 800 m along x
+SHORT = dict(w_start_s_m=100.0, w_end_s_m=500.0, l_a_m=50.0, r_turn_m=10.0, w_set_m=200.0,
+             z_set_m=10.0, climb_rate_mps=2.0, side="left", offset_m=(0.0, 0.0), rendezvous_radius_m=5.0)
+
+
+def make(params: dict, wx=WX, wy=WY, speed=U_D, z0=0.0):
+    lvs = LogicVirtualShip(WaypointPath(wx, wy), speed, LOOKAHEAD)
+    return lvs, LogicVirtualAircraft(lvs, LvaParams(**params), z0=z0)
+
+
+def run(lvs, lva, uav=None, t_max=2000.0):
+    """Step both (LVS first, then the LVA: the stepping contract) until the LVS finishes.
+
+    ``uav(k, prev_state) -> xy or None``: the fake UAV position passed to the LVA.
+    Returns the times, the LVA states and the LVS arc length s at each sample.
+    """
+    states, ts, ss, k = [lva.state()], [0.0], [lvs.s], 0
+    while not lvs.finished and k * DT < t_max:
+        lvs.step(DT)
+        k += 1
+        xy = uav(k, states[-1]) if uav else None
+        states.append(lva.step(DT, k * DT, xy))
+        ts.append(k * DT)
+        ss.append(lvs.s)
+    return np.array(ts), states, np.array(ss)
+
+
+def follow(k, prev):
+    """A UAV that follows the reference exactly (one sample behind)."""
+    return (prev.x, prev.y)
+
+
+# --- geometry ----------------------------------------------------------------
+
+@pytest.mark.parametrize("side", ["left", "right"])
+def test_separation_length_is_eq15(side):
+    p = LvaParams(**{**MISSION, "side": side})
+    lvs, lva = make({**MISSION, "side": side})
+    closed = separation_length_closed_form(p.l_a_m, p.l_w, p.r_turn_m)
+    assert closed == pytest.approx(2 * 150 + 1500 + (2 * math.pi - 8) * 30, rel=1e-12)
+    # integrate |d point / d sigma| on a fine grid (chords of 0.05 m)
+    det = lva.detour
+    sig = np.linspace(0.0, det.length, 40001)
+    pts = np.array([det.point_at(s) for s in sig])
+    speed = np.hypot(*np.diff(pts, axis=0).T) / np.diff(sig)
+    assert np.all(np.abs(speed - 1.0) < 1e-3)  # exact arc-length parameterisation
+    assert np.sum(np.hypot(*np.diff(pts, axis=0).T)) == pytest.approx(closed, rel=0.005)
+    assert lva.separation_length() == pytest.approx(closed, rel=1e-9)
+    # the paper's assumption: a rectangle of 2 L_a + L_w with corners that shorten it a little
+    assert closed == pytest.approx(2 * p.l_a_m + p.l_w, rel=0.05)
+    assert lva.separation_speed() == pytest.approx(closed / (p.l_w / U_D), rel=1e-12)
+    # ends on the path at W_start and W_end, leaving and rejoining along the leg
+    path = lvs.path
+    np.testing.assert_allclose(det.point_at(0.0), path.point_at(p.w_start_s_m), atol=1e-9)
+    np.testing.assert_allclose(det.point_at(det.length), path.point_at(p.w_end_s_m), atol=1e-6)
+    for s in (0.0, det.length):
+        assert math.cos(det.heading_at(s) - path.leg_heading(1)) == pytest.approx(1.0, abs=1e-12)
+
+
+def test_heading_and_curvature_match_the_points():
+    det = SeparationPath((0.0, 0.0), 0.3, 400.0, 60.0, 15.0, 1.0, 200.0)
+    h = 1e-4
+    for s in np.linspace(0.5, det.length - 0.5, 301):
+        d = (det.point_at(s + h) - det.point_at(s - h)) / (2 * h)
+        assert math.atan2(d[1], d[0]) == pytest.approx(math.atan2(math.sin(det.heading_at(s)),
+                                                                  math.cos(det.heading_at(s))), abs=1e-6)
+        dpsi = (det.heading_at(s + h) - det.heading_at(s - h)) / (2 * h)
+        if abs(det.curvature_at(s + h) - det.curvature_at(s - h)) < 1e-12:  # not at a joint
+            assert dpsi == pytest.approx(det.curvature_at(s), abs=1e-9)
+    assert {round(abs(k), 9) for k in (q.kappa for q in det.primitives)} == {0.0, round(1 / 15.0, 9)}
+
+
+@pytest.mark.parametrize("side, sign", [("left", 1.0), ("right", -1.0)])
+def test_detour_on_requested_side(side, sign):
+    lvs, lva = make({**MISSION, "side": side})
+    d = lvs.path.directions[1]
+    p0 = lvs.path.point_at(MISSION["w_start_s_m"])
+    sig = np.linspace(0.0, lva.detour.length, 2001)
+    rel = np.array([lva.detour.point_at(s) for s in sig]) - p0
+    cross = d[0] * rel[:, 1] - d[1] * rel[:, 0]  # > 0: left of the direction of travel
+    assert np.all(sign * cross[1:-1] > 0.0)
+    assert max(sign * cross) == pytest.approx(MISSION["l_a_m"], rel=1e-9)  # out L_a
+    # along-track it spans exactly L_w
+    along = rel @ d
+    assert along.min() == pytest.approx(0.0, abs=1e-6)
+    assert along.max() == pytest.approx(MISSION["w_end_s_m"] - MISSION["w_start_s_m"], abs=1e-6)
+
+
+def test_psi_ad_is_the_line_of_sight():
+    assert psi_ad(1.0, 1.0, 0.0, 0.0) == pytest.approx(math.pi / 4)
+    assert psi_ad(-1.0, 0.0, 0.0, 0.0) == pytest.approx(math.pi)
+    assert psi_ad(-1.0, -1.0, 0.0, 0.0) == pytest.approx(-3 * math.pi / 4)  # the sgn terms of eq (15)
+
+
+# --- the Section 5.1 mission -----------------------------------------------
+
+def test_mission_reaches_w_end_together():
+    lvs, lva = make(MISSION)
+    ts, states, ss = run(lvs, lva, follow)
+    i = int(np.argmax(ss >= MISSION["w_end_s_m"]))  # first sample with the LVS at W_end
+    assert ss[i] >= MISSION["w_end_s_m"] > ss[i - 1]
+    t_lvs_w_end = ts[i]
+    t_detour_end = lva.event_time("detour_end")  # sigma reached the detour's length
+    assert t_detour_end is not None
+    assert abs(t_detour_end - t_lvs_w_end) <= 5.0
+    assert lva.event_time("w_end") == pytest.approx(t_lvs_w_end)
+    # the LVS covers L_w at u_sl on the straight leg
+    i0 = int(np.argmax(ss >= MISSION["w_start_s_m"]))
+    assert t_lvs_w_end - ts[i0] == pytest.approx(1500.0 / U_D, abs=1.0)
+    # where the LVA is then: at W_end (within a few metres)
+    w_end = lvs.path.point_at(MISSION["w_end_s_m"])
+    assert math.hypot(states[i].x - w_end[0], states[i].y - w_end[1]) < 3.0
+    # W_end well before the path's end, and the detour flown at the eq (15) speed
+    assert ts[-1] - t_lvs_w_end > 60.0
+    sep = [s for s in states if s.phase in ("separate", "survey", "return")]
+    assert max(s.u for s in sep) == pytest.approx(lva.separation_speed(), rel=1e-12)
+    assert lva.separation_speed() > U_D
+
+
+def test_reference_is_continuous_and_velocity_consistent():
+    lvs, lva = make({**MISSION, "offset_m": (6.0, -4.0)})
+    ts, states, _ = run(lvs, lva, follow)
+    states = states[:-10]  # the LVS spins on its very last step at the path's end (lvs.py), not ours
+    xy = np.array([(s.x, s.y) for s in states])
+    v = np.array([(s.vx, s.vy) for s in states])
+    step = np.hypot(*np.diff(xy, axis=0).T)
+    assert step.max() <= lva.separation_speed() * DT * 1.05  # no jumps at W_start or W_end
+    # the reported velocity is the derivative of the reported position
+    fd = np.diff(xy, axis=0) / DT
+    mid = 0.5 * (v[1:] + v[:-1])
+    assert np.percentile(np.hypot(*(fd - mid).T), 99) < 0.05
+
+
+# --- phases ------------------------------------------------------------------
+
+def test_phases_in_order_on_short_path():
+    lvs, lva = make(SHORT, wx=[0.0, 800.0], wy=[0.0, 0.0], speed=10.0)
+    ts, states, _ = run(lvs, lva, follow)
+    seq = [states[0].phase]
+    for s in states[1:]:
+        if s.phase != seq[-1]:
+            seq.append(s.phase)
+    assert seq == ["accompany", "separate", "survey", "return", "rendezvous", "accompany"]
+    pt = lva.phase_times
+    assert pt["accompany"] == 0.0
+    order = ["accompany", "separate", "survey", "return", "rendezvous", "accompany_again"]
+    assert [pt[k] for k in order] == sorted(pt[k] for k in order)
+    assert pt["separate"] == pytest.approx(100.0 / 10.0, abs=DT + 1e-9)  # the LVS at W_start
+    assert pt["rendezvous"] == pytest.approx(500.0 / 10.0, abs=DT + 1e-9)  # the LVS at W_end
+    # survey: the middle W_set of the parallel leg, flown at u_al
+    u_al = lva.separation_speed()
+    assert pt["return"] - pt["survey"] == pytest.approx(200.0 / u_al, abs=2 * DT)
+    for s in states:
+        if s.phase == "survey":
+            assert s.y == pytest.approx(50.0, abs=1e-9)  # on the line L_a from the path
+            assert 150.0 <= s.x <= 450.0  # centred: (400 - 200) / 2 from the parallel leg ends
+    names = [e.name for e in lva.events if e.name != "altitude_reached"]
+    assert names == ["w_start", "target_area_entered", "target_area_left", "detour_end", "w_end",
+                     "rendezvous_complete"]
+
+
+def test_rendezvous_waits_for_the_uav():
+    lvs, lva = make(SHORT, wx=[0.0, 800.0], wy=[0.0, 0.0], speed=10.0)
+    parked = (300.0, 200.0)  # far from everything, until t = 60 s, then on the reference
+
+    def uav(k, prev):
+        return parked if k * DT < 60.0 else (prev.x, prev.y)
+
+    run(lvs, lva, uav)
+    assert lva.phase_times["rendezvous"] == pytest.approx(50.0, abs=DT + 1e-9)
+    assert lva.phase_times["accompany_again"] == pytest.approx(60.0, abs=2 * DT)
+    # without a UAV position the rendezvous cannot complete
+    lvs2, lva2 = make(SHORT, wx=[0.0, 800.0], wy=[0.0, 0.0], speed=10.0)
+    run(lvs2, lva2, None)
+    assert lva2.phase == "rendezvous" and "accompany_again" not in lva2.phase_times
+
+
+def test_stepping_contract_is_enforced():
+    lvs, lva = make(SHORT, wx=[0.0, 800.0], wy=[0.0, 0.0], speed=10.0)
+    with pytest.raises(RuntimeError, match="step the LVS exactly once"):
+        lva.step(DT, DT)  # LVS not stepped
+    lvs, lva = make(SHORT, wx=[0.0, 800.0], wy=[0.0, 0.0], speed=10.0)
+    lvs.step(DT)
+    lvs.step(DT)
+    with pytest.raises(RuntimeError, match="step the LVS exactly once"):
+        lva.step(DT, DT)  # stepped twice
+    lvs, lva = make(SHORT, wx=[0.0, 800.0], wy=[0.0, 0.0], speed=10.0)
+    lvs.step(DT)
+    s = lva.step(DT, DT)
+    assert s == lva.state()  # state() does not step
+    assert lva.state() == s
+
+
+# --- altitude ----------------------------------------------------------------
+
+def test_altitude_climbs_at_rate_then_holds():
+    lvs, lva = make(SHORT, wx=[0.0, 800.0], wy=[0.0, 0.0], speed=10.0, z0=1.0)
+    ts, states, _ = run(lvs, lva, follow)
+    z = np.array([s.z for s in states])
+    vz = np.array([s.vz for s in states])
+    expect = np.minimum(1.0 + 2.0 * ts, 10.0)  # z0 = 1 m, 2 m/s, z_set = 10 m
+    np.testing.assert_allclose(z, expect, atol=1e-9)
+    climbing = (ts > 0) & (expect < 10.0 - 1e-9)
+    np.testing.assert_allclose(vz[climbing], 2.0, atol=1e-9)  # z_dot_al = z_dot_set, eq (14)
+    assert np.all(vz[ts > 4.5 + DT] == 0.0)
+    assert lva.event_time("altitude_reached") == pytest.approx(4.5, abs=DT + 1e-9)
+    assert np.all(z[ts >= 4.5 + DT] == 10.0)  # through separation and rendezvous
+
+
+# --- parameters --------------------------------------------------------------
+
+@pytest.mark.parametrize("change, name", [
+    (dict(w_start_s_m=2900.0), "w_start_s_m"),  # after W_end
+    (dict(l_a_m=0.0), "l_a_m"),
+    (dict(l_a_m=-50.0), "l_a_m"),
+    (dict(z_set_m=0.0), "z_set_m"),
+    (dict(climb_rate_mps=0.0), "climb_rate_mps"),
+    (dict(w_set_m=1500.0 - 2 * 30.0 + 1.0), "w_set_m"),  # longer than L_w - 2 r_turn
+    (dict(r_turn_m=80.0), "r_turn_m"),  # > L_a / 2
+    (dict(w_start_s_m=900.0), "w_start_s_m"),  # W_start on W1->W2, W_end on W2->W3
+    (dict(w_end_s_m=3200.0), "w_end_s_m"),  # W_end on W3->W4
+    (dict(w_start_s_m=1010.0), "w_start_s_m"),  # closer than r_turn to W2
+    (dict(side="up"), "side"),
+    (dict(rendezvous_radius_m=0.0), "rendezvous_radius_m"),
+])
+def test_bad_parameters_raise(change, name):
+    with pytest.raises(ValueError, match=name):
+        make({**MISSION, **change})
+
+
+def test_r_turn_limited_by_l_w():
+    with pytest.raises(ValueError, match="r_turn_m"):
+        LvaParams(**{**SHORT, "w_end_s_m": 130.0, "l_a_m": 200.0, "r_turn_m": 10.0}).validate()
+
+
+def test_from_config_round_trip_and_errors():
+    cfg = {**MISSION, "offset_m": [1.0, 2.0]}
+    p = LvaParams.from_config(cfg)
+    assert p.offset_m == (1.0, 2.0) and p.side == "left" and p.l_w == 1500.0
+    p.validate(WaypointPath(WX, WY))
+    with pytest.raises(KeyError, match="l_a_m"):
+        LvaParams.from_config({k: v for k, v in cfg.items() if k != "l_a_m"})
+    with pytest.raises(KeyError, match="bogus"):
+        LvaParams.from_config({**cfg, "bogus": 1})
+    LvaParams().validate(WaypointPath(WX, WY))  # the defaults fit the Section 5.1 mission
