@@ -121,13 +121,13 @@ def test_integrate_zoh_splits_the_period_evenly():
 
 
 def test_rk4_exact_for_cubic_time():
-    # x' = [1, 2 t, 3 t^2] with x[0] = t: RK4 integrates cubics exactly
+    # x' = [1, 2 t, 3 t^2, 4 t^3] with x[0] = t: RK4 (Simpson) integrates cubics exactly
     def f(x):
         t = x[0]
-        return np.array([1.0, 2 * t, 3 * t * t, 4 * t ** 3])
+        return np.array([1.0, 2 * t, 3 * t * t, 4 * t ** 3, 5 * t ** 4])
 
-    x = np.zeros(4)
+    x = np.zeros(5)
     for _ in range(10):
         x = rk4_step(f, x, 0.1)
-    assert x[:3] == pytest.approx([1.0, 1.0, 1.0], abs=1e-14)
-    assert abs(x[3] - 1.0) > 1e-8  # t^4 is not exact: the check can fail
+    assert x[:4] == pytest.approx([1.0, 1.0, 1.0, 1.0], abs=1e-14)
+    assert abs(x[4] - 1.0) > 1e-7  # a quartic integrand is not exact: the check can fail

@@ -15,7 +15,7 @@ class HysteresisQuantizer:
     Levels u_j = rho^(1-j) u_min (j = 1, 2, ...), delta = (1-rho)/(1+rho).
     Magnitude levels l_0 = 0, l_1 = u_1, l_2 = u_1 (1+delta), l_3 = u_2, ...
     From level k the output steps up when |u| exceeds ``up(k)`` and down when
-    |u| falls below ``down(k)``; otherwise it holds (the "Q(t^-)" case of eq 8).
+    |u| falls to ``down(k)`` or below; otherwise it holds (the "Q(t^-)" case of eq 8).
     This is the memory form of eq (8): it equals the du-sign rule wherever u is
     monotone and does not chatter on a noisy signal (reference sheet section 3).
     """
@@ -69,7 +69,7 @@ class HysteresisQuantizer:
             self.sign = s
         while a > self.up(k):
             k += 1
-        while k > 0 and a < self.down(k):
+        while k > 0 and a <= self.down(k):  # eq (8): falling intervals are closed above
             k -= 1
         self.k = k
         q = self.sign * self.level(k) if k > 0 else 0.0

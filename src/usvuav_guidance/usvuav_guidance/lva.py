@@ -423,7 +423,9 @@ class LogicVirtualAircraft:
     def _check_lvs_stepped(self, dt: float) -> None:
         moved = self.lvs.distance - self._last_distance
         expected = 0.0 if self._last_finished else self.lvs.speed * dt
-        if abs(moved - expected) > 1e-6 * max(1.0, expected):
+        # on its last step the LVS stops at the final waypoint, part way through dt
+        short_last = self.lvs.finished and not self._last_finished and -1e-9 <= moved <= expected + 1e-9
+        if abs(moved - expected) > 1e-6 * max(1.0, expected) and not short_last:
             raise RuntimeError(f"the LVS moved {moved:.6g} m since the last LVA step, expected {expected:.6g} m: "
                                "step the LVS exactly once, with the same dt, before LogicVirtualAircraft.step")
         self._last_distance = self.lvs.distance

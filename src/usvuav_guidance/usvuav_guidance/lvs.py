@@ -59,7 +59,13 @@ class WaypointPath:
         return self.points[i] + self.directions[i] * (s - self.cumulative[i])
 
     def project(self, p, segment: int) -> tuple[float, int]:
-        """Arc length of p projected on the current leg; moves to the next leg once past its end."""
+        """Arc length of p projected on the current leg; moves to the next leg once past its end.
+
+        Known limitation: inside a rounded corner the switch to the next leg makes
+        the arc length (and the reference point l ahead) jump by the distance
+        already covered along the next leg, so r_sl drops in one step there
+        (tests/test_lvs.py::test_corner_yaw_rate_is_continuous, xfail).
+        """
         while True:
             t = float(np.dot(np.asarray(p) - self.points[segment], self.directions[segment]))
             if t > self.lengths[segment] and segment < self.n_segments - 1:

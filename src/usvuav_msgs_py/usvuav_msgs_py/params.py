@@ -338,26 +338,33 @@ def read_params_file(path: Path) -> tuple[dict, dict]:
         raise ConfigError(f"{path}: not valid YAML: {e}") from None
     if not isinstance(data, dict):
         raise ConfigError(f"{path}: top level must be a mapping of node names")
-    nodes, shared = {}, {}
+    layer = {}
     for node, body in data.items():
         if node == "scenario":
             continue  # metadata block (name, description)
         if not isinstance(body, dict) or set(body) != {"ros__parameters"}:
             raise ConfigError(f"{path}: {node} must hold exactly one key, ros__parameters")
-        params = _flatten(body["ros__parameters"] or {})
+        layer[node] = body["ros__parameters"] or {}
+    return _check_layer(str(path), layer)
+
+
+def _check_layer(src: str, layer: dict) -> tuple[dict, dict]:
+    """Split {node: params, "/**": shared} into (nodes, shared), flattened and checked for unknown names."""
+    nodes, shared = {}, {}
+    for node, params in layer.items():
+        params = _flatten(params or {})
         if node == "/**":
+            for key in params:
+                if key not in SHARED:
+                    raise ConfigError(f"{src}: unknown shared parameter /**.{key} (known: {', '.join(SHARED)})")
             shared.update(params)
-        else:
-            if node not in SCHEMA:
-                raise ConfigError(f"{path}: unknown node {node!r} (known: {', '.join(SCHEMA)})")
-            nodes[node] = params
-    for key in shared:
-        if key not in SHARED:
-            raise ConfigError(f"{path}: unknown shared parameter /**.{key} (known: {', '.join(SHARED)})")
-    for node, params in nodes.items():
+            continue
+        if node not in SCHEMA:
+            raise ConfigError(f"{src}: unknown node {node!r} (known: {', '.join(SCHEMA)})")
         for key in params:
             if key not in SCHEMA[node]:
-                raise ConfigError(f"{path}: unknown parameter {node}.{key}")
+                raise ConfigError(f"{src}: unknown parameter {node}.{key}")
+        nodes[node] = params
     return nodes, shared
 
 
@@ -382,12 +389,13 @@ def load_config(scenario: str | None = None, overrides: dict | None = None) -> d
         sp = scenario_path(scenario)
         layers.append((str(sp), *read_params_file(sp)))
     if overrides:
-        layers.append(("overrides", {k: v for k, v in overrides.items() if k != "/**"}, overrides.get("/**", {})))
+        layers.append(("overrides", *_check_layer("overrides", overrides)))
     for src, lnodes, lshared in layers:
         for n in SCHEMA:
             for k, v in lshared.items():
                 if k in SCHEMA[n]:
                     merged[n][k] = v
+                    sources[n] = src
             if n in lnodes:
                 merged[n].update(lnodes[n])
                 sources[n] = src
