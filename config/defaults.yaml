@@ -52,6 +52,40 @@ plant:
       k_az: 0.012
       d: 0.2
       ir_omega_r: 0.0
+    env:
+      # Section 5: JONSWAP sea state 3, NORSOK wind 4.75 m/s from 20 deg (reference sheet section 4)
+      waves:
+        enabled: false         # the mission and comparison scenarios switch it on
+        hs_m: 1.0
+        w0_rad_s: 1.4
+        gamma: 3.3
+        heading_deg: 200.0     # a wind sea: travels where the wind blows to (20 + 180 deg)
+        n_components: 200
+        w_min_rad_s: 0.4
+        w_max_rad_s: 4.0
+        K_X: 4.0e+4            # load gains: sea state 3 gives RMS surge ~3 % of 3e5 N
+        K_Y: 8.0e+4
+        K_N: 4.0e+5
+        C_X: 0.05
+        C_Y: 0.2
+        C_N: 0.01
+        L: 70.0
+        rho_w: 1025.0
+      wind:
+        enabled: false
+        u10_mps: 4.75
+        direction_deg: 20.0
+        n_components: 200
+        f_min_hz: 1.0e-3
+        f_max_hz: 1.0
+        A_F: 200.0
+        A_L: 650.0
+        L: 70.0
+        c_x: 0.5
+        c_y: 0.7
+        c_n: 0.08
+        rho_a: 1.224
+        z_ref: 10.0
 
 guidance:
   ros__parameters:
@@ -132,6 +166,31 @@ quantizer_channel:
       u_min: 3.0e+6
       trigger_d: 0.1
       trigger_m: 1.0e+5
+    # the UAV's four channels (used when uav_enabled)
+    f_f:
+      mode: hysteresis
+      rho: 0.95
+      u_min: 0.05
+      trigger_d: 0.05
+      trigger_m: 0.05
+    tau_phi:
+      mode: hysteresis
+      rho: 0.95
+      u_min: 0.05
+      trigger_d: 0.05
+      trigger_m: 0.05
+    tau_theta:
+      mode: hysteresis
+      rho: 0.95
+      u_min: 0.05
+      trigger_d: 0.05
+      trigger_m: 0.05
+    tau_psi:
+      mode: hysteresis
+      rho: 0.95
+      u_min: 0.05
+      trigger_d: 0.05
+      trigger_m: 0.05
 
 recorder:
   ros__parameters:

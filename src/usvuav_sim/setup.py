@@ -22,7 +22,10 @@ setup(
         'console_scripts': [
             'plant = usvuav_sim.plant_node:main',
             'recorder = usvuav_sim.recorder_node:main',
-            'usvuav-run = usvuav_sim.launcher:main'
+            'usvuav-run = usvuav_sim.launcher:main',
+            'usvuav-replay = usvuav_sim.replay:main',
+            'usvuav-topic = usvuav_sim.topic_tool:main',
+            'usvuav-bag = usvuav_sim.bag_info:main'
         ],
     },
 )

@@ -18,6 +18,7 @@ from usvuav_msgs_py.runtime import main_for
 from .quantizer import make_link
 
 USV_CHANNELS = ("tau_u", "tau_r")
+UAV_CHANNELS = ("f_f", "tau_phi", "tau_theta", "tau_psi")
 
 
 def channel_links(p: dict, channels) -> dict:
@@ -33,13 +34,16 @@ class QuantizerChannelNode(Node):
     def __init__(self, **kwargs):
         super().__init__("quantizer_channel", **kwargs)
         p = self.cfg = declare_validated(self, "quantizer_channel")
-        self.links = channel_links(p, USV_CHANNELS)
+        self.links = channel_links(p, USV_CHANNELS + (UAV_CHANNELS if p["uav_enabled"] else ()))
         self.samples = 0
         self.rejected_messages = 0
         self.diag_every = max(1, int(round(p["diagnostics_period_s"] / p["control_period_s"])))
         self.pub_cmd = self.create_publisher(WrenchStamped, topics.USV_CMD, qos.LOOP)
         self.pub_diag = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, qos.LOOP)
         self.create_subscription(WrenchStamped, topics.USV_CMD_RAW, self.on_cmd_raw, qos.LOOP)
+        if p["uav_enabled"]:
+            self.pub_uav_cmd = self.create_publisher(WrenchStamped, topics.UAV_CMD, qos.LOOP)
+            self.create_subscription(WrenchStamped, topics.UAV_CMD_RAW, self.on_uav_cmd_raw, qos.LOOP)
         self.last_t = 0
 
     def on_cmd_raw(self, msg: WrenchStamped) -> None:
@@ -55,6 +59,15 @@ class QuantizerChannelNode(Node):
         self.samples += 1
         if self.samples % self.diag_every == 0:
             self.publish_diagnostics()
+
+    def on_uav_cmd_raw(self, msg: WrenchStamped) -> None:
+        raw = cv.unpack_uav_wrench(msg)
+        if not cv.is_finite_msg(*raw):
+            self.rejected_messages += 1
+            self.get_logger().warn("non-finite raw UAV command rejected", throttle_duration_sec=1.0)
+            return
+        q = [self.links[ch](v) for ch, v in zip(UAV_CHANNELS, raw)]
+        self.pub_uav_cmd.publish(cv.uav_wrench(cv.stamp_to_ns(msg.header.stamp), *q, msg.header.frame_id))
 
     def publish_diagnostics(self) -> None:
         values = {"samples": self.samples, "rejected_messages": self.rejected_messages}

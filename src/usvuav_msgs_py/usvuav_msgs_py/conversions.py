@@ -160,3 +160,24 @@ def uav_wrench(t_ns: int, f_f: float, tau_phi: float, tau_theta: float, tau_psi:
 def unpack_uav_wrench(m: WrenchStamped) -> tuple[float, float, float, float]:
     w = m.wrench
     return w.force.z, w.torque.x, w.torque.y, w.torque.z
+
+
+def ship_disturbance(t_ns: int, d, frame: str) -> WrenchStamped:
+    """Ship loads [d_wu N, d_wv N, d_wr N m] as force.x, force.y, torque.z."""
+    m = WrenchStamped()
+    m.header.stamp = stamp_from_ns(t_ns)
+    m.header.frame_id = frame
+    m.wrench.force.x, m.wrench.force.y = float(d[0]), float(d[1])
+    m.wrench.torque.z = float(d[2])
+    return m
+
+
+def uav_disturbance(t_ns: int, d, frame: str) -> WrenchStamped:
+    """UAV loads: force [N] on force.x/y/z, torques [N m] on torque.x/y/z."""
+    m = WrenchStamped()
+    m.header.stamp = stamp_from_ns(t_ns)
+    m.header.frame_id = frame
+    w = m.wrench
+    w.force.x, w.force.y, w.force.z = float(d[0]), float(d[1]), float(d[2])
+    w.torque.x, w.torque.y, w.torque.z = float(d[3]), float(d[4]), float(d[5])
+    return m

@@ -10,6 +10,7 @@ USV_REF_POSE = "usv/reference/pose"  # LVS pose (x_sl, y_sl, psi_sl)
 USV_REF_TWIST = "usv/reference/twist"  # LVS velocity (u_sl, 0, r_sl)
 USV_CMD_RAW = "usv/cmd_raw"  # geometry_msgs/WrenchStamped: controller output (tau_u, tau_r)
 USV_CMD = "usv/cmd"  # geometry_msgs/WrenchStamped: what the link delivers to the plant
+USV_DISTURBANCE = "usv/disturbance"  # WrenchStamped: wave + wind loads the plant applied (body frame)
 
 UAV_POSE = "uav/pose"  # geometry_msgs/PoseStamped, frame map (3D)
 UAV_TWIST = "uav/twist"  # geometry_msgs/TwistStamped, frame uav/base_link
@@ -17,6 +18,7 @@ UAV_REF_POSE = "uav/reference/pose"  # LVA pose (x_al, y_al, z_al, psi_al)
 UAV_REF_TWIST = "uav/reference/twist"  # LVA velocity in its own frame (u_al, 0, z_dot_al; r_al)
 UAV_CMD_RAW = "uav/cmd_raw"  # geometry_msgs/WrenchStamped: F_f on force.z, torques on torque.x/y/z
 UAV_CMD = "uav/cmd"
+UAV_DISTURBANCE = "uav/disturbance"  # WrenchStamped: wind force on the UAV (map frame)
 
 USV_FRAME = "usv/base_link"
 UAV_FRAME = "uav/base_link"
@@ -33,6 +35,7 @@ USV_TOPICS = {
     USV_REF_TWIST: "geometry_msgs/msg/TwistStamped",
     USV_CMD_RAW: "geometry_msgs/msg/WrenchStamped",
     USV_CMD: "geometry_msgs/msg/WrenchStamped",
+    USV_DISTURBANCE: "geometry_msgs/msg/WrenchStamped",
     GUIDANCE_STATUS: "diagnostic_msgs/msg/DiagnosticArray",
     DIAGNOSTICS: "diagnostic_msgs/msg/DiagnosticArray",
 }
@@ -45,6 +48,7 @@ UAV_TOPICS = {
     UAV_REF_TWIST: "geometry_msgs/msg/TwistStamped",
     UAV_CMD_RAW: "geometry_msgs/msg/WrenchStamped",
     UAV_CMD: "geometry_msgs/msg/WrenchStamped",
+    UAV_DISTURBANCE: "geometry_msgs/msg/WrenchStamped",
 }
 
 

@@ -26,6 +26,7 @@ from usvuav_msgs_py.ros_params import declare_validated
 from usvuav_msgs_py.runtime import main_for
 from usvuav_msgs_py.sync import StampSync
 
+from .disturbances import Environment
 from .quadrotor_model import Quadrotor, QuadrotorParams
 from .ship_model import Ship, ShipParams
 
@@ -48,6 +49,11 @@ class PlantNode(Node):
             a0 = p["uav.initial_state"]
             qx0 = [a0[0], a0[1], a0[2], *(math.radians(v) for v in a0[3:6]), 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
             self.uav = Quadrotor(QuadrotorParams.from_config(_prefixed(p, "uav.")), qx0, p["internal_step_s"])
+        # the run's one random generator: everything random in the plant comes from it
+        self.rng = np.random.default_rng(p["seed"])
+        self.env = Environment(p, self.rng)
+        self.d_usv = np.zeros(3)
+        self.d_uav = np.zeros(6)
         self.k = 0
         self.cmd_usv = (0.0, 0.0)  # zero-order hold of the last delivered commands
         self.cmd_uav = (0.0, 0.0, 0.0, 0.0)
@@ -66,10 +72,13 @@ class PlantNode(Node):
         self.pub_pose = self.create_publisher(PoseStamped, topics.USV_POSE, qos.LOOP)
         self.pub_twist = self.create_publisher(TwistStamped, topics.USV_TWIST, qos.LOOP)
         self.pub_diag = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, qos.LOOP)
+        self.pub_usv_dist = self.create_publisher(WrenchStamped, topics.USV_DISTURBANCE, qos.LOOP)
         self.create_subscription(WrenchStamped, topics.USV_CMD, self.on_cmd, qos.LOOP)
         if self.uav is not None:
             self.pub_uav_pose = self.create_publisher(PoseStamped, topics.UAV_POSE, qos.LOOP)
             self.pub_uav_twist = self.create_publisher(TwistStamped, topics.UAV_TWIST, qos.LOOP)
+            self.pub_uav_dist = self.create_publisher(WrenchStamped, topics.UAV_DISTURBANCE, qos.LOOP)
+            self.uav_k_d = np.array([self.uav.params.k_dx, self.uav.params.k_dy, self.uav.params.k_dz])
             self.create_subscription(WrenchStamped, topics.UAV_CMD, self.on_uav_cmd, qos.LOOP)
         self.create_subscription(DiagnosticArray, topics.GUIDANCE_STATUS, self.on_status, qos.LOOP)
 
@@ -117,8 +126,13 @@ class PlantNode(Node):
         self.pub_clock.publish(cv.clock_msg(t))
         self.pub_pose.publish(cv.planar_pose(t, x[0], x[1], x[2], topics.MAP_FRAME))
         self.pub_twist.publish(cv.planar_twist(t, x[3], x[4], x[5], topics.USV_FRAME))
+        # the loads held over the coming period, published with the state they act on
+        self.d_usv = self.env.usv(t / cv.NS_PER_S, x)
+        self.pub_usv_dist.publish(cv.ship_disturbance(t, self.d_usv, topics.USV_FRAME))
         if self.uav is not None:
             q = self.uav.x
+            self.d_uav = self.env.uav(t / cv.NS_PER_S, q, self.uav_k_d)
+            self.pub_uav_dist.publish(cv.uav_disturbance(t, self.d_uav, topics.MAP_FRAME))
             self.pub_uav_pose.publish(cv.uav_pose(t, q[0], q[1], q[2], q[3], q[4], q[5], topics.MAP_FRAME))
             self.pub_uav_twist.publish(cv.uav_twist(t, q, topics.UAV_FRAME))
         self._t_published = time.monotonic()
@@ -132,9 +146,9 @@ class PlantNode(Node):
                 f"({'path finished' if finished else 'max_steps reached'}), lost commands: {self.lost_commands}")
             self.done = True
             return
-        self.ship.step(self.cmd_usv[0], self.cmd_usv[1], self.dt)
+        self.ship.step(self.cmd_usv[0], self.cmd_usv[1], self.dt, self.d_usv)
         if self.uav is not None:
-            self.uav.step(*self.cmd_uav, self.dt)
+            self.uav.step(*self.cmd_uav, self.dt, self.d_uav)
         if not (np.all(np.isfinite(self.ship.x)) and (self.uav is None or np.all(np.isfinite(self.uav.x)))):
             self.get_logger().error(f"vehicle state became non-finite at t = {self.t_ns / 1e9:.1f} s")
             self.exit_code = 3
