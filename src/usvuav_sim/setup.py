@@ -12,7 +12,7 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
     ],
-    install_requires=['numpy', 'rosbags', 'mcap'],
+    install_requires=['numpy', 'rosbags', 'mcap', 'matplotlib', 'PyYAML'],
     zip_safe=True,
     maintainer='usvuav developers',
     maintainer_email='dev@usvuav.invalid',
@@ -25,7 +25,8 @@ setup(
             'usvuav-run = usvuav_sim.launcher:main',
             'usvuav-replay = usvuav_sim.replay:main',
             'usvuav-topic = usvuav_sim.topic_tool:main',
-            'usvuav-bag = usvuav_sim.bag_info:main'
+            'usvuav-bag = usvuav_sim.bag_info:main',
+            'usvuav-report = usvuav_sim.report:main'
         ],
     },
 )

@@ -1,0 +1,865 @@
+"""`usvuav-report RUN_DIR [RUN_DIR ...] [--out DIR]`: a Markdown report with the
+paper's figures (Figures 5-12) and Table 1 for one run or a set of comparison runs.
+
+A RUN_DIR is a run folder (`bag/`, `metrics.json`, `params.yaml`) or a bare bag
+folder. The numbers come from metrics.json when it is there; otherwise they are
+computed from the bag with the launcher's own code (`launcher.compute_metrics`,
+when params.yaml is there) or, for a bare bag, with the eq (60) functions of
+`metrics.py` on the same stamp alignment. The figures are drawn from the bag.
+
+With runs that carry a scheme (metrics.json `scheme`, else the link mode in
+params.yaml: hysteresis -> proposed, static_trigger -> [41], pass_through -> [42])
+the report holds Table 1, ours beside the paper's, and a check of each claim of
+Section 5.2 against our numbers.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from . import bagio
+from . import metrics as M
+
+SCHEMES = ("proposed", "static_trigger", "adaptive_fuzzy")
+SCHEME_TITLE = {"proposed": "proposed", "static_trigger": "[41] static trigger",
+                "adaptive_fuzzy": "[42] adaptive fuzzy"}
+SCHEME_SHORT = {"proposed": "proposed", "static_trigger": "[41]", "adaptive_fuzzy": "[42]"}
+SCHEME_COLOR = {"proposed": "tab:red", "static_trigger": "tab:blue", "adaptive_fuzzy": "tab:green"}
+# line style and width per scheme, so that paths lying on each other stay apart
+SCHEME_LINE = {"proposed": ("-", 2.4), "static_trigger": ("--", 1.6), "adaptive_fuzzy": (":", 1.6)}
+# quantizer_channel mode of the ship's channels -> scheme (reference sheet section 6)
+MODE_SCHEME = {"hysteresis": "proposed", "static_trigger": "static_trigger", "pass_through": "adaptive_fuzzy"}
+
+# The paper's Table 1 ("Quantitative results for the proposed scheme and [41,42]",
+# Section 5.2 comparison run; reference sheet section 7): reference data, not ours.
+PAPER_TABLE1 = {
+    "proposed": {"mae_z_se_m": 4.6514, "mae_psi_e_deg": 1.6166, "mci_tau_u": 6.8081e5,
+                 "mci_tau_r": 2.6401e7, "mvc_tau_u": 311.2944, "mvc_tau_r": 181.8856},
+    "static_trigger": {"mae_z_se_m": 7.5154, "mae_psi_e_deg": 5.7898, "mci_tau_u": 7.5571e5,
+                       "mci_tau_r": 5.5122e7, "mvc_tau_u": 5.5306e3, "mvc_tau_r": 2.4439e4},
+    "adaptive_fuzzy": {"mae_z_se_m": 1.9344, "mae_psi_e_deg": 2.5223, "mci_tau_u": 7.3835e5,
+                       "mci_tau_r": 6.0491e7, "mvc_tau_u": 2.6188e3, "mvc_tau_r": 7.9108e4},
+}
+
+# (index, item, metrics.json key, unit) in the order of Table 1
+TABLE1_ROWS = (
+    ("MAE", "z_se (m)", "mae_z_se_m", "m"),
+    ("MAE", "psi_e (deg)", "mae_psi_e_deg", "deg"),
+    ("MCI", "tau_u (N)", "mci_tau_u", "N"),
+    ("MCI", "tau_r (N m)", "mci_tau_r", "N m"),
+    ("MVC", "tau_u (N)", "mvc_tau_u", "N"),
+    ("MVC", "tau_r (N m)", "mvc_tau_r", "N m"),
+)
+KEY_LABEL = {"mae_z_se_m": ("MAE z_se", "m"), "mae_psi_e_deg": ("MAE psi_e", "deg"),
+             "mci_tau_u": ("MCI tau_u", "N"), "mci_tau_r": ("MCI tau_r", "N m"),
+             "mvc_tau_u": ("MVC tau_u", "N"), "mvc_tau_r": ("MVC tau_r", "N m"),
+             "transmissions_tau_u": ("transmissions tau_u", ""), "transmissions_tau_r": ("transmissions tau_r", "")}
+
+UAV_CHANNEL_LABEL = {"f_f": ("F_f", "N"), "tau_phi": ("tau_phi", "N m"), "tau_theta": ("tau_theta", "N m"),
+                     "tau_psi": ("tau_psi", "N m")}
+DPI = 120
+
+
+# ----------------------------------------------------------------------------- loading
+
+@dataclass
+class Run:
+    """One run: its metrics and the arrays the figures need (times in s, SI units, angles in rad)."""
+    path: Path
+    label: str = ""
+    scheme: str | None = None
+    metrics: dict = field(default_factory=dict)
+    metrics_source: str = ""
+    cfg: dict | None = None
+    notes: list = field(default_factory=list)
+    # ship, on the steps that have pose, reference and delivered command (as the launcher aligns)
+    t: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    ship: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    lvs: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    cmd: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    z_se: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    psi_e: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    lvs_all: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    t_raw: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    cmd_raw: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    uav: dict | None = None  # t, uav, lva, psi_ref, cmd, t_raw, cmd_raw, phases
+
+    @property
+    def usv(self) -> dict:
+        return self.metrics.get("usv", {})
+
+
+def align(t_key: np.ndarray, *t_others: np.ndarray) -> tuple[list, list]:
+    """Indexes of the stamps of ``t_key`` found in every ``t_others``, and the matching
+    indexes in each of them: the alignment of launcher.compute_metrics."""
+    maps = [dict(zip(t.tolist(), range(len(t)))) for t in t_others]
+    steps = [i for i, t in enumerate(t_key.tolist()) if all(t in m for m in maps)]
+    return steps, [[m[int(t_key[i])] for i in steps] for m in maps]
+
+
+def _flat(d: dict, prefix: str = "") -> dict:
+    out = {}
+    for k, v in (d or {}).items():
+        if isinstance(v, dict):
+            out.update(_flat(v, f"{prefix}{k}."))
+        else:
+            out[f"{prefix}{k}"] = v
+    return out
+
+
+def read_params(path: Path) -> dict | None:
+    """{node: {param: value}} of a run's params.yaml (the merged config the nodes got)."""
+    if not path.is_file():
+        return None
+    data = yaml.safe_load(path.read_text()) or {}
+    return {n: _flat(b.get("ros__parameters", {}) if isinstance(b, dict) else {}) for n, b in data.items()}
+
+
+def _cfg_get(cfg: dict | None, node: str, key: str, default=None):
+    return (cfg or {}).get(node, {}).get(key, default)
+
+
+def _is_bag(path: Path) -> bool:
+    return (path / "metadata.yaml").is_file() or any(path.glob("*.mcap"))
+
+
+def scheme_of(metrics: dict, cfg: dict | None) -> str | None:
+    s = metrics.get("scheme")
+    if s in SCHEMES:
+        return s
+    mode = _cfg_get(cfg, "quantizer_channel", "tau_u.mode")
+    return MODE_SCHEME.get(mode) if cfg is not None else None
+
+
+def heading_reference(lva: np.ndarray, uav_xy: np.ndarray, los_distance: float | None) -> np.ndarray:
+    """psi_ad per sample: the line of sight to the LVA farther than ``los_distance``, the LVA's
+    heading closer (the rule of usvuav_control.uav_controller_node.heading_reference, eq 15).
+    lva: [x, y, z, psi_al]; without a distance the LVA heading is used throughout."""
+    if los_distance is None:
+        return lva[:, 3].copy()
+    dx, dy = lva[:, 0] - uav_xy[:, 0], lva[:, 1] - uav_xy[:, 1]
+    return np.where(np.hypot(dx, dy) > los_distance, np.arctan2(dy, dx), lva[:, 3])
+
+
+def load_run(path) -> Run:
+    """Read a run folder (or a bag folder) into a Run."""
+    from usvuav_msgs_py import topics as T
+
+    path = Path(path)
+    if (path / "bag").is_dir():
+        run_dir, bag = path, path / "bag"
+    elif _is_bag(path):
+        run_dir, bag = None, path
+    else:
+        raise FileNotFoundError(f"{path}: neither a run folder (with bag/) nor a rosbag2 folder")
+    run = Run(path=path)
+    if run_dir is not None:
+        mfile = run_dir / "metrics.json"
+        if mfile.is_file():
+            run.metrics = json.loads(mfile.read_text())
+            run.metrics_source = "metrics.json"
+        run.cfg = read_params(run_dir / "params.yaml")
+    data = bagio.read_bag(bag)
+
+    # the ship: stamps aligned as in launcher.compute_metrics
+    if T.resolve(T.USV_POSE) in data:
+        t_pose, ship = bagio.poses(data[T.resolve(T.USV_POSE)])
+        t_ref, lvs = bagio.poses(data.get(T.resolve(T.USV_REF_POSE), []))
+        t_cmd, cmd = bagio.wrenches(data.get(T.resolve(T.USV_CMD), []))
+        steps, (i_ref, i_cmd) = align(t_pose, t_ref, t_cmd)
+        run.t = t_pose[steps] / 1e9
+        run.ship, run.lvs, run.cmd = ship[steps], lvs[i_ref], cmd[i_cmd]
+        run.lvs_all = lvs
+        run.z_se, run.psi_e = M.usv_errors(run.ship, run.lvs) if len(steps) else (np.zeros(0), np.zeros(0))
+        t_raw, raw = bagio.wrenches(data.get(T.resolve(T.USV_CMD_RAW), []))
+        run.t_raw, run.cmd_raw = t_raw / 1e9, raw
+    status = bagio.diagnostics(data.get(T.resolve(T.GUIDANCE_STATUS), []), "guidance")
+    plant = bagio.diagnostics(data.get(T.resolve(T.DIAGNOSTICS), []), "plant")
+    if T.resolve(T.UAV_POSE) in data:
+        run.uav = _load_uav(data, run, status)
+
+    if not run.metrics.get("usv") and run_dir is not None and run.cfg is not None:
+        try:  # the launcher's own computation
+            from .launcher import compute_metrics
+
+            computed = compute_metrics(run_dir, run.cfg)
+            run.metrics = {**computed, **{k: v for k, v in run.metrics.items() if k not in computed}}
+            run.metrics_source = "computed from the bag (launcher.compute_metrics)"
+        except Exception as e:  # params.yaml from another version: fall back to what the bag gives
+            run.notes.append(f"launcher.compute_metrics failed ({type(e).__name__}: {e}); partial metrics")
+    if not run.metrics.get("usv"):
+        run.metrics = {**_partial_metrics(run, plant, status), **run.metrics}
+        run.metrics_source = run.metrics_source or "computed from the bag (partial: no params.yaml)"
+    run.metrics.setdefault("steps", len(run.t))
+    run.metrics.setdefault("sim_time_s", float(run.t[-1]) if len(run.t) else 0.0)
+    run.scheme = scheme_of(run.metrics, run.cfg)
+    _check_consistency(run)
+    return run
+
+
+def _load_uav(data: dict, run: Run, status) -> dict:
+    from usvuav_msgs_py import topics as T
+
+    t_a, uav = bagio.poses3d(data[T.resolve(T.UAV_POSE)])
+    t_l, lva = bagio.poses3d(data.get(T.resolve(T.UAV_REF_POSE), []))
+    t_c, cmd = bagio.uav_wrenches(data.get(T.resolve(T.UAV_CMD), []))
+    idx, (i_l, i_c) = align(t_a, t_l, t_c)
+    lva_k = lva[i_l][:, [0, 1, 2, 5]] if len(i_l) else np.zeros((0, 4))
+    los = _cfg_get(run.cfg, "uav_controller", "psi_los_distance_m")
+    if los is None:
+        run.notes.append("psi_ae taken against the LVA heading psi_al (no psi_los_distance_m in params.yaml)")
+    t_r, raw = bagio.uav_wrenches(data.get(T.resolve(T.UAV_CMD_RAW), []))
+    uav_k = uav[idx]
+    return {"t": t_a[idx] / 1e9, "uav": uav_k, "lva": lva_k, "lva_all": lva,
+            "psi_ref": heading_reference(lva_k, uav_k[:, :2], los) if len(idx) else np.zeros(0),
+            "cmd": cmd[i_c], "t_raw": t_r / 1e9, "cmd_raw": raw,
+            "phases": [(t / 1e9, v["phase"]) for t, v in status if "phase" in v]}
+
+
+def _partial_metrics(run: Run, plant, status) -> dict:
+    """What a bare bag gives: eq (60) on the aligned samples (metrics.py), no path completion."""
+    out: dict = {"steps": len(run.t), "sim_time_s": float(run.t[-1]) if len(run.t) else 0.0}
+    if len(run.t):
+        n = len(run.cmd)
+        tx_u, tx_r = M.transmissions(run.cmd[:, 0]), M.transmissions(run.cmd[:, 1])
+        out["usv"] = {
+            "mae_z_se_m": M.mae(run.z_se), "mae_psi_e_deg": math.degrees(M.mae(run.psi_e)),
+            "mci_tau_u": M.mci(run.cmd[:, 0]), "mci_tau_r": M.mci(run.cmd[:, 1]),
+            "mvc_tau_u": M.mvc(run.cmd[:, 0]), "mvc_tau_r": M.mvc(run.cmd[:, 1]),
+            "transmissions_tau_u": tx_u, "transmissions_tau_r": tx_r,
+            "transmission_fraction_tau_u": tx_u / n, "transmission_fraction_tau_r": tx_r / n,
+            "lost_commands": int(plant[-1][1].get("lost_commands", 0)) if plant else 0,
+        }
+    u = run.uav
+    if u is not None and len(u["t"]):
+        end = run.ship[-1, :2] if len(run.ship) else (math.nan, math.nan)
+        out["uav"] = M.uav_metrics(u["uav"], u["lva"], u["psi_ref"], u["cmd"], end,
+                                   M.phase_start_times(u["phases"]))
+    return out
+
+
+def _check_consistency(run: Run) -> None:
+    """metrics.json against the bag: a note when they disagree (another version wrote it, or a bug)."""
+    if run.metrics_source != "metrics.json" or not run.usv or not len(run.t):
+        return
+    again = {"mae_z_se_m": M.mae(run.z_se), "mae_psi_e_deg": math.degrees(M.mae(run.psi_e)),
+             "mci_tau_u": M.mci(run.cmd[:, 0]), "mci_tau_r": M.mci(run.cmd[:, 1]),
+             "mvc_tau_u": M.mvc(run.cmd[:, 0]), "mvc_tau_r": M.mvc(run.cmd[:, 1]),
+             "transmissions_tau_u": M.transmissions(run.cmd[:, 0]),
+             "transmissions_tau_r": M.transmissions(run.cmd[:, 1])}
+    bad = [k for k, v in again.items() if k in run.usv and _num(run.usv[k]) is not None
+           and not math.isclose(_num(run.usv[k]), v, rel_tol=1e-6, abs_tol=1e-9)]
+    if bad:
+        run.notes.append("metrics.json and the bag disagree on " + ", ".join(
+            f"{k} ({_fmt(run.usv[k])} vs {_fmt(again[k])} from the bag)" for k in bad))
+
+
+# ----------------------------------------------------------------------------- numbers
+
+def _num(v):
+    try:
+        v = float(v)
+    except (TypeError, ValueError):
+        return None
+    return None if math.isnan(v) else v
+
+
+def _fmt(v, unit: str = "") -> str:
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    if isinstance(v, (int, np.integer)):
+        s = str(int(v))
+    else:
+        x = _num(v)
+        if x is None:
+            return "n/a"
+        s = "inf" if math.isinf(x) else f"{x:.5g}"
+    return f"{s} {unit}".rstrip()
+
+
+def _fmt_paper(v, unit: str = "") -> str:
+    """A Table 1 number with the digits the paper prints (4.6514, 311.2944, 6.8081e+05)."""
+    s = f"{v:.4e}" if abs(v) >= 1e4 else repr(float(v))
+    return f"{s} {unit}".rstrip()
+
+
+def by_scheme(runs: list[Run]) -> tuple[dict, list[str]]:
+    """{scheme: Run} (the first run of each scheme) and notes on runs left out."""
+    out, notes = {}, []
+    for r in runs:
+        if r.scheme is None:
+            continue
+        if r.scheme in out:
+            notes.append(f"{r.path}: a second {SCHEME_TITLE[r.scheme]} run, left out of Table 1 "
+                         f"(the table uses {out[r.scheme].path})")
+        else:
+            out[r.scheme] = r
+    return out, notes
+
+
+def table1(runs: list[Run]) -> dict:
+    """{scheme: {key: value}} of our runs for the rows of Table 1 and the transmissions."""
+    sel, _ = by_scheme(runs)
+    keys = [k for _, _, k, _ in TABLE1_ROWS] + ["transmissions_tau_u", "transmissions_tau_r",
+                                                 "transmission_fraction_tau_u", "transmission_fraction_tau_r"]
+    return {s: {k: r.usv.get(k) for k in keys} for s, r in sel.items()}
+
+
+@dataclass
+class Claim:
+    letter: str
+    title: str
+    verdict: str  # "holds" | "does not hold" | "cannot be judged"
+    ours: str
+    paper: str
+
+
+# (letter, title, judged comparisons (key, other scheme), shown for reference, paper's word when
+# Table 1 has no numbers for it)
+CLAIMS = (
+    ("a", "Higher tracking accuracy than [41]: MAE z_se and MAE psi_e of the proposed scheme are lower "
+          "(Section 5.2, Figure 10)",
+     (("mae_z_se_m", "static_trigger"), ("mae_psi_e_deg", "static_trigger")), (), None),
+    ("b", "Lower energy consumption: MCI tau_u and MCI tau_r of the proposed scheme are lower than both "
+          "[41] and [42] (Section 5.2, Table 1)",
+     (("mci_tau_u", "static_trigger"), ("mci_tau_u", "adaptive_fuzzy"),
+      ("mci_tau_r", "static_trigger"), ("mci_tau_r", "adaptive_fuzzy")), (), None),
+    ("c", "Far fewer command changes: MVC tau_u and MVC tau_r of the proposed scheme are lower than both "
+          "[41] and [42] (Table 1)",
+     (("mvc_tau_u", "static_trigger"), ("mvc_tau_u", "adaptive_fuzzy"),
+      ("mvc_tau_r", "static_trigger"), ("mvc_tau_r", "adaptive_fuzzy")), (), None),
+    ("d", "Reduced communication against [42]: fewer transmissions on tau_u and tau_r (Section 5.2)",
+     (("transmissions_tau_u", "adaptive_fuzzy"), ("transmissions_tau_r", "adaptive_fuzzy")), (),
+     "stated in the text (\"effectively reduces the communication frequency with minimal loss of error "
+     "accuracy\"); Table 1 gives no counts ([42] sends every sample)"),
+    ("e", "Fewer transmissions than [41] on tau_u and tau_r (Figure 12)",
+     (("transmissions_tau_u", "static_trigger"), ("transmissions_tau_r", "static_trigger")), (),
+     "Figure 12 shows the quantization intervals beside the triggering intervals of [41]; the paper "
+     "gives no counts and states no ranking"),
+    ("f", "Attitude loop better than [42]: MAE psi_e of the proposed scheme is lower; the paper concedes "
+          "a larger position error z_se than [42] (Section 5.2)",
+     (("mae_psi_e_deg", "adaptive_fuzzy"),), (("mae_z_se_m", "adaptive_fuzzy"),), None),
+)
+
+
+def _compare(values: dict, key: str, other: str, judged: bool = True, fmt=_fmt):
+    """(text, ok) for proposed < other on ``key``; ok None when a number is missing."""
+    label, unit = KEY_LABEL[key]
+    a = _num(values.get("proposed", {}).get(key))
+    b = _num(values.get(other, {}).get(key))
+    if a is None or b is None:
+        missing = SCHEME_SHORT["proposed"] if a is None else SCHEME_SHORT[other]
+        return f"{label}: no {missing} number", None
+    ok = a < b
+    rel = "<" if ok else (">" if a > b else "=")
+    text = f"{label}: proposed {fmt(a, unit)} {rel} {SCHEME_SHORT[other]} {fmt(b, unit)}"
+    return text + ("" if not judged else (" (lower)" if ok else " (not lower)")), ok
+
+
+def _verdict(oks: list) -> str:
+    if any(ok is False for ok in oks):
+        return "does not hold"
+    if oks and all(ok is True for ok in oks):
+        return "holds"
+    return "cannot be judged"
+
+
+def claims(values: dict) -> list[Claim]:
+    """Each claim of Section 5.2 judged on ``values`` ({scheme: {key: value}}, e.g. table1(runs)),
+    beside the same judgement on the paper's Table 1 (or the paper's words where it has no numbers)."""
+    out = []
+    for letter, title, judged, shown, paper_word in CLAIMS:
+        res = [_compare(values, k, o) for k, o in judged]
+        ours = "; ".join(t for t, _ in res)
+        if shown:
+            ours += " (for reference: " + "; ".join(_compare(values, k, o, False)[0] for k, o in shown) + ")"
+        if paper_word is None:
+            pres = [_compare(PAPER_TABLE1, k, o, fmt=_fmt_paper) for k, o in judged]
+            paper = f"**{_verdict([ok for _, ok in pres])}** in Table 1: " + "; ".join(t for t, _ in pres)
+            if shown:
+                paper += " (" + "; ".join(_compare(PAPER_TABLE1, k, o, False, _fmt_paper)[0] for k, o in shown) + ")"
+        else:
+            paper = paper_word
+        out.append(Claim(letter, title, _verdict([ok for _, ok in res]), ours, paper))
+    return out
+
+
+# ----------------------------------------------------------------------------- figures
+
+TEX = {"z_se": r"$z_{se}$", "psi_e": r"$\psi_e$", "x_ae": r"$x_{ae}$", "y_ae": r"$y_{ae}$", "z_ae": r"$z_{ae}$",
+       "psi_ae": r"$\psi_{ae}$", "tau_u": r"$\tau_u$", "tau_r": r"$\tau_r$", "F_f": r"$F_f$",
+       "tau_phi": r"$\tau_\phi$", "tau_theta": r"$\tau_\theta$", "tau_psi": r"$\tau_\psi$"}
+
+
+def _lab(name: str, unit: str = "") -> str:
+    """Axis label in the paper's notation, e.g. $z_{se}$ [m]."""
+    return TEX.get(name, name) + (f" [{unit}]" if unit else "")
+
+
+def _figure(nrows=1, ncols=1, size=(7.0, 4.0), **kw):
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=size, dpi=DPI, layout="constrained")
+    axes = fig.subplots(nrows, ncols, squeeze=False, **kw)
+    return fig, axes
+
+
+def _style(ax, xlabel, ylabel, legend=True):
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    lo, hi = ax.get_ylim()
+    mid, scale = 0.5 * (lo + hi), max(1.0, abs(lo), abs(hi))
+    if hi - lo < 1e-9 * scale:  # a constant with rounding noise: no "1e-12 + 1" offset axis
+        ax.set_ylim(mid - 0.05 * scale, mid + 0.05 * scale)
+    ax.ticklabel_format(axis="y", useOffset=False)
+    ax.grid(True, alpha=0.35)
+    if legend and ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=8, loc="best")
+
+
+def _clip_transient(ax, *ys) -> None:
+    """Zoom the y axis on the bulk of the signal when a short start-up peak (a few samples)
+    would squash the rest into a line; the peak's range is written in the corner."""
+    v = np.concatenate([np.ravel(np.asarray(y, float)) for y in ys if len(y)] or [np.zeros(0)])
+    v = v[np.isfinite(v)]
+    if v.size < 20:
+        return
+    lo, hi = np.percentile(v, [1.0, 99.0])
+    span = hi - lo
+    if span > 0 and v.max() - v.min() > 6.0 * span:
+        ax.set_ylim(lo - 0.6 * span, hi + 0.6 * span)
+        ax.text(0.01, 0.97, f"axis zoomed: start-up peak {v.min():.3g} .. {v.max():.3g}", transform=ax.transAxes,
+                fontsize=7, va="top", color="0.3")
+
+
+def _save(fig, out_dir: Path, name: str) -> Path:
+    p = out_dir / f"{name}.png"
+    fig.savefig(p, dpi=DPI)
+    return p
+
+
+def _waypoints(run: Run):
+    if _cfg_get(run.cfg, "guidance", "usv.mode") != "waypoints":
+        return None
+    xs, ys = _cfg_get(run.cfg, "guidance", "usv.waypoints_x"), _cfg_get(run.cfg, "guidance", "usv.waypoints_y")
+    return (xs, ys) if xs and ys else None
+
+
+def _phase_marks(u: dict):
+    """(phase, x, y, z, t) where each UAV phase begins."""
+    marks, prev = [], None
+    t_u = u["t"]
+    for t, ph in u["phases"]:
+        if ph != prev and len(t_u):
+            i = min(int(np.searchsorted(t_u, t)), len(t_u) - 1)
+            marks.append((ph, *u["uav"][i, :3], t))
+            prev = ph
+    return marks[1:]  # the first is the start
+
+
+def fig5_trajectories(run: Run, out_dir: Path, suffix: str = "") -> list[Path]:
+    """Figure 5: (a) 2D top view of the ship, the LVS and the UAV, waypoints marked; (b) 3D with the UAV."""
+    out = []
+    fig, ax = _figure(size=(7.0, 6.0))
+    ax = ax[0, 0]
+    if len(run.lvs_all):
+        ax.plot(run.lvs_all[:, 0], run.lvs_all[:, 1], "k--", lw=1.0, label="LVS reference", zorder=3)
+    ax.plot(run.ship[:, 0], run.ship[:, 1], color="tab:red", lw=1.8, label="USV")
+    ax.plot(run.ship[:1, 0], run.ship[:1, 1], "o", color="tab:red", ms=5, label="USV start")
+    u = run.uav
+    if u is not None and len(u["t"]):
+        ax.plot(u["uav"][:, 0], u["uav"][:, 1], color="tab:blue", lw=1.2, label="UAV")
+        for ph, x, y, _, t in _phase_marks(u):
+            ax.plot(x, y, "^", color="tab:blue", ms=5)
+            ax.annotate(f"{ph} ({t:.0f} s)", (x, y), textcoords="offset points", xytext=(5, -10), fontsize=7,
+                        color="tab:blue")
+    wp = _waypoints(run)
+    if wp:
+        ax.plot(wp[0], wp[1], "ks", ms=6, mfc="none", label="waypoints")
+        for i, (x, y) in enumerate(zip(*wp)):
+            ax.annotate(f"W{i + 1}", (x, y), textcoords="offset points", xytext=(6, 6), fontsize=9)
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_title("Trajectories, top view" + (f" ({run.label})" if run.label else ""))
+    _style(ax, "x [m]", "y [m]")
+    out.append(_save(fig, out_dir, f"fig5_trajectories{suffix}"))
+    if u is not None and len(u["t"]):
+        from matplotlib.figure import Figure
+
+        fig = Figure(figsize=(7.0, 6.0), dpi=DPI, layout="constrained")
+        ax = fig.add_subplot(projection="3d")
+        ax.plot(run.ship[:, 0], run.ship[:, 1], np.zeros(len(run.ship)), color="tab:red", lw=1.4, label="USV")
+        if len(u["lva_all"]):
+            la = u["lva_all"]
+            ax.plot(la[:, 0], la[:, 1], la[:, 2], "k--", lw=0.8, label="LVA reference")
+        ax.plot(u["uav"][:, 0], u["uav"][:, 1], u["uav"][:, 2], color="tab:blue", lw=1.2, label="UAV")
+        if wp:
+            ax.scatter(wp[0], wp[1], np.zeros(len(wp[0])), marker="s", color="k", label="waypoints")
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("y [m]")
+        ax.set_zlabel("z [m]")
+        ax.set_title("Trajectories, 3D" + (f" ({run.label})" if run.label else ""))
+        ax.legend(fontsize=8)
+        out.append(_save(fig, out_dir, f"fig5b_trajectories_3d{suffix}"))
+    return out
+
+
+def fig6_errors(run: Run, out_dir: Path, suffix: str = "") -> list[Path]:
+    """Figure 6: z_se, psi_e of the ship; x_ae, y_ae, z_ae, psi_ae of the UAV if present."""
+    u = run.uav if run.uav is not None and len(run.uav["t"]) else None
+    panels = [(run.t, run.z_se, _lab("z_se", "m"), "tab:red"),
+              (run.t, np.degrees(run.psi_e), _lab("psi_e", "deg"), "tab:red")]
+    if u is not None:
+        e = u["uav"][:, :3] - u["lva"][:, :3]
+        psi_ae = np.degrees(M.wrap(u["uav"][:, 5] - u["psi_ref"]))
+        panels += [(u["t"], e[:, 0], _lab("x_ae", "m"), "tab:blue"), (u["t"], e[:, 1], _lab("y_ae", "m"), "tab:blue"),
+                   (u["t"], e[:, 2], _lab("z_ae", "m"), "tab:blue"),
+                   (u["t"], psi_ae, _lab("psi_ae", "deg"), "tab:blue")]
+    nrows = len(panels) // 2
+    fig, axes = _figure(nrows, 2, size=(9.0, 2.3 * nrows + 0.6), sharex=True)
+    for i, (ax, (t, y, lab, c)) in enumerate(zip(axes.flat, panels)):
+        ax.plot(t, y, color=c, lw=1.1, label=lab.split(" [")[0])
+        if i >= 2:  # UAV panels: where each phase begins
+            for ph, *_, tp in _phase_marks(u):
+                ax.axvline(tp, color="0.5", ls=":", lw=0.8)
+        _style(ax, "t [s]" if i >= len(panels) - 2 else "", lab)
+    if u is not None:
+        for ph, *_, tp in _phase_marks(u):
+            axes[1, 0].annotate(ph, (tp, 1.0), xycoords=("data", "axes fraction"), fontsize=7, rotation=90,
+                                va="top", ha="right", color="0.35")
+    fig.suptitle("Tracking errors" + (f" ({run.label})" if run.label else ""))
+    return [_save(fig, out_dir, f"fig6_errors{suffix}")]
+
+
+def _pre_post(ax, t_raw, raw, t, cmd, ylabel, raw_label, post_label):
+    if len(t_raw):
+        ax.plot(t_raw, raw, color="tab:blue", lw=1.0, label=raw_label)
+    if len(t):
+        ax.plot(t, cmd, color="tab:red", lw=1.0, drawstyle="steps-post", label=post_label)
+    _clip_transient(ax, raw, cmd)
+    _style(ax, "t [s]", ylabel)
+
+
+def fig7_usv_inputs(run: Run, out_dir: Path, suffix: str = "") -> list[Path]:
+    """Figure 7: tau_u, tau_r before (blue, /usv/cmd_raw) and after (red, /usv/cmd) the link."""
+    fig, axes = _figure(2, 1, size=(8.0, 5.5), sharex=True)
+    for i, lab in enumerate((_lab("tau_u", "N"), _lab("tau_r", "N m"))):
+        _pre_post(axes[i, 0], run.t_raw, run.cmd_raw[:, i] if len(run.t_raw) else [], run.t,
+                  run.cmd[:, i] if len(run.t) else [], lab, "pre-quantization (/usv/cmd_raw)",
+                  "post-quantization (/usv/cmd)")
+    axes[0, 0].set_xlabel("")
+    fig.suptitle("USV control inputs" + (f" ({run.label})" if run.label else ""))
+    return [_save(fig, out_dir, f"fig7_usv_inputs{suffix}")]
+
+
+def fig8_uav_inputs(run: Run, out_dir: Path, suffix: str = "") -> list[Path]:
+    """Figure 8: the UAV's F_f, tau_phi, tau_theta, tau_psi before and after the link."""
+    u = run.uav
+    fig, axes = _figure(2, 2, size=(9.0, 5.5), sharex=True)
+    for i, ch in enumerate(M.UAV_CHANNELS):
+        name, unit = UAV_CHANNEL_LABEL[ch]
+        ax = axes.flat[i]
+        _pre_post(ax, u["t_raw"], u["cmd_raw"][:, i] if len(u["t_raw"]) else [], u["t"],
+                  u["cmd"][:, i] if len(u["t"]) else [], _lab(name, unit), "pre-quantization (/uav/cmd_raw)",
+                  "post-quantization (/uav/cmd)")
+        if i < 2:
+            ax.set_xlabel("")
+    fig.suptitle("UAV control inputs" + (f" ({run.label})" if run.label else ""))
+    return [_save(fig, out_dir, f"fig8_uav_inputs{suffix}")]
+
+
+def _ordered(sel: dict) -> list:
+    return [(s, sel[s]) for s in SCHEMES if s in sel and len(sel[s].t)]
+
+
+def fig9_comparison_trajectories(sel: dict, out_dir: Path) -> list[Path]:
+    fig, ax = _figure(size=(7.0, 6.0))
+    ax = ax[0, 0]
+    runs = _ordered(sel)
+    ref = runs[0][1]
+    if len(ref.lvs_all):
+        ax.plot(ref.lvs_all[:, 0], ref.lvs_all[:, 1], "k--", lw=0.9, label="reference (LVS)", zorder=3)
+    for s, r in runs:
+        ls, lw = SCHEME_LINE[s]
+        ax.plot(r.ship[:, 0], r.ship[:, 1], color=SCHEME_COLOR[s], ls=ls, lw=lw, label=SCHEME_TITLE[s])
+    ax.plot(ref.ship[:1, 0], ref.ship[:1, 1], "ko", ms=4, label="start")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_title("USV trajectories under the three schemes")
+    _style(ax, "x [m]", "y [m]")
+    return [_save(fig, out_dir, "fig9_comparison_trajectories")]
+
+
+def fig10_comparison_errors(sel: dict, out_dir: Path) -> list[Path]:
+    fig, axes = _figure(2, 1, size=(8.0, 5.5), sharex=True)
+    for s, r in _ordered(sel):
+        ls, lw = SCHEME_LINE[s]
+        axes[0, 0].plot(r.t, r.z_se, color=SCHEME_COLOR[s], ls=ls, lw=0.6 * lw, label=SCHEME_TITLE[s])
+        axes[1, 0].plot(r.t, np.degrees(r.psi_e), color=SCHEME_COLOR[s], ls=ls, lw=0.6 * lw, label=SCHEME_TITLE[s])
+    _style(axes[0, 0], "", _lab("z_se", "m"))
+    _style(axes[1, 0], "t [s]", _lab("psi_e", "deg"))
+    fig.suptitle("Position and heading errors under the three schemes")
+    return [_save(fig, out_dir, "fig10_comparison_errors")]
+
+
+def fig11_comparison_inputs(sel: dict, out_dir: Path) -> list[Path]:
+    fig, axes = _figure(2, 1, size=(8.0, 5.5), sharex=True)
+    for s, r in _ordered(sel):
+        ls, lw = SCHEME_LINE[s]
+        for i in range(2):
+            axes[i, 0].plot(r.t, r.cmd[:, i], color=SCHEME_COLOR[s], ls=ls, lw=0.6 * lw, drawstyle="steps-post",
+                            label=SCHEME_TITLE[s], alpha=0.9)
+    for i in range(2):
+        _clip_transient(axes[i, 0], *[r.cmd[:, i] for _, r in _ordered(sel)])
+    _style(axes[0, 0], "", _lab("tau_u", "N"))
+    _style(axes[1, 0], "t [s]", _lab("tau_r", "N m"))
+    fig.suptitle("Delivered control inputs (/usv/cmd) under the three schemes")
+    return [_save(fig, out_dir, "fig11_comparison_inputs")]
+
+
+def change_intervals(t: np.ndarray, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(t_k, t_k - t_prev) for each change of the delivered value after the first, with the
+    convention of metrics.transmissions (a first non-zero value is a change)."""
+    tau = np.asarray(tau, float)
+    if tau.size == 0:
+        return np.zeros(0), np.zeros(0)
+    tc = np.asarray(t)[np.flatnonzero(np.diff(np.concatenate([[0.0], tau])))]
+    return tc[1:], np.diff(tc)
+
+
+def fig12_intervals(sel: dict, out_dir: Path) -> list[Path]:
+    """Figure 12: time since the previous transmission at each transmission, proposed vs [41]."""
+    fig, axes = _figure(2, 1, size=(8.0, 5.5), sharex=True)
+    for i, lab in enumerate(("tau_u", "tau_r")):
+        ax = axes[i, 0]
+        for s, mk in (("static_trigger", "s"), ("proposed", "o")):
+            r = sel.get(s)
+            if r is None or not len(r.t):
+                continue
+            tk, dt = change_intervals(r.t, r.cmd[:, i])
+            n = M.transmissions(r.cmd[:, i])
+            ax.vlines(tk, 0.0, dt, color=SCHEME_COLOR[s], lw=0.8, alpha=0.6)
+            ax.plot(tk, dt, mk, color=SCHEME_COLOR[s], ms=3.5, mfc="none",
+                    label=f"{SCHEME_TITLE[s]} ({n} transmissions)")
+        ax.set_ylim(bottom=0.0)
+        ax.set_title(f"{_lab(lab)}: intervals between transmissions", fontsize=10)
+        _style(ax, "t [s]" if i == 1 else "", "interval [s]")
+    fig.suptitle("Quantization intervals (proposed) and triggering intervals ([41])")
+    return [_save(fig, out_dir, "fig12_intervals")]
+
+
+# ----------------------------------------------------------------------------- report
+
+def _md_table(header: list, rows: list) -> list[str]:
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
+    return lines
+
+
+def _runs_table(runs: list[Run]) -> list[str]:
+    rows = []
+    for r in runs:
+        m = r.metrics
+        status = ("ABORTED: " + m.get("reason", "")) if m.get("aborted") else "ok"
+        rows.append([r.label, SCHEME_TITLE.get(r.scheme, "-"), m.get("scenario", "-"), m.get("seed", "-"),
+                     _cfg_get(r.cfg, "guidance", "usv.mode", "-"), m.get("steps", "-"),
+                     _fmt(m.get("sim_time_s")), _fmt(m.get("wall_time_s")), status, r.metrics_source,
+                     f"`{r.path}`"])
+    return _md_table(["run", "scheme", "scenario", "seed", "guidance", "steps", "sim time (s)", "wall time (s)",
+                      "status", "numbers from", "folder"], rows)
+
+
+def _tx(values: dict, s: str, ch: str) -> str:
+    n = values.get(s, {}).get(f"transmissions_{ch}")
+    if n is None:
+        return "-"
+    f = _num(values[s].get(f"transmission_fraction_{ch}"))
+    return f"{int(n)}" + (f" ({100 * f:.1f} %)" if f is not None else "")
+
+
+def _table1_lines(values: dict) -> list[str]:
+    header = ["Index", "Item"]
+    for s in SCHEMES:
+        header += [f"{SCHEME_TITLE[s]}: ours", f"{SCHEME_SHORT[s]}: paper"]
+    rows = []
+    for idx, item, key, _ in TABLE1_ROWS:
+        row = [idx, item]
+        for s in SCHEMES:
+            row += [_fmt(values[s][key]) if s in values else "-", _fmt_paper(PAPER_TABLE1[s][key])]
+        rows.append(row)
+    for ch in ("tau_u", "tau_r"):
+        row = ["transmissions", ch]
+        for s in SCHEMES:
+            row += [_tx(values, s, ch), "not reported"]
+        rows.append(row)
+    return _md_table(header, rows)
+
+
+USV_ROWS = (("mae_z_se_m", "MAE z_se", "m"), ("mae_psi_e_deg", "MAE psi_e", "deg"),
+            ("mci_tau_u", "MCI tau_u", "N"), ("mci_tau_r", "MCI tau_r", "N m"),
+            ("mvc_tau_u", "MVC tau_u", "N"), ("mvc_tau_r", "MVC tau_r", "N m"),
+            ("transmissions_tau_u", "transmissions tau_u", ""), ("transmissions_tau_r", "transmissions tau_r", ""),
+            ("transmission_fraction_tau_u", "transmission fraction tau_u", ""),
+            ("transmission_fraction_tau_r", "transmission fraction tau_r", ""),
+            ("lost_commands", "lost commands", ""), ("end_distance_m", "distance to the end point", "m"),
+            ("path_completed", "path completed", ""))
+UAV_ROWS = (("mae_x_ae_m", "MAE x_ae", "m"), ("mae_y_ae_m", "MAE y_ae", "m"), ("mae_z_ae_m", "MAE z_ae", "m"),
+            ("mae_psi_ae_deg", "MAE psi_ae", "deg"), ("max_tilt_deg", "max tilt", "deg"),
+            ("rendezvous_distance_m", "rendezvous distance (UAV to ship at the end)", "m"))
+
+
+def _metrics_lines(run: Run) -> list[str]:
+    u = run.usv
+    lines = []
+    if u:
+        rows = [[lab, _fmt(u[k], unit) if not k.startswith("transmission_fraction") or _num(u[k]) is None
+                 else f"{100 * _num(u[k]):.2f} %"] for k, lab, unit in USV_ROWS if k in u]
+        lines += ["USV (eq 60 on the delivered command, 0.1 s samples):", ""] + _md_table(["quantity", "value"], rows)
+    a = run.metrics.get("uav", {})
+    if a:
+        rows = [[lab, _fmt(a[k], unit)] for k, lab, unit in UAV_ROWS if k in a]
+        for ch in M.UAV_CHANNELS:
+            name, unit = UAV_CHANNEL_LABEL[ch]
+            rows += [[f"MCI {name}", _fmt(a.get(f"mci_{ch}"), unit)], [f"MVC {name}", _fmt(a.get(f"mvc_{ch}"), unit)],
+                     [f"transmissions {name}", _tx({"x": a}, "x", ch)]]
+        lines += ["", "UAV:", ""] + _md_table(["quantity", "value"], rows)
+        pt = a.get("phase_times_s") or {}
+        if pt:
+            lines += ["", "UAV phases (start time):", ""] + _md_table(
+                ["phase", "starts at (s)"], [[k, _fmt(v)] for k, v in pt.items()])
+    return lines or ["No metrics: the bag holds no ship pose."]
+
+
+RUN_CAPTIONS = {
+    "fig5b_": "Figure 5 (b): trajectories of the USV and the UAV in 3D",
+    "fig5_": "Figure 5 (a): trajectories, top view (LVS reference dashed, waypoints marked)",
+    "fig6_": "Figure 6: position and heading errors",
+    "fig7_": "Figure 7: USV inputs before (blue, /usv/cmd_raw) and after (red, /usv/cmd) quantization",
+    "fig8_": "Figure 8: UAV inputs before (blue, /uav/cmd_raw) and after (red, /uav/cmd) quantization",
+}
+
+
+def _label_runs(runs: list[Run]) -> None:
+    schemes = [r.scheme for r in runs]
+    for r in runs:
+        base = r.path.name if r.path.name != "bag" else r.path.parent.name + "_bag"
+        r.label = r.scheme if len(runs) > 1 and r.scheme and schemes.count(r.scheme) == 1 else base
+
+
+def write_report(run_dirs, out_dir=None, per_run_figures: bool = True) -> Path:
+    """Write ``out_dir``/report.md and its PNG figures for the runs; returns the report's path.
+
+    Parameters
+    ----------
+    run_dirs : list of path-like
+        Run folders (bag/, metrics.json, params.yaml) or bag folders.
+    out_dir : path-like, optional
+        Default: RUN_DIR/report for one run, <parent of the first>/comparison_report for several.
+    per_run_figures : bool
+        Figures 5-8 for every run (for a comparison set, False skips them: Figures 9-12 only).
+    """
+    run_dirs = [Path(p) for p in run_dirs]
+    if not run_dirs:
+        raise ValueError("no run folder given")
+    if out_dir is None:
+        out_dir = run_dirs[0] / "report" if len(run_dirs) == 1 else run_dirs[0].parent / "comparison_report"
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    runs = [load_run(p) for p in run_dirs]
+    _label_runs(runs)
+    sel, sel_notes = by_scheme(runs)
+
+    lines = ["# usvuav report", ""]
+    if len(runs) == 1:
+        m = runs[0].metrics
+        lines += [f"- scenario: {m.get('scenario', 'n/a')}", f"- seed: {m.get('seed', 'n/a')}",
+                  f"- steps: {m.get('steps', 'n/a')}", f"- sim time: {_fmt(m.get('sim_time_s'), 's')}",
+                  f"- scheme: {SCHEME_TITLE.get(runs[0].scheme, 'n/a')}",
+                  f"- guidance: {_cfg_get(runs[0].cfg, 'guidance', 'usv.mode', 'n/a')}",
+                  f"- numbers from: {runs[0].metrics_source}", f"- folder: `{runs[0].path}`", ""]
+    else:
+        lines += ["## Runs", ""] + _runs_table(runs) + [""]
+
+    if sel:
+        values = table1(runs)
+        lines += ["## Table 1: ours beside the paper's", "",
+                  "The paper's numbers are its Table 1 (Section 5.2 comparison: yaw-rate profile eq (59), "
+                  "u_d = 6 m/s, wind and JONSWAP waves). Ours are for the runs above; compare the rankings, and "
+                  "the magnitudes only where the runs reproduce that setting.", ""]
+        modes = {_cfg_get(r.cfg, "guidance", "usv.mode") for r in sel.values()}
+        if modes != {"yaw_rate_profile"}:
+            lines += [f"Note: guidance mode of these runs: {', '.join(sorted(map(str, modes)))}, "
+                      "not the Section 5.2 yaw-rate profile.", ""]
+        lines += _table1_lines(values) + [""]
+        lines += [f"- {n}" for n in sel_notes] + ([""] if sel_notes else [])
+        lines += ["## Claims of Section 5.2, checked on our runs", ""]
+        if len(values) < 2 or "proposed" not in values:
+            lines += [f"Not judged: the claims compare the proposed scheme with [41] and [42]; these runs have "
+                      f"{', '.join(SCHEME_TITLE[s] for s in values)} only.", ""]
+        else:
+            lines += ["A claim holds when every listed comparison of the proposed scheme goes its way "
+                      "(strictly lower); a missing scheme leaves it not judged.", ""]
+            for c in claims(values):
+                lines += [f"### ({c.letter}) {c.title}", "", f"- ours: **{c.verdict}**: {c.ours}",
+                          f"- paper: {c.paper}", ""]
+
+    if len(_ordered(sel)) >= 2:
+        lines += ["## Comparison figures", ""]
+        for fn, cap in ((fig9_comparison_trajectories, "Figure 9: USV trajectories under the schemes"),
+                        (fig10_comparison_errors, "Figure 10: position and heading errors"),
+                        (fig11_comparison_inputs, "Figure 11: delivered control inputs"),
+                        (fig12_intervals, "Figure 12: intervals between transmissions, proposed and [41]")):
+            if fn is fig12_intervals and not ({"proposed", "static_trigger"} & set(sel)):
+                continue
+            for p in fn(sel, out_dir):
+                lines += [f"![{cap}]({p.name})", "", f"*{cap}* ([{p.name}]({p.name}))", ""]
+
+    for r in runs:
+        lines += [f"## Run {r.label}" if len(runs) > 1 else "## Metrics", ""]
+        if len(runs) > 1:
+            lines += [f"Folder `{r.path}`, numbers from {r.metrics_source}.", ""]
+        lines += _metrics_lines(r) + [""]
+        lines += [f"- note: {n}" for n in r.notes] + ([""] if r.notes else [])
+        if not len(r.t) or not (per_run_figures or len(runs) == 1):
+            continue
+        suffix = f"_{r.label}" if len(runs) > 1 else ""
+        made = fig5_trajectories(r, out_dir, suffix) + fig6_errors(r, out_dir, suffix) + \
+            fig7_usv_inputs(r, out_dir, suffix)
+        if r.uav is not None and len(r.uav["t"]):
+            made += fig8_uav_inputs(r, out_dir, suffix)
+        for p in made:
+            cap = next(c for k, c in RUN_CAPTIONS.items() if p.stem.startswith(k))
+            lines += [f"![{cap}]({p.name})", "", f"*{cap}* ([{p.name}]({p.name}))", ""]
+
+    report = out_dir / "report.md"
+    report.write_text("\n".join(lines).rstrip() + "\n")
+    return report
+
+
+def parse_args(argv=None):
+    ap = argparse.ArgumentParser(prog="usvuav-report",
+                                 description="Markdown report with the paper's figures and Table 1 for runs.")
+    ap.add_argument("runs", nargs="+", type=Path, metavar="RUN_DIR", help="run folder(s) or bag folder(s)")
+    ap.add_argument("--out", type=Path, help="output folder (default RUN_DIR/report, or "
+                                             "<parent>/comparison_report for several runs)")
+    ap.add_argument("--no-run-figures", action="store_true", help="with several runs: Figures 9-12 only")
+    return ap.parse_args(argv)
+
+
+def main(argv=None) -> None:
+    args = parse_args(argv)
+    try:
+        path = write_report(args.runs, args.out, per_run_figures=not args.no_run_figures)
+    except (FileNotFoundError, ValueError) as e:
+        print(f"usvuav-report: {e}", file=sys.stderr)
+        sys.exit(2)
+    print(f"usvuav-report: report at {path}")
+
+
+if __name__ == "__main__":
+    main()
