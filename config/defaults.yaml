@@ -18,6 +18,7 @@ plant:
     startup_settle_s: 0.5
     wait_for_nodes: [guidance, usv_controller, quantizer_channel, recorder]
     max_steps: 100000
+    realtime_rate: 0.0         # 0 = as fast as the lock-step allows; run.sh --realtime [--rate R] sets it
     usv:
       # Section 5.1: [x, y, psi, u, v, r] = [-10 m, 2001 m, 17.2 deg, 0, 0, 0]
       initial_state: [-10.0, 2001.0, 17.2, 0.0, 0.0, 0.0]
@@ -150,6 +151,88 @@ usv_controller:
     fls_r_width: 0.05
     tau_u_max: 1.0e+7
     tau_r_max: 1.0e+9
+
+uav_controller:
+  ros__parameters:
+    # eq (58)
+    k_x: 0.1
+    k_y: 0.5
+    k_z: 10.0
+    k_psi: 17.0                # kept; near the sampled limit at dt = 0.1 s (k_psi dt = 1.7)
+    k_phi: 5.0                 # eq (58) gives 0.2: retuned, see docs/equations.md
+    k_theta: 5.0               # eq (58) gives 0.2: retuned
+    k_lambda_rate: 1.0
+    k_lambda_leak: 0.05
+    k_gamma_rate: 0.1
+    k_gamma_leak: 1.0e+3
+    # left free by the paper (docs/equations.md, uav_controller.py docstring)
+    k_xe: 1.0
+    k_ye: 1.0
+    k_ze: 1.0
+    k_psie: 1.0
+    k_phie: 3.0
+    k_thetae: 3.0
+    eps_x: 0.1
+    eps_y: 0.1
+    eps_z: 0.1
+    eps_psi: 0.05
+    eps_phi: 0.05
+    eps_theta: 0.05
+    gamma0_x: 1.0              # Gamma chi = acceleration; m known through eq (29)
+    gamma_min_x: 0.5
+    gamma_max_x: 2.0
+    lambda0_x: 0.0
+    lambda_max_x: 1.0
+    a_x: 0.7071
+    gamma0_y: 1.0
+    gamma_min_y: 0.5
+    gamma_max_y: 2.0
+    lambda0_y: 0.0
+    lambda_max_y: 1.0
+    a_y: 0.7071
+    gamma0_z: 1.0
+    gamma_min_z: 0.5
+    gamma_max_z: 2.0
+    lambda0_z: 0.0
+    lambda_max_z: 1.0
+    a_z: 0.7071
+    gamma0_psi: 2.5            # I_zz [kg m^2]
+    gamma_min_psi: 1.25
+    gamma_max_psi: 5.0
+    lambda0_psi: 0.0
+    lambda_max_psi: 0.25       # keeps k_psi + lambda kappa <= 18
+    a_psi: 0.7071
+    gamma0_phi: 6.25           # I_xx / d [kg m^2/m]
+    gamma_min_phi: 3.125
+    gamma_max_phi: 12.5
+    lambda0_phi: 0.0
+    lambda_max_phi: 1.0
+    a_phi: 0.7071
+    gamma0_theta: 6.25         # I_yy / d [kg m^2/m]
+    gamma_min_theta: 3.125
+    gamma_max_theta: 12.5
+    lambda0_theta: 0.0
+    lambda_max_theta: 1.0
+    a_theta: 0.7071
+    fls_x_centres: [-8.0, -4.0, 0.0, 4.0, 8.0]     # xdot [m/s]
+    fls_x_width: 2.0
+    fls_y_centres: [-8.0, -4.0, 0.0, 4.0, 8.0]     # ydot [m/s]
+    fls_y_width: 2.0
+    fls_z_centres: [-4.0, -2.0, 0.0, 2.0, 4.0]     # zdot [m/s]
+    fls_z_width: 1.0
+    fls_psi_centres: [-2.0, -1.0, 0.0, 1.0, 2.0]   # psi_dot [rad/s]
+    fls_psi_width: 0.5
+    fls_phi_centres: [-2.0, -1.0, 0.0, 1.0, 2.0]   # phi_dot [rad/s]
+    fls_phi_width: 0.5
+    fls_theta_centres: [-2.0, -1.0, 0.0, 1.0, 2.0] # theta_dot [rad/s]
+    fls_theta_width: 0.5
+    m: 2.0                     # mass used in eq (29) [kg] (the plant's nominal value)
+    g: 9.81
+    max_tilt_deg: 25.0
+    F_min: 0.0                 # [N]
+    F_max: 49.05               # 2.5 m g [N]
+    tau_max: 200.0             # |tau_phi|, |tau_theta|, |tau_psi| [N m]
+    psi_los_distance_m: 5.0    # closer than this to the LVA, psi_ref = psi_al (the LOS is ill-defined)
 
 quantizer_channel:
   ros__parameters:

@@ -25,11 +25,15 @@ def build_system(ctx, bag_path, guidance_params=None):
     return [rec, gui, ctl, lnk, plant]
 
 
-def spin_until(executor, plant, wall_limit_s):
+def spin_until(executor, nodes, wall_limit_s):
+    """Spin like the process mains do (spin_once + each node's tick) until the plant is done."""
+    plant = nodes[-1]
+    ticks = [n.tick for n in nodes if hasattr(n, "tick")]
     t_end = time.monotonic() + wall_limit_s
     while not plant.done and time.monotonic() < t_end:
         executor.spin_once(timeout_sec=0.05)
-        plant.tick()
+        for tick in ticks:
+            tick()
     return plant.done
 
 
@@ -43,7 +47,7 @@ def test_inprocess_closed_loop_few_hundred_steps(ros_context, tmp_path):
     for n in nodes:
         ex.add_node(n)
     try:
-        assert spin_until(ex, plant, 120.0), "loop did not finish within 120 s wall"
+        assert spin_until(ex, nodes, 120.0), "loop did not finish within 120 s wall"
         # let the recorder take what is still queued, then close the bag
         t_end = time.monotonic() + 2.0
         while time.monotonic() < t_end:

@@ -21,7 +21,8 @@ setup(
     entry_points={
         'console_scripts': [
             'usv_controller = usvuav_control.usv_controller_node:main',
-            'quantizer_channel = usvuav_control.quantizer_channel_node:main'
+            'quantizer_channel = usvuav_control.quantizer_channel_node:main',
+            'uav_controller = usvuav_control.uav_controller_node:main'
         ],
     },
 )

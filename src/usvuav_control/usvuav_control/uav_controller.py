@@ -6,47 +6,43 @@ virtual leader's earth-frame reference (attributes ``x, y, z, vx, vy, vz``) and
 the yaw reference psi_ad [rad] (eq 15's line-of-sight angle, or the LVA heading
 near the LVA: the caller chooses). Outputs F_f [N], tau_phi, tau_theta, tau_psi [N m].
 
-Readings of the paper (each one line):
-- Gamma_hat of eq (26) is dimensionless (~1): Gamma chi is the demanded acceleration, and the
-  mass enters only through m in eq (29), so F_f and phi_al, theta_al come from
-  ``attitude_references(Gamma_x chi_x, Gamma_y chi_y, Gamma_z chi_z, ...)``.
-- Gamma_hat of eq (40) absorbs the inertia: gamma0 = I/d for roll and pitch (6.25 kg m^2/m),
-  I_zz for yaw (2.5 kg m^2; the plant applies tau_psi / I_zz, reference sheet section 2),
-  so chi is the demanded angular acceleration [rad/s^2].
-- eq (29) is evaluated at the measured yaw psi_a, the yaw at which the thrust is actually
-  applied; with psi_ad a yaw transient would rotate the horizontal thrust off its demand.
-- Reference rates in eq (32) are 0: the references' derivatives reach the loop through the
-  DSC filter (beta_dot of eq 41) instead; finite differences of phi_al, theta_al add a half
-  sample of lag, and of psi_ad a spike at every jump of the line of sight (tuned: no gain).
+Readings of the paper:
+- Gamma_hat of eq (26) is dimensionless (~1): Gamma chi is the demanded acceleration [m/s^2]; the
+  mass is known to the controller through m in eq (29), which gives F_f, phi_al and theta_al.
+- Gamma_hat of eq (40) absorbs the inertia, so chi is the demanded angular acceleration [rad/s^2]:
+  gamma0 = I/d for roll and pitch (6.25 kg m^2/m), I_zz for yaw (2.5 kg m^2: the plant applies
+  tau_psi / I_zz, reference sheet section 2).
+- eq (29) is evaluated at the measured yaw psi_a (the yaw the thrust is applied at), not psi_ad.
+- Reference rates of eq (32) = 0 (beta_dot of eq 41 carries the references' motion): finite
+  differences track a smooth path better (0.05 vs 0.18 m) but turn each jump of phi_al, theta_al
+  into a rate spike (58 deg of tilt from a (5, -5, -5) m offset).
 - gamma of eq (24)/(38) = ||phi(v)|| + 1, phi a GaussianFLS on the channel's own velocity
   (xdot, ydot, zdot) or Euler rate (phi_dot, theta_dot, psi_dot).
-- kappa, the lambda and Gamma laws and their projection bounds are those of
-  ``fuzzy_dsc.AdaptiveFuzzyLoop`` (shared with the ship's controller).
+- kappa and the lambda and Gamma laws are those of ``fuzzy_dsc.AdaptiveFuzzyLoop`` (as the ship's).
 
-Gains (config ``uav_controller``), tuned in a pure Python loop on the real quadrotor model at
-dt = 0.1 s with a zero-order hold (tests/test_uav_controller.py):
-- k_x = 0.1, k_y = 0.5, k_z = 10, k_psi = 17, k_lambda 1 / 0.05, k_Gamma 0.1 / 1e3: eq (58) as given.
-- k_phi = k_theta = 5 (eq 58 gives 0.2): retuned. With the -phi_ae term of eq (41) the
-  roll loop is s^2 + (k_phie + k_phi) s + (k_phie k_phi + 1), so k_phi = 0.2 caps its
-  bandwidth at ~1.2 rad/s, no faster than the position loop it serves; 5 gives ~3 rad/s.
-- k_xe = k_ye = 1.0, k_ze = 1.0: with the -x_ae term of eq (27) they set the damping the
-  weak eq (58) k_x = 0.1 cannot give (x loop: s^2 + 1.1 s + 1.1).
-- k_phie = k_thetae = 5: rate reference stiff enough that roll/pitch follow eq (29) within
-  ~0.3 s; more makes the sampled loop ring at dt = 0.1 s.
-- k_psie = 1.0: a 90 deg yaw step settles in ~5 s without overshoot (k_psi = 17 damps it).
-- eps (DSC time constants): 0.2 s in the position loop (the reference's velocity steps
-  give beta_dot ~ dv/eps, 0.2 s keeps it under the tilt limit), 0.05 s in the attitude loop.
-- gamma0 (hat-Gamma(0)): 1 in x, y, z; I/d, I/d, I_zz in phi, theta, psi (readings above);
-  gamma_min/max = 0.5/2 x gamma0 keep the sign and scale of the input.
-- lambda0 = 0 (the estimate starts from no extra damping); lambda_max = 1 in x, y, phi,
-  theta, 0.2 in z and psi, where k_z = 10 and k_psi = 17 already use most of the
-  sampled loop's margin (k dt < 2).
-- a = 0.7071, so kappa = gamma^2 (as in the ship's controller).
-- FLS: 5 rules, velocity centres -8..8 m/s (x, y), -4..4 m/s (z), rate centres -2..2 rad/s,
-  widths half the spacing.
-- max_tilt_deg = 30: below the 35 deg the tests allow, room for the attitude loop's lag.
-- F_min = 0, F_max = 2.5 m g, tau_max = 50 N m: actuator bounds, not reached in the tests
-  except transiently at take-off and yaw steps.
+Gains (config ``uav_controller``), tuned at dt = 0.1 s (zero-order hold) on the real quadrotor and
+checked on the linearised sampled loop (``DscFilter.derivative`` with eps < dt returns
+dt / (eps (1 - exp(-dt/eps))) times alpha_dot, 2.3 at eps = 0.05 s: continuous poles only guide):
+- k_x = 0.1, k_y = 0.5, k_z = 10, k_psi = 17, k_lambda 1 / 0.05, k_Gamma 0.1 / 1e3: eq (58).
+- k_phi = k_theta = 5, retuned from eq (58)'s 0.2: with 0.2 the roll loop is <= 1.2 rad/s and the
+  sampled x cascade is unstable once lambda kappa in x passes ~2-3; 5 keeps it stable for all lambda.
+- k_psi = 17 kept, near the sampled limit (k_psi dt = 1.7): a yaw step diverges with I_zz 12 %
+  below gamma0_psi, and tau_psi alternates sign for ~1.5 s after a step.
+- k_xe = k_ye = k_ze = 1: the damping k_x = 0.1 lacks (with eq 27's -x_ae: s^2 + 1.1 s + 1.1);
+  larger values track better but shrink the sampled margin.
+- k_phie = k_thetae = 3: attitude response without resonance (peak |H| = 1.0) for all lambda; 5: 1.8.
+- k_psie = 1: a 90 deg yaw step settles in ~5 s without overshoot.
+- eps = 0.1 s in x, y, z and 0.05 s in psi, phi, theta: the sampled cascade stays stable for every
+  hat-lambda in [0, lambda_max]; with eps_phi = 0.1 it is unstable at the top of that range.
+- lambda0 = 0 (no extra damping at start); lambda_max = 1 (lambda kappa <= 4), 0.25 in psi
+  (k_psi + lambda kappa <= 18 < 19.5).
+- gamma0 = 1 in x, y, z and the inertias above; gamma_min/max = 0.5/2 x gamma0 (projection).
+- a = 0.7071, so kappa = gamma^2 (as the ship's controller).
+- FLS: 5 rules; velocity centres -8..8 m/s (x, y), -4..4 m/s (z), rate centres -2..2 rad/s;
+  width half the spacing.
+- max_tilt_deg = 25: the tilt stays <= 25 deg in the tests (29.4 with 30), well inside 35 deg.
+- F_min = 0, F_max = 2.5 m g = 49.05 N (reached at take-off); tau_max = 200 N m, above the ~170 N m
+  the reference's speed steps ask for (at 50 N m they saturate: 1.1 m lag instead of 0.8).
 """
 from __future__ import annotations
 

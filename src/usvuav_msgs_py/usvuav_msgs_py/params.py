@@ -107,6 +107,7 @@ SCHEMA = {
         "startup_settle_s": NONNEG("wall time to let discovery settle once every node is seen [s]"),
         "wait_for_nodes": Spec("str_array", "node names the plant waits for before step 0"),
         "max_steps": I("hard cap on the number of steps", 1, 10**9),
+        "realtime_rate": NONNEG("0: lock-step as fast as the nodes allow; R > 0: sim time paced at R x wall time"),
         "usv.initial_state": A("ship initial state [x m, y m, psi deg, u m/s, v m/s, r deg/s]", 6),
         "usv.m_u": POS("surge mass m_u [kg]"),
         "usv.m_v": POS("sway mass m_v [kg]"),
@@ -205,6 +206,27 @@ SCHEMA = {
         "fls_r_width": POS("FLS width sigma for r [rad/s]"),
         "tau_u_max": POS("actuator limit on |tau_u| [N]"),
         "tau_r_max": POS("actuator limit on |tau_r| [N m]"),
+    },
+    "uav_controller": {
+        **SHARED,
+        "k_lambda_rate": POS("k_lambda_zeta = k_lambda_sigma of eq (28)/(42)"),
+        "k_lambda_leak": NONNEG("k_lambda^zeta of eq (28)/(42)"),
+        "k_gamma_rate": POS("k_Gamma_zeta of eq (28)/(42)"),
+        "k_gamma_leak": NONNEG("k_Gamma^zeta of eq (28)/(42)"),
+        **{k: v for ch in ("x", "y", "z", "psi", "phi", "theta") for k, v in {
+            **_loop_gains(ch),
+            f"k_{ch}e": POS(f"virtual-control gain k_{ch}e of eq (18)/(32)"),
+            f"eps_{ch}": POS(f"DSC filter time constant eps_{ch} of eq (19)/(33) [s]"),
+            f"fls_{ch}_centres": A(f"FLS centres for the {ch} channel's rate", 2),
+            f"fls_{ch}_width": POS(f"FLS width for the {ch} channel's rate"),
+        }.items()},
+        "m": POS("UAV mass used in eq (29) [kg]"),
+        "g": POS("gravitational acceleration used in eq (29) [m/s^2]"),
+        "max_tilt_deg": Spec("float", "largest tilt of the thrust from vertical [deg]", 0.0, 89.0, True),
+        "F_min": NONNEG("lower thrust bound [N]"),
+        "F_max": POS("upper thrust bound [N]"),
+        "tau_max": POS("bound on each UAV torque [N m]"),
+        "psi_los_distance_m": NONNEG("beyond this distance to the LVA the heading reference is the line of sight psi_ad (eq 15), closer the LVA heading [m]"),
     },
     "quantizer_channel": {
         **SHARED,
@@ -319,6 +341,12 @@ def cross_checks(node: str, p: dict, source: str = "") -> None:
                 WaypointPath(p["usv.waypoints_x"], p["usv.waypoints_y"]))
         except ValueError as e:
             fail(f"uav: {e}")
+    if node == "uav_controller":
+        for ch in ("x", "y", "z", "psi", "phi", "theta"):
+            if not p[f"gamma_min_{ch}"] <= p[f"gamma0_{ch}"] <= p[f"gamma_max_{ch}"]:
+                fail(f"gamma0_{ch} must lie in [gamma_min_{ch}, gamma_max_{ch}]")
+        if p["F_min"] >= p["F_max"]:
+            fail("F_min must be below F_max")
     if node == "plant" and p["internal_step_s"] > p["control_period_s"]:
         fail("internal_step_s must not exceed control_period_s")
 
@@ -440,7 +468,9 @@ def scenario_name(scenario: str | None) -> str:
     return Path(scenario).stem
 
 
-def write_params_file(cfg: dict, path: Path) -> None:
-    """Write validated config as a ROS 2 params file (one section per node)."""
-    data = {n: {"ros__parameters": dict(p)} for n, p in cfg.items()}
+def write_params_file(cfg: dict, path: Path, namespace: str = "") -> None:
+    """Write validated config as a ROS 2 params file (one section per node, keyed by the
+    node's fully qualified name when the system runs under a namespace)."""
+    ns = namespace.rstrip("/")
+    data = {(f"{ns}/{n}" if ns else n): {"ros__parameters": dict(p)} for n, p in cfg.items()}
     Path(path).write_text(yaml.safe_dump(data, sort_keys=False, default_flow_style=None))

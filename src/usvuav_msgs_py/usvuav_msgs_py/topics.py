@@ -1,8 +1,9 @@
 """Topic names of the system (relative names, so a namespace moves the whole system)."""
 
-CLOCK = "/clock"  # rosgraph_msgs/Clock: absolute, ROS time sources listen here
+CLOCK = "clock"  # rosgraph_msgs/Clock: /clock without a namespace (remap for use_sim_time under one)
 DIAGNOSTICS = "diagnostics"  # diagnostic_msgs/DiagnosticArray: link and plant statistics
 GUIDANCE_STATUS = "guidance/status"  # diagnostic_msgs/DiagnosticArray: progress, finished, phase
+RECORDER_STATUS = "recorder/status"  # diagnostic_msgs/DiagnosticArray: ready once every topic is matched
 
 USV_POSE = "usv/pose"  # geometry_msgs/PoseStamped, frame map
 USV_TWIST = "usv/twist"  # geometry_msgs/TwistStamped, frame usv/base_link
@@ -50,6 +51,10 @@ UAV_TOPICS = {
     UAV_CMD: "geometry_msgs/msg/WrenchStamped",
     UAV_DISTURBANCE: "geometry_msgs/msg/WrenchStamped",
 }
+
+
+# publishers per recorded topic (1 unless listed): the recorder is ready when all are matched
+PUBLISHERS = {DIAGNOSTICS: 2}
 
 
 def resolve(name: str, namespace: str = "") -> str:

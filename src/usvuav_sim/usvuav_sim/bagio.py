@@ -51,3 +51,22 @@ def diagnostics(msgs, name: str) -> list[tuple[int, dict]]:
             if st.name == name:
                 out.append((stamp_ns(m), {kv.key: kv.value for kv in st.values}))
     return out
+
+
+def poses3d(msgs) -> tuple[np.ndarray, np.ndarray]:
+    """stamps [ns], array [x, y, z, phi, theta, psi] of PoseStamped messages."""
+    from usvuav_msgs_py.frames import quaternion_to_euler
+
+    t = np.array([stamp_ns(m) for _, m in msgs], dtype=np.int64)
+    rows = []
+    for _, m in msgs:
+        p, o = m.pose.position, m.pose.orientation
+        rows.append([p.x, p.y, p.z, *quaternion_to_euler(o.x, o.y, o.z, o.w)])
+    return t, np.array(rows).reshape(-1, 6)
+
+
+def uav_wrenches(msgs) -> tuple[np.ndarray, np.ndarray]:
+    """stamps [ns], array [F_f, tau_phi, tau_theta, tau_psi] of WrenchStamped messages."""
+    t = np.array([stamp_ns(m) for _, m in msgs], dtype=np.int64)
+    a = np.array([[m.wrench.force.z, m.wrench.torque.x, m.wrench.torque.y, m.wrench.torque.z] for _, m in msgs])
+    return t, a.reshape(-1, 4)

@@ -19,16 +19,22 @@ import numpy as np
 from usvuav_msgs_py.params import ConfigError, load_config, scenario_name, write_params_file
 
 from . import bagio
-from .metrics import usv_metrics
+from .metrics import phase_start_times, uav_metrics, usv_metrics
 
 # (node name, module): the recorder first so it is listening before anything is published
 NODES = [
     ("recorder", "usvuav_sim.recorder_node"),
     ("guidance", "usvuav_guidance.guidance_node"),
     ("usv_controller", "usvuav_control.usv_controller_node"),
+    ("uav_controller", "usvuav_control.uav_controller_node"),
     ("quantizer_channel", "usvuav_control.quantizer_channel_node"),
     ("plant", "usvuav_sim.plant_node"),
 ]
+
+
+def nodes_for(cfg: dict) -> list:
+    """The nodes a configuration needs (the UAV controller only with the UAV)."""
+    return [(n, m) for n, m in NODES if n != "uav_controller" or cfg["plant"]["uav_enabled"]]
 
 
 def parse_args(argv=None):
@@ -37,7 +43,16 @@ def parse_args(argv=None):
     ap.add_argument("--out", type=Path, help="run folder (default runs/<scenario>-<time>)")
     ap.add_argument("--seed", type=int, help="seed of the run's random generator (overrides the scenario)")
     ap.add_argument("--quiet", action="store_true", help="no progress line")
-    return ap.parse_args(argv)
+    ap.add_argument("--realtime", action="store_true", help="pace sim time to the wall clock (default: lock-step, "
+                    "as fast as the nodes allow)")
+    ap.add_argument("--rate", type=float, default=1.0, help="with --realtime: sim seconds per wall second")
+    ap.add_argument("--namespace", default="", help="put the whole system under this ROS namespace")
+    args = ap.parse_args(argv)
+    if args.rate <= 0 or not math.isfinite(args.rate):
+        ap.error("--rate must be a finite number > 0")
+    if args.namespace and not args.namespace.startswith("/"):
+        args.namespace = "/" + args.namespace
+    return args
 
 
 def ros_env() -> dict:
@@ -52,7 +67,7 @@ def ros_env() -> dict:
 class Progress:
     """Follows /guidance/status from its own ROS node (off the loop's critical path)."""
 
-    def __init__(self, env_domain: int):
+    def __init__(self, env_domain: int, namespace: str = ""):
         import rclpy
         from diagnostic_msgs.msg import DiagnosticArray
         from usvuav_msgs_py import qos, topics
@@ -61,7 +76,7 @@ class Progress:
         self.rclpy = rclpy
         self.ctx = rclpy.context.Context()
         rclpy.init(context=self.ctx, domain_id=env_domain, signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
-        self.node = rclpy.create_node("run_progress", context=self.ctx)
+        self.node = rclpy.create_node("run_progress", context=self.ctx, namespace=namespace or None)
         self.t = 0.0
         self.progress = 0.0
         self.node.create_subscription(DiagnosticArray, topics.GUIDANCE_STATUS, self._cb, qos.VIEWER)
@@ -104,6 +119,8 @@ def compute_metrics(run_dir: Path, cfg: dict) -> dict:
     from usvuav_msgs_py import topics as T
 
     data = bagio.read_bag(run_dir / "bag")
+    ns = cfg.get("_namespace", "")
+    data = {k[len(ns):] if ns and k.startswith(ns + "/") else k: v for k, v in data.items()}
     if T.resolve(T.USV_POSE) not in data:
         return {"steps": 0, "sim_time_s": 0.0}
     t_pose, ship = bagio.poses(data[T.resolve(T.USV_POSE)])
@@ -125,11 +142,37 @@ def compute_metrics(run_dir: Path, cfg: dict) -> dict:
         tuple(lvs[-1, :2]) if len(lvs) else (math.nan, math.nan)
     usv = usv_metrics(ship_k, lvs_k, cmd_k, end, cfg["plant"]["usv.completion_radius_m"], finished,
                       int(last_plant.get("lost_commands", 0)))
-    return {"steps": len(t_pose), "sim_time_s": float(t_pose[-1]) / 1e9 if len(t_pose) else 0.0, "usv": usv}
+    out = {"steps": len(t_pose), "sim_time_s": float(t_pose[-1]) / 1e9 if len(t_pose) else 0.0, "usv": usv}
+    if cfg["plant"]["uav_enabled"] and T.resolve(T.UAV_POSE) in data:
+        out["uav"] = _uav_block(data, cfg, ship_k, status)
+    return out
+
+
+def _uav_block(data: dict, cfg: dict, ship_k: np.ndarray, status) -> dict:
+    from usvuav_control.uav_controller_node import LvaReference, heading_reference
+    from usvuav_msgs_py import topics as T
+
+    t_a, uav = bagio.poses3d(data[T.resolve(T.UAV_POSE)])
+    t_l, lva = bagio.poses3d(data.get(T.resolve(T.UAV_REF_POSE), []))
+    t_c, cmd = bagio.uav_wrenches(data.get(T.resolve(T.UAV_CMD), []))
+    lva_at = dict(zip(t_l.tolist(), range(len(t_l))))
+    cmd_at = dict(zip(t_c.tolist(), range(len(t_c))))
+    idx = [i for i, t in enumerate(t_a.tolist()) if t in lva_at and t in cmd_at]
+    uav_k = uav[idx]
+    lva_k = lva[[lva_at[t_a[i]] for i in idx]][:, [0, 1, 2, 5]]
+    cmd_k = cmd[[cmd_at[t_a[i]] for i in idx]]
+    los = cfg["uav_controller"]["psi_los_distance_m"]
+    psi_ref = np.array([heading_reference(LvaReference(l[0], l[1], l[2], 0, 0, 0, l[3], 0), a[0], a[1], los)
+                        for a, l in zip(uav_k, lva_k)])
+    phase_times = phase_start_times([(t / 1e9, v["phase"]) for t, v in status if "phase" in v])
+    return uav_metrics(uav_k, lva_k, psi_ref, cmd_k, ship_k[-1, :2] if len(ship_k) else (math.nan, math.nan),
+                       phase_times)
 
 
 def run(args) -> int:
-    overrides = {"/**": {"seed": args.seed}} if args.seed is not None else None
+    overrides = {"/**": {"seed": args.seed}} if args.seed is not None else {}
+    if args.realtime:
+        overrides["plant"] = {"realtime_rate": args.rate}
     try:
         cfg = load_config(args.scenario, overrides)
     except ConfigError as e:
@@ -142,8 +185,10 @@ def run(args) -> int:
         return 2
     (run_dir / "logs").mkdir(parents=True, exist_ok=True)
     cfg["recorder"]["bag_path"] = str((run_dir / "bag").resolve())
+    nodes = nodes_for(cfg)
+    cfg["plant"]["wait_for_nodes"] = [n for n, _ in nodes if n != "plant"]
     params = run_dir / "params.yaml"
-    write_params_file(cfg, params)
+    write_params_file(cfg, params, args.namespace)
     env = ros_env()
     print(f"run.sh: scenario {name}, seed {cfg['plant']['seed']}, ROS_DOMAIN_ID={env['ROS_DOMAIN_ID']}, "
           f"output {run_dir}", file=sys.stderr)
@@ -160,11 +205,13 @@ def run(args) -> int:
     reason = None
     progress = None
     try:
-        for n, module in NODES:
+        for n, module in nodes:
             logs[n] = open(run_dir / "logs" / f"{n}.log", "w")
-            procs[n] = subprocess.Popen([sys.executable, "-m", module, "--ros-args", "--params-file", str(params)],
-                                        env=env, stdout=logs[n], stderr=subprocess.STDOUT)
-        progress = Progress(int(env["ROS_DOMAIN_ID"]))
+            cmd = [sys.executable, "-m", module, "--ros-args", "--params-file", str(params)]
+            if args.namespace:
+                cmd += ["-r", f"__ns:={args.namespace}"]
+            procs[n] = subprocess.Popen(cmd, env=env, stdout=logs[n], stderr=subprocess.STDOUT)
+        progress = Progress(int(env["ROS_DOMAIN_ID"]), args.namespace)
         tty = sys.stderr.isatty() and not args.quiet
         last_print = 0.0
         last_decile = -1
@@ -194,7 +241,7 @@ def run(args) -> int:
                     last_decile = int(10 * progress.progress)
                     print(line, file=sys.stderr, flush=True)
     finally:
-        _stop(procs, [n for n, _ in NODES if n != "recorder"], signal.SIGINT, 5.0)
+        _stop(procs, [n for n, _ in nodes if n != "recorder"], signal.SIGINT, 5.0)
         _stop(procs, ["recorder"], signal.SIGINT, 20.0)
         if progress is not None:
             progress.close()
@@ -212,8 +259,10 @@ def run(args) -> int:
             tail = (run_dir / "logs" / f"{n}.log").read_text().strip().splitlines()[-5:]
             if any("ERROR" in line or "Traceback" in line for line in tail):
                 print(f"--- {n} log (last lines) ---\n" + "\n".join(tail), file=sys.stderr)
-    metrics = {"scenario": name, "seed": cfg["plant"]["seed"], "aborted": reason is not None,
+    metrics = {"scenario": name, "seed": cfg["plant"]["seed"], "namespace": args.namespace,
+               "realtime_rate": cfg["plant"]["realtime_rate"], "aborted": reason is not None,
                "reason": reason or "", "wall_time_s": wall}
+    cfg["_namespace"] = args.namespace
     try:
         metrics.update(compute_metrics(run_dir, cfg))
     except Exception as e:  # a bag that cannot be read is itself a result to report
@@ -234,6 +283,12 @@ def print_summary(m: dict, run_dir: Path) -> None:
     u = m.get("usv", {})
     print(f"run.sh: {'ABORTED: ' + m['reason'] if m['aborted'] else 'done'}: {m.get('steps', 0)} steps, "
           f"{m.get('sim_time_s', 0):.1f} s sim in {m['wall_time_s']:.1f} s wall", file=sys.stderr)
+    a = m.get("uav", {})
+    if a:
+        print(f"  UAV: MAE x_ae {a['mae_x_ae_m']:.3f} m, y_ae {a['mae_y_ae_m']:.3f} m, z_ae {a['mae_z_ae_m']:.3f} m, "
+              f"psi_ae {a['mae_psi_ae_deg']:.2f} deg, max tilt {a['max_tilt_deg']:.1f} deg, "
+              f"rendezvous distance {a['rendezvous_distance_m']:.2f} m, phases "
+              + ", ".join(f"{k} {v:.1f} s" for k, v in a["phase_times_s"].items()), file=sys.stderr)
     if u:
         print(f"  USV: path_completed {u['path_completed']}, MAE z_se {u['mae_z_se_m']:.3f} m, "
               f"MAE psi_e {u['mae_psi_e_deg']:.3f} deg, MCI tau_u {u['mci_tau_u']:.4g} N, tau_r {u['mci_tau_r']:.4g} N m, "

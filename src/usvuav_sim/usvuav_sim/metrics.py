@@ -64,3 +64,48 @@ def usv_metrics(ship: np.ndarray, lvs: np.ndarray, cmd: np.ndarray, end_point, c
         "end_distance_m": end_dist,
         "path_completed": bool(guidance_finished and end_dist <= completion_radius),
     }
+
+
+UAV_CHANNELS = ("f_f", "tau_phi", "tau_theta", "tau_psi")
+
+
+def tilt_deg(phi, theta) -> np.ndarray:
+    """Angle between the body z axis and the vertical [deg]."""
+    return np.degrees(np.arccos(np.clip(np.cos(phi) * np.cos(theta), -1.0, 1.0)))
+
+
+def phase_start_times(samples) -> dict:
+    """{phase: time it began} from (t, phase) samples in time order; a phase entered a
+    second time is recorded as "<phase>_again" (the accompany after the rendezvous)."""
+    out, prev = {}, None
+    for t, ph in samples:
+        if ph != prev:
+            key = ph if ph not in out else f"{ph}_again"
+            out.setdefault(key, float(t))
+            prev = ph
+    return out
+
+
+def uav_metrics(uav: np.ndarray, lva: np.ndarray, psi_ref: np.ndarray, cmd: np.ndarray,
+                usv_xy_end, phase_times: dict) -> dict:
+    """The `uav` block of metrics.json.
+
+    uav: [x, y, z, phi, theta, psi] per step; lva: [x, y, z, psi_al]; psi_ref: the heading
+    reference the controller used; cmd: delivered [F_f, tau_phi, tau_theta, tau_psi]."""
+    out = {
+        "mae_x_ae_m": mae(uav[:, 0] - lva[:, 0]),
+        "mae_y_ae_m": mae(uav[:, 1] - lva[:, 1]),
+        "mae_z_ae_m": mae(uav[:, 2] - lva[:, 2]),
+        "mae_psi_ae_deg": math.degrees(mae(wrap(uav[:, 5] - psi_ref))),
+        "max_tilt_deg": float(np.max(tilt_deg(uav[:, 3], uav[:, 4]))) if len(uav) else math.nan,
+        "rendezvous_distance_m": float(math.hypot(uav[-1, 0] - usv_xy_end[0], uav[-1, 1] - usv_xy_end[1]))
+        if len(uav) else math.nan,
+        "phase_times_s": dict(phase_times),
+    }
+    n = len(cmd)
+    for i, ch in enumerate(UAV_CHANNELS):
+        out[f"mci_{ch}"] = mci(cmd[:, i])
+        out[f"mvc_{ch}"] = mvc(cmd[:, i])
+        out[f"transmissions_{ch}"] = transmissions(cmd[:, i])
+        out[f"transmission_fraction_{ch}"] = out[f"transmissions_{ch}"] / n if n else 0.0
+    return out

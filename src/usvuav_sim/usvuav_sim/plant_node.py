@@ -67,6 +67,10 @@ class PlantNode(Node):
         self.spin_timeout_s = 0.05
         self._t_wait0 = time.monotonic()
         self._t_published = None
+        self._t_due = None  # real-time mode: wall time at which the next state is due
+        self.realtime_rate = p["realtime_rate"]
+        if self.realtime_rate > 0:
+            self.spin_timeout_s = min(0.005, self.dt / self.realtime_rate / 10)
 
         self.pub_clock = self.create_publisher(Clock, topics.CLOCK, qos.LOOP)
         self.pub_pose = self.create_publisher(PoseStamped, topics.USV_POSE, qos.LOOP)
@@ -81,6 +85,8 @@ class PlantNode(Node):
             self.uav_k_d = np.array([self.uav.params.k_dx, self.uav.params.k_dy, self.uav.params.k_dz])
             self.create_subscription(WrenchStamped, topics.UAV_CMD, self.on_uav_cmd, qos.LOOP)
         self.create_subscription(DiagnosticArray, topics.GUIDANCE_STATUS, self.on_status, qos.LOOP)
+        self.recorder_ready = "recorder" not in p["wait_for_nodes"]
+        self.create_subscription(DiagnosticArray, topics.RECORDER_STATUS, self.on_recorder_status, qos.LOOP)
 
     # ------------------------------------------------------------ protocol
     @property
@@ -108,6 +114,10 @@ class PlantNode(Node):
             self.get_logger().warn("non-finite UAV command rejected", throttle_duration_sec=1.0)
             return
         self._joined(self.sync.put("uav_cmd", t, cmd))
+
+    def on_recorder_status(self, msg: DiagnosticArray) -> None:
+        if cv.diagnostic_values(msg).get("ready") == "True":
+            self.recorder_ready = True
 
     def on_status(self, msg: DiagnosticArray) -> None:
         self._joined(self.sync.put("status", cv.stamp_to_ns(msg.header.stamp), cv.diagnostic_values(msg)))
@@ -157,7 +167,10 @@ class PlantNode(Node):
         self.k += 1
         if self.k % max(1, int(round(10.0 / self.dt))) == 0:
             self._publish_diagnostics()
-        self._publish_state()
+        if self.realtime_rate > 0:
+            self._t_due = self._t_start + self.k * self.dt / self.realtime_rate  # published by tick()
+        else:
+            self._publish_state()
 
     def _publish_diagnostics(self) -> None:
         self.pub_diag.publish(cv.diagnostic_array(self.t_ns, "plant", {
@@ -165,9 +178,14 @@ class PlantNode(Node):
             "rejected_messages": self.rejected_messages, "finished": self.finished}))
 
     # ------------------------------------------------------------ wall-clock duties
+    def _nodes_up(self) -> set:
+        """Names of the nodes up in this plant's namespace (another system may run beside it)."""
+        ns = self.get_namespace()
+        return {n for n, n_ns in self.get_node_names_and_namespaces() if n_ns == ns}
+
     def _graph_ready(self) -> bool:
-        names = set(self.get_node_names())
-        return all(n in names for n in self.cfg["wait_for_nodes"])
+        up = self._nodes_up()
+        return self.recorder_ready and all(n in up for n in self.cfg["wait_for_nodes"])
 
     def tick(self) -> None:
         now = time.monotonic()
@@ -177,13 +195,21 @@ class PlantNode(Node):
                     self._t_ready = now
                 elif now - self._t_ready >= self.cfg["startup_settle_s"]:
                     self.started = True
-                    self.get_logger().info(f"all nodes up, starting lock-step at dt = {self.dt} s")
+                    self._t_start = now
+                    mode = f"paced at {self.realtime_rate} x real time" if self.realtime_rate > 0 else "lock-step"
+                    self.get_logger().info(f"all nodes up, starting {mode} at dt = {self.dt} s")
                     self._publish_state()
             elif now - self._t_wait0 > self.cfg["startup_timeout_s"]:
-                missing = set(self.cfg["wait_for_nodes"]) - set(self.get_node_names())
-                self.get_logger().error(f"nodes not up after {self.cfg['startup_timeout_s']} s: {sorted(missing)}")
+                missing = set(self.cfg["wait_for_nodes"]) - self._nodes_up()
+                why = f"nodes not up: {sorted(missing)}" if missing else "the recorder never reported ready"
+                self.get_logger().error(f"after {self.cfg['startup_timeout_s']} s, {why}")
                 self.exit_code = 4
                 self.done = True
+            return
+        if self._t_due is not None:
+            if now >= self._t_due:
+                self._t_due = None
+                self._publish_state()
             return
         if self._t_published is not None and now - self._t_published > self.cfg["command_timeout_s"]:
             self.lost_commands += 1

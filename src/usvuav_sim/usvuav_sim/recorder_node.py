@@ -19,9 +19,11 @@ import time
 from pathlib import Path
 
 import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
+from usvuav_msgs_py import conversions as cv
 from usvuav_msgs_py import qos, topics
 from usvuav_msgs_py.params import ConfigError
 from usvuav_msgs_py.ros_params import declare_validated
@@ -41,6 +43,12 @@ def cdr_stamp_ns(data: bytes) -> int | None:
         return None
     sec, nsec = _TIME.unpack_from(data, 4)
     return sec * 1_000_000_000 + nsec
+
+
+def _relative(topic: str, ns: str) -> str:
+    """The relative name of a resolved topic under namespace ``ns``."""
+    ns = "" if ns == "/" else ns
+    return topic[len(ns) + 1:] if ns and topic.startswith(ns + "/") else topic.lstrip("/")
 
 
 class BagWriter:
@@ -73,24 +81,42 @@ class RecorderNode(Node):
         super().__init__("recorder", **kwargs)
         p = self.cfg = declare_validated(self, "recorder")
         ns = self.get_namespace()
-        self.topic_types = topic_types or topics.recorded_topics("" if ns == "/" else ns)
+        self.topic_types = topic_types or topics.recorded_topics("" if ns == "/" else ns, uav=p["uav_enabled"])
         bag = Path(p["bag_path"])
         if bag.exists():
             raise ConfigError(f"recorder.bag_path = {str(bag)!r}: the bag directory already exists")
         bag.parent.mkdir(parents=True, exist_ok=True)
         self.bag = BagWriter(bag, self.topic_types)
         self.last_clock_ns = 0
+        self.clock_topic = topics.resolve(topics.CLOCK, "" if ns == "/" else ns)
         self.last_message_wall = time.monotonic()
+        self.subscriptions_by_topic = {}
         for topic, type_name in self.topic_types.items():
-            self.create_subscription(msg_class(type_name), topic, self._make_cb(topic), qos.RECORDER, raw=True)
+            self.subscriptions_by_topic[topic] = self.create_subscription(
+                msg_class(type_name), topic, self._make_cb(topic), qos.RECORDER, raw=True)
+        self.expected_publishers = {t: topics.PUBLISHERS.get(_relative(t, ns), 1) for t in self.topic_types}
+        self.pub_status = self.create_publisher(DiagnosticArray, topics.RECORDER_STATUS, qos.LOOP)
+        self.ready = False
         self.get_logger().info(f"recording {len(self.topic_types)} topics to {bag}")
+
+    def tick(self) -> None:
+        """Announce readiness once every recorded topic's publishers are matched, so the
+        plant does not start stepping before the recorder can hear the whole system."""
+        if self.ready:
+            return
+        missing = [t for t, sub in self.subscriptions_by_topic.items()
+                   if sub.get_publisher_count() < self.expected_publishers[t]]
+        if not missing:
+            self.ready = True
+            self.pub_status.publish(cv.diagnostic_array(0, "recorder", {"ready": True}))
+            self.get_logger().info("every recorded topic is matched: ready")
 
     def _make_cb(self, topic: str):
         def cb(data: bytes) -> None:
             t = cdr_stamp_ns(data)
             if t is None:
                 t = self.last_clock_ns
-            elif topic == topics.CLOCK:
+            elif topic == self.clock_topic:
                 self.last_clock_ns = t
             self.bag.write(topic, t, data)
             self.last_message_wall = time.monotonic()
@@ -123,6 +149,7 @@ def main(args=None) -> None:
         executor.add_node(node)
         while rclpy.ok() and not stop["requested"]:
             executor.spin_once(timeout_sec=0.1)
+            node.tick()
         # drain: take what is still queued until the line has been quiet for idle_drain_s
         deadline = time.monotonic() + 10.0
         node.last_message_wall = time.monotonic()

@@ -1,0 +1,86 @@
+"""UAV controller node: UAV state + LVA reference (stamped t_k) -> /uav/cmd_raw (F_f and three torques)."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from geometry_msgs.msg import PoseStamped, TwistStamped, WrenchStamped
+from rclpy.node import Node
+
+from usvuav_guidance.lvs import desired_heading
+from usvuav_msgs_py import conversions as cv
+from usvuav_msgs_py import qos, topics
+from usvuav_msgs_py.ros_params import declare_validated
+from usvuav_msgs_py.runtime import main_for
+from usvuav_msgs_py.sync import StampSync
+
+from .uav_controller import UavController, UavControllerParams
+
+
+@dataclass(frozen=True)
+class LvaReference:
+    """Reference of the UAV position loop: LVA position and earth-frame velocity, heading, yaw rate."""
+
+    x: float
+    y: float
+    z: float
+    vx: float
+    vy: float
+    vz: float
+    psi: float
+    r: float
+
+
+def heading_reference(ref: LvaReference, x_a: float, y_a: float, los_distance: float) -> float:
+    """psi_ad of eq (15), the line of sight to the LVA, while the UAV is farther than
+    ``los_distance`` from it; closer, the line of sight is ill-defined and the LVA's
+    own heading psi_al is used."""
+    if math.hypot(ref.x - x_a, ref.y - y_a) > los_distance:
+        return desired_heading(ref.x, ref.y, x_a, y_a)
+    return ref.psi
+
+
+def unpack_lva(pose: PoseStamped, twist: TwistStamped) -> LvaReference:
+    x, y, z, _, _, psi = cv.unpack_uav_pose(pose)
+    lin = twist.twist.linear
+    c, s = math.cos(psi), math.sin(psi)
+    return LvaReference(x, y, z, c * lin.x - s * lin.y, s * lin.x + c * lin.y, lin.z, psi, twist.twist.angular.z)
+
+
+class UavControllerNode(Node):
+    def __init__(self, **kwargs):
+        super().__init__("uav_controller", **kwargs)
+        p = self.cfg = declare_validated(self, "uav_controller")
+        self.dt = p["control_period_s"]
+        self.controller = UavController(UavControllerParams.from_config(p))
+        self.sync = StampSync(("pose", "twist", "ref_pose", "ref_twist"))
+        self.rejected_messages = 0
+        self.pub_cmd = self.create_publisher(WrenchStamped, topics.UAV_CMD_RAW, qos.LOOP)
+        for slot, mtype, topic in (("pose", PoseStamped, topics.UAV_POSE), ("twist", TwistStamped, topics.UAV_TWIST),
+                                   ("ref_pose", PoseStamped, topics.UAV_REF_POSE),
+                                   ("ref_twist", TwistStamped, topics.UAV_REF_TWIST)):
+            self.create_subscription(mtype, topic, self._make_cb(slot), qos.LOOP)
+
+    def _make_cb(self, slot):
+        def cb(msg):
+            done = self.sync.put(slot, cv.stamp_to_ns(msg.header.stamp), msg)
+            if done is not None:
+                self._compute(*done)
+        return cb
+
+    def _compute(self, t: int, m: dict) -> None:
+        state = cv.unpack_uav_state(m["pose"], m["twist"])
+        ref = unpack_lva(m["ref_pose"], m["ref_twist"])
+        if not (cv.is_finite_msg(*state) and cv.is_finite_msg(ref.x, ref.y, ref.z, ref.vx, ref.vy, ref.vz, ref.psi)):
+            self.rejected_messages += 1
+            self.get_logger().warn("non-finite UAV state or reference rejected", throttle_duration_sec=1.0)
+            return
+        psi_ref = heading_reference(ref, state[0], state[1], self.cfg["psi_los_distance_m"])
+        f_f, t_phi, t_theta, t_psi = self.controller.compute(state, ref, psi_ref, self.dt)
+        self.pub_cmd.publish(cv.uav_wrench(t, f_f, t_phi, t_theta, t_psi, topics.UAV_FRAME))
+
+
+main = main_for(UavControllerNode)
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,283 @@
+"""Tests of the UAV's adaptive fuzzy DSC controller (Section 4, eq 16-42) on the real quadrotor.
+
+Every closed loop is the quadrotor of ``usvuav_sim.quadrotor_model`` (RK4, 0.01 s) behind a
+zero-order hold at the 0.1 s control period.
+"""
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+import pytest
+
+from usvuav_control.uav_controller import CHANNELS, UavController, UavControllerParams
+from usvuav_msgs_py.params import load_config
+from usvuav_sim.quadrotor_model import (
+    PHI, PSI, THETA, Quadrotor, QuadrotorParams, hover_thrust, tilt_angle,
+)
+
+DT, H_INT = 0.1, 0.01
+MAX_TILT = math.radians(35.0)
+
+# The uav_controller block proposed for config/defaults.yaml (reasons: module docstring of
+# usvuav_control.uav_controller); used until the block is there.
+PROPOSED = {
+    "k_xe": 1.0, "k_ye": 1.0, "k_ze": 1.0, "k_psie": 1.0, "k_phie": 3.0, "k_thetae": 3.0,
+    "k_x": 0.1, "k_y": 0.5, "k_z": 10.0, "k_psi": 17.0, "k_phi": 5.0, "k_theta": 5.0,
+    "k_lambda_rate": 1.0, "k_lambda_leak": 0.05, "k_gamma_rate": 0.1, "k_gamma_leak": 1.0e3,
+    "eps_x": 0.1, "eps_y": 0.1, "eps_z": 0.1, "eps_psi": 0.05, "eps_phi": 0.05, "eps_theta": 0.05,
+    "m": 2.0, "g": 9.81, "max_tilt_deg": 25.0, "F_min": 0.0, "F_max": 49.05, "tau_max": 200.0,
+}
+for _ch, _g0 in (("x", 1.0), ("y", 1.0), ("z", 1.0), ("psi", 2.5), ("phi", 6.25), ("theta", 6.25)):
+    PROPOSED.update({f"gamma0_{_ch}": _g0, f"gamma_min_{_ch}": 0.5 * _g0, f"gamma_max_{_ch}": 2.0 * _g0,
+                     f"lambda0_{_ch}": 0.0, f"lambda_max_{_ch}": 0.25 if _ch == "psi" else 1.0,
+                     f"a_{_ch}": 0.7071})
+for _ch, _s in (("x", 4.0), ("y", 4.0), ("z", 2.0), ("psi", 1.0), ("phi", 1.0), ("theta", 1.0)):
+    PROPOSED.update({f"fls_{_ch}_centres": [-2 * _s, -_s, 0.0, _s, 2 * _s], f"fls_{_ch}_width": _s / 2})
+
+
+@dataclass(frozen=True)
+class Ref:
+    """Virtual leader: earth-frame position [m] and velocity [m/s]."""
+
+    x: float
+    y: float
+    z: float
+    vx: float
+    vy: float
+    vz: float
+
+
+@pytest.fixture(scope="module")
+def params():
+    cfg = load_config().get("uav_controller") or PROPOSED
+    return UavControllerParams.from_config(cfg)
+
+
+def state(x=0.0, y=0.0, z=0.0, psi=0.0, vx=0.0, vy=0.0, vz=0.0):
+    s = np.zeros(12)
+    s[0:3], s[PSI], s[6:9] = (x, y, z), psi, (vx, vy, vz)
+    return s
+
+
+@dataclass(frozen=True)
+class Flight:
+    t: np.ndarray  # [s]
+    err: np.ndarray  # x_ae, y_ae, z_ae [m], psi_ae, phi_ae, theta_ae [rad]
+    tilt: np.ndarray  # [rad]
+    u: np.ndarray  # F_f, tau_phi, tau_theta, tau_psi
+    x: np.ndarray  # plant state after each step
+    controller: UavController
+
+
+def fly(p, x0, reference, t_end, plant=None, controller=None) -> Flight:
+    """Closed loop: ``reference(t) -> (Ref, psi_ref)`` sampled at DT, the input held over DT."""
+    c = controller or UavController(p)
+    uav = Quadrotor(plant or QuadrotorParams(), x0, H_INT)
+    n = int(round(t_end / DT))
+    t = np.arange(n) * DT
+    err, tilt, u, xs = np.empty((n, 6)), np.empty(n), np.empty((n, 4)), np.empty((n, 12))
+    for k in range(n):
+        ref, psi_ref = reference(t[k])
+        u[k] = c.compute(uav.x, ref, psi_ref, DT)
+        e = c.errors
+        err[k] = (e.x_ae, e.y_ae, e.z_ae, e.psi_ae, e.phi_ae, e.theta_ae)
+        tilt[k] = tilt_angle(uav.x[PHI], uav.x[THETA])
+        xs[k] = uav.step(*u[k], period_s=DT)
+    return Flight(t, err, tilt, u, xs, c)
+
+
+def hold(x, y, z, psi_ref=0.0):
+    return lambda t: (Ref(x, y, z, 0.0, 0.0, 0.0), psi_ref)
+
+
+LINE = math.radians(30.0)  # direction of the straight legs [rad]
+
+
+def take_off_and_line(t):
+    """Climb at 2 m/s to 20 m, then a straight line at 4 m/s (heading LINE)."""
+    if t < 10.0:
+        return Ref(0.0, 0.0, 2.0 * t, 0.0, 0.0, 2.0), LINE
+    s = 4.0 * (t - 10.0)
+    c, sn = math.cos(LINE), math.sin(LINE)
+    return Ref(s * c, s * sn, 20.0, 4.0 * c, 4.0 * sn, 0.0), LINE
+
+
+R_TURN, T_STEP, T_TURN = 30.0, 10.0, 20.0
+
+
+def speed_step_and_turn(t):
+    """Along +x at 4 m/s, 6 m/s from T_STEP, a 90 deg left turn of radius R_TURN from T_TURN."""
+    if t < T_STEP:
+        return Ref(4.0 * t, 0.0, 20.0, 4.0, 0.0, 0.0), 0.0
+    x1 = 4.0 * T_STEP
+    if t < T_TURN:
+        return Ref(x1 + 6.0 * (t - T_STEP), 0.0, 20.0, 6.0, 0.0, 0.0), 0.0
+    x2, t_arc = x1 + 6.0 * (T_TURN - T_STEP), 0.5 * math.pi * R_TURN / 6.0
+    if t < T_TURN + t_arc:
+        a = 6.0 * (t - T_TURN) / R_TURN
+        return Ref(x2 + R_TURN * math.sin(a), R_TURN * (1.0 - math.cos(a)), 20.0,
+                   6.0 * math.cos(a), 6.0 * math.sin(a), 0.0), a
+    return Ref(x2 + R_TURN, R_TURN + 6.0 * (t - T_TURN - t_arc), 20.0, 0.0, 6.0, 0.0), 0.5 * math.pi
+
+
+# --- configuration ------------------------------------------------------------------
+
+def test_from_config_reads_every_channel():
+    p = UavControllerParams.from_config(PROPOSED)
+    assert set(p.loops) == set(p.k_e) == set(p.eps) == set(CHANNELS)
+    assert (p.loops["x"].k, p.loops["y"].k, p.loops["z"].k, p.loops["psi"].k) == (0.1, 0.5, 10.0, 17.0)
+    assert p.k_e["theta"] == 3.0 and p.eps["psi"] == 0.05
+    assert p.loops["phi"].gamma0 == 6.25 and p.loops["psi"].lambda_max == 0.25
+    assert p.fls_centres["z"] == (-4.0, -2.0, 0.0, 2.0, 4.0) and p.fls_width["z"] == 1.0
+    assert p.max_tilt == pytest.approx(math.radians(25.0))
+    for key in ("k_thetae", "eps_z", "gamma0_psi", "fls_phi_width", "tau_max"):
+        with pytest.raises(KeyError):
+            UavControllerParams.from_config({k: v for k, v in PROPOSED.items() if k != key})
+
+
+# --- closed loops on the nominal quadrotor ----------------------------------------------
+
+def test_hover_holds_still(params):
+    f = fly(params, state(z=10.0), hold(0.0, 0.0, 10.0), 60.0)
+    assert np.max(np.abs(f.err[:, :3])) < 0.01
+    assert np.max(np.abs(f.err[:, 3:])) < math.radians(0.1)
+    np.testing.assert_allclose(f.u[:, 0], hover_thrust(QuadrotorParams()), rtol=1e-3)
+    assert np.max(np.abs(f.u[:, 1:])) < 1e-3
+
+
+def test_take_off_and_track_a_line(params):
+    f = fly(params, state(), take_off_and_line, 60.0)
+    after = f.t > 30.0
+    assert np.max(np.abs(f.err[after, 0])) < 1.0 and np.max(np.abs(f.err[after, 1])) < 1.0
+    assert np.max(np.abs(f.err[after, 2])) < 0.2
+    assert np.max(f.tilt) < MAX_TILT
+    # it really flew the line: 200 m along it at 20 m, on it within 0.1 m at the end
+    along = f.x[-1, 0] * math.cos(LINE) + f.x[-1, 1] * math.sin(LINE)
+    assert along == pytest.approx(4.0 * (60.0 - DT - 10.0), abs=1.0)
+    assert f.x[-1, 2] == pytest.approx(20.0, abs=0.1)
+    assert np.max(np.abs(f.err[-100:, :3])) < 0.1
+    assert abs(f.err[-1, 3]) < math.radians(1.0)  # heading along the line
+    assert np.max(np.abs(f.err[:, :2])) > 1.0  # the speed step did open a transient
+
+
+def test_speed_step_and_turn_stay_bounded(params):
+    f = fly(params, state(z=20.0, vx=4.0), speed_step_and_turn, 45.0)
+    assert np.max(np.abs(f.err[:, :2])) < 5.0
+    assert np.max(f.tilt) < MAX_TILT
+    assert np.max(np.abs(f.err[:, 2])) < 0.5
+    assert np.max(np.abs(f.err[f.t > 35.0, :2])) < 0.5  # recovered on the leg after the corner
+    assert f.x[-1, PSI] == pytest.approx(0.5 * math.pi, abs=math.radians(1.0))
+    assert f.x[-1, 7] == pytest.approx(6.0, abs=0.1)  # flying +y at 6 m/s
+
+
+def test_errors_shrink_from_an_offset(params):
+    f = fly(params, state(x=5.0, y=-5.0, z=5.0), hold(0.0, 0.0, 10.0), 30.0)
+    np.testing.assert_allclose(f.err[0, :3], [5.0, -5.0, -5.0])
+    norm = np.linalg.norm(f.err[:, :3], axis=1)
+    windows = norm.reshape(6, -1).max(axis=1)  # 5 s windows
+    assert np.all(np.diff(windows) < 0.0)
+    assert norm[f.t >= 10.0][0] < 0.1 * norm[0]
+    assert np.max(norm[f.t >= 20.0]) < 0.01
+    assert np.max(f.tilt) < MAX_TILT
+
+
+def test_yaw_step(params):
+    t_step = 1.0
+    ref = lambda t: (Ref(0.0, 0.0, 10.0, 0.0, 0.0, 0.0), 0.5 * math.pi if t >= t_step else 0.0)
+    f = fly(params, state(z=10.0), ref, 15.0)
+    assert f.err[int(round(t_step / DT)), 3] == pytest.approx(-0.5 * math.pi)
+    assert np.max(np.abs(f.err[f.t >= t_step + 10.0, 3])) < math.radians(2.0)
+    assert np.max(f.x[:, PSI]) - 0.5 * math.pi < math.radians(20.0)  # overshoot
+    assert np.max(np.abs(f.err[:, :3])) < 0.05  # the position held while turning
+    assert np.max(np.abs(f.u[:, 3])) <= params.tau_max
+
+
+def test_yaw_error_is_wrapped(params):
+    # from 170 deg to -170 deg is +20 deg through 180, not -340
+    ref = hold(0.0, 0.0, 10.0, psi_ref=math.radians(-170.0))
+    f = fly(params, state(z=10.0, psi=math.radians(170.0)), ref, 15.0)
+    assert f.err[0, 3] == pytest.approx(math.radians(-20.0))
+    assert np.max(np.abs(f.err[:, 3])) <= math.radians(20.0) + 1e-9
+    assert np.max(f.x[:, PSI]) > math.pi  # it went through 180 deg
+    assert abs(f.err[-1, 3]) < math.radians(1.0)
+
+
+@pytest.mark.parametrize("plant", [QuadrotorParams(m=2.4), QuadrotorParams(I_xx=1.6, I_yy=1.6, I_zz=3.0),
+                                   QuadrotorParams(m=1.7, I_xx=1.0, I_yy=1.0)])
+def test_offset_on_a_mismatched_quadrotor(params, plant):
+    # m and the inertias in the controller (eq 29, gamma0) are the nominal ones
+    f = fly(params, state(x=5.0, y=-5.0, z=5.0), hold(0.0, 0.0, 10.0), 30.0, plant=plant)
+    assert np.all(np.isfinite(f.x)) and np.max(f.tilt) < MAX_TILT
+    assert np.max(np.abs(f.err[f.t >= 20.0, :3])) < 0.3
+    assert np.max(np.abs(f.err[f.t >= 20.0, 3:])) < math.radians(1.0)
+
+
+# --- one sample by hand, eq (29), limits and reset ---------------------------------------
+
+def test_first_sample_by_hand(params):
+    # at rest, level, 1 m past a still reference in x: beta(0) = alpha(0), so beta_dot = 0
+    c = UavController(params)
+    still = Ref(0.0, 0.0, 10.0, 0.0, 0.0, 0.0)
+    F_f, tau_phi, tau_theta, tau_psi = c.compute(state(x=1.0, z=10.0), still, 0.0, DT)
+    lx = params.loops["x"]
+    gamma = c.fls["x"].norm(0.0) + 1.0  # eq (24)
+    kappa = gamma ** 2 / (2 * lx.a ** 2)
+    u_xe = 0.0 - (-params.k_e["x"] * 1.0)  # xdot - beta_x, beta_x = alpha_x of eq (18)
+    chi_x = -lx.k * u_xe - lx.lambda0 * kappa * u_xe - 1.0  # eq (27), with its -x_ae
+    a_x = lx.gamma0 * chi_x  # eq (26)
+    assert F_f == pytest.approx(params.m * math.hypot(a_x, params.g), rel=1e-12)  # eq (29)
+    theta_al = math.atan2(a_x, params.g)
+    assert c.errors.theta_al == pytest.approx(theta_al, rel=1e-12) and c.errors.phi_al == 0.0
+    # pitch: theta_ae = -theta_al, r_e = 0 - beta_theta = k_thetae theta_ae, eq (41) and (40)
+    lt = params.loops["theta"]
+    theta_ae = -theta_al
+    r_e = params.k_e["theta"] * theta_ae
+    kappa_t = (c.fls["theta"].norm(0.0) + 1.0) ** 2 / (2 * lt.a ** 2)
+    chi_t = -lt.k * r_e - lt.lambda0 * kappa_t * r_e - theta_ae
+    assert tau_theta == pytest.approx(lt.gamma0 * chi_t, rel=1e-12)
+    assert tau_phi == 0.0 and tau_psi == 0.0
+
+
+@pytest.mark.parametrize("psi,psi_ref,dx,dy,theta_sign,phi_sign", [
+    (0.0, 0.0, 1.0, 0.0, 1, 0), (0.0, 0.0, 0.0, 1.0, 0, -1), (0.5 * math.pi, 0.5 * math.pi, 0.0, 1.0, 1, 0),
+    (0.0, 0.5 * math.pi, 1.0, 0.0, 1, 0)])
+def test_attitude_references_point_the_thrust_at_the_reference(params, psi, psi_ref, dx, dy,
+                                                               theta_sign, phi_sign):
+    # reference ahead of a level hover: eq (29) at the measured yaw tilts the thrust toward it,
+    # also while the yaw is still turning to psi_ref (last case)
+    c = UavController(params)
+    c.compute(state(z=10.0, psi=psi), Ref(dx, dy, 10.0, 0.0, 0.0, 0.0), psi_ref, DT)
+    e = c.errors
+    for ref, sign in ((e.theta_al, theta_sign), (e.phi_al, phi_sign)):
+        if sign:
+            assert np.sign(ref) == sign and abs(ref) > math.radians(0.5)
+        else:
+            assert ref == pytest.approx(0.0, abs=1e-12)
+    assert (e.phi_ae, e.theta_ae) == pytest.approx((-e.phi_al, -e.theta_al))  # the UAV is level
+    assert e.psi_ad == psi_ref
+
+
+def test_input_limits_are_respected(params):
+    p = replace(params, F_max=30.0, tau_max=40.0)
+    f = fly(p, state(x=5.0, y=-5.0, z=5.0), hold(0.0, 0.0, 10.0), 30.0)
+    assert np.max(f.u[:, 0]) <= 30.0 and np.min(f.u[:, 0]) >= p.F_min
+    assert np.max(np.abs(f.u[:, 1:])) <= 40.0
+    # the limits were active (the unlimited run asks for more), so the check can fail
+    assert np.count_nonzero(f.u[:, 0] == 30.0) > 3
+    assert np.count_nonzero(np.abs(f.u[:, 1:3]) == 40.0) > 3
+    assert np.max(np.abs(f.err[f.t >= 25.0, :3])) < 0.05
+
+
+def test_reset_restores_initial_estimates(params):
+    f = fly(params, state(x=5.0, y=-5.0, z=5.0), hold(0.0, 0.0, 10.0), 5.0)
+    c = f.controller
+    assert c.loops["x"].lambda_hat > 0.0 and c.loops["z"].gamma_hat != params.loops["z"].gamma0
+    c.reset()
+    for ch in CHANNELS:
+        g = params.loops[ch]
+        assert (c.loops[ch].lambda_hat, c.loops[ch].gamma_hat) == (g.lambda0, g.gamma0)
+        assert c.filters[ch].beta is None
+    assert c.errors is None
+    again = fly(params, state(x=5.0, y=-5.0, z=5.0), hold(0.0, 0.0, 10.0), 5.0, controller=c)
+    np.testing.assert_array_equal(again.u, f.u)
+    np.testing.assert_array_equal(again.x, f.x)
