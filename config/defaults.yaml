@@ -139,7 +139,7 @@ usv_controller:
     lambda0_u: 0.0
     lambda_max_u: 1.0
     a_u: 0.7071
-    gamma0_r: 500.0
+    gamma0_r: 100.0
     gamma_min_r: 1.0
     gamma_max_r: 1.0e+6
     lambda0_r: 0.0
@@ -245,7 +245,7 @@ quantizer_channel:
       trigger_m: 1.0e+3
     tau_r:
       mode: hysteresis
-      rho: 0.7
+      rho: 0.5
       u_min: 3.0e+6
       trigger_d: 0.1
       trigger_m: 1.0e+5

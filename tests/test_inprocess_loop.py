@@ -66,3 +66,59 @@ def test_inprocess_closed_loop_few_hundred_steps(ros_context, tmp_path):
     assert np.all(np.diff(t_pose) == 100_000_000)  # one state per 0.1 s step, in order
     # the ship reaches the end of the short path
     assert np.hypot(ship[-1, 0] - 250.0, ship[-1, 1] - 1900.0) < 25.0
+
+
+UAV_SHORT = {"uav.w_start_s_m": 20.0, "uav.w_end_s_m": 130.0, "uav.l_a_m": 30.0, "uav.w_set_m": 60.0,
+             "uav.r_turn_m": 5.0, "uav.z_set_m": 10.0, "uav.climb_rate_mps": 1.0}
+
+
+def test_inprocess_closed_loop_with_both_vehicles(ros_context, tmp_path):
+    """Ship and drone, six nodes on one executor: the UAV separates, surveys, returns and
+    meets the ship again on a short path."""
+    from usvuav_control.quantizer_channel_node import QuantizerChannelNode
+    from usvuav_control.uav_controller_node import UavControllerNode
+    from usvuav_control.usv_controller_node import UsvControllerNode
+    from usvuav_guidance.guidance_node import GuidanceNode
+    from usvuav_msgs_py.runtime import make_executor
+    from usvuav_sim import bagio
+    from usvuav_sim.metrics import phase_start_times
+    from usvuav_sim.plant_node import PlantNode
+    from usvuav_sim.recorder_node import RecorderNode
+
+    on = {"uav_enabled": True}
+    nodes = [
+        RecorderNode(context=ros_context, parameter_overrides=overrides({**on, "bag_path": str(tmp_path / "bag")})),
+        GuidanceNode(context=ros_context, parameter_overrides=overrides({**on, **SHORT_PATH, **UAV_SHORT})),
+        UsvControllerNode(context=ros_context),
+        UavControllerNode(context=ros_context, parameter_overrides=overrides(on)),
+        QuantizerChannelNode(context=ros_context, parameter_overrides=overrides(on)),
+        PlantNode(context=ros_context, parameter_overrides=overrides({
+            **on, "startup_settle_s": 0.2,
+            "wait_for_nodes": ["guidance", "usv_controller", "uav_controller", "quantizer_channel", "recorder"]})),
+    ]
+    rec, plant = nodes[0], nodes[-1]
+    ex = make_executor(ros_context)
+    for n in nodes:
+        ex.add_node(n)
+    try:
+        assert spin_until(ex, nodes, 180.0), "loop did not finish within 180 s wall"
+        t_end = time.monotonic() + 2.0
+        while time.monotonic() < t_end:
+            ex.spin_once(timeout_sec=0.05)
+    finally:
+        rec.close()
+        for n in nodes:
+            n.destroy_node()
+    assert plant.finished and plant.lost_commands == 0
+    data = bagio.read_bag(tmp_path / "bag")
+    t_a, uav = bagio.poses3d(data["/uav/pose"])
+    t_l, lva = bagio.poses3d(data["/uav/reference/pose"])
+    assert len(t_a) == plant.k + 1
+    n = len(t_a)
+    err = np.hypot(uav[:, 0] - lva[:n, 0], uav[:, 1] - lva[:n, 1])
+    assert np.mean(err) < 5.0 and np.max(np.abs(uav[50:, 2] - lva[50:n, 2])) < 2.0
+    status = bagio.diagnostics(data["/guidance/status"], "guidance")
+    phases = list(phase_start_times([(t / 1e9, v["phase"]) for t, v in status]))
+    assert phases == ["accompany", "separate", "survey", "return", "rendezvous", "accompany_again"]
+    # the detour really left the ship's path: at its farthest the UAV was about L_a off the first leg
+    assert np.max(uav[:, 1] - 2000.0) > 0.8 * UAV_SHORT["uav.l_a_m"]

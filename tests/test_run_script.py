@@ -113,11 +113,12 @@ def test_bad_parameter_stops_with_named_message(body, needle, tmp_path):
     assert not (tmp_path / "x").exists()
 
 
-def test_default_mission_meets_the_ship_bounds(tmp_path):
-    """The README's main job: the Section 5.1 path with the ship (issue bounds)."""
+def test_default_mission_meets_the_bounds(tmp_path):
+    """The README's main job: the Section 5.1 mission with both vehicles, waves and wind."""
     p = run_sh("--out", str(tmp_path / "mission"), "--quiet", domain_offset=9, timeout=600)
     assert p.returncode == 0, p.stderr[-3000:]
     m = load_metrics(tmp_path / "mission")
+    assert m["scenario"] == "mission" and not m["aborted"]
     u = m["usv"]
     assert u["path_completed"]
     assert u["mae_z_se_m"] <= 10.0
@@ -125,3 +126,16 @@ def test_default_mission_meets_the_ship_bounds(tmp_path):
     assert u["lost_commands"] == 0
     assert u["transmission_fraction_tau_u"] <= 0.05
     assert u["transmission_fraction_tau_r"] <= 0.05
+    a = m["uav"]
+    assert list(a["phase_times_s"]) == ["accompany", "separate", "survey", "return", "rendezvous",
+                                        "accompany_again"]
+    times = list(a["phase_times_s"].values())
+    assert times == sorted(times)
+    assert a["mae_x_ae_m"] <= 5.0 and a["mae_y_ae_m"] <= 5.0 and a["mae_z_ae_m"] <= 0.5
+    assert a["max_tilt_deg"] < 35.0
+    assert a["rendezvous_distance_m"] <= 10.0
+    from usvuav_sim import bagio
+
+    data = bagio.read_bag(tmp_path / "mission" / "bag", ["/usv/disturbance", "/uav/disturbance"])
+    _, d = bagio.wrenches(data["/usv/disturbance"])
+    assert np.std(d[:, 0]) > 0.0  # the sea was on

@@ -39,7 +39,7 @@ def nodes_for(cfg: dict) -> list:
 
 def parse_args(argv=None):
     ap = argparse.ArgumentParser(prog="run.sh", description="Run a usvuav scenario: five ROS 2 nodes, one bag.")
-    ap.add_argument("--scenario", default="ship_waypoints", help="scenario name in config/scenarios or a YAML file")
+    ap.add_argument("--scenario", default="mission", help="scenario name in config/scenarios or a YAML file")
     ap.add_argument("--out", type=Path, help="run folder (default runs/<scenario>-<time>)")
     ap.add_argument("--seed", type=int, help="seed of the run's random generator (overrides the scenario)")
     ap.add_argument("--quiet", action="store_true", help="no progress line")
