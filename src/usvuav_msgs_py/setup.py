@@ -13,6 +13,7 @@ setup(
         ('share/' + package_name, ['package.xml']),
         ('share/' + package_name + '/config', glob('config/*.yaml')),
         ('share/' + package_name + '/config/scenarios', glob('config/scenarios/*.yaml')),
+        ('share/' + package_name + '/config/schemes', glob('config/schemes/*.yaml')),
     ],
     install_requires=['numpy', 'PyYAML'],
     zip_safe=True,

@@ -435,8 +435,9 @@ def scenario_path(name_or_file: str) -> Path:
     return config_dir() / "scenarios" / f"{name_or_file}.yaml"
 
 
-def load_config(scenario: str | None = None, overrides: dict | None = None) -> dict:
-    """Defaults, then the scenario file, then `overrides` ({node: {k: v}} or {"/**": {...}}).
+def load_config(scenario: str | None = None, overrides: dict | None = None, extra_files=()) -> dict:
+    """Defaults, then the scenario file, then each of `extra_files` (e.g. a scheme preset),
+    then `overrides` ({node: {k: v}} or {"/**": {...}}).
 
     Returns {node: validated params} for every node of the schema.
     """
@@ -448,6 +449,8 @@ def load_config(scenario: str | None = None, overrides: dict | None = None) -> d
     if scenario:
         sp = scenario_path(scenario)
         layers.append((str(sp), *read_params_file(sp)))
+    for f in extra_files:
+        layers.append((str(f), *read_params_file(Path(f))))
     if overrides:
         layers.append(("overrides", *_check_layer("overrides", overrides)))
     for src, lnodes, lshared in layers:
@@ -474,3 +477,34 @@ def write_params_file(cfg: dict, path: Path, namespace: str = "") -> None:
     ns = namespace.rstrip("/")
     data = {(f"{ns}/{n}" if ns else n): {"ros__parameters": dict(p)} for n, p in cfg.items()}
     Path(path).write_text(yaml.safe_dump(data, sort_keys=False, default_flow_style=None))
+
+
+def scenario_meta(scenario: str | None) -> dict:
+    """The `scenario:` block of a scenario file (description, schemes, ...)."""
+    if not scenario:
+        return {}
+    path = scenario_path(scenario)
+    if not path.is_file():
+        raise ConfigError(f"scenario file not found: {path}")
+    meta = (yaml.safe_load(path.read_text()) or {}).get("scenario") or {}
+    unknown = set(meta) - {"description", "schemes"}
+    if unknown:
+        raise ConfigError(f"{path}: unknown key(s) in scenario: {sorted(unknown)} (known: description, schemes)")
+    return meta
+
+
+SCHEMES = ("proposed", "static_trigger", "adaptive_fuzzy")
+
+
+def scheme_file(name: str) -> Path:
+    if name not in SCHEMES:
+        raise ConfigError(f"unknown scheme {name!r}: must be one of {', '.join(SCHEMES)}")
+    return config_dir() / "schemes" / f"{name}.yaml"
+
+
+def scheme_of(cfg: dict) -> str:
+    """Which comparison scheme of Table 1 a configuration's ship link is."""
+    q = cfg["quantizer_channel"]
+    modes = {q["tau_u.mode"], q["tau_r.mode"]}
+    by_mode = {"hysteresis": "proposed", "static_trigger": "static_trigger", "pass_through": "adaptive_fuzzy"}
+    return by_mode[modes.pop()] if len(modes) == 1 else "mixed"

@@ -16,7 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
-from usvuav_msgs_py.params import ConfigError, load_config, scenario_name, write_params_file
+from usvuav_msgs_py.params import (ConfigError, load_config, scenario_meta, scenario_name, scheme_file, scheme_of,
+                                   write_params_file)
 
 from . import bagio
 from .metrics import phase_start_times, uav_metrics, usv_metrics
@@ -170,19 +171,46 @@ def _uav_block(data: dict, cfg: dict, ship_k: np.ndarray, status) -> dict:
 
 
 def run(args) -> int:
+    """One run, or one run per scheme when the scenario lists schemes (Section 5.2)."""
     overrides = {"/**": {"seed": args.seed}} if args.seed is not None else {}
     if args.realtime:
         overrides["plant"] = {"realtime_rate": args.rate}
     try:
-        cfg = load_config(args.scenario, overrides)
+        meta = scenario_meta(args.scenario)
+        schemes = list(meta.get("schemes", []))
+        variants = [(sch, load_config(args.scenario, overrides, [scheme_file(sch)])) for sch in schemes] or \
+            [(None, load_config(args.scenario, overrides))]
     except ConfigError as e:
         print(f"run.sh: configuration error: {e}", file=sys.stderr)
         return 2
     name = scenario_name(args.scenario)
-    run_dir = args.out or Path("runs") / f"{name}-{datetime.now().strftime('%Y%m%d-%H%M%S')}"
-    if (run_dir / "bag").exists():
-        print(f"run.sh: {run_dir}/bag already exists: choose another --out", file=sys.stderr)
-        return 2
+    top = args.out or Path("runs") / f"{name}-{datetime.now().strftime('%Y%m%d-%H%M%S')}"
+    dirs = [top / sch if sch else top for sch, _ in variants]
+    for d in dirs:
+        if (d / "bag").exists():
+            print(f"run.sh: {d}/bag already exists: choose another --out", file=sys.stderr)
+            return 2
+    code = 0
+    for (sch, cfg), d in zip(variants, dirs):
+        if sch:
+            print(f"run.sh: scheme {sch} ({schemes.index(sch) + 1}/{len(schemes)})", file=sys.stderr)
+        m = run_one(args, cfg, name, d)
+        code = max(code, 0 if not m["aborted"] else 1)
+        if m["aborted"] and m["reason"].startswith("interrupted"):
+            break
+    try:
+        from .report import write_report
+
+        report = write_report([d for d in dirs if (d / "metrics.json").is_file()], top / "report")
+        print(f"run.sh: report {report}", file=sys.stderr)
+    except Exception as e:  # the runs stand without their report; say why
+        print(f"run.sh: report not written: {e}", file=sys.stderr)
+        code = max(code, 1)
+    return code
+
+
+def run_one(args, cfg: dict, name: str, run_dir: Path) -> dict:
+    """Start the nodes of one configuration, supervise them, write the bag and metrics.json."""
     (run_dir / "logs").mkdir(parents=True, exist_ok=True)
     cfg["recorder"]["bag_path"] = str((run_dir / "bag").resolve())
     nodes = nodes_for(cfg)
@@ -259,7 +287,7 @@ def run(args) -> int:
             tail = (run_dir / "logs" / f"{n}.log").read_text().strip().splitlines()[-5:]
             if any("ERROR" in line or "Traceback" in line for line in tail):
                 print(f"--- {n} log (last lines) ---\n" + "\n".join(tail), file=sys.stderr)
-    metrics = {"scenario": name, "seed": cfg["plant"]["seed"], "namespace": args.namespace,
+    metrics = {"scenario": name, "scheme": scheme_of(cfg), "seed": cfg["plant"]["seed"], "namespace": args.namespace,
                "realtime_rate": cfg["plant"]["realtime_rate"], "aborted": reason is not None,
                "reason": reason or "", "wall_time_s": wall}
     cfg["_namespace"] = args.namespace
@@ -270,7 +298,7 @@ def run(args) -> int:
         metrics["reason"] = (reason + "; " if reason else "") + f"bag unreadable: {e}"
     (run_dir / "metrics.json").write_text(json.dumps(metrics, indent=2, default=_json_default) + "\n")
     print_summary(metrics, run_dir)
-    return 1 if metrics["aborted"] else 0
+    return metrics
 
 
 def _json_default(o):
