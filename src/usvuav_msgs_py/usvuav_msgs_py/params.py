@@ -37,8 +37,8 @@ class Spec:
             return "one of " + ", ".join(self.choices)
         if self.kind in ("str", "bool", "str_array"):
             return self.kind
-        lo = "(" if self.open_lo else "["
-        hi = ")" if self.open_hi else "]"
+        lo = "(" if self.open_lo or self.lo == -INF else "["
+        hi = ")" if self.open_hi or self.hi == INF else "]"
         rng = f"{lo}{self.lo:g}, {self.hi:g}{hi}"
         if self.kind == "float_array":
             return f"a list of at least {self.min_len} finite numbers in {rng}"
