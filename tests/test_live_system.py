@@ -1,0 +1,92 @@
+"""A live system seen the ROS way: topic inspection during a real-time run, and two
+systems in two namespaces on one domain."""
+import json
+import os
+import re
+import subprocess
+import sys
+import time
+
+import pytest
+
+from conftest import ROOT, free_domain_id
+
+RUN = str(ROOT / "scripts" / "run.sh")
+
+
+def env_for(domain: int) -> dict:
+    return dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST",
+                PYTHONUNBUFFERED="1")
+
+
+def topic_tool(domain, *args, timeout=60):
+    return subprocess.run([sys.executable, "-m", "usvuav_sim.topic_tool", *args], env=env_for(domain),
+                          capture_output=True, text=True, timeout=timeout)
+
+
+def short_scenario(tmp_path, steps):
+    f = tmp_path / "short.yaml"
+    f.write_text("plant:\n  ros__parameters:\n    max_steps: %d\n"
+                 "guidance:\n  ros__parameters:\n    usv:\n      waypoints_x: [0.0, 150.0, 250.0]\n"
+                 "      waypoints_y: [2000.0, 2000.0, 1900.0]\n" % steps)
+    return f
+
+
+def test_inspection_during_a_realtime_run(tmp_path):
+    domain = free_domain_id(90)
+    scen = short_scenario(tmp_path, 500)  # 50 s of sim time, 25 s wall at rate 2
+    run = subprocess.Popen([RUN, "--scenario", str(scen), "--out", str(tmp_path / "rt"), "--quiet",
+                            "--realtime", "--rate", "2"], env=env_for(domain),
+                           stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        time.sleep(4.0)  # let the system come up (the tools below wait for discovery themselves)
+        # discovery is gradual on a loaded machine: look again (bounded) until every topic is seen
+        for _ in range(5):
+            listing = topic_tool(domain, "list", "-t", "--timeout", "20")
+            if listing.stdout.count("\n") >= 9:
+                break
+            time.sleep(1.0)
+        hz = topic_tool(domain, "hz", "/usv/pose", "--duration", "6", "--timeout", "20")
+        echo = topic_tool(domain, "echo", "/usv/pose", "--once", "--timeout", "20")
+        out, err = run.communicate(timeout=120)
+    finally:
+        if run.poll() is None:
+            run.kill()
+    assert run.returncode == 0, err[-2000:]
+    expected = {"/clock": "rosgraph_msgs/msg/Clock", "/usv/pose": "geometry_msgs/msg/PoseStamped",
+                "/usv/twist": "geometry_msgs/msg/TwistStamped", "/usv/reference/pose": "geometry_msgs/msg/PoseStamped",
+                "/usv/reference/twist": "geometry_msgs/msg/TwistStamped", "/usv/cmd_raw": "geometry_msgs/msg/WrenchStamped",
+                "/usv/cmd": "geometry_msgs/msg/WrenchStamped", "/guidance/status": "diagnostic_msgs/msg/DiagnosticArray",
+                "/diagnostics": "diagnostic_msgs/msg/DiagnosticArray"}
+    for topic, mtype in expected.items():
+        assert re.search(rf"^{re.escape(topic)} \[{re.escape(mtype)}\]", listing.stdout, re.M), (topic, listing.stdout)
+    # control rate 10 Hz x rate 2 = 20 Hz, within 10 %
+    m = re.search(r"average rate: ([0-9.]+)", hz.stdout)
+    assert m, hz.stdout + hz.stderr
+    assert abs(float(m.group(1)) - 20.0) <= 2.0, hz.stdout
+    assert "position:" in echo.stdout and "frame_id: map" in echo.stdout
+    metrics = json.loads((tmp_path / "rt" / "metrics.json").read_text())
+    assert metrics["realtime_rate"] == 2.0 and metrics["usv"]["lost_commands"] == 0
+
+
+def test_two_namespaced_systems_on_one_domain(tmp_path):
+    from usvuav_sim.bag_info import bag_info
+
+    domain = free_domain_id(95)
+    scen = short_scenario(tmp_path, 300)
+    procs = {ns: subprocess.Popen([RUN, "--scenario", str(scen), "--out", str(tmp_path / ns), "--quiet",
+                                   "--namespace", ns, "--seed", "5"], env=env_for(domain),
+                                  stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+             for ns in ("alpha", "beta")}
+    results = {ns: p.communicate(timeout=240) for ns, p in procs.items()}
+    metrics = {}
+    for ns, p in procs.items():
+        assert p.returncode == 0, results[ns][1][-2000:]
+        info = bag_info(tmp_path / ns / "bag")
+        names = [t["name"] for t in info["topics"]]
+        assert names and all(n.startswith(f"/{ns}/") for n in names), names
+        counts = {t["name"]: t["count"] for t in info["topics"]}
+        assert counts[f"/{ns}/usv/pose"] == 300  # its own steps only, none of the other system's
+        metrics[ns] = json.loads((tmp_path / ns / "metrics.json").read_text())
+    a, b = metrics["alpha"], metrics["beta"]
+    assert a["usv"] == b["usv"]  # same seed, same run, side by side
