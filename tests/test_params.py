@@ -62,11 +62,11 @@ def test_config_dir_from_environment():
 # --- bad values: ConfigError naming the parameter and what it must be ------------------
 
 BAD_VALUES = [
-    ("usv_controller", "k_u", -1.0, "(0, inf]"),
-    ("usv_controller", "k_u", 0.0, "(0, inf]"),
+    ("usv_controller", "k_u", -1.0, "(0, inf)"),
+    ("usv_controller", "k_u", 0.0, "(0, inf)"),
     ("quantizer_channel", "tau_u.rho", 1.0, "(0, 1)"),
     ("quantizer_channel", "tau_u.rho", 0.0, "(0, 1)"),
-    ("quantizer_channel", "tau_r.u_min", -3.0, "(0, inf]"),
+    ("quantizer_channel", "tau_r.u_min", -3.0, "(0, inf)"),
     ("guidance", "usv.waypoints_x", [0.0], "at least 2"),
     ("usv_controller", "k_ue", math.nan, "not finite"),
     ("usv_controller", "k_ue", math.inf, "not finite"),
