@@ -139,3 +139,41 @@ def test_default_mission_meets_the_bounds(tmp_path):
     data = bagio.read_bag(tmp_path / "mission" / "bag", ["/usv/disturbance", "/uav/disturbance"])
     _, d = bagio.wrenches(data["/usv/disturbance"])
     assert np.std(d[:, 0]) > 0.0  # the sea was on
+
+
+def test_comparison_runs_three_schemes_and_writes_the_report(tmp_path):
+    """Section 5.2: one run per scheme, one bag each, one report with Table 1 and figures."""
+    out = tmp_path / "cmp"
+    p = run_sh("--scenario", "comparison", "--out", str(out), "--quiet", domain_offset=11, timeout=900)
+    assert p.returncode == 0, p.stderr[-3000:]
+    schemes = {}
+    for sch in ("proposed", "static_trigger", "adaptive_fuzzy"):
+        m = load_metrics(out / sch)
+        assert m["scheme"] == sch and not m["aborted"]
+        assert (out / sch / "bag" / "metadata.yaml").is_file()
+        schemes[sch] = m["usv"]
+    # [42] sends every sample; the proposed link sends far fewer
+    assert schemes["adaptive_fuzzy"]["transmission_fraction_tau_u"] == 1.0
+    assert schemes["proposed"]["transmissions_tau_r"] < schemes["adaptive_fuzzy"]["transmissions_tau_r"] / 5
+    report = (out / "report" / "report.md").read_text()
+    assert "Table 1" in report and "4.6514" in report  # the paper's number beside ours
+    assert f"{schemes['proposed']['mae_z_se_m']:.4f}" in report
+    for fig in ("fig9_comparison_trajectories.png", "fig10_comparison_errors.png",
+                "fig11_comparison_inputs.png", "fig12_intervals.png"):
+        assert (out / "report" / fig).stat().st_size > 1000, fig
+
+
+@pytest.mark.parametrize("body, needle", [
+    ("/**:\n  ros__parameters:\n    uav_enabled: true\nguidance:\n  ros__parameters:\n    uav:\n"
+     "      w_start_s_m: 2900.0\n", "w_start_s_m"),
+    ("/**:\n  ros__parameters:\n    uav_enabled: true\nguidance:\n  ros__parameters:\n    uav:\n"
+     "      l_a_m: -5.0\n", "uav.l_a_m"),
+    ("/**:\n  ros__parameters:\n    uav_enabled: true\nguidance:\n  ros__parameters:\n    uav:\n"
+     "      z_set_m: 0.0\n", "uav.z_set_m"),
+])
+def test_bad_uav_input_stops_with_named_message(body, needle, tmp_path):
+    f = tmp_path / "bad_uav.yaml"
+    f.write_text(body)
+    p = run_sh("--scenario", str(f), "--out", str(tmp_path / "x"), domain_offset=12, timeout=60)
+    assert p.returncode == 2, p.stderr
+    assert needle in p.stderr and "must" in p.stderr
