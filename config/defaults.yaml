@@ -237,6 +237,21 @@ uav_controller:
 quantizer_channel:
   ros__parameters:
     diagnostics_period_s: 10.0
+    # link faults (off): packet loss, delay in control steps, outage windows [s]
+    usv:
+      faults:
+        loss_probability: 0.0
+        delay_steps: 0
+        delay_jitter_steps: 0
+        outage_start_s: []
+        outage_end_s: []
+    uav:
+      faults:
+        loss_probability: 0.0
+        delay_steps: 0
+        delay_jitter_steps: 0
+        outage_start_s: []
+        outage_end_s: []
     tau_u:
       mode: hysteresis         # hysteresis (proposed) | static_trigger ([41]) | pass_through ([42])
       rho: 0.7

@@ -113,11 +113,17 @@ def test_bad_parameter_stops_with_named_message(body, needle, tmp_path):
     assert not (tmp_path / "x").exists()
 
 
-def test_default_mission_meets_the_bounds(tmp_path):
-    """The README's main job: the Section 5.1 mission with both vehicles, waves and wind."""
-    p = run_sh("--out", str(tmp_path / "mission"), "--quiet", domain_offset=9, timeout=600)
+@pytest.fixture(scope="module")
+def mission_run(tmp_path_factory):
+    d = tmp_path_factory.mktemp("mission") / "run"
+    p = run_sh("--out", str(d), "--quiet", domain_offset=9, timeout=600)
     assert p.returncode == 0, p.stderr[-3000:]
-    m = load_metrics(tmp_path / "mission")
+    return d
+
+
+def test_default_mission_meets_the_bounds(mission_run):
+    """The README's main job: the Section 5.1 mission with both vehicles, waves and wind."""
+    m = load_metrics(mission_run)
     assert m["scenario"] == "mission" and not m["aborted"]
     u = m["usv"]
     assert u["path_completed"]
@@ -136,7 +142,7 @@ def test_default_mission_meets_the_bounds(tmp_path):
     assert a["rendezvous_distance_m"] <= 10.0
     from usvuav_sim import bagio
 
-    data = bagio.read_bag(tmp_path / "mission" / "bag", ["/usv/disturbance", "/uav/disturbance"])
+    data = bagio.read_bag(mission_run / "bag", ["/usv/disturbance", "/uav/disturbance"])
     _, d = bagio.wrenches(data["/usv/disturbance"])
     assert np.std(d[:, 0]) > 0.0  # the sea was on
 
@@ -177,3 +183,39 @@ def test_bad_uav_input_stops_with_named_message(body, needle, tmp_path):
     p = run_sh("--scenario", str(f), "--out", str(tmp_path / "x"), domain_offset=12, timeout=60)
     assert p.returncode == 2, p.stderr
     assert needle in p.stderr and "must" in p.stderr
+
+
+def _mission_with(tmp_path, faults: str) -> str:
+    import yaml
+
+    m = yaml.safe_load((ROOT / "config" / "scenarios" / "mission.yaml").read_text())
+    m.pop("scenario")
+    m["quantizer_channel"] = {"ros__parameters": yaml.safe_load(faults)}
+    f = tmp_path / "faulty_mission.yaml"
+    f.write_text(yaml.safe_dump(m))
+    return str(f)
+
+
+def test_mission_survives_20_percent_packet_loss(mission_run, tmp_path):
+    scen = _mission_with(tmp_path, "usv: {faults: {loss_probability: 0.2}}\nuav: {faults: {loss_probability: 0.2}}")
+    p = run_sh("--scenario", scen, "--out", str(tmp_path / "loss"), "--quiet", domain_offset=13, timeout=600)
+    assert p.returncode == 0, p.stderr[-3000:]
+    m, base = load_metrics(tmp_path / "loss"), load_metrics(mission_run)
+    assert m["usv"]["path_completed"]
+    assert m["usv"]["mae_z_se_m"] <= 2 * base["usv"]["mae_z_se_m"]
+    link = m["usv"]["link"]
+    for ch in ("tau_u", "tau_r"):
+        n = link[ch]["delivered"] + link[ch]["dropped"]
+        assert n == m["steps"] and 0.15 < link[ch]["dropped"] / n < 0.25
+    assert m["uav"]["rendezvous_distance_m"] <= 10.0
+
+
+def test_mission_survives_a_10_s_outage_of_the_ship_link(tmp_path):
+    scen = _mission_with(tmp_path, "usv: {faults: {outage_start_s: [300.0], outage_end_s: [310.0]}}")
+    p = run_sh("--scenario", scen, "--out", str(tmp_path / "outage"), "--quiet", domain_offset=14, timeout=600)
+    assert p.returncode == 0, p.stderr[-3000:]
+    m = load_metrics(tmp_path / "outage")
+    assert m["usv"]["path_completed"] and not m["aborted"]
+    link = m["usv"]["link"]
+    assert link["outages_s"] == [[300.0, 310.0]]
+    assert link["tau_u"]["outage_steps"] == 100 and link["tau_r"]["dropped"] == 100

@@ -15,6 +15,9 @@ from usvuav_msgs_py import qos, topics
 from usvuav_msgs_py.ros_params import declare_validated
 from usvuav_msgs_py.runtime import main_for
 
+import numpy as np
+
+from .link_faults import FaultyChannel, LinkFaultParams
 from .quantizer import make_link
 
 USV_CHANNELS = ("tau_u", "tau_r")
@@ -35,6 +38,15 @@ class QuantizerChannelNode(Node):
         super().__init__("quantizer_channel", **kwargs)
         p = self.cfg = declare_validated(self, "quantizer_channel")
         self.links = channel_links(p, USV_CHANNELS + (UAV_CHANNELS if p["uav_enabled"] else ()))
+        # the link's faults: one random stream per channel, spawned from the run's seed
+        streams = np.random.SeedSequence([p["seed"], 2]).spawn(len(USV_CHANNELS) + len(UAV_CHANNELS))
+        self.faults = {}
+        for i, ch in enumerate(USV_CHANNELS + UAV_CHANNELS):
+            fp = LinkFaultParams.from_config({k.split(".", 2)[2]: v for k, v in p.items()
+                                              if k.startswith(("usv." if ch in USV_CHANNELS else "uav.") + "faults.")})
+            if ch in self.links and fp.active:
+                self.faults[ch] = FaultyChannel(fp, np.random.default_rng(streams[i]))
+        self.dt_ns = int(round(p["control_period_s"] * cv.NS_PER_S))
         self.samples = 0
         self.rejected_messages = 0
         self.diag_every = max(1, int(round(p["diagnostics_period_s"] / p["control_period_s"])))
@@ -45,6 +57,12 @@ class QuantizerChannelNode(Node):
             self.pub_uav_cmd = self.create_publisher(WrenchStamped, topics.UAV_CMD, qos.LOOP)
             self.create_subscription(WrenchStamped, topics.UAV_CMD_RAW, self.on_uav_cmd_raw, qos.LOOP)
         self.last_t = 0
+        self.finish_t = None  # stamp of the last step (the guidance says when the path is finished)
+        self.create_subscription(DiagnosticArray, topics.GUIDANCE_STATUS, self.on_status, qos.LOOP)
+
+    def on_status(self, msg: DiagnosticArray) -> None:
+        if self.finish_t is None and cv.diagnostic_values(msg).get("finished") == "True":
+            self.finish_t = cv.stamp_to_ns(msg.header.stamp)
 
     def on_cmd_raw(self, msg: WrenchStamped) -> None:
         tau_u, tau_r = cv.unpack_ship_wrench(msg)
@@ -53,12 +71,12 @@ class QuantizerChannelNode(Node):
             self.get_logger().warn("non-finite raw command rejected", throttle_duration_sec=1.0)
             return
         t = self.last_t = cv.stamp_to_ns(msg.header.stamp)
-        q_u = self.links["tau_u"](tau_u)
-        q_r = self.links["tau_r"](tau_r)
+        q_u = self._through("tau_u", t, self.links["tau_u"](tau_u))
+        q_r = self._through("tau_r", t, self.links["tau_r"](tau_r))
         self.pub_cmd.publish(cv.ship_wrench(t, q_u, q_r, msg.header.frame_id))
         self.samples += 1
-        if self.samples % self.diag_every == 0:
-            self.publish_diagnostics()
+        if self.samples % self.diag_every == 0 or t == self.finish_t:
+            self.publish_diagnostics()  # periodically, and the final counts at the last step
 
     def on_uav_cmd_raw(self, msg: WrenchStamped) -> None:
         raw = cv.unpack_uav_wrench(msg)
@@ -66,13 +84,25 @@ class QuantizerChannelNode(Node):
             self.rejected_messages += 1
             self.get_logger().warn("non-finite raw UAV command rejected", throttle_duration_sec=1.0)
             return
-        q = [self.links[ch](v) for ch, v in zip(UAV_CHANNELS, raw)]
-        self.pub_uav_cmd.publish(cv.uav_wrench(cv.stamp_to_ns(msg.header.stamp), *q, msg.header.frame_id))
+        t = cv.stamp_to_ns(msg.header.stamp)
+        q = [self._through(ch, t, self.links[ch](v)) for ch, v in zip(UAV_CHANNELS, raw)]
+        self.pub_uav_cmd.publish(cv.uav_wrench(t, *q, msg.header.frame_id))
+        if t == self.finish_t:
+            self.publish_diagnostics()  # the final counts, the UAV's included
+
+    def _through(self, ch: str, t: int, value: float) -> float:
+        """What the actuator of ``ch`` holds after this step's packet went through the faulty link."""
+        f = self.faults.get(ch)
+        return value if f is None else f.send(t / cv.NS_PER_S, t // self.dt_ns, value)
 
     def publish_diagnostics(self) -> None:
         values = {"samples": self.samples, "rejected_messages": self.rejected_messages}
         for ch, link in self.links.items():
             values[f"transmissions_{ch}"] = link.transmissions
+            stats = self.faults[ch].stats() if ch in self.faults else \
+                {"delivered": self.samples, "dropped": 0, "late": 0, "outage_steps": 0}
+            for k, v in stats.items():
+                values[f"{k}_{ch}"] = v
         self.pub_diag.publish(cv.diagnostic_array(self.last_t, "quantizer_channel", values))
 
 

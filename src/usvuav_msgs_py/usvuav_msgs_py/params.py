@@ -234,6 +234,13 @@ SCHEMA = {
         **_link_channel("f_f", "N"), **_link_channel("tau_phi", "N m"),
         **_link_channel("tau_theta", "N m"), **_link_channel("tau_psi", "N m"),
         "diagnostics_period_s": POS("sim-time period of the link statistics on /diagnostics [s]"),
+        **{f"{v}.faults.{k}": spec for v in ("usv", "uav") for k, spec in {
+            "loss_probability": Spec("float", f"probability that a {v} command packet is lost", 0.0, 1.0, False, True),
+            "delay_steps": I(f"fixed delay of the {v} link [control steps]", 0, 1000),
+            "delay_jitter_steps": I(f"random extra delay of the {v} link, uniform 0..N [control steps]", 0, 1000),
+            "outage_start_s": Spec("float_array", f"starts of the {v} link's outage windows [s]", 0.0, INF),
+            "outage_end_s": Spec("float_array", f"ends of the {v} link's outage windows [s]", 0.0, INF),
+        }.items()},
     },
     "recorder": {
         **SHARED,
@@ -341,6 +348,11 @@ def cross_checks(node: str, p: dict, source: str = "") -> None:
                 WaypointPath(p["usv.waypoints_x"], p["usv.waypoints_y"]))
         except ValueError as e:
             fail(f"uav: {e}")
+    if node == "quantizer_channel":
+        for v in ("usv", "uav"):
+            a, b = p[f"{v}.faults.outage_start_s"], p[f"{v}.faults.outage_end_s"]
+            if len(a) != len(b) or any(e <= s_ for s_, e in zip(a, b)):
+                fail(f"{v}.faults.outage_start_s/outage_end_s must pair up, each end after its start")
     if node == "uav_controller":
         for ch in ("x", "y", "z", "psi", "phi", "theta"):
             if not p[f"gamma_min_{ch}"] <= p[f"gamma0_{ch}"] <= p[f"gamma_max_{ch}"]:

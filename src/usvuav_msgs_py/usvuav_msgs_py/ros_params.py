@@ -18,5 +18,11 @@ def declare_validated(node, schema_key: str) -> dict:
                                    additional_constraints=f"must be {spec.allowed()}",
                                    dynamic_typing=True)
         node.declare_parameter(name, defaults[name], desc)
-    values = {name: node.get_parameter(name).value for name in SCHEMA[schema_key]}
+    values = {}
+    for name, spec in SCHEMA[schema_key].items():
+        v = node.get_parameter(name).value
+        if spec.kind.endswith("_array"):
+            # an empty YAML list arrives as an unset parameter (None) or an empty byte array
+            v = [] if v is None else list(v)
+        values[name] = v
     return validate_node(schema_key, values, source=f"node {node.get_fully_qualified_name()}")

@@ -143,9 +143,23 @@ def compute_metrics(run_dir: Path, cfg: dict) -> dict:
         tuple(lvs[-1, :2]) if len(lvs) else (math.nan, math.nan)
     usv = usv_metrics(ship_k, lvs_k, cmd_k, end, cfg["plant"]["usv.completion_radius_m"], finished,
                       int(last_plant.get("lost_commands", 0)))
+    link = bagio.diagnostics(data.get(T.resolve(T.DIAGNOSTICS), []), "quantizer_channel")
+    last_link = link[-1][1] if link else {}
+    usv["link"] = link_block(last_link, ("tau_u", "tau_r"), cfg["quantizer_channel"], "usv")
     out = {"steps": len(t_pose), "sim_time_s": float(t_pose[-1]) / 1e9 if len(t_pose) else 0.0, "usv": usv}
     if cfg["plant"]["uav_enabled"] and T.resolve(T.UAV_POSE) in data:
         out["uav"] = _uav_block(data, cfg, ship_k, status)
+    return out
+
+
+def link_block(diag: dict, channels, qcfg: dict, vehicle: str) -> dict:
+    """Per channel: commands delivered, dropped and late through the link, from its last
+    statistics on /diagnostics; plus the outage windows configured."""
+    out = {ch: {k: int(diag.get(f"{k}_{ch}", 0)) for k in ("delivered", "dropped", "late", "outage_steps")}
+           for ch in channels}
+    out["outages_s"] = [list(w) for w in zip(qcfg[f"{vehicle}.faults.outage_start_s"],
+                                             qcfg[f"{vehicle}.faults.outage_end_s"])]
+    out["loss_probability"] = qcfg[f"{vehicle}.faults.loss_probability"]
     return out
 
 
@@ -166,8 +180,12 @@ def _uav_block(data: dict, cfg: dict, ship_k: np.ndarray, status) -> dict:
     psi_ref = np.array([heading_reference(LvaReference(l[0], l[1], l[2], 0, 0, 0, l[3], 0), a[0], a[1], los)
                         for a, l in zip(uav_k, lva_k)])
     phase_times = phase_start_times([(t / 1e9, v["phase"]) for t, v in status if "phase" in v])
-    return uav_metrics(uav_k, lva_k, psi_ref, cmd_k, ship_k[-1, :2] if len(ship_k) else (math.nan, math.nan),
-                       phase_times)
+    out = uav_metrics(uav_k, lva_k, psi_ref, cmd_k, ship_k[-1, :2] if len(ship_k) else (math.nan, math.nan),
+                      phase_times)
+    link = bagio.diagnostics(data.get(T.resolve(T.DIAGNOSTICS), []), "quantizer_channel")
+    out["link"] = link_block(link[-1][1] if link else {}, ("f_f", "tau_phi", "tau_theta", "tau_psi"),
+                             cfg["quantizer_channel"], "uav")
+    return out
 
 
 def run(args) -> int:

@@ -1,0 +1,850 @@
+"""`scripts/bench.sh`: how fast the closed loop runs, beside the ROS floor. Numbers only.
+
+Measurements, each in processes of its own (so their memory and CPU can be told apart):
+
+floor
+    A bare ring of 3 processes, one node each (ring0 -> ring1 -> ring2 -> ring0), as many
+    as the hops on the loop's critical path per step (plant -> usv_controller ->
+    quantizer_channel -> plant; the guidance runs one step ahead, off that path). One
+    rosgraph_msgs/Clock (8-byte payload) per hop, QoS usvuav_msgs_py.qos.LOOP,
+    EventsExecutor spin_once, a callback that only republishes. steps/s = ring round
+    trips per second after a warm-up. Repeated (median reported, min and max beside),
+    and once more with the 3 nodes in one process on one executor (``one_process``).
+full_system
+    The launcher (what scripts/run.sh execs) with every node in its own process,
+    lock-step, recording on. steps/s over the lock-step part only: from the plant log's
+    "starting lock-step" line to its "run ends" line (rclpy log stamps).
+single_process
+    The same run with every node in one process on one executor
+    (usvuav_sim.single_process); lock-step part timed by the run itself.
+cores
+    The ROS-free cores in a plain Python loop: LVS (+ LVA), both controllers, the
+    quantizers, ship and quadrotor models, waves and wind; no messages, no rclpy.
+
+Peak memory is VmHWM of each process (sampled from /proc every 0.25 s; the high-water
+mark only grows, so the last sample before exit is the peak up to the sampling
+period), CPU time is utime + stime per process and per thread (Fast DDS threads vs the
+Python main thread). The bag size is per sim minute. Writes bench.json.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import re
+import signal
+import statistics
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from pathlib import Path
+
+RING_SIZE = 3  # hops per step on the loop's critical path
+CLK_TCK = os.sysconf("SC_CLK_TCK")
+PAGE_KB = os.sysconf("SC_PAGE_SIZE") // 1024
+
+
+# ============================================================ /proc sampling
+
+def _read(path: str) -> str:
+    try:
+        with open(path) as f:
+            return f.read()
+    except OSError:
+        return ""
+
+
+def _stat_fields(text: str) -> list:
+    """Fields of /proc/<pid>/stat after the comm (which may hold spaces and parentheses)."""
+    return text[text.rfind(")") + 2:].split() if text else []
+
+
+def _label(pid: int) -> str:
+    from .launcher import NODES
+
+    argv = _read(f"/proc/{pid}/cmdline").split("\0")
+    modules = {m: n for n, m in NODES}
+    if "-m" in argv:
+        i = argv.index("-m")
+        mod = argv[i + 1] if i + 1 < len(argv) else ""
+        if mod == "cProfile" and "-m" in argv[i + 1:]:  # profiled: the module after cProfile's -m
+            j = argv.index("-m", i + 1)
+            mod = argv[j + 1] if j + 1 < len(argv) else ""
+        if mod in modules:
+            return modules[mod]
+        if mod == "usvuav_sim.bench":
+            if "--ring-node" in argv:
+                return "ring" + argv[argv.index("--ring-node") + 1]
+            return "ring_one_process" if "--ring-inprocess" in argv else "cores"
+        return mod.rsplit(".", 1)[-1] or "python"
+    return Path(argv[0]).name if argv and argv[0] else f"pid{pid}"
+
+
+class ProcSampler(threading.Thread):
+    """Samples a process tree: peak RSS (VmHWM), CPU time per process and per thread."""
+
+    def __init__(self, root_pids, interval: float = 0.25):
+        super().__init__(daemon=True)
+        self.roots = [root_pids] if isinstance(root_pids, int) else list(root_pids)
+        self.interval = interval
+        self.procs: dict = {}  # pid -> {label, hwm_kb, cpu_ticks, threads: {tid: (comm, ticks)}}
+        self.timeline: list = []  # (unix time, {pid: (cpu ticks, main-thread ticks)}, machine busy ticks)
+        self._stop_evt = threading.Event()
+
+    def _tree(self) -> list:
+        children: dict = {}
+        for d in os.listdir("/proc"):
+            if d.isdigit():
+                f = _stat_fields(_read(f"/proc/{d}/stat"))
+                if len(f) > 1:
+                    children.setdefault(int(f[1]), []).append(int(d))
+        out, todo = [], list(self.roots)
+        while todo:
+            p = todo.pop()
+            out.append(p)
+            todo.extend(children.get(p, []))
+        return out
+
+    def sample(self) -> None:
+        now = time.time()
+        snap = {}
+        for pid in self._tree():
+            status = _read(f"/proc/{pid}/status")
+            m = re.search(r"^VmHWM:\s+(\d+) kB", status, re.M)
+            f = _stat_fields(_read(f"/proc/{pid}/stat"))
+            if not m or len(f) < 13:
+                continue
+            rec = self.procs.get(pid)
+            if rec is None:
+                rec = self.procs[pid] = {"label": _label(pid), "hwm_kb": 0, "cpu_ticks": 0, "threads": {}}
+            elif rec["label"] in ("python", "python3") or rec["label"].startswith("pid"):
+                rec["label"] = _label(pid)  # cmdline seen before the interpreter re-exec
+            rec["hwm_kb"] = max(rec["hwm_kb"], int(m.group(1)))
+            rec["cpu_ticks"] = max(rec["cpu_ticks"], int(f[11]) + int(f[12]))
+            try:
+                tids = os.listdir(f"/proc/{pid}/task")
+            except OSError:
+                tids = []
+            for tid in tids:
+                t = _read(f"/proc/{pid}/task/{tid}/stat")
+                tf = _stat_fields(t)
+                if len(tf) < 13:
+                    continue
+                comm = t[t.find("(") + 1:t.rfind(")")]
+                prev = rec["threads"].get(tid, (comm, 0))[1]
+                rec["threads"][tid] = (comm, max(prev, int(tf[11]) + int(tf[12])))
+            snap[pid] = (rec["cpu_ticks"], rec["threads"].get(str(pid), ("", 0))[1])
+        self.timeline.append((now, snap, machine_busy_ticks()))
+
+    def run(self) -> None:
+        while not self._stop_evt.wait(self.interval):
+            self.sample()
+
+    def stop(self) -> None:
+        self._stop_evt.set()
+        self.join(timeout=5)
+
+    def window(self, t0: float, t1: float) -> dict:
+        """CPU seconds per process label between unix times t0 and t1 (nearest samples outside
+        the window), the cores they kept busy, and the cores every other process on the
+        machine kept busy meanwhile (load that is not ours)."""
+        before = [e for e in self.timeline if e[0] <= t0] or self.timeline[:1]
+        after = [e for e in self.timeline if e[0] >= t1] or self.timeline[-1:]
+        if not before or not after:
+            return {}
+        (ta, a, busy_a), (tb, b, busy_b) = before[-1], after[0]
+        span = max(tb - ta, 1e-9)
+        out, total = {}, 0.0
+        for pid, (tk, main) in b.items():
+            tk0, main0 = a.get(pid, (0, 0))
+            label = self.procs[pid]["label"]
+            out[label] = {"cpu_s": round((tk - tk0) / CLK_TCK, 2), "main_thread_cpu_s": round((main - main0) / CLK_TCK, 2)}
+            total += (tk - tk0) / CLK_TCK
+        return {"span_s": round(span, 2), "processes": out, "cores_busy": round(total / span, 2),
+                "other_load_cores": round(max(0.0, (busy_b - busy_a) / CLK_TCK - total) / span, 2)}
+
+    def summary(self, steps: int | None = None) -> dict:
+        """{label: {peak_rss_mb, cpu_s, cpu_ms_per_step, main_thread_cpu_s, other_threads_cpu_s, threads}}"""
+        out = {}
+        for pid, r in sorted(self.procs.items()):
+            label = r["label"]
+            while label in out:
+                label += "'"
+            main = sum(tk for tid, (c, tk) in r["threads"].items() if int(tid) == pid) / CLK_TCK
+            groups: dict = {}
+            for tid, (comm, tk) in r["threads"].items():
+                key = "main" if int(tid) == pid else re.sub(r"[\d.]+$", "", comm) or comm
+                groups[key] = groups.get(key, 0.0) + tk / CLK_TCK
+            cpu = r["cpu_ticks"] / CLK_TCK
+            out[label] = {
+                "pid": pid, "peak_rss_mb": round(r["hwm_kb"] / 1024, 1), "cpu_s": round(cpu, 2),
+                "main_thread_cpu_s": round(main, 2), "other_threads_cpu_s": round(max(0.0, cpu - main), 2),
+                "threads_cpu_s": {k: round(v, 2) for k, v in sorted(groups.items(), key=lambda kv: -kv[1]) if v > 0},
+            }
+            if steps:
+                out[label]["cpu_ms_per_step"] = round(1000 * cpu / steps, 3)
+        return out
+
+
+def machine_busy_ticks() -> int:
+    """Non-idle CPU ticks of the whole machine since boot (/proc/stat)."""
+    f = _read("/proc/stat").split("\n", 1)[0].split()[1:]
+    v = [int(x) for x in f] + [0] * 7
+    return v[0] + v[1] + v[2] + v[5] + v[6]  # user nice system irq softirq (guest is in user; not steal)
+
+
+def run_tree(cmd: list, env: dict, timeout: float, stdout=None, stderr=None, interval: float = 0.25) -> dict:
+    """Run ``cmd`` in a new session, sample its process tree, bound its wall time.
+
+    Returns {returncode, wall_s, sampler, rusage (of the direct child, exact)}."""
+    t0 = time.monotonic()
+    p = subprocess.Popen(cmd, env=env, stdout=stdout, stderr=stderr, start_new_session=True)
+    s = ProcSampler(p.pid, interval)
+    s.sample()
+    s.start()
+    rc, ru = None, None
+    try:
+        deadline = t0 + timeout
+        stage = 0
+        while True:
+            pid, status, ru_ = os.wait4(p.pid, os.WNOHANG)
+            if pid == p.pid:
+                rc, ru = os.waitstatus_to_exitcode(status), ru_
+                p.returncode = rc
+                break
+            now = time.monotonic()
+            if now > deadline and stage == 0:  # over time: stop it the way Ctrl-C would, then kill
+                print(f"bench: {cmd[2:4]} over {timeout:g} s: stopping it", file=sys.stderr)
+                os.killpg(p.pid, signal.SIGINT)
+                deadline, stage = now + 30.0, 1
+            elif now > deadline and stage == 1:
+                os.killpg(p.pid, signal.SIGKILL)
+                deadline, stage = now + 1e9, 2
+            time.sleep(0.05)
+    except KeyboardInterrupt:
+        os.killpg(p.pid, signal.SIGINT)
+        p.wait(timeout=30)
+        raise
+    finally:
+        s.stop()
+    whole = s.window(s.timeline[0][0], s.timeline[-1][0]) if s.timeline else {}
+    return {"returncode": rc, "wall_s": time.monotonic() - t0, "sampler": s, "rusage": ru,
+            "other_load_cores": whole.get("other_load_cores")}
+
+
+# ============================================================ floor: a bare ring
+
+def ring_node(index: int, size: int, steps: int, warmup: int, timeout: float) -> int:
+    """One node of the ring (own process): forward each Clock to the next node; node 0
+    starts the ring, times round trips warmup..steps and prints a JSON line."""
+    import rclpy
+    from rosgraph_msgs.msg import Clock
+    from rclpy.signals import SignalHandlerOptions
+
+    from usvuav_msgs_py import qos
+    from usvuav_msgs_py.runtime import make_executor
+
+    rclpy.init(args=[], signal_handler_options=SignalHandlerOptions.NO)
+    node = rclpy.create_node(f"bench_ring{index}")
+    pub = node.create_publisher(Clock, f"bench_ring/hop{index}", qos.LOOP)
+    st = {"done": False, "t0": None, "t1": None}
+
+    if index == 0:
+        def cb(msg):
+            k = msg.clock.sec
+            if k == warmup:
+                st["t0"] = time.perf_counter()
+            if k >= steps:
+                st["t1"], st["done"] = time.perf_counter(), True
+                return
+            out = Clock()
+            out.clock.sec = k + 1
+            pub.publish(out)
+    else:
+        def cb(msg):
+            pub.publish(msg)
+            if msg.clock.sec >= steps:
+                st["done"] = True
+
+    sub = node.create_subscription(Clock, f"bench_ring/hop{(index - 1) % size}", cb, qos.LOOP)
+    ex = make_executor()
+    ex.add_node(node)
+    t_start = time.monotonic()
+    deadline = t_start + timeout
+    code = 0
+    try:
+        if index == 0:  # every ring node up and our two ends matched, then let discovery settle
+            names = {f"bench_ring{i}" for i in range(size)}
+            while time.monotonic() < deadline and not (
+                    names <= set(node.get_node_names()) and pub.get_subscription_count() >= 1
+                    and sub.get_publisher_count() >= 1):
+                ex.spin_once(timeout_sec=0.05)
+            t_settle = time.monotonic() + 0.5
+            while time.monotonic() < t_settle:
+                ex.spin_once(timeout_sec=0.05)
+            t_ready = time.monotonic()
+            pub.publish(Clock())
+        while not st["done"] and time.monotonic() < deadline:
+            ex.spin_once(timeout_sec=0.1)
+        if index == 0:
+            ok = st["t0"] is not None and st["t1"] is not None
+            n = steps - warmup
+            print(json.dumps({"steps": n, "time_s": st["t1"] - st["t0"] if ok else None,
+                              "steps_per_s": n / (st["t1"] - st["t0"]) if ok else None,
+                              "startup_s": t_ready - t_start}), flush=True)
+            code = 0 if ok else 1
+        else:  # let the last forward go out before the participant goes
+            t_end = time.monotonic() + 0.3
+            while time.monotonic() < t_end:
+                ex.spin_once(timeout_sec=0.05)
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return code
+
+
+def ring_inprocess(size: int, steps: int, warmup: int, timeout: float) -> int:
+    """The same ring with its nodes in one process, one Context, one EventsExecutor."""
+    import rclpy
+    from rosgraph_msgs.msg import Clock
+    from rclpy.signals import SignalHandlerOptions
+
+    from usvuav_msgs_py import qos
+    from usvuav_msgs_py.runtime import make_executor
+
+    rclpy.init(args=[], signal_handler_options=SignalHandlerOptions.NO)
+    nodes = [rclpy.create_node(f"bench_ring{i}") for i in range(size)]
+    pubs = [n.create_publisher(Clock, f"bench_ring/hop{i}", qos.LOOP) for i, n in enumerate(nodes)]
+    st = {"done": False, "t0": None, "t1": None}
+
+    def first(msg):
+        k = msg.clock.sec
+        if k == warmup:
+            st["t0"] = time.perf_counter()
+        if k >= steps:
+            st["t1"], st["done"] = time.perf_counter(), True
+            return
+        out = Clock()
+        out.clock.sec = k + 1
+        pubs[0].publish(out)
+
+    def forward(i):
+        return lambda msg: pubs[i].publish(msg)
+
+    subs = [n.create_subscription(Clock, f"bench_ring/hop{(i - 1) % size}", first if i == 0 else forward(i), qos.LOOP)
+            for i, n in enumerate(nodes)]
+    ex = make_executor()
+    for n in nodes:
+        ex.add_node(n)
+    deadline = time.monotonic() + timeout
+    try:
+        while time.monotonic() < deadline and not (all(p.get_subscription_count() >= 1 for p in pubs)
+                                                   and all(s.get_publisher_count() >= 1 for s in subs)):
+            ex.spin_once(timeout_sec=0.05)
+        t_settle = time.monotonic() + 0.3
+        while time.monotonic() < t_settle:
+            ex.spin_once(timeout_sec=0.05)
+        pubs[0].publish(Clock())
+        while not st["done"] and time.monotonic() < deadline:
+            ex.spin_once(timeout_sec=0.1)
+        ok = st["t1"] is not None
+        n = steps - warmup
+        print(json.dumps({"steps": n, "time_s": st["t1"] - st["t0"] if ok else None,
+                          "steps_per_s": n / (st["t1"] - st["t0"]) if ok else None}), flush=True)
+        return 0 if ok else 1
+    finally:
+        for n in nodes:
+            n.destroy_node()
+        rclpy.try_shutdown()
+
+
+# ============================================================ the ROS-free cores
+
+def run_cores(cfg: dict, wall_limit_s: float = 600.0) -> dict:
+    """The closed loop of the nodes, with the cores called directly (no messages, no rclpy).
+
+    Same order of computation per step k as the lock-step protocol: loads at t_k, both
+    controllers on the states and references stamped t_k, the link, the guidance one step
+    ahead (with the UAV position at t_k), then the plant over dt. Not bit-identical to a
+    ROS run (angles there pass through quaternions), so its step count is a sanity check.
+    """
+    import math
+
+    import numpy as np
+
+    from usvuav_control.quantizer import make_link
+    from usvuav_control.uav_controller import UavController, UavControllerParams
+    from usvuav_control.usv_controller import UsvController, UsvControllerParams
+    from usvuav_guidance.lva import LogicVirtualAircraft, LvaParams
+    from usvuav_guidance.lvs import (LogicVirtualShip, ProfileVirtualShip, WaypointPath, YawRateProfile,
+                                     desired_heading)
+
+    from .disturbances import Environment
+    from .quadrotor_model import Quadrotor, QuadrotorParams
+    from .ship_model import Ship, ShipParams
+
+    def sub(d, prefix):
+        return {k[len(prefix):]: v for k, v in d.items() if k.startswith(prefix)}
+
+    p, g = cfg["plant"], cfg["guidance"]
+    dt = int(round(p["control_period_s"] * 1e9)) / 1e9  # the nodes' dt_ns / 1e9
+    t_build = time.perf_counter()
+    # plant (as PlantNode.__init__)
+    s0 = p["usv.initial_state"]
+    ship = Ship(ShipParams.from_config(sub(p, "usv.")),
+                [s0[0], s0[1], math.radians(s0[2]), s0[3], s0[4], math.radians(s0[5])], p["internal_step_s"])
+    uav = None
+    if p["uav_enabled"]:
+        a0 = p["uav.initial_state"]
+        uav = Quadrotor(QuadrotorParams.from_config(sub(p, "uav.")),
+                        [a0[0], a0[1], a0[2], *(math.radians(v) for v in a0[3:6])] + [0.0] * 6, p["internal_step_s"])
+        k_d = np.array([uav.params.k_dx, uav.params.k_dy, uav.params.k_dz])
+    env = Environment(p, np.random.default_rng(p["seed"]))
+    # guidance (as guidance_node.make_ship_reference and GuidanceNode.__init__)
+    if g["usv.mode"] == "waypoints":
+        lvs = LogicVirtualShip(WaypointPath(g["usv.waypoints_x"], g["usv.waypoints_y"]), g["usv.u_d"],
+                               g["usv.lookahead_m"], g["usv.substeps"])
+    else:
+        prof = YawRateProfile(tuple(g["usv.profile_t_end"]), tuple(g["usv.profile_r0"]), tuple(g["usv.profile_tau"]))
+        x0, y0, psi0 = g["usv.profile_start"][:3]
+        lvs = ProfileVirtualShip(prof, g["usv.u_d"], x0, y0, math.radians(psi0), g["usv.substeps"])
+    lva = LogicVirtualAircraft(lvs, LvaParams.from_config(sub(g, "uav.")), z0=0.0) if uav is not None else None
+    # controllers and link (as the controller nodes and quantizer_channel_node.channel_links)
+    usv_ctl = UsvController(UsvControllerParams.from_config(cfg["usv_controller"]))
+    uav_ctl = UavController(UavControllerParams.from_config(cfg["uav_controller"])) if uav is not None else None
+    los = cfg["uav_controller"]["psi_los_distance_m"]
+    q = cfg["quantizer_channel"]
+    links = {ch: make_link(q[f"{ch}.mode"], sub(q, ch + ".")) for ch in
+             ("tau_u", "tau_r") + (("f_f", "tau_phi", "tau_theta", "tau_psi") if uav is not None else ())}
+    t_build = time.perf_counter() - t_build
+
+    class _Ref:  # the fields UavController.compute reads (uav_controller_node.LvaReference)
+        __slots__ = ("x", "y", "z", "vx", "vy", "vz", "psi", "r")
+
+    parts = dict.fromkeys(("environment", "guidance", "usv_controller", "uav_controller", "quantizers",
+                           "ship_model", "uav_model"), 0.0)
+    pc = time.perf_counter
+    k, finished = 0, False
+    t0 = pc()
+    deadline = t0 + wall_limit_s
+    while True:
+        t = k * dt
+        a = pc()
+        d_usv = env.usv(t, ship.x)
+        d_uav = env.uav(t, uav.x, k_d) if uav is not None else None
+        b = pc()
+        parts["environment"] += b - a
+        finished = lvs.finished  # the guidance status stamped t_k
+        ref = lvs.state()
+        tau_u, tau_r = usv_ctl.compute(tuple(ship.x), ref, dt)
+        c = pc()
+        parts["usv_controller"] += c - b
+        if uav is not None:
+            s, r = lva.state(), _Ref()
+            r.x, r.y, r.z, r.vx, r.vy, r.vz, r.psi, r.r = s.x, s.y, s.z, s.vx, s.vy, s.vz, s.psi, s.r
+            xa, ya = float(uav.x[0]), float(uav.x[1])
+            # uav_controller_node.heading_reference: line of sight beyond los, else the LVA heading
+            psi_ref = desired_heading(r.x, r.y, xa, ya) if math.hypot(r.x - xa, r.y - ya) > los else r.psi
+            cmd_a = uav_ctl.compute(list(uav.x), r, psi_ref, dt)
+        e = pc()
+        parts["uav_controller"] += e - c
+        cmd_u = (links["tau_u"](tau_u), links["tau_r"](tau_r))
+        if uav is not None:
+            cmd_a = [links[ch](v) for ch, v in zip(("f_f", "tau_phi", "tau_theta", "tau_psi"), cmd_a)]
+        f = pc()
+        parts["quantizers"] += f - e
+        if not lvs.finished:  # one step ahead, with the UAV position at t_k
+            lvs.step(dt)
+            if lva is not None:
+                lva.step(dt, (k + 1) * dt, (xa, ya))
+        h = pc()
+        parts["guidance"] += h - f
+        if finished or k + 1 >= p["max_steps"] or h > deadline:
+            break
+        ship.step(cmd_u[0], cmd_u[1], dt, d_usv)
+        i = pc()
+        parts["ship_model"] += i - h
+        if uav is not None:
+            uav.step(*cmd_a, dt, d_uav)
+            parts["uav_model"] += pc() - i
+        k += 1
+    wall = pc() - t0
+    steps = k + 1
+    if uav is None:
+        del parts["uav_controller"], parts["uav_model"]
+    return {"steps": steps, "sim_time_s": k * dt, "lockstep_s": wall, "steps_per_s": steps / wall,
+            "sim_time_factor": k * dt / wall, "finished": bool(finished), "build_s": t_build,
+            "us_per_step": {n: round(1e6 * v / steps, 1) for n, v in parts.items()},
+            "rclpy_imported": "rclpy" in sys.modules}
+
+
+# ============================================================ the measurements
+
+def _env(domain: int) -> dict:
+    env = dict(os.environ, ROS_DOMAIN_ID=str(domain), PYTHONUNBUFFERED="1")
+    env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    return env
+
+
+def _py(module: str, profile_to: Path | None = None) -> list:
+    if profile_to is not None:
+        return [sys.executable, "-m", "cProfile", "-o", str(profile_to), "-m", module]
+    return [sys.executable, "-m", module]
+
+
+def measure_floor(domain: int, steps: int, warmup: int, repeats: int, work: Path) -> dict:
+    runs, procs, other = [], {}, []
+    for rep in range(repeats):
+        ps = []
+        out_f = work / f"ring{rep}.json"
+        with open(out_f, "w") as out:
+            for i in range(RING_SIZE):
+                cmd = _py("usvuav_sim.bench") + ["--ring-node", str(i), "--ring-size", str(RING_SIZE),
+                                                 "--steps", str(steps), "--warmup", str(warmup)]
+                ps.append(subprocess.Popen(cmd, env=_env(domain), stdout=out if i == 0 else subprocess.DEVNULL,
+                                           start_new_session=True))
+            s = ProcSampler([p.pid for p in ps])
+            s.sample()
+            s.start()
+            for p in ps:
+                try:
+                    p.wait(timeout=90)
+                except subprocess.TimeoutExpired:
+                    os.killpg(p.pid, signal.SIGKILL)
+                    p.wait()
+            s.stop()
+        line = out_f.read_text().strip().splitlines()
+        r = json.loads(line[-1]) if line else {"steps_per_s": None}
+        runs.append(r)
+        other.append(s.window(s.timeline[0][0], s.timeline[-1][0]).get("other_load_cores"))
+        if rep == 0:
+            procs = s.summary(steps + warmup)
+    rates = [r["steps_per_s"] for r in runs if r.get("steps_per_s")]
+    res = _run_json(_py("usvuav_sim.bench") + ["--ring-inprocess", "--ring-size", str(RING_SIZE), "--steps",
+                                                str(steps), "--warmup", str(warmup)], domain + 1, work / "ring_ip.json", 90)
+    return {
+        "ring": f"{RING_SIZE} processes ring0 -> ring1 -> ring2 -> ring0, one node each, one rosgraph_msgs/Clock "
+                "per hop, QoS usvuav_msgs_py.qos.LOOP, EventsExecutor spin_once, callback republishes",
+        "steps_per_s": statistics.median(rates) if rates else None,
+        "steps_per_s_min": min(rates) if rates else None, "steps_per_s_max": max(rates) if rates else None,
+        "repeats": repeats, "steps": steps, "warmup_steps": warmup,
+        "hop_us": 1e6 / statistics.median(rates) / RING_SIZE if rates else None,
+        "processes": procs, "other_load_cores": max((o for o in other if o is not None), default=None),
+        "one_process": {"ring": f"the same {RING_SIZE} nodes in one process, one EventsExecutor",
+                        "steps_per_s": res["json"].get("steps_per_s"),
+                        "peak_rss_mb": res["processes"].get("ring_one_process", {}).get("peak_rss_mb"),
+                        "other_load_cores": res["other_load_cores"]},
+    }
+
+
+def _run_json(cmd, domain, out_path: Path, timeout) -> dict:
+    with open(out_path, "w") as out:
+        r = run_tree(cmd, _env(domain), timeout, stdout=out)
+    lines = out_path.read_text().strip().splitlines()
+    js = json.loads(lines[-1]) if lines and r["returncode"] == 0 else {}
+    procs = r["sampler"].summary(js.get("steps"))
+    ru = r["rusage"]
+    if ru is not None and procs:  # the direct child: exact numbers from wait4
+        first = next(iter(procs.values()))
+        first["peak_rss_mb"] = round(max(first["peak_rss_mb"], ru.ru_maxrss / 1024), 1)
+        first["cpu_s"] = round(max(first["cpu_s"], ru.ru_utime + ru.ru_stime), 2)
+    return {"json": js, "processes": procs, "returncode": r["returncode"], "wall_s": r["wall_s"],
+            "other_load_cores": r["other_load_cores"]}
+
+
+_LOG_STAMP = re.compile(r"\[(\d+\.\d+)\] \[plant\]: (.*)")
+
+
+def plant_log_times(log: Path) -> tuple[float | None, float | None]:
+    """Wall stamps of the plant's "starting lock-step" and "run ends" log lines."""
+    t_start = t_end = None
+    for line in log.read_text(errors="replace").splitlines():
+        m = _LOG_STAMP.search(line)
+        if not m:
+            continue
+        if "all nodes up, starting" in m.group(2):
+            t_start = float(m.group(1))
+        elif m.group(2).startswith("run ends"):
+            t_end = float(m.group(1))
+    return t_start, t_end
+
+
+def _bag_mb(run_dir: Path) -> float:
+    return sum(f.stat().st_size for f in (run_dir / "bag").rglob("*") if f.is_file()) / 2**20
+
+
+def _run_block(m: dict, steps: int, lockstep: float | None, run_dir: Path, procs: dict) -> dict:
+    sim = m.get("sim_time_s", 0.0)
+    bag = _bag_mb(run_dir) if (run_dir / "bag").exists() else 0.0
+    return {
+        "steps": steps, "sim_time_s": sim, "lockstep_s": lockstep,
+        "steps_per_s": steps / lockstep if lockstep else None,
+        "sim_time_factor": sim / lockstep if lockstep else None,
+        "wall_time_s": m.get("wall_time_s"),
+        "startup_and_shutdown_s": m["wall_time_s"] - lockstep if lockstep and "wall_time_s" in m else None,
+        "aborted": m.get("aborted"), "reason": m.get("reason"),
+        "lost_commands": m.get("usv", {}).get("lost_commands"),
+        "bag_mb": round(bag, 2), "bag_mb_per_sim_min": round(bag / (sim / 60), 3) if sim else None,
+        "peak_rss_mb_max": max((p["peak_rss_mb"] for p in procs.values()), default=None),
+        "peak_rss_mb_sum": round(sum(p["peak_rss_mb"] for p in procs.values()), 1),
+        "cpu_s_sum": round(sum(p["cpu_s"] for p in procs.values()), 2),
+        "processes": procs,
+    }
+
+
+def measure_full_system(scenario: str, seed, domain: int, work: Path, timeout: float) -> dict:
+    run_dir = work / "full_system"
+    cmd = _py("usvuav_sim.launcher") + ["--scenario", scenario, "--out", str(run_dir), "--quiet"]
+    cmd += ["--seed", str(seed)] if seed is not None else []
+    with open(work / "full_system.out", "w") as out:
+        r = run_tree(cmd, _env(domain), timeout, stdout=out, stderr=subprocess.STDOUT)
+    m = json.loads((run_dir / "metrics.json").read_text()) if (run_dir / "metrics.json").is_file() else {}
+    t_start, t_end = plant_log_times(run_dir / "logs" / "plant.log") if (run_dir / "logs" / "plant.log").is_file() \
+        else (None, None)
+    lockstep = t_end - t_start if t_start is not None and t_end is not None else None
+    steps = m.get("steps", 0)
+    procs = r["sampler"].summary(steps)
+    block = {"scenario": scenario, "how": "python -m usvuav_sim.launcher (what scripts/run.sh execs), one process "
+             "per node, recording on; lock-step part from the plant log's start and end lines",
+             **_run_block(m, steps, lockstep, run_dir, procs), "run_sh_wall_s": round(r["wall_s"], 2),
+             "returncode": r["returncode"], "other_load_cores": r["other_load_cores"]}
+    if lockstep:
+        w = r["sampler"].window(t_start, t_end)
+        for p in w.get("processes", {}).values():
+            p["cpu_ms_per_step"] = round(1000 * p["cpu_s"] / steps, 3)
+        w["note"] = "CPU of each process between the plant's start and end log lines (0.25 s sampling)"
+        block["lockstep_cpu"] = w
+        block["other_load_cores"] = w.get("other_load_cores")
+        nodes = {k: v for k, v in w.get("processes", {}).items() if k != "launcher"}
+        block["busiest_process"] = max(nodes, key=lambda k: nodes[k]["cpu_s"]) if nodes else None
+    return block
+
+
+def measure_single_process(scenario: str, seed, domain: int, work: Path, timeout: float,
+                           profile_to: Path | None) -> dict:
+    run_dir = work / "single_process"
+    cmd = _py("usvuav_sim.single_process", profile_to) + ["--scenario", scenario, "--out", str(run_dir), "--quiet"]
+    cmd += ["--seed", str(seed)] if seed is not None else []
+    with open(work / "single_process.out", "w") as out:
+        r = run_tree(cmd, _env(domain), timeout, stdout=out, stderr=subprocess.STDOUT)
+    m = json.loads((run_dir / "metrics.json").read_text()) if (run_dir / "metrics.json").is_file() else {}
+    sp = m.get("single_process", {})
+    steps = m.get("steps", 0)
+    procs = r["sampler"].summary(steps)
+    ru = r["rusage"]
+    if ru is not None and "single_process" in procs:
+        procs["single_process"]["peak_rss_mb"] = round(max(procs["single_process"]["peak_rss_mb"],
+                                                           ru.ru_maxrss / 1024), 1)
+        procs["single_process"]["cpu_s"] = round(max(procs["single_process"]["cpu_s"], ru.ru_utime + ru.ru_stime), 2)
+    block = {"scenario": scenario, "how": "python -m usvuav_sim.single_process: every node in one process, one "
+             "Context, one EventsExecutor, recording on; lock-step part timed by the run",
+             **_run_block(m, steps, sp.get("lockstep_s"), run_dir, procs), "returncode": r["returncode"],
+             "other_load_cores": r["other_load_cores"]}
+    if profile_to is not None:
+        block["profiled"] = str(profile_to)
+    return block
+
+
+def measure_cores(scenario: str, seed, work: Path, timeout: float, profile_to: Path | None) -> dict:
+    cmd = _py("usvuav_sim.bench", profile_to) + ["--cores", scenario] + (["--seed", str(seed)] if seed is not None else [])
+    res = _run_json(cmd, 0, work / "cores.json", timeout)
+    block = {"scenario": scenario, "how": "guidance LVS (+LVA), both controllers, quantizers, ship and quadrotor "
+             "models, waves and wind called in a plain Python loop (no rclpy, no messages)",
+             **res["json"], "processes": res["processes"], "returncode": res["returncode"],
+             "other_load_cores": res["other_load_cores"]}
+    block["peak_rss_mb"] = next(iter(res["processes"].values()), {}).get("peak_rss_mb")
+    if profile_to is not None:
+        block["profiled"] = str(profile_to)
+    return block
+
+
+def _metrics_equal(work: Path) -> bool | None:
+    a, b = work / "full_system" / "metrics.json", work / "single_process" / "metrics.json"
+    if not (a.is_file() and b.is_file()):
+        return None
+    ma, mb = json.loads(a.read_text()), json.loads(b.read_text())
+    keys = ("steps", "sim_time_s", "usv", "uav")
+    return all(ma.get(k) == mb.get(k) for k in keys)
+
+
+def machine_info() -> dict:
+    cpu = ""
+    for line in _read("/proc/cpuinfo").splitlines():
+        if line.startswith("model name"):
+            cpu = line.split(":", 1)[1].strip()
+            break
+    mem = re.search(r"MemTotal:\s+(\d+)", _read("/proc/meminfo"))
+    return {"cores": os.cpu_count(), "cpu_model": cpu, "mem_total_mb": int(mem.group(1)) // 1024 if mem else None,
+            "kernel": platform.release(), "platform": platform.platform(), "loadavg_at_start": os.getloadavg()}
+
+
+def versions() -> dict:
+    from importlib import metadata
+
+    def v(*dists):
+        for d in dists:
+            try:
+                return metadata.version(d)
+            except metadata.PackageNotFoundError:
+                continue
+        return None
+
+    return {"python": platform.python_version(), "rclpy": v("ros-rclpy", "ros-jazzy-rclpy", "rclpy"),
+            "numpy": v("numpy"), "rosbags": v("rosbags"), "mcap": v("mcap"), "fastdds": v("ros-fastrtps"),
+            "rmw": os.environ.get("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp") + " " + (v("ros-rmw-fastrtps-cpp") or "")}
+
+
+# ============================================================ output
+
+def _f(x, fmt="{:.0f}"):
+    return "-" if x is None else fmt.format(x)
+
+
+def print_table(r: dict) -> None:
+    rows = [("measurement", "scenario", "steps", "steps/s", "x real time", "lock-step s", "wall s",
+             "peak RSS MB (max / sum)", "bag MB/sim min", "other load")]
+    fl = r.get("floor")
+    if fl:
+        rows.append(("floor (3-process ring)", "-", _f(fl["steps"]), _f(fl["steps_per_s"]) +
+                     f" ({_f(fl['steps_per_s_min'])}-{_f(fl['steps_per_s_max'])})", "-", "-", "-",
+                     _rss(fl["processes"]), "-", _f(fl["other_load_cores"], "{:.2f}")))
+        op = fl["one_process"]
+        rows.append(("floor, ring in 1 process", "-", _f(fl["steps"]), _f(op["steps_per_s"]), "-", "-", "-",
+                     _f(op["peak_rss_mb"]), "-", _f(op.get("other_load_cores"), "{:.2f}")))
+    for key, name in (("full_system", "full system, 1 process/node"), ("single_process", "single process")):
+        b = r.get(key)
+        if b:
+            rows.append((name, b["scenario"], _f(b["steps"]), _f(b["steps_per_s"]), _f(b["sim_time_factor"], "{:.1f}"),
+                         _f(b["lockstep_s"], "{:.1f}"), _f(b["wall_time_s"], "{:.1f}"), _rss(b["processes"]),
+                         _f(b["bag_mb_per_sim_min"], "{:.2f}"), _f(b.get("other_load_cores"), "{:.2f}")))
+    c = r.get("cores")
+    if c:
+        rows.append(("cores, plain Python", c["scenario"], _f(c.get("steps")), _f(c.get("steps_per_s")),
+                     _f(c.get("sim_time_factor"), "{:.1f}"), _f(c.get("lockstep_s"), "{:.1f}"), "-",
+                     _f(c.get("peak_rss_mb")), "-", _f(c.get("other_load_cores"), "{:.2f}")))
+    widths = [max(len(row[i]) for row in rows) for i in range(len(rows[0]))]
+    print("(other load: cores kept busy by processes outside the measurement meanwhile)")
+    for j, row in enumerate(rows):
+        print("  ".join(cell.ljust(w) if i < 2 else cell.rjust(w) for i, (cell, w) in enumerate(zip(row, widths))))
+        if j == 0:
+            print("  ".join("-" * w for w in widths))
+    fs = r.get("full_system")
+    if fs and fs.get("lockstep_cpu", {}).get("processes"):
+        w = fs["lockstep_cpu"]
+        print(f"\nfull system, CPU per process during the lock-step part ({w['cores_busy']:.2f} cores busy; "
+              "main = the Python thread, the rest is Fast DDS threads):")
+        for name, p in sorted(w["processes"].items(), key=lambda kv: -kv[1]["cpu_s"]):
+            whole = fs["processes"].get(name, {})
+            print(f"  {name:18s} {p['cpu_ms_per_step']:6.3f} ms/step ({p['cpu_s']:5.1f} s, main thread "
+                  f"{p['main_thread_cpu_s']:5.1f} s), peak RSS {whole.get('peak_rss_mb', 0):6.1f} MB")
+    if c and c.get("us_per_step"):
+        print("\ncores, us per step: " + ", ".join(f"{k} {v:.0f}" for k, v in c["us_per_step"].items()))
+    if "metrics_identical" in r:
+        print(f"\nsingle-process metrics identical to the full system's: {r['metrics_identical']}")
+
+
+def _rss(procs: dict) -> str:
+    if not procs:
+        return "-"
+    v = [p["peak_rss_mb"] for p in procs.values()]
+    return f"{max(v):.0f} / {sum(v):.0f}" if len(v) > 1 else f"{v[0]:.0f}"
+
+
+# ============================================================ command line
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(prog="bench.sh", description="Benchmark the closed loop against the ROS floor "
+                                 "(numbers only, no pass/fail).")
+    ap.add_argument("--out", type=Path, default=Path("bench.json"), help="where to write the results (bench.json)")
+    ap.add_argument("--quick", action="store_true", help="short scenario (ship_short) and a short floor: ~30 s")
+    ap.add_argument("--scenario", help="scenario of full_system, single_process and cores (default mission, "
+                    "with --quick ship_short)")
+    ap.add_argument("--seed", type=int, help="seed of the runs (default: the scenario's)")
+    ap.add_argument("--only", default="floor,full_system,single_process,cores",
+                    help="comma-separated subset of floor, full_system, single_process, cores")
+    ap.add_argument("--floor-steps", type=int, help="ring round trips timed (default 3000, --quick 1000)")
+    ap.add_argument("--floor-repeats", type=int, help="ring runs (default 3, --quick 1)")
+    ap.add_argument("--keep", type=Path, help="keep the runs (bags, logs) in this folder")
+    ap.add_argument("--profile", type=Path, help="run single_process and cores under cProfile, .prof files here "
+                    "(their numbers are then not comparable)")
+    # internal: the pieces that run in processes of their own
+    ap.add_argument("--ring-node", type=int, help=argparse.SUPPRESS)
+    ap.add_argument("--ring-inprocess", action="store_true", help=argparse.SUPPRESS)
+    ap.add_argument("--ring-size", type=int, default=RING_SIZE, help=argparse.SUPPRESS)
+    ap.add_argument("--steps", type=int, default=3000, help=argparse.SUPPRESS)
+    ap.add_argument("--warmup", type=int, default=200, help=argparse.SUPPRESS)
+    ap.add_argument("--cores", metavar="SCENARIO", help=argparse.SUPPRESS)
+    args = ap.parse_args(argv)
+
+    if args.ring_node is not None:
+        sys.exit(ring_node(args.ring_node, args.ring_size, args.steps + args.warmup, args.warmup, 90.0))
+    if args.ring_inprocess:
+        sys.exit(ring_inprocess(args.ring_size, args.steps + args.warmup, args.warmup, 90.0))
+    if args.cores:
+        from usvuav_msgs_py.params import load_config
+
+        cfg = load_config(args.cores, {"/**": {"seed": args.seed}} if args.seed is not None else None)
+        print(json.dumps(run_cores(cfg)), flush=True)
+        sys.exit(0)
+
+    only = {s.strip() for s in args.only.split(",") if s.strip()}
+    unknown = only - {"floor", "full_system", "single_process", "cores"}
+    if unknown:
+        ap.error(f"--only: unknown {sorted(unknown)}")
+    scenario = args.scenario or ("ship_short" if args.quick else "mission")
+    floor_steps = args.floor_steps or (1000 if args.quick else 3000)
+    floor_repeats = args.floor_repeats or (1 if args.quick else 3)
+    base = int(os.environ.get("ROS_DOMAIN_ID") or 1 + os.getpid() % 200)
+    domains = {k: (base + i) % 233 for i, k in enumerate(("floor", "floor_ip", "full_system", "single_process"))}
+    if args.profile:
+        args.profile.mkdir(parents=True, exist_ok=True)
+    t_bench = time.monotonic()
+    results = {"machine": machine_info(), "versions": versions(),
+               "settings": {"scenario": scenario, "seed": args.seed, "quick": args.quick,
+                            "floor_steps": floor_steps, "floor_repeats": floor_repeats,
+                            "ros_domain_ids": domains, "profiled": bool(args.profile),
+                            "discovery_range": os.environ.get("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")}}
+    tmp = None
+    if args.keep:
+        work = args.keep
+        work.mkdir(parents=True, exist_ok=True)
+        for d in ("full_system", "single_process"):
+            if (work / d).exists():
+                ap.error(f"--keep: {work / d} exists")
+    else:
+        tmp = tempfile.TemporaryDirectory(prefix="usvuav-bench-")
+        work = Path(tmp.name)
+    try:
+        if "floor" in only:
+            print(f"bench: floor ({floor_repeats} x {floor_steps} ring round trips)", file=sys.stderr, flush=True)
+            results["floor"] = measure_floor(domains["floor"], floor_steps, 200, floor_repeats, work)
+        if "full_system" in only:
+            print(f"bench: full system, scenario {scenario}", file=sys.stderr, flush=True)
+            results["full_system"] = measure_full_system(scenario, args.seed, domains["full_system"], work, 900)
+        if "single_process" in only:
+            print(f"bench: single process, scenario {scenario}", file=sys.stderr, flush=True)
+            results["single_process"] = measure_single_process(
+                scenario, args.seed, domains["single_process"], work, 900,
+                args.profile / "single_process.prof" if args.profile else None)
+        if "cores" in only:
+            print(f"bench: cores, scenario {scenario}", file=sys.stderr, flush=True)
+            results["cores"] = measure_cores(scenario, args.seed, work, 900,
+                                             args.profile / "cores.prof" if args.profile else None)
+        eq = _metrics_equal(work)
+        if eq is not None:
+            results["metrics_identical"] = eq
+    finally:
+        results["bench_wall_s"] = round(time.monotonic() - t_bench, 1)
+        if tmp is not None:
+            tmp.cleanup()
+    args.out.write_text(json.dumps(results, indent=2, default=str) + "\n")
+    print()
+    print_table(results)
+    print(f"\nbench: {results['bench_wall_s']} s; results in {args.out}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,256 @@
+"""Single-process mode: every node of a run in ONE process, one rclpy Context, one EventsExecutor.
+
+The nodes are the same classes the multi-process run starts (launcher.NODES), each
+given its validated parameters as ``parameter_overrides``; they talk through the
+same DDS topics and QoS, so the lock-step protocol, the bag and therefore the
+metrics are the same as the multi-process run's for the same configuration and
+seed (the steps are matched by stamps, not by timing). What changes is speed: no
+process switches and no inter-process transport on the loop's critical path.
+
+Library entry point: :func:`run_single_process` (the ``--single-process`` mode of
+run.sh). ``python -m usvuav_sim.single_process --scenario NAME --out DIR`` runs it
+on its own and writes metrics.json like the launcher does.
+
+Node logs (rcutils) go to this process's stderr, not to run_dir/logs/ as in the
+multi-process mode; ``quiet`` also lowers the nodes' log level to WARN.
+"""
+from __future__ import annotations
+
+import argparse
+import importlib
+import json
+import os
+import signal
+import sys
+import threading
+import time
+from datetime import datetime
+from pathlib import Path
+
+from usvuav_msgs_py.params import ConfigError, load_config, scenario_name, write_params_file
+
+from . import launcher
+
+# node name -> class name in the module launcher.NODES gives for it
+NODE_CLASSES = {
+    "recorder": "RecorderNode",
+    "guidance": "GuidanceNode",
+    "usv_controller": "UsvControllerNode",
+    "uav_controller": "UavControllerNode",
+    "quantizer_channel": "QuantizerChannelNode",
+    "plant": "PlantNode",
+}
+
+DRAIN_S = 1.0  # after the plant is done: at most this long to let the recorder take what is queued
+PROGRESS_PERIOD_S = 0.5
+
+
+def _overrides(params: dict) -> list:
+    """rclpy Parameter list from one node's validated parameters."""
+    from rclpy.parameter import Parameter
+
+    return [Parameter(k, value=v) for k, v in params.items()]
+
+
+def _default_domain_id() -> int:
+    env = os.environ.get("ROS_DOMAIN_ID")
+    if env:
+        return int(env)
+    return 1 + os.getpid() % 200  # like launcher.ros_env: one domain per run
+
+
+class _Printer:
+    """The launcher's progress line, fed from the nodes themselves (no extra subscription)."""
+
+    def __init__(self):
+        self.tty = sys.stderr.isatty()
+        self.t0 = time.monotonic()
+        self.last_decile = -1
+
+    def __call__(self, sim_t: float, progress: float) -> None:
+        line = f"sim t = {sim_t:7.1f} s | path {100 * progress:5.1f} % | wall {time.monotonic() - self.t0:6.1f} s"
+        if self.tty:
+            print("\r" + line, end="", file=sys.stderr, flush=True)
+        elif int(10 * progress) > self.last_decile:
+            self.last_decile = int(10 * progress)
+            print(line, file=sys.stderr, flush=True)
+
+    def close(self) -> None:
+        if self.tty:
+            print(file=sys.stderr)
+
+
+def run_single_process(cfg: dict, run_dir: Path, quiet: bool = False, progress_cb=None, *,
+                       domain_id: int | None = None, namespace: str = "", wall_limit_s: float = 3600.0) -> dict:
+    """Run the system described by ``cfg`` with every node in this process; returns a summary.
+
+    Parameters
+    ----------
+    cfg : validated configuration, ``{node: {param: value}}`` as from ``params.load_config``.
+        Not modified: the bag always goes to ``run_dir / "bag"`` (what launcher.compute_metrics
+        reads) and the plant waits for exactly the nodes built here.
+    run_dir : run folder; ``run_dir / "bag"`` must not exist yet.
+    quiet : no progress line on stderr, node logs at WARN and above only.
+    progress_cb : ``f(sim_t_s, path_fraction)``, called about every 0.5 s of wall time
+        instead of the progress line.
+    domain_id : ROS domain of the run's one Context; default ``$ROS_DOMAIN_ID``, or a
+        pid-derived id when unset (as the launcher does). ``ROS_AUTOMATIC_DISCOVERY_RANGE``
+        defaults to LOCALHOST (set in ``os.environ`` if unset), so tools on this host see the run.
+    namespace : put every node under this namespace ("" or "/ns").
+    wall_limit_s : the run is aborted after this much wall time [s].
+
+    Returns
+    -------
+    dict with ``steps`` (states the plant published), ``wall_time_s`` (the whole call),
+    ``startup_s`` (until the plant started step 0), ``lockstep_s`` (step 0 to the end),
+    ``aborted``, ``reason``, ``exit_code``, ``lost_commands``, ``bag_messages``, ``nodes``.
+
+    SIGINT and SIGTERM (when called from the main thread) stop the loop; the bag is closed
+    in every case, also when a node raises.
+    """
+    import rclpy
+    from rclpy.context import Context
+    from rclpy.logging import LoggingSeverity
+    from rclpy.signals import SignalHandlerOptions
+
+    from usvuav_msgs_py.runtime import make_executor
+
+    t_call = time.monotonic()
+    run_dir = Path(run_dir)
+    names = [n for n, _ in launcher.nodes_for(cfg)]
+    modules = dict(launcher.NODES)
+    params = {n: dict(cfg[n]) for n in names}
+    params["recorder"]["bag_path"] = str((run_dir / "bag").resolve())
+    params["plant"]["wait_for_nodes"] = [n for n in names if n != "plant"]
+    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    if domain_id is None:
+        domain_id = _default_domain_id()
+
+    stop = {"sig": None}
+
+    def on_signal(signum, frame):
+        stop["sig"] = signum
+
+    old_handlers = {}
+    if threading.current_thread() is threading.main_thread():
+        old_handlers = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+
+    ctx = Context()
+    rclpy.init(args=[], context=ctx, domain_id=domain_id, signal_handler_options=SignalHandlerOptions.NO)
+    nodes: dict = {}
+    executor = None
+    printer = None
+    if progress_cb is None and not quiet:
+        progress_cb = printer = _Printer()
+    out = {"steps": 0, "wall_time_s": 0.0, "startup_s": None, "lockstep_s": None, "aborted": True,
+           "reason": "", "exit_code": 0, "lost_commands": 0, "bag_messages": 0, "nodes": names,
+           "domain_id": domain_id}
+    t_started = t_done = None
+    try:
+        for n in names:
+            cls = getattr(importlib.import_module(modules[n]), NODE_CLASSES[n])
+            try:
+                nodes[n] = cls(context=ctx, namespace=namespace or None, parameter_overrides=_overrides(params[n]))
+            except ConfigError as e:
+                out.update(reason=f"node {n}: configuration error: {e}", exit_code=2)
+                return out
+            if quiet:
+                nodes[n].get_logger().set_level(LoggingSeverity.WARN)
+        plant, rec, gui = nodes["plant"], nodes["recorder"], nodes["guidance"]
+        executor = make_executor(ctx)
+        for node in nodes.values():
+            executor.add_node(node)
+        ticks = [node.tick for node in nodes.values() if hasattr(node, "tick")]
+        spin_timeout = plant.spin_timeout_s
+        deadline = t_call + wall_limit_s
+        next_progress = time.monotonic()
+        reason = ""
+        # the loop of runtime.run_node, for all nodes at once
+        while not plant.done:
+            executor.spin_once(timeout_sec=spin_timeout)
+            for tick in ticks:
+                tick()
+            if t_started is None and plant.started:
+                t_started = time.monotonic()
+            if stop["sig"] is not None:
+                reason = f"interrupted by signal {signal.Signals(stop['sig']).name}"
+                break
+            now = time.monotonic()
+            if now > deadline:
+                reason = f"wall limit of {wall_limit_s:g} s reached at step {plant.k}"
+                break
+            if progress_cb is not None and now >= next_progress:
+                next_progress = now + PROGRESS_PERIOD_S
+                progress_cb(plant.t_ns / 1e9, gui.lvs.progress)
+        t_done = time.monotonic()
+        if plant.done and plant.exit_code != 0:
+            reason = f"plant exited with code {plant.exit_code}"
+        # the recorder takes what is still queued: until quiet for idle_drain_s, at most DRAIN_S
+        t_drain_end = time.monotonic() + DRAIN_S
+        idle = min(rec.cfg["idle_drain_s"], DRAIN_S)
+        while time.monotonic() < t_drain_end and time.monotonic() - rec.last_message_wall < idle:
+            executor.spin_once(timeout_sec=0.05)
+        out.update(steps=plant.k + 1 if plant.started else 0, aborted=bool(reason), reason=reason,
+                   exit_code=plant.exit_code if plant.exit_code else (1 if reason else 0),
+                   lost_commands=plant.lost_commands)
+        return out
+    finally:
+        if printer is not None:
+            printer.close()
+        if "recorder" in nodes:
+            nodes["recorder"].close()  # before anything else can fail: a closed bag is the run's record
+            out["bag_messages"] = nodes["recorder"].bag.count
+        for node in nodes.values():
+            if executor is not None:
+                executor.remove_node(node)
+            node.destroy_node()
+        rclpy.try_shutdown(context=ctx)
+        for s, h in old_handlers.items():
+            signal.signal(s, h)
+        now = time.monotonic()
+        out["wall_time_s"] = now - t_call
+        if t_started is not None:
+            out["startup_s"] = t_started - t_call
+            out["lockstep_s"] = (t_done or now) - t_started
+
+
+# ---------------------------------------------------------------- command line
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(prog="python -m usvuav_sim.single_process",
+                                 description="Run a usvuav scenario with every node in one process.")
+    ap.add_argument("--scenario", default="mission", help="scenario name in config/scenarios or a YAML file")
+    ap.add_argument("--out", type=Path, help="run folder (default runs/<scenario>-<time>-sp)")
+    ap.add_argument("--seed", type=int, help="seed of the run's random generator (overrides the scenario)")
+    ap.add_argument("--quiet", action="store_true", help="no progress line, node logs at WARN")
+    ap.add_argument("--wall-limit", type=float, default=3600.0, help="abort after this many wall seconds")
+    args = ap.parse_args(argv)
+    overrides = {"/**": {"seed": args.seed}} if args.seed is not None else {}
+    try:
+        cfg = load_config(args.scenario, overrides)
+    except ConfigError as e:
+        print(f"single_process: configuration error: {e}", file=sys.stderr)
+        sys.exit(2)
+    name = scenario_name(args.scenario)
+    run_dir = args.out or Path("runs") / f"{name}-{datetime.now().strftime('%Y%m%d-%H%M%S')}-sp"
+    if (run_dir / "bag").exists():
+        print(f"single_process: {run_dir}/bag already exists: choose another --out", file=sys.stderr)
+        sys.exit(2)
+    run_dir.mkdir(parents=True, exist_ok=True)
+    write_params_file(cfg, run_dir / "params.yaml")
+    res = run_single_process(cfg, run_dir, quiet=args.quiet, wall_limit_s=args.wall_limit)
+    metrics = {"scenario": name, "seed": cfg["plant"]["seed"], "namespace": "",
+               "realtime_rate": cfg["plant"]["realtime_rate"], "aborted": res["aborted"],
+               "reason": res["reason"], "wall_time_s": res["wall_time_s"], "single_process": res}
+    try:
+        metrics.update(launcher.compute_metrics(run_dir, cfg))
+    except Exception as e:  # as the launcher: an unreadable bag is a result to report
+        metrics["aborted"] = True
+        metrics["reason"] = (res["reason"] + "; " if res["reason"] else "") + f"bag unreadable: {e}"
+    (run_dir / "metrics.json").write_text(json.dumps(metrics, indent=2, default=launcher._json_default) + "\n")
+    launcher.print_summary(metrics, run_dir)
+    sys.exit(1 if metrics["aborted"] else 0)
+
+
+if __name__ == "__main__":
+    main()
