@@ -1,0 +1,109 @@
+"""Supervision: a node killed mid-run, Ctrl-C at a random moment; nothing recorded is lost."""
+import json
+import os
+import random
+import signal
+import subprocess
+import time
+
+import pytest
+
+from conftest import ROOT, free_domain_id
+
+RUN = str(ROOT / "scripts" / "run.sh")
+
+
+def start(run_dir, *args, offset):
+    env = dict(os.environ, ROS_DOMAIN_ID=str(free_domain_id(offset)), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
+    return subprocess.Popen([RUN, "--scenario", "ship_waypoints", "--out", str(run_dir), "--quiet", *args],
+                            env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def node_pids(run_dir, module=None):
+    """pids of the node processes started for this run (their command line holds its params file)."""
+    marker = str((run_dir / "params.yaml").resolve())
+    out = subprocess.run(["ps", "-ww", "-eo", "pid=,args="], capture_output=True, text=True).stdout
+    return [int(line.split(None, 1)[0]) for line in out.splitlines()
+            if marker in line and (module is None or module in line)]
+
+
+def wait_started(run_dir, limit=60.0):
+    log = run_dir / "logs" / "plant.log"
+    t_end = time.monotonic() + limit
+    while time.monotonic() < t_end:
+        if log.exists() and "starting" in log.read_text():
+            return time.monotonic()
+        time.sleep(0.05)
+    raise AssertionError("the run did not start")
+
+
+def gone_within(run_dir, seconds):
+    t_end = time.monotonic() + seconds
+    while time.monotonic() < t_end:
+        if not node_pids(run_dir):
+            return True
+        time.sleep(0.1)
+    return False
+
+
+def cleanup(run, run_dir):
+    """Whatever the test's outcome, leave no process of the run behind."""
+    if run.poll() is None:
+        run.kill()
+        run.wait()
+    for pid in node_pids(run_dir):
+        try:
+            os.kill(pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+
+
+def read_clock_stamps(bag):
+    from usvuav_sim import bagio
+
+    data = bagio.read_bag(bag, ["/clock", "/usv/pose"])
+    return [m.clock.sec + m.clock.nanosec * 1e-9 for _, m in data["/clock"]], len(data["/usv/pose"])
+
+
+def test_killed_controller_aborts_the_run_cleanly(tmp_path):
+    d = tmp_path / "kill"
+    run = start(d, offset=100)
+    try:
+        wait_started(d)
+        time.sleep(2.0)
+        pids = node_pids(d, "usvuav_control.usv_controller_node")
+        assert len(pids) == 1
+        os.kill(pids[0], signal.SIGKILL)
+        t_kill = time.monotonic()
+        assert gone_within(d, 5.0), "node processes still up 5 s after the kill"
+        _, err = run.communicate(timeout=60)
+    finally:
+        cleanup(run, d)
+    assert run.returncode == 1
+    assert "usv_controller" in err and "-9" in err
+    m = json.loads((d / "metrics.json").read_text())
+    assert m["aborted"] and "usv_controller" in m["reason"]
+    stamps, n_pose = read_clock_stamps(d / "bag")  # the bag is closed and readable
+    assert n_pose > 100 and stamps == sorted(stamps)
+
+
+def test_ctrl_c_at_a_random_moment_keeps_everything_recorded(tmp_path):
+    d = tmp_path / "int"
+    rate = 5.0  # paced: sim time = rate x wall time since the start, so the signal's sim time is known
+    run = start(d, "--realtime", "--rate", str(rate), offset=101)
+    try:
+        t0 = wait_started(d)
+        time.sleep(random.uniform(3.0, 8.0))
+        t_sig = time.monotonic()
+        run.send_signal(signal.SIGINT)
+        assert gone_within(d, 5.0), "node processes still up 5 s after Ctrl-C"
+        _, err = run.communicate(timeout=60)
+    finally:
+        cleanup(run, d)
+    m = json.loads((d / "metrics.json").read_text())
+    assert m["aborted"] and "interrupted" in m["reason"]
+    stamps, n_pose = read_clock_stamps(d / "bag")
+    sim_at_signal = rate * (t_sig - t0)
+    # the last recorded step is from the last second (of wall time) before the signal
+    assert sim_at_signal - rate * 1.0 <= stamps[-1] <= sim_at_signal + rate * 0.5, (stamps[-1], sim_at_signal)
+    assert n_pose == len(stamps)
