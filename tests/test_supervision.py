@@ -107,3 +107,23 @@ def test_ctrl_c_at_a_random_moment_keeps_everything_recorded(tmp_path):
     # the last recorded step is from the last second (of wall time) before the signal
     assert sim_at_signal - rate * 1.0 <= stamps[-1] <= sim_at_signal + rate * 0.5, (stamps[-1], sim_at_signal)
     assert n_pose == len(stamps)
+
+
+def test_killed_controller_is_respawned_and_the_path_completes(tmp_path):
+    d = tmp_path / "respawn"
+    run = start(d, "--respawn", offset=102)
+    try:
+        wait_started(d)
+        time.sleep(2.0)
+        pids = node_pids(d, "usvuav_control.usv_controller_node")
+        assert len(pids) == 1
+        os.kill(pids[0], signal.SIGKILL)
+        _, err = run.communicate(timeout=300)
+    finally:
+        cleanup(run, d)
+    assert run.returncode == 0, err[-2000:]
+    m = json.loads((d / "metrics.json").read_text())
+    assert not m["aborted"] and m["usv"]["path_completed"]
+    assert [r["node"] for r in m["respawns"]] == ["usv_controller"] and m["respawns"][0]["exit_code"] == -9
+    log = (d / "logs" / "usv_controller.log").read_text()
+    assert log.count("adaptive state initialised from the configuration") == 2  # first start and respawn

@@ -54,6 +54,8 @@ class UavControllerNode(Node):
         self.dt = p["control_period_s"]
         self.controller = UavController(UavControllerParams.from_config(p))
         self.sync = StampSync(("pose", "twist", "ref_pose", "ref_twist"))
+        self.get_logger().info("adaptive state initialised from the configuration (Gamma_hat(0), lambda_hat(0), "
+                               "DSC filters at their first alpha)")
         self.rejected_messages = 0
         self.pub_cmd = self.create_publisher(WrenchStamped, topics.UAV_CMD_RAW, qos.LOOP)
         for slot, mtype, topic in (("pose", PoseStamped, topics.UAV_POSE), ("twist", TwistStamped, topics.UAV_TWIST),
@@ -69,6 +71,8 @@ class UavControllerNode(Node):
         return cb
 
     def _compute(self, t: int, m: dict) -> None:
+        if self.sync.newest("pose") > t:
+            return  # history replayed to a (re)started node: only the current step needs a command
         state = cv.unpack_uav_state(m["pose"], m["twist"])
         ref = unpack_lva(m["ref_pose"], m["ref_twist"])
         if not (cv.is_finite_msg(*state) and cv.is_finite_msg(ref.x, ref.y, ref.z, ref.vx, ref.vy, ref.vz, ref.psi)):

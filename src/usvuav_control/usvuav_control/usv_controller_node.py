@@ -21,6 +21,8 @@ class UsvControllerNode(Node):
         self.dt = p["control_period_s"]
         self.controller = UsvController(UsvControllerParams.from_config(p))
         self.sync = StampSync(("pose", "twist", "ref_pose", "ref_twist"))
+        self.get_logger().info("adaptive state initialised from the configuration (Gamma_hat(0), lambda_hat(0), "
+                               "DSC filters at their first alpha)")
         self.rejected_messages = 0
         self.pub_cmd = self.create_publisher(WrenchStamped, topics.USV_CMD_RAW, qos.LOOP)
         for slot, mtype, topic, unpack in (
@@ -43,6 +45,8 @@ class UsvControllerNode(Node):
         return cb
 
     def _compute(self, t: int, m: dict) -> None:
+        if self.sync.newest("pose") > t:
+            return  # history replayed to a (re)started node: only the current step needs a command
         x, y, psi = m["pose"]
         u, v, r = m["twist"]
         xl, yl, psil = m["ref_pose"]

@@ -30,5 +30,10 @@ class StampSync:
             return t_ns, out
         return None
 
+    def newest(self, slot: str) -> int:
+        """Newest stamp held for a slot (-1 if none)."""
+        d = self.data[slot]
+        return max(d) if d else -1
+
     def get(self, slot: str, t_ns: int):
         return self.data[slot].get(t_ns)

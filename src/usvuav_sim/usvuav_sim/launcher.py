@@ -48,6 +48,8 @@ def parse_args(argv=None):
                     "as fast as the nodes allow)")
     ap.add_argument("--rate", type=float, default=1.0, help="with --realtime: sim seconds per wall second")
     ap.add_argument("--namespace", default="", help="put the whole system under this ROS namespace")
+    ap.add_argument("--respawn", action="store_true", help="restart a node that dies (guidance, controllers, link) "
+                    "instead of stopping the run")
     args = ap.parse_args(argv)
     if args.rate <= 0 or not math.isfinite(args.rate):
         ap.error("--rate must be a finite number > 0")
@@ -247,6 +249,8 @@ def run_one(args, cfg: dict, name: str, run_dir: Path) -> dict:
     old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
     procs: dict = {}
     logs = {}
+    cmds = {}
+    respawns = []
     t0 = time.monotonic()
     reason = None
     progress = None
@@ -256,6 +260,7 @@ def run_one(args, cfg: dict, name: str, run_dir: Path) -> dict:
             cmd = [sys.executable, "-m", module, "--ros-args", "--params-file", str(params)]
             if args.namespace:
                 cmd += ["-r", f"__ns:={args.namespace}"]
+            cmds[n] = cmd
             procs[n] = subprocess.Popen(cmd, env=env, stdout=logs[n], stderr=subprocess.STDOUT)
         progress = Progress(int(env["ROS_DOMAIN_ID"]), args.namespace)
         tty = sys.stderr.isatty() and not args.quiet
@@ -274,6 +279,13 @@ def run_one(args, cfg: dict, name: str, run_dir: Path) -> dict:
             dead = [(n, p.returncode) for n, p in procs.items() if n != "plant" and p.poll() is not None]
             if dead:
                 n, rc = dead[0]
+                if args.respawn and n != "recorder":
+                    print(f"\nrun.sh: node {n} died with exit code {rc}: respawning it", file=sys.stderr)
+                    logs[n].write(f"\n--- run.sh: died with exit code {rc}, respawned ---\n")
+                    logs[n].flush()
+                    procs[n] = subprocess.Popen(cmds[n], env=env, stdout=logs[n], stderr=subprocess.STDOUT)
+                    respawns.append({"node": n, "exit_code": rc, "wall_s": round(time.monotonic() - t0, 3)})
+                    continue
                 reason = f"node {n} died with exit code {rc}"
                 print(f"\nrun.sh: {reason}", file=sys.stderr)
                 break
@@ -306,7 +318,7 @@ def run_one(args, cfg: dict, name: str, run_dir: Path) -> dict:
             if any("ERROR" in line or "Traceback" in line for line in tail):
                 print(f"--- {n} log (last lines) ---\n" + "\n".join(tail), file=sys.stderr)
     metrics = {"scenario": name, "scheme": scheme_of(cfg), "seed": cfg["plant"]["seed"], "namespace": args.namespace,
-               "realtime_rate": cfg["plant"]["realtime_rate"], "aborted": reason is not None,
+               "realtime_rate": cfg["plant"]["realtime_rate"], "respawns": respawns, "aborted": reason is not None,
                "reason": reason or "", "wall_time_s": wall}
     cfg["_namespace"] = args.namespace
     try:

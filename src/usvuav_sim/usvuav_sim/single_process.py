@@ -149,13 +149,14 @@ def run_single_process(cfg: dict, run_dir: Path, quiet: bool = False, progress_c
     try:
         for n in names:
             cls = getattr(importlib.import_module(modules[n]), NODE_CLASSES[n])
+            if quiet:  # before the node exists: its constructor logs too
+                rclpy.logging.get_logger(".".join([*namespace.strip("/").split("/"), n]).lstrip(".")).set_level(
+                    LoggingSeverity.WARN)
             try:
                 nodes[n] = cls(context=ctx, namespace=namespace or None, parameter_overrides=_overrides(params[n]))
             except ConfigError as e:
                 out.update(reason=f"node {n}: configuration error: {e}", exit_code=2)
                 return out
-            if quiet:
-                nodes[n].get_logger().set_level(LoggingSeverity.WARN)
         plant, rec, gui = nodes["plant"], nodes["recorder"], nodes["guidance"]
         executor = make_executor(ctx)
         for node in nodes.values():
