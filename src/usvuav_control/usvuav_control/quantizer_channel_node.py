@@ -13,6 +13,7 @@ from rclpy.node import Node
 from usvuav_msgs_py import conversions as cv
 from usvuav_msgs_py import qos, topics
 from usvuav_msgs_py.ros_params import declare_validated
+from usvuav_msgs_py.hygiene import Hygiene
 from usvuav_msgs_py.runtime import main_for
 
 import numpy as np
@@ -48,7 +49,8 @@ class QuantizerChannelNode(Node):
                 self.faults[ch] = FaultyChannel(fp, np.random.default_rng(streams[i]))
         self.dt_ns = int(round(p["control_period_s"] * cv.NS_PER_S))
         self.samples = 0
-        self.rejected_messages = 0
+        self.hygiene = Hygiene(self.get_logger(), self.publish_diagnostics)
+        self.next_t = {"usv": 0, "uav": 0}  # stamp each link expects next (older ones are stale)
         self.diag_every = max(1, int(round(p["diagnostics_period_s"] / p["control_period_s"])))
         self.pub_cmd = self.create_publisher(WrenchStamped, topics.USV_CMD, qos.LOOP)
         self.pub_diag = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, qos.LOOP)
@@ -66,11 +68,12 @@ class QuantizerChannelNode(Node):
 
     def on_cmd_raw(self, msg: WrenchStamped) -> None:
         tau_u, tau_r = cv.unpack_ship_wrench(msg)
-        if not cv.is_finite_msg(tau_u, tau_r):
-            self.rejected_messages += 1
-            self.get_logger().warn("non-finite raw command rejected", throttle_duration_sec=1.0)
+        t = cv.stamp_to_ns(msg.header.stamp)
+        if not self.hygiene.ok("usv command", (tau_u, tau_r), msg.header.frame_id, topics.USV_FRAME,
+                               t, self.next_t["usv"]):
             return
-        t = self.last_t = cv.stamp_to_ns(msg.header.stamp)
+        self.last_t = t
+        self.next_t["usv"] = t + 1
         q_u = self._through("tau_u", t, self.links["tau_u"](tau_u))
         q_r = self._through("tau_r", t, self.links["tau_r"](tau_r))
         self.pub_cmd.publish(cv.ship_wrench(t, q_u, q_r, msg.header.frame_id))
@@ -80,11 +83,10 @@ class QuantizerChannelNode(Node):
 
     def on_uav_cmd_raw(self, msg: WrenchStamped) -> None:
         raw = cv.unpack_uav_wrench(msg)
-        if not cv.is_finite_msg(*raw):
-            self.rejected_messages += 1
-            self.get_logger().warn("non-finite raw UAV command rejected", throttle_duration_sec=1.0)
-            return
         t = cv.stamp_to_ns(msg.header.stamp)
+        if not self.hygiene.ok("uav command", raw, msg.header.frame_id, topics.UAV_FRAME, t, self.next_t["uav"]):
+            return
+        self.next_t["uav"] = t + 1
         q = [self._through(ch, t, self.links[ch](v)) for ch, v in zip(UAV_CHANNELS, raw)]
         self.pub_uav_cmd.publish(cv.uav_wrench(t, *q, msg.header.frame_id))
         if t == self.finish_t:
@@ -96,7 +98,7 @@ class QuantizerChannelNode(Node):
         return value if f is None else f.send(t / cv.NS_PER_S, t // self.dt_ns, value)
 
     def publish_diagnostics(self) -> None:
-        values = {"samples": self.samples, "rejected_messages": self.rejected_messages}
+        values = {"samples": self.samples, **self.hygiene.values()}
         for ch, link in self.links.items():
             values[f"transmissions_{ch}"] = link.transmissions
             stats = self.faults[ch].stats() if ch in self.faults else \

@@ -4,6 +4,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped, TwistStamped, WrenchStamped
 from rclpy.node import Node
 
@@ -12,6 +13,7 @@ from usvuav_msgs_py import conversions as cv
 from usvuav_msgs_py import qos, topics
 from usvuav_msgs_py.ros_params import declare_validated
 from usvuav_msgs_py.runtime import main_for
+from usvuav_msgs_py.hygiene import Hygiene
 from usvuav_msgs_py.sync import StampSync
 
 from .uav_controller import UavController, UavControllerParams
@@ -56,16 +58,31 @@ class UavControllerNode(Node):
         self.sync = StampSync(("pose", "twist", "ref_pose", "ref_twist"))
         self.get_logger().info("adaptive state initialised from the configuration (Gamma_hat(0), lambda_hat(0), "
                                "DSC filters at their first alpha)")
-        self.rejected_messages = 0
         self.pub_cmd = self.create_publisher(WrenchStamped, topics.UAV_CMD_RAW, qos.LOOP)
-        for slot, mtype, topic in (("pose", PoseStamped, topics.UAV_POSE), ("twist", TwistStamped, topics.UAV_TWIST),
-                                   ("ref_pose", PoseStamped, topics.UAV_REF_POSE),
-                                   ("ref_twist", TwistStamped, topics.UAV_REF_TWIST)):
-            self.create_subscription(mtype, topic, self._make_cb(slot), qos.LOOP)
+        self.pub_diag = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, qos.LOOP)
+        self.hygiene = Hygiene(self.get_logger(), self._publish_hygiene)
+        for slot, mtype, topic, frame in (
+                ("pose", PoseStamped, topics.UAV_POSE, topics.MAP_FRAME),
+                ("twist", TwistStamped, topics.UAV_TWIST, topics.UAV_FRAME),
+                ("ref_pose", PoseStamped, topics.UAV_REF_POSE, topics.MAP_FRAME),
+                ("ref_twist", TwistStamped, topics.UAV_REF_TWIST, topics.LVA_FRAME)):
+            self.create_subscription(mtype, topic, self._make_cb(slot, frame), qos.LOOP)
 
-    def _make_cb(self, slot):
+    def _publish_hygiene(self) -> None:
+        self.pub_diag.publish(cv.diagnostic_array(max(self.sync.last_done, 0), "uav_controller", self.hygiene.values()))
+
+    def _make_cb(self, slot, frame):
         def cb(msg):
-            done = self.sync.put(slot, cv.stamp_to_ns(msg.header.stamp), msg)
+            t = cv.stamp_to_ns(msg.header.stamp)
+            if "pose" in slot:
+                p, o = msg.pose.position, msg.pose.orientation
+                values = (p.x, p.y, p.z, o.x, o.y, o.z, o.w)
+            else:
+                lin, ang = msg.twist.linear, msg.twist.angular
+                values = (lin.x, lin.y, lin.z, ang.x, ang.y, ang.z)
+            if not self.hygiene.ok(slot, values, msg.header.frame_id, frame, t, self.sync.last_done + 1):
+                return
+            done = self.sync.put(slot, t, msg)
             if done is not None:
                 self._compute(*done)
         return cb
@@ -75,9 +92,7 @@ class UavControllerNode(Node):
             return  # history replayed to a (re)started node: only the current step needs a command
         state = cv.unpack_uav_state(m["pose"], m["twist"])
         ref = unpack_lva(m["ref_pose"], m["ref_twist"])
-        if not (cv.is_finite_msg(*state) and cv.is_finite_msg(ref.x, ref.y, ref.z, ref.vx, ref.vy, ref.vz, ref.psi)):
-            self.rejected_messages += 1
-            self.get_logger().warn("non-finite UAV state or reference rejected", throttle_duration_sec=1.0)
+        if not self.hygiene.ok("state/reference", (*state, ref.x, ref.y, ref.z, ref.vx, ref.vy, ref.vz, ref.psi)):
             return
         psi_ref = heading_reference(ref, state[0], state[1], self.cfg["psi_los_distance_m"])
         f_f, t_phi, t_theta, t_psi = self.controller.compute(state, ref, psi_ref, self.dt)

@@ -1,6 +1,7 @@
 """USV controller node: ship state + LVS reference (stamped t_k) -> /usv/cmd_raw (tau_u, tau_r)."""
 from __future__ import annotations
 
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped, TwistStamped, WrenchStamped
 from rclpy.node import Node
 
@@ -9,6 +10,7 @@ from usvuav_msgs_py import conversions as cv
 from usvuav_msgs_py import qos, topics
 from usvuav_msgs_py.ros_params import declare_validated
 from usvuav_msgs_py.runtime import main_for
+from usvuav_msgs_py.hygiene import Hygiene
 from usvuav_msgs_py.sync import StampSync
 
 from .usv_controller import UsvController, UsvControllerParams
@@ -23,23 +25,26 @@ class UsvControllerNode(Node):
         self.sync = StampSync(("pose", "twist", "ref_pose", "ref_twist"))
         self.get_logger().info("adaptive state initialised from the configuration (Gamma_hat(0), lambda_hat(0), "
                                "DSC filters at their first alpha)")
-        self.rejected_messages = 0
         self.pub_cmd = self.create_publisher(WrenchStamped, topics.USV_CMD_RAW, qos.LOOP)
-        for slot, mtype, topic, unpack in (
-                ("pose", PoseStamped, topics.USV_POSE, cv.unpack_planar_pose),
-                ("twist", TwistStamped, topics.USV_TWIST, cv.unpack_planar_twist),
-                ("ref_pose", PoseStamped, topics.USV_REF_POSE, cv.unpack_planar_pose),
-                ("ref_twist", TwistStamped, topics.USV_REF_TWIST, cv.unpack_planar_twist)):
-            self.create_subscription(mtype, topic, self._make_cb(slot, unpack), qos.LOOP)
+        self.pub_diag = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, qos.LOOP)
+        self.hygiene = Hygiene(self.get_logger(), self._publish_hygiene)
+        for slot, mtype, topic, unpack, frame in (
+                ("pose", PoseStamped, topics.USV_POSE, cv.unpack_planar_pose, topics.MAP_FRAME),
+                ("twist", TwistStamped, topics.USV_TWIST, cv.unpack_planar_twist, topics.USV_FRAME),
+                ("ref_pose", PoseStamped, topics.USV_REF_POSE, cv.unpack_planar_pose, topics.MAP_FRAME),
+                ("ref_twist", TwistStamped, topics.USV_REF_TWIST, cv.unpack_planar_twist, topics.LVS_FRAME)):
+            self.create_subscription(mtype, topic, self._make_cb(slot, unpack, frame), qos.LOOP)
 
-    def _make_cb(self, slot, unpack):
+    def _publish_hygiene(self) -> None:
+        self.pub_diag.publish(cv.diagnostic_array(max(self.sync.last_done, 0), "usv_controller", self.hygiene.values()))
+
+    def _make_cb(self, slot, unpack, frame):
         def cb(msg):
             values = unpack(msg)
-            if not cv.is_finite_msg(*values):
-                self.rejected_messages += 1
-                self.get_logger().warn(f"non-finite {slot} message rejected", throttle_duration_sec=1.0)
+            t = cv.stamp_to_ns(msg.header.stamp)
+            if not self.hygiene.ok(slot, values, msg.header.frame_id, frame, t, self.sync.last_done + 1):
                 return
-            done = self.sync.put(slot, cv.stamp_to_ns(msg.header.stamp), values)
+            done = self.sync.put(slot, t, values)
             if done is not None:
                 self._compute(*done)
         return cb

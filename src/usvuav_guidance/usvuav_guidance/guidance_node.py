@@ -20,6 +20,7 @@ from usvuav_msgs_py import qos, topics
 from usvuav_msgs_py.ros_params import declare_validated
 from usvuav_msgs_py.runtime import main_for
 
+from usvuav_msgs_py.hygiene import Hygiene
 from usvuav_msgs_py.sync import StampSync
 
 from .lva import LogicVirtualAircraft, LvaParams
@@ -47,6 +48,9 @@ class GuidanceNode(Node):
         self.pub_pose = self.create_publisher(PoseStamped, topics.USV_REF_POSE, qos.LOOP)
         self.pub_twist = self.create_publisher(TwistStamped, topics.USV_REF_TWIST, qos.LOOP)
         self.pub_status = self.create_publisher(DiagnosticArray, topics.GUIDANCE_STATUS, qos.LOOP)
+        self.pub_diag = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, qos.LOOP)
+        self.hygiene = Hygiene(self.get_logger(), lambda: self.pub_diag.publish(
+            cv.diagnostic_array(self.k * self.dt_ns, "guidance", self.hygiene.values())))
         self.create_subscription(Clock, topics.CLOCK, self.on_clock, qos.LOOP)
         if p["uav_enabled"]:
             # the altitude reference climbs from sea level (the paper's UAV starts at z = 0)
@@ -80,6 +84,8 @@ class GuidanceNode(Node):
 
     def on_clock(self, msg: Clock) -> None:
         t = cv.stamp_to_ns(msg.clock)
+        if not self.hygiene.ok("clock", (), t_ns=t, now_ns=self.k * self.dt_ns):
+            return
         if self.lva is None:
             self._advance(t, None)
         else:
@@ -89,9 +95,10 @@ class GuidanceNode(Node):
 
     def on_uav_pose(self, msg: PoseStamped) -> None:
         x, y = msg.pose.position.x, msg.pose.position.y
-        if not cv.is_finite_msg(x, y):
+        t = cv.stamp_to_ns(msg.header.stamp)
+        if not self.hygiene.ok("uav pose", (x, y), msg.header.frame_id, topics.MAP_FRAME, t, self.k * self.dt_ns):
             return
-        done = self.sync.put("uav_pose", cv.stamp_to_ns(msg.header.stamp), (x, y))
+        done = self.sync.put("uav_pose", t, (x, y))
         if done is not None:
             self._advance(*done)
 

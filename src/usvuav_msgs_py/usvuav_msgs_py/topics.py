@@ -53,8 +53,14 @@ UAV_TOPICS = {
 }
 
 
-# publishers per recorded topic (1 unless listed): the recorder is ready when all are matched
-PUBLISHERS = {DIAGNOSTICS: 2}
+# publishers per recorded topic (1 unless listed): the recorder is ready when all are matched;
+# /diagnostics: plant, link, guidance, USV controller (+ UAV controller with the drone)
+PUBLISHERS = {DIAGNOSTICS: 4}
+
+
+def publisher_count(relative_topic: str, uav: bool) -> int:
+    n = PUBLISHERS.get(relative_topic, 1)
+    return n + 1 if uav and relative_topic == DIAGNOSTICS else n
 
 
 def resolve(name: str, namespace: str = "") -> str:

@@ -148,9 +148,23 @@ def compute_metrics(run_dir: Path, cfg: dict) -> dict:
     link = bagio.diagnostics(data.get(T.resolve(T.DIAGNOSTICS), []), "quantizer_channel")
     last_link = link[-1][1] if link else {}
     usv["link"] = link_block(last_link, ("tau_u", "tau_r"), cfg["quantizer_channel"], "usv")
-    out = {"steps": len(t_pose), "sim_time_s": float(t_pose[-1]) / 1e9 if len(t_pose) else 0.0, "usv": usv}
+    out = {"steps": len(t_pose), "sim_time_s": float(t_pose[-1]) / 1e9 if len(t_pose) else 0.0, "usv": usv,
+           "rejected_messages": hygiene_block(data.get(T.resolve(T.DIAGNOSTICS), []))}
     if cfg["plant"]["uav_enabled"] and T.resolve(T.UAV_POSE) in data:
         out["uav"] = _uav_block(data, cfg, ship_k, status)
+    return out
+
+
+def hygiene_block(diag_msgs) -> dict:
+    """Messages each node dropped (non-finite, stale or far-future stamp, wrong frame), from the
+    last counts it published on /diagnostics."""
+    from usvuav_msgs_py.hygiene import Hygiene
+
+    out = {}
+    for node in ("plant", "guidance", "usv_controller", "uav_controller", "quantizer_channel"):
+        d = bagio.diagnostics(diag_msgs, node)
+        if d:
+            out[node] = {k: int(d[-1][1].get(k, 0)) for k in Hygiene.KINDS}
     return out
 
 
@@ -190,8 +204,20 @@ def _uav_block(data: dict, cfg: dict, ship_k: np.ndarray, status) -> dict:
     return out
 
 
+def clean_shared_memory() -> None:
+    """Remove Fast DDS shared-memory files left by killed runs (`fastdds shm clean` removes
+    only segments whose owner is gone, so a run beside this one is not disturbed)."""
+    tool = Path(sys.executable).parent / "fastdds"
+    if tool.exists():
+        try:
+            subprocess.run([str(tool), "shm", "clean"], capture_output=True, timeout=30)
+        except (OSError, subprocess.TimeoutExpired):
+            pass
+
+
 def run(args) -> int:
     """One run, or one run per scheme when the scenario lists schemes (Section 5.2)."""
+    clean_shared_memory()
     overrides = {"/**": {"seed": args.seed}} if args.seed is not None else {}
     if args.realtime:
         overrides["plant"] = {"realtime_rate": args.rate}

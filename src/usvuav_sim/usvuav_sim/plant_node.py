@@ -24,6 +24,7 @@ from usvuav_msgs_py import conversions as cv
 from usvuav_msgs_py import qos, topics
 from usvuav_msgs_py.ros_params import declare_validated
 from usvuav_msgs_py.runtime import main_for
+from usvuav_msgs_py.hygiene import Hygiene
 from usvuav_msgs_py.sync import StampSync
 
 from .disturbances import Environment
@@ -59,7 +60,7 @@ class PlantNode(Node):
         self.cmd_uav = (0.0, 0.0, 0.0, 0.0)
         self.sync = StampSync(("cmd", "status") + (("uav_cmd",) if self.uav else ()))
         self.lost_commands = 0
-        self.rejected_messages = 0
+        self.hygiene = Hygiene(self.get_logger(), self._publish_diagnostics)
         self.finished = False
         self.done = False
         self.exit_code = 0
@@ -93,27 +94,23 @@ class PlantNode(Node):
     def t_ns(self) -> int:
         return self.k * self.dt_ns
 
-    def on_cmd(self, msg: WrenchStamped) -> None:
+    def _command_ok(self, what: str, msg: WrenchStamped, values, frame: str) -> bool:
         t = cv.stamp_to_ns(msg.header.stamp)
-        if t != self.t_ns or not self.started:
-            return  # a command for another step (late, after a timeout): ignore
+        if not self.started:
+            return False
+        if not self.hygiene.ok(what, values, msg.header.frame_id, frame, t, self.t_ns):
+            return False
+        return t == self.t_ns  # a stamp a little ahead cannot be a command of this step: wait
+
+    def on_cmd(self, msg: WrenchStamped) -> None:
         tau = cv.unpack_ship_wrench(msg)
-        if not cv.is_finite_msg(*tau):
-            self.rejected_messages += 1
-            self.get_logger().warn("non-finite command rejected", throttle_duration_sec=1.0)
-            return
-        self._joined(self.sync.put("cmd", t, tau))
+        if self._command_ok("usv command", msg, tau, topics.USV_FRAME):
+            self._joined(self.sync.put("cmd", cv.stamp_to_ns(msg.header.stamp), tau))
 
     def on_uav_cmd(self, msg: WrenchStamped) -> None:
-        t = cv.stamp_to_ns(msg.header.stamp)
-        if t != self.t_ns or not self.started:
-            return
         cmd = cv.unpack_uav_wrench(msg)
-        if not cv.is_finite_msg(*cmd):
-            self.rejected_messages += 1
-            self.get_logger().warn("non-finite UAV command rejected", throttle_duration_sec=1.0)
-            return
-        self._joined(self.sync.put("uav_cmd", t, cmd))
+        if self._command_ok("uav command", msg, cmd, topics.UAV_FRAME):
+            self._joined(self.sync.put("uav_cmd", cv.stamp_to_ns(msg.header.stamp), cmd))
 
     def on_recorder_status(self, msg: DiagnosticArray) -> None:
         if cv.diagnostic_values(msg).get("ready") == "True":
@@ -175,7 +172,7 @@ class PlantNode(Node):
     def _publish_diagnostics(self) -> None:
         self.pub_diag.publish(cv.diagnostic_array(self.t_ns, "plant", {
             "step": self.k, "lost_commands": self.lost_commands,
-            "rejected_messages": self.rejected_messages, "finished": self.finished}))
+            **self.hygiene.values(), "finished": self.finished}))
 
     # ------------------------------------------------------------ wall-clock duties
     def _nodes_up(self) -> set:

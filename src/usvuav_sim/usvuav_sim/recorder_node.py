@@ -94,7 +94,8 @@ class RecorderNode(Node):
         for topic, type_name in self.topic_types.items():
             self.subscriptions_by_topic[topic] = self.create_subscription(
                 msg_class(type_name), topic, self._make_cb(topic), qos.RECORDER, raw=True)
-        self.expected_publishers = {t: topics.PUBLISHERS.get(_relative(t, ns), 1) for t in self.topic_types}
+        self.expected_publishers = {t: topics.publisher_count(_relative(t, ns), p["uav_enabled"])
+                                    for t in self.topic_types}
         self.pub_status = self.create_publisher(DiagnosticArray, topics.RECORDER_STATUS, qos.LOOP)
         self.ready = False
         self.get_logger().info(f"recording {len(self.topic_types)} topics to {bag}")

@@ -1,0 +1,113 @@
+"""Message hygiene in the nodes: bad messages are dropped, counted and published on
+/diagnostics; the node keeps working."""
+import math
+import time
+
+import pytest
+
+from conftest import overrides
+
+
+def spin_for(ex, seconds, until=None):
+    t_end = time.monotonic() + seconds
+    while time.monotonic() < t_end and not (until and until()):
+        ex.spin_once(timeout_sec=0.02)
+
+
+@pytest.fixture
+def usv_controller(ros_context):
+    from diagnostic_msgs.msg import DiagnosticArray
+    from geometry_msgs.msg import PoseStamped, TwistStamped, WrenchStamped
+
+    from usvuav_control.usv_controller_node import UsvControllerNode
+    from usvuav_msgs_py import qos, topics
+    from usvuav_msgs_py.runtime import make_executor
+
+    import rclpy
+
+    node = UsvControllerNode(context=ros_context)
+    test = rclpy.create_node("hygiene_test", context=ros_context)
+    pubs = {"pose": test.create_publisher(PoseStamped, topics.USV_POSE, qos.LOOP),
+            "twist": test.create_publisher(TwistStamped, topics.USV_TWIST, qos.LOOP),
+            "ref_pose": test.create_publisher(PoseStamped, topics.USV_REF_POSE, qos.LOOP),
+            "ref_twist": test.create_publisher(TwistStamped, topics.USV_REF_TWIST, qos.LOOP)}
+    got = {"cmd": [], "diag": []}
+    test.create_subscription(WrenchStamped, topics.USV_CMD_RAW, got["cmd"].append, qos.LOOP)
+    test.create_subscription(DiagnosticArray, topics.DIAGNOSTICS, got["diag"].append, qos.LOOP)
+    ex = make_executor(ros_context)
+    ex.add_node(node)
+    ex.add_node(test)
+    yield node, pubs, got, ex
+    node.destroy_node()
+    test.destroy_node()
+
+
+def good_step(pubs, t_ns, x=0.0):
+    from usvuav_msgs_py import conversions as cv
+    from usvuav_msgs_py import topics
+
+    pubs["pose"].publish(cv.planar_pose(t_ns, x, 2000.0, 0.0, topics.MAP_FRAME))
+    pubs["twist"].publish(cv.planar_twist(t_ns, 1.0, 0.0, 0.0, topics.USV_FRAME))
+    pubs["ref_pose"].publish(cv.planar_pose(t_ns, x + 10.0, 2000.0, 0.0, topics.MAP_FRAME))
+    pubs["ref_twist"].publish(cv.planar_twist(t_ns, 4.0, 0.0, 0.0, topics.LVS_FRAME))
+
+
+BAD = [
+    ("NaN in a pose", "non_finite", lambda cv, T, t: ("pose", cv.planar_pose(t, math.nan, 2000.0, 0.0, T.MAP_FRAME))),
+    ("inf in a twist", "non_finite", lambda cv, T, t: ("twist", cv.planar_twist(t, math.inf, 0.0, 0.0, T.USV_FRAME))),
+    ("wrong frame", "wrong_frame", lambda cv, T, t: ("pose", cv.planar_pose(t, 0.0, 2000.0, 0.0, "odom"))),
+    ("stamp from the past", "stale_stamp", lambda cv, T, t: ("pose", cv.planar_pose(0, 0.0, 2000.0, 0.0, T.MAP_FRAME))),
+    ("stamp from the far future", "future_stamp",
+     lambda cv, T, t: ("pose", cv.planar_pose(t + 10**12, 0.0, 2000.0, 0.0, T.MAP_FRAME))),
+]
+
+
+@pytest.mark.parametrize("label, kind, make", BAD, ids=[b[0] for b in BAD])
+def test_controller_drops_counts_and_reports_a_bad_message(usv_controller, label, kind, make):
+    from usvuav_msgs_py import conversions as cv
+    from usvuav_msgs_py import topics as T
+
+    node, pubs, got, ex = usv_controller
+    good_step(pubs, 0)
+    spin_for(ex, 3.0, lambda: len(got["cmd"]) >= 1)
+    assert len(got["cmd"]) == 1
+    slot, msg = make(cv, T, 100_000_000)
+    pubs[slot].publish(msg)
+    spin_for(ex, 3.0, lambda: node.hygiene.counts[kind] >= 1)
+    assert node.hygiene.counts[kind] == 1 and node.hygiene.rejected == 1
+    spin_for(ex, 2.0, lambda: got["diag"])
+    assert got["diag"] and cv.diagnostic_values(got["diag"][-1])[kind] == "1"
+    # the node still works: the next good step gets its command, computed from good data only
+    good_step(pubs, 100_000_000, x=0.4)
+    spin_for(ex, 3.0, lambda: len(got["cmd"]) >= 2)
+    assert len(got["cmd"]) == 2 and all(math.isfinite(v) for v in cv.unpack_ship_wrench(got["cmd"][-1]))
+
+
+def test_plant_rejects_an_infinite_command(ros_context):
+    import rclpy
+    from geometry_msgs.msg import WrenchStamped
+
+    from usvuav_msgs_py import conversions as cv
+    from usvuav_msgs_py import qos, topics
+    from usvuav_msgs_py.runtime import make_executor
+    from usvuav_sim.plant_node import PlantNode
+
+    plant = PlantNode(context=ros_context, parameter_overrides=overrides({"wait_for_nodes": ["hygiene_test"],
+                                                                          "startup_settle_s": 0.1}))
+    test = rclpy.create_node("hygiene_test", context=ros_context)
+    pub = test.create_publisher(WrenchStamped, topics.USV_CMD, qos.LOOP)
+    ex = make_executor(ros_context)
+    ex.add_node(plant)
+    ex.add_node(test)
+    plant.recorder_ready = True
+    t_end = time.monotonic() + 5.0
+    while not plant.started and time.monotonic() < t_end:
+        ex.spin_once(timeout_sec=0.02)
+        plant.tick()
+    assert plant.started
+    pub.publish(cv.ship_wrench(0, math.inf, 0.0, topics.USV_FRAME))
+    spin_for(ex, 3.0, lambda: plant.hygiene.counts["non_finite"] >= 1)
+    assert plant.hygiene.counts["non_finite"] == 1 and plant.k == 0  # not integrated
+    assert math.isfinite(plant.ship.x.sum())
+    plant.destroy_node()
+    test.destroy_node()
