@@ -90,3 +90,22 @@ def test_two_namespaced_systems_on_one_domain(tmp_path):
         metrics[ns] = json.loads((tmp_path / ns / "metrics.json").read_text())
     a, b = metrics["alpha"], metrics["beta"]
     assert a["usv"] == b["usv"]  # same seed, same run, side by side
+
+
+def test_two_runs_at_once_do_not_see_each_other(tmp_path):
+    """Each run (and each test run) has its own domain: two runs side by side, same topic
+    names, different seeds and lengths, each bag holds only its own messages."""
+    from usvuav_sim.bag_info import bag_info
+
+    runs = {}
+    for i, steps in enumerate((200, 260)):
+        (tmp_path / f"s{i}").mkdir()
+        scen = short_scenario(tmp_path / f"s{i}", steps)
+        runs[steps] = subprocess.Popen([RUN, "--scenario", str(scen), "--out", str(tmp_path / f"r{steps}"),
+                                        "--quiet", "--seed", str(i + 1)], env=env_for(free_domain_id(97 + i)),
+                                       stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    for steps, p in runs.items():
+        _, err = p.communicate(timeout=240)
+        assert p.returncode == 0, err[-2000:]
+        counts = {t["name"]: t["count"] for t in bag_info(tmp_path / f"r{steps}" / "bag")["topics"]}
+        assert counts["/usv/pose"] == steps and counts["/clock"] == steps

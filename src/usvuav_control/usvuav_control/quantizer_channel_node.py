@@ -50,7 +50,7 @@ class QuantizerChannelNode(Node):
         self.dt_ns = int(round(p["control_period_s"] * cv.NS_PER_S))
         self.samples = 0
         self.hygiene = Hygiene(self.get_logger(), self.publish_diagnostics)
-        self.next_t = {"usv": 0, "uav": 0}  # stamp each link expects next (older ones are stale)
+        self.next_t = {"usv": None, "uav": None}  # stamp each link expects next (None: not started)
         self.diag_every = max(1, int(round(p["diagnostics_period_s"] / p["control_period_s"])))
         self.pub_cmd = self.create_publisher(WrenchStamped, topics.USV_CMD, qos.LOOP)
         self.pub_diag = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, qos.LOOP)

@@ -71,6 +71,10 @@ class UavControllerNode(Node):
     def _publish_hygiene(self) -> None:
         self.pub_diag.publish(cv.diagnostic_array(max(self.sync.last_done, 0), "uav_controller", self.hygiene.values()))
 
+    def _now(self):
+        """The step this node is at; unknown before its first command (e.g. when respawned mid-run)."""
+        return self.sync.last_done + 1 if self.sync.last_done >= 0 else None
+
     def _make_cb(self, slot, frame):
         def cb(msg):
             t = cv.stamp_to_ns(msg.header.stamp)
@@ -80,7 +84,7 @@ class UavControllerNode(Node):
             else:
                 lin, ang = msg.twist.linear, msg.twist.angular
                 values = (lin.x, lin.y, lin.z, ang.x, ang.y, ang.z)
-            if not self.hygiene.ok(slot, values, msg.header.frame_id, frame, t, self.sync.last_done + 1):
+            if not self.hygiene.ok(slot, values, msg.header.frame_id, frame, t, self._now()):
                 return
             done = self.sync.put(slot, t, msg)
             if done is not None:

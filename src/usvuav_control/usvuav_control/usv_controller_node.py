@@ -38,11 +38,15 @@ class UsvControllerNode(Node):
     def _publish_hygiene(self) -> None:
         self.pub_diag.publish(cv.diagnostic_array(max(self.sync.last_done, 0), "usv_controller", self.hygiene.values()))
 
+    def _now(self):
+        """The step this node is at; unknown before its first command (e.g. when respawned mid-run)."""
+        return self.sync.last_done + 1 if self.sync.last_done >= 0 else None
+
     def _make_cb(self, slot, unpack, frame):
         def cb(msg):
             values = unpack(msg)
             t = cv.stamp_to_ns(msg.header.stamp)
-            if not self.hygiene.ok(slot, values, msg.header.frame_id, frame, t, self.sync.last_done + 1):
+            if not self.hygiene.ok(slot, values, msg.header.frame_id, frame, t, self._now()):
                 return
             done = self.sync.put(slot, t, values)
             if done is not None:

@@ -16,15 +16,21 @@ full_system
     "starting lock-step" line to its "run ends" line (rclpy log stamps).
 single_process
     The same run with every node in one process on one executor
-    (usvuav_sim.single_process); lock-step part timed by the run itself.
+    (``python -m usvuav_sim.single_process``), timed by the same two plant log lines.
 cores
     The ROS-free cores in a plain Python loop: LVS (+ LVA), both controllers, the
     quantizers, ship and quadrotor models, waves and wind; no messages, no rclpy.
 
-Peak memory is VmHWM of each process (sampled from /proc every 0.25 s; the high-water
-mark only grows, so the last sample before exit is the peak up to the sampling
-period), CPU time is utime + stime per process and per thread (Fast DDS threads vs the
-Python main thread). The bag size is per sim minute. Writes bench.json.
+Scenarios: full_system, single_process and cores run the default mission (``--quick``:
+ship_short); only the floor is repeated (3 x 3000 round trips, ``--quick`` 1 x 1000).
+
+Memory: VmHWM of each process (the high-water mark only grows, so the last 0.25 s sample
+is the peak), and the largest VmRSS sampled during the lock-step part (without what the
+launcher or single_process does after the run: metrics from the bag, the report). CPU:
+utime + stime per process and per thread (Fast DDS threads vs the Python main thread),
+over the lock-step part. "other load" is the CPU that processes outside the measurement
+used meanwhile, in cores: on a shared 2-core machine it is the first thing to look at.
+The bag size is per sim minute. Writes bench.json.
 """
 from __future__ import annotations
 
@@ -44,7 +50,6 @@ from pathlib import Path
 
 RING_SIZE = 3  # hops per step on the loop's critical path
 CLK_TCK = os.sysconf("SC_CLK_TCK")
-PAGE_KB = os.sysconf("SC_PAGE_SIZE") // 1024
 
 
 # ============================================================ /proc sampling
@@ -80,6 +85,8 @@ def _label(pid: int) -> str:
                 return "ring" + argv[argv.index("--ring-node") + 1]
             return "ring_one_process" if "--ring-inprocess" in argv else "cores"
         return mod.rsplit(".", 1)[-1] or "python"
+    if argv and Path(argv[0]).name.startswith("python") and len(argv) > 1 and argv[1]:
+        return Path(argv[1]).name  # a script, e.g. the launcher's `fastdds shm clean`
     return Path(argv[0]).name if argv and argv[0] else f"pid{pid}"
 
 
@@ -114,6 +121,7 @@ class ProcSampler(threading.Thread):
         for pid in self._tree():
             status = _read(f"/proc/{pid}/status")
             m = re.search(r"^VmHWM:\s+(\d+) kB", status, re.M)
+            rss = re.search(r"^VmRSS:\s+(\d+) kB", status, re.M)
             f = _stat_fields(_read(f"/proc/{pid}/stat"))
             if not m or len(f) < 13:
                 continue
@@ -136,7 +144,7 @@ class ProcSampler(threading.Thread):
                 comm = t[t.find("(") + 1:t.rfind(")")]
                 prev = rec["threads"].get(tid, (comm, 0))[1]
                 rec["threads"][tid] = (comm, max(prev, int(tf[11]) + int(tf[12])))
-            snap[pid] = (rec["cpu_ticks"], rec["threads"].get(str(pid), ("", 0))[1])
+            snap[pid] = (rec["cpu_ticks"], rec["threads"].get(str(pid), ("", 0))[1], int(rss.group(1)) if rss else 0)
         self.timeline.append((now, snap, machine_busy_ticks()))
 
     def run(self) -> None:
@@ -157,11 +165,14 @@ class ProcSampler(threading.Thread):
             return {}
         (ta, a, busy_a), (tb, b, busy_b) = before[-1], after[0]
         span = max(tb - ta, 1e-9)
+        inside = [e[1] for e in self.timeline if ta <= e[0] <= tb]
         out, total = {}, 0.0
-        for pid, (tk, main) in b.items():
-            tk0, main0 = a.get(pid, (0, 0))
+        for pid, (tk, main, _) in b.items():
+            tk0, main0, _ = a.get(pid, (0, 0, 0))
             label = self.procs[pid]["label"]
-            out[label] = {"cpu_s": round((tk - tk0) / CLK_TCK, 2), "main_thread_cpu_s": round((main - main0) / CLK_TCK, 2)}
+            out[label] = {"cpu_s": round((tk - tk0) / CLK_TCK, 2),
+                          "main_thread_cpu_s": round((main - main0) / CLK_TCK, 2),
+                          "peak_rss_mb": round(max(sn.get(pid, (0, 0, 0))[2] for sn in inside) / 1024, 1)}
             total += (tk - tk0) / CLK_TCK
         return {"span_s": round(span, 2), "processes": out, "cores_busy": round(total / span, 2),
                 "other_load_cores": round(max(0.0, (busy_b - busy_a) / CLK_TCK - total) / span, 2)}
@@ -523,8 +534,9 @@ def measure_floor(domain: int, steps: int, warmup: int, repeats: int, work: Path
         if rep == 0:
             procs = s.summary(steps + warmup)
     rates = [r["steps_per_s"] for r in runs if r.get("steps_per_s")]
-    res = _run_json(_py("usvuav_sim.bench") + ["--ring-inprocess", "--ring-size", str(RING_SIZE), "--steps",
-                                                str(steps), "--warmup", str(warmup)], domain + 1, work / "ring_ip.json", 90)
+    cmd = _py("usvuav_sim.bench") + ["--ring-inprocess", "--ring-size", str(RING_SIZE), "--steps", str(steps),
+                                     "--warmup", str(warmup)]
+    res = _run_json(cmd, domain + 1, work / "ring_ip.json", 90)
     return {
         "ring": f"{RING_SIZE} processes ring0 -> ring1 -> ring2 -> ring0, one node each, one rosgraph_msgs/Clock "
                 "per hop, QoS usvuav_msgs_py.qos.LOOP, EventsExecutor spin_once, callback republishes",
@@ -612,44 +624,57 @@ def measure_full_system(scenario: str, seed, domain: int, work: Path, timeout: f
              **_run_block(m, steps, lockstep, run_dir, procs), "run_sh_wall_s": round(r["wall_s"], 2),
              "returncode": r["returncode"], "other_load_cores": r["other_load_cores"]}
     if lockstep:
-        w = r["sampler"].window(t_start, t_end)
-        for p in w.get("processes", {}).values():
-            p["cpu_ms_per_step"] = round(1000 * p["cpu_s"] / steps, 3)
-        w["note"] = "CPU of each process between the plant's start and end log lines (0.25 s sampling)"
-        block["lockstep_cpu"] = w
+        w = block["lockstep_cpu"] = _window_block(r["sampler"], t_start, t_end, steps)
         block["other_load_cores"] = w.get("other_load_cores")
         nodes = {k: v for k, v in w.get("processes", {}).items() if k != "launcher"}
         block["busiest_process"] = max(nodes, key=lambda k: nodes[k]["cpu_s"]) if nodes else None
     return block
 
 
+def _window_block(sampler, t_start: float, t_end: float, steps: int) -> dict:
+    w = sampler.window(t_start, t_end)
+    for p in w.get("processes", {}).values():
+        p["cpu_ms_per_step"] = round(1000 * p["cpu_s"] / steps, 3) if steps else None
+    w["note"] = ("CPU and largest sampled RSS of each process between the plant's start and end log lines "
+                 "(0.25 s sampling): the run itself, without the metrics computed after it")
+    return w
+
+
 def measure_single_process(scenario: str, seed, domain: int, work: Path, timeout: float,
                            profile_to: Path | None) -> dict:
     run_dir = work / "single_process"
-    cmd = _py("usvuav_sim.single_process", profile_to) + ["--scenario", scenario, "--out", str(run_dir), "--quiet"]
+    # not --quiet: the plant's start and end log lines (on stderr here) time the lock-step part
+    cmd = _py("usvuav_sim.single_process", profile_to) + ["--scenario", scenario, "--out", str(run_dir)]
     cmd += ["--seed", str(seed)] if seed is not None else []
-    with open(work / "single_process.out", "w") as out:
+    log = work / "single_process.out"
+    with open(log, "w") as out:
         r = run_tree(cmd, _env(domain), timeout, stdout=out, stderr=subprocess.STDOUT)
     m = json.loads((run_dir / "metrics.json").read_text()) if (run_dir / "metrics.json").is_file() else {}
     sp = m.get("single_process", {})
     steps = m.get("steps", 0)
     procs = r["sampler"].summary(steps)
+    t_start, t_end = plant_log_times(log)
+    lockstep = t_end - t_start if t_start is not None and t_end is not None else sp.get("lockstep_s")
     ru = r["rusage"]
     if ru is not None and "single_process" in procs:
         procs["single_process"]["peak_rss_mb"] = round(max(procs["single_process"]["peak_rss_mb"],
                                                            ru.ru_maxrss / 1024), 1)
         procs["single_process"]["cpu_s"] = round(max(procs["single_process"]["cpu_s"], ru.ru_utime + ru.ru_stime), 2)
     block = {"scenario": scenario, "how": "python -m usvuav_sim.single_process: every node in one process, one "
-             "Context, one EventsExecutor, recording on; lock-step part timed by the run",
-             **_run_block(m, steps, sp.get("lockstep_s"), run_dir, procs), "returncode": r["returncode"],
-             "other_load_cores": r["other_load_cores"]}
+             "Context, one EventsExecutor, recording on; lock-step part from the plant's start and end log lines",
+             **_run_block(m, steps, lockstep, run_dir, procs), "returncode": r["returncode"],
+             "other_load_cores": r["other_load_cores"], "lockstep_s_reported_by_run": sp.get("lockstep_s")}
+    if t_start is not None and t_end is not None:
+        block["lockstep_cpu"] = _window_block(r["sampler"], t_start, t_end, steps)
+        block["other_load_cores"] = block["lockstep_cpu"].get("other_load_cores")
     if profile_to is not None:
         block["profiled"] = str(profile_to)
     return block
 
 
 def measure_cores(scenario: str, seed, work: Path, timeout: float, profile_to: Path | None) -> dict:
-    cmd = _py("usvuav_sim.bench", profile_to) + ["--cores", scenario] + (["--seed", str(seed)] if seed is not None else [])
+    cmd = _py("usvuav_sim.bench", profile_to) + ["--cores", scenario]
+    cmd += ["--seed", str(seed)] if seed is not None else []
     res = _run_json(cmd, 0, work / "cores.json", timeout)
     block = {"scenario": scenario, "how": "guidance LVS (+LVA), both controllers, quantizers, ship and quadrotor "
              "models, waves and wind called in a plain Python loop (no rclpy, no messages)",
@@ -705,7 +730,7 @@ def _f(x, fmt="{:.0f}"):
 
 def print_table(r: dict) -> None:
     rows = [("measurement", "scenario", "steps", "steps/s", "x real time", "lock-step s", "wall s",
-             "peak RSS MB (max / sum)", "bag MB/sim min", "other load")]
+             "peak RSS MB max/sum (whole | lock-step)", "bag MB/sim min", "other load")]
     fl = r.get("floor")
     if fl:
         rows.append(("floor (3-process ring)", "-", _f(fl["steps"]), _f(fl["steps_per_s"]) +
@@ -718,7 +743,8 @@ def print_table(r: dict) -> None:
         b = r.get(key)
         if b:
             rows.append((name, b["scenario"], _f(b["steps"]), _f(b["steps_per_s"]), _f(b["sim_time_factor"], "{:.1f}"),
-                         _f(b["lockstep_s"], "{:.1f}"), _f(b["wall_time_s"], "{:.1f}"), _rss(b["processes"]),
+                         _f(b["lockstep_s"], "{:.1f}"), _f(b["wall_time_s"], "{:.1f}"),
+                         _rss(b["processes"]) + " | " + _rss(b.get("lockstep_cpu", {}).get("processes", {})),
                          _f(b["bag_mb_per_sim_min"], "{:.2f}"), _f(b.get("other_load_cores"), "{:.2f}")))
     c = r.get("cores")
     if c:
@@ -739,7 +765,13 @@ def print_table(r: dict) -> None:
         for name, p in sorted(w["processes"].items(), key=lambda kv: -kv[1]["cpu_s"]):
             whole = fs["processes"].get(name, {})
             print(f"  {name:18s} {p['cpu_ms_per_step']:6.3f} ms/step ({p['cpu_s']:5.1f} s, main thread "
-                  f"{p['main_thread_cpu_s']:5.1f} s), peak RSS {whole.get('peak_rss_mb', 0):6.1f} MB")
+                  f"{p['main_thread_cpu_s']:5.1f} s), RSS {p['peak_rss_mb']:6.1f} MB in the lock-step, "
+                  f"peak {whole.get('peak_rss_mb', 0):6.1f} MB")
+    sp = r.get("single_process")
+    if sp and sp.get("lockstep_cpu", {}).get("processes"):
+        p = next(iter(sp["lockstep_cpu"]["processes"].values()))
+        print(f"\nsingle process, lock-step part: {p['cpu_ms_per_step']:.3f} ms CPU/step, main thread "
+              f"{p['main_thread_cpu_s']:.1f} of {p['cpu_s']:.1f} s, {sp['lockstep_cpu']['cores_busy']:.2f} cores busy")
     if c and c.get("us_per_step"):
         print("\ncores, us per step: " + ", ".join(f"{k} {v:.0f}" for k, v in c["us_per_step"].items()))
     if "metrics_identical" in r:

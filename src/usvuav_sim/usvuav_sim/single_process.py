@@ -24,6 +24,7 @@ import signal
 import sys
 import threading
 import time
+import traceback
 from datetime import datetime
 from pathlib import Path
 
@@ -167,30 +168,37 @@ def run_single_process(cfg: dict, run_dir: Path, quiet: bool = False, progress_c
         next_progress = time.monotonic()
         reason = ""
         # the loop of runtime.run_node, for all nodes at once
-        while not plant.done:
-            executor.spin_once(timeout_sec=spin_timeout)
-            for tick in ticks:
-                tick()
-            if t_started is None and plant.started:
-                t_started = time.monotonic()
-            if stop["sig"] is not None:
-                reason = f"interrupted by signal {signal.Signals(stop['sig']).name}"
-                break
-            now = time.monotonic()
-            if now > deadline:
-                reason = f"wall limit of {wall_limit_s:g} s reached at step {plant.k}"
-                break
-            if progress_cb is not None and now >= next_progress:
-                next_progress = now + PROGRESS_PERIOD_S
-                progress_cb(plant.t_ns / 1e9, gui.lvs.progress)
+        try:
+            while not plant.done:
+                executor.spin_once(timeout_sec=spin_timeout)
+                for tick in ticks:
+                    tick()
+                if t_started is None and plant.started:
+                    t_started = time.monotonic()
+                if stop["sig"] is not None:
+                    reason = f"interrupted by signal {signal.Signals(stop['sig']).name}"
+                    break
+                now = time.monotonic()
+                if now > deadline:
+                    reason = f"wall limit of {wall_limit_s:g} s reached at step {plant.k}"
+                    break
+                if progress_cb is not None and now >= next_progress:
+                    next_progress = now + PROGRESS_PERIOD_S
+                    progress_cb(plant.t_ns / 1e9, gui.lvs.progress)
+        except Exception as e:  # a node raised in a callback or tick: the run stops, the bag is kept
+            traceback.print_exc(file=sys.stderr)
+            reason = f"a node raised {type(e).__name__}: {e} at step {plant.k}"
         t_done = time.monotonic()
         if plant.done and plant.exit_code != 0:
             reason = f"plant exited with code {plant.exit_code}"
         # the recorder takes what is still queued: until quiet for idle_drain_s, at most DRAIN_S
         t_drain_end = time.monotonic() + DRAIN_S
         idle = min(rec.cfg["idle_drain_s"], DRAIN_S)
-        while time.monotonic() < t_drain_end and time.monotonic() - rec.last_message_wall < idle:
-            executor.spin_once(timeout_sec=0.05)
+        try:
+            while time.monotonic() < t_drain_end and time.monotonic() - rec.last_message_wall < idle:
+                executor.spin_once(timeout_sec=0.05)
+        except Exception:  # the run has its result already; what was recorded stays
+            traceback.print_exc(file=sys.stderr)
         out.update(steps=plant.k + 1 if plant.started else 0, aborted=bool(reason), reason=reason,
                    exit_code=plant.exit_code if plant.exit_code else (1 if reason else 0),
                    lost_commands=plant.lost_commands)

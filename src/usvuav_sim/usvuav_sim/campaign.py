@@ -1,0 +1,605 @@
+"""`usvuav-campaign` (behind scripts/campaign.sh): parameter sweeps over seeds, in parallel.
+
+A campaign file (YAML, e.g. ``config/campaigns/rho_tradeoff.yaml``)::
+
+    name: rho_tradeoff            # optional, default: the file's stem
+    description: "..."            # optional
+    base: comparison              # scenario name (config/scenarios) or YAML file (relative to this file)
+    schemes: [proposed, static_trigger]   # optional; default: the base scenario's schemes, else none
+    grid:                         # swept for every scheme: {config key: [values]}
+      plant.env.waves.hs_m: [0.3, 1.0]
+    scheme_grids:                 # optional, swept for one scheme only (product with `grid`)
+      proposed:
+        # several keys separated by commas take the same value together (one grid axis)
+        "quantizer_channel.tau_u.rho, quantizer_channel.tau_r.rho": [0.5, 0.7, 0.9]
+    set: {plant.max_steps: 500}   # optional fixed overrides of config keys
+    seeds: [1, 2, 3]              # non-empty list of ints (or {from: 1, to: 10})
+    keep_bags: false              # optional: keep each run's bag (default: deleted after the metrics)
+    wall_limit_s: 3600            # optional: abort a run after this long
+
+A config key is ``node.param`` as in ``params.SCHEMA`` (``quantizer_channel.tau_u.rho``,
+``plant.env.waves.hs_m``, ...). Every combination scheme x grid point x seed is one run with
+every node in one process (``single_process.run_single_process``), in a pool of worker
+processes, each with its own ``ROS_DOMAIN_ID`` (base + worker index) and
+``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``. A run whose ``metrics.json`` exists is not run
+again (resume). Outputs in ``runs/campaigns/<name>/`` (or ``--out``): one folder per run with
+its metrics.json (the campaign's scheme, seed and grid values under ``"campaign"``),
+``results.csv`` (one row per run), ``campaign_report.md`` (mean and 95 % interval per scheme and
+grid point across seeds) and ``tradeoff.png`` (transmissions against MAE z_se and MAE psi_e,
+Pareto front marked).
+
+95 % intervals: mean +- t_{0.975, n-1} s / sqrt(n). The t quantile comes from scipy when it is
+installed; otherwise from the table ``T975`` (df 1..30, 4 decimals) and, for df > 30, the
+Cornish-Fisher expansion of t around the normal quantile (error < 1e-3).
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import itertools
+import json
+import math
+import multiprocessing as mp
+import os
+import shutil
+import sys
+import time
+from pathlib import Path
+
+import yaml
+
+from usvuav_msgs_py import params as P
+from usvuav_msgs_py.params import ConfigError
+
+TOP_KEYS = ("name", "description", "base", "schemes", "grid", "scheme_grids", "set", "seeds", "keep_bags",
+            "wall_limit_s")
+INDICES = ("mae_z_se_m", "mae_psi_e_deg", "mci_tau_u", "mci_tau_r", "mvc_tau_u", "mvc_tau_r",
+           "transmissions_tau_u", "transmissions_tau_r", "path_completed")
+DERIVED = ("transmissions_total",)  # tau_u + tau_r, the x axis of the trade-off plot
+FIXED_COLUMNS = ("name", "scheme", "seed")
+
+# t_{0.975, df} for df = 1..30
+T975 = (12.7062, 4.3027, 3.1824, 2.7764, 2.5706, 2.4469, 2.3646, 2.3060, 2.2622, 2.2281,
+        2.2010, 2.1788, 2.1604, 2.1448, 2.1314, 2.1199, 2.1098, 2.1009, 2.0930, 2.0860,
+        2.0796, 2.0739, 2.0687, 2.0639, 2.0595, 2.0555, 2.0518, 2.0484, 2.0452, 2.0423)
+
+
+# ----------------------------------------------------------------------------- the file
+
+def _split_key(key: str, src: str) -> tuple[str, str]:
+    """'node.param' -> (node, param), checked against params.SCHEMA."""
+    if not isinstance(key, str) or "." not in key:
+        raise ConfigError(f"{src}: grid key {key!r} must be 'node.param'")
+    node, param = key.split(".", 1)
+    if node not in P.SCHEMA:
+        raise ConfigError(f"{src}: unknown config key {key!r}: unknown node {node!r} (known: {', '.join(P.SCHEMA)})")
+    if param not in P.SCHEMA[node]:
+        raise ConfigError(f"{src}: unknown config key {key!r}: {node} has no parameter {param!r}")
+    return node, param
+
+
+def _check_grid(grid, src: str) -> list:
+    """{'k1, k2': [values]} -> [((k1, k2), [values])], every key and value checked."""
+    if grid is None:
+        return []
+    if not isinstance(grid, dict):
+        raise ConfigError(f"{src}: must be a mapping of config keys to lists of values")
+    axes = []
+    for axis, values in grid.items():
+        keys = tuple(k.strip() for k in str(axis).split(","))
+        for k in keys:
+            node, param = _split_key(k, src)
+            if not isinstance(values, list) or not values:
+                raise ConfigError(f"{src}: {axis}: needs a non-empty list of values")
+            for v in values:
+                P.check_value(node, param, v, P.SCHEMA[node][param], src)
+        axes.append((keys, list(values)))
+    return axes
+
+
+def load_campaign(path) -> dict:
+    """Read and validate a campaign file; raises ConfigError naming the bad key."""
+    path = Path(path)
+    if not path.is_file():
+        raise ConfigError(f"campaign file not found: {path}")
+    try:
+        data = yaml.safe_load(path.read_text()) or {}
+    except yaml.YAMLError as e:
+        raise ConfigError(f"{path}: not valid YAML: {e}") from None
+    if not isinstance(data, dict):
+        raise ConfigError(f"{path}: top level must be a mapping")
+    for k in data:
+        if k not in TOP_KEYS:
+            raise ConfigError(f"{path}: unknown key {k!r} (known: {', '.join(TOP_KEYS)})")
+    if "base" not in data:
+        raise ConfigError(f"{path}: missing key 'base' (the base scenario)")
+    base = str(data["base"])
+    bp = P.scenario_path(base)
+    if bp.suffix in (".yaml", ".yml") and not bp.is_absolute() and not bp.is_file():
+        bp = path.parent / bp
+    if not bp.is_file():
+        raise ConfigError(f"{path}: base: scenario file not found: {bp}")
+    base = str(bp.resolve())
+    schemes = data.get("schemes")
+    if schemes is None:
+        schemes = list(P.scenario_meta(base).get("schemes", [])) or [None]
+    if not isinstance(schemes, list) or not schemes:
+        raise ConfigError(f"{path}: schemes must be a non-empty list (or left out)")
+    for s in schemes:
+        if s is not None:
+            P.scheme_file(s)  # raises for an unknown scheme
+    grid = _check_grid(data.get("grid"), f"{path}: grid")
+    sg = data.get("scheme_grids") or {}
+    if not isinstance(sg, dict):
+        raise ConfigError(f"{path}: scheme_grids must map scheme names to grids")
+    scheme_grids = {}
+    for s, g in sg.items():
+        if s not in schemes:
+            raise ConfigError(f"{path}: scheme_grids: scheme {s!r} is not in schemes ({schemes})")
+        scheme_grids[s] = _check_grid(g, f"{path}: scheme_grids.{s}")
+    fixed = data.get("set") or {}
+    if not isinstance(fixed, dict):
+        raise ConfigError(f"{path}: set must map config keys to values")
+    for k, v in fixed.items():
+        node, param = _split_key(k, f"{path}: set")
+        P.check_value(node, param, v, P.SCHEMA[node][param], f"{path}: set")
+    seeds = data.get("seeds")
+    if isinstance(seeds, dict) and set(seeds) == {"from", "to"}:
+        seeds = list(range(int(seeds["from"]), int(seeds["to"]) + 1))
+    if not isinstance(seeds, list) or not seeds:
+        raise ConfigError(f"{path}: seeds must be a non-empty list of integers")
+    for s in seeds:
+        P.check_value("plant", "seed", s, P.SHARED["seed"], f"{path}: seeds")
+    if len(set(seeds)) != len(seeds):
+        raise ConfigError(f"{path}: seeds: duplicates in {seeds}")
+    keep = data.get("keep_bags", False)
+    if not isinstance(keep, bool):
+        raise ConfigError(f"{path}: keep_bags must be true or false")
+    wall = data.get("wall_limit_s", 3600.0)
+    if isinstance(wall, bool) or not isinstance(wall, (int, float)) or not wall > 0:
+        raise ConfigError(f"{path}: wall_limit_s must be a number > 0")
+    name = str(data.get("name") or path.stem)
+    if not name or "/" in name:
+        raise ConfigError(f"{path}: name {name!r} must be a non-empty folder name")
+    return {"name": name, "description": str(data.get("description", "")), "path": str(path), "base": base,
+            "schemes": schemes, "grid": grid, "scheme_grids": scheme_grids, "set": dict(fixed),
+            "seeds": [int(s) for s in seeds], "keep_bags": keep, "wall_limit_s": float(wall)}
+
+
+def grid_keys(campaign: dict) -> list:
+    """Every config key any grid sweeps, in file order (the grid columns of results.csv)."""
+    out = []
+    for keys, _ in campaign["grid"] + [a for g in campaign["scheme_grids"].values() for a in g]:
+        out += [k for k in keys if k not in out]
+    return out
+
+
+def _fmt(v) -> str:
+    return f"{v:g}" if isinstance(v, float) else str(v)
+
+
+def expand(campaign: dict) -> list:
+    """Every run of the campaign: [{name, scheme, seed, grid: {key: value}, overrides}]."""
+    runs = []
+    for scheme in campaign["schemes"]:
+        axes = campaign["grid"] + campaign["scheme_grids"].get(scheme, [])
+        for point in itertools.product(*[vals for _, vals in axes]) if axes else [()]:
+            grid = {k: v for (keys, _), v in zip(axes, point) for k in keys}
+            for seed in campaign["seeds"]:
+                ov: dict = {}
+                for k, v in {**campaign["set"], **grid}.items():
+                    node, param = k.split(".", 1)
+                    ov.setdefault(node, {})[param] = v
+                ov.setdefault("/**", {})["seed"] = seed
+                label = "__".join([scheme or "base"] + [f"{'+'.join(k.split('.', 1)[1] for k in ks)}={_fmt(v)}" for (ks, _), v in
+                                                       zip(axes, point)] + [f"seed{seed}"])
+                runs.append({"name": label, "scheme": scheme, "seed": seed, "grid": grid, "overrides": ov})
+    return runs
+
+
+def config_of(campaign: dict, spec: dict) -> dict:
+    extra = [P.scheme_file(spec["scheme"])] if spec["scheme"] else []
+    return P.load_config(campaign["base"], spec["overrides"], extra)
+
+
+# ----------------------------------------------------------------------------- statistics
+
+def t975(df: int) -> float:
+    """The 0.975 quantile of Student's t with df degrees of freedom."""
+    try:
+        from scipy.stats import t
+        return float(t.ppf(0.975, df))
+    except ImportError:
+        pass
+    if df < 1:
+        return math.nan
+    if df <= len(T975):
+        return T975[df - 1]
+    z = 1.959963984540054
+    return z + (z ** 3 + z) / (4 * df) + (5 * z ** 5 + 16 * z ** 3 + 3 * z) / (96 * df ** 2)
+
+
+def mean_ci(values) -> tuple:
+    """(mean, 95 % half-width t_{0.975,n-1} s/sqrt(n), n) of the finite values; the half-width is
+    nan for n < 2, everything nan for n = 0."""
+    xs = [float(v) for v in values if v is not None and v != "" and math.isfinite(float(v))]
+    n = len(xs)
+    if n == 0:
+        return math.nan, math.nan, 0
+    m = sum(xs) / n
+    if n < 2:
+        return m, math.nan, 1
+    s = math.sqrt(sum((x - m) ** 2 for x in xs) / (n - 1))
+    return m, t975(n - 1) * s / math.sqrt(n), n
+
+
+def _num(v):
+    if isinstance(v, bool):
+        return float(v)
+    if isinstance(v, str):
+        if v in ("True", "False"):
+            return float(v == "True")
+        try:
+            return float(v)
+        except ValueError:
+            return math.nan
+    return math.nan if v is None else float(v)
+
+
+def aggregate(rows, params=None) -> list:
+    """Per scheme and grid point, across seeds: [{scheme, <grid values>, n, stats: {index: (mean, hw, n)}}].
+
+    ``rows`` as in results.csv (dicts); ``params`` the grid columns (default: every column that
+    is not a fixed column, an index or ``aborted``). Aborted runs are left out. Groups keep the
+    order of their first row.
+    """
+    rows = list(rows)
+    skip = set(FIXED_COLUMNS) | set(INDICES) | set(DERIVED) | {"aborted"}
+    if params is None:
+        params = [k for k in (rows[0] if rows else {}) if k not in skip]
+    groups: dict = {}
+    for r in rows:
+        if str(r.get("aborted", False)) == "True":
+            continue
+        key = (r["scheme"],) + tuple(r.get(p, "") for p in params)
+        groups.setdefault(key, []).append(r)
+    out = []
+    for key, rs in groups.items():
+        stats = {i: mean_ci([_num(r.get(i)) for r in rs]) for i in (*INDICES, *DERIVED) if i in rs[0]}
+        out.append({"scheme": key[0], **dict(zip(params, key[1:])), "n": len(rs), "seeds": [r["seed"] for r in rs],
+                    "stats": stats})
+    return out
+
+
+def pareto_front(points) -> list:
+    """Indices of the non-dominated points (x, y), both minimised: no other point is <= in both
+    and < in one. Points with a nan coordinate are never on the front."""
+    pts = [(float(x), float(y)) for x, y in points]
+    front = []
+    for i, (x, y) in enumerate(pts):
+        if not (math.isfinite(x) and math.isfinite(y)):
+            continue
+        if not any(j != i and a <= x and b <= y and (a < x or b < y) for j, (a, b) in enumerate(pts)
+                   if math.isfinite(a) and math.isfinite(b)):
+            front.append(i)
+    return front
+
+
+# ----------------------------------------------------------------------------- running
+
+_WORKER = {"domain": None}
+
+
+def _worker_init(counter, base: int) -> None:
+    with counter.get_lock():
+        idx = counter.value
+        counter.value += 1
+    _WORKER["domain"] = base + idx
+    os.environ["ROS_DOMAIN_ID"] = str(base + idx)  # before rclpy is initialised in this process
+    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+
+
+def run_spec(task: tuple) -> dict:
+    """Worker: one configuration in single-process mode; writes run_dir/metrics.json."""
+    campaign_block, cfg, run_dir, keep_bags, wall_limit = task
+    from . import launcher
+    from .single_process import run_single_process
+
+    run_dir = Path(run_dir)
+    t0 = time.monotonic()
+    if (run_dir / "bag").exists():  # left by an interrupted earlier attempt
+        shutil.rmtree(run_dir / "bag")
+    run_dir.mkdir(parents=True, exist_ok=True)
+    P.write_params_file(cfg, run_dir / "params.yaml")
+    domain = _WORKER["domain"] if _WORKER["domain"] is not None else int(os.environ.get("ROS_DOMAIN_ID", "0"))
+    try:
+        res = run_single_process(cfg, run_dir, quiet=True, domain_id=domain, wall_limit_s=wall_limit)
+    except Exception as e:  # a run that cannot start is a result too
+        res = {"aborted": True, "reason": f"{type(e).__name__}: {e}", "wall_time_s": time.monotonic() - t0}
+    if res.get("reason", "").startswith("interrupted"):
+        return {"name": campaign_block["run"], "status": "interrupted", "wall_s": time.monotonic() - t0}
+    metrics = {"scenario": P.scenario_name(campaign_block["base"]), "scheme": P.scheme_of(cfg),
+               "seed": cfg["plant"]["seed"], "aborted": bool(res.get("aborted")), "reason": res.get("reason", ""),
+               "wall_time_s": res.get("wall_time_s", 0.0), "single_process": res,
+               "campaign": dict(campaign_block, domain_id=domain)}
+    try:
+        metrics.update(launcher.compute_metrics(run_dir, cfg))
+    except Exception as e:
+        metrics["aborted"] = True
+        metrics["reason"] = (metrics["reason"] + "; " if metrics["reason"] else "") + f"bag unreadable: {e}"
+    if not keep_bags and (run_dir / "bag").exists():
+        shutil.rmtree(run_dir / "bag")
+    tmp = run_dir / "metrics.json.tmp"  # written whole, then renamed: a metrics.json is always complete
+    tmp.write_text(json.dumps(metrics, indent=2, default=launcher._json_default) + "\n")
+    tmp.replace(run_dir / "metrics.json")
+    return {"name": campaign_block["run"], "status": "aborted" if metrics["aborted"] else "done",
+            "reason": metrics["reason"], "wall_s": time.monotonic() - t0}
+
+
+class ProgressBar:
+    """`[#####-----] 12/120 runs (3 skipped) | 1m05s elapsed | ETA 8m40s` on stderr."""
+
+    def __init__(self, total: int, skipped: int, quiet: bool = False):
+        self.total, self.skipped, self.done, self.quiet = total, skipped, skipped, quiet
+        self.todo = total - skipped
+        self.t0 = time.monotonic()
+        self.tty = sys.stderr.isatty()
+        self.show()
+
+    @staticmethod
+    def _t(s: float) -> str:
+        if not math.isfinite(s):
+            return "?"
+        s = int(round(s))
+        return f"{s // 3600}h{s % 3600 // 60:02d}m" if s >= 3600 else f"{s // 60}m{s % 60:02d}s"
+
+    def step(self, note: str = "") -> None:
+        self.done += 1
+        self.show(note)
+
+    def show(self, note: str = "") -> None:
+        if self.quiet:
+            return
+        el = time.monotonic() - self.t0
+        ran = self.done - self.skipped
+        eta = el / ran * (self.total - self.done) if ran else math.nan
+        w = 30
+        fill = int(w * self.done / self.total) if self.total else w
+        line = (f"campaign [{'#' * fill}{'-' * (w - fill)}] {self.done}/{self.total} runs"
+                f"{f' ({self.skipped} done before)' if self.skipped else ''} | {self._t(el)} elapsed"
+                f" | ETA {self._t(eta) if self.done < self.total else '0m00s'}{' | ' + note if note else ''}")
+        if self.tty:
+            print("\r" + line + "\033[K", end="", file=sys.stderr, flush=True)
+        else:
+            print(line, file=sys.stderr, flush=True)
+
+    def close(self) -> None:
+        if self.tty and not self.quiet:
+            print(file=sys.stderr)
+
+
+def _domain_base(jobs: int) -> int:
+    env = os.environ.get("USVUAV_CAMPAIGN_DOMAIN_BASE")
+    if env:
+        return int(env)
+    return 1 + os.getpid() % max(1, 200 - jobs)  # base + jobs - 1 stays <= 200 (valid ids: 0..232)
+
+
+def run_campaign(path, out=None, jobs=None, quiet=False) -> dict:
+    """Run (or resume) a campaign; returns {out, runs, executed, skipped, aborted, results, report, plot}."""
+    camp = load_campaign(path)
+    specs = expand(camp)
+    cfgs = [config_of(camp, s) for s in specs]  # every configuration validated before anything runs
+    out = Path(out) if out else Path("runs") / "campaigns" / camp["name"]
+    out.mkdir(parents=True, exist_ok=True)
+    shutil.copyfile(camp["path"], out / "campaign.yaml")
+    jobs = max(1, int(jobs or os.cpu_count() or 1))
+    tasks = []
+    for s, cfg in zip(specs, cfgs):
+        d = out / s["name"]
+        if (d / "metrics.json").is_file():
+            continue
+        block = {"name": camp["name"], "run": s["name"], "base": camp["base"], "scheme": s["scheme"],
+                 "seed": s["seed"], "grid": s["grid"]}
+        tasks.append((block, cfg, str(d), camp["keep_bags"], camp["wall_limit_s"]))
+    skipped = len(specs) - len(tasks)
+    bar = ProgressBar(len(specs), skipped, quiet)
+    results = []
+    if tasks:
+        os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+        ctx = mp.get_context("spawn")  # fresh interpreters: nothing of this process (threads, DDS) inherited
+        counter = ctx.Value("i", 0)
+        n = min(jobs, len(tasks))
+        pool = ctx.Pool(n, initializer=_worker_init, initargs=(counter, _domain_base(n)))
+        try:
+            for r in pool.imap_unordered(run_spec, tasks):
+                results.append(r)
+                bar.step(f"{r['status']} {r['name']}" if r["status"] != "done" else "")
+            pool.close()
+        except KeyboardInterrupt:
+            pool.terminate()
+            bar.close()
+            print("campaign: interrupted; run it again to resume", file=sys.stderr)
+            raise
+        finally:
+            pool.join()
+    bar.close()
+    rows = collect_rows(camp, specs, out)
+    csv_path = write_results_csv(rows, grid_keys(camp), out / "results.csv")
+    agg = aggregate(rows, grid_keys(camp))
+    report = write_campaign_report(camp, rows, agg, out / "campaign_report.md")
+    plot = None
+    try:
+        plot = plot_tradeoff(camp, agg, out / "tradeoff.png")
+    except Exception as e:  # the table and the report stand without the figure; say why
+        print(f"campaign: tradeoff.png not written: {e}", file=sys.stderr)
+    summary = {"out": str(out), "runs": len(specs), "executed": len(results), "skipped": skipped,
+               "aborted": sum(r["status"] != "done" for r in results), "results": str(csv_path),
+               "report": str(report), "plot": str(plot) if plot else None}
+    if not quiet:
+        print(f"campaign: {summary['executed']} run(s) executed, {skipped} already done, {summary['aborted']} aborted; "
+              f"{csv_path}, {report}" + (f", {plot}" if plot else ""), file=sys.stderr)
+    return summary
+
+
+# ----------------------------------------------------------------------------- outputs
+
+def collect_rows(camp: dict, specs: list, out: Path) -> list:
+    """One results.csv row per run that has its metrics.json, in campaign order."""
+    keys = grid_keys(camp)
+    rows = []
+    for s in specs:
+        f = out / s["name"] / "metrics.json"
+        if not f.is_file():
+            continue
+        m = json.loads(f.read_text())
+        u = m.get("usv", {})
+        row = {"name": s["name"], "scheme": s["scheme"] or m.get("scheme", ""), "seed": s["seed"]}
+        row.update({k: s["grid"].get(k, "") for k in keys})
+        row.update({i: u.get(i, math.nan) for i in INDICES})
+        tu, tr = u.get("transmissions_tau_u"), u.get("transmissions_tau_r")
+        row["transmissions_total"] = tu + tr if tu is not None and tr is not None else math.nan
+        row["aborted"] = bool(m.get("aborted"))
+        rows.append(row)
+    return rows
+
+
+def write_results_csv(rows: list, keys: list, path: Path) -> Path:
+    cols = [*FIXED_COLUMNS, *keys, *INDICES, *DERIVED, "aborted"]
+    with open(path, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=cols)
+        w.writeheader()
+        for r in rows:
+            w.writerow({c: r.get(c, "") for c in cols})
+    return path
+
+
+def read_results_csv(path) -> list:
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def _pm(st) -> str:
+    m, hw, n = st
+    if n == 0:
+        return "–"
+    if not math.isfinite(hw):
+        return f"{m:.4g}"
+    return f"{m:.4g} ± {hw:.2g}"
+
+
+def _swept(camp: dict, scheme) -> list:
+    axes = camp["grid"] + camp["scheme_grids"].get(scheme, [])
+    return [k for keys, _ in axes for k in keys]
+
+
+def write_campaign_report(camp: dict, rows: list, agg: list, path: Path) -> Path:
+    lines = [f"# Campaign `{camp['name']}`", ""]
+    if camp["description"]:
+        lines += [camp["description"], ""]
+    n_ab = sum(1 for r in rows if r["aborted"])
+    lines += [f"Base scenario `{P.scenario_name(camp['base'])}`, schemes {', '.join(str(s) for s in camp['schemes'])}, "
+              f"seeds {camp['seeds'][0]}..{camp['seeds'][-1]} ({len(camp['seeds'])}); {len(rows)} runs with results"
+              f" ({n_ab} aborted, left out of the statistics)." + (f" Fixed: {camp['set']}." if camp["set"] else ""), "",
+              "Each cell: mean ± half-width of the 95 % interval across seeds (t distribution, "
+              "t_{0.975,n-1} s/sqrt(n)); path completed: fraction of the runs. Per-run values: `results.csv`.", ""]
+    heads = ("mae_z_se_m", "mae_psi_e_deg", "mci_tau_u", "mci_tau_r", "mvc_tau_u", "mvc_tau_r",
+             "transmissions_tau_u", "transmissions_tau_r", "path_completed")
+    from .report import KEY_LABEL
+    label = {k: (f"{KEY_LABEL[k][0]} ({KEY_LABEL[k][1]})" if KEY_LABEL.get(k, ("", ""))[1] else KEY_LABEL[k][0])
+             if k in KEY_LABEL else k.replace("_", " ") for k in heads}
+    for scheme in camp["schemes"]:
+        sw = _swept(camp, scheme)
+        g = [a for a in agg if a["scheme"] == (scheme or a["scheme"])]
+        lines += [f"## {scheme or 'base'}", ""]
+        lines += ["| " + " | ".join([*sw, "n", *[label[h] for h in heads]]) + " |",
+                  "|" + "---|" * (len(sw) + 1 + len(heads))]
+        for a in g:
+            lines.append("| " + " | ".join([*[_fmt(a.get(k, "")) for k in sw], str(a["n"]),
+                                            *[_pm(a["stats"][h]) for h in heads]]) + " |")
+        lines.append("")
+    lines += ["## Pareto front", "", "Non-dominated (scheme, grid point)s: no other has both fewer transmissions "
+              "(tau_u + tau_r, mean) and a lower mean error.", ""]
+    for err in ("mae_z_se_m", "mae_psi_e_deg"):
+        pts = [(a["stats"]["transmissions_total"][0], a["stats"][err][0]) for a in agg]
+        front = sorted(pareto_front(pts), key=lambda i: pts[i][0])
+        items = [f"{agg[i]['scheme']} " + ", ".join(f"{k}={_fmt(agg[i].get(k))}" for k in _swept(camp, agg[i]['scheme']))
+                 + f" ({pts[i][0]:.0f} transmissions, {pts[i][1]:.3g})" for i in front]
+        lines.append(f"- transmissions vs {label[err]}: " + ("; ".join(items) if items else "–"))
+    lines += ["", "Figure: `tradeoff.png`.", ""]
+    path.write_text("\n".join(lines))
+    return path
+
+
+def plot_tradeoff(camp: dict, agg: list, path: Path) -> Path:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.5))
+    for ax, err, ylab in zip(axes, ("mae_z_se_m", "mae_psi_e_deg"), ("MAE $z_{se}$ (m)", r"MAE $\psi_e$ (deg)")):
+        for scheme in camp["schemes"]:
+            g = [a for a in agg if scheme is None or a["scheme"] == scheme]
+            if not g:
+                continue
+            sw = _swept(camp, scheme)
+            x = [a["stats"]["transmissions_total"][0] for a in g]
+            xe = [a["stats"]["transmissions_total"][1] for a in g]
+            y = [a["stats"][err][0] for a in g]
+            ye = [a["stats"][err][1] for a in g]
+            nan0 = lambda v: [0.0 if not math.isfinite(e) else e for e in v]  # noqa: E731
+            ax.errorbar(x, y, xerr=nan0(xe), yerr=nan0(ye), marker="o", ms=4, capsize=3,
+                        label=f"{scheme or 'base'}" + (f" ({', '.join(sw)})" if sw else ""))
+            if sw:
+                for a, xi, yi in zip(g, x, y):
+                    ax.annotate(_fmt(a.get(sw[0])), (xi, yi), textcoords="offset points", xytext=(4, 4), fontsize=7)
+        pts = [(a["stats"]["transmissions_total"][0], a["stats"][err][0]) for a in agg]
+        front = sorted(pareto_front(pts), key=lambda i: pts[i][0])
+        if front:
+            ax.plot([pts[i][0] for i in front], [pts[i][1] for i in front], "k--", lw=1, drawstyle="steps-post")
+            ax.scatter([pts[i][0] for i in front], [pts[i][1] for i in front], s=90, facecolors="none",
+                       edgecolors="k", label="Pareto front", zorder=5)
+        ax.set_xlabel(r"transmissions $\tau_u + \tau_r$ (mean per run)")
+        ax.set_ylabel(ylab)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+    fig.suptitle(f"campaign {camp['name']}: mean ± 95 % interval across {len(camp['seeds'])} seeds")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+# ----------------------------------------------------------------------------- command line
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(prog="campaign.sh", description="Run a usvuav campaign: a grid of parameters x "
+                                 "schemes x seeds, in parallel, resumable.")
+    ap.add_argument("file", type=Path, help="campaign YAML (e.g. config/campaigns/rho_tradeoff.yaml)")
+    ap.add_argument("--out", type=Path, help="output folder (default runs/campaigns/<name>)")
+    ap.add_argument("--jobs", type=int, help="worker processes (default: the number of cores)")
+    ap.add_argument("--quiet", action="store_true", help="no progress bar")
+    ap.add_argument("--dry-run", action="store_true", help="validate and list the runs, run nothing")
+    args = ap.parse_args(argv)
+    if args.jobs is not None and args.jobs < 1:
+        ap.error("--jobs must be >= 1")
+    try:
+        if args.dry_run:
+            camp = load_campaign(args.file)
+            specs = expand(camp)
+            for s in specs:
+                config_of(camp, s)
+                print(s["name"])
+            print(f"campaign: {len(specs)} runs", file=sys.stderr)
+            sys.exit(0)
+        summary = run_campaign(args.file, args.out, args.jobs, args.quiet)
+    except ConfigError as e:
+        print(f"campaign: configuration error: {e}", file=sys.stderr)
+        sys.exit(2)
+    except KeyboardInterrupt:
+        sys.exit(130)
+    sys.exit(1 if summary["aborted"] else 0)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,112 @@
+"""Campaigns (issue 8): a tiny grid x seeds run in parallel, resume, statistics, validation."""
+import csv
+import math
+import statistics
+import time
+from pathlib import Path
+
+import pytest
+
+from usvuav_msgs_py.params import ConfigError
+from usvuav_sim import campaign as C
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _write_tiny(tmp_path: Path, grid_key="quantizer_channel.tau_r.rho") -> Path:
+    scen = tmp_path / "tiny_scenario.yaml"
+    scen.write_text((ROOT / "config" / "scenarios" / "ship_short.yaml").read_text()
+                    + "plant:\n  ros__parameters:\n    max_steps: 150\n")
+    camp = tmp_path / "tiny.yaml"
+    camp.write_text(f"""
+name: tiny
+base: {scen.name}
+schemes: [proposed]
+grid:
+  "{grid_key}": [0.6, 0.9]
+seeds: [1, 2]
+wall_limit_s: 60
+""")
+    return camp
+
+
+def test_tiny_campaign_runs_resumes_and_aggregates(tmp_path):
+    camp = _write_tiny(tmp_path)
+    out = tmp_path / "out"
+    t0 = time.monotonic()
+    s1 = C.run_campaign(camp, out=out, jobs=2, quiet=True)
+    assert time.monotonic() - t0 < 120
+    assert (s1["runs"], s1["executed"], s1["skipped"], s1["aborted"]) == (4, 4, 0, 0)
+    rows = C.read_results_csv(out / "results.csv")
+    assert len(rows) == 4
+    key = "quantizer_channel.tau_r.rho"
+    assert sorted((float(r[key]), int(r["seed"])) for r in rows) == [(0.6, 1), (0.6, 2), (0.9, 1), (0.9, 2)]
+    assert {r["scheme"] for r in rows} == {"proposed"}
+    for r in rows:
+        m = C.json.loads((out / r["name"] / "metrics.json").read_text())
+        assert m["campaign"]["seed"] == int(r["seed"]) and m["campaign"]["grid"] == {key: float(r[key])}
+        assert m["seed"] == int(r["seed"]) and m["scheme"] == "proposed" and not m["aborted"]
+        assert m["steps"] == 150
+        assert not (out / r["name"] / "bag").exists()  # bags off by default
+        assert math.isfinite(float(r["mae_z_se_m"])) and int(r["transmissions_tau_r"]) >= 1
+    assert (out / "campaign_report.md").is_file() and (out / "tradeoff.png").stat().st_size > 1000
+    mtimes = {p: p.stat().st_mtime_ns for p in out.glob("*/metrics.json")}
+    assert len(mtimes) == 4
+
+    s2 = C.run_campaign(camp, out=out, jobs=2, quiet=True)  # resume: everything is done
+    assert (s2["executed"], s2["skipped"]) == (0, 4)
+    assert {p: p.stat().st_mtime_ns for p in out.glob("*/metrics.json")} == mtimes
+
+    agg = C.aggregate(rows, [key])
+    assert len(agg) == 2
+    for a in agg:
+        mine = [float(r["mae_z_se_m"]) for r in rows if r[key] == a[key]]
+        assert a["n"] == 2
+        assert a["stats"]["mae_z_se_m"][0] == pytest.approx(statistics.mean(mine))
+        tx = [int(r["transmissions_tau_u"]) + int(r["transmissions_tau_r"]) for r in rows if r[key] == a[key]]
+        assert a["stats"]["transmissions_total"][0] == pytest.approx(sum(tx) / 2)
+
+
+def test_mean_ci_known_numbers():
+    m, hw, n = C.mean_ci([1.0, 2.0, 3.0, 4.0, 5.0])
+    # mean 3, s = sqrt(2.5), t_{0.975,4} = 2.7764
+    assert (m, n) == (3.0, 5)
+    assert hw == pytest.approx(2.7764 * math.sqrt(2.5) / math.sqrt(5), rel=1e-4)
+    m, hw, n = C.mean_ci([2.0, 4.0])
+    assert m == 3.0 and hw == pytest.approx(12.7062 * math.sqrt(2) / math.sqrt(2), rel=1e-4)
+    assert math.isnan(C.mean_ci([7.0])[1]) and C.mean_ci([])[2] == 0
+    assert C.mean_ci([1.0, float("nan"), 3.0])[:1] == (2.0,)
+    assert C.t975(30) == pytest.approx(2.0423, abs=1e-3) and C.t975(60) == pytest.approx(2.0003, abs=1e-3)
+
+
+def test_pareto_front():
+    pts = [(10, 5.0), (20, 3.0), (15, 6.0), (30, 1.0), (30, 2.0), (5, 9.0), (10, 5.0 + 1e-9), (float("nan"), 0.0)]
+    # (15, 6) is dominated by (10, 5); (30, 2) by (30, 1); (10, 5+eps) by (10, 5)
+    assert C.pareto_front(pts) == [0, 1, 3, 5]
+    assert C.pareto_front([(1, 1), (1, 1)]) == [0, 1]  # equal points do not dominate each other
+
+
+def test_unknown_grid_key_raises(tmp_path):
+    with pytest.raises(ConfigError, match="quantizer_channel.tau_u.rhoo"):
+        C.load_campaign(_write_tiny(tmp_path, "quantizer_channel.tau_u.rhoo"))
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("base: comparison\nseeds: [1]\ngrids: {}\n")
+    with pytest.raises(ConfigError, match="grids"):
+        C.load_campaign(bad)
+    bad.write_text("base: comparison\nseeds: []\n")
+    with pytest.raises(ConfigError, match="seeds"):
+        C.load_campaign(bad)
+    bad.write_text("base: comparison\nseeds: [1]\ngrid: {plant.env.waves.hs_m: [-1.0]}\n")
+    with pytest.raises(ConfigError, match="hs_m"):
+        C.load_campaign(bad)
+
+
+def test_shipped_campaigns_expand():
+    for name, n in (("rho_tradeoff", 120), ("sea_states", 120)):
+        camp = C.load_campaign(ROOT / "config" / "campaigns" / f"{name}.yaml")
+        specs = C.expand(camp)
+        assert len(specs) == n and len({s["name"] for s in specs}) == n
+        cfg = C.config_of(camp, specs[-1])
+        for k, v in specs[-1]["grid"].items():
+            node, param = k.split(".", 1)
+            assert cfg[node][param] == v
