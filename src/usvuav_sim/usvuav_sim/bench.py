@@ -570,9 +570,10 @@ def _run_json(cmd, domain, out_path: Path, timeout) -> dict:
 _LOG_STAMP = re.compile(r"\[(\d+\.\d+)\] \[plant\]: (.*)")
 
 
-def plant_log_times(log: Path) -> tuple[float | None, float | None]:
-    """Wall stamps of the plant's "starting lock-step" and "run ends" log lines."""
-    t_start = t_end = None
+def plant_log(log: Path) -> tuple[float | None, float | None, int | None]:
+    """(start stamp, end stamp, steps) from the plant's "starting lock-step" and
+    "run ends ... after N steps" log lines."""
+    t_start = t_end = steps = None
     for line in log.read_text(errors="replace").splitlines():
         m = _LOG_STAMP.search(line)
         if not m:
@@ -581,18 +582,25 @@ def plant_log_times(log: Path) -> tuple[float | None, float | None]:
             t_start = float(m.group(1))
         elif m.group(2).startswith("run ends"):
             t_end = float(m.group(1))
-    return t_start, t_end
+            n = re.search(r"after (\d+) steps", m.group(2))
+            steps = int(n.group(1)) if n else None
+    return t_start, t_end, steps
 
 
 def _bag_mb(run_dir: Path) -> float:
     return sum(f.stat().st_size for f in (run_dir / "bag").rglob("*") if f.is_file()) / 2**20
 
 
-def _run_block(m: dict, steps: int, lockstep: float | None, run_dir: Path, procs: dict) -> dict:
+def _run_block(m: dict, steps: int, lockstep: float | None, run_dir: Path, procs: dict,
+               plant_steps: int | None = None) -> dict:
+    """steps: what the plant ran (its log), else what the bag holds; the bag's count beside it."""
     sim = m.get("sim_time_s", 0.0)
     bag = _bag_mb(run_dir) if (run_dir / "bag").exists() else 0.0
+    bag_steps = m.get("steps", 0)
+    steps = plant_steps or steps
     return {
-        "steps": steps, "sim_time_s": sim, "lockstep_s": lockstep,
+        "steps": steps, "bag_steps": bag_steps, "bag_complete": bag_steps == steps,
+        "sim_time_s": sim, "lockstep_s": lockstep,
         "steps_per_s": steps / lockstep if lockstep else None,
         "sim_time_factor": sim / lockstep if lockstep else None,
         "wall_time_s": m.get("wall_time_s"),
@@ -614,14 +622,14 @@ def measure_full_system(scenario: str, seed, domain: int, work: Path, timeout: f
     with open(work / "full_system.out", "w") as out:
         r = run_tree(cmd, _env(domain), timeout, stdout=out, stderr=subprocess.STDOUT)
     m = json.loads((run_dir / "metrics.json").read_text()) if (run_dir / "metrics.json").is_file() else {}
-    t_start, t_end = plant_log_times(run_dir / "logs" / "plant.log") if (run_dir / "logs" / "plant.log").is_file() \
-        else (None, None)
+    t_start, t_end, plant_steps = plant_log(run_dir / "logs" / "plant.log") \
+        if (run_dir / "logs" / "plant.log").is_file() else (None, None, None)
     lockstep = t_end - t_start if t_start is not None and t_end is not None else None
-    steps = m.get("steps", 0)
+    steps = plant_steps or m.get("steps", 0)
     procs = r["sampler"].summary(steps)
     block = {"scenario": scenario, "how": "python -m usvuav_sim.launcher (what scripts/run.sh execs), one process "
              "per node, recording on; lock-step part from the plant log's start and end lines",
-             **_run_block(m, steps, lockstep, run_dir, procs), "run_sh_wall_s": round(r["wall_s"], 2),
+             **_run_block(m, steps, lockstep, run_dir, procs, plant_steps), "run_sh_wall_s": round(r["wall_s"], 2),
              "returncode": r["returncode"], "other_load_cores": r["other_load_cores"]}
     if lockstep:
         w = block["lockstep_cpu"] = _window_block(r["sampler"], t_start, t_end, steps)
@@ -651,9 +659,9 @@ def measure_single_process(scenario: str, seed, domain: int, work: Path, timeout
         r = run_tree(cmd, _env(domain), timeout, stdout=out, stderr=subprocess.STDOUT)
     m = json.loads((run_dir / "metrics.json").read_text()) if (run_dir / "metrics.json").is_file() else {}
     sp = m.get("single_process", {})
-    steps = m.get("steps", 0)
+    t_start, t_end, plant_steps = plant_log(log)
+    steps = plant_steps or sp.get("steps") or m.get("steps", 0)
     procs = r["sampler"].summary(steps)
-    t_start, t_end = plant_log_times(log)
     lockstep = t_end - t_start if t_start is not None and t_end is not None else sp.get("lockstep_s")
     ru = r["rusage"]
     if ru is not None and "single_process" in procs:
@@ -662,7 +670,7 @@ def measure_single_process(scenario: str, seed, domain: int, work: Path, timeout
         procs["single_process"]["cpu_s"] = round(max(procs["single_process"]["cpu_s"], ru.ru_utime + ru.ru_stime), 2)
     block = {"scenario": scenario, "how": "python -m usvuav_sim.single_process: every node in one process, one "
              "Context, one EventsExecutor, recording on; lock-step part from the plant's start and end log lines",
-             **_run_block(m, steps, lockstep, run_dir, procs), "returncode": r["returncode"],
+             **_run_block(m, steps, lockstep, run_dir, procs, steps), "returncode": r["returncode"],
              "other_load_cores": r["other_load_cores"], "lockstep_s_reported_by_run": sp.get("lockstep_s")}
     if t_start is not None and t_end is not None:
         block["lockstep_cpu"] = _window_block(r["sampler"], t_start, t_end, steps)
@@ -774,6 +782,11 @@ def print_table(r: dict) -> None:
               f"{p['main_thread_cpu_s']:.1f} of {p['cpu_s']:.1f} s, {sp['lockstep_cpu']['cores_busy']:.2f} cores busy")
     if c and c.get("us_per_step"):
         print("\ncores, us per step: " + ", ".join(f"{k} {v:.0f}" for k, v in c["us_per_step"].items()))
+    for key in ("full_system", "single_process"):
+        b = r.get(key)
+        if b and not b.get("bag_complete", True):
+            print(f"\n{key}: the bag holds {b['bag_steps']} of the {b['steps']} steps the plant ran "
+                  "(the recorder lost the end of the run)")
     if "metrics_identical" in r:
         print(f"\nsingle-process metrics identical to the full system's: {r['metrics_identical']}")
 

@@ -488,6 +488,10 @@ def _pm(st) -> str:
     return f"{m:.4g} ± {hw:.2g}"
 
 
+def _short(key: str) -> str:
+    return key.split(".", 1)[1]
+
+
 def _swept(camp: dict, scheme) -> list:
     axes = camp["grid"] + camp["scheme_grids"].get(scheme, [])
     return [k for keys, _ in axes for k in keys]
@@ -523,7 +527,7 @@ def write_campaign_report(camp: dict, rows: list, agg: list, path: Path) -> Path
     for err in ("mae_z_se_m", "mae_psi_e_deg"):
         pts = [(a["stats"]["transmissions_total"][0], a["stats"][err][0]) for a in agg]
         front = sorted(pareto_front(pts), key=lambda i: pts[i][0])
-        items = [f"{agg[i]['scheme']} " + ", ".join(f"{k}={_fmt(agg[i].get(k))}" for k in _swept(camp, agg[i]['scheme']))
+        items = [f"{agg[i]['scheme']} " + ", ".join(f"{_short(k)}={_fmt(agg[i].get(k))}" for k in _swept(camp, agg[i]['scheme']))
                  + f" ({pts[i][0]:.0f} transmissions, {pts[i][1]:.3g})" for i in front]
         lines.append(f"- transmissions vs {label[err]}: " + ("; ".join(items) if items else "–"))
     lines += ["", "Figure: `tradeoff.png`.", ""]
@@ -549,7 +553,7 @@ def plot_tradeoff(camp: dict, agg: list, path: Path) -> Path:
             ye = [a["stats"][err][1] for a in g]
             nan0 = lambda v: [0.0 if not math.isfinite(e) else e for e in v]  # noqa: E731
             ax.errorbar(x, y, xerr=nan0(xe), yerr=nan0(ye), marker="o", ms=4, capsize=3,
-                        label=f"{scheme or 'base'}" + (f" ({', '.join(sw)})" if sw else ""))
+                        label=f"{scheme or 'base'}" + (f" ({' = '.join(_short(k) for k in sw)})" if sw else ""))
             if sw:
                 for a, xi, yi in zip(g, x, y):
                     ax.annotate(_fmt(a.get(sw[0])), (xi, yi), textcoords="offset points", xytext=(4, 4), fontsize=7)
@@ -562,7 +566,7 @@ def plot_tradeoff(camp: dict, agg: list, path: Path) -> Path:
         ax.set_xlabel(r"transmissions $\tau_u + \tau_r$ (mean per run)")
         ax.set_ylabel(ylab)
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=7)
+        ax.legend(fontsize=7, loc="best", framealpha=0.6)
     fig.suptitle(f"campaign {camp['name']}: mean ± 95 % interval across {len(camp['seeds'])} seeds")
     fig.tight_layout()
     fig.savefig(path, dpi=120)

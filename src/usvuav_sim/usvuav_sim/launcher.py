@@ -48,6 +48,8 @@ def parse_args(argv=None):
                     "as fast as the nodes allow)")
     ap.add_argument("--rate", type=float, default=1.0, help="with --realtime: sim seconds per wall second")
     ap.add_argument("--namespace", default="", help="put the whole system under this ROS namespace")
+    ap.add_argument("--single-process", action="store_true", help="all nodes in this one process on one executor "
+                    "(same topics, same lock-step, same metrics; for fast experiments)")
     ap.add_argument("--respawn", action="store_true", help="restart a node that dies (guidance, controllers, link) "
                     "instead of stopping the run")
     args = ap.parse_args(argv)
@@ -257,6 +259,8 @@ def run(args) -> int:
 
 def run_one(args, cfg: dict, name: str, run_dir: Path) -> dict:
     """Start the nodes of one configuration, supervise them, write the bag and metrics.json."""
+    if getattr(args, "single_process", False):
+        return run_one_in_process(args, cfg, name, run_dir)
     (run_dir / "logs").mkdir(parents=True, exist_ok=True)
     cfg["recorder"]["bag_path"] = str((run_dir / "bag").resolve())
     nodes = nodes_for(cfg)
@@ -352,6 +356,27 @@ def run_one(args, cfg: dict, name: str, run_dir: Path) -> dict:
     except Exception as e:  # a bag that cannot be read is itself a result to report
         metrics["aborted"] = True
         metrics["reason"] = (reason + "; " if reason else "") + f"bag unreadable: {e}"
+    (run_dir / "metrics.json").write_text(json.dumps(metrics, indent=2, default=_json_default) + "\n")
+    print_summary(metrics, run_dir)
+    return metrics
+
+
+def run_one_in_process(args, cfg: dict, name: str, run_dir: Path) -> dict:
+    """The --single-process mode: every node in this process (single_process.py)."""
+    from .single_process import run_single_process
+
+    run_dir.mkdir(parents=True, exist_ok=True)
+    write_params_file(cfg, run_dir / "params.yaml", args.namespace)
+    res = run_single_process(cfg, run_dir, quiet=args.quiet, namespace=args.namespace)
+    metrics = {"scenario": name, "scheme": scheme_of(cfg), "seed": cfg["plant"]["seed"], "namespace": args.namespace,
+               "realtime_rate": cfg["plant"]["realtime_rate"], "mode": "single_process", "respawns": [],
+               "aborted": bool(res["aborted"]), "reason": res.get("reason", ""), "wall_time_s": res["wall_time_s"]}
+    cfg = dict(cfg, _namespace=args.namespace)
+    try:
+        metrics.update(compute_metrics(run_dir, cfg))
+    except Exception as e:
+        metrics["aborted"] = True
+        metrics["reason"] = (metrics["reason"] + "; " if metrics["reason"] else "") + f"bag unreadable: {e}"
     (run_dir / "metrics.json").write_text(json.dumps(metrics, indent=2, default=_json_default) + "\n")
     print_summary(metrics, run_dir)
     return metrics
