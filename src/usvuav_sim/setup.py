@@ -26,7 +26,8 @@ setup(
             'usvuav-replay = usvuav_sim.replay:main',
             'usvuav-topic = usvuav_sim.topic_tool:main',
             'usvuav-bag = usvuav_sim.bag_info:main',
-            'usvuav-report = usvuav_sim.report:main'
+            'usvuav-report = usvuav_sim.report:main',
+            'usvuav-campaign = usvuav_sim.campaign:main'
         ],
     },
 )
