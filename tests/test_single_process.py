@@ -56,8 +56,10 @@ def raw_by_stamp(bag, topics):
 
 @pytest.fixture(scope="module", params=list(CASES))
 def both_modes(request, tmp_path_factory):
-    """One scenario run twice with seed 3: run.sh (a process per node) and, at the same
-    time, run_single_process in this process (lock-step: the timing does not matter)."""
+    """One scenario run twice with seed 3: run.sh (a process per node), then
+    run_single_process in this process. One after the other, not side by side: on a
+    2-core machine a starved multi-process recorder can lose the end of a run when the
+    plant exits before its last samples are acknowledged."""
     from usvuav_msgs_py.params import load_config
     from usvuav_sim.single_process import run_single_process
 
@@ -68,17 +70,11 @@ def both_modes(request, tmp_path_factory):
         (base / "uav_short.yaml").write_text(UAV_SHORT_YAML)
     offset = CASES[request.param]
     multi, single = base / "multi", base / "single"
-    proc = subprocess.Popen([RUN, "--scenario", scenario, "--out", str(multi), "--seed", str(SEED), "--quiet"],
-                            env=ros_env(offset), stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    try:
-        cfg = load_config(scenario, {"/**": {"seed": SEED}})
-        res = run_single_process(cfg, single, quiet=True, domain_id=free_domain_id(offset + 1), wall_limit_s=60.0)
-        out, _ = proc.communicate(timeout=90)
-    finally:
-        if proc.poll() is None:
-            proc.send_signal(signal.SIGINT)
-            proc.wait(timeout=30)
-    assert proc.returncode == 0, out[-3000:]
+    p = subprocess.run([RUN, "--scenario", scenario, "--out", str(multi), "--seed", str(SEED), "--quiet"],
+                       env=ros_env(offset), capture_output=True, text=True, timeout=120)
+    assert p.returncode == 0, p.stderr[-3000:]
+    cfg = load_config(scenario, {"/**": {"seed": SEED}})
+    res = run_single_process(cfg, single, quiet=True, domain_id=free_domain_id(offset + 1), wall_limit_s=60.0)
     return {"cfg": load_config(scenario, {"/**": {"seed": SEED}}), "res": res, "multi": multi, "single": single}
 
 

@@ -119,6 +119,17 @@ def _stop(procs: dict, names, sig, timeout: float) -> None:
             p.wait()
 
 
+def align_by_stamp(*series):
+    """Rows of each (stamps, array) series at the stamps all of them have, in the first's order."""
+    index = [dict(zip(t.tolist(), range(len(t)))) for t, _ in series[1:]]
+    t0 = series[0][0].tolist()
+    keep = [i for i, t in enumerate(t0) if all(t in ix for ix in index)]
+    out = [series[0][1][keep]]
+    for (_, a), ix in zip(series[1:], index):
+        out.append(a[[ix[t0[i]] for i in keep]].reshape(len(keep), *a.shape[1:]))
+    return out
+
+
 def compute_metrics(run_dir: Path, cfg: dict) -> dict:
     """metrics.json content from the run's bag."""
     from usvuav_msgs_py import topics as T
@@ -132,12 +143,7 @@ def compute_metrics(run_dir: Path, cfg: dict) -> dict:
     t_ref, lvs = bagio.poses(data.get(T.resolve(T.USV_REF_POSE), []))
     t_cmd, cmd = bagio.wrenches(data.get(T.resolve(T.USV_CMD), []))
     # align on the steps that have the ship state, its reference and the delivered command
-    ref_at = dict(zip(t_ref.tolist(), range(len(t_ref))))
-    cmd_at = dict(zip(t_cmd.tolist(), range(len(t_cmd))))
-    steps = [i for i, t in enumerate(t_pose.tolist()) if t in ref_at and t in cmd_at]
-    ship_k = ship[steps]
-    lvs_k = lvs[[ref_at[t_pose[i]] for i in steps]]
-    cmd_k = cmd[[cmd_at[t_pose[i]] for i in steps]]
+    ship_k, lvs_k, cmd_k = align_by_stamp((t_pose, ship), (t_ref, lvs), (t_cmd, cmd))
     plant_diag = bagio.diagnostics(data.get(T.resolve(T.DIAGNOSTICS), []), "plant")
     status = bagio.diagnostics(data.get(T.resolve(T.GUIDANCE_STATUS), []), "guidance")
     last_plant = plant_diag[-1][1] if plant_diag else {}
@@ -188,12 +194,8 @@ def _uav_block(data: dict, cfg: dict, ship_k: np.ndarray, status) -> dict:
     t_a, uav = bagio.poses3d(data[T.resolve(T.UAV_POSE)])
     t_l, lva = bagio.poses3d(data.get(T.resolve(T.UAV_REF_POSE), []))
     t_c, cmd = bagio.uav_wrenches(data.get(T.resolve(T.UAV_CMD), []))
-    lva_at = dict(zip(t_l.tolist(), range(len(t_l))))
-    cmd_at = dict(zip(t_c.tolist(), range(len(t_c))))
-    idx = [i for i, t in enumerate(t_a.tolist()) if t in lva_at and t in cmd_at]
-    uav_k = uav[idx]
-    lva_k = lva[[lva_at[t_a[i]] for i in idx]][:, [0, 1, 2, 5]]
-    cmd_k = cmd[[cmd_at[t_a[i]] for i in idx]]
+    uav_k, lva_k, cmd_k = align_by_stamp((t_a, uav), (t_l, lva), (t_c, cmd))
+    lva_k = lva_k[:, [0, 1, 2, 5]]
     los = cfg["uav_controller"]["psi_los_distance_m"]
     psi_ref = np.array([heading_reference(LvaReference(l[0], l[1], l[2], 0, 0, 0, l[3], 0), a[0], a[1], los)
                         for a, l in zip(uav_k, lva_k)])

@@ -139,6 +139,7 @@ def run_single_process(cfg: dict, run_dir: Path, quiet: bool = False, progress_c
     ctx = Context()
     rclpy.init(args=[], context=ctx, domain_id=domain_id, signal_handler_options=SignalHandlerOptions.NO)
     nodes: dict = {}
+    attached: set = set()  # names of the nodes on the executor
     executor = None
     printer = None
     if progress_cb is None and not quiet:
@@ -160,8 +161,9 @@ def run_single_process(cfg: dict, run_dir: Path, quiet: bool = False, progress_c
                 return out
         plant, rec, gui = nodes["plant"], nodes["recorder"], nodes["guidance"]
         executor = make_executor(ctx)
-        for node in nodes.values():
+        for n, node in nodes.items():
             executor.add_node(node)
+            attached.add(n)
         ticks = [node.tick for node in nodes.values() if hasattr(node, "tick")]
         spin_timeout = plant.spin_timeout_s
         deadline = t_call + wall_limit_s
@@ -191,7 +193,11 @@ def run_single_process(cfg: dict, run_dir: Path, quiet: bool = False, progress_c
         t_done = time.monotonic()
         if plant.done and plant.exit_code != 0:
             reason = f"plant exited with code {plant.exit_code}"
-        # the recorder takes what is still queued: until quiet for idle_drain_s, at most DRAIN_S
+        # the plant leaves the executor first, so no step runs during the drain (a run stopped
+        # mid-way would otherwise go on stepping); then the recorder takes what is still
+        # queued: until quiet for idle_drain_s, at most DRAIN_S
+        executor.remove_node(plant)
+        attached.discard("plant")
         t_drain_end = time.monotonic() + DRAIN_S
         idle = min(rec.cfg["idle_drain_s"], DRAIN_S)
         try:
@@ -209,8 +215,8 @@ def run_single_process(cfg: dict, run_dir: Path, quiet: bool = False, progress_c
         if "recorder" in nodes:
             nodes["recorder"].close()  # before anything else can fail: a closed bag is the run's record
             out["bag_messages"] = nodes["recorder"].bag.count
-        for node in nodes.values():
-            if executor is not None:
+        for n, node in nodes.items():
+            if n in attached:
                 executor.remove_node(node)
             node.destroy_node()
         rclpy.try_shutdown(context=ctx)
