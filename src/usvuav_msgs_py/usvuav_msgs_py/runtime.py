@@ -5,10 +5,14 @@ spin_once in a `while rclpy.ok()` loop works and is the fastest executor here.
 """
 from __future__ import annotations
 
+import signal
 import sys
+import time
 
 import rclpy
+from rclpy.duration import Duration
 from rclpy.executors import ExternalShutdownException
+from rclpy.signals import SignalHandlerOptions
 
 from .params import ConfigError
 
@@ -22,9 +26,21 @@ def make_executor(context=None):
         return SingleThreadedExecutor(context=context)
 
 
-def run_node(node_cls, args=None) -> int:
-    """Start ``node_cls()`` in its own process; returns the exit code."""
-    rclpy.init(args=args)
+def run_node(node_cls, args=None, ack_timeout_s: float = 2.0) -> int:
+    """Start ``node_cls()`` in its own process; returns the exit code.
+
+    SIGINT and SIGTERM end the spin loop through a flag (not by shutting the context
+    down at once), so that before the node goes away every reliable publisher waits
+    (bounded) until its readers, the recorder among them, acknowledged what was sent:
+    a run stopped while the recorder lags behind still has every message in its bag.
+    """
+    stop = {"requested": False}
+
+    def request_stop(signum, frame):
+        stop["requested"] = True
+
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    old = {sig: signal.signal(sig, request_stop) for sig in (signal.SIGINT, signal.SIGTERM)}
     node = None
     code = 0
     try:
@@ -35,12 +51,20 @@ def run_node(node_cls, args=None) -> int:
             return 2
         executor = make_executor()
         executor.add_node(node)
-        while rclpy.ok() and not getattr(node, "done", False):
+        while rclpy.ok() and not stop["requested"] and not getattr(node, "done", False):
             executor.spin_once(timeout_sec=getattr(node, "spin_timeout_s", 0.1))
             tick = getattr(node, "tick", None)
             if tick is not None:
                 tick()
         code = getattr(node, "exit_code", 0)
+        if rclpy.ok():
+            # one budget for all publishers: a reader that died unannounced (SIGKILL) is
+            # still matched until its lease runs out and would otherwise hold each wait
+            deadline = time.monotonic() + ack_timeout_s
+            for pub in node.publishers:
+                left = deadline - time.monotonic()
+                if left <= 0 or not pub.wait_for_all_acked(Duration(seconds=left)):
+                    break
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
@@ -50,6 +74,8 @@ def run_node(node_cls, args=None) -> int:
                 close()
             node.destroy_node()
         rclpy.try_shutdown()
+        for sig, h in old.items():
+            signal.signal(sig, h)
     return code
 
 

@@ -163,12 +163,15 @@ class ProcSampler(threading.Thread):
         after = [e for e in self.timeline if e[0] >= t1] or self.timeline[-1:]
         if not before or not after:
             return {}
-        (ta, a, busy_a), (tb, b, busy_b) = before[-1], after[0]
+        (ta, a, busy_a), (tb, _, busy_b) = before[-1], after[0]
         span = max(tb - ta, 1e-9)
         inside = [e[1] for e in self.timeline if ta <= e[0] <= tb]
+        last = {}  # pid -> its last snapshot in the window (a process that exited is in no later one)
+        for sn in inside:
+            last.update(sn)
         out, total = {}, 0.0
-        for pid, (tk, main, _) in b.items():
-            tk0, main0, _ = a.get(pid, (0, 0, 0))
+        for pid, (tk, main, _) in last.items():
+            tk0, main0, _ = a.get(pid, (0, 0, 0))  # a process started in the window started from 0
             label = self.procs[pid]["label"]
             out[label] = {"cpu_s": round((tk - tk0) / CLK_TCK, 2),
                           "main_thread_cpu_s": round((main - main0) / CLK_TCK, 2),
