@@ -130,19 +130,22 @@ class PlantNode(Node):
     def _publish_state(self) -> None:
         t = self.t_ns
         x = self.ship.x
-        self.pub_clock.publish(cv.clock_msg(t))
+        # the states first (the controllers wait for them), then the clock (the guidance,
+        # one step ahead, is not on the critical path), then the loads for the next period
         self.pub_pose.publish(cv.planar_pose(t, x[0], x[1], x[2], topics.MAP_FRAME))
         self.pub_twist.publish(cv.planar_twist(t, x[3], x[4], x[5], topics.USV_FRAME))
+        if self.uav is not None:
+            q = self.uav.x
+            self.pub_uav_pose.publish(cv.uav_pose(t, q[0], q[1], q[2], q[3], q[4], q[5], topics.MAP_FRAME))
+            self.pub_uav_twist.publish(cv.uav_twist(t, q, topics.UAV_FRAME))
+        self.pub_clock.publish(cv.clock_msg(t))
+        self._t_published = time.monotonic()
         # the loads held over the coming period, published with the state they act on
         self.d_usv = self.env.usv(t / cv.NS_PER_S, x)
         self.pub_usv_dist.publish(cv.ship_disturbance(t, self.d_usv, topics.USV_FRAME))
         if self.uav is not None:
-            q = self.uav.x
             self.d_uav = self.env.uav(t / cv.NS_PER_S, q, self.uav_k_d)
             self.pub_uav_dist.publish(cv.uav_disturbance(t, self.d_uav, topics.MAP_FRAME))
-            self.pub_uav_pose.publish(cv.uav_pose(t, q[0], q[1], q[2], q[3], q[4], q[5], topics.MAP_FRAME))
-            self.pub_uav_twist.publish(cv.uav_twist(t, q, topics.UAV_FRAME))
-        self._t_published = time.monotonic()
 
     def _advance(self, finished: bool) -> None:
         if finished or self.k + 1 >= self.cfg["max_steps"]:
