@@ -65,6 +65,10 @@ class QuantizerChannelNode(Node):
     def on_status(self, msg: DiagnosticArray) -> None:
         if self.finish_t is None and cv.diagnostic_values(msg).get("finished") == "True":
             self.finish_t = cv.stamp_to_ns(msg.header.stamp)
+            if self.last_t >= self.finish_t:
+                # the status came after the last step's command (two writers, no order
+                # between them): the final counts are complete now
+                self.publish_diagnostics()
 
     def on_cmd_raw(self, msg: WrenchStamped) -> None:
         tau_u, tau_r = cv.unpack_ship_wrench(msg)
