@@ -34,9 +34,9 @@ def short_scenario(tmp_path, steps):
 
 def test_inspection_during_a_realtime_run(tmp_path):
     domain = free_domain_id(90)
-    scen = short_scenario(tmp_path, 500)  # 50 s of sim time, 25 s wall at rate 2
+    scen = short_scenario(tmp_path, 400)  # 40 s of sim time, 40 s wall in real time
     run = subprocess.Popen([RUN, "--scenario", str(scen), "--out", str(tmp_path / "rt"), "--quiet",
-                            "--realtime", "--rate", "2"], env=env_for(domain),
+                            "--realtime", "--rate", "1"], env=env_for(domain),
                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         time.sleep(4.0)  # let the system come up (the tools below wait for discovery themselves)
@@ -46,7 +46,7 @@ def test_inspection_during_a_realtime_run(tmp_path):
             if listing.stdout.count("\n") >= 9:
                 break
             time.sleep(1.0)
-        hz = topic_tool(domain, "hz", "/usv/pose", "--duration", "6", "--timeout", "20")
+        hz = topic_tool(domain, "hz", "/usv/pose", "--duration", "10", "--timeout", "20")
         echo = topic_tool(domain, "echo", "/usv/pose", "--once", "--timeout", "20")
         out, err = run.communicate(timeout=120)
     finally:
@@ -60,13 +60,13 @@ def test_inspection_during_a_realtime_run(tmp_path):
                 "/diagnostics": "diagnostic_msgs/msg/DiagnosticArray"}
     for topic, mtype in expected.items():
         assert re.search(rf"^{re.escape(topic)} \[{re.escape(mtype)}\]", listing.stdout, re.M), (topic, listing.stdout)
-    # control rate 10 Hz x rate 2 = 20 Hz, within 10 %
-    m = re.search(r"average rate: ([0-9.]+)", hz.stdout)
-    assert m, hz.stdout + hz.stderr
-    assert abs(float(m.group(1)) - 20.0) <= 2.0, hz.stdout
+    # the control rate, 10 Hz in real time, within 10 %, over hz's whole window (its last report)
+    rates = re.findall(r"average rate: ([0-9.]+)", hz.stdout)
+    assert rates, hz.stdout + hz.stderr
+    assert abs(float(rates[-1]) - 10.0) <= 1.0, hz.stdout
     assert "position:" in echo.stdout and "frame_id: map" in echo.stdout
     metrics = json.loads((tmp_path / "rt" / "metrics.json").read_text())
-    assert metrics["realtime_rate"] == 2.0 and metrics["usv"]["lost_commands"] == 0
+    assert metrics["realtime_rate"] == 1.0 and metrics["usv"]["lost_commands"] == 0
 
 
 def test_two_namespaced_systems_on_one_domain(tmp_path):
