@@ -106,6 +106,18 @@ class LoopGains:
     gamma_max: float
     lambda_max: float
 
+    @staticmethod
+    def from_config(c: dict, ch: str) -> "LoopGains":
+        """Gains of channel ``ch`` from a controller's parameters (k_<ch>, gamma0_<ch>, ...,
+        and the shared adaptive-law gains)."""
+        return LoopGains(
+            k=float(c[f"k_{ch}"]), k_lambda_rate=float(c["k_lambda_rate"]),
+            k_lambda_leak=float(c["k_lambda_leak"]), k_gamma_rate=float(c["k_gamma_rate"]),
+            k_gamma_leak=float(c["k_gamma_leak"]), lambda0=float(c[f"lambda0_{ch}"]),
+            gamma0=float(c[f"gamma0_{ch}"]), a=float(c[f"a_{ch}"]),
+            gamma_min=float(c[f"gamma_min_{ch}"]), gamma_max=float(c[f"gamma_max_{ch}"]),
+            lambda_max=float(c[f"lambda_max_{ch}"]))
+
 
 class AdaptiveFuzzyLoop:
     """Step 2 of one channel: chi of eq (27)/(41), input Gamma chi of eq (26)/(40), laws (28)/(42).

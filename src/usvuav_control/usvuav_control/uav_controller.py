@@ -75,19 +75,10 @@ class UavControllerParams:
 
     @staticmethod
     def from_config(c: dict) -> "UavControllerParams":
-        def loop(ch: str) -> LoopGains:
-            return LoopGains(
-                k=float(c[f"k_{ch}"]), k_lambda_rate=float(c["k_lambda_rate"]),
-                k_lambda_leak=float(c["k_lambda_leak"]), k_gamma_rate=float(c["k_gamma_rate"]),
-                k_gamma_leak=float(c["k_gamma_leak"]), lambda0=float(c[f"lambda0_{ch}"]),
-                gamma0=float(c[f"gamma0_{ch}"]), a=float(c[f"a_{ch}"]),
-                gamma_min=float(c[f"gamma_min_{ch}"]), gamma_max=float(c[f"gamma_max_{ch}"]),
-                lambda_max=float(c[f"lambda_max_{ch}"]))
-
         return UavControllerParams(
             k_e={ch: float(c[f"k_{ch}e"]) for ch in CHANNELS},
             eps={ch: float(c[f"eps_{ch}"]) for ch in CHANNELS},
-            loops={ch: loop(ch) for ch in CHANNELS},
+            loops={ch: LoopGains.from_config(c, ch) for ch in CHANNELS},
             fls_centres={ch: tuple(float(v) for v in c[f"fls_{ch}_centres"]) for ch in CHANNELS},
             fls_width={ch: float(c[f"fls_{ch}_width"]) for ch in CHANNELS},
             m=float(c["m"]), g=float(c["g"]), max_tilt=math.radians(float(c["max_tilt_deg"])),

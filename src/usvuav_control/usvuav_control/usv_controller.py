@@ -32,19 +32,10 @@ class UsvControllerParams:
 
     @staticmethod
     def from_config(c: dict) -> "UsvControllerParams":
-        def loop(ch: str) -> LoopGains:
-            return LoopGains(
-                k=float(c[f"k_{ch}"]), k_lambda_rate=float(c["k_lambda_rate"]),
-                k_lambda_leak=float(c["k_lambda_leak"]), k_gamma_rate=float(c["k_gamma_rate"]),
-                k_gamma_leak=float(c["k_gamma_leak"]), lambda0=float(c[f"lambda0_{ch}"]),
-                gamma0=float(c[f"gamma0_{ch}"]), a=float(c[f"a_{ch}"]),
-                gamma_min=float(c[f"gamma_min_{ch}"]), gamma_max=float(c[f"gamma_max_{ch}"]),
-                lambda_max=float(c[f"lambda_max_{ch}"]))
-
         return UsvControllerParams(
             k_ue=float(c["k_ue"]), k_re=float(c["k_re"]), delta=float(c["delta"]),
             eps_u=float(c["eps_u"]), eps_r=float(c["eps_r"]), cos_min=float(c["cos_min"]),
-            surge=loop("u"), yaw=loop("r"),
+            surge=LoopGains.from_config(c, "u"), yaw=LoopGains.from_config(c, "r"),
             fls_u_centres=tuple(float(v) for v in c["fls_u_centres"]), fls_u_width=float(c["fls_u_width"]),
             fls_r_centres=tuple(float(v) for v in c["fls_r_centres"]), fls_r_width=float(c["fls_r_width"]),
             tau_u_max=float(c["tau_u_max"]), tau_r_max=float(c["tau_r_max"]))
