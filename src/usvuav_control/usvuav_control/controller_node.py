@@ -1,0 +1,62 @@
+"""What the two controller nodes share: the four inputs of a step joined by stamp, hygiene
+on each input, one command per complete new step, and the rejection counts on /diagnostics."""
+from __future__ import annotations
+
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import WrenchStamped
+from rclpy.node import Node
+
+from usvuav_msgs_py import conversions as cv
+from usvuav_msgs_py import qos, topics
+from usvuav_msgs_py.hygiene import Hygiene
+from usvuav_msgs_py.ros_params import declare_validated
+from usvuav_msgs_py.sync import StampSync
+
+
+class LockStepControllerNode(Node):
+    """Base of the controller nodes.
+
+    ``inputs``: (slot, message type, topic, expected frame, values) per input, where
+    ``values(msg)`` gives the numbers the hygiene check looks at; the joined step hands
+    :meth:`command` each slot's ``values(msg)``, or the message itself when ``keep_msg``.
+    """
+
+    def __init__(self, name: str, cmd_topic: str, inputs, keep_msg: bool = False, **kwargs):
+        super().__init__(name, **kwargs)
+        self.cfg = declare_validated(self, name)
+        self.diag_name = name  # the name metrics.json looks for, whatever the node is remapped to
+        self.dt = self.cfg["control_period_s"]
+        self.keep_msg = keep_msg
+        self.sync = StampSync(tuple(i[0] for i in inputs))
+        self.get_logger().info("adaptive state initialised from the configuration (Gamma_hat(0), lambda_hat(0), "
+                               "DSC filters at their first alpha)")
+        self.pub_cmd = self.create_publisher(WrenchStamped, cmd_topic, qos.LOOP)
+        self.pub_diag = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, qos.LOOP)
+        self.hygiene = Hygiene(self.get_logger(), self._publish_hygiene)
+        for slot, mtype, topic, frame, values in inputs:
+            self.create_subscription(mtype, topic, self._make_cb(slot, frame, values), qos.LOOP)
+
+    def _publish_hygiene(self) -> None:
+        self.pub_diag.publish(cv.diagnostic_array(max(self.sync.last_done, 0), self.diag_name,
+                                                  self.hygiene.values()))
+
+    def _now(self):
+        """The step this node is at; unknown before its first command (e.g. when respawned mid-run)."""
+        return self.sync.last_done + 1 if self.sync.last_done >= 0 else None
+
+    def _make_cb(self, slot, frame, values_of):
+        def cb(msg):
+            values = values_of(msg)
+            t = cv.stamp_to_ns(msg.header.stamp)
+            if not self.hygiene.ok(slot, values, msg.header.frame_id, frame, t, self._now()):
+                return
+            done = self.sync.put(slot, t, msg if self.keep_msg else values)
+            if done is not None and self.sync.newest("pose") <= done[0]:
+                # (a newer pose means history replayed to a (re)started node: only the
+                # current step needs a command)
+                self.command(*done)
+        return cb
+
+    def command(self, t: int, m: dict) -> None:
+        """Compute and publish the command of step ``t`` from the joined inputs ``m``."""
+        raise TypeError(f"{type(self).__name__} must define command()")
