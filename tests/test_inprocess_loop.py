@@ -37,25 +37,31 @@ def spin_until(executor, nodes, wall_limit_s):
     return plant.done
 
 
-def test_inprocess_closed_loop_few_hundred_steps(ros_context, tmp_path):
+def run_to_end(ctx, nodes, wall_limit_s):
+    """nodes = [recorder, ..., plant] on one executor until the plant is done; then the
+    recorder takes what is still queued and closes the bag, and every node is destroyed."""
     from usvuav_msgs_py.runtime import make_executor
-    from usvuav_sim import bagio
 
-    nodes = build_system(ros_context, tmp_path / "bag")
-    rec, plant = nodes[0], nodes[-1]
-    ex = make_executor(ros_context)
+    ex = make_executor(ctx)
     for n in nodes:
         ex.add_node(n)
     try:
-        assert spin_until(ex, nodes, 120.0), "loop did not finish within 120 s wall"
-        # let the recorder take what is still queued, then close the bag
+        assert spin_until(ex, nodes, wall_limit_s), f"loop did not finish within {wall_limit_s} s wall"
         t_end = time.monotonic() + 2.0
         while time.monotonic() < t_end:
             ex.spin_once(timeout_sec=0.05)
     finally:
-        rec.close()
+        nodes[0].close()
         for n in nodes:
             n.destroy_node()
+
+
+def test_inprocess_closed_loop_few_hundred_steps(ros_context, tmp_path):
+    from usvuav_sim import bagio
+
+    nodes = build_system(ros_context, tmp_path / "bag")
+    plant = nodes[-1]
+    run_to_end(ros_context, nodes, 120.0)
     assert plant.finished and plant.lost_commands == 0
     steps = plant.k + 1
     assert 300 <= steps <= 2000  # the short path takes about 70 s of sim time
@@ -79,7 +85,6 @@ def test_inprocess_closed_loop_with_both_vehicles(ros_context, tmp_path):
     from usvuav_control.uav_controller_node import UavControllerNode
     from usvuav_control.usv_controller_node import UsvControllerNode
     from usvuav_guidance.guidance_node import GuidanceNode
-    from usvuav_msgs_py.runtime import make_executor
     from usvuav_sim import bagio
     from usvuav_sim.metrics import phase_start_times
     from usvuav_sim.plant_node import PlantNode
@@ -96,19 +101,8 @@ def test_inprocess_closed_loop_with_both_vehicles(ros_context, tmp_path):
             **on, "startup_settle_s": 0.2,
             "wait_for_nodes": ["guidance", "usv_controller", "uav_controller", "quantizer_channel", "recorder"]})),
     ]
-    rec, plant = nodes[0], nodes[-1]
-    ex = make_executor(ros_context)
-    for n in nodes:
-        ex.add_node(n)
-    try:
-        assert spin_until(ex, nodes, 180.0), "loop did not finish within 180 s wall"
-        t_end = time.monotonic() + 2.0
-        while time.monotonic() < t_end:
-            ex.spin_once(timeout_sec=0.05)
-    finally:
-        rec.close()
-        for n in nodes:
-            n.destroy_node()
+    plant = nodes[-1]
+    run_to_end(ros_context, nodes, 180.0)
     assert plant.finished and plant.lost_commands == 0
     data = bagio.read_bag(tmp_path / "bag")
     t_a, uav = bagio.poses3d(data["/uav/pose"])
