@@ -80,7 +80,7 @@ def test_controller_drops_counts_and_reports_a_bad_message(usv_controller, label
     # the node still works: the next good step gets its command, computed from good data only
     good_step(pubs, 100_000_000, x=0.4)
     spin_for(ex, 3.0, lambda: len(got["cmd"]) >= 2)
-    assert len(got["cmd"]) == 2 and all(math.isfinite(v) for v in cv.unpack_ship_wrench(got["cmd"][-1]))
+    assert len(got["cmd"]) == 2 and all(math.isfinite(v) for v in cv.unpack_ship_wrench(cv.stamped(got["cmd"][-1])))
 
 
 def test_plant_rejects_an_infinite_command(ros_context):

@@ -400,6 +400,8 @@ def topic_tool_runs(tmp_path_factory):
     """Every usvuav-topic verb (child processes, a batch at a time) against a 20 Hz publisher here."""
     import rclpy
 
+    from geometry_msgs.msg import PoseStamped
+
     from usvuav_msgs_py.conversions import planar_pose
     from usvuav_sim.replay import REPLAY_QOS
 
@@ -416,7 +418,7 @@ def topic_tool_runs(tmp_path_factory):
     ]
     with localhost_context(domain) as ctx:
         node = rclpy.create_node("tool_talker", context=ctx)
-        pub = node.create_publisher(type(planar_pose(0, 0.0, 0.0, 0.0, "map")), TOOL_TOPIC, REPLAY_QOS)
+        pub = node.create_publisher(PoseStamped, TOOL_TOPIC, REPLAY_QOS)
         stop = threading.Event()
 
         def talk():

@@ -3,9 +3,10 @@ on each input, one command per complete new step, and the rejection counts on /d
 from __future__ import annotations
 
 from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import WrenchStamped
+from geometry_msgs.msg import PoseStamped, WrenchStamped
 from rclpy.node import Node
 
+from usvuav_msgs_py import cdr
 from usvuav_msgs_py import conversions as cv
 from usvuav_msgs_py import qos, topics
 from usvuav_msgs_py.hygiene import Hygiene
@@ -17,8 +18,9 @@ class LockStepControllerNode(Node):
     """Base of the controller nodes.
 
     ``inputs``: (slot, message type, topic, expected frame, values) per input, where
-    ``values(msg)`` gives the numbers the hygiene check looks at; the joined step hands
-    :meth:`command` each slot's ``values(msg)``, or the message itself when ``keep_msg``.
+    ``values(msg)`` gives the numbers the hygiene check looks at from the decoded
+    `cdr.Stamped` (the subscriptions are raw); the joined step hands :meth:`command`
+    each slot's ``values(msg)``, or the `cdr.Stamped` itself when ``keep_msg``.
     """
 
     def __init__(self, name: str, cmd_topic: str, inputs, keep_msg: bool = False, **kwargs):
@@ -34,7 +36,8 @@ class LockStepControllerNode(Node):
         self.pub_diag = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, qos.LOOP)
         self.hygiene = Hygiene(self.get_logger(), self._publish_hygiene)
         for slot, mtype, topic, frame, values in inputs:
-            self.create_subscription(mtype, topic, self._make_cb(slot, frame, values), qos.LOOP)
+            self.create_subscription(mtype, topic, self._make_cb(slot, 7 if mtype is PoseStamped else 6, frame, values),
+                                     qos.LOOP, raw=True)
 
     def _publish_hygiene(self) -> None:
         self.pub_diag.publish(cv.diagnostic_array(max(self.sync.last_done, 0), self.diag_name,
@@ -44,11 +47,12 @@ class LockStepControllerNode(Node):
         """The step this node is at; unknown before its first command (e.g. when respawned mid-run)."""
         return self.sync.last_done + 1 if self.sync.last_done >= 0 else None
 
-    def _make_cb(self, slot, frame, values_of):
-        def cb(msg):
+    def _make_cb(self, slot, n_values, frame, values_of):
+        def cb(data: bytes):
+            msg = cdr.decode(data, n_values)
             values = values_of(msg)
-            t = cv.stamp_to_ns(msg.header.stamp)
-            if not self.hygiene.ok(slot, values, msg.header.frame_id, frame, t, self._now()):
+            t = msg.t_ns
+            if not self.hygiene.ok(slot, values, msg.frame, frame, t, self._now()):
                 return
             done = self.sync.put(slot, t, msg if self.keep_msg else values)
             if done is not None and self.sync.newest("pose") <= done[0]:

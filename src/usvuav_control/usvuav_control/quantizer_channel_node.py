@@ -10,6 +10,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import WrenchStamped
 from rclpy.node import Node
 
+from usvuav_msgs_py import cdr
 from usvuav_msgs_py import conversions as cv
 from usvuav_msgs_py import qos, topics
 from usvuav_msgs_py.ros_params import declare_validated
@@ -54,10 +55,10 @@ class QuantizerChannelNode(Node):
         self.diag_every = max(1, int(round(p["diagnostics_period_s"] / p["control_period_s"])))
         self.pub_cmd = self.create_publisher(WrenchStamped, topics.USV_CMD, qos.LOOP)
         self.pub_diag = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, qos.LOOP)
-        self.create_subscription(WrenchStamped, topics.USV_CMD_RAW, self.on_cmd_raw, qos.LOOP)
+        self.create_subscription(WrenchStamped, topics.USV_CMD_RAW, self.on_cmd_raw, qos.LOOP, raw=True)
         if p["uav_enabled"]:
             self.pub_uav_cmd = self.create_publisher(WrenchStamped, topics.UAV_CMD, qos.LOOP)
-            self.create_subscription(WrenchStamped, topics.UAV_CMD_RAW, self.on_uav_cmd_raw, qos.LOOP)
+            self.create_subscription(WrenchStamped, topics.UAV_CMD_RAW, self.on_uav_cmd_raw, qos.LOOP, raw=True)
         self.last_t = 0
         self.finish_t = None  # stamp of the last step (the guidance says when the path is finished)
         self.create_subscription(DiagnosticArray, topics.GUIDANCE_STATUS, self.on_status, qos.LOOP)
@@ -70,29 +71,31 @@ class QuantizerChannelNode(Node):
                 # between them): the final counts are complete now
                 self.publish_diagnostics()
 
-    def on_cmd_raw(self, msg: WrenchStamped) -> None:
+    def on_cmd_raw(self, data: bytes) -> None:
+        msg = cdr.decode_vector6(data)
         tau_u, tau_r = cv.unpack_ship_wrench(msg)
-        t = cv.stamp_to_ns(msg.header.stamp)
-        if not self.hygiene.ok("usv command", (tau_u, tau_r), msg.header.frame_id, topics.USV_FRAME,
+        t = msg.t_ns
+        if not self.hygiene.ok("usv command", (tau_u, tau_r), msg.frame, topics.USV_FRAME,
                                t, self.next_t["usv"]):
             return
         self.last_t = t
         self.next_t["usv"] = t + 1
         q_u = self._through("tau_u", t, self.links["tau_u"](tau_u))
         q_r = self._through("tau_r", t, self.links["tau_r"](tau_r))
-        self.pub_cmd.publish(cv.ship_wrench(t, q_u, q_r, msg.header.frame_id))
+        self.pub_cmd.publish(cv.ship_wrench(t, q_u, q_r, msg.frame))
         self.samples += 1
         if self.samples % self.diag_every == 0 or t == self.finish_t:
             self.publish_diagnostics()  # periodically, and the final counts at the last step
 
-    def on_uav_cmd_raw(self, msg: WrenchStamped) -> None:
+    def on_uav_cmd_raw(self, data: bytes) -> None:
+        msg = cdr.decode_vector6(data)
         raw = cv.unpack_uav_wrench(msg)
-        t = cv.stamp_to_ns(msg.header.stamp)
-        if not self.hygiene.ok("uav command", raw, msg.header.frame_id, topics.UAV_FRAME, t, self.next_t["uav"]):
+        t = msg.t_ns
+        if not self.hygiene.ok("uav command", raw, msg.frame, topics.UAV_FRAME, t, self.next_t["uav"]):
             return
         self.next_t["uav"] = t + 1
         q = [self._through(ch, t, self.links[ch](v)) for ch, v in zip(UAV_CHANNELS, raw)]
-        self.pub_uav_cmd.publish(cv.uav_wrench(t, *q, msg.header.frame_id))
+        self.pub_uav_cmd.publish(cv.uav_wrench(t, *q, msg.frame))
         if t == self.finish_t:
             self.publish_diagnostics()  # the final counts, the UAV's included
 

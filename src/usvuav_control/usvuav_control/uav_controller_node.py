@@ -8,6 +8,7 @@ from geometry_msgs.msg import PoseStamped, TwistStamped
 
 from usvuav_guidance.lvs import desired_heading
 from usvuav_msgs_py import conversions as cv
+from usvuav_msgs_py.cdr import Stamped
 from usvuav_msgs_py import topics
 from usvuav_msgs_py.runtime import main_for
 
@@ -38,30 +39,24 @@ def heading_reference(ref: LvaReference, x_a: float, y_a: float, los_distance: f
     return ref.psi
 
 
-def unpack_lva(pose: PoseStamped, twist: TwistStamped) -> LvaReference:
+def unpack_lva(pose: Stamped, twist: Stamped) -> LvaReference:
     x, y, z, _, _, psi = cv.unpack_uav_pose(pose)
-    lin = twist.twist.linear
+    u, v, w, _, _, r = twist.v
     c, s = math.cos(psi), math.sin(psi)
-    return LvaReference(x, y, z, c * lin.x - s * lin.y, s * lin.x + c * lin.y, lin.z, psi, twist.twist.angular.z)
+    return LvaReference(x, y, z, c * u - s * v, s * u + c * v, w, psi, r)
 
 
-def _pose_values(msg: PoseStamped) -> tuple:
-    p, o = msg.pose.position, msg.pose.orientation
-    return p.x, p.y, p.z, o.x, o.y, o.z, o.w
-
-
-def _twist_values(msg: TwistStamped) -> tuple:
-    lin, ang = msg.twist.linear, msg.twist.angular
-    return lin.x, lin.y, lin.z, ang.x, ang.y, ang.z
+def _values(msg: Stamped) -> tuple:
+    return msg.v
 
 
 class UavControllerNode(LockStepControllerNode):
     def __init__(self, **kwargs):
         super().__init__("uav_controller", topics.UAV_CMD_RAW, (
-            ("pose", PoseStamped, topics.UAV_POSE, topics.MAP_FRAME, _pose_values),
-            ("twist", TwistStamped, topics.UAV_TWIST, topics.UAV_FRAME, _twist_values),
-            ("ref_pose", PoseStamped, topics.UAV_REF_POSE, topics.MAP_FRAME, _pose_values),
-            ("ref_twist", TwistStamped, topics.UAV_REF_TWIST, topics.LVA_FRAME, _twist_values)),
+            ("pose", PoseStamped, topics.UAV_POSE, topics.MAP_FRAME, _values),
+            ("twist", TwistStamped, topics.UAV_TWIST, topics.UAV_FRAME, _values),
+            ("ref_pose", PoseStamped, topics.UAV_REF_POSE, topics.MAP_FRAME, _values),
+            ("ref_twist", TwistStamped, topics.UAV_REF_TWIST, topics.LVA_FRAME, _values)),
             keep_msg=True, **kwargs)
         self.controller = UavController(UavControllerParams.from_config(self.cfg))
 

@@ -15,6 +15,7 @@ from geometry_msgs.msg import PoseStamped, TwistStamped
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
+from usvuav_msgs_py import cdr
 from usvuav_msgs_py import conversions as cv
 from usvuav_msgs_py import qos, topics
 from usvuav_msgs_py.ros_params import declare_validated
@@ -51,7 +52,7 @@ class GuidanceNode(Node):
         self.pub_diag = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, qos.LOOP)
         self.hygiene = Hygiene(self.get_logger(), lambda: self.pub_diag.publish(
             cv.diagnostic_array(self.k * self.dt_ns, "guidance", self.hygiene.values())))
-        self.create_subscription(Clock, topics.CLOCK, self.on_clock, qos.LOOP)
+        self.create_subscription(Clock, topics.CLOCK, self.on_clock, qos.LOOP, raw=True)
         if p["uav_enabled"]:
             # the altitude reference climbs from sea level (the paper's UAV starts at z = 0)
             self.lva = LogicVirtualAircraft(
@@ -61,7 +62,7 @@ class GuidanceNode(Node):
             self.pub_uav_twist = self.create_publisher(TwistStamped, topics.UAV_REF_TWIST, qos.LOOP)
             # the rendezvous needs the UAV's position: join the clock with the UAV pose of that step
             self.sync = StampSync(("clock", "uav_pose"))
-            self.create_subscription(PoseStamped, topics.UAV_POSE, self.on_uav_pose, qos.LOOP)
+            self.create_subscription(PoseStamped, topics.UAV_POSE, self.on_uav_pose, qos.LOOP, raw=True)
         self._publish(0)
 
     def _publish(self, k: int) -> None:
@@ -76,14 +77,13 @@ class GuidanceNode(Node):
             c, sn = math.cos(a.psi), math.sin(a.psi)
             self.pub_uav_pose.publish(cv.uav_pose(t, a.x, a.y, a.z, 0.0, 0.0, a.psi, topics.MAP_FRAME))
             # reference velocity in the LVA frame (x along psi_al), yaw rate r_al
-            tw = cv.planar_twist(t, c * a.vx + sn * a.vy, -sn * a.vx + c * a.vy, a.r, topics.LVA_FRAME)
-            tw.twist.linear.z = float(a.vz)
-            self.pub_uav_twist.publish(tw)
+            self.pub_uav_twist.publish(cv.planar_twist(t, c * a.vx + sn * a.vy, -sn * a.vx + c * a.vy, a.r,
+                                                       topics.LVA_FRAME, w=a.vz))
             status["phase"] = a.phase
         self.pub_status.publish(cv.diagnostic_array(t, "guidance", status))
 
-    def on_clock(self, msg: Clock) -> None:
-        t = cv.stamp_to_ns(msg.clock)
+    def on_clock(self, data: bytes) -> None:
+        t = cdr.decode_clock(data)
         if not self.hygiene.ok("clock", (), t_ns=t, now_ns=self.k * self.dt_ns):
             return
         if self.lva is None:
@@ -93,10 +93,11 @@ class GuidanceNode(Node):
             if done is not None:
                 self._advance(*done)
 
-    def on_uav_pose(self, msg: PoseStamped) -> None:
-        x, y = msg.pose.position.x, msg.pose.position.y
-        t = cv.stamp_to_ns(msg.header.stamp)
-        if not self.hygiene.ok("uav pose", (x, y), msg.header.frame_id, topics.MAP_FRAME, t, self.k * self.dt_ns):
+    def on_uav_pose(self, data: bytes) -> None:
+        msg = cdr.decode_pose(data)
+        x, y = msg.v[0], msg.v[1]
+        t = msg.t_ns
+        if not self.hygiene.ok("uav pose", (x, y), msg.frame, topics.MAP_FRAME, t, self.k * self.dt_ns):
             return
         done = self.sync.put("uav_pose", t, (x, y))
         if done is not None:

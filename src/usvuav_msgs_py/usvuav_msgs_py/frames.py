@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
 
 def euler_to_quaternion(phi: float, theta: float, psi: float) -> tuple[float, float, float, float]:
     """(x, y, z, w) of R = Rz(psi) Ry(theta) Rx(phi)."""
@@ -25,15 +23,27 @@ def quaternion_to_euler(x: float, y: float, z: float, w: float) -> tuple[float, 
     return phi, theta, psi
 
 
-def rotation(phi: float, theta: float, psi: float) -> np.ndarray:
-    """R mapping body-frame vectors to the map frame."""
+def rotation(phi: float, theta: float, psi: float) -> tuple:
+    """R mapping body-frame vectors to the map frame, as three rows."""
     cf, sf = math.cos(phi), math.sin(phi)
     ct, st = math.cos(theta), math.sin(theta)
     cp, sp = math.cos(psi), math.sin(psi)
-    return np.array([
-        [cp * ct, cp * st * sf - sp * cf, cp * st * cf + sp * sf],
-        [sp * ct, sp * st * sf + cp * cf, sp * st * cf - cp * sf],
-        [-st, ct * sf, ct * cf]])
+    return ((cp * ct, cp * st * sf - sp * cf, cp * st * cf + sp * sf),
+            (sp * ct, sp * st * sf + cp * cf, sp * st * cf - cp * sf),
+            (-st, ct * sf, ct * cf))
+
+
+def body_to_map(phi: float, theta: float, psi: float, v) -> tuple[float, float, float]:
+    """R v: a body-frame vector in the map frame."""
+    a, b, c = v
+    return tuple(r0 * a + r1 * b + r2 * c for r0, r1, r2 in rotation(phi, theta, psi))
+
+
+def map_to_body(phi: float, theta: float, psi: float, v) -> tuple[float, float, float]:
+    """R^T v: a map-frame vector in the body frame."""
+    a, b, c = v
+    r = rotation(phi, theta, psi)
+    return tuple(r[0][i] * a + r[1][i] * b + r[2][i] * c for i in range(3))
 
 
 def euler_rates_to_body_rates(phi, theta, dphi, dtheta, dpsi) -> tuple[float, float, float]:

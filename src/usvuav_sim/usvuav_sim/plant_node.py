@@ -20,6 +20,7 @@ from geometry_msgs.msg import PoseStamped, TwistStamped, WrenchStamped
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
+from usvuav_msgs_py import cdr
 from usvuav_msgs_py import conversions as cv
 from usvuav_msgs_py import qos, topics
 from usvuav_msgs_py.ros_params import declare_validated
@@ -78,13 +79,13 @@ class PlantNode(Node):
         self.pub_twist = self.create_publisher(TwistStamped, topics.USV_TWIST, qos.LOOP)
         self.pub_diag = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, qos.LOOP)
         self.pub_usv_dist = self.create_publisher(WrenchStamped, topics.USV_DISTURBANCE, qos.LOOP)
-        self.create_subscription(WrenchStamped, topics.USV_CMD, self.on_cmd, qos.LOOP)
+        self.create_subscription(WrenchStamped, topics.USV_CMD, self.on_cmd, qos.LOOP, raw=True)
         if self.uav is not None:
             self.pub_uav_pose = self.create_publisher(PoseStamped, topics.UAV_POSE, qos.LOOP)
             self.pub_uav_twist = self.create_publisher(TwistStamped, topics.UAV_TWIST, qos.LOOP)
             self.pub_uav_dist = self.create_publisher(WrenchStamped, topics.UAV_DISTURBANCE, qos.LOOP)
             self.uav_k_d = np.array([self.uav.params.k_dx, self.uav.params.k_dy, self.uav.params.k_dz])
-            self.create_subscription(WrenchStamped, topics.UAV_CMD, self.on_uav_cmd, qos.LOOP)
+            self.create_subscription(WrenchStamped, topics.UAV_CMD, self.on_uav_cmd, qos.LOOP, raw=True)
         self.create_subscription(DiagnosticArray, topics.GUIDANCE_STATUS, self.on_status, qos.LOOP)
         self.recorder_ready = "recorder" not in p["wait_for_nodes"]
         self.create_subscription(DiagnosticArray, topics.RECORDER_STATUS, self.on_recorder_status, qos.LOOP)
@@ -94,23 +95,24 @@ class PlantNode(Node):
     def t_ns(self) -> int:
         return self.k * self.dt_ns
 
-    def _command_ok(self, what: str, msg: WrenchStamped, values, frame: str) -> bool:
-        t = cv.stamp_to_ns(msg.header.stamp)
+    def _command_ok(self, what: str, msg: cdr.Stamped, values, frame: str) -> bool:
         if not self.started:
             return False
-        if not self.hygiene.ok(what, values, msg.header.frame_id, frame, t, self.t_ns):
+        if not self.hygiene.ok(what, values, msg.frame, frame, msg.t_ns, self.t_ns):
             return False
-        return t == self.t_ns  # a stamp a little ahead cannot be a command of this step: wait
+        return msg.t_ns == self.t_ns  # a stamp a little ahead cannot be a command of this step: wait
 
-    def on_cmd(self, msg: WrenchStamped) -> None:
+    def on_cmd(self, data: bytes) -> None:
+        msg = cdr.decode_vector6(data)
         tau = cv.unpack_ship_wrench(msg)
         if self._command_ok("usv command", msg, tau, topics.USV_FRAME):
-            self._joined(self.sync.put("cmd", cv.stamp_to_ns(msg.header.stamp), tau))
+            self._joined(self.sync.put("cmd", msg.t_ns, tau))
 
-    def on_uav_cmd(self, msg: WrenchStamped) -> None:
+    def on_uav_cmd(self, data: bytes) -> None:
+        msg = cdr.decode_vector6(data)
         cmd = cv.unpack_uav_wrench(msg)
         if self._command_ok("uav command", msg, cmd, topics.UAV_FRAME):
-            self._joined(self.sync.put("uav_cmd", cv.stamp_to_ns(msg.header.stamp), cmd))
+            self._joined(self.sync.put("uav_cmd", msg.t_ns, cmd))
 
     def on_recorder_status(self, msg: DiagnosticArray) -> None:
         if cv.diagnostic_values(msg).get("ready") == "True":

@@ -1,0 +1,91 @@
+"""Serialized CDR of the loop's fixed-layout messages, packed and unpacked with `struct`.
+
+The loop's messages are a std_msgs/Header followed by a fixed number of float64
+(geometry_msgs PoseStamped: 7, TwistStamped and WrenchStamped: 6) or a bare
+builtin_interfaces/Time (rosgraph_msgs/Clock). rclpy builds a Python message object
+and converts it through C for every publish and every take (about 30 us per
+message here, see `scripts/bench.sh`); a publisher also accepts the serialized
+bytes (`publish_raw`) and a subscription created with ``raw=True`` hands them over
+as they are, so the nodes pack and unpack the bytes themselves (about 1 us).
+
+Layout (XCDR1 little endian, the encapsulation rmw_fastrtps writes): 4 bytes
+encapsulation ``00 01 00 00``; then, aligned relative to the byte after it:
+int32 sec, uint32 nanosec, uint32 length of frame_id including its NUL, the
+characters and the NUL, padding to 8, the float64 values. The test
+`tests/test_cdr.py` holds these bytes equal to rclpy's `serialize_message`.
+"""
+from __future__ import annotations
+
+import struct
+from typing import NamedTuple
+
+NS_PER_S = 1_000_000_000
+ENCAPSULATION = b"\x00\x01\x00\x00"  # CDR, little endian
+_HEADER = struct.Struct("<iII")  # sec, nanosec, frame_id length (at offset 4)
+_CLOCK = struct.Struct("<4siI")
+_DOUBLES = {n: struct.Struct(f"<{n}d") for n in (6, 7)}
+
+
+class Stamped(NamedTuple):
+    """A decoded stamped message: stamp (ns), header.frame_id, the float64 fields in message order."""
+
+    t_ns: int
+    frame: str
+    v: tuple
+
+
+_encoders: dict = {}
+
+
+def _encoder(frame: str, n: int) -> struct.Struct:
+    """The packer of a header with this frame_id followed by n float64 (cached per frame)."""
+    key = (frame, n)
+    enc = _encoders.get(key)
+    if enc is None:
+        name = frame.encode() + b"\x00"
+        pad = -(12 + len(name)) % 8  # the doubles align to 8 from the byte after the encapsulation
+        enc = _encoders[key] = struct.Struct(f"<4siII{len(name)}s{pad}x{n}d")
+    return enc
+
+
+_frame_bytes: dict = {}
+
+
+def encode(t_ns: int, frame: str, values) -> bytes:
+    """Serialized CDR of a header (stamp ``t_ns``, ``frame``) followed by ``values`` as float64."""
+    name = _frame_bytes.get(frame)
+    if name is None:
+        name = _frame_bytes[frame] = frame.encode() + b"\x00"
+    sec, nsec = divmod(t_ns, NS_PER_S)
+    return _encoder(frame, len(values)).pack(ENCAPSULATION, sec, nsec, len(name), name, *values)
+
+
+def decode(data: bytes, n: int) -> Stamped:
+    """The stamp, frame and ``n`` float64 of a serialized stamped message."""
+    sec, nsec, length = _HEADER.unpack_from(data, 4)
+    end = 16 + length
+    frame = data[16:end - 1].decode()
+    offset = end + (-(end - 4) % 8)
+    return Stamped(sec * NS_PER_S + nsec, frame, _DOUBLES[n].unpack_from(data, offset))
+
+
+def decode_pose(data: bytes) -> Stamped:
+    """geometry_msgs/PoseStamped: v = (px, py, pz, qx, qy, qz, qw)."""
+    return decode(data, 7)
+
+
+def decode_vector6(data: bytes) -> Stamped:
+    """TwistStamped (linear xyz, angular xyz) or WrenchStamped (force xyz, torque xyz)."""
+    return decode(data, 6)
+
+
+def encode_clock(t_ns: int) -> bytes:
+    """Serialized rosgraph_msgs/Clock."""
+    sec, nsec = divmod(t_ns, NS_PER_S)
+    return _CLOCK.pack(ENCAPSULATION, sec, nsec)
+
+
+def decode_clock(data: bytes) -> int:
+    """The time (ns) of a serialized rosgraph_msgs/Clock."""
+    _, sec, nsec = _CLOCK.unpack_from(data)
+    return sec * NS_PER_S + nsec
