@@ -25,8 +25,9 @@ processes, each with its own ``ROS_DOMAIN_ID`` (base + worker index) and
 again (resume). Outputs in ``runs/campaigns/<name>/`` (or ``--out``): one folder per run with
 its metrics.json (the campaign's scheme, seed and grid values under ``"campaign"``),
 ``results.csv`` (one row per run), ``campaign_report.md`` (mean and 95 % interval per scheme and
-grid point across seeds) and ``tradeoff.png`` (transmissions against MAE z_se and MAE psi_e,
-Pareto front marked).
+grid point across seeds; for the Table 1 schemes x seeds without a grid, e.g. table1_seeds.yaml,
+also Table 1 in the layout of the experiments report, ``report.table1_lines``) and
+``tradeoff.png`` (transmissions against MAE z_se and MAE psi_e, Pareto front marked).
 
 95 % intervals: mean +- t_{0.975, n-1} s / sqrt(n). The t quantile comes from scipy when it is
 installed; otherwise from the table ``T975`` (df 1..30, 4 decimals) and, for df > 30, the
@@ -509,9 +510,16 @@ def write_campaign_report(camp: dict, rows: list, agg: list, path: Path) -> Path
               "t_{0.975,n-1} s/sqrt(n)); path completed: fraction of the runs. Per-run values: `results.csv`.", ""]
     heads = ("mae_z_se_m", "mae_psi_e_deg", "mci_tau_u", "mci_tau_r", "mvc_tau_u", "mvc_tau_r",
              "transmissions_tau_u", "transmissions_tau_r", "path_completed")
+    from . import report as R
     from .report import KEY_LABEL
     label = {k: (f"{KEY_LABEL[k][0]} ({KEY_LABEL[k][1]})" if KEY_LABEL.get(k, ("", ""))[1] else KEY_LABEL[k][0])
              if k in KEY_LABEL else k.replace("_", " ") for k in heads}
+    if not grid_keys(camp) and set(camp["schemes"]) & set(R.SCHEMES):  # schemes x seeds: Table 1
+        ci = R.intervals_from_aggregate(agg, "results.csv", camp["name"], P.scenario_name(camp["base"]), n_ab)
+        lines += ["## Table 1: mean across seeds beside the paper's", "", ci.text(),
+                  "The paper's numbers are its Table 1 (one run of the Section 5.2 comparison). The same table "
+                  "beside a single run: `usvuav-report RUN_DIR... --campaign <this folder>`.", ""]
+        lines += R.table1_lines({}, ci) + [""]
     for scheme in camp["schemes"]:
         sw = _swept(camp, scheme)
         g = [a for a in agg if a["scheme"] == (scheme or a["scheme"])]

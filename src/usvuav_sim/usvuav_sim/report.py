@@ -10,7 +10,10 @@ when params.yaml is there) or, for a bare bag, with the eq (60) functions of
 With runs that carry a scheme (metrics.json `scheme`, else the link mode in
 params.yaml: hysteresis -> proposed, static_trigger -> [41], pass_through -> [42])
 the report holds Table 1, ours beside the paper's, and a check of each claim of
-Section 5.2 against our numbers.
+Section 5.2 against our numbers. With ``--campaign CAMPAIGN_DIR`` (a campaign of schemes x
+seeds, e.g. ``config/campaigns/table1_seeds.yaml``) Table 1 also gives, per scheme and index,
+the campaign's mean +- half-width of the 95 % t interval across its seeds (its results.csv,
+aggregated by ``campaign.aggregate``).
 """
 from __future__ import annotations
 
@@ -25,6 +28,7 @@ import numpy as np
 import yaml
 
 from . import bagio
+from . import campaign as C
 from . import metrics as M
 
 SCHEMES = ("proposed", "static_trigger", "adaptive_fuzzy")
@@ -682,22 +686,122 @@ def _tx(values: dict, s: str, ch: str) -> str:
     return f"{int(n)}" + (f" ({100 * f:.1f} %)" if f is not None else "")
 
 
-def _table1_lines(values: dict) -> list[str]:
+def _fmt_ci(st: tuple, n_all: int) -> str:
+    """A campaign cell: mean (5 significant digits) ± 95 % half-width rounded to 2 significant
+    digits (6353 -> 6400), with n when fewer runs than the scheme's have a finite value."""
+    m, hw, n = st
+    if n == 0:
+        return "n/a"
+    if math.isfinite(hw) and hw != 0:
+        hw = round(hw, 1 - math.floor(math.log10(abs(hw))))
+    s = f"{m:.5g}" + (f" ± {hw:.5g}" if math.isfinite(hw) else "")
+    return s + (f" (n = {n})" if n != n_all else "")
+
+
+def table1_lines(values: dict, intervals: CampaignIntervals | None = None) -> list[str]:
+    """Table 1 as Markdown: per scheme, our single run's value (``values``: {scheme: {key: value}},
+    e.g. table1(runs); left out when empty), the campaign's mean ± half-width (``intervals``;
+    left out when None) and the paper's value."""
     header = ["Index", "Item"]
     for s in SCHEMES:
-        header += [f"{SCHEME_TITLE[s]}: ours", f"{SCHEME_SHORT[s]}: paper"]
+        if values:
+            header.append(f"{SCHEME_TITLE[s]}: ours" + (" (run)" if intervals else ""))
+        if intervals:
+            n = intervals.n.get(s, 0)
+            header.append(f"{SCHEME_TITLE[s]}: ours, mean ± hw (95 % t, {n} seeds)")
+        header.append(f"{SCHEME_SHORT[s]}: paper")
+
+    def ci(s, key):
+        st = intervals.stats.get(s, {}).get(key)
+        return _fmt_ci(st, intervals.n[s]) if st else "-"
+
     rows = []
     for idx, item, key, _ in TABLE1_ROWS:
         row = [idx, item]
         for s in SCHEMES:
-            row += [_fmt(values[s][key]) if s in values else "-", _fmt_paper(PAPER_TABLE1[s][key])]
+            if values:
+                row.append(_fmt(values[s][key]) if s in values else "-")
+            if intervals:
+                row.append(ci(s, key))
+            row.append(_fmt_paper(PAPER_TABLE1[s][key]))
         rows.append(row)
     for ch in ("tau_u", "tau_r"):
         row = ["transmissions", ch]
         for s in SCHEMES:
-            row += [_tx(values, s, ch), "not reported"]
+            if values:
+                row.append(_tx(values, s, ch))
+            if intervals:
+                row.append(ci(s, f"transmissions_{ch}"))
+            row.append("not reported")
         rows.append(row)
     return _md_table(header, rows)
+
+
+# ----------------------------------------------------------------------------- campaign intervals
+
+@dataclass
+class CampaignIntervals:
+    """Table 1 statistics of a campaign of schemes x seeds (no grid)."""
+    source: str                  # the results.csv it came from
+    name: str = ""
+    scenario: str = ""           # the campaign's base scenario
+    seeds: list = field(default_factory=list)
+    n: dict = field(default_factory=dict)       # {scheme: runs in the statistics (aborted left out)}
+    stats: dict = field(default_factory=dict)   # {scheme: {key: (mean, half-width, n)}}
+    aborted: int = 0
+
+    def text(self) -> str:
+        """The sentence that says what the interval columns are."""
+        seeds = sorted({int(s) for s in self.seeds})
+        span = f"{seeds[0]}..{seeds[-1]}" if seeds and seeds == list(range(seeds[0], seeds[-1] + 1)) \
+            else ", ".join(map(str, seeds))
+        return (f"Mean ± hw: campaign `{self.name}` ({self.source}; base scenario `{self.scenario or 'n/a'}`, "
+                f"seeds {span}), mean across its seeds ± half-width of the 95 % interval "
+                f"t_{{0.975,n-1}} s/sqrt(n)" + (f"; {self.aborted} aborted run(s) left out" if self.aborted else "")
+                + ".")
+
+
+def intervals_from_aggregate(agg: list, source: str, name: str = "", scenario: str = "", aborted: int = 0,
+                             ) -> CampaignIntervals:
+    """CampaignIntervals from ``campaign.aggregate`` groups; ValueError unless each scheme has
+    one group (a campaign whose grid is schemes x seeds)."""
+    out = CampaignIntervals(source=source, name=name, scenario=scenario, aborted=aborted)
+    for a in agg:
+        s = a["scheme"]
+        if s in out.stats:
+            grid = {k: v for k, v in a.items() if k not in ("scheme", "n", "seeds", "stats")}
+            raise ValueError(f"{source}: scheme {s} has several grid points ({', '.join(grid) or 'grid columns'}); "
+                             "Table 1 intervals need a campaign of schemes x seeds only "
+                             "(e.g. config/campaigns/table1_seeds.yaml)")
+        out.stats[s], out.n[s] = a["stats"], a["n"]
+        out.seeds += [x for x in a["seeds"] if x not in out.seeds]
+    return out
+
+
+def load_campaign_intervals(campaign_dir, schemes=()) -> CampaignIntervals:
+    """The Table 1 intervals of a campaign folder (its results.csv; its campaign.yaml for the
+    name and base scenario). FileNotFoundError without results.csv; ValueError when a scheme of
+    ``schemes`` has no completed row or the campaign sweeps a grid."""
+    d = Path(campaign_dir)
+    csv_path = d / "results.csv"
+    if not csv_path.is_file():
+        raise FileNotFoundError(f"--campaign {d}: no results.csv there (a campaign folder, e.g. "
+                                "runs/campaigns/table1_seeds after ./scripts/campaign.sh "
+                                "config/campaigns/table1_seeds.yaml)")
+    rows = C.read_results_csv(csv_path)
+    meta = {}
+    if (d / "campaign.yaml").is_file():
+        meta = yaml.safe_load((d / "campaign.yaml").read_text()) or {}
+    aborted = sum(str(r.get("aborted")) == "True" for r in rows)
+    base = Path(str(meta["base"])).stem if meta.get("base") else ""  # as params.scenario_name
+    ci = intervals_from_aggregate(C.aggregate(rows), str(csv_path), str(meta.get("name") or d.name), base, aborted)
+    for s in schemes:
+        if s not in ci.stats:
+            have = sorted(ci.stats)
+            n_ab = sum(r.get("scheme") == s for r in rows)
+            raise ValueError(f"{csv_path}: no " + (f"completed rows ({n_ab} aborted)" if n_ab else "rows")
+                             + f" for scheme {s}; it has rows for: {', '.join(have) or 'nothing'}")
+    return ci
 
 
 USV_ROWS = (("mae_z_se_m", "MAE z_se", "m"), ("mae_psi_e_deg", "MAE psi_e", "deg"),
@@ -751,7 +855,7 @@ def _label_runs(runs: list[Run]) -> None:
         r.label = r.scheme if len(runs) > 1 and r.scheme and schemes.count(r.scheme) == 1 else base
 
 
-def write_report(run_dirs, out_dir=None, per_run_figures: bool = True) -> Path:
+def write_report(run_dirs, out_dir=None, per_run_figures: bool = True, campaign=None) -> Path:
     """Write ``out_dir``/report.md and its PNG figures for the runs; returns the report's path.
 
     Parameters
@@ -762,6 +866,10 @@ def write_report(run_dirs, out_dir=None, per_run_figures: bool = True) -> Path:
         Default: RUN_DIR/report for one run, <parent of the first>/comparison_report for several.
     per_run_figures : bool
         Figures 5-8 for every run (for a comparison set, False skips them: Figures 9-12 only).
+    campaign : path-like, optional
+        A campaign folder of schemes x seeds (results.csv): Table 1 gains its mean ± 95 % t
+        half-width per scheme and index. FileNotFoundError without results.csv, ValueError when
+        it has no completed row for a scheme of the runs (or the runs carry no scheme).
     """
     run_dirs = [Path(p) for p in run_dirs]
     if not run_dirs:
@@ -773,6 +881,11 @@ def write_report(run_dirs, out_dir=None, per_run_figures: bool = True) -> Path:
     runs = [load_run(p) for p in run_dirs]
     _label_runs(runs)
     sel, sel_notes = by_scheme(runs)
+    intervals = None
+    if campaign is not None:
+        if not sel:
+            raise ValueError(f"--campaign {campaign}: the runs carry no scheme, so the report has no Table 1")
+        intervals = load_campaign_intervals(campaign, [s for s in SCHEMES if s in sel])
 
     lines = ["# usvuav report", ""]
     if len(runs) == 1:
@@ -795,7 +908,19 @@ def write_report(run_dirs, out_dir=None, per_run_figures: bool = True) -> Path:
         if modes != {"yaw_rate_profile"}:
             lines += [f"Note: guidance mode of these runs: {', '.join(sorted(map(str, modes)))}, "
                       "not the Section 5.2 yaw-rate profile.", ""]
-        lines += _table1_lines(values) + [""]
+        if intervals is not None:
+            lines += [intervals.text()]
+            seeds = {r.metrics.get("seed") for r in sel.values()}
+            if len(seeds) == 1 and next(iter(seeds)) is not None:
+                seed = next(iter(seeds))
+                lines[-1] += (f" Our runs (seed {seed}) " + ("repeat one of these seeds." if str(seed) in
+                              map(str, intervals.seeds) else "are not one of these seeds."))
+            scen = {r.metrics.get("scenario") for r in sel.values()}
+            if intervals.scenario and scen != {intervals.scenario}:
+                lines[-1] += (f" Note: the campaign's base scenario is `{intervals.scenario}`, the runs' "
+                              f"{', '.join(f'`{x}`' for x in sorted(map(str, scen)))}.")
+            lines += [""]
+        lines += table1_lines(values, intervals) + [""]
         lines += [f"- {n}" for n in sel_notes] + ([""] if sel_notes else [])
         lines += ["## Claims of Section 5.2, checked on our runs", ""]
         if len(values) < 2 or "proposed" not in values:
@@ -848,13 +973,16 @@ def parse_args(argv=None):
     ap.add_argument("--out", type=Path, help="output folder (default RUN_DIR/report, or "
                                              "<parent>/comparison_report for several runs)")
     ap.add_argument("--no-run-figures", action="store_true", help="with several runs: Figures 9-12 only")
+    ap.add_argument("--campaign", type=Path, metavar="CAMPAIGN_DIR",
+                    help="a campaign folder of schemes x seeds (its results.csv, e.g. runs/campaigns/table1_seeds): "
+                         "Table 1 gains its mean ± 95 %% t half-width per scheme and index")
     return ap.parse_args(argv)
 
 
 def main(argv=None) -> None:
     args = parse_args(argv)
     try:
-        path = write_report(args.runs, args.out, per_run_figures=not args.no_run_figures)
+        path = write_report(args.runs, args.out, per_run_figures=not args.no_run_figures, campaign=args.campaign)
     except (FileNotFoundError, ValueError) as e:
         print(f"usvuav-report: {e}", file=sys.stderr)
         sys.exit(2)
