@@ -1,11 +1,25 @@
-"""Fixed-step integrators shared by the plant models (pure numpy, no ROS)."""
+"""Fixed-step integrators shared by the plant models (pure numpy, no ROS).
+
+:func:`rk4_step` and :func:`integrate_zoh` work on any array derivative. The plant
+models (``Ship.step``, ``Quadrotor.step``) run the same classical RK4 written out on
+floats (numpy's per-call overhead dominates on 6 and 12 elements), with the period
+split by :func:`zoh_substeps`, so both paths take the same steps.
+"""
 from __future__ import annotations
 
+import math
 from typing import Callable
 
 import numpy as np
 
 Derivative = Callable[[np.ndarray], np.ndarray]
+
+
+def zoh_substeps(period: float, h_max: float) -> tuple[int, float]:
+    """``(n, h)``: the ``ceil(period / h_max)`` equal steps of length ``h = period / n`` that
+    split one control period, so the internal step never exceeds ``h_max`` and always divides it."""
+    n = max(1, int(math.ceil(period / h_max - 1e-9)))
+    return n, period / n
 
 
 def rk4_step(f: Derivative, x: np.ndarray, h: float) -> np.ndarray:
@@ -23,8 +37,7 @@ def integrate_zoh(f: Derivative, x: np.ndarray, period: float, h_max: float) -> 
     The period is split into ``ceil(period / h_max)`` equal RK4 steps so the
     internal step never exceeds ``h_max`` and always divides the period.
     """
-    n = max(1, int(np.ceil(period / h_max - 1e-9)))
-    h = period / n
+    n, h = zoh_substeps(period, h_max)
     for _ in range(n):
         x = rk4_step(f, x, h)
     return x
