@@ -41,17 +41,19 @@ class Environment:
 
     def usv(self, t: float, x: np.ndarray) -> np.ndarray:
         """[d_wu, d_wv, d_wr] on the ship (N, N, N m, body frame) for state [x, y, psi, u, v, r]."""
-        d = np.zeros(3)
+        d = (0.0, 0.0, 0.0)
         if self.waves is not None:
-            d += self.waves.ship_loads(t, x[0], x[1], x[2], x[3])
+            d = self.waves._ship_loads(t, float(x[0]), float(x[1]), float(x[2]))
         if self.wind is not None:
-            d += self.wind.ship_loads(t, x[2], x[3], x[4], self.wind_loads)
-        return d
+            w = self.wind._ship_loads(t, float(x[2]), float(x[3]), float(x[4]), self.wind_loads)
+            d = (d[0] + w[0], d[1] + w[1], d[2] + w[2])
+        return np.array(d)
 
     def uav(self, t: float, q: np.ndarray, k_d) -> np.ndarray:
         """6-vector d_w on the quadrotor: wind force on the air velocity at its altitude (N, map
         frame; the model already applies -k_d v, so this is k_d v_air), no torques."""
-        d = np.zeros(6)
-        if self.wind is not None:
-            d[:3] = self.wind.uav_force(t, q[2], np.zeros(3), k_d)
-        return d
+        if self.wind is None:
+            return np.zeros(6)
+        kd = (float(k_d),) * 3 if np.ndim(k_d) == 0 else (float(k_d[0]), float(k_d[1]), float(k_d[2]))
+        f = self.wind._uav_wind_force(t, float(q[2]), kd)
+        return np.array((*f, 0.0, 0.0, 0.0))

@@ -6,6 +6,12 @@ sheet section 4): the same seed gives the same series, and nothing here touches
 numpy's global random state. After construction a field is a deterministic
 function of time (and position / height), so it can be sampled at any rate.
 
+Speed: the sums over the spectral components (200 of them) stay vectorised; the
+scalar part of each sample (angles, the load formulas) is float math (numpy's
+per-call overhead dominates on scalars), and the samplers of every control step
+(:meth:`WaveField.ship_loads`, :meth:`WindField.ship_loads`, :meth:`WindField.uav_force`)
+work in buffers allocated once.
+
 Frames and angles (the same as ``ship_model``): earth frame ``map`` with x east,
 y north, z up; angles in radians from the x axis, counter-clockwise, like the
 ship heading ``psi``. Body frame of the ship: x forward, y to port.
@@ -20,6 +26,7 @@ ship heading ``psi``. Body frame of the ship: x forward, y to port.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, fields
 
 import numpy as np
@@ -131,8 +138,8 @@ def norsok_mean_profile(u10: float, z: float) -> float:
     is not meant for the wave zone).
     """
     z = max(float(z), 0.5)
-    c = 5.73e-2 * np.sqrt(1.0 + 0.148 * u10)
-    return float(u10 * (1.0 + c * np.log(z / 10.0)))
+    c = 5.73e-2 * math.sqrt(1.0 + 0.148 * u10)
+    return float(u10 * (1.0 + c * math.log(z / 10.0)))
 
 
 # ---------------------------------------------------------------------------
@@ -247,6 +254,9 @@ class WaveField:
         self._kx = self.k * np.cos(self.heading_rad)
         self._ky = self.k * np.sin(self.heading_rad)
         self.sum_a2 = float(np.sum(self.a ** 2))  # = 2 m0 of the discretised sea [m^2]
+        # work buffers of ship_loads (one control step at a time)
+        self._th = np.empty(self.w.size)
+        self._tmp = np.empty((2, self.w.size))
 
     def spectrum(self, w) -> np.ndarray:
         """The spectrum this field samples (MSS JONSWAP times ``scale``) [m^2 s]."""
@@ -299,18 +309,29 @@ class WaveField:
         -------
         ndarray, shape (3,)
         """
+        return np.array(self._ship_loads(t, x, y, psi))
+
+    def _ship_loads(self, t: float, x: float, y: float, psi: float) -> tuple[float, float, float]:
+        """:meth:`ship_loads` as a tuple of floats, through the buffers of this field."""
         p = self.params
-        th = self._theta(float(t), x, y)
-        s = float(self.a @ np.sin(th))
-        c = float(self.a @ np.cos(th))
+        th, tmp = self._th, self._tmp
+        # th = w t - (k_x x + k_y y) + phi, as _theta, in place
+        np.multiply(self.w, float(t), out=th)
+        np.multiply(self._kx, x, out=tmp[0])
+        np.multiply(self._ky, y, out=tmp[1])
+        np.add(tmp[0], tmp[1], out=tmp[0])
+        np.subtract(th, tmp[0], out=th)
+        np.add(th, self.phase, out=th)
+        np.sin(th, out=tmp[0])
+        np.cos(th, out=tmp[1])
+        s = float(self.a @ tmp[0])  # sum a_i sin(theta_i)
+        c = float(self.a @ tmp[1])  # sum a_i cos(theta_i)
         beta = self.heading_rad - psi
-        cb, sb, s2b = np.cos(beta), np.sin(beta), np.sin(2.0 * beta)
+        cb, sb, s2b = math.cos(beta), math.sin(beta), math.sin(2.0 * beta)
         q = 0.5 * p.rho_w * self.g * p.L * self.sum_a2  # drift scale [N]
-        return np.array([
-            p.K_X * cb * s + p.C_X * q * cb,
-            p.K_Y * sb * s + p.C_Y * q * sb,
-            p.K_N * s2b * c + p.C_N * q * p.L * s2b,
-        ])
+        return (p.K_X * cb * s + p.C_X * q * cb,
+                p.K_Y * sb * s + p.C_Y * q * sb,
+                p.K_N * s2b * c + p.C_N * q * p.L * s2b)
 
 
 # ---------------------------------------------------------------------------
@@ -355,14 +376,16 @@ def ship_wind_loads(u_rw: float, v_rw: float, params: WindLoadParams = WindLoadP
     (The formula keeps its signs under y -> -y, so it holds in this z-up
     body frame as in Fossen's NED one.)
     """
-    p = params
-    gam = -np.arctan2(v_rw, u_rw)
+    return np.array(_ship_wind_loads(float(u_rw), float(v_rw), params))
+
+
+def _ship_wind_loads(u_rw: float, v_rw: float, p: WindLoadParams) -> tuple[float, float, float]:
+    """:func:`ship_wind_loads` on floats, as a tuple."""
+    gam = -math.atan2(v_rw, u_rw)
     qa = 0.5 * p.rho_a * (u_rw * u_rw + v_rw * v_rw)  # dynamic pressure [Pa]
-    return np.array([
-        -p.c_x * np.cos(gam) * qa * p.A_F,
-        p.c_y * np.sin(gam) * qa * p.A_L,
-        p.c_n * np.sin(2.0 * gam) * qa * p.A_L * p.L,
-    ])
+    return (-p.c_x * math.cos(gam) * qa * p.A_F,
+            p.c_y * math.sin(gam) * qa * p.A_L,
+            p.c_n * math.sin(2.0 * gam) * qa * p.A_L * p.L)
 
 
 class WindField:
@@ -415,14 +438,33 @@ class WindField:
         self._two_pi_f = 2.0 * np.pi * self.f
         # unit vector the air moves along (toward direction + pi)
         self.blow = -np.array([np.cos(self.direction_rad), np.sin(self.direction_rad)])
+        self._blow = (float(self.blow[0]), float(self.blow[1]))
         self._amp_cache: dict[float, np.ndarray] = {}
+        # the height-free factors of norsok_wind_spectrum, for amplitudes (every f_i > f_min > 0)
+        self._x_f = 172.0 * np.maximum(self.f, 0.0)
+        self._x_u = (self.u10 / 10.0) ** -0.75
+        self._s_u = 320.0 * (self.u10 / 10.0) ** 2
+        self._mean_cache: dict[float, float] = {}
+        # cos(2 pi f_i t + phi_i) of the last scalar t: the ship and the UAV ask at the same t
+        self._cos_t = None
+        self._cos_ph = np.empty(self.f.size)
 
     def amplitudes(self, z: float) -> np.ndarray:
         """Gust amplitudes ``sqrt(2 S(f_i; U10, z) df_i)`` at height ``z`` [m/s]."""
         z = max(float(z), 0.5)  # same floor as the mean profile
         a = self._amp_cache.get(z)
         if a is None:
-            a = np.sqrt(2.0 * norsok_wind_spectrum(self.f, self.u10, z) * self.df)
+            # norsok_wind_spectrum(self.f, self.u10, z): the same operations in the same order
+            n = NORSOK_N
+            x = self._x_f * (z / 10.0) ** (2.0 / 3.0)
+            x *= self._x_u
+            np.power(x, n, out=x)
+            x += 1.0
+            np.power(x, 5.0 / (3.0 * n), out=x)
+            spec = np.divide(self._s_u * (z / 10.0) ** 0.45, x, out=x)
+            spec *= 2.0
+            spec *= self.df
+            a = np.sqrt(spec, out=spec)
             if len(self._amp_cache) >= self._CACHE_SIZE:
                 self._amp_cache.pop(next(iter(self._amp_cache)))  # drop the oldest
             self._amp_cache[z] = a
@@ -432,6 +474,31 @@ class WindField:
         """Gust ``U_g(t, z)`` [m/s]; ``t`` [s] scalar or 1-D array."""
         ph = np.multiply.outer(np.asarray(t, dtype=float), self._two_pi_f) + self.phase
         return np.cos(ph) @ self.amplitudes(z)
+
+    def _gust_at(self, t: float, z: float) -> float:
+        """:meth:`gust` at one time ``t`` [s], the cosines shared by calls at the same t."""
+        if t != self._cos_t:
+            c = self._cos_ph
+            np.multiply(self._two_pi_f, t, out=c)
+            np.add(c, self.phase, out=c)
+            np.cos(c, out=c)
+            self._cos_t = t
+        return float(self._cos_ph @ self.amplitudes(z))
+
+    def _mean_at(self, z: float) -> float:
+        """:func:`norsok_mean_profile` of this field, cached per height."""
+        u = self._mean_cache.get(z)
+        if u is None:
+            u = norsok_mean_profile(self.u10, z)
+            if len(self._mean_cache) >= self._CACHE_SIZE:
+                self._mean_cache.pop(next(iter(self._mean_cache)))
+            self._mean_cache[z] = u
+        return u
+
+    def _velocity_at(self, t: float, z: float) -> tuple[float, float]:
+        """:meth:`velocity` at one time ``t`` [s], as two floats."""
+        sp = self._mean_at(z) + self._gust_at(t, z)
+        return sp * self._blow[0], sp * self._blow[1]
 
     def speed(self, t, z: float):
         """Wind speed ``U_mean(z) + U_g(t, z)`` [m/s] at time ``t`` [s] and height ``z`` [m]."""
@@ -449,11 +516,16 @@ class WindField:
         a ship at heading ``psi`` [rad] with body velocity (u, v) [m/s]; see
         :func:`ship_wind_loads`.
         """
-        vx, vy = self.velocity(float(t), params.z_ref)
-        c, s = np.cos(psi), np.sin(psi)
+        return np.array(self._ship_loads(t, psi, u, v, params))
+
+    def _ship_loads(self, t: float, psi: float, u: float, v: float,
+                    params: WindLoadParams) -> tuple[float, float, float]:
+        """:meth:`ship_loads` as a tuple of floats."""
+        vx, vy = self._velocity_at(float(t), params.z_ref)
+        c, s = math.cos(psi), math.sin(psi)
         u_w = c * vx + s * vy  # air velocity, body frame
         v_w = -s * vx + c * vy
-        return ship_wind_loads(u - u_w, v - v_w, params)
+        return _ship_wind_loads(u - u_w, v - v_w, params)
 
     def uav_force(self, t: float, z: float, vel_world_xyz, k_d) -> np.ndarray:
         """Linear drag on the quadrotor ``k_d (v_air - v_uav)`` [N], earth frame, shape (3,).
@@ -476,6 +548,12 @@ class WindField:
         applies ``-k_d v`` should add only the wind part, ``k_d v_air``
         (call with ``vel_world_xyz = 0``).
         """
-        vx, vy = self.velocity(float(t), z)
+        vx, vy = self._velocity_at(float(t), z)
         v_air = np.array([vx, vy, 0.0])
         return np.asarray(k_d, dtype=float) * (v_air - np.asarray(vel_world_xyz, dtype=float))
+
+    def _uav_wind_force(self, t: float, z: float, k_d) -> tuple[float, float, float]:
+        """:meth:`uav_force` with the UAV velocity 0 (the wind part ``k_d v_air``), as floats;
+        ``k_d`` three floats."""
+        vx, vy = self._velocity_at(float(t), z)
+        return k_d[0] * vx, k_d[1] * vy, 0.0
