@@ -14,6 +14,7 @@ plant:
   ros__parameters:
     internal_step_s: 0.02      # RK4 step inside a control period
     command_timeout_s: 5.0     # wall time before a step's command counts as lost
+    diagnostics_period_s: 1.0  # sim time between the plant's /diagnostics (step, losses, path progress)
     startup_timeout_s: 60.0
     startup_settle_s: 0.5
     wait_for_nodes: [guidance, usv_controller, quantizer_channel, recorder]

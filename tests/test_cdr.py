@@ -74,3 +74,33 @@ def test_clock_bytes_equal_rclpy(t_ns):
     ref = serialize_message(m)
     assert cdr.encode_clock(t_ns) == ref
     assert cdr.decode_clock(ref) == t_ns
+
+
+@pytest.mark.parametrize("values", [{}, {"finished": "False"}, {"progress": "0.123456", "finished": "True",
+                                                                "lvs_distance_m": "12.5", "phase": "survey"},
+                                    {"a" * k: "b" * (7 - k) for k in range(8)}])
+@pytest.mark.parametrize("name", ["", "guidance", "quantizer_channel"])
+def test_diagnostics_equal_rclpy(values, name):
+    from diagnostic_msgs.msg import DiagnosticArray
+
+    from usvuav_msgs_py import conversions as cv
+
+    t_ns = 816_800_000_001
+    msg = cv.diagnostic_msg(t_ns, name, values)
+    assert cv.diagnostic_array(t_ns, name, values) == ours_bytes(t_ns, name, values)
+    ours = cdr.encode_diagnostics(t_ns, name, values)
+    assert deserialize_message(ours, DiagnosticArray) == msg
+    assert len(ours) == len(serialize_message(msg))
+    assert cdr.decode_diagnostics(serialize_message(msg)) == (t_ns, name, values)
+
+
+def ours_bytes(t_ns, name, values):
+    return cdr.encode_diagnostics(t_ns, name, values)
+
+
+def test_diagnostics_without_status():
+    from diagnostic_msgs.msg import DiagnosticArray
+
+    m = DiagnosticArray()
+    m.header.stamp.sec = 3
+    assert cdr.decode_diagnostics(serialize_message(m)) == (3 * cdr.NS_PER_S, "", {})

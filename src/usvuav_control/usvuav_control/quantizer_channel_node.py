@@ -61,11 +61,12 @@ class QuantizerChannelNode(Node):
             self.create_subscription(WrenchStamped, topics.UAV_CMD_RAW, self.on_uav_cmd_raw, qos.LOOP, raw=True)
         self.last_t = 0
         self.finish_t = None  # stamp of the last step (the guidance says when the path is finished)
-        self.create_subscription(DiagnosticArray, topics.GUIDANCE_STATUS, self.on_status, qos.LOOP)
+        self.create_subscription(DiagnosticArray, topics.GUIDANCE_STATUS, self.on_status, qos.LOOP, raw=True)
 
-    def on_status(self, msg: DiagnosticArray) -> None:
-        if self.finish_t is None and cv.diagnostic_values(msg).get("finished") == "True":
-            self.finish_t = cv.stamp_to_ns(msg.header.stamp)
+    def on_status(self, data: bytes) -> None:
+        t, _, values = cdr.decode_diagnostics(data)
+        if self.finish_t is None and values.get("finished") == "True":
+            self.finish_t = t
             if self.last_t >= self.finish_t:
                 # the status came after the last step's command (two writers, no order
                 # between them): the final counts are complete now

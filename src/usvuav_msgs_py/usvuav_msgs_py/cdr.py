@@ -89,3 +89,69 @@ def decode_clock(data: bytes) -> int:
     """The time (ns) of a serialized rosgraph_msgs/Clock."""
     _, sec, nsec = _CLOCK.unpack_from(data)
     return sec * NS_PER_S + nsec
+
+
+# ---------------------------------------------------------------- diagnostic_msgs/DiagnosticArray
+# header; uint32 count of DiagnosticStatus; each: octet level, string name, string message,
+# string hardware_id, uint32 count of KeyValue, each: string key, string value. Strings and
+# counts align to 4 (from the byte after the encapsulation); the level is a single byte.
+_U32 = struct.Struct("<I")
+
+
+def _put_string(out: bytearray, text: str) -> None:
+    out += bytes(-(len(out) - 4) % 4)
+    raw = text.encode()
+    out += _U32.pack(len(raw) + 1)
+    out += raw
+    out += b"\x00"
+
+
+def encode_diagnostics(t_ns: int, name: str, values: dict, level: int = 0, message: str = "",
+                       hardware_id: str = "usvuav", frame: str = "") -> bytes:
+    """Serialized DiagnosticArray with one DiagnosticStatus whose key-values are ``values``
+    (already strings)."""
+    sec, nsec = divmod(t_ns, NS_PER_S)
+    out = bytearray(ENCAPSULATION)
+    out += _HEADER.pack(sec, nsec, 0)[:8]
+    _put_string(out, frame)
+    out += bytes(-(len(out) - 4) % 4)
+    out += _U32.pack(1)
+    out.append(level)
+    _put_string(out, name)
+    _put_string(out, message)
+    _put_string(out, hardware_id)
+    out += bytes(-(len(out) - 4) % 4)
+    out += _U32.pack(len(values))
+    for k, v in values.items():
+        _put_string(out, k)
+        _put_string(out, v)
+    return bytes(out)
+
+
+def _get_string(data: bytes, pos: int) -> tuple[str, int]:
+    pos += -(pos - 4) % 4
+    (n,) = _U32.unpack_from(data, pos)
+    return data[pos + 4:pos + 3 + n].decode(), pos + 4 + n
+
+
+def decode_diagnostics(data: bytes) -> tuple[int, str, dict]:
+    """(stamp ns, name, key-values) of the first DiagnosticStatus of a serialized
+    DiagnosticArray (name "" and no values when it has none)."""
+    sec, nsec = _HEADER.unpack_from(data, 4)[:2]
+    _, pos = _get_string(data, 12)
+    pos += -(pos - 4) % 4
+    (count,) = _U32.unpack_from(data, pos)
+    if count == 0:
+        return sec * NS_PER_S + nsec, "", {}
+    pos += 5  # the count and the level byte
+    name, pos = _get_string(data, pos)
+    _, pos = _get_string(data, pos)  # message
+    _, pos = _get_string(data, pos)  # hardware_id
+    pos += -(pos - 4) % 4
+    (n,) = _U32.unpack_from(data, pos)
+    pos += 4
+    values = {}
+    for _ in range(n):
+        k, pos = _get_string(data, pos)
+        values[k], pos = _get_string(data, pos)
+    return sec * NS_PER_S + nsec, name, values

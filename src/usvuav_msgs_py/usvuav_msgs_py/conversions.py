@@ -82,12 +82,21 @@ def is_finite_msg(*values: float) -> bool:
     return all(math.isfinite(v) for v in values)
 
 
-def diagnostic_array(t_ns: int, name: str, values: dict, level: int = 0, message: str = "") -> DiagnosticArray:
-    """One DiagnosticStatus with key-value pairs (values formatted with repr for floats)."""
+def _diag_text(v) -> str:
+    return repr(v) if isinstance(v, float) else str(v)
+
+
+def diagnostic_array(t_ns: int, name: str, values: dict, level: int = 0, message: str = "") -> bytes:
+    """DiagnosticArray with one DiagnosticStatus of key-value pairs (floats formatted with repr), serialized."""
+    return cdr.encode_diagnostics(t_ns, name, {str(k): _diag_text(v) for k, v in values.items()}, level, message)
+
+
+def diagnostic_msg(t_ns: int, name: str, values: dict, level: int = 0, message: str = "") -> DiagnosticArray:
+    """The same as a message object."""
     arr = DiagnosticArray()
     arr.header.stamp = stamp_from_ns(t_ns)
     st = DiagnosticStatus(level=bytes([level]), name=name, message=message, hardware_id="usvuav")
-    st.values = [KeyValue(key=str(k), value=(repr(v) if isinstance(v, float) else str(v))) for k, v in values.items()]
+    st.values = [KeyValue(key=str(k), value=_diag_text(v)) for k, v in values.items()]
     arr.status = [st]
     return arr
 

@@ -103,6 +103,8 @@ SCHEMA = {
         **SHARED,
         "internal_step_s": POS("RK4 internal integration step [s]"),
         "command_timeout_s": POS("wall time to wait for a step's command before it counts as lost [s]"),
+        "diagnostics_period_s": POS("sim-time period of the plant's step, losses and path progress on "
+                                    "/diagnostics (the run's progress line follows them) [s]"),
         "startup_timeout_s": POS("wall time to wait for the other nodes before giving up [s]"),
         "startup_settle_s": NONNEG("wall time to let discovery settle once every node is seen [s]"),
         "wait_for_nodes": Spec("str_array", "node names the plant waits for before step 0"),

@@ -888,6 +888,7 @@ def main(argv=None) -> None:
         results["bench_wall_s"] = round(time.monotonic() - t_bench, 1)
         if tmp is not None:
             tmp.cleanup()
+    args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(results, indent=2, default=str) + "\n")
     print()
     print_table(results)

@@ -70,7 +70,8 @@ def ros_env() -> dict:
 
 
 class Progress:
-    """Follows /guidance/status from its own ROS node (off the loop's critical path)."""
+    """Follows the plant's periodic /diagnostics (step, path progress) from its own ROS
+    node: off the loop's critical path, one message per plant diagnostics period."""
 
     def __init__(self, env_domain: int, namespace: str = ""):
         import rclpy
@@ -84,15 +85,17 @@ class Progress:
         self.node = rclpy.create_node("run_progress", context=self.ctx, namespace=namespace or None)
         self.t = 0.0
         self.progress = 0.0
-        self.node.create_subscription(DiagnosticArray, topics.GUIDANCE_STATUS, self._cb, qos.VIEWER)
+        self.node.create_subscription(DiagnosticArray, topics.DIAGNOSTICS, self._cb, qos.VIEWER, raw=True)
         self.executor = make_executor(self.ctx)
         self.executor.add_node(self.node)
 
-    def _cb(self, msg) -> None:
-        self.t = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
-        for kv in msg.status[0].values if msg.status else []:
-            if kv.key == "progress":
-                self.progress = float(kv.value)
+    def _cb(self, data: bytes) -> None:
+        from usvuav_msgs_py import cdr
+
+        t_ns, name, values = cdr.decode_diagnostics(data)
+        if name == "plant" and "progress" in values:
+            self.t = t_ns / cdr.NS_PER_S
+            self.progress = float(values["progress"])
 
     def spin(self, timeout: float) -> None:
         self.executor.spin_once(timeout_sec=timeout)

@@ -61,6 +61,8 @@ class PlantNode(Node):
         self.cmd_uav = (0.0, 0.0, 0.0, 0.0)
         self.sync = StampSync(("cmd", "status") + (("uav_cmd",) if self.uav else ()))
         self.lost_commands = 0
+        self.progress = 0.0  # the path fraction of the last guidance status
+        self.diag_every = max(1, int(round(p["diagnostics_period_s"] / self.dt)))
         self.hygiene = Hygiene(self.get_logger(), self._publish_diagnostics)
         self.finished = False
         self.done = False
@@ -86,7 +88,7 @@ class PlantNode(Node):
             self.pub_uav_dist = self.create_publisher(WrenchStamped, topics.UAV_DISTURBANCE, qos.LOOP)
             self.uav_k_d = np.array([self.uav.params.k_dx, self.uav.params.k_dy, self.uav.params.k_dz])
             self.create_subscription(WrenchStamped, topics.UAV_CMD, self.on_uav_cmd, qos.LOOP, raw=True)
-        self.create_subscription(DiagnosticArray, topics.GUIDANCE_STATUS, self.on_status, qos.LOOP)
+        self.create_subscription(DiagnosticArray, topics.GUIDANCE_STATUS, self.on_status, qos.LOOP, raw=True)
         self.recorder_ready = "recorder" not in p["wait_for_nodes"]
         self.create_subscription(DiagnosticArray, topics.RECORDER_STATUS, self.on_recorder_status, qos.LOOP)
 
@@ -118,12 +120,14 @@ class PlantNode(Node):
         if cv.diagnostic_values(msg).get("ready") == "True":
             self.recorder_ready = True
 
-    def on_status(self, msg: DiagnosticArray) -> None:
-        self._joined(self.sync.put("status", cv.stamp_to_ns(msg.header.stamp), cv.diagnostic_values(msg)))
+    def on_status(self, data: bytes) -> None:
+        t, _, values = cdr.decode_diagnostics(data)
+        self._joined(self.sync.put("status", t, values))
 
     def _joined(self, done) -> None:
         if done is None or done[0] != self.t_ns:
             return
+        self.progress = done[1]["status"].get("progress", self.progress)
         self.cmd_usv = done[1]["cmd"]
         if self.uav is not None:
             self.cmd_uav = done[1]["uav_cmd"]
@@ -167,7 +171,7 @@ class PlantNode(Node):
             self.done = True
             return
         self.k += 1
-        if self.k % max(1, int(round(10.0 / self.dt))) == 0:
+        if self.k % self.diag_every == 0:
             self._publish_diagnostics()
         if self.realtime_rate > 0:
             self._t_due = self._t_start + self.k * self.dt / self.realtime_rate  # published by tick()
@@ -176,7 +180,7 @@ class PlantNode(Node):
 
     def _publish_diagnostics(self) -> None:
         self.pub_diag.publish(cv.diagnostic_array(self.t_ns, "plant", {
-            "step": self.k, "lost_commands": self.lost_commands,
+            "step": self.k, "progress": self.progress, "lost_commands": self.lost_commands,
             **self.hygiene.values(), "finished": self.finished}))
 
     # ------------------------------------------------------------ wall-clock duties

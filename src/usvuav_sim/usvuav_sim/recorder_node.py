@@ -78,8 +78,15 @@ class BagWriter:
 
 
 class RecorderNode(Node):
-    def __init__(self, topic_types: dict | None = None, **kwargs):
+    """Records the run's topics to an MCAP bag, through raw subscriptions; or, with
+    ``tap=True`` (the single-process mode, where every publisher lives in this process),
+    through :meth:`record`, called by the tapped publishers themselves (see
+    `single_process.tap_publishers`): the same bytes, without a second DDS delivery
+    of every message inside the process."""
+
+    def __init__(self, topic_types: dict | None = None, tap: bool = False, **kwargs):
         super().__init__("recorder", **kwargs)
+        self.tap = tap
         p = self.cfg = declare_validated(self, "recorder")
         ns = self.get_namespace()
         self.topic_types = topic_types or topics.recorded_topics("" if ns == "/" else ns, uav=p["uav_enabled"])
@@ -92,9 +99,11 @@ class RecorderNode(Node):
         self.clock_topic = topics.resolve(topics.CLOCK, "" if ns == "/" else ns)
         self.last_message_wall = time.monotonic()
         self.subscriptions_by_topic = {}
+        self.record_by_topic = {topic: self._make_cb(topic) for topic in self.topic_types}
         for topic, type_name in self.topic_types.items():
-            self.subscriptions_by_topic[topic] = self.create_subscription(
-                msg_class(type_name), topic, self._make_cb(topic), qos.RECORDER, raw=True)
+            if not tap:
+                self.subscriptions_by_topic[topic] = self.create_subscription(
+                    msg_class(type_name), topic, self.record_by_topic[topic], qos.RECORDER, raw=True)
         self.expected_publishers = {t: topics.publisher_count(_relative(t, ns), p["uav_enabled"])
                                     for t in self.topic_types}
         self.pub_status = self.create_publisher(DiagnosticArray, topics.RECORDER_STATUS, qos.LOOP)
@@ -112,6 +121,10 @@ class RecorderNode(Node):
             self.ready = True
             self.pub_status.publish(cv.diagnostic_array(0, "recorder", {"ready": True}))
             self.get_logger().info("every recorded topic is matched: ready")
+
+    def record(self, topic: str, data: bytes) -> None:
+        """Record one serialized message of a recorded (resolved) topic."""
+        self.record_by_topic[topic](data)
 
     def _make_cb(self, topic: str):
         def cb(data: bytes) -> None:

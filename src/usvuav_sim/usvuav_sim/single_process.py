@@ -5,7 +5,10 @@ given its validated parameters as ``parameter_overrides``; they talk through the
 same DDS topics and QoS, so the lock-step protocol, the bag and therefore the
 metrics are the same as the multi-process run's for the same configuration and
 seed (the steps are matched by stamps, not by timing). What changes is speed: no
-process switches and no inter-process transport on the loop's critical path.
+process switches and no inter-process transport on the loop's critical path, and
+the recorder is fed by the publishers themselves (`tapped`: the bytes each
+publisher sends, also written to the bag) instead of a second delivery of every
+message through DDS; the topics are still on the ROS graph for any other subscriber.
 
 Library entry point: :func:`run_single_process` (the ``--single-process`` mode of
 run.sh). ``python -m usvuav_sim.single_process --scenario NAME --out DIR`` runs it
@@ -44,6 +47,30 @@ NODE_CLASSES = {
 
 DRAIN_S = 1.0  # after the plant is done: at most this long to let the recorder take what is queued
 PROGRESS_PERIOD_S = 0.5
+
+
+def _tap(pub, recorder) -> None:
+    """After each publish, hand the serialized message to ``recorder.record`` as well."""
+    from rclpy.serialization import serialize_message
+
+    publish, topic, record = pub.publish, pub.topic_name, recorder.record
+
+    def publish_and_record(msg):
+        publish(msg)
+        record(topic, msg if isinstance(msg, bytes) else serialize_message(msg))
+    pub.publish = publish_and_record
+
+
+def tapped(cls, recorder):
+    """``cls`` whose publishers on the topics ``recorder`` records feed it directly (from
+    the constructor on: the guidance publishes its first reference there)."""
+    def create_publisher(self, msg_type, topic, *args, **kwargs):
+        pub = super(sub, self).create_publisher(msg_type, topic, *args, **kwargs)
+        if pub.topic_name in recorder.topic_types:
+            _tap(pub, recorder)
+        return pub
+    sub = type(cls.__name__, (cls,), {"create_publisher": create_publisher, "__module__": cls.__module__})
+    return sub
 
 
 def _overrides(params: dict) -> list:
@@ -155,7 +182,12 @@ def run_single_process(cfg: dict, run_dir: Path, quiet: bool = False, progress_c
                 rclpy.logging.get_logger(".".join([*namespace.strip("/").split("/"), n]).lstrip(".")).set_level(
                     LoggingSeverity.WARN)
             try:
-                nodes[n] = cls(context=ctx, namespace=namespace or None, parameter_overrides=_overrides(params[n]))
+                if n == "recorder":
+                    nodes[n] = cls(context=ctx, namespace=namespace or None, parameter_overrides=_overrides(params[n]),
+                                   tap=True)
+                else:
+                    nodes[n] = tapped(cls, nodes["recorder"])(context=ctx, namespace=namespace or None,
+                                                              parameter_overrides=_overrides(params[n]))
             except ConfigError as e:
                 out.update(reason=f"node {n}: configuration error: {e}", exit_code=2)
                 return out
