@@ -9,6 +9,10 @@ The controller runs at the sample period dt; every continuous law is advanced
 by its exact solution over dt with the forcing held (exponential integrator),
 so the very stiff leakage of eq (58) (k_Gamma^zeta / k_Gamma_zeta = 1e4 1/s)
 stays stable at dt = 0.1 s, where explicit Euler would diverge.
+
+Everything here works on floats (the basis has a handful of rules, where numpy's
+per-call overhead would dominate); the decay factors exp(-dt/...) are computed once
+per sample period, not every sample.
 """
 from __future__ import annotations
 
@@ -31,6 +35,7 @@ class GaussianFLS:
         if not width > 0:
             raise ValueError("FLS width must be > 0")
         self.inv_two_sigma2 = 1.0 / (2.0 * width * width)
+        self._centres = tuple(self.centres.tolist())
 
     def basis(self, x: float) -> np.ndarray:
         d = x - self.centres
@@ -43,8 +48,17 @@ class GaussianFLS:
         return w / total  # eq (5)
 
     def norm(self, x: float) -> float:
-        """||phi(x)||_2, the FLS part of the damping terms gamma of eq (23)-(24), (37)-(38)."""
-        return float(np.linalg.norm(self.basis(x)))
+        """||phi(x)||_2, the FLS part of the damping terms gamma of eq (23)-(24), (37)-(38).
+
+        The same basis as :meth:`basis`, on floats: ||w|| / sum(w) with w the
+        unnormalised memberships (hypot scales, so tiny memberships do not underflow).
+        """
+        k = self.inv_two_sigma2
+        w = [math.exp(-(x - c) * (x - c) * k) for c in self._centres]
+        total = sum(w)
+        if total <= 1e-300:  # far outside every receptive field: the nearest rule alone, ||e_l|| = 1
+            return 1.0
+        return math.hypot(*w) / total  # eq (5)
 
 
 class DscFilter:
@@ -55,6 +69,7 @@ class DscFilter:
             raise ValueError("DSC time constant eps must be > 0")
         self.eps = float(eps)
         self.beta = None
+        self._dt, self._decay = None, 0.0  # exp(-dt/eps) of the last dt
 
     def reset(self) -> None:
         self.beta = None
@@ -67,15 +82,33 @@ class DscFilter:
 
     def advance(self, alpha: float, dt: float) -> None:
         """Exact filter update over dt with alpha held."""
-        self.beta = alpha + (self.beta - alpha) * math.exp(-dt / self.eps)
+        if dt != self._dt:
+            self._dt, self._decay = dt, math.exp(-dt / self.eps)
+        self.beta = alpha + (self.beta - alpha) * self._decay
 
 
-def leaky_update(x: float, x0: float, forcing: float, k_rate: float, k_leak: float, dt: float) -> float:
-    """Exact solution over dt of  x_dot = (forcing - k_leak (x - x0)) / k_rate  with forcing held."""
+def leaky_decay(k_rate: float, k_leak: float, dt: float) -> float | None:
+    """exp(-k_leak dt / k_rate), the decay of :func:`leaky_update` over dt; None where the
+    leakage is negligible (k_leak dt / k_rate < 1e-12) and the update is an Euler step."""
     a = k_leak / k_rate
     if a * dt < 1e-12:
+        return None
+    return math.exp(-a * dt)
+
+
+_COMPUTE = object()  # leaky_update: no decay given
+
+
+def leaky_update(x: float, x0: float, forcing: float, k_rate: float, k_leak: float, dt: float,
+                 decay=_COMPUTE) -> float:
+    """Exact solution over dt of  x_dot = (forcing - k_leak (x - x0)) / k_rate  with forcing held.
+
+    ``decay``: :func:`leaky_decay` of (k_rate, k_leak, dt) when the caller has it (it depends
+    on dt only); by default it is computed here.
+    """
+    e = leaky_decay(k_rate, k_leak, dt) if decay is _COMPUTE else decay
+    if e is None:
         return x + dt * forcing / k_rate
-    e = math.exp(-a * dt)
     x_eq = x0 + forcing / k_leak
     return x_eq + (x - x_eq) * e
 
@@ -128,7 +161,14 @@ class AdaptiveFuzzyLoop:
 
     def __init__(self, g: LoopGains):
         self.g = g
+        self._for = None  # (gains, dt) the constants below were computed for
         self.reset()
+
+    def _constants(self, dt: float) -> None:
+        g = self.g
+        self._decay_lambda = leaky_decay(g.k_lambda_rate, g.k_lambda_leak, dt)
+        self._decay_gamma = leaky_decay(g.k_gamma_rate, g.k_gamma_leak, dt)
+        self._for = (g, dt)
 
     def reset(self) -> None:
         self.lambda_hat = self.g.lambda0
@@ -142,16 +182,21 @@ class AdaptiveFuzzyLoop:
         damping term gamma (eq 23-24/37-38) and the extra coupling term of the
         UAV channels (-x_ae etc. in eq 27/41)."""
         g = self.g
-        kappa = damping * damping / (2.0 * g.a * g.a)
+        kappa = damping * damping / (2.0 * g.a * g.a)  # kappa = gamma^2 / (2 a^2)
         chi = -g.k * e + beta_dot - self.lambda_hat * kappa * e + extra  # eq (27)/(41)
         self._kappa, self._chi, self._e = kappa, chi, e
         return self.gamma_hat * chi  # eq (26)/(40): input = Gamma chi
 
     def adapt(self, dt: float) -> None:
         g, e = self.g, self._e
+        f = self._for
+        if f is None or f[0] is not g or f[1] != dt:
+            self._constants(dt)
         # eq (28)/(42), lambda: mu_lambda e read as kappa e^2 (matches the proof, eq 45)
-        lh = leaky_update(self.lambda_hat, g.lambda0, self._kappa * e * e, g.k_lambda_rate, g.k_lambda_leak, dt)
+        lh = leaky_update(self.lambda_hat, g.lambda0, self._kappa * e * e, g.k_lambda_rate, g.k_lambda_leak, dt,
+                          self._decay_lambda)
         self.lambda_hat = min(max(lh, 0.0), g.lambda_max)
         # eq (28)/(42), Gamma: forcing -chi e (sign that makes V_dot of eq 44 negative)
-        gh = leaky_update(self.gamma_hat, g.gamma0, -self._chi * e, g.k_gamma_rate, g.k_gamma_leak, dt)
+        gh = leaky_update(self.gamma_hat, g.gamma0, -self._chi * e, g.k_gamma_rate, g.k_gamma_leak, dt,
+                          self._decay_gamma)
         self.gamma_hat = min(max(gh, g.gamma_min), g.gamma_max)

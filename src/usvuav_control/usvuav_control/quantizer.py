@@ -35,6 +35,15 @@ class HysteresisQuantizer:
         self.sign = 0.0
         self.output = 0.0
         self.transmissions = 0
+        # level(k), up(k), down(k) by index, filled as the levels are reached (down(0) unused)
+        self._levels, self._ups, self._downs = [0.0], [self.up(0)], [0.0]
+
+    def _extend(self, k: int) -> None:
+        """Tabulate the levels and thresholds up to index k."""
+        for i in range(len(self._ups), k + 1):
+            self._levels.append(self.level(i))
+            self._ups.append(self.up(i))
+            self._downs.append(self.down(i))
 
     def u_j(self, j: int) -> float:
         """Quantization level u_j = rho^(1-j) u_min, j >= 1."""
@@ -67,12 +76,15 @@ class HysteresisQuantizer:
             k = 0  # a change of sign goes through 0
         if k == 0:
             self.sign = s
-        while a > self.up(k):
+        ups, downs = self._ups, self._downs
+        while a > ups[k]:  # up(k)
             k += 1
-        while k > 0 and a <= self.down(k):  # eq (8): falling intervals are closed above
+            if k == len(ups):
+                self._extend(k)
+        while k > 0 and a <= downs[k]:  # down(k); eq (8): falling intervals are closed above
             k -= 1
         self.k = k
-        q = self.sign * self.level(k) if k > 0 else 0.0
+        q = self.sign * self._levels[k] if k > 0 else 0.0
         if q != self.output:
             self.transmissions += 1
         self.output = q

@@ -109,7 +109,21 @@ class UavController:
         self.fls = {ch: GaussianFLS(p.fls_centres[ch], p.fls_width[ch]) for ch in CHANNELS}
         self.filters = {ch: DscFilter(p.eps[ch]) for ch in CHANNELS}
         self.loops = {ch: AdaptiveFuzzyLoop(p.loops[ch]) for ch in CHANNELS}
+        # per channel, in CHANNELS order: (k_e, filter, FLS, loop), for the loop in compute
+        self._parts = tuple((p.k_e[ch], self.filters[ch], self.fls[ch], self.loops[ch]) for ch in CHANNELS)
         self.errors = None
+
+    @property
+    def errors(self) -> UavErrors | None:
+        """The errors of the last :meth:`compute` (None before the first), built when asked for."""
+        e = self._errors
+        if e is not None and not isinstance(e, UavErrors):
+            e = self._errors = UavErrors(*e)
+        return e
+
+    @errors.setter
+    def errors(self, value) -> None:
+        self._errors = value
 
     def reset(self) -> None:
         """Re-initialise filters and adaptive estimates from the configuration."""
@@ -121,22 +135,18 @@ class UavController:
         """Steps 1-2 of one channel: alpha (eq 18/32), beta_dot (eq 19-20/33-34),
         step-2 error, gamma (eq 24/38) and the input Gamma chi (eq 26-27/40-41).
         Returns (input, alpha); the filter is advanced later, after every channel."""
-        alpha = -self.p.k_e[ch] * err + ref_rate  # eq (18)/(32)
-        beta_dot = self.filters[ch].derivative(alpha)
-        e = rate - self.filters[ch].beta  # u_xe = xdot_a - beta_x, r_phie = phi_dot - beta_phi
-        damping = self.fls[ch].norm(rate) + 1.0  # eq (24)/(38)
-        return self.loops[ch].compute(e, beta_dot, damping, extra=-err), alpha  # eq (27)/(41)
+        return _channel(self._parts[CHANNELS.index(ch)], err, ref_rate, rate)
 
     def compute(self, uav, ref, psi_ref: float, dt: float) -> tuple[float, float, float, float]:
         """F_f, tau_phi, tau_theta, tau_psi for the 12-vector ``uav``, leader reference ``ref``
         (x, y, z [m], vx, vy, vz [m/s], earth frame) and yaw reference ``psi_ref`` [rad]."""
         p = self.p
-        x, y, z, phi, theta, psi, vx, vy, vz, w_phi, w_theta, w_psi = (float(s) for s in uav)
+        x, y, z, phi, theta, psi, vx, vy, vz, w_phi, w_theta, w_psi = map(float, uav)
         x_ae, y_ae, z_ae = x - ref.x, y - ref.y, z - ref.z  # eq (16)
-        alphas = {}
-        a_x, alphas["x"] = self._channel("x", x_ae, ref.vx, vx)
-        a_y, alphas["y"] = self._channel("y", y_ae, ref.vy, vy)
-        a_z, alphas["z"] = self._channel("z", z_ae, ref.vz, vz)
+        cx, cy, cz, c_psi, c_phi, c_theta = self._parts
+        a_x, al_x = _channel(cx, x_ae, ref.vx, vx)
+        a_y, al_y = _channel(cy, y_ae, ref.vy, vy)
+        a_z, al_z = _channel(cz, z_ae, ref.vz, vz)
         # eq (26): Gamma chi = R F_f / m (- g for z); eq (29) inverts it at the measured yaw
         F_f, phi_al, theta_al = attitude_references(a_x, a_y, a_z, psi, p.g, p.m, p.max_tilt)
         F_f = min(max(F_f, p.F_min), p.F_max)
@@ -145,15 +155,25 @@ class UavController:
         phi_ae = wrap_angle(phi - phi_al)
         theta_ae = wrap_angle(theta - theta_al)
         # reference rates of eq (32) taken as 0 (module docstring)
-        t_psi, alphas["psi"] = self._channel("psi", psi_ae, 0.0, w_psi)
-        t_phi, alphas["phi"] = self._channel("phi", phi_ae, 0.0, w_phi)
-        t_theta, alphas["theta"] = self._channel("theta", theta_ae, 0.0, w_theta)
+        t_psi, al_psi = _channel(c_psi, psi_ae, 0.0, w_psi)
+        t_phi, al_phi = _channel(c_phi, phi_ae, 0.0, w_phi)
+        t_theta, al_theta = _channel(c_theta, theta_ae, 0.0, w_theta)
         tau_phi = min(max(t_phi, -p.tau_max), p.tau_max)
         tau_theta = min(max(t_theta, -p.tau_max), p.tau_max)
         tau_psi = min(max(t_psi, -p.tau_max), p.tau_max)
 
-        for ch in CHANNELS:
-            self.loops[ch].adapt(dt)  # eq (28)/(42)
-            self.filters[ch].advance(alphas[ch], dt)
-        self.errors = UavErrors(x_ae, y_ae, z_ae, psi_ae, phi_ae, theta_ae, psi_ref, phi_al, theta_al)
+        for (_, filt, _, loop), alpha in zip(self._parts, (al_x, al_y, al_z, al_psi, al_phi, al_theta)):
+            loop.adapt(dt)  # eq (28)/(42)
+            filt.advance(alpha, dt)
+        self._errors = (x_ae, y_ae, z_ae, psi_ae, phi_ae, theta_ae, psi_ref, phi_al, theta_al)  # UavErrors when read
         return F_f, tau_phi, tau_theta, tau_psi
+
+
+def _channel(parts: tuple, err: float, ref_rate: float, rate: float) -> tuple[float, float]:
+    """:meth:`UavController._channel` for the channel ``parts`` = (k_e, filter, FLS, loop)."""
+    k_e, filt, fls, loop = parts
+    alpha = -k_e * err + ref_rate  # eq (18)/(32)
+    beta_dot = filt.derivative(alpha)  # eq (19)-(20)/(33)-(34)
+    e = rate - filt.beta  # u_xe = xdot_a - beta_x, r_phie = phi_dot - beta_phi
+    damping = fls.norm(rate) + 1.0  # eq (24)/(38)
+    return loop.compute(e, beta_dot, damping, extra=-err), alpha  # eq (27)/(41)

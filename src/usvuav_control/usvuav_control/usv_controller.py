@@ -65,6 +65,18 @@ class UsvController:
         self.yaw = AdaptiveFuzzyLoop(p.yaw)
         self.errors = None
 
+    @property
+    def errors(self) -> UsvErrors | None:
+        """The errors of the last :meth:`compute` (None before the first), built when asked for."""
+        e = self._errors
+        if e is not None and not isinstance(e, UsvErrors):
+            e = self._errors = UsvErrors(*e)
+        return e
+
+    @errors.setter
+    def errors(self, value) -> None:
+        self._errors = value
+
     def reset(self) -> None:
         """Re-initialise filters and adaptive estimates from the configuration."""
         for part in (self.filter_u, self.filter_r, self.surge, self.yaw):
@@ -74,21 +86,23 @@ class UsvController:
     def compute(self, ship, ref: LvsState, dt: float) -> tuple[float, float]:
         """tau_u, tau_r for ship state [x, y, psi, u, v, r] and LVS reference ``ref``."""
         p = self.p
-        x, y, psi, u, v, r = ship
+        x, y, psi, u, v, r = map(float, ship)
+        cos, sin = math.cos, math.sin
         dx, dy = ref.x - x, ref.y - y
         z_se = math.hypot(dx, dy)  # eq (16): z_se = sqrt(x_se^2 + y_se^2)
         psi_sd = desired_heading(ref.x, ref.y, x, y)
         psi_se = wrap_angle(psi - psi_sd)  # eq (30)
         # eq (17): z_se_dot = omega - u cos(psi_se), omega = LVS speed along the line of
         # sight plus the ship's sway contribution (our reading of the garbled omega)
-        omega = ref.u * math.cos(ref.psi - psi_sd) + v * math.sin(psi_se)
-        cos_e = max(math.cos(psi_se), p.cos_min)
+        omega = ref.u * cos(ref.psi - psi_sd) + v * sin(psi_se)
+        cos_e = max(cos(psi_se), p.cos_min)
         alpha_u = (p.k_ue * (z_se - p.delta) + omega) / cos_e  # eq (18)
         # psi_sd_dot: rate of the line-of-sight angle from the relative velocity
-        vx_s = u * math.cos(psi) - v * math.sin(psi)
-        vy_s = u * math.sin(psi) + v * math.cos(psi)
-        dvx = ref.u * math.cos(ref.psi) - vx_s
-        dvy = ref.u * math.sin(ref.psi) - vy_s
+        c_psi, s_psi = cos(psi), sin(psi)
+        vx_s = u * c_psi - v * s_psi
+        vy_s = u * s_psi + v * c_psi
+        dvx = ref.u * cos(ref.psi) - vx_s
+        dvy = ref.u * sin(ref.psi) - vy_s
         psi_sd_dot = (dx * dvy - dy * dvx) / max(z_se * z_se, 1e-6)
         alpha_r = -p.k_re * psi_se + psi_sd_dot  # eq (32)
 
@@ -107,5 +121,5 @@ class UsvController:
         self.yaw.adapt(dt)  # eq (42)
         self.filter_u.advance(alpha_u, dt)
         self.filter_r.advance(alpha_r, dt)
-        self.errors = UsvErrors(z_se, psi_se, psi_sd, u_ue, r_re)
+        self._errors = (z_se, psi_se, psi_sd, u_ue, r_re)  # UsvErrors when read
         return tau_u, tau_r

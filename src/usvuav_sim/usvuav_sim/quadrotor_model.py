@@ -180,16 +180,16 @@ def attitude_references(chi_x: float, chi_y: float, chi_z: float, psi_ref: float
     c = max(chi_z + g, min_lift_frac * g)
     hx, hy = chi_x, chi_y
     if max_tilt is not None:
-        h = np.hypot(hx, hy)
-        h_max = c * np.tan(max_tilt)
+        h = math.hypot(hx, hy)
+        h_max = c * math.tan(max_tilt)
         if h > h_max:
             hx, hy = hx * (h_max / h), hy * (h_max / h)
-    cp, sp = np.cos(psi_ref), np.sin(psi_ref)
+    cp, sp = math.cos(psi_ref), math.sin(psi_ref)
     a = cp * hx + sp * hy  # demand along the heading
     b = sp * hx - cp * hy  # demand to the left of the heading, sign-flipped
-    F_f = m * float(np.sqrt(hx * hx + hy * hy + c * c))
-    theta_d = float(np.arctan2(a, c))
-    phi_d = float(np.arctan2(b, np.hypot(a, c)))
+    F_f = m * math.sqrt(hx * hx + hy * hy + c * c)
+    theta_d = math.atan2(a, c)
+    phi_d = math.atan2(b, math.hypot(a, c))
     return F_f, phi_d, theta_d
 
 
