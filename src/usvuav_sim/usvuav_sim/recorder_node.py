@@ -30,6 +30,8 @@ from usvuav_msgs_py.params import ConfigError
 from usvuav_msgs_py.ros_params import declare_validated
 from usvuav_msgs_py.runtime import make_executor
 
+from .bag_writer import BagWriter, BagWriterProcess
+
 _TIME = struct.Struct("<iI")
 
 
@@ -52,37 +54,13 @@ def _relative(topic: str, ns: str) -> str:
     return topic[len(ns) + 1:] if ns and topic.startswith(ns + "/") else topic.lstrip("/")
 
 
-class BagWriter:
-    """rosbag2 (MCAP storage) writer of raw CDR messages."""
-
-    def __init__(self, path: Path, topic_types: dict):
-        from rosbags.rosbag2 import StoragePlugin, Writer
-        from rosbags.typesys import Stores, get_typestore
-
-        self.path = Path(path)
-        self.writer = Writer(self.path, version=9, storage_plugin=StoragePlugin.MCAP)
-        self.writer.open()
-        store = get_typestore(Stores.ROS2_JAZZY)
-        self.connections = {t: self.writer.add_connection(t, ty, typestore=store) for t, ty in topic_types.items()}
-        self.count = 0
-        self.closed = False
-
-    def write(self, topic: str, t_ns: int, data: bytes) -> None:
-        self.writer.write(self.connections[topic], t_ns, data)
-        self.count += 1
-
-    def close(self) -> None:
-        if not self.closed:
-            self.closed = True
-            self.writer.close()
-
-
 class RecorderNode(Node):
     """Records the run's topics to an MCAP bag, through raw subscriptions; or, with
     ``tap=True`` (the single-process mode, where every publisher lives in this process),
     through :meth:`record`, called by the tapped publishers themselves (see
-    `single_process.tap_publishers`): the same bytes, without a second DDS delivery
-    of every message inside the process."""
+    `single_process.tapped`): the same bytes, without a second DDS delivery of every
+    message inside the process, and written to the bag by a child process
+    (`bag_writer.BagWriterProcess`)."""
 
     def __init__(self, topic_types: dict | None = None, tap: bool = False, **kwargs):
         super().__init__("recorder", **kwargs)
@@ -94,7 +72,8 @@ class RecorderNode(Node):
         if bag.exists():
             raise ConfigError(f"recorder.bag_path = {str(bag)!r}: the bag directory already exists")
         bag.parent.mkdir(parents=True, exist_ok=True)
-        self.bag = BagWriter(bag, self.topic_types)
+        # tapped, the recorder shares its process with the loop: the writing goes to a child
+        self.bag = (BagWriterProcess if tap else BagWriter)(bag, self.topic_types)
         self.last_clock_ns = 0
         self.clock_topic = topics.resolve(topics.CLOCK, "" if ns == "/" else ns)
         self.last_message_wall = time.monotonic()

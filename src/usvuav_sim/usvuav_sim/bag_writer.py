@@ -1,0 +1,131 @@
+"""Writing the run's bag: the rosbags MCAP writer, in this process or in a child process.
+
+`BagWriter` writes serialized messages to a rosbag2 MCAP bag (message definitions
+embedded, so Foxglove and PlotJuggler decode the topics). It costs about 15 us of
+Python per message; `BagWriterProcess` has the same interface but hands the
+messages, framed, through a pipe to a child process (``python -m
+usvuav_sim.bag_writer``) that runs the `BagWriter`, so the writing is done on
+another core, off the loop's critical path (the single-process mode uses it).
+
+The child is in its own session: Ctrl-C in the terminal does not reach it. It
+writes until its input ends (the parent closed it, or died) and then closes the
+bag, so what was handed over is in the bag even when the parent is killed.
+"""
+from __future__ import annotations
+
+import json
+import struct
+import subprocess
+import sys
+from pathlib import Path
+
+_FRAME = struct.Struct("<HqI")  # topic index, log time (ns), length of the serialized message
+FLUSH_BYTES = 1 << 15
+
+
+class BagWriter:
+    """rosbag2 (MCAP storage) writer of raw CDR messages."""
+
+    def __init__(self, path: Path, topic_types: dict):
+        from rosbags.rosbag2 import StoragePlugin, Writer
+        from rosbags.typesys import Stores, get_typestore
+
+        self.path = Path(path)
+        self.writer = Writer(self.path, version=9, storage_plugin=StoragePlugin.MCAP)
+        self.writer.open()
+        store = get_typestore(Stores.ROS2_JAZZY)
+        self.connections = {t: self.writer.add_connection(t, ty, typestore=store) for t, ty in topic_types.items()}
+        self.count = 0
+        self.closed = False
+
+    def write(self, topic: str, t_ns: int, data: bytes) -> None:
+        self.writer.write(self.connections[topic], t_ns, data)
+        self.count += 1
+
+    def close(self) -> None:
+        if not self.closed:
+            self.closed = True
+            self.writer.close()
+
+
+class BagWriterProcess:
+    """`BagWriter`'s interface; the writing happens in a child process."""
+
+    def __init__(self, path: Path, topic_types: dict, close_timeout_s: float = 120.0):
+        self.path = Path(path)
+        self.index = {t: i for i, t in enumerate(topic_types)}
+        self.count = 0
+        self.closed = False
+        self.close_timeout_s = close_timeout_s
+        self._buf = bytearray()
+        self.proc = subprocess.Popen(
+            [sys.executable, "-m", "usvuav_sim.bag_writer", str(self.path), json.dumps(list(topic_types.items()))],
+            stdin=subprocess.PIPE, start_new_session=True)
+
+    def write(self, topic: str, t_ns: int, data: bytes) -> None:
+        buf = self._buf
+        buf += _FRAME.pack(self.index[topic], t_ns, len(data))
+        buf += data
+        self.count += 1
+        if len(buf) >= FLUSH_BYTES:
+            self._flush()
+
+    def _flush(self) -> None:
+        if self._buf:
+            self.proc.stdin.write(self._buf)
+            self.proc.stdin.flush()
+            self._buf = bytearray()
+
+    def close(self) -> None:
+        """Hand over what is buffered, end the input and wait for the child to close the bag."""
+        if self.closed:
+            return
+        self.closed = True
+        try:
+            self._flush()
+            self.proc.stdin.close()
+        except BrokenPipeError:
+            pass
+        try:
+            code = self.proc.wait(timeout=self.close_timeout_s)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+            raise RuntimeError(f"bag writer for {self.path} did not finish within {self.close_timeout_s} s")
+        if code != 0:
+            raise RuntimeError(f"bag writer for {self.path} exited with code {code}")
+
+
+def _read_exact(stream, n: int) -> bytes | None:
+    data = stream.read(n)
+    return data if len(data) == n else None
+
+
+def main(argv=None) -> int:
+    """Child: frames from stdin into the bag at argv[0] with the topics of argv[1] (JSON pairs)."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent decides when the input ends
+    argv = sys.argv[1:] if argv is None else argv
+    path, topics = Path(argv[0]), json.loads(argv[1])
+    names = [t for t, _ in topics]
+    writer = BagWriter(path, dict(topics))
+    stream = sys.stdin.buffer
+    try:
+        while True:
+            head = _read_exact(stream, _FRAME.size)
+            if head is None:
+                break
+            i, t_ns, n = _FRAME.unpack(head)
+            data = _read_exact(stream, n)
+            if data is None:
+                print(f"bag_writer: input ended inside a message of {names[i]}; it is not written",
+                      file=sys.stderr)
+                break
+            writer.write(names[i], t_ns, data)
+    finally:
+        writer.close()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
