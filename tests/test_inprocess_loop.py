@@ -65,7 +65,7 @@ def test_inprocess_closed_loop_few_hundred_steps(ros_context, tmp_path):
     assert plant.finished and plant.lost_commands == 0
     steps = plant.k + 1
     assert 300 <= steps <= 2000  # the short path takes about 70 s of sim time
-    data = bagio.read_bag(tmp_path / "bag")
+    data = bagio.read_bag(tmp_path / "bag", decoded=True)
     t_pose, ship = bagio.poses(data["/usv/pose"])
     t_cmd, cmd = bagio.wrenches(data["/usv/cmd"])
     assert len(t_pose) == steps and len(t_cmd) == steps
@@ -104,7 +104,7 @@ def test_inprocess_closed_loop_with_both_vehicles(ros_context, tmp_path):
     plant = nodes[-1]
     run_to_end(ros_context, nodes, 180.0)
     assert plant.finished and plant.lost_commands == 0
-    data = bagio.read_bag(tmp_path / "bag")
+    data = bagio.read_bag(tmp_path / "bag", decoded=True)
     t_a, uav = bagio.poses3d(data["/uav/pose"])
     t_l, lva = bagio.poses3d(data["/uav/reference/pose"])
     assert len(t_a) == plant.k + 1

@@ -142,7 +142,7 @@ def test_default_mission_meets_the_bounds(mission_run):
     assert a["rendezvous_distance_m"] <= 10.0
     from usvuav_sim import bagio
 
-    data = bagio.read_bag(mission_run / "bag", ["/usv/disturbance", "/uav/disturbance"])
+    data = bagio.read_bag(mission_run / "bag", ["/usv/disturbance", "/uav/disturbance"], decoded=True)
     _, d = bagio.wrenches(data["/usv/disturbance"])
     assert np.std(d[:, 0]) > 0.0  # the sea was on
 

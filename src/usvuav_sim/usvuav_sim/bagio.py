@@ -6,67 +6,73 @@ from pathlib import Path
 import numpy as np
 
 
-def read_bag(path: Path, topics: list[str] | None = None) -> dict:
-    """{topic: [(log_time_ns, msg), ...]} in log-time order, deserialised with rosbags."""
+def read_bag(path: Path, topics: list[str] | None = None, decoded: bool = False) -> dict:
+    """{topic: [(log_time_ns, msg), ...]} in log-time order.
+
+    By default each msg is a rosbags message object. With ``decoded=True`` the loop's
+    types come through `usvuav_msgs_py.cdr` instead (about ten times faster): a
+    `cdr.Stamped` for PoseStamped, TwistStamped and WrenchStamped, the time (ns) for a
+    Clock, ``(stamp ns, name, {key: value})`` for a DiagnosticArray; other types stay
+    rosbags objects. The functions below take the decoded form."""
     from rosbags.rosbag2 import Reader
     from rosbags.typesys import Stores, get_typestore
+    from usvuav_msgs_py import cdr
 
+    decoders = {"geometry_msgs/msg/PoseStamped": cdr.decode_pose,
+                "geometry_msgs/msg/TwistStamped": cdr.decode_vector6,
+                "geometry_msgs/msg/WrenchStamped": cdr.decode_vector6,
+                "rosgraph_msgs/msg/Clock": cdr.decode_clock,
+                "diagnostic_msgs/msg/DiagnosticArray": cdr.decode_diagnostics} if decoded else {}
     store = get_typestore(Stores.ROS2_JAZZY)
     out: dict = {}
     with Reader(Path(path)) as reader:
         conns = [c for c in reader.connections if topics is None or c.topic in topics]
         for conn, t, raw in reader.messages(connections=conns):
-            out.setdefault(conn.topic, []).append((t, store.deserialize_cdr(raw, conn.msgtype)))
+            dec = decoders.get(conn.msgtype)
+            if dec is None:
+                msg = store.deserialize_cdr(raw, conn.msgtype)
+            else:
+                if raw[1] != 0x01:  # big-endian CDR (a bag from elsewhere): re-serialise little-endian
+                    raw = store.serialize_cdr(store.deserialize_cdr(raw, conn.msgtype), conn.msgtype)
+                msg = dec(raw)
+            out.setdefault(conn.topic, []).append((t, msg))
     return out
 
 
-def yaw_of(q) -> float:
-    return float(np.arctan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z)))
-
-
 def stamp_ns(msg) -> int:
+    """Stamp of a rosbags message object with a header."""
     st = msg.header.stamp
     return int(st.sec) * 1_000_000_000 + int(st.nanosec)
 
 
+def _stamps(msgs) -> np.ndarray:
+    return np.array([m.t_ns for _, m in msgs], dtype=np.int64)
+
+
 def poses(msgs) -> tuple[np.ndarray, np.ndarray]:
-    """stamps [ns], array [x, y, yaw] of PoseStamped messages."""
-    t = np.array([stamp_ns(m) for _, m in msgs], dtype=np.int64)
-    a = np.array([[m.pose.position.x, m.pose.position.y, yaw_of(m.pose.orientation)] for _, m in msgs])
-    return t, a.reshape(-1, 3)
+    """stamps [ns], array [x, y, yaw] of decoded PoseStamped messages."""
+    from usvuav_msgs_py.conversions import unpack_planar_pose
+
+    return _stamps(msgs), np.array([unpack_planar_pose(m) for _, m in msgs]).reshape(-1, 3)
 
 
 def wrenches(msgs) -> tuple[np.ndarray, np.ndarray]:
-    """stamps [ns], array [force.x, torque.z] of WrenchStamped messages."""
-    t = np.array([stamp_ns(m) for _, m in msgs], dtype=np.int64)
-    a = np.array([[m.wrench.force.x, m.wrench.torque.z] for _, m in msgs])
-    return t, a.reshape(-1, 2)
+    """stamps [ns], array [force.x, torque.z] of decoded WrenchStamped messages."""
+    return _stamps(msgs), np.array([(m.v[0], m.v[5]) for _, m in msgs]).reshape(-1, 2)
 
 
 def diagnostics(msgs, name: str) -> list[tuple[int, dict]]:
-    """[(stamp, {key: value}), ...] of the DiagnosticStatus called ``name``."""
-    out = []
-    for _, m in msgs:
-        for st in m.status:
-            if st.name == name:
-                out.append((stamp_ns(m), {kv.key: kv.value for kv in st.values}))
-    return out
+    """[(stamp, {key: value}), ...] of the decoded DiagnosticArrays whose (first) status is ``name``."""
+    return [(t, values) for _, (t, n, values) in msgs if n == name]
 
 
 def poses3d(msgs) -> tuple[np.ndarray, np.ndarray]:
-    """stamps [ns], array [x, y, z, phi, theta, psi] of PoseStamped messages."""
-    from usvuav_msgs_py.frames import quaternion_to_euler
+    """stamps [ns], array [x, y, z, phi, theta, psi] of decoded PoseStamped messages."""
+    from usvuav_msgs_py.conversions import unpack_uav_pose
 
-    t = np.array([stamp_ns(m) for _, m in msgs], dtype=np.int64)
-    rows = []
-    for _, m in msgs:
-        p, o = m.pose.position, m.pose.orientation
-        rows.append([p.x, p.y, p.z, *quaternion_to_euler(o.x, o.y, o.z, o.w)])
-    return t, np.array(rows).reshape(-1, 6)
+    return _stamps(msgs), np.array([unpack_uav_pose(m) for _, m in msgs]).reshape(-1, 6)
 
 
 def uav_wrenches(msgs) -> tuple[np.ndarray, np.ndarray]:
-    """stamps [ns], array [F_f, tau_phi, tau_theta, tau_psi] of WrenchStamped messages."""
-    t = np.array([stamp_ns(m) for _, m in msgs], dtype=np.int64)
-    a = np.array([[m.wrench.force.z, m.wrench.torque.x, m.wrench.torque.y, m.wrench.torque.z] for _, m in msgs])
-    return t, a.reshape(-1, 4)
+    """stamps [ns], array [F_f, tau_phi, tau_theta, tau_psi] of decoded WrenchStamped messages."""
+    return _stamps(msgs), np.array([(m.v[2], m.v[3], m.v[4], m.v[5]) for _, m in msgs]).reshape(-1, 4)

@@ -137,7 +137,7 @@ def compute_metrics(run_dir: Path, cfg: dict) -> dict:
     """metrics.json content from the run's bag."""
     from usvuav_msgs_py import topics as T
 
-    data = bagio.read_bag(run_dir / "bag")
+    data = bagio.read_bag(run_dir / "bag", decoded=True)
     ns = cfg.get("_namespace", "")
     data = {k[len(ns):] if ns and k.startswith(ns + "/") else k: v for k, v in data.items()}
     if T.resolve(T.USV_POSE) not in data:

@@ -170,7 +170,7 @@ def load_run(path) -> Run:
             run.metrics = json.loads(mfile.read_text())
             run.metrics_source = "metrics.json"
         run.cfg = read_params(run_dir / "params.yaml")
-    data = bagio.read_bag(bag)
+    data = bagio.read_bag(bag, decoded=True)
 
     # the ship: stamps aligned as in launcher.compute_metrics
     if T.resolve(T.USV_POSE) in data:
