@@ -11,11 +11,13 @@ L_w = W_end - W_start of the leg: both reach W_end together. After W_end the
 reference is the LVS again, and the rendezvous is over once the real UAV is
 back within a radius of it.
 
-Pure numpy/math: no rclpy here.
+Pure numpy/math: no rclpy here. The per-step reference is float math (numpy's
+per-call overhead dominates on 2-vectors); the public geometry returns arrays.
 """
 from __future__ import annotations
 
 import math
+from bisect import bisect_right
 from dataclasses import dataclass, fields
 
 import numpy as np
@@ -184,12 +186,16 @@ class _Primitive:
     kappa: float  # signed curvature [1/m], > 0 turning left
 
     def point(self, l: float) -> np.ndarray:
+        return np.array(self.xy(l))
+
+    def xy(self, l: float) -> tuple[float, float]:
+        """:meth:`point` as a tuple of floats."""
         x0, y0 = self.p0
         if self.kappa == 0.0:
-            return np.array([x0 + l * math.cos(self.psi0), y0 + l * math.sin(self.psi0)])
+            return x0 + l * math.cos(self.psi0), y0 + l * math.sin(self.psi0)
         psi1 = self.psi0 + self.kappa * l
-        return np.array([x0 + (math.sin(psi1) - math.sin(self.psi0)) / self.kappa,
-                         y0 - (math.cos(psi1) - math.cos(self.psi0)) / self.kappa])
+        return (x0 + (math.sin(psi1) - math.sin(self.psi0)) / self.kappa,
+                y0 - (math.cos(psi1) - math.cos(self.psi0)) / self.kappa)
 
 
 class SeparationPath:
@@ -229,11 +235,11 @@ class SeparationPath:
         par = prims[3]  # the straight of the parallel leg: the target area is its middle W_set
         self.survey_start = par.sigma0 + 0.5 * (par.length - w_set)
         self.survey_end = self.survey_start + w_set
-        self._starts = np.array([q.sigma0 for q in prims])
+        self._starts = tuple(float(q.sigma0) for q in prims)
 
     def _locate(self, sigma: float) -> tuple[_Primitive, float]:
         sigma = min(max(sigma, 0.0), self.length)
-        i = int(np.searchsorted(self._starts, sigma, side="right") - 1)
+        i = bisect_right(self._starts, sigma) - 1  # searchsorted(side="right") - 1
         prim = self.primitives[min(max(i, 0), len(self.primitives) - 1)]
         return prim, sigma - prim.sigma0
 
@@ -345,6 +351,7 @@ class LogicVirtualAircraft:
         self._last_finished = lvs.finished
         self._vz = 0.0  # z_dot_al over the last step [m/s]
         self._fade = np.zeros(2)  # see _start_fade [m]
+        self._fade_xy = (0.0, 0.0)  # the same as floats
         self._fade_length = self.detour.primitives[2].sigma0  # out-turn + out-leg [m]
         self._state = self._compute()
         if abs(self.z - params.z_set_m) <= 1e-12:
@@ -416,9 +423,14 @@ class LogicVirtualAircraft:
         gap = np.array(self._accompany(self.lvs.state())[:2]) - self.detour.point_at(self.sigma)
         left = 1.0 - self.sigma / self._fade_length
         self._fade = gap / left if left > 0.0 else np.zeros(2)
+        self._fade_xy = (float(self._fade[0]), float(self._fade[1]))
 
     def _fade_at(self, sigma: float) -> np.ndarray:
-        return self._fade * max(0.0, 1.0 - sigma / self._fade_length)
+        return np.array(self._fade_xy_at(sigma))
+
+    def _fade_xy_at(self, sigma: float) -> tuple[float, float]:
+        f = max(0.0, 1.0 - sigma / self._fade_length)
+        return self._fade_xy[0] * f, self._fade_xy[1] * f
 
     def _check_lvs_stepped(self, dt: float) -> None:
         moved = self.lvs.distance - self._last_distance
@@ -473,15 +485,18 @@ class LogicVirtualAircraft:
         vz = self._vz
         if self.phase in _DETOUR:
             sig = self.sigma
-            x, y = self.detour.point_at(sig) + self._fade_at(sig)
-            psi = self.detour.heading_at(sig)
+            prim, l = self.detour._locate(sig)  # point_at, heading_at, curvature_at
+            px, py = prim.xy(l)
+            fx, fy = self._fade_xy_at(sig)
+            x, y = px + fx, py + fy
+            psi = prim.psi0 + prim.kappa * l
             at_end = sig >= self.detour.length - _SIGMA_TOL
             u = 0.0 if at_end else self.u_al_sep  # holds at the end if the LVS is late
-            r = u * self.detour.curvature_at(sig)  # r_al = a_cmd / u_al = u_al / r_turn on an arc (eq 12, 14)
+            r = u * prim.kappa  # r_al = a_cmd / u_al = u_al / r_turn on an arc (eq 12, 14)
             vx, vy = u * math.cos(psi), u * math.sin(psi)  # eq (14)
             if sig < self._fade_length:
-                vx, vy = vx - self._fade[0] * u / self._fade_length, vy - self._fade[1] * u / self._fade_length
-            return LvaState(float(x), float(y), self.z, math.atan2(math.sin(psi), math.cos(psi)), u, r,
+                vx, vy = vx - self._fade_xy[0] * u / self._fade_length, vy - self._fade_xy[1] * u / self._fade_length
+            return LvaState(x, y, self.z, math.atan2(math.sin(psi), math.cos(psi)), u, r,
                             vx, vy, vz, self.phase)
         ls = self.lvs.state()
         x, y, vx, vy = self._accompany(ls)

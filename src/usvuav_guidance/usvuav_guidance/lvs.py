@@ -5,10 +5,17 @@ speed u_sl. On a waypoint path its yaw rate comes from the lateral-acceleration
 law of eq (11) (nonlinear L1 guidance, Park-Deyst-How 2004): straight legs are
 followed exactly and the corners are rounded into arcs whose radius follows
 from the speed and the look-ahead distance, not from a precomputed timetable.
+
+The path keeps its geometry as numpy arrays (the public attributes) and as float
+tuples for the per-step geometry (a leg is two numbers: numpy's per-call overhead
+would dominate). The projection keeps numpy's dot product, bit for bit: the L1
+loop of the LVS amplifies a last-bit change of the arc length (an FMA in the BLAS
+dot against two roundings in Python) to ~1e-5 m over the mission.
 """
 from __future__ import annotations
 
 import math
+from bisect import bisect_right
 from dataclasses import dataclass
 
 import numpy as np
@@ -46,6 +53,15 @@ class WaypointPath:
         self.directions = seg / lengths[:, None]
         self.cumulative = np.concatenate([[0.0], np.cumsum(lengths)])
         self.total_length = float(self.cumulative[-1])
+        # the same numbers as floats, for the per-step geometry
+        self._points = tuple(map(tuple, pts.tolist()))
+        self._directions = tuple(map(tuple, self.directions.tolist()))
+        self._lengths = tuple(lengths.tolist())
+        self._cumulative = tuple(self.cumulative.tolist())
+        self._n = len(lengths)
+        self._dir_rows = tuple(np.array(d) for d in self._directions)
+        self._diff = np.empty(2)  # p - W_i of project
+        self._last_projection = (None, None)  # ((x, y, segment), result) of the last project call
 
     @property
     def n_segments(self) -> int:
@@ -53,10 +69,14 @@ class WaypointPath:
 
     def point_at(self, s: float) -> np.ndarray:
         """Point at arc length s along the polyline (clamped to its ends)."""
+        return np.array(self.xy_at(s))
+
+    def xy_at(self, s: float) -> tuple[float, float]:
+        """:meth:`point_at` as a tuple of floats."""
         s = min(max(s, 0.0), self.total_length)
-        i = int(np.searchsorted(self.cumulative, s, side="right") - 1)
-        i = min(i, self.n_segments - 1)
-        return self.points[i] + self.directions[i] * (s - self.cumulative[i])
+        i = min(bisect_right(self._cumulative, s) - 1, self._n - 1)  # searchsorted(side="right") - 1
+        (x0, y0), (dx, dy), l = self._points[i], self._directions[i], s - self._cumulative[i]
+        return x0 + dx * l, y0 + dy * l
 
     def project(self, p, segment: int) -> tuple[float, int]:
         """Arc length of p projected on the current leg; moves to the next leg once past its end.
@@ -66,13 +86,23 @@ class WaypointPath:
         already covered along the next leg, so r_sl drops in one step there
         (tests/test_lvs.py::test_corner_yaw_rate_is_continuous, xfail).
         """
+        key = (float(p[0]), float(p[1]), segment)
+        if key == self._last_projection[0]:  # the LVS projects each position twice
+            return self._last_projection[1]
+        px, py = key[0], key[1]
+        last, diff, dot = self._n - 1, self._diff, np.dot
         while True:
-            t = float(np.dot(np.asarray(p) - self.points[segment], self.directions[segment]))
-            if t > self.lengths[segment] and segment < self.n_segments - 1:
+            x0, y0 = self._points[segment]
+            diff[0], diff[1] = px - x0, py - y0
+            t = float(dot(diff, self._dir_rows[segment]))  # (p - W_i) . d_i
+            length = self._lengths[segment]
+            if t > length and segment < last:
                 segment += 1
                 continue
-            t = min(max(t, 0.0), self.lengths[segment]) if segment < self.n_segments - 1 else max(t, 0.0)
-            return float(self.cumulative[segment] + t), segment
+            t = min(max(t, 0.0), length) if segment < last else max(t, 0.0)
+            result = self._cumulative[segment] + t, segment
+            self._last_projection = (key, result)
+            return result
 
     def leg_heading(self, segment: int) -> float:
         d = self.directions[segment]
@@ -126,7 +156,7 @@ class LogicVirtualShip:
 
     def _yaw_rate(self) -> float:
         self.s, self.segment = self.path.project((self.x, self.y), self.segment)
-        target = self.path.point_at(self.s + self.lookahead)
+        target = self.path.xy_at(self.s + self.lookahead)
         a_cmd = l1_lateral_acceleration(self.speed, self.psi, (self.x, self.y), target)
         return a_cmd / self.speed if self.speed > 0 else 0.0  # r_sl = a_cmd / u_sl
 
@@ -144,12 +174,14 @@ class LogicVirtualShip:
         if self.finished:
             return self.state()
         h = dt / self.substeps
+        path = self.path
+        last, total = path.n_segments - 1, path.total_length
         for _ in range(self.substeps):
             self.r = self._yaw_rate()
             self.x, self.y, self.psi = _advance_unicycle(self.x, self.y, self.psi, self.speed, self.r, h)
             self.distance += self.speed * h
-            self.s, self.segment = self.path.project((self.x, self.y), self.segment)
-            if self.segment == self.path.n_segments - 1 and self.s >= self.path.total_length:
+            self.s, self.segment = path.project((self.x, self.y), self.segment)
+            if self.segment == last and self.s >= total:
                 self.finished = True  # at the last waypoint: stop here, do not steer back to it
                 break
         self.r = self._yaw_rate() if not self.finished else 0.0
