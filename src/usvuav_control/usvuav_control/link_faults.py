@@ -47,9 +47,13 @@ class FaultyChannel:
         self.dropped = 0  # lost on the way, in an outage, or stale on arrival
         self.late = 0  # arrived one step or more after it was sent
         self.outage_steps = 0
+        self._outages = tuple(zip(p.outage_start_s, p.outage_end_s))
 
     def in_outage(self, t: float) -> bool:
-        return any(a <= t < b for a, b in zip(self.p.outage_start_s, self.p.outage_end_s))
+        for a, b in self._outages:
+            if a <= t < b:
+                return True
+        return False
 
     def send(self, t: float, k: int, value: float) -> float:
         p = self.p
@@ -63,7 +67,7 @@ class FaultyChannel:
             self.dropped += 1
         else:
             self.in_flight.append((k + p.delay_steps + jitter, k, value))
-        arrived = [pkt for pkt in self.in_flight if pkt[0] <= k]
+        arrived = [pkt for pkt in self.in_flight if pkt[0] <= k] if self.in_flight else None
         if arrived:
             self.in_flight = [pkt for pkt in self.in_flight if pkt[0] > k]
             for arrival, sent, v in sorted(arrived, key=lambda a: a[1]):
