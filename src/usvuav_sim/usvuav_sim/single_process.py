@@ -5,10 +5,11 @@ given its validated parameters as ``parameter_overrides``; they talk through the
 same DDS topics and QoS, so the lock-step protocol, the bag and therefore the
 metrics are the same as the multi-process run's for the same configuration and
 seed (the steps are matched by stamps, not by timing). What changes is speed: no
-process switches and no inter-process transport on the loop's critical path, and
-the recorder is fed by the publishers themselves (`tapped`: the bytes each
-publisher sends, also written to the bag) instead of a second delivery of every
-message through DDS; the topics are still on the ROS graph for any other subscriber.
+process switches and no inter-process transport on the loop's critical path; the
+messages between the nodes are delivered intra-process (`intra_process`: each
+serialized message handed from the publisher to the in-process subscribers and to
+the recorder, whose bag is written by a child process) while every topic is still
+published on DDS for any other process to see.
 
 Library entry point: :func:`run_single_process` (the ``--single-process`` mode of
 run.sh). ``python -m usvuav_sim.single_process --scenario NAME --out DIR`` runs it
@@ -34,6 +35,7 @@ from pathlib import Path
 from usvuav_msgs_py.params import ConfigError, load_config, scenario_name, write_params_file
 
 from . import launcher
+from .intra_process import IntraProcessRoutes, in_process
 
 # node name -> class name in the module launcher.NODES gives for it
 NODE_CLASSES = {
@@ -47,30 +49,7 @@ NODE_CLASSES = {
 
 DRAIN_S = 1.0  # after the plant is done: at most this long to let the recorder take what is queued
 PROGRESS_PERIOD_S = 0.5
-
-
-def _tap(pub, recorder) -> None:
-    """After each publish, hand the serialized message to ``recorder.record`` as well."""
-    from rclpy.serialization import serialize_message
-
-    publish, topic, record = pub.publish, pub.topic_name, recorder.record
-
-    def publish_and_record(msg):
-        publish(msg)
-        record(topic, msg if isinstance(msg, bytes) else serialize_message(msg))
-    pub.publish = publish_and_record
-
-
-def tapped(cls, recorder):
-    """``cls`` whose publishers on the topics ``recorder`` records feed it directly (from
-    the constructor on: the guidance publishes its first reference there)."""
-    def create_publisher(self, msg_type, topic, *args, **kwargs):
-        pub = super(sub, self).create_publisher(msg_type, topic, *args, **kwargs)
-        if pub.topic_name in recorder.topic_types:
-            _tap(pub, recorder)
-        return pub
-    sub = type(cls.__name__, (cls,), {"create_publisher": create_publisher, "__module__": cls.__module__})
-    return sub
+DDS_PERIOD_S = 0.01  # while the loop runs intra-process: how often the executor looks at DDS
 
 
 def _overrides(params: dict) -> list:
@@ -166,6 +145,7 @@ def run_single_process(cfg: dict, run_dir: Path, quiet: bool = False, progress_c
     ctx = Context()
     rclpy.init(args=[], context=ctx, domain_id=domain_id, signal_handler_options=SignalHandlerOptions.NO)
     nodes: dict = {}
+    routes = None
     attached: set = set()  # names of the nodes on the executor
     executor = None
     printer = None
@@ -185,9 +165,10 @@ def run_single_process(cfg: dict, run_dir: Path, quiet: bool = False, progress_c
                 if n == "recorder":
                     nodes[n] = cls(context=ctx, namespace=namespace or None, parameter_overrides=_overrides(params[n]),
                                    tap=True)
+                    routes = IntraProcessRoutes(nodes[n].topic_types)
                 else:
-                    nodes[n] = tapped(cls, nodes["recorder"])(context=ctx, namespace=namespace or None,
-                                                              parameter_overrides=_overrides(params[n]))
+                    nodes[n] = in_process(cls, routes, nodes["recorder"])(
+                        context=ctx, namespace=namespace or None, parameter_overrides=_overrides(params[n]))
             except ConfigError as e:
                 out.update(reason=f"node {n}: configuration error: {e}", exit_code=2)
                 return out
@@ -203,8 +184,15 @@ def run_single_process(cfg: dict, run_dir: Path, quiet: bool = False, progress_c
         reason = ""
         # the loop of runtime.run_node, for all nodes at once
         try:
+            next_spin = 0.0
             while not plant.done:
-                executor.spin_once(timeout_sec=spin_timeout)
+                # the loop's messages (intra-process); DDS (the rest: start-up, services) when
+                # the loop is idle, else every DDS_PERIOD_S (an idle spin_once costs ~80 us here)
+                if not routes.drain():
+                    executor.spin_once(timeout_sec=spin_timeout)
+                elif time.monotonic() >= next_spin:
+                    next_spin = time.monotonic() + DDS_PERIOD_S
+                    executor.spin_once(timeout_sec=0.0)
                 for tick in ticks:
                     tick()
                 if t_started is None and plant.started:
