@@ -199,3 +199,15 @@ def test_grid_campaign_refused(tmp_path):
             w.writerow({**r, "plant.env.waves.hs_m": (0.3, 1.0)[i % 2]})
     with pytest.raises(ValueError, match="several grid points"):
         R.load_campaign_intervals(d, R.SCHEMES)
+
+
+def test_run_sh_campaign_option_needs_results_csv(tmp_path, capsys):
+    """`run.sh --campaign DIR` refuses a folder without results.csv before anything runs."""
+    from usvuav_sim import launcher
+
+    with pytest.raises(SystemExit) as e:
+        launcher.parse_args(["--scenario", "comparison", "--campaign", str(tmp_path)])
+    assert e.value.code == 2
+    assert "no results.csv" in capsys.readouterr().err
+    (tmp_path / "results.csv").write_text("run_id\n")
+    assert launcher.parse_args(["--campaign", str(tmp_path)]).campaign == tmp_path

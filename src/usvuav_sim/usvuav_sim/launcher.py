@@ -52,7 +52,12 @@ def parse_args(argv=None):
                     "(same topics, same lock-step, same metrics; for fast experiments)")
     ap.add_argument("--respawn", action="store_true", help="restart a node that dies (guidance, controllers, link) "
                     "instead of stopping the run")
+    ap.add_argument("--campaign", type=Path, help="a seeds campaign folder (e.g. runs/campaigns/table1_seeds): "
+                    "its mean ± 95 %% half-width beside Table 1 of the run's report")
     args = ap.parse_args(argv)
+    if args.campaign is not None and not (args.campaign / "results.csv").is_file():
+        ap.error(f"--campaign {args.campaign}: no results.csv there (run ./scripts/campaign.sh "
+                 "config/campaigns/table1_seeds.yaml first)")
     if args.rate <= 0 or not math.isfinite(args.rate):
         ap.error("--rate must be a finite number > 0")
     if args.namespace and not args.namespace.startswith("/"):
@@ -254,7 +259,8 @@ def run(args) -> int:
     try:
         from .report import write_report
 
-        report = write_report([d for d in dirs if (d / "metrics.json").is_file()], top / "report")
+        report = write_report([d for d in dirs if (d / "metrics.json").is_file()], top / "report",
+                              campaign=args.campaign)
         print(f"run.sh: report {report}", file=sys.stderr)
     except Exception as e:  # the runs stand without their report; say why
         print(f"run.sh: report not written: {e}", file=sys.stderr)
