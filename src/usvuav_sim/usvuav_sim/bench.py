@@ -792,6 +792,25 @@ def print_table(r: dict) -> None:
                   "(the recorder lost the end of the run)")
     if "metrics_identical" in r:
         print(f"\nsingle-process metrics identical to the full system's: {r['metrics_identical']}")
+    if r.get("ratios"):
+        print("\nratios (issue 7 asks >= 0.6, >= 3, >= 5): " +
+              ", ".join(f"{k} {v:.2f}" for k, v in r["ratios"].items()))
+
+
+def ratios(r: dict) -> dict:
+    """The three ratios issue 7 names, from the blocks measured in this run (numbers only)."""
+    sps = {k: r[k]["steps_per_s"] for k in ("floor", "full_system", "single_process", "cores")
+           if isinstance(r.get(k), dict) and r[k].get("steps_per_s")}
+    out = {}
+    if "full_system" in sps:
+        full = sps["full_system"]
+        if "floor" in sps:
+            out["full_system_over_floor"] = full / sps["floor"]
+        if "single_process" in sps:
+            out["single_process_over_full_system"] = sps["single_process"] / full
+        if "cores" in sps:
+            out["cores_over_full_system"] = sps["cores"] / full
+    return out
 
 
 def _rss(procs: dict) -> str:
@@ -884,6 +903,7 @@ def main(argv=None) -> None:
         eq = _metrics_equal(work)
         if eq is not None:
             results["metrics_identical"] = eq
+        results["ratios"] = ratios(results)
     finally:
         results["bench_wall_s"] = round(time.monotonic() - t_bench, 1)
         if tmp is not None:
