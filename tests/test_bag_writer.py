@@ -1,15 +1,17 @@
 """The child-process bag writer: what it is handed is in the bag, also when its parent dies."""
 import os
+import select
 import signal
 import subprocess
 import sys
 import textwrap
 import time
 
+import pytest
 from rosbags.highlevel import AnyReader
 
 from usvuav_msgs_py import cdr
-from usvuav_sim.bag_writer import FLUSH_BYTES, BagWriter, BagWriterProcess
+from usvuav_sim.bag_writer import BagWriter, BagWriterProcess
 
 TOPICS = {"/usv/pose": "geometry_msgs/msg/PoseStamped", "/clock": "rosgraph_msgs/msg/Clock"}
 
@@ -51,12 +53,10 @@ def test_parent_killed_bag_still_closed(tmp_path):
         from tests_helper_msgs import messages
         from usvuav_sim.bag_writer import BagWriterProcess
         w = BagWriterProcess({str(bag)!r}, {TOPICS!r})
-        n = 0
         for m in messages(2000):
             w.write(*m)
-            n += 1
         w._flush()
-        print(n, flush=True)
+        print(w.proc.pid, flush=True)
         time.sleep(60)
     """)
     helper = tmp_path / "tests_helper_msgs.py"
@@ -70,16 +70,49 @@ def test_parent_killed_bag_still_closed(tmp_path):
     """))
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(tmp_path), *sys.path]))
     p = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, text=True, env=env)
+    child = None
     try:
-        n = int(p.stdout.readline())
-        assert n * 40 > FLUSH_BYTES  # the messages went through the pipe, not only a buffer
+        assert select.select([p.stdout], [], [], 60)[0], "the parent did not start"
+        child = int(p.stdout.readline())
         p.send_signal(signal.SIGKILL)
         p.wait(timeout=10)
         deadline = time.monotonic() + 30
-        while not (bag / "metadata.yaml").exists() and time.monotonic() < deadline:
-            time.sleep(0.1)
-        time.sleep(0.5)
+        while _alive(child) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert not _alive(child), "the writer did not end after its parent died"
         assert _sorted(_read(bag)) == _sorted(_messages(2000))
     finally:
         if p.poll() is None:
             p.kill()
+        if child is not None and _alive(child):
+            os.kill(child, signal.SIGKILL)
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    # a zombie (exited, not yet reaped by init) counts as ended
+    with open(f"/proc/{pid}/stat") as f:
+        return f.read().split(")")[-1].split()[0] != "Z"
+
+
+def test_child_that_cannot_open_the_bag_is_reported(tmp_path):
+    (tmp_path / "bag").mkdir()  # rosbags refuses an existing folder
+    w = BagWriterProcess(tmp_path / "bag", TOPICS)
+    with pytest.raises(RuntimeError, match="exited with code 1"):
+        w.ready(timeout_s=60)
+    with pytest.raises(RuntimeError, match="exited with code 1"):
+        for m in _messages(2000):  # the first flush finds the pipe closed
+            w.write(*m)
+    with pytest.raises(RuntimeError, match="exited with code 1"):
+        w.close()
+    assert w.proc.poll() == 1
+
+
+def test_ready_once_the_bag_is_open(tmp_path):
+    w = BagWriterProcess(tmp_path / "bag", TOPICS)
+    assert w.ready(timeout_s=60)
+    w.close()
+    assert _read(tmp_path / "bag") == []

@@ -1,5 +1,5 @@
 """The struct-packed CDR of the loop's messages equals rclpy's serialization, both ways
-(but for the alignment padding before the doubles, which Fast CDR leaves uninitialised)."""
+(but for alignment padding, which Fast CDR leaves uninitialised)."""
 import math
 
 import pytest
@@ -76,26 +76,46 @@ def test_clock_bytes_equal_rclpy(t_ns):
     assert cdr.decode_clock(ref) == t_ns
 
 
+def _typed_diagnostics(t_ns, statuses, frame=""):
+    """A DiagnosticArray message object: statuses = [(level, name, message, {key: value}), ...]."""
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+
+    m = DiagnosticArray()
+    m.header.stamp.sec, m.header.stamp.nanosec = divmod(t_ns, cdr.NS_PER_S)
+    m.header.frame_id = frame
+    m.status = [DiagnosticStatus(level=bytes([lv]), name=n, message=msg, hardware_id="usvuav",
+                                 values=[KeyValue(key=k, value=v) for k, v in kv.items()])
+                for lv, n, msg, kv in statuses]
+    return m
+
+
 @pytest.mark.parametrize("values", [{}, {"finished": "False"}, {"progress": "0.123456", "finished": "True",
                                                                 "lvs_distance_m": "12.5", "phase": "survey"},
                                     {"a" * k: "b" * (7 - k) for k in range(8)}])
 @pytest.mark.parametrize("name", ["", "guidance", "quantizer_channel"])
-def test_diagnostics_equal_rclpy(values, name):
+@pytest.mark.parametrize("level, message", [(0, ""), (2, "stale"), (3, "abc")])
+def test_diagnostics_equal_rclpy(values, name, level, message):
+    """Ours deserialises with rclpy to the message, rclpy's decodes with ours to the values
+    (the bytes differ only in padding, which Fast CDR leaves uninitialised)."""
     from diagnostic_msgs.msg import DiagnosticArray
 
-    from usvuav_msgs_py import conversions as cv
-
     t_ns = 816_800_000_001
-    msg = cv.diagnostic_msg(t_ns, name, values)
-    assert cv.diagnostic_array(t_ns, name, values) == ours_bytes(t_ns, name, values)
-    ours = cdr.encode_diagnostics(t_ns, name, values)
+    msg = _typed_diagnostics(t_ns, [(level, name, message, values)])
+    ours = cdr.encode_diagnostics(t_ns, name, values, level=level, message=message)
     assert deserialize_message(ours, DiagnosticArray) == msg
-    assert len(ours) == len(serialize_message(msg))
+    theirs = serialize_message(msg)
+    assert len(ours) == len(theirs) + (-len(theirs) % 4)  # padded to 4, as DDS delivers it
     assert cdr.decode_diagnostics(serialize_message(msg)) == (t_ns, name, values)
 
 
-def ours_bytes(t_ns, name, values):
-    return cdr.encode_diagnostics(t_ns, name, values)
+@pytest.mark.parametrize("frame", ["", "a", "diag_frame"])
+def test_diagnostics_from_elsewhere_every_status(frame):
+    """A DiagnosticArray from another publisher: a header frame, several statuses."""
+    statuses = [(0, "first", "", {"k": "v"}), (1, "plant", "warn", {"progress": "0.5", "x": ""}),
+                (2, "", "", {})]
+    data = serialize_message(_typed_diagnostics(7 * cdr.NS_PER_S + 5, statuses, frame))
+    assert cdr.decode_statuses(data) == (7 * cdr.NS_PER_S + 5, [(n, kv) for _, n, _, kv in statuses])
+    assert cdr.decode_diagnostics(data) == (7 * cdr.NS_PER_S + 5, "first", {"k": "v"})
 
 
 def test_diagnostics_without_status():
@@ -104,3 +124,4 @@ def test_diagnostics_without_status():
     m = DiagnosticArray()
     m.header.stamp.sec = 3
     assert cdr.decode_diagnostics(serialize_message(m)) == (3 * cdr.NS_PER_S, "", {})
+    assert cdr.decode_statuses(serialize_message(m)) == (3 * cdr.NS_PER_S, [])

@@ -216,3 +216,21 @@ def test_plant_step_matches_manual_zoh():
     np.testing.assert_allclose(a.x, b.x, atol=1e-7)  # RK4 converged
     assert not np.allclose(a.x[POS], x0[POS])
     np.testing.assert_array_equal(x0, x0_saved)  # the plant copies its initial state
+
+
+def test_float_rk4_of_the_plant_equals_the_reference_integrator():
+    """Quadrotor.step (RK4 written out on floats) is integrate_zoh of quadrotor_derivative,
+    bit for bit, with and without loads."""
+    from usvuav_sim.integrators import integrate_zoh
+    from usvuav_sim.quadrotor_model import quadrotor_derivative
+
+    p = QuadrotorParams()
+    rng = np.random.default_rng(6)
+    for _ in range(100):
+        x0 = rng.normal(0.0, [50, 50, 20, 0.3, 0.3, 2, 3, 3, 1, 0.5, 0.5, 0.5])
+        u = (hover_thrust(p) * rng.uniform(0.5, 1.5), *rng.normal(0.0, 0.2, 3))
+        d = rng.normal(0.0, [2, 2, 1, 0.1, 0.1, 0.1]) if rng.random() < 0.5 else None
+        q = Quadrotor(p, x0, internal_step_s=0.01)
+        q.step(*u, period_s=0.1, d_w=d)
+        ref = integrate_zoh(lambda s: quadrotor_derivative(p, s, *u, d), x0, 0.1, 0.01)
+        np.testing.assert_array_equal(q.x, ref)

@@ -131,3 +131,17 @@ def test_rk4_exact_for_cubic_time():
         x = rk4_step(f, x, 0.1)
     assert x[:4] == pytest.approx([1.0, 1.0, 1.0, 1.0], abs=1e-14)
     assert abs(x[4] - 1.0) > 1e-7  # a quartic integrand is not exact: the check can fail
+
+
+def test_float_rk4_of_the_plant_equals_the_reference_integrator():
+    """Ship.step (RK4 written out on floats, for speed) is integrate_zoh of ship_derivative,
+    bit for bit, with and without loads."""
+    rng = np.random.default_rng(5)
+    for _ in range(100):
+        x0 = rng.normal(0.0, [100.0, 100.0, 2.0, 4.0, 0.5, 0.05])
+        tu, tr = rng.normal(0.0, 5e5), rng.normal(0.0, 3e7)
+        d = rng.normal(0.0, [1e4, 1e4, 1e6]) if rng.random() < 0.5 else None
+        ship = Ship(P, x0, internal_step_s=0.03)
+        ship.step(tu, tr, 0.1, d)
+        ref = integrate_zoh(lambda s: ship_derivative(P, s, tu, tr, d), x0, 0.1, 0.03)
+        np.testing.assert_array_equal(ship.x, ref)

@@ -48,7 +48,7 @@ def raw_by_stamp(bag, topics):
 
     out = {}
     with Reader(bag) as reader:
-        conns = [c for c in reader.connections if c.topic in topics]
+        conns = [c for c in reader.connections if topics is None or c.topic in topics]
         for conn, t, raw in reader.messages(connections=conns):
             out.setdefault(conn.topic, []).append((t, bytes(raw)))
     return {k: sorted(v) for k, v in out.items()}
@@ -115,6 +115,16 @@ def test_loop_messages_bit_identical(both_modes):
     for topic in a:
         assert len(a[topic]) == len(b[topic]) == steps, topic
         assert a[topic] == b[topic], topic
+
+
+def test_whole_bags_identical(both_modes):
+    """Every recorded topic, clock, references, status and diagnostics included: the same
+    messages, byte for byte (compared as sets per stamp: several nodes publish /diagnostics)."""
+    a = raw_by_stamp(both_modes["multi"] / "bag", None)
+    b = raw_by_stamp(both_modes["single"] / "bag", None)
+    assert set(a) == set(b) and {"/clock", "/guidance/status", "/diagnostics"} <= set(a)
+    for topic in a:
+        assert sorted(a[topic]) == sorted(b[topic]), topic
 
 
 def test_sigint_stops_and_closes_the_bag(tmp_path):

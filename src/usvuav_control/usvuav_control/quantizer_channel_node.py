@@ -49,7 +49,8 @@ class QuantizerChannelNode(Node):
             if ch in self.links and fp.active:
                 self.faults[ch] = FaultyChannel(fp, np.random.default_rng(streams[i]))
         self.dt_ns = int(round(p["control_period_s"] * cv.NS_PER_S))
-        self.samples = 0
+        self.samples = 0  # commands through the ship's link
+        self.uav_samples = 0
         self.hygiene = Hygiene(self.get_logger(), self.publish_diagnostics)
         self.next_t = {"usv": None, "uav": None}  # stamp each link expects next (None: not started)
         self.diag_every = max(1, int(round(p["diagnostics_period_s"] / p["control_period_s"])))
@@ -60,6 +61,9 @@ class QuantizerChannelNode(Node):
             self.pub_uav_cmd = self.create_publisher(WrenchStamped, topics.UAV_CMD, qos.LOOP)
             self.create_subscription(WrenchStamped, topics.UAV_CMD_RAW, self.on_uav_cmd_raw, qos.LOOP, raw=True)
         self.last_t = 0
+        self.active_links = ("usv", "uav") if p["uav_enabled"] else ("usv",)
+        self.final_published = False
+        self.pending = {}  # step stamp -> the counts of the links that have passed it (diagnostics steps)
         self.finish_t = None  # stamp of the last step (the guidance says when the path is finished)
         self.create_subscription(DiagnosticArray, topics.GUIDANCE_STATUS, self.on_status, qos.LOOP, raw=True)
 
@@ -67,10 +71,9 @@ class QuantizerChannelNode(Node):
         t, _, values = cdr.decode_diagnostics(data)
         if self.finish_t is None and values.get("finished") == "True":
             self.finish_t = t
-            if self.last_t >= self.finish_t:
-                # the status came after the last step's command (two writers, no order
-                # between them): the final counts are complete now
-                self.publish_diagnostics()
+            # the status may come after the last step's commands (two writers, no order
+            # between them): then the final counts are complete now
+            self._final_counts()
 
     def on_cmd_raw(self, data: bytes) -> None:
         msg = cdr.decode_vector6(data)
@@ -85,8 +88,8 @@ class QuantizerChannelNode(Node):
         q_r = self._through("tau_r", t, self.links["tau_r"](tau_r))
         self.pub_cmd.publish(cv.ship_wrench(t, q_u, q_r, msg.frame))
         self.samples += 1
-        if self.samples % self.diag_every == 0 or t == self.finish_t:
-            self.publish_diagnostics()  # periodically, and the final counts at the last step
+        self._step_counts("usv", t, USV_CHANNELS)
+        self._final_counts()
 
     def on_uav_cmd_raw(self, data: bytes) -> None:
         msg = cdr.decode_vector6(data)
@@ -97,22 +100,56 @@ class QuantizerChannelNode(Node):
         self.next_t["uav"] = t + 1
         q = [self._through(ch, t, self.links[ch](v)) for ch, v in zip(UAV_CHANNELS, raw)]
         self.pub_uav_cmd.publish(cv.uav_wrench(t, *q, msg.frame))
-        if t == self.finish_t:
-            self.publish_diagnostics()  # the final counts, the UAV's included
+        self.uav_samples += 1
+        self._step_counts("uav", t, UAV_CHANNELS)
+        self._final_counts()
+
+    def _step_counts(self, link: str, t: int, channels) -> None:
+        """Every diagnostics period: this link's counts through step ``t``, published once
+        every link has passed that step, whatever order the controllers' commands came in."""
+        if (t // self.dt_ns + 1) % self.diag_every:
+            return
+        part = self.pending.setdefault(t, {})
+        part[link] = self._channel_values(channels)
+        if link == "usv":
+            part["head"] = {"samples": self.samples, **self.hygiene.values()}
+        if all(k in part for k in self.active_links):
+            del self.pending[t]
+            values = part.pop("head")
+            for k in self.active_links:
+                values.update(part[k])
+            self.pub_diag.publish(cv.diagnostic_array(t, "quantizer_channel", values))
+        for old in [k for k in self.pending if k < t - 10 * self.dt_ns * self.diag_every]:
+            del self.pending[old]  # a link that stopped (its controller died): forget its periods
+
+    def _final_counts(self) -> None:
+        """Publish the final counts once every link has passed the last step (once)."""
+        f = self.finish_t
+        if f is None or self.final_published:
+            return
+        if all(self.next_t[link] is not None and self.next_t[link] > f for link in self.active_links):
+            self.final_published = True
+            self.publish_diagnostics()
 
     def _through(self, ch: str, t: int, value: float) -> float:
         """What the actuator of ``ch`` holds after this step's packet went through the faulty link."""
         f = self.faults.get(ch)
         return value if f is None else f.send(t / cv.NS_PER_S, t // self.dt_ns, value)
 
-    def publish_diagnostics(self) -> None:
-        values = {"samples": self.samples, **self.hygiene.values()}
-        for ch, link in self.links.items():
-            values[f"transmissions_{ch}"] = link.transmissions
+    def _channel_values(self, channels) -> dict:
+        values = {}
+        for ch in channels:
+            values[f"transmissions_{ch}"] = self.links[ch].transmissions
+            n = self.samples if ch in USV_CHANNELS else self.uav_samples
             stats = self.faults[ch].stats() if ch in self.faults else \
-                {"delivered": self.samples, "dropped": 0, "late": 0, "outage_steps": 0}
+                {"delivered": n, "dropped": 0, "late": 0, "outage_steps": 0}
             for k, v in stats.items():
                 values[f"{k}_{ch}"] = v
+        return values
+
+    def publish_diagnostics(self) -> None:
+        """The counts now, every link's (on a rejected message, and the final counts)."""
+        values = {"samples": self.samples, **self.hygiene.values(), **self._channel_values(self.links)}
         self.pub_diag.publish(cv.diagnostic_array(self.last_t, "quantizer_channel", values))
 
 

@@ -85,10 +85,13 @@ def encode_clock(t_ns: int) -> bytes:
     return _CLOCK.pack(ENCAPSULATION, sec, nsec)
 
 
-def decode_clock(data: bytes) -> int:
-    """The time (ns) of a serialized rosgraph_msgs/Clock."""
+def stamp_ns(data: bytes) -> int:
+    """The time (ns) a serialized message starts with: a Clock's, or its header's stamp."""
     _, sec, nsec = _CLOCK.unpack_from(data)
     return sec * NS_PER_S + nsec
+
+
+decode_clock = stamp_ns  # rosgraph_msgs/Clock is that Time alone
 
 
 # ---------------------------------------------------------------- diagnostic_msgs/DiagnosticArray
@@ -125,6 +128,7 @@ def encode_diagnostics(t_ns: int, name: str, values: dict, level: int = 0, messa
     for k, v in values.items():
         _put_string(out, k)
         _put_string(out, v)
+    out += bytes(-len(out) % 4)  # as DDS delivers it: the payload padded to a multiple of 4
     return bytes(out)
 
 
@@ -134,24 +138,34 @@ def _get_string(data: bytes, pos: int) -> tuple[str, int]:
     return data[pos + 4:pos + 3 + n].decode(), pos + 4 + n
 
 
-def decode_diagnostics(data: bytes) -> tuple[int, str, dict]:
-    """(stamp ns, name, key-values) of the first DiagnosticStatus of a serialized
-    DiagnosticArray (name "" and no values when it has none)."""
+def decode_statuses(data: bytes) -> tuple[int, list]:
+    """(stamp ns, [(name, key-values), ...]) of every DiagnosticStatus of a serialized
+    DiagnosticArray."""
     sec, nsec = _HEADER.unpack_from(data, 4)[:2]
-    _, pos = _get_string(data, 12)
+    _, pos = _get_string(data, 12)  # header.frame_id
     pos += -(pos - 4) % 4
     (count,) = _U32.unpack_from(data, pos)
-    if count == 0:
-        return sec * NS_PER_S + nsec, "", {}
-    pos += 5  # the count and the level byte
-    name, pos = _get_string(data, pos)
-    _, pos = _get_string(data, pos)  # message
-    _, pos = _get_string(data, pos)  # hardware_id
-    pos += -(pos - 4) % 4
-    (n,) = _U32.unpack_from(data, pos)
     pos += 4
-    values = {}
-    for _ in range(n):
-        k, pos = _get_string(data, pos)
-        values[k], pos = _get_string(data, pos)
-    return sec * NS_PER_S + nsec, name, values
+    statuses = []
+    for _ in range(count):
+        pos += 1  # level
+        name, pos = _get_string(data, pos)
+        _, pos = _get_string(data, pos)  # message
+        _, pos = _get_string(data, pos)  # hardware_id
+        pos += -(pos - 4) % 4
+        (n,) = _U32.unpack_from(data, pos)
+        pos += 4
+        values = {}
+        for _ in range(n):
+            k, pos = _get_string(data, pos)
+            values[k], pos = _get_string(data, pos)
+        statuses.append((name, values))
+    return sec * NS_PER_S + nsec, statuses
+
+
+def decode_diagnostics(data: bytes) -> tuple[int, str, dict]:
+    """(stamp ns, name, key-values) of the first DiagnosticStatus of a serialized
+    DiagnosticArray (name "" and no values when it has none): what the nodes publish."""
+    t_ns, statuses = decode_statuses(data)
+    name, values = statuses[0] if statuses else ("", {})
+    return t_ns, name, values

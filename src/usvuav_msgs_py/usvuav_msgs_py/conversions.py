@@ -9,8 +9,7 @@ from __future__ import annotations
 
 import math
 
-from builtin_interfaces.msg import Time
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
 from rclpy.serialization import serialize_message
 
@@ -18,14 +17,6 @@ from . import cdr
 from .cdr import NS_PER_S, Stamped
 from .frames import (body_rates_to_euler_rates, body_to_map, euler_rates_to_body_rates,
                      euler_to_quaternion, map_to_body, quaternion_to_euler)
-
-
-def stamp_from_ns(t_ns: int) -> Time:
-    return Time(sec=int(t_ns // NS_PER_S), nanosec=int(t_ns % NS_PER_S))
-
-
-def stamp_to_ns(stamp) -> int:
-    return int(stamp.sec) * NS_PER_S + int(stamp.nanosec)
 
 
 def stamped(msg) -> Stamped:
@@ -78,10 +69,6 @@ def unpack_ship_wrench(m: Stamped) -> tuple[float, float]:
     return m.v[0], m.v[5]
 
 
-def is_finite_msg(*values: float) -> bool:
-    return all(math.isfinite(v) for v in values)
-
-
 def _diag_text(v) -> str:
     return repr(v) if isinstance(v, float) else str(v)
 
@@ -89,16 +76,6 @@ def _diag_text(v) -> str:
 def diagnostic_array(t_ns: int, name: str, values: dict, level: int = 0, message: str = "") -> bytes:
     """DiagnosticArray with one DiagnosticStatus of key-value pairs (floats formatted with repr), serialized."""
     return cdr.encode_diagnostics(t_ns, name, {str(k): _diag_text(v) for k, v in values.items()}, level, message)
-
-
-def diagnostic_msg(t_ns: int, name: str, values: dict, level: int = 0, message: str = "") -> DiagnosticArray:
-    """The same as a message object."""
-    arr = DiagnosticArray()
-    arr.header.stamp = stamp_from_ns(t_ns)
-    st = DiagnosticStatus(level=bytes([level]), name=name, message=message, hardware_id="usvuav")
-    st.values = [KeyValue(key=str(k), value=_diag_text(v)) for k, v in values.items()]
-    arr.status = [st]
-    return arr
 
 
 def diagnostic_values(arr: DiagnosticArray) -> dict:

@@ -9,11 +9,14 @@ another core, off the loop's critical path (the single-process mode uses it).
 
 The child is in its own session: Ctrl-C in the terminal does not reach it. It
 writes until its input ends (the parent closed it, or died) and then closes the
-bag, so what was handed over is in the bag even when the parent is killed.
+bag, so what was handed over is in the bag even when the parent is killed. It
+says ``ready`` on its stdout once the bag is open (`BagWriterProcess.ready`), and a
+child that died makes the parent's next write or `close` raise, with its exit code.
 """
 from __future__ import annotations
 
 import json
+import select
 import struct
 import subprocess
 import sys
@@ -58,9 +61,26 @@ class BagWriterProcess:
         self.closed = False
         self.close_timeout_s = close_timeout_s
         self._buf = bytearray()
+        self._ready = False
         self.proc = subprocess.Popen(
             [sys.executable, "-m", "usvuav_sim.bag_writer", str(self.path), json.dumps(list(topic_types.items()))],
-            stdin=subprocess.PIPE, start_new_session=True)
+            stdin=subprocess.PIPE, stdout=subprocess.PIPE, start_new_session=True)
+
+    def _died(self) -> RuntimeError:
+        try:
+            code = self.proc.wait(timeout=5.0)
+        except subprocess.TimeoutExpired:
+            code = None
+        return RuntimeError(f"the bag writer for {self.path} exited with code {code} (its error is on stderr)")
+
+    def ready(self, timeout_s: float = 0.0) -> bool:
+        """True once the child has the bag open; raises if it died before that."""
+        if not self._ready:
+            if select.select([self.proc.stdout], [], [], timeout_s)[0]:
+                if self.proc.stdout.readline().strip() != b"ready":
+                    raise self._died()
+                self._ready = True
+        return self._ready
 
     def write(self, topic: str, t_ns: int, data: bytes) -> None:
         buf = self._buf
@@ -72,8 +92,11 @@ class BagWriterProcess:
 
     def _flush(self) -> None:
         if self._buf:
-            self.proc.stdin.write(self._buf)
-            self.proc.stdin.flush()
+            try:
+                self.proc.stdin.write(self._buf)
+                self.proc.stdin.flush()
+            except BrokenPipeError:
+                raise self._died() from None
             self._buf = bytearray()
 
     def close(self) -> None:
@@ -83,16 +106,22 @@ class BagWriterProcess:
         self.closed = True
         try:
             self._flush()
-            self.proc.stdin.close()
-        except BrokenPipeError:
-            pass
-        try:
-            code = self.proc.wait(timeout=self.close_timeout_s)
-        except subprocess.TimeoutExpired:
-            self.proc.kill()
-            raise RuntimeError(f"bag writer for {self.path} did not finish within {self.close_timeout_s} s")
+        finally:
+            try:
+                self.proc.stdin.close()
+            except BrokenPipeError:
+                pass
+            try:
+                code = self.proc.wait(timeout=self.close_timeout_s)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait()
+                raise RuntimeError(f"the bag writer for {self.path} did not finish within "
+                                   f"{self.close_timeout_s} s") from None
+            finally:
+                self.proc.stdout.close()
         if code != 0:
-            raise RuntimeError(f"bag writer for {self.path} exited with code {code}")
+            raise RuntimeError(f"the bag writer for {self.path} exited with code {code}")
 
 
 def _read_exact(stream, n: int) -> bytes | None:
@@ -109,6 +138,8 @@ def main(argv=None) -> int:
     path, topics = Path(argv[0]), json.loads(argv[1])
     names = [t for t, _ in topics]
     writer = BagWriter(path, dict(topics))
+    sys.stdout.write("ready\n")
+    sys.stdout.flush()
     stream = sys.stdin.buffer
     try:
         while True:

@@ -12,8 +12,8 @@ def read_bag(path: Path, topics: list[str] | None = None, decoded: bool = False)
     By default each msg is a rosbags message object. With ``decoded=True`` the loop's
     types come through `usvuav_msgs_py.cdr` instead (about ten times faster): a
     `cdr.Stamped` for PoseStamped, TwistStamped and WrenchStamped, the time (ns) for a
-    Clock, ``(stamp ns, name, {key: value})`` for a DiagnosticArray; other types stay
-    rosbags objects. The functions below take the decoded form."""
+    Clock, ``(stamp ns, [(name, {key: value}), ...])`` for a DiagnosticArray; other
+    types stay rosbags objects. The functions below take the decoded form."""
     from rosbags.rosbag2 import Reader
     from rosbags.typesys import Stores, get_typestore
     from usvuav_msgs_py import cdr
@@ -22,7 +22,7 @@ def read_bag(path: Path, topics: list[str] | None = None, decoded: bool = False)
                 "geometry_msgs/msg/TwistStamped": cdr.decode_vector6,
                 "geometry_msgs/msg/WrenchStamped": cdr.decode_vector6,
                 "rosgraph_msgs/msg/Clock": cdr.decode_clock,
-                "diagnostic_msgs/msg/DiagnosticArray": cdr.decode_diagnostics} if decoded else {}
+                "diagnostic_msgs/msg/DiagnosticArray": cdr.decode_statuses} if decoded else {}
     store = get_typestore(Stores.ROS2_JAZZY)
     out: dict = {}
     with Reader(Path(path)) as reader:
@@ -46,6 +46,8 @@ def stamp_ns(msg) -> int:
 
 
 def _stamps(msgs) -> np.ndarray:
+    if msgs and not isinstance(msgs[0][1], tuple):
+        raise TypeError("bagio: these functions take the messages of read_bag(..., decoded=True)")
     return np.array([m.t_ns for _, m in msgs], dtype=np.int64)
 
 
@@ -62,8 +64,8 @@ def wrenches(msgs) -> tuple[np.ndarray, np.ndarray]:
 
 
 def diagnostics(msgs, name: str) -> list[tuple[int, dict]]:
-    """[(stamp, {key: value}), ...] of the decoded DiagnosticArrays whose (first) status is ``name``."""
-    return [(t, values) for _, (t, n, values) in msgs if n == name]
+    """[(stamp, {key: value}), ...] of the statuses called ``name`` in decoded DiagnosticArrays."""
+    return [(t, values) for _, (t, statuses) in msgs for n, values in statuses if n == name]
 
 
 def poses3d(msgs) -> tuple[np.ndarray, np.ndarray]:

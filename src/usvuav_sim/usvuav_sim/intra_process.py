@@ -20,7 +20,7 @@ not reach them.
 
 Delivery keeps the semantics the nodes rely on: per topic, in publish order, and
 transient-local (a subscriber that registers late first gets the topic's history,
-up to the QoS depth: the guidance publishes its first reference in its constructor,
+kept per topic (all its writers together) up to the QoS depth: the guidance publishes its first reference in its constructor,
 before the controllers exist). Callbacks run from `IntraProcessRoutes.drain`,
 called by the single-process loop beside the executor's ``spin_once``; never from
 inside ``publish``, so a callback that publishes does not recurse.
@@ -65,6 +65,11 @@ class IntraProcessRoutes:
         return n
 
 
+def _depth(qos_profile) -> int:
+    """History depth of a QoSProfile, or of the int rclpy also takes for one."""
+    return qos_profile if isinstance(qos_profile, int) else qos_profile.depth
+
+
 def _serialized(msg) -> bytes:
     if isinstance(msg, bytes):
         return msg
@@ -81,7 +86,7 @@ def in_process(cls, routes: IntraProcessRoutes, recorder):
         pub = super(sub, self).create_publisher(msg_type, topic, qos_profile, *args, **kwargs)
         name = pub.topic_name
         if name in routes.topics:
-            publish, record, route, depth = pub.publish, recorder.record, routes.publish, qos_profile.depth
+            publish, record, route, depth = pub.publish, recorder.record, routes.publish, _depth(qos_profile)
             readers = pub.get_subscription_count
 
             def publish_in_process(msg):
@@ -96,7 +101,7 @@ def in_process(cls, routes: IntraProcessRoutes, recorder):
     def create_subscription(self, msg_type, topic, callback, qos_profile, *args, raw: bool = False, **kwargs):
         name = self.resolve_topic_name(topic)
         if raw and name in routes.topics:
-            routes.subscribe(name, callback, qos_profile.depth)
+            routes.subscribe(name, callback, _depth(qos_profile))
             return None
         return super(sub, self).create_subscription(msg_type, topic, callback, qos_profile, *args, raw=raw,
                                                     **kwargs)

@@ -97,10 +97,11 @@ class Progress:
     def _cb(self, data: bytes) -> None:
         from usvuav_msgs_py import cdr
 
-        t_ns, name, values = cdr.decode_diagnostics(data)
-        if name == "plant" and "progress" in values:
-            self.t = t_ns / cdr.NS_PER_S
-            self.progress = float(values["progress"])
+        t_ns, statuses = cdr.decode_statuses(data)
+        for name, values in statuses:
+            if name == "plant" and "progress" in values:
+                self.t = t_ns / cdr.NS_PER_S
+                self.progress = float(values["progress"])
 
     def spin(self, timeout: float) -> None:
         self.executor.spin_once(timeout_sec=timeout)
@@ -259,8 +260,15 @@ def run(args) -> int:
     try:
         from .report import write_report
 
-        report = write_report([d for d in dirs if (d / "metrics.json").is_file()], top / "report",
-                              campaign=args.campaign)
+        done = [d for d in dirs if (d / "metrics.json").is_file()]
+        try:
+            report = write_report(done, top / "report", campaign=args.campaign)
+        except ValueError as e:  # the campaign does not fit these runs: the report without its intervals
+            if args.campaign is None:
+                raise
+            print(f"run.sh: no intervals from {args.campaign}: {e}", file=sys.stderr)
+            report = write_report(done, top / "report")
+            code = max(code, 1)
         print(f"run.sh: report {report}", file=sys.stderr)
     except Exception as e:  # the runs stand without their report; say why
         print(f"run.sh: report not written: {e}", file=sys.stderr)

@@ -127,7 +127,7 @@ class PlantNode(Node):
     def _joined(self, done) -> None:
         if done is None or done[0] != self.t_ns:
             return
-        self.progress = done[1]["status"].get("progress", self.progress)
+        self.progress = float(done[1]["status"].get("progress", self.progress))
         self.cmd_usv = done[1]["cmd"]
         if self.uav is not None:
             self.cmd_uav = done[1]["uav_cmd"]

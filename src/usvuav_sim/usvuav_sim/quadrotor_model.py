@@ -75,7 +75,9 @@ def _quadrotor_constants(p: QuadrotorParams) -> tuple:
 
 
 def _quadrotor_rates(c: tuple, F_f: float, tau_phi: float, tau_theta: float, tau_psi: float, dw) -> Callable:
-    """Right-hand side of eq (2)-(3) on floats for inputs and loads held over a period:
+    """Right-hand side of eq (2)-(3) on floats for inputs and loads held over a period (the
+    thrust direction written out as :func:`thrust_direction`; ``Quadrotor.step`` must stay
+    bit-identical to ``integrate_zoh(quadrotor_derivative)``: tests/test_quadrotor.py):
     ``rates(phi, theta, psi, xdot, ydot, zdot, phi_dot, theta_dot, psi_dot)`` gives the six
     accelerations (x, y, z, then the Euler angles); eq (1)'s position and angle rates are
     the velocities themselves. ``c`` from :func:`_quadrotor_constants`, ``dw`` six floats."""

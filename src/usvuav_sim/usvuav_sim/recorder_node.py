@@ -14,7 +14,6 @@ from __future__ import annotations
 import importlib
 import os
 import signal
-import struct
 import sys
 import time
 from pathlib import Path
@@ -24,6 +23,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
+from usvuav_msgs_py import cdr
 from usvuav_msgs_py import conversions as cv
 from usvuav_msgs_py import qos, topics
 from usvuav_msgs_py.params import ConfigError
@@ -32,7 +32,6 @@ from usvuav_msgs_py.runtime import make_executor
 
 from .bag_writer import BagWriter, BagWriterProcess
 
-_TIME = struct.Struct("<iI")
 
 
 def msg_class(type_name: str):
@@ -44,8 +43,7 @@ def cdr_stamp_ns(data: bytes) -> int | None:
     """Stamp of a little-endian CDR message whose first field is a Time (header or Clock)."""
     if len(data) < 12 or data[1] != 0x01:
         return None
-    sec, nsec = _TIME.unpack_from(data, 4)
-    return sec * 1_000_000_000 + nsec
+    return cdr.stamp_ns(data)
 
 
 def _relative(topic: str, ns: str) -> str:
@@ -58,7 +56,7 @@ class RecorderNode(Node):
     """Records the run's topics to an MCAP bag, through raw subscriptions; or, with
     ``tap=True`` (the single-process mode, where every publisher lives in this process),
     through :meth:`record`, called by the tapped publishers themselves (see
-    `single_process.tapped`): the same bytes, without a second DDS delivery of every
+    `intra_process.in_process`): the same bytes, without a second DDS delivery of every
     message inside the process, and written to the bag by a child process
     (`bag_writer.BagWriterProcess`)."""
 
@@ -90,9 +88,16 @@ class RecorderNode(Node):
         self.get_logger().info(f"recording {len(self.topic_types)} topics to {bag}")
 
     def tick(self) -> None:
-        """Announce readiness once every recorded topic's publishers are matched, so the
-        plant does not start stepping before the recorder can hear the whole system."""
+        """Announce readiness once every recorded topic's publishers are matched (tapped: once
+        the bag writer has the bag open), so the plant does not start stepping before the
+        recorder can hear the whole system."""
         if self.ready:
+            return
+        if self.tap:
+            if self.bag.ready():
+                self.ready = True
+                self.pub_status.publish(cv.diagnostic_array(0, "recorder", {"ready": True}))
+                self.get_logger().info("the bag writer has the bag open: ready")
             return
         missing = [t for t, sub in self.subscriptions_by_topic.items()
                    if sub.get_publisher_count() < self.expected_publishers[t]]

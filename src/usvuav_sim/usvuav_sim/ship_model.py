@@ -54,7 +54,9 @@ def _ship_constants(p: ShipParams) -> tuple:
 
 def _ship_rates(c: tuple, psi: float, u: float, v: float, r: float, tau_u: float, tau_r: float,
                 dwu: float, dwv: float, dwr: float) -> tuple:
-    """Right-hand side of eq (1)-(2) on floats, ``c`` from :func:`_ship_constants`."""
+    """Right-hand side of eq (1)-(2) on floats, ``c`` from :func:`_ship_constants`; the
+    damping written out as :func:`nonlinear_damping` (``Ship.step`` must stay bit-identical
+    to ``integrate_zoh(ship_derivative)``: tests/test_ship_model.py)."""
     mv_mu, mu_mv, muv_mr, m_u, m_v, m_r, du1, du2, du3, dv1, dv2, dv3, dr1, dr2, dr3 = c
     cs, sn = math.cos(psi), math.sin(psi)
     return (u * cs - v * sn,  # eq (1)

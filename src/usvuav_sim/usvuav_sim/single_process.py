@@ -1,9 +1,9 @@
 """Single-process mode: every node of a run in ONE process, one rclpy Context, one EventsExecutor.
 
 The nodes are the same classes the multi-process run starts (launcher.NODES), each
-given its validated parameters as ``parameter_overrides``; they talk through the
-same DDS topics and QoS, so the lock-step protocol, the bag and therefore the
-metrics are the same as the multi-process run's for the same configuration and
+given its validated parameters as ``parameter_overrides``; they publish the same
+topics with the same QoS and the same lock-step protocol, so the bag and therefore
+the metrics are the same as the multi-process run's for the same configuration and
 seed (the steps are matched by stamps, not by timing). What changes is speed: no
 process switches and no inter-process transport on the loop's critical path; the
 messages between the nodes are delivered intra-process (`intra_process`: each
@@ -47,7 +47,6 @@ NODE_CLASSES = {
     "plant": "PlantNode",
 }
 
-DRAIN_S = 1.0  # after the plant is done: at most this long to let the recorder take what is queued
 PROGRESS_PERIOD_S = 0.5
 DDS_PERIOD_S = 0.01  # while the loop runs intra-process: how often the executor looks at DDS
 
@@ -172,7 +171,7 @@ def run_single_process(cfg: dict, run_dir: Path, quiet: bool = False, progress_c
             except ConfigError as e:
                 out.update(reason=f"node {n}: configuration error: {e}", exit_code=2)
                 return out
-        plant, rec, gui = nodes["plant"], nodes["recorder"], nodes["guidance"]
+        plant, gui = nodes["plant"], nodes["guidance"]
         executor = make_executor(ctx)
         for n, node in nodes.items():
             executor.add_node(node)
@@ -213,18 +212,7 @@ def run_single_process(cfg: dict, run_dir: Path, quiet: bool = False, progress_c
         t_done = time.monotonic()
         if plant.done and plant.exit_code != 0:
             reason = f"plant exited with code {plant.exit_code}"
-        # the plant leaves the executor first, so no step runs during the drain (a run stopped
-        # mid-way would otherwise go on stepping); then the recorder takes what is still
-        # queued: until quiet for idle_drain_s, at most DRAIN_S
-        executor.remove_node(plant)
-        attached.discard("plant")
-        t_drain_end = time.monotonic() + DRAIN_S
-        idle = min(rec.cfg["idle_drain_s"], DRAIN_S)
-        try:
-            while time.monotonic() < t_drain_end and time.monotonic() - rec.last_message_wall < idle:
-                executor.spin_once(timeout_sec=0.05)
-        except Exception:  # the run has its result already; what was recorded stays
-            traceback.print_exc(file=sys.stderr)
+        # nothing to drain: the recorder took every message when it was published
         out.update(steps=plant.k + 1 if plant.started else 0, aborted=bool(reason), reason=reason,
                    exit_code=plant.exit_code if plant.exit_code else (1 if reason else 0),
                    lost_commands=plant.lost_commands)
@@ -233,7 +221,12 @@ def run_single_process(cfg: dict, run_dir: Path, quiet: bool = False, progress_c
         if printer is not None:
             printer.close()
         if "recorder" in nodes:
-            nodes["recorder"].close()  # before anything else can fail: a closed bag is the run's record
+            try:  # before anything else can fail: a closed bag is the run's record
+                nodes["recorder"].close()
+            except Exception as e:  # the bag writer failed: say so, and still clean up below
+                traceback.print_exc(file=sys.stderr)
+                out.update(aborted=True, exit_code=out["exit_code"] or 1,
+                           reason="; ".join(r for r in (out["reason"], f"bag not closed: {e}") if r))
             out["bag_messages"] = nodes["recorder"].bag.count
         for n, node in nodes.items():
             if n in attached:
