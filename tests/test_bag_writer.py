@@ -116,3 +116,19 @@ def test_ready_once_the_bag_is_open(tmp_path):
     assert w.ready(timeout_s=60)
     w.close()
     assert _read(tmp_path / "bag") == []
+
+
+def test_a_hung_child_is_killed_not_waited_for(tmp_path):
+    """A child that stops taking its input (SIGSTOP here) makes the writer raise within
+    stall_timeout_s instead of blocking the loop for ever."""
+    w = BagWriterProcess(tmp_path / "bag", TOPICS, stall_timeout_s=1.0)
+    assert w.ready(timeout_s=60)
+    os.kill(w.proc.pid, signal.SIGSTOP)
+    t0 = time.monotonic()
+    with pytest.raises(RuntimeError, match="took nothing for 1.0 s"):
+        for m in _messages(20000):  # far more than the pipe holds
+            w.write(*m)
+    assert time.monotonic() - t0 < 30
+    with pytest.raises(RuntimeError):
+        w.close()
+    assert w.proc.poll() is not None  # killed, and reaped

@@ -16,6 +16,7 @@ child that died makes the parent's next write or `close` raise, with its exit co
 from __future__ import annotations
 
 import json
+import os
 import select
 import struct
 import subprocess
@@ -24,6 +25,7 @@ from pathlib import Path
 
 _FRAME = struct.Struct("<HqI")  # topic index, log time (ns), length of the serialized message
 FLUSH_BYTES = 1 << 15
+PIPE_CHUNK = 4096  # PIPE_BUF: a pipe select() calls writable takes this much without blocking
 
 
 class BagWriter:
@@ -54,17 +56,19 @@ class BagWriter:
 class BagWriterProcess:
     """`BagWriter`'s interface; the writing happens in a child process."""
 
-    def __init__(self, path: Path, topic_types: dict, close_timeout_s: float = 120.0):
+    def __init__(self, path: Path, topic_types: dict, close_timeout_s: float = 120.0,
+                 stall_timeout_s: float = 30.0):
         self.path = Path(path)
         self.index = {t: i for i, t in enumerate(topic_types)}
         self.count = 0
         self.closed = False
         self.close_timeout_s = close_timeout_s
+        self.stall_timeout_s = stall_timeout_s  # a child that takes nothing for this long has hung
         self._buf = bytearray()
         self._ready = False
         self.proc = subprocess.Popen(
             [sys.executable, "-m", "usvuav_sim.bag_writer", str(self.path), json.dumps(list(topic_types.items()))],
-            stdin=subprocess.PIPE, stdout=subprocess.PIPE, start_new_session=True)
+            stdin=subprocess.PIPE, stdout=subprocess.PIPE, start_new_session=True, bufsize=0)
 
     def _died(self) -> RuntimeError:
         try:
@@ -91,13 +95,21 @@ class BagWriterProcess:
             self._flush()
 
     def _flush(self) -> None:
-        if self._buf:
+        """Hand the buffer to the child; raises if it died, or took nothing for stall_timeout_s."""
+        if not self._buf:
+            return
+        fd = self.proc.stdin.fileno()
+        view = memoryview(self._buf)
+        while view:
+            if not select.select([], [fd], [], self.stall_timeout_s)[1]:
+                self.proc.kill()
+                raise RuntimeError(f"the bag writer for {self.path} took nothing for {self.stall_timeout_s} s: "
+                                   "killed (the bag is not closed)")
             try:
-                self.proc.stdin.write(self._buf)
-                self.proc.stdin.flush()
+                view = view[os.write(fd, view[:PIPE_CHUNK]):]
             except BrokenPipeError:
                 raise self._died() from None
-            self._buf = bytearray()
+        self._buf = bytearray()
 
     def close(self) -> None:
         """Hand over what is buffered, end the input and wait for the child to close the bag."""
