@@ -86,7 +86,10 @@ def test_two_namespaced_systems_on_one_domain(tmp_path):
         names = [t["name"] for t in info["topics"]]
         assert names and all(n.startswith(f"/{ns}/") for n in names), names
         counts = {t["name"]: t["count"] for t in info["topics"]}
-        assert counts[f"/{ns}/usv/pose"] == 300  # its own steps only, none of the other system's
+        # its own steps only, none of the other system's (on failure: what the recorder said)
+        rec_log = (tmp_path / ns / "logs" / "recorder.log")
+        assert counts[f"/{ns}/usv/pose"] == 300, (counts, rec_log.read_text()[-3000:] if rec_log.is_file() else "",
+                                                   results[ns][1][-2000:])
         metrics[ns] = json.loads((tmp_path / ns / "metrics.json").read_text())
     a, b = metrics["alpha"], metrics["beta"]
     assert a["usv"] == b["usv"]  # same seed, same run, side by side

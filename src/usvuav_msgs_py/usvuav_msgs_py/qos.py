@@ -2,19 +2,21 @@
 
 LOOP: the lock-step loop. Reliable (a lost sample would stall or desynchronise
 the step protocol) and transient-local (a node that matches late, e.g. the
-recorder, still gets what was published before the match), with a history deep
-enough (1000 samples, 100 s of sim time) that a reader lagging behind on a loaded
-machine does not lose samples.
-RECORDER: the recorder's subscriptions, same contract, deep queue.
+recorder, still gets what was published before the match), with a history of
+10000 samples (1000 s of sim time, more than the whole mission): a reader lagging
+behind on a loaded machine loses nothing while the writer lives, and at the end of
+a run each node waits until its readers have acknowledged (`runtime.run_node`).
+At 750 steps/s a history of 1000 would be only 1.3 s of wall time.
+RECORDER: the recorder's subscriptions, same contract, as deep.
 """
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 LOOP = QoSProfile(
-    history=HistoryPolicy.KEEP_LAST, depth=1000,
+    history=HistoryPolicy.KEEP_LAST, depth=10000,
     reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 RECORDER = QoSProfile(
-    history=HistoryPolicy.KEEP_LAST, depth=2000,
+    history=HistoryPolicy.KEEP_LAST, depth=10000,
     reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 # a viewer (progress display, inspection tools): reliable, volatile, shallow

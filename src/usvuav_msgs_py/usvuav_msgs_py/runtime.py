@@ -26,18 +26,24 @@ def make_executor(context=None):
         return SingleThreadedExecutor(context=context)
 
 
-def run_node(node_cls, args=None, ack_timeout_s: float = 2.0) -> int:
+def run_node(node_cls, args=None, ack_timeout_s: float = 2.0, drain_timeout_s: float = 30.0) -> int:
     """Start ``node_cls()`` in its own process; returns the exit code.
 
     SIGINT and SIGTERM end the spin loop through a flag (not by shutting the context
     down at once), so that before the node goes away every reliable publisher waits
-    (bounded) until its readers, the recorder among them, acknowledged what was sent:
-    a run stopped while the recorder lags behind still has every message in its bag.
+    until its readers, the recorder among them, acknowledged what was sent: a run
+    stopped while the recorder lags behind still has every message in its bag. The
+    wait ends as soon as everything is acknowledged; it is bounded by
+    ``drain_timeout_s`` at the end of a run (SIGINT, or the node is done: a recorder
+    starved by a loaded machine may need seconds to catch up) and by ``ack_timeout_s``
+    on SIGTERM (stop now: the run is aborted, e.g. a node died, and a dead reader
+    stays matched until its lease runs out).
     """
-    stop = {"requested": False}
+    stop = {"requested": False, "signal": None}
 
     def request_stop(signum, frame):
         stop["requested"] = True
+        stop["signal"] = signum
 
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     old = {sig: signal.signal(sig, request_stop) for sig in (signal.SIGINT, signal.SIGTERM)}
@@ -60,7 +66,7 @@ def run_node(node_cls, args=None, ack_timeout_s: float = 2.0) -> int:
         if rclpy.ok():
             # one budget for all publishers: a reader that died unannounced (SIGKILL) is
             # still matched until its lease runs out and would otherwise hold each wait
-            deadline = time.monotonic() + ack_timeout_s
+            deadline = time.monotonic() + (ack_timeout_s if stop["signal"] == signal.SIGTERM else drain_timeout_s)
             for pub in node.publishers:
                 left = deadline - time.monotonic()
                 if left <= 0 or not pub.wait_for_all_acked(Duration(seconds=left)):

@@ -348,7 +348,12 @@ def run_one(args, cfg: dict, name: str, run_dir: Path) -> dict:
                     last_decile = int(10 * progress.progress)
                     print(line, file=sys.stderr, flush=True)
     finally:
-        _stop(procs, [n for n, _ in nodes if n != "recorder"], signal.SIGINT, 5.0)
+        # the end of a run or Ctrl-C: SIGINT, each node waits (bounded) until the recorder has
+        # acknowledged what it sent; aborted because a node died (or one was respawned: its
+        # dead incarnation stays matched): SIGTERM, stop now
+        dead = bool(respawns) or (reason is not None and " died " in reason)
+        _stop(procs, [n for n, _ in nodes if n != "recorder"], signal.SIGTERM if dead else signal.SIGINT,
+              5.0 if dead else 40.0)
         _stop(procs, ["recorder"], signal.SIGINT, 20.0)
         if progress is not None:
             progress.close()
