@@ -251,6 +251,30 @@ def run_tree(cmd: list, env: dict, timeout: float, stdout=None, stderr=None, int
 
 # ============================================================ floor: a bare ring
 
+def _ring_starter(st: dict, steps: int, warmup: int, publish):
+    """Node 0's callback: time round trips warmup..steps, start the next one with ``publish``."""
+    from rosgraph_msgs.msg import Clock
+
+    def cb(msg):
+        k = msg.clock.sec
+        if k == warmup:
+            st["t0"] = time.perf_counter()
+        if k >= steps:
+            st["t1"], st["done"] = time.perf_counter(), True
+            return
+        out = Clock()
+        out.clock.sec = k + 1
+        publish(out)
+    return cb
+
+
+def _ring_result(st: dict, steps: int, warmup: int) -> dict:
+    ok = st["t0"] is not None and st["t1"] is not None
+    n = steps - warmup
+    return {"steps": n, "time_s": st["t1"] - st["t0"] if ok else None,
+            "steps_per_s": n / (st["t1"] - st["t0"]) if ok else None}
+
+
 def ring_node(index: int, size: int, steps: int, warmup: int, timeout: float) -> int:
     """One node of the ring (own process): forward each Clock to the next node; node 0
     starts the ring, times round trips warmup..steps and prints a JSON line."""
@@ -267,16 +291,7 @@ def ring_node(index: int, size: int, steps: int, warmup: int, timeout: float) ->
     st = {"done": False, "t0": None, "t1": None}
 
     if index == 0:
-        def cb(msg):
-            k = msg.clock.sec
-            if k == warmup:
-                st["t0"] = time.perf_counter()
-            if k >= steps:
-                st["t1"], st["done"] = time.perf_counter(), True
-                return
-            out = Clock()
-            out.clock.sec = k + 1
-            pub.publish(out)
+        cb = _ring_starter(st, steps, warmup, pub.publish)
     else:
         def cb(msg):
             pub.publish(msg)
@@ -304,12 +319,9 @@ def ring_node(index: int, size: int, steps: int, warmup: int, timeout: float) ->
         while not st["done"] and time.monotonic() < deadline:
             ex.spin_once(timeout_sec=0.1)
         if index == 0:
-            ok = st["t0"] is not None and st["t1"] is not None
-            n = steps - warmup
-            print(json.dumps({"steps": n, "time_s": st["t1"] - st["t0"] if ok else None,
-                              "steps_per_s": n / (st["t1"] - st["t0"]) if ok else None,
-                              "startup_s": t_ready - t_start}), flush=True)
-            code = 0 if ok else 1
+            res = _ring_result(st, steps, warmup)
+            print(json.dumps({**res, "startup_s": t_ready - t_start}), flush=True)
+            code = 0 if res["time_s"] is not None else 1
         else:  # let the last forward go out before the participant goes
             t_end = time.monotonic() + 0.3
             while time.monotonic() < t_end:
@@ -334,16 +346,7 @@ def ring_inprocess(size: int, steps: int, warmup: int, timeout: float) -> int:
     pubs = [n.create_publisher(Clock, f"bench_ring/hop{i}", qos.LOOP) for i, n in enumerate(nodes)]
     st = {"done": False, "t0": None, "t1": None}
 
-    def first(msg):
-        k = msg.clock.sec
-        if k == warmup:
-            st["t0"] = time.perf_counter()
-        if k >= steps:
-            st["t1"], st["done"] = time.perf_counter(), True
-            return
-        out = Clock()
-        out.clock.sec = k + 1
-        pubs[0].publish(out)
+    first = _ring_starter(st, steps, warmup, pubs[0].publish)
 
     def forward(i):
         return lambda msg: pubs[i].publish(msg)
@@ -364,11 +367,9 @@ def ring_inprocess(size: int, steps: int, warmup: int, timeout: float) -> int:
         pubs[0].publish(Clock())
         while not st["done"] and time.monotonic() < deadline:
             ex.spin_once(timeout_sec=0.1)
-        ok = st["t1"] is not None
-        n = steps - warmup
-        print(json.dumps({"steps": n, "time_s": st["t1"] - st["t0"] if ok else None,
-                          "steps_per_s": n / (st["t1"] - st["t0"]) if ok else None}), flush=True)
-        return 0 if ok else 1
+        res = _ring_result(st, steps, warmup)
+        print(json.dumps(res), flush=True)
+        return 0 if res["time_s"] is not None else 1
     finally:
         for n in nodes:
             n.destroy_node()
