@@ -267,6 +267,16 @@ def subscriber_qos(session: Session, topic: str, reliability: str = "auto", tran
     return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth, reliability=rel, durability=dur)
 
 
+def _wait_for_topic(session: Session, args):
+    """(topic, its types, None) once ``args.topic`` is on the graph; (topic, None, exit code)
+    when it did not show up within ``args.timeout`` (0 when the wait was interrupted)."""
+    topic = absolute(args.topic)
+    types = session.wait_for_topic(topic, args.timeout)
+    if types is None:
+        return topic, None, 0 if session.stop.is_set() else not_found(session, topic, args.timeout)
+    return topic, types, None
+
+
 def cmd_list(session: Session, args) -> int:
     def others():  # visible nodes: hidden ones (a leading underscore) are tools like this one
         names = session.node.get_fully_qualified_node_names()
@@ -286,10 +296,9 @@ def cmd_list(session: Session, args) -> int:
 
 
 def cmd_echo(session: Session, args) -> int:
-    topic = absolute(args.topic)
-    types = session.wait_for_topic(topic, args.timeout)
+    topic, types, code = _wait_for_topic(session, args)
     if types is None:
-        return 0 if session.stop.is_set() else not_found(session, topic, args.timeout)
+        return code
     cls = _import_type(types[0])
     if cls is None:
         return 2
@@ -330,10 +339,9 @@ def cmd_echo(session: Session, args) -> int:
 
 
 def cmd_hz(session: Session, args) -> int:
-    topic = absolute(args.topic)
-    types = session.wait_for_topic(topic, args.timeout)
+    topic, types, code = _wait_for_topic(session, args)
     if types is None:
-        return 0 if session.stop.is_set() else not_found(session, topic, args.timeout)
+        return code
     cls = _import_type(types[0])
     if cls is None:
         return 2
@@ -385,10 +393,9 @@ def _endpoint_text(e) -> str:
 
 
 def cmd_info(session: Session, args) -> int:
-    topic = absolute(args.topic)
-    types = session.wait_for_topic(topic, args.timeout)
+    topic, types, code = _wait_for_topic(session, args)
     if types is None:
-        return 0 if session.stop.is_set() else not_found(session, topic, args.timeout)
+        return code
     node = session.node
     # endpoints of other processes arrive one participant at a time: wait until the counts are
     # quiet for 0.5 s, and (a topic seen through a subscription only) up to 1 s more for a publisher
