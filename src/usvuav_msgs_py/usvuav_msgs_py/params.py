@@ -401,17 +401,25 @@ def _flatten(d: dict, prefix: str = "") -> dict:
     return out
 
 
-def read_params_file(path: Path) -> tuple[dict, dict]:
-    """Read a ROS 2 params YAML: returns ({node: {param: value}}, shared `/**` params)."""
+def read_yaml_mapping(path: Path, kind: str, top: str = "a mapping") -> dict:
+    """The mapping a YAML file holds; raises ConfigError when the ``kind`` file is missing,
+    is not YAML, or its top level is not ``top``."""
     path = Path(path)
     if not path.is_file():
-        raise ConfigError(f"scenario file not found: {path}")
+        raise ConfigError(f"{kind} file not found: {path}")
     try:
         data = yaml.safe_load(path.read_text()) or {}
     except yaml.YAMLError as e:
         raise ConfigError(f"{path}: not valid YAML: {e}") from None
     if not isinstance(data, dict):
-        raise ConfigError(f"{path}: top level must be a mapping of node names")
+        raise ConfigError(f"{path}: top level must be {top}")
+    return data
+
+
+def read_params_file(path: Path) -> tuple[dict, dict]:
+    """Read a ROS 2 params YAML: returns ({node: {param: value}}, shared `/**` params)."""
+    path = Path(path)
+    data = read_yaml_mapping(path, "scenario", "a mapping of node names")
     layer = {}
     for node, body in data.items():
         if node == "scenario":

@@ -47,8 +47,6 @@ import sys
 import time
 from pathlib import Path
 
-import yaml
-
 from usvuav_msgs_py import params as P
 from usvuav_msgs_py.params import ConfigError
 
@@ -101,14 +99,7 @@ def _check_grid(grid, src: str) -> list:
 def load_campaign(path) -> dict:
     """Read and validate a campaign file; raises ConfigError naming the bad key."""
     path = Path(path)
-    if not path.is_file():
-        raise ConfigError(f"campaign file not found: {path}")
-    try:
-        data = yaml.safe_load(path.read_text()) or {}
-    except yaml.YAMLError as e:
-        raise ConfigError(f"{path}: not valid YAML: {e}") from None
-    if not isinstance(data, dict):
-        raise ConfigError(f"{path}: top level must be a mapping")
+    data = P.read_yaml_mapping(path, "campaign")
     for k in data:
         if k not in TOP_KEYS:
             raise ConfigError(f"{path}: unknown key {k!r} (known: {', '.join(TOP_KEYS)})")
