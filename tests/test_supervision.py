@@ -65,16 +65,20 @@ def read_clock_stamps(bag):
     return [m.clock.sec + m.clock.nanosec * 1e-9 for _, m in data["/clock"]], len(data["/usv/pose"])
 
 
+def kill_usv_controller_mid_run(d):
+    """SIGKILL the run's USV controller 2 s after the lock-step started."""
+    wait_started(d)
+    time.sleep(2.0)
+    pids = node_pids(d, "usvuav_control.usv_controller_node")
+    assert len(pids) == 1
+    os.kill(pids[0], signal.SIGKILL)
+
+
 def test_killed_controller_aborts_the_run_cleanly(tmp_path):
     d = tmp_path / "kill"
     run = start(d, offset=100)
     try:
-        wait_started(d)
-        time.sleep(2.0)
-        pids = node_pids(d, "usvuav_control.usv_controller_node")
-        assert len(pids) == 1
-        os.kill(pids[0], signal.SIGKILL)
-        t_kill = time.monotonic()
+        kill_usv_controller_mid_run(d)
         assert gone_within(d, 5.0), "node processes still up 5 s after the kill"
         _, err = run.communicate(timeout=60)
     finally:
@@ -113,11 +117,7 @@ def test_killed_controller_is_respawned_and_the_path_completes(tmp_path):
     d = tmp_path / "respawn"
     run = start(d, "--respawn", offset=102)
     try:
-        wait_started(d)
-        time.sleep(2.0)
-        pids = node_pids(d, "usvuav_control.usv_controller_node")
-        assert len(pids) == 1
-        os.kill(pids[0], signal.SIGKILL)
+        kill_usv_controller_mid_run(d)
         _, err = run.communicate(timeout=300)
     finally:
         cleanup(run, d)
