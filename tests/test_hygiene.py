@@ -111,3 +111,27 @@ def test_plant_rejects_an_infinite_command(ros_context):
     assert math.isfinite(plant.ship.x.sum())
     plant.destroy_node()
     test.destroy_node()
+
+
+def test_restarted_controller_catches_up_on_replayed_history(usv_controller):
+    """A respawned controller gets each topic's history (transient local) one topic after the
+    other: poses far ahead of the last step it joined are not from the far future, and the
+    current step still gets its command."""
+    from usvuav_msgs_py import conversions as cv
+    from usvuav_msgs_py import topics as T
+
+    node, pubs, got, ex = usv_controller
+    good_step(pubs, 0)
+    spin_for(ex, 3.0, lambda: len(got["cmd"]) >= 1)
+    assert len(got["cmd"]) == 1
+    k_now = 1200  # 120 s of poses, more than the 60 s far-future horizon, before the rest
+    for k in range(1, k_now + 1):
+        pubs["pose"].publish(cv.planar_pose(k * 100_000_000, 0.1 * k, 2000.0, 0.0, T.MAP_FRAME))
+    spin_for(ex, 10.0, lambda: node.sync.newest("pose") >= k_now * 100_000_000 or node.hygiene.rejected)
+    t_now = k_now * 100_000_000
+    pubs["twist"].publish(cv.planar_twist(t_now, 1.0, 0.0, 0.0, T.USV_FRAME))
+    pubs["ref_pose"].publish(cv.planar_pose(t_now, 0.1 * k_now + 10.0, 2000.0, 0.0, T.MAP_FRAME))
+    pubs["ref_twist"].publish(cv.planar_twist(t_now, 4.0, 0.0, 0.0, T.LVS_FRAME))
+    spin_for(ex, 5.0, lambda: len(got["cmd"]) >= 2)
+    assert node.hygiene.rejected == 0, node.hygiene.counts
+    assert len(got["cmd"]) == 2 and cv.stamped(got["cmd"][-1]).t_ns == t_now

@@ -30,6 +30,7 @@ class LockStepControllerNode(Node):
         self.dt = self.cfg["control_period_s"]
         self.keep_msg = keep_msg
         self.sync = StampSync(tuple(i[0] for i in inputs))
+        self.front_ns = -1  # the newest stamp accepted on any input
         self.get_logger().info("adaptive state initialised from the configuration (Gamma_hat(0), lambda_hat(0), "
                                "DSC filters at their first alpha)")
         self.pub_cmd = self.create_publisher(WrenchStamped, cmd_topic, qos.LOOP)
@@ -52,8 +53,9 @@ class LockStepControllerNode(Node):
             msg = cdr.decode(data, n_values)
             values = values_of(msg)
             t = msg.t_ns
-            if not self.hygiene.ok(slot, values, msg.frame, frame, t, self._now()):
+            if not self.hygiene.ok(slot, values, msg.frame, frame, t, self._now(), self.front_ns):
                 return
+            self.front_ns = max(self.front_ns, t)
             done = self.sync.put(slot, t, msg if self.keep_msg else values)
             if done is not None and self.sync.newest("pose") <= done[0]:
                 # (a newer pose means history replayed to a (re)started node: only the

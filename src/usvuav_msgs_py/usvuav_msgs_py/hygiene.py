@@ -30,11 +30,13 @@ class Hygiene:
         return False
 
     def ok(self, what: str, values, frame: str | None = None, expected_frame: str | None = None,
-           t_ns: int | None = None, now_ns: int | None = None) -> bool:
+           t_ns: int | None = None, now_ns: int | None = None, front_ns: int | None = None) -> bool:
         """True if the message may be used; else counts the reason and returns False.
 
         ``now_ns`` is the step the node is at: stamps before it are stale, stamps more than
-        FAR_FUTURE_NS after it are from the far future."""
+        FAR_FUTURE_NS after it, or after ``front_ns`` when later (the newest stamp the node
+        has accepted: a restarted node catching up on replayed history is behind the
+        messages it is given), are from the far future."""
         if not all(math.isfinite(v) for v in values):
             return self.reject("non_finite", what)
         if expected_frame is not None and frame != expected_frame:
@@ -42,7 +44,7 @@ class Hygiene:
         if t_ns is not None and now_ns is not None:
             if t_ns < now_ns:
                 return self.reject("stale_stamp", what)
-            if t_ns > now_ns + FAR_FUTURE_NS:
+            if t_ns > max(now_ns, front_ns if front_ns is not None else now_ns) + FAR_FUTURE_NS:
                 return self.reject("future_stamp", what)
         return True
 
