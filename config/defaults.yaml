@@ -19,6 +19,7 @@ plant:
     startup_settle_s: 0.5
     wait_for_nodes: [guidance, usv_controller, quantizer_channel, recorder]
     max_steps: 100000
+    t_settle_s: 10.0           # metrics.json's "settled" block: t >= t_settle_s
     realtime_rate: 0.0         # 0 = as fast as the lock-step allows; run.sh --realtime [--rate R] sets it
     usv:
       # Section 5.1: [x, y, psi, u, v, r] = [-10 m, 2001 m, 17.2 deg, 0, 0, 0]
@@ -104,6 +105,12 @@ guidance:
       profile_r0: [0.005, 0.0, -0.05]
       profile_tau: [300.0, 0.0, 0.0]
       profile_start: [0.0, 0.0, 0.0]
+      # a clean start (docs/equations.md): the LVS starts ahead of the ship at the ship's
+      # speed, ramps to u_d, and turns like a ship (its yaw acceleration bounded)
+      start: from_ship
+      start_ahead_m: 6.0       # >= usv_controller.delta, so z_se(0) - delta > 0: no reversal
+      accel_mps2: 0.5
+      yaw_accel_max_rad_s2: 0.005  # a quarter of what tau_r_max gives the ship (0.033 - damping)
     uav:
       # Section 3.2 separation and rendezvous on the W2 -> W3 leg (s in [1000, 3163] m);
       # the paper gives no numbers: L_w = 1500 m, detour 1831 m, u_al = 4.88 m/s (eq 15)
@@ -120,9 +127,11 @@ guidance:
 
 usv_controller:
   ros__parameters:
-    # eq (58)
-    k_ue: 5.1
-    k_re: 1.0                  # eq (58) gives 3.7: retuned, see docs/equations.md
+    adaptation: "on"           # on | off (the ablation: every estimate held at its initial value)
+    diagnostics_period_s: 1.0  # sim time between the estimates on /diagnostics (metrics.json: adaptation)
+    # eq (58), where they stand; the retuned ones say why in docs/equations.md ("Loops and bandwidths")
+    k_ue: 0.3                  # eq (58) gives 5.1: the outer loop must be slower than the surge loop it drives
+    k_re: 0.15                 # eq (58) gives 3.7: slower than the yaw-rate loop (1 1/s) and the quantizer's traffic
     k_u: 130.0
     k_r: 6.0e+5
     k_lambda_rate: 1.0         # k_lambda_zeta = k_lambda_sigma
@@ -130,31 +139,43 @@ usv_controller:
     k_gamma_rate: 0.1          # k_Gamma_zeta = k_Gamma_sigma
     k_gamma_leak: 1.0e+3       # k_Gamma^zeta = k_Gamma^sigma
     # left free by the paper (docs/equations.md)
-    delta: 5.0
+    delta: 5.0                 # the front of config/campaigns/delta_tradeoff.yaml
     eps_u: 0.2
     eps_r: 0.05
     cos_min: 0.2
-    gamma0_u: 150.0
-    gamma_min_u: 1.0
-    gamma_max_u: 1.0e+6
+    sway_filter_s: 3.0         # wave filtering of v in the line of sight's rate
+    # hat-Gamma(0) = prior * inner_rate / k: the inner loop runs at inner_rate on the nominal ship
+    prior_u: 1.200e+5          # m_u the controller assumes [kg] (the nominal ship)
+    inner_rate_u: 1.0          # [1/s]: > k_ue = 0.3
+    gamma_range_u: [0.5, 2.0]  # hat-Gamma_u within [0.5, 2] x hat-Gamma_u(0)
     lambda0_u: 0.0
-    lambda_max_u: 1.0
+    lambda_max_u: 100.0
     a_u: 0.7071
-    gamma0_r: 100.0
-    gamma_min_r: 1.0
-    gamma_max_r: 1.0e+6
+    w_rate_u: 100.0            # FLS weights of eq (22): gain, leakage [1/s], bound (chi units)
+    w_leak_u: 0.01
+    w_max_u: 1.0e+4
+    prior_r: 6.360e+7          # m_r the controller assumes [kg m^2] (the nominal ship)
+    inner_rate_r: 1.0          # [1/s]: > k_re = 0.15
+    gamma_range_r: [0.5, 2.0]
     lambda0_r: 0.0
-    lambda_max_r: 1.0
+    lambda_max_r: 100.0
     a_r: 0.7071
+    w_rate_r: 1.0e+4
+    w_leak_r: 0.01
+    w_max_r: 1.0e+5
     fls_u_centres: [-8.0, -4.0, 0.0, 4.0, 8.0]
     fls_u_width: 2.0
     fls_r_centres: [-0.2, -0.1, 0.0, 0.1, 0.2]
     fls_r_width: 0.05
-    tau_u_max: 1.0e+7
-    tau_r_max: 1.0e+9
+    # actuator limits of the vessel (docs/equations.md, "Actuator limits"): the thrust that holds
+    # its top speed 8 m/s, the moment that holds its top turn rate 0.25 rad/s, on its own damping
+    tau_u_max: 1.55e+6         # f_u(8 m/s) [N]
+    tau_r_max: 2.1e+6          # f_r(0.25 rad/s) [N m]
 
 uav_controller:
   ros__parameters:
+    adaptation: "on"
+    diagnostics_period_s: 1.0
     # eq (58)
     k_x: 0.1
     k_y: 0.5
@@ -179,42 +200,60 @@ uav_controller:
     eps_psi: 0.05
     eps_phi: 0.05
     eps_theta: 0.05
-    gamma0_x: 1.0              # Gamma chi = acceleration; m known through eq (29)
-    gamma_min_x: 0.5
-    gamma_max_x: 2.0
+    prior_x: 1.0              # Gamma chi = acceleration; m known through eq (29)
+    inner_rate_x: 0.1
+    gamma_range_x: [0.5, 2.0]
     lambda0_x: 0.0
     lambda_max_x: 1.0
     a_x: 0.7071
-    gamma0_y: 1.0
-    gamma_min_y: 0.5
-    gamma_max_y: 2.0
+    w_rate_x: 0.0
+    w_leak_x: 0.0
+    w_max_x: 1.0e+6
+    prior_y: 1.0
+    inner_rate_y: 0.5
+    gamma_range_y: [0.5, 2.0]
     lambda0_y: 0.0
     lambda_max_y: 1.0
     a_y: 0.7071
-    gamma0_z: 1.0
-    gamma_min_z: 0.5
-    gamma_max_z: 2.0
+    w_rate_y: 0.0
+    w_leak_y: 0.0
+    w_max_y: 1.0e+6
+    prior_z: 1.0
+    inner_rate_z: 10.0
+    gamma_range_z: [0.5, 2.0]
     lambda0_z: 0.0
     lambda_max_z: 1.0
     a_z: 0.7071
-    gamma0_psi: 2.5            # I_zz [kg m^2]
-    gamma_min_psi: 1.25
-    gamma_max_psi: 5.0
+    w_rate_z: 0.0
+    w_leak_z: 0.0
+    w_max_z: 1.0e+6
+    prior_psi: 2.5            # I_zz [kg m^2]
+    inner_rate_psi: 17.0
+    gamma_range_psi: [0.5, 2.0]
     lambda0_psi: 0.0
     lambda_max_psi: 0.25       # keeps k_psi + lambda kappa <= 18
     a_psi: 0.7071
-    gamma0_phi: 6.25           # I_xx / d [kg m^2/m]
-    gamma_min_phi: 3.125
-    gamma_max_phi: 12.5
+    w_rate_psi: 0.0
+    w_leak_psi: 0.0
+    w_max_psi: 1.0e+6
+    prior_phi: 6.25           # I_xx / d [kg m^2/m]
+    inner_rate_phi: 5.0
+    gamma_range_phi: [0.5, 2.0]
     lambda0_phi: 0.0
     lambda_max_phi: 1.0
     a_phi: 0.7071
-    gamma0_theta: 6.25         # I_yy / d [kg m^2/m]
-    gamma_min_theta: 3.125
-    gamma_max_theta: 12.5
+    w_rate_phi: 0.0
+    w_leak_phi: 0.0
+    w_max_phi: 1.0e+6
+    prior_theta: 6.25         # I_yy / d [kg m^2/m]
+    inner_rate_theta: 5.0
+    gamma_range_theta: [0.5, 2.0]
     lambda0_theta: 0.0
     lambda_max_theta: 1.0
     a_theta: 0.7071
+    w_rate_theta: 0.0
+    w_leak_theta: 0.0
+    w_max_theta: 1.0e+6
     fls_x_centres: [-8.0, -4.0, 0.0, 4.0, 8.0]     # xdot [m/s]
     fls_x_width: 2.0
     fls_y_centres: [-8.0, -4.0, 0.0, 4.0, 8.0]     # ydot [m/s]
@@ -253,16 +292,19 @@ quantizer_channel:
         delay_jitter_steps: 0
         outage_start_s: []
         outage_end_s: []
+    # densities by the rule of docs/equations.md ("Quantizer densities"): u_min below the
+    # smallest steady command that must get through; rho so that the hysteresis gap at the
+    # cruise command exceeds that command's wave-frequency jitter
     tau_u:
       mode: hysteresis         # hysteresis (proposed) | static_trigger ([41]) | pass_through ([42])
-      rho: 0.7
-      u_min: 1.0e+3
+      rho: 0.94                # gap (1-rho)/(1+rho) = 3.1 %: 2.3e4 N at the 7.5e5 N cruise (jitter ~2e4 N p-p)
+      u_min: 2.0e+4            # below the first thrust of the ramp-up (the LVS starts ahead)
       trigger_d: 0.1
       trigger_m: 1.0e+3
     tau_r:
       mode: hysteresis
-      rho: 0.5
-      u_min: 3.0e+6
+      rho: 0.3                 # coarse: the turn moment's slow wave part spans +-50 %
+      u_min: 3.0e+5            # below the steady turn moment at 6 m/s (4e5 N m); above the straight-leg jitter
       trigger_d: 0.1
       trigger_m: 1.0e+5
     # the UAV's four channels (used when uav_enabled)

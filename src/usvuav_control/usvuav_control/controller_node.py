@@ -1,5 +1,7 @@
 """What the two controller nodes share: the four inputs of a step joined by stamp, hygiene
-on each input, one command per complete new step, and the rejection counts on /diagnostics."""
+on each input, one command per complete new step, and on /diagnostics the rejection counts
+and, every ``diagnostics_period_s`` of sim time, the adaptive estimates (their values and how
+many samples each spent at a projection bound: metrics.json's ``adaptation`` block)."""
 from __future__ import annotations
 
 from diagnostic_msgs.msg import DiagnosticArray
@@ -28,6 +30,7 @@ class LockStepControllerNode(Node):
         self.cfg = declare_validated(self, name)
         self.diag_name = name  # the name metrics.json looks for, whatever the node is remapped to
         self.dt = self.cfg["control_period_s"]
+        self.diag_every = max(1, round(self.cfg["diagnostics_period_s"] / self.dt))  # steps between estimates
         self.keep_msg = keep_msg
         self.sync = StampSync(tuple(i[0] for i in inputs))
         self.front_ns = -1  # the newest stamp accepted on any input
@@ -42,7 +45,19 @@ class LockStepControllerNode(Node):
 
     def _publish_hygiene(self) -> None:
         self.pub_diag.publish(cv.diagnostic_array(max(self.sync.last_done, 0), self.diag_name,
-                                                  self.hygiene.values()))
+                                                  dict(self.hygiene.values(), **self._adaptation())))
+
+    def _adaptation(self) -> dict:
+        """The controller's estimates and bound counts (empty before it exists)."""
+        c = getattr(self, "controller", None)
+        return c.adaptation_values() if c is not None else {}
+
+    def after_command(self, t: int) -> None:
+        """Publish the estimates every diag_every steps (and at step 0)."""
+        k = t // int(round(self.dt * 1e9))
+        if k % self.diag_every == 0:
+            self.pub_diag.publish(cv.diagnostic_array(t, self.diag_name,
+                                                      dict(self.hygiene.values(), **self._adaptation())))
 
     def _now(self):
         """The step this node is at; unknown before its first command (e.g. when respawned mid-run)."""
@@ -61,6 +76,7 @@ class LockStepControllerNode(Node):
                 # (a newer pose means history replayed to a (re)started node: only the
                 # current step needs a command)
                 self.command(*done)
+                self.after_command(done[0])
         return cb
 
     def command(self, t: int, m: dict) -> None:

@@ -60,6 +60,16 @@ class GaussianFLS:
             return 1.0
         return math.hypot(*w) / total  # eq (5)
 
+    def basis_and_norm(self, x: float) -> tuple[tuple, float]:
+        """(phi(x) as floats, ||phi(x)||): :meth:`basis` and :meth:`norm` in one pass."""
+        k = self.inv_two_sigma2
+        w = [math.exp(-(x - c) * (x - c) * k) for c in self._centres]
+        total = sum(w)
+        if total <= 1e-300:
+            i = min(range(len(w)), key=lambda j: abs(x - self._centres[j]))
+            return tuple(1.0 if j == i else 0.0 for j in range(len(w))), 1.0
+        return tuple(v / total for v in w), math.hypot(*w) / total  # eq (5)
+
 
 class DscFilter:
     """beta = alpha / (1 + eps s), beta(0) = alpha(0): eq (19) and (33)."""
@@ -118,45 +128,72 @@ class LoopGains:
     """Gains of one channel's step 2 (names as in eq (27)-(28) and (58)).
 
     k : k_u, k_r, k_x, ... of eq (27)/(41)
+    prior : the nominal inertia the controller assumes for this channel (m_u [kg], m_r
+        [kg m^2], I/d, ...): prior knowledge, not the plant's true value
+    inner_rate : a, the bandwidth wanted of this inner loop [1/s]
+    gamma0 : hat-Gamma(0) = prior * inner_rate / k, so that Gamma_hat(0) k / prior = a
+        (the rule of docs/equations.md, "Gamma_hat(0)"); derived, not configured
     k_lambda_rate, k_lambda_leak : k_lambda_zeta and k_lambda^zeta of eq (28)
     k_gamma_rate, k_gamma_leak : k_Gamma_zeta and k_Gamma^zeta of eq (28)
-    lambda0, gamma0 : hat-lambda(0), hat-Gamma(0) (not given by the paper)
+    lambda0 : hat-lambda(0)
     a : design constant of kappa = gamma^2 / (2 a^2) (our reading of kappa)
-    gamma_min, gamma_max : projection bounds keeping hat-Gamma positive and finite
-    lambda_max : projection bound on hat-lambda (keeps the sampled loop inside its
-        stability region when large transients drive lambda up)
+    gamma_min, gamma_max : projection bounds of hat-Gamma (configured as multiples of gamma0)
+    lambda_max : projection bound on hat-lambda
+    w_rate, w_leak, w_max : gain, sigma-leakage [1/s] and projection bound |W_l| <= w_max of the
+        FLS weights of eq (22) (our reading, docs/equations.md "FLS weights"); w_rate = 0: no FLS term
+    adaptive : False holds every estimate at its initial value (hat-lambda = lambda0, hat-Gamma =
+        gamma0, W = 0): the ablation of ``adaptation: off``
     """
 
     k: float
+    prior: float
+    inner_rate: float
     k_lambda_rate: float
     k_lambda_leak: float
     k_gamma_rate: float
     k_gamma_leak: float
     lambda0: float
-    gamma0: float
     a: float
     gamma_min: float
     gamma_max: float
     lambda_max: float
+    w_rate: float = 0.0
+    w_leak: float = 0.0
+    w_max: float = math.inf
+    adaptive: bool = True
+
+    @property
+    def gamma0(self) -> float:
+        """hat-Gamma(0) = prior * inner_rate / k: the inner loop's rate is inner_rate at the prior inertia."""
+        return self.prior * self.inner_rate / self.k
 
     @staticmethod
     def from_config(c: dict, ch: str) -> "LoopGains":
-        """Gains of channel ``ch`` from a controller's parameters (k_<ch>, gamma0_<ch>, ...,
-        and the shared adaptive-law gains)."""
+        """Gains of channel ``ch`` from a controller's parameters (k_<ch>, prior_<ch>, ...,
+        and the shared adaptive-law gains and ``adaptation`` switch)."""
+        g0 = float(c[f"prior_{ch}"]) * float(c[f"inner_rate_{ch}"]) / float(c[f"k_{ch}"])
+        lo, hi = (float(v) for v in c[f"gamma_range_{ch}"])
         return LoopGains(
-            k=float(c[f"k_{ch}"]), k_lambda_rate=float(c["k_lambda_rate"]),
-            k_lambda_leak=float(c["k_lambda_leak"]), k_gamma_rate=float(c["k_gamma_rate"]),
-            k_gamma_leak=float(c["k_gamma_leak"]), lambda0=float(c[f"lambda0_{ch}"]),
-            gamma0=float(c[f"gamma0_{ch}"]), a=float(c[f"a_{ch}"]),
-            gamma_min=float(c[f"gamma_min_{ch}"]), gamma_max=float(c[f"gamma_max_{ch}"]),
-            lambda_max=float(c[f"lambda_max_{ch}"]))
+            k=float(c[f"k_{ch}"]), prior=float(c[f"prior_{ch}"]), inner_rate=float(c[f"inner_rate_{ch}"]),
+            k_lambda_rate=float(c["k_lambda_rate"]), k_lambda_leak=float(c["k_lambda_leak"]),
+            k_gamma_rate=float(c["k_gamma_rate"]), k_gamma_leak=float(c["k_gamma_leak"]),
+            lambda0=float(c[f"lambda0_{ch}"]), a=float(c[f"a_{ch}"]),
+            gamma_min=lo * g0, gamma_max=hi * g0, lambda_max=float(c[f"lambda_max_{ch}"]),
+            w_rate=float(c[f"w_rate_{ch}"]), w_leak=float(c[f"w_leak_{ch}"]), w_max=float(c[f"w_max_{ch}"]),
+            adaptive=c["adaptation"] == "on")
+
+
+ESTIMATES = ("lambda", "gamma", "fls")  # the adaptive estimates of one channel, as reported
 
 
 class AdaptiveFuzzyLoop:
-    """Step 2 of one channel: chi of eq (27)/(41), input Gamma chi of eq (26)/(40), laws (28)/(42).
+    """Step 2 of one channel: chi of eq (27)/(41), input Gamma chi of eq (26)/(40), laws (28)/(42),
+    and the FLS weights W of eq (22) (w_rate > 0).
 
-    ``compute`` returns the channel input Gamma_hat * chi; ``adapt`` advances
-    lambda_hat and Gamma_hat over dt.
+    ``compute`` returns the channel input Gamma_hat * chi; ``adapt`` advances hat-lambda,
+    hat-Gamma and W over dt. ``at_bound[name]`` counts the samples at which the projection of
+    that estimate was active (its unprojected update left the allowed set); ``samples`` counts
+    the adapt calls.
     """
 
     def __init__(self, g: LoopGains):
@@ -168,35 +205,94 @@ class AdaptiveFuzzyLoop:
         g = self.g
         self._decay_lambda = leaky_decay(g.k_lambda_rate, g.k_lambda_leak, dt)
         self._decay_gamma = leaky_decay(g.k_gamma_rate, g.k_gamma_leak, dt)
+        self._decay_w = leaky_decay(1.0 / g.w_rate, g.w_leak / g.w_rate, dt) if g.w_rate > 0 else None
         self._for = (g, dt)
 
     def reset(self) -> None:
-        self.lambda_hat = self.g.lambda0
-        self.gamma_hat = self.g.gamma0
+        g = self.g
+        self.lambda_hat = g.lambda0 if g.adaptive else 0.0
+        self.gamma_hat = g.gamma0
+        self.weights = None  # W of eq (22), sized on the first basis vector
         self._kappa = 0.0
         self._chi = 0.0
         self._e = 0.0
+        self._phi = None
+        self.samples = 0
+        self.at_bound = dict.fromkeys(ESTIMATES, 0)
 
-    def compute(self, e: float, beta_dot: float, damping: float, extra: float = 0.0) -> float:
+    def fls_output(self, phi) -> float:
+        """W^T phi(x) of eq (22) in chi units (0 without FLS weights)."""
+        w = self.weights
+        return sum(wi * pi for wi, pi in zip(w, phi)) if w is not None else 0.0
+
+    def compute(self, e: float, beta_dot: float, damping: float, extra: float = 0.0, phi=None) -> float:
         """Input for error e (u_ze or r_se), filtered-reference derivative beta_dot,
-        damping term gamma (eq 23-24/37-38) and the extra coupling term of the
-        UAV channels (-x_ae etc. in eq 27/41)."""
+        damping term gamma (eq 23-24/37-38), the extra coupling term of the
+        UAV channels (-x_ae etc. in eq 27/41) and the FLS basis phi(x) of eq (5) (with w_rate > 0)."""
         g = self.g
         kappa = damping * damping / (2.0 * g.a * g.a)  # kappa = gamma^2 / (2 a^2)
         chi = -g.k * e + beta_dot - self.lambda_hat * kappa * e + extra  # eq (27)/(41)
+        if g.w_rate > 0.0 and phi is not None:
+            if self.weights is None:
+                self.weights = [0.0] * len(phi)
+            chi += self.fls_output(phi)  # + W^T phi, eq (22): the FLS estimate of the unknown f
+            self._phi = phi
         self._kappa, self._chi, self._e = kappa, chi, e
         return self.gamma_hat * chi  # eq (26)/(40): input = Gamma chi
 
-    def adapt(self, dt: float) -> None:
+    def adapt(self, dt: float, saturated: bool = False) -> None:
+        """Advance the estimates over dt; held while the channel's actuator is at its limit
+        (``saturated``: the plant did not get Gamma chi, so the error says nothing about the
+        estimates; adapting would wind them up)."""
         g, e = self.g, self._e
+        self.samples += 1
+        if not g.adaptive or saturated:
+            return
         f = self._for
         if f is None or f[0] is not g or f[1] != dt:
             self._constants(dt)
+        bound = self.at_bound
         # eq (28)/(42), lambda: mu_lambda e read as kappa e^2 (matches the proof, eq 45)
         lh = leaky_update(self.lambda_hat, g.lambda0, self._kappa * e * e, g.k_lambda_rate, g.k_lambda_leak, dt,
                           self._decay_lambda)
-        self.lambda_hat = min(max(lh, 0.0), g.lambda_max)
-        # eq (28)/(42), Gamma: forcing -chi e (sign that makes V_dot of eq 44 negative)
+        if not 0.0 <= lh <= g.lambda_max:
+            bound["lambda"] += 1
+            lh = min(max(lh, 0.0), g.lambda_max)
+        self.lambda_hat = lh
+        # eq (28)/(42), Gamma: forcing -chi e (sign that makes V_dot of eq 44 negative); hat-Gamma in
+        # the channel's units (kg, kg m^2): docs/equations.md, "hat-Gamma", for the dimensionless reading
         gh = leaky_update(self.gamma_hat, g.gamma0, -self._chi * e, g.k_gamma_rate, g.k_gamma_leak, dt,
                           self._decay_gamma)
-        self.gamma_hat = min(max(gh, g.gamma_min), g.gamma_max)
+        if not g.gamma_min <= gh <= g.gamma_max:
+            bound["gamma"] += 1
+            gh = min(max(gh, g.gamma_min), g.gamma_max)
+        self.gamma_hat = gh
+        phi = self._phi
+        if phi is not None:
+            # W_l' = w_rate (-phi_l e) - w_leak W_l: gradient law with sigma-modification (docs/equations.md)
+            k_rate, k_leak, decay, w_max = 1.0 / g.w_rate, g.w_leak / g.w_rate, self._decay_w, g.w_max
+            new = [leaky_update(w, 0.0, -p * e, k_rate, k_leak, dt, decay) for w, p in zip(self.weights, phi)]
+            if any(abs(w) > w_max for w in new):
+                bound["fls"] += 1
+                new = [min(max(w, -w_max), w_max) for w in new]
+            self.weights = new
+
+    def estimates(self) -> dict:
+        """The channel's estimates now: hat-lambda, hat-Gamma and W^T phi at the last input."""
+        return {"lambda": self.lambda_hat, "gamma": self.gamma_hat,
+                "fls": self.fls_output(self._phi) if self._phi is not None else 0.0}
+
+
+def adaptation_values(loops: dict, saturated: dict) -> dict:
+    """Diagnostics key-values of a controller's estimates: ``<channel>.<estimate>`` (value),
+    ``<channel>.<estimate>.at_bound`` (samples at a projection bound), ``samples``, and
+    ``saturated.<input>`` (samples clipped to the actuator limit)."""
+    out = {}
+    for ch, loop in loops.items():
+        est = loop.estimates()
+        for n in ESTIMATES:
+            out[f"{ch}.{n}"] = est[n]
+            out[f"{ch}.{n}.at_bound"] = loop.at_bound[n]
+    out["samples"] = next(iter(loops.values())).samples if loops else 0
+    out.update({f"saturated.{k}": v for k, v in saturated.items()})
+    return out

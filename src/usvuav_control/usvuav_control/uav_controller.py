@@ -52,11 +52,12 @@ from dataclasses import dataclass
 from usvuav_guidance.lvs import wrap_angle
 from usvuav_sim.quadrotor_model import attitude_references
 
-from .fuzzy_dsc import AdaptiveFuzzyLoop, DscFilter, GaussianFLS, LoopGains
+from .fuzzy_dsc import AdaptiveFuzzyLoop, DscFilter, GaussianFLS, LoopGains, adaptation_values
 
 POSITION_CHANNELS = ("x", "y", "z")
 ATTITUDE_CHANNELS = ("psi", "phi", "theta")
 CHANNELS = POSITION_CHANNELS + ATTITUDE_CHANNELS
+INPUTS = ("f_f", "tau_phi", "tau_theta", "tau_psi")  # the outputs, in order
 
 
 @dataclass(frozen=True)
@@ -111,7 +112,7 @@ class UavController:
         self.loops = {ch: AdaptiveFuzzyLoop(p.loops[ch]) for ch in CHANNELS}
         # per channel, in CHANNELS order: (k_e, filter, FLS, loop), for the loop in compute
         self._parts = tuple((p.k_e[ch], self.filters[ch], self.fls[ch], self.loops[ch]) for ch in CHANNELS)
-        self.errors = None
+        self.reset()
 
     @property
     def errors(self) -> UavErrors | None:
@@ -126,10 +127,15 @@ class UavController:
         self._errors = value
 
     def reset(self) -> None:
-        """Re-initialise filters and adaptive estimates from the configuration."""
+        """Re-initialise filters, adaptive estimates and counters from the configuration."""
         for part in (*self.filters.values(), *self.loops.values()):
             part.reset()
         self.errors = None
+        self.saturated = dict.fromkeys(INPUTS, 0)
+
+    def adaptation_values(self) -> dict:
+        """The estimates, their bound counts and the saturation counts, as diagnostics key-values."""
+        return adaptation_values(self.loops, self.saturated)
 
     def _channel(self, ch: str, err: float, ref_rate: float, rate: float) -> tuple[float, float]:
         """Steps 1-2 of one channel: alpha (eq 18/32), beta_dot (eq 19-20/33-34),
@@ -149,7 +155,10 @@ class UavController:
         a_z, al_z = _channel(cz, z_ae, ref.vz, vz)
         # eq (26): Gamma chi = R F_f / m (- g for z); eq (29) inverts it at the measured yaw
         F_f, phi_al, theta_al = attitude_references(a_x, a_y, a_z, psi, p.g, p.m, p.max_tilt)
-        F_f = min(max(F_f, p.F_min), p.F_max)
+        sat = self.saturated
+        if not p.F_min <= F_f <= p.F_max:
+            sat["f_f"] += 1
+            F_f = min(max(F_f, p.F_min), p.F_max)
 
         psi_ae = wrap_angle(psi - psi_ref)  # eq (30), wrapped (remark after eq 30)
         phi_ae = wrap_angle(phi - phi_al)
@@ -158,9 +167,17 @@ class UavController:
         t_psi, al_psi = _channel(c_psi, psi_ae, 0.0, w_psi)
         t_phi, al_phi = _channel(c_phi, phi_ae, 0.0, w_phi)
         t_theta, al_theta = _channel(c_theta, theta_ae, 0.0, w_theta)
-        tau_phi = min(max(t_phi, -p.tau_max), p.tau_max)
-        tau_theta = min(max(t_theta, -p.tau_max), p.tau_max)
-        tau_psi = min(max(t_psi, -p.tau_max), p.tau_max)
+        m = p.tau_max
+        if abs(t_phi) > m:
+            sat["tau_phi"] += 1
+            t_phi = math.copysign(m, t_phi)
+        if abs(t_theta) > m:
+            sat["tau_theta"] += 1
+            t_theta = math.copysign(m, t_theta)
+        if abs(t_psi) > m:
+            sat["tau_psi"] += 1
+            t_psi = math.copysign(m, t_psi)
+        tau_phi, tau_theta, tau_psi = t_phi, t_theta, t_psi
 
         for (_, filt, _, loop), alpha in zip(self._parts, (al_x, al_y, al_z, al_psi, al_phi, al_theta)):
             loop.adapt(dt)  # eq (28)/(42)
@@ -177,3 +194,4 @@ def _channel(parts: tuple, err: float, ref_rate: float, rate: float) -> tuple[fl
     e = rate - filt.beta  # u_xe = xdot_a - beta_x, r_phie = phi_dot - beta_phi
     damping = fls.norm(rate) + 1.0  # eq (24)/(38)
     return loop.compute(e, beta_dot, damping, extra=-err), alpha  # eq (27)/(41)
+

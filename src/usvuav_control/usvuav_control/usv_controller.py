@@ -2,6 +2,7 @@
 
 Inputs per sample: the ship state [x, y, psi, u, v, r] and the LVS reference
 (x_sl, y_sl, psi_sl, u_sl, r_sl). Outputs tau_u [N] and tau_r [N m].
+Each loop's bandwidth and every reading of the paper: docs/equations.md.
 """
 from __future__ import annotations
 
@@ -10,7 +11,9 @@ from dataclasses import dataclass
 
 from usvuav_guidance.lvs import LvsState, desired_heading, wrap_angle
 
-from .fuzzy_dsc import AdaptiveFuzzyLoop, DscFilter, GaussianFLS, LoopGains
+from .fuzzy_dsc import AdaptiveFuzzyLoop, DscFilter, GaussianFLS, LoopGains, adaptation_values
+
+CHANNELS = ("tau_u", "tau_r")  # the inputs, in output order
 
 
 @dataclass(frozen=True)
@@ -21,6 +24,7 @@ class UsvControllerParams:
     eps_u: float  # eq (19)
     eps_r: float  # eq (33)
     cos_min: float  # lower bound on cos(psi_se) in eq (18)
+    sway_filter_s: float  # time constant of the low-pass on v in omega and psi_sd_dot [s] (0: none)
     surge: LoopGains
     yaw: LoopGains
     fls_u_centres: tuple
@@ -35,6 +39,7 @@ class UsvControllerParams:
         return UsvControllerParams(
             k_ue=float(c["k_ue"]), k_re=float(c["k_re"]), delta=float(c["delta"]),
             eps_u=float(c["eps_u"]), eps_r=float(c["eps_r"]), cos_min=float(c["cos_min"]),
+            sway_filter_s=float(c["sway_filter_s"]),
             surge=LoopGains.from_config(c, "u"), yaw=LoopGains.from_config(c, "r"),
             fls_u_centres=tuple(float(v) for v in c["fls_u_centres"]), fls_u_width=float(c["fls_u_width"]),
             fls_r_centres=tuple(float(v) for v in c["fls_r_centres"]), fls_r_width=float(c["fls_r_width"]),
@@ -53,7 +58,11 @@ class UsvErrors:
 
 
 class UsvController:
-    """Discrete-time implementation of the ship controller at sample period dt."""
+    """Discrete-time implementation of the ship controller at sample period dt.
+
+    ``saturated[ch]`` counts the samples at which channel ch's input was clipped to its
+    actuator limit; ``loops`` maps each channel to its :class:`AdaptiveFuzzyLoop`.
+    """
 
     def __init__(self, p: UsvControllerParams):
         self.p = p
@@ -63,7 +72,8 @@ class UsvController:
         self.filter_r = DscFilter(p.eps_r)
         self.surge = AdaptiveFuzzyLoop(p.surge)
         self.yaw = AdaptiveFuzzyLoop(p.yaw)
-        self.errors = None
+        self.loops = {"tau_u": self.surge, "tau_r": self.yaw}
+        self.reset()
 
     @property
     def errors(self) -> UsvErrors | None:
@@ -73,15 +83,28 @@ class UsvController:
             e = self._errors = UsvErrors(*e)
         return e
 
-    @errors.setter
-    def errors(self, value) -> None:
-        self._errors = value
-
     def reset(self) -> None:
-        """Re-initialise filters and adaptive estimates from the configuration."""
+        """Re-initialise filters, adaptive estimates and counters from the configuration."""
         for part in (self.filter_u, self.filter_r, self.surge, self.yaw):
             part.reset()
-        self.errors = None
+        self._errors = None
+        self._v_f = None  # low-passed sway velocity [m/s]
+        self._dt, self._v_gain = None, 1.0
+        self.saturated = dict.fromkeys(CHANNELS, 0)
+
+    def adaptation_values(self) -> dict:
+        """The estimates, their bound counts and the saturation counts, as diagnostics key-values."""
+        return adaptation_values(self.loops, self.saturated)
+
+    def _filtered_sway(self, v: float, dt: float) -> float:
+        """v through a first-order low-pass of time constant sway_filter_s (exact for v held over dt)."""
+        if self._v_f is None or self.p.sway_filter_s <= 0.0:
+            self._v_f = v
+            return v
+        if dt != self._dt:
+            self._dt, self._v_gain = dt, 1.0 - math.exp(-dt / self.p.sway_filter_s)
+        self._v_f += (v - self._v_f) * self._v_gain
+        return self._v_f
 
     def compute(self, ship, ref: LvsState, dt: float) -> tuple[float, float]:
         """tau_u, tau_r for ship state [x, y, psi, u, v, r] and LVS reference ``ref``."""
@@ -92,15 +115,18 @@ class UsvController:
         z_se = math.hypot(dx, dy)  # eq (16): z_se = sqrt(x_se^2 + y_se^2)
         psi_sd = desired_heading(ref.x, ref.y, x, y)
         psi_se = wrap_angle(psi - psi_sd)  # eq (30)
-        # eq (17): z_se_dot = omega - u cos(psi_se), omega = LVS speed along the line of
-        # sight plus the ship's sway contribution (our reading of the garbled omega)
-        omega = ref.u * cos(ref.psi - psi_sd) + v * sin(psi_se)
+        # the wave-frequency part of the sway kept out of the line of sight's rate (wave filtering,
+        # docs/equations.md): the line of sight turns sway jitter into yaw-rate demands at short range
+        v_f = self._filtered_sway(v, dt)
+        # eq (17): z_se_dot = omega - u cos(psi_se), omega = LVS speed along the line of sight plus the
+        # ship's sway contribution (our reading of the garbled omega)
+        omega = ref.u * cos(ref.psi - psi_sd) + v_f * sin(psi_se)
         cos_e = max(cos(psi_se), p.cos_min)
         alpha_u = (p.k_ue * (z_se - p.delta) + omega) / cos_e  # eq (18)
         # psi_sd_dot: rate of the line-of-sight angle from the relative velocity
         c_psi, s_psi = cos(psi), sin(psi)
-        vx_s = u * c_psi - v * s_psi
-        vy_s = u * s_psi + v * c_psi
+        vx_s = u * c_psi - v_f * s_psi
+        vy_s = u * s_psi + v_f * c_psi
         dvx = ref.u * cos(ref.psi) - vx_s
         dvy = ref.u * sin(ref.psi) - vy_s
         psi_sd_dot = (dx * dvy - dy * dvx) / max(z_se * z_se, 1e-6)
@@ -110,16 +136,24 @@ class UsvController:
         beta_r_dot = self.filter_r.derivative(alpha_r)  # eq (33)-(34)
         u_ue = u - self.filter_u.beta  # step 2 error of Section 4.1
         r_re = r - self.filter_r.beta  # step 2 error of Section 4.2
-        gamma_u = 0.5 * (v * v + r * r) + self.fls_u.norm(u) + 1.0  # eq (23)
-        gamma_r = 0.5 * (v * v + u * u) + self.fls_r.norm(r) + 1.0  # eq (37)
-        tau_u = self.surge.compute(u_ue, beta_u_dot, gamma_u)  # eq (26)-(27)
-        tau_r = self.yaw.compute(r_re, beta_r_dot, gamma_r)  # eq (40)-(41)
-        tau_u = min(max(tau_u, -p.tau_u_max), p.tau_u_max)
-        tau_r = min(max(tau_r, -p.tau_r_max), p.tau_r_max)
+        phi_u, norm_u = self.fls_u.basis_and_norm(u)
+        phi_r, norm_r = self.fls_r.basis_and_norm(r)
+        gamma_u = 0.5 * (v * v + r * r) + norm_u + 1.0  # eq (23)
+        gamma_r = 0.5 * (v * v + u * u) + norm_r + 1.0  # eq (37)
+        tau_u = self.surge.compute(u_ue, beta_u_dot, gamma_u, phi=phi_u)  # eq (26)-(27)
+        tau_r = self.yaw.compute(r_re, beta_r_dot, gamma_r, phi=phi_r)  # eq (40)-(41)
+        sat_u, sat_r = abs(tau_u) > p.tau_u_max, abs(tau_r) > p.tau_r_max
+        if sat_u:
+            self.saturated["tau_u"] += 1
+            tau_u = math.copysign(p.tau_u_max, tau_u)
+        if sat_r:
+            self.saturated["tau_r"] += 1
+            tau_r = math.copysign(p.tau_r_max, tau_r)
 
-        self.surge.adapt(dt)  # eq (28)
-        self.yaw.adapt(dt)  # eq (42)
+        self.surge.adapt(dt, sat_u)  # eq (28)
+        self.yaw.adapt(dt, sat_r)  # eq (42)
         self.filter_u.advance(alpha_u, dt)
         self.filter_r.advance(alpha_r, dt)
         self._errors = (z_se, psi_se, psi_sd, u_ue, r_re)  # UsvErrors when read
         return tau_u, tau_r
+

@@ -5,6 +5,10 @@ t_(k+1) and publishes the reference (and status) stamped t_(k+1), so the
 controller already holds the reference when the plant's state for that step
 arrives (one hop less per step). The LVS does not depend on the vehicles, so
 this changes nothing in the result.
+
+With ``usv.start: from_ship`` (a clean start) the LVS is placed from the ship's
+state at t = 0: the node waits for the ship's first pose and twist (stamped 0)
+before it publishes the reference of step 0, then drops those subscriptions.
 """
 from __future__ import annotations
 
@@ -24,18 +28,7 @@ from usvuav_msgs_py.runtime import main_for
 from usvuav_msgs_py.hygiene import Hygiene
 from usvuav_msgs_py.sync import StampSync
 
-from .lva import LogicVirtualAircraft, LvaParams
-from .lvs import LogicVirtualShip, ProfileVirtualShip, WaypointPath, YawRateProfile
-
-
-def make_ship_reference(p: dict):
-    """The ship's reference generator from the guidance parameters."""
-    if p["usv.mode"] == "waypoints":
-        path = WaypointPath(p["usv.waypoints_x"], p["usv.waypoints_y"])
-        return LogicVirtualShip(path, p["usv.u_d"], p["usv.lookahead_m"], p["usv.substeps"])
-    prof = YawRateProfile(tuple(p["usv.profile_t_end"]), tuple(p["usv.profile_r0"]), tuple(p["usv.profile_tau"]))
-    x0, y0, psi0 = p["usv.profile_start"][:3]
-    return ProfileVirtualShip(prof, p["usv.u_d"], x0, y0, math.radians(psi0), p["usv.substeps"])
+from .build import make_aircraft_reference, make_ship_reference, needs_ship_state
 
 
 class GuidanceNode(Node):
@@ -43,7 +36,7 @@ class GuidanceNode(Node):
         super().__init__("guidance", **kwargs)
         p = self.cfg = declare_validated(self, "guidance")
         self.dt_ns = int(round(p["control_period_s"] * cv.NS_PER_S))
-        self.lvs = make_ship_reference(p)
+        self.lvs = None
         self.lva = None
         self.k = 0
         self.pub_pose = self.create_publisher(PoseStamped, topics.USV_REF_POSE, qos.LOOP)
@@ -54,16 +47,55 @@ class GuidanceNode(Node):
             cv.diagnostic_array(self.k * self.dt_ns, "guidance", self.hygiene.values())))
         self.create_subscription(Clock, topics.CLOCK, self.on_clock, qos.LOOP, raw=True)
         if p["uav_enabled"]:
-            # the altitude reference climbs from sea level (the paper's UAV starts at z = 0)
-            self.lva = LogicVirtualAircraft(
-                self.lvs, LvaParams.from_config({k[4:]: v for k, v in p.items() if k.startswith("uav.")}), z0=0.0)
-            self.phase = self.lva.phase
             self.pub_uav_pose = self.create_publisher(PoseStamped, topics.UAV_REF_POSE, qos.LOOP)
             self.pub_uav_twist = self.create_publisher(TwistStamped, topics.UAV_REF_TWIST, qos.LOOP)
             # the rendezvous needs the UAV's position: join the clock with the UAV pose of that step
             self.sync = StampSync(("clock", "uav_pose"))
             self.create_subscription(PoseStamped, topics.UAV_POSE, self.on_uav_pose, qos.LOOP, raw=True)
+        self._pending = None  # a joined step that arrived before the LVS was placed
+        if needs_ship_state(p):
+            # the clean start: the ship's state at t = 0 places the LVS (module docstring)
+            self._ship0 = {}
+            self._ship_subs = [
+                self.create_subscription(PoseStamped, topics.USV_POSE, self._ship_cb("pose", 7), qos.LOOP, raw=True),
+                self.create_subscription(TwistStamped, topics.USV_TWIST, self._ship_cb("twist", 6), qos.LOOP,
+                                         raw=True)]
+        else:
+            self._start(None)
+
+    def _ship_cb(self, slot: str, n_values: int):
+        frame = topics.MAP_FRAME if slot == "pose" else topics.USV_FRAME
+
+        def cb(data: bytes) -> None:
+            if self.lvs is not None:
+                return  # started: later states are not needed (single-process delivery keeps sending them)
+            msg = cdr.decode(data, n_values)
+            values = cv.unpack_planar_pose(msg) if slot == "pose" else cv.unpack_planar_twist(msg)
+            if msg.t_ns != 0 or not self.hygiene.ok(f"ship {slot}", values, msg.frame, frame, msg.t_ns, 0):
+                return
+            self._ship0[slot] = values
+            if len(self._ship0) == 2:
+                x, y, psi = self._ship0["pose"]
+                u, v, r = self._ship0["twist"]
+                self._start((x, y, psi, u, v, r))
+                for sub in self._ship_subs:
+                    if sub is not None:  # (None: served in-process, nothing to destroy)
+                        self.destroy_subscription(sub)
+        return cb
+
+    def _start(self, ship) -> None:
+        """Build the LVS (and the LVA) and publish the reference of step 0; then run a step that
+        was already joined."""
+        p = self.cfg
+        self.lvs = make_ship_reference(p, ship)
+        if p["uav_enabled"]:
+            # the altitude reference climbs from sea level (the paper's UAV starts at z = 0)
+            self.lva = make_aircraft_reference(p, self.lvs, z0=0.0)
+            self.phase = self.lva.phase
         self._publish(0)
+        if self._pending is not None:
+            pending, self._pending = self._pending, None
+            self._advance(*pending)
 
     def _publish(self, k: int) -> None:
         t = k * self.dt_ns
@@ -104,6 +136,9 @@ class GuidanceNode(Node):
             self._advance(*done)
 
     def _advance(self, t: int, joined) -> None:
+        if self.lvs is None:  # the clock of step 0 before the ship's first state: wait for it
+            self._pending = (t, joined)
+            return
         k = t // self.dt_ns
         if k != self.k:
             return  # not the step we are at (a duplicate or an out-of-order clock)

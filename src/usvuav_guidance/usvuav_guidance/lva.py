@@ -297,7 +297,7 @@ class LogicVirtualAircraft:
     caller steps the LVS once (``lvs.step(dt)``) and then calls
     ``lva.step(dt, t, uav_xy)`` with the same dt, t being the sim time the new
     states refer to (the end of the step). The LVA checks this: if the LVS
-    moved by other than ``lvs.speed * dt`` since the last ``lva.step`` (not
+    stepped other than once since the last ``lva.step`` (not
     stepped, or stepped twice), ``step`` raises RuntimeError. One LVS so
     drives both the ship's and the UAV's guidance.
 
@@ -325,8 +325,8 @@ class LogicVirtualAircraft:
 
     def __init__(self, lvs: LogicVirtualShip, params: LvaParams, z0: float = 0.0):
         params.validate(lvs.path)
-        if not lvs.speed > 0.0:
-            raise ValueError(f"the LVS speed u_sl must be > 0 m/s for eq (15), got {lvs.speed}")
+        if not lvs.u_d > 0.0:
+            raise ValueError(f"the LVS speed u_sl must be > 0 m/s for eq (15), got {lvs.u_d}")
         if lvs.s >= params.w_start_s_m:
             raise ValueError(f"the LVS (s = {lvs.s:g} m) is already past w_start_s_m = {params.w_start_s_m:g} m")
         self.lvs = lvs
@@ -340,15 +340,14 @@ class LogicVirtualAircraft:
         start = path.point_at(params.w_start_s_m) + a * d + c * n
         self.detour = SeparationPath(start, self.leg_heading, params.l_w, params.excursion_m,
                                      params.r_turn_m, params.side_sign, params.w_set_m)
-        self.u_al_sep = self.detour.length / (params.l_w / lvs.speed)  # eq (15)
+        self.u_al_sep = self.detour.length / (params.l_w / lvs.u_d)  # eq (15), at the cruise u_sl
         self.sigma = 0.0  # arc length flown on the detour [m]
         self.z = float(z0)
         self.phase = ACCOMPANY
         self.phase_times = {ACCOMPANY: 0.0}
         self.events: list[LvaEvent] = []
         self.completed = False  # rendezvous over, accompanying again
-        self._last_distance = lvs.distance
-        self._last_finished = lvs.finished
+        self._last_steps = lvs.steps
         self._vz = 0.0  # z_dot_al over the last step [m/s]
         self._fade = np.zeros(2)  # see _start_fade [m]
         self._fade_xy = (0.0, 0.0)  # the same as floats
@@ -387,7 +386,7 @@ class LogicVirtualAircraft:
         was_rendezvous = self.phase == RENDEZVOUS  # the rendezvous lasts at least one step
         if self.phase == ACCOMPANY and not self.completed and s >= p.w_start_s_m:
             # the LVS passed W_start during this step: start at the matching arc length
-            self.sigma = min((s - p.w_start_s_m) * self.u_al_sep / self.lvs.speed, self.detour.length)
+            self.sigma = min((s - p.w_start_s_m) * self.u_al_sep / self.lvs.u_d, self.detour.length)
             self._start_fade()
             self._enter(SEPARATE, t, "w_start")
         elif self.phase in _DETOUR:
@@ -433,15 +432,10 @@ class LogicVirtualAircraft:
         return self._fade_xy[0] * f, self._fade_xy[1] * f
 
     def _check_lvs_stepped(self, dt: float) -> None:
-        moved = self.lvs.distance - self._last_distance
-        expected = 0.0 if self._last_finished else self.lvs.speed * dt
-        # on its last step the LVS stops at the final waypoint, part way through dt
-        short_last = self.lvs.finished and not self._last_finished and -1e-9 <= moved <= expected + 1e-9
-        if abs(moved - expected) > 1e-6 * max(1.0, expected) and not short_last:
-            raise RuntimeError(f"the LVS moved {moved:.6g} m since the last LVA step, expected {expected:.6g} m: "
-                               "step the LVS exactly once, with the same dt, before LogicVirtualAircraft.step")
-        self._last_distance = self.lvs.distance
-        self._last_finished = self.lvs.finished
+        if self.lvs.steps != self._last_steps + 1:
+            raise RuntimeError(f"the LVS was stepped {self.lvs.steps - self._last_steps} times since the last LVA "
+                               "step: step the LVS exactly once before LogicVirtualAircraft.step")
+        self._last_steps = self.lvs.steps
 
     def _enter(self, phase: str, t: float, event: str) -> None:
         self.phase = phase

@@ -37,6 +37,34 @@ class LvsState:
     r: float
 
 
+@dataclass(frozen=True)
+class LvsStart:
+    """A clean start of the LVS from the ship's initial state (docs/equations.md, "Clean start").
+
+    ahead_m : the LVS starts this far ahead of the ship on the ship's heading, with the ship's
+        heading and yaw rate [m]: at least the controller's delta, so z_se(0) >= delta (eq 18 asks
+        for no reversal) and psi_se(0) = 0 (no initial turn); on a waypoint path the L1 law of
+        eq (11) then brings the LVS onto the path
+    accel_mps2 : u_sl starts at the ship's surge speed and ramps to u_d at this rate [m/s^2]
+    yaw_accel_max : bound on |d r_sl / dt| [rad/s^2]: the LVS turns like a ship (no step in r_sl)
+    """
+
+    ahead_m: float
+    accel_mps2: float
+    yaw_accel_max: float
+
+    def __post_init__(self):
+        for name in ("ahead_m", "accel_mps2", "yaw_accel_max"):
+            if not getattr(self, name) > 0.0:
+                raise ValueError(f"LvsStart.{name} must be > 0, got {getattr(self, name)!r}")
+
+
+def _slew(r_prev: float, r_want: float, limit: float, h: float) -> float:
+    """r_want with its change from r_prev over h bounded by limit h (limit = inf: r_want)."""
+    step = limit * h
+    return r_prev + max(-step, min(step, r_want - r_prev))
+
+
 class WaypointPath:
     """Polyline through waypoints W_1..W_n (straight legs L_wi of Section 3.1)."""
 
@@ -104,6 +132,23 @@ class WaypointPath:
             self._last_projection = (key, result)
             return result
 
+    def nearest_arc_length(self, p) -> tuple[float, int]:
+        """Arc length of the point of the polyline nearest to p, and its leg; before W_1 on the
+        first leg's line the arc length is negative (the ship may start behind the path)."""
+        best = None
+        for i, ((x0, y0), (dx, dy), length) in enumerate(zip(self._points, self._directions, self._lengths)):
+            t = (p[0] - x0) * dx + (p[1] - y0) * dy
+            t_on = min(max(t, 0.0 if i else -math.inf), length)
+            d = math.hypot(p[0] - x0 - dx * t_on, p[1] - y0 - dy * t_on)
+            if best is None or d < best[0] - 1e-9:
+                best = (d, self._cumulative[i] + t_on, i)
+        return best[1], best[2]
+
+    def segment_at(self, s: float) -> int:
+        """The leg arc length s lies on (clamped to the path)."""
+        s = min(max(s, 0.0), self.total_length)
+        return min(bisect_right(self._cumulative, s) - 1, self._n - 1)
+
     def leg_heading(self, segment: int) -> float:
         d = self.directions[segment]
         return math.atan2(d[1], d[0])
@@ -135,23 +180,41 @@ class LogicVirtualShip:
     Parameters
     ----------
     path : WaypointPath
-    speed : desired surge speed u_sl [m/s]
+    speed : desired surge speed u_d of the LVS [m/s]
     lookahead : l_i, distance of the reference point ahead on the path [m]
     substeps : integration sub-steps per call of :meth:`step`
+    start : with ``ship`` ([x, y, psi, u, v, r] at t = 0), a clean start (:class:`LvsStart`): the
+        LVS starts ``start.ahead_m`` ahead of the ship on its heading at the ship's surge speed and
+        ramps to ``speed``; r_sl is slew-limited. None: at W_1 on the first leg at full speed.
     """
 
-    def __init__(self, path: WaypointPath, speed: float, lookahead: float, substeps: int = 5):
+    def __init__(self, path: WaypointPath, speed: float, lookahead: float, substeps: int = 5,
+                 start: LvsStart | None = None, ship=None):
         self.path = path
-        self.speed = float(speed)
+        self.u_d = float(speed)  # the cruise speed u_sl asked for
+        self.speed = self.u_d  # u_sl now (ramps up from the ship's speed on a clean start)
         self.lookahead = float(lookahead)
         self.substeps = int(substeps)
+        self.accel, self.yaw_accel_max = math.inf, math.inf
         p0 = path.points[0]
         self.x, self.y = float(p0[0]), float(p0[1])
-        self.psi = path.leg_heading(0)
         self.segment = 0
         self.s = 0.0
-        self.r = 0.0
+        if start is not None:
+            if ship is None:
+                raise ValueError("a clean start needs the ship's initial state")
+            # ahead of the ship on its heading: no initial heading error; the L1 law of eq (11)
+            # then brings the LVS onto the path within its turn-rate bound
+            xs, ys, psis = float(ship[0]), float(ship[1]), float(ship[2])
+            self.x, self.y = xs + start.ahead_m * math.cos(psis), ys + start.ahead_m * math.sin(psis)
+            self.s, self.segment = path.nearest_arc_length((self.x, self.y))
+            self.s, self.segment = max(self.s, 0.0), self.segment
+            self.speed = min(max(float(ship[3]), 0.0), self.u_d)
+            self.accel, self.yaw_accel_max = start.accel_mps2, start.yaw_accel_max
+        self.psi = path.leg_heading(self.segment) if start is None else psis
+        self.r = 0.0 if start is None else (float(ship[5]) if len(ship) > 5 else 0.0)
         self.distance = 0.0  # distance travelled by the LVS [m]
+        self.steps = 0  # calls of step (the LVA checks it is stepped once per LVS step)
         self.finished = False
 
     def _yaw_rate(self) -> float:
@@ -171,20 +234,23 @@ class LogicVirtualShip:
 
     def step(self, dt: float) -> LvsState:
         """Advance the LVS by dt [s]; it stops at the last waypoint and sets ``finished``."""
+        self.steps += 1
         if self.finished:
             return self.state()
         h = dt / self.substeps
         path = self.path
         last, total = path.n_segments - 1, path.total_length
         for _ in range(self.substeps):
-            self.r = self._yaw_rate()
-            self.x, self.y, self.psi = _advance_unicycle(self.x, self.y, self.psi, self.speed, self.r, h)
-            self.distance += self.speed * h
+            self.r = _slew(self.r, self._yaw_rate(), self.yaw_accel_max, h)
+            u = self.speed
+            self.x, self.y, self.psi = _advance_unicycle(self.x, self.y, self.psi, u, self.r, h)
+            self.distance += u * h
+            self.speed = min(self.u_d, u + self.accel * h)  # the ramp of a clean start
             self.s, self.segment = path.project((self.x, self.y), self.segment)
             if self.segment == last and self.s >= total:
                 self.finished = True  # at the last waypoint: stop here, do not steer back to it
                 break
-        self.r = self._yaw_rate() if not self.finished else 0.0
+        self.r = _slew(self.r, self._yaw_rate(), self.yaw_accel_max, h) if not self.finished else 0.0
         return self.state()
 
 
@@ -213,16 +279,33 @@ class YawRateProfile:
 
 
 class ProfileVirtualShip:
-    """LVS driven by a yaw-rate profile (Section 5.2): eq (13) with r_sl = r_d(t)."""
+    """LVS driven by a yaw-rate profile (Section 5.2): eq (13) with r_sl = r_d(t).
 
-    def __init__(self, profile: YawRateProfile, speed: float, x0=0.0, y0=0.0, psi0=0.0, substeps: int = 5):
+    ``start`` and ``ship`` as for :class:`LogicVirtualShip`: the LVS then starts ``start.ahead_m``
+    ahead of the ship on its heading, at its surge speed, and r_sl follows r_d(t) slew-limited.
+    """
+
+    def __init__(self, profile: YawRateProfile, speed: float, x0=0.0, y0=0.0, psi0=0.0, substeps: int = 5,
+                 start: LvsStart | None = None, ship=None):
         self.profile = profile
-        self.speed = float(speed)
+        self.u_d = float(speed)
+        self.speed = self.u_d
         self.x, self.y, self.psi = float(x0), float(y0), float(psi0)
+        self.accel, self.yaw_accel_max = math.inf, math.inf
+        self.r = profile(0.0)
+        if start is not None:
+            if ship is None:
+                raise ValueError("a clean start needs the ship's initial state")
+            xs, ys, psis = float(ship[0]), float(ship[1]), float(ship[2])
+            self.x, self.y = xs + start.ahead_m * math.cos(psis), ys + start.ahead_m * math.sin(psis)
+            self.psi = psis
+            self.speed = min(max(float(ship[3]), 0.0), self.u_d)
+            self.accel, self.yaw_accel_max = start.accel_mps2, start.yaw_accel_max
+            self.r = float(ship[5]) if len(ship) > 5 else 0.0  # r_sl continues the ship's yaw rate
         self.t = 0.0
         self.substeps = int(substeps)
-        self.r = profile(0.0)
         self.distance = 0.0
+        self.steps = 0
         self.finished = False
 
     def state(self) -> LvsState:
@@ -234,15 +317,22 @@ class ProfileVirtualShip:
         return min(1.0, self.t / self.profile.duration)
 
     def step(self, dt: float) -> LvsState:
+        self.steps += 1
         if self.finished:
             return self.state()
         h = dt / self.substeps
         for _ in range(self.substeps):
-            r = self.profile(self.t + 0.5 * h)  # midpoint rate over the sub-step
-            self.x, self.y, self.psi = _advance_unicycle(self.x, self.y, self.psi, self.speed, r, h)
+            r_d = self.profile(self.t + 0.5 * h)  # midpoint rate over the sub-step
+            r = _slew(self.r, r_d, self.yaw_accel_max, h) if self.yaw_accel_max < math.inf else r_d
+            u = self.speed
+            self.x, self.y, self.psi = _advance_unicycle(self.x, self.y, self.psi, u, r, h)
             self.t += h
-            self.distance += self.speed * h
-        self.r = self.profile(self.t)
+            self.distance += u * h
+            self.speed = min(self.u_d, u + self.accel * h)
+            if self.yaw_accel_max < math.inf:
+                self.r = r
+        if self.yaw_accel_max == math.inf:
+            self.r = self.profile(self.t)
         if self.t >= self.profile.duration - 1e-9:
             self.finished = True
         return self.state()

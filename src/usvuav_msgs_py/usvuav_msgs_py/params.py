@@ -89,13 +89,22 @@ def _link_channel(ch: str, unit: str) -> dict:
 def _loop_gains(ch: str) -> dict:
     return {
         f"k_{ch}": POS(f"gain k_{ch} of eq (27)/(41)"),
-        f"gamma0_{ch}": POS(f"initial adaptive gain hat-Gamma_{ch}(0), absorbs the unknown inertia [kg or kg m^2]"),
-        f"gamma_min_{ch}": POS(f"projection lower bound of hat-Gamma_{ch}"),
-        f"gamma_max_{ch}": POS(f"projection upper bound of hat-Gamma_{ch}"),
+        f"prior_{ch}": POS(f"nominal inertia the controller assumes in channel {ch} (prior knowledge; "
+                           f"hat-Gamma_{ch}(0) = prior_{ch} inner_rate_{ch} / k_{ch}) [kg, kg m^2, ...]"),
+        f"inner_rate_{ch}": POS(f"bandwidth a_{ch} wanted of the {ch} inner loop at the prior inertia [1/s]"),
+        f"gamma_range_{ch}": Spec("float_array", f"projection bounds of hat-Gamma_{ch} as [low, high] multiples "
+                                  f"of hat-Gamma_{ch}(0)", 0.0, INF, open_lo=True, min_len=2),
         f"lambda0_{ch}": NONNEG(f"initial hat-lambda_{ch}(0) of eq (28)/(42)"),
         f"lambda_max_{ch}": NONNEG(f"projection upper bound of hat-lambda_{ch}"),
         f"a_{ch}": POS(f"design constant a_{ch} of kappa = gamma^2/(2 a^2)"),
+        f"w_rate_{ch}": NONNEG(f"adaptation gain of the FLS weights W_{ch} of eq (22) (0: no FLS term)"),
+        f"w_leak_{ch}": NONNEG(f"sigma-leakage of the FLS weights W_{ch} [1/s]"),
+        f"w_max_{ch}": POS(f"projection bound |W_{ch},l| <= w_max_{ch} of the FLS weights (chi units)"),
     }
+
+
+ADAPTATION = S("on: the adaptive laws run; off: hat-lambda held at 0, hat-Gamma at hat-Gamma(0), "
+               "the FLS weights at 0 (the ablation)", ("on", "off"))
 
 
 SCHEMA = {
@@ -120,6 +129,7 @@ SCHEMA = {
         "usv.d_u2_ratio": NONNEG("d_u2 / d_u1"), "usv.d_u3_ratio": NONNEG("d_u3 / d_u1"),
         "usv.d_v2_ratio": NONNEG("d_v2 / d_v1"), "usv.d_v3_ratio": NONNEG("d_v3 / d_v1"),
         "usv.d_r2_ratio": NONNEG("d_r2 / d_r1"), "usv.d_r3_ratio": NONNEG("d_r3 / d_r1"),
+        "t_settle_s": NONNEG("metrics.json's settled blocks cover t >= t_settle_s (after the start-up) [s]"),
         "usv.completion_radius_m": POS("the path counts as completed when the ship ends this close to the last point [m]"),
         "uav.initial_state": A("UAV initial state [x m, y m, z m, phi deg, theta deg, psi deg]", 6),
         "uav.m": POS("UAV mass m [kg]"),
@@ -177,7 +187,14 @@ SCHEMA = {
         "usv.profile_t_end": A("end times of the yaw-rate profile segments, eq (59) [s]", 1, 0.0),
         "usv.profile_r0": A("yaw rate r0 of each segment [rad/s]", 1),
         "usv.profile_tau": A("growth time constant of each segment, 0 = constant [s]", 1, 0.0),
-        "usv.profile_start": A("LVS start [x m, y m, psi deg] for the profile", 3),
+        "usv.profile_start": A("LVS start [x m, y m, psi deg] for the profile (usv.start = fixed)", 3),
+        "usv.start": S("from_ship: the LVS starts start_ahead_m ahead of the ship's initial state at its speed "
+                       "and ramps up (a clean start); fixed: at W_1 (or profile_start) at u_d",
+                       ("from_ship", "fixed")),
+        "usv.start_ahead_m": POS("distance the LVS starts ahead of the ship (from_ship); at least the "
+                                 "controller's delta [m]"),
+        "usv.accel_mps2": POS("rate at which the LVS speed ramps from the ship's to u_d (from_ship) [m/s^2]"),
+        "usv.yaw_accel_max_rad_s2": POS("bound on the LVS's yaw acceleration |d r_sl/dt| (from_ship) [rad/s^2]"),
         "uav.w_start_s_m": NONNEG("W_start: arc length along the ship path where the UAV separates [m]"),
         "uav.w_end_s_m": NONNEG("W_end: arc length along the ship path where the UAV is back [m]"),
         "uav.l_a_m": POS("L_a: distance of the target area from the ship path [m]"),
@@ -197,6 +214,10 @@ SCHEMA = {
         "eps_u": POS("DSC filter time constant eps_u, eq (19) [s]"),
         "eps_r": POS("DSC filter time constant eps_r, eq (33) [s]"),
         "cos_min": Spec("float", "lower bound on cos(psi_se) in eq (18)", 0.0, 1.0, True, False),
+        "diagnostics_period_s": POS("sim-time period of the controller's estimates on /diagnostics [s]"),
+        "sway_filter_s": NONNEG("time constant of the low-pass on the sway v in omega (eq 17) and the "
+                                "line-of-sight rate (eq 32) [s], 0 = none"),
+        "adaptation": ADAPTATION,
         "k_lambda_rate": POS("k_lambda_zeta of eq (28)"),
         "k_lambda_leak": NONNEG("k_lambda^zeta of eq (28)"),
         "k_gamma_rate": POS("k_Gamma_zeta of eq (28)"),
@@ -211,6 +232,8 @@ SCHEMA = {
     },
     "uav_controller": {
         **SHARED,
+        "adaptation": ADAPTATION,
+        "diagnostics_period_s": POS("sim-time period of the controller's estimates on /diagnostics [s]"),
         "k_lambda_rate": POS("k_lambda_zeta = k_lambda_sigma of eq (28)/(42)"),
         "k_lambda_leak": NONNEG("k_lambda^zeta of eq (28)/(42)"),
         "k_gamma_rate": POS("k_Gamma_zeta of eq (28)/(42)"),
@@ -333,10 +356,12 @@ def cross_checks(node: str, p: dict, source: str = "") -> None:
             fail("usv.profile_t_end, usv.profile_r0 and usv.profile_tau must have the same length")
         if any(b <= a for a, b in zip(p["usv.profile_t_end"], p["usv.profile_t_end"][1:])):
             fail("usv.profile_t_end must be increasing")
-    if node == "usv_controller":
-        for ch in ("u", "r"):
-            if not p[f"gamma_min_{ch}"] <= p[f"gamma0_{ch}"] <= p[f"gamma_max_{ch}"]:
-                fail(f"gamma0_{ch} must lie in [gamma_min_{ch}, gamma_max_{ch}]")
+    if node in ("usv_controller", "uav_controller"):
+        for ch in (("u", "r") if node == "usv_controller" else ("x", "y", "z", "psi", "phi", "theta")):
+            lo_hi = p[f"gamma_range_{ch}"]
+            if len(lo_hi) != 2 or not lo_hi[0] <= 1.0 <= lo_hi[1]:
+                fail(f"gamma_range_{ch} = {lo_hi} must be two multiples [low, high] with low <= 1 <= high "
+                     f"(hat-Gamma(0) inside its projection)")
             if p[f"lambda0_{ch}"] > p[f"lambda_max_{ch}"]:
                 fail(f"lambda0_{ch} must not exceed lambda_max_{ch}")
     if node == "guidance" and p["uav_enabled"]:
@@ -356,9 +381,6 @@ def cross_checks(node: str, p: dict, source: str = "") -> None:
             if len(a) != len(b) or any(e <= s_ for s_, e in zip(a, b)):
                 fail(f"{v}.faults.outage_start_s/outage_end_s must pair up, each end after its start")
     if node == "uav_controller":
-        for ch in ("x", "y", "z", "psi", "phi", "theta"):
-            if not p[f"gamma_min_{ch}"] <= p[f"gamma0_{ch}"] <= p[f"gamma_max_{ch}"]:
-                fail(f"gamma0_{ch} must lie in [gamma_min_{ch}, gamma_max_{ch}]")
         if p["F_min"] >= p["F_max"]:
             fail("F_min must be below F_max")
     if node == "plant" and p["internal_step_s"] > p["control_period_s"]:

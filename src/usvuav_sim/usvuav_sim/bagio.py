@@ -58,6 +58,11 @@ def poses(msgs) -> tuple[np.ndarray, np.ndarray]:
     return _stamps(msgs), np.array([unpack_planar_pose(m) for _, m in msgs]).reshape(-1, 3)
 
 
+def twists(msgs) -> tuple[np.ndarray, np.ndarray]:
+    """stamps [ns], array [u, v, r] (linear.x, linear.y, angular.z) of decoded TwistStamped messages."""
+    return _stamps(msgs), np.array([(m.v[0], m.v[1], m.v[5]) for _, m in msgs]).reshape(-1, 3)
+
+
 def wrenches(msgs) -> tuple[np.ndarray, np.ndarray]:
     """stamps [ns], array [force.x, torque.z] of decoded WrenchStamped messages."""
     return _stamps(msgs), np.array([(m.v[0], m.v[5]) for _, m in msgs]).reshape(-1, 2)

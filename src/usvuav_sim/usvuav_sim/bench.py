@@ -379,119 +379,21 @@ def ring_inprocess(size: int, steps: int, warmup: int, timeout: float) -> int:
 # ============================================================ the ROS-free cores
 
 def run_cores(cfg: dict, wall_limit_s: float = 600.0) -> dict:
-    """The closed loop of the nodes, with the cores called directly (no messages, no rclpy).
+    """The ROS-free closed loop (:mod:`usvuav_sim.closed_loop`), timed per part, not recorded."""
+    from .closed_loop import ClosedLoop
 
-    Same order of computation per step k as the lock-step protocol: loads at t_k, both
-    controllers on the states and references stamped t_k, the link, the guidance one step
-    ahead (with the UAV position at t_k), then the plant over dt. Not bit-identical to a
-    ROS run (angles there pass through quaternions), so its step count is a sanity check.
-    """
-    import math
-
-    import numpy as np
-
-    from usvuav_control.quantizer import make_link
-    from usvuav_control.uav_controller import UavController, UavControllerParams
-    from usvuav_control.usv_controller import UsvController, UsvControllerParams
-    from usvuav_guidance.lva import LogicVirtualAircraft, LvaParams
-    from usvuav_guidance.lvs import (LogicVirtualShip, ProfileVirtualShip, WaypointPath, YawRateProfile,
-                                     desired_heading)
-
-    from .disturbances import Environment
-    from .quadrotor_model import Quadrotor, QuadrotorParams
-    from .ship_model import Ship, ShipParams
-
-    def sub(d, prefix):
-        return {k[len(prefix):]: v for k, v in d.items() if k.startswith(prefix)}
-
-    p, g = cfg["plant"], cfg["guidance"]
-    dt = int(round(p["control_period_s"] * 1e9)) / 1e9  # the nodes' dt_ns / 1e9
     t_build = time.perf_counter()
-    # plant (as PlantNode.__init__)
-    s0 = p["usv.initial_state"]
-    ship = Ship(ShipParams.from_config(sub(p, "usv.")),
-                [s0[0], s0[1], math.radians(s0[2]), s0[3], s0[4], math.radians(s0[5])], p["internal_step_s"])
-    uav = None
-    if p["uav_enabled"]:
-        a0 = p["uav.initial_state"]
-        uav = Quadrotor(QuadrotorParams.from_config(sub(p, "uav.")),
-                        [a0[0], a0[1], a0[2], *(math.radians(v) for v in a0[3:6])] + [0.0] * 6, p["internal_step_s"])
-        k_d = np.array([uav.params.k_dx, uav.params.k_dy, uav.params.k_dz])
-    env = Environment(p, np.random.default_rng(p["seed"]))
-    # guidance (as guidance_node.make_ship_reference and GuidanceNode.__init__)
-    if g["usv.mode"] == "waypoints":
-        lvs = LogicVirtualShip(WaypointPath(g["usv.waypoints_x"], g["usv.waypoints_y"]), g["usv.u_d"],
-                               g["usv.lookahead_m"], g["usv.substeps"])
-    else:
-        prof = YawRateProfile(tuple(g["usv.profile_t_end"]), tuple(g["usv.profile_r0"]), tuple(g["usv.profile_tau"]))
-        x0, y0, psi0 = g["usv.profile_start"][:3]
-        lvs = ProfileVirtualShip(prof, g["usv.u_d"], x0, y0, math.radians(psi0), g["usv.substeps"])
-    lva = LogicVirtualAircraft(lvs, LvaParams.from_config(sub(g, "uav.")), z0=0.0) if uav is not None else None
-    # controllers and link (as the controller nodes and quantizer_channel_node.channel_links)
-    usv_ctl = UsvController(UsvControllerParams.from_config(cfg["usv_controller"]))
-    uav_ctl = UavController(UavControllerParams.from_config(cfg["uav_controller"])) if uav is not None else None
-    los = cfg["uav_controller"]["psi_los_distance_m"]
-    q = cfg["quantizer_channel"]
-    links = {ch: make_link(q[f"{ch}.mode"], sub(q, ch + ".")) for ch in
-             ("tau_u", "tau_r") + (("f_f", "tau_phi", "tau_theta", "tau_psi") if uav is not None else ())}
+    loop = ClosedLoop(cfg)
     t_build = time.perf_counter() - t_build
-
-    class _Ref:  # the fields UavController.compute reads (uav_controller_node.LvaReference)
-        __slots__ = ("x", "y", "z", "vx", "vy", "vz", "psi", "r")
-
-    parts = dict.fromkeys(("environment", "guidance", "usv_controller", "uav_controller", "quantizers",
-                           "ship_model", "uav_model"), 0.0)
-    pc = time.perf_counter
-    k, finished = 0, False
-    t0 = pc()
-    deadline = t0 + wall_limit_s
-    while True:
-        t = k * dt
-        a = pc()
-        d_usv = env.usv(t, ship.x)
-        d_uav = env.uav(t, uav.x, k_d) if uav is not None else None
-        b = pc()
-        parts["environment"] += b - a
-        finished = lvs.finished  # the guidance status stamped t_k
-        ref = lvs.state()
-        tau_u, tau_r = usv_ctl.compute(tuple(ship.x), ref, dt)
-        c = pc()
-        parts["usv_controller"] += c - b
-        if uav is not None:
-            s, r = lva.state(), _Ref()
-            r.x, r.y, r.z, r.vx, r.vy, r.vz, r.psi, r.r = s.x, s.y, s.z, s.vx, s.vy, s.vz, s.psi, s.r
-            xa, ya = float(uav.x[0]), float(uav.x[1])
-            # uav_controller_node.heading_reference: line of sight beyond los, else the LVA heading
-            psi_ref = desired_heading(r.x, r.y, xa, ya) if math.hypot(r.x - xa, r.y - ya) > los else r.psi
-            cmd_a = uav_ctl.compute(list(uav.x), r, psi_ref, dt)
-        e = pc()
-        parts["uav_controller"] += e - c
-        cmd_u = (links["tau_u"](tau_u), links["tau_r"](tau_r))
-        if uav is not None:
-            cmd_a = [links[ch](v) for ch, v in zip(("f_f", "tau_phi", "tau_theta", "tau_psi"), cmd_a)]
-        f = pc()
-        parts["quantizers"] += f - e
-        if not lvs.finished:  # one step ahead, with the UAV position at t_k
-            lvs.step(dt)
-            if lva is not None:
-                lva.step(dt, (k + 1) * dt, (xa, ya))
-        h = pc()
-        parts["guidance"] += h - f
-        if finished or k + 1 >= p["max_steps"] or h > deadline:
-            break
-        ship.step(cmd_u[0], cmd_u[1], dt, d_usv)
-        i = pc()
-        parts["ship_model"] += i - h
-        if uav is not None:
-            uav.step(*cmd_a, dt, d_uav)
-            parts["uav_model"] += pc() - i
-        k += 1
-    wall = pc() - t0
-    steps = k + 1
-    if uav is None:
+    parts = {}
+    t0 = time.perf_counter()
+    steps = loop.run(record=False, wall_limit_s=wall_limit_s, parts=parts)
+    wall = time.perf_counter() - t0
+    k = steps - 1
+    if loop.uav is None:
         del parts["uav_controller"], parts["uav_model"]
-    return {"steps": steps, "sim_time_s": k * dt, "lockstep_s": wall, "steps_per_s": steps / wall,
-            "sim_time_factor": k * dt / wall, "finished": bool(finished), "build_s": t_build,
+    return {"steps": steps, "sim_time_s": k * loop.dt, "lockstep_s": wall, "steps_per_s": steps / wall,
+            "sim_time_factor": k * loop.dt / wall, "finished": loop.finished, "build_s": t_build,
             "us_per_step": {n: round(1e6 * v / steps, 1) for n, v in parts.items()},
             "rclpy_imported": "rclpy" in sys.modules}
 

@@ -20,7 +20,7 @@ from usvuav_msgs_py.params import (ConfigError, load_config, scenario_meta, scen
                                    write_params_file)
 
 from . import bagio
-from .metrics import phase_start_times, uav_metrics, usv_metrics
+from .metrics import adaptation_block, flip_backs, phase_start_times, saturated_steps, uav_metrics, usv_metrics
 
 # (node name, module): the recorder first so it is listening before anything is published
 NODES = [
@@ -149,27 +149,49 @@ def compute_metrics(run_dir: Path, cfg: dict) -> dict:
     if T.resolve(T.USV_POSE) not in data:
         return {"steps": 0, "sim_time_s": 0.0}
     t_pose, ship = bagio.poses(data[T.resolve(T.USV_POSE)])
+    t_tw, twist = bagio.twists(data.get(T.resolve(T.USV_TWIST), []))
     t_ref, lvs = bagio.poses(data.get(T.resolve(T.USV_REF_POSE), []))
     t_cmd, cmd = bagio.wrenches(data.get(T.resolve(T.USV_CMD), []))
-    # align on the steps that have the ship state, its reference and the delivered command
-    ship_k, lvs_k, cmd_k = align_by_stamp((t_pose, ship), (t_ref, lvs), (t_cmd, cmd))
+    t_raw, raw = bagio.wrenches(data.get(T.resolve(T.USV_CMD_RAW), []))
+    # align on the steps that have the ship state, its reference and the delivered and raw commands
+    t_k, ship_k, tw_k, lvs_k, cmd_k, raw_k = align_by_stamp(
+        (t_pose, t_pose), (t_pose, ship), (t_tw, twist), (t_ref, lvs), (t_cmd, cmd), (t_raw, raw))
     plant_diag = bagio.diagnostics(data.get(T.resolve(T.DIAGNOSTICS), []), "plant")
     status = bagio.diagnostics(data.get(T.resolve(T.GUIDANCE_STATUS), []), "guidance")
     last_plant = plant_diag[-1][1] if plant_diag else {}
     finished = any(v.get("finished") == "True" for t, v in status if t <= (t_pose[-1] if len(t_pose) else 0))
-    g = cfg["guidance"]
+    g, c = cfg["guidance"], cfg["usv_controller"]
     end = (g["usv.waypoints_x"][-1], g["usv.waypoints_y"][-1]) if g["usv.mode"] == "waypoints" else \
         tuple(lvs[-1, :2]) if len(lvs) else (math.nan, math.nan)
     usv = usv_metrics(ship_k, lvs_k, cmd_k, end, cfg["plant"]["usv.completion_radius_m"], finished,
-                      int(last_plant.get("lost_commands", 0)))
-    link = bagio.diagnostics(data.get(T.resolve(T.DIAGNOSTICS), []), "quantizer_channel")
+                      int(last_plant.get("lost_commands", 0)), t=t_k / 1e9, t_settle=cfg["plant"]["t_settle_s"],
+                      raw=raw_k, limits=(c["tau_u_max"], c["tau_r_max"]), surge=tw_k[:, 0])
+    diag = data.get(T.resolve(T.DIAGNOSTICS), [])
+    usv["adaptation"] = controller_adaptation(diag, "usv_controller", ("tau_u", "tau_r"))
+    link = bagio.diagnostics(diag, "quantizer_channel")
     last_link = link[-1][1] if link else {}
     usv["link"] = link_block(last_link, ("tau_u", "tau_r"), cfg["quantizer_channel"], "usv")
     out = {"steps": len(t_pose), "sim_time_s": float(t_pose[-1]) / 1e9 if len(t_pose) else 0.0, "usv": usv,
-           "rejected_messages": hygiene_block(data.get(T.resolve(T.DIAGNOSTICS), []))}
+           "rejected_messages": hygiene_block(diag)}
     if cfg["plant"]["uav_enabled"] and T.resolve(T.UAV_POSE) in data:
         out["uav"] = _uav_block(data, cfg, ship_k, status)
     return out
+
+
+def controller_adaptation(diag_msgs, node: str, channels) -> dict:
+    """metrics.json's ``adaptation`` block of a controller from its estimates on /diagnostics
+    (``<channel>.<estimate>`` values, ``.at_bound`` and ``samples`` counts; see
+    ``usvuav_control.fuzzy_dsc.adaptation_values``)."""
+    from usvuav_control.fuzzy_dsc import ESTIMATES
+
+    series = [v for _, v in bagio.diagnostics(diag_msgs, node) if "samples" in v]
+    if not series:
+        return {}
+    last = series[-1]
+    steps = int(float(last["samples"]))
+    samples = {ch: {n: ([float(v[f"{ch}.{n}"]) for v in series], int(float(last[f"{ch}.{n}.at_bound"])))
+                    for n in ESTIMATES} for ch in channels}
+    return adaptation_block(samples, steps)
 
 
 def hygiene_block(diag_msgs) -> dict:
@@ -203,7 +225,8 @@ def _uav_block(data: dict, cfg: dict, ship_k: np.ndarray, status) -> dict:
     t_a, uav = bagio.poses3d(data[T.resolve(T.UAV_POSE)])
     t_l, lva = bagio.poses3d(data.get(T.resolve(T.UAV_REF_POSE), []))
     t_c, cmd = bagio.uav_wrenches(data.get(T.resolve(T.UAV_CMD), []))
-    uav_k, lva_k, cmd_k = align_by_stamp((t_a, uav), (t_l, lva), (t_c, cmd))
+    t_r, raw = bagio.uav_wrenches(data.get(T.resolve(T.UAV_CMD_RAW), []))
+    uav_k, lva_k, cmd_k, raw_k = align_by_stamp((t_a, uav), (t_l, lva), (t_c, cmd), (t_r, raw))
     lva_k = lva_k[:, [0, 1, 2, 5]]
     los = cfg["uav_controller"]["psi_los_distance_m"]
     psi_ref = np.array([heading_reference(LvaReference(l[0], l[1], l[2], 0, 0, 0, l[3], 0), a[0], a[1], los)
@@ -214,6 +237,14 @@ def _uav_block(data: dict, cfg: dict, ship_k: np.ndarray, status) -> dict:
     link = bagio.diagnostics(data.get(T.resolve(T.DIAGNOSTICS), []), "quantizer_channel")
     out["link"] = link_block(link[-1][1] if link else {}, ("f_f", "tau_phi", "tau_theta", "tau_psi"),
                              cfg["quantizer_channel"], "uav")
+    c = cfg["uav_controller"]
+    out["saturated_steps"] = {"f_f": int(np.count_nonzero((raw_k[:, 0] >= c["F_max"] * (1 - 1e-12))
+                                                          | (raw_k[:, 0] <= c["F_min"]))),
+                              **{ch: saturated_steps(raw_k[:, i], c["tau_max"])
+                                 for i, ch in enumerate(("tau_phi", "tau_theta", "tau_psi"), start=1)}}
+    out["flip_backs"] = {ch: flip_backs(cmd_k[:, i]) for i, ch in enumerate(("f_f", "tau_phi", "tau_theta", "tau_psi"))}
+    out["adaptation"] = controller_adaptation(data.get(T.resolve(T.DIAGNOSTICS), []), "uav_controller",
+                                              ("x", "y", "z", "psi", "phi", "theta"))
     return out
 
 

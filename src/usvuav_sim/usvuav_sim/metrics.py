@@ -36,34 +36,98 @@ def wrap(a):
     return np.arctan2(np.sin(a), np.cos(a))
 
 
+def flip_backs(tau, window: int = 10) -> int:
+    """Changes of the delivered value undone within ``window`` samples: a change at k (q_k != q_(k-1))
+    counts when q returns to q_(k-1) at some k < j <= k + window (a quantizer flip-flopping
+    between two levels around a steady command)."""
+    q = np.asarray(tau, float)
+    n = 0
+    for k in np.flatnonzero(np.diff(q)) + 1:
+        if np.any(q[k + 1:k + 1 + window] == q[k - 1]):
+            n += 1
+    return n
+
+
+def saturated_steps(raw, limit: float) -> int:
+    """Samples at which a controller output sits at its actuator limit (the controller clips to it)."""
+    raw = np.asarray(raw, float)
+    return int(np.count_nonzero(np.abs(raw) >= limit * (1.0 - 1e-12)))
+
+
 def usv_errors(ship_xy_psi: np.ndarray, lvs_xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """z_se (eq 16) and psi_e = psi_s - psi_sd (eq 30) per sample."""
+    """z_se (eq 16) and psi_e = psi_s - psi_sd (eq 30, against the line of sight) per sample."""
     d = lvs_xy[:, :2] - ship_xy_psi[:, :2]
     z_se = np.hypot(d[:, 0], d[:, 1])
     psi_sd = np.arctan2(d[:, 1], d[:, 0])
     return z_se, wrap(ship_xy_psi[:, 2] - psi_sd)
 
 
-def usv_metrics(ship: np.ndarray, lvs: np.ndarray, cmd: np.ndarray, end_point, completion_radius: float,
-                guidance_finished: bool, lost_commands: int) -> dict:
-    """The `usv` block of metrics.json. ship: [x, y, psi] per step; lvs: [x, y, psi];
-    cmd: delivered [tau_u, tau_r] per step."""
+USV_CHANNELS = ("tau_u", "tau_r")
+
+
+def usv_table1(ship: np.ndarray, lvs: np.ndarray, cmd: np.ndarray) -> dict:
+    """The eq (60) indexes of Table 1 and the link's traffic over the samples given.
+
+    psi_e is against the line of sight psi_sd (eq 30, what the heading loop regulates);
+    psi_e_lvs against the LVS heading psi_sl (eq 17's psi_se = psi_s - psi_sl)."""
     z_se, psi_e = usv_errors(ship, lvs)
-    end_dist = float(math.hypot(ship[-1, 0] - end_point[0], ship[-1, 1] - end_point[1])) if len(ship) else math.inf
     n = len(cmd)
-    tx_u, tx_r = transmissions(cmd[:, 0]), transmissions(cmd[:, 1])
-    return {
-        "mae_z_se_m": mae(z_se),
-        "mae_psi_e_deg": math.degrees(mae(psi_e)),
-        "mci_tau_u": mci(cmd[:, 0]), "mci_tau_r": mci(cmd[:, 1]),
-        "mvc_tau_u": mvc(cmd[:, 0]), "mvc_tau_r": mvc(cmd[:, 1]),
-        "transmissions_tau_u": tx_u, "transmissions_tau_r": tx_r,
-        "transmission_fraction_tau_u": tx_u / n if n else 0.0,
-        "transmission_fraction_tau_r": tx_r / n if n else 0.0,
+    out = {"mae_z_se_m": mae(z_se), "mae_psi_e_deg": math.degrees(mae(psi_e)),
+           "mae_psi_e_lvs_deg": math.degrees(mae(wrap(ship[:, 2] - lvs[:, 2])))}
+    for i, ch in enumerate(USV_CHANNELS):
+        tx = transmissions(cmd[:, i])
+        out[f"mci_{ch}"] = mci(cmd[:, i])
+        out[f"mvc_{ch}"] = mvc(cmd[:, i])
+        out[f"transmissions_{ch}"] = tx
+        out[f"transmission_fraction_{ch}"] = tx / n if n else 0.0
+        out[f"flip_backs_{ch}"] = flip_backs(cmd[:, i])
+    return out
+
+
+def usv_metrics(ship: np.ndarray, lvs: np.ndarray, cmd: np.ndarray, end_point, completion_radius: float,
+                guidance_finished: bool, lost_commands: int, *, t=None, t_settle: float = 0.0,
+                raw=None, limits=None, surge=None) -> dict:
+    """The `usv` block of metrics.json. ship: [x, y, psi] per step; lvs: [x, y, psi];
+    cmd: delivered [tau_u, tau_r] per step; t: the steps' times [s] (for the ``settled`` block,
+    t >= t_settle); raw: the controller's [tau_u, tau_r] (with ``limits`` (tau_u_max, tau_r_max):
+    ``saturated_steps``); surge: u per step [m/s] (``min_surge_mps``: a reversal shows below 0)."""
+    end_dist = float(math.hypot(ship[-1, 0] - end_point[0], ship[-1, 1] - end_point[1])) if len(ship) else math.inf
+    out = usv_table1(ship, lvs, cmd)
+    if t is not None:
+        keep = np.asarray(t, float) >= t_settle
+        out["settled"] = dict(usv_table1(ship[keep], lvs[keep], cmd[keep]), t_settle_s=float(t_settle),
+                              steps=int(np.count_nonzero(keep)))
+    if raw is not None and limits is not None:
+        out["saturated_steps"] = {ch: saturated_steps(raw[:, i], lim)
+                                  for i, (ch, lim) in enumerate(zip(USV_CHANNELS, limits))}
+        out["max_abs_raw"] = {ch: float(np.max(np.abs(raw[:, i]))) if len(raw) else 0.0
+                              for i, ch in enumerate(USV_CHANNELS)}
+    if surge is not None:
+        out["min_surge_mps"] = float(np.min(surge)) if len(surge) else math.nan
+    out.update({
         "lost_commands": int(lost_commands),
         "end_distance_m": end_dist,
         "path_completed": bool(guidance_finished and end_dist <= completion_radius),
-    }
+    })
+    return out
+
+
+def adaptation_block(samples: dict, steps: int) -> dict:
+    """Per channel and estimate: the fraction of the controller's samples at which its projection
+    was active, and the estimate's first, last, lowest and highest value.
+
+    ``samples``: {channel: {estimate: (values over time, at-bound count at the end)}}."""
+    out = {}
+    for ch, ests in samples.items():
+        out[ch] = {}
+        for name, (values, at_bound) in ests.items():
+            v = np.asarray(values, float)
+            out[ch][name] = {"at_bound_fraction": at_bound / steps if steps else 0.0,
+                             "initial": float(v[0]) if v.size else math.nan,
+                             "final": float(v[-1]) if v.size else math.nan,
+                             "min": float(v.min()) if v.size else math.nan,
+                             "max": float(v.max()) if v.size else math.nan}
+    return out
 
 
 UAV_CHANNELS = ("f_f", "tau_phi", "tau_theta", "tau_psi")
