@@ -110,7 +110,7 @@ guidance:
       start: from_ship
       start_ahead_m: 6.0       # >= usv_controller.delta, so z_se(0) - delta > 0: no reversal
       accel_mps2: 0.5
-      yaw_accel_max_rad_s2: 0.005  # a quarter of what tau_r_max gives the ship (0.033 - damping)
+      yaw_accel_max_rad_s2: 0.005  # an eighth of what tau_r_max gives the ship ((3e6 - 4e5 N m) / m_r)
     uav:
       # Section 3.2 separation and rendezvous on the W2 -> W3 leg (s in [1000, 3163] m);
       # the paper gives no numbers: L_w = 1500 m, detour 1831 m, u_al = 4.88 m/s (eq 15)
@@ -131,7 +131,7 @@ usv_controller:
     diagnostics_period_s: 1.0  # sim time between the estimates on /diagnostics (metrics.json: adaptation)
     # eq (58), where they stand; the retuned ones say why in docs/equations.md ("Loops and bandwidths")
     k_ue: 0.3                  # eq (58) gives 5.1: the outer loop must be slower than the surge loop it drives
-    k_re: 0.15                 # eq (58) gives 3.7: slower than the yaw-rate loop (1 1/s) and the quantizer's traffic
+    k_re: 0.2                  # eq (58) gives 3.7: slower than the yaw-rate loop it drives (0.88 1/s)
     k_u: 130.0
     k_r: 6.0e+5
     k_lambda_rate: 1.0         # k_lambda_zeta = k_lambda_sigma
@@ -155,7 +155,7 @@ usv_controller:
     w_leak_u: 0.01
     w_max_u: 1.0e+4
     prior_r: 6.360e+7          # m_r the controller assumes [kg m^2] (the nominal ship)
-    inner_rate_r: 1.0          # [1/s]: > k_re = 0.15
+    inner_rate_r: 0.75         # [1/s]: + d_r1/m_r = 0.88 1/s > k_re = 0.2
     gamma_range_r: [0.5, 2.0]
     lambda0_r: 0.0
     lambda_max_r: 100.0
@@ -168,9 +168,9 @@ usv_controller:
     fls_r_centres: [-0.2, -0.1, 0.0, 0.1, 0.2]
     fls_r_width: 0.05
     # actuator limits of the vessel (docs/equations.md, "Actuator limits"): the thrust that holds
-    # its top speed 8 m/s, the moment that holds its top turn rate 0.25 rad/s, on its own damping
+    # its top speed of 8 m/s on its own damping; the rudder's moment at full lift in the slipstream
     tau_u_max: 1.55e+6         # f_u(8 m/s) [N]
-    tau_r_max: 2.1e+6          # f_r(0.25 rad/s) [N m]
+    tau_r_max: 3.0e+6          # 0.5 rho_w A_R C_L V_R^2 x_R, 5 m^2, 1.2, 7.8 m/s, 16 m [N m]
 
 uav_controller:
   ros__parameters:
@@ -304,7 +304,7 @@ quantizer_channel:
     tau_r:
       mode: hysteresis
       rho: 0.3                 # coarse: the turn moment's slow wave part spans +-50 %
-      u_min: 3.0e+5            # below the steady turn moment at 6 m/s (4e5 N m); above the straight-leg jitter
+      u_min: 4.0e+5            # the steady turn moment of the eq (59) turn; above the straight-leg jitter
       trigger_d: 0.1
       trigger_m: 1.0e+5
     # the UAV's four channels (used when uav_enabled)

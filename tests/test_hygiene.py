@@ -75,8 +75,9 @@ def test_controller_drops_counts_and_reports_a_bad_message(usv_controller, label
     pubs[slot].publish(msg)
     spin_for(ex, 3.0, lambda: node.hygiene.counts[kind] >= 1)
     assert node.hygiene.counts[kind] == 1 and node.hygiene.rejected == 1
-    spin_for(ex, 2.0, lambda: got["diag"])
-    assert got["diag"] and cv.diagnostic_values(got["diag"][-1])[kind] == "1"
+    # the controller also publishes its estimates every second: wait for the rejection's status
+    spin_for(ex, 2.0, lambda: any(cv.diagnostic_values(d).get(kind) == "1" for d in got["diag"]))
+    assert any(cv.diagnostic_values(d).get(kind) == "1" for d in got["diag"])
     # the node still works: the next good step gets its command, computed from good data only
     good_step(pubs, 100_000_000, x=0.4)
     spin_for(ex, 3.0, lambda: len(got["cmd"]) >= 2)

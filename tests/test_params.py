@@ -126,8 +126,8 @@ def test_integer_parameter_must_be_integral():
 
 
 @pytest.mark.parametrize("override,words", [
-    ({"usv_controller": {"gamma0_u": 1.0e7}}, "gamma0_u must lie in [gamma_min_u, gamma_max_u]"),
-    ({"usv_controller": {"lambda0_r": 2.0}}, "lambda0_r must not exceed lambda_max_r"),
+    ({"usv_controller": {"gamma_range_u": [2.0, 3.0]}}, "gamma_range_u = [2.0, 3.0] must be two multiples"),
+    ({"usv_controller": {"lambda0_r": 200.0}}, "lambda0_r must not exceed lambda_max_r"),
     ({"plant": {"internal_step_s": 0.5}}, "internal_step_s must not exceed control_period_s"),
     ({"guidance": {"usv.waypoints_x": [0.0, 1.0, 2.0]}}, "must have the same length"),
     ({"guidance": {"usv.waypoints_x": [0.0, 0.0, 1.0], "usv.waypoints_y": [0.0, 0.0, 1.0]}},

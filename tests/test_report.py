@@ -181,7 +181,7 @@ def test_single_run_numbers_and_figures(tmp_path):
 
     # the same numbers as printed (5 significant digits)
     assert value_of(text, "MAE z_se") == pytest.approx(5.5, rel=1e-4)
-    assert value_of(text, "MAE psi_e") == pytest.approx(math.degrees(0.1), rel=1e-4)
+    assert value_of(text, "MAE psi_e vs psi_sd (eq 30)") == pytest.approx(math.degrees(0.1), rel=1e-4)
     assert value_of(text, "MCI tau_u") == pytest.approx(1500.0, rel=1e-4)
     assert value_of(text, "MCI tau_r") == pytest.approx(91e5 / 101, rel=1e-4)
     assert value_of(text, "MVC tau_u") == pytest.approx(15.0, rel=1e-4)
@@ -275,13 +275,13 @@ def test_comparison_set_table_claims_figures(tmp_path, capsys):
     assert "disagree" not in text  # metrics.json (by hand) = the bag through metrics.py
 
     # Table 1: ours beside the paper's for each scheme
-    expect = {("MAE", "z_se (m)"): (6.0, 8.0, 2.0), ("MAE", "psi_e (deg)"): (3.0, 4.0, 2.0),
+    expect = {("MAE", "z_se (m)"): (6.0, 8.0, 2.0), ("MAE", "psi_e vs psi_sd, eq 30 (deg)"): (3.0, 4.0, 2.0),
               ("MCI", "tau_u (N)"): (108650 / 101, 121000 / 101, 1100.0),
               ("MCI", "tau_r (N m)"): (2.5e5, 131e5 / 101, 1.5e5),
               ("MVC", "tau_u (N)"): (1.5, 20.0, 2.0), ("MVC", "tau_r (N m)"): (0.0, 2000.0, 1000.0)}
     for (idx, item), ours in expect.items():
         row = md_table_rows(text, (idx, item))
-        assert len(row) == 1, (idx, item)
+        assert len(row) == 3, (idx, item)  # Table 1 over the whole run, over the settled part, the ratios
         cells = row[0]
         key = next(k for i, it, k, _ in R.TABLE1_ROWS if (i, it) == (idx, item))
         for j, s in enumerate(R.SCHEMES):
@@ -297,11 +297,11 @@ def test_comparison_set_table_claims_figures(tmp_path, capsys):
     assert verdicts == {"a": "holds", "b": "does not hold", "c": "holds", "d": "holds", "e": "holds",
                         "f": "does not hold"}
     f = section(text, "### (f)")
-    assert "ours: **does not hold**" in f and "proposed 3 deg > [42] 2 deg" in f
+    assert "these runs: **does not hold**" in f and "proposed 3 deg > [42] 2 deg" in f
     assert "paper: **holds**" in f and "1.6166 deg < [42] 2.5223 deg" in f
     b = section(text, "### (b)")
-    assert "ours: **does not hold**" in b and "proposed 2.5e+05 N m > [41] 1.297e+05 N m" in b
-    assert "ours: **holds**" in section(text, "### (a)")
+    assert "these runs: **does not hold**" in b and "proposed 2.5e+05 N m > [41] 1.297e+05 N m" in b
+    assert "these runs: **holds**" in section(text, "### (a)")
     assert "proposed 2 < [42] 101" in section(text, "### (d)")
 
     for name in ("fig9_comparison_trajectories", "fig10_comparison_errors", "fig11_comparison_inputs",

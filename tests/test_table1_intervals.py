@@ -85,7 +85,7 @@ def table1_columns(text: str) -> dict:
         if not line.startswith("|"):
             break
         rows.append([c.strip() for c in line.strip().strip("|").split("|")])
-    assert len(rows) == len(R.TABLE1_ROWS) + 2
+    assert len(rows) == len(ROW_KEYS)
     return {h: [r[j] for r in rows] for j, h in enumerate(header)}
 
 
@@ -93,10 +93,17 @@ def interval_header(s: str) -> str:
     return f"{R.SCHEME_TITLE[s]}: ours, mean ± hw (95 % t, {N_SEEDS[s]} seeds)"
 
 
+# the rows of the report's Table 1: the indexes, then transmissions and flip-backs per channel
+ROW_KEYS = [k for _, _, k, _ in R.TABLE1_ROWS] + ["transmissions_tau_u", "flip_backs_tau_u",
+                                                   "transmissions_tau_r", "flip_backs_tau_r"]
+
+
 def check_intervals(cols: dict) -> None:
+    n = len(R.TABLE1_ROWS)
     for s, want in EXPECTED.items():
-        assert cols[interval_header(s)] == list(want), s
-        assert cols[f"{R.SCHEME_SHORT[s]}: paper"][:6] == [R._fmt_paper(R.PAPER_TABLE1[s][k]) for k in KEYS[:6]]
+        by_key = dict(zip(KEYS, want))  # an index without values in results.csv: "n/a"
+        assert cols[interval_header(s)] == [by_key.get(k, "n/a") for k in ROW_KEYS], s
+        assert cols[f"{R.SCHEME_SHORT[s]}: paper"][:n] == [R._fmt_paper(R.PAPER_TABLE1[s][k]) for k in ROW_KEYS[:n]]
 
 
 def test_hand_numbers_behind_the_strings(tmp_path):
@@ -119,7 +126,7 @@ def test_report_table1_with_campaign_intervals(tmp_path, capsys):
     check_intervals(cols)
     # our single runs stay beside them (test_report's hand-made set: MAE z_se 6, 8, 2 m)
     assert [float(cols[f"{R.SCHEME_TITLE[s]}: ours (run)"][0]) for s in R.SCHEMES] == [6.0, 8.0, 2.0]
-    assert cols["[42] adaptive fuzzy: ours (run)"][6].startswith("101")  # transmissions tau_u
+    assert cols["[42] adaptive fuzzy: ours (run)"][ROW_KEYS.index("transmissions_tau_u")].startswith("101")
     assert list(cols)[:5] == ["Index", "Item", "proposed: ours (run)", interval_header("proposed"), "proposed: paper"]
     assert "campaign `table1_seeds`" in text and "1 aborted run(s) left out" in text
     assert "Our runs (seed 1) repeat one of these seeds." in text
@@ -211,3 +218,19 @@ def test_run_sh_campaign_option_needs_results_csv(tmp_path, capsys):
     assert "no results.csv" in capsys.readouterr().err
     (tmp_path / "results.csv").write_text("run_id\n")
     assert launcher.parse_args(["--campaign", str(tmp_path)]).campaign == tmp_path
+
+
+def test_claims_by_intervals_count_only_where_they_are_apart():
+    """A comparison holds when the proposed interval lies wholly below the other's, fails when
+    wholly above, and leaves the claim open when they overlap."""
+    ci = R.CampaignIntervals(source="x", name="c", n={"proposed": 10, "static_trigger": 10, "adaptive_fuzzy": 10})
+    ci.stats = {"proposed": {"settled.mae_z_se_m": (5.0, 0.5, 10), "settled.mae_psi_e_deg": (1.0, 0.1, 10)},
+                "static_trigger": {"settled.mae_z_se_m": (6.0, 0.4, 10), "settled.mae_psi_e_deg": (2.0, 0.1, 10)},
+                "adaptive_fuzzy": {"settled.mae_z_se_m": (4.0, 0.2, 10), "settled.mae_psi_e_deg": (1.05, 0.1, 10)}}
+    assert R._compare_ci(ci, "mae_z_se_m", "static_trigger")[1] is True  # 5.5 < 5.6
+    assert R._compare_ci(ci, "mae_z_se_m", "adaptive_fuzzy")[1] is False  # 4.5 > 4.2
+    text, ok = R._compare_ci(ci, "mae_psi_e_deg", "adaptive_fuzzy")
+    assert ok is None and "intervals overlap" in text
+    cs = {c.letter: c for c in R.claims({"proposed": {}, "static_trigger": {}}, ci, "settled.")}
+    assert cs["a"].verdict == "holds"  # z_se and psi_e below [41], intervals apart
+    assert cs["f"].verdict == "cannot be judged"  # psi_e against [42]: they overlap

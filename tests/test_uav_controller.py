@@ -27,10 +27,12 @@ PROPOSED = {
     "eps_x": 0.1, "eps_y": 0.1, "eps_z": 0.1, "eps_psi": 0.05, "eps_phi": 0.05, "eps_theta": 0.05,
     "m": 2.0, "g": 9.81, "max_tilt_deg": 25.0, "F_min": 0.0, "F_max": 49.05, "tau_max": 200.0,
 }
+PROPOSED["adaptation"] = "on"
 for _ch, _g0 in (("x", 1.0), ("y", 1.0), ("z", 1.0), ("psi", 2.5), ("phi", 6.25), ("theta", 6.25)):
-    PROPOSED.update({f"gamma0_{_ch}": _g0, f"gamma_min_{_ch}": 0.5 * _g0, f"gamma_max_{_ch}": 2.0 * _g0,
+    # hat-Gamma(0) = prior * inner_rate / k = _g0 with inner_rate = k (LoopGains.gamma0)
+    PROPOSED.update({f"prior_{_ch}": _g0, f"inner_rate_{_ch}": PROPOSED[f"k_{_ch}"], f"gamma_range_{_ch}": [0.5, 2.0],
                      f"lambda0_{_ch}": 0.0, f"lambda_max_{_ch}": 0.25 if _ch == "psi" else 1.0,
-                     f"a_{_ch}": 0.7071})
+                     f"a_{_ch}": 0.7071, f"w_rate_{_ch}": 0.0, f"w_leak_{_ch}": 0.0, f"w_max_{_ch}": 1.0e6})
 for _ch, _s in (("x", 4.0), ("y", 4.0), ("z", 2.0), ("psi", 1.0), ("phi", 1.0), ("theta", 1.0)):
     PROPOSED.update({f"fls_{_ch}_centres": [-2 * _s, -_s, 0.0, _s, 2 * _s], f"fls_{_ch}_width": _s / 2})
 
@@ -127,10 +129,10 @@ def test_from_config_reads_every_channel():
     assert set(p.loops) == set(p.k_e) == set(p.eps) == set(CHANNELS)
     assert (p.loops["x"].k, p.loops["y"].k, p.loops["z"].k, p.loops["psi"].k) == (0.1, 0.5, 10.0, 17.0)
     assert p.k_e["theta"] == 3.0 and p.eps["psi"] == 0.05
-    assert p.loops["phi"].gamma0 == 6.25 and p.loops["psi"].lambda_max == 0.25
+    assert p.loops["phi"].gamma0 == pytest.approx(6.25, rel=1e-12) and p.loops["psi"].lambda_max == 0.25
     assert p.fls_centres["z"] == (-4.0, -2.0, 0.0, 2.0, 4.0) and p.fls_width["z"] == 1.0
     assert p.max_tilt == pytest.approx(math.radians(25.0))
-    for key in ("k_thetae", "eps_z", "gamma0_psi", "fls_phi_width", "tau_max"):
+    for key in ("k_thetae", "eps_z", "prior_psi", "fls_phi_width", "tau_max"):
         with pytest.raises(KeyError):
             UavControllerParams.from_config({k: v for k, v in PROPOSED.items() if k != key})
 

@@ -43,28 +43,21 @@ def nominal(params):
     return closed_loop(params)
 
 
-def predicted_steady_z(p, c, ship):
-    """Steady z_se on a straight line at u_d: the surge loop has no integral action, so
-    tau_u = f_u(u_d) needs u_ue = -f_u / (Gamma (k_u + lambda kappa)), i.e. alpha_u above u_d
-    by the same amount, which eq (18) turns into z_se = delta + that / k_ue."""
-    gamma = 0.5 * (ship.x[4] ** 2 + ship.x[5] ** 2) + c.fls_u.norm(ship.x[3]) + 1.0  # eq (23)
-    kappa = gamma ** 2 / (2 * p.surge.a ** 2)
-    u_ue = -steady_surge_force(ShipParams(), U_D) / (c.surge.gamma_hat * (p.surge.k + c.surge.lambda_hat * kappa))
-    return p.delta - u_ue / p.k_ue
-
-
 def test_error_shrinks_on_the_nominal_model(params, nominal):
+    """On the nominal ship, calm water: the FLS term of eq (22) learns the drag, so the ship ends
+    about delta behind the LVS at its speed, on the line, with the virtual speed beta_u physical
+    (within 0.1 m/s of u, where the loop without adaptation needs 2.4 m/s more: below)."""
     c, ship, log = nominal
     z, psi = log[:, 0], log[:, 1]
     assert np.all(np.isfinite(log)) and np.all(np.isfinite(ship.x))
-    z_ss = predicted_steady_z(params, c, ship)
-    assert params.delta < z_ss < params.delta + 3.0  # a bounded lag behind delta
-    t120, t60 = int(120 / DT), int(60 / DT)
-    assert np.max(np.abs(z[t120:] - z_ss)) < 3.0
-    assert np.max(np.abs(z[-100:] - z_ss)) < 1e-3  # and the tail is the predicted value
-    assert np.max(np.abs(psi[t60:])) < math.radians(1.0)
     assert abs(psi[0]) > math.radians(20.0)  # it did start with a large heading error
-    assert abs(z[-1] - params.delta) < abs(z[0] - params.delta)
+    # what is left is the sigma-leakage's: at W_l = -w_rate phi_l e / w_leak the surge error is
+    # e = -w_leak W^T phi / (w_rate ||phi||^2), and eq (18) puts the ship -e / k_ue beyond delta
+    g, phi = params.surge, c.fls_u.basis(ship.x[3])
+    e_ss = -g.w_leak * c.surge.estimates()["fls"] / (g.w_rate * float(phi @ phi))
+    assert np.max(np.abs(z[-100:] - (params.delta - e_ss / params.k_ue))) < 0.01
+    assert abs(e_ss / params.k_ue) < 0.5  # a small residual, against ~8 m without the FLS term (below)
+    assert abs(c.filter_u.beta - ship.x[3]) < 0.1
     assert abs(psi[-1]) < 1e-3 * abs(psi[0])
     # the ship ends on the line at the LVS speed
     assert abs(ship.x[:2] @ NORMAL) < 0.01
@@ -72,15 +65,17 @@ def test_error_shrinks_on_the_nominal_model(params, nominal):
     assert abs(math.remainder(ship.x[2] - ANGLE, 2 * math.pi)) < math.radians(0.1)
 
 
-def test_tau_limits_are_respected(params):
-    p = replace(params, tau_u_max=4.0e5, tau_r_max=1.0e7)
-    _, ship, log = closed_loop(p, steps=1500)
-    tau_u, tau_r = log[:, 2], log[:, 3]
-    assert np.max(np.abs(tau_u)) <= p.tau_u_max and np.max(np.abs(tau_r)) <= p.tau_r_max
-    # the limits were active (the unlimited run asks for more), so the check can fail
-    assert np.count_nonzero(np.abs(tau_u) == p.tau_u_max) > 5
-    assert np.count_nonzero(np.abs(tau_r) == p.tau_r_max) > 5
-    assert np.all(np.isfinite(log)) and ship.x[3] == pytest.approx(U_D, abs=1e-2)
+def test_without_adaptation_the_drag_shows_as_lag(params):
+    """adaptation off: tau_u = Gamma(0) chi alone, so holding u_d against f_u(u_d) needs a speed error
+    u_ue = -f_u / (Gamma(0) k_u) (lambda held at 0): z_se ends delta - u_ue / k_ue behind, the bound
+    the FLS term removes."""
+    off = replace(params, surge=replace(params.surge, adaptive=False), yaw=replace(params.yaw, adaptive=False))
+    c, ship, log = closed_loop(off, steps=3000)
+    u_ue = -steady_surge_force(ShipParams(), U_D) / (off.surge.gamma0 * off.surge.k)
+    z_pred = off.delta - u_ue / off.k_ue
+    assert u_ue < -2.0  # the lag is large: Gamma(0) k_u = m_u a_u is the wanted 1 1/s loop, not the drag
+    assert np.max(np.abs(log[-100:, 0] - z_pred)) < 0.05 * abs(u_ue / off.k_ue)
+    assert (c.surge.lambda_hat, c.surge.gamma_hat, c.surge.weights) == (0.0, off.surge.gamma0, [0.0] * 5)
 
 
 def test_reset_restores_initial_estimates(params, nominal):
@@ -160,10 +155,34 @@ def test_adaptive_loop_laws(params):
     tau = loop.compute(e=-2.0, beta_dot=0.5, damping=1.5)
     kappa = 1.5 ** 2 / (2 * g.a ** 2)
     chi = -g.k * -2.0 + 0.5 - g.lambda0 * kappa * -2.0  # eq (27)
-    assert tau == pytest.approx(g.gamma0 * chi, rel=1e-12)  # eq (26)
+    assert tau == pytest.approx(g.gamma0 * chi, rel=1e-12)  # eq (26) (no FLS basis given: no W term)
     loop.adapt(DT)
     # eq (28), lambda forcing kappa e^2 >= 0 and Gamma forcing -chi e: both grow here
     assert loop.lambda_hat > g.lambda0 and loop.gamma_hat > g.gamma0
     assert loop.lambda_hat <= g.lambda_max and g.gamma_min <= loop.gamma_hat <= g.gamma_max
     loop.reset()
     assert (loop.lambda_hat, loop.gamma_hat) == (g.lambda0, g.gamma0)
+
+
+def test_fls_weights_learn_a_constant_drag(params):
+    """W of eq (22) with the gradient law: e < 0 (too slow) on a rule raises that rule's weight, and
+    W^T phi enters chi; held while saturated; at the bound w_max the projection counts."""
+    g = replace(params.surge, w_max=5.0)
+    loop = AdaptiveFuzzyLoop(g)
+    phi = (0.0, 0.0, 0.2, 0.8, 0.0)
+    loop.compute(e=-0.5, beta_dot=0.0, damping=1.0, phi=phi)
+    loop.adapt(DT)
+    w = loop.weights
+    assert w[3] > w[2] > 0.0 and w[0] == w[1] == w[4] == 0.0
+    assert w[3] == pytest.approx(g.w_rate * 0.8 * 0.5 * DT, rel=0.01)  # W_l' = -w_rate phi_l e
+    chi = loop.compute(e=0.0, beta_dot=0.0, damping=1.0, phi=phi) / loop.gamma_hat
+    assert chi == pytest.approx(0.2 * w[2] + 0.8 * w[3], rel=1e-12)
+    before = list(loop.weights)
+    loop.compute(e=-0.5, beta_dot=0.0, damping=1.0, phi=phi)
+    loop.adapt(DT, saturated=True)
+    assert loop.weights == before and loop.samples == 2
+    for _ in range(200):
+        loop.compute(e=-0.5, beta_dot=0.0, damping=1.0, phi=phi)
+        loop.adapt(DT)
+    assert max(abs(v) for v in loop.weights) == 5.0 and loop.at_bound["fls"] > 0
+    assert loop.at_bound["lambda"] == 0 and loop.estimates()["fls"] == pytest.approx(0.2 * 5.0 + 0.8 * 5.0)

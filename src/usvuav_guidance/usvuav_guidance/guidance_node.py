@@ -63,6 +63,11 @@ class GuidanceNode(Node):
         else:
             self._start(None)
 
+    @property
+    def progress(self) -> float:
+        """Fraction of the reference covered (0 before the LVS is placed)."""
+        return self.lvs.progress if self.lvs is not None else 0.0
+
     def _ship_cb(self, slot: str, n_values: int):
         frame = topics.MAP_FRAME if slot == "pose" else topics.USV_FRAME
 

@@ -51,9 +51,13 @@ from usvuav_msgs_py import params as P
 from usvuav_msgs_py.params import ConfigError
 
 TOP_KEYS = ("name", "description", "base", "schemes", "grid", "scheme_grids", "set", "seeds", "keep_bags",
-            "wall_limit_s")
-INDICES = ("mae_z_se_m", "mae_psi_e_deg", "mci_tau_u", "mci_tau_r", "mvc_tau_u", "mvc_tau_r",
-           "transmissions_tau_u", "transmissions_tau_r", "path_completed")
+            "wall_limit_s", "figure")
+TABLE1_KEYS = ("mae_z_se_m", "mae_psi_e_deg", "mae_psi_e_lvs_deg", "mci_tau_u", "mci_tau_r", "mvc_tau_u", "mvc_tau_r",
+               "transmissions_tau_u", "transmissions_tau_r", "transmission_fraction_tau_u",
+               "transmission_fraction_tau_r", "flip_backs_tau_u", "flip_backs_tau_r")
+# the usv block's indexes, then its settled block's (t >= t_settle_s) as "settled.<key>"
+INDICES = (*TABLE1_KEYS, "path_completed", "min_surge_mps", "saturated_steps.tau_u", "saturated_steps.tau_r",
+           *(f"settled.{k}" for k in TABLE1_KEYS))
 DERIVED = ("transmissions_total",)  # tau_u + tau_r, the x axis of the trade-off plot
 FIXED_COLUMNS = ("name", "scheme", "seed")
 
@@ -94,6 +98,24 @@ def _check_grid(grid, src: str) -> list:
                 P.check_value(node, param, v, P.SCHEMA[node][param], src)
         axes.append((keys, list(values)))
     return axes
+
+
+def _check_figure(fig, src: str):
+    """The optional ``figure`` block: {x: index, y: index or [indexes], paper: bool, file: name.png}."""
+    if fig is None:
+        return None
+    if not isinstance(fig, dict) or not {"x", "y"} <= set(fig) or set(fig) - {"x", "y", "paper", "file"}:
+        raise ConfigError(f"{src}: must be a mapping with x, y and optionally paper, file")
+    ys = fig["y"] if isinstance(fig["y"], list) else [fig["y"]]
+    for k in [fig["x"], *ys]:
+        if k not in INDICES:
+            raise ConfigError(f"{src}: {k!r} is not an index of results.csv (known: {', '.join(INDICES)})")
+    if not isinstance(fig.get("paper", False), bool):
+        raise ConfigError(f"{src}: paper must be true or false")
+    name = str(fig.get("file", "figure.png"))
+    if "/" in name or not name.endswith(".png"):
+        raise ConfigError(f"{src}: file {name!r} must be a .png name without folders")
+    return {"x": fig["x"], "y": ys, "paper": bool(fig.get("paper", False)), "file": name}
 
 
 def load_campaign(path) -> dict:
@@ -150,12 +172,13 @@ def load_campaign(path) -> dict:
     wall = data.get("wall_limit_s", 3600.0)
     if isinstance(wall, bool) or not isinstance(wall, (int, float)) or not wall > 0:
         raise ConfigError(f"{path}: wall_limit_s must be a number > 0")
+    figure = _check_figure(data.get("figure"), f"{path}: figure")
     name = str(data.get("name") or path.stem)
     if not name or "/" in name:
         raise ConfigError(f"{path}: name {name!r} must be a non-empty folder name")
     return {"name": name, "description": str(data.get("description", "")), "path": str(path), "base": base,
             "schemes": schemes, "grid": grid, "scheme_grids": scheme_grids, "set": dict(fixed),
-            "seeds": [int(s) for s in seeds], "keep_bags": keep, "wall_limit_s": float(wall)}
+            "seeds": [int(s) for s in seeds], "keep_bags": keep, "wall_limit_s": float(wall), "figure": figure}
 
 
 def grid_keys(campaign: dict) -> list:
@@ -425,6 +448,11 @@ def run_campaign(path, out=None, jobs=None, quiet=False) -> dict:
         plot = plot_tradeoff(camp, agg, out / "tradeoff.png")
     except Exception as e:  # the table and the report stand without the figure; say why
         print(f"campaign: tradeoff.png not written: {e}", file=sys.stderr)
+    if camp["figure"]:
+        try:
+            plot_figure(camp, agg, out / camp["figure"]["file"])
+        except Exception as e:
+            print(f"campaign: {camp['figure']['file']} not written: {e}", file=sys.stderr)
     summary = {"out": str(out), "runs": len(specs), "executed": len(results), "skipped": skipped,
                "aborted": sum(r["status"] != "done" for r in results), "results": str(csv_path),
                "report": str(report), "plot": str(plot) if plot else None}
@@ -448,12 +476,22 @@ def collect_rows(camp: dict, specs: list, out: Path) -> list:
         u = m.get("usv", {})
         row = {"name": s["name"], "scheme": s["scheme"] or m.get("scheme", ""), "seed": s["seed"]}
         row.update({k: s["grid"].get(k, "") for k in keys})
-        row.update({i: u.get(i, math.nan) for i in INDICES})
+        row.update({i: _index(u, i) for i in INDICES})
         tu, tr = u.get("transmissions_tau_u"), u.get("transmissions_tau_r")
         row["transmissions_total"] = tu + tr if tu is not None and tr is not None else math.nan
         row["aborted"] = bool(m.get("aborted"))
         rows.append(row)
     return rows
+
+
+def _index(block: dict, key: str):
+    """``block[key]``, or block["settled"]["mae_z_se_m"] for "settled.mae_z_se_m" (nan when absent)."""
+    v = block
+    for part in key.split("."):
+        if not isinstance(v, dict) or part not in v:
+            return math.nan
+        v = v[part]
+    return v
 
 
 def write_results_csv(rows: list, keys: list, path: Path) -> Path:
@@ -498,19 +536,21 @@ def write_campaign_report(camp: dict, rows: list, agg: list, path: Path) -> Path
               f"seeds {camp['seeds'][0]}..{camp['seeds'][-1]} ({len(camp['seeds'])}); {len(rows)} runs with results"
               f" ({n_ab} aborted, left out of the statistics)." + (f" Fixed: {camp['set']}." if camp["set"] else ""), "",
               "Each cell: mean ± half-width of the 95 % interval across seeds (t distribution, "
-              "t_{0.975,n-1} s/sqrt(n)); path completed: fraction of the runs. Per-run values: `results.csv`.", ""]
-    heads = ("mae_z_se_m", "mae_psi_e_deg", "mci_tau_u", "mci_tau_r", "mvc_tau_u", "mvc_tau_r",
-             "transmissions_tau_u", "transmissions_tau_r", "path_completed")
+              "t_{0.975,n-1} s/sqrt(n)); path completed: fraction of the runs; \"settled\": t >= t_settle_s "
+              "(metrics.json's settled block). Per-run values: `results.csv`.", ""]
+    heads = ("settled.mae_z_se_m", "settled.mae_psi_e_deg", "settled.mae_psi_e_lvs_deg", "settled.mvc_tau_u",
+             "settled.mvc_tau_r", "settled.transmission_fraction_tau_u", "settled.transmission_fraction_tau_r",
+             "mae_z_se_m", "mae_psi_e_deg", "path_completed")
     from . import report as R
-    from .report import KEY_LABEL
-    label = {k: (f"{KEY_LABEL[k][0]} ({KEY_LABEL[k][1]})" if KEY_LABEL.get(k, ("", ""))[1] else KEY_LABEL[k][0])
-             if k in KEY_LABEL else k.replace("_", " ") for k in heads}
+    label = {k: R.key_label(k) for k in heads}
     if not grid_keys(camp) and set(camp["schemes"]) & set(R.SCHEMES):  # schemes x seeds: Table 1
         ci = R.intervals_from_aggregate(agg, "results.csv", camp["name"], P.scenario_name(camp["base"]), n_ab)
         lines += ["## Table 1: mean across seeds beside the paper's", "", ci.text(),
                   "The paper's numbers are its Table 1 (one run of the Section 5.2 comparison). The same table "
                   "beside a single run: `usvuav-report RUN_DIR... --campaign <this folder>`.", ""]
-        lines += R.table1_lines({}, ci) + [""]
+        lines += ["### Over the whole run", ""] + R.table1_lines({}, ci) + [""]
+        lines += ["### Over the settled part (t >= t_settle_s)", ""] + R.table1_lines({}, ci, "settled.") + [""]
+        lines += ["### Ratios to the proposed scheme (settled part, means)", ""] + R.ratio_lines({}, ci) + [""]
     for scheme in camp["schemes"]:
         sw = _swept(camp, scheme)
         g = [a for a in agg if a["scheme"] == (scheme or a["scheme"])]
@@ -523,13 +563,15 @@ def write_campaign_report(camp: dict, rows: list, agg: list, path: Path) -> Path
         lines.append("")
     lines += ["## Pareto front", "", "Non-dominated (scheme, grid point)s: no other has both fewer transmissions "
               "(tau_u + tau_r, mean) and a lower mean error.", ""]
-    for err in ("mae_z_se_m", "mae_psi_e_deg"):
+    for err in ("settled.mae_z_se_m", "settled.mae_psi_e_deg"):
         pts = [(a["stats"]["transmissions_total"][0], a["stats"][err][0]) for a in agg]
         front = sorted(pareto_front(pts), key=lambda i: pts[i][0])
         items = [f"{agg[i]['scheme']} " + ", ".join(f"{_short(k)}={_fmt(agg[i].get(k))}" for k in _swept(camp, agg[i]['scheme']))
                  + f" ({pts[i][0]:.0f} transmissions, {pts[i][1]:.3g})" for i in front]
         lines.append(f"- transmissions vs {label[err]}: " + ("; ".join(items) if items else "–"))
-    lines += ["", "Figure: `tradeoff.png`.", ""]
+    lines += ["", "Figure: `tradeoff.png`." + (f" The campaign's own figure: `{camp['figure']['file']}` "
+                                                f"({camp['figure']['x']} against {', '.join(camp['figure']['y'])})."
+                                                if camp["figure"] else ""), ""]
     path.write_text("\n".join(lines))
     return path
 
@@ -540,7 +582,8 @@ def plot_tradeoff(camp: dict, agg: list, path: Path) -> Path:
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.5))
-    for ax, err, ylab in zip(axes, ("mae_z_se_m", "mae_psi_e_deg"), ("MAE $z_{se}$ (m)", r"MAE $\psi_e$ (deg)")):
+    for ax, err, ylab in zip(axes, ("settled.mae_z_se_m", "settled.mae_psi_e_deg"),
+                             ("MAE $z_{se}$, settled (m)", r"MAE $\psi_e$ vs $\psi_{sd}$, settled (deg)")):
         for scheme in camp["schemes"]:
             g = [a for a in agg if scheme is None or a["scheme"] == scheme]
             if not g:
@@ -564,6 +607,54 @@ def plot_tradeoff(camp: dict, agg: list, path: Path) -> Path:
                        edgecolors="k", label="Pareto front", zorder=5)
         ax.set_xlabel(r"transmissions $\tau_u + \tau_r$ (mean per run)")
         ax.set_ylabel(ylab)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7, loc="best", framealpha=0.6)
+    fig.suptitle(f"campaign {camp['name']}: mean ± 95 % interval across {len(camp['seeds'])} seeds")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def plot_figure(camp: dict, agg: list, path: Path) -> Path:
+    """The campaign's own ``figure``: per grid point the mean ± 95 % interval of index y against
+    index x (one panel per y), the points of each scheme joined in grid order, and with
+    ``paper: true`` the paper's Table 1 point of each scheme where it has those indexes."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from . import report as R
+
+    spec = camp["figure"]
+    fig, axes = plt.subplots(1, len(spec["y"]), figsize=(5.5 * len(spec["y"]), 4.5), squeeze=False)
+    nan0 = lambda v: 0.0 if not math.isfinite(v) else v  # noqa: E731
+    for ax, yk in zip(axes[0], spec["y"]):
+        for scheme in camp["schemes"]:
+            g = [a for a in agg if scheme is None or a["scheme"] == scheme]
+            if not g:
+                continue
+            sw = _swept(camp, scheme)
+            x = [a["stats"][spec["x"]] for a in g]
+            y = [a["stats"][yk] for a in g]
+            ax.errorbar([v[0] for v in x], [v[0] for v in y], xerr=[nan0(v[1]) for v in x], ls="none",
+                        yerr=[nan0(v[1]) for v in y], marker="o", ms=4, capsize=3,
+                        color=R.SCHEME_COLOR.get(scheme), label=f"{R.SCHEME_TITLE.get(scheme, scheme or 'base')}"
+                        + (f" ({', '.join(_short(k) for k in sw)})" if sw else ""))
+            for a, xi, yi in zip(g, x, y):
+                if sw:
+                    ax.annotate(", ".join(_fmt(a.get(k)) for k in sw), (xi[0], yi[0]), textcoords="offset points",
+                                xytext=(4, 4), fontsize=7)
+        if spec["paper"]:
+            base = lambda k: k.split(".", 1)[1] if k.startswith("settled.") else k  # noqa: E731
+            for scheme in camp["schemes"]:
+                pv = R.PAPER_TABLE1.get(scheme, {})
+                if base(spec["x"]) in pv and base(yk) in pv:
+                    ax.plot(pv[base(spec["x"])], pv[base(yk)], marker="*", ms=14, ls="none",
+                            color=R.SCHEME_COLOR.get(scheme), markeredgecolor="k",
+                            label=f"paper, Table 1: {R.SCHEME_SHORT.get(scheme, scheme)}")
+        ax.set_xlabel(R.key_label(spec["x"]))
+        ax.set_ylabel(R.key_label(yk))
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7, loc="best", framealpha=0.6)
     fig.suptitle(f"campaign {camp['name']}: mean ± 95 % interval across {len(camp['seeds'])} seeds")

@@ -51,20 +51,41 @@ PAPER_TABLE1 = {
     "adaptive_fuzzy": {"mae_z_se_m": 1.9344, "mae_psi_e_deg": 2.5223, "mci_tau_u": 7.3835e5,
                        "mci_tau_r": 6.0491e7, "mvc_tau_u": 2.6188e3, "mvc_tau_r": 7.9108e4},
 }
+for _v in PAPER_TABLE1.values():  # the paper's one psi_e, beside both of our readings of it
+    _v["mae_psi_e_lvs_deg"] = _v["mae_psi_e_deg"]
 
-# (index, item, metrics.json key, unit) in the order of Table 1
+# (index, item, metrics.json key, unit) in the order of Table 1; psi_e twice: against the LVS
+# heading psi_sl (eq 17's psi_se) and against the line of sight psi_sd (eq 30, what the heading
+# loop regulates): the paper's Table 1 gives one psi_e (docs/equations.md, "psi_e")
 TABLE1_ROWS = (
     ("MAE", "z_se (m)", "mae_z_se_m", "m"),
-    ("MAE", "psi_e (deg)", "mae_psi_e_deg", "deg"),
+    ("MAE", "psi_e vs psi_sl, eq 17 (deg)", "mae_psi_e_lvs_deg", "deg"),
+    ("MAE", "psi_e vs psi_sd, eq 30 (deg)", "mae_psi_e_deg", "deg"),
     ("MCI", "tau_u (N)", "mci_tau_u", "N"),
     ("MCI", "tau_r (N m)", "mci_tau_r", "N m"),
     ("MVC", "tau_u (N)", "mvc_tau_u", "N"),
     ("MVC", "tau_r (N m)", "mvc_tau_r", "N m"),
 )
-KEY_LABEL = {"mae_z_se_m": ("MAE z_se", "m"), "mae_psi_e_deg": ("MAE psi_e", "deg"),
+KEY_LABEL = {"mae_z_se_m": ("MAE z_se", "m"), "mae_psi_e_deg": ("MAE psi_e vs psi_sd", "deg"),
+             "mae_psi_e_lvs_deg": ("MAE psi_e vs psi_sl", "deg"),
              "mci_tau_u": ("MCI tau_u", "N"), "mci_tau_r": ("MCI tau_r", "N m"),
              "mvc_tau_u": ("MVC tau_u", "N"), "mvc_tau_r": ("MVC tau_r", "N m"),
-             "transmissions_tau_u": ("transmissions tau_u", ""), "transmissions_tau_r": ("transmissions tau_r", "")}
+             "transmissions_tau_u": ("transmissions tau_u", ""), "transmissions_tau_r": ("transmissions tau_r", ""),
+             "transmission_fraction_tau_u": ("tau_u changes (fraction of steps)", ""),
+             "transmission_fraction_tau_r": ("tau_r changes (fraction of steps)", ""),
+             "flip_backs_tau_u": ("flip-backs tau_u", ""), "flip_backs_tau_r": ("flip-backs tau_r", ""),
+             "path_completed": ("path completed", ""), "min_surge_mps": ("lowest surge speed", "m/s")}
+
+
+def key_label(key: str) -> str:
+    """'MAE z_se (m)', 'MAE z_se, settled (m)' for 'settled.mae_z_se_m', else the key spelt out."""
+    settled = key.startswith("settled.")
+    base = key.split(".", 1)[1] if settled else key
+    if base not in KEY_LABEL:
+        return key.replace("_", " ")
+    name, unit = KEY_LABEL[base]
+    return name + (", settled" if settled else "") + (f" ({unit})" if unit else "")
+
 
 UAV_CHANNEL_LABEL = {"f_f": ("F_f", "N"), "tau_phi": ("tau_phi", "N m"), "tau_theta": ("tau_theta", "N m"),
                      "tau_psi": ("tau_psi", "N m")}
@@ -308,12 +329,17 @@ def by_scheme(runs: list[Run]) -> tuple[dict, list[str]]:
     return out, notes
 
 
+TX_KEYS = ("transmissions_tau_u", "transmissions_tau_r", "transmission_fraction_tau_u", "transmission_fraction_tau_r",
+           "flip_backs_tau_u", "flip_backs_tau_r")
+
+
 def table1(runs: list[Run]) -> dict:
-    """{scheme: {key: value}} of our runs for the rows of Table 1 and the transmissions."""
+    """{scheme: {key: value}} of our runs for the rows of Table 1 and the traffic, over the whole
+    run (``key``) and over the settled part (``settled.key``, metrics.json's settled block)."""
     sel, _ = by_scheme(runs)
-    keys = [k for _, _, k, _ in TABLE1_ROWS] + ["transmissions_tau_u", "transmissions_tau_r",
-                                                 "transmission_fraction_tau_u", "transmission_fraction_tau_r"]
-    return {s: {k: r.usv.get(k) for k in keys} for s, r in sel.items()}
+    keys = [k for _, _, k, _ in TABLE1_ROWS] + list(TX_KEYS)
+    return {s: {**{k: r.usv.get(k) for k in keys}, **{f"settled.{k}": (r.usv.get("settled") or {}).get(k)
+                                                      for k in keys}} for s, r in sel.items()}
 
 
 @dataclass
@@ -353,11 +379,11 @@ CLAIMS = (
 )
 
 
-def _compare(values: dict, key: str, other: str, judged: bool = True, fmt=_fmt):
-    """(text, ok) for proposed < other on ``key``; ok None when a number is missing."""
+def _compare(values: dict, key: str, other: str, judged: bool = True, fmt=_fmt, part: str = ""):
+    """(text, ok) for proposed < other on ``part + key``; ok None when a number is missing."""
     label, unit = KEY_LABEL[key]
-    a = _num(values.get("proposed", {}).get(key))
-    b = _num(values.get(other, {}).get(key))
+    a = _num(values.get("proposed", {}).get(part + key))
+    b = _num(values.get(other, {}).get(part + key))
     if a is None or b is None:
         missing = SCHEME_SHORT["proposed"] if a is None else SCHEME_SHORT[other]
         return f"{label}: no {missing} number", None
@@ -365,6 +391,23 @@ def _compare(values: dict, key: str, other: str, judged: bool = True, fmt=_fmt):
     rel = "<" if ok else (">" if a > b else "=")
     text = f"{label}: proposed {fmt(a, unit)} {rel} {SCHEME_SHORT[other]} {fmt(b, unit)}"
     return text + ("" if not judged else (" (lower)" if ok else " (not lower)")), ok
+
+
+def _compare_ci(intervals, key: str, other: str, part: str = "settled."):
+    """(text, ok) for proposed < other on ``part + key`` by the 95 % intervals: ok True when the
+    proposed interval lies wholly below the other's, False when wholly above, None when they overlap
+    (the seeds do not decide) or a number is missing."""
+    label, unit = KEY_LABEL[key]
+    a = intervals.stats.get("proposed", {}).get(part + key)
+    b = intervals.stats.get(other, {}).get(part + key)
+    if not a or not b or not (math.isfinite(a[0]) and math.isfinite(b[0])):
+        return f"{label}: no interval", None
+    (ma, ha, _), (mb, hb, _) = a, b
+    ha, hb = (h if math.isfinite(h) else 0.0 for h in (ha, hb))
+    ok = True if ma + ha < mb - hb else (False if ma - ha > mb + hb else None)
+    word = {True: "lower, intervals apart", False: "higher, intervals apart", None: "intervals overlap"}[ok]
+    return (f"{label}: proposed {_fmt_ci(a, a[2])} vs {SCHEME_SHORT[other]} {_fmt_ci(b, b[2])} {unit} ({word})",
+            ok)
 
 
 def _verdict(oks: list) -> str:
@@ -375,15 +418,23 @@ def _verdict(oks: list) -> str:
     return "cannot be judged"
 
 
-def claims(values: dict) -> list[Claim]:
+def claims(values: dict, intervals=None, part: str = "") -> list[Claim]:
     """Each claim of Section 5.2 judged on ``values`` ({scheme: {key: value}}, e.g. table1(runs)),
-    beside the same judgement on the paper's Table 1 (or the paper's words where it has no numbers)."""
+    or with ``intervals`` (a campaign's, :class:`CampaignIntervals`) on the 95 % intervals across its
+    seeds (a comparison counts only where the intervals are apart), on ``part`` ("" the whole run,
+    "settled." t >= t_settle); beside the same judgement on the paper's Table 1 (or the paper's words
+    where it has no numbers)."""
     out = []
     for letter, title, judged, shown, paper_word in CLAIMS:
-        res = [_compare(values, k, o) for k, o in judged]
+        if intervals is not None:
+            res = [_compare_ci(intervals, k, o, part) for k, o in judged]
+        else:
+            res = [_compare(values, k, o, part=part) for k, o in judged]
         ours = "; ".join(t for t, _ in res)
         if shown:
-            ours += " (for reference: " + "; ".join(_compare(values, k, o, False)[0] for k, o in shown) + ")"
+            ref = [(_compare_ci(intervals, k, o, part) if intervals is not None else
+                    _compare(values, k, o, False, part=part))[0] for k, o in shown]
+            ours += " (for reference: " + "; ".join(ref) + ")"
         if paper_word is None:
             pres = [_compare(PAPER_TABLE1, k, o, fmt=_fmt_paper) for k, o in judged]
             paper = f"**{_verdict([ok for _, ok in pres])}** in Table 1: " + "; ".join(t for t, _ in pres)
@@ -698,10 +749,10 @@ def _fmt_ci(st: tuple, n_all: int) -> str:
     return s + (f" (n = {n})" if n != n_all else "")
 
 
-def table1_lines(values: dict, intervals: CampaignIntervals | None = None) -> list[str]:
+def table1_lines(values: dict, intervals: CampaignIntervals | None = None, part: str = "") -> list[str]:
     """Table 1 as Markdown: per scheme, our single run's value (``values``: {scheme: {key: value}},
     e.g. table1(runs); left out when empty), the campaign's mean ± half-width (``intervals``;
-    left out when None) and the paper's value."""
+    left out when None) and the paper's value; ``part``: "" the whole run, "settled." t >= t_settle."""
     header = ["Index", "Item"]
     for s in SCHEMES:
         if values:
@@ -712,7 +763,7 @@ def table1_lines(values: dict, intervals: CampaignIntervals | None = None) -> li
         header.append(f"{SCHEME_SHORT[s]}: paper")
 
     def ci(s, key):
-        st = intervals.stats.get(s, {}).get(key)
+        st = intervals.stats.get(s, {}).get(part + key)
         return _fmt_ci(st, intervals.n[s]) if st else "-"
 
     rows = []
@@ -720,21 +771,46 @@ def table1_lines(values: dict, intervals: CampaignIntervals | None = None) -> li
         row = [idx, item]
         for s in SCHEMES:
             if values:
-                row.append(_fmt(values[s][key]) if s in values else "-")
+                row.append(_fmt(values[s].get(part + key)) if s in values else "-")
             if intervals:
                 row.append(ci(s, key))
             row.append(_fmt_paper(PAPER_TABLE1[s][key]))
         rows.append(row)
     for ch in ("tau_u", "tau_r"):
-        row = ["transmissions", ch]
-        for s in SCHEMES:
-            if values:
-                row.append(_tx(values, s, ch))
-            if intervals:
-                row.append(ci(s, f"transmissions_{ch}"))
-            row.append("not reported")
-        rows.append(row)
+        for kind, name in (("transmissions", "transmissions"), ("flip_backs", "flip-backs (undone within 10 steps)")):
+            row = [name, ch]
+            for s in SCHEMES:
+                if values:
+                    row.append(_tx({k: {kk[len(part):]: vv for kk, vv in v.items() if kk.startswith(part)}
+                                    for k, v in values.items()}, s, ch) if kind == "transmissions"
+                               else _fmt(values.get(s, {}).get(f"{part}{kind}_{ch}")))
+                if intervals:
+                    row.append(ci(s, f"{kind}_{ch}"))
+                row.append("not reported")
+            rows.append(row)
     return _md_table(header, rows)
+
+
+def ratio_lines(values: dict, intervals: CampaignIntervals | None = None, part: str = "settled.") -> list[str]:
+    """[41]/proposed and [42]/proposed for each Table 1 index, ours (the campaign's means when
+    ``intervals``, else the runs' ``values``) beside the paper's: the paper's absolute MVC and MCI
+    are not comparable with ours (docs/equations.md, "Table 1's MVC"), their ratios are."""
+    def ours(s, key):
+        if intervals is not None:
+            st = intervals.stats.get(s, {}).get(part + key)
+            return st[0] if st else None
+        return _num(values.get(s, {}).get(part + key))
+
+    def ratio(a, b):
+        return "n/a" if a is None or b is None or b == 0 else f"{a / b:.3g}"
+
+    rows = []
+    for idx, item, key, _ in TABLE1_ROWS:
+        p = ours("proposed", key)
+        rows.append([idx, item] + [x for o in ("static_trigger", "adaptive_fuzzy") for x in
+                                   (ratio(ours(o, key), p), ratio(PAPER_TABLE1[o][key], PAPER_TABLE1["proposed"][key]))])
+    return _md_table(["Index", "Item", "[41] / proposed: ours", "[41] / proposed: paper", "[42] / proposed: ours",
+                      "[42] / proposed: paper"], rows)
 
 
 # ----------------------------------------------------------------------------- campaign intervals
@@ -804,17 +880,31 @@ def load_campaign_intervals(campaign_dir, schemes=()) -> CampaignIntervals:
     return ci
 
 
-USV_ROWS = (("mae_z_se_m", "MAE z_se", "m"), ("mae_psi_e_deg", "MAE psi_e", "deg"),
+USV_ROWS = (("mae_z_se_m", "MAE z_se", "m"), ("mae_psi_e_lvs_deg", "MAE psi_e vs psi_sl (eq 17)", "deg"),
+            ("mae_psi_e_deg", "MAE psi_e vs psi_sd (eq 30)", "deg"),
             ("mci_tau_u", "MCI tau_u", "N"), ("mci_tau_r", "MCI tau_r", "N m"),
             ("mvc_tau_u", "MVC tau_u", "N"), ("mvc_tau_r", "MVC tau_r", "N m"),
             ("transmissions_tau_u", "transmissions tau_u", ""), ("transmissions_tau_r", "transmissions tau_r", ""),
             ("transmission_fraction_tau_u", "transmission fraction tau_u", ""),
             ("transmission_fraction_tau_r", "transmission fraction tau_r", ""),
+            ("flip_backs_tau_u", "flip-backs tau_u (undone within 10 steps)", ""),
+            ("flip_backs_tau_r", "flip-backs tau_r (undone within 10 steps)", ""),
+            ("min_surge_mps", "lowest surge speed (below 0: a reversal)", "m/s"),
             ("lost_commands", "lost commands", ""), ("end_distance_m", "distance to the end point", "m"),
             ("path_completed", "path completed", ""))
 UAV_ROWS = (("mae_x_ae_m", "MAE x_ae", "m"), ("mae_y_ae_m", "MAE y_ae", "m"), ("mae_z_ae_m", "MAE z_ae", "m"),
             ("mae_psi_ae_deg", "MAE psi_ae", "deg"), ("max_tilt_deg", "max tilt", "deg"),
             ("rendezvous_distance_m", "rendezvous distance (UAV to ship at the end)", "m"))
+
+
+def _adaptation_lines(block, vehicle: str) -> list[str]:
+    """The adaptation block as a table: per channel and estimate, first, last, range, time at a bound."""
+    if not block:
+        return []
+    rows = [[ch, name, _fmt(e["initial"]), _fmt(e["final"]), f"{_fmt(e['min'])} .. {_fmt(e['max'])}",
+             f"{100 * e['at_bound_fraction']:.1f} %"] for ch, ests in block.items() for name, e in ests.items()]
+    return ["", f"{vehicle} adaptive estimates (lambda: hat-lambda, gamma: hat-Gamma, fls: W^T phi of eq 22):", ""] + \
+        _md_table(["channel", "estimate", "first", "last", "range", "at a projection bound"], rows)
 
 
 def _metrics_lines(run: Run) -> list[str]:
@@ -823,7 +913,24 @@ def _metrics_lines(run: Run) -> list[str]:
     if u:
         rows = [[lab, _fmt(u[k], unit) if not k.startswith("transmission_fraction") or _num(u[k]) is None
                  else f"{100 * _num(u[k]):.2f} %"] for k, lab, unit in USV_ROWS if k in u]
-        lines += ["USV (eq 60 on the delivered command, 0.1 s samples):", ""] + _md_table(["quantity", "value"], rows)
+        st = u.get("settled") or {}
+        if st:
+            for row in rows:
+                k = next((k for k, lab, _ in USV_ROWS if lab == row[0]), None)
+                unit = next((un for kk, _, un in USV_ROWS if kk == k), "")
+                if k in st:
+                    row.append(_fmt(st[k], unit) if not k.startswith("transmission_fraction") or _num(st[k]) is None
+                               else f"{100 * _num(st[k]):.2f} %")
+                else:
+                    row.append("")
+        head = ["quantity", "whole run"] + ([f"settled (t >= {_fmt(st.get('t_settle_s'), 's')})"] if st else [])
+        lines += ["USV (eq 60 on the delivered command, 0.1 s samples):", ""] + _md_table(head, rows)
+        sat = u.get("saturated_steps")
+        if sat is not None:
+            mx = u.get("max_abs_raw", {})
+            lines += ["", "Actuator limits: samples at the limit " + ", ".join(f"{k} {v}" for k, v in sat.items())
+                      + "; largest raw command " + ", ".join(f"{k} {_fmt(v)}" for k, v in mx.items()) + "."]
+        lines += _adaptation_lines(u.get("adaptation"), "USV")
     a = run.metrics.get("uav", {})
     if a:
         rows = [[lab, _fmt(a[k], unit)] for k, lab, unit in UAV_ROWS if k in a]
@@ -832,6 +939,10 @@ def _metrics_lines(run: Run) -> list[str]:
             rows += [[f"MCI {name}", _fmt(a.get(f"mci_{ch}"), unit)], [f"MVC {name}", _fmt(a.get(f"mvc_{ch}"), unit)],
                      [f"transmissions {name}", _tx({"x": a}, "x", ch)]]
         lines += ["", "UAV:", ""] + _md_table(["quantity", "value"], rows)
+        if a.get("saturated_steps") is not None:
+            lines += ["", "UAV samples at the actuator limit: " + ", ".join(f"{k} {v}" for k, v in a["saturated_steps"].items())
+                      + "; flip-backs " + ", ".join(f"{k} {v}" for k, v in (a.get("flip_backs") or {}).items()) + "."]
+        lines += _adaptation_lines(a.get("adaptation"), "UAV")
         pt = a.get("phase_times_s") or {}
         if pt:
             lines += ["", "UAV phases (start time):", ""] + _md_table(
@@ -920,17 +1031,34 @@ def write_report(run_dirs, out_dir=None, per_run_figures: bool = True, campaign=
                 lines[-1] += (f" Note: the campaign's base scenario is `{intervals.scenario}`, the runs' "
                               f"{', '.join(f'`{x}`' for x in sorted(map(str, scen)))}.")
             lines += [""]
-        lines += table1_lines(values, intervals) + [""]
+        lines += ["### Over the whole run", ""] + table1_lines(values, intervals) + [""]
+        t_set = next((r.usv.get("settled", {}).get("t_settle_s") for r in sel.values() if r.usv.get("settled")), None)
+        lines += [f"### Over the settled part (t >= {_fmt(t_set, 's')}, after the start-up)", ""] \
+            + table1_lines(values, intervals, "settled.") + [""]
+        lines += ["### Ratios to the proposed scheme, settled part" +
+                  (" (campaign means)" if intervals is not None else ""), "",
+                  "Ours beside the paper's: the ratios compare, the absolute MCI and MVC do not "
+                  "(docs/equations.md, \"Table 1's MVC\").", ""] + ratio_lines(values, intervals) + [""]
         lines += [f"- {n}" for n in sel_notes] + ([""] if sel_notes else [])
         lines += ["## Claims of Section 5.2, checked on our runs", ""]
         if len(values) < 2 or "proposed" not in values:
             lines += [f"Not judged: the claims compare the proposed scheme with [41] and [42]; these runs have "
                       f"{', '.join(SCHEME_TITLE[s] for s in values)} only.", ""]
-        else:
-            lines += ["A claim holds when every listed comparison of the proposed scheme goes its way "
-                      "(strictly lower); a missing scheme leaves it not judged.", ""]
-            for c in claims(values):
+        elif intervals is not None:
+            lines += [f"Judged on the settled part by the 95 % intervals of campaign `{intervals.name}`: a "
+                      "comparison counts only where the two intervals are apart; a claim holds when every "
+                      "listed comparison goes its way, and cannot be judged where an interval overlap leaves "
+                      "one open.", ""]
+            for c in claims(values, intervals, "settled."):
                 lines += [f"### ({c.letter}) {c.title}", "", f"- ours: **{c.verdict}**: {c.ours}",
+                          f"- paper: {c.paper}", ""]
+        else:
+            lines += ["One run per scheme, over the whole run: a ranking, not a claim. A claim holds only where "
+                      "the 10-seed intervals hold it: `--campaign runs/campaigns/table1_seeds` (after "
+                      "`./scripts/campaign.sh config/campaigns/table1_seeds.yaml`) judges each by them, on the "
+                      "settled part.", ""]
+            for c in claims(values):
+                lines += [f"### ({c.letter}) {c.title}", "", f"- these runs: **{c.verdict}**: {c.ours}",
                           f"- paper: {c.paper}", ""]
 
     if len(_ordered(sel)) >= 2:

@@ -205,7 +205,7 @@ def run_single_process(cfg: dict, run_dir: Path, quiet: bool = False, progress_c
                     break
                 if progress_cb is not None and now >= next_progress:
                     next_progress = now + PROGRESS_PERIOD_S
-                    progress_cb(plant.t_ns / 1e9, gui.lvs.progress)
+                    progress_cb(plant.t_ns / 1e9, gui.progress)
         except Exception as e:  # a node raised in a callback or tick: the run stops, the bag is kept
             traceback.print_exc(file=sys.stderr)
             reason = f"a node raised {type(e).__name__}: {e} at step {plant.k}"

@@ -1,0 +1,180 @@
+"""The control core in closed loop, ROS-free (usvuav_sim.closed_loop): a clean start, the loops'
+time-scale ordering, adaptation that moves and matters, and the metrics issue 12 added."""
+import math
+
+import numpy as np
+import pytest
+
+from usvuav_control.bandwidths import lateral_mode, ship_loop_rates
+from usvuav_control.usv_controller import UsvControllerParams
+from usvuav_msgs_py.params import load_config, scheme_file
+from usvuav_sim import metrics as M
+from usvuav_sim.closed_loop import ClosedLoop
+from usvuav_sim.ship_model import ShipParams
+
+
+def run(scenario, scheme=None, overrides=None, seed=1):
+    cfg = load_config(scenario, dict(overrides or {}, **{"/**": {"seed": seed}}),
+                      [scheme_file(scheme)] if scheme else ())
+    return cfg, ClosedLoop(cfg).run()
+
+
+@pytest.fixture(scope="module")
+def comparison():
+    return run("comparison", "proposed")
+
+
+@pytest.fixture(scope="module")
+def mission_calm():
+    return run("mission_calm")
+
+
+def usv_block(cfg, log):
+    c = cfg["usv_controller"]
+    return M.usv_metrics(log.ship, log.lvs, log.usv_cmd, (0.0, 0.0), 1.0, True, 0, t=log.t,
+                         t_settle=cfg["plant"]["t_settle_s"], raw=log.usv_raw,
+                         limits=(c["tau_u_max"], c["tau_r_max"]), surge=log.ship[:, 3])
+
+
+# --- a clean start ------------------------------------------------------------------------
+
+@pytest.mark.parametrize("fixture", ["comparison", "mission_calm"])
+def test_start_without_reversal_or_saturation(fixture, request):
+    """The LVS starts start_ahead_m ahead of the ship on its heading at its speed: z_se(0) >= delta,
+    no initial heading error, eq (18) asks for a forward speed, and no input reaches its limit."""
+    cfg, log = request.getfixturevalue(fixture)
+    c = cfg["usv_controller"]
+    z0 = math.hypot(*(log.lvs[0, :2] - log.ship[0, :2]))
+    assert z0 == pytest.approx(cfg["guidance"]["usv.start_ahead_m"]) and z0 >= c["delta"]
+    assert log.lvs[0, 2] == pytest.approx(log.ship[0, 2]) and log.lvs[0, 3] == log.ship[0, 3] == 0.0
+    m = usv_block(cfg, log)
+    assert m["min_surge_mps"] >= 0.0  # no reversal, ever
+    assert m["saturated_steps"] == {"tau_u": 0, "tau_r": 0}
+    assert m["max_abs_raw"]["tau_u"] < 0.7 * c["tau_u_max"] and m["max_abs_raw"]["tau_r"] < 0.8 * c["tau_r_max"]
+    # the first 10 s: tau_r well inside the steady turn's scale (no 1e9 N m spike as before)
+    first = log.t < 10.0
+    assert np.max(np.abs(log.usv_raw[first, 1])) < 0.5 * c["tau_r_max"]
+
+
+def test_lvs_speed_ramps_from_the_ships(comparison):
+    cfg, log = comparison
+    g = cfg["guidance"]
+    u = log.lvs[:-1, 3]  # (the last sample: the LVS has stopped at the end of the profile)
+    assert np.all(np.diff(u) >= -1e-12) and np.max(np.diff(u)) <= g["usv.accel_mps2"] * 0.1 + 1e-9
+    assert u[-1] == pytest.approx(g["usv.u_d"])
+    r = log.lvs[:, 4]
+    assert np.max(np.abs(np.diff(r[:-1]))) <= g["usv.yaw_accel_max_rad_s2"] * 0.1 + 1e-12  # no step in r_sl
+
+
+# --- loops ------------------------------------------------------------------------------------
+
+def test_every_inner_loop_is_faster_than_the_loop_it_serves():
+    cfg = load_config("comparison")
+    p, ship = UsvControllerParams.from_config(cfg["usv_controller"]), ShipParams()
+    for u_d in (4.0, 6.0):
+        r = ship_loop_rates(p, ship.m_u, ship.d_u, ship.m_r, ship.d_r, u_d, p.delta)
+        assert r["surge"] > 3.0 * r["along_track"] and r["surge_filter"] > r["along_track"]
+        assert r["yaw_rate"] > 3.0 * r["heading"] and r["yaw_filter"] > r["yaw_rate"]
+        # the line of sight at delta is not slower than the yaw-rate loop (docs/equations.md): its
+        # lateral mode stays damped, zeta >= 0.3, which is what the default delta is chosen for
+        zeta, _ = lateral_mode(u_d, p.delta, p.k_re, r["yaw_rate"])
+        assert 0.3 <= zeta < 0.7
+
+
+def test_surge_loop_rate_is_what_the_rule_gives():
+    """A speed step on the nominal ship, adaptation off, the drag at the start speed fed forward
+    (what the FLS term supplies at cruise): the speed error decays at a_u + f_u'(u)/m_u (the rule
+    hat-Gamma(0) = m_u a_u / k_u plus the ship's own damping slope), within 15 %; with the whole
+    drag curve fed forward, at a_u alone."""
+    from usvuav_control.fuzzy_dsc import AdaptiveFuzzyLoop
+    from dataclasses import replace
+
+    from usvuav_sim.ship_model import Ship, steady_surge_force
+
+    p = UsvControllerParams.from_config(load_config()["usv_controller"])
+    g = replace(p.surge, adaptive=False)
+    ship, u0 = ShipParams(), 4.0
+    loop = AdaptiveFuzzyLoop(g)
+    s = Ship(ship, [0.0, 0.0, 0.0, u0, 0.0, 0.0], 0.02)
+    beta = u0 + 0.2  # a small step of the virtual speed
+
+    def decay_rate(feedforward):
+        loop.reset()
+        s = Ship(ship, [0.0, 0.0, 0.0, u0, 0.0, 0.0], 0.02)
+        errs = []
+        for _ in range(40):
+            tau = loop.compute(s.x[3] - beta, 0.0, 1.0) + feedforward(s.x[3])
+            loop.adapt(0.1)
+            s.step(tau, 0.0, 0.1)
+            errs.append(abs(s.x[3] - beta))
+        return -np.polyfit(np.arange(3, 20) * 0.1, np.log(errs[3:20]), 1)[0]
+
+    f0 = steady_surge_force(ship, beta)
+    r = ship_loop_rates(p, ship.m_u, ship.d_u, ship.m_r, ship.d_r, u0, p.delta)
+    assert r["surge_with_damping"] == pytest.approx(
+        g.inner_rate + (ship.d_u[0] + 2 * ship.d_u[1] * u0 + 3 * ship.d_u[2] * u0 ** 2) / ship.m_u)
+    assert decay_rate(lambda u: f0) == pytest.approx(r["surge_with_damping"], rel=0.15)
+    assert decay_rate(lambda u: steady_surge_force(ship, u)) == pytest.approx(r["surge"], rel=0.15)
+
+
+# --- adaptation -------------------------------------------------------------------------------
+
+def test_estimates_move_and_stay_off_their_bounds(comparison):
+    cfg, log = comparison
+    ctl = log.controllers["usv"]
+    for ch, loop in ctl.loops.items():
+        assert loop.at_bound == {"lambda": 0, "gamma": 0, "fls": 0}, ch
+        lam, fls = log.usv_est[(ch, "lambda")], log.usv_est[(ch, "fls")]
+        assert np.ptp(lam) > 0.1 and np.ptp(fls) > 100.0  # they move
+    # the surge FLS term carries the drag: W^T phi Gamma ~ f_u(6 m/s) at cruise
+    from usvuav_sim.ship_model import steady_surge_force
+    cruise = log.t > 60.0
+    drag = steady_surge_force(ShipParams(), 6.0)
+    fls_force = np.median(log.usv_est[("tau_u", "fls")][cruise]) * ctl.surge.gamma_hat
+    assert fls_force == pytest.approx(drag, rel=0.15)
+
+
+def test_adaptation_matters():
+    """adaptation off (estimates held): the drag shows as a lag of several metres; on: z_se ~ delta."""
+    cfg_on, on = run("comparison", "adaptive_fuzzy")
+    cfg_off, off = run("comparison", "adaptive_fuzzy", {"usv_controller": {"adaptation": "off"}})
+    m_on, m_off = usv_block(cfg_on, on)["settled"], usv_block(cfg_off, off)["settled"]
+    delta = cfg_on["usv_controller"]["delta"]
+    assert m_on["mae_z_se_m"] < delta + 1.5 and m_off["mae_z_se_m"] > delta + 10.0
+    assert m_on["mae_psi_e_lvs_deg"] < 0.25 * m_off["mae_psi_e_lvs_deg"]
+
+
+# --- the metrics issue 12 added ------------------------------------------------------------
+
+def test_flip_backs_on_a_chattering_signal():
+    q = np.array([0, 1, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 2, 2], float)
+    # 0->1 at 1 undone at 2; 1->0 at 2 undone at 6; 0->1 at 6 held (12 steps); 1->2 at 18 held
+    assert M.flip_backs(q) == 2
+    assert M.flip_backs(q, window=3) == 1
+    assert M.flip_backs(np.full(50, 3.0)) == 0
+    square = np.tile([1.0, 1.0, 2.0, 2.0], 25)  # a square wave of period 4: every change undone
+    changes = np.count_nonzero(np.diff(square))
+    assert M.flip_backs(square) == changes - 1  # all but the last, which the series ends before undoing
+
+
+def test_settled_block_against_a_hand_computation():
+    t = np.arange(200) * 0.1
+    ship = np.zeros((200, 3))
+    lvs = np.zeros((200, 3))
+    lvs[:, 0] = np.where(t < 10.0, 20.0, 5.0)  # z_se 20 m before t_settle, 5 m after
+    cmd = np.zeros((200, 2))
+    cmd[:, 0] = np.where(t < 10.0, 1.0e6, 7.0e5)
+    cmd[150:, 1] = 1.0e5
+    m = M.usv_metrics(ship, lvs, cmd, (0, 0), 1.0, True, 0, t=t, t_settle=10.0)
+    s = m["settled"]
+    assert m["mae_z_se_m"] == pytest.approx((100 * 20 + 100 * 5) / 200)
+    assert s["mae_z_se_m"] == pytest.approx(5.0) and s["steps"] == 100 and s["t_settle_s"] == 10.0
+    assert s["mci_tau_u"] == pytest.approx(7.0e5) and s["mvc_tau_u"] == 0.0
+    assert s["mci_tau_r"] == pytest.approx(0.5e5) and s["mvc_tau_r"] == pytest.approx(1.0e5 / 99)
+    assert s["transmissions_tau_u"] == 1  # the first value of the part counts, as in the whole run
+    assert s["transmissions_tau_r"] == 1 and m["transmissions_tau_u"] == 2
+
+
+def test_saturated_steps_counts_the_clipped_samples():
+    raw = np.array([0.0, 5.0, -5.0, 4.999, 5.0])
+    assert M.saturated_steps(raw, 5.0) == 3
