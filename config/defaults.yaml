@@ -122,7 +122,7 @@ guidance:
       z_set_m: 30.0
       climb_rate_mps: 1.0
       side: left
-      offset_m: [0.0, 0.0]
+      offset_m: [-5.0, 0.0]    # the accompany reference over the ship: delta (5 m) behind the LVS
       rendezvous_radius_m: 10.0
 
 usv_controller:

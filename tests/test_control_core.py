@@ -66,6 +66,16 @@ def test_lvs_speed_ramps_from_the_ships(comparison):
     assert np.max(np.abs(np.diff(r[:-1]))) <= g["usv.yaw_accel_max_rad_s2"] * 0.1 + 1e-12  # no step in r_sl
 
 
+def test_waypoint_lvs_turns_within_its_yaw_acceleration_bound(mission_calm):
+    """The L1 law of eq (11) slew-limited: r_sl never changes faster than yaw_accel_max, across steps
+    too (at the W2 corner it would ask for more)."""
+    cfg, log = mission_calm
+    r = log.lvs[:-1, 4]
+    bound = cfg["guidance"]["usv.yaw_accel_max_rad_s2"] * 0.1
+    assert np.max(np.abs(np.diff(r))) <= bound * (1 + 1e-9)
+    assert np.max(np.abs(np.diff(r))) > 0.9 * bound  # the bound was reached, so the check can fail
+
+
 # --- loops ------------------------------------------------------------------------------------
 
 def test_every_inner_loop_is_faster_than_the_loop_it_serves():
@@ -171,8 +181,19 @@ def test_settled_block_against_a_hand_computation():
     assert s["mae_z_se_m"] == pytest.approx(5.0) and s["steps"] == 100 and s["t_settle_s"] == 10.0
     assert s["mci_tau_u"] == pytest.approx(7.0e5) and s["mvc_tau_u"] == 0.0
     assert s["mci_tau_r"] == pytest.approx(0.5e5) and s["mvc_tau_r"] == pytest.approx(1.0e5 / 99)
-    assert s["transmissions_tau_u"] == 1  # the first value of the part counts, as in the whole run
+    assert s["transmissions_tau_u"] == 1  # the change 1e6 -> 7e5 at t_settle, from the value held before
     assert s["transmissions_tau_r"] == 1 and m["transmissions_tau_u"] == 2
+    # a value held across t_settle is no transmission of the settled part (a [42] run: 1600 of 1601)
+    held = np.full((200, 2), 5.0e5)
+    held[150:, 0] = 6.0e5
+    m2 = M.usv_metrics(ship, lvs, held, (0, 0), 1.0, True, 0, t=t, t_settle=10.0)
+    assert m2["transmissions_tau_u"] == 2 and m2["settled"]["transmissions_tau_u"] == 1
+    assert m2["settled"]["transmissions_tau_r"] == 0
+    # the settled block has the whole run's indexes (with raw, limits and surge given)
+    m3 = M.usv_metrics(ship, lvs, cmd, (0, 0), 1.0, True, 0, t=t, t_settle=10.0, raw=cmd,
+                       limits=(1.0e6, 1.0e6), surge=np.linspace(-1.0, 4.0, 200))
+    assert m3["saturated_steps"] == {"tau_u": 100, "tau_r": 0} and m3["settled"]["saturated_steps"]["tau_u"] == 0
+    assert m3["min_surge_mps"] == -1.0 and m3["settled"]["min_surge_mps"] > 1.4
 
 
 def test_saturated_steps_counts_the_clipped_samples():

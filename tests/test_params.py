@@ -129,6 +129,8 @@ def test_integer_parameter_must_be_integral():
     ({"usv_controller": {"gamma_range_u": [2.0, 3.0]}}, "gamma_range_u = [2.0, 3.0] must be two multiples"),
     ({"usv_controller": {"lambda0_r": 200.0}}, "lambda0_r must not exceed lambda_max_r"),
     ({"plant": {"internal_step_s": 0.5}}, "internal_step_s must not exceed control_period_s"),
+    ({"usv_controller": {"delta": 8.0}}, "guidance.usv.start_ahead_m = 6 is not allowed: must be at least "
+                                         "usv_controller.delta = 8"),
     ({"guidance": {"usv.waypoints_x": [0.0, 1.0, 2.0]}}, "must have the same length"),
     ({"guidance": {"usv.waypoints_x": [0.0, 0.0, 1.0], "usv.waypoints_y": [0.0, 0.0, 1.0]}},
      "consecutive waypoints must differ"),

@@ -78,6 +78,27 @@ def test_without_adaptation_the_drag_shows_as_lag(params):
     assert (c.surge.lambda_hat, c.surge.gamma_hat, c.surge.weights) == (0.0, off.surge.gamma0, [0.0] * 5)
 
 
+def test_tau_limits_are_respected(params):
+    """Limits below what this start (3 m off the line, 10 deg off its heading) asks: the inputs stay
+    within them, the controller counts the clipped samples, its estimates are held meanwhile, and it
+    ends as without limits (no wind-up). (With tau_r_max = 1e6 N m it does not: the yaw loop falls
+    into a saturated limit cycle; docs/equations.md, "Actuator limits".)"""
+    p = replace(params, tau_u_max=4.0e5, tau_r_max=1.5e6)
+    c, ship, log = closed_loop(p, steps=4000)
+    tau_u, tau_r = log[:, 2], log[:, 3]
+    assert np.max(np.abs(tau_u)) <= p.tau_u_max and np.max(np.abs(tau_r)) <= p.tau_r_max
+    # the limits were active (the unlimited run asks for more), so the check can fail
+    assert np.count_nonzero(np.abs(tau_u) == p.tau_u_max) > 5
+    assert np.count_nonzero(np.abs(tau_r) == p.tau_r_max) > 5
+    assert c.saturated == {"tau_u": int(np.count_nonzero(np.abs(tau_u) == p.tau_u_max)),
+                           "tau_r": int(np.count_nonzero(np.abs(tau_r) == p.tau_r_max))}
+    assert c.surge.samples == 4000 and np.all(np.isfinite(log))
+    # once the limits stop binding the ship settles as without them: delta behind at the LVS speed
+    assert not np.any(np.abs(tau_r[-500:]) == p.tau_r_max) and ship.x[3] == pytest.approx(U_D, abs=1e-2)
+    assert abs(log[-1, 0] - p.delta) < 0.5
+    assert c.saturated["tau_u"] > 5 and c.saturated["tau_r"] > 5
+
+
 def test_reset_restores_initial_estimates(params, nominal):
     c, _, log = nominal
     assert c.surge.gamma_hat != params.surge.gamma0 or c.surge.lambda_hat != params.surge.lambda0

@@ -141,8 +141,8 @@ class LoopGains:
     lambda_max : projection bound on hat-lambda
     w_rate, w_leak, w_max : gain, sigma-leakage [1/s] and projection bound |W_l| <= w_max of the
         FLS weights of eq (22) (our reading, docs/equations.md "FLS weights"); w_rate = 0: no FLS term
-    adaptive : False holds every estimate at its initial value (hat-lambda = lambda0, hat-Gamma =
-        gamma0, W = 0): the ablation of ``adaptation: off``
+    adaptive : False holds every estimate: hat-lambda at 0, hat-Gamma at gamma0, W at 0 (the
+        ablation of ``adaptation: off``)
     """
 
     k: float

@@ -11,7 +11,8 @@ Readings of the paper:
   mass is known to the controller through m in eq (29), which gives F_f, phi_al and theta_al.
 - Gamma_hat of eq (40) absorbs the inertia, so chi is the demanded angular acceleration [rad/s^2]:
   gamma0 = I/d for roll and pitch (6.25 kg m^2/m), I_zz for yaw (2.5 kg m^2: the plant applies
-  tau_psi / I_zz, reference sheet section 2).
+  tau_psi / I_zz, reference sheet section 2). In config terms (the rule of ``LoopGains.gamma0``):
+  prior = that inertia (1 for x, y, z), inner_rate = k, so that hat-Gamma(0) = prior.
 - eq (29) is evaluated at the measured yaw psi_a (the yaw the thrust is applied at), not psi_ad.
 - Reference rates of eq (32) = 0 (beta_dot of eq 41 carries the references' motion): finite
   differences track a smooth path better (0.05 vs 0.18 m) but turn each jump of phi_al, theta_al
@@ -27,7 +28,7 @@ dt / (eps (1 - exp(-dt/eps))) times alpha_dot, 2.3 at eps = 0.05 s: continuous p
 - k_phi = k_theta = 5, retuned from eq (58)'s 0.2: with 0.2 the roll loop is <= 1.2 rad/s and the
   sampled x cascade is unstable once lambda kappa in x passes ~2-3; 5 keeps it stable for all lambda.
 - k_psi = 17 kept, near the sampled limit (k_psi dt = 1.7): a yaw step diverges with I_zz 12 %
-  below gamma0_psi, and tau_psi alternates sign for ~1.5 s after a step.
+  below hat-Gamma_psi(0), and tau_psi alternates sign for ~1.5 s after a step.
 - k_xe = k_ye = k_ze = 1: the damping k_x = 0.1 lacks (with eq 27's -x_ae: s^2 + 1.1 s + 1.1);
   larger values track better but shrink the sampled margin.
 - k_phie = k_thetae = 3: attitude response without resonance (peak |H| = 1.0) for all lambda; 5: 1.8.
@@ -36,7 +37,7 @@ dt / (eps (1 - exp(-dt/eps))) times alpha_dot, 2.3 at eps = 0.05 s: continuous p
   hat-lambda in [0, lambda_max]; with eps_phi = 0.1 it is unstable at the top of that range.
 - lambda0 = 0 (no extra damping at start); lambda_max = 1 (lambda kappa <= 4), 0.25 in psi
   (k_psi + lambda kappa <= 18 < 19.5).
-- gamma0 = 1 in x, y, z and the inertias above; gamma_min/max = 0.5/2 x gamma0 (projection).
+- hat-Gamma(0) = 1 in x, y, z and the inertias above; gamma_range = [0.5, 2] x hat-Gamma(0) (projection).
 - a = 0.7071, so kappa = gamma^2 (as the ship's controller).
 - FLS: 5 rules; velocity centres -8..8 m/s (x, y), -4..4 m/s (z), rate centres -2..2 rad/s;
   width half the spacing.
@@ -156,7 +157,8 @@ class UavController:
         # eq (26): Gamma chi = R F_f / m (- g for z); eq (29) inverts it at the measured yaw
         F_f, phi_al, theta_al = attitude_references(a_x, a_y, a_z, psi, p.g, p.m, p.max_tilt)
         sat = self.saturated
-        if not p.F_min <= F_f <= p.F_max:
+        sat_f = not p.F_min <= F_f <= p.F_max
+        if sat_f:
             sat["f_f"] += 1
             F_f = min(max(F_f, p.F_min), p.F_max)
 
@@ -168,19 +170,22 @@ class UavController:
         t_phi, al_phi = _channel(c_phi, phi_ae, 0.0, w_phi)
         t_theta, al_theta = _channel(c_theta, theta_ae, 0.0, w_theta)
         m = p.tau_max
-        if abs(t_phi) > m:
+        sat_phi, sat_theta, sat_psi = abs(t_phi) > m, abs(t_theta) > m, abs(t_psi) > m
+        if sat_phi:
             sat["tau_phi"] += 1
             t_phi = math.copysign(m, t_phi)
-        if abs(t_theta) > m:
+        if sat_theta:
             sat["tau_theta"] += 1
             t_theta = math.copysign(m, t_theta)
-        if abs(t_psi) > m:
+        if sat_psi:
             sat["tau_psi"] += 1
             t_psi = math.copysign(m, t_psi)
         tau_phi, tau_theta, tau_psi = t_phi, t_theta, t_psi
 
-        for (_, filt, _, loop), alpha in zip(self._parts, (al_x, al_y, al_z, al_psi, al_phi, al_theta)):
-            loop.adapt(dt)  # eq (28)/(42)
+        # estimates held while their input is clipped (x, y, z act through the thrust F_f)
+        held = (sat_f, sat_f, sat_f, sat_psi, sat_phi, sat_theta)
+        for (_, filt, _, loop), alpha, h in zip(self._parts, (al_x, al_y, al_z, al_psi, al_phi, al_theta), held):
+            loop.adapt(dt, h)  # eq (28)/(42)
             filt.advance(alpha, dt)
         self._errors = (x_ae, y_ae, z_ae, psi_ae, phi_ae, theta_ae, psi_ref, phi_al, theta_al)  # UavErrors when read
         return F_f, tau_phi, tau_theta, tau_psi

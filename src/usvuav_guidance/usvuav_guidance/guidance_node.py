@@ -123,7 +123,7 @@ class GuidanceNode(Node):
         t = cdr.decode_clock(data)
         if not self.hygiene.ok("clock", (), t_ns=t, now_ns=self.k * self.dt_ns):
             return
-        if self.lva is None:
+        if not self.cfg["uav_enabled"]:  # (not `self.lva is None`: before the start the LVA is None too)
             self._advance(t, None)
         else:
             done = self.sync.put("clock", t, None)

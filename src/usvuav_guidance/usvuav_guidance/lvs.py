@@ -250,7 +250,11 @@ class LogicVirtualShip:
             if self.segment == last and self.s >= total:
                 self.finished = True  # at the last waypoint: stop here, do not steer back to it
                 break
-        self.r = _slew(self.r, self._yaw_rate(), self.yaw_accel_max, h) if not self.finished else 0.0
+        if self.finished:
+            self.r = 0.0
+        elif self.yaw_accel_max == math.inf:
+            self.r = self._yaw_rate()  # the L1 rate at the new position
+        # (slew-limited: r stays the last sub-step's, so the bound holds across steps too)
         return self.state()
 
 

@@ -506,7 +506,18 @@ def load_config(scenario: str | None = None, overrides: dict | None = None, extr
             if n in lnodes:
                 merged[n].update(lnodes[n])
                 sources[n] = src
-    return {n: validate_node(n, merged[n], sources[n]) for n in SCHEMA}
+    out = {n: validate_node(n, merged[n], sources[n]) for n in SCHEMA}
+    cross_node_checks(out, sources)
+    return out
+
+
+def cross_node_checks(cfg: dict, sources: dict) -> None:
+    """Constraints between the parameters of different nodes."""
+    g, c = cfg["guidance"], cfg["usv_controller"]
+    if g["usv.start"] == "from_ship" and g["usv.start_ahead_m"] < c["delta"]:
+        raise ConfigError(f"{sources['guidance']}: guidance.usv.start_ahead_m = {g['usv.start_ahead_m']:g} is not "
+                          f"allowed: must be at least usv_controller.delta = {c['delta']:g} (the LVS starts that far "
+                          f"ahead of the ship, so z_se(0) >= delta and eq (18) asks for no reversal)")
 
 
 def scenario_name(scenario: str | None) -> str:

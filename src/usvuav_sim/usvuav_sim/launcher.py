@@ -20,7 +20,7 @@ from usvuav_msgs_py.params import (ConfigError, load_config, scenario_meta, scen
                                    write_params_file)
 
 from . import bagio
-from .metrics import adaptation_block, flip_backs, phase_start_times, saturated_steps, uav_metrics, usv_metrics
+from .metrics import adaptation_block, phase_start_times, saturated_steps, uav_metrics, usv_metrics
 
 # (node name, module): the recorder first so it is listening before anything is published
 NODES = [
@@ -242,7 +242,6 @@ def _uav_block(data: dict, cfg: dict, ship_k: np.ndarray, status) -> dict:
                                                           | (raw_k[:, 0] <= c["F_min"]))),
                               **{ch: saturated_steps(raw_k[:, i], c["tau_max"])
                                  for i, ch in enumerate(("tau_phi", "tau_theta", "tau_psi"), start=1)}}
-    out["flip_backs"] = {ch: flip_backs(cmd_k[:, i]) for i, ch in enumerate(("f_f", "tau_phi", "tau_theta", "tau_psi"))}
     out["adaptation"] = controller_adaptation(data.get(T.resolve(T.DIAGNOSTICS), []), "uav_controller",
                                               ("x", "y", "z", "psi", "phi", "theta"))
     return out

@@ -25,22 +25,27 @@ def mvc(tau) -> float:
     return float(np.mean(np.abs(np.diff(tau)))) if tau.size > 1 else 0.0
 
 
-def transmissions(tau) -> int:
+def transmissions(tau, before: float = 0.0) -> int:
+    """Changes of the delivered value; ``before`` is the value held before the first sample (0 at the
+    start of a run, the last value before it for a part of one)."""
     tau = np.asarray(tau, float)
     if tau.size == 0:
         return 0
-    return int(np.count_nonzero(np.diff(np.concatenate([[0.0], tau]))))
+    return int(np.count_nonzero(np.diff(np.concatenate([[before], tau]))))
 
 
 def wrap(a):
     return np.arctan2(np.sin(a), np.cos(a))
 
 
-def flip_backs(tau, window: int = 10) -> int:
+def flip_backs(tau, window: int = 10, before: float | None = None) -> int:
     """Changes of the delivered value undone within ``window`` samples: a change at k (q_k != q_(k-1))
     counts when q returns to q_(k-1) at some k < j <= k + window (a quantizer flip-flopping
-    between two levels around a steady command)."""
+    between two levels around a steady command). ``before``: the value held before the first
+    sample (a part of a run), so a change at its first sample counts too."""
     q = np.asarray(tau, float)
+    if before is not None and q.size:
+        return flip_backs(np.concatenate([[before], q]), window)
     n = 0
     for k in np.flatnonzero(np.diff(q)) + 1:
         if np.any(q[k + 1:k + 1 + window] == q[k - 1]):
@@ -65,8 +70,11 @@ def usv_errors(ship_xy_psi: np.ndarray, lvs_xy: np.ndarray) -> tuple[np.ndarray,
 USV_CHANNELS = ("tau_u", "tau_r")
 
 
-def usv_table1(ship: np.ndarray, lvs: np.ndarray, cmd: np.ndarray) -> dict:
-    """The eq (60) indexes of Table 1 and the link's traffic over the samples given.
+def usv_table1(ship: np.ndarray, lvs: np.ndarray, cmd: np.ndarray, before=(0.0, 0.0), raw=None, limits=None,
+               surge=None) -> dict:
+    """The eq (60) indexes of Table 1, the link's traffic and (given raw, limits, surge) the
+    actuator and reversal checks over the samples given; ``before``: the delivered [tau_u, tau_r]
+    held before the first sample (0 at the start of a run).
 
     psi_e is against the line of sight psi_sd (eq 30, what the heading loop regulates);
     psi_e_lvs against the LVS heading psi_sl (eq 17's psi_se = psi_s - psi_sl)."""
@@ -75,12 +83,19 @@ def usv_table1(ship: np.ndarray, lvs: np.ndarray, cmd: np.ndarray) -> dict:
     out = {"mae_z_se_m": mae(z_se), "mae_psi_e_deg": math.degrees(mae(psi_e)),
            "mae_psi_e_lvs_deg": math.degrees(mae(wrap(ship[:, 2] - lvs[:, 2])))}
     for i, ch in enumerate(USV_CHANNELS):
-        tx = transmissions(cmd[:, i])
+        tx = transmissions(cmd[:, i], before[i])
         out[f"mci_{ch}"] = mci(cmd[:, i])
         out[f"mvc_{ch}"] = mvc(cmd[:, i])
         out[f"transmissions_{ch}"] = tx
         out[f"transmission_fraction_{ch}"] = tx / n if n else 0.0
-        out[f"flip_backs_{ch}"] = flip_backs(cmd[:, i])
+        out[f"flip_backs_{ch}"] = flip_backs(cmd[:, i], before=before[i])
+    if raw is not None and limits is not None:
+        out["saturated_steps"] = {ch: saturated_steps(raw[:, i], lim)
+                                  for i, (ch, lim) in enumerate(zip(USV_CHANNELS, limits))}
+        out["max_abs_raw"] = {ch: float(np.max(np.abs(raw[:, i]))) if len(raw) else 0.0
+                              for i, ch in enumerate(USV_CHANNELS)}
+    if surge is not None:
+        out["min_surge_mps"] = float(np.min(surge)) if len(surge) else math.nan
     return out
 
 
@@ -89,21 +104,19 @@ def usv_metrics(ship: np.ndarray, lvs: np.ndarray, cmd: np.ndarray, end_point, c
                 raw=None, limits=None, surge=None) -> dict:
     """The `usv` block of metrics.json. ship: [x, y, psi] per step; lvs: [x, y, psi];
     cmd: delivered [tau_u, tau_r] per step; t: the steps' times [s] (for the ``settled`` block,
-    t >= t_settle); raw: the controller's [tau_u, tau_r] (with ``limits`` (tau_u_max, tau_r_max):
-    ``saturated_steps``); surge: u per step [m/s] (``min_surge_mps``: a reversal shows below 0)."""
+    t >= t_settle, with the same keys as the whole run's indexes); raw: the controller's
+    [tau_u, tau_r] (with ``limits`` (tau_u_max, tau_r_max): ``saturated_steps``, ``max_abs_raw``);
+    surge: u per step [m/s] (``min_surge_mps``: a reversal shows below 0)."""
     end_dist = float(math.hypot(ship[-1, 0] - end_point[0], ship[-1, 1] - end_point[1])) if len(ship) else math.inf
-    out = usv_table1(ship, lvs, cmd)
+    out = usv_table1(ship, lvs, cmd, raw=raw, limits=limits, surge=surge)
     if t is not None:
         keep = np.asarray(t, float) >= t_settle
-        out["settled"] = dict(usv_table1(ship[keep], lvs[keep], cmd[keep]), t_settle_s=float(t_settle),
-                              steps=int(np.count_nonzero(keep)))
-    if raw is not None and limits is not None:
-        out["saturated_steps"] = {ch: saturated_steps(raw[:, i], lim)
-                                  for i, (ch, lim) in enumerate(zip(USV_CHANNELS, limits))}
-        out["max_abs_raw"] = {ch: float(np.max(np.abs(raw[:, i]))) if len(raw) else 0.0
-                              for i, ch in enumerate(USV_CHANNELS)}
-    if surge is not None:
-        out["min_surge_mps"] = float(np.min(surge)) if len(surge) else math.nan
+        k0 = int(np.argmax(keep)) if keep.any() else len(keep)
+        before = tuple(cmd[k0 - 1]) if 0 < k0 <= len(cmd) else (0.0, 0.0)
+        out["settled"] = dict(usv_table1(ship[keep], lvs[keep], cmd[keep], before,
+                                         raw[keep] if raw is not None else None, limits,
+                                         surge[keep] if surge is not None else None),
+                              t_settle_s=float(t_settle), steps=int(np.count_nonzero(keep)))
     out.update({
         "lost_commands": int(lost_commands),
         "end_distance_m": end_dist,
@@ -172,4 +185,5 @@ def uav_metrics(uav: np.ndarray, lva: np.ndarray, psi_ref: np.ndarray, cmd: np.n
         out[f"mvc_{ch}"] = mvc(cmd[:, i])
         out[f"transmissions_{ch}"] = transmissions(cmd[:, i])
         out[f"transmission_fraction_{ch}"] = out[f"transmissions_{ch}"] / n if n else 0.0
+        out[f"flip_backs_{ch}"] = flip_backs(cmd[:, i])
     return out

@@ -403,7 +403,8 @@ def _compare_ci(intervals, key: str, other: str, part: str = "settled."):
     if not a or not b or not (math.isfinite(a[0]) and math.isfinite(b[0])):
         return f"{label}: no interval", None
     (ma, ha, _), (mb, hb, _) = a, b
-    ha, hb = (h if math.isfinite(h) else 0.0 for h in (ha, hb))
+    if not (math.isfinite(ha) and math.isfinite(hb)):  # one seed: no interval, nothing decided
+        return f"{label}: proposed {_fmt_ci(a, a[2])} vs {SCHEME_SHORT[other]} {_fmt_ci(b, b[2])} {unit} (no interval)", None
     ok = True if ma + ha < mb - hb else (False if ma - ha > mb + hb else None)
     word = {True: "lower, intervals apart", False: "higher, intervals apart", None: "intervals overlap"}[ok]
     return (f"{label}: proposed {_fmt_ci(a, a[2])} vs {SCHEME_SHORT[other]} {_fmt_ci(b, b[2])} {unit} ({word})",
@@ -941,7 +942,7 @@ def _metrics_lines(run: Run) -> list[str]:
         lines += ["", "UAV:", ""] + _md_table(["quantity", "value"], rows)
         if a.get("saturated_steps") is not None:
             lines += ["", "UAV samples at the actuator limit: " + ", ".join(f"{k} {v}" for k, v in a["saturated_steps"].items())
-                      + "; flip-backs " + ", ".join(f"{k} {v}" for k, v in (a.get("flip_backs") or {}).items()) + "."]
+                      + "; flip-backs " + ", ".join(f"{k} {a.get(f'flip_backs_{k}', 'n/a')}" for k in M.UAV_CHANNELS) + "."]
         lines += _adaptation_lines(a.get("adaptation"), "UAV")
         pt = a.get("phase_times_s") or {}
         if pt:
