@@ -576,6 +576,21 @@ def write_campaign_report(camp: dict, rows: list, agg: list, path: Path) -> Path
     return path
 
 
+def _style_axes(ax) -> None:
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, loc="best", framealpha=0.6)
+
+
+def _save_figure(fig, camp: dict, path: Path) -> Path:
+    import matplotlib.pyplot as plt
+
+    fig.suptitle(f"campaign {camp['name']}: mean ± 95 % interval across {len(camp['seeds'])} seeds")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
 def plot_tradeoff(camp: dict, agg: list, path: Path) -> Path:
     import matplotlib
     matplotlib.use("Agg")
@@ -607,13 +622,8 @@ def plot_tradeoff(camp: dict, agg: list, path: Path) -> Path:
                        edgecolors="k", label="Pareto front", zorder=5)
         ax.set_xlabel(r"transmissions $\tau_u + \tau_r$ (mean per run)")
         ax.set_ylabel(ylab)
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=7, loc="best", framealpha=0.6)
-    fig.suptitle(f"campaign {camp['name']}: mean ± 95 % interval across {len(camp['seeds'])} seeds")
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+        _style_axes(ax)
+    return _save_figure(fig, camp, path)
 
 
 def plot_figure(camp: dict, agg: list, path: Path) -> Path:
@@ -655,13 +665,8 @@ def plot_figure(camp: dict, agg: list, path: Path) -> Path:
                             label=f"paper, Table 1: {R.SCHEME_SHORT.get(scheme, scheme)}")
         ax.set_xlabel(R.key_label(spec["x"]))
         ax.set_ylabel(R.key_label(yk))
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=7, loc="best", framealpha=0.6)
-    fig.suptitle(f"campaign {camp['name']}: mean ± 95 % interval across {len(camp['seeds'])} seeds")
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+        _style_axes(ax)
+    return _save_figure(fig, camp, path)
 
 
 # ----------------------------------------------------------------------------- command line

@@ -26,8 +26,7 @@ from usvuav_guidance.build import make_aircraft_reference, make_ship_reference
 from usvuav_guidance.lvs import desired_heading
 
 from .disturbances import Environment
-from .quadrotor_model import Quadrotor, QuadrotorParams
-from .ship_model import Ship, ShipParams
+from .vehicles import initial_vehicles
 
 USV_LINKS = ("tau_u", "tau_r")
 UAV_LINKS = ("f_f", "tau_phi", "tau_theta", "tau_psi")
@@ -72,19 +71,12 @@ class ClosedLoop:
         self.cfg = cfg
         p, g = cfg["plant"], cfg["guidance"]
         self.dt = int(round(p["control_period_s"] * 1e9)) / 1e9  # the nodes' dt_ns / 1e9
-        s0 = p["usv.initial_state"]
-        x0 = [s0[0], s0[1], math.radians(s0[2]), s0[3], s0[4], math.radians(s0[5])]
-        self.ship = Ship(ShipParams.from_config(_sub(p, "usv.")), x0, p["internal_step_s"])
-        self.uav = None
-        if p["uav_enabled"]:
-            a0 = p["uav.initial_state"]
-            self.uav = Quadrotor(QuadrotorParams.from_config(_sub(p, "uav.")),
-                                 [a0[0], a0[1], a0[2], *(math.radians(v) for v in a0[3:6])] + [0.0] * 6,
-                                 p["internal_step_s"])
+        self.ship, self.uav = initial_vehicles(p)
+        if self.uav is not None:
             q = self.uav.params
             self.k_d = np.array([q.k_dx, q.k_dy, q.k_dz])
         self.env = Environment(p, np.random.default_rng(p["seed"]))
-        self.lvs = make_ship_reference(g, x0)
+        self.lvs = make_ship_reference(g, tuple(self.ship.x))
         self.lva = make_aircraft_reference(g, self.lvs, z0=0.0) if self.uav is not None else None
         self.usv_ctl = UsvController(UsvControllerParams.from_config(cfg["usv_controller"]))
         self.uav_ctl = UavController(UavControllerParams.from_config(cfg["uav_controller"])) \

@@ -11,7 +11,6 @@ ends after the step whose guidance status says the path is finished.
 """
 from __future__ import annotations
 
-import math
 import time
 
 import numpy as np
@@ -29,12 +28,7 @@ from usvuav_msgs_py.hygiene import Hygiene
 from usvuav_msgs_py.sync import StampSync
 
 from .disturbances import Environment
-from .quadrotor_model import Quadrotor, QuadrotorParams
-from .ship_model import Ship, ShipParams
-
-
-def _prefixed(cfg: dict, prefix: str) -> dict:
-    return {k[len(prefix):]: v for k, v in cfg.items() if k.startswith(prefix)}
+from .vehicles import initial_vehicles
 
 
 class PlantNode(Node):
@@ -43,14 +37,7 @@ class PlantNode(Node):
         p = self.cfg = declare_validated(self, "plant")
         self.dt_ns = int(round(p["control_period_s"] * cv.NS_PER_S))
         self.dt = self.dt_ns / cv.NS_PER_S
-        s0 = p["usv.initial_state"]
-        x0 = [s0[0], s0[1], math.radians(s0[2]), s0[3], s0[4], math.radians(s0[5])]
-        self.ship = Ship(ShipParams.from_config(_prefixed(p, "usv.")), x0, p["internal_step_s"])
-        self.uav = None
-        if p["uav_enabled"]:
-            a0 = p["uav.initial_state"]
-            qx0 = [a0[0], a0[1], a0[2], *(math.radians(v) for v in a0[3:6]), 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
-            self.uav = Quadrotor(QuadrotorParams.from_config(_prefixed(p, "uav.")), qx0, p["internal_step_s"])
+        self.ship, self.uav = initial_vehicles(p)
         # the run's one random generator: everything random in the plant comes from it
         self.rng = np.random.default_rng(p["seed"])
         self.env = Environment(p, self.rng)
