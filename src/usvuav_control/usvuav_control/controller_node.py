@@ -30,6 +30,7 @@ class LockStepControllerNode(Node):
         self.cfg = declare_validated(self, name)
         self.diag_name = name  # the name metrics.json looks for, whatever the node is remapped to
         self.dt = self.cfg["control_period_s"]
+        self.dt_ns = int(round(self.dt * cv.NS_PER_S))
         self.diag_every = max(1, round(self.cfg["diagnostics_period_s"] / self.dt))  # steps between estimates
         self.keep_msg = keep_msg
         self.sync = StampSync(tuple(i[0] for i in inputs))
@@ -43,21 +44,19 @@ class LockStepControllerNode(Node):
             self.create_subscription(mtype, topic, self._make_cb(slot, 7 if mtype is PoseStamped else 6, frame, values),
                                      qos.LOOP, raw=True)
 
-    def _publish_hygiene(self) -> None:
-        self.pub_diag.publish(cv.diagnostic_array(max(self.sync.last_done, 0), self.diag_name,
-                                                  dict(self.hygiene.values(), **self._adaptation())))
-
-    def _adaptation(self) -> dict:
-        """The controller's estimates and bound counts (empty before it exists)."""
+    def _publish_status(self, t_ns: int) -> None:
+        """The rejection counts and the controller's estimates (none before it exists) on /diagnostics."""
         c = getattr(self, "controller", None)
-        return c.adaptation_values() if c is not None else {}
+        values = dict(self.hygiene.values(), **(c.adaptation_values() if c is not None else {}))
+        self.pub_diag.publish(cv.diagnostic_array(t_ns, self.diag_name, values))
+
+    def _publish_hygiene(self) -> None:
+        self._publish_status(max(self.sync.last_done, 0))
 
     def after_command(self, t: int) -> None:
         """Publish the estimates every diag_every steps (and at step 0)."""
-        k = t // int(round(self.dt * 1e9))
-        if k % self.diag_every == 0:
-            self.pub_diag.publish(cv.diagnostic_array(t, self.diag_name,
-                                                      dict(self.hygiene.values(), **self._adaptation())))
+        if (t // self.dt_ns) % self.diag_every == 0:
+            self._publish_status(t)
 
     def _now(self):
         """The step this node is at; unknown before its first command (e.g. when respawned mid-run)."""

@@ -48,20 +48,13 @@ class GaussianFLS:
         return w / total  # eq (5)
 
     def norm(self, x: float) -> float:
-        """||phi(x)||_2, the FLS part of the damping terms gamma of eq (23)-(24), (37)-(38).
-
-        The same basis as :meth:`basis`, on floats: ||w|| / sum(w) with w the
-        unnormalised memberships (hypot scales, so tiny memberships do not underflow).
-        """
-        k = self.inv_two_sigma2
-        w = [math.exp(-(x - c) * (x - c) * k) for c in self._centres]
-        total = sum(w)
-        if total <= 1e-300:  # far outside every receptive field: the nearest rule alone, ||e_l|| = 1
-            return 1.0
-        return math.hypot(*w) / total  # eq (5)
+        """||phi(x)||_2, the FLS part of the damping terms gamma of eq (23)-(24), (37)-(38)."""
+        return self.basis_and_norm(x)[1]
 
     def basis_and_norm(self, x: float) -> tuple[tuple, float]:
-        """(phi(x) as floats, ||phi(x)||): :meth:`basis` and :meth:`norm` in one pass."""
+        """(phi(x) as floats, ||phi(x)||): the basis of :meth:`basis` on floats (the rules are a
+        handful: numpy's per-call overhead would dominate) and its norm, ||w|| / sum(w) with w the
+        unnormalised memberships (hypot scales, so tiny memberships do not underflow)."""
         k = self.inv_two_sigma2
         w = [math.exp(-(x - c) * (x - c) * k) for c in self._centres]
         total = sum(w)
@@ -186,6 +179,14 @@ class LoopGains:
 ESTIMATES = ("lambda", "gamma", "fls")  # the adaptive estimates of one channel, as reported
 
 
+def clip_counted(x: float, lo: float, hi: float, counts: dict, key: str) -> tuple[float, bool]:
+    """(x clipped to [lo, hi], whether it was): an actuator limit, counted in ``counts[key]``."""
+    if lo <= x <= hi:
+        return x, False
+    counts[key] += 1
+    return min(max(x, lo), hi), True
+
+
 class AdaptiveFuzzyLoop:
     """Step 2 of one channel: chi of eq (27)/(41), input Gamma chi of eq (26)/(40), laws (28)/(42),
     and the FLS weights W of eq (22) (w_rate > 0).
@@ -283,10 +284,10 @@ class AdaptiveFuzzyLoop:
                 "fls": self.fls_output(self._phi) if self._phi is not None else 0.0}
 
 
-def adaptation_values(loops: dict, saturated: dict) -> dict:
+def adaptation_values(loops: dict) -> dict:
     """Diagnostics key-values of a controller's estimates: ``<channel>.<estimate>`` (value),
-    ``<channel>.<estimate>.at_bound`` (samples at a projection bound), ``samples``, and
-    ``saturated.<input>`` (samples clipped to the actuator limit)."""
+    ``<channel>.<estimate>.at_bound`` (samples at a projection bound) and ``samples`` (the
+    saturated samples come from the bag's raw commands, launcher.compute_metrics)."""
     out = {}
     for ch, loop in loops.items():
         est = loop.estimates()
@@ -294,5 +295,4 @@ def adaptation_values(loops: dict, saturated: dict) -> dict:
             out[f"{ch}.{n}"] = est[n]
             out[f"{ch}.{n}.at_bound"] = loop.at_bound[n]
     out["samples"] = next(iter(loops.values())).samples if loops else 0
-    out.update({f"saturated.{k}": v for k, v in saturated.items()})
     return out

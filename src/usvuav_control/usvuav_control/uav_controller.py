@@ -53,7 +53,7 @@ from dataclasses import dataclass
 from usvuav_guidance.lvs import wrap_angle
 from usvuav_sim.quadrotor_model import attitude_references
 
-from .fuzzy_dsc import AdaptiveFuzzyLoop, DscFilter, GaussianFLS, LoopGains, adaptation_values
+from .fuzzy_dsc import AdaptiveFuzzyLoop, DscFilter, GaussianFLS, LoopGains, adaptation_values, clip_counted
 
 POSITION_CHANNELS = ("x", "y", "z")
 ATTITUDE_CHANNELS = ("psi", "phi", "theta")
@@ -135,8 +135,8 @@ class UavController:
         self.saturated = dict.fromkeys(INPUTS, 0)
 
     def adaptation_values(self) -> dict:
-        """The estimates, their bound counts and the saturation counts, as diagnostics key-values."""
-        return adaptation_values(self.loops, self.saturated)
+        """The estimates and their bound counts, as diagnostics key-values."""
+        return adaptation_values(self.loops)
 
     def _channel(self, ch: str, err: float, ref_rate: float, rate: float) -> tuple[float, float]:
         """Steps 1-2 of one channel: alpha (eq 18/32), beta_dot (eq 19-20/33-34),
@@ -157,10 +157,7 @@ class UavController:
         # eq (26): Gamma chi = R F_f / m (- g for z); eq (29) inverts it at the measured yaw
         F_f, phi_al, theta_al = attitude_references(a_x, a_y, a_z, psi, p.g, p.m, p.max_tilt)
         sat = self.saturated
-        sat_f = not p.F_min <= F_f <= p.F_max
-        if sat_f:
-            sat["f_f"] += 1
-            F_f = min(max(F_f, p.F_min), p.F_max)
+        F_f, sat_f = clip_counted(F_f, p.F_min, p.F_max, sat, "f_f")
 
         psi_ae = wrap_angle(psi - psi_ref)  # eq (30), wrapped (remark after eq 30)
         phi_ae = wrap_angle(phi - phi_al)
@@ -170,17 +167,9 @@ class UavController:
         t_phi, al_phi = _channel(c_phi, phi_ae, 0.0, w_phi)
         t_theta, al_theta = _channel(c_theta, theta_ae, 0.0, w_theta)
         m = p.tau_max
-        sat_phi, sat_theta, sat_psi = abs(t_phi) > m, abs(t_theta) > m, abs(t_psi) > m
-        if sat_phi:
-            sat["tau_phi"] += 1
-            t_phi = math.copysign(m, t_phi)
-        if sat_theta:
-            sat["tau_theta"] += 1
-            t_theta = math.copysign(m, t_theta)
-        if sat_psi:
-            sat["tau_psi"] += 1
-            t_psi = math.copysign(m, t_psi)
-        tau_phi, tau_theta, tau_psi = t_phi, t_theta, t_psi
+        tau_phi, sat_phi = clip_counted(t_phi, -m, m, sat, "tau_phi")
+        tau_theta, sat_theta = clip_counted(t_theta, -m, m, sat, "tau_theta")
+        tau_psi, sat_psi = clip_counted(t_psi, -m, m, sat, "tau_psi")
 
         # estimates held while their input is clipped (x, y, z act through the thrust F_f)
         held = (sat_f, sat_f, sat_f, sat_psi, sat_phi, sat_theta)
@@ -199,4 +188,3 @@ def _channel(parts: tuple, err: float, ref_rate: float, rate: float) -> tuple[fl
     e = rate - filt.beta  # u_xe = xdot_a - beta_x, r_phie = phi_dot - beta_phi
     damping = fls.norm(rate) + 1.0  # eq (24)/(38)
     return loop.compute(e, beta_dot, damping, extra=-err), alpha  # eq (27)/(41)
-

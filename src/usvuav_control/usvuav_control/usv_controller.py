@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 from usvuav_guidance.lvs import LvsState, desired_heading, wrap_angle
 
-from .fuzzy_dsc import AdaptiveFuzzyLoop, DscFilter, GaussianFLS, LoopGains, adaptation_values
+from .fuzzy_dsc import AdaptiveFuzzyLoop, DscFilter, GaussianFLS, LoopGains, adaptation_values, clip_counted
 
 CHANNELS = ("tau_u", "tau_r")  # the inputs, in output order
 
@@ -93,8 +93,8 @@ class UsvController:
         self.saturated = dict.fromkeys(CHANNELS, 0)
 
     def adaptation_values(self) -> dict:
-        """The estimates, their bound counts and the saturation counts, as diagnostics key-values."""
-        return adaptation_values(self.loops, self.saturated)
+        """The estimates and their bound counts, as diagnostics key-values."""
+        return adaptation_values(self.loops)
 
     def _filtered_sway(self, v: float, dt: float) -> float:
         """v through a first-order low-pass of time constant sway_filter_s (exact for v held over dt)."""
@@ -142,13 +142,8 @@ class UsvController:
         gamma_r = 0.5 * (v * v + u * u) + norm_r + 1.0  # eq (37)
         tau_u = self.surge.compute(u_ue, beta_u_dot, gamma_u, phi=phi_u)  # eq (26)-(27)
         tau_r = self.yaw.compute(r_re, beta_r_dot, gamma_r, phi=phi_r)  # eq (40)-(41)
-        sat_u, sat_r = abs(tau_u) > p.tau_u_max, abs(tau_r) > p.tau_r_max
-        if sat_u:
-            self.saturated["tau_u"] += 1
-            tau_u = math.copysign(p.tau_u_max, tau_u)
-        if sat_r:
-            self.saturated["tau_r"] += 1
-            tau_r = math.copysign(p.tau_r_max, tau_r)
+        tau_u, sat_u = clip_counted(tau_u, -p.tau_u_max, p.tau_u_max, self.saturated, "tau_u")
+        tau_r, sat_r = clip_counted(tau_r, -p.tau_r_max, p.tau_r_max, self.saturated, "tau_r")
 
         self.surge.adapt(dt, sat_u)  # eq (28)
         self.yaw.adapt(dt, sat_r)  # eq (42)
@@ -156,4 +151,3 @@ class UsvController:
         self.filter_r.advance(alpha_r, dt)
         self._errors = (z_se, psi_se, psi_sd, u_ue, r_re)  # UsvErrors when read
         return tau_u, tau_r
-

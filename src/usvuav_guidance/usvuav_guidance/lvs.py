@@ -58,9 +58,21 @@ class LvsStart:
             if not getattr(self, name) > 0.0:
                 raise ValueError(f"LvsStart.{name} must be > 0, got {getattr(self, name)!r}")
 
+    def place(self, ship, u_d: float) -> tuple[float, float, float, float, float]:
+        """(x, y, psi, u, r) of the LVS at t = 0 for the ship's state [x, y, psi, u, v, r]: ahead_m
+        ahead on the ship's heading, with its heading and yaw rate, its surge speed within [0, u_d]."""
+        if ship is None:
+            raise ValueError("a clean start needs the ship's initial state")
+        xs, ys, psi = float(ship[0]), float(ship[1]), float(ship[2])
+        r = float(ship[5]) if len(ship) > 5 else 0.0
+        return (xs + self.ahead_m * math.cos(psi), ys + self.ahead_m * math.sin(psi), psi,
+                min(max(float(ship[3]), 0.0), u_d), r)
+
 
 def _slew(r_prev: float, r_want: float, limit: float, h: float) -> float:
-    """r_want with its change from r_prev over h bounded by limit h (limit = inf: r_want)."""
+    """r_want with its change from r_prev over h bounded by limit h (limit = inf: r_want exactly)."""
+    if limit == math.inf:
+        return r_want
     step = limit * h
     return r_prev + max(-step, min(step, r_want - r_prev))
 
@@ -144,11 +156,6 @@ class WaypointPath:
                 best = (d, self._cumulative[i] + t_on, i)
         return best[1], best[2]
 
-    def segment_at(self, s: float) -> int:
-        """The leg arc length s lies on (clamped to the path)."""
-        s = min(max(s, 0.0), self.total_length)
-        return min(bisect_right(self._cumulative, s) - 1, self._n - 1)
-
     def leg_heading(self, segment: int) -> float:
         d = self.directions[segment]
         return math.atan2(d[1], d[0])
@@ -196,23 +203,17 @@ class LogicVirtualShip:
         self.lookahead = float(lookahead)
         self.substeps = int(substeps)
         self.accel, self.yaw_accel_max = math.inf, math.inf
-        p0 = path.points[0]
-        self.x, self.y = float(p0[0]), float(p0[1])
-        self.segment = 0
-        self.s = 0.0
-        if start is not None:
-            if ship is None:
-                raise ValueError("a clean start needs the ship's initial state")
+        if start is None:
+            p0 = path.points[0]
+            self.x, self.y, self.psi, self.r = float(p0[0]), float(p0[1]), path.leg_heading(0), 0.0
+            self.segment, self.s = 0, 0.0
+        else:
             # ahead of the ship on its heading: no initial heading error; the L1 law of eq (11)
             # then brings the LVS onto the path within its turn-rate bound
-            xs, ys, psis = float(ship[0]), float(ship[1]), float(ship[2])
-            self.x, self.y = xs + start.ahead_m * math.cos(psis), ys + start.ahead_m * math.sin(psis)
-            self.s, self.segment = path.nearest_arc_length((self.x, self.y))
-            self.s, self.segment = max(self.s, 0.0), self.segment
-            self.speed = min(max(float(ship[3]), 0.0), self.u_d)
+            self.x, self.y, self.psi, self.speed, self.r = start.place(ship, self.u_d)
+            s0, self.segment = path.nearest_arc_length((self.x, self.y))
+            self.s = max(s0, 0.0)
             self.accel, self.yaw_accel_max = start.accel_mps2, start.yaw_accel_max
-        self.psi = path.leg_heading(self.segment) if start is None else psis
-        self.r = 0.0 if start is None else (float(ship[5]) if len(ship) > 5 else 0.0)
         self.distance = 0.0  # distance travelled by the LVS [m]
         self.steps = 0  # calls of step (the LVA checks it is stepped once per LVS step)
         self.finished = False
@@ -297,15 +298,9 @@ class ProfileVirtualShip:
         self.x, self.y, self.psi = float(x0), float(y0), float(psi0)
         self.accel, self.yaw_accel_max = math.inf, math.inf
         self.r = profile(0.0)
-        if start is not None:
-            if ship is None:
-                raise ValueError("a clean start needs the ship's initial state")
-            xs, ys, psis = float(ship[0]), float(ship[1]), float(ship[2])
-            self.x, self.y = xs + start.ahead_m * math.cos(psis), ys + start.ahead_m * math.sin(psis)
-            self.psi = psis
-            self.speed = min(max(float(ship[3]), 0.0), self.u_d)
+        if start is not None:  # r_sl continues the ship's yaw rate
+            self.x, self.y, self.psi, self.speed, self.r = start.place(ship, self.u_d)
             self.accel, self.yaw_accel_max = start.accel_mps2, start.yaw_accel_max
-            self.r = float(ship[5]) if len(ship) > 5 else 0.0  # r_sl continues the ship's yaw rate
         self.t = 0.0
         self.substeps = int(substeps)
         self.distance = 0.0
@@ -327,16 +322,14 @@ class ProfileVirtualShip:
         h = dt / self.substeps
         for _ in range(self.substeps):
             r_d = self.profile(self.t + 0.5 * h)  # midpoint rate over the sub-step
-            r = _slew(self.r, r_d, self.yaw_accel_max, h) if self.yaw_accel_max < math.inf else r_d
+            self.r = _slew(self.r, r_d, self.yaw_accel_max, h)
             u = self.speed
-            self.x, self.y, self.psi = _advance_unicycle(self.x, self.y, self.psi, u, r, h)
+            self.x, self.y, self.psi = _advance_unicycle(self.x, self.y, self.psi, u, self.r, h)
             self.t += h
             self.distance += u * h
             self.speed = min(self.u_d, u + self.accel * h)
-            if self.yaw_accel_max < math.inf:
-                self.r = r
         if self.yaw_accel_max == math.inf:
-            self.r = self.profile(self.t)
+            self.r = self.profile(self.t)  # unbounded: r_d at the new time, as published before
         if self.t >= self.profile.duration - 1e-9:
             self.finished = True
         return self.state()

@@ -26,15 +26,11 @@ from usvuav_guidance.build import make_aircraft_reference, make_ship_reference
 from usvuav_guidance.lvs import desired_heading
 
 from .disturbances import Environment
-from .vehicles import initial_vehicles
+from .vehicles import initial_vehicles, prefixed
 
 USV_LINKS = ("tau_u", "tau_r")
 UAV_LINKS = ("f_f", "tau_phi", "tau_theta", "tau_psi")
 PARTS = ("environment", "guidance", "usv_controller", "uav_controller", "quantizers", "ship_model", "uav_model")
-
-
-def _sub(d: dict, prefix: str) -> dict:
-    return {k[len(prefix):]: v for k, v in d.items() if k.startswith(prefix)}
 
 
 class _Ref:  # the fields UavController.compute reads (uav_controller_node.LvaReference)
@@ -83,7 +79,7 @@ class ClosedLoop:
             if self.uav is not None else None
         self.los = cfg["uav_controller"]["psi_los_distance_m"]
         q = cfg["quantizer_channel"]
-        self.links = {ch: make_link(q[f"{ch}.mode"], _sub(q, ch + "."))
+        self.links = {ch: make_link(q[f"{ch}.mode"], prefixed(q, ch + "."))
                       for ch in USV_LINKS + (UAV_LINKS if self.uav is not None else ())}
         self.max_steps = p["max_steps"]
 

@@ -20,7 +20,8 @@ from usvuav_msgs_py.params import (ConfigError, load_config, scenario_meta, scen
                                    write_params_file)
 
 from . import bagio
-from .metrics import adaptation_block, phase_start_times, saturated_steps, uav_metrics, usv_metrics
+from .metrics import (UAV_CHANNELS, USV_CHANNELS, adaptation_block, phase_start_times, saturated_steps,
+                      uav_metrics, usv_metrics)
 
 # (node name, module): the recorder first so it is listening before anything is published
 NODES = [
@@ -167,10 +168,10 @@ def compute_metrics(run_dir: Path, cfg: dict) -> dict:
                       int(last_plant.get("lost_commands", 0)), t=t_k / 1e9, t_settle=cfg["plant"]["t_settle_s"],
                       raw=raw_k, limits=(c["tau_u_max"], c["tau_r_max"]), surge=tw_k[:, 0])
     diag = data.get(T.resolve(T.DIAGNOSTICS), [])
-    usv["adaptation"] = controller_adaptation(diag, "usv_controller", ("tau_u", "tau_r"))
+    usv["adaptation"] = controller_adaptation(diag, "usv_controller", USV_CHANNELS)
     link = bagio.diagnostics(diag, "quantizer_channel")
     last_link = link[-1][1] if link else {}
-    usv["link"] = link_block(last_link, ("tau_u", "tau_r"), cfg["quantizer_channel"], "usv")
+    usv["link"] = link_block(last_link, USV_CHANNELS, cfg["quantizer_channel"], "usv")
     out = {"steps": len(t_pose), "sim_time_s": float(t_pose[-1]) / 1e9 if len(t_pose) else 0.0, "usv": usv,
            "rejected_messages": hygiene_block(diag)}
     if cfg["plant"]["uav_enabled"] and T.resolve(T.UAV_POSE) in data:
@@ -219,6 +220,7 @@ def link_block(diag: dict, channels, qcfg: dict, vehicle: str) -> dict:
 
 
 def _uav_block(data: dict, cfg: dict, ship_k: np.ndarray, status) -> dict:
+    from usvuav_control.uav_controller import CHANNELS as UAV_LOOPS
     from usvuav_control.uav_controller_node import LvaReference, heading_reference
     from usvuav_msgs_py import topics as T
 
@@ -235,15 +237,14 @@ def _uav_block(data: dict, cfg: dict, ship_k: np.ndarray, status) -> dict:
     out = uav_metrics(uav_k, lva_k, psi_ref, cmd_k, ship_k[-1, :2] if len(ship_k) else (math.nan, math.nan),
                       phase_times)
     link = bagio.diagnostics(data.get(T.resolve(T.DIAGNOSTICS), []), "quantizer_channel")
-    out["link"] = link_block(link[-1][1] if link else {}, ("f_f", "tau_phi", "tau_theta", "tau_psi"),
-                             cfg["quantizer_channel"], "uav")
+    out["link"] = link_block(link[-1][1] if link else {}, UAV_CHANNELS, cfg["quantizer_channel"], "uav")
     c = cfg["uav_controller"]
     out["saturated_steps"] = {"f_f": int(np.count_nonzero((raw_k[:, 0] >= c["F_max"] * (1 - 1e-12))
                                                           | (raw_k[:, 0] <= c["F_min"]))),
                               **{ch: saturated_steps(raw_k[:, i], c["tau_max"])
-                                 for i, ch in enumerate(("tau_phi", "tau_theta", "tau_psi"), start=1)}}
+                                 for i, ch in enumerate(UAV_CHANNELS[1:], start=1)}}
     out["adaptation"] = controller_adaptation(data.get(T.resolve(T.DIAGNOSTICS), []), "uav_controller",
-                                              ("x", "y", "z", "psi", "phi", "theta"))
+                                              UAV_LOOPS)
     return out
 
 

@@ -730,11 +730,12 @@ def _runs_table(runs: list[Run]) -> list[str]:
                       "status", "numbers from", "folder"], rows)
 
 
-def _tx(values: dict, s: str, ch: str) -> str:
-    n = values.get(s, {}).get(f"transmissions_{ch}")
+def _tx(values: dict, s: str, ch: str, part: str = "") -> str:
+    """'count (fraction %)' of channel ch's transmissions for scheme s (``part``: "" or "settled.")."""
+    n = values.get(s, {}).get(f"{part}transmissions_{ch}")
     if n is None:
         return "-"
-    f = _num(values[s].get(f"transmission_fraction_{ch}"))
+    f = _num(values[s].get(f"{part}transmission_fraction_{ch}"))
     return f"{int(n)}" + (f" ({100 * f:.1f} %)" if f is not None else "")
 
 
@@ -782,8 +783,7 @@ def table1_lines(values: dict, intervals: CampaignIntervals | None = None, part:
             row = [name, ch]
             for s in SCHEMES:
                 if values:
-                    row.append(_tx({k: {kk[len(part):]: vv for kk, vv in v.items() if kk.startswith(part)}
-                                    for k, v in values.items()}, s, ch) if kind == "transmissions"
+                    row.append(_tx(values, s, ch, part) if kind == "transmissions"
                                else _fmt(values.get(s, {}).get(f"{part}{kind}_{ch}")))
                 if intervals:
                     row.append(ci(s, f"{kind}_{ch}"))

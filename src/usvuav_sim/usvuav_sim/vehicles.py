@@ -8,7 +8,8 @@ from .quadrotor_model import Quadrotor, QuadrotorParams
 from .ship_model import Ship, ShipParams
 
 
-def _prefixed(cfg: dict, prefix: str) -> dict:
+def prefixed(cfg: dict, prefix: str) -> dict:
+    """The keys of cfg under ``prefix``, without it."""
     return {k[len(prefix):]: v for k, v in cfg.items() if k.startswith(prefix)}
 
 
@@ -16,10 +17,10 @@ def initial_vehicles(p: dict) -> tuple[Ship, Quadrotor | None]:
     """(ship, quadrotor or None without the drone) in their configured initial states."""
     s0 = p["usv.initial_state"]
     x0 = [s0[0], s0[1], math.radians(s0[2]), s0[3], s0[4], math.radians(s0[5])]
-    ship = Ship(ShipParams.from_config(_prefixed(p, "usv.")), x0, p["internal_step_s"])
+    ship = Ship(ShipParams.from_config(prefixed(p, "usv.")), x0, p["internal_step_s"])
     uav = None
     if p["uav_enabled"]:
         a0 = p["uav.initial_state"]
         q0 = [a0[0], a0[1], a0[2], *(math.radians(v) for v in a0[3:6]), 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
-        uav = Quadrotor(QuadrotorParams.from_config(_prefixed(p, "uav.")), q0, p["internal_step_s"])
+        uav = Quadrotor(QuadrotorParams.from_config(prefixed(p, "uav.")), q0, p["internal_step_s"])
     return ship, uav
