@@ -18,7 +18,10 @@ plant:
     startup_timeout_s: 60.0
     startup_settle_s: 0.5
     wait_for_nodes: [guidance, usv_controller, quantizer_channel, recorder]
-    max_steps: 100000
+    max_steps: 0               # 0 = 3 x the reference's duration (path length / u_d) / dt
+    stall_timeout_s: 60.0      # the stall watchdog (docs/equations.md): the run stops when the LVS has not
+    stall_min_progress_m: 1.0  #   advanced this much in stall_timeout_s, or the ship, farther than
+    stall_distance_m: 50.0     #   stall_distance_m from it, has not come this much nearer
     t_settle_s: 10.0           # metrics.json's "settled" block: t >= t_settle_s
     realtime_rate: 0.0         # 0 = as fast as the lock-step allows; run.sh --realtime [--rate R] sets it
     usv:
@@ -111,6 +114,8 @@ guidance:
       start_ahead_m: 6.0       # >= usv_controller.delta, so z_se(0) - delta > 0: no reversal
       accel_mps2: 0.5
       yaw_accel_max_rad_s2: 0.005  # an eighth of what tau_r_max gives the ship ((3e6 - 4e5 N m) / m_r)
+      decel_mps2: 0.2          # the stop at W_n over u_d / a = 20 s, six times the position loop's
+                               # 1 / k_ue = 3.3 s (at 0.5 m/s^2 the ship overran the stop and reversed)
     uav:
       # Section 3.2 separation and rendezvous on the W2 -> W3 leg (s in [1000, 3163] m);
       # the paper gives no numbers: L_w = 1500 m, detour 1831 m, u_al = 4.88 m/s (eq 15)

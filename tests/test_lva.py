@@ -137,7 +137,6 @@ def test_mission_reaches_w_end_together():
 def test_reference_is_continuous_and_velocity_consistent():
     lvs, lva = make({**MISSION, "offset_m": (6.0, -4.0)})
     ts, states, _ = run(lvs, lva, follow)
-    states = states[:-10]  # the LVS spins on its very last step at the path's end (lvs.py), not ours
     xy = np.array([(s.x, s.y) for s in states])
     v = np.array([(s.vx, s.vy) for s in states])
     step = np.hypot(*np.diff(xy, axis=0).T)
@@ -234,8 +233,7 @@ def test_altitude_climbs_at_rate_then_holds():
     (dict(climb_rate_mps=0.0), "climb_rate_mps"),
     (dict(w_set_m=1500.0 - 2 * 30.0 + 1.0), "w_set_m"),  # longer than L_w - 2 r_turn
     (dict(r_turn_m=80.0), "r_turn_m"),  # > L_a / 2
-    (dict(w_start_s_m=900.0), "w_start_s_m"),  # W_start on W1->W2, W_end on W2->W3
-    (dict(w_end_s_m=3200.0), "w_end_s_m"),  # W_end on W3->W4
+    (dict(w_end_s_m=3270.0), "w_end_s_m"),  # closer than r_turn to W4, the path's end
     (dict(w_start_s_m=1010.0), "w_start_s_m"),  # closer than r_turn to W2
     (dict(side="up"), "side"),
     (dict(rendezvous_radius_m=0.0), "rendezvous_radius_m"),
@@ -260,3 +258,68 @@ def test_from_config_round_trip_and_errors():
     with pytest.raises(KeyError, match="bogus"):
         LvaParams.from_config({**cfg, "bogus": 1})
     LvaParams().validate(WaypointPath(WX, WY))  # the defaults fit the Section 5.1 mission
+
+
+# --- a window across a corner of the ship's path ------------------------------
+
+BEND = ([0.0, 800.0, 800.0 + 900.0 * math.cos(0.7)], [0.0, 0.0, 900.0 * math.sin(0.7)])  # 40 deg left at W2
+ACROSS = dict(w_start_s_m=300.0, w_end_s_m=1300.0, l_a_m=120.0, r_turn_m=30.0, w_set_m=600.0, z_set_m=20.0,
+              climb_rate_mps=2.0, side="left", offset_m=(0.0, 0.0), rendezvous_radius_m=5.0)
+
+
+def distance_to_polyline(pt, wx, wy):
+    best = math.inf
+    for x0, y0, x1, y1 in zip(wx, wy, wx[1:], wy[1:]):
+        d = np.array([x1 - x0, y1 - y0])
+        t = min(max(float((np.asarray(pt) - (x0, y0)) @ d) / float(d @ d), 0.0), 1.0)
+        best = min(best, math.dist(pt, (x0 + t * d[0], y0 + t * d[1])))
+    return best
+
+
+@pytest.mark.parametrize("side", ["left", "right"])  # the detour inside the turn, and outside it
+def test_detour_across_a_corner_keeps_l_a_from_the_path(side):
+    lvs, lva = make({**ACROSS, "side": side}, *BEND)
+    det, path = lva.detour, lvs.path
+    np.testing.assert_allclose(det.point_at(0.0), path.point_at(300.0), atol=1e-9)
+    np.testing.assert_allclose(det.point_at(det.length), path.point_at(1300.0), atol=1e-6)
+    assert math.cos(det.heading_at(0.0) - path.leg_heading(0)) == pytest.approx(1.0, abs=1e-12)
+    assert math.cos(det.heading_at(det.length) - path.leg_heading(1)) == pytest.approx(1.0, abs=1e-12)
+    sig = np.linspace(0.0, det.length, 4001)
+    pts = np.array([det.point_at(x) for x in sig])
+    assert np.all(np.abs(np.hypot(*np.diff(pts, axis=0).T) / np.diff(sig) - 1.0) < 1e-3)  # no gap, no jump
+    # the parallel leg (between the in-turns) keeps at least L_a from the path, exactly L_a on its straights
+    par = [(x, pt) for x, pt in zip(sig, pts) if det.primitives[3].sigma0 <= x <= det.primitives[-3].sigma0]
+    dist = np.array([distance_to_polyline(pt, *BEND) for _, pt in par])
+    assert dist.min() == pytest.approx(120.0, abs=1e-6) and dist.max() < 120.0 * 1.2
+    # the survey runs as on a straight window: the phases in order, the UAV back on time
+    ts, states, ss = run(lvs, lva, follow)
+    seq = [states[0].phase]
+    for st_ in states[1:]:
+        if st_.phase != seq[-1]:
+            seq.append(st_.phase)
+    assert seq == ["accompany", "separate", "survey", "return", "rendezvous", "accompany"]
+    assert abs(lva.event_time("detour_end") - lva.event_time("w_end")) <= 5.0
+    assert lva.separation_speed() == pytest.approx(det.length / (1000.0 / U_D), rel=1e-12)
+
+
+def bend(turn_deg):
+    a = math.radians(turn_deg)
+    return [0.0, 800.0, 800.0 + 900.0 * math.cos(a)], [0.0, 0.0, 900.0 * math.sin(a)]
+
+
+@pytest.mark.parametrize("turn_deg, side, match", [
+    (100.0, "left", "turn of 100 deg at W_2, too sharp for it: .* lacks"),  # inside: the offset legs
+    (150.0, "left", "turn of 150 deg at W_2, too sharp for it"),  # cross before the corners fit
+    (180.0, "left", "reversal at W_2"),
+])
+def test_window_across_a_sharp_turn_is_refused(turn_deg, side, match):
+    params = LvaParams(**{**ACROSS, "side": side, "w_start_s_m": 650.0, "w_end_s_m": 1000.0, "w_set_m": 50.0})
+    with pytest.raises(ValueError, match=match):
+        params.validate(WaypointPath(*bend(turn_deg)))
+
+
+def test_window_outside_a_sharp_turn_fits():
+    # outside the turn the detour goes round the corner at L_a: any turn fits, up to a reversal
+    for turn in (60.0, 150.0, 179.0):
+        LvaParams(**{**ACROSS, "side": "right", "w_start_s_m": 650.0, "w_end_s_m": 1000.0,
+                     "w_set_m": 50.0}).validate(WaypointPath(*bend(turn)))

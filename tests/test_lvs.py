@@ -6,7 +6,7 @@ import pytest
 
 from usvuav_guidance.lvs import (
     LogicVirtualShip, LvsState, ProfileVirtualShip, WaypointPath, YawRateProfile, desired_heading,
-    l1_lateral_acceleration, wrap_angle,
+    PROGRESS_RATE, l1_lateral_acceleration, wrap_angle,
 )
 
 DT, SPEED, LOOKAHEAD = 0.1, 4.0, 100.0
@@ -14,11 +14,12 @@ EQ59 = YawRateProfile(t_end=(30.0, 70.0, 170.0), r0=(0.005, 0.0, -0.05), tau=(30
 
 
 def run_to_end(lvs, max_steps=100_000):
-    states, segments = [lvs.state()], [lvs.segment]
+    """The states of each step and the reference point's arc length sigma with each."""
+    states, sigmas = [lvs.state()], [lvs.sigma]
     while not lvs.finished and len(states) < max_steps:
         states.append(lvs.step(DT))
-        segments.append(lvs.segment)
-    return states, segments
+        sigmas.append(lvs.sigma)
+    return states, sigmas
 
 
 def circumradius(a, b, c):
@@ -44,15 +45,31 @@ def test_path_lengths_and_point_at():
     assert p.leg_heading(1) == pytest.approx(math.pi / 2, abs=1e-15)
 
 
-def test_path_projection():
+def test_nearest_in_window():
     p = WaypointPath([0.0, 3.0, 3.0], [0.0, 4.0, 10.0])
-    assert p.project((3.0, 0.0), 0) == (pytest.approx(1.8, abs=1e-14), 0)  # 3 * 0.6
-    assert p.project((-5.0, 0.0), 0) == (0.0, 0)  # clamped at the start of a leg
-    assert p.project((3.0, 6.0), 0) == (pytest.approx(7.0, abs=1e-14), 1)  # past leg 0: moves on
-    s, seg = p.project((3.0, 13.0), 1)  # the last leg is not clamped at its end
-    assert (s, seg) == (pytest.approx(14.0, abs=1e-14), 1)
-    s, seg = p.project((0.5, 5.0), 1)  # never moves back a leg
-    assert seg == 1 and s == pytest.approx(6.0, abs=1e-14)
+    assert p.nearest_in_window((3.0, 0.0), 0.0, 11.0) == pytest.approx(1.8, abs=1e-14)  # 3 * 0.6
+    assert p.nearest_in_window((3.0, 6.0), 0.0, 11.0) == pytest.approx(7.0, abs=1e-14)  # on the second leg
+    assert p.nearest_in_window((3.0, 6.0), 0.0, 4.0) == pytest.approx(4.0, abs=1e-14)  # the window's end
+    assert p.nearest_in_window((3.0, 13.0), 6.0, 20.0) == pytest.approx(14.0, abs=1e-14)  # beyond W_n
+    assert p.nearest_in_window((-3.0, -4.0), -10.0, 5.0) == pytest.approx(-5.0, abs=1e-14)  # before W_1
+    assert p.nearest_in_window((0.5, 5.0), 6.0, 11.0) == pytest.approx(6.0, abs=1e-14)  # never before s_lo
+    # a path that folds back: the nearest point overall is a later sweep, the window keeps it local
+    fold = WaypointPath([0.0, 100.0, 100.0, 0.0], [0.0, 0.0, 20.0, 20.0])
+    assert fold.nearest_in_window((50.0, 12.0), 0.0, 100.0) == pytest.approx(50.0, abs=1e-12)
+    assert fold.nearest_in_window((50.0, 12.0), 0.0, 300.0) == pytest.approx(170.0, abs=1e-12)
+
+
+def test_circle_exit_is_the_forward_intersection():
+    p = WaypointPath([0.0, 100.0, 100.0], [0.0, 0.0, 100.0])
+    assert p.circle_exit((0.0, 0.0), 0.0, 30.0, 500.0) == pytest.approx(30.0, abs=1e-12)
+    # around the corner: |(100, t) - (80, 0)| = 30 at t = sqrt(500)
+    assert p.circle_exit((80.0, 0.0), 80.0, 30.0, 500.0) == pytest.approx(100.0 + math.sqrt(500.0), abs=1e-12)
+    assert p.circle_exit((50.0, 40.0), 50.0, 30.0, 500.0) == 50.0  # the path is outside the circle there
+    assert p.circle_exit((0.0, 0.0), 0.0, 30.0, 20.0) == 20.0  # not left before the search's end
+    assert p.circle_exit((100.0, 195.0), 280.0, 30.0, 500.0) == pytest.approx(325.0, abs=1e-12)  # beyond W_n
+    # a reversal: the path comes back inside the circle after its vertex; the first exit is taken
+    rev = WaypointPath([0.0, 100.0, 0.0], [0.0, 0.0, 10.0])
+    assert rev.circle_exit((60.0, 0.0), 60.0, 30.0, 500.0) == pytest.approx(90.0, abs=1e-12)
 
 
 @pytest.mark.parametrize("xs,ys", [([0.0], [0.0]), ([0.0, 1.0, 1.0], [0.0, 2.0, 2.0])])
@@ -106,32 +123,25 @@ def test_straight_leg_stays_on_the_line_and_advances():
 CORNER = ([0.0, 500.0, 500.0], [0.0, 0.0, 500.0])
 
 
-def expected_yaw_rate(st, segment):
+def expected_yaw_rate(st, sigma):
     """Eq (11) recomputed from the LVS pose with this test's own geometry of the L path:
-    projection on the current leg, reference point l ahead along the path, r = a / u."""
-    if segment == 0:
-        s = min(max(st.x, 0.0), 500.0)
-    else:
-        s = 500.0 + max(st.y, 0.0)
-    s_t = s + LOOKAHEAD
-    target = (s_t, 0.0) if s_t <= 500.0 else (500.0, min(s_t - 500.0, 500.0))
+    the reference point at arc length sigma, L1 = max(distance to it, l), r = a / u."""
+    target = (sigma, 0.0) if sigma <= 500.0 else (500.0, sigma - 500.0)
     eta = wrap_angle(math.atan2(target[1] - st.y, target[0] - st.x) - st.psi)
-    return 2.0 * SPEED * math.sin(eta) / math.dist(target, (st.x, st.y)), eta
+    return 2.0 * SPEED * math.sin(eta) / max(math.dist(target, (st.x, st.y)), LOOKAHEAD), eta
 
 
 def test_corner_yaw_rate_is_eq11():
     lvs = LogicVirtualShip(WaypointPath(*CORNER), SPEED, LOOKAHEAD)
-    states, segments = run_to_end(lvs)
-    turning = [(st, seg) for st, seg in zip(states[:-1], segments[:-1]) if abs(st.r) > 1e-6]
+    states, sigmas = run_to_end(lvs)
+    turning = [(st, sg) for st, sg in zip(states[:-1], sigmas[:-1]) if abs(st.r) > 1e-6]
     assert len(turning) > 300
-    for st, seg in turning:
-        r, eta = expected_yaw_rate(st, seg)
+    for st, sg in turning:
+        r, eta = expected_yaw_rate(st, sg)
         assert abs(eta) < math.pi / 2  # the clamp is not active in a normal turn
         assert st.r == pytest.approx(r, rel=1e-9, abs=1e-12)
-    i_max = int(np.argmax([st.r for st in states[:-1]]))
-    r_max = states[i_max].r
-    assert r_max == pytest.approx(expected_yaw_rate(states[i_max], segments[i_max])[0], rel=1e-9)
-    # the rounded corner: the turn starts when the reference point reaches the corner
+    r_max = max(st.r for st in states[:-1])
+    # the rounded corner: the turn starts when the look-ahead circle reaches the corner
     first = next(st for st in states if st.r > 1e-6)
     assert first.x == pytest.approx(500.0 - LOOKAHEAD, abs=SPEED * DT + 1e-9)
     # a = V^2 / R with R of the rounding at least of the order of the look-ahead
@@ -139,38 +149,39 @@ def test_corner_yaw_rate_is_eq11():
     # the LVS turns left through 90 deg and ends on the second leg
     assert max(st.y for st in states if st.x < 499.0) < LOOKAHEAD
     leg2 = [st for st in states[:-1] if 450.0 < st.y < 499.0]
-    assert max(abs(st.x - 500.0) for st in leg2) < 0.5
+    assert max(abs(st.x - 500.0) for st in leg2) < 1.0
     assert max(abs(st.psi - math.pi / 2) for st in leg2) < math.radians(1.0)
-    # it cuts the corner (never before leg 1) and runs wide of leg 2 by less than l / 10
-    # (about 7 m here, after the reference-point jump of the continuity test below)
+    # it cuts the corner (never before leg 1) and runs wide of leg 2 by less than 0.15 l
+    # (13 m here: L1 = l = 100 m turns at most 2 u / l, a radius of 50 m)
     assert all(st.y >= -1e-9 for st in states[:-1])
-    assert max(st.x for st in states[:-1]) - 500.0 < LOOKAHEAD / 10
+    assert max(st.x for st in states[:-1]) - 500.0 < 0.15 * LOOKAHEAD
 
 
 def test_corner_path_is_an_arc_of_radius_u_over_r():
     lvs = LogicVirtualShip(WaypointPath(*CORNER), SPEED, LOOKAHEAD)
-    states, segments = run_to_end(lvs)
+    states, _ = run_to_end(lvs)
     xy = np.array([[st.x, st.y] for st in states])
-    checked = 0
+    checked, r_max = 0, max(st.r for st in states)
     for i in range(1, len(states) - 2):
         st = states[i]
-        if st.r < 5e-3 or segments[i + 1] != segments[i - 1]:
-            continue  # straight, or across the leg switch (see the yaw-rate continuity test)
+        if st.r < 0.2 * r_max:
+            continue  # straight, or the entry where r ramps up (the reference point at PROGRESS_RATE u_d)
         radius = circumradius(xy[i - 1], xy[i], xy[i + 1])
-        # lateral acceleration of the fitted arc V^2 / R against u r of the LVS
-        assert SPEED ** 2 / radius == pytest.approx(SPEED * st.r, rel=0.01), i
+        # lateral acceleration of the fitted arc V^2 / R against u r of the LVS over those steps
+        r_mean = np.mean([states[j].r for j in (i - 1, i, i + 1)])
+        assert SPEED ** 2 / radius == pytest.approx(SPEED * r_mean, rel=0.01), i
         checked += 1
     assert checked > 300
 
 
-@pytest.mark.xfail(strict=True, reason="known limitation: the look-ahead point jumps when the projection "
-                   "switches legs inside the corner (r drops ~60 % in one step)")
 def test_corner_yaw_rate_is_continuous():
     lvs = LogicVirtualShip(WaypointPath(*CORNER), SPEED, LOOKAHEAD)
-    states, _ = run_to_end(lvs)
+    states, sigmas = run_to_end(lvs)
     r = np.array([st.r for st in states[:-1]])
     # eq (11) with a reference point moving continuously along the path: r changes smoothly
-    assert np.max(np.abs(np.diff(r))) < 0.1 * np.max(r)
+    # (the former leg switch dropped r by 61 % in one step here)
+    assert np.max(np.abs(np.diff(r))) < 0.02 * np.max(r)
+    assert np.all(np.diff(sigmas) >= 0.0) and np.max(np.diff(sigmas)) <= PROGRESS_RATE * SPEED * DT + 1e-9
 
 
 def test_lvs_stops_at_the_last_waypoint():
@@ -190,7 +201,10 @@ def test_lvs_stops_at_the_last_waypoint_after_a_corner():
     lvs = LogicVirtualShip(WaypointPath(*CORNER), SPEED, LOOKAHEAD)
     states, _ = run_to_end(lvs)
     assert lvs.finished
-    assert math.hypot(states[-1].x - 500.0, states[-1].y - 500.0) <= SPEED * DT + 1e-9
+    # it stops where W_n is abeam, on leg 2 up to what is left of the corner's overshoot
+    # (13 m at the corner, 0.5 m after the 500 m of leg 2)
+    assert states[-1].y == pytest.approx(500.0, abs=SPEED * DT + 1e-9)
+    assert abs(states[-1].x - 500.0) < 1.0
 
 
 @pytest.mark.parametrize("lookahead", [20.0, 100.0])

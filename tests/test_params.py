@@ -244,3 +244,15 @@ def test_bad_shared_value_names_its_source(tmp_path):
     with pytest.raises(ConfigError) as err:
         load_config(overrides={"/**": {"control_period_s": -1.0}})
     assert str(err.value).startswith("overrides:"), str(err.value)
+
+
+def test_max_steps_follows_from_the_reference():
+    cfg = load_config()  # max_steps: 0 in defaults.yaml
+    g = cfg["guidance"]
+    xs, ys = g["usv.waypoints_x"], g["usv.waypoints_y"]
+    length = sum(math.hypot(b - a, d - c) for a, b, c, d in zip(xs, xs[1:], ys, ys[1:]))
+    duration = length / g["usv.u_d"] + g["usv.u_d"] / g["usv.accel_mps2"] + g["usv.u_d"] / g["usv.decel_mps2"]
+    assert cfg["plant"]["max_steps"] == math.ceil(3 * duration / cfg["plant"]["control_period_s"])
+    profile = load_config("comparison")
+    assert profile["plant"]["max_steps"] == math.ceil(3 * 170.0 / 0.1)
+    assert load_config(overrides={"plant": {"max_steps": 500}})["plant"]["max_steps"] == 500

@@ -103,14 +103,55 @@ def test_bad_scenario_stops_before_start(args, needle, tmp_path):
     ("quantizer_channel:\n  ros__parameters:\n    tau_u:\n      rho: 1.0\n", "tau_u.rho"),
     ("guidance:\n  ros__parameters:\n    usv:\n      waypoints_x: [0.0]\n      waypoints_y: [0.0]\n", "usv.waypoints_x"),
     ("usv_controller:\n  ros__parameters:\n    k_ue: .nan\n", "not finite"),
+    # bad paths (issue: guidance for any path)
+    ("guidance:\n  ros__parameters:\n    usv:\n      waypoints_x: [0.0, 1.0, 2.0]\n      waypoints_y: [0.0, 1.0]\n",
+     "usv.waypoints_y has 2 values and usv.waypoints_x 3"),
+    ("guidance:\n  ros__parameters:\n    usv:\n      waypoints_x: [0.0, 5.0, 5.0]\n      waypoints_y: [0.0, 0.0, 0.0]\n",
+     "W_2 and W_3 are both (5, 0)"),
+    ("guidance:\n  ros__parameters:\n    usv:\n      waypoints_x: [0.0, .nan]\n      waypoints_y: [0.0, 0.0]\n",
+     "usv.waypoints_x = [0.0, nan]"),
+    ("/**:\n  ros__parameters:\n    uav_enabled: true\nguidance:\n  ros__parameters:\n    usv:\n"
+     "      waypoints_x: [0.0, 1000.0, 100.0]\n      waypoints_y: [0.0, 0.0, 300.0]\n    uav:\n"
+     "      w_start_s_m: 800.0\n      w_end_s_m: 1400.0\n      w_set_m: 100.0\n", "too sharp for it"),
+    ("/**:\n  ros__parameters:\n    uav_enabled: true\nguidance:\n  ros__parameters:\n    uav:\n"
+     "      w_start_s_m: 1300.0\n      w_end_s_m: 3300.0\n", "uav: w_end_s_m = 3300 m must lie on a leg"),
 ])
 def test_bad_parameter_stops_with_named_message(body, needle, tmp_path):
     f = tmp_path / "bad.yaml"
     f.write_text(body)
     p = run_sh("--scenario", str(f), "--out", str(tmp_path / "x"), domain_offset=6, timeout=60)
     assert p.returncode == 2, p.stderr
-    assert needle in p.stderr and "must be" in p.stderr
+    assert needle in p.stderr and "must" in p.stderr
     assert not (tmp_path / "x").exists()
+
+
+@pytest.mark.parametrize("body, needle", [
+    ("guidance:\n  ros__parameters:\n    usv:\n      waypoints_x: [0.0, 100.0\n      waypoints_y: [0.0, 0.0]\n",
+     "not valid YAML at line 5, column 18"),
+    ("- guidance\n- plant\n", "top level must be a mapping"),
+    ("scenario: [1, 2]\n", "scenario must be a mapping"),
+])
+def test_bad_scenario_file_stops_with_one_line(body, needle, tmp_path):
+    f = tmp_path / "bad.yaml"
+    f.write_text(body)
+    p = run_sh("--scenario", str(f), "--out", str(tmp_path / "x"), domain_offset=6, timeout=60)
+    assert p.returncode == 2, p.stderr
+    lines = [line for line in p.stderr.splitlines() if not line.startswith("setup:")]
+    assert len(lines) == 1 and needle in lines[0] and str(f) in lines[0], p.stderr
+    assert not (tmp_path / "x").exists()
+
+
+def test_a_reference_the_ship_cannot_follow_stops_with_its_reason(tmp_path):
+    # u_d = 10 m/s is beyond the ship's top speed (tau_u_max = f_u(8 m/s)): it falls behind the LVS
+    f = tmp_path / "too_fast.yaml"
+    f.write_text("guidance:\n  ros__parameters:\n    usv:\n      u_d: 10.0\n")
+    p = run_sh("--scenario", str(f), "--out", str(tmp_path / "x"), "--quiet", domain_offset=7, timeout=300)
+    assert p.returncode == 1, p.stderr[-3000:]
+    assert "ABORTED: stalled: the ship fell behind" in p.stderr
+    m = load_metrics(tmp_path / "x")
+    assert m["aborted"] and m["reason"].startswith("stalled: the ship fell behind")
+    # within the watchdog's time of the ship passing 50 m behind (about 30 s at a 2 m/s deficit)
+    assert m["sim_time_s"] <= 60.0 + 60.0
 
 
 @pytest.fixture(scope="module")

@@ -9,7 +9,11 @@
 
   <exec_depend>rclpy</exec_depend>
   <exec_depend>usvuav_msgs_py</exec_depend>
+  <exec_depend>usvuav_guidance</exec_depend>
+  <exec_depend>usvuav_control</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

@@ -23,7 +23,8 @@ def make_ship_reference(p: dict, ship=None):
     if needs_ship_state(p):
         if ship is None:
             raise ValueError("usv.start = from_ship needs the ship's initial state")
-        start = LvsStart(p["usv.start_ahead_m"], p["usv.accel_mps2"], p["usv.yaw_accel_max_rad_s2"])
+        start = LvsStart(p["usv.start_ahead_m"], p["usv.accel_mps2"], p["usv.yaw_accel_max_rad_s2"],
+                         p["usv.decel_mps2"])
     if p["usv.mode"] == "waypoints":
         path = WaypointPath(p["usv.waypoints_x"], p["usv.waypoints_y"])
         return LogicVirtualShip(path, p["usv.u_d"], p["usv.lookahead_m"], p["usv.substeps"], start, ship)

@@ -34,6 +34,7 @@ ACCOMPANY_AGAIN = "accompany_again"  # key of the second accompany in phase_time
 PHASES = (ACCOMPANY, SEPARATE, SURVEY, RETURN, RENDEZVOUS)
 _DETOUR = (SEPARATE, SURVEY, RETURN)
 
+SYNC_TIME_S = 30.0  # [s] time constant of the detour's sigma catching up with the LVS's progress
 _SIGMA_TOL = 1e-6  # [m] arc length within which the end of the detour counts as reached
 _SIDES = {"left": 1.0, "right": -1.0}
 
@@ -109,8 +110,9 @@ class LvaParams:
     def validate(self, path: WaypointPath | None = None) -> "LvaParams":
         """Raise ValueError naming the parameter and its allowed range; return self.
 
-        With ``path``, also check that W_start and W_end lie on one straight leg,
-        at least r_turn_m inside it (where the LVS's arc length s is exact).
+        With ``path``, also check that W_start and W_end each lie on a leg, at least r_turn_m
+        inside it (where the LVS's arc length s is exact), and that the detour fits the path
+        (:meth:`SeparationPath.on_path`: no turn too sharp for it, room for its corners and W_set).
         """
         if self.side not in _SIDES:
             raise ValueError(f"side must be 'left' or 'right', got {self.side!r}")
@@ -141,29 +143,26 @@ class LvaParams:
         if not 0.0 < r <= r_max:
             raise ValueError(f"r_turn_m must be in (0, {r_max:g}] m = (0, min(L_a/2 = {e / 2:g}, "
                              f"L_w/4 = {lw / 4:g})] (L_a less any side-ward offset), got {r}")
-        if not 0.0 < self.w_set_m <= lw - 4.0 * r:
-            raise ValueError(f"w_set_m (W_set) must be in (0, L_w - 4 r_turn = {lw - 4 * r:g}] m "
-                             f"(the straight of the parallel leg), got {self.w_set_m}")
         if path is not None:
-            self._validate_on(path)
+            self._validate_on(path)  # W_set against the parallel leg on this path
+        elif not 0.0 < self.w_set_m <= lw - 4.0 * r:
+            raise ValueError(f"w_set_m (W_set) must be in (0, L_w - 4 r_turn = {lw - 4 * r:g}] m "
+                             f"(the straight of the parallel leg on a straight window), got {self.w_set_m}")
         return self
 
     def _validate_on(self, path: WaypointPath) -> None:
         cum, r = path.cumulative, self.r_turn_m
-        i = int(np.searchsorted(cum, self.w_start_s_m, side="right") - 1)
-        i = min(max(i, 0), path.n_segments - 1)
-        lo, hi = cum[i] + r, cum[i + 1] - r
-        if not (lo <= self.w_start_s_m and self.w_end_s_m <= hi):
-            raise ValueError(
-                f"w_start_s_m ({self.w_start_s_m} m) and w_end_s_m ({self.w_end_s_m} m) must lie on one "
-                f"straight leg, r_turn_m inside it: w_start_s_m is on leg {i} (s in [{cum[i]:g}, "
-                f"{cum[i + 1]:g}] m), so both must be in [{lo:g}, {hi:g}] m")
-
-    def leg_index(self, path: WaypointPath) -> int:
-        """Index of the leg that holds W_start and W_end."""
-        i = int(np.searchsorted(path.cumulative, self.w_start_s_m, side="right") - 1)
-        return min(max(i, 0), path.n_segments - 1)
-
+        for name in ("w_start_s_m", "w_end_s_m"):
+            v = getattr(self, name)
+            i = path.segment_of(v)
+            if name == "w_end_s_m" and v == cum[i] and i > 0:
+                i -= 1
+            lo, hi = cum[i] + r, cum[i + 1] - r
+            if not lo <= v <= hi:
+                raise ValueError(f"{name} = {v:g} m must lie on a leg, r_turn_m = {r:g} m inside it (where the "
+                                 f"LVS's arc length s is exact): it is on leg {i + 1} (s in [{cum[i]:g}, "
+                                 f"{cum[i + 1]:g}] m), so in [{lo:g}, {hi:g}] m")
+        SeparationPath.on_path(path, self)  # raises when the detour does not fit the path
 
 def separation_length_closed_form(l_a: float, l_w: float, r_turn: float) -> float:
     """2 L_a + L_w + (2 pi - 8) r_turn [m], the detour length of eq (15)."""
@@ -199,11 +198,13 @@ class _Primitive:
 
 
 class SeparationPath:
-    """The detour of Figure 3 as straight and quarter-arc primitives, by arc length sigma.
+    """The detour of Figure 3 as straight and arc primitives, by arc length sigma.
 
     Out-turn, out-leg (excursion - 2 r), in-turn, parallel leg (L_w - 4 r),
     in-turn, back-leg (excursion - 2 r), out-turn: length
     2 e + L_w + (2 pi - 8) r, eq (15) with e = L_a for a zero cross-track offset.
+    :meth:`on_path` builds it across corners of the ship's path too: the parallel leg then
+    follows the ship's legs at L_a, its corners rounded with r_turn.
 
     Parameters
     ----------
@@ -214,13 +215,15 @@ class SeparationPath:
     r_turn : corner radius [m]
     side_sign : +1 for a detour to the left, -1 to the right
     w_set : length of the target area, centred on the parallel leg [m]
+    parallel : the parallel leg as (length, curvature) pieces; default one straight of L_w - 4 r
     """
 
     def __init__(self, start, heading: float, l_w: float, excursion: float, r_turn: float,
-                 side_sign: float, w_set: float):
+                 side_sign: float, w_set: float, parallel=None):
         k = side_sign / r_turn
         quarter = 0.5 * math.pi * r_turn
-        spec = [(quarter, k), (excursion - 2 * r_turn, 0.0), (quarter, -k), (l_w - 4 * r_turn, 0.0),
+        parallel = list(parallel) if parallel is not None else [(l_w - 4 * r_turn, 0.0)]
+        spec = [(quarter, k), (excursion - 2 * r_turn, 0.0), (quarter, -k), *parallel,
                 (quarter, -k), (excursion - 2 * r_turn, 0.0), (quarter, k)]
         prims, p, psi, sigma = [], np.asarray(start, float), float(heading), 0.0
         for length, kappa in spec:
@@ -232,10 +235,71 @@ class SeparationPath:
         self.start = np.asarray(start, float)
         self.heading = float(heading)
         self.end = p
-        par = prims[3]  # the straight of the parallel leg: the target area is its middle W_set
-        self.survey_start = par.sigma0 + 0.5 * (par.length - w_set)
+        par_start = prims[3].sigma0  # the target area is the middle W_set of the parallel leg
+        par_length = sum(length for length, _ in parallel)
+        self.survey_start = par_start + 0.5 * (par_length - w_set)
         self.survey_end = self.survey_start + w_set
         self._starts = tuple(float(q.sigma0) for q in prims)
+
+    @staticmethod
+    def on_path(path: WaypointPath, params: "LvaParams") -> "SeparationPath":
+        """The detour of ``params`` on the ship's ``path``, W_start and W_end on any legs.
+
+        The parallel leg runs on the ship's legs offset by L_a to the detour's side, from 2 r_turn
+        after W_start to 2 r_turn before W_end along their legs; at a corner inside the turn the
+        offset legs meet, rounded with r_turn, outside it an arc of radius L_a about the corner
+        joins them (every point of the parallel leg at least L_a from the path). Raises ValueError naming the parameters when it does not fit: a turn too
+        sharp for r_turn and L_a, or a window too short for the corners and W_set.
+        """
+        p, r, side = params, params.r_turn_m, params.side_sign
+        i0, i1 = path.segment_of(p.w_start_s_m), path.segment_of(p.w_end_s_m)
+        if p.w_end_s_m == path.cumulative[i1] and i1 > i0:
+            i1 -= 1  # W_end on a waypoint: the end of the leg before it
+        d = [path.directions[i] for i in range(i0, i1 + 1)]
+        n = [np.array([-v[1], v[0]]) for v in d]  # left normals
+        a, c = p.offset_m
+        start = path.point_at(p.w_start_s_m) + a * d[0] + c * n[0]
+        # the parallel leg: from E (2 r along leg i0 from the out-turns) through the vertices X_j
+        # of the offset legs to F (2 r before the back-turns on leg i1)
+        e_pt = path.point_at(p.w_start_s_m) + (a + 2 * r) * d[0] + side * p.l_a_m * n[0]
+        f_pt = path.point_at(p.w_end_s_m) + (a - 2 * r) * d[-1] + side * p.l_a_m * n[-1]
+        pieces, here, where = [], e_pt, "W_start"
+        for j in range(len(d) - 1):
+            v, w = path.points[i0 + j + 1], i0 + j + 2  # the corner, and its number W_w
+            cos_t = float(d[j] @ d[j + 1])
+            theta = math.atan2(float(d[j][0] * d[j + 1][1] - d[j][1] * d[j + 1][0]), cos_t)  # turn, left > 0
+            turn = f"the turn of {math.degrees(abs(theta)):.0f} deg at W_{w}"
+            if theta * side > 0.0:  # the detour inside the turn: its legs meet at the miter, rounded with r
+                if cos_t <= -1.0 + 1e-9:
+                    raise ValueError(f"the separation window (w_start_s_m = {p.w_start_s_m:g} m to w_end_s_m = "
+                                     f"{p.w_end_s_m:g} m) spans the reversal at W_{w}: a turn too sharp for a "
+                                     "detour inside it (it must lie on the other side, or off the corner)")
+                x = v + side * p.l_a_m * (n[j] + n[j + 1]) / (1.0 + cos_t)
+                t = r * math.tan(0.5 * abs(theta))
+                entry, leave, arc = x - t * d[j], x + t * d[j + 1], (r * abs(theta), math.copysign(1.0 / r, theta))
+            else:  # outside it: an arc of radius L_a about the corner (the points L_a from the path)
+                entry, leave = v + side * p.l_a_m * n[j], v + side * p.l_a_m * n[j + 1]
+                arc = (p.l_a_m * abs(theta), math.copysign(1.0 / p.l_a_m, theta) if theta else 0.0)
+            straight = float((entry - here) @ d[j])
+            if straight < 0.0:
+                raise ValueError(f"the separation window spans {turn}, too sharp for it: the detour at l_a_m = "
+                                 f"{p.l_a_m:g} m with r_turn_m = {r:g} m lacks {-straight:.1f} m of its leg between "
+                                 f"{where} and that corner (the window must leave it that room, or l_a_m and "
+                                 "r_turn_m be smaller)")
+            pieces += [(straight, 0.0), arc]
+            here, where = leave, f"W_{w}"
+        straight = float((f_pt - here) @ d[-1])
+        if straight < 0.0:
+            raise ValueError(f"the separation window is too short for its corners: the detour at l_a_m = "
+                             f"{p.l_a_m:g} m with r_turn_m = {r:g} m lacks {-straight:.1f} m of its leg between "
+                             f"{where} and W_end (w_end_s_m = {p.w_end_s_m:g} m must leave it that room)")
+        pieces.append((straight, 0.0))
+        par_length = sum(length for length, _ in pieces)
+        if not 0.0 < p.w_set_m <= par_length:
+            raise ValueError(f"w_set_m (W_set) must be in (0, {par_length:g}] m (the parallel leg of this "
+                             f"window), got {p.w_set_m}")
+        heading = math.atan2(d[0][1], d[0][0])
+        return SeparationPath(start, heading, p.l_w, p.excursion_m, r, side, p.w_set_m, pieces)
 
     def _locate(self, sigma: float) -> tuple[_Primitive, float]:
         sigma = min(max(sigma, 0.0), self.length)
@@ -332,14 +396,7 @@ class LogicVirtualAircraft:
         self.lvs = lvs
         self.params = params
         path = lvs.path
-        self.leg = params.leg_index(path)
-        self.leg_heading = path.leg_heading(self.leg)
-        d = path.directions[self.leg]
-        n = np.array([-d[1], d[0]])  # left normal of the leg
-        a, c = params.offset_m
-        start = path.point_at(params.w_start_s_m) + a * d + c * n
-        self.detour = SeparationPath(start, self.leg_heading, params.l_w, params.excursion_m,
-                                     params.r_turn_m, params.side_sign, params.w_set_m)
+        self.detour = SeparationPath.on_path(path, params)
         self.u_al_sep = self.detour.length / (params.l_w / lvs.u_d)  # eq (15), at the cruise u_sl
         self.sigma = 0.0  # arc length flown on the detour [m]
         self.z = float(z0)
@@ -390,7 +447,11 @@ class LogicVirtualAircraft:
             self._start_fade()
             self._enter(SEPARATE, t, "w_start")
         elif self.phase in _DETOUR:
-            self.sigma = min(self.sigma + self.u_al_sep * dt, self.detour.length)  # eq (14), u_al of eq (15)
+            # eq (14) at the u_al of eq (15), kept in step with the LVS's progress: across a corner the
+            # LVS's arc length s runs a little ahead of u_sl t (it cuts the corner)
+            sync = (s - p.w_start_s_m) * self.u_al_sep / self.lvs.u_d
+            rate = max(self.u_al_sep + (sync - self.sigma) / SYNC_TIME_S, 0.0)
+            self.sigma = min(self.sigma + rate * dt, self.detour.length)
         if self.phase in _DETOUR:
             if self.phase == SEPARATE and self.sigma >= self.detour.survey_start:
                 self._enter(SURVEY, t, "target_area_entered")

@@ -2,15 +2,10 @@
 
 The LVS is a kinematic virtual vessel (eq 13) that advances with the desired
 speed u_sl. On a waypoint path its yaw rate comes from the lateral-acceleration
-law of eq (11) (nonlinear L1 guidance, Park-Deyst-How 2004): straight legs are
-followed exactly and the corners are rounded into arcs whose radius follows
-from the speed and the look-ahead distance, not from a precomputed timetable.
-
-The path keeps its geometry as numpy arrays (the public attributes) and as float
-tuples for the per-step geometry (a leg is two numbers: numpy's per-call overhead
-would dominate). The projection keeps numpy's dot product, bit for bit: the L1
-loop of the LVS amplifies a last-bit change of the arc length (an FMA in the BLAS
-dot against two roundings in Python) to ~1e-5 m over the mission.
+law of eq (11) (nonlinear L1 guidance, Park-Deyst-How 2004) toward a reference
+point l ahead of its progress along the path: straight legs are followed exactly
+and the corners are rounded into arcs whose radius follows from the speed and the
+look-ahead distance, on any polyline (turns up to a reversal, legs shorter than l).
 """
 from __future__ import annotations
 
@@ -47,14 +42,17 @@ class LvsStart:
         eq (11) then brings the LVS onto the path
     accel_mps2 : u_sl starts at the ship's surge speed and ramps to u_d at this rate [m/s^2]
     yaw_accel_max : bound on |d r_sl / dt| [rad/s^2]: the LVS turns like a ship (no step in r_sl)
+    decel_mps2 : at the end of a waypoint path u_sl ramps down to 0 at this rate [m/s^2], so the
+        LVS stops at W_n with u_sl and r_sl going to 0
     """
 
     ahead_m: float
     accel_mps2: float
     yaw_accel_max: float
+    decel_mps2: float = math.inf
 
     def __post_init__(self):
-        for name in ("ahead_m", "accel_mps2", "yaw_accel_max"):
+        for name in ("ahead_m", "accel_mps2", "yaw_accel_max", "decel_mps2"):
             if not getattr(self, name) > 0.0:
                 raise ValueError(f"LvsStart.{name} must be > 0, got {getattr(self, name)!r}")
 
@@ -77,13 +75,24 @@ def _slew(r_prev: float, r_want: float, limit: float, h: float) -> float:
     return r_prev + max(-step, min(step, r_want - r_prev))
 
 
+REACH = 2.0  # the reference point lies at most REACH x l ahead of the progress along the path
+PROGRESS_RATE = 2.0  # the progress s advances at most PROGRESS_RATE x u_d (docs/equations.md, "Reference point")
+
+
 class WaypointPath:
-    """Polyline through waypoints W_1..W_n (straight legs L_wi of Section 3.1)."""
+    """Polyline through waypoints W_1..W_n (straight legs L_wi of Section 3.1).
+
+    Arc lengths below 0 lie on the first leg's line before W_1, above the total length on the
+    last leg's line beyond W_n (:meth:`xy_extended`, :meth:`nearest_in_window`): a reference
+    point l ahead never collapses onto W_n.
+    """
 
     def __init__(self, xs, ys):
         pts = np.column_stack([np.asarray(xs, float), np.asarray(ys, float)])
         if len(pts) < 2:
             raise ValueError("a waypoint path needs at least two waypoints")
+        if not np.all(np.isfinite(pts)):
+            raise ValueError("waypoints must be finite numbers")
         seg = np.diff(pts, axis=0)
         lengths = np.hypot(seg[:, 0], seg[:, 1])
         if np.any(lengths <= 0.0):
@@ -93,56 +102,84 @@ class WaypointPath:
         self.directions = seg / lengths[:, None]
         self.cumulative = np.concatenate([[0.0], np.cumsum(lengths)])
         self.total_length = float(self.cumulative[-1])
-        # the same numbers as floats, for the per-step geometry
+        # the same numbers as floats, for the per-step geometry (numpy's per-call overhead
+        # would dominate on 2-vectors)
         self._points = tuple(map(tuple, pts.tolist()))
         self._directions = tuple(map(tuple, self.directions.tolist()))
         self._lengths = tuple(lengths.tolist())
         self._cumulative = tuple(self.cumulative.tolist())
         self._n = len(lengths)
-        self._dir_rows = tuple(np.array(d) for d in self._directions)
-        self._diff = np.empty(2)  # p - W_i of project
-        self._last_projection = (None, None)  # ((x, y, segment), result) of the last project call
 
     @property
     def n_segments(self) -> int:
         return len(self.lengths)
 
+    def turn_angles(self) -> np.ndarray:
+        """Heading change at each inner waypoint W_2..W_(n-1), in [0, pi] [rad]."""
+        d = self.directions
+        return np.arccos(np.clip(np.sum(d[:-1] * d[1:], axis=1), -1.0, 1.0))
+
+    def segment_of(self, s: float) -> int:
+        """Index of the leg that holds arc length s (the first leg before 0, the last beyond the end)."""
+        return min(max(bisect_right(self._cumulative, s) - 1, 0), self._n - 1)
+
     def point_at(self, s: float) -> np.ndarray:
         """Point at arc length s along the polyline (clamped to its ends)."""
-        return np.array(self.xy_at(s))
+        return np.array(self.xy_extended(min(max(s, 0.0), self.total_length)))
 
-    def xy_at(self, s: float) -> tuple[float, float]:
-        """:meth:`point_at` as a tuple of floats."""
-        s = min(max(s, 0.0), self.total_length)
-        i = min(bisect_right(self._cumulative, s) - 1, self._n - 1)  # searchsorted(side="right") - 1
+    def xy_extended(self, s: float) -> tuple[float, float]:
+        """Point at arc length s as floats; before 0 and beyond the end on the end legs' lines."""
+        i = self.segment_of(s)
         (x0, y0), (dx, dy), l = self._points[i], self._directions[i], s - self._cumulative[i]
         return x0 + dx * l, y0 + dy * l
 
-    def project(self, p, segment: int) -> tuple[float, int]:
-        """Arc length of p projected on the current leg; moves to the next leg once past its end.
+    def nearest_in_window(self, p, s_lo: float, s_hi: float) -> float:
+        """Arc length in [s_lo, s_hi] of the point of the path nearest to p (the first of equals).
 
-        Known limitation: inside a rounded corner the switch to the next leg makes
-        the arc length (and the reference point l ahead) jump by the distance
-        already covered along the next leg, so r_sl drops in one step there
-        (tests/test_lvs.py::test_corner_yaw_rate_is_continuous, xfail).
+        The window keeps the search local: on a path that folds back (a lawnmower's next sweep
+        lies a few tens of metres away) the nearest point overall can be a later leg.
         """
-        key = (float(p[0]), float(p[1]), segment)
-        if key == self._last_projection[0]:  # the LVS projects each position twice
-            return self._last_projection[1]
-        px, py = key[0], key[1]
-        last, diff, dot = self._n - 1, self._diff, np.dot
-        while True:
-            x0, y0 = self._points[segment]
-            diff[0], diff[1] = px - x0, py - y0
-            t = float(dot(diff, self._dir_rows[segment]))  # (p - W_i) . d_i
-            length = self._lengths[segment]
-            if t > length and segment < last:
-                segment += 1
+        px, py = float(p[0]), float(p[1])
+        last = self._n - 1
+        best_d2, best_s = math.inf, s_lo
+        for i in range(self.segment_of(s_lo), self._n):
+            c0 = self._cumulative[i]
+            if c0 > s_hi:
+                break
+            lo = s_lo - c0 if i == 0 else max(s_lo - c0, 0.0)  # (the first leg's line continues before W_1)
+            hi = s_hi - c0 if i == last else min(s_hi - c0, self._lengths[i])
+            if lo > hi:
                 continue
-            t = min(max(t, 0.0), length) if segment < last else max(t, 0.0)
-            result = self._cumulative[segment] + t, segment
-            self._last_projection = (key, result)
-            return result
+            (x0, y0), (dx, dy) = self._points[i], self._directions[i]
+            t = min(max((px - x0) * dx + (py - y0) * dy, lo), hi)  # foot of p on the leg, in the window
+            ex, ey = x0 + dx * t - px, y0 + dy * t - py
+            d2 = ex * ex + ey * ey
+            if d2 < best_d2:
+                best_d2, best_s = d2, c0 + t
+        return best_s
+
+    def circle_exit(self, p, s_lo: float, radius: float, s_hi: float) -> float:
+        """First arc length in [s_lo, s_hi] where the path leaves the circle of ``radius`` about p
+        (the forward intersection of Park-Deyst-How's look-ahead circle); s_lo when the path there is
+        already outside it, s_hi when it does not leave before."""
+        px, py = float(p[0]), float(p[1])
+        last, first = self._n - 1, self.segment_of(s_lo)
+        for i in range(first, self._n):
+            c0 = self._cumulative[i]
+            if c0 > s_hi:
+                break
+            lo = s_lo - c0 if i == 0 else max(s_lo - c0, 0.0)
+            hi = s_hi - c0 if i == last else min(s_hi - c0, self._lengths[i])
+            (x0, y0), (dx, dy) = self._points[i], self._directions[i]
+            ex, ey = px - x0, py - y0
+            b = ex * dx + ey * dy  # |P(t) - p|^2 = t^2 - 2 b t + c + radius^2
+            c = ex * ex + ey * ey - radius * radius
+            if i == first and lo * lo - 2.0 * b * lo + c >= 0.0:
+                return s_lo  # outside the circle already where the search starts
+            t = b + math.sqrt(max(b * b - c, 0.0))  # the larger root: leaving the circle
+            if lo <= t <= hi:
+                return c0 + t
+        return s_hi
 
     def nearest_arc_length(self, p) -> tuple[float, int]:
         """Arc length of the point of the polyline nearest to p, and its leg; before W_1 on the
@@ -161,15 +198,16 @@ class WaypointPath:
         return math.atan2(d[1], d[0])
 
 
-def l1_lateral_acceleration(speed: float, heading: float, position, target) -> float:
-    """a_cmd = 2 V^2 / l sin(eta), eq (11)-(12); eta from the velocity to the line of sight."""
+def l1_lateral_acceleration(speed: float, heading: float, position, target, l1_min: float = 0.0) -> float:
+    """a_cmd = 2 V^2 / L1 sin(eta), eq (11)-(12); eta from the velocity to the line of sight, L1
+    the distance to the target (at least ``l1_min``: |a_cmd| <= 2 V^2 / l1_min)."""
     dx, dy = target[0] - position[0], target[1] - position[1]
     dist = math.hypot(dx, dy)
     if dist < 1e-9:
         return 0.0
     eta = wrap_angle(math.atan2(dy, dx) - heading)
     eta = max(-math.pi / 2, min(math.pi / 2, eta))  # steer at most a quarter turn from the LOS
-    return 2.0 * speed * speed / dist * math.sin(eta)
+    return 2.0 * speed * speed / max(dist, l1_min) * math.sin(eta)
 
 
 def _advance_unicycle(x, y, psi, u, r, h):
@@ -182,7 +220,15 @@ def _advance_unicycle(x, y, psi, u, r, h):
 
 
 class LogicVirtualShip:
-    """LVS on a waypoint path, eq (11) and (13).
+    """LVS on a waypoint path, eq (11) and (13), for any polyline (docs/equations.md, "Reference point").
+
+    The progress s along the path is state: each sub-step it moves to the nearest point of the
+    path within [s, s + l] (never back), at most PROGRESS_RATE u_d fast, so it has no jump where
+    the projection would switch legs. The reference point is the path's point at s + l (on the last
+    leg's line beyond W_n), continuous in time, and eq (11) steers at it with L1 = max(distance, l):
+    |r_sl| <= 2 u_sl / l on every path. The LVS stops at the end of the path (s reaches its length);
+    with a clean start it slows down at ``start.decel_mps2`` so that it stops there with u_sl and
+    r_sl going to 0 (no step at the last waypoint).
 
     Parameters
     ----------
@@ -191,8 +237,9 @@ class LogicVirtualShip:
     lookahead : l_i, distance of the reference point ahead on the path [m]
     substeps : integration sub-steps per call of :meth:`step`
     start : with ``ship`` ([x, y, psi, u, v, r] at t = 0), a clean start (:class:`LvsStart`): the
-        LVS starts ``start.ahead_m`` ahead of the ship on its heading at the ship's surge speed and
-        ramps to ``speed``; r_sl is slew-limited. None: at W_1 on the first leg at full speed.
+        LVS starts ``start.ahead_m`` ahead of the ship on its heading at the ship's surge speed,
+        ramps to ``speed`` and down again at the end; r_sl is slew-limited. None: at W_1 on the
+        first leg at full speed, no ramps.
     """
 
     def __init__(self, path: WaypointPath, speed: float, lookahead: float, substeps: int = 5,
@@ -202,27 +249,48 @@ class LogicVirtualShip:
         self.speed = self.u_d  # u_sl now (ramps up from the ship's speed on a clean start)
         self.lookahead = float(lookahead)
         self.substeps = int(substeps)
-        self.accel, self.yaw_accel_max = math.inf, math.inf
+        self.accel, self.yaw_accel_max, self.decel = math.inf, math.inf, math.inf
         if start is None:
             p0 = path.points[0]
             self.x, self.y, self.psi, self.r = float(p0[0]), float(p0[1]), path.leg_heading(0), 0.0
-            self.segment, self.s = 0, 0.0
+            self.s = 0.0
         else:
             # ahead of the ship on its heading: no initial heading error; the L1 law of eq (11)
             # then brings the LVS onto the path within its turn-rate bound
             self.x, self.y, self.psi, self.speed, self.r = start.place(ship, self.u_d)
-            s0, self.segment = path.nearest_arc_length((self.x, self.y))
-            self.s = max(s0, 0.0)
-            self.accel, self.yaw_accel_max = start.accel_mps2, start.yaw_accel_max
+            self.s = path.nearest_arc_length((self.x, self.y))[0]
+            self.accel, self.yaw_accel_max, self.decel = start.accel_mps2, start.yaw_accel_max, start.decel_mps2
+        # the reference point's arc length sigma (state, like s: it never goes back)
+        self.sigma = path.circle_exit((self.x, self.y), self.s, self.lookahead, self.s + REACH * self.lookahead)
         self.distance = 0.0  # distance travelled by the LVS [m]
         self.steps = 0  # calls of step (the LVA checks it is stepped once per LVS step)
         self.finished = False
 
+    @property
+    def segment(self) -> int:
+        """The leg that holds the progress s."""
+        return self.path.segment_of(self.s)
+
+    @property
+    def r_bound(self) -> float:
+        """|r_sl| <= 2 u_d / l: eq (11) with L1 >= l [rad/s]."""
+        return 2.0 * self.u_d / self.lookahead
+
     def _yaw_rate(self) -> float:
-        self.s, self.segment = self.path.project((self.x, self.y), self.segment)
-        target = self.path.xy_at(self.s + self.lookahead)
-        a_cmd = l1_lateral_acceleration(self.speed, self.psi, (self.x, self.y), target)
-        return a_cmd / self.speed if self.speed > 0 else 0.0  # r_sl = a_cmd / u_sl
+        """r_sl = a_cmd / u_sl of eq (11)-(12) toward the path's point l ahead of the progress s
+        (on the last leg's line beyond W_n near the end)."""
+        if self.speed <= 0.0:
+            return 0.0
+        target = self.path.xy_extended(self.sigma)
+        return l1_lateral_acceleration(self.speed, self.psi, (self.x, self.y), target, self.lookahead) / self.speed
+
+    def _advance_progress(self, h: float) -> None:
+        l = self.lookahead
+        p, step = (self.x, self.y), PROGRESS_RATE * self.u_d * h
+        near = self.path.nearest_in_window(p, self.s, max(self.s + l, self.sigma))
+        self.s = max(self.s, min(near, self.s + step))
+        want = self.path.circle_exit(p, self.s, l, self.s + REACH * l)
+        self.sigma = max(self.sigma, min(want, self.sigma + step))
 
     def state(self) -> LvsState:
         u = 0.0 if self.finished else self.speed
@@ -230,27 +298,31 @@ class LogicVirtualShip:
 
     @property
     def progress(self) -> float:
-        """Fraction of the path covered (arc length of the projection / total length)."""
-        return min(1.0, self.s / self.path.total_length)
+        """Fraction of the path covered (the progress s / total length, in [0, 1])."""
+        return min(1.0, max(self.s, 0.0) / self.path.total_length)
 
     def step(self, dt: float) -> LvsState:
-        """Advance the LVS by dt [s]; it stops at the last waypoint and sets ``finished``."""
+        """Advance the LVS by dt [s]; it stops at the end of the path and sets ``finished``."""
         self.steps += 1
         if self.finished:
             return self.state()
         h = dt / self.substeps
         path = self.path
-        last, total = path.n_segments - 1, path.total_length
+        total = path.total_length
         for _ in range(self.substeps):
             self.r = _slew(self.r, self._yaw_rate(), self.yaw_accel_max, h)
             u = self.speed
             self.x, self.y, self.psi = _advance_unicycle(self.x, self.y, self.psi, u, self.r, h)
             self.distance += u * h
-            self.speed = min(self.u_d, u + self.accel * h)  # the ramp of a clean start
-            self.s, self.segment = path.project((self.x, self.y), self.segment)
-            if self.segment == last and self.s >= total:
-                self.finished = True  # at the last waypoint: stop here, do not steer back to it
+            self._advance_progress(h)
+            left = total - self.s  # along the path to W_n
+            if left <= 0.0:
+                self.finished = True  # W_n abeam or passed: stop here, do not steer back to it
                 break
+            # the ramp of a clean start, and the stop at W_n (u^2 = 2 a left), never slower
+            # than one increment of that ramp (so W_n is reached)
+            self.speed = min(self.u_d, u + self.accel * h,
+                             max(math.sqrt(2.0 * self.decel * left), self.decel * h))
         if self.finished:
             self.r = 0.0
         elif self.yaw_accel_max == math.inf:
@@ -310,6 +382,11 @@ class ProfileVirtualShip:
     def state(self) -> LvsState:
         return LvsState(self.x, self.y, self.psi, 0.0 if self.finished else self.speed,
                         0.0 if self.finished else self.r)
+
+    @property
+    def s(self) -> float:
+        """Progress along the LVS's own path: the distance it travelled [m]."""
+        return self.distance
 
     @property
     def progress(self) -> float:

@@ -117,7 +117,12 @@ SCHEMA = {
         "startup_timeout_s": POS("wall time to wait for the other nodes before giving up [s]"),
         "startup_settle_s": NONNEG("wall time to let discovery settle once every node is seen [s]"),
         "wait_for_nodes": Spec("str_array", "node names the plant waits for before step 0"),
-        "max_steps": I("hard cap on the number of steps", 1, 10**9),
+        "max_steps": I("hard cap on the number of steps; 0 = from the reference: 3 x its duration "
+                       "(path length / u_d, or the profile's length) / control_period_s", 0, 10**9),
+        "stall_timeout_s": POS("sim time without progress of the LVS, or without the ship coming nearer "
+                               "it while farther than stall_distance_m, after which the run stops [s]"),
+        "stall_min_progress_m": POS("what counts as progress for the stall watchdog [m]"),
+        "stall_distance_m": POS("ship-LVS distance beyond which the ship must keep closing in [m]"),
         "realtime_rate": NONNEG("0: lock-step as fast as the nodes allow; R > 0: sim time paced at R x wall time"),
         "usv.initial_state": A("ship initial state [x m, y m, psi deg, u m/s, v m/s, r deg/s]", 6),
         "usv.m_u": POS("surge mass m_u [kg]"),
@@ -195,6 +200,7 @@ SCHEMA = {
                                  "controller's delta [m]"),
         "usv.accel_mps2": POS("rate at which the LVS speed ramps from the ship's to u_d (from_ship) [m/s^2]"),
         "usv.yaw_accel_max_rad_s2": POS("bound on the LVS's yaw acceleration |d r_sl/dt| (from_ship) [rad/s^2]"),
+        "usv.decel_mps2": POS("rate at which the LVS slows down to stop at the last waypoint (from_ship) [m/s^2]"),
         "uav.w_start_s_m": NONNEG("W_start: arc length along the ship path where the UAV separates [m]"),
         "uav.w_end_s_m": NONNEG("W_end: arc length along the ship path where the UAV is back [m]"),
         "uav.l_a_m": POS("L_a: distance of the target area from the ship path [m]"),
@@ -345,11 +351,15 @@ def cross_checks(node: str, p: dict, source: str = "") -> None:
         raise ConfigError(f"{source}: {node}.{msg}")
 
     if node == "guidance" and p["usv.mode"] == "waypoints":
-        if len(p["usv.waypoints_x"]) != len(p["usv.waypoints_y"]):
-            fail("usv.waypoints_x and usv.waypoints_y must have the same length")
+        nx, ny = len(p["usv.waypoints_x"]), len(p["usv.waypoints_y"])
+        if nx != ny:
+            fail(f"usv.waypoints_y has {ny} values and usv.waypoints_x {nx}: they must have the same length "
+                 "(one x and one y per waypoint)")
         pts = list(zip(p["usv.waypoints_x"], p["usv.waypoints_y"]))
-        if any(a == b for a, b in zip(pts, pts[1:])):
-            fail("usv.waypoints_x/y: consecutive waypoints must differ")
+        for i, (a, b) in enumerate(zip(pts, pts[1:])):
+            if a == b:
+                fail(f"usv.waypoints_x/y: W_{i + 1} and W_{i + 2} are both ({a[0]:g}, {a[1]:g}): consecutive "
+                     "waypoints must differ")
     if node == "guidance" and p["usv.mode"] == "yaw_rate_profile":
         n = len(p["usv.profile_t_end"])
         if len(p["usv.profile_r0"]) != n or len(p["usv.profile_tau"]) != n:
@@ -432,7 +442,10 @@ def read_yaml_mapping(path: Path, kind: str, top: str = "a mapping") -> dict:
     try:
         data = yaml.safe_load(path.read_text()) or {}
     except yaml.YAMLError as e:
-        raise ConfigError(f"{path}: not valid YAML: {e}") from None
+        mark = getattr(e, "problem_mark", None)
+        at = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+        what = getattr(e, "problem", None) or str(e).splitlines()[0]
+        raise ConfigError(f"{path}: not valid YAML{at}: {what} (the file must be a YAML mapping)") from None
     if not isinstance(data, dict):
         raise ConfigError(f"{path}: top level must be {top}")
     return data
@@ -508,7 +521,23 @@ def load_config(scenario: str | None = None, overrides: dict | None = None, extr
                 sources[n] = src
     out = {n: validate_node(n, merged[n], sources[n]) for n in SCHEMA}
     cross_node_checks(out, sources)
+    if out["plant"]["max_steps"] == 0:
+        out["plant"]["max_steps"] = max_steps_from_reference(out)
     return out
+
+
+def max_steps_from_reference(cfg: dict) -> int:
+    """plant.max_steps = 0: 3 x the reference's duration over the control period, the duration being
+    the path length / u_d (plus the clean start's ramps) or the yaw-rate profile's length."""
+    g, dt = cfg["guidance"], cfg["plant"]["control_period_s"]
+    if g["usv.mode"] == "waypoints":
+        xs, ys = g["usv.waypoints_x"], g["usv.waypoints_y"]
+        length = sum(math.hypot(x1 - x0, y1 - y0) for x0, y0, x1, y1 in zip(xs, ys, xs[1:], ys[1:]))
+        ramps = g["usv.u_d"] / g["usv.accel_mps2"] + g["usv.u_d"] / g["usv.decel_mps2"]
+        duration = length / g["usv.u_d"] + (ramps if g["usv.start"] == "from_ship" else 0.0)
+    else:
+        duration = g["usv.profile_t_end"][-1]
+    return int(math.ceil(3.0 * duration / dt))
 
 
 def cross_node_checks(cfg: dict, sources: dict) -> None:
@@ -541,7 +570,9 @@ def scenario_meta(scenario: str | None) -> dict:
     path = scenario_path(scenario)
     if not path.is_file():
         raise ConfigError(f"scenario file not found: {path}")
-    meta = (yaml.safe_load(path.read_text()) or {}).get("scenario") or {}
+    meta = read_yaml_mapping(path, "scenario", "a mapping of node names").get("scenario") or {}
+    if not isinstance(meta, dict):
+        raise ConfigError(f"{path}: scenario must be a mapping (description, schemes)")
     unknown = set(meta) - {"description", "schemes"}
     if unknown:
         raise ConfigError(f"{path}: unknown key(s) in scenario: {sorted(unknown)} (known: description, schemes)")

@@ -24,6 +24,7 @@ from usvuav_control.uav_controller import UavController, UavControllerParams
 from usvuav_control.usv_controller import UsvController, UsvControllerParams
 from usvuav_guidance.build import make_aircraft_reference, make_ship_reference
 from usvuav_guidance.lvs import desired_heading
+from usvuav_guidance.watchdog import StallLimits, StallWatchdog
 
 from .disturbances import Environment
 from .vehicles import initial_vehicles, prefixed
@@ -81,7 +82,9 @@ class ClosedLoop:
         q = cfg["quantizer_channel"]
         self.links = {ch: make_link(q[f"{ch}.mode"], prefixed(q, ch + "."))
                       for ch in USV_LINKS + (UAV_LINKS if self.uav is not None else ())}
-        self.max_steps = p["max_steps"]
+        self.max_steps = p["max_steps"] or math.inf
+        self.watchdog = StallWatchdog(StallLimits.from_config(p))
+        self.stalled = ""  # the watchdog's reason, when it stopped the run
 
     def run(self, record: bool = True, wall_limit_s: float = math.inf, parts: dict | None = None):
         """Run to the end of the reference (or max_steps); a :class:`Log` when ``record``, else the
@@ -106,7 +109,7 @@ class ClosedLoop:
                 b = pc()
                 parts["environment"] += b - a
             finished = lvs.finished  # the guidance status stamped t_k
-            ref = lvs.state()
+            ref, s_k = lvs.state(), lvs.s
             ship_x = tuple(ship.x)
             tau_u, tau_r = usv_ctl.compute(ship_x, ref, dt)
             if timing:
@@ -144,7 +147,9 @@ class ClosedLoop:
                 parts["guidance"] += h - f
             else:
                 h = pc()
-            if finished or k + 1 >= self.max_steps or h > deadline:
+            if not finished:
+                self.stalled = self.watchdog.update(t, s_k, (ref.x, ref.y), ship_x[:2]) or ""
+            if finished or self.stalled or k + 1 >= self.max_steps or h > deadline:
                 break
             ship.step(cmd_u[0], cmd_u[1], dt, d_usv)
             if timing:

@@ -174,6 +174,8 @@ def compute_metrics(run_dir: Path, cfg: dict) -> dict:
     usv["link"] = link_block(last_link, USV_CHANNELS, cfg["quantizer_channel"], "usv")
     out = {"steps": len(t_pose), "sim_time_s": float(t_pose[-1]) / 1e9 if len(t_pose) else 0.0, "usv": usv,
            "rejected_messages": hygiene_block(diag)}
+    if last_plant.get("stalled"):  # the plant's stall watchdog stopped the run (exit code 5)
+        out.update(aborted=True, reason=f"stalled: {last_plant['stalled']}")
     if cfg["plant"]["uav_enabled"] and T.resolve(T.UAV_POSE) in data:
         out["uav"] = _uav_block(data, cfg, ship_k, status)
     return out

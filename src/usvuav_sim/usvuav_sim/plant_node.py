@@ -11,6 +11,7 @@ ends after the step whose guidance status says the path is finished.
 """
 from __future__ import annotations
 
+import math
 import time
 
 import numpy as np
@@ -26,6 +27,8 @@ from usvuav_msgs_py.ros_params import declare_validated
 from usvuav_msgs_py.runtime import main_for
 from usvuav_msgs_py.hygiene import Hygiene
 from usvuav_msgs_py.sync import StampSync
+
+from usvuav_guidance.watchdog import StallLimits, StallWatchdog
 
 from .disturbances import Environment
 from .vehicles import initial_vehicles
@@ -52,6 +55,9 @@ class PlantNode(Node):
         self.diag_every = max(1, int(round(p["diagnostics_period_s"] / self.dt)))
         self.hygiene = Hygiene(self.get_logger(), self._publish_diagnostics)
         self.finished = False
+        self.watchdog = StallWatchdog(StallLimits.from_config(p))
+        self.stalled = ""  # the watchdog's reason, when it stopped the run
+        self.max_steps = p["max_steps"] or math.inf  # (0: no cap; the launchers derive one from the path)
         self.done = False
         self.exit_code = 0
         self.started = False
@@ -114,11 +120,16 @@ class PlantNode(Node):
     def _joined(self, done) -> None:
         if done is None or done[0] != self.t_ns:
             return
-        self.progress = float(done[1]["status"].get("progress", self.progress))
+        status = done[1]["status"]
+        self.progress = float(status.get("progress", self.progress))
         self.cmd_usv = done[1]["cmd"]
         if self.uav is not None:
             self.cmd_uav = done[1]["uav_cmd"]
-        self._advance(done[1]["status"].get("finished") == "True")
+        if "s_m" in status and status.get("finished") != "True":
+            self.stalled = self.watchdog.update(self.t_ns / cv.NS_PER_S, float(status["s_m"]),
+                                                (float(status["x_sl"]), float(status["y_sl"])),
+                                                self.ship.x[:2]) or ""
+        self._advance(status.get("finished") == "True")
 
     def _publish_state(self) -> None:
         t = self.t_ns
@@ -141,7 +152,13 @@ class PlantNode(Node):
             self.pub_uav_dist.publish(cv.uav_disturbance(t, self.d_uav, topics.MAP_FRAME))
 
     def _advance(self, finished: bool) -> None:
-        if finished or self.k + 1 >= self.cfg["max_steps"]:
+        if self.stalled:
+            self.get_logger().error(f"run stopped by the stall watchdog: {self.stalled}")
+            self._publish_diagnostics()
+            self.exit_code = 5
+            self.done = True
+            return
+        if finished or self.k + 1 >= self.max_steps:
             self.finished = finished
             self._publish_diagnostics()
             self.get_logger().info(
@@ -168,7 +185,7 @@ class PlantNode(Node):
     def _publish_diagnostics(self) -> None:
         self.pub_diag.publish(cv.diagnostic_array(self.t_ns, "plant", {
             "step": self.k, "progress": self.progress, "lost_commands": self.lost_commands,
-            **self.hygiene.values(), "finished": self.finished}))
+            **self.hygiene.values(), "finished": self.finished, "stalled": self.stalled}))
 
     # ------------------------------------------------------------ wall-clock duties
     def _nodes_up(self) -> set:

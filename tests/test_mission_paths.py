@@ -1,0 +1,69 @@
+"""The whole system on paths of the user's own, ROS-free (usvuav_sim.closed_loop): the ship on a
+lawnmower survey, the drone's separation window across a corner, and the stall watchdog."""
+import math
+
+import numpy as np
+import pytest
+
+from usvuav_guidance.watchdog import StallLimits, StallWatchdog
+from usvuav_msgs_py.params import load_config
+from usvuav_sim.closed_loop import ClosedLoop
+
+
+def test_ship_survey_completes_without_saturation():
+    cfg = load_config("ship_survey")
+    loop = ClosedLoop(cfg)
+    log = loop.run()
+    g, c = cfg["guidance"], cfg["usv_controller"]
+    assert log.finished and not loop.stalled
+    end = (g["usv.waypoints_x"][-1], g["usv.waypoints_y"][-1])
+    assert math.dist(log.ship[-1, :2], end) <= cfg["plant"]["usv.completion_radius_m"]
+    z_se = np.hypot(*(log.ship[:, :2] - log.lvs[:, :2]).T)
+    assert z_se.max() < 2.0 * g["usv.start_ahead_m"]  # the ship keeps up through all 8 corners
+    assert np.abs(log.usv_raw[:, 1]).max() < c["tau_r_max"] and log.usv_raw[:, 0].max() < c["tau_u_max"]
+    r = log.lvs[:, 4]
+    assert np.abs(r).max() <= 2 * g["usv.u_d"] / g["usv.lookahead_m"]
+    assert np.abs(np.diff(r)).max() <= g["usv.yaw_accel_max_rad_s2"] * cfg["plant"]["control_period_s"] + 1e-12
+
+
+@pytest.mark.parametrize("side", ["left", "right"])  # outside the corner, and inside it
+def test_drone_separates_across_a_corner_and_meets_the_ship_again(side):
+    turn = math.radians(-40.0)  # the ship turns right by 40 deg at s = 1000 m
+    cfg = load_config("mission", {"/**": {"uav_enabled": True}, "guidance": {
+        "usv": {"waypoints_x": [0.0, 1000.0, 1000.0 + 1500.0 * math.cos(turn)],
+                "waypoints_y": [2000.0, 2000.0, 2000.0 + 1500.0 * math.sin(turn)]},
+        "uav": {"w_start_s_m": 700.0, "w_end_s_m": 1900.0, "w_set_m": 600.0, "side": side}}})
+    loop = ClosedLoop(cfg)
+    log = loop.run()
+    lva = loop.lva
+    assert log.finished and not loop.stalled
+    times = lva.phase_times
+    assert list(times) == ["accompany", "separate", "survey", "return", "rendezvous", "accompany_again"]
+    assert list(times.values()) == sorted(times.values())
+    assert lva.completed  # the rendezvous closed
+    # the detour and the ship reach W_end together, so the reference does not jump there; it keeps
+    # in step with the LVS's progress, which runs ahead where the LVS cuts the corner, within 10 %
+    assert abs(lva.event_time("detour_end") - lva.event_time("w_end")) <= 1.0
+    step = np.hypot(*np.diff(log.lva[:, :2], axis=0).T)
+    assert step.max() <= 1.1 * lva.separation_speed() * cfg["plant"]["control_period_s"]
+    track = np.hypot(*(log.uav[:, :2] - log.lva[:, :2]).T)
+    assert np.mean(track) < 1.0
+
+
+def test_watchdog_names_what_stalled_and_where():
+    dog = StallWatchdog(StallLimits(timeout_s=60.0, min_progress_m=1.0, distance_m=50.0))
+    for k in range(600):  # 60 s of an LVS that creeps 0.1 m per 10 s, the ship beside it
+        assert dog.update(0.1 * k, 120.0 + 0.001 * k, (10.0, 20.0), (5.0, 20.0), 900.0) is None
+    why = dog.update(60.0, 120.6, (10.0, 20.0), (5.0, 20.0), 900.0)
+    assert why.startswith("the LVS's progress stalled") and "s = 120.6 m of 900.0 m" in why and "(10.0, 20.0)" in why
+    dog = StallWatchdog(StallLimits(timeout_s=60.0, min_progress_m=1.0, distance_m=50.0))
+    for k in range(600):  # the LVS runs on at 4 m/s, the ship 80 m behind it at the same speed
+        s = 0.4 * k
+        assert dog.update(0.1 * k, s, (s, 0.0), (s - 80.0, 0.0)) is None
+    why = dog.update(60.0, 240.0, (240.0, 0.0), (160.0, 0.0))
+    assert why.startswith("the ship fell behind: 80.0 m from the LVS") and "ship at (160.0, 0.0) m" in why
+    # a ship that closes in, however slowly, or stays within the bound, is not stalled
+    dog = StallWatchdog(StallLimits(timeout_s=60.0, min_progress_m=1.0, distance_m=50.0))
+    for k in range(2000):
+        s = 0.4 * k
+        assert dog.update(0.1 * k, s, (s, 0.0), (s - 80.0 + 0.02 * k, 0.0)) is None
