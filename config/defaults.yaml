@@ -181,11 +181,11 @@ uav_controller:
   ros__parameters:
     adaptation: "on"
     diagnostics_period_s: 1.0
-    # eq (58)
-    k_x: 0.1
+    # eq (58), where they stand; the retuned ones say why in docs/equations.md ("UAV loops")
+    k_x: 0.5                   # eq (58) gives 0.1: the inner x loop must be faster than k_xe = 0.2
     k_y: 0.5
-    k_z: 10.0
-    k_psi: 17.0                # kept; near the sampled limit at dt = 0.1 s (k_psi dt = 1.7)
+    k_z: 4.0                   # eq (58) gives 10: the thrust limit cycle slows with it (f_f changes 13 -> 8 %)
+    k_psi: 5.0                 # eq (58) gives 17: k_psi dt = 1.7 overshot each sample (tau_psi changes 36 -> 7 %)
     k_phi: 5.0                 # eq (58) gives 0.2: retuned, see docs/equations.md
     k_theta: 5.0               # eq (58) gives 0.2: retuned
     k_lambda_rate: 1.0
@@ -193,8 +193,8 @@ uav_controller:
     k_gamma_rate: 0.1
     k_gamma_leak: 1.0e+3
     # left free by the paper (docs/equations.md, uav_controller.py docstring)
-    k_xe: 1.0
-    k_ye: 1.0
+    k_xe: 0.2                  # below k_x = k_y = 0.5 (the outer loop slower than the one it drives)
+    k_ye: 0.2
     k_ze: 1.0
     k_psie: 1.0
     k_phie: 3.0
@@ -206,7 +206,7 @@ uav_controller:
     eps_phi: 0.05
     eps_theta: 0.05
     prior_x: 1.0              # Gamma chi = acceleration; m known through eq (29)
-    inner_rate_x: 0.1
+    inner_rate_x: 0.5
     gamma_range_x: [0.5, 2.0]
     lambda0_x: 0.0
     lambda_max_x: 1.0
@@ -224,7 +224,7 @@ uav_controller:
     w_leak_y: 0.0
     w_max_y: 1.0e+6
     prior_z: 1.0
-    inner_rate_z: 10.0
+    inner_rate_z: 4.0
     gamma_range_z: [0.5, 2.0]
     lambda0_z: 0.0
     lambda_max_z: 1.0
@@ -233,10 +233,10 @@ uav_controller:
     w_leak_z: 0.0
     w_max_z: 1.0e+6
     prior_psi: 2.5            # I_zz [kg m^2]
-    inner_rate_psi: 17.0
+    inner_rate_psi: 5.0
     gamma_range_psi: [0.5, 2.0]
     lambda0_psi: 0.0
-    lambda_max_psi: 0.25       # keeps k_psi + lambda kappa <= 18
+    lambda_max_psi: 0.25       # keeps k_psi + lambda kappa well inside the sampled limit (2 / dt)
     a_psi: 0.7071
     w_rate_psi: 0.0
     w_leak_psi: 0.0
@@ -322,13 +322,13 @@ quantizer_channel:
     tau_phi:
       mode: hysteresis
       rho: 0.95
-      u_min: 0.05
+      u_min: 1.0               # the rule: below the manoeuvre moments (99th percentile 2 to 2.7), above cruise (0.004)
       trigger_d: 0.05
       trigger_m: 0.05
     tau_theta:
       mode: hysteresis
       rho: 0.95
-      u_min: 0.05
+      u_min: 1.0               # the rule: below the manoeuvre moments (99th percentile 2 to 2.7), above cruise (0.004)
       trigger_d: 0.05
       trigger_m: 0.05
     tau_psi:

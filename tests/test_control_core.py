@@ -91,6 +91,17 @@ def test_every_inner_loop_is_faster_than_the_loop_it_serves():
         assert 0.3 <= zeta < 0.7
 
 
+def test_uav_loops_are_ordered():
+    """Each UAV channel's inner loop (its rate k of eq 26/40, hat-Gamma(0) = prior k / k) is faster
+    than its outer gain k_e, and the attitude's outer loop faster than the position loops it serves."""
+    from usvuav_control.uav_controller import UavControllerParams
+
+    p = UavControllerParams.from_config(load_config("mission")["uav_controller"])
+    for ch in ("x", "y", "z", "psi", "phi", "theta"):
+        assert p.loops[ch].inner_rate > p.k_e[ch], ch
+    assert min(p.k_e["phi"], p.k_e["theta"]) > max(p.loops[ch].inner_rate for ch in ("x", "y"))
+
+
 def test_surge_loop_rate_is_what_the_rule_gives():
     """A speed step on the nominal ship, adaptation off, the drag at the start speed fed forward
     (what the FLS term supplies at cruise): the speed error decays at a_u + f_u'(u)/m_u (the rule

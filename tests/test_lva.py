@@ -120,7 +120,7 @@ def test_mission_reaches_w_end_together():
     t_detour_end = lva.event_time("detour_end")  # sigma reached the detour's length
     assert t_detour_end is not None
     assert abs(t_detour_end - t_lvs_w_end) <= 5.0
-    assert lva.event_time("w_end") == pytest.approx(t_lvs_w_end)
+    assert lva.event_time("w_end") == pytest.approx(t_lvs_w_end, abs=DT + 1e-9)  # (or the detour's end)
     # the LVS covers L_w at u_sl on the straight leg
     i0 = int(np.argmax(ss >= MISSION["w_start_s_m"]))
     assert t_lvs_w_end - ts[i0] == pytest.approx(1500.0 / U_D, abs=1.0)

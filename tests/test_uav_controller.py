@@ -18,11 +18,11 @@ from usvuav_sim.quadrotor_model import (
 DT, H_INT = 0.1, 0.01
 MAX_TILT = math.radians(35.0)
 
-# The uav_controller block proposed for config/defaults.yaml (reasons: module docstring of
-# usvuav_control.uav_controller); used until the block is there.
+# The gains of config/defaults.yaml's uav_controller block (reasons: docs/equations.md, "UAV loops",
+# and the module docstring of usvuav_control.uav_controller)
 PROPOSED = {
-    "k_xe": 1.0, "k_ye": 1.0, "k_ze": 1.0, "k_psie": 1.0, "k_phie": 3.0, "k_thetae": 3.0,
-    "k_x": 0.1, "k_y": 0.5, "k_z": 10.0, "k_psi": 17.0, "k_phi": 5.0, "k_theta": 5.0,
+    "k_xe": 0.2, "k_ye": 0.2, "k_ze": 1.0, "k_psie": 1.0, "k_phie": 3.0, "k_thetae": 3.0,
+    "k_x": 0.5, "k_y": 0.5, "k_z": 4.0, "k_psi": 5.0, "k_phi": 5.0, "k_theta": 5.0,
     "k_lambda_rate": 1.0, "k_lambda_leak": 0.05, "k_gamma_rate": 0.1, "k_gamma_leak": 1.0e3,
     "eps_x": 0.1, "eps_y": 0.1, "eps_z": 0.1, "eps_psi": 0.05, "eps_phi": 0.05, "eps_theta": 0.05,
     "m": 2.0, "g": 9.81, "max_tilt_deg": 25.0, "F_min": 0.0, "F_max": 49.05, "tau_max": 200.0,
@@ -127,7 +127,7 @@ def speed_step_and_turn(t):
 def test_from_config_reads_every_channel():
     p = UavControllerParams.from_config(PROPOSED)
     assert set(p.loops) == set(p.k_e) == set(p.eps) == set(CHANNELS)
-    assert (p.loops["x"].k, p.loops["y"].k, p.loops["z"].k, p.loops["psi"].k) == (0.1, 0.5, 10.0, 17.0)
+    assert (p.loops["x"].k, p.loops["y"].k, p.loops["z"].k, p.loops["psi"].k) == (0.5, 0.5, 4.0, 5.0)
     assert p.k_e["theta"] == 3.0 and p.eps["psi"] == 0.05
     assert p.loops["phi"].gamma0 == pytest.approx(6.25, rel=1e-12) and p.loops["psi"].lambda_max == 0.25
     assert p.fls_centres["z"] == (-4.0, -2.0, 0.0, 2.0, 4.0) and p.fls_width["z"] == 1.0

@@ -24,19 +24,19 @@ Readings of the paper:
 Gains (config ``uav_controller``), tuned at dt = 0.1 s (zero-order hold) on the real quadrotor and
 checked on the linearised sampled loop (``DscFilter.derivative`` with eps < dt returns
 dt / (eps (1 - exp(-dt/eps))) times alpha_dot, 2.3 at eps = 0.05 s: continuous poles only guide):
-- k_x = 0.1, k_y = 0.5, k_z = 10, k_psi = 17, k_lambda 1 / 0.05, k_Gamma 0.1 / 1e3: eq (58).
+- k_y = 0.5, k_lambda 1 / 0.05, k_Gamma 0.1 / 1e3: eq (58). Retuned from eq (58) (docs/equations.md,
+  "UAV loops"; measured on the mission, seeds 1..3): k_x = 0.5 (0.1), so the inner x loop is faster
+  than the outer k_xe = k_ye = 0.2 (before 1: the ordering was inverted); k_z = 4 (10): the thrust
+  limit cycle around m g slows with k_z, f_f changes 13 -> 8 % of the steps; k_psi = 5 (17):
+  k_psi dt = 1.7 overshot each sample, tau_psi changed on 36 % of the steps, now 7.5 %.
 - k_phi = k_theta = 5, retuned from eq (58)'s 0.2: with 0.2 the roll loop is <= 1.2 rad/s and the
   sampled x cascade is unstable once lambda kappa in x passes ~2-3; 5 keeps it stable for all lambda.
-- k_psi = 17 kept, near the sampled limit (k_psi dt = 1.7): a yaw step diverges with I_zz 12 %
-  below hat-Gamma_psi(0), and tau_psi alternates sign for ~1.5 s after a step.
-- k_xe = k_ye = k_ze = 1: the damping k_x = 0.1 lacks (with eq 27's -x_ae: s^2 + 1.1 s + 1.1);
-  larger values track better but shrink the sampled margin.
 - k_phie = k_thetae = 3: attitude response without resonance (peak |H| = 1.0) for all lambda; 5: 1.8.
 - k_psie = 1: a 90 deg yaw step settles in ~5 s without overshoot.
 - eps = 0.1 s in x, y, z and 0.05 s in psi, phi, theta: the sampled cascade stays stable for every
   hat-lambda in [0, lambda_max]; with eps_phi = 0.1 it is unstable at the top of that range.
 - lambda0 = 0 (no extra damping at start); lambda_max = 1 (lambda kappa <= 4), 0.25 in psi
-  (k_psi + lambda kappa <= 18 < 19.5).
+  (k_psi + lambda kappa <= 6, far inside the sampled limit 2 / dt = 20).
 - hat-Gamma(0) = 1 in x, y, z and the inertias above; gamma_range = [0.5, 2] x hat-Gamma(0) (projection).
 - a = 0.7071, so kappa = gamma^2 (as the ship's controller).
 - FLS: 5 rules; velocity centres -8..8 m/s (x, y), -4..4 m/s (z), rate centres -2..2 rad/s;

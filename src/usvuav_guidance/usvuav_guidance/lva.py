@@ -375,8 +375,9 @@ class LogicVirtualAircraft:
 
     On the detour the arc length sigma advances by u_al dt per step with the
     eq (15) speed; it starts from the LVS's overshoot past W_start converted
-    to the LVA's speed, so the two are in step. If sigma reaches the end of
-    the detour before the LVS reaches W_end, the reference holds there. Any
+    to the LVA's speed, and it catches up with the LVS's progress (SYNC_TIME_S),
+    so the two stay in step across corners. The rendezvous begins when the LVS
+    reaches W_end or sigma the end of the detour, whichever comes first. Any
     gap between the accompany reference and the detour's start at W_start
     (the LVS a little off the leg) fades out over the out-turn and out-leg.
 
@@ -459,7 +460,9 @@ class LogicVirtualAircraft:
                 self._enter(RETURN, t, "target_area_left")
             if self.sigma >= self.detour.length - _SIGMA_TOL and self.event_time("detour_end") is None:
                 self._event("detour_end", t, self.detour.end)
-            if s >= p.w_end_s_m:
+            if s >= p.w_end_s_m or self.sigma >= self.detour.length - _SIGMA_TOL:
+                # the LVS at W_end, or the detour flown (its end is W_end's accompany point): the
+                # accompany reference takes over, the two within a step of each other (eq 15 in step)
                 self._enter(RENDEZVOUS, t, "w_end")
         self._climb(dt, t)
         state = self._compute()
@@ -545,8 +548,7 @@ class LogicVirtualAircraft:
             fx, fy = self._fade_xy_at(sig)
             x, y = px + fx, py + fy
             psi = prim.psi0 + prim.kappa * l
-            at_end = sig >= self.detour.length - _SIGMA_TOL
-            u = 0.0 if at_end else self.u_al_sep  # holds at the end if the LVS is late
+            u = self.u_al_sep
             r = u * prim.kappa  # r_al = a_cmd / u_al = u_al / r_turn on an arc (eq 12, 14)
             vx, vy = u * math.cos(psi), u * math.sin(psi)  # eq (14)
             if sig < self._fade_length:
