@@ -8,4 +8,4 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 "$root/scripts/setup.sh"
 export ROS_AUTOMATIC_DISCOVERY_RANGE="${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}"
 export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-$((120 + $$ % 100))}"  # the bench's runs use this id and the next 3
-exec "${USVUAV_VENV:-$root/.venv}/bin/python" -m usvuav_sim.bench "$@"
+exec "${USVUAV_VENV:-$root/.venv}/bin/python" -m usvuav_sim.run.bench "$@"

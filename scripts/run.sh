@@ -4,4 +4,4 @@
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 "$root/scripts/setup.sh"
-exec "${USVUAV_VENV:-$root/.venv}/bin/python" -m usvuav_sim.launcher "$@"
+exec "${USVUAV_VENV:-$root/.venv}/bin/python" -m usvuav_sim.run.launcher "$@"

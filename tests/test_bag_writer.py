@@ -11,7 +11,7 @@ import pytest
 from rosbags.highlevel import AnyReader
 
 from usvuav_msgs_py import cdr
-from usvuav_sim.bag_writer import BagWriter, BagWriterProcess
+from usvuav_sim.bag.writer import BagWriter, BagWriterProcess
 
 TOPICS = {"/usv/pose": "geometry_msgs/msg/PoseStamped", "/clock": "rosgraph_msgs/msg/Clock"}
 
@@ -51,7 +51,7 @@ def test_parent_killed_bag_still_closed(tmp_path):
     script = textwrap.dedent(f"""
         import sys, time
         from tests_helper_msgs import messages
-        from usvuav_sim.bag_writer import BagWriterProcess
+        from usvuav_sim.bag.writer import BagWriterProcess
         w = BagWriterProcess({str(bag)!r}, {TOPICS!r})
         for m in messages(2000):
             w.write(*m)

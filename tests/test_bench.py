@@ -3,7 +3,7 @@ import json
 import subprocess
 import sys
 
-from usvuav_sim import bench
+from usvuav_sim.run import bench
 
 
 def test_ratios_from_the_blocks():
@@ -16,7 +16,7 @@ def test_ratios_from_the_blocks():
 
 def test_quick_cores_block_and_machine(tmp_path):
     out = tmp_path / "sub" / "bench.json"  # the folder does not exist yet
-    p = subprocess.run([sys.executable, "-m", "usvuav_sim.bench", "--quick", "--only", "cores", "--out", str(out)],
+    p = subprocess.run([sys.executable, "-m", "usvuav_sim.run.bench", "--quick", "--only", "cores", "--out", str(out)],
                        capture_output=True, text=True, timeout=300)
     assert p.returncode == 0, p.stderr[-2000:]
     r = json.loads(out.read_text())

@@ -8,7 +8,8 @@ from pathlib import Path
 import pytest
 
 from usvuav_msgs_py.params import ConfigError
-from usvuav_sim import campaign as C
+from usvuav_sim.run import campaign as C
+from usvuav_sim.analysis import table1 as T1
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -37,7 +38,7 @@ def test_tiny_campaign_runs_resumes_and_aggregates(tmp_path):
     s1 = C.run_campaign(camp, out=out, jobs=2, quiet=True)
     assert time.monotonic() - t0 < 120
     assert (s1["runs"], s1["executed"], s1["skipped"], s1["aborted"]) == (4, 4, 0, 0)
-    rows = C.read_results_csv(out / "results.csv")
+    rows = T1.read_results_csv(out / "results.csv")
     assert len(rows) == 4
     key = "quantizer_channel.tau_r.rho"
     assert sorted((float(r[key]), int(r["seed"])) for r in rows) == [(0.6, 1), (0.6, 2), (0.9, 1), (0.9, 2)]
@@ -57,7 +58,7 @@ def test_tiny_campaign_runs_resumes_and_aggregates(tmp_path):
     assert (s2["executed"], s2["skipped"]) == (0, 4)
     assert {p: p.stat().st_mtime_ns for p in out.glob("*/metrics.json")} == mtimes
 
-    agg = C.aggregate(rows, [key])
+    agg = T1.aggregate(rows, [key])
     assert len(agg) == 2
     for a in agg:
         mine = [float(r["mae_z_se_m"]) for r in rows if r[key] == a[key]]
@@ -68,22 +69,22 @@ def test_tiny_campaign_runs_resumes_and_aggregates(tmp_path):
 
 
 def test_mean_ci_known_numbers():
-    m, hw, n = C.mean_ci([1.0, 2.0, 3.0, 4.0, 5.0])
+    m, hw, n = T1.mean_ci([1.0, 2.0, 3.0, 4.0, 5.0])
     # mean 3, s = sqrt(2.5), t_{0.975,4} = 2.7764
     assert (m, n) == (3.0, 5)
     assert hw == pytest.approx(2.7764 * math.sqrt(2.5) / math.sqrt(5), rel=1e-4)
-    m, hw, n = C.mean_ci([2.0, 4.0])
+    m, hw, n = T1.mean_ci([2.0, 4.0])
     assert m == 3.0 and hw == pytest.approx(12.7062 * math.sqrt(2) / math.sqrt(2), rel=1e-4)
-    assert math.isnan(C.mean_ci([7.0])[1]) and C.mean_ci([])[2] == 0
-    assert C.mean_ci([1.0, float("nan"), 3.0])[:1] == (2.0,)
-    assert C.t975(30) == pytest.approx(2.0423, abs=1e-3) and C.t975(60) == pytest.approx(2.0003, abs=1e-3)
+    assert math.isnan(T1.mean_ci([7.0])[1]) and T1.mean_ci([])[2] == 0
+    assert T1.mean_ci([1.0, float("nan"), 3.0])[:1] == (2.0,)
+    assert T1.t975(30) == pytest.approx(2.0423, abs=1e-3) and T1.t975(60) == pytest.approx(2.0003, abs=1e-3)
 
 
 def test_pareto_front():
     pts = [(10, 5.0), (20, 3.0), (15, 6.0), (30, 1.0), (30, 2.0), (5, 9.0), (10, 5.0 + 1e-9), (float("nan"), 0.0)]
     # (15, 6) is dominated by (10, 5); (30, 2) by (30, 1); (10, 5+eps) by (10, 5)
-    assert C.pareto_front(pts) == [0, 1, 3, 5]
-    assert C.pareto_front([(1, 1), (1, 1)]) == [0, 1]  # equal points do not dominate each other
+    assert T1.pareto_front(pts) == [0, 1, 3, 5]
+    assert T1.pareto_front([(1, 1), (1, 1)]) == [0, 1]  # equal points do not dominate each other
 
 
 def test_unknown_grid_key_raises(tmp_path):

@@ -1,4 +1,4 @@
-"""The control core in closed loop, ROS-free (usvuav_sim.closed_loop): a clean start, the loops'
+"""The control core in closed loop, ROS-free (usvuav_sim.run.closed_loop): a clean start, the loops'
 time-scale ordering, adaptation that moves and matters, and the metrics issue 12 added."""
 import math
 
@@ -8,9 +8,9 @@ import pytest
 from usvuav_control.bandwidths import lateral_mode, ship_loop_rates
 from usvuav_control.usv_controller import UsvControllerParams
 from usvuav_msgs_py.params import load_config, scheme_file
-from usvuav_sim import metrics as M
-from usvuav_sim.closed_loop import ClosedLoop
-from usvuav_sim.ship_model import ShipParams
+from usvuav_sim.analysis import metrics as M
+from usvuav_sim.run.closed_loop import ClosedLoop
+from usvuav_sim.plant.ship_model import ShipParams
 
 
 def run(scenario, scheme=None, overrides=None, seed=1):
@@ -110,7 +110,7 @@ def test_surge_loop_rate_is_what_the_rule_gives():
     from usvuav_control.fuzzy_dsc import AdaptiveFuzzyLoop
     from dataclasses import replace
 
-    from usvuav_sim.ship_model import Ship, steady_surge_force
+    from usvuav_sim.plant.ship_model import Ship, steady_surge_force
 
     p = UsvControllerParams.from_config(load_config()["usv_controller"])
     g = replace(p.surge, adaptive=False)
@@ -148,7 +148,7 @@ def test_estimates_move_and_stay_off_their_bounds(comparison):
         lam, fls = log.usv_est[(ch, "lambda")], log.usv_est[(ch, "fls")]
         assert np.ptp(lam) > 0.1 and np.ptp(fls) > 100.0  # they move
     # the surge FLS term carries the drag: W^T phi Gamma ~ f_u(6 m/s) at cruise
-    from usvuav_sim.ship_model import steady_surge_force
+    from usvuav_sim.plant.ship_model import steady_surge_force
     cruise = log.t > 60.0
     drag = steady_surge_force(ShipParams(), 6.0)
     fls_force = np.median(log.usv_est[("tau_u", "fls")][cruise]) * ctl.surge.gamma_hat

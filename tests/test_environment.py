@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from usvuav_sim.environment import (
+from usvuav_sim.plant.environment import (
     WaveField, WaveLoadParams, WindField, WindLoadParams, jonswap_spectrum,
     norsok_mean_profile, norsok_wind_spectrum, ship_wind_loads,
 )

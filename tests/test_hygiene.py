@@ -91,7 +91,7 @@ def test_plant_rejects_an_infinite_command(ros_context):
     from usvuav_msgs_py import conversions as cv
     from usvuav_msgs_py import qos, topics
     from usvuav_msgs_py.runtime import make_executor
-    from usvuav_sim.plant_node import PlantNode
+    from usvuav_sim.nodes.plant_node import PlantNode
 
     plant = PlantNode(context=ros_context, parameter_overrides=overrides({"wait_for_nodes": ["hygiene_test"],
                                                                           "startup_settle_s": 0.1}))

@@ -14,8 +14,8 @@ def build_system(ctx, bag_path, guidance_params=None):
     from usvuav_control.quantizer_channel_node import QuantizerChannelNode
     from usvuav_control.usv_controller_node import UsvControllerNode
     from usvuav_guidance.guidance_node import GuidanceNode
-    from usvuav_sim.plant_node import PlantNode
-    from usvuav_sim.recorder_node import RecorderNode
+    from usvuav_sim.nodes.plant_node import PlantNode
+    from usvuav_sim.nodes.recorder_node import RecorderNode
 
     rec = RecorderNode(context=ctx, parameter_overrides=overrides({"bag_path": str(bag_path)}))
     gui = GuidanceNode(context=ctx, parameter_overrides=overrides(guidance_params or SHORT_PATH))
@@ -57,7 +57,7 @@ def run_to_end(ctx, nodes, wall_limit_s):
 
 
 def test_inprocess_closed_loop_few_hundred_steps(ros_context, tmp_path):
-    from usvuav_sim import bagio
+    from usvuav_sim.bag import reader as bagio
 
     nodes = build_system(ros_context, tmp_path / "bag")
     plant = nodes[-1]
@@ -85,10 +85,10 @@ def test_inprocess_closed_loop_with_both_vehicles(ros_context, tmp_path):
     from usvuav_control.uav_controller_node import UavControllerNode
     from usvuav_control.usv_controller_node import UsvControllerNode
     from usvuav_guidance.guidance_node import GuidanceNode
-    from usvuav_sim import bagio
-    from usvuav_sim.metrics import phase_start_times
-    from usvuav_sim.plant_node import PlantNode
-    from usvuav_sim.recorder_node import RecorderNode
+    from usvuav_sim.bag import reader as bagio
+    from usvuav_sim.analysis.metrics import phase_start_times
+    from usvuav_sim.nodes.plant_node import PlantNode
+    from usvuav_sim.nodes.recorder_node import RecorderNode
 
     on = {"uav_enabled": True}
     nodes = [

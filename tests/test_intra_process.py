@@ -5,7 +5,7 @@ import time
 from geometry_msgs.msg import PoseStamped
 
 from usvuav_msgs_py import cdr, qos
-from usvuav_sim.intra_process import IntraProcessRoutes, in_process
+from usvuav_sim.run.intra_process import IntraProcessRoutes, in_process
 
 
 def test_fifo_and_a_drain_runs_only_what_was_queued():

@@ -20,7 +20,7 @@ def env_for(domain: int) -> dict:
 
 
 def topic_tool(domain, *args, timeout=60):
-    return subprocess.run([sys.executable, "-m", "usvuav_sim.topic_tool", *args], env=env_for(domain),
+    return subprocess.run([sys.executable, "-m", "usvuav_sim.tools.topic", *args], env=env_for(domain),
                           capture_output=True, text=True, timeout=timeout)
 
 
@@ -70,7 +70,7 @@ def test_inspection_during_a_realtime_run(tmp_path):
 
 
 def test_two_namespaced_systems_on_one_domain(tmp_path):
-    from usvuav_sim.bag_info import bag_info
+    from usvuav_sim.bag.info import bag_info
 
     domain = free_domain_id(95)
     scen = short_scenario(tmp_path, 300)
@@ -98,7 +98,7 @@ def test_two_namespaced_systems_on_one_domain(tmp_path):
 def test_two_runs_at_once_do_not_see_each_other(tmp_path):
     """Each run (and each test run) has its own domain: two runs side by side, same topic
     names, different seeds and lengths, each bag holds only its own messages."""
-    from usvuav_sim.bag_info import bag_info
+    from usvuav_sim.bag.info import bag_info
 
     runs = {}
     for i, steps in enumerate((200, 260)):

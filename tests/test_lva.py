@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from usvuav_guidance.lva import (
-    LogicVirtualAircraft, LvaParams, SeparationPath, psi_ad, separation_length_closed_form,
+    LogicVirtualAircraft, LvaParams, SeparationPath, separation_length_closed_form,
 )
 from usvuav_guidance.lvs import LogicVirtualShip, WaypointPath
 
@@ -104,9 +104,17 @@ def test_detour_on_requested_side(side, sign):
 
 
 def test_psi_ad_is_the_line_of_sight():
+    from usvuav_control.heading import heading_reference, heading_references
+
+    def psi_ad(x_al, y_al, x_a, y_a):
+        return heading_reference(x_al, y_al, 0.3, x_a, y_a, 0.5)
+
     assert psi_ad(1.0, 1.0, 0.0, 0.0) == pytest.approx(math.pi / 4)
     assert psi_ad(-1.0, 0.0, 0.0, 0.0) == pytest.approx(math.pi)
     assert psi_ad(-1.0, -1.0, 0.0, 0.0) == pytest.approx(-3 * math.pi / 4)  # the sgn terms of eq (15)
+    assert psi_ad(0.2, 0.2, 0.0, 0.0) == 0.3  # within los_distance: the LVA's own heading
+    lva = np.array([[1.0, 1.0, 30.0, 0.3], [-1.0, 0.0, 30.0, 0.3], [0.2, 0.2, 30.0, 0.3]])
+    np.testing.assert_allclose(heading_references(lva, np.zeros((3, 2)), 0.5), [math.pi / 4, math.pi, 0.3])
 
 
 # --- the Section 5.1 mission -----------------------------------------------

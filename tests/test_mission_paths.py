@@ -1,4 +1,4 @@
-"""The whole system on paths of the user's own, ROS-free (usvuav_sim.closed_loop): the ship on a
+"""The whole system on paths of the user's own, ROS-free (usvuav_sim.run.closed_loop): the ship on a
 lawnmower survey, the drone's separation window across a corner, and the stall watchdog."""
 import math
 
@@ -7,7 +7,7 @@ import pytest
 
 from usvuav_guidance.watchdog import StallLimits, StallWatchdog
 from usvuav_msgs_py.params import load_config
-from usvuav_sim.closed_loop import ClosedLoop
+from usvuav_sim.run.closed_loop import ClosedLoop
 
 
 def test_ship_survey_completes_without_saturation():

@@ -4,10 +4,10 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from usvuav_sim.quadrotor_model import (
+from usvuav_control.attitude import attitude_references
+from usvuav_sim.plant.quadrotor_model import (
     ATT, PHI, POS, PSI, RATE, THETA, VEL, VZ, Z, P, Q, R, Quadrotor, QuadrotorParams,
-    attitude_references, hover_thrust, quadrotor_derivative, rotational_kinetic_energy,
-    thrust_direction, tilt_angle,
+    hover_thrust, quadrotor_derivative, rotational_kinetic_energy, thrust_direction, tilt_angle,
 )
 
 NO_DRAG = dict(k_dx=0.0, k_dy=0.0, k_dz=0.0, k_ax=0.0, k_ay=0.0, k_az=0.0)
@@ -221,8 +221,8 @@ def test_plant_step_matches_manual_zoh():
 def test_float_rk4_of_the_plant_equals_the_reference_integrator():
     """Quadrotor.step (RK4 written out on floats) is integrate_zoh of quadrotor_derivative,
     bit for bit, with and without loads."""
-    from usvuav_sim.integrators import integrate_zoh
-    from usvuav_sim.quadrotor_model import quadrotor_derivative
+    from usvuav_sim.plant.integrators import integrate_zoh
+    from usvuav_sim.plant.quadrotor_model import quadrotor_derivative
 
     p = QuadrotorParams()
     rng = np.random.default_rng(6)

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 import yaml
 
-from usvuav_sim import report as R
+from usvuav_sim.analysis import report as R
 
 N = 101  # steps 0..100 at 0.1 s
 DT_NS = 100_000_000

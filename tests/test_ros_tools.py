@@ -128,7 +128,7 @@ class Listener:
 
 def replay_in_thread(**kwargs):
     """replay(**kwargs) in a thread; returns (thread, stop event, box with result or error)."""
-    from usvuav_sim.replay import replay
+    from usvuav_sim.bag.replay import replay
 
     stop = threading.Event()
     box = {}
@@ -221,7 +221,7 @@ def test_replay_cli_plays_a_handwritten_mcap_bag(tmp_path, recorded_bag):
     with localhost_context(domain) as ctx:
         # transient-local subscribers: one that matches after the start still gets the history
         lis = Listener(ctx, {"/chatter": String, "/pose": PoseStamped}, transient_qos())
-        proc = subprocess.Popen(py_module("usvuav_sim.replay", bag, "--rate", "2", "--wait-for-subscriber",
+        proc = subprocess.Popen(py_module("usvuav_sim.bag.replay", bag, "--rate", "2", "--wait-for-subscriber",
                                           "--timeout", "30"),
                                 env=child_env(domain), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         try:
@@ -288,8 +288,8 @@ def test_replay_loops_until_stopped(ros_context, tmp_path):
 
 
 def test_replay_errors_are_named(tmp_path, recorded_bag):
-    from usvuav_sim.bag_info import BagError
-    from usvuav_sim.replay import replay
+    from usvuav_sim.bag.info import BagError
+    from usvuav_sim.bag.replay import replay
 
     with pytest.raises(BagError, match="no such bag"):
         replay(tmp_path / "nothing")
@@ -297,7 +297,7 @@ def test_replay_errors_are_named(tmp_path, recorded_bag):
         replay(recorded_bag, topics=["/not_there"])
     with pytest.raises(ValueError, match="rate"):
         replay(recorded_bag, rate=0.0)
-    p = subprocess.run(py_module("usvuav_sim.replay", recorded_bag, "--topics", "/not_there", "-q"),
+    p = subprocess.run(py_module("usvuav_sim.bag.replay", recorded_bag, "--topics", "/not_there", "-q"),
                        env=child_env(free_domain_id(42)), capture_output=True, text=True, timeout=60)
     assert p.returncode == 2 and "/not_there" in p.stderr and "Traceback" not in p.stderr
 
@@ -306,7 +306,7 @@ def test_replay_stops_cleanly_on_sigint_and_sigterm(tmp_path, recorded_bag):
     procs = {}
     for i, sig in enumerate((signal.SIGINT, signal.SIGTERM)):
         err = tmp_path / f"replay_{sig.name}.err"
-        procs[sig] = (subprocess.Popen(py_module("usvuav_sim.replay", recorded_bag, "--rate", "1"),
+        procs[sig] = (subprocess.Popen(py_module("usvuav_sim.bag.replay", recorded_bag, "--rate", "1"),
                                        env=child_env(free_domain_id(43 + i)), stdout=subprocess.DEVNULL,
                                        stderr=open(err, "w")), err)
     try:
@@ -331,7 +331,7 @@ def test_replay_stops_cleanly_on_sigint_and_sigterm(tmp_path, recorded_bag):
 
 def test_wait_for_subscriber_is_bounded(recorded_bag):
     t0 = time.monotonic()
-    p = subprocess.run(py_module("usvuav_sim.replay", recorded_bag, "--wait-for-subscriber", "/usv/pose",
+    p = subprocess.run(py_module("usvuav_sim.bag.replay", recorded_bag, "--wait-for-subscriber", "/usv/pose",
                                  "--timeout", "1"),
                        env=child_env(free_domain_id(42)), capture_output=True, text=True, timeout=60)
     assert p.returncode == 1 and "no subscriber on /usv/pose within 1 s" in p.stderr, p.stderr
@@ -343,7 +343,7 @@ def test_wait_for_subscriber_is_bounded(recorded_bag):
 def test_bag_info_matches_what_rosbags_reads(recorded_bag, capsys):
     from collections import Counter
 
-    from usvuav_sim import bag_info
+    from usvuav_sim.bag import info as bag_info
 
     raw = read_raw(recorded_bag)
     counts = Counter({t: len(v) for t, v in raw.items()})
@@ -369,7 +369,7 @@ def test_bag_info_matches_what_rosbags_reads(recorded_bag, capsys):
 
 
 def test_bag_info_on_a_handwritten_sqlite3_bag(tmp_path, capsys):
-    from usvuav_sim import bag_info
+    from usvuav_sim.bag import info as bag_info
 
     bag = tmp_path / "hand"
     write_hand_bag(bag, "sqlite3")
@@ -403,7 +403,7 @@ def topic_tool_runs(tmp_path_factory):
     from geometry_msgs.msg import PoseStamped
 
     from usvuav_msgs_py.conversions import planar_pose
-    from usvuav_sim.replay import REPLAY_QOS
+    from usvuav_sim.bag.replay import REPLAY_QOS
 
     base = tmp_path_factory.mktemp("topic_tool")
     domain = free_domain_id(45)
@@ -434,7 +434,7 @@ def topic_tool_runs(tmp_path_factory):
             for runs in batches:
                 for name, args in runs.items():
                     started[name] = time.monotonic()
-                    procs[name] = subprocess.Popen(py_module("usvuav_sim.topic_tool", *args), env=child_env(domain),
+                    procs[name] = subprocess.Popen(py_module("usvuav_sim.tools.topic", *args), env=child_env(domain),
                                                    stdout=open(base / f"{name}.out", "w"),
                                                    stderr=open(base / f"{name}.err", "w"))
                 end = time.monotonic() + 45.0
@@ -515,7 +515,7 @@ def test_message_formatting_without_ros_graph():
     from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
     from geometry_msgs.msg import PoseWithCovariance
 
-    from usvuav_sim.topic_tool import flatten, message_to_yaml
+    from usvuav_sim.tools.topic import flatten, message_to_yaml
 
     arr = DiagnosticArray(status=[DiagnosticStatus(name="plant", values=[KeyValue(key="k", value="0.5")])])
     text = message_to_yaml(arr)

@@ -53,7 +53,7 @@ def test_same_seed_same_metrics(short_runs):
 
 
 def test_bag_has_every_loop_topic_once_per_step_in_order(short_runs):
-    from usvuav_sim import bagio
+    from usvuav_sim.bag import reader as bagio
 
     d = short_runs[0]
     steps = load_metrics(d)["steps"]
@@ -181,7 +181,7 @@ def test_default_mission_meets_the_bounds(mission_run):
     assert a["mae_x_ae_m"] <= 5.0 and a["mae_y_ae_m"] <= 5.0 and a["mae_z_ae_m"] <= 0.5
     assert a["max_tilt_deg"] < 35.0
     assert a["rendezvous_distance_m"] <= 10.0
-    from usvuav_sim import bagio
+    from usvuav_sim.bag import reader as bagio
 
     data = bagio.read_bag(mission_run / "bag", ["/usv/disturbance", "/uav/disturbance"], decoded=True)
     _, d = bagio.wrenches(data["/usv/disturbance"])

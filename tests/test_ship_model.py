@@ -4,8 +4,8 @@ import math
 import numpy as np
 import pytest
 
-from usvuav_sim.integrators import integrate_zoh, rk4_step
-from usvuav_sim.ship_model import (
+from usvuav_sim.plant.integrators import integrate_zoh, rk4_step
+from usvuav_sim.plant.ship_model import (
     PSI, R, U, V, X, Y, Ship, ShipParams, kinetic_energy, nonlinear_damping, ship_derivative,
     steady_surge_force,
 )

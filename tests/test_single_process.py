@@ -61,7 +61,7 @@ def both_modes(request, tmp_path_factory):
     2-core machine a starved multi-process recorder can lose the end of a run when the
     plant exits before its last samples are acknowledged."""
     from usvuav_msgs_py.params import load_config
-    from usvuav_sim.single_process import run_single_process
+    from usvuav_sim.run.single_process import run_single_process
 
     base = tmp_path_factory.mktemp(request.param)
     scenario = request.param
@@ -89,7 +89,7 @@ def test_single_process_run_completes(both_modes):
 
 
 def test_metrics_identical_to_multi_process(both_modes):
-    from usvuav_sim.launcher import _json_default, compute_metrics
+    from usvuav_sim.analysis.runs import compute_metrics, json_default
 
     cfg = both_modes["cfg"]
     m_multi = compute_metrics(both_modes["multi"], cfg)
@@ -103,7 +103,7 @@ def test_metrics_identical_to_multi_process(both_modes):
     assert m_single == m_multi
     # and what run.sh wrote itself agrees
     written = json.loads((both_modes["multi"] / "metrics.json").read_text())
-    assert {k: written[k] for k in m_multi} == json.loads(json.dumps(m_multi, default=_json_default))
+    assert {k: written[k] for k in m_multi} == json.loads(json.dumps(m_multi, default=json_default))
 
 
 def test_loop_messages_bit_identical(both_modes):
@@ -129,12 +129,12 @@ def test_whole_bags_identical(both_modes):
 
 def test_sigint_stops_and_closes_the_bag(tmp_path):
     """Ctrl-C in the middle of the mission: the run stops, the bag is closed and readable."""
-    from usvuav_sim import bagio
+    from usvuav_sim.bag import reader as bagio
 
     out = tmp_path / "run"
     log = tmp_path / "stderr.txt"
     with open(log, "w") as err:
-        p = subprocess.Popen([sys.executable, "-m", "usvuav_sim.single_process", "--out", str(out),
+        p = subprocess.Popen([sys.executable, "-m", "usvuav_sim.run.single_process", "--out", str(out),
                               "--wall-limit", "120"], env=ros_env(64), stdout=subprocess.DEVNULL, stderr=err)
     try:
         deadline = time.monotonic() + 30

@@ -59,7 +59,7 @@ def cleanup(run, run_dir):
 
 
 def read_clock_stamps(bag):
-    from usvuav_sim import bagio
+    from usvuav_sim.bag import reader as bagio
 
     data = bagio.read_bag(bag, ["/clock", "/usv/pose"])
     return [m.clock.sec + m.clock.nanosec * 1e-9 for _, m in data["/clock"]], len(data["/usv/pose"])

@@ -9,11 +9,12 @@ from pathlib import Path
 import pytest
 
 from test_report import md_table_rows, write_set
-from usvuav_sim import campaign as C
-from usvuav_sim import report as R
+from usvuav_sim.run import campaign as C
+from usvuav_sim.analysis import table1 as T1
+from usvuav_sim.analysis import report as R
 
 ROOT = Path(__file__).resolve().parents[1]
-COLS = [*C.FIXED_COLUMNS, *C.INDICES, *C.DERIVED, "aborted"]
+COLS = [*T1.FIXED_COLUMNS, *T1.INDICES, *T1.DERIVED, "aborted"]
 
 # (scheme, seed, mae_z_se_m, mae_psi_e_deg, mci_tau_u, mci_tau_r, mvc_tau_u, mvc_tau_r, tx_u, tx_r, aborted)
 ROWS = [
@@ -145,10 +146,10 @@ def test_campaign_report_carries_table1(tmp_path):
     camp = C.load_campaign(ROOT / "config" / "campaigns" / "table1_seeds.yaml")
     assert C.grid_keys(camp) == [] and camp["schemes"] == list(R.SCHEMES) and camp["seeds"] == list(range(1, 11))
     assert len(C.expand(camp)) == 30
-    rows = C.read_results_csv(write_results(tmp_path / "camp") / "results.csv")
+    rows = T1.read_results_csv(write_results(tmp_path / "camp") / "results.csv")
     for r in rows:
         r["aborted"] = r["aborted"] == "True"  # as collect_rows gives them
-    agg = C.aggregate(rows, C.grid_keys(camp))
+    agg = T1.aggregate(rows, C.grid_keys(camp))
     text = C.write_campaign_report(camp, rows, agg, tmp_path / "campaign_report.md").read_text()
     assert "## Table 1: mean across seeds beside the paper's" in text
     cols = table1_columns(text)
@@ -159,11 +160,11 @@ def test_campaign_report_carries_table1(tmp_path):
 def test_campaign_report_of_a_grid_has_no_table1(tmp_path):
     camp = C.load_campaign(ROOT / "config" / "campaigns" / "sea_states.yaml")
     key = "plant.env.waves.hs_m"
-    rows = C.read_results_csv(write_results(tmp_path / "camp") / "results.csv")
+    rows = T1.read_results_csv(write_results(tmp_path / "camp") / "results.csv")
     for i, r in enumerate(rows):
         r["aborted"] = r["aborted"] == "True"
         r[key] = (0.3, 1.0)[i % 2]
-    agg = C.aggregate(rows, [key])
+    agg = T1.aggregate(rows, [key])
     text = C.write_campaign_report(camp, rows, agg, tmp_path / "campaign_report.md").read_text()
     assert "## Table 1" not in text and "## proposed" in text
 
@@ -197,9 +198,9 @@ def test_no_rows_for_a_scheme(tmp_path):
 
 def test_grid_campaign_refused(tmp_path):
     d = write_results(tmp_path / "camp")
-    rows = C.read_results_csv(d / "results.csv")
+    rows = T1.read_results_csv(d / "results.csv")
     with open(d / "results.csv", "w", newline="") as f:  # a grid column: two points per scheme
-        cols = [*C.FIXED_COLUMNS, "plant.env.waves.hs_m", *C.INDICES, *C.DERIVED, "aborted"]
+        cols = [*T1.FIXED_COLUMNS, "plant.env.waves.hs_m", *T1.INDICES, *T1.DERIVED, "aborted"]
         w = csv.DictWriter(f, fieldnames=cols)
         w.writeheader()
         for i, r in enumerate(rows):
@@ -210,7 +211,7 @@ def test_grid_campaign_refused(tmp_path):
 
 def test_run_sh_campaign_option_needs_results_csv(tmp_path, capsys):
     """`run.sh --campaign DIR` refuses a folder without results.csv before anything runs."""
-    from usvuav_sim import launcher
+    from usvuav_sim.run import launcher
 
     with pytest.raises(SystemExit) as e:
         launcher.parse_args(["--scenario", "comparison", "--campaign", str(tmp_path)])

@@ -1,6 +1,6 @@
 """Tests of the UAV's adaptive fuzzy DSC controller (Section 4, eq 16-42) on the real quadrotor.
 
-Every closed loop is the quadrotor of ``usvuav_sim.quadrotor_model`` (RK4, 0.01 s) behind a
+Every closed loop is the quadrotor of ``usvuav_sim.plant.quadrotor_model`` (RK4, 0.01 s) behind a
 zero-order hold at the 0.1 s control period.
 """
 import math
@@ -11,7 +11,7 @@ import pytest
 
 from usvuav_control.uav_controller import CHANNELS, UavController, UavControllerParams
 from usvuav_msgs_py.params import load_config
-from usvuav_sim.quadrotor_model import (
+from usvuav_sim.plant.quadrotor_model import (
     PHI, PSI, THETA, Quadrotor, QuadrotorParams, hover_thrust, tilt_angle,
 )
 

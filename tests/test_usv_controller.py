@@ -9,7 +9,7 @@ from usvuav_control.fuzzy_dsc import AdaptiveFuzzyLoop, DscFilter, GaussianFLS, 
 from usvuav_control.usv_controller import UsvController, UsvControllerParams
 from usvuav_guidance.lvs import LogicVirtualShip, WaypointPath
 from usvuav_msgs_py.params import load_config
-from usvuav_sim.ship_model import Ship, ShipParams, steady_surge_force
+from usvuav_sim.plant.ship_model import Ship, ShipParams, steady_surge_force
 
 DT, U_D = 0.1, 4.0
 ANGLE = math.radians(30.0)

@@ -8,6 +8,11 @@
   <license>Apache-2.0</license>
 
   <exec_depend>rclpy</exec_depend>
+  <exec_depend>geometry_msgs</exec_depend>
+  <exec_depend>diagnostic_msgs</exec_depend>
+  <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>python3-scipy</exec_depend>
+  <exec_depend>python3-rosbags-pip</exec_depend>
   <exec_depend>usvuav_msgs_py</exec_depend>
   <exec_depend>usvuav_guidance</exec_depend>
   <exec_depend>usvuav_control</exec_depend>

@@ -12,7 +12,7 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
     ],
-    install_requires=['numpy', 'rosbags', 'mcap', 'matplotlib', 'PyYAML'],
+    install_requires=['numpy', 'scipy', 'rosbags', 'mcap', 'matplotlib', 'PyYAML'],
     zip_safe=True,
     maintainer='usvuav developers',
     maintainer_email='dev@usvuav.invalid',
@@ -20,14 +20,14 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
-            'plant = usvuav_sim.plant_node:main',
-            'recorder = usvuav_sim.recorder_node:main',
-            'usvuav-run = usvuav_sim.launcher:main',
-            'usvuav-replay = usvuav_sim.replay:main',
-            'usvuav-topic = usvuav_sim.topic_tool:main',
-            'usvuav-bag = usvuav_sim.bag_info:main',
-            'usvuav-report = usvuav_sim.report:main',
-            'usvuav-campaign = usvuav_sim.campaign:main'
+            'plant = usvuav_sim.nodes.plant_node:main',
+            'recorder = usvuav_sim.nodes.recorder_node:main',
+            'usvuav-run = usvuav_sim.run.launcher:main',
+            'usvuav-replay = usvuav_sim.bag.replay:main',
+            'usvuav-topic = usvuav_sim.tools.topic:main',
+            'usvuav-bag = usvuav_sim.bag.info:main',
+            'usvuav-report = usvuav_sim.analysis.report:main',
+            'usvuav-campaign = usvuav_sim.run.campaign:main'
         ],
     },
 )

@@ -287,7 +287,7 @@ class AdaptiveFuzzyLoop:
 def adaptation_values(loops: dict) -> dict:
     """Diagnostics key-values of a controller's estimates: ``<channel>.<estimate>`` (value),
     ``<channel>.<estimate>.at_bound`` (samples at a projection bound) and ``samples`` (the
-    saturated samples come from the bag's raw commands, launcher.compute_metrics)."""
+    saturated samples come from the bag's raw commands, analysis.runs.compute_metrics)."""
     out = {}
     for ch, loop in loops.items():
         est = loop.estimates()

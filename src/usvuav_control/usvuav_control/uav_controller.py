@@ -1,7 +1,7 @@
 """The UAV's adaptive fuzzy DSC controller: position loop eq (16)-(29), attitude loop eq (30)-(42).
 
 Inputs per sample: the quadrotor state ``[x, y, z, phi, theta, psi, xdot, ydot,
-zdot, phi_dot, theta_dot, psi_dot]`` of ``usvuav_sim.quadrotor_model``, the
+zdot, phi_dot, theta_dot, psi_dot]`` of ``usvuav_sim.plant.quadrotor_model``, the
 virtual leader's earth-frame reference (attributes ``x, y, z, vx, vy, vz``) and
 the yaw reference psi_ad [rad] (eq 15's line-of-sight angle, or the LVA heading
 near the LVA: the caller chooses). Outputs F_f [N], tau_phi, tau_theta, tau_psi [N m].
@@ -51,8 +51,8 @@ import math
 from dataclasses import dataclass
 
 from usvuav_guidance.lvs import wrap_angle
-from usvuav_sim.quadrotor_model import attitude_references
 
+from .attitude import attitude_references
 from .fuzzy_dsc import AdaptiveFuzzyLoop, DscFilter, GaussianFLS, LoopGains, adaptation_values, clip_counted
 
 POSITION_CHANNELS = ("x", "y", "z")

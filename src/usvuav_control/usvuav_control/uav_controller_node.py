@@ -6,13 +6,13 @@ from dataclasses import dataclass
 
 from geometry_msgs.msg import PoseStamped, TwistStamped
 
-from usvuav_guidance.lvs import desired_heading
 from usvuav_msgs_py import conversions as cv
 from usvuav_msgs_py.cdr import Stamped
 from usvuav_msgs_py import topics
 from usvuav_msgs_py.runtime import main_for
 
 from .controller_node import LockStepControllerNode
+from .heading import heading_reference
 from .uav_controller import UavController, UavControllerParams
 
 
@@ -28,15 +28,6 @@ class LvaReference:
     vz: float
     psi: float
     r: float
-
-
-def heading_reference(ref: LvaReference, x_a: float, y_a: float, los_distance: float) -> float:
-    """psi_ad of eq (15), the line of sight to the LVA, while the UAV is farther than
-    ``los_distance`` from it; closer, the line of sight is ill-defined and the LVA's
-    own heading psi_al is used."""
-    if math.hypot(ref.x - x_a, ref.y - y_a) > los_distance:
-        return desired_heading(ref.x, ref.y, x_a, y_a)
-    return ref.psi
 
 
 def unpack_lva(pose: Stamped, twist: Stamped) -> LvaReference:
@@ -65,7 +56,7 @@ class UavControllerNode(LockStepControllerNode):
         ref = unpack_lva(m["ref_pose"], m["ref_twist"])
         if not self.hygiene.ok("state/reference", (*state, ref.x, ref.y, ref.z, ref.vx, ref.vy, ref.vz, ref.psi)):
             return
-        psi_ref = heading_reference(ref, state[0], state[1], self.cfg["psi_los_distance_m"])
+        psi_ref = heading_reference(ref.x, ref.y, ref.psi, state[0], state[1], self.cfg["psi_los_distance_m"])
         f_f, t_phi, t_theta, t_psi = self.controller.compute(state, ref, psi_ref, self.dt)
         self.pub_cmd.publish(cv.uav_wrench(t, f_f, t_phi, t_theta, t_psi, topics.UAV_FRAME))
 

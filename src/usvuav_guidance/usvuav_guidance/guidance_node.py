@@ -28,13 +28,14 @@ from usvuav_msgs_py.runtime import main_for
 from usvuav_msgs_py.hygiene import Hygiene
 from usvuav_msgs_py.sync import StampSync
 
+from .checks import check_guidance
 from .build import make_aircraft_reference, make_ship_reference, needs_ship_state
 
 
 class GuidanceNode(Node):
     def __init__(self, **kwargs):
         super().__init__("guidance", **kwargs)
-        p = self.cfg = declare_validated(self, "guidance")
+        p = self.cfg = declare_validated(self, "guidance", check_guidance)
         self.dt_ns = int(round(p["control_period_s"] * cv.NS_PER_S))
         self.lvs = None
         self.lva = None

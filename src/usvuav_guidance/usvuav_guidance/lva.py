@@ -22,7 +22,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from .lvs import LogicVirtualShip, WaypointPath, desired_heading
+from .lvs import LogicVirtualShip, WaypointPath
 
 # phase names, in the order they occur
 ACCOMPANY = "accompany"
@@ -347,11 +347,6 @@ class LvaEvent:
     t: float
     x: float
     y: float
-
-
-def psi_ad(x_al: float, y_al: float, x_a: float, y_a: float) -> float:
-    """psi_ad of eq (15): line-of-sight angle from the UAV (x_a, y_a) to the LVA [rad] (atan2)."""
-    return desired_heading(x_al, y_al, x_a, y_a)
 
 
 class LogicVirtualAircraft:

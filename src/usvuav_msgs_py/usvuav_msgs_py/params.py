@@ -374,17 +374,8 @@ def cross_checks(node: str, p: dict, source: str = "") -> None:
                      f"(hat-Gamma(0) inside its projection)")
             if p[f"lambda0_{ch}"] > p[f"lambda_max_{ch}"]:
                 fail(f"lambda0_{ch} must not exceed lambda_max_{ch}")
-    if node == "guidance" and p["uav_enabled"]:
-        if p["usv.mode"] != "waypoints":
-            fail("uav_enabled needs usv.mode = waypoints (the separation lies on a waypoint leg)")
-        from usvuav_guidance.lva import LvaParams
-        from usvuav_guidance.lvs import WaypointPath
-
-        try:
-            LvaParams.from_config(_prefixed(p, "uav.")).validate(
-                WaypointPath(p["usv.waypoints_x"], p["usv.waypoints_y"]))
-        except ValueError as e:
-            fail(f"uav: {e}")
+    if node == "guidance" and p["uav_enabled"] and p["usv.mode"] != "waypoints":
+        fail("uav_enabled needs usv.mode = waypoints (the separation lies on a waypoint leg)")
     if node == "quantizer_channel":
         for v in ("usv", "uav"):
             a, b = p[f"{v}.faults.outage_start_s"], p[f"{v}.faults.outage_end_s"]
@@ -395,10 +386,6 @@ def cross_checks(node: str, p: dict, source: str = "") -> None:
             fail("F_min must be below F_max")
     if node == "plant" and p["internal_step_s"] > p["control_period_s"]:
         fail("internal_step_s must not exceed control_period_s")
-
-
-def _prefixed(p: dict, prefix: str) -> dict:
-    return {k[len(prefix):]: v for k, v in p.items() if k.startswith(prefix)}
 
 
 # ---------------------------------------------------------------- files
@@ -492,10 +479,14 @@ def scenario_path(name_or_file: str) -> Path:
     return config_dir() / "scenarios" / f"{name_or_file}.yaml"
 
 
-def load_config(scenario: str | None = None, overrides: dict | None = None, extra_files=()) -> dict:
+def load_config(scenario: str | None = None, overrides: dict | None = None, extra_files=(),
+                checks: dict | None = None) -> dict:
     """Defaults, then the scenario file, then each of `extra_files` (e.g. a scheme preset),
     then `overrides` ({node: {k: v}} or {"/**": {...}}).
 
+    ``checks``: {node: f(params)} of the packages that own a rule over a node's parameters (e.g. the
+    guidance's: does the separation window fit the path); f raises ValueError naming the parameter,
+    reported as a ConfigError naming the file that set that node.
     Returns {node: validated params} for every node of the schema.
     """
     defaults_file = config_dir() / "defaults.yaml"
@@ -521,6 +512,11 @@ def load_config(scenario: str | None = None, overrides: dict | None = None, extr
                 sources[n] = src
     out = {n: validate_node(n, merged[n], sources[n]) for n in SCHEMA}
     cross_node_checks(out, sources)
+    for node, check in (checks or {}).items():
+        try:
+            check(out[node])
+        except ValueError as e:
+            raise ConfigError(f"{sources[node]}: {node}.{e}") from None
     if out["plant"]["max_steps"] == 0:
         out["plant"]["max_steps"] = max_steps_from_reference(out)
     return out

@@ -3,13 +3,14 @@ from __future__ import annotations
 
 from rcl_interfaces.msg import ParameterDescriptor
 
-from .params import SCHEMA, load_config, validate_node
+from .params import SCHEMA, ConfigError, load_config, validate_node
 
 
-def declare_validated(node, schema_key: str) -> dict:
+def declare_validated(node, schema_key: str, check=None) -> dict:
     """Declare every parameter of ``schema_key`` on ``node`` (defaults from config/defaults.yaml,
     overridable by --params-file / -p / parameter_overrides) and return the validated values.
 
+    ``check``: the owning package's rule over these values (``params.load_config``'s ``checks``).
     Raises ConfigError naming the parameter and its allowed range.
     """
     defaults = load_config()[schema_key]
@@ -25,4 +26,11 @@ def declare_validated(node, schema_key: str) -> dict:
             # an empty YAML list arrives as an unset parameter (None) or an empty byte array
             v = [] if v is None else list(v)
         values[name] = v
-    return validate_node(schema_key, values, source=f"node {node.get_fully_qualified_name()}")
+    source = f"node {node.get_fully_qualified_name()}"
+    values = validate_node(schema_key, values, source=source)
+    if check is not None:
+        try:
+            check(values)
+        except ValueError as e:
+            raise ConfigError(f"{source}: {schema_key}.{e}") from None
+    return values

@@ -36,7 +36,6 @@ Cornish-Fisher expansion of t around the normal quantile (error < 1e-3).
 from __future__ import annotations
 
 import argparse
-import csv
 import itertools
 import json
 import math
@@ -50,23 +49,11 @@ from pathlib import Path
 from usvuav_msgs_py import params as P
 from usvuav_msgs_py.params import ConfigError
 
+from usvuav_sim.run.system import load_system_config, pid_domain_id
+from usvuav_sim.analysis.table1 import INDICES, aggregate, pareto_front, write_results_csv
+
 TOP_KEYS = ("name", "description", "base", "schemes", "grid", "scheme_grids", "set", "seeds", "keep_bags",
             "wall_limit_s", "figure")
-TABLE1_KEYS = ("mae_z_se_m", "mae_psi_e_deg", "mae_psi_e_lvs_deg", "mci_tau_u", "mci_tau_r", "mvc_tau_u", "mvc_tau_r",
-               "transmissions_tau_u", "transmissions_tau_r", "transmission_fraction_tau_u",
-               "transmission_fraction_tau_r", "flip_backs_tau_u", "flip_backs_tau_r")
-# the usv block's indexes, then its settled block's (t >= t_settle_s) as "settled.<key>"
-INDICES = (*TABLE1_KEYS, "path_completed", "min_surge_mps", "saturated_steps.tau_u", "saturated_steps.tau_r",
-           *(f"settled.{k}" for k in TABLE1_KEYS))
-DERIVED = ("transmissions_total",)  # tau_u + tau_r, the x axis of the trade-off plot
-FIXED_COLUMNS = ("name", "scheme", "seed")
-
-# t_{0.975, df} for df = 1..30
-T975 = (12.7062, 4.3027, 3.1824, 2.7764, 2.5706, 2.4469, 2.3646, 2.3060, 2.2622, 2.2281,
-        2.2010, 2.1788, 2.1604, 2.1448, 2.1314, 2.1199, 2.1098, 2.1009, 2.0930, 2.0860,
-        2.0796, 2.0739, 2.0687, 2.0639, 2.0595, 2.0555, 2.0518, 2.0484, 2.0452, 2.0423)
-
-
 # ----------------------------------------------------------------------------- the file
 
 def _split_key(key: str, src: str) -> tuple[str, str]:
@@ -214,90 +201,7 @@ def expand(campaign: dict) -> list:
 
 def config_of(campaign: dict, spec: dict) -> dict:
     extra = [P.scheme_file(spec["scheme"])] if spec["scheme"] else []
-    return P.load_config(campaign["base"], spec["overrides"], extra)
-
-
-# ----------------------------------------------------------------------------- statistics
-
-def t975(df: int) -> float:
-    """The 0.975 quantile of Student's t with df degrees of freedom."""
-    try:
-        from scipy.stats import t
-        return float(t.ppf(0.975, df))
-    except ImportError:
-        pass
-    if df < 1:
-        return math.nan
-    if df <= len(T975):
-        return T975[df - 1]
-    z = 1.959963984540054
-    return z + (z ** 3 + z) / (4 * df) + (5 * z ** 5 + 16 * z ** 3 + 3 * z) / (96 * df ** 2)
-
-
-def mean_ci(values) -> tuple:
-    """(mean, 95 % half-width t_{0.975,n-1} s/sqrt(n), n) of the finite values; the half-width is
-    nan for n < 2, everything nan for n = 0."""
-    xs = [float(v) for v in values if v is not None and v != "" and math.isfinite(float(v))]
-    n = len(xs)
-    if n == 0:
-        return math.nan, math.nan, 0
-    m = sum(xs) / n
-    if n < 2:
-        return m, math.nan, 1
-    s = math.sqrt(sum((x - m) ** 2 for x in xs) / (n - 1))
-    return m, t975(n - 1) * s / math.sqrt(n), n
-
-
-def _num(v):
-    if isinstance(v, bool):
-        return float(v)
-    if isinstance(v, str):
-        if v in ("True", "False"):
-            return float(v == "True")
-        try:
-            return float(v)
-        except ValueError:
-            return math.nan
-    return math.nan if v is None else float(v)
-
-
-def aggregate(rows, params=None) -> list:
-    """Per scheme and grid point, across seeds: [{scheme, <grid values>, n, stats: {index: (mean, hw, n)}}].
-
-    ``rows`` as in results.csv (dicts); ``params`` the grid columns (default: every column that
-    is not a fixed column, an index or ``aborted``). Aborted runs are left out. Groups keep the
-    order of their first row.
-    """
-    rows = list(rows)
-    skip = set(FIXED_COLUMNS) | set(INDICES) | set(DERIVED) | {"aborted"}
-    if params is None:
-        params = [k for k in (rows[0] if rows else {}) if k not in skip]
-    groups: dict = {}
-    for r in rows:
-        if str(r.get("aborted", False)) == "True":
-            continue
-        key = (r["scheme"],) + tuple(r.get(p, "") for p in params)
-        groups.setdefault(key, []).append(r)
-    out = []
-    for key, rs in groups.items():
-        stats = {i: mean_ci([_num(r.get(i)) for r in rs]) for i in (*INDICES, *DERIVED) if i in rs[0]}
-        out.append({"scheme": key[0], **dict(zip(params, key[1:])), "n": len(rs), "seeds": [r["seed"] for r in rs],
-                    "stats": stats})
-    return out
-
-
-def pareto_front(points) -> list:
-    """Indices of the non-dominated points (x, y), both minimised: no other point is <= in both
-    and < in one. Points with a nan coordinate are never on the front."""
-    pts = [(float(x), float(y)) for x, y in points]
-    front = []
-    for i, (x, y) in enumerate(pts):
-        if not (math.isfinite(x) and math.isfinite(y)):
-            continue
-        if not any(j != i and a <= x and b <= y and (a < x or b < y) for j, (a, b) in enumerate(pts)
-                   if math.isfinite(a) and math.isfinite(b)):
-            front.append(i)
-    return front
+    return load_system_config(campaign["base"], spec["overrides"], extra)
 
 
 # ----------------------------------------------------------------------------- running
@@ -317,8 +221,8 @@ def _worker_init(counter, base: int) -> None:
 def run_spec(task: tuple) -> dict:
     """Worker: one configuration in single-process mode; writes run_dir/metrics.json."""
     campaign_block, cfg, run_dir, keep_bags, wall_limit = task
-    from . import launcher
-    from .single_process import run_single_process
+    from usvuav_sim.analysis.runs import finish_metrics, run_fields
+    from usvuav_sim.run.single_process import run_single_process
 
     run_dir = Path(run_dir)
     t0 = time.monotonic()
@@ -333,20 +237,12 @@ def run_spec(task: tuple) -> dict:
         res = {"aborted": True, "reason": f"{type(e).__name__}: {e}", "wall_time_s": time.monotonic() - t0}
     if res.get("reason", "").startswith("interrupted"):
         return {"name": campaign_block["run"], "status": "interrupted", "wall_s": time.monotonic() - t0}
-    metrics = {"scenario": P.scenario_name(campaign_block["base"]), "scheme": P.scheme_of(cfg),
-               "seed": cfg["plant"]["seed"], "aborted": bool(res.get("aborted")), "reason": res.get("reason", ""),
-               "wall_time_s": res.get("wall_time_s", 0.0), "single_process": res,
-               "campaign": dict(campaign_block, domain_id=domain)}
-    try:
-        metrics.update(launcher.compute_metrics(run_dir, cfg))
-    except Exception as e:
-        metrics["aborted"] = True
-        metrics["reason"] = (metrics["reason"] + "; " if metrics["reason"] else "") + f"bag unreadable: {e}"
+    metrics = run_fields(P.scenario_name(campaign_block["base"]), cfg, aborted=bool(res.get("aborted")),
+                         reason=res.get("reason", ""), wall_time_s=res.get("wall_time_s", 0.0), single_process=res,
+                         campaign=dict(campaign_block, domain_id=domain))
+    finish_metrics(run_dir, cfg, metrics)  # (atomic: a metrics.json is always complete)
     if not keep_bags and (run_dir / "bag").exists():
         shutil.rmtree(run_dir / "bag")
-    tmp = run_dir / "metrics.json.tmp"  # written whole, then renamed: a metrics.json is always complete
-    tmp.write_text(json.dumps(metrics, indent=2, default=launcher._json_default) + "\n")
-    tmp.replace(run_dir / "metrics.json")
     return {"name": campaign_block["run"], "status": "aborted" if metrics["aborted"] else "done",
             "reason": metrics["reason"], "wall_s": time.monotonic() - t0}
 
@@ -397,7 +293,7 @@ def _domain_base(jobs: int) -> int:
     env = os.environ.get("USVUAV_CAMPAIGN_DOMAIN_BASE")
     if env:
         return int(env)
-    return 1 + os.getpid() % max(1, 200 - jobs)  # base + jobs - 1 stays <= 200 (valid ids: 0..232)
+    return pid_domain_id(jobs)
 
 
 def run_campaign(path, out=None, jobs=None, quiet=False) -> dict:
@@ -494,21 +390,6 @@ def _index(block: dict, key: str):
     return v
 
 
-def write_results_csv(rows: list, keys: list, path: Path) -> Path:
-    cols = [*FIXED_COLUMNS, *keys, *INDICES, *DERIVED, "aborted"]
-    with open(path, "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=cols)
-        w.writeheader()
-        for r in rows:
-            w.writerow({c: r.get(c, "") for c in cols})
-    return path
-
-
-def read_results_csv(path) -> list:
-    with open(path, newline="") as f:
-        return list(csv.DictReader(f))
-
-
 def _pm(st) -> str:
     m, hw, n = st
     if n == 0:
@@ -541,7 +422,7 @@ def write_campaign_report(camp: dict, rows: list, agg: list, path: Path) -> Path
     heads = ("settled.mae_z_se_m", "settled.mae_psi_e_deg", "settled.mae_psi_e_lvs_deg", "settled.mvc_tau_u",
              "settled.mvc_tau_r", "settled.transmission_fraction_tau_u", "settled.transmission_fraction_tau_r",
              "mae_z_se_m", "mae_psi_e_deg", "path_completed")
-    from . import report as R
+    from usvuav_sim.analysis import report as R
     label = {k: R.key_label(k) for k in heads}
     if not grid_keys(camp) and set(camp["schemes"]) & set(R.SCHEMES):  # schemes x seeds: Table 1
         ci = R.intervals_from_aggregate(agg, "results.csv", camp["name"], P.scenario_name(camp["base"]), n_ab)
@@ -634,7 +515,7 @@ def plot_figure(camp: dict, agg: list, path: Path) -> Path:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from . import report as R
+    from usvuav_sim.analysis import report as R
 
     spec = camp["figure"]
     fig, axes = plt.subplots(1, len(spec["y"]), figsize=(5.5 * len(spec["y"]), 4.5), squeeze=False)

@@ -30,7 +30,7 @@ from usvuav_msgs_py.params import ConfigError
 from usvuav_msgs_py.ros_params import declare_validated
 from usvuav_msgs_py.runtime import make_executor
 
-from .bag_writer import BagWriter, BagWriterProcess
+from usvuav_sim.bag.writer import BagWriter, BagWriterProcess
 
 
 

@@ -1,6 +1,6 @@
 """Single-process mode: every node of a run in ONE process, one rclpy Context, one EventsExecutor.
 
-The nodes are the same classes the multi-process run starts (launcher.NODES), each
+The nodes are the same classes the multi-process run starts (usvuav_sim.run.system.NODES), each
 given its validated parameters as ``parameter_overrides``; they publish the same
 topics with the same QoS and the same lock-step protocol, so the bag and therefore
 the metrics are the same as the multi-process run's for the same configuration and
@@ -12,7 +12,7 @@ the recorder, whose bag is written by a child process) while every topic is stil
 published on DDS for any other process to see.
 
 Library entry point: :func:`run_single_process` (the ``--single-process`` mode of
-run.sh). ``python -m usvuav_sim.single_process --scenario NAME --out DIR`` runs it
+run.sh). ``python -m usvuav_sim.run.single_process --scenario NAME --out DIR`` runs it
 on its own and writes metrics.json like the launcher does.
 
 Node logs (rcutils) go to this process's stderr, not to run_dir/logs/ as in the
@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import argparse
 import importlib
-import json
 import os
 import signal
 import sys
@@ -32,20 +31,12 @@ import traceback
 from datetime import datetime
 from pathlib import Path
 
-from usvuav_msgs_py.params import ConfigError, load_config, scenario_name, write_params_file
+from usvuav_msgs_py.params import ConfigError, scenario_name, write_params_file
 
-from . import launcher
-from .intra_process import IntraProcessRoutes, in_process
-
-# node name -> class name in the module launcher.NODES gives for it
-NODE_CLASSES = {
-    "recorder": "RecorderNode",
-    "guidance": "GuidanceNode",
-    "usv_controller": "UsvControllerNode",
-    "uav_controller": "UavControllerNode",
-    "quantizer_channel": "QuantizerChannelNode",
-    "plant": "PlantNode",
-}
+from usvuav_sim.analysis.runs import finish_metrics, run_fields
+from usvuav_sim.run.intra_process import IntraProcessRoutes, in_process
+from usvuav_sim.run.system import (MODULES, NODE_CLASSES, ProgressLine, default_domain_id, load_system_config, nodes_for,
+                                   print_summary)
 
 PROGRESS_PERIOD_S = 0.5
 DDS_PERIOD_S = 0.01  # while the loop runs intra-process: how often the executor looks at DDS
@@ -58,34 +49,6 @@ def _overrides(params: dict) -> list:
     return [Parameter(k, value=v) for k, v in params.items()]
 
 
-def _default_domain_id() -> int:
-    env = os.environ.get("ROS_DOMAIN_ID")
-    if env:
-        return int(env)
-    return 1 + os.getpid() % 200  # like launcher.ros_env: one domain per run
-
-
-class _Printer:
-    """The launcher's progress line, fed from the nodes themselves (no extra subscription)."""
-
-    def __init__(self):
-        self.tty = sys.stderr.isatty()
-        self.t0 = time.monotonic()
-        self.last_decile = -1
-
-    def __call__(self, sim_t: float, progress: float) -> None:
-        line = f"sim t = {sim_t:7.1f} s | path {100 * progress:5.1f} % | wall {time.monotonic() - self.t0:6.1f} s"
-        if self.tty:
-            print("\r" + line, end="", file=sys.stderr, flush=True)
-        elif int(10 * progress) > self.last_decile:
-            self.last_decile = int(10 * progress)
-            print(line, file=sys.stderr, flush=True)
-
-    def close(self) -> None:
-        if self.tty:
-            print(file=sys.stderr)
-
-
 def run_single_process(cfg: dict, run_dir: Path, quiet: bool = False, progress_cb=None, *,
                        domain_id: int | None = None, namespace: str = "", wall_limit_s: float = 3600.0) -> dict:
     """Run the system described by ``cfg`` with every node in this process; returns a summary.
@@ -93,7 +56,7 @@ def run_single_process(cfg: dict, run_dir: Path, quiet: bool = False, progress_c
     Parameters
     ----------
     cfg : validated configuration, ``{node: {param: value}}`` as from ``params.load_config``.
-        Not modified: the bag always goes to ``run_dir / "bag"`` (what launcher.compute_metrics
+        Not modified: the bag always goes to ``run_dir / "bag"`` (what usvuav_sim.analysis.runs.compute_metrics
         reads) and the plant waits for exactly the nodes built here.
     run_dir : run folder; ``run_dir / "bag"`` must not exist yet.
     quiet : no progress line on stderr, node logs at WARN and above only.
@@ -123,14 +86,14 @@ def run_single_process(cfg: dict, run_dir: Path, quiet: bool = False, progress_c
 
     t_call = time.monotonic()
     run_dir = Path(run_dir)
-    names = [n for n, _ in launcher.nodes_for(cfg)]
-    modules = dict(launcher.NODES)
+    names = [n for n, _ in nodes_for(cfg)]
+    modules = MODULES
     params = {n: dict(cfg[n]) for n in names}
     params["recorder"]["bag_path"] = str((run_dir / "bag").resolve())
     params["plant"]["wait_for_nodes"] = [n for n in names if n != "plant"]
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     if domain_id is None:
-        domain_id = _default_domain_id()
+        domain_id = default_domain_id()
 
     stop = {"sig": None}
 
@@ -149,7 +112,7 @@ def run_single_process(cfg: dict, run_dir: Path, quiet: bool = False, progress_c
     executor = None
     printer = None
     if progress_cb is None and not quiet:
-        progress_cb = printer = _Printer()
+        progress_cb = printer = ProgressLine()
     out = {"steps": 0, "wall_time_s": 0.0, "startup_s": None, "lockstep_s": None, "aborted": True,
            "reason": "", "exit_code": 0, "lost_commands": 0, "bag_messages": 0, "nodes": names,
            "domain_id": domain_id}
@@ -245,7 +208,7 @@ def run_single_process(cfg: dict, run_dir: Path, quiet: bool = False, progress_c
 # ---------------------------------------------------------------- command line
 
 def main(argv=None) -> None:
-    ap = argparse.ArgumentParser(prog="python -m usvuav_sim.single_process",
+    ap = argparse.ArgumentParser(prog="python -m usvuav_sim.run.single_process",
                                  description="Run a usvuav scenario with every node in one process.")
     ap.add_argument("--scenario", default="mission", help="scenario name in config/scenarios or a YAML file")
     ap.add_argument("--out", type=Path, help="run folder (default runs/<scenario>-<time>-sp)")
@@ -255,7 +218,7 @@ def main(argv=None) -> None:
     args = ap.parse_args(argv)
     overrides = {"/**": {"seed": args.seed}} if args.seed is not None else {}
     try:
-        cfg = load_config(args.scenario, overrides)
+        cfg = load_system_config(args.scenario, overrides)
     except ConfigError as e:
         print(f"single_process: configuration error: {e}", file=sys.stderr)
         sys.exit(2)
@@ -267,16 +230,11 @@ def main(argv=None) -> None:
     run_dir.mkdir(parents=True, exist_ok=True)
     write_params_file(cfg, run_dir / "params.yaml")
     res = run_single_process(cfg, run_dir, quiet=args.quiet, wall_limit_s=args.wall_limit)
-    metrics = {"scenario": name, "seed": cfg["plant"]["seed"], "namespace": "",
-               "realtime_rate": cfg["plant"]["realtime_rate"], "aborted": res["aborted"],
-               "reason": res["reason"], "wall_time_s": res["wall_time_s"], "single_process": res}
-    try:
-        metrics.update(launcher.compute_metrics(run_dir, cfg))
-    except Exception as e:  # as the launcher: an unreadable bag is a result to report
-        metrics["aborted"] = True
-        metrics["reason"] = (res["reason"] + "; " if res["reason"] else "") + f"bag unreadable: {e}"
-    (run_dir / "metrics.json").write_text(json.dumps(metrics, indent=2, default=launcher._json_default) + "\n")
-    launcher.print_summary(metrics, run_dir)
+    metrics = run_fields(name, cfg, namespace="", realtime_rate=cfg["plant"]["realtime_rate"],
+                         aborted=res["aborted"], reason=res["reason"], wall_time_s=res["wall_time_s"],
+                         single_process=res)
+    finish_metrics(run_dir, cfg, metrics)
+    print_summary(metrics, run_dir)
     sys.exit(1 if metrics["aborted"] else 0)
 
 

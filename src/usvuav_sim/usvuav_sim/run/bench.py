@@ -16,7 +16,7 @@ full_system
     "starting lock-step" line to its "run ends" line (rclpy log stamps).
 single_process
     The same run with every node in one process on one executor
-    (``python -m usvuav_sim.single_process``), timed by the same two plant log lines.
+    (``python -m usvuav_sim.run.single_process``), timed by the same two plant log lines.
 cores
     The ROS-free cores in a plain Python loop: LVS (+ LVA), both controllers, the
     quantizers, ship and quadrotor models, waves and wind; no messages, no rclpy.
@@ -51,6 +51,8 @@ from pathlib import Path
 RING_SIZE = 3  # hops per step on the loop's critical path
 CLK_TCK = os.sysconf("SC_CLK_TCK")
 
+_MODULE = __spec__.name  # this module's dotted name, also when run with -m (then __name__ is __main__)
+
 
 # ============================================================ /proc sampling
 
@@ -68,10 +70,10 @@ def _stat_fields(text: str) -> list:
 
 
 def _label(pid: int) -> str:
-    from .launcher import NODES
+    from usvuav_sim.run.system import MODULES
 
     argv = _read(f"/proc/{pid}/cmdline").split("\0")
-    modules = {m: n for n, m in NODES}
+    modules = {m: n for n, m in MODULES.items()}
     if "-m" in argv:
         i = argv.index("-m")
         mod = argv[i + 1] if i + 1 < len(argv) else ""
@@ -80,7 +82,7 @@ def _label(pid: int) -> str:
             mod = argv[j + 1] if j + 1 < len(argv) else ""
         if mod in modules:
             return modules[mod]
-        if mod == "usvuav_sim.bench":
+        if mod == _MODULE:
             if "--ring-node" in argv:
                 return "ring" + argv[argv.index("--ring-node") + 1]
             return "ring_one_process" if "--ring-inprocess" in argv else "cores"
@@ -379,8 +381,8 @@ def ring_inprocess(size: int, steps: int, warmup: int, timeout: float) -> int:
 # ============================================================ the ROS-free cores
 
 def run_cores(cfg: dict, wall_limit_s: float = 600.0) -> dict:
-    """The ROS-free closed loop (:mod:`usvuav_sim.closed_loop`), timed per part, not recorded."""
-    from .closed_loop import ClosedLoop
+    """The ROS-free closed loop (:mod:`usvuav_sim.run.closed_loop`), timed per part, not recorded."""
+    from usvuav_sim.run.closed_loop import ClosedLoop
 
     t_build = time.perf_counter()
     loop = ClosedLoop(cfg)
@@ -419,7 +421,7 @@ def measure_floor(domain: int, steps: int, warmup: int, repeats: int, work: Path
         out_f = work / f"ring{rep}.json"
         with open(out_f, "w") as out:
             for i in range(RING_SIZE):
-                cmd = _py("usvuav_sim.bench") + ["--ring-node", str(i), "--ring-size", str(RING_SIZE),
+                cmd = _py(_MODULE) + ["--ring-node", str(i), "--ring-size", str(RING_SIZE),
                                                  "--steps", str(steps), "--warmup", str(warmup)]
                 ps.append(subprocess.Popen(cmd, env=_env(domain), stdout=out if i == 0 else subprocess.DEVNULL,
                                            start_new_session=True))
@@ -440,7 +442,7 @@ def measure_floor(domain: int, steps: int, warmup: int, repeats: int, work: Path
         if rep == 0:
             procs = s.summary(steps + warmup)
     rates = [r["steps_per_s"] for r in runs if r.get("steps_per_s")]
-    cmd = _py("usvuav_sim.bench") + ["--ring-inprocess", "--ring-size", str(RING_SIZE), "--steps", str(steps),
+    cmd = _py(_MODULE) + ["--ring-inprocess", "--ring-size", str(RING_SIZE), "--steps", str(steps),
                                      "--warmup", str(warmup)]
     res = _run_json(cmd, domain + 1, work / "ring_ip.json", 90)
     return {
@@ -523,7 +525,9 @@ def _run_block(m: dict, steps: int, lockstep: float | None, run_dir: Path, procs
 
 def measure_full_system(scenario: str, seed, domain: int, work: Path, timeout: float) -> dict:
     run_dir = work / "full_system"
-    cmd = _py("usvuav_sim.launcher") + ["--scenario", scenario, "--out", str(run_dir), "--quiet"]
+    from usvuav_sim.run import launcher
+
+    cmd = _py(launcher.__name__) + ["--scenario", scenario, "--out", str(run_dir), "--quiet"]
     cmd += ["--seed", str(seed)] if seed is not None else []
     with open(work / "full_system.out", "w") as out:
         r = run_tree(cmd, _env(domain), timeout, stdout=out, stderr=subprocess.STDOUT)
@@ -533,7 +537,7 @@ def measure_full_system(scenario: str, seed, domain: int, work: Path, timeout: f
     lockstep = t_end - t_start if t_start is not None and t_end is not None else None
     steps = plant_steps or m.get("steps", 0)
     procs = r["sampler"].summary(steps)
-    block = {"scenario": scenario, "how": "python -m usvuav_sim.launcher (what scripts/run.sh execs), one process "
+    block = {"scenario": scenario, "how": "python -m usvuav_sim.run.launcher (what scripts/run.sh execs), one process "
              "per node, recording on; lock-step part from the plant log's start and end lines",
              **_run_block(m, steps, lockstep, run_dir, procs, plant_steps), "run_sh_wall_s": round(r["wall_s"], 2),
              "returncode": r["returncode"], "other_load_cores": r["other_load_cores"]}
@@ -558,7 +562,9 @@ def measure_single_process(scenario: str, seed, domain: int, work: Path, timeout
                            profile_to: Path | None) -> dict:
     run_dir = work / "single_process"
     # not --quiet: the plant's start and end log lines (on stderr here) time the lock-step part
-    cmd = _py("usvuav_sim.single_process", profile_to) + ["--scenario", scenario, "--out", str(run_dir)]
+    from usvuav_sim.run import single_process
+
+    cmd = _py(single_process.__name__, profile_to) + ["--scenario", scenario, "--out", str(run_dir)]
     cmd += ["--seed", str(seed)] if seed is not None else []
     log = work / "single_process.out"
     with open(log, "w") as out:
@@ -574,7 +580,7 @@ def measure_single_process(scenario: str, seed, domain: int, work: Path, timeout
         procs["single_process"]["peak_rss_mb"] = round(max(procs["single_process"]["peak_rss_mb"],
                                                            ru.ru_maxrss / 1024), 1)
         procs["single_process"]["cpu_s"] = round(max(procs["single_process"]["cpu_s"], ru.ru_utime + ru.ru_stime), 2)
-    block = {"scenario": scenario, "how": "python -m usvuav_sim.single_process: every node in one process, one "
+    block = {"scenario": scenario, "how": "python -m usvuav_sim.run.single_process: every node in one process, one "
              "Context, one EventsExecutor, recording on; lock-step part from the plant's start and end log lines",
              **_run_block(m, steps, lockstep, run_dir, procs, steps), "returncode": r["returncode"],
              "other_load_cores": r["other_load_cores"], "lockstep_s_reported_by_run": sp.get("lockstep_s")}
@@ -587,7 +593,7 @@ def measure_single_process(scenario: str, seed, domain: int, work: Path, timeout
 
 
 def measure_cores(scenario: str, seed, work: Path, timeout: float, profile_to: Path | None) -> dict:
-    cmd = _py("usvuav_sim.bench", profile_to) + ["--cores", scenario]
+    cmd = _py(_MODULE, profile_to) + ["--cores", scenario]
     cmd += ["--seed", str(seed)] if seed is not None else []
     res = _run_json(cmd, 0, work / "cores.json", timeout)
     block = {"scenario": scenario, "how": "guidance LVS (+LVA), both controllers, quantizers, ship and quadrotor "
@@ -754,9 +760,9 @@ def main(argv=None) -> None:
     if args.ring_inprocess:
         sys.exit(ring_inprocess(args.ring_size, args.steps + args.warmup, args.warmup, 90.0))
     if args.cores:
-        from usvuav_msgs_py.params import load_config
+        from usvuav_sim.run.system import load_system_config
 
-        cfg = load_config(args.cores, {"/**": {"seed": args.seed}} if args.seed is not None else None)
+        cfg = load_system_config(args.cores, {"/**": {"seed": args.seed}} if args.seed is not None else None)
         print(json.dumps(run_cores(cfg)), flush=True)
         sys.exit(0)
 
@@ -767,7 +773,9 @@ def main(argv=None) -> None:
     scenario = args.scenario or ("ship_short" if args.quick else "mission")
     floor_steps = args.floor_steps or (1000 if args.quick else 3000)
     floor_repeats = args.floor_repeats or (1 if args.quick else 3)
-    base = int(os.environ.get("ROS_DOMAIN_ID") or 1 + os.getpid() % 200)
+    from usvuav_sim.run.system import default_domain_id
+
+    base = default_domain_id(4)
     domains = {k: (base + i) % 233 for i, k in enumerate(("floor", "floor_ip", "full_system", "single_process"))}
     if args.profile:
         args.profile.mkdir(parents=True, exist_ok=True)

@@ -30,8 +30,8 @@ from usvuav_msgs_py.sync import StampSync
 
 from usvuav_guidance.watchdog import StallLimits, StallWatchdog
 
-from .disturbances import Environment
-from .vehicles import initial_vehicles
+from usvuav_sim.plant.disturbances import Environment
+from usvuav_sim.plant.vehicles import initial_vehicles
 
 
 class PlantNode(Node):

@@ -3,7 +3,7 @@ paper's figures (Figures 5-12) and Table 1 for one run or a set of comparison ru
 
 A RUN_DIR is a run folder (`bag/`, `metrics.json`, `params.yaml`) or a bare bag
 folder. The numbers come from metrics.json when it is there; otherwise they are
-computed from the bag with the launcher's own code (`launcher.compute_metrics`,
+computed from the bag with the launcher's own code (`usvuav_sim.analysis.runs.compute_metrics`,
 when params.yaml is there) or, for a bare bag, with the eq (60) functions of
 `metrics.py` on the same stamp alignment. The figures are drawn from the bag.
 
@@ -13,7 +13,7 @@ the report holds Table 1, ours beside the paper's, and a check of each claim of
 Section 5.2 against our numbers. With ``--campaign CAMPAIGN_DIR`` (a campaign of schemes x
 seeds, e.g. ``config/campaigns/table1_seeds.yaml``) Table 1 also gives, per scheme and index,
 the campaign's mean +- half-width of the 95 % t interval across its seeds (its results.csv,
-aggregated by ``campaign.aggregate``).
+aggregated by ``table1.aggregate``).
 """
 from __future__ import annotations
 
@@ -27,9 +27,10 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from . import bagio
-from . import campaign as C
-from . import metrics as M
+from usvuav_control.heading import heading_references
+from usvuav_sim.bag import reader as bagio
+from usvuav_sim.analysis import table1 as C
+from usvuav_sim.analysis import metrics as M
 
 SCHEMES = ("proposed", "static_trigger", "adaptive_fuzzy")
 SCHEME_TITLE = {"proposed": "proposed", "static_trigger": "[41] static trigger",
@@ -123,7 +124,7 @@ class Run:
 
 def align(t_key: np.ndarray, *t_others: np.ndarray) -> tuple[list, list]:
     """Indexes of the stamps of ``t_key`` found in every ``t_others``, and the matching
-    indexes in each of them: the alignment of launcher.compute_metrics."""
+    indexes in each of them: the alignment of analysis.runs.compute_metrics."""
     maps = [dict(zip(t.tolist(), range(len(t)))) for t in t_others]
     steps = [i for i, t in enumerate(t_key.tolist()) if all(t in m for m in maps)]
     return steps, [[m[int(t_key[i])] for i in steps] for m in maps]
@@ -163,16 +164,6 @@ def scheme_of(metrics: dict, cfg: dict | None) -> str | None:
     return MODE_SCHEME.get(mode) if cfg is not None else None
 
 
-def heading_reference(lva: np.ndarray, uav_xy: np.ndarray, los_distance: float | None) -> np.ndarray:
-    """psi_ad per sample: the line of sight to the LVA farther than ``los_distance``, the LVA's
-    heading closer (the rule of usvuav_control.uav_controller_node.heading_reference, eq 15).
-    lva: [x, y, z, psi_al]; without a distance the LVA heading is used throughout."""
-    if los_distance is None:
-        return lva[:, 3].copy()
-    dx, dy = lva[:, 0] - uav_xy[:, 0], lva[:, 1] - uav_xy[:, 1]
-    return np.where(np.hypot(dx, dy) > los_distance, np.arctan2(dy, dx), lva[:, 3])
-
-
 def load_run(path) -> Run:
     """Read a run folder (or a bag folder) into a Run."""
     from usvuav_msgs_py import topics as T
@@ -193,7 +184,7 @@ def load_run(path) -> Run:
         run.cfg = read_params(run_dir / "params.yaml")
     data = bagio.read_bag(bag, decoded=True)
 
-    # the ship: stamps aligned as in launcher.compute_metrics
+    # the ship: stamps aligned as in analysis.runs.compute_metrics
     if T.resolve(T.USV_POSE) in data:
         t_pose, ship = bagio.poses(data[T.resolve(T.USV_POSE)])
         t_ref, lvs = bagio.poses(data.get(T.resolve(T.USV_REF_POSE), []))
@@ -212,13 +203,13 @@ def load_run(path) -> Run:
 
     if not run.metrics.get("usv") and run_dir is not None and run.cfg is not None:
         try:  # the launcher's own computation
-            from .launcher import compute_metrics
+            from usvuav_sim.analysis.runs import compute_metrics
 
             computed = compute_metrics(run_dir, run.cfg)
             run.metrics = {**computed, **{k: v for k, v in run.metrics.items() if k not in computed}}
-            run.metrics_source = "computed from the bag (launcher.compute_metrics)"
+            run.metrics_source = "computed from the bag (analysis.runs.compute_metrics)"
         except Exception as e:  # params.yaml from another version: fall back to what the bag gives
-            run.notes.append(f"launcher.compute_metrics failed ({type(e).__name__}: {e}); partial metrics")
+            run.notes.append(f"compute_metrics failed ({type(e).__name__}: {e}); partial metrics")
     if not run.metrics.get("usv"):
         run.metrics = {**_partial_metrics(run, plant, status), **run.metrics}
         run.metrics_source = run.metrics_source or "computed from the bag (partial: no params.yaml)"
@@ -243,7 +234,7 @@ def _load_uav(data: dict, run: Run, status) -> dict:
     t_r, raw = bagio.uav_wrenches(data.get(T.resolve(T.UAV_CMD_RAW), []))
     uav_k = uav[idx]
     return {"t": t_a[idx] / 1e9, "uav": uav_k, "lva": lva_k, "lva_all": lva,
-            "psi_ref": heading_reference(lva_k, uav_k[:, :2], los) if len(idx) else np.zeros(0),
+            "psi_ref": heading_references(lva_k, uav_k[:, :2], los) if len(idx) else np.zeros(0),
             "cmd": cmd[i_c], "t_raw": t_r / 1e9, "cmd_raw": raw,
             "phases": [(t / 1e9, v["phase"]) for t, v in status if "phase" in v]}
 
@@ -289,11 +280,9 @@ def _check_consistency(run: Run) -> None:
 # ----------------------------------------------------------------------------- numbers
 
 def _num(v):
-    try:
-        v = float(v)
-    except (TypeError, ValueError):
-        return None
-    return None if math.isnan(v) else v
+    """A value as a float (table1.as_number), None when it is not a finite number."""
+    x = C.as_number(v)
+    return x if math.isfinite(x) else None
 
 
 def _fmt(v, unit: str = "") -> str:
@@ -840,7 +829,7 @@ class CampaignIntervals:
 
 def intervals_from_aggregate(agg: list, source: str, name: str = "", scenario: str = "", aborted: int = 0,
                              ) -> CampaignIntervals:
-    """CampaignIntervals from ``campaign.aggregate`` groups; ValueError unless each scheme has
+    """CampaignIntervals from ``table1.aggregate`` groups; ValueError unless each scheme has
     one group (a campaign whose grid is schemes x seeds)."""
     out = CampaignIntervals(source=source, name=name, scenario=scenario, aborted=aborted)
     for a in agg:

@@ -242,7 +242,7 @@ def not_found(session: Session, topic: str, timeout_s: float) -> int:
 
 
 def _import_type(type_name: str):
-    from .replay import msg_class
+    from usvuav_sim.bag.replay import msg_class
 
     try:
         return msg_class(type_name)

@@ -4,7 +4,7 @@
 embedded, so Foxglove and PlotJuggler decode the topics). It costs about 15 us of
 Python per message; `BagWriterProcess` has the same interface but hands the
 messages, framed, through a pipe to a child process (``python -m
-usvuav_sim.bag_writer``) that runs the `BagWriter`, so the writing is done on
+usvuav_sim.bag.writer``) that runs the `BagWriter`, so the writing is done on
 another core, off the loop's critical path (the single-process mode uses it).
 
 The child is in its own session: Ctrl-C in the terminal does not reach it. It
@@ -67,7 +67,7 @@ class BagWriterProcess:
         self._buf = bytearray()
         self._ready = False
         self.proc = subprocess.Popen(
-            [sys.executable, "-m", "usvuav_sim.bag_writer", str(self.path), json.dumps(list(topic_types.items()))],
+            [sys.executable, "-m", __spec__.name, str(self.path), json.dumps(list(topic_types.items()))],
             stdin=subprocess.PIPE, stdout=subprocess.PIPE, start_new_session=True, bufsize=0)
 
     def _died(self) -> RuntimeError:

@@ -33,7 +33,7 @@ from pathlib import Path
 
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-from .bag_info import BagError, open_reader
+from usvuav_sim.bag.info import BagError, open_reader
 
 NS_PER_S = 1_000_000_000
 

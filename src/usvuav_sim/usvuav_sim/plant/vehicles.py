@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import math
 
-from .quadrotor_model import Quadrotor, QuadrotorParams
-from .ship_model import Ship, ShipParams
+from usvuav_sim.plant.quadrotor_model import Quadrotor, QuadrotorParams
+from usvuav_sim.plant.ship_model import Ship, ShipParams
 
 
 def prefixed(cfg: dict, prefix: str) -> dict:

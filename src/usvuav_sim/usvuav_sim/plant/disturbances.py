@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from .environment import WaveField, WaveLoadParams, WindField, WindLoadParams
+from usvuav_sim.plant.environment import WaveField, WaveLoadParams, WindField, WindLoadParams
 
 WAVE_LOAD_KEYS = ("K_X", "K_Y", "K_N", "C_X", "C_Y", "C_N", "L", "rho_w")
 WIND_LOAD_KEYS = ("A_F", "A_L", "L", "c_x", "c_y", "c_n", "rho_a", "z_ref")

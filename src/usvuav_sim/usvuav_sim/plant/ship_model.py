@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .integrators import zoh_substeps
+from usvuav_sim.plant.integrators import zoh_substeps
 
 # named slices of the state vector
 X, Y, PSI, U, V, R = range(6)

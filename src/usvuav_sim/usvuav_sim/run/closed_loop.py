@@ -19,15 +19,15 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from usvuav_control.fuzzy_dsc import ESTIMATES
+from usvuav_control.heading import heading_reference
 from usvuav_control.quantizer import make_link
 from usvuav_control.uav_controller import UavController, UavControllerParams
 from usvuav_control.usv_controller import UsvController, UsvControllerParams
 from usvuav_guidance.build import make_aircraft_reference, make_ship_reference
-from usvuav_guidance.lvs import desired_heading
 from usvuav_guidance.watchdog import StallLimits, StallWatchdog
 
-from .disturbances import Environment
-from .vehicles import initial_vehicles, prefixed
+from usvuav_sim.plant.disturbances import Environment
+from usvuav_sim.plant.vehicles import initial_vehicles, prefixed
 
 USV_LINKS = ("tau_u", "tau_r")
 UAV_LINKS = ("f_f", "tau_phi", "tau_theta", "tau_psi")
@@ -119,8 +119,7 @@ class ClosedLoop:
                 s, r = lva.state(), _Ref()
                 r.x, r.y, r.z, r.vx, r.vy, r.vz, r.psi, r.r = s.x, s.y, s.z, s.vx, s.vy, s.vz, s.psi, s.r
                 xa, ya = float(uav.x[0]), float(uav.x[1])
-                # uav_controller_node.heading_reference: line of sight beyond los, else the LVA heading
-                psi_ref = desired_heading(r.x, r.y, xa, ya) if math.hypot(r.x - xa, r.y - ya) > self.los else r.psi
+                psi_ref = heading_reference(r.x, r.y, r.psi, xa, ya, self.los)  # eq (15)
                 uav_x = list(uav.x)
                 raw_a = uav_ctl.compute(uav_x, r, psi_ref, dt)
             if timing:

@@ -1,0 +1,278 @@
+"""`usvuav-run` (behind scripts/run.sh): start every node as its own process, show
+progress, stop them all at the end or on Ctrl-C, write the bag and metrics.json.
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import signal
+import subprocess
+import sys
+import time
+from datetime import datetime
+from pathlib import Path
+
+from usvuav_msgs_py.params import (ConfigError, scenario_meta, scenario_name, scheme_file,
+                                   write_params_file)
+
+from usvuav_sim.analysis.runs import finish_metrics, run_fields
+from usvuav_sim.run.system import ProgressLine, load_system_config, nodes_for, print_summary, ros_env
+
+def parse_args(argv=None):
+    ap = argparse.ArgumentParser(prog="run.sh", description="Run a usvuav scenario: five ROS 2 nodes, one bag.")
+    ap.add_argument("--scenario", default="mission", help="scenario name in config/scenarios or a YAML file")
+    ap.add_argument("--out", type=Path, help="run folder (default runs/<scenario>-<time>)")
+    ap.add_argument("--seed", type=int, help="seed of the run's random generator (overrides the scenario)")
+    ap.add_argument("--quiet", action="store_true", help="no progress line")
+    ap.add_argument("--realtime", action="store_true", help="pace sim time to the wall clock (default: lock-step, "
+                    "as fast as the nodes allow)")
+    ap.add_argument("--rate", type=float, default=1.0, help="with --realtime: sim seconds per wall second")
+    ap.add_argument("--namespace", default="", help="put the whole system under this ROS namespace")
+    ap.add_argument("--single-process", action="store_true", help="all nodes in this one process on one executor "
+                    "(same topics, same lock-step, same metrics; for fast experiments)")
+    ap.add_argument("--respawn", action="store_true", help="restart a node that dies (guidance, controllers, link) "
+                    "instead of stopping the run")
+    ap.add_argument("--campaign", type=Path, help="a seeds campaign folder (e.g. runs/campaigns/table1_seeds): "
+                    "its mean ± 95 %% half-width beside Table 1 of the run's report")
+    args = ap.parse_args(argv)
+    if args.campaign is not None and not (args.campaign / "results.csv").is_file():
+        ap.error(f"--campaign {args.campaign}: no results.csv there (run ./scripts/campaign.sh "
+                 "config/campaigns/table1_seeds.yaml first)")
+    if args.rate <= 0 or not math.isfinite(args.rate):
+        ap.error("--rate must be a finite number > 0")
+    if args.namespace and not args.namespace.startswith("/"):
+        args.namespace = "/" + args.namespace
+    return args
+
+
+class Progress:
+    """Follows the plant's periodic /diagnostics (step, path progress) from its own ROS
+    node: off the loop's critical path, one message per plant diagnostics period."""
+
+    def __init__(self, env_domain: int, namespace: str = ""):
+        import rclpy
+        from diagnostic_msgs.msg import DiagnosticArray
+        from usvuav_msgs_py import qos, topics
+        from usvuav_msgs_py.runtime import make_executor
+
+        self.rclpy = rclpy
+        self.ctx = rclpy.context.Context()
+        rclpy.init(context=self.ctx, domain_id=env_domain, signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
+        self.node = rclpy.create_node("run_progress", context=self.ctx, namespace=namespace or None)
+        self.t = 0.0
+        self.progress = 0.0
+        self.node.create_subscription(DiagnosticArray, topics.DIAGNOSTICS, self._cb, qos.VIEWER, raw=True)
+        self.executor = make_executor(self.ctx)
+        self.executor.add_node(self.node)
+
+    def _cb(self, data: bytes) -> None:
+        from usvuav_msgs_py import cdr
+
+        t_ns, statuses = cdr.decode_statuses(data)
+        for name, values in statuses:
+            if name == "plant" and "progress" in values:
+                self.t = t_ns / cdr.NS_PER_S
+                self.progress = float(values["progress"])
+
+    def spin(self, timeout: float) -> None:
+        self.executor.spin_once(timeout_sec=timeout)
+
+    def close(self) -> None:
+        self.node.destroy_node()
+        self.rclpy.try_shutdown(context=self.ctx)
+
+
+def _stop(procs: dict, names, sig, timeout: float) -> None:
+    for n in names:
+        p = procs.get(n)
+        if p is not None and p.poll() is None:
+            p.send_signal(sig)
+    deadline = time.monotonic() + timeout
+    for n in names:
+        p = procs.get(n)
+        if p is None:
+            continue
+        try:
+            p.wait(timeout=max(0.0, deadline - time.monotonic()))
+        except subprocess.TimeoutExpired:
+            p.kill()
+            p.wait()
+
+
+def clean_shared_memory() -> None:
+    """Remove Fast DDS shared-memory files left by killed runs (`fastdds shm clean` removes
+    only segments whose owner is gone, so a run beside this one is not disturbed)."""
+    tool = Path(sys.executable).parent / "fastdds"
+    if tool.exists():
+        try:
+            subprocess.run([str(tool), "shm", "clean"], capture_output=True, timeout=30)
+        except (OSError, subprocess.TimeoutExpired):
+            pass
+
+
+def run(args) -> int:
+    """One run, or one run per scheme when the scenario lists schemes (Section 5.2)."""
+    clean_shared_memory()
+    overrides = {"/**": {"seed": args.seed}} if args.seed is not None else {}
+    if args.realtime:
+        overrides["plant"] = {"realtime_rate": args.rate}
+    try:
+        meta = scenario_meta(args.scenario)
+        schemes = list(meta.get("schemes", []))
+        variants = [(sch, load_system_config(args.scenario, overrides, [scheme_file(sch)])) for sch in schemes] or \
+            [(None, load_system_config(args.scenario, overrides))]
+    except ConfigError as e:
+        print(f"run.sh: configuration error: {e}", file=sys.stderr)
+        return 2
+    name = scenario_name(args.scenario)
+    top = args.out or Path("runs") / f"{name}-{datetime.now().strftime('%Y%m%d-%H%M%S')}"
+    dirs = [top / sch if sch else top for sch, _ in variants]
+    for d in dirs:
+        if (d / "bag").exists():
+            print(f"run.sh: {d}/bag already exists: choose another --out", file=sys.stderr)
+            return 2
+    code = 0
+    for (sch, cfg), d in zip(variants, dirs):
+        if sch:
+            print(f"run.sh: scheme {sch} ({schemes.index(sch) + 1}/{len(schemes)})", file=sys.stderr)
+        m = run_one(args, cfg, name, d)
+        code = max(code, 0 if not m["aborted"] else 1)
+        if m["aborted"] and m["reason"].startswith("interrupted"):
+            break
+    try:
+        from usvuav_sim.analysis.report import write_report
+
+        done = [d for d in dirs if (d / "metrics.json").is_file()]
+        try:
+            report = write_report(done, top / "report", campaign=args.campaign)
+        except ValueError as e:  # the campaign does not fit these runs: the report without its intervals
+            if args.campaign is None:
+                raise
+            print(f"run.sh: no intervals from {args.campaign}: {e}", file=sys.stderr)
+            report = write_report(done, top / "report")
+            code = max(code, 1)
+        print(f"run.sh: report {report}", file=sys.stderr)
+    except Exception as e:  # the runs stand without their report; say why
+        print(f"run.sh: report not written: {e}", file=sys.stderr)
+        code = max(code, 1)
+    return code
+
+
+def run_one(args, cfg: dict, name: str, run_dir: Path) -> dict:
+    """Start the nodes of one configuration, supervise them, write the bag and metrics.json."""
+    if getattr(args, "single_process", False):
+        return run_one_in_process(args, cfg, name, run_dir)
+    (run_dir / "logs").mkdir(parents=True, exist_ok=True)
+    cfg["recorder"]["bag_path"] = str((run_dir / "bag").resolve())
+    nodes = nodes_for(cfg)
+    cfg["plant"]["wait_for_nodes"] = [n for n, _ in nodes if n != "plant"]
+    params = run_dir / "params.yaml"
+    write_params_file(cfg, params, args.namespace)
+    env = ros_env()
+    print(f"run.sh: scenario {name}, seed {cfg['plant']['seed']}, ROS_DOMAIN_ID={env['ROS_DOMAIN_ID']}, "
+          f"output {run_dir}", file=sys.stderr)
+
+    interrupted = {"sig": None}
+
+    def on_signal(signum, frame):
+        interrupted["sig"] = signum
+
+    old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+    procs: dict = {}
+    logs = {}
+    cmds = {}
+    respawns = []
+    t0 = time.monotonic()
+    reason = None
+    progress = line = None
+    try:
+        for n, module in nodes:
+            logs[n] = open(run_dir / "logs" / f"{n}.log", "w")
+            cmd = [sys.executable, "-m", module, "--ros-args", "--params-file", str(params)]
+            if args.namespace:
+                cmd += ["-r", f"__ns:={args.namespace}"]
+            cmds[n] = cmd
+            procs[n] = subprocess.Popen(cmd, env=env, stdout=logs[n], stderr=subprocess.STDOUT)
+        progress = Progress(int(env["ROS_DOMAIN_ID"]), args.namespace)
+        line = ProgressLine(args.quiet)
+        last_print = 0.0
+        while True:
+            progress.spin(0.1)
+            if interrupted["sig"] is not None:
+                reason = f"interrupted by signal {signal.Signals(interrupted['sig']).name}"
+                break
+            rc = procs["plant"].poll()
+            if rc is not None:
+                if rc != 0:
+                    reason = f"plant exited with code {rc}"
+                break
+            dead = [(n, p.returncode) for n, p in procs.items() if n != "plant" and p.poll() is not None]
+            if dead:
+                n, rc = dead[0]
+                if args.respawn and n != "recorder":
+                    print(f"\nrun.sh: node {n} died with exit code {rc}: respawning it", file=sys.stderr)
+                    logs[n].write(f"\n--- run.sh: died with exit code {rc}, respawned ---\n")
+                    logs[n].flush()
+                    procs[n] = subprocess.Popen(cmds[n], env=env, stdout=logs[n], stderr=subprocess.STDOUT)
+                    respawns.append({"node": n, "exit_code": rc, "wall_s": round(time.monotonic() - t0, 3)})
+                    continue
+                reason = f"node {n} died with exit code {rc}"
+                print(f"\nrun.sh: {reason}", file=sys.stderr)
+                break
+            now = time.monotonic()
+            if now - last_print > 0.5:
+                last_print = now
+                line(progress.t, progress.progress)
+    finally:
+        # the end of a run or Ctrl-C: SIGINT, each node waits (bounded) until the recorder has
+        # acknowledged what it sent; aborted because a node died (or one was respawned: its
+        # dead incarnation stays matched): SIGTERM, stop now
+        dead = bool(respawns) or (reason is not None and " died " in reason)
+        _stop(procs, [n for n, _ in nodes if n != "recorder"], signal.SIGTERM if dead else signal.SIGINT,
+              5.0 if dead else 40.0)
+        _stop(procs, ["recorder"], signal.SIGINT, 20.0)
+        if progress is not None:
+            progress.close()
+        for f in logs.values():
+            f.close()
+        for s, h in old.items():
+            signal.signal(s, h)
+    wall = time.monotonic() - t0
+    if line is not None:
+        line.close()
+    if procs.get("recorder") is not None and procs["recorder"].returncode not in (0, None):
+        reason = reason or f"recorder exited with code {procs['recorder'].returncode}"
+    if reason:
+        for n in procs:
+            tail = (run_dir / "logs" / f"{n}.log").read_text().strip().splitlines()[-5:]
+            if any("ERROR" in line or "Traceback" in line for line in tail):
+                print(f"--- {n} log (last lines) ---\n" + "\n".join(tail), file=sys.stderr)
+    metrics = run_fields(name, cfg, namespace=args.namespace, realtime_rate=cfg["plant"]["realtime_rate"],
+                         respawns=respawns, aborted=reason is not None, reason=reason or "", wall_time_s=wall)
+    cfg["_namespace"] = args.namespace
+    finish_metrics(run_dir, cfg, metrics)
+    print_summary(metrics, run_dir)
+    return metrics
+
+
+def run_one_in_process(args, cfg: dict, name: str, run_dir: Path) -> dict:
+    """The --single-process mode: every node in this process (single_process.py)."""
+    from usvuav_sim.run.single_process import run_single_process
+
+    run_dir.mkdir(parents=True, exist_ok=True)
+    write_params_file(cfg, run_dir / "params.yaml", args.namespace)
+    res = run_single_process(cfg, run_dir, quiet=args.quiet, namespace=args.namespace)
+    metrics = run_fields(name, cfg, namespace=args.namespace, realtime_rate=cfg["plant"]["realtime_rate"],
+                         mode="single_process", respawns=[], aborted=bool(res["aborted"]),
+                         reason=res.get("reason", ""), wall_time_s=res["wall_time_s"])
+    finish_metrics(run_dir, dict(cfg, _namespace=args.namespace), metrics)
+    print_summary(metrics, run_dir)
+    return metrics
+
+
+def main(argv=None) -> None:
+    sys.exit(run(parse_args(argv)))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,102 @@
+"""The system a run starts: its nodes, its ROS domain, its progress line and its summary (one copy
+each, for the launcher, the single-process mode, campaigns and the benchmark)."""
+from __future__ import annotations
+
+import os
+import sys
+import time
+
+from usvuav_control import quantizer_channel_node, uav_controller_node, usv_controller_node
+from usvuav_guidance import guidance_node
+from usvuav_guidance.checks import CHECKS
+from usvuav_msgs_py.params import load_config
+from usvuav_sim.nodes import plant_node, recorder_node
+
+# (node name, module, node class): the recorder first so it is listening before anything is published
+NODES = [
+    ("recorder", recorder_node.__name__, "RecorderNode"),
+    ("guidance", guidance_node.__name__, "GuidanceNode"),
+    ("usv_controller", usv_controller_node.__name__, "UsvControllerNode"),
+    ("uav_controller", uav_controller_node.__name__, "UavControllerNode"),
+    ("quantizer_channel", quantizer_channel_node.__name__, "QuantizerChannelNode"),
+    ("plant", plant_node.__name__, "PlantNode"),
+]
+MODULES = {n: m for n, m, _ in NODES}
+NODE_CLASSES = {n: c for n, _, c in NODES}
+
+
+def load_system_config(scenario: str | None = None, overrides: dict | None = None, extra_files=()) -> dict:
+    """``params.load_config`` with the packages' own rules (the guidance's path geometry): what every
+    runner loads, so a bad value stops the run before anything starts."""
+    return load_config(scenario, overrides, extra_files, checks=CHECKS)
+
+
+def nodes_for(cfg: dict) -> list:
+    """(name, module) of the nodes a configuration needs (the UAV controller only with the UAV)."""
+    return [(n, m) for n, m, _ in NODES if n != "uav_controller" or cfg["plant"]["uav_enabled"]]
+
+
+def pid_domain_id(jobs: int = 1) -> int:
+    """A ROS domain derived from this process's pid, so that runs beside each other do not meet;
+    the ``jobs`` ids from it on stay <= 200 (valid ids: 0..232)."""
+    return 1 + os.getpid() % max(1, 200 - jobs)
+
+
+def default_domain_id(jobs: int = 1) -> int:
+    """$ROS_DOMAIN_ID, else :func:`pid_domain_id`."""
+    env = os.environ.get("ROS_DOMAIN_ID")
+    return int(env) if env else pid_domain_id(jobs)
+
+
+def ros_env() -> dict:
+    """The environment of a run's node processes: its domain, discovery on this host only."""
+    env = dict(os.environ)
+    env["ROS_DOMAIN_ID"] = str(default_domain_id())
+    env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    env.setdefault("PYTHONUNBUFFERED", "1")
+    return env
+
+
+class ProgressLine:
+    """``sim t = ... | path ... % | wall ... s`` on stderr: rewritten in place on a terminal, one line
+    per tenth of the path otherwise (logs stay short)."""
+
+    def __init__(self, quiet: bool = False):
+        self.quiet = quiet
+        self.tty = sys.stderr.isatty() and not quiet
+        self.t0 = time.monotonic()
+        self.last_decile = -1
+
+    def __call__(self, sim_t: float, progress: float) -> None:
+        if self.quiet:
+            return
+        line = f"sim t = {sim_t:7.1f} s | path {100 * progress:5.1f} % | wall {time.monotonic() - self.t0:6.1f} s"
+        if self.tty:
+            print("\r" + line, end="", file=sys.stderr, flush=True)
+        elif int(10 * progress) > self.last_decile:
+            self.last_decile = int(10 * progress)
+            print(line, file=sys.stderr, flush=True)
+
+    def close(self) -> None:
+        if self.tty:
+            print(file=sys.stderr)
+
+
+def print_summary(m: dict, run_dir) -> None:
+    """The few lines a finished run prints (metrics.json has the rest)."""
+    u = m.get("usv", {})
+    print(f"run.sh: {'ABORTED: ' + m['reason'] if m['aborted'] else 'done'}: {m.get('steps', 0)} steps, "
+          f"{m.get('sim_time_s', 0):.1f} s sim in {m['wall_time_s']:.1f} s wall", file=sys.stderr)
+    a = m.get("uav", {})
+    if a:
+        print(f"  UAV: MAE x_ae {a['mae_x_ae_m']:.3f} m, y_ae {a['mae_y_ae_m']:.3f} m, z_ae {a['mae_z_ae_m']:.3f} m, "
+              f"psi_ae {a['mae_psi_ae_deg']:.2f} deg, max tilt {a['max_tilt_deg']:.1f} deg, "
+              f"rendezvous distance {a['rendezvous_distance_m']:.2f} m, phases "
+              + ", ".join(f"{k} {v:.1f} s" for k, v in a["phase_times_s"].items()), file=sys.stderr)
+    if u:
+        print(f"  USV: path_completed {u['path_completed']}, MAE z_se {u['mae_z_se_m']:.3f} m, "
+              f"MAE psi_e {u['mae_psi_e_deg']:.3f} deg, MCI tau_u {u['mci_tau_u']:.4g} N, tau_r {u['mci_tau_r']:.4g} N m, "
+              f"transmissions tau_u {u['transmissions_tau_u']} ({100 * u['transmission_fraction_tau_u']:.1f} %), "
+              f"tau_r {u['transmissions_tau_r']} ({100 * u['transmission_fraction_tau_r']:.1f} %), "
+              f"lost {u['lost_commands']}", file=sys.stderr)
+    print(f"  bag: {run_dir / 'bag'}\n  metrics: {run_dir / 'metrics.json'}", file=sys.stderr)
