@@ -9,9 +9,14 @@ import numpy as np
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from usvuav_guidance.lvs import PROGRESS_RATE, LogicVirtualShip, WaypointPath
+from usvuav_guidance.lvs import PROGRESS_RATE, LogicVirtualShip, LvsStart, WaypointPath
+from usvuav_guidance.watchdog import StallLimits, StallWatchdog
+from usvuav_msgs_py.params import load_config
 
 DT, U_D, LOOKAHEAD = 0.1, 4.0, 100.0
+G = load_config()["guidance"]  # the shipped clean start: ahead, ramps, yaw-acceleration bound
+CLEAN_START = LvsStart(G["usv.start_ahead_m"], G["usv.accel_mps2"], G["usv.yaw_accel_max_rad_s2"], G["usv.decel_mps2"])
+STALL = StallLimits.from_config(load_config()["plant"])
 
 
 @st.composite
@@ -55,6 +60,40 @@ def test_lvs_reaches_the_end_of_any_polyline(path_xy):
     off = float(np.hypot(*(np.array([prev.x, prev.y]) - end)))
     bound = 0.1 * LOOKAHEAD if path.lengths[-1] >= 3.0 * LOOKAHEAD else 1.6 * LOOKAHEAD
     assert off <= bound, f"{off:.1f} m from W_n (last leg {path.lengths[-1]:.0f} m)"
+
+
+@settings(max_examples=200, derandomize=True, deadline=None, database=None,
+          suppress_health_check=[HealthCheck.too_slow])
+@given(polylines(), st.floats(-0.3, 0.3))
+def test_the_shipped_clean_start_finishes_any_polyline_without_a_stall(path_xy, heading_error):
+    # the LVS as the runs build it (from the ship at rest 6 m behind W_1, off the first leg's heading
+    # by up to 17 deg), with the stall watchdog of the plant: it must never fire on the LVS alone
+    path = WaypointPath(*path_xy)
+    psi = path.leg_heading(0) + heading_error
+    x0, y0 = path.points[0]
+    ship = (x0 - 6.0 * math.cos(psi), y0 - 6.0 * math.sin(psi), psi, 0.0, 0.0, 0.0)
+    lvs = LogicVirtualShip(path, U_D, LOOKAHEAD, 5, CLEAN_START, ship)
+    dog = StallWatchdog(STALL)
+    ramps = U_D / CLEAN_START.accel_mps2 + U_D / CLEAN_START.decel_mps2
+    t_max = 1.5 * path.total_length / U_D + 60.0 + ramps
+    k = 0
+    while not lvs.finished and k * DT <= t_max:
+        why = dog.update(k * DT, lvs.s, lvs.off_path, lvs.eta, (lvs.x, lvs.y), (lvs.x, lvs.y), path.total_length)
+        assert why is None, why
+        st_ = lvs.step(DT)
+        k += 1
+        assert abs(st_.r) <= 2.0 * U_D / LOOKAHEAD * (1 + 1e-12)
+    assert lvs.finished and k * DT <= t_max, f"not at the end after {k * DT:.0f} s (bound {t_max:.0f} s)"
+
+
+def test_a_closed_path_starts_at_its_start():
+    # W_n = W_1: the LVS placed near W_1 begins the path, it does not take itself for finished
+    square = WaypointPath([0.0, 400.0, 400.0, 0.0, 0.0], [0.0, 0.0, 400.0, 400.0, 0.0])
+    lvs = LogicVirtualShip(square, U_D, LOOKAHEAD, 5, CLEAN_START, (-10.0, -4.0, 0.0, 0.0, 0.0, 0.0))
+    assert lvs.s < 10.0
+    while not lvs.finished:
+        lvs.step(DT)
+    assert lvs.distance > 0.9 * square.total_length
 
 
 def test_a_lawnmower_is_followed_turn_by_turn():

@@ -47,6 +47,15 @@ def follow(k, prev):
     return (prev.x, prev.y)
 
 
+def phase_sequence(states) -> list:
+    """The phases in the order they came, each once per stretch."""
+    seq = [states[0].phase]
+    for st_ in states[1:]:
+        if st_.phase != seq[-1]:
+            seq.append(st_.phase)
+    return seq
+
+
 # --- geometry ----------------------------------------------------------------
 
 @pytest.mark.parametrize("side", ["left", "right"])
@@ -160,11 +169,7 @@ def test_reference_is_continuous_and_velocity_consistent():
 def test_phases_in_order_on_short_path():
     lvs, lva = make(SHORT, wx=[0.0, 800.0], wy=[0.0, 0.0], speed=10.0)
     ts, states, _ = run(lvs, lva, follow)
-    seq = [states[0].phase]
-    for s in states[1:]:
-        if s.phase != seq[-1]:
-            seq.append(s.phase)
-    assert seq == ["accompany", "separate", "survey", "return", "rendezvous", "accompany"]
+    assert phase_sequence(states) == ["accompany", "separate", "survey", "return", "rendezvous", "accompany"]
     pt = lva.phase_times
     assert pt["accompany"] == 0.0
     order = ["accompany", "separate", "survey", "return", "rendezvous", "accompany_again"]
@@ -301,11 +306,7 @@ def test_detour_across_a_corner_keeps_l_a_from_the_path(side):
     assert dist.min() == pytest.approx(120.0, abs=1e-6) and dist.max() < 120.0 * 1.2
     # the survey runs as on a straight window: the phases in order, the UAV back on time
     ts, states, ss = run(lvs, lva, follow)
-    seq = [states[0].phase]
-    for st_ in states[1:]:
-        if st_.phase != seq[-1]:
-            seq.append(st_.phase)
-    assert seq == ["accompany", "separate", "survey", "return", "rendezvous", "accompany"]
+    assert phase_sequence(states) == ["accompany", "separate", "survey", "return", "rendezvous", "accompany"]
     assert abs(lva.event_time("detour_end") - lva.event_time("w_end")) <= 5.0
     assert lva.separation_speed() == pytest.approx(det.length / (1000.0 / U_D), rel=1e-12)
 

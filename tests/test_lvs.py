@@ -95,6 +95,16 @@ def test_l1_on_a_circle_gives_centripetal_acceleration(radius, eta, turn):
     assert a == pytest.approx(turn * v * v / radius, rel=1e-10)
 
 
+def test_l1_turns_to_a_target_far_behind_at_the_full_rate():
+    # dead astern, 500 m away, l1_min = 100 m: L1 = l1_min (not the distance): a = 2 V^2 / l1_min
+    assert l1_lateral_acceleration(4.0, 0.0, (0.0, 0.0), (-500.0, 1e-6), 100.0) == pytest.approx(0.32, rel=1e-9)
+    # abeam it is eq (11) with L1 = the distance; in between L1 moves continuously from one to the other
+    assert l1_lateral_acceleration(4.0, 0.0, (0.0, 0.0), (0.0, 500.0), 100.0) == pytest.approx(0.064, rel=1e-9)
+    a = [l1_lateral_acceleration(4.0, 0.0, (0.0, 0.0), (500.0 * math.cos(e), 500.0 * math.sin(e)), 100.0)
+         for e in np.linspace(math.pi / 2, math.pi - 1e-6, 200)]
+    assert np.all(np.diff(a) > 0.0) and np.max(np.diff(a)) < 0.01
+
+
 def test_l1_straight_ahead_and_behind():
     assert l1_lateral_acceleration(4.0, 0.0, (0.0, 0.0), (10.0, 0.0)) == 0.0
     # a target 120 deg to the left steers at most a quarter turn: sin(eta) -> 1
@@ -125,7 +135,7 @@ CORNER = ([0.0, 500.0, 500.0], [0.0, 0.0, 500.0])
 
 def expected_yaw_rate(st, sigma):
     """Eq (11) recomputed from the LVS pose with this test's own geometry of the L path:
-    the reference point at arc length sigma, L1 = max(distance to it, l), r = a / u."""
+    the reference point at arc length sigma, L1 = max(distance to it, l) (it is ahead), r = a / u."""
     target = (sigma, 0.0) if sigma <= 500.0 else (500.0, sigma - 500.0)
     eta = wrap_angle(math.atan2(target[1] - st.y, target[0] - st.x) - st.psi)
     return 2.0 * SPEED * math.sin(eta) / max(math.dist(target, (st.x, st.y)), LOOKAHEAD), eta

@@ -51,19 +51,48 @@ def test_drone_separates_across_a_corner_and_meets_the_ship_again(side):
 
 
 def test_watchdog_names_what_stalled_and_where():
-    dog = StallWatchdog(StallLimits(timeout_s=60.0, min_progress_m=1.0, distance_m=50.0))
-    for k in range(600):  # 60 s of an LVS that creeps 0.1 m per 10 s, the ship beside it
-        assert dog.update(0.1 * k, 120.0 + 0.001 * k, (10.0, 20.0), (5.0, 20.0), 900.0) is None
-    why = dog.update(60.0, 120.6, (10.0, 20.0), (5.0, 20.0), 900.0)
-    assert why.startswith("the LVS's progress stalled") and "s = 120.6 m of 900.0 m" in why and "(10.0, 20.0)" in why
-    dog = StallWatchdog(StallLimits(timeout_s=60.0, min_progress_m=1.0, distance_m=50.0))
+    lim = StallLimits(timeout_s=60.0, min_progress_m=1.0, distance_m=50.0)
+    dog = StallWatchdog(lim)
+    for k in range(600):  # 60 s of an LVS that creeps 0.1 m per 10 s, 3 m off the path, the ship beside it
+        assert dog.update(0.1 * k, 120.0 + 0.001 * k, 3.0, 0.2, (10.0, 20.0), (5.0, 20.0), 900.0) is None
+    why = dog.update(60.0, 120.6, 3.0, 0.2, (10.0, 20.0), (5.0, 20.0), 900.0)
+    assert why.startswith("the LVS's progress stalled") and "s = 120.6 m of 900.0 m, 3.0 m off the path" in why
+    assert "(10.0, 20.0)" in why
+    # circling: s stuck, the distance from the path swinging between 10 and 90 m and the angle to the
+    # reference point between 0.2 and 3 rad, never below their least
+    dog = StallWatchdog(lim)
+    whys = [dog.update(0.1 * k, 50.0, 50.0 - 40.0 * math.cos(0.05 * k), 1.6 - 1.4 * math.cos(0.05 * k),
+                       (0.0, 0.0), (0.0, 0.0)) for k in range(700)]
+    assert whys[-1] is not None and whys.index(next(w for w in whys if w)) * 0.1 == pytest.approx(60.0, abs=1.5)
+    # closing in on the path (s stuck at 0 while the LVS runs 400 m to it), or swinging wide round a
+    # hairpin (s stuck, 90 s away from the path while turning toward its reference point), is progress
+    dog = StallWatchdog(lim)
+    assert all(dog.update(0.1 * k, 0.0, 400.0 - 0.4 * k, 0.1, (0.0, 0.0), (0.0, 0.0)) is None for k in range(1000))
+    dog = StallWatchdog(lim)
+    assert all(dog.update(0.1 * k, 0.0, 0.2 * k, math.pi * (1 - k / 900), (0.0, 0.0), (0.0, 0.0)) is None
+               for k in range(900))
+    dog = StallWatchdog(lim)
     for k in range(600):  # the LVS runs on at 4 m/s, the ship 80 m behind it at the same speed
         s = 0.4 * k
-        assert dog.update(0.1 * k, s, (s, 0.0), (s - 80.0, 0.0)) is None
-    why = dog.update(60.0, 240.0, (240.0, 0.0), (160.0, 0.0))
+        assert dog.update(0.1 * k, s, 0.0, 0.0, (s, 0.0), (s - 80.0, 0.0)) is None
+    why = dog.update(60.0, 240.0, 0.0, 0.0, (240.0, 0.0), (160.0, 0.0))
     assert why.startswith("the ship fell behind: 80.0 m from the LVS") and "ship at (160.0, 0.0) m" in why
     # a ship that closes in, however slowly, or stays within the bound, is not stalled
-    dog = StallWatchdog(StallLimits(timeout_s=60.0, min_progress_m=1.0, distance_m=50.0))
+    dog = StallWatchdog(lim)
     for k in range(2000):
         s = 0.4 * k
-        assert dog.update(0.1 * k, s, (s, 0.0), (s - 80.0 + 0.02 * k, 0.0)) is None
+        assert dog.update(0.1 * k, s, 0.0, 0.0, (s, 0.0), (s - 80.0 + 0.02 * k, 0.0)) is None
+
+
+def test_a_window_ending_in_the_lvs_stop_is_refused():
+    from usvuav_msgs_py.params import ConfigError
+    from usvuav_sim.run.system import load_system_config
+
+    # decel 0.1 m/s^2: the LVS stops over the last 4^2 / 0.2 = 80 m of the 2 km path
+    over = {"/**": {"uav_enabled": True},
+            "guidance": {"usv": {"waypoints_x": [0.0, 2000.0], "waypoints_y": [0.0, 0.0], "decel_mps2": 0.1},
+                         "uav": {"w_start_s_m": 500.0, "w_end_s_m": 1950.0}}}
+    with pytest.raises(ConfigError, match=r"guidance\.uav\.w_end_s_m = 1950 m lies in the LVS's stop .* must be <= 1920 m"):
+        load_system_config("mission", over)
+    over["guidance"]["uav"]["w_end_s_m"] = 1900.0
+    load_system_config("mission", over)

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import math
 
+from usvuav_msgs_py.params import prefixed
+
 from .lva import LogicVirtualAircraft, LvaParams
 from .lvs import LogicVirtualShip, LvsStart, ProfileVirtualShip, WaypointPath, YawRateProfile
 
@@ -35,5 +37,5 @@ def make_ship_reference(p: dict, ship=None):
 
 def make_aircraft_reference(p: dict, lvs: LogicVirtualShip, z0: float = 0.0) -> LogicVirtualAircraft:
     """The UAV's LVA (Section 3.2) on the ship's LVS; ``z0``: the altitude its reference climbs from."""
-    return LogicVirtualAircraft(lvs, LvaParams.from_config({k[4:]: v for k, v in p.items() if k.startswith("uav.")}),
+    return LogicVirtualAircraft(lvs, LvaParams.from_config(prefixed(p, "uav.")),
                                 z0=z0)

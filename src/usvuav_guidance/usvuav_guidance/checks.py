@@ -2,20 +2,28 @@
 launchers through ``params.load_config(checks=...)``, and by the guidance node at its start)."""
 from __future__ import annotations
 
+from usvuav_msgs_py.params import prefixed
+
 from .lva import LvaParams
 from .lvs import WaypointPath
 
 
 def check_guidance(p: dict) -> None:
     """Raise ValueError ("uav: ...", naming the parameter) when the UAV's separation window does not
-    fit the ship's path (LvaParams.validate with the path)."""
+    fit the ship's path (LvaParams.validate with the path) or ends where the LVS is stopping."""
     if not p["uav_enabled"] or p["usv.mode"] != "waypoints":
         return
+    path = WaypointPath(p["usv.waypoints_x"], p["usv.waypoints_y"])
     try:
-        LvaParams.from_config({k[4:]: v for k, v in p.items() if k.startswith("uav.")}).validate(
-            WaypointPath(p["usv.waypoints_x"], p["usv.waypoints_y"]))
+        LvaParams.from_config(prefixed(p, "uav.")).validate(path)
     except ValueError as e:
         raise ValueError(f"uav: {e}") from None
+    if p["usv.start"] == "from_ship":  # the LVS slows down to stop at W_n over u_d^2 / (2 decel)
+        stop = path.total_length - p["usv.u_d"] ** 2 / (2.0 * p["usv.decel_mps2"])
+        if p["uav.w_end_s_m"] > stop:
+            raise ValueError(f"uav.w_end_s_m = {p['uav.w_end_s_m']:g} m lies in the LVS's stop at the path's end "
+                             f"(the last u_d^2 / (2 decel_mps2) = {path.total_length - stop:g} m, where the detour "
+                             f"would outrun it): must be <= {stop:g} m")
 
 
 CHECKS = {"guidance": check_guidance}

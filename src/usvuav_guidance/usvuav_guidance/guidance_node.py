@@ -109,7 +109,7 @@ class GuidanceNode(Node):
         self.pub_pose.publish(cv.planar_pose(t, s.x, s.y, s.psi, topics.MAP_FRAME))
         self.pub_twist.publish(cv.planar_twist(t, s.u, 0.0, s.r, topics.LVS_FRAME))
         status = {"progress": round(self.lvs.progress, 6), "finished": self.lvs.finished,
-                  "lvs_distance_m": round(self.lvs.distance, 3), "s_m": round(self.lvs.s, 3),
+                  "lvs_distance_m": round(self.lvs.distance, 3), "s_m": round(self.lvs.s, 3), "off_path_m": round(self.lvs.off_path, 3), "eta_rad": round(self.lvs.eta, 4),
                   "x_sl": round(s.x, 3), "y_sl": round(s.y, 3)}
         if self.lva is not None:
             a = self.lva.state()

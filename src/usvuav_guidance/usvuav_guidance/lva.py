@@ -165,13 +165,9 @@ class LvaParams:
         SeparationPath.on_path(path, self)  # raises when the detour does not fit the path
 
 def separation_length_closed_form(l_a: float, l_w: float, r_turn: float) -> float:
-    """2 L_a + L_w + (2 pi - 8) r_turn [m], the detour length of eq (15)."""
+    """2 L_a + L_w + (2 pi - 8) r_turn [m], the detour length of eq (15) on a straight window (the
+    LVA's u_al is its detour's length, on any window, over L_w / u_sl)."""
     return 2.0 * l_a + l_w + (2.0 * math.pi - 8.0) * r_turn
-
-
-def separation_speed_closed_form(l_a: float, l_w: float, r_turn: float, u_sl: float) -> float:
-    """u_al of eq (15): the detour length over the ship's time L_w / u_sl [m/s]."""
-    return separation_length_closed_form(l_a, l_w, r_turn) / (l_w / u_sl)
 
 
 @dataclass(frozen=True)

@@ -181,17 +181,19 @@ class WaypointPath:
                 return c0 + t
         return s_hi
 
-    def nearest_arc_length(self, p) -> tuple[float, int]:
+    def nearest_arc_length(self, p, slack: float = 0.0) -> tuple[float, int]:
         """Arc length of the point of the polyline nearest to p, and its leg; before W_1 on the
-        first leg's line the arc length is negative (the ship may start behind the path)."""
-        best = None
+        first leg's line the arc length is negative (the ship may start behind the path). Of the
+        points within ``slack`` of the nearest distance the earliest along the path is taken (on a
+        closed path W_1 is also W_n: the start, not the end)."""
+        cands = []
         for i, ((x0, y0), (dx, dy), length) in enumerate(zip(self._points, self._directions, self._lengths)):
             t = (p[0] - x0) * dx + (p[1] - y0) * dy
             t_on = min(max(t, 0.0 if i else -math.inf), length)
-            d = math.hypot(p[0] - x0 - dx * t_on, p[1] - y0 - dy * t_on)
-            if best is None or d < best[0] - 1e-9:
-                best = (d, self._cumulative[i] + t_on, i)
-        return best[1], best[2]
+            cands.append((math.hypot(p[0] - x0 - dx * t_on, p[1] - y0 - dy * t_on), self._cumulative[i] + t_on, i))
+        d_min = min(c[0] for c in cands)
+        _, s, i = next(c for c in cands if c[0] <= d_min + slack + 1e-9)
+        return s, i
 
     def leg_heading(self, segment: int) -> float:
         d = self.directions[segment]
@@ -199,15 +201,24 @@ class WaypointPath:
 
 
 def l1_lateral_acceleration(speed: float, heading: float, position, target, l1_min: float = 0.0) -> float:
-    """a_cmd = 2 V^2 / L1 sin(eta), eq (11)-(12); eta from the velocity to the line of sight, L1
-    the distance to the target (at least ``l1_min``: |a_cmd| <= 2 V^2 / l1_min)."""
+    """a_cmd = 2 V^2 / L1 sin(eta), eq (11)-(12); eta from the velocity to the line of sight.
+
+    L1 is the distance to the target, but at least ``l1_min`` (|a_cmd| <= 2 V^2 / l1_min); with
+    ``l1_min`` > 0 it shrinks to ``l1_min`` as the target goes from abeam to dead astern
+    (L1 = l1_min + (dist - l1_min)(1 + cos eta) there): a target far behind is turned to at the
+    full rate, not on a circle that grows with the distance (an LVS pursuing a point behind it
+    spiralled out). eta is clamped to +-90 deg.
+    """
     dx, dy = target[0] - position[0], target[1] - position[1]
     dist = math.hypot(dx, dy)
     if dist < 1e-9:
         return 0.0
     eta = wrap_angle(math.atan2(dy, dx) - heading)
+    l1 = max(dist, l1_min)
+    if l1_min > 0.0 and abs(eta) > math.pi / 2:  # behind the beam
+        l1 = l1_min + (l1 - l1_min) * (1.0 + math.cos(eta))
     eta = max(-math.pi / 2, min(math.pi / 2, eta))  # steer at most a quarter turn from the LOS
-    return 2.0 * speed * speed / max(dist, l1_min) * math.sin(eta)
+    return 2.0 * speed * speed / l1 * math.sin(eta)
 
 
 def _advance_unicycle(x, y, psi, u, r, h):
@@ -258,7 +269,7 @@ class LogicVirtualShip:
             # ahead of the ship on its heading: no initial heading error; the L1 law of eq (11)
             # then brings the LVS onto the path within its turn-rate bound
             self.x, self.y, self.psi, self.speed, self.r = start.place(ship, self.u_d)
-            self.s = path.nearest_arc_length((self.x, self.y))[0]
+            self.s = path.nearest_arc_length((self.x, self.y), 0.5 * self.lookahead)[0]
             self.accel, self.yaw_accel_max, self.decel = start.accel_mps2, start.yaw_accel_max, start.decel_mps2
         # the reference point's arc length sigma (state, like s: it never goes back)
         self.sigma = path.circle_exit((self.x, self.y), self.s, self.lookahead, self.s + REACH * self.lookahead)
@@ -297,6 +308,18 @@ class LogicVirtualShip:
         return LvsState(self.x, self.y, self.psi, u, 0.0 if self.finished else self.r)
 
     @property
+    def off_path(self) -> float:
+        """The LVS's distance from the path's point at its progress s [m] (the stall watchdog's)."""
+        x, y = self.path.xy_extended(self.s)
+        return math.hypot(self.x - x, self.y - y)
+
+    @property
+    def eta(self) -> float:
+        """|angle| from the LVS's heading to the line to its reference point [rad] (the stall watchdog's)."""
+        x, y = self.path.xy_extended(self.sigma)
+        return abs(wrap_angle(math.atan2(y - self.y, x - self.x) - self.psi))
+
+    @property
     def progress(self) -> float:
         """Fraction of the path covered (the progress s / total length, in [0, 1])."""
         return min(1.0, max(self.s, 0.0) / self.path.total_length)
@@ -309,18 +332,21 @@ class LogicVirtualShip:
         h = dt / self.substeps
         path = self.path
         total = path.total_length
+        xn, yn = path._points[-1]
         for _ in range(self.substeps):
             self.r = _slew(self.r, self._yaw_rate(), self.yaw_accel_max, h)
             u = self.speed
             self.x, self.y, self.psi = _advance_unicycle(self.x, self.y, self.psi, u, self.r, h)
             self.distance += u * h
             self._advance_progress(h)
-            left = total - self.s  # along the path to W_n
-            if left <= 0.0:
+            if self.s >= total:
                 self.finished = True  # W_n abeam or passed: stop here, do not steer back to it
                 break
-            # the ramp of a clean start, and the stop at W_n (u^2 = 2 a left), never slower
-            # than one increment of that ramp (so W_n is reached)
+            # the ramp of a clean start, and the stop at W_n (u^2 = 2 a left, left the larger of
+            # the way along the path and the distance to W_n: an LVS still off a short last leg
+            # keeps the speed it needs to turn back onto it), never slower than one increment of
+            # that ramp (so W_n is reached)
+            left = max(total - self.s, math.hypot(xn - self.x, yn - self.y))
             self.speed = min(self.u_d, u + self.accel * h,
                              max(math.sqrt(2.0 * self.decel * left), self.decel * h))
         if self.finished:
@@ -387,6 +413,16 @@ class ProfileVirtualShip:
     def s(self) -> float:
         """Progress along the LVS's own path: the distance it travelled [m]."""
         return self.distance
+
+    @property
+    def off_path(self) -> float:
+        """0: the profile LVS makes its own path."""
+        return 0.0
+
+    @property
+    def eta(self) -> float:
+        """0: the profile LVS has no reference point."""
+        return 0.0
 
     @property
     def progress(self) -> float:

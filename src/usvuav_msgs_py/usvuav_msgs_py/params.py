@@ -117,8 +117,10 @@ SCHEMA = {
         "startup_timeout_s": POS("wall time to wait for the other nodes before giving up [s]"),
         "startup_settle_s": NONNEG("wall time to let discovery settle once every node is seen [s]"),
         "wait_for_nodes": Spec("str_array", "node names the plant waits for before step 0"),
-        "max_steps": I("hard cap on the number of steps; 0 = from the reference: 3 x its duration "
-                       "(path length / u_d, or the profile's length) / control_period_s", 0, 10**9),
+        "max_steps": I("hard cap on the number of steps; 0 = from the reference: (3 x its duration "
+                       "(path length / u_d, or the profile's length) + 60 s) / control_period_s, derived "
+                       "at load (a plant started alone with 0 has no cap; its stall watchdog still "
+                       "stops a run that cannot finish)", 0, 10**9),
         "stall_timeout_s": POS("sim time without progress of the LVS, or without the ship coming nearer "
                                "it while farther than stall_distance_m, after which the run stops [s]"),
         "stall_min_progress_m": POS("what counts as progress for the stall watchdog [m]"),
@@ -388,6 +390,11 @@ def cross_checks(node: str, p: dict, source: str = "") -> None:
         fail("internal_step_s must not exceed control_period_s")
 
 
+def prefixed(params: dict, prefix: str) -> dict:
+    """The parameters under ``prefix`` (e.g. "usv."), without it: one node's sub-block."""
+    return {k[len(prefix):]: v for k, v in params.items() if k.startswith(prefix)}
+
+
 # ---------------------------------------------------------------- files
 
 def config_dir() -> Path:
@@ -523,8 +530,8 @@ def load_config(scenario: str | None = None, overrides: dict | None = None, extr
 
 
 def max_steps_from_reference(cfg: dict) -> int:
-    """plant.max_steps = 0: 3 x the reference's duration over the control period, the duration being
-    the path length / u_d (plus the clean start's ramps) or the yaw-rate profile's length."""
+    """plant.max_steps = 0: 3 x the reference's duration + 60 s over the control period, the duration
+    being the path length / u_d (plus the clean start's ramps) or the yaw-rate profile's length."""
     g, dt = cfg["guidance"], cfg["plant"]["control_period_s"]
     if g["usv.mode"] == "waypoints":
         xs, ys = g["usv.waypoints_x"], g["usv.waypoints_y"]
@@ -533,7 +540,7 @@ def max_steps_from_reference(cfg: dict) -> int:
         duration = length / g["usv.u_d"] + (ramps if g["usv.start"] == "from_ship" else 0.0)
     else:
         duration = g["usv.profile_t_end"][-1]
-    return int(math.ceil(3.0 * duration / dt))
+    return int(math.ceil((3.0 * duration + 60.0) / dt))  # (+ 60 s: sharp turns on a short path take longer)
 
 
 def cross_node_checks(cfg: dict, sources: dict) -> None:

@@ -28,11 +28,13 @@ import numpy as np
 import yaml
 
 from usvuav_control.heading import heading_references
+from usvuav_msgs_py import params as P
 from usvuav_sim.bag import reader as bagio
 from usvuav_sim.analysis import table1 as C
+from usvuav_sim.analysis.runs import align
 from usvuav_sim.analysis import metrics as M
 
-SCHEMES = ("proposed", "static_trigger", "adaptive_fuzzy")
+SCHEMES = P.SCHEMES
 SCHEME_TITLE = {"proposed": "proposed", "static_trigger": "[41] static trigger",
                 "adaptive_fuzzy": "[42] adaptive fuzzy"}
 SCHEME_SHORT = {"proposed": "proposed", "static_trigger": "[41]", "adaptive_fuzzy": "[42]"}
@@ -40,7 +42,6 @@ SCHEME_COLOR = {"proposed": "tab:red", "static_trigger": "tab:blue", "adaptive_f
 # line style and width per scheme, so that paths lying on each other stay apart
 SCHEME_LINE = {"proposed": ("-", 2.4), "static_trigger": ("--", 1.6), "adaptive_fuzzy": (":", 1.6)}
 # quantizer_channel mode of the ship's channels -> scheme (reference sheet section 6)
-MODE_SCHEME = {"hysteresis": "proposed", "static_trigger": "static_trigger", "pass_through": "adaptive_fuzzy"}
 
 # The paper's Table 1 ("Quantitative results for the proposed scheme and [41,42]",
 # Section 5.2 comparison run; reference sheet section 7): reference data, not ours.
@@ -122,14 +123,6 @@ class Run:
         return self.metrics.get("usv", {})
 
 
-def align(t_key: np.ndarray, *t_others: np.ndarray) -> tuple[list, list]:
-    """Indexes of the stamps of ``t_key`` found in every ``t_others``, and the matching
-    indexes in each of them: the alignment of analysis.runs.compute_metrics."""
-    maps = [dict(zip(t.tolist(), range(len(t)))) for t in t_others]
-    steps = [i for i, t in enumerate(t_key.tolist()) if all(t in m for m in maps)]
-    return steps, [[m[int(t_key[i])] for i in steps] for m in maps]
-
-
 def _flat(d: dict, prefix: str = "") -> dict:
     out = {}
     for k, v in (d or {}).items():
@@ -157,11 +150,15 @@ def _is_bag(path: Path) -> bool:
 
 
 def scheme_of(metrics: dict, cfg: dict | None) -> str | None:
+    """The run's scheme: metrics.json's, else what its params.yaml's ship link is (params.scheme_of)."""
     s = metrics.get("scheme")
     if s in SCHEMES:
         return s
-    mode = _cfg_get(cfg, "quantizer_channel", "tau_u.mode")
-    return MODE_SCHEME.get(mode) if cfg is not None else None
+    try:
+        s = P.scheme_of(cfg)
+    except (KeyError, TypeError):  # no params.yaml, or one without the link's modes
+        return None
+    return s if s in SCHEMES else None
 
 
 def load_run(path) -> Run:

@@ -15,14 +15,21 @@ from usvuav_sim.analysis.metrics import (UAV_CHANNELS, USV_CHANNELS, adaptation_
 from usvuav_sim.bag import reader as bagio
 
 
+def align(t_key: np.ndarray, *t_others: np.ndarray) -> tuple[list, list]:
+    """Indexes of the stamps of ``t_key`` found in every ``t_others``, and the matching indexes in
+    each of them (the one alignment of a run's samples by stamp)."""
+    maps = [dict(zip(t.tolist(), range(len(t)))) for t in t_others]
+    keys = t_key.tolist()
+    steps = [i for i, t in enumerate(keys) if all(t in m for m in maps)]
+    return steps, [[m[keys[i]] for i in steps] for m in maps]
+
+
 def align_by_stamp(*series):
     """Rows of each (stamps, array) series at the stamps all of them have, in the first's order."""
-    index = [dict(zip(t.tolist(), range(len(t)))) for t, _ in series[1:]]
-    t0 = series[0][0].tolist()
-    keep = [i for i, t in enumerate(t0) if all(t in ix for ix in index)]
-    out = [series[0][1][keep]]
-    for (_, a), ix in zip(series[1:], index):
-        out.append(a[[ix[t0[i]] for i in keep]].reshape(len(keep), *a.shape[1:]))
+    steps, others = align(series[0][0], *(t for t, _ in series[1:]))
+    out = [series[0][1][steps]]
+    for (_, a), ix in zip(series[1:], others):
+        out.append(a[ix].reshape(len(steps), *a.shape[1:]))
     return out
 
 

@@ -126,9 +126,9 @@ class PlantNode(Node):
         if self.uav is not None:
             self.cmd_uav = done[1]["uav_cmd"]
         if "s_m" in status and status.get("finished") != "True":
-            self.stalled = self.watchdog.update(self.t_ns / cv.NS_PER_S, float(status["s_m"]),
-                                                (float(status["x_sl"]), float(status["y_sl"])),
-                                                self.ship.x[:2]) or ""
+            self.stalled = self.watchdog.update(
+                self.t_ns / cv.NS_PER_S, float(status["s_m"]), float(status["off_path_m"]), float(status["eta_rad"]),
+                (float(status["x_sl"]), float(status["y_sl"])), self.ship.x[:2]) or ""
         self._advance(status.get("finished") == "True")
 
     def _publish_state(self) -> None:

@@ -11,22 +11,19 @@ import math
 
 import numpy as np
 
+from usvuav_msgs_py.params import prefixed
 from usvuav_sim.plant.environment import WaveField, WaveLoadParams, WindField, WindLoadParams
 
 WAVE_LOAD_KEYS = ("K_X", "K_Y", "K_N", "C_X", "C_Y", "C_N", "L", "rho_w")
 WIND_LOAD_KEYS = ("A_F", "A_L", "L", "c_x", "c_y", "c_n", "rho_a", "z_ref")
 
 
-def _sub(cfg: dict, prefix: str) -> dict:
-    return {k[len(prefix):]: v for k, v in cfg.items() if k.startswith(prefix)}
-
-
 class Environment:
     """Waves and wind of one run (either can be switched off)."""
 
     def __init__(self, cfg: dict, rng: np.random.Generator):
-        w = _sub(cfg, "env.waves.")
-        a = _sub(cfg, "env.wind.")
+        w = prefixed(cfg, "env.waves.")
+        a = prefixed(cfg, "env.wind.")
         self.waves = None
         self.wind = None
         if w["enabled"]:

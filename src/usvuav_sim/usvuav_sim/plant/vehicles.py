@@ -4,13 +4,9 @@ from __future__ import annotations
 
 import math
 
+from usvuav_msgs_py.params import prefixed
 from usvuav_sim.plant.quadrotor_model import Quadrotor, QuadrotorParams
 from usvuav_sim.plant.ship_model import Ship, ShipParams
-
-
-def prefixed(cfg: dict, prefix: str) -> dict:
-    """The keys of cfg under ``prefix``, without it."""
-    return {k[len(prefix):]: v for k, v in cfg.items() if k.startswith(prefix)}
 
 
 def initial_vehicles(p: dict) -> tuple[Ship, Quadrotor | None]:

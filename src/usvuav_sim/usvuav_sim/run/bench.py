@@ -70,7 +70,7 @@ def _stat_fields(text: str) -> list:
 
 
 def _label(pid: int) -> str:
-    from usvuav_sim.run.system import MODULES
+    from usvuav_sim.run.node_list import MODULES
 
     argv = _read(f"/proc/{pid}/cmdline").split("\0")
     modules = {m: n for n, m in MODULES.items()}

@@ -25,9 +25,10 @@ from usvuav_control.uav_controller import UavController, UavControllerParams
 from usvuav_control.usv_controller import UsvController, UsvControllerParams
 from usvuav_guidance.build import make_aircraft_reference, make_ship_reference
 from usvuav_guidance.watchdog import StallLimits, StallWatchdog
+from usvuav_msgs_py.params import prefixed
 
 from usvuav_sim.plant.disturbances import Environment
-from usvuav_sim.plant.vehicles import initial_vehicles, prefixed
+from usvuav_sim.plant.vehicles import initial_vehicles
 
 USV_LINKS = ("tau_u", "tau_r")
 UAV_LINKS = ("f_f", "tau_phi", "tau_theta", "tau_psi")
@@ -109,7 +110,7 @@ class ClosedLoop:
                 b = pc()
                 parts["environment"] += b - a
             finished = lvs.finished  # the guidance status stamped t_k
-            ref, s_k = lvs.state(), lvs.s
+            ref, s_k, off_k, eta_k = lvs.state(), lvs.s, lvs.off_path, lvs.eta
             ship_x = tuple(ship.x)
             tau_u, tau_r = usv_ctl.compute(ship_x, ref, dt)
             if timing:
@@ -147,7 +148,7 @@ class ClosedLoop:
             else:
                 h = pc()
             if not finished:
-                self.stalled = self.watchdog.update(t, s_k, (ref.x, ref.y), ship_x[:2]) or ""
+                self.stalled = self.watchdog.update(t, s_k, off_k, eta_k, (ref.x, ref.y), ship_x[:2]) or ""
             if finished or self.stalled or k + 1 >= self.max_steps or h > deadline:
                 break
             ship.step(cmd_u[0], cmd_u[1], dt, d_usv)

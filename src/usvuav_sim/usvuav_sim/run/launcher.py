@@ -16,7 +16,8 @@ from usvuav_msgs_py.params import (ConfigError, scenario_meta, scenario_name, sc
                                    write_params_file)
 
 from usvuav_sim.analysis.runs import finish_metrics, run_fields
-from usvuav_sim.run.system import ProgressLine, load_system_config, nodes_for, print_summary, ros_env
+from usvuav_sim.run.node_list import nodes_for
+from usvuav_sim.run.system import ProgressLine, load_system_config, print_summary, ros_env
 
 def parse_args(argv=None):
     ap = argparse.ArgumentParser(prog="run.sh", description="Run a usvuav scenario: five ROS 2 nodes, one bag.")

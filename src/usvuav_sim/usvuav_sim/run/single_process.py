@@ -35,8 +35,8 @@ from usvuav_msgs_py.params import ConfigError, scenario_name, write_params_file
 
 from usvuav_sim.analysis.runs import finish_metrics, run_fields
 from usvuav_sim.run.intra_process import IntraProcessRoutes, in_process
-from usvuav_sim.run.system import (MODULES, NODE_CLASSES, ProgressLine, default_domain_id, load_system_config, nodes_for,
-                                   print_summary)
+from usvuav_sim.run.node_list import MODULES, NODE_CLASSES, nodes_for
+from usvuav_sim.run.system import ProgressLine, default_domain_id, load_system_config, print_summary
 
 PROGRESS_PERIOD_S = 0.5
 DDS_PERIOD_S = 0.01  # while the loop runs intra-process: how often the executor looks at DDS

@@ -1,39 +1,20 @@
-"""The system a run starts: its nodes, its ROS domain, its progress line and its summary (one copy
-each, for the launcher, the single-process mode, campaigns and the benchmark)."""
+"""What every run shares, ROS-free: its configuration with every package's checks, its ROS domain,
+its progress line and its summary (one copy each, for the launcher, the single-process mode,
+campaigns, the benchmark and the closed loop). The nodes it starts: ``usvuav_sim.run.node_list``."""
 from __future__ import annotations
 
 import os
 import sys
 import time
 
-from usvuav_control import quantizer_channel_node, uav_controller_node, usv_controller_node
-from usvuav_guidance import guidance_node
 from usvuav_guidance.checks import CHECKS
 from usvuav_msgs_py.params import load_config
-from usvuav_sim.nodes import plant_node, recorder_node
-
-# (node name, module, node class): the recorder first so it is listening before anything is published
-NODES = [
-    ("recorder", recorder_node.__name__, "RecorderNode"),
-    ("guidance", guidance_node.__name__, "GuidanceNode"),
-    ("usv_controller", usv_controller_node.__name__, "UsvControllerNode"),
-    ("uav_controller", uav_controller_node.__name__, "UavControllerNode"),
-    ("quantizer_channel", quantizer_channel_node.__name__, "QuantizerChannelNode"),
-    ("plant", plant_node.__name__, "PlantNode"),
-]
-MODULES = {n: m for n, m, _ in NODES}
-NODE_CLASSES = {n: c for n, _, c in NODES}
 
 
 def load_system_config(scenario: str | None = None, overrides: dict | None = None, extra_files=()) -> dict:
     """``params.load_config`` with the packages' own rules (the guidance's path geometry): what every
     runner loads, so a bad value stops the run before anything starts."""
     return load_config(scenario, overrides, extra_files, checks=CHECKS)
-
-
-def nodes_for(cfg: dict) -> list:
-    """(name, module) of the nodes a configuration needs (the UAV controller only with the UAV)."""
-    return [(n, m) for n, m, _ in NODES if n != "uav_controller" or cfg["plant"]["uav_enabled"]]
 
 
 def pid_domain_id(jobs: int = 1) -> int:
