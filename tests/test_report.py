@@ -14,6 +14,7 @@ import pytest
 import yaml
 
 from usvuav_sim.analysis import report as R
+from usvuav_sim.analysis import figures as F
 
 N = 101  # steps 0..100 at 0.1 s
 DT_NS = 100_000_000
@@ -231,7 +232,7 @@ def test_not_a_run(tmp_path):
 
 def test_change_intervals():
     t = np.arange(N) * 0.1
-    tk, dt = R.change_intervals(t, SINGLE["tau_u"])
+    tk, dt = F.change_intervals(t, SINGLE["tau_u"])
     assert tk == pytest.approx([3.0, 6.0]) and dt == pytest.approx([3.0, 3.0])
 
 

@@ -31,16 +31,15 @@ from usvuav_control.heading import heading_references
 from usvuav_msgs_py import params as P
 from usvuav_sim.bag import reader as bagio
 from usvuav_sim.analysis import table1 as C
-from usvuav_sim.analysis.runs import align
+from usvuav_sim.analysis.figures import (SCHEME_SHORT, SCHEME_TITLE, UAV_CHANNEL_LABEL, fig5_trajectories,
+                                          fig6_errors, fig7_usv_inputs, fig8_uav_inputs,
+                                          fig9_comparison_trajectories, fig10_comparison_errors,
+                                          fig11_comparison_inputs, fig12_intervals, ordered)
+from usvuav_sim.analysis.runs import Run, align, cfg_get
 from usvuav_sim.analysis import metrics as M
 
 SCHEMES = P.SCHEMES
-SCHEME_TITLE = {"proposed": "proposed", "static_trigger": "[41] static trigger",
-                "adaptive_fuzzy": "[42] adaptive fuzzy"}
-SCHEME_SHORT = {"proposed": "proposed", "static_trigger": "[41]", "adaptive_fuzzy": "[42]"}
-SCHEME_COLOR = {"proposed": "tab:red", "static_trigger": "tab:blue", "adaptive_fuzzy": "tab:green"}
 # line style and width per scheme, so that paths lying on each other stay apart
-SCHEME_LINE = {"proposed": ("-", 2.4), "static_trigger": ("--", 1.6), "adaptive_fuzzy": (":", 1.6)}
 # quantizer_channel mode of the ship's channels -> scheme (reference sheet section 6)
 
 # The paper's Table 1 ("Quantitative results for the proposed scheme and [41,42]",
@@ -89,39 +88,8 @@ def key_label(key: str) -> str:
     return name + (", settled" if settled else "") + (f" ({unit})" if unit else "")
 
 
-UAV_CHANNEL_LABEL = {"f_f": ("F_f", "N"), "tau_phi": ("tau_phi", "N m"), "tau_theta": ("tau_theta", "N m"),
-                     "tau_psi": ("tau_psi", "N m")}
-DPI = 120
-
 
 # ----------------------------------------------------------------------------- loading
-
-@dataclass
-class Run:
-    """One run: its metrics and the arrays the figures need (times in s, SI units, angles in rad)."""
-    path: Path
-    label: str = ""
-    scheme: str | None = None
-    metrics: dict = field(default_factory=dict)
-    metrics_source: str = ""
-    cfg: dict | None = None
-    notes: list = field(default_factory=list)
-    # ship, on the steps that have pose, reference and delivered command (as the launcher aligns)
-    t: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    ship: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
-    lvs: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
-    cmd: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
-    z_se: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    psi_e: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    lvs_all: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
-    t_raw: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    cmd_raw: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
-    uav: dict | None = None  # t, uav, lva, psi_ref, cmd, t_raw, cmd_raw, phases
-
-    @property
-    def usv(self) -> dict:
-        return self.metrics.get("usv", {})
-
 
 def _flat(d: dict, prefix: str = "") -> dict:
     out = {}
@@ -139,10 +107,6 @@ def read_params(path: Path) -> dict | None:
         return None
     data = yaml.safe_load(path.read_text()) or {}
     return {n: _flat(b.get("ros__parameters", {}) if isinstance(b, dict) else {}) for n, b in data.items()}
-
-
-def _cfg_get(cfg: dict | None, node: str, key: str, default=None):
-    return (cfg or {}).get(node, {}).get(key, default)
 
 
 def _is_bag(path: Path) -> bool:
@@ -225,7 +189,7 @@ def _load_uav(data: dict, run: Run, status) -> dict:
     t_c, cmd = bagio.uav_wrenches(data.get(T.resolve(T.UAV_CMD), []))
     idx, (i_l, i_c) = align(t_a, t_l, t_c)
     lva_k = lva[i_l][:, [0, 1, 2, 5]] if len(i_l) else np.zeros((0, 4))
-    los = _cfg_get(run.cfg, "uav_controller", "psi_los_distance_m")
+    los = cfg_get(run.cfg, "uav_controller", "psi_los_distance_m")
     if los is None:
         run.notes.append("psi_ae taken against the LVA heading psi_al (no psi_los_distance_m in params.yaml)")
     t_r, raw = bagio.uav_wrenches(data.get(T.resolve(T.UAV_CMD_RAW), []))
@@ -435,268 +399,6 @@ def claims(values: dict, intervals=None, part: str = "") -> list[Claim]:
 
 # ----------------------------------------------------------------------------- figures
 
-TEX = {"z_se": r"$z_{se}$", "psi_e": r"$\psi_e$", "x_ae": r"$x_{ae}$", "y_ae": r"$y_{ae}$", "z_ae": r"$z_{ae}$",
-       "psi_ae": r"$\psi_{ae}$", "tau_u": r"$\tau_u$", "tau_r": r"$\tau_r$", "F_f": r"$F_f$",
-       "tau_phi": r"$\tau_\phi$", "tau_theta": r"$\tau_\theta$", "tau_psi": r"$\tau_\psi$"}
-
-
-def _lab(name: str, unit: str = "") -> str:
-    """Axis label in the paper's notation, e.g. $z_{se}$ [m]."""
-    return TEX.get(name, name) + (f" [{unit}]" if unit else "")
-
-
-def _figure(nrows=1, ncols=1, size=(7.0, 4.0), **kw):
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=size, dpi=DPI, layout="constrained")
-    axes = fig.subplots(nrows, ncols, squeeze=False, **kw)
-    return fig, axes
-
-
-def _style(ax, xlabel, ylabel, legend=True):
-    ax.set_xlabel(xlabel)
-    ax.set_ylabel(ylabel)
-    lo, hi = ax.get_ylim()
-    mid, scale = 0.5 * (lo + hi), max(1.0, abs(lo), abs(hi))
-    if hi - lo < 1e-9 * scale:  # a constant with rounding noise: no "1e-12 + 1" offset axis
-        ax.set_ylim(mid - 0.05 * scale, mid + 0.05 * scale)
-    ax.ticklabel_format(axis="y", useOffset=False)
-    ax.grid(True, alpha=0.35)
-    if legend and ax.get_legend_handles_labels()[0]:
-        ax.legend(fontsize=8, loc="best")
-
-
-def _clip_transient(ax, *ys) -> None:
-    """Zoom the y axis on the bulk of the signal when a short start-up peak (a few samples)
-    would squash the rest into a line; the peak's range is written in the corner."""
-    v = np.concatenate([np.ravel(np.asarray(y, float)) for y in ys if len(y)] or [np.zeros(0)])
-    v = v[np.isfinite(v)]
-    if v.size < 20:
-        return
-    lo, hi = np.percentile(v, [1.0, 99.0])
-    span = hi - lo
-    if span > 0 and v.max() - v.min() > 6.0 * span:
-        ax.set_ylim(lo - 0.6 * span, hi + 0.6 * span)
-        ax.text(0.01, 0.97, f"axis zoomed: start-up peak {v.min():.3g} .. {v.max():.3g}", transform=ax.transAxes,
-                fontsize=7, va="top", color="0.3")
-
-
-def _save(fig, out_dir: Path, name: str) -> Path:
-    p = out_dir / f"{name}.png"
-    fig.savefig(p, dpi=DPI)
-    return p
-
-
-def _waypoints(run: Run):
-    if _cfg_get(run.cfg, "guidance", "usv.mode") != "waypoints":
-        return None
-    xs, ys = _cfg_get(run.cfg, "guidance", "usv.waypoints_x"), _cfg_get(run.cfg, "guidance", "usv.waypoints_y")
-    return (xs, ys) if xs and ys else None
-
-
-def _phase_marks(u: dict):
-    """(phase, x, y, z, t) where each UAV phase begins."""
-    marks, prev = [], None
-    t_u = u["t"]
-    for t, ph in u["phases"]:
-        if ph != prev and len(t_u):
-            i = min(int(np.searchsorted(t_u, t)), len(t_u) - 1)
-            marks.append((ph, *u["uav"][i, :3], t))
-            prev = ph
-    return marks[1:]  # the first is the start
-
-
-def fig5_trajectories(run: Run, out_dir: Path, suffix: str = "") -> list[Path]:
-    """Figure 5: (a) 2D top view of the ship, the LVS and the UAV, waypoints marked; (b) 3D with the UAV."""
-    out = []
-    fig, ax = _figure(size=(7.0, 6.0))
-    ax = ax[0, 0]
-    if len(run.lvs_all):
-        ax.plot(run.lvs_all[:, 0], run.lvs_all[:, 1], "k--", lw=1.0, label="LVS reference", zorder=3)
-    ax.plot(run.ship[:, 0], run.ship[:, 1], color="tab:red", lw=1.8, label="USV")
-    ax.plot(run.ship[:1, 0], run.ship[:1, 1], "o", color="tab:red", ms=5, label="USV start")
-    u = run.uav
-    if u is not None and len(u["t"]):
-        ax.plot(u["uav"][:, 0], u["uav"][:, 1], color="tab:blue", lw=1.2, label="UAV")
-        for ph, x, y, _, t in _phase_marks(u):
-            ax.plot(x, y, "^", color="tab:blue", ms=5)
-            ax.annotate(f"{ph} ({t:.0f} s)", (x, y), textcoords="offset points", xytext=(5, -10), fontsize=7,
-                        color="tab:blue")
-    wp = _waypoints(run)
-    if wp:
-        ax.plot(wp[0], wp[1], "ks", ms=6, mfc="none", label="waypoints")
-        for i, (x, y) in enumerate(zip(*wp)):
-            ax.annotate(f"W{i + 1}", (x, y), textcoords="offset points", xytext=(6, 6), fontsize=9)
-    ax.set_aspect("equal", adjustable="datalim")
-    ax.set_title("Trajectories, top view" + (f" ({run.label})" if run.label else ""))
-    _style(ax, "x [m]", "y [m]")
-    out.append(_save(fig, out_dir, f"fig5_trajectories{suffix}"))
-    if u is not None and len(u["t"]):
-        from matplotlib.figure import Figure
-
-        fig = Figure(figsize=(7.0, 6.0), dpi=DPI, layout="constrained")
-        ax = fig.add_subplot(projection="3d")
-        ax.plot(run.ship[:, 0], run.ship[:, 1], np.zeros(len(run.ship)), color="tab:red", lw=1.4, label="USV")
-        if len(u["lva_all"]):
-            la = u["lva_all"]
-            ax.plot(la[:, 0], la[:, 1], la[:, 2], "k--", lw=0.8, label="LVA reference")
-        ax.plot(u["uav"][:, 0], u["uav"][:, 1], u["uav"][:, 2], color="tab:blue", lw=1.2, label="UAV")
-        if wp:
-            ax.scatter(wp[0], wp[1], np.zeros(len(wp[0])), marker="s", color="k", label="waypoints")
-        ax.set_xlabel("x [m]")
-        ax.set_ylabel("y [m]")
-        ax.set_zlabel("z [m]")
-        ax.set_title("Trajectories, 3D" + (f" ({run.label})" if run.label else ""))
-        ax.legend(fontsize=8)
-        out.append(_save(fig, out_dir, f"fig5b_trajectories_3d{suffix}"))
-    return out
-
-
-def fig6_errors(run: Run, out_dir: Path, suffix: str = "") -> list[Path]:
-    """Figure 6: z_se, psi_e of the ship; x_ae, y_ae, z_ae, psi_ae of the UAV if present."""
-    u = run.uav if run.uav is not None and len(run.uav["t"]) else None
-    panels = [(run.t, run.z_se, _lab("z_se", "m"), "tab:red"),
-              (run.t, np.degrees(run.psi_e), _lab("psi_e", "deg"), "tab:red")]
-    if u is not None:
-        e = u["uav"][:, :3] - u["lva"][:, :3]
-        psi_ae = np.degrees(M.wrap(u["uav"][:, 5] - u["psi_ref"]))
-        panels += [(u["t"], e[:, 0], _lab("x_ae", "m"), "tab:blue"), (u["t"], e[:, 1], _lab("y_ae", "m"), "tab:blue"),
-                   (u["t"], e[:, 2], _lab("z_ae", "m"), "tab:blue"),
-                   (u["t"], psi_ae, _lab("psi_ae", "deg"), "tab:blue")]
-    nrows = len(panels) // 2
-    fig, axes = _figure(nrows, 2, size=(9.0, 2.3 * nrows + 0.6), sharex=True)
-    for i, (ax, (t, y, lab, c)) in enumerate(zip(axes.flat, panels)):
-        ax.plot(t, y, color=c, lw=1.1, label=lab.split(" [")[0])
-        if i >= 2:  # UAV panels: where each phase begins
-            for ph, *_, tp in _phase_marks(u):
-                ax.axvline(tp, color="0.5", ls=":", lw=0.8)
-        _style(ax, "t [s]" if i >= len(panels) - 2 else "", lab)
-    if u is not None:
-        for ph, *_, tp in _phase_marks(u):
-            axes[1, 0].annotate(ph, (tp, 1.0), xycoords=("data", "axes fraction"), fontsize=7, rotation=90,
-                                va="top", ha="right", color="0.35")
-    fig.suptitle("Tracking errors" + (f" ({run.label})" if run.label else ""))
-    return [_save(fig, out_dir, f"fig6_errors{suffix}")]
-
-
-def _pre_post(ax, t_raw, raw, t, cmd, ylabel, raw_label, post_label):
-    if len(t_raw):
-        ax.plot(t_raw, raw, color="tab:blue", lw=1.0, label=raw_label)
-    if len(t):
-        ax.plot(t, cmd, color="tab:red", lw=1.0, drawstyle="steps-post", label=post_label)
-    _clip_transient(ax, raw, cmd)
-    _style(ax, "t [s]", ylabel)
-
-
-def fig7_usv_inputs(run: Run, out_dir: Path, suffix: str = "") -> list[Path]:
-    """Figure 7: tau_u, tau_r before (blue, /usv/cmd_raw) and after (red, /usv/cmd) the link."""
-    fig, axes = _figure(2, 1, size=(8.0, 5.5), sharex=True)
-    for i, lab in enumerate((_lab("tau_u", "N"), _lab("tau_r", "N m"))):
-        _pre_post(axes[i, 0], run.t_raw, run.cmd_raw[:, i] if len(run.t_raw) else [], run.t,
-                  run.cmd[:, i] if len(run.t) else [], lab, "pre-quantization (/usv/cmd_raw)",
-                  "post-quantization (/usv/cmd)")
-    axes[0, 0].set_xlabel("")
-    fig.suptitle("USV control inputs" + (f" ({run.label})" if run.label else ""))
-    return [_save(fig, out_dir, f"fig7_usv_inputs{suffix}")]
-
-
-def fig8_uav_inputs(run: Run, out_dir: Path, suffix: str = "") -> list[Path]:
-    """Figure 8: the UAV's F_f, tau_phi, tau_theta, tau_psi before and after the link."""
-    u = run.uav
-    fig, axes = _figure(2, 2, size=(9.0, 5.5), sharex=True)
-    for i, ch in enumerate(M.UAV_CHANNELS):
-        name, unit = UAV_CHANNEL_LABEL[ch]
-        ax = axes.flat[i]
-        _pre_post(ax, u["t_raw"], u["cmd_raw"][:, i] if len(u["t_raw"]) else [], u["t"],
-                  u["cmd"][:, i] if len(u["t"]) else [], _lab(name, unit), "pre-quantization (/uav/cmd_raw)",
-                  "post-quantization (/uav/cmd)")
-        if i < 2:
-            ax.set_xlabel("")
-    fig.suptitle("UAV control inputs" + (f" ({run.label})" if run.label else ""))
-    return [_save(fig, out_dir, f"fig8_uav_inputs{suffix}")]
-
-
-def _ordered(sel: dict) -> list:
-    return [(s, sel[s]) for s in SCHEMES if s in sel and len(sel[s].t)]
-
-
-def fig9_comparison_trajectories(sel: dict, out_dir: Path) -> list[Path]:
-    fig, ax = _figure(size=(7.0, 6.0))
-    ax = ax[0, 0]
-    runs = _ordered(sel)
-    ref = runs[0][1]
-    if len(ref.lvs_all):
-        ax.plot(ref.lvs_all[:, 0], ref.lvs_all[:, 1], "k--", lw=0.9, label="reference (LVS)", zorder=3)
-    for s, r in runs:
-        ls, lw = SCHEME_LINE[s]
-        ax.plot(r.ship[:, 0], r.ship[:, 1], color=SCHEME_COLOR[s], ls=ls, lw=lw, label=SCHEME_TITLE[s])
-    ax.plot(ref.ship[:1, 0], ref.ship[:1, 1], "ko", ms=4, label="start")
-    ax.set_aspect("equal", adjustable="datalim")
-    ax.set_title("USV trajectories under the three schemes")
-    _style(ax, "x [m]", "y [m]")
-    return [_save(fig, out_dir, "fig9_comparison_trajectories")]
-
-
-def fig10_comparison_errors(sel: dict, out_dir: Path) -> list[Path]:
-    fig, axes = _figure(2, 1, size=(8.0, 5.5), sharex=True)
-    for s, r in _ordered(sel):
-        ls, lw = SCHEME_LINE[s]
-        axes[0, 0].plot(r.t, r.z_se, color=SCHEME_COLOR[s], ls=ls, lw=0.6 * lw, label=SCHEME_TITLE[s])
-        axes[1, 0].plot(r.t, np.degrees(r.psi_e), color=SCHEME_COLOR[s], ls=ls, lw=0.6 * lw, label=SCHEME_TITLE[s])
-    _style(axes[0, 0], "", _lab("z_se", "m"))
-    _style(axes[1, 0], "t [s]", _lab("psi_e", "deg"))
-    fig.suptitle("Position and heading errors under the three schemes")
-    return [_save(fig, out_dir, "fig10_comparison_errors")]
-
-
-def fig11_comparison_inputs(sel: dict, out_dir: Path) -> list[Path]:
-    fig, axes = _figure(2, 1, size=(8.0, 5.5), sharex=True)
-    for s, r in _ordered(sel):
-        ls, lw = SCHEME_LINE[s]
-        for i in range(2):
-            axes[i, 0].plot(r.t, r.cmd[:, i], color=SCHEME_COLOR[s], ls=ls, lw=0.6 * lw, drawstyle="steps-post",
-                            label=SCHEME_TITLE[s], alpha=0.9)
-    for i in range(2):
-        _clip_transient(axes[i, 0], *[r.cmd[:, i] for _, r in _ordered(sel)])
-    _style(axes[0, 0], "", _lab("tau_u", "N"))
-    _style(axes[1, 0], "t [s]", _lab("tau_r", "N m"))
-    fig.suptitle("Delivered control inputs (/usv/cmd) under the three schemes")
-    return [_save(fig, out_dir, "fig11_comparison_inputs")]
-
-
-def change_intervals(t: np.ndarray, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(t_k, t_k - t_prev) for each change of the delivered value after the first, with the
-    convention of metrics.transmissions (a first non-zero value is a change)."""
-    tau = np.asarray(tau, float)
-    if tau.size == 0:
-        return np.zeros(0), np.zeros(0)
-    tc = np.asarray(t)[np.flatnonzero(np.diff(np.concatenate([[0.0], tau])))]
-    return tc[1:], np.diff(tc)
-
-
-def fig12_intervals(sel: dict, out_dir: Path) -> list[Path]:
-    """Figure 12: time since the previous transmission at each transmission, proposed vs [41]."""
-    fig, axes = _figure(2, 1, size=(8.0, 5.5), sharex=True)
-    for i, lab in enumerate(("tau_u", "tau_r")):
-        ax = axes[i, 0]
-        for s, mk in (("static_trigger", "s"), ("proposed", "o")):
-            r = sel.get(s)
-            if r is None or not len(r.t):
-                continue
-            tk, dt = change_intervals(r.t, r.cmd[:, i])
-            n = M.transmissions(r.cmd[:, i])
-            ax.vlines(tk, 0.0, dt, color=SCHEME_COLOR[s], lw=0.8, alpha=0.6)
-            ax.plot(tk, dt, mk, color=SCHEME_COLOR[s], ms=3.5, mfc="none",
-                    label=f"{SCHEME_TITLE[s]} ({n} transmissions)")
-        ax.set_ylim(bottom=0.0)
-        ax.set_title(f"{_lab(lab)}: intervals between transmissions", fontsize=10)
-        _style(ax, "t [s]" if i == 1 else "", "interval [s]")
-    fig.suptitle("Quantization intervals (proposed) and triggering intervals ([41])")
-    return [_save(fig, out_dir, "fig12_intervals")]
-
-
-# ----------------------------------------------------------------------------- report
-
 def _md_table(header: list, rows: list) -> list[str]:
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
@@ -709,7 +411,7 @@ def _runs_table(runs: list[Run]) -> list[str]:
         m = r.metrics
         status = ("ABORTED: " + m.get("reason", "")) if m.get("aborted") else "ok"
         rows.append([r.label, SCHEME_TITLE.get(r.scheme, "-"), m.get("scenario", "-"), m.get("seed", "-"),
-                     _cfg_get(r.cfg, "guidance", "usv.mode", "-"), m.get("steps", "-"),
+                     cfg_get(r.cfg, "guidance", "usv.mode", "-"), m.get("steps", "-"),
                      _fmt(m.get("sim_time_s")), _fmt(m.get("wall_time_s")), status, r.metrics_source,
                      f"`{r.path}`"])
     return _md_table(["run", "scheme", "scenario", "seed", "guidance", "steps", "sim time (s)", "wall time (s)",
@@ -991,7 +693,7 @@ def write_report(run_dirs, out_dir=None, per_run_figures: bool = True, campaign=
         lines += [f"- scenario: {m.get('scenario', 'n/a')}", f"- seed: {m.get('seed', 'n/a')}",
                   f"- steps: {m.get('steps', 'n/a')}", f"- sim time: {_fmt(m.get('sim_time_s'), 's')}",
                   f"- scheme: {SCHEME_TITLE.get(runs[0].scheme, 'n/a')}",
-                  f"- guidance: {_cfg_get(runs[0].cfg, 'guidance', 'usv.mode', 'n/a')}",
+                  f"- guidance: {cfg_get(runs[0].cfg, 'guidance', 'usv.mode', 'n/a')}",
                   f"- numbers from: {runs[0].metrics_source}", f"- folder: `{runs[0].path}`", ""]
     else:
         lines += ["## Runs", ""] + _runs_table(runs) + [""]
@@ -1002,7 +704,7 @@ def write_report(run_dirs, out_dir=None, per_run_figures: bool = True, campaign=
                   "The paper's numbers are its Table 1 (Section 5.2 comparison: yaw-rate profile eq (59), "
                   "u_d = 6 m/s, wind and JONSWAP waves). Ours are for the runs above; compare the rankings, and "
                   "the magnitudes only where the runs reproduce that setting.", ""]
-        modes = {_cfg_get(r.cfg, "guidance", "usv.mode") for r in sel.values()}
+        modes = {cfg_get(r.cfg, "guidance", "usv.mode") for r in sel.values()}
         if modes != {"yaw_rate_profile"}:
             lines += [f"Note: guidance mode of these runs: {', '.join(sorted(map(str, modes)))}, "
                       "not the Section 5.2 yaw-rate profile.", ""]
@@ -1048,7 +750,7 @@ def write_report(run_dirs, out_dir=None, per_run_figures: bool = True, campaign=
                 lines += [f"### ({c.letter}) {c.title}", "", f"- these runs: **{c.verdict}**: {c.ours}",
                           f"- paper: {c.paper}", ""]
 
-    if len(_ordered(sel)) >= 2:
+    if len(ordered(sel)) >= 2:
         lines += ["## Comparison figures", ""]
         for fn, cap in ((fig9_comparison_trajectories, "Figure 9: USV trajectories under the schemes"),
                         (fig10_comparison_errors, "Figure 10: position and heading errors"),

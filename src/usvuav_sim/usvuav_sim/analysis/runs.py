@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import math
 import os
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -13,6 +14,33 @@ from usvuav_control.heading import heading_references
 from usvuav_sim.analysis.metrics import (UAV_CHANNELS, USV_CHANNELS, adaptation_block, phase_start_times,
                                          saturated_steps, uav_metrics, usv_metrics)
 from usvuav_sim.bag import reader as bagio
+
+
+@dataclass
+class Run:
+    """One run: its metrics and the arrays the figures need (times in s, SI units, angles in rad)."""
+    path: Path
+    label: str = ""
+    scheme: str | None = None
+    metrics: dict = field(default_factory=dict)
+    metrics_source: str = ""
+    cfg: dict | None = None
+    notes: list = field(default_factory=list)
+    # ship, on the steps that have pose, reference and delivered command (as the launcher aligns)
+    t: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    ship: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    lvs: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    cmd: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    z_se: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    psi_e: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    lvs_all: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    t_raw: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    cmd_raw: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    uav: dict | None = None  # t, uav, lva, psi_ref, cmd, t_raw, cmd_raw, phases
+
+    @property
+    def usv(self) -> dict:
+        return self.metrics.get("usv", {})
 
 
 def align(t_key: np.ndarray, *t_others: np.ndarray) -> tuple[list, list]:
@@ -139,6 +167,11 @@ def uav_block(data: dict, cfg: dict, ship_k: np.ndarray, status) -> dict:
     out["adaptation"] = controller_adaptation(data.get(T.resolve(T.DIAGNOSTICS), []), "uav_controller",
                                               UAV_LOOPS)
     return out
+
+
+def cfg_get(cfg: dict | None, node: str, key: str, default=None):
+    """One parameter of a run's configuration ({node: {key: value}}), ``default`` when it is absent."""
+    return (cfg or {}).get(node, {}).get(key, default)
 
 
 def json_default(o):

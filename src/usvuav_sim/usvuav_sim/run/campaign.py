@@ -515,6 +515,7 @@ def plot_figure(camp: dict, agg: list, path: Path) -> Path:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from usvuav_sim.analysis import figures as F
     from usvuav_sim.analysis import report as R
 
     spec = camp["figure"]
@@ -530,7 +531,7 @@ def plot_figure(camp: dict, agg: list, path: Path) -> Path:
             y = [a["stats"][yk] for a in g]
             ax.errorbar([v[0] for v in x], [v[0] for v in y], xerr=[nan0(v[1]) for v in x], ls="none",
                         yerr=[nan0(v[1]) for v in y], marker="o", ms=4, capsize=3,
-                        color=R.SCHEME_COLOR.get(scheme), label=f"{R.SCHEME_TITLE.get(scheme, scheme or 'base')}"
+                        color=F.SCHEME_COLOR.get(scheme), label=f"{F.SCHEME_TITLE.get(scheme, scheme or 'base')}"
                         + (f" ({', '.join(_short(k) for k in sw)})" if sw else ""))
             for a, xi, yi in zip(g, x, y):
                 if sw:
@@ -542,8 +543,8 @@ def plot_figure(camp: dict, agg: list, path: Path) -> Path:
                 pv = R.PAPER_TABLE1.get(scheme, {})
                 if base(spec["x"]) in pv and base(yk) in pv:
                     ax.plot(pv[base(spec["x"])], pv[base(yk)], marker="*", ms=14, ls="none",
-                            color=R.SCHEME_COLOR.get(scheme), markeredgecolor="k",
-                            label=f"paper, Table 1: {R.SCHEME_SHORT.get(scheme, scheme)}")
+                            color=F.SCHEME_COLOR.get(scheme), markeredgecolor="k",
+                            label=f"paper, Table 1: {F.SCHEME_SHORT.get(scheme, scheme)}")
         ax.set_xlabel(R.key_label(spec["x"]))
         ax.set_ylabel(R.key_label(yk))
         _style_axes(ax)
