@@ -111,3 +111,71 @@ def test_shipped_campaigns_expand():
         for k, v in specs[-1]["grid"].items():
             node, param = k.split(".", 1)
             assert cfg[node][param] == v
+
+
+def _free_port() -> int:
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _wait_for(pred, timeout: float, what: str) -> None:
+    t_end = time.monotonic() + timeout
+    while not pred():
+        if time.monotonic() > t_end:
+            raise AssertionError(f"timed out after {timeout} s waiting for {what}")
+        time.sleep(0.1)
+
+
+def test_campaign_on_a_dask_scheduler_survives_a_killed_worker(tmp_path):
+    """The same campaign through a real `dask scheduler` and two `dask worker` processes on this
+    host gives the local cluster's results.csv; a worker SIGKILLed mid-campaign loses no run and
+    records none twice (its task runs again on the other worker)."""
+    import signal
+    import subprocess
+    import sys
+
+    camp = _write_tiny(tmp_path)
+    text = camp.read_text().replace("seeds: [1, 2]", "seeds: [1, 2, 3, 4]")
+    camp.write_text(text)
+    local = tmp_path / "local"
+    C.run_campaign(camp, out=local, jobs=2, quiet=True)
+    port = _free_port()
+    env = dict(C.os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
+    sched = subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1",
+                              "--port", str(port), "--no-dashboard"], env=env,
+                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    workers = [subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_worker", f"tcp://127.0.0.1:{port}",
+                                 "--nworkers", "1", "--nthreads", "1", "--no-dashboard", "--no-nanny"], env=env,
+                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL) for _ in range(2)]
+    try:
+        from distributed import Client
+
+        with Client(f"tcp://127.0.0.1:{port}", timeout=60) as c:
+            c.wait_for_workers(2, timeout=60)
+        remote = tmp_path / "remote"
+        done = []
+
+        def run():
+            done.append(C.run_campaign(camp, out=remote, jobs=2, quiet=True, scheduler=f"tcp://127.0.0.1:{port}"))
+
+        import threading
+
+        th = threading.Thread(target=run)
+        th.start()
+        _wait_for(lambda: any(remote.glob("*/metrics.json")), 120, "the first run on the scheduler")
+        workers[0].send_signal(signal.SIGKILL)  # mid-campaign: the other runs are queued or in flight
+        th.join(timeout=300)
+        assert not th.is_alive() and done, "the campaign did not finish after a worker was killed"
+        assert done[0]["executed"] == 8 and done[0]["aborted"] == 0
+    finally:
+        for p in [*workers, sched]:
+            if p.poll() is None:
+                p.kill()
+            p.wait(timeout=30)
+    rows_local = T1.read_results_csv(local / "results.csv")
+    rows_remote = T1.read_results_csv(remote / "results.csv")
+    assert len(rows_remote) == 8 and len({r["name"] for r in rows_remote}) == 8  # every run once
+    assert rows_remote == rows_local  # the same numbers, wherever they ran

@@ -16,7 +16,8 @@ PACKAGE_RANK = {p: i for i, p in enumerate(PACKAGES)}
 SIM_LAYERS = {"plant": 0, "bag": 1, "nodes": 2, "tools": 2, "analysis": 3, "run": 4}
 # import name -> the rosdep key a full ROS install resolves (pip-only libraries: the -pip keys)
 ROSDEP = {"numpy": "python3-numpy", "yaml": "python3-yaml", "matplotlib": "python3-matplotlib",
-          "scipy": "python3-scipy", "rosbags": "python3-rosbags-pip", "mcap": "python3-mcap-pip"}
+          "scipy": "python3-scipy", "rosbags": "python3-rosbags-pip", "mcap": "python3-mcap-pip",
+          "distributed": "python3-distributed-pip"}
 
 
 def modules():

@@ -12,7 +12,7 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
     ],
-    install_requires=['numpy', 'scipy', 'rosbags', 'mcap', 'matplotlib', 'PyYAML'],
+    install_requires=['numpy', 'scipy', 'rosbags', 'mcap', 'matplotlib', 'PyYAML', 'distributed'],
     zip_safe=True,
     maintainer='usvuav developers',
     maintainer_email='dev@usvuav.invalid',

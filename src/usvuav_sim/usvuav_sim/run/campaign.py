@@ -19,8 +19,9 @@ A campaign file (YAML, e.g. ``config/campaigns/rho_tradeoff.yaml``)::
 
 A config key is ``node.param`` as in ``params.SCHEMA`` (``quantizer_channel.tau_u.rho``,
 ``plant.env.waves.hs_m``, ...). Every combination scheme x grid point x seed is one run with
-every node in one process (``single_process.run_single_process``), in a pool of worker
-processes, each with its own ``ROS_DOMAIN_ID`` (base + worker index) and
+every node in one process (``single_process.run_single_process``), as a task on Dask
+distributed (``run.dask_engine``: a LocalCluster of ``--jobs`` worker processes, or
+``--scheduler``), each worker with its own ``ROS_DOMAIN_ID`` (a per-host lock) and
 ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``. A run whose ``metrics.json`` exists is not run
 again (resume). Outputs in ``runs/campaigns/<name>/`` (or ``--out``): one folder per run with
 its metrics.json (the campaign's scheme, seed and grid values under ``"campaign"``),
@@ -29,9 +30,8 @@ grid point across seeds; for the Table 1 schemes x seeds without a grid, e.g. ta
 also Table 1 in the layout of the experiments report, ``report.table1_lines``) and
 ``tradeoff.png`` (transmissions against MAE z_se and MAE psi_e, Pareto front marked).
 
-95 % intervals: mean +- t_{0.975, n-1} s / sqrt(n). The t quantile comes from scipy when it is
-installed; otherwise from the table ``T975`` (df 1..30, 4 decimals) and, for df > 30, the
-Cornish-Fisher expansion of t around the normal quantile (error < 1e-3).
+95 % intervals: mean +- t_{0.975, n-1} s / sqrt(n), the t quantile from scipy.stats
+(``analysis.table1``).
 """
 from __future__ import annotations
 
@@ -39,7 +39,6 @@ import argparse
 import itertools
 import json
 import math
-import multiprocessing as mp
 import os
 import shutil
 import sys
@@ -206,47 +205,6 @@ def config_of(campaign: dict, spec: dict) -> dict:
 
 # ----------------------------------------------------------------------------- running
 
-_WORKER = {"domain": None}
-
-
-def _worker_init(counter, base: int) -> None:
-    with counter.get_lock():
-        idx = counter.value
-        counter.value += 1
-    _WORKER["domain"] = base + idx
-    os.environ["ROS_DOMAIN_ID"] = str(base + idx)  # before rclpy is initialised in this process
-    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-
-
-def run_spec(task: tuple) -> dict:
-    """Worker: one configuration in single-process mode; writes run_dir/metrics.json."""
-    campaign_block, cfg, run_dir, keep_bags, wall_limit = task
-    from usvuav_sim.analysis.runs import finish_metrics, run_fields
-    from usvuav_sim.run.single_process import run_single_process
-
-    run_dir = Path(run_dir)
-    t0 = time.monotonic()
-    if (run_dir / "bag").exists():  # left by an interrupted earlier attempt
-        shutil.rmtree(run_dir / "bag")
-    run_dir.mkdir(parents=True, exist_ok=True)
-    P.write_params_file(cfg, run_dir / "params.yaml")
-    domain = _WORKER["domain"] if _WORKER["domain"] is not None else int(os.environ.get("ROS_DOMAIN_ID", "0"))
-    try:
-        res = run_single_process(cfg, run_dir, quiet=True, domain_id=domain, wall_limit_s=wall_limit)
-    except Exception as e:  # a run that cannot start is a result too
-        res = {"aborted": True, "reason": f"{type(e).__name__}: {e}", "wall_time_s": time.monotonic() - t0}
-    if res.get("reason", "").startswith("interrupted"):
-        return {"name": campaign_block["run"], "status": "interrupted", "wall_s": time.monotonic() - t0}
-    metrics = run_fields(P.scenario_name(campaign_block["base"]), cfg, aborted=bool(res.get("aborted")),
-                         reason=res.get("reason", ""), wall_time_s=res.get("wall_time_s", 0.0), single_process=res,
-                         campaign=dict(campaign_block, domain_id=domain))
-    finish_metrics(run_dir, cfg, metrics)  # (atomic: a metrics.json is always complete)
-    if not keep_bags and (run_dir / "bag").exists():
-        shutil.rmtree(run_dir / "bag")
-    return {"name": campaign_block["run"], "status": "aborted" if metrics["aborted"] else "done",
-            "reason": metrics["reason"], "wall_s": time.monotonic() - t0}
-
-
 class ProgressBar:
     """`[#####-----] 12/120 runs (3 skipped) | 1m05s elapsed | ETA 8m40s` on stderr."""
 
@@ -296,8 +254,9 @@ def _domain_base(jobs: int) -> int:
     return pid_domain_id(jobs)
 
 
-def run_campaign(path, out=None, jobs=None, quiet=False) -> dict:
-    """Run (or resume) a campaign; returns {out, runs, executed, skipped, aborted, results, report, plot}."""
+def run_campaign(path, out=None, jobs=None, quiet=False, scheduler=None) -> dict:
+    """Run (or resume) a campaign on Dask (``run.dask_engine``: a LocalCluster of ``jobs`` workers, or
+    ``scheduler``); returns {out, runs, executed, skipped, aborted, results, report, plot}."""
     camp = load_campaign(path)
     specs = expand(camp)
     cfgs = [config_of(camp, s) for s in specs]  # every configuration validated before anything runs
@@ -305,35 +264,30 @@ def run_campaign(path, out=None, jobs=None, quiet=False) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     shutil.copyfile(camp["path"], out / "campaign.yaml")
     jobs = max(1, int(jobs or os.cpu_count() or 1))
-    tasks = []
+    tasks, run_dirs = [], []
     for s, cfg in zip(specs, cfgs):
         d = out / s["name"]
         if (d / "metrics.json").is_file():
             continue
         block = {"name": camp["name"], "run": s["name"], "base": camp["base"], "scheme": s["scheme"],
                  "seed": s["seed"], "grid": s["grid"]}
-        tasks.append((block, cfg, str(d), camp["keep_bags"], camp["wall_limit_s"]))
+        tasks.append((block, cfg, camp["keep_bags"], camp["wall_limit_s"], _domain_base(jobs)))
+        run_dirs.append(d)
     skipped = len(specs) - len(tasks)
     bar = ProgressBar(len(specs), skipped, quiet)
     results = []
     if tasks:
-        os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-        ctx = mp.get_context("spawn")  # fresh interpreters: nothing of this process (threads, DDS) inherited
-        counter = ctx.Value("i", 0)
-        n = min(jobs, len(tasks))
-        pool = ctx.Pool(n, initializer=_worker_init, initargs=(counter, _domain_base(n)))
+        from usvuav_sim.run.dask_engine import run_tasks
+
+        def on_result(r):
+            bar.step(f"{r['status']} {r['name']}" if r["status"] != "done" else "")
+
         try:
-            for r in pool.imap_unordered(run_spec, tasks):
-                results.append(r)
-                bar.step(f"{r['status']} {r['name']}" if r["status"] != "done" else "")
-            pool.close()
+            results = run_tasks(tasks, run_dirs, min(jobs, len(tasks)), scheduler, on_result)
         except KeyboardInterrupt:
-            pool.terminate()
             bar.close()
             print("campaign: interrupted; run it again to resume", file=sys.stderr)
             raise
-        finally:
-            pool.join()
     bar.close()
     rows = collect_rows(camp, specs, out)
     csv_path = write_results_csv(rows, grid_keys(camp), out / "results.csv")
@@ -558,7 +512,8 @@ def main(argv=None) -> None:
                                  "schemes x seeds, in parallel, resumable.")
     ap.add_argument("file", type=Path, help="campaign YAML (e.g. config/campaigns/rho_tradeoff.yaml)")
     ap.add_argument("--out", type=Path, help="output folder (default runs/campaigns/<name>)")
-    ap.add_argument("--jobs", type=int, help="worker processes (default: the number of cores)")
+    ap.add_argument("--jobs", type=int, help="worker processes of the local Dask cluster (default: the number of cores)")
+    ap.add_argument("--scheduler", help="run on this Dask scheduler (tcp://HOST:PORT) instead of a local cluster")
     ap.add_argument("--quiet", action="store_true", help="no progress bar")
     ap.add_argument("--dry-run", action="store_true", help="validate and list the runs, run nothing")
     args = ap.parse_args(argv)
@@ -573,7 +528,7 @@ def main(argv=None) -> None:
                 print(s["name"])
             print(f"campaign: {len(specs)} runs", file=sys.stderr)
             sys.exit(0)
-        summary = run_campaign(args.file, args.out, args.jobs, args.quiet)
+        summary = run_campaign(args.file, args.out, args.jobs, args.quiet, args.scheduler)
     except ConfigError as e:
         print(f"campaign: configuration error: {e}", file=sys.stderr)
         sys.exit(2)

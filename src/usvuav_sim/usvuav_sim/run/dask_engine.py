@@ -1,0 +1,141 @@
+"""A campaign's runs on Dask distributed: a ``LocalCluster`` on this machine by default, or any
+scheduler (``--scheduler tcp://HOST:PORT``: ``dask scheduler`` / ``dask worker`` on other hosts).
+
+Workers need no shared disk: a task runs in a temporary folder on its worker and returns the run's
+metrics.json content, params.yaml and, when the campaign keeps bags, the bag as a tar's bytes; the
+client writes them (``write_result``), each run's metrics.json atomically as it arrives. A worker
+takes its ROS domain from a per-host lock file (``claim_domain``), so workers of several clients
+on one host do not meet. A task whose worker dies is retried on another one (``RETRIES``).
+"""
+from __future__ import annotations
+
+import fcntl
+import io
+import logging
+import os
+import shutil
+import tarfile
+import tempfile
+import time
+from pathlib import Path
+
+RETRIES = 2  # a task whose worker dies runs again, at most this many more times
+WORKER_CONFIG = {"distributed.worker.profile.enabled": False, "distributed.scheduler.work-stealing": False}
+_DOMAIN = {"id": None, "lock": None}  # the worker process's claimed ROS domain and its lock file
+
+
+def claim_domain(base: int) -> int:
+    """This worker process's ROS domain: the first id from ``base`` on whose lock file in the
+    system's temp folder no other process on this host holds (held until the process ends)."""
+    if _DOMAIN["id"] is not None:
+        return _DOMAIN["id"]
+    for i in range(233):
+        d = (base + i) % 233
+        f = open(Path(tempfile.gettempdir()) / f"usvuav-ros-domain-{d}.lock", "w")
+        try:
+            fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            f.close()
+            continue
+        _DOMAIN.update(id=d, lock=f)
+        os.environ["ROS_DOMAIN_ID"] = str(d)
+        os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+        return d
+    raise RuntimeError("no free ROS domain id on this host (all 233 locked)")
+
+
+def run_remote(task: tuple) -> dict:
+    """Worker: one configuration in single-process mode in a temporary folder; returns
+    {name, status, metrics, params_yaml, bag_tar (bytes or None), wall_s}."""
+    from usvuav_msgs_py import params as P
+    from usvuav_sim.analysis.runs import finish_metrics, run_fields
+    from usvuav_sim.run.single_process import run_single_process
+
+    campaign_block, cfg, keep_bags, wall_limit, domain_base = task
+    t0 = time.monotonic()
+    domain = claim_domain(domain_base)
+    work = Path(tempfile.mkdtemp(prefix="usvuav-run-"))
+    try:
+        P.write_params_file(cfg, work / "params.yaml")
+        try:
+            res = run_single_process(cfg, work, quiet=True, domain_id=domain, wall_limit_s=wall_limit)
+        except Exception as e:  # a run that cannot start is a result too
+            res = {"aborted": True, "reason": f"{type(e).__name__}: {e}", "wall_time_s": time.monotonic() - t0}
+        out = {"name": campaign_block["run"], "params_yaml": (work / "params.yaml").read_text(), "bag_tar": None}
+        if res.get("reason", "").startswith("interrupted"):
+            return dict(out, status="interrupted", metrics=None, wall_s=time.monotonic() - t0)
+        metrics = run_fields(P.scenario_name(campaign_block["base"]), cfg, aborted=bool(res.get("aborted")),
+                             reason=res.get("reason", ""), wall_time_s=res.get("wall_time_s", 0.0),
+                             single_process=res, campaign=dict(campaign_block, domain_id=domain))
+        finish_metrics(work, cfg, metrics)
+        if keep_bags and (work / "bag").is_dir():
+            buf = io.BytesIO()
+            with tarfile.open(fileobj=buf, mode="w:gz") as tar:
+                tar.add(work / "bag", arcname="bag")
+            out["bag_tar"] = buf.getvalue()
+        return dict(out, status="aborted" if metrics["aborted"] else "done", metrics=metrics,
+                    reason=metrics["reason"], wall_s=time.monotonic() - t0)
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+
+
+def write_result(run_dir: Path, result: dict) -> None:
+    """Client: a finished task's files in ``run_dir`` (metrics.json last and atomically: a run with
+    a metrics.json is complete, and a campaign resumed later skips it)."""
+    from usvuav_sim.analysis.runs import write_metrics
+
+    run_dir.mkdir(parents=True, exist_ok=True)
+    (run_dir / "params.yaml").write_text(result["params_yaml"])
+    if result.get("bag_tar"):
+        if (run_dir / "bag").exists():
+            shutil.rmtree(run_dir / "bag")
+        with tarfile.open(fileobj=io.BytesIO(result["bag_tar"]), mode="r:gz") as tar:
+            tar.extractall(run_dir, filter="data")
+    write_metrics(run_dir, result["metrics"])
+
+
+def failed_metrics(campaign_block: dict, cfg: dict, reason: str) -> dict:
+    """metrics.json of a run whose task failed for good (its worker died RETRIES + 1 times, or it raised)."""
+    from usvuav_msgs_py import params as P
+    from usvuav_sim.analysis.runs import run_fields
+
+    return run_fields(P.scenario_name(campaign_block["base"]), cfg, aborted=True, reason=reason,
+                      wall_time_s=0.0, campaign=campaign_block, steps=0, sim_time_s=0.0)
+
+
+def run_tasks(tasks: list, run_dirs: list, jobs: int, scheduler: str | None, on_result) -> list:
+    """Run ``tasks`` (run_remote's) on a LocalCluster of ``jobs`` single-threaded worker processes,
+    or on ``scheduler``; ``on_result(result)`` is called as each arrives, after its files are
+    written. Returns the results."""
+    import dask
+    from distributed import Client, LocalCluster, as_completed
+
+    cluster = None
+    if scheduler is None:
+        # a run is one long CPU-bound task: the workers' statistical profiler (every 10 ms) and work
+        # stealing only take CPU from the runs on a small machine
+        with dask.config.set(WORKER_CONFIG):
+            cluster = LocalCluster(n_workers=jobs, threads_per_worker=1, processes=True, dashboard_address=None,
+                                   silence_logs=logging.ERROR)
+    client = Client(scheduler or cluster)
+    results = []
+    try:
+        futures = {client.submit(run_remote, t, key=f"usvuav-{t[0]['name']}-{t[0]['run']}", pure=False,
+                                 retries=RETRIES): (t, d) for t, d in zip(tasks, run_dirs)}
+        for fut in as_completed(futures):
+            task, run_dir = futures[fut]
+            try:
+                r = fut.result()
+            except Exception as e:  # raised on every try, or its workers died: recorded as failed
+                r = {"name": task[0]["run"], "status": "aborted", "params_yaml": "", "bag_tar": None,
+                     "metrics": failed_metrics(task[0], task[1], f"task failed: {type(e).__name__}: {e}"),
+                     "reason": f"task failed: {e}"}
+            if r["status"] != "interrupted":
+                write_result(Path(run_dir), r)
+            results.append(r)
+            on_result(r)
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+    return results
