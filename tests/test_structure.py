@@ -17,7 +17,7 @@ SIM_LAYERS = {"plant": 0, "bag": 1, "nodes": 2, "tools": 2, "analysis": 3, "run"
 # import name -> the rosdep key a full ROS install resolves (pip-only libraries: the -pip keys)
 ROSDEP = {"numpy": "python3-numpy", "yaml": "python3-yaml", "matplotlib": "python3-matplotlib",
           "scipy": "python3-scipy", "rosbags": "python3-rosbags-pip", "mcap": "python3-mcap-pip",
-          "distributed": "python3-distributed-pip"}
+          "dask": "python3-dask-pip", "distributed": "python3-distributed-pip"}
 
 
 def modules():

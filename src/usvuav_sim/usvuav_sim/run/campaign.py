@@ -304,9 +304,13 @@ def run_campaign(path, out=None, jobs=None, quiet=False, scheduler=None) -> dict
         except Exception as e:
             print(f"campaign: {camp['figure']['file']} not written: {e}", file=sys.stderr)
     summary = {"out": str(out), "runs": len(specs), "executed": len(results), "skipped": skipped,
-               "aborted": sum(r["status"] != "done" for r in results), "results": str(csv_path),
+               "aborted": sum(r["status"] != "done" for r in results),
+               "failed": sum(r["status"] == "failed" for r in results), "results": str(csv_path),
                "report": str(report), "plot": str(plot) if plot else None}
     if not quiet:
+        if summary["failed"]:
+            print(f"campaign: {summary['failed']} run(s) failed (their workers died, or their environment failed): "
+                  "run the campaign again to run them", file=sys.stderr)
         print(f"campaign: {summary['executed']} run(s) executed, {skipped} already done, {summary['aborted']} aborted; "
               f"{csv_path}, {report}" + (f", {plot}" if plot else ""), file=sys.stderr)
     return summary

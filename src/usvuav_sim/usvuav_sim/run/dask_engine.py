@@ -5,7 +5,10 @@ Workers need no shared disk: a task runs in a temporary folder on its worker and
 metrics.json content, params.yaml and, when the campaign keeps bags, the bag as a tar's bytes; the
 client writes them (``write_result``), each run's metrics.json atomically as it arrives. A worker
 takes its ROS domain from a per-host lock file (``claim_domain``), so workers of several clients
-on one host do not meet. A task whose worker dies is retried on another one (``RETRIES``).
+on one host do not meet. A task whose worker dies is run again by the scheduler (up to its
+``distributed.scheduler.allowed-failures``, 3), on another worker or on the restarted one; a task
+that fails for good (``KilledWorker``, or an error of its environment) writes nothing, so the next
+call of the campaign runs it again.
 """
 from __future__ import annotations
 
@@ -19,29 +22,34 @@ import tempfile
 import time
 from pathlib import Path
 
-RETRIES = 2  # a task whose worker dies runs again, at most this many more times
-WORKER_CONFIG = {"distributed.worker.profile.enabled": False, "distributed.scheduler.work-stealing": False}
+# a run is one long CPU-bound task: one at a time per worker (no queue behind a long run), no
+# statistical profiler (every 10 ms) and no work stealing taking CPU from the runs
+WORKER_CONFIG = {"distributed.worker.profile.enabled": False, "distributed.scheduler.work-stealing": False,
+                 "distributed.scheduler.worker-saturation": 1.0}
 _DOMAIN = {"id": None, "lock": None}  # the worker process's claimed ROS domain and its lock file
 
 
 def claim_domain(base: int) -> int:
-    """This worker process's ROS domain: the first id from ``base`` on whose lock file in the
-    system's temp folder no other process on this host holds (held until the process ends)."""
+    """This worker process's ROS domain: the first id in 1..200 from ``base`` on whose lock file in the
+    system's temp folder no other process on this host holds a lock (held until the process ends)."""
     if _DOMAIN["id"] is not None:
         return _DOMAIN["id"]
-    for i in range(233):
-        d = (base + i) % 233
-        f = open(Path(tempfile.gettempdir()) / f"usvuav-ros-domain-{d}.lock", "w")
+    for i in range(200):
+        d = 1 + (base - 1 + i) % 200  # (never 0: the default domain, where a replay publishes)
         try:
-            fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except OSError:
-            f.close()
+            fd = os.open(Path(tempfile.gettempdir()) / f"usvuav-ros-domain-{d}.lock", os.O_RDWR | os.O_CREAT, 0o666)
+        except OSError:  # another user's file we may not open: that domain is taken
             continue
-        _DOMAIN.update(id=d, lock=f)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            os.close(fd)
+            continue
+        _DOMAIN.update(id=d, lock=fd)
         os.environ["ROS_DOMAIN_ID"] = str(d)
         os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
         return d
-    raise RuntimeError("no free ROS domain id on this host (all 233 locked)")
+    raise RuntimeError("no free ROS domain id on this host (1..200 all locked)")
 
 
 def run_remote(task: tuple) -> dict:
@@ -53,6 +61,13 @@ def run_remote(task: tuple) -> dict:
 
     campaign_block, cfg, keep_bags, wall_limit, domain_base = task
     t0 = time.monotonic()
+    try:
+        from distributed import get_worker
+
+        if get_worker().state.nthreads != 1:  # two runs at once in one process would share its domain
+            raise RuntimeError("usvuav runs need single-threaded Dask workers: start them with --nthreads 1")
+    except ValueError:  # not on a worker (called directly)
+        pass
     domain = claim_domain(domain_base)
     work = Path(tempfile.mkdtemp(prefix="usvuav-run-"))
     try:
@@ -94,15 +109,6 @@ def write_result(run_dir: Path, result: dict) -> None:
     write_metrics(run_dir, result["metrics"])
 
 
-def failed_metrics(campaign_block: dict, cfg: dict, reason: str) -> dict:
-    """metrics.json of a run whose task failed for good (its worker died RETRIES + 1 times, or it raised)."""
-    from usvuav_msgs_py import params as P
-    from usvuav_sim.analysis.runs import run_fields
-
-    return run_fields(P.scenario_name(campaign_block["base"]), cfg, aborted=True, reason=reason,
-                      wall_time_s=0.0, campaign=campaign_block, steps=0, sim_time_s=0.0)
-
-
 def run_tasks(tasks: list, run_dirs: list, jobs: int, scheduler: str | None, on_result) -> list:
     """Run ``tasks`` (run_remote's) on a LocalCluster of ``jobs`` single-threaded worker processes,
     or on ``scheduler``; ``on_result(result)`` is called as each arrives, after its files are
@@ -120,22 +126,22 @@ def run_tasks(tasks: list, run_dirs: list, jobs: int, scheduler: str | None, on_
     client = Client(scheduler or cluster)
     results = []
     try:
-        futures = {client.submit(run_remote, t, key=f"usvuav-{t[0]['name']}-{t[0]['run']}", pure=False,
-                                 retries=RETRIES): (t, d) for t, d in zip(tasks, run_dirs)}
+        futures = {client.submit(run_remote, t, pure=False): (t, d) for t, d in zip(tasks, run_dirs)}
         for fut in as_completed(futures):
-            task, run_dir = futures[fut]
+            task, run_dir = futures.pop(fut)
             try:
                 r = fut.result()
-            except Exception as e:  # raised on every try, or its workers died: recorded as failed
-                r = {"name": task[0]["run"], "status": "aborted", "params_yaml": "", "bag_tar": None,
-                     "metrics": failed_metrics(task[0], task[1], f"task failed: {type(e).__name__}: {e}"),
-                     "reason": f"task failed: {e}"}
-            if r["status"] != "interrupted":
+            except Exception as e:  # its workers died (KilledWorker) or its environment failed: nothing
+                r = {"name": task[0]["run"], "status": "failed",  # written, the next call runs it again
+                     "reason": f"task failed: {type(e).__name__}: {e}"}
+            fut.release()
+            if r["status"] in ("done", "aborted"):
                 write_result(Path(run_dir), r)
+            r.pop("bag_tar", None)  # (written: not kept in memory for the rest of the campaign)
             results.append(r)
             on_result(r)
     finally:
         client.close()
         if cluster is not None:
-            cluster.close()
+            cluster.close(timeout=10)
     return results
