@@ -179,3 +179,31 @@ def test_campaign_on_a_dask_scheduler_survives_a_killed_worker(tmp_path):
     rows_remote = T1.read_results_csv(remote / "results.csv")
     assert len(rows_remote) == 8 and len({r["name"] for r in rows_remote}) == 8  # every run once
     assert rows_remote == rows_local  # the same numbers, wherever they ran
+
+
+def test_campaign_resumes_after_its_client_is_killed(tmp_path):
+    """The client (and its local cluster) SIGKILLed mid-campaign: what was written stays, whole; the
+    next call runs only the rest, and every run ends up recorded once."""
+    import os
+    import signal
+    import subprocess
+    import sys
+
+    camp = _write_tiny(tmp_path)
+    camp.write_text(camp.read_text().replace("seeds: [1, 2]", "seeds: [1, 2, 3, 4]"))
+    out = tmp_path / "out"
+    p = subprocess.Popen([sys.executable, "-m", C.__spec__.name, str(camp), "--out", str(out), "--jobs", "2",
+                          "--quiet"], start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        _wait_for(lambda: len(list(out.glob("*/metrics.json"))) >= 2 or p.poll() is not None, 180, "two runs")
+    finally:
+        os.killpg(p.pid, signal.SIGKILL)  # the client and its cluster's processes at once
+        p.wait(timeout=30)
+    before = {f: f.stat().st_mtime_ns for f in out.glob("*/metrics.json")}
+    assert 2 <= len(before) and all(C.json.loads(f.read_text())["steps"] == 150 for f in before)  # whole files
+    s = C.run_campaign(camp, out=out, jobs=2, quiet=True)
+    assert s["runs"] == 8 and s["skipped"] == len(before) and s["executed"] == 8 - len(before) and s["aborted"] == 0
+    assert {f: f.stat().st_mtime_ns for f in before} == before  # the runs done before were not run again
+    rows = T1.read_results_csv(out / "results.csv")
+    assert sorted((r["quantizer_channel.tau_r.rho"], r["seed"]) for r in rows) == \
+        sorted((rho, str(seed)) for rho in ("0.6", "0.9") for seed in (1, 2, 3, 4))
