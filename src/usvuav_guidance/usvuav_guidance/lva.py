@@ -249,8 +249,6 @@ class SeparationPath:
         """
         p, r, side = params, params.r_turn_m, params.side_sign
         i0, i1 = path.segment_of(p.w_start_s_m), path.segment_of(p.w_end_s_m)
-        if p.w_end_s_m == path.cumulative[i1] and i1 > i0:
-            i1 -= 1  # W_end on a waypoint: the end of the leg before it
         d = [path.directions[i] for i in range(i0, i1 + 1)]
         n = [np.array([-v[1], v[0]]) for v in d]  # left normals
         a, c = p.offset_m

@@ -114,11 +114,6 @@ class WaypointPath:
     def n_segments(self) -> int:
         return len(self.lengths)
 
-    def turn_angles(self) -> np.ndarray:
-        """Heading change at each inner waypoint W_2..W_(n-1), in [0, pi] [rad]."""
-        d = self.directions
-        return np.arccos(np.clip(np.sum(d[:-1] * d[1:], axis=1), -1.0, 1.0))
-
     def segment_of(self, s: float) -> int:
         """Index of the leg that holds arc length s (the first leg before 0, the last beyond the end)."""
         return min(max(bisect_right(self._cumulative, s) - 1, 0), self._n - 1)
@@ -133,6 +128,19 @@ class WaypointPath:
         (x0, y0), (dx, dy), l = self._points[i], self._directions[i], s - self._cumulative[i]
         return x0 + dx * l, y0 + dy * l
 
+    def _legs_in(self, s_lo: float, s_hi: float):
+        """(arc length at the leg's start, [lo, hi] of the window on the leg, its start point, its
+        direction) of each leg from the one holding s_lo up to s_hi, in order; the first leg's line
+        continues before W_1, the last leg's beyond W_n."""
+        last = self._n - 1
+        for i in range(self.segment_of(s_lo), self._n):
+            c0 = self._cumulative[i]
+            if c0 > s_hi:
+                return
+            lo = s_lo - c0 if i == 0 else max(s_lo - c0, 0.0)
+            hi = s_hi - c0 if i == last else min(s_hi - c0, self._lengths[i])
+            yield c0, lo, hi, self._points[i], self._directions[i]
+
     def nearest_in_window(self, p, s_lo: float, s_hi: float) -> float:
         """Arc length in [s_lo, s_hi] of the point of the path nearest to p (the first of equals).
 
@@ -140,17 +148,10 @@ class WaypointPath:
         lies a few tens of metres away) the nearest point overall can be a later leg.
         """
         px, py = float(p[0]), float(p[1])
-        last = self._n - 1
         best_d2, best_s = math.inf, s_lo
-        for i in range(self.segment_of(s_lo), self._n):
-            c0 = self._cumulative[i]
-            if c0 > s_hi:
-                break
-            lo = s_lo - c0 if i == 0 else max(s_lo - c0, 0.0)  # (the first leg's line continues before W_1)
-            hi = s_hi - c0 if i == last else min(s_hi - c0, self._lengths[i])
+        for c0, lo, hi, (x0, y0), (dx, dy) in self._legs_in(s_lo, s_hi):
             if lo > hi:
                 continue
-            (x0, y0), (dx, dy) = self._points[i], self._directions[i]
             t = min(max((px - x0) * dx + (py - y0) * dy, lo), hi)  # foot of p on the leg, in the window
             ex, ey = x0 + dx * t - px, y0 + dy * t - py
             d2 = ex * ex + ey * ey
@@ -163,26 +164,19 @@ class WaypointPath:
         (the forward intersection of Park-Deyst-How's look-ahead circle); s_lo when the path there is
         already outside it, s_hi when it does not leave before."""
         px, py = float(p[0]), float(p[1])
-        last, first = self._n - 1, self.segment_of(s_lo)
-        for i in range(first, self._n):
-            c0 = self._cumulative[i]
-            if c0 > s_hi:
-                break
-            lo = s_lo - c0 if i == 0 else max(s_lo - c0, 0.0)
-            hi = s_hi - c0 if i == last else min(s_hi - c0, self._lengths[i])
-            (x0, y0), (dx, dy) = self._points[i], self._directions[i]
+        for k, (c0, lo, hi, (x0, y0), (dx, dy)) in enumerate(self._legs_in(s_lo, s_hi)):
             ex, ey = px - x0, py - y0
             b = ex * dx + ey * dy  # |P(t) - p|^2 = t^2 - 2 b t + c + radius^2
             c = ex * ex + ey * ey - radius * radius
-            if i == first and lo * lo - 2.0 * b * lo + c >= 0.0:
+            if k == 0 and lo * lo - 2.0 * b * lo + c >= 0.0:
                 return s_lo  # outside the circle already where the search starts
             t = b + math.sqrt(max(b * b - c, 0.0))  # the larger root: leaving the circle
             if lo <= t <= hi:
                 return c0 + t
         return s_hi
 
-    def nearest_arc_length(self, p, slack: float = 0.0) -> tuple[float, int]:
-        """Arc length of the point of the polyline nearest to p, and its leg; before W_1 on the
+    def nearest_arc_length(self, p, slack: float = 0.0) -> float:
+        """Arc length of the point of the polyline nearest to p; before W_1 on the
         first leg's line the arc length is negative (the ship may start behind the path). Of the
         points within ``slack`` of the nearest distance the earliest along the path is taken (on a
         closed path W_1 is also W_n: the start, not the end)."""
@@ -190,10 +184,9 @@ class WaypointPath:
         for i, ((x0, y0), (dx, dy), length) in enumerate(zip(self._points, self._directions, self._lengths)):
             t = (p[0] - x0) * dx + (p[1] - y0) * dy
             t_on = min(max(t, 0.0 if i else -math.inf), length)
-            cands.append((math.hypot(p[0] - x0 - dx * t_on, p[1] - y0 - dy * t_on), self._cumulative[i] + t_on, i))
-        d_min = min(c[0] for c in cands)
-        _, s, i = next(c for c in cands if c[0] <= d_min + slack + 1e-9)
-        return s, i
+            cands.append((math.hypot(p[0] - x0 - dx * t_on, p[1] - y0 - dy * t_on), self._cumulative[i] + t_on))
+        d_min = min(d for d, _ in cands)
+        return next(s for d, s in cands if d <= d_min + slack + 1e-9)
 
     def leg_heading(self, segment: int) -> float:
         d = self.directions[segment]
@@ -233,10 +226,11 @@ def _advance_unicycle(x, y, psi, u, r, h):
 class LogicVirtualShip:
     """LVS on a waypoint path, eq (11) and (13), for any polyline (docs/equations.md, "Reference point").
 
-    The progress s along the path is state: each sub-step it moves to the nearest point of the
-    path within [s, s + l] (never back), at most PROGRESS_RATE u_d fast, so it has no jump where
-    the projection would switch legs. The reference point is the path's point at s + l (on the last
-    leg's line beyond W_n), continuous in time, and eq (11) steers at it with L1 = max(distance, l):
+    The progress s along the path and the reference point's arc length sigma are state, neither
+    goes back and both move at most PROGRESS_RATE u_d fast, so neither jumps where a projection
+    would switch legs: s moves to the nearest point of the path within [s, max(s + l, sigma)],
+    sigma to where the path leaves the look-ahead circle, searched from s on (at most REACH l
+    ahead; on the last leg's line beyond W_n). Eq (11) steers at it with L1 >= l:
     |r_sl| <= 2 u_sl / l on every path. The LVS stops at the end of the path (s reaches its length);
     with a clean start it slows down at ``start.decel_mps2`` so that it stops there with u_sl and
     r_sl going to 0 (no step at the last waypoint).
@@ -269,23 +263,13 @@ class LogicVirtualShip:
             # ahead of the ship on its heading: no initial heading error; the L1 law of eq (11)
             # then brings the LVS onto the path within its turn-rate bound
             self.x, self.y, self.psi, self.speed, self.r = start.place(ship, self.u_d)
-            self.s = path.nearest_arc_length((self.x, self.y), 0.5 * self.lookahead)[0]
+            self.s = path.nearest_arc_length((self.x, self.y), 0.5 * self.lookahead)
             self.accel, self.yaw_accel_max, self.decel = start.accel_mps2, start.yaw_accel_max, start.decel_mps2
         # the reference point's arc length sigma (state, like s: it never goes back)
         self.sigma = path.circle_exit((self.x, self.y), self.s, self.lookahead, self.s + REACH * self.lookahead)
         self.distance = 0.0  # distance travelled by the LVS [m]
         self.steps = 0  # calls of step (the LVA checks it is stepped once per LVS step)
         self.finished = False
-
-    @property
-    def segment(self) -> int:
-        """The leg that holds the progress s."""
-        return self.path.segment_of(self.s)
-
-    @property
-    def r_bound(self) -> float:
-        """|r_sl| <= 2 u_d / l: eq (11) with L1 >= l [rad/s]."""
-        return 2.0 * self.u_d / self.lookahead
 
     def _yaw_rate(self) -> float:
         """r_sl = a_cmd / u_sl of eq (11)-(12) toward the path's point l ahead of the progress s

@@ -264,14 +264,14 @@ def run_campaign(path, out=None, jobs=None, quiet=False, scheduler=None) -> dict
     out.mkdir(parents=True, exist_ok=True)
     shutil.copyfile(camp["path"], out / "campaign.yaml")
     jobs = max(1, int(jobs or os.cpu_count() or 1))
-    tasks, run_dirs = [], []
+    tasks, run_dirs, domain_base = [], [], _domain_base(jobs)
     for s, cfg in zip(specs, cfgs):
         d = out / s["name"]
         if (d / "metrics.json").is_file():
             continue
         block = {"name": camp["name"], "run": s["name"], "base": camp["base"], "scheme": s["scheme"],
                  "seed": s["seed"], "grid": s["grid"]}
-        tasks.append((block, cfg, camp["keep_bags"], camp["wall_limit_s"], _domain_base(jobs)))
+        tasks.append((block, cfg, camp["keep_bags"], camp["wall_limit_s"], domain_base))
         run_dirs.append(d)
     skipped = len(specs) - len(tasks)
     bar = ProgressBar(len(specs), skipped, quiet)

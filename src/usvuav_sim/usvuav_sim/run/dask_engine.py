@@ -77,8 +77,6 @@ def run_remote(task: tuple) -> dict:
         except Exception as e:  # a run that cannot start is a result too
             res = {"aborted": True, "reason": f"{type(e).__name__}: {e}", "wall_time_s": time.monotonic() - t0}
         out = {"name": campaign_block["run"], "params_yaml": (work / "params.yaml").read_text(), "bag_tar": None}
-        if res.get("reason", "").startswith("interrupted"):
-            return dict(out, status="interrupted", metrics=None, wall_s=time.monotonic() - t0)
         metrics = run_fields(P.scenario_name(campaign_block["base"]), cfg, aborted=bool(res.get("aborted")),
                              reason=res.get("reason", ""), wall_time_s=res.get("wall_time_s", 0.0),
                              single_process=res, campaign=dict(campaign_block, domain_id=domain))
