@@ -342,3 +342,11 @@ recorder:
   ros__parameters:
     bag_path: runs/bag
     idle_drain_s: 0.5
+
+# live viewing (run.sh --viz [--viz-host H] [--viz-port P]): a Foxglove WebSocket server
+foxglove_bridge:
+  ros__parameters:
+    enabled: false
+    host: 127.0.0.1
+    port: 8765
+    backlog: 1024

@@ -162,6 +162,44 @@ def mission_run(tmp_path_factory):
     return d
 
 
+def test_default_run_bag_holds_the_planned_path_and_markers(mission_run):
+    """/usv/path (nav_msgs/Path) and /guidance/markers (MarkerArray) once each, decodable by
+    rosbags: the waypoints, the separation window, the detour at the flight altitude."""
+    from rosbags.highlevel import AnyReader
+
+    from usvuav_msgs_py.params import load_config
+
+    with AnyReader([mission_run / "bag"]) as r:
+        got = {}
+        for c, t, raw in r.messages(connections=[c for c in r.connections
+                                                 if c.topic in ("/usv/path", "/guidance/markers")]):
+            got.setdefault(c.topic, []).append((t, r.deserialize(raw, c.msgtype)))
+    assert {k: len(v) for k, v in got.items()} == {"/usv/path": 1, "/guidance/markers": 1}
+    g = load_config("mission")["guidance"]
+    wps = list(zip(g["usv.waypoints_x"], g["usv.waypoints_y"]))
+    (_, path), = got["/usv/path"]
+    assert path.header.frame_id == "map"
+    assert [(p.pose.position.x, p.pose.position.y) for p in path.poses] == wps
+    (t, markers), = got["/guidance/markers"]
+    assert t == 0
+    by_ns = {m.ns: m for m in markers.markers}
+    assert {"waypoints", "waypoint_labels", "separation_window", "detour", "target_area"} <= set(by_ns)
+    assert [(q.x, q.y) for q in by_ns["waypoints"].points] == wps
+    assert {q.z for q in by_ns["detour"].points} == {g["uav.z_set_m"]}
+
+
+def test_errors_topic_is_the_tracking_error_of_the_metrics(mission_run):
+    """/usv/errors carries z_se (eq 16) per step: its mean is metrics.json's MAE z_se."""
+    from rosbags.highlevel import AnyReader
+
+    with AnyReader([mission_run / "bag"]) as r:
+        conns = [c for c in r.connections if c.topic == "/usv/errors"]
+        z = [r.deserialize(raw, c.msgtype).vector.x for c, _, raw in r.messages(connections=conns)]
+    m = load_metrics(mission_run)
+    assert len(z) == m["steps"]
+    assert abs(float(np.mean(z)) - m["usv"]["mae_z_se_m"]) < 1e-3 * m["usv"]["mae_z_se_m"]
+
+
 def test_default_mission_meets_the_bounds(mission_run):
     """The README's main job: the Section 5.1 mission with both vehicles, waves and wind."""
     m = load_metrics(mission_run)

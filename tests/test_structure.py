@@ -12,12 +12,13 @@ from conftest import ROOT
 PACKAGES = ("usvuav_msgs_py", "usvuav_guidance", "usvuav_control", "usvuav_sim")
 # a package may import those below it only: run -> analysis -> control -> guidance -> msgs_py
 PACKAGE_RANK = {p: i for i, p in enumerate(PACKAGES)}
-# inside usvuav_sim: nodes, tools -> bag -> plant; analysis -> bag; run -> everything
-SIM_LAYERS = {"plant": 0, "bag": 1, "nodes": 2, "tools": 2, "analysis": 3, "run": 4}
+# inside usvuav_sim: nodes, tools -> bag -> plant, viz; analysis -> bag; run -> everything
+SIM_LAYERS = {"plant": 0, "viz": 0, "bag": 1, "nodes": 2, "tools": 2, "analysis": 3, "run": 4}
 # import name -> the rosdep key a full ROS install resolves (pip-only libraries: the -pip keys)
 ROSDEP = {"numpy": "python3-numpy", "yaml": "python3-yaml", "matplotlib": "python3-matplotlib",
           "scipy": "python3-scipy", "rosbags": "python3-rosbags-pip", "mcap": "python3-mcap-pip",
-          "dask": "python3-dask-pip", "distributed": "python3-distributed-pip"}
+          "dask": "python3-dask-pip", "distributed": "python3-distributed-pip",
+          "foxglove": "python3-foxglove-sdk-pip"}
 
 
 def modules():

@@ -12,7 +12,7 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
     ],
-    install_requires=['numpy', 'scipy', 'rosbags', 'mcap', 'matplotlib', 'PyYAML', 'distributed'],
+    install_requires=['numpy', 'scipy', 'rosbags', 'mcap', 'matplotlib', 'PyYAML', 'distributed', 'foxglove-sdk'],
     zip_safe=True,
     maintainer='usvuav developers',
     maintainer_email='dev@usvuav.invalid',
@@ -22,6 +22,7 @@ setup(
         'console_scripts': [
             'plant = usvuav_sim.nodes.plant_node:main',
             'recorder = usvuav_sim.nodes.recorder_node:main',
+            'foxglove_bridge = usvuav_sim.nodes.foxglove_bridge_node:main',
             'usvuav-run = usvuav_sim.run.launcher:main',
             'usvuav-replay = usvuav_sim.bag.replay:main',
             'usvuav-topic = usvuav_sim.tools.topic:main',

@@ -16,8 +16,10 @@ import math
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped, TwistStamped
+from nav_msgs.msg import Path
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
+from visualization_msgs.msg import MarkerArray
 
 from usvuav_msgs_py import cdr
 from usvuav_msgs_py import conversions as cv
@@ -30,6 +32,7 @@ from usvuav_msgs_py.sync import StampSync
 
 from .checks import check_guidance
 from .build import make_aircraft_reference, make_ship_reference, needs_ship_state
+from .scene import plan_scene
 
 
 class GuidanceNode(Node):
@@ -44,6 +47,8 @@ class GuidanceNode(Node):
         self.pub_twist = self.create_publisher(TwistStamped, topics.USV_REF_TWIST, qos.LOOP)
         self.pub_status = self.create_publisher(DiagnosticArray, topics.GUIDANCE_STATUS, qos.LOOP)
         self.pub_diag = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, qos.LOOP)
+        self.pub_path = self.create_publisher(Path, topics.USV_PATH, qos.LATCHED)
+        self.pub_markers = self.create_publisher(MarkerArray, topics.GUIDANCE_MARKERS, qos.LATCHED)
         self.hygiene = Hygiene(self.get_logger(), lambda: self.pub_diag.publish(
             cv.diagnostic_array(self.k * self.dt_ns, "guidance", self.hygiene.values())))
         self.create_subscription(Clock, topics.CLOCK, self.on_clock, qos.LOOP, raw=True)
@@ -98,10 +103,17 @@ class GuidanceNode(Node):
             # the altitude reference climbs from sea level (the paper's UAV starts at z = 0)
             self.lva = make_aircraft_reference(p, self.lvs, z0=0.0)
             self.phase = self.lva.phase
+        self._publish_scene()
         self._publish(0)
         if self._pending is not None:
             pending, self._pending = self._pending, None
             self._advance(*pending)
+
+    def _publish_scene(self) -> None:
+        """The planned path and its markers, once (latched), stamped 0."""
+        scene = plan_scene(self.lvs, self.lva, self.dt_ns / cv.NS_PER_S)
+        self.pub_path.publish(cv.nav_path(0, scene.path, topics.MAP_FRAME))
+        self.pub_markers.publish(cv.scene_markers(0, scene.waypoints, scene.lines, topics.MAP_FRAME))
 
     def _publish(self, k: int) -> None:
         t = k * self.dt_ns

@@ -93,6 +93,25 @@ def stamp_ns(data: bytes) -> int:
 
 decode_clock = stamp_ns  # rosgraph_msgs/Clock is that Time alone
 
+# types whose first field is a sequence of stamped messages: their time is the first element's
+_SEQUENCE_OF_STAMPED = frozenset({"visualization_msgs/msg/MarkerArray"})
+_TIME = struct.Struct("<iI")
+
+
+def log_time_ns(type_name: str, data: bytes) -> int | None:
+    """The time a serialized little-endian message carries: its header's stamp, a Clock's value,
+    or (a MarkerArray) its first marker's stamp; None when it has none (an empty array, or not
+    little-endian CDR)."""
+    if len(data) < 12 or data[1] != 0x01:
+        return None
+    if type_name in _SEQUENCE_OF_STAMPED:
+        if len(data) < 16 or struct.unpack_from("<I", data, 4)[0] == 0:
+            return None
+        sec, nsec = _TIME.unpack_from(data, 8)
+    else:
+        sec, nsec = _TIME.unpack_from(data, 4)
+    return sec * NS_PER_S + nsec
+
 
 # ---------------------------------------------------------------- diagnostic_msgs/DiagnosticArray
 # header; uint32 count of DiagnosticStatus; each: octet level, string name, string message,

@@ -131,3 +131,68 @@ def ship_disturbance(t_ns: int, d, frame: str) -> bytes:
 def uav_disturbance(t_ns: int, d, frame: str) -> bytes:
     """UAV loads: force [N] on force.x/y/z, torques [N m] on torque.x/y/z."""
     return cdr.encode(t_ns, frame, tuple(float(v) for v in d[:6]))
+
+
+# ------------------------------------------------------------------ what the guidance plans (drawn)
+
+def _time(t_ns: int):
+    from builtin_interfaces.msg import Time
+    return Time(sec=int(t_ns // NS_PER_S), nanosec=int(t_ns % NS_PER_S))
+
+
+def nav_path(t_ns: int, points, frame: str) -> bytes:
+    """nav_msgs/Path through ``points`` [(x, y)] (z = 0), each pose facing the next point, serialized."""
+    from geometry_msgs.msg import Pose, Quaternion
+    from nav_msgs.msg import Path
+
+    msg = Path()
+    msg.header.stamp, msg.header.frame_id = _time(t_ns), frame
+    pts = [(float(x), float(y)) for x, y in points]
+    for i, (x, y) in enumerate(pts):
+        (x0, y0), (x1, y1) = (pts[i], pts[i + 1]) if i + 1 < len(pts) else (pts[i - 1], pts[i])
+        qx, qy, qz, qw = yaw_to_quaternion(math.atan2(y1 - y0, x1 - x0))
+        pose = PoseStamped()
+        pose.header = msg.header
+        pose.pose = Pose()
+        pose.pose.position.x, pose.pose.position.y = x, y
+        pose.pose.orientation = Quaternion(x=qx, y=qy, z=qz, w=qw)
+        msg.poses.append(pose)
+    return serialize_message(msg)
+
+
+def _marker(t_ns: int, frame: str, ns: str, kind: int, width: float, rgba):
+    from visualization_msgs.msg import Marker
+
+    m = Marker()
+    m.header.stamp, m.header.frame_id = _time(t_ns), frame
+    m.ns, m.id, m.type, m.action = ns, 0, kind, Marker.ADD
+    m.pose.orientation.w = 1.0
+    m.scale.x = m.scale.y = m.scale.z = float(width)
+    m.color.r, m.color.g, m.color.b, m.color.a = (float(c) for c in rgba)
+    m.frame_locked = False
+    return m
+
+
+def scene_markers(t_ns: int, waypoints, lines, frame: str, waypoint_size_m: float = 20.0) -> bytes:
+    """visualization_msgs/MarkerArray of a planned scene, serialized: the waypoints (ns
+    ``waypoints``, a sphere list) with labels W_1..W_n (ns ``waypoint_labels``), and each line
+    (anything with ``name``, ``points`` [(x, y, z)], ``width_m``, ``rgba``) as a line strip."""
+    from geometry_msgs.msg import Point
+    from visualization_msgs.msg import Marker, MarkerArray
+
+    out = MarkerArray()
+    if waypoints:
+        m = _marker(t_ns, frame, "waypoints", Marker.SPHERE_LIST, waypoint_size_m, (0.9, 0.1, 0.1, 1.0))
+        m.points = [Point(x=float(x), y=float(y), z=0.0) for x, y in waypoints]
+        out.markers.append(m)
+        for i, (x, y) in enumerate(waypoints):
+            label = _marker(t_ns, frame, "waypoint_labels", Marker.TEXT_VIEW_FACING, waypoint_size_m,
+                            (1.0, 1.0, 1.0, 1.0))
+            label.id, label.text = i, f"W{i + 1}"
+            label.pose.position.x, label.pose.position.y, label.pose.position.z = float(x), float(y), 2 * waypoint_size_m
+            out.markers.append(label)
+    for line in lines:
+        m = _marker(t_ns, frame, line.name, Marker.LINE_STRIP, line.width_m, line.rgba)
+        m.points = [Point(x=float(x), y=float(y), z=float(z)) for x, y, z in line.points]
+        out.markers.append(m)
+    return serialize_message(out)

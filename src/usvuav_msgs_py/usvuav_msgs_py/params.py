@@ -280,6 +280,13 @@ SCHEMA = {
         "bag_path": S("directory of the rosbag2 MCAP bag to write (must not exist)"),
         "idle_drain_s": POS("on shutdown, keep taking messages until none came for this long [s]"),
     },
+    "foxglove_bridge": {
+        **SHARED,
+        "enabled": Spec("bool", "serve the run live to Foxglove (run.sh --viz)"),
+        "host": S("address the Foxglove WebSocket server listens on (127.0.0.1: this machine only)"),
+        "port": I("port of the Foxglove WebSocket server (0: any free port)", 0, 65535),
+        "backlog": I("messages queued per viewer before its oldest is dropped", 1, 1_000_000),
+    },
 }
 
 

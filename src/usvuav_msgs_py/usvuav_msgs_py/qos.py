@@ -19,6 +19,12 @@ RECORDER = QoSProfile(
     history=HistoryPolicy.KEEP_LAST, depth=10000,
     reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
+# what is published once and holds for the whole run (the planned path, its markers): reliable and
+# transient local, the last sample kept, as a latched topic of ROS 1 (a late viewer still gets it)
+LATCHED = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST, depth=1,
+    reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
 # a viewer (progress display, inspection tools): reliable, volatile, shallow
 VIEWER = QoSProfile(
     history=HistoryPolicy.KEEP_LAST, depth=10,

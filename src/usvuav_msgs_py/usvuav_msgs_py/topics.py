@@ -12,6 +12,9 @@ USV_REF_TWIST = "usv/reference/twist"  # LVS velocity (u_sl, 0, r_sl)
 USV_CMD_RAW = "usv/cmd_raw"  # geometry_msgs/WrenchStamped: controller output (tau_u, tau_r)
 USV_CMD = "usv/cmd"  # geometry_msgs/WrenchStamped: what the link delivers to the plant
 USV_DISTURBANCE = "usv/disturbance"  # WrenchStamped: wave + wind loads the plant applied (body frame)
+USV_ERRORS = "usv/errors"  # geometry_msgs/Vector3Stamped: z_se [m] (eq 16), psi_se (eq 30), psi_s - psi_sl (eq 17) [rad]
+USV_PATH = "usv/path"  # nav_msgs/Path: the ship's planned path (latched: transient local, published once)
+GUIDANCE_MARKERS = "guidance/markers"  # visualization_msgs/MarkerArray: waypoints, separation window, detour (latched)
 
 UAV_POSE = "uav/pose"  # geometry_msgs/PoseStamped, frame map (3D)
 UAV_TWIST = "uav/twist"  # geometry_msgs/TwistStamped, frame uav/base_link
@@ -37,6 +40,9 @@ USV_TOPICS = {
     USV_CMD_RAW: "geometry_msgs/msg/WrenchStamped",
     USV_CMD: "geometry_msgs/msg/WrenchStamped",
     USV_DISTURBANCE: "geometry_msgs/msg/WrenchStamped",
+    USV_ERRORS: "geometry_msgs/msg/Vector3Stamped",
+    USV_PATH: "nav_msgs/msg/Path",
+    GUIDANCE_MARKERS: "visualization_msgs/msg/MarkerArray",
     GUIDANCE_STATUS: "diagnostic_msgs/msg/DiagnosticArray",
     DIAGNOSTICS: "diagnostic_msgs/msg/DiagnosticArray",
 }

@@ -134,7 +134,7 @@ class _Progress:
 def replay(bag_path, rate: float = 1.0, topics=None, loop: bool = False, start_offset_s: float = 0.0,
            context=None, node=None, stop_event: threading.Event | None = None,
            wait_for_subscriber=None, timeout_s: float = 30.0, qos_profile: QoSProfile = REPLAY_QOS,
-           progress=None, ack_timeout_s: float = 2.0) -> ReplayResult:
+           progress=None, ack_timeout_s: float = 2.0, sink=None) -> ReplayResult:
     """Publish the messages of a bag with their recorded timing.
 
     Parameters
@@ -154,6 +154,8 @@ def replay(bag_path, rate: float = 1.0, topics=None, loop: bool = False, start_o
     qos_profile : publishers' QoS (default REPLAY_QOS).
     progress : stream for progress lines (e.g. sys.stderr) or None.
     ack_timeout_s : at the end, wait at most this long for reliable subscribers to acknowledge.
+    sink : ``sink(topic, data, log_time_ns)`` is also called with each message as it is published
+        (``--viz``: a `usvuav_sim.viz.bridge.FoxgloveBridge`'s ``forward``).
 
     Returns
     -------
@@ -234,7 +236,10 @@ def replay(bag_path, rate: float = 1.0, topics=None, loop: bool = False, start_o
                 if delay > 0 and stop_event.wait(delay):
                     result.interrupted = True
                     break
-                pubs[conn.topic].publish(bytes(data))
+                data = bytes(data)
+                pubs[conn.topic].publish(data)
+                if sink is not None:
+                    sink(conn.topic, data, t_ns)
                 last_publish = time.monotonic()
                 result.published += 1
                 result.per_topic[conn.topic] += 1
@@ -286,6 +291,20 @@ def _last_log_time(reader, conns) -> int:
     return last
 
 
+def serve_bag_topics(bag_path, host: str, port: int, topics=None):
+    """A Foxglove server for the topics of a bag (the latched ones and /clock found by name)."""
+    from usvuav_sim.viz.bridge import FoxgloveBridge, LATCHED_NAMES
+
+    reader = open_reader(bag_path)
+    try:
+        types = {c.topic: c.msgtype for c in reader.connections if topics is None or c.topic in topics}
+    finally:
+        reader.close()
+    clock = next((t for t in types if t.rsplit("/", 1)[-1] == "clock"), None)
+    latched = [t for t in types if any(t.endswith("/" + n) for n in LATCHED_NAMES)]
+    return FoxgloveBridge(types, host, port, clock_topic=clock, latched=latched, name="usvuav-replay")
+
+
 def parse_args(argv=None):
     ap = argparse.ArgumentParser(
         prog="usvuav-replay",
@@ -301,6 +320,9 @@ def parse_args(argv=None):
     ap.add_argument("--timeout", type=float, default=30.0, metavar="S",
                     help="bound of --wait-for-subscriber [s] (default 30)")
     ap.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
+    from usvuav_sim.viz.bridge import add_viz_arguments
+
+    add_viz_arguments(ap)
     args = ap.parse_args(argv)
     if args.bag is None:
         # `--topics /a /b BAG` or `--wait-for-subscriber BAG`: the option took the bag
@@ -323,12 +345,24 @@ def main(argv=None) -> None:
     stop = threading.Event()
     old = {s: signal.signal(s, lambda signum, frame: stop.set()) for s in (signal.SIGINT, signal.SIGTERM)}
     code = 0
+    bridge = None
     try:
         rclpy.init(args=full, signal_handler_options=SignalHandlerOptions.NO)
         try:
+            if args.viz:
+                from usvuav_sim.viz.bridge import check_viz_address, open_wide_warning
+
+                args.viz_port = check_viz_address(args.viz_host, args.viz_port)
+                warning = open_wide_warning(args.viz_host)
+                if warning:
+                    print(f"usvuav-replay: {warning}", file=sys.stderr)
+                bridge = serve_bag_topics(args.bag, args.viz_host, args.viz_port, args.topics)
+                print(f"usvuav-replay: Foxglove: open connection {bridge.url} "
+                      "(layout: config/foxglove/usvuav.json)", file=sys.stderr, flush=True)
             replay(args.bag, rate=args.rate, topics=args.topics, loop=args.loop, start_offset_s=args.start_offset,
                    stop_event=stop, wait_for_subscriber=args.wait_for_subscriber, timeout_s=args.timeout,
-                   context=rclpy.get_default_context(), progress=None if args.quiet else sys.stderr)
+                   context=rclpy.get_default_context(), progress=None if args.quiet else sys.stderr,
+                   sink=bridge.forward if bridge is not None else None)
         except (BagError, ValueError) as e:
             print(f"usvuav-replay: {e}", file=sys.stderr)
             code = 2
@@ -338,6 +372,8 @@ def main(argv=None) -> None:
         except KeyboardInterrupt:
             pass
     finally:
+        if bridge is not None:
+            bridge.close()
         rclpy.try_shutdown()
         for s, h in old.items():
             signal.signal(s, h)

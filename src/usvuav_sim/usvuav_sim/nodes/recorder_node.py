@@ -39,13 +39,6 @@ def msg_class(type_name: str):
     return getattr(importlib.import_module(f"{pkg}.msg"), name)
 
 
-def cdr_stamp_ns(data: bytes) -> int | None:
-    """Stamp of a little-endian CDR message whose first field is a Time (header or Clock)."""
-    if len(data) < 12 or data[1] != 0x01:
-        return None
-    return cdr.stamp_ns(data)
-
-
 def _relative(topic: str, ns: str) -> str:
     """The relative name of a resolved topic under namespace ``ns``."""
     ns = "" if ns == "/" else ns
@@ -76,7 +69,7 @@ class RecorderNode(Node):
         self.clock_topic = topics.resolve(topics.CLOCK, "" if ns == "/" else ns)
         self.last_message_wall = time.monotonic()
         self.subscriptions_by_topic = {}
-        self.record_by_topic = {topic: self._make_cb(topic) for topic in self.topic_types}
+        self.record_by_topic = {topic: self._make_cb(topic, ty) for topic, ty in self.topic_types.items()}
         for topic, type_name in self.topic_types.items():
             if not tap:
                 self.subscriptions_by_topic[topic] = self.create_subscription(
@@ -110,9 +103,9 @@ class RecorderNode(Node):
         """Record one serialized message of a recorded (resolved) topic."""
         self.record_by_topic[topic](data)
 
-    def _make_cb(self, topic: str):
+    def _make_cb(self, topic: str, type_name: str):
         def cb(data: bytes) -> None:
-            t = cdr_stamp_ns(data)
+            t = cdr.log_time_ns(type_name, data)
             if t is None:
                 t = self.last_clock_ns
             elif topic == self.clock_topic:

@@ -65,6 +65,19 @@ class IntraProcessRoutes:
         return n
 
 
+class Taps:
+    """Several taps (objects with ``record(topic, data)``) as one: the recorder, and with --viz
+    the Foxglove bridge."""
+
+    def __init__(self, *taps):
+        self.taps = taps
+        self.record = taps[0].record if len(taps) == 1 else self._record_all
+
+    def _record_all(self, topic: str, data: bytes) -> None:
+        for tap in self.taps:
+            tap.record(topic, data)
+
+
 def _depth(qos_profile) -> int:
     """History depth of a QoSProfile, or of the int rclpy also takes for one."""
     return qos_profile if isinstance(qos_profile, int) else qos_profile.depth
@@ -79,7 +92,8 @@ def _serialized(msg) -> bytes:
 
 
 def in_process(cls, routes: IntraProcessRoutes, recorder):
-    """``cls`` with its loop-topic publishers feeding ``recorder.record`` and ``routes``, and
+    """``cls`` with its loop-topic publishers feeding ``recorder.record`` (the recorder, or
+    `Taps`) and ``routes``, and
     its raw loop-topic subscriptions served by ``routes`` (from the constructor on)."""
 
     def create_publisher(self, msg_type, topic, qos_profile, *args, **kwargs):

@@ -18,6 +18,7 @@ from usvuav_msgs_py.params import (ConfigError, scenario_meta, scenario_name, sc
 from usvuav_sim.analysis.runs import finish_metrics, run_fields
 from usvuav_sim.run.node_list import nodes_for
 from usvuav_sim.run.system import ProgressLine, load_system_config, print_summary, ros_env
+from usvuav_sim.viz.bridge import add_viz_arguments, check_viz_address, open_wide_warning, viewer_url
 
 def parse_args(argv=None):
     ap = argparse.ArgumentParser(prog="run.sh", description="Run a usvuav scenario: five ROS 2 nodes, one bag.")
@@ -35,6 +36,7 @@ def parse_args(argv=None):
                     "instead of stopping the run")
     ap.add_argument("--campaign", type=Path, help="a seeds campaign folder (e.g. runs/campaigns/table1_seeds): "
                     "its mean ± 95 %% half-width beside Table 1 of the run's report")
+    add_viz_arguments(ap)
     args = ap.parse_args(argv)
     if args.campaign is not None and not (args.campaign / "results.csv").is_file():
         ap.error(f"--campaign {args.campaign}: no results.csv there (run ./scripts/campaign.sh "
@@ -117,6 +119,13 @@ def run(args) -> int:
     overrides = {"/**": {"seed": args.seed}} if args.seed is not None else {}
     if args.realtime:
         overrides["plant"] = {"realtime_rate": args.rate}
+    if args.viz:
+        try:
+            args.viz_port = check_viz_address(args.viz_host, args.viz_port)
+        except ValueError as e:
+            print(f"run.sh: {e}", file=sys.stderr)
+            return 2
+        overrides["foxglove_bridge"] = {"enabled": True, "host": args.viz_host, "port": args.viz_port}
     try:
         meta = scenario_meta(args.scenario)
         schemes = list(meta.get("schemes", []))
@@ -126,6 +135,14 @@ def run(args) -> int:
         print(f"run.sh: configuration error: {e}", file=sys.stderr)
         return 2
     name = scenario_name(args.scenario)
+    if args.viz:
+        warning = open_wide_warning(args.viz_host)
+        if warning:
+            print(f"run.sh: {warning}", file=sys.stderr)
+        print(f"run.sh: watch live in Foxglove: open connection {viewer_url(args.viz_host, args.viz_port)} "
+              "(layout: config/foxglove/usvuav.json)" + ("" if args.realtime else
+                                                          "; --realtime paces the run to the wall clock"),
+              file=sys.stderr)
     top = args.out or Path("runs") / f"{name}-{datetime.now().strftime('%Y%m%d-%H%M%S')}"
     dirs = [top / sch if sch else top for sch, _ in variants]
     for d in dirs:

@@ -34,7 +34,7 @@ from pathlib import Path
 from usvuav_msgs_py.params import ConfigError, scenario_name, write_params_file
 
 from usvuav_sim.analysis.runs import finish_metrics, run_fields
-from usvuav_sim.run.intra_process import IntraProcessRoutes, in_process
+from usvuav_sim.run.intra_process import IntraProcessRoutes, Taps, in_process
 from usvuav_sim.run.node_list import MODULES, NODE_CLASSES, nodes_for
 from usvuav_sim.run.system import ProgressLine, default_domain_id, load_system_config, print_summary
 
@@ -124,12 +124,14 @@ def run_single_process(cfg: dict, run_dir: Path, quiet: bool = False, progress_c
                 rclpy.logging.get_logger(".".join([*namespace.strip("/").split("/"), n]).lstrip(".")).set_level(
                     LoggingSeverity.WARN)
             try:
-                if n == "recorder":
+                if n in ("recorder", "foxglove_bridge"):  # the taps: fed by the publishers themselves
                     nodes[n] = cls(context=ctx, namespace=namespace or None, parameter_overrides=_overrides(params[n]),
                                    tap=True)
-                    routes = IntraProcessRoutes(nodes[n].topic_types)
+                    if n == "recorder":
+                        routes = IntraProcessRoutes(nodes[n].topic_types)
+                    taps = Taps(*(nodes[t] for t in ("recorder", "foxglove_bridge") if t in nodes))
                 else:
-                    nodes[n] = in_process(cls, routes, nodes["recorder"])(
+                    nodes[n] = in_process(cls, routes, taps)(
                         context=ctx, namespace=namespace or None, parameter_overrides=_overrides(params[n]))
             except ConfigError as e:
                 out.update(reason=f"node {n}: configuration error: {e}", exit_code=2)
@@ -191,6 +193,8 @@ def run_single_process(cfg: dict, run_dir: Path, quiet: bool = False, progress_c
                 out.update(aborted=True, exit_code=out["exit_code"] or 1,
                            reason="; ".join(r for r in (out["reason"], f"bag not closed: {e}") if r))
             out["bag_messages"] = nodes["recorder"].bag.count
+        if "foxglove_bridge" in nodes:
+            nodes["foxglove_bridge"].close()
         for n, node in nodes.items():
             if n in attached:
                 executor.remove_node(node)

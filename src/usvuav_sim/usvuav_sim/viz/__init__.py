@@ -1,0 +1,1 @@
+"""Live viewing: the run's topics on a Foxglove WebSocket server, and the shipped layout."""
