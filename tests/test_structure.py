@@ -18,7 +18,7 @@ SIM_LAYERS = {"plant": 0, "viz": 0, "bag": 1, "nodes": 2, "tools": 2, "analysis"
 ROSDEP = {"numpy": "python3-numpy", "yaml": "python3-yaml", "matplotlib": "python3-matplotlib",
           "scipy": "python3-scipy", "rosbags": "python3-rosbags-pip", "mcap": "python3-mcap-pip",
           "dask": "python3-dask-pip", "distributed": "python3-distributed-pip",
-          "foxglove": "python3-foxglove-sdk-pip"}
+          "foxglove": "python3-foxglove-sdk-pip", "websockets": "python3-websockets"}
 
 
 def modules():

@@ -1,113 +1,28 @@
 """Live viewing: the Foxglove bridge (usvuav_sim.viz, nodes/foxglove_bridge_node) against a real
 WebSocket client (`websockets`), the shipped layout, and what it draws.
 
-The client speaks the Foxglove WebSocket protocol (subprotocol foxglove.sdk.v1): JSON
-``serverInfo`` and ``advertise``, a ``subscribe`` op, binary message data (op 1: uint32
-subscription id, uint64 log time, payload) and time (op 2: uint64).
+The client (`usvuav_sim.viz.viewer.Viewer`, on `websockets`) speaks the Foxglove WebSocket
+protocol (subprotocol foxglove.sdk.v1), as the Foxglove app does.
 """
 import json
 import os
 import socket
-import struct
 import subprocess
 import time
-from contextlib import ExitStack
 
 import pytest
 
 from conftest import ROOT, free_domain_id
+from usvuav_sim.viz.viewer import Viewer
 
 RUN = str(ROOT / "scripts" / "run.sh")
 REPLAY = str(ROOT / "scripts" / "replay.sh")
-SUBPROTOCOL = "foxglove.sdk.v1"
 
 
 def free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         return s.getsockname()[1]
-
-
-class Viewer:
-    """A Foxglove WebSocket client: connects (retrying until ``timeout_s``), keeps the
-    advertised channels, subscribes, and collects message data and time by topic."""
-
-    def __init__(self, port: int, timeout_s: float = 60.0):
-        from websockets.sync.client import connect
-        from websockets.typing import Subprotocol
-
-        deadline = time.monotonic() + timeout_s
-        self._stack = ExitStack()
-        while True:
-            try:
-                self.ws = self._stack.enter_context(connect(
-                    f"ws://127.0.0.1:{port}", subprotocols=[Subprotocol(SUBPROTOCOL)], open_timeout=5, max_size=None))
-                break
-            except OSError:
-                if time.monotonic() > deadline:
-                    raise
-                time.sleep(0.1)
-        self.channels = {}  # id -> channel advertisement
-        self.server_info = None
-        self.subs = {}  # subscription id -> topic
-        self.messages = {}  # topic -> [(log time, payload)]
-        self.times = []
-
-    def topic_ids(self):
-        return {c["topic"]: i for i, c in self.channels.items()}
-
-    def pump(self, timeout_s: float) -> bool:
-        """Take one frame (False on timeout or when the server closed)."""
-        from websockets.exceptions import ConnectionClosed
-
-        try:
-            frame = self.ws.recv(timeout=timeout_s)
-        except (TimeoutError, ConnectionClosed):
-            return False
-        if isinstance(frame, str):
-            msg = json.loads(frame)
-            if msg["op"] == "serverInfo":
-                self.server_info = msg
-            elif msg["op"] == "advertise":
-                self.channels.update({c["id"]: c for c in msg["channels"]})
-            elif msg["op"] == "unadvertise":
-                for i in msg["channelIds"]:
-                    self.channels.pop(i, None)
-        elif frame[0] == 1:
-            sub, t = struct.unpack_from("<IQ", frame, 1)
-            self.messages.setdefault(self.subs[sub], []).append((t, bytes(frame[13:])))
-        elif frame[0] == 2:
-            self.times.append(struct.unpack_from("<Q", frame, 1)[0])
-        return True
-
-    def wait_for_topics(self, topics, timeout_s: float = 60.0) -> None:
-        deadline = time.monotonic() + timeout_s
-        while not set(topics) <= set(self.topic_ids()):
-            assert time.monotonic() < deadline, f"not advertised in {timeout_s} s: {set(topics) - set(self.topic_ids())}"
-            self.pump(0.5)
-
-    def subscribe(self, topics) -> None:
-        ids = self.topic_ids()
-        subs = []
-        for topic in topics:
-            sid = len(self.subs) + 1
-            self.subs[sid] = topic
-            subs.append({"id": sid, "channelId": ids[topic]})
-        self.ws.send(json.dumps({"op": "subscribe", "subscriptions": subs}))
-
-    def read_until_closed(self, timeout_s: float) -> None:
-        deadline = time.monotonic() + timeout_s
-        while time.monotonic() < deadline and self.pump(1.0) is not False:
-            pass
-        # (a timeout of pump ends the loop too: the run is over or stuck; the caller checks)
-
-    def close(self) -> None:
-        self._stack.close()
-
-    def abort(self) -> None:
-        """Drop the TCP connection without a closing handshake (a viewer that crashed)."""
-        self.ws.socket.shutdown(socket.SHUT_RDWR)
-        self.ws.socket.close()
 
 
 def _env(offset: int) -> dict:

@@ -15,7 +15,7 @@ setup(
         ('share/' + package_name + '/config/scenarios', glob('config/scenarios/*.yaml')),
         ('share/' + package_name + '/config/schemes', glob('config/schemes/*.yaml')),
     ],
-    install_requires=['numpy', 'PyYAML'],
+    install_requires=['numpy', 'PyYAML', 'rosbags'],
     zip_safe=True,
     maintainer='usvuav developers',
     maintainer_email='dev@usvuav.invalid',

@@ -12,7 +12,7 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
     ],
-    install_requires=['numpy', 'scipy', 'rosbags', 'mcap', 'matplotlib', 'PyYAML', 'distributed', 'foxglove-sdk'],
+    install_requires=['numpy', 'scipy', 'rosbags', 'mcap', 'matplotlib', 'PyYAML', 'distributed', 'foxglove-sdk', 'websockets'],
     zip_safe=True,
     maintainer='usvuav developers',
     maintainer_email='dev@usvuav.invalid',

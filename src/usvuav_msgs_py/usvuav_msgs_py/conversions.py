@@ -140,6 +140,19 @@ def _time(t_ns: int):
     return Time(sec=int(t_ns // NS_PER_S), nanosec=int(t_ns % NS_PER_S))
 
 
+def _canonical(msg, type_name: str) -> bytes:
+    """``msg`` serialized with zeroed alignment padding: rclpy's serializer leaves the padding
+    bytes of nested messages uninitialised (two runs would record different bytes for the same
+    message), so the bytes go once through rosbags' CDR codec, which writes zeros there; then
+    zeros to a multiple of 4 bytes, as Fast DDS pads a payload on the wire (so a subscriber and an
+    in-process tap record the same bytes)."""
+    from rosbags.typesys import Stores, get_typestore
+
+    store = get_typestore(Stores.ROS2_JAZZY)
+    data = bytes(store.serialize_cdr(store.deserialize_cdr(serialize_message(msg), type_name), type_name))
+    return data + b"\0" * (-len(data) % 4)
+
+
 def nav_path(t_ns: int, points, frame: str) -> bytes:
     """nav_msgs/Path through ``points`` [(x, y)] (z = 0), each pose facing the next point, serialized."""
     from geometry_msgs.msg import Pose, Quaternion
@@ -157,7 +170,7 @@ def nav_path(t_ns: int, points, frame: str) -> bytes:
         pose.pose.position.x, pose.pose.position.y = x, y
         pose.pose.orientation = Quaternion(x=qx, y=qy, z=qz, w=qw)
         msg.poses.append(pose)
-    return serialize_message(msg)
+    return _canonical(msg, "nav_msgs/msg/Path")
 
 
 def _marker(t_ns: int, frame: str, ns: str, kind: int, width: float, rgba):
@@ -195,4 +208,4 @@ def scene_markers(t_ns: int, waypoints, lines, frame: str, waypoint_size_m: floa
         m = _marker(t_ns, frame, line.name, Marker.LINE_STRIP, line.width_m, line.rgba)
         m.points = [Point(x=float(x), y=float(y), z=float(z)) for x, y, z in line.points]
         out.markers.append(m)
-    return serialize_message(out)
+    return _canonical(out, "visualization_msgs/msg/MarkerArray")
