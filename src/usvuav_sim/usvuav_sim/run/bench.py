@@ -14,6 +14,10 @@ full_system
     The launcher (what scripts/run.sh execs) with every node in its own process,
     lock-step, recording on. steps/s over the lock-step part only: from the plant log's
     "starting lock-step" line to its "run ends" line (rclpy log stamps).
+viz
+    The same with ``--viz`` (the Foxglove bridge node) and a Foxglove WebSocket viewer
+    (`usvuav_sim.viz.viewer`, in a thread of the bench) subscribed to every topic and
+    reading the whole run: ``viz_over_full_system`` in ``ratios`` is what watching costs.
 single_process
     The same run with every node in one process on one executor
     (``python -m usvuav_sim.run.single_process``), timed by the same two plant log lines.
@@ -523,13 +527,24 @@ def _run_block(m: dict, steps: int, lockstep: float | None, run_dir: Path, procs
     }
 
 
-def measure_full_system(scenario: str, seed, domain: int, work: Path, timeout: float) -> dict:
-    run_dir = work / "full_system"
+def measure_full_system(scenario: str, seed, domain: int, work: Path, timeout: float, viz: bool = False) -> dict:
+    """The full system as run.sh runs it; ``viz``: with ``--viz`` and a Foxglove viewer
+    (`usvuav_sim.viz.viewer`) subscribed to every topic and reading throughout."""
+    name = "viz" if viz else "full_system"
+    run_dir = work / name
     from usvuav_sim.run import launcher
 
     cmd = _py(launcher.__name__) + ["--scenario", scenario, "--out", str(run_dir), "--quiet"]
     cmd += ["--seed", str(seed)] if seed is not None else []
-    with open(work / "full_system.out", "w") as out:
+    viewer = None
+    if viz:
+        from usvuav_sim.viz.bridge import check_viz_address
+        from usvuav_sim.viz.viewer import watch_in_thread
+
+        port = check_viz_address("127.0.0.1", 0)
+        cmd += ["--viz", "--viz-port", str(port)]
+        viewer = watch_in_thread(port, timeout_s=timeout)
+    with open(work / f"{name}.out", "w") as out:
         r = run_tree(cmd, _env(domain), timeout, stdout=out, stderr=subprocess.STDOUT)
     m = json.loads((run_dir / "metrics.json").read_text()) if (run_dir / "metrics.json").is_file() else {}
     t_start, t_end, plant_steps = plant_log(run_dir / "logs" / "plant.log") \
@@ -546,6 +561,15 @@ def measure_full_system(scenario: str, seed, domain: int, work: Path, timeout: f
         block["other_load_cores"] = w.get("other_load_cores")
         nodes = {k: v for k, v in w.get("processes", {}).items() if k != "launcher"}
         block["busiest_process"] = max(nodes, key=lambda k: nodes[k]["cpu_s"]) if nodes else None
+    if viewer is not None:
+        thread, seen = viewer
+        thread.join(30.0)
+        got = sum(seen["counts"].values())
+        block["viewer"] = {"how": "a Foxglove WebSocket client (usvuav_sim.viz.viewer) subscribed to every "
+                           "advertised topic, reading from before step 0 to the end",
+                           "topics_subscribed": seen["subscribed"], "messages_received": got,
+                           "time_messages": seen["times"], "error": seen["error"],
+                           "per_topic": seen["counts"]}
     return block
 
 
@@ -659,7 +683,8 @@ def print_table(r: dict) -> None:
         op = fl["one_process"]
         rows.append(("floor, ring in 1 process", "-", _f(fl["steps"]), _f(op["steps_per_s"]), "-", "-", "-",
                      _f(op["peak_rss_mb"]), "-", _f(op.get("other_load_cores"), "{:.2f}")))
-    for key, name in (("full_system", "full system, 1 process/node"), ("single_process", "single process")):
+    for key, name in (("full_system", "full system, 1 process/node"), ("viz", "full system + --viz + viewer"),
+                      ("single_process", "single process")):
         b = r.get(key)
         if b:
             rows.append((name, b["scenario"], _f(b["steps"]), _f(b["steps_per_s"]), _f(b["sim_time_factor"], "{:.1f}"),
@@ -699,6 +724,10 @@ def print_table(r: dict) -> None:
         if b and not b.get("bag_complete", True):
             print(f"\n{key}: the bag holds {b['bag_steps']} of the {b['steps']} steps the plant ran "
                   "(the recorder lost the end of the run)")
+    v = r.get("viz", {}).get("viewer")
+    if v:
+        print(f"\nviz: the viewer got {v['messages_received']} messages on {v['topics_subscribed']} topics "
+              f"and {v['time_messages']} time updates" + (f"; error: {v['error']}" if v["error"] else ""))
     if "metrics_identical" in r:
         print(f"\nsingle-process metrics identical to the full system's: {r['metrics_identical']}")
     if r.get("ratios"):
@@ -719,6 +748,8 @@ def ratios(r: dict) -> dict:
             out["single_process_over_full_system"] = sps["single_process"] / full
         if "cores" in sps:
             out["cores_over_full_system"] = sps["cores"] / full
+        if isinstance(r.get("viz"), dict) and r["viz"].get("steps_per_s"):
+            out["viz_over_full_system"] = r["viz"]["steps_per_s"] / full  # issue 16 asks >= 0.9
     return out
 
 
@@ -739,8 +770,8 @@ def main(argv=None) -> None:
     ap.add_argument("--scenario", help="scenario of full_system, single_process and cores (default mission, "
                     "with --quick ship_short)")
     ap.add_argument("--seed", type=int, help="seed of the runs (default: the scenario's)")
-    ap.add_argument("--only", default="floor,full_system,single_process,cores",
-                    help="comma-separated subset of floor, full_system, single_process, cores")
+    ap.add_argument("--only", default="floor,full_system,viz,single_process,cores",
+                    help="comma-separated subset of floor, full_system, viz, single_process, cores")
     ap.add_argument("--floor-steps", type=int, help="ring round trips timed (default 3000, --quick 1000)")
     ap.add_argument("--floor-repeats", type=int, help="ring runs (default 3, --quick 1)")
     ap.add_argument("--keep", type=Path, help="keep the runs (bags, logs) in this folder")
@@ -767,7 +798,7 @@ def main(argv=None) -> None:
         sys.exit(0)
 
     only = {s.strip() for s in args.only.split(",") if s.strip()}
-    unknown = only - {"floor", "full_system", "single_process", "cores"}
+    unknown = only - {"floor", "full_system", "viz", "single_process", "cores"}
     if unknown:
         ap.error(f"--only: unknown {sorted(unknown)}")
     scenario = args.scenario or ("ship_short" if args.quick else "mission")
@@ -776,7 +807,8 @@ def main(argv=None) -> None:
     from usvuav_sim.run.system import default_domain_id
 
     base = default_domain_id(4)
-    domains = {k: (base + i) % 233 for i, k in enumerate(("floor", "floor_ip", "full_system", "single_process"))}
+    domains = {k: (base + i) % 233 for i, k in enumerate(("floor", "floor_ip", "full_system", "single_process",
+                                                           "viz"))}
     if args.profile:
         args.profile.mkdir(parents=True, exist_ok=True)
     t_bench = time.monotonic()
@@ -789,7 +821,7 @@ def main(argv=None) -> None:
     if args.keep:
         work = args.keep
         work.mkdir(parents=True, exist_ok=True)
-        for d in ("full_system", "single_process"):
+        for d in ("full_system", "viz", "single_process"):
             if (work / d).exists():
                 ap.error(f"--keep: {work / d} exists")
     else:
@@ -802,6 +834,10 @@ def main(argv=None) -> None:
         if "full_system" in only:
             print(f"bench: full system, scenario {scenario}", file=sys.stderr, flush=True)
             results["full_system"] = measure_full_system(scenario, args.seed, domains["full_system"], work, 900)
+        if "viz" in only:
+            print(f"bench: full system with --viz and a viewer reading, scenario {scenario}", file=sys.stderr,
+                  flush=True)
+            results["viz"] = measure_full_system(scenario, args.seed, domains["viz"], work, 900, viz=True)
         if "single_process" in only:
             print(f"bench: single process, scenario {scenario}", file=sys.stderr, flush=True)
             results["single_process"] = measure_single_process(
