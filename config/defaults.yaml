@@ -129,6 +129,8 @@ guidance:
       side: left
       offset_m: [-5.0, 0.0]    # the accompany reference over the ship: delta (5 m) behind the LVS
       rendezvous_radius_m: 10.0
+      accel_mps2: 0.5            # the detour's speed ramps from u_sl to eq (15)'s u_al (docs/equations.md)
+      yaw_accel_max_rad_s2: 0.08   # psi_al's acceleration: half of tau_psi_max / I_zz (0.168)
 
 usv_controller:
   ros__parameters:
@@ -275,8 +277,10 @@ uav_controller:
     g: 9.81
     max_tilt_deg: 25.0
     F_min: 0.0                 # [N]
-    F_max: 49.05               # 2.5 m g [N]
-    tau_max: 200.0             # |tau_phi|, |tau_theta|, |tau_psi| [N m]
+    F_max: 49.05               # 2.5 m g: four rotors of 12.26 N [N] (docs/equations.md, "Actuator limits")
+    tau_phi_max: 12.26         # one rotor's full thrust against its opposite at zero (x d = 2.45 N m) [N]
+    tau_theta_max: 12.26
+    tau_psi_max: 0.42          # rotor drag torque: Q/T = 0.017 m x 2 x 12.26 N [N m]
     psi_los_distance_m: 5.0    # closer than this to the LVA, psi_ref = psi_al (the LOS is ill-defined)
 
 quantizer_channel:

@@ -118,12 +118,14 @@ def test_inprocess_closed_loop_with_both_vehicles(ros_context, tmp_path):
     assert np.max(uav[:, 1] - 2000.0) > 0.8 * UAV_SHORT["uav.l_a_m"]
 
 
-@pytest.mark.parametrize("order", [("clock", "uav", "pose", "twist"), ("pose", "twist", "clock", "uav"),
-                                   ("uav", "clock", "twist", "pose")])
+@pytest.mark.parametrize("order", [("clock", "uav", "uav_twist", "pose", "twist"),
+                                   ("pose", "twist", "clock", "uav_twist", "uav"),
+                                   ("uav", "clock", "twist", "pose", "uav_twist")])
 def test_guidance_starts_from_the_ship_in_any_arrival_order(ros_context, order):
     """With the drone, the step-0 clock and UAV pose may arrive before the ship's first state (a
-    multi-threaded DDS delivery order): the guidance waits for the ship, places the LVS ahead of it,
-    then runs the joined step; its references are stamped 0 and dt."""
+    multi-threaded DDS delivery order): the guidance waits for the ship's and the drone's states,
+    places the LVS ahead of the ship and the LVA on the drone, then runs the joined step; its
+    references are stamped 0 and dt."""
     from usvuav_guidance.guidance_node import GuidanceNode
     from usvuav_msgs_py import conversions as cv
     from usvuav_msgs_py import topics as T
@@ -137,16 +139,19 @@ def test_guidance_starts_from_the_ship_in_any_arrival_order(ros_context, order):
     msgs = {"clock": lambda: node.on_clock(cv.clock_msg(0)),
             "uav": lambda: node.on_uav_pose(cv.uav_pose(0, -5.0, 2005.0, 0.0, 0.0, 0.0, 0.0, T.MAP_FRAME)),
             "pose": lambda: node._ship_cb("pose", 7)(cv.planar_pose(0, ship[0], ship[1], ship[2], T.MAP_FRAME)),
-            "twist": lambda: node._ship_cb("twist", 6)(cv.planar_twist(0, 0.0, 0.0, 0.0, T.USV_FRAME))}
+            "twist": lambda: node._ship_cb("twist", 6)(cv.planar_twist(0, 0.0, 0.0, 0.0, T.USV_FRAME)),
+            "uav_twist": lambda: node._ship_cb("uav_twist", 6)(cv.planar_twist(0, 0.0, 0.0, 0.0, T.UAV_FRAME))}
     try:
         for name in order:
             msgs[name]()
-            if name in ("pose", "twist") and node.lvs is None:
-                assert node.k == 0  # nothing ran before the ship's state
+            if node.lvs is None:
+                assert node.k == 0  # nothing ran before the ship's and the drone's states
         assert node.lvs is not None and node.k == 1  # placed, and the joined step 0 advanced it
         d = node.cfg["usv.start_ahead_m"]
         x0, y0 = ship[0] + d * np.cos(ship[2]), ship[1] + d * np.sin(ship[2])
         s = node.lvs.state()
         assert np.hypot(s.x - x0, s.y - y0) < node.lvs.u_d * 0.1 + 1e-9  # one step from its start
+        a = node.lva.state()
+        assert np.hypot(a.x + 5.0, a.y - 2005.0) < 0.01  # the LVA begins on the drone (-5, 2005)
     finally:
         node.destroy_node()

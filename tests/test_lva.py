@@ -14,10 +14,11 @@ WX, WY = [0.0, 1000.0, 2200.0, 2200.0], [2000.0, 2000.0, 200.0, 80.0]
 U_D, LOOKAHEAD, DT = 4.0, 100.0, 0.1
 MISSION = dict(w_start_s_m=1000.0 + 300.0, w_end_s_m=1000.0 + 1800.0, l_a_m=150.0, r_turn_m=30.0,
                w_set_m=1000.0, z_set_m=30.0, climb_rate_mps=1.0, side="left", offset_m=(0.0, 0.0),
-               rendezvous_radius_m=5.0)
+               rendezvous_radius_m=5.0, accel_mps2=0.5, yaw_accel_max_rad_s2=0.08)
 # a short single-leg path for the phase tests: 800 m along x
 SHORT = dict(w_start_s_m=100.0, w_end_s_m=500.0, l_a_m=50.0, r_turn_m=10.0, w_set_m=200.0,
-             z_set_m=10.0, climb_rate_mps=2.0, side="left", offset_m=(0.0, 0.0), rendezvous_radius_m=5.0)
+             z_set_m=10.0, climb_rate_mps=2.0, side="left", offset_m=(0.0, 0.0), rendezvous_radius_m=5.0,
+             accel_mps2=0.5, yaw_accel_max_rad_s2=0.08)
 
 
 def make(params: dict, wx=WX, wy=WY, speed=U_D, z0=0.0):
@@ -146,8 +147,11 @@ def test_mission_reaches_w_end_together():
     assert math.hypot(states[i].x - w_end[0], states[i].y - w_end[1]) < 3.0
     # W_end well before the path's end, and the detour flown at the eq (15) speed
     assert ts[-1] - t_lvs_w_end > 60.0
-    sep = [s for s in states if s.phase in ("separate", "survey", "return")]
-    assert max(s.u for s in sep) == pytest.approx(lva.separation_speed(), rel=1e-12)
+    sep = np.array([s.u for s in states if s.phase in ("separate", "survey", "return")])
+    # eq (15)'s u_al, reached from u_sl at accel_mps2 (the lag caught up by the sync, 1 % faster at most)
+    assert np.median(sep) == pytest.approx(lva.separation_speed(), rel=1e-3)
+    assert sep[0] <= U_D + lva.params.accel_mps2 * DT and sep.max() <= 1.01 * lva.separation_speed()
+    assert np.max(np.abs(np.diff(sep))) <= lva.params.accel_mps2 * DT * (1 + 1e-9)
     assert lva.separation_speed() > U_D
 
 
@@ -227,13 +231,15 @@ def test_altitude_climbs_at_rate_then_holds():
     ts, states, _ = run(lvs, lva, follow)
     z = np.array([s.z for s in states])
     vz = np.array([s.vz for s in states])
-    expect = np.minimum(1.0 + 2.0 * ts, 10.0)  # z0 = 1 m, 2 m/s, z_set = 10 m
-    np.testing.assert_allclose(z, expect, atol=1e-9)
-    climbing = (ts > 0) & (expect < 10.0 - 1e-9)
-    np.testing.assert_allclose(vz[climbing], 2.0, atol=1e-9)  # z_dot_al = z_dot_set, eq (14)
-    assert np.all(vz[ts > 4.5 + DT] == 0.0)
-    assert lva.event_time("altitude_reached") == pytest.approx(4.5, abs=DT + 1e-9)
-    assert np.all(z[ts >= 4.5 + DT] == 10.0)  # through separation and rendezvous
+    # z0 = 1 m to z_set = 10 m at z_dot_set = 2 m/s (eq 14), reached and left at accel_mps2 = 0.5:
+    # 4 s up to 2 m/s (4 m), 0.5 s at it (1 m), 4 s down (4 m): z_set after 8.5 s
+    a = SHORT["accel_mps2"]
+    assert np.all(np.diff(z) >= 0.0) and np.max(vz) == pytest.approx(2.0, abs=1e-9)
+    # (at z_set the discrete u^2 = 2 a gap law leaves at most 2 a dt for the last sample)
+    assert np.max(np.abs(np.diff(vz))) <= 2 * a * DT + 1e-9
+    t_reached = lva.event_time("altitude_reached")
+    assert t_reached == pytest.approx(8.5, abs=0.5)
+    assert np.all(z[ts >= t_reached] == 10.0) and np.all(vz[ts > t_reached] == 0.0)  # held from then on
 
 
 # --- parameters --------------------------------------------------------------

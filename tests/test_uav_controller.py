@@ -25,7 +25,8 @@ PROPOSED = {
     "k_x": 0.5, "k_y": 0.5, "k_z": 4.0, "k_psi": 5.0, "k_phi": 5.0, "k_theta": 5.0,
     "k_lambda_rate": 1.0, "k_lambda_leak": 0.05, "k_gamma_rate": 0.1, "k_gamma_leak": 1.0e3,
     "eps_x": 0.1, "eps_y": 0.1, "eps_z": 0.1, "eps_psi": 0.05, "eps_phi": 0.05, "eps_theta": 0.05,
-    "m": 2.0, "g": 9.81, "max_tilt_deg": 25.0, "F_min": 0.0, "F_max": 49.05, "tau_max": 200.0,
+    "m": 2.0, "g": 9.81, "max_tilt_deg": 25.0, "F_min": 0.0, "F_max": 49.05, "tau_phi_max": 12.26,
+    "tau_theta_max": 12.26, "tau_psi_max": 0.42,
 }
 PROPOSED["adaptation"] = "on"
 for _ch, _g0 in (("x", 1.0), ("y", 1.0), ("z", 1.0), ("psi", 2.5), ("phi", 6.25), ("theta", 6.25)):
@@ -53,6 +54,14 @@ class Ref:
 def params():
     cfg = load_config().get("uav_controller") or PROPOSED
     return UavControllerParams.from_config(cfg)
+
+
+@pytest.fixture(scope="module")
+def params_for_steps(params):
+    """The law without the drone's moment limits, for the step tests below: a step of the
+    reference's heading or speed asks for more than a real drone gives (the LVA never steps:
+    it ramps its speed and governs its heading within them, tests/test_mission_paths.py)."""
+    return replace(params, tau_max=dict.fromkeys(params.tau_max, 200.0))
 
 
 def state(x=0.0, y=0.0, z=0.0, psi=0.0, vx=0.0, vy=0.0, vz=0.0):
@@ -132,7 +141,7 @@ def test_from_config_reads_every_channel():
     assert p.loops["phi"].gamma0 == pytest.approx(6.25, rel=1e-12) and p.loops["psi"].lambda_max == 0.25
     assert p.fls_centres["z"] == (-4.0, -2.0, 0.0, 2.0, 4.0) and p.fls_width["z"] == 1.0
     assert p.max_tilt == pytest.approx(math.radians(25.0))
-    for key in ("k_thetae", "eps_z", "prior_psi", "fls_phi_width", "tau_max"):
+    for key in ("k_thetae", "eps_z", "prior_psi", "fls_phi_width", "tau_psi_max"):
         with pytest.raises(KeyError):
             UavControllerParams.from_config({k: v for k, v in PROPOSED.items() if k != key})
 
@@ -147,8 +156,8 @@ def test_hover_holds_still(params):
     assert np.max(np.abs(f.u[:, 1:])) < 1e-3
 
 
-def test_take_off_and_track_a_line(params):
-    f = fly(params, state(), take_off_and_line, 60.0)
+def test_take_off_and_track_a_line(params_for_steps):
+    f = fly(params_for_steps, state(), take_off_and_line, 60.0)
     after = f.t > 30.0
     assert np.max(np.abs(f.err[after, 0])) < 1.0 and np.max(np.abs(f.err[after, 1])) < 1.0
     assert np.max(np.abs(f.err[after, 2])) < 0.2
@@ -183,7 +192,8 @@ def test_errors_shrink_from_an_offset(params):
     assert np.max(f.tilt) < MAX_TILT
 
 
-def test_yaw_step(params):
+def test_yaw_step(params_for_steps):
+    params = params_for_steps
     t_step = 1.0
     ref = lambda t: (Ref(0.0, 0.0, 10.0, 0.0, 0.0, 0.0), 0.5 * math.pi if t >= t_step else 0.0)
     f = fly(params, state(z=10.0), ref, 15.0)
@@ -191,7 +201,7 @@ def test_yaw_step(params):
     assert np.max(np.abs(f.err[f.t >= t_step + 10.0, 3])) < math.radians(2.0)
     assert np.max(f.x[:, PSI]) - 0.5 * math.pi < math.radians(20.0)  # overshoot
     assert np.max(np.abs(f.err[:, :3])) < 0.05  # the position held while turning
-    assert np.max(np.abs(f.u[:, 3])) <= params.tau_max
+    assert np.max(np.abs(f.u[:, 3])) <= params.tau_max["tau_psi"]
 
 
 def test_yaw_error_is_wrapped(params):
@@ -260,7 +270,7 @@ def test_attitude_references_point_the_thrust_at_the_reference(params, psi, psi_
 
 
 def test_input_limits_are_respected(params):
-    p = replace(params, F_max=30.0, tau_max=40.0)
+    p = replace(params, F_max=30.0, tau_max=dict.fromkeys(("tau_phi", "tau_theta", "tau_psi"), 40.0))
     f = fly(p, state(x=5.0, y=-5.0, z=5.0), hold(0.0, 0.0, 10.0), 30.0)
     assert np.max(f.u[:, 0]) <= 30.0 and np.min(f.u[:, 0]) >= p.F_min
     assert np.max(np.abs(f.u[:, 1:])) <= 40.0

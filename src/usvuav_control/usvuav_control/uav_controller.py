@@ -42,8 +42,11 @@ dt / (eps (1 - exp(-dt/eps))) times alpha_dot, 2.3 at eps = 0.05 s: continuous p
 - FLS: 5 rules; velocity centres -8..8 m/s (x, y), -4..4 m/s (z), rate centres -2..2 rad/s;
   width half the spacing.
 - max_tilt_deg = 25: the tilt stays <= 25 deg in the tests (29.4 with 30), well inside 35 deg.
-- F_min = 0, F_max = 2.5 m g = 49.05 N (reached at take-off); tau_max = 200 N m, above the ~170 N m
-  the reference's speed steps ask for (at 50 N m they saturate: 1.1 m lag instead of 0.8).
+- F_min = 0, F_max = 2.5 m g = 49.05 N: four rotors of 12.26 N each (a thrust-to-weight ratio of
+  2.5); tau_phi_max = tau_theta_max = 12.26 N (the model's roll and pitch inputs are the moment over
+  the arm d: one rotor at full thrust against its opposite at zero, 2.45 N m); tau_psi_max = 0.42 N m
+  (the rotors' drag torque, Q/T = 0.017 m for a 10-inch propeller, two rotors at full thrust against
+  two at zero). docs/equations.md, "Actuator limits".
 """
 from __future__ import annotations
 
@@ -58,6 +61,7 @@ from .fuzzy_dsc import AdaptiveFuzzyLoop, DscFilter, GaussianFLS, LoopGains, ada
 POSITION_CHANNELS = ("x", "y", "z")
 ATTITUDE_CHANNELS = ("psi", "phi", "theta")
 CHANNELS = POSITION_CHANNELS + ATTITUDE_CHANNELS
+TORQUES = ("tau_phi", "tau_theta", "tau_psi")  # the bounded moment inputs
 INPUTS = ("f_f", "tau_phi", "tau_theta", "tau_psi")  # the outputs, in order
 
 
@@ -73,7 +77,7 @@ class UavControllerParams:
     max_tilt: float  # largest thrust tilt from vertical [rad]
     F_min: float  # thrust bounds [N]
     F_max: float
-    tau_max: float  # bound on |tau_phi|, |tau_theta|, |tau_psi| [N m]
+    tau_max: dict  # bound on |tau_phi|, |tau_theta| [N, the model's d tau form] and |tau_psi| [N m]
 
     @staticmethod
     def from_config(c: dict) -> "UavControllerParams":
@@ -84,7 +88,8 @@ class UavControllerParams:
             fls_centres={ch: tuple(float(v) for v in c[f"fls_{ch}_centres"]) for ch in CHANNELS},
             fls_width={ch: float(c[f"fls_{ch}_width"]) for ch in CHANNELS},
             m=float(c["m"]), g=float(c["g"]), max_tilt=math.radians(float(c["max_tilt_deg"])),
-            F_min=float(c["F_min"]), F_max=float(c["F_max"]), tau_max=float(c["tau_max"]))
+            F_min=float(c["F_min"]), F_max=float(c["F_max"]),
+            tau_max={ch: float(c[f"{ch}_max"]) for ch in TORQUES})
 
 
 @dataclass(frozen=True)
@@ -167,9 +172,9 @@ class UavController:
         t_phi, al_phi = _channel(c_phi, phi_ae, 0.0, w_phi)
         t_theta, al_theta = _channel(c_theta, theta_ae, 0.0, w_theta)
         m = p.tau_max
-        tau_phi, sat_phi = clip_counted(t_phi, -m, m, sat, "tau_phi")
-        tau_theta, sat_theta = clip_counted(t_theta, -m, m, sat, "tau_theta")
-        tau_psi, sat_psi = clip_counted(t_psi, -m, m, sat, "tau_psi")
+        tau_phi, sat_phi = clip_counted(t_phi, -m["tau_phi"], m["tau_phi"], sat, "tau_phi")
+        tau_theta, sat_theta = clip_counted(t_theta, -m["tau_theta"], m["tau_theta"], sat, "tau_theta")
+        tau_psi, sat_psi = clip_counted(t_psi, -m["tau_psi"], m["tau_psi"], sat, "tau_psi")
 
         # estimates held while their input is clipped (x, y, z act through the thrust F_f)
         held = (sat_f, sat_f, sat_f, sat_psi, sat_phi, sat_theta)

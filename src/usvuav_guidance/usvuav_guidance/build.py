@@ -35,7 +35,16 @@ def make_ship_reference(p: dict, ship=None):
     return ProfileVirtualShip(prof, p["usv.u_d"], x0, y0, math.radians(psi0), p["usv.substeps"], start, ship)
 
 
-def make_aircraft_reference(p: dict, lvs: LogicVirtualShip, z0: float = 0.0) -> LogicVirtualAircraft:
-    """The UAV's LVA (Section 3.2) on the ship's LVS; ``z0``: the altitude its reference climbs from."""
-    return LogicVirtualAircraft(lvs, LvaParams.from_config(prefixed(p, "uav.")),
-                                z0=z0)
+def make_aircraft_reference(p: dict, lvs: LogicVirtualShip, z0: float = 0.0, uav=None) -> LogicVirtualAircraft:
+    """The UAV's LVA (Section 3.2) on the ship's LVS; ``z0``: the altitude its reference climbs from.
+
+    ``uav``: the UAV's horizontal position, heading and velocity [x, y, psi, vx, vy] at t = 0 (map
+    frame, radians), needed
+    with ``usv.start: from_ship`` (the clean start: the reference begins there and joins the
+    accompany point as the LVA's hand-over does, `LogicVirtualAircraft._start_blend`)."""
+    start = None
+    if needs_ship_state(p):
+        if uav is None:
+            raise ValueError("usv.start = from_ship needs the UAV's initial state too")
+        start = tuple(float(v) for v in uav)
+    return LogicVirtualAircraft(lvs, LvaParams.from_config(prefixed(p, "uav.")), z0=z0, start=start)

@@ -7,8 +7,9 @@ arrives (one hop less per step). The LVS does not depend on the vehicles, so
 this changes nothing in the result.
 
 With ``usv.start: from_ship`` (a clean start) the LVS is placed from the ship's
-state at t = 0: the node waits for the ship's first pose and twist (stamped 0)
-before it publishes the reference of step 0, then drops those subscriptions.
+state at t = 0, and the LVA begins at the drone's: the node waits for the ship's
+(and the drone's) first pose and twist (stamped 0) before it publishes the
+reference of step 0, then drops those subscriptions.
 """
 from __future__ import annotations
 
@@ -66,6 +67,9 @@ class GuidanceNode(Node):
                 self.create_subscription(PoseStamped, topics.USV_POSE, self._ship_cb("pose", 7), qos.LOOP, raw=True),
                 self.create_subscription(TwistStamped, topics.USV_TWIST, self._ship_cb("twist", 6), qos.LOOP,
                                          raw=True)]
+            if p["uav_enabled"]:  # (the drone's pose at t = 0 comes through on_uav_pose)
+                self._ship_subs.append(self.create_subscription(
+                    TwistStamped, topics.UAV_TWIST, self._ship_cb("uav_twist", 6), qos.LOOP, raw=True))
         else:
             self._start(None)
 
@@ -75,33 +79,40 @@ class GuidanceNode(Node):
         return self.lvs.progress if self.lvs is not None else 0.0
 
     def _ship_cb(self, slot: str, n_values: int):
-        frame = topics.MAP_FRAME if slot == "pose" else topics.USV_FRAME
+        frame = {"pose": topics.MAP_FRAME, "twist": topics.USV_FRAME, "uav_pose": topics.MAP_FRAME,
+                 "uav_twist": topics.UAV_FRAME}[slot]
 
         def cb(data: bytes) -> None:
             if self.lvs is not None:
                 return  # started: later states are not needed (single-process delivery keeps sending them)
             msg = cdr.decode(data, n_values)
-            values = cv.unpack_planar_pose(msg) if slot == "pose" else cv.unpack_planar_twist(msg)
-            if msg.t_ns != 0 or not self.hygiene.ok(f"ship {slot}", values, msg.frame, frame, msg.t_ns, 0):
+            values = cv.unpack_planar_pose(msg) if slot == "pose" else \
+                cv.unpack_planar_twist(msg) if slot == "twist" else msg.v
+            if msg.t_ns != 0 or not self.hygiene.ok(slot.replace("_", " ") if "uav" in slot else f"ship {slot}",
+                                                    values, msg.frame, frame, msg.t_ns, 0):
                 return
-            self._ship0[slot] = values
-            if len(self._ship0) == 2:
+            self._ship0[slot] = values if not slot.startswith("uav") else msg
+            if len(self._ship0) == (4 if self.cfg["uav_enabled"] else 2):
                 x, y, psi = self._ship0["pose"]
                 u, v, r = self._ship0["twist"]
-                self._start((x, y, psi, u, v, r))
+                uav = None
+                if self.cfg["uav_enabled"]:
+                    q = cv.unpack_uav_state(self._ship0["uav_pose"], self._ship0["uav_twist"])
+                    uav = (q[0], q[1], q[5], q[6], q[7])  # x, y, psi, x_dot, y_dot (map frame)
+                self._start((x, y, psi, u, v, r), uav)
                 for sub in self._ship_subs:
                     if sub is not None:  # (None: served in-process, nothing to destroy)
                         self.destroy_subscription(sub)
         return cb
 
-    def _start(self, ship) -> None:
+    def _start(self, ship, uav=None) -> None:
         """Build the LVS (and the LVA) and publish the reference of step 0; then run a step that
         was already joined."""
         p = self.cfg
         self.lvs = make_ship_reference(p, ship)
         if p["uav_enabled"]:
             # the altitude reference climbs from sea level (the paper's UAV starts at z = 0)
-            self.lva = make_aircraft_reference(p, self.lvs, z0=0.0)
+            self.lva = make_aircraft_reference(p, self.lvs, z0=0.0, uav=uav)
             self.phase = self.lva.phase
         self._publish_scene()
         self._publish(0)
@@ -145,6 +156,8 @@ class GuidanceNode(Node):
                 self._advance(*done)
 
     def on_uav_pose(self, data: bytes) -> None:
+        if self.lvs is None and needs_ship_state(self.cfg):
+            self._ship_cb("uav_pose", 7)(data)  # the clean start's drone pose at t = 0
         msg = cdr.decode_pose(data)
         x, y = msg.v[0], msg.v[1]
         t = msg.t_ns

@@ -34,6 +34,7 @@ ACCOMPANY_AGAIN = "accompany_again"  # key of the second accompany in phase_time
 PHASES = (ACCOMPANY, SEPARATE, SURVEY, RETURN, RENDEZVOUS)
 _DETOUR = (SEPARATE, SURVEY, RETURN)
 
+HEADING_TIME_S = 2.0  # [s] time constant of the LVA's heading joining the path's near it (_govern_heading)
 SYNC_TIME_S = 30.0  # [s] time constant of the detour's sigma catching up with the LVS's progress
 _SIGMA_TOL = 1e-6  # [m] arc length within which the end of the detour counts as reached
 _SIDES = {"left": 1.0, "right": -1.0}
@@ -64,6 +65,12 @@ class LvaParams:
         reference from the LVS, in the LVS frame [m]
     rendezvous_radius_m : the rendezvous ends when the UAV is within this
         horizontal distance of its accompany reference [m], > 0
+    accel_mps2 : the most the LVA's speed along the detour changes per second [m/s^2], > 0:
+        at W_start it goes from the LVS's speed to eq (15)'s u_al at this rate instead of in
+        one step (a step of 0.9 m/s in one sample asked the drone for 160 in tau_theta)
+    yaw_accel_max_rad_s2 : the most the LVA's heading psi_al accelerates [rad/s^2], > 0: its
+        heading follows the path's (whose rate steps where the detour's arcs begin and end) at
+        most this fast, half of what tau_psi_max gives the drone (0.42 N m / I_zz 2.5 kg m^2)
     """
 
     w_start_s_m: float = 1300.0
@@ -76,6 +83,8 @@ class LvaParams:
     side: str = "left"
     offset_m: tuple = (0.0, 0.0)
     rendezvous_radius_m: float = 10.0
+    accel_mps2: float = 0.5
+    yaw_accel_max_rad_s2: float = 0.08
 
     @staticmethod
     def from_config(cfg: dict) -> "LvaParams":
@@ -119,7 +128,8 @@ class LvaParams:
         if len(self.offset_m) != 2 or not all(math.isfinite(v) for v in self.offset_m):
             raise ValueError(f"offset_m must be two finite numbers [along, cross] in m, got {self.offset_m!r}")
         for name in ("w_start_s_m", "w_end_s_m", "l_a_m", "w_set_m", "r_turn_m", "z_set_m",
-                     "climb_rate_mps", "rendezvous_radius_m"):
+                     "climb_rate_mps", "rendezvous_radius_m", "accel_mps2",
+                     "yaw_accel_max_rad_s2"):
             if not math.isfinite(getattr(self, name)):
                 raise ValueError(f"{name} must be finite, got {getattr(self, name)}")
         if self.w_start_s_m < 0.0:
@@ -133,6 +143,10 @@ class LvaParams:
             raise ValueError(f"z_set_m must be > 0 m, got {self.z_set_m}")
         if self.climb_rate_mps <= 0.0:
             raise ValueError(f"climb_rate_mps must be > 0 m/s, got {self.climb_rate_mps}")
+        if self.accel_mps2 <= 0.0:
+            raise ValueError(f"accel_mps2 must be > 0 m/s^2, got {self.accel_mps2}")
+        if self.yaw_accel_max_rad_s2 <= 0.0:
+            raise ValueError(f"yaw_accel_max_rad_s2 must be > 0 rad/s^2, got {self.yaw_accel_max_rad_s2}")
         if self.rendezvous_radius_m <= 0.0:
             raise ValueError(f"rendezvous_radius_m must be > 0 m, got {self.rendezvous_radius_m}")
         e, lw, r = self.excursion_m, self.l_w, self.r_turn_m
@@ -377,7 +391,7 @@ class LogicVirtualAircraft:
     z0 : start altitude of the altitude reference [m], e.g. the UAV's z_a(0)
     """
 
-    def __init__(self, lvs: LogicVirtualShip, params: LvaParams, z0: float = 0.0):
+    def __init__(self, lvs: LogicVirtualShip, params: LvaParams, z0: float = 0.0, start=None):
         params.validate(lvs.path)
         if not lvs.u_d > 0.0:
             raise ValueError(f"the LVS speed u_sl must be > 0 m/s for eq (15), got {lvs.u_d}")
@@ -389,6 +403,7 @@ class LogicVirtualAircraft:
         self.detour = SeparationPath.on_path(path, params)
         self.u_al_sep = self.detour.length / (params.l_w / lvs.u_d)  # eq (15), at the cruise u_sl
         self.sigma = 0.0  # arc length flown on the detour [m]
+        self.speed = lvs.u_d  # the LVA's speed along the detour [m/s]: eq (15)'s u_al, reached at accel_mps2
         self.z = float(z0)
         self.phase = ACCOMPANY
         self.phase_times = {ACCOMPANY: 0.0}
@@ -396,10 +411,16 @@ class LogicVirtualAircraft:
         self.completed = False  # rendezvous over, accompanying again
         self._last_steps = lvs.steps
         self._vz = 0.0  # z_dot_al over the last step [m/s]
+        self._blend, self._blend_t = None, 0.0  # see _start_blend
+        self._overrun = 0.0  # how far past the detour's end the last step went [m]
         self._fade = np.zeros(2)  # see _start_fade [m]
         self._fade_xy = (0.0, 0.0)  # the same as floats
         self._fade_length = self.detour.primitives[2].sigma0  # out-turn + out-leg [m]
+        if start is not None:  # a clean start: the reference begins where the UAV is, as it moves
+            x, y, psi, vx, vy = start
+            self._start_blend(LvaState(x, y, self.z, psi, math.hypot(vx, vy), 0.0, vx, vy, 0.0, ACCOMPANY))
         self._state = self._compute()
+        self._psi, self._r = self._state.psi, 0.0  # the governed heading and its rate (_govern_heading)
         if abs(self.z - params.z_set_m) <= 1e-12:
             self.events.append(LvaEvent("altitude_reached", 0.0, self._state.x, self._state.y))
 
@@ -429,11 +450,14 @@ class LogicVirtualAircraft:
         ``uav_xy``: the UAV's actual horizontal position [m], used only to end the rendezvous.
         """
         self._check_lvs_stepped(dt)
+        if self._blend is not None:  # (a blend begun in this step starts at 0 below)
+            self._blend_t += dt
         p, s = self.params, self.lvs.s
         was_rendezvous = self.phase == RENDEZVOUS  # the rendezvous lasts at least one step
         if self.phase == ACCOMPANY and not self.completed and s >= p.w_start_s_m:
             # the LVS passed W_start during this step: start at the matching arc length
             self.sigma = min((s - p.w_start_s_m) * self.u_al_sep / self.lvs.u_d, self.detour.length)
+            self.speed = self.lvs.state().u  # from the LVS's speed, not in one step to u_al
             self._start_fade()
             self._enter(SEPARATE, t, "w_start")
         elif self.phase in _DETOUR:
@@ -441,7 +465,12 @@ class LogicVirtualAircraft:
             # LVS's arc length s runs a little ahead of u_sl t (it cuts the corner)
             sync = (s - p.w_start_s_m) * self.u_al_sep / self.lvs.u_d
             rate = max(self.u_al_sep + (sync - self.sigma) / SYNC_TIME_S, 0.0)
-            self.sigma = min(self.sigma + rate * dt, self.detour.length)
+            dv = p.accel_mps2 * dt  # the speed follows that rate at most accel_mps2 (the lag is caught up by sync)
+            self.speed += min(max(rate - self.speed, -dv), dv)
+            # beyond the detour's end the reference runs on along its last heading (the rest of
+            # the last step), so the hand-over starts from where it would be, not short of it
+            self._overrun = max(0.0, self.sigma + self.speed * dt - self.detour.length)
+            self.sigma = min(self.sigma + self.speed * dt, self.detour.length)
         if self.phase in _DETOUR:
             if self.phase == SEPARATE and self.sigma >= self.detour.survey_start:
                 self._enter(SURVEY, t, "target_area_entered")
@@ -451,10 +480,13 @@ class LogicVirtualAircraft:
                 self._event("detour_end", t, self.detour.end)
             if s >= p.w_end_s_m or self.sigma >= self.detour.length - _SIGMA_TOL:
                 # the LVS at W_end, or the detour flown (its end is W_end's accompany point): the
-                # accompany reference takes over, the two within a step of each other (eq 15 in step)
+                # accompany reference takes over, the two within a step of each other (eq 15 in step);
+                # what is left between them in position and velocity is blended out (_start_blend)
+                on_detour = self._compute()
                 self._enter(RENDEZVOUS, t, "w_end")
+                self._start_blend(on_detour)
         self._climb(dt, t)
-        state = self._compute()
+        state = self._govern_heading(self._compute(), dt)
         if was_rendezvous and uav_xy is not None:
             if math.hypot(uav_xy[0] - state.x, uav_xy[1] - state.y) <= p.rendezvous_radius_m:
                 self.phase, self.completed = ACCOMPANY, True
@@ -476,6 +508,55 @@ class LogicVirtualAircraft:
         left = 1.0 - self.sigma / self._fade_length
         self._fade = gap / left if left > 0.0 else np.zeros(2)
         self._fade_xy = (float(self._fade[0]), float(self._fade[1]))
+
+    def _govern_heading(self, state: LvaState, dt: float) -> LvaState:
+        """psi_al and r_al following the reference's heading with |d r_al / dt| <= yaw_accel_max:
+        the rate that stops on the heading (sqrt(2 a |e|), linear within HEADING_TIME_S near it)
+        plus the heading's own rate, slewed. The quadrotor's position loop does not depend on
+        its heading (eq 29 uses the measured yaw), so the lag costs no tracking."""
+        a = self.params.yaw_accel_max_rad_s2
+        e = math.remainder(state.psi - self._psi, math.tau)
+        r_want = state.r + math.copysign(min(math.sqrt(2.0 * a * abs(e)), abs(e) / HEADING_TIME_S), e)
+        self._r += min(max(r_want - self._r, -a * dt), a * dt)
+        self._psi = math.remainder(self._psi + self._r * dt, math.tau)
+        return LvaState(state.x, state.y, state.z, self._psi, state.u, self._r, state.vx, state.vy, state.vz,
+                        state.phase)
+
+    def _start_blend(self, here: LvaState) -> None:
+        """Join the accompany reference from ``here`` (the detour's reference at the hand-over, or
+        the UAV at a clean start): the gap g0 and velocity gap dv0 between the two are added to
+        the accompany reference and taken out along a cubic Hermite curve over T, so the
+        reference's position and velocity stay continuous (a step of 0.9 m/s at the hand-over
+        asked the drone for 165 in tau_theta). T keeps the blend's acceleration within
+        accel_mps2: max(sqrt(6 |g0| / a), 4 |dv0| / a)."""
+        ls = self.lvs.state()
+        x, y, vx, vy = self._accompany(ls)
+        g = (here.x - x, here.y - y)
+        dv = (here.vx - vx, here.vy - vy)
+        dpsi = math.remainder(here.psi - ls.psi, math.tau)
+        a = self.params.accel_mps2
+        length = max(math.sqrt(6.0 * math.hypot(*g) / a), 4.0 * math.hypot(*dv) / a, 1e-3)
+        self._blend, self._blend_t = (g, dv, dpsi, length), 0.0
+
+    def _blend_at(self) -> tuple[float, float, float, float]:
+        """The blend's offset and its rate at the time since the hand-over (0 once it is over)."""
+        if self._blend is None or self._blend_t >= self._blend[3]:
+            return 0.0, 0.0, 0.0, 0.0
+        (gx, gy), (dx, dy), _, T = self._blend
+        s = self._blend_t / T
+        # quintic Hermite basis: h0(0) = 1, h1'(0) = 1, both with zero rate at 1 and zero
+        # acceleration at 0 and 1 (no step in the drone's attitude reference at either end)
+        h0, h1 = 1 - 10 * s**3 + 15 * s**4 - 6 * s**5, s - 6 * s**3 + 8 * s**4 - 3 * s**5
+        d0, d1 = (-30 * s**2 + 60 * s**3 - 30 * s**4) / T, (1 - 18 * s**2 + 32 * s**3 - 15 * s**4) / T
+        return (gx * h0 + dx * T * h1, gy * h0 + dy * T * h1,
+                gx * d0 + dx * T * d1, gy * d0 + dy * T * d1)
+
+    def _heading_blend_at(self) -> float:
+        """The heading gap of the blend at the time since it began (0 once it is over)."""
+        if self._blend is None or self._blend_t >= self._blend[3]:
+            return 0.0
+        s = self._blend_t / self._blend[3]
+        return self._blend[2] * (1 - 10 * s**3 + 15 * s**4 - 6 * s**5)
 
     def _fade_at(self, sigma: float) -> np.ndarray:
         return np.array(self._fade_xy_at(sigma))
@@ -503,12 +584,16 @@ class LogicVirtualAircraft:
         self.events.append(LvaEvent(name, float(t), float(pos[0]), float(pos[1])))
 
     def _climb(self, dt: float, t: float) -> None:
-        """z_dot_al = z_dot_set (eq 14) until z_set is reached, then hold."""
+        """z_dot_al = z_dot_set (eq 14) until z_set is reached, then hold; the climb rate starts and
+        ends at accel_mps2 (u^2 = 2 a gap before z_set) rather than in one step (a step of 1 m/s at
+        z_set asked the drone for 63 in tau_theta through eq (29)'s thrust and attitudes)."""
         gap = self.params.z_set_m - self.z
         if gap == 0.0:
             self._vz = 0.0
             return
-        dz = math.copysign(min(abs(gap), self.params.climb_rate_mps * dt), gap)
+        a = self.params.accel_mps2
+        rate = min(self.params.climb_rate_mps, abs(self._vz) + a * dt, math.sqrt(2.0 * a * abs(gap)))
+        dz = math.copysign(min(abs(gap), max(rate, a * dt) * dt), gap)  # (never slower than a dt: it ends)
         self.z += dz
         self._vz = dz / dt if dt > 0 else 0.0
         if self.z == self.params.z_set_m or abs(self.params.z_set_m - self.z) <= 1e-12:
@@ -537,7 +622,9 @@ class LogicVirtualAircraft:
             fx, fy = self._fade_xy_at(sig)
             x, y = px + fx, py + fy
             psi = prim.psi0 + prim.kappa * l
-            u = self.u_al_sep
+            if self._overrun:
+                x, y = x + self._overrun * math.cos(psi), y + self._overrun * math.sin(psi)
+            u = self.speed
             r = u * prim.kappa  # r_al = a_cmd / u_al = u_al / r_turn on an arc (eq 12, 14)
             vx, vy = u * math.cos(psi), u * math.sin(psi)  # eq (14)
             if sig < self._fade_length:
@@ -546,4 +633,7 @@ class LogicVirtualAircraft:
                             vx, vy, vz, self.phase)
         ls = self.lvs.state()
         x, y, vx, vy = self._accompany(ls)
-        return LvaState(x, y, self.z, ls.psi, math.hypot(vx, vy), ls.r, vx, vy, vz, self.phase)
+        bx, by, bvx, bvy = self._blend_at()
+        x, y, vx, vy = x + bx, y + by, vx + bvx, vy + bvy
+        psi = math.remainder(ls.psi + self._heading_blend_at(), math.tau)
+        return LvaState(x, y, self.z, psi, math.hypot(vx, vy), ls.r, vx, vy, vz, self.phase)

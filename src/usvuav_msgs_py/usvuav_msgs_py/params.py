@@ -213,6 +213,8 @@ SCHEMA = {
         "uav.side": S("side of the ship path the target area lies on", ("left", "right")),
         "uav.offset_m": A("[along-track, cross-track] offset of the UAV reference from the LVS [m]", 2),
         "uav.rendezvous_radius_m": POS("rendezvous ends when the UAV is this close to its accompany reference [m]"),
+        "uav.accel_mps2": POS("the most the LVA's speed along the detour changes per second [m/s^2]"),
+        "uav.yaw_accel_max_rad_s2": POS("bound on the LVA heading's acceleration |d r_al/dt| [rad/s^2]"),
     },
     "usv_controller": {
         **SHARED,
@@ -258,7 +260,9 @@ SCHEMA = {
         "max_tilt_deg": Spec("float", "largest tilt of the thrust from vertical [deg]", 0.0, 89.0, True),
         "F_min": NONNEG("lower thrust bound [N]"),
         "F_max": POS("upper thrust bound [N]"),
-        "tau_max": POS("bound on each UAV torque [N m]"),
+        "tau_phi_max": POS("bound on |tau_phi| (roll moment over the arm d) [N]"),
+        "tau_theta_max": POS("bound on |tau_theta| (pitch moment over the arm d) [N]"),
+        "tau_psi_max": POS("bound on |tau_psi| (yaw moment) [N m]"),
         "psi_los_distance_m": NONNEG("beyond this distance to the LVA the heading reference is the line of sight psi_ad (eq 15), closer the LVA heading [m]"),
     },
     "quantizer_channel": {

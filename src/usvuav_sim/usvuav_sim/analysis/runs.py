@@ -162,7 +162,7 @@ def uav_block(data: dict, cfg: dict, ship_k: np.ndarray, status) -> dict:
     c = cfg["uav_controller"]
     out["saturated_steps"] = {"f_f": int(np.count_nonzero((raw_k[:, 0] >= c["F_max"] * (1 - 1e-12))
                                                           | (raw_k[:, 0] <= c["F_min"]))),
-                              **{ch: saturated_steps(raw_k[:, i], c["tau_max"])
+                              **{ch: saturated_steps(raw_k[:, i], c[f"{ch}_max"])
                                  for i, ch in enumerate(UAV_CHANNELS[1:], start=1)}}
     out["adaptation"] = controller_adaptation(data.get(T.resolve(T.DIAGNOSTICS), []), "uav_controller",
                                               UAV_LOOPS)
