@@ -79,9 +79,9 @@ def test_waypoint_lvs_turns_within_its_yaw_acceleration_bound(mission_calm):
 def test_drone_starts_clean_and_stays_within_its_physical_limits(mission_calm):
     """The drone's limits are a real quadrotor's (F_max 49.05 N, roll/pitch 12.26 N over the arm,
     yaw 0.42 N m): its reference starts where it is and joins the accompany point (a quintic
-    blend), ramps its speed and climb rate at uav.accel_mps2, and turns its heading within
-    uav.yaw_accel_max_rad_s2, so thrust and yaw never reach their limits and roll and pitch only
-    for a sample or two where the detour's arcs begin or end (a curvature step, 0.6 m/s^2)."""
+    blend), ramps its speed and climb rate at uav.accel_mps2, turns its heading within
+    uav.yaw_accel_max_rad_s2 and passes the reference smoother (the detour's curvature steps), so
+    no input reaches its limit."""
     cfg, log = mission_calm
     g = cfg["guidance"]
     lva, uav = log.lva, log.uav
@@ -89,12 +89,12 @@ def test_drone_starts_clean_and_stays_within_its_physical_limits(mission_calm):
     psi = np.unwrap(lva[:, 3])
     yaw_acc = np.diff(psi, 2) / 0.1**2
     assert np.max(np.abs(yaw_acc)) <= g["uav.yaw_accel_max_rad_s2"] * 1.001
-    sat = log.controllers["uav"].saturated
-    assert sat["f_f"] == 0 and sat["tau_psi"] == 0
-    assert sat["tau_phi"] + sat["tau_theta"] <= 16  # 6 arc junctions x 1 or 2 samples, and the start
+    assert log.controllers["uav"].saturated == {"f_f": 0, "tau_phi": 0, "tau_theta": 0, "tau_psi": 0}
     raw = np.abs(log.uav_raw)
     c = cfg["uav_controller"]
-    assert np.percentile(raw[:, 1], 99) < 0.2 * c["tau_phi_max"] and np.max(raw[:, 3]) < 0.5 * c["tau_psi_max"]
+    assert np.max(raw[:, 0]) < 0.6 * c["F_max"]
+    assert np.max(raw[:, 1]) < 0.7 * c["tau_phi_max"] and np.max(raw[:, 2]) < 0.7 * c["tau_theta_max"]
+    assert np.max(raw[:, 3]) < 0.6 * c["tau_psi_max"]
 
 
 # --- loops ------------------------------------------------------------------------------------

@@ -14,11 +14,11 @@ WX, WY = [0.0, 1000.0, 2200.0, 2200.0], [2000.0, 2000.0, 200.0, 80.0]
 U_D, LOOKAHEAD, DT = 4.0, 100.0, 0.1
 MISSION = dict(w_start_s_m=1000.0 + 300.0, w_end_s_m=1000.0 + 1800.0, l_a_m=150.0, r_turn_m=30.0,
                w_set_m=1000.0, z_set_m=30.0, climb_rate_mps=1.0, side="left", offset_m=(0.0, 0.0),
-               rendezvous_radius_m=5.0, accel_mps2=0.5, yaw_accel_max_rad_s2=0.08)
+               rendezvous_radius_m=5.0, accel_mps2=0.5, yaw_accel_max_rad_s2=0.08, smoothing_s=0.0)
 # a short single-leg path for the phase tests: 800 m along x
 SHORT = dict(w_start_s_m=100.0, w_end_s_m=500.0, l_a_m=50.0, r_turn_m=10.0, w_set_m=200.0,
              z_set_m=10.0, climb_rate_mps=2.0, side="left", offset_m=(0.0, 0.0), rendezvous_radius_m=5.0,
-             accel_mps2=0.5, yaw_accel_max_rad_s2=0.08)
+             accel_mps2=0.5, yaw_accel_max_rad_s2=0.08, smoothing_s=0.0)
 
 
 def make(params: dict, wx=WX, wy=WY, speed=U_D, z0=0.0):
@@ -338,3 +338,30 @@ def test_window_outside_a_sharp_turn_fits():
     for turn in (60.0, 150.0, 179.0):
         LvaParams(**{**ACROSS, "side": "right", "w_start_s_m": 650.0, "w_end_s_m": 1000.0,
                      "w_set_m": 50.0}).validate(WaypointPath(*bend(turn)))
+
+
+# --- the reference smoother ---------------------------------------------------------------
+
+def test_smoother_passes_constant_acceleration_and_spreads_its_steps():
+    """y = x - H^3 x keeps any quadratic in t exactly (1 - F has a triple zero at z = 1) and turns
+    a step of the acceleration into a continuous one: its largest jerk about dt / (2 tau) of the
+    step's, its largest offset from the input a fraction of a metre."""
+    from usvuav_guidance.lva import ReferenceSmoother
+
+    t = np.arange(600) * DT
+    quad = 3.0 + 4.0 * t + 0.25 * t**2
+    sm = ReferenceSmoother(2.0, DT, [quad[0]], [4.0])
+    y = np.array([quad[0]] + [sm([v])[0] for v in quad[1:]])
+    # (it starts in the steady state of constant velocity: the quadratic's 0.5 m/s^2 is a transient
+    # of a few tau, then it is kept exactly)
+    late = t > 40.0
+    np.testing.assert_allclose(y[late], quad[late], rtol=0, atol=1e-6)
+    a = 0.6  # the detour's lateral acceleration where an arc begins
+    x = 4.0 * t + np.where(t > 10.0, 0.5 * a * (t - 10.0) ** 2, 0.0)
+    sm = ReferenceSmoother(2.0, DT, [0.0], [4.0])
+    y = np.array([0.0] + [sm([v])[0] for v in x[1:]])
+    acc = np.diff(y, 2) / DT**2
+    jerk = np.abs(np.diff(acc)) / DT
+    assert np.max(jerk) < 0.15 * a / DT  # the raw input's jerk is a / dt in one sample
+    assert np.max(acc) < 1.3 * a and np.min(acc) > -1e-9  # no sign change, a bounded overshoot
+    assert np.max(np.abs(y - x)) < 1.0 and abs(y[-1] - x[-1]) < 1e-3  # and it converges back

@@ -68,6 +68,10 @@ class LvaParams:
     accel_mps2 : the most the LVA's speed along the detour changes per second [m/s^2], > 0:
         at W_start it goes from the LVS's speed to eq (15)'s u_al at this rate instead of in
         one step (a step of 0.9 m/s in one sample asked the drone for 160 in tau_theta)
+    smoothing_s : time constant tau of the filter the LVA's position and velocity pass through
+        [s], >= 0 (0: none): y = x - H^3 x, H(z) = (z - 1)/(z - e^(-dt/tau)), which keeps a
+        reference of constant acceleration exactly and spreads a step of its acceleration (where
+        the detour's arcs begin and end) over about tau (`ReferenceSmoother`)
     yaw_accel_max_rad_s2 : the most the LVA's heading psi_al accelerates [rad/s^2], > 0: its
         heading follows the path's (whose rate steps where the detour's arcs begin and end) at
         most this fast, half of what tau_psi_max gives the drone (0.42 N m / I_zz 2.5 kg m^2)
@@ -85,6 +89,7 @@ class LvaParams:
     rendezvous_radius_m: float = 10.0
     accel_mps2: float = 0.5
     yaw_accel_max_rad_s2: float = 0.08
+    smoothing_s: float = 0.0
 
     @staticmethod
     def from_config(cfg: dict) -> "LvaParams":
@@ -129,7 +134,7 @@ class LvaParams:
             raise ValueError(f"offset_m must be two finite numbers [along, cross] in m, got {self.offset_m!r}")
         for name in ("w_start_s_m", "w_end_s_m", "l_a_m", "w_set_m", "r_turn_m", "z_set_m",
                      "climb_rate_mps", "rendezvous_radius_m", "accel_mps2",
-                     "yaw_accel_max_rad_s2"):
+                     "yaw_accel_max_rad_s2", "smoothing_s"):
             if not math.isfinite(getattr(self, name)):
                 raise ValueError(f"{name} must be finite, got {getattr(self, name)}")
         if self.w_start_s_m < 0.0:
@@ -145,6 +150,8 @@ class LvaParams:
             raise ValueError(f"climb_rate_mps must be > 0 m/s, got {self.climb_rate_mps}")
         if self.accel_mps2 <= 0.0:
             raise ValueError(f"accel_mps2 must be > 0 m/s^2, got {self.accel_mps2}")
+        if self.smoothing_s < 0.0:
+            raise ValueError(f"smoothing_s must be >= 0 s, got {self.smoothing_s}")
         if self.yaw_accel_max_rad_s2 <= 0.0:
             raise ValueError(f"yaw_accel_max_rad_s2 must be > 0 rad/s^2, got {self.yaw_accel_max_rad_s2}")
         if self.rendezvous_radius_m <= 0.0:
@@ -330,6 +337,34 @@ class SeparationPath:
         return self._locate(sigma)[0].kappa
 
 
+class ReferenceSmoother:
+    """y = x - H^3 x per signal, H(z) = (z - 1)/(z - p), p = exp(-dt / tau): (z - p)^3 - (z - 1)^3
+    over (z - p)^3, so 1 - F has a triple zero at z = 1 and a reference of constant position,
+    velocity or acceleration passes unchanged, while F itself is strictly proper (a step of the
+    acceleration comes out with a continuous acceleration, spread over about tau). Starts in the
+    steady state of constant velocity ``rates`` (per signal, d/dt; 0 for a velocity signal)."""
+
+    def __init__(self, tau: float, dt: float, values, rates):
+        self.p = math.exp(-dt / tau)
+        self.last = list(values)
+        # H's first stage holds dt x rate / (1 - p) on a ramp, the others 0
+        self.w = [[dt * r / (1.0 - self.p), 0.0, 0.0] for r in rates]
+
+    def __call__(self, values) -> list:
+        out = []
+        p = self.p
+        for i, x in enumerate(values):
+            w = self.w[i]
+            d = x - self.last[i]
+            w1 = p * w[0] + d
+            w2 = p * w[1] + w1 - w[0]
+            w3 = p * w[2] + w2 - w[1]
+            self.w[i] = [w1, w2, w3]
+            self.last[i] = x
+            out.append(x - w3)
+        return out
+
+
 @dataclass(frozen=True)
 class LvaState:
     """LVA reference: x_al, y_al, z_al [m], psi_al [rad], u_al [m/s] (speed along its path),
@@ -421,6 +456,7 @@ class LogicVirtualAircraft:
             self._start_blend(LvaState(x, y, self.z, psi, math.hypot(vx, vy), 0.0, vx, vy, 0.0, ACCOMPANY))
         self._state = self._compute()
         self._psi, self._r = self._state.psi, 0.0  # the governed heading and its rate (_govern_heading)
+        self._smooth = None  # the ReferenceSmoother, made at the first step (it needs dt)
         if abs(self.z - params.z_set_m) <= 1e-12:
             self.events.append(LvaEvent("altitude_reached", 0.0, self._state.x, self._state.y))
 
@@ -486,7 +522,7 @@ class LogicVirtualAircraft:
                 self._enter(RENDEZVOUS, t, "w_end")
                 self._start_blend(on_detour)
         self._climb(dt, t)
-        state = self._govern_heading(self._compute(), dt)
+        state = self._smoothed(self._govern_heading(self._compute(), dt), dt)
         if was_rendezvous and uav_xy is not None:
             if math.hypot(uav_xy[0] - state.x, uav_xy[1] - state.y) <= p.rendezvous_radius_m:
                 self.phase, self.completed = ACCOMPANY, True
@@ -508,6 +544,18 @@ class LogicVirtualAircraft:
         left = 1.0 - self.sigma / self._fade_length
         self._fade = gap / left if left > 0.0 else np.zeros(2)
         self._fade_xy = (float(self._fade[0]), float(self._fade[1]))
+
+    def _smoothed(self, state: LvaState, dt: float) -> LvaState:
+        """``state`` with its horizontal position and velocity through the ReferenceSmoother
+        (started at the first step from the state at t = 0, moving at constant velocity)."""
+        if self.params.smoothing_s <= 0.0:
+            return state
+        if self._smooth is None:
+            s0 = self._state
+            self._smooth = ReferenceSmoother(self.params.smoothing_s, dt, (s0.x, s0.y, s0.vx, s0.vy),
+                                             (s0.vx, s0.vy, 0.0, 0.0))
+        x, y, vx, vy = self._smooth((state.x, state.y, state.vx, state.vy))
+        return LvaState(x, y, state.z, state.psi, state.u, state.r, vx, vy, state.vz, state.phase)
 
     def _govern_heading(self, state: LvaState, dt: float) -> LvaState:
         """psi_al and r_al following the reference's heading with |d r_al / dt| <= yaw_accel_max:

@@ -215,6 +215,7 @@ SCHEMA = {
         "uav.rendezvous_radius_m": POS("rendezvous ends when the UAV is this close to its accompany reference [m]"),
         "uav.accel_mps2": POS("the most the LVA's speed along the detour changes per second [m/s^2]"),
         "uav.yaw_accel_max_rad_s2": POS("bound on the LVA heading's acceleration |d r_al/dt| [rad/s^2]"),
+        "uav.smoothing_s": NONNEG("time constant of the LVA's reference smoother (0: none) [s]"),
     },
     "usv_controller": {
         **SHARED,
