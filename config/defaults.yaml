@@ -232,9 +232,9 @@ uav_controller:
     lambda0_z: 0.0
     lambda_max_z: 1.0
     a_z: 0.7071
-    w_rate_z: 0.0
-    w_leak_z: 0.0
-    w_max_z: 1.0e+6
+    w_rate_z: 1.0              # the z channel's FLS learns what eq (29)'s mass misses (docs/equations.md)
+    w_leak_z: 0.01
+    w_max_z: 20.0              # [m/s^2] (chi units): twice g
     prior_psi: 2.5            # I_zz [kg m^2]
     inner_rate_psi: 5.0
     gamma_range_psi: [0.5, 2.0]

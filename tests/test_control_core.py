@@ -97,6 +97,25 @@ def test_drone_starts_clean_and_stays_within_its_physical_limits(mission_calm):
     assert np.max(raw[:, 3]) < 0.6 * c["tau_psi_max"]
 
 
+def test_drone_fls_learns_the_mass_eq_29_misses():
+    """uav_mismatch: a drone 30 % heavier than eq (29) assumes. With adaptation off it hangs about
+    g (1 - 2.0/2.6) / (k_z k_ze) below its reference; the z channel's FLS weights (eq 22) learn
+    the missing thrust (the rule at zero climb rate carries it) and take most of that error out,
+    without more thrust changes; no input reaches its limit."""
+    out = {}
+    for adapt in ("on", "off"):
+        cfg, log = run("uav_mismatch", overrides={"uav_controller": {"adaptation": adapt}})
+        late = log.t > 60.0
+        out[adapt] = (np.mean(np.abs(log.uav[late, 2] - log.lva[late, 2])), log)
+    (z_on, on), (z_off, off) = out["on"], out["off"]
+    assert 0.4 < z_off < 0.8 and z_on < 0.2 * z_off
+    w = on.controllers["uav"].loops["z"].weights
+    assert max(w) > 1.0 and off.controllers["uav"].loops["z"].weights in (None, [0.0] * len(w))
+    assert on.controllers["uav"].saturated == dict.fromkeys(("f_f", "tau_phi", "tau_theta", "tau_psi"), 0)
+    changes = [np.count_nonzero(np.diff(lg.uav_cmd[:, 0])) for lg in (on, off)]
+    assert changes[0] <= 1.1 * changes[1]
+
+
 # --- loops ------------------------------------------------------------------------------------
 
 def test_every_inner_loop_is_faster_than_the_loop_it_serves():

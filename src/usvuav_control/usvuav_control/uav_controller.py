@@ -191,5 +191,8 @@ def _channel(parts: tuple, err: float, ref_rate: float, rate: float) -> tuple[fl
     alpha = -k_e * err + ref_rate  # eq (18)/(32)
     beta_dot = filt.derivative(alpha)  # eq (19)-(20)/(33)-(34)
     e = rate - filt.beta  # u_xe = xdot_a - beta_x, r_phie = phi_dot - beta_phi
+    if loop.g.w_rate > 0.0:  # the FLS estimate W^T phi(rate) of eq (22) takes part
+        phi, norm = fls.basis_and_norm(rate)
+        return loop.compute(e, beta_dot, norm + 1.0, extra=-err, phi=phi), alpha  # eq (24), (27)/(41)
     damping = fls.norm(rate) + 1.0  # eq (24)/(38)
     return loop.compute(e, beta_dot, damping, extra=-err), alpha  # eq (27)/(41)
