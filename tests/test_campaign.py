@@ -9,6 +9,7 @@ import pytest
 
 from usvuav_msgs_py.params import ConfigError
 from usvuav_sim.run import campaign as C
+from usvuav_sim.run.dask_engine import dashboard_line, dask_client
 from usvuav_sim.analysis import table1 as T1
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -129,6 +130,17 @@ def _wait_for(pred, timeout: float, what: str) -> None:
         time.sleep(0.1)
 
 
+def test_local_cluster_shows_its_dashboard():
+    """The line a campaign prints at its start names a dashboard that answers (bokeh is pinned)."""
+    import urllib.request
+
+    with dask_client(1) as c:
+        line = dashboard_line(c)
+        assert line.startswith("campaign: dashboard http://127.0.0.1:"), line
+        with urllib.request.urlopen(line.split()[-1], timeout=30) as page:
+            assert page.status == 200
+
+
 def test_campaign_on_a_dask_scheduler_survives_a_killed_worker(tmp_path):
     """The same campaign through a real `dask scheduler` and two `dask worker` processes on this
     host gives the local cluster's results.csv; a worker SIGKILLed mid-campaign loses no run and
@@ -155,6 +167,7 @@ def test_campaign_on_a_dask_scheduler_survives_a_killed_worker(tmp_path):
 
         with Client(f"tcp://127.0.0.1:{port}", timeout=60) as c:
             c.wait_for_workers(2, timeout=60)
+            assert dashboard_line(c) == "campaign: dashboard: none (the scheduler runs without one)"
         remote = tmp_path / "remote"
         done = []
 

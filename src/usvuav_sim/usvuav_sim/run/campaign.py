@@ -254,6 +254,21 @@ def _domain_base(jobs: int) -> int:
     return pid_domain_id(jobs)
 
 
+def pending_tasks(camp: dict, specs: list, cfgs: list, out: Path, domain_base: int) -> tuple[list, list]:
+    """The tasks (``dask_engine.run_remote``'s) of the runs without a metrics.json in ``out``, and
+    their run folders."""
+    tasks, run_dirs = [], []
+    for s, cfg in zip(specs, cfgs):
+        d = out / s["name"]
+        if (d / "metrics.json").is_file():
+            continue
+        block = {"name": camp["name"], "run": s["name"], "base": camp["base"], "scheme": s["scheme"],
+                 "seed": s["seed"], "grid": s["grid"]}
+        tasks.append((block, cfg, camp["keep_bags"], camp["wall_limit_s"], domain_base))
+        run_dirs.append(d)
+    return tasks, run_dirs
+
+
 def run_campaign(path, out=None, jobs=None, quiet=False, scheduler=None) -> dict:
     """Run (or resume) a campaign on Dask (``run.dask_engine``: a LocalCluster of ``jobs`` workers, or
     ``scheduler``); returns {out, runs, executed, skipped, aborted, results, report, plot}."""
@@ -264,15 +279,7 @@ def run_campaign(path, out=None, jobs=None, quiet=False, scheduler=None) -> dict
     out.mkdir(parents=True, exist_ok=True)
     shutil.copyfile(camp["path"], out / "campaign.yaml")
     jobs = max(1, int(jobs or os.cpu_count() or 1))
-    tasks, run_dirs, domain_base = [], [], _domain_base(jobs)
-    for s, cfg in zip(specs, cfgs):
-        d = out / s["name"]
-        if (d / "metrics.json").is_file():
-            continue
-        block = {"name": camp["name"], "run": s["name"], "base": camp["base"], "scheme": s["scheme"],
-                 "seed": s["seed"], "grid": s["grid"]}
-        tasks.append((block, cfg, camp["keep_bags"], camp["wall_limit_s"], domain_base))
-        run_dirs.append(d)
+    tasks, run_dirs = pending_tasks(camp, specs, cfgs, out, _domain_base(jobs))
     skipped = len(specs) - len(tasks)
     bar = ProgressBar(len(specs), skipped, quiet)
     results = []
@@ -283,7 +290,7 @@ def run_campaign(path, out=None, jobs=None, quiet=False, scheduler=None) -> dict
             bar.step(f"{r['status']} {r['name']}" if r["status"] != "done" else "")
 
         try:
-            results = run_tasks(tasks, run_dirs, min(jobs, len(tasks)), scheduler, on_result)
+            results = run_tasks(tasks, run_dirs, min(jobs, len(tasks)), scheduler, on_result, quiet)
         except KeyboardInterrupt:
             bar.close()
             print("campaign: interrupted; run it again to resume", file=sys.stderr)

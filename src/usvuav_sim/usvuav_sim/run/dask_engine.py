@@ -8,7 +8,8 @@ takes its ROS domain from a per-host lock file (``claim_domain``), so workers of
 on one host do not meet. A task whose worker dies is run again by the scheduler (up to its
 ``distributed.scheduler.allowed-failures``, 3), on another worker or on the restarted one; a task
 that fails for good (``KilledWorker``, or an error of its environment) writes nothing, so the next
-call of the campaign runs it again.
+call of the campaign runs it again. A campaign prints the scheduler's dashboard address at its
+start (``dashboard_line``; the LocalCluster's on a free port of 127.0.0.1, bokeh is pinned).
 """
 from __future__ import annotations
 
@@ -17,9 +18,11 @@ import io
 import logging
 import os
 import shutil
+import sys
 import tarfile
 import tempfile
 import time
+from contextlib import contextmanager
 from pathlib import Path
 
 # a run is one long CPU-bound task: one at a time per worker (no queue behind a long run), no
@@ -107,39 +110,76 @@ def write_result(run_dir: Path, result: dict) -> None:
     write_metrics(run_dir, result["metrics"])
 
 
-def run_tasks(tasks: list, run_dirs: list, jobs: int, scheduler: str | None, on_result) -> list:
-    """Run ``tasks`` (run_remote's) on a LocalCluster of ``jobs`` single-threaded worker processes,
-    or on ``scheduler``; ``on_result(result)`` is called as each arrives, after its files are
-    written. Returns the results."""
+@contextmanager
+def dask_client(jobs: int, scheduler: str | None = None):
+    """A Client on ``scheduler``, or on a LocalCluster of ``jobs`` single-threaded worker processes
+    (WORKER_CONFIG) with its dashboard on a free port of this host; both closed on leaving."""
     import dask
-    from distributed import Client, LocalCluster, as_completed
+    from distributed import Client, LocalCluster
 
     cluster = None
     if scheduler is None:
-        # a run is one long CPU-bound task: the workers' statistical profiler (every 10 ms) and work
-        # stealing only take CPU from the runs on a small machine
         with dask.config.set(WORKER_CONFIG):
-            cluster = LocalCluster(n_workers=jobs, threads_per_worker=1, processes=True, dashboard_address=None,
-                                   silence_logs=logging.ERROR)
-    client = Client(scheduler or cluster)
-    results = []
+            cluster = LocalCluster(n_workers=jobs, threads_per_worker=1, processes=True,
+                                   dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR)
     try:
-        futures = {client.submit(run_remote, t, pure=False): (t, d) for t, d in zip(tasks, run_dirs)}
-        for fut in as_completed(futures):
-            task, run_dir = futures.pop(fut)
-            try:
-                r = fut.result()
-            except Exception as e:  # its workers died (KilledWorker) or its environment failed: nothing
-                r = {"name": task[0]["run"], "status": "failed",  # written, the next call runs it again
-                     "reason": f"task failed: {type(e).__name__}: {e}"}
-            fut.release()
-            if r["status"] in ("done", "aborted"):
-                write_result(Path(run_dir), r)
-            r.pop("bag_tar", None)  # (written: not kept in memory for the rest of the campaign)
-            results.append(r)
-            on_result(r)
+        client = Client(scheduler or cluster)
+        try:
+            yield client
+        finally:
+            client.close()
     finally:
-        client.close()
         if cluster is not None:
             cluster.close(timeout=10)
+
+
+def dashboard_line(client) -> str:
+    """The line a campaign prints at its start: the scheduler's dashboard address, or why it has none
+    (``client.dashboard_link`` alone cannot tell: without bokeh it still names the scheduler's bare
+    HTTP server)."""
+    def on_scheduler():  # (a local function: pickled by value, the scheduler need not import ours)
+        import importlib.util
+        import sys
+
+        return ("distributed.dashboard.scheduler" in sys.modules, importlib.util.find_spec("bokeh") is not None)
+
+    try:
+        running, bokeh = client.run_on_scheduler(on_scheduler)
+    except Exception as e:  # a scheduler that refuses to run functions: say so, the campaign goes on
+        return f"campaign: dashboard: unknown ({type(e).__name__}: {e})"
+    if running:
+        return f"campaign: dashboard {client.dashboard_link}"
+    why = "the scheduler runs without one" if bokeh else "bokeh not installed on the scheduler's host"
+    return f"campaign: dashboard: none ({why})"
+
+
+def run_on(client, tasks: list, run_dirs: list, on_result) -> list:
+    """Submit ``tasks`` (run_remote's) to ``client``; as each finishes, write its files into its run
+    folder and call ``on_result(result)``. Returns the results, in the order they came."""
+    from distributed import as_completed
+
+    results = []
+    futures = {client.submit(run_remote, t, pure=False): (t, d) for t, d in zip(tasks, run_dirs)}
+    for fut in as_completed(futures):
+        task, run_dir = futures.pop(fut)
+        try:
+            r = fut.result()
+        except Exception as e:  # its workers died (KilledWorker) or its environment failed: nothing
+            r = {"name": task[0]["run"], "status": "failed",  # written, the next call runs it again
+                 "reason": f"task failed: {type(e).__name__}: {e}"}
+        fut.release()
+        if r["status"] in ("done", "aborted"):
+            write_result(Path(run_dir), r)
+        r.pop("bag_tar", None)  # (written: not kept in memory for the rest of the campaign)
+        results.append(r)
+        on_result(r)
     return results
+
+
+def run_tasks(tasks: list, run_dirs: list, jobs: int, scheduler: str | None, on_result, quiet: bool = False) -> list:
+    """Run ``tasks`` on a LocalCluster of ``jobs`` workers, or on ``scheduler`` (:func:`dask_client`),
+    writing each result as it arrives (:func:`run_on`); the dashboard line first, on stderr."""
+    with dask_client(jobs, scheduler) as client:
+        if not quiet:
+            print(dashboard_line(client), file=sys.stderr, flush=True)
+        return run_on(client, tasks, run_dirs, on_result)
