@@ -24,3 +24,115 @@ def test_quick_cores_block_and_machine(tmp_path):
     c = r["cores"]
     assert c["finished"] and not c["rclpy_imported"] and c["steps_per_s"] > 0
     assert "cores, plain Python" in p.stdout
+
+
+def _env(offset: int) -> dict:
+    import os
+
+    from conftest import free_domain_id
+
+    return dict(os.environ, ROS_DOMAIN_ID=str(free_domain_id(offset)), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
+
+
+def test_ratio_to_the_floor_graph():
+    r = {"floor_graph": {"steps_per_s": 800.0}, "full_system": {"steps_per_s": 600.0}}
+    assert bench.ratios(r) == {"full_system_over_floor_graph": 0.75}
+
+
+def test_topic_graph_rules_from_a_trace():
+    """A made-up trace: a source one step ahead (joins its two inputs, /diag every 2 steps), a
+    node that passes each input through, a sink; the rules and counts come out of the trace alone."""
+    from usvuav_sim.run.floor_graph import delivered_per_step, topic_graph
+
+    dt = 100
+    q = {"history": "KEEP_LAST", "depth": 10, "reliability": "RELIABLE", "durability": "TRANSIENT_LOCAL"}
+    ends = [{"node": n, "kind": k, "topic": t, "type": "std_msgs/msg/X", "qos": q, "raw": True} for n, k, t in (
+        ("src", "pub", "/a"), ("src", "pub", "/b"), ("src", "pub", "/diag"), ("src", "sub", "/a2"),
+        ("src", "sub", "/b2"), ("fwd", "sub", "/a"), ("fwd", "sub", "/b"), ("fwd", "pub", "/a2"),
+        ("fwd", "pub", "/b2"), ("sink", "sub", "/a"), ("sink", "sub", "/diag"))]
+    pubs, dels = [], []
+    for k in range(12):
+        t = k * dt
+        for topic in ("/a", "/b"):
+            pubs.append(("src", topic, t, 4, ("/b2", t - dt) if k else None))
+            dels += [("fwd", topic, t), ("sink", topic, t)] if topic == "/a" else [("fwd", topic, t)]
+        if k % 2 == 0:
+            pubs.append(("src", "/diag", t, 9, ("/b2", t - dt) if k else None))
+            dels.append(("sink", "/diag", t))
+        for topic, out in (("/a", "/a2"), ("/b", "/b2")):
+            pubs.append(("fwd", out, t, 4, (topic, t)))
+            dels.append(("src", out, t))
+    samples = {f"{n} {t}": "00" * 4 for n, t in (("src", "/a"), ("src", "/b"), ("fwd", "/a2"), ("fwd", "/b2"))}
+    samples["src /diag"] = "00" * 9
+    g = topic_graph({"dt_ns": dt, "nodes": ["src", "fwd", "sink"], "endpoints": ends, "publications": pubs,
+                     "deliveries": dels, "samples": samples}, 2, 10)
+    n = g["nodes"]
+    assert (n["src"]["rule"], n["src"]["lead"], n["fwd"]["rule"], n["fwd"]["lead"], n["sink"]["rule"]) == \
+        ("join", 1, "pass", 0, "sink")
+    assert n["fwd"]["passes"] == {"/a": ["/a2"], "/b": ["/b2"]}
+    assert [(o["topic"], o["every"], o["phase"], o["size"]) for o in n["src"]["outputs"]] == \
+        [("/a", 1, 0, 4), ("/b", 1, 0, 4), ("/diag", 2, 0, 9)]
+    assert g["totals"] == {"publications_per_step": 4, "deliveries_per_step": 5, "periodic_publications_per_step": 0.5,
+                           "periodic_deliveries_per_step": 0.5, "bytes_per_step": 16}
+    assert g["topics"]["/a"]["subscribers"] == ["fwd", "sink"] and g["clock_owner"] is None
+    counts = [{"node": "src", "published": {"/a": 9, "/b": 9, "/diag": 4}, "delivered": {"/a2": 8, "/b2": 8}},
+              {"node": "fwd", "published": {"/a2": 8, "/b2": 8}, "delivered": {"/a": 9, "/b": 9}},
+              {"node": "sink", "published": {}, "delivered": {"/a": 8, "/diag": 3}}]
+    assert delivered_per_step(counts, g, 8) == {"publications_per_step": 4.0, "deliveries_per_step": 5.0}
+
+
+def test_the_real_nodes_make_16_publications_and_32_deliveries_a_step():
+    """The mission's graph traced from the real nodes: the counts issue 15 names, who joins what."""
+    p = subprocess.run([sys.executable, "-m", "usvuav_sim.run.floor_graph", "--trace", "mission"], env=_env(41),
+                       capture_output=True, text=True, timeout=120)
+    assert p.returncode == 0, p.stderr[-2000:]
+    g = json.loads(p.stdout.strip().splitlines()[-1])
+    assert g["totals"]["publications_per_step"] == 16 and g["totals"]["deliveries_per_step"] == 32
+    rules = {n: (v["rule"], v["lead"]) for n, v in g["nodes"].items()}
+    assert rules == {"recorder": ("sink", 0), "guidance": ("join", 1), "usv_controller": ("join", 0),
+                     "uav_controller": ("join", 0), "quantizer_channel": ("pass", 0), "plant": ("join", 1)}
+    t = g["topics"]
+    assert sorted(t["/guidance/status"]["subscribers"]) == ["plant", "quantizer_channel", "recorder"]
+    assert sorted(t["/uav/pose"]["subscribers"]) == ["guidance", "recorder", "uav_controller"]
+    assert t["/usv/disturbance"]["subscribers"] == ["recorder"] and g["clock_owner"] == "plant"
+    assert set(t["/diagnostics"]["publishers"]) == {"plant", "usv_controller", "uav_controller", "quantizer_channel"}
+    loop = [o for v in g["nodes"].values() for o in v["outputs"] if o["topic"] != "/diagnostics"]
+    assert all(o["qos"]["reliability"] == "RELIABLE" and o["qos"]["depth"] == 10000 for o in loop)
+    assert {o["topic"]: o["size"] for o in loop}["/clock"] == 12
+
+
+def test_quick_floor_graph_and_campaign_blocks(tmp_path):
+    """The two blocks in a quick form: every message of every step delivered in the floor graph,
+    the campaign run whole with 1 and with 2 workers (their speed is only measured, not asserted)."""
+    out = tmp_path / "bench.json"
+    p = subprocess.run([sys.executable, "-m", "usvuav_sim.run.bench", "--quick", "--only", "floor_graph,campaign",
+                        "--floor-steps", "300", "--campaign-runs", "2", "--out", str(out)], env=_env(43),
+                       capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr[-2000:]
+    r = json.loads(out.read_text())
+    fg = r["floor_graph"]
+    assert fg["all_done"] and fg["steps"] == 300 and fg["steps_per_s"] > 0
+    totals = fg["graph"]["totals"]
+    assert (totals["publications_per_step"], totals["deliveries_per_step"]) == (9, 18)  # ship_short: no drone
+    assert [(x["publications_per_step"], x["deliveries_per_step"]) for x in fg["runs"]] == [(9.0, 18.0)]
+    assert {"graph_plant", "graph_recorder", "graph_usv_controller"} <= set(fg["lockstep_cpu"]["processes"])
+    c = r["campaign"]
+    for n in ("1", "2"):
+        b = c["by_workers"][n]
+        assert (b["workers"], b["runs"], b["done"], b["failed"]) == (int(n), 2, 2, 0)
+        assert b["steps_per_run"] == 100 and b["runs_per_min"] > 0 and b["overhead"]["ms_per_task"] > 0
+    assert c["two_over_one"] == round(c["runs_per_min_2_workers"] / c["runs_per_min_1_worker"], 3)
+    e = c["estimate_10000_runs"]
+    assert (e["workers"], e["waves"]) == (80, 125) and e["wall_s"] >= e["compute_s"] > 0
+    assert "floor graph" in p.stdout and "campaign (2 runs" in p.stdout
+    assert "full_system_over_floor_graph" not in r["ratios"]  # no full system in this run
+
+
+def test_estimate_of_a_large_campaign():
+    from usvuav_sim.run.bench_campaign import estimate
+
+    e = estimate(30.0, 2.0)  # 2 s a run per core, 2 ms a task
+    assert (e["workers"], e["run_s"], e["waves"], e["compute_s"], e["scheduler_busy_s"], e["wall_s"]) == \
+        (80, 2.0, 125, 250.0, 20.0, 250.0)
+    assert estimate(30.0, 50.0)["wall_s"] == 500.0  # a scheduler slower than the results: it sets the pace
+    assert estimate(30.0, 2.0, runs=10_001)["waves"] == 126

@@ -10,6 +10,12 @@ floor
     EventsExecutor spin_once, a callback that only republishes. steps/s = ring round
     trips per second after a warm-up. Repeated (median reported, min and max beside),
     and once more with the 3 nodes in one process on one executor (``one_process``).
+floor_graph
+    The floor of the full system: the same six processes with the same topics, types, QoS,
+    message sizes and publications and deliveries per step, in lock-step, with callbacks that only
+    forward bytes (:mod:`usvuav_sim.run.floor_graph`: the graph traced from the real nodes).
+    steps/s over the timed steps; repeated like the floor; CPU per process over the timed part,
+    printed beside the full system's (the difference is the price of our own code there).
 full_system
     The launcher (what scripts/run.sh execs) with every node in its own process,
     lock-step, recording on. steps/s over the lock-step part only: from the plant log's
@@ -20,9 +26,14 @@ single_process
 cores
     The ROS-free cores in a plain Python loop: LVS (+ LVA), both controllers, the
     quantizers, ship and quadrotor models, waves and wind; no messages, no rclpy.
+campaign
+    One small campaign (20 ship_short runs, ``--quick`` 4 of 100 steps) on a LocalCluster of 1,
+    then of 2 workers (:mod:`usvuav_sim.run.bench_campaign`): runs per minute, their ratio, the
+    scheduler's cost per task from no-op tasks on the same cluster, and from those the wall time
+    of 10,000 runs on 10 hosts x 8 cores.
 
-Scenarios: full_system, single_process and cores run the default mission (``--quick``:
-ship_short); only the floor is repeated (3 x 3000 round trips, ``--quick`` 1 x 1000).
+Scenarios: floor_graph, full_system, single_process and cores run the default mission (``--quick``:
+ship_short); the floor and the floor graph are repeated (3 x 3000 steps, ``--quick`` 1 x 1000).
 
 Memory: VmHWM of each process (the high-water mark only grows, so the last 0.25 s sample
 is the peak), and the largest VmRSS sampled during the lock-step part (without what the
@@ -49,9 +60,12 @@ import time
 from pathlib import Path
 
 RING_SIZE = 3  # hops per step on the loop's critical path
+BLOCKS = ("floor", "floor_graph", "full_system", "single_process", "cores", "campaign")
 CLK_TCK = os.sysconf("SC_CLK_TCK")
 
 _MODULE = __spec__.name  # this module's dotted name, also when run with -m (then __name__ is __main__)
+_FLOOR_GRAPH = "usvuav_sim.run.floor_graph"
+_BENCH_CAMPAIGN = "usvuav_sim.run.bench_campaign"
 
 
 # ============================================================ /proc sampling
@@ -82,11 +96,15 @@ def _label(pid: int) -> str:
             mod = argv[j + 1] if j + 1 < len(argv) else ""
         if mod in modules:
             return modules[mod]
+        if mod == _FLOOR_GRAPH:
+            return "graph_" + argv[argv.index("--node") + 1] if "--node" in argv else "graph_trace"
         if mod == _MODULE:
             if "--ring-node" in argv:
                 return "ring" + argv[argv.index("--ring-node") + 1]
             return "ring_one_process" if "--ring-inprocess" in argv else "cores"
         return mod.rsplit(".", 1)[-1] or "python"
+    if len(argv) > 2 and argv[1] == "-c" and "spawn_main" in argv[2]:
+        return "mp_child"  # a multiprocessing child: a Dask worker, a bag writer
     if argv and Path(argv[0]).name.startswith("python") and len(argv) > 1 and argv[1]:
         return Path(argv[1]).name  # a script, e.g. the launcher's `fastdds shm clean`
     return Path(argv[0]).name if argv and argv[0] else f"pid{pid}"
@@ -615,6 +633,103 @@ def _metrics_equal(work: Path) -> bool | None:
     return all(ma.get(k) == mb.get(k) for k in keys)
 
 
+def measure_floor_graph(scenario: str, seed, domain: int, steps: int, warmup: int, repeats: int, work: Path) -> dict:
+    """The real nodes' topic graph traced (``floor_graph.topic_graph``), then run ``repeats`` times by
+    six forwarding processes for ``warmup + steps`` lock-step steps (the last ``steps`` timed)."""
+    from usvuav_sim.run import floor_graph as FG
+
+    cmd = _py(_FLOOR_GRAPH) + ["--trace", scenario] + (["--seed", str(seed)] if seed is not None else [])
+    graph_file = work / "graph.json"
+    tr = _run_json(cmd, domain, graph_file, 120)
+    graph = tr["json"]
+    block = {"how": "the topic graph of the real nodes traced in a short run (run/floor_graph.py), then one "
+             "process per node with the same publishers, raw subscriptions and QoS, publishing real messages' "
+             "bytes in lock-step (deliveries counted per topic), no models, no control, no bag",
+             "scenario": scenario, "trace_returncode": tr["returncode"]}
+    if not graph:
+        return block
+    total = steps + warmup + 1  # (the plant times steps warmup .. total - 1)
+    runs, procs, other, windows = [], [], [], []
+    for rep in range(repeats):
+        outs, ps = {}, []
+        for name in graph["nodes"]:
+            outs[name] = work / f"graph{rep}_{name}.json"
+            with open(outs[name], "w") as f:
+                ps.append(subprocess.Popen(_py(_FLOOR_GRAPH) + ["--node", name, "--graph", str(graph_file), "--steps",
+                                                             str(total), "--warmup", str(warmup)],
+                                           env=_env(domain), stdout=f, start_new_session=True))
+        s = ProcSampler([p.pid for p in ps])
+        s.sample()
+        s.start()
+        for p in ps:
+            try:
+                p.wait(timeout=150)
+            except subprocess.TimeoutExpired:
+                os.killpg(p.pid, signal.SIGKILL)
+                p.wait()
+        s.stop()
+        res = []
+        for name, f in outs.items():
+            lines = f.read_text().strip().splitlines()
+            res.append(json.loads(lines[-1]) if lines else {"node": name, "done": False, "published": {},
+                                                             "delivered": {}})
+        owner = next(r for r in res if r["node"] == graph["clock_owner"])
+        runs.append({"steps_per_s": owner.get("steps_per_s"), "all_done": all(r["done"] for r in res),
+                     **FG.delivered_per_step([r for r in res if r["published"] or r["delivered"]], graph, total)})
+        other.append(s.window(s.timeline[0][0], s.timeline[-1][0]).get("other_load_cores"))
+        windows.append(_window_block(s, owner["t0"], owner["t1"], steps) if owner.get("t1") else {})
+        procs.append(s.summary(total))
+    rates = [r["steps_per_s"] for r in runs if r["steps_per_s"]]
+    med = sorted(range(len(runs)), key=lambda i: runs[i]["steps_per_s"] or 0)[len(runs) // 2]
+    block.update({
+        "graph": {"totals": graph["totals"], "rules": {n: f"{g['rule']} (lead {g['lead']})"
+                                                       for n, g in graph["nodes"].items()},
+                  "topics": graph["topics"]},
+        "steps_per_s": statistics.median(rates) if rates else None,
+        "steps_per_s_min": min(rates) if rates else None, "steps_per_s_max": max(rates) if rates else None,
+        "repeats": repeats, "steps": steps, "warmup_steps": warmup, "runs": runs,
+        "all_done": all(r["all_done"] for r in runs),
+        "lockstep_cpu": windows[med], "processes": procs[med],
+        "other_load_cores": max((o for o in other if o is not None), default=None),
+        "other_load_cores_timed": windows[med].get("other_load_cores")})
+    return block
+
+
+def measure_campaign(scenario: str, runs: int, max_steps: int | None, overhead_tasks: int, domain_base: int,
+                     work: Path) -> dict:
+    """The same small campaign on a LocalCluster of 1 and of 2 workers (``bench_campaign``), each in
+    a process of its own, sampled; runs per minute, their ratio, the per-task overhead, and the
+    10,000-run estimate from them (``bench_campaign.estimate``)."""
+    from usvuav_sim.run import bench_campaign as BC
+
+    block = {"how": f"{runs} single-process runs of {scenario} (seeds 1..{runs}) as one campaign on a LocalCluster "
+             "of N single-threaded workers (run/dask_engine.py, as campaign.sh); runs per minute from their "
+             "submission to the last result written; per-task overhead from no-op tasks on the same cluster",
+             "scenario": scenario, "runs": runs, "max_steps": max_steps, "by_workers": {}}
+    for n in (1, 2):
+        out = work / f"campaign_{n}"
+        cmd = _py(_BENCH_CAMPAIGN) + ["--workers", str(n), "--runs", str(runs), "--out", str(out), "--scenario", scenario,
+                                      "--overhead-tasks", str(overhead_tasks), "--domain-base", str(domain_base)]
+        cmd += ["--max-steps", str(max_steps)] if max_steps else []
+        with open(work / f"campaign_{n}.json", "w") as f:
+            r = run_tree(cmd, _env(domain_base), 600, stdout=f)
+        lines = (work / f"campaign_{n}.json").read_text().strip().splitlines()
+        part = json.loads(lines[-1]) if lines and r["returncode"] == 0 else {"returncode": r["returncode"]}
+        if "t1" in part:
+            w = r["sampler"].window(part["t0"], part["t1"])
+            part.update(cores_busy=w.get("cores_busy"), other_load_cores=w.get("other_load_cores"))
+        block["by_workers"][str(n)] = part
+    one, two = (block["by_workers"][k].get("runs_per_min") for k in ("1", "2"))
+    if one and two:
+        over = block["by_workers"]["2"]["overhead"]
+        block.update(runs_per_min_1_worker=one, runs_per_min_2_workers=two, two_over_one=round(two / one, 3),
+                     task_overhead_ms=over["ms_per_task"], task_round_trip_ms=over["round_trip_ms"],
+                     # one run per core of a busy host: the 2-worker rate per worker
+                     estimate_10000_runs=BC.estimate(two / 2, over["ms_per_task"]))
+    block["other_load_cores"] = max((p.get("other_load_cores") or 0 for p in block["by_workers"].values()), default=None)
+    return block
+
+
 def machine_info() -> dict:
     cpu = ""
     for line in _read("/proc/cpuinfo").splitlines():
@@ -659,6 +774,11 @@ def print_table(r: dict) -> None:
         op = fl["one_process"]
         rows.append(("floor, ring in 1 process", "-", _f(fl["steps"]), _f(op["steps_per_s"]), "-", "-", "-",
                      _f(op["peak_rss_mb"]), "-", _f(op.get("other_load_cores"), "{:.2f}")))
+    fg = r.get("floor_graph")
+    if fg and fg.get("steps_per_s"):
+        rows.append((f"floor graph ({len(fg['graph']['rules'])} processes)", fg["scenario"], _f(fg["steps"]), _f(fg["steps_per_s"]) +
+                     f" ({_f(fg['steps_per_s_min'])}-{_f(fg['steps_per_s_max'])})", "-", "-", "-",
+                     _rss(fg["processes"]), "-", _f(fg.get("other_load_cores_timed"), "{:.2f}")))
     for key, name in (("full_system", "full system, 1 process/node"), ("single_process", "single process")):
         b = r.get(key)
         if b:
@@ -687,6 +807,37 @@ def print_table(r: dict) -> None:
             print(f"  {name:18s} {p['cpu_ms_per_step']:6.3f} ms/step ({p['cpu_s']:5.1f} s, main thread "
                   f"{p['main_thread_cpu_s']:5.1f} s), RSS {p['peak_rss_mb']:6.1f} MB in the lock-step, "
                   f"peak {whole.get('peak_rss_mb', 0):6.1f} MB")
+    if fg and fg.get("graph"):
+        t = fg["graph"]["totals"]
+        m = fg["runs"][0] if fg.get("runs") else {}
+        print(f"\nfloor graph: per step {t['publications_per_step']} publications and {t['deliveries_per_step']} "
+              f"deliveries (every-step topics, traced from the real nodes; measured "
+              f"{_f(m.get('publications_per_step'), '{:g}')} and {_f(m.get('deliveries_per_step'), '{:g}')}), "
+              f"{t['bytes_per_step']} bytes; /diagnostics {t['periodic_publications_per_step']} per step; every "
+              f"message delivered: {fg.get('all_done')}")
+        if fs and fs.get("lockstep_cpu", {}).get("processes") and fg.get("lockstep_cpu", {}).get("processes"):
+            print("  CPU ms per step, full system | floor graph (the difference: our code in that process):")
+            full, floor = fs["lockstep_cpu"]["processes"], fg["lockstep_cpu"]["processes"]
+            for name in fg["graph"]["rules"]:
+                a, b = full.get(name, {}).get("cpu_ms_per_step"), floor.get("graph_" + name, {}).get("cpu_ms_per_step")
+                if a is not None and b is not None:
+                    print(f"  {name:18s} {a:6.3f} | {b:6.3f}  ({a - b:+.3f})")
+            a, b = fs["lockstep_cpu"]["cores_busy"], fg["lockstep_cpu"]["cores_busy"]
+            print(f"  cores busy         {a:6.2f} | {b:6.2f}")
+    cp = r.get("campaign")
+    if cp and cp.get("two_over_one"):
+        one, two = cp["by_workers"]["1"], cp["by_workers"]["2"]
+        print(f"\ncampaign ({cp['runs']} runs of {cp['scenario']}, {_f(one.get('steps_per_run'))} steps each): "
+              f"{cp['runs_per_min_1_worker']:.1f} runs/min with 1 worker, {cp['runs_per_min_2_workers']:.1f} with 2 "
+              f"(x {cp['two_over_one']:.2f}; issue 15 asks >= 1.7); other load {_f(one.get('other_load_cores'), '{:.2f}')}"
+              f" and {_f(two.get('other_load_cores'), '{:.2f}')}; cluster start {one['cluster_start_s']:.2f} / "
+              f"{two['cluster_start_s']:.2f} s")
+        print(f"  scheduler per task: {cp['task_overhead_ms']:.2f} ms ({two['overhead']['tasks']} no-op tasks in flight), "
+              f"{cp['task_round_trip_ms']:.2f} ms one at a time")
+        e = cp["estimate_10000_runs"]
+        print(f"  estimate: {e['runs']} runs on {e['hosts']} x {e['cores_per_host']} workers: {e['waves']} waves x "
+              f"{e['run_s']:.2f} s = {e['compute_s'] / 60:.1f} min (scheduler busy {e['scheduler_busy_s']:.0f} s, "
+              f"{100 * e['scheduler_load']:.1f} % of it)")
     sp = r.get("single_process")
     if sp and sp.get("lockstep_cpu", {}).get("processes"):
         p = next(iter(sp["lockstep_cpu"]["processes"].values()))
@@ -702,19 +853,26 @@ def print_table(r: dict) -> None:
     if "metrics_identical" in r:
         print(f"\nsingle-process metrics identical to the full system's: {r['metrics_identical']}")
     if r.get("ratios"):
-        print("\nratios (issue 7 asks >= 0.6, >= 3, >= 5): " +
-              ", ".join(f"{k} {v:.2f}" for k, v in r["ratios"].items()))
+        print("\nratios (asked): " + ", ".join(f"{k} {v:.2f} ({RATIO_TARGETS.get(k, '-')})"
+                                              for k, v in r["ratios"].items()))
+
+
+# what the issues ask of each ratio (printed beside it; nothing is asserted)
+RATIO_TARGETS = {"full_system_over_floor": ">= 0.6, issue 7", "full_system_over_floor_graph": ">= 0.8, issue 15",
+                 "single_process_over_full_system": ">= 3, issue 7", "cores_over_full_system": ">= 5, issue 7"}
 
 
 def ratios(r: dict) -> dict:
-    """The three ratios issue 7 names, from the blocks measured in this run (numbers only)."""
-    sps = {k: r[k]["steps_per_s"] for k in ("floor", "full_system", "single_process", "cores")
+    """The ratios issues 7 and 15 name, from the blocks measured in this run (numbers only)."""
+    sps = {k: r[k]["steps_per_s"] for k in ("floor", "floor_graph", "full_system", "single_process", "cores")
            if isinstance(r.get(k), dict) and r[k].get("steps_per_s")}
     out = {}
     if "full_system" in sps:
         full = sps["full_system"]
         if "floor" in sps:
             out["full_system_over_floor"] = full / sps["floor"]
+        if "floor_graph" in sps:
+            out["full_system_over_floor_graph"] = full / sps["floor_graph"]
         if "single_process" in sps:
             out["single_process_over_full_system"] = sps["single_process"] / full
         if "cores" in sps:
@@ -739,10 +897,10 @@ def main(argv=None) -> None:
     ap.add_argument("--scenario", help="scenario of full_system, single_process and cores (default mission, "
                     "with --quick ship_short)")
     ap.add_argument("--seed", type=int, help="seed of the runs (default: the scenario's)")
-    ap.add_argument("--only", default="floor,full_system,single_process,cores",
-                    help="comma-separated subset of floor, full_system, single_process, cores")
+    ap.add_argument("--only", default=",".join(BLOCKS), help="comma-separated subset of " + ", ".join(BLOCKS))
     ap.add_argument("--floor-steps", type=int, help="ring round trips timed (default 3000, --quick 1000)")
     ap.add_argument("--floor-repeats", type=int, help="ring runs (default 3, --quick 1)")
+    ap.add_argument("--campaign-runs", type=int, help="runs of the campaign block (default 20, --quick 4)")
     ap.add_argument("--keep", type=Path, help="keep the runs (bags, logs) in this folder")
     ap.add_argument("--profile", type=Path, help="run single_process and cores under cProfile, .prof files here "
                     "(their numbers are then not comparable)")
@@ -767,7 +925,7 @@ def main(argv=None) -> None:
         sys.exit(0)
 
     only = {s.strip() for s in args.only.split(",") if s.strip()}
-    unknown = only - {"floor", "full_system", "single_process", "cores"}
+    unknown = only - set(BLOCKS)
     if unknown:
         ap.error(f"--only: unknown {sorted(unknown)}")
     scenario = args.scenario or ("ship_short" if args.quick else "mission")
@@ -775,14 +933,16 @@ def main(argv=None) -> None:
     floor_repeats = args.floor_repeats or (1 if args.quick else 3)
     from usvuav_sim.run.system import default_domain_id
 
-    base = default_domain_id(4)
-    domains = {k: (base + i) % 233 for i, k in enumerate(("floor", "floor_ip", "full_system", "single_process"))}
+    base = default_domain_id(6)
+    domains = {k: (base + i) % 233 for i, k in enumerate(("floor", "floor_ip", "full_system", "single_process",
+                                                          "floor_graph", "campaign"))}
+    campaign_runs = args.campaign_runs or (4 if args.quick else 20)
     if args.profile:
         args.profile.mkdir(parents=True, exist_ok=True)
     t_bench = time.monotonic()
     results = {"machine": machine_info(), "versions": versions(),
                "settings": {"scenario": scenario, "seed": args.seed, "quick": args.quick,
-                            "floor_steps": floor_steps, "floor_repeats": floor_repeats,
+                            "floor_steps": floor_steps, "floor_repeats": floor_repeats, "campaign_runs": campaign_runs,
                             "ros_domain_ids": domains, "profiled": bool(args.profile),
                             "discovery_range": os.environ.get("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")}}
     tmp = None
@@ -799,6 +959,10 @@ def main(argv=None) -> None:
         if "floor" in only:
             print(f"bench: floor ({floor_repeats} x {floor_steps} ring round trips)", file=sys.stderr, flush=True)
             results["floor"] = measure_floor(domains["floor"], floor_steps, 200, floor_repeats, work)
+        if "floor_graph" in only:
+            print(f"bench: floor graph of {scenario} ({floor_repeats} x {floor_steps} steps)", file=sys.stderr, flush=True)
+            results["floor_graph"] = measure_floor_graph(scenario, args.seed, domains["floor_graph"], floor_steps, 200,
+                                                         floor_repeats, work)
         if "full_system" in only:
             print(f"bench: full system, scenario {scenario}", file=sys.stderr, flush=True)
             results["full_system"] = measure_full_system(scenario, args.seed, domains["full_system"], work, 900)
@@ -811,6 +975,10 @@ def main(argv=None) -> None:
             print(f"bench: cores, scenario {scenario}", file=sys.stderr, flush=True)
             results["cores"] = measure_cores(scenario, args.seed, work, 900,
                                              args.profile / "cores.prof" if args.profile else None)
+        if "campaign" in only:
+            print(f"bench: campaign of {campaign_runs} ship_short runs on 1, then 2 workers", file=sys.stderr, flush=True)
+            results["campaign"] = measure_campaign("ship_short", campaign_runs, 100 if args.quick else None,
+                                                   200 if args.quick else 1000, domains["campaign"], work)
         eq = _metrics_equal(work)
         if eq is not None:
             results["metrics_identical"] = eq

@@ -1,0 +1,121 @@
+"""``bench.sh``'s ``campaign`` block: one small campaign on a LocalCluster of N workers (the
+engine campaigns use, ``dask_engine``), and the scheduler's cost per task on that same cluster.
+
+``python -m usvuav_sim.run.bench_campaign --workers N --runs R --out DIR`` (what bench.sh starts,
+once per worker count) prints one JSON line:
+
+- ``cluster_start_s``: LocalCluster and Client up, every worker connected;
+- ``overhead``: no-op tasks on the idle cluster: ``ms_per_task`` with ``tasks`` of them in flight
+  at once (``client.map``: the scheduler's, the workers' and the client's work per task when they
+  are pipelined) and ``round_trip_ms`` one at a time (``submit(...).result()``: submission to
+  result, what a worker waits between two runs);
+- ``runs_wall_s``: the R runs (single-process mode, as a campaign runs them), from their
+  submission to the last result written, and ``runs_per_min`` from it.
+
+:func:`estimate` (pure) scales those numbers to a campaign on many hosts.
+"""
+from __future__ import annotations
+
+import json
+import math
+import statistics
+import sys
+import time
+from pathlib import Path
+
+
+def _noop(i):
+    return None
+
+
+def campaign_yaml(scenario: str, runs: int, max_steps: int | None) -> str:
+    """The bench's campaign: ``runs`` seeds of ``scenario`` (no grid, the scenario's scheme)."""
+    fixed = f"set: {{plant.max_steps: {max_steps}}}\n" if max_steps else ""
+    return f"name: bench\nbase: {scenario}\nseeds: {{from: 1, to: {runs}}}\nwall_limit_s: 300\n{fixed}"
+
+
+def task_overhead(client, tasks: int) -> dict:
+    """The scheduler's cost per task, from no-op tasks (see the module docstring)."""
+    client.gather(client.map(_noop, range(20), pure=False))  # warm: the function known, the workers in use
+    t0 = time.perf_counter()
+    client.gather(client.map(_noop, range(tasks), pure=False))
+    many = (time.perf_counter() - t0) / tasks
+    one_at_a_time = max(20, tasks // 20)
+    t0 = time.perf_counter()
+    for i in range(one_at_a_time):
+        client.submit(_noop, i, pure=False).result()
+    one = (time.perf_counter() - t0) / one_at_a_time
+    return {"tasks": tasks, "ms_per_task": round(1000 * many, 3), "round_trip_tasks": one_at_a_time,
+            "round_trip_ms": round(1000 * one, 3)}
+
+
+def campaign_part(workers: int, runs: int, scenario: str, out: Path, overhead_tasks: int,
+                  max_steps: int | None, domain_base: int) -> dict:
+    """The campaign of :func:`campaign_yaml` on a LocalCluster of ``workers`` (see the module docstring)."""
+    from usvuav_sim.run import campaign as C
+    from usvuav_sim.run.dask_engine import dask_client, run_on
+
+    out.mkdir(parents=True, exist_ok=True)
+    f = out / "campaign.yaml"
+    f.write_text(campaign_yaml(scenario, runs, max_steps))
+    camp = C.load_campaign(f)
+    specs = C.expand(camp)
+    tasks, run_dirs = C.pending_tasks(camp, specs, [C.config_of(camp, s) for s in specs], out, domain_base)
+    t0 = time.perf_counter()
+    with dask_client(workers) as client:
+        client.wait_for_workers(workers, timeout=60)
+        cluster_start = time.perf_counter() - t0
+        overhead = task_overhead(client, overhead_tasks)
+        t_runs, unix0 = time.perf_counter(), time.time()
+        results = run_on(client, tasks, run_dirs, lambda r: None)
+        runs_wall, unix1 = time.perf_counter() - t_runs, time.time()
+    steps = [json.loads((d / "metrics.json").read_text())["steps"] for d in run_dirs if (d / "metrics.json").is_file()]
+    return {"workers": workers, "runs": len(tasks), "done": sum(r["status"] == "done" for r in results),
+            "aborted": sum(r["status"] == "aborted" for r in results),
+            "failed": sum(r["status"] == "failed" for r in results),
+            "steps_per_run": statistics.mean(steps) if steps else None,
+            "cluster_start_s": round(cluster_start, 3), "overhead": overhead,
+            "runs_wall_s": round(runs_wall, 3), "runs_per_min": round(60 * len(tasks) / runs_wall, 2),
+            "task_wall_s_mean": round(statistics.mean(r["wall_s"] for r in results if "wall_s" in r), 3)
+            if any("wall_s" in r for r in results) else None,
+            "t0": unix0, "t1": unix1}
+
+
+def estimate(runs_per_min_per_core: float, ms_per_task: float, runs: int = 10_000, hosts: int = 10,
+             cores: int = 8) -> dict:
+    """Wall time of ``runs`` runs on ``hosts`` x ``cores`` single-threaded workers, one per core.
+
+    The runs: ``runs / (hosts cores)`` waves (rounded up) of one run per worker, each as long as a
+    run on a core of a busy host (``60 / runs_per_min_per_core`` s). The scheduler handles a task
+    in ``ms_per_task`` (its work per task, one task after another on its one event loop): it keeps
+    up while that is shorter than the time between two results, ``run_s / workers``; else it is the
+    bottleneck and the campaign takes ``runs ms_per_task``.
+    """
+    workers = hosts * cores
+    run_s = 60.0 / runs_per_min_per_core
+    waves = math.ceil(runs / workers)
+    compute_s = waves * run_s
+    scheduler_s = runs * ms_per_task / 1000
+    return {"runs": runs, "hosts": hosts, "cores_per_host": cores, "workers": workers, "run_s": round(run_s, 3),
+            "waves": waves, "compute_s": round(compute_s, 1), "scheduler_busy_s": round(scheduler_s, 1),
+            "scheduler_load": round(scheduler_s / compute_s, 3), "wall_s": round(max(compute_s, scheduler_s), 1)}
+
+
+def main(argv=None) -> None:
+    import argparse
+
+    ap = argparse.ArgumentParser(prog="python -m usvuav_sim.run.bench_campaign")
+    ap.add_argument("--workers", type=int, required=True)
+    ap.add_argument("--runs", type=int, required=True)
+    ap.add_argument("--out", type=Path, required=True)
+    ap.add_argument("--scenario", default="ship_short")
+    ap.add_argument("--max-steps", type=int, help="cap every run at this many steps")
+    ap.add_argument("--overhead-tasks", type=int, default=1000)
+    ap.add_argument("--domain-base", type=int, default=1, help="first ROS domain the workers try (dask_engine.claim_domain)")
+    args = ap.parse_args(argv)
+    print(json.dumps(campaign_part(args.workers, args.runs, args.scenario, args.out, args.overhead_tasks,
+                                   args.max_steps, args.domain_base)), flush=True)
+
+
+if __name__ == "__main__":
+    main()
