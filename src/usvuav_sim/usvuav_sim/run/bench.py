@@ -146,10 +146,12 @@ class ProcSampler(threading.Thread):
             if not m or len(f) < 13:
                 continue
             rec = self.procs.get(pid)
+            cmdline = _read(f"/proc/{pid}/cmdline")
             if rec is None:
-                rec = self.procs[pid] = {"label": _label(pid), "hwm_kb": 0, "cpu_ticks": 0, "threads": {}}
-            elif rec["label"] in ("python", "python3") or rec["label"].startswith("pid"):
-                rec["label"] = _label(pid)  # cmdline seen before the interpreter re-exec
+                rec = self.procs[pid] = {"label": _label(pid), "cmdline": cmdline, "hwm_kb": 0, "cpu_ticks": 0,
+                                         "threads": {}}
+            elif cmdline != rec["cmdline"]:  # first seen between fork and exec (its parent's cmdline), or re-exec
+                rec["label"], rec["cmdline"] = _label(pid), cmdline
             rec["hwm_kb"] = max(rec["hwm_kb"], int(m.group(1)))
             rec["cpu_ticks"] = max(rec["cpu_ticks"], int(f[11]) + int(f[12]))
             try:
