@@ -710,8 +710,9 @@ def measure_campaign(scenario: str, runs: int, max_steps: int | None, overhead_t
              "scenario": scenario, "runs": runs, "max_steps": max_steps, "by_workers": {}}
     for n in (1, 2):
         out = work / f"campaign_{n}"
-        cmd = _py(_BENCH_CAMPAIGN) + ["--workers", str(n), "--runs", str(runs), "--out", str(out), "--scenario", scenario,
-                                      "--overhead-tasks", str(overhead_tasks), "--domain-base", str(domain_base)]
+        cmd = _py(_BENCH_CAMPAIGN) + ["--workers", str(n), "--runs", str(runs), "--out", str(out), "--scenario",
+                                      scenario, "--overhead-tasks", str(overhead_tasks), "--domain-base",
+                                      str(domain_base)]
         cmd += ["--max-steps", str(max_steps)] if max_steps else []
         with open(work / f"campaign_{n}.json", "w") as f:
             r = run_tree(cmd, _env(domain_base), 600, stdout=f)
@@ -728,7 +729,8 @@ def measure_campaign(scenario: str, runs: int, max_steps: int | None, overhead_t
                      task_overhead_ms=over["ms_per_task"], task_round_trip_ms=over["round_trip_ms"],
                      # one run per core of a busy host: the 2-worker rate per worker
                      estimate_10000_runs=BC.estimate(two / 2, over["ms_per_task"]))
-    block["other_load_cores"] = max((p.get("other_load_cores") or 0 for p in block["by_workers"].values()), default=None)
+    block["other_load_cores"] = max((p.get("other_load_cores") or 0 for p in block["by_workers"].values()),
+                                    default=None)
     return block
 
 
@@ -778,9 +780,9 @@ def print_table(r: dict) -> None:
                      _f(op["peak_rss_mb"]), "-", _f(op.get("other_load_cores"), "{:.2f}")))
     fg = r.get("floor_graph")
     if fg and fg.get("steps_per_s"):
-        rows.append((f"floor graph ({len(fg['graph']['rules'])} processes)", fg["scenario"], _f(fg["steps"]), _f(fg["steps_per_s"]) +
-                     f" ({_f(fg['steps_per_s_min'])}-{_f(fg['steps_per_s_max'])})", "-", "-", "-",
-                     _rss(fg["processes"]), "-", _f(fg.get("other_load_cores_timed"), "{:.2f}")))
+        rows.append((f"floor graph ({len(fg['graph']['rules'])} processes)", fg["scenario"], _f(fg["steps"]),
+                     _f(fg["steps_per_s"]) + f" ({_f(fg['steps_per_s_min'])}-{_f(fg['steps_per_s_max'])})", "-",
+                     "-", "-", _rss(fg["processes"]), "-", _f(fg.get("other_load_cores_timed"), "{:.2f}")))
     for key, name in (("full_system", "full system, 1 process/node"), ("single_process", "single process")):
         b = r.get(key)
         if b:
@@ -831,10 +833,11 @@ def print_table(r: dict) -> None:
         one, two = cp["by_workers"]["1"], cp["by_workers"]["2"]
         print(f"\ncampaign ({cp['runs']} runs of {cp['scenario']}, {_f(one.get('steps_per_run'))} steps each): "
               f"{cp['runs_per_min_1_worker']:.1f} runs/min with 1 worker, {cp['runs_per_min_2_workers']:.1f} with 2 "
-              f"(x {cp['two_over_one']:.2f}; issue 15 asks >= 1.7); other load {_f(one.get('other_load_cores'), '{:.2f}')}"
-              f" and {_f(two.get('other_load_cores'), '{:.2f}')}; cluster start {one['cluster_start_s']:.2f} / "
-              f"{two['cluster_start_s']:.2f} s")
-        print(f"  scheduler per task: {cp['task_overhead_ms']:.2f} ms ({two['overhead']['tasks']} no-op tasks in flight), "
+              f"(x {cp['two_over_one']:.2f}; issue 15 asks >= 1.7); other load "
+              f"{_f(one.get('other_load_cores'), '{:.2f}')} and {_f(two.get('other_load_cores'), '{:.2f}')}; "
+              f"cluster start {one['cluster_start_s']:.2f} / {two['cluster_start_s']:.2f} s")
+        print(f"  scheduler per task: {cp['task_overhead_ms']:.2f} ms ({two['overhead']['tasks']} no-op tasks in "
+              "flight), "
               f"{cp['task_round_trip_ms']:.2f} ms one at a time")
         e = cp["estimate_10000_runs"]
         print(f"  estimate: {e['runs']} runs on {e['hosts']} x {e['cores_per_host']} workers: {e['waves']} waves x "
@@ -895,7 +898,8 @@ def main(argv=None) -> None:
     ap = argparse.ArgumentParser(prog="bench.sh", description="Benchmark the closed loop against the ROS floor "
                                  "(numbers only, no pass/fail).")
     ap.add_argument("--out", type=Path, default=Path("bench.json"), help="where to write the results (bench.json)")
-    ap.add_argument("--quick", action="store_true", help="short scenario (ship_short) and a short floor: ~30 s")
+    ap.add_argument("--quick", action="store_true", help="short scenario (ship_short), a short floor and floor "
+                    "graph, a 4-run campaign: ~50 s")
     ap.add_argument("--scenario", help="scenario of full_system, single_process and cores (default mission, "
                     "with --quick ship_short)")
     ap.add_argument("--seed", type=int, help="seed of the runs (default: the scenario's)")
@@ -962,7 +966,8 @@ def main(argv=None) -> None:
             print(f"bench: floor ({floor_repeats} x {floor_steps} ring round trips)", file=sys.stderr, flush=True)
             results["floor"] = measure_floor(domains["floor"], floor_steps, 200, floor_repeats, work)
         if "floor_graph" in only:
-            print(f"bench: floor graph of {scenario} ({floor_repeats} x {floor_steps} steps)", file=sys.stderr, flush=True)
+            print(f"bench: floor graph of {scenario} ({floor_repeats} x {floor_steps} steps)", file=sys.stderr,
+                  flush=True)
             results["floor_graph"] = measure_floor_graph(scenario, args.seed, domains["floor_graph"], floor_steps, 200,
                                                          floor_repeats, work)
         if "full_system" in only:
@@ -978,7 +983,8 @@ def main(argv=None) -> None:
             results["cores"] = measure_cores(scenario, args.seed, work, 900,
                                              args.profile / "cores.prof" if args.profile else None)
         if "campaign" in only:
-            print(f"bench: campaign of {campaign_runs} ship_short runs on 1, then 2 workers", file=sys.stderr, flush=True)
+            print(f"bench: campaign of {campaign_runs} ship_short runs on 1, then 2 workers", file=sys.stderr,
+                  flush=True)
             results["campaign"] = measure_campaign("ship_short", campaign_runs, 100 if args.quick else None,
                                                    200 if args.quick else 1000, domains["campaign"], work)
         eq = _metrics_equal(work)

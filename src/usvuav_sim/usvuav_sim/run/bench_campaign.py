@@ -111,7 +111,8 @@ def main(argv=None) -> None:
     ap.add_argument("--scenario", default="ship_short")
     ap.add_argument("--max-steps", type=int, help="cap every run at this many steps")
     ap.add_argument("--overhead-tasks", type=int, default=1000)
-    ap.add_argument("--domain-base", type=int, default=1, help="first ROS domain the workers try (dask_engine.claim_domain)")
+    ap.add_argument("--domain-base", type=int, default=1,
+                    help="first ROS domain the workers try (dask_engine.claim_domain)")
     args = ap.parse_args(argv)
     print(json.dumps(campaign_part(args.workers, args.runs, args.scenario, args.out, args.overhead_tasks,
                                    args.max_steps, args.domain_base)), flush=True)
