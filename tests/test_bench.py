@@ -107,13 +107,17 @@ def test_topic_graph_rules_from_a_trace():
     assert delivered_per_step(counts, g, 8) == {"publications_per_step": 4.0, "deliveries_per_step": 5.0}
 
 
-def test_the_real_nodes_make_16_publications_and_32_deliveries_a_step():
-    """The mission's graph traced from the real nodes: the counts issue 15 names, who joins what."""
+def test_the_real_nodes_make_17_publications_and_33_deliveries_a_step():
+    """The mission's graph traced from the real nodes: the counts issue 15 names (16 and 32, and
+    since then /usv/errors to the recorder), who joins what; the path and its markers, published
+    once at the start, are not part of a step."""
     p = subprocess.run([sys.executable, "-m", "usvuav_sim.run.floor_graph", "--trace", "mission"], env=_env(41),
                        capture_output=True, text=True, timeout=120)
     assert p.returncode == 0, p.stderr[-2000:]
     g = json.loads(p.stdout.strip().splitlines()[-1])
-    assert g["totals"]["publications_per_step"] == 16 and g["totals"]["deliveries_per_step"] == 32
+    assert g["totals"]["publications_per_step"] == 17 and g["totals"]["deliveries_per_step"] == 33
+    assert {"/usv/path", "/guidance/markers"}.isdisjoint(g["topics"]) and g["topics"]["/usv/errors"]["subscribers"] \
+        == ["recorder"]
     rules = {n: (v["rule"], v["lead"]) for n, v in g["nodes"].items()}
     assert rules == {"recorder": ("sink", 0), "guidance": ("join", 1), "usv_controller": ("join", 0),
                      "uav_controller": ("join", 0), "quantizer_channel": ("pass", 0), "plant": ("join", 1)}
@@ -139,8 +143,9 @@ def test_quick_floor_graph_and_campaign_blocks(tmp_path):
     fg = r["floor_graph"]
     assert fg["all_done"] and fg["steps"] == 300 and fg["steps_per_s"] > 0
     totals = fg["graph"]["totals"]
-    assert (totals["publications_per_step"], totals["deliveries_per_step"]) == (9, 18)  # ship_short: no drone
-    assert [(x["publications_per_step"], x["deliveries_per_step"]) for x in fg["runs"]] == [(9.0, 18.0)]
+    # ship_short (no drone): 9 and 18, and /usv/errors to the recorder
+    assert (totals["publications_per_step"], totals["deliveries_per_step"]) == (10, 19)
+    assert [(x["publications_per_step"], x["deliveries_per_step"]) for x in fg["runs"]] == [(10.0, 19.0)]
     assert {"graph_plant", "graph_recorder", "graph_usv_controller"} <= set(fg["lockstep_cpu"]["processes"])
     c = r["campaign"]
     for n in ("1", "2"):

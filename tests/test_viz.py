@@ -79,7 +79,7 @@ def test_bridge_forwards_bytes_with_stamps_and_resends_latched_topics():
         pose = cdr.encode(2_300_000_000, "map", (1.0, 2.0, 0.0, 0.0, 0.0, 0.0, 1.0))
         bridge.forward("/clock", cdr.encode_clock(2_300_000_000))
         bridge.forward("/usv/pose", pose)
-        while len(v.messages.get("/usv/pose", [])) < 1 and time.monotonic() < deadline:
+        while (len(v.messages.get("/usv/pose", [])) < 1 or not v.times) and time.monotonic() < deadline:
             v.pump(0.2)
         assert v.messages["/usv/pose"] == [(2_300_000_000, pose)], "the bytes as given, log time = the stamp"
         assert v.times == [2_300_000_000], "/clock sets the server's time"
@@ -125,7 +125,7 @@ def test_scene_of_the_mission_holds_path_window_and_detour():
 
     p = load_config("mission")["guidance"]
     lvs = make_ship_reference(p, (0.0, 1990.0, 0.0, 0.0, 0.0, 0.0))
-    scene = plan_scene(lvs, make_aircraft_reference(p, lvs))
+    scene = plan_scene(lvs, make_aircraft_reference(p, lvs, uav=(-5.0, 2005.0, 0.0, 0.0, 0.0)))
     assert scene.path == scene.waypoints == tuple(zip(p["usv.waypoints_x"], p["usv.waypoints_y"]))
     lines = {line.name: line for line in scene.lines}
     assert set(lines) == {"separation_window", "detour", "target_area"}

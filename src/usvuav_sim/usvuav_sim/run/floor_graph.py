@@ -66,17 +66,23 @@ def _traced(cls, log: TraceLog):
     """``cls`` with every publisher and subscription it creates logged into ``log``."""
     from rclpy.serialization import serialize_message
 
-    from usvuav_msgs_py.cdr import stamp_ns
+    from usvuav_msgs_py.cdr import log_time_ns
+
+    def stamp_ns(type_name: str, data: bytes) -> int:
+        """The message's own time (a MarkerArray's is its first marker's), -1 when it has none."""
+        t = log_time_ns(type_name, data)
+        return -1 if t is None else t
 
     def create_publisher(self, msg_type, topic, qos_profile, *args, **kwargs):
         pub = super(sub, self).create_publisher(msg_type, topic, qos_profile, *args, **kwargs)
         node, name, publish = self.get_name(), pub.topic_name, pub.publish
-        log.endpoints.append({"node": node, "kind": "pub", "topic": name, "type": _type_name(msg_type),
+        type_name = _type_name(msg_type)
+        log.endpoints.append({"node": node, "kind": "pub", "topic": name, "type": type_name,
                               "qos": _qos_dict(pub.qos_profile), "raw": True})
 
         def traced_publish(msg):
             data = msg if isinstance(msg, bytes) else serialize_message(msg)
-            log.publications.append((node, name, stamp_ns(data), len(data), log.current.get(node)))
+            log.publications.append((node, name, stamp_ns(type_name, data), len(data), log.current.get(node)))
             log.sample[(node, name)] = data
             publish(msg)
         pub.publish = traced_publish
@@ -84,9 +90,10 @@ def _traced(cls, log: TraceLog):
 
     def create_subscription(self, msg_type, topic, callback, qos_profile, *args, raw: bool = False, **kwargs):
         node, name = self.get_name(), self.resolve_topic_name(topic)
+        type_name = _type_name(msg_type)
 
         def traced_callback(msg):
-            t = stamp_ns(msg if raw else serialize_message(msg))
+            t = stamp_ns(type_name, msg if raw else serialize_message(msg))
             log.deliveries.append((node, name, t))
             log.current[node] = (name, t)
             try:
