@@ -45,11 +45,7 @@ class FoxgloveBridgeNode(Node):
         self.get_logger().info(f"serving {len(self.topic_types)} topics on {self.bridge.url}")
 
     def _make_cb(self, topic: str):
-        forward = self.bridge.forward
-
-        def cb(data: bytes) -> None:
-            forward(topic, data)
-        return cb
+        return self.bridge.sender(topic)
 
     def close(self) -> None:
         self.bridge.close()

@@ -98,7 +98,6 @@ class FoxgloveBridge:
         self._lock = threading.Lock()
         self.latched = {t: None for t in latched if t in self.channels}  # topic -> (data, log time)
         self._by_channel_id = {ch.id(): topic for topic, ch in self.channels.items()}
-        self.forwarded = 0
         self.subscriptions = 0
         self.server = foxglove.start_server(
             name=name, host=host, port=port, capabilities=[Capability.Time], context=self.context,
@@ -126,7 +125,18 @@ class FoxgloveBridge:
         if topic == self.clock_topic and t is not None:
             self.server.broadcast_time(t)
         ch.log(data, log_time=t)
-        self.forwarded += 1
+
+    def sender(self, topic: str):
+        """``send(data)``: :meth:`forward` for one topic, without its lookups on the way (a bridge
+        node's callback: 17 messages a step at hundreds of steps a second); the clock and the
+        latched topics go through :meth:`forward`."""
+        if topic == self.clock_topic or topic in self.latched:
+            return lambda data: self.forward(topic, data)
+        log, type_name, stamp = self.channels[topic].base.log, self.types[topic], cdr.log_time_ns
+
+        def send(data: bytes) -> None:
+            log(data, stamp(type_name, data), None)  # (foxglove.Channel.log without its type checks)
+        return send
 
     def _on_subscribe(self, channel_id: int) -> None:
         topic = self._by_channel_id.get(channel_id)
