@@ -91,6 +91,9 @@ def run_single_process(cfg: dict, run_dir: Path, quiet: bool = False, progress_c
     params = {n: dict(cfg[n]) for n in names}
     params["recorder"]["bag_path"] = str((run_dir / "bag").resolve())
     params["plant"]["wait_for_nodes"] = [n for n in names if n != "plant"]
+    # the loop's messages go in-process: no discovery to let settle once every node is up (0.5 s of
+    # every campaign run before)
+    params["plant"]["startup_settle_s"] = 0.0
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     if domain_id is None:
         domain_id = default_domain_id()
