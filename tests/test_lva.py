@@ -365,3 +365,55 @@ def test_smoother_passes_constant_acceleration_and_spreads_its_steps():
     assert np.max(jerk) < 0.15 * a / DT  # the raw input's jerk is a / dt in one sample
     assert np.max(acc) < 1.3 * a and np.min(acc) > -1e-9  # no sign change, a bounded overshoot
     assert np.max(np.abs(y - x)) < 1.0 and abs(y[-1] - x[-1]) < 1e-3  # and it converges back
+
+
+# --- a reference without steps: the blends and the heading governor ------------------------
+
+def _second_differences(states):
+    xy = np.array([(s.x, s.y) for s in states])
+    v = np.diff(xy, axis=0) / DT
+    return xy, v, np.diff(v, axis=0) / DT
+
+
+def test_clean_start_blend_joins_the_accompany_point_without_a_step():
+    """The LVA begins on the drone (20 m off, at rest, heading 90 deg off) and joins the accompany
+    point on the quintic blend: its position, velocity and acceleration continuous (no sample's
+    acceleration beyond 2 accel_mps2, the two terms together), its heading within the yaw
+    acceleration bound, and exactly the accompany reference once the blend's T has passed."""
+    p = dict(MISSION, offset_m=(0.0, 0.0))
+    lvs = LogicVirtualShip(WaypointPath(WX, WY), U_D, LOOKAHEAD)
+    lva = LogicVirtualAircraft(lvs, LvaParams(**p), start=(-20.0, 2000.0, math.pi / 2, 0.0, 0.0))
+    s0 = lva.state()
+    assert (s0.x, s0.y, s0.psi) == pytest.approx((-20.0, 2000.0, math.pi / 2))
+    states, gap = [s0], []
+    for k in range(1, 2000):  # 200 s: the blend, then the accompany reference on the first leg
+        lvs.step(DT)
+        st = lva.step(DT, k * DT, (states[-1].x, states[-1].y))
+        states.append(st)
+        ls = lvs.state()
+        gap.append(math.hypot(st.x - ls.x, st.y - ls.y))
+    xy, v, acc = _second_differences(states)
+    a = p["accel_mps2"]
+    assert np.max(np.hypot(*acc.T)) <= 2 * a * 1.05
+    assert np.hypot(*v[0]) <= 2 * a * DT  # it starts at rest
+    T = max(math.sqrt(6 * 20.0 / a), 4 * U_D / a)  # g0 = 20 m, dv0 at most u_sl
+    k_T = int(math.ceil(T / DT)) + 1
+    assert gap[0] > 19.0 and max(gap[k_T:]) < 1e-9  # on the accompany point once T has passed
+    psi = np.unwrap([st.psi for st in states])
+    assert np.max(np.abs(np.diff(psi, 2) / DT**2)) <= p["yaw_accel_max_rad_s2"] * (1 + 1e-9)
+    assert abs(math.remainder(states[-1].psi, math.tau)) < math.radians(0.5)  # on the leg's heading (east)
+
+
+def test_heading_governor_turns_within_its_bound_and_lags_no_position():
+    """Where the detour's arcs begin the path's heading rate steps (0 -> u / r_turn); psi_al follows
+    within yaw_accel_max while x, y stay on the detour (the heading does not move the position)."""
+    lvs, lva = make(SHORT, wx=[0.0, 800.0], wy=[0.0, 0.0], speed=10.0, z0=10.0)
+    ts, states, _ = run(lvs, lva, follow)
+    psi = np.unwrap([st.psi for st in states])
+    r = np.diff(psi) / DT
+    assert np.max(np.abs(np.diff(r) / DT)) <= SHORT["yaw_accel_max_rad_s2"] * (1 + 1e-9)
+    path_heading = np.unwrap([math.atan2(st.vy, st.vx) for st in states[1:]])
+    assert np.max(np.abs(path_heading - psi[1:])) > math.radians(2.0)  # it did lag: the check can fail
+    ts2, states2, _ = run(*make({**SHORT, "yaw_accel_max_rad_s2": 100.0}, wx=[0.0, 800.0], wy=[0.0, 0.0],
+                                speed=10.0, z0=10.0), follow)
+    np.testing.assert_allclose([(s.x, s.y) for s in states], [(s.x, s.y) for s in states2], atol=1e-9)

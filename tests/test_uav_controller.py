@@ -60,7 +60,7 @@ def params():
 def params_for_steps(params):
     """The law without the drone's moment limits, for the step tests below: a step of the
     reference's heading or speed asks for more than a real drone gives (the LVA never steps:
-    it ramps its speed and governs its heading within them, tests/test_mission_paths.py)."""
+    it ramps its speed and governs its heading within them, tests/test_control_core.py)."""
     return replace(params, tau_max=dict.fromkeys(params.tau_max, 200.0))
 
 

@@ -91,19 +91,23 @@ class GuidanceNode(Node):
             if msg.t_ns != 0 or not self.hygiene.ok(slot.replace("_", " ") if "uav" in slot else f"ship {slot}",
                                                     values, msg.frame, frame, msg.t_ns, 0):
                 return
-            self._ship0[slot] = values if not slot.startswith("uav") else msg
-            if len(self._ship0) == (4 if self.cfg["uav_enabled"] else 2):
-                x, y, psi = self._ship0["pose"]
-                u, v, r = self._ship0["twist"]
-                uav = None
-                if self.cfg["uav_enabled"]:
-                    q = cv.unpack_uav_state(self._ship0["uav_pose"], self._ship0["uav_twist"])
-                    uav = (q[0], q[1], q[5], q[6], q[7])  # x, y, psi, x_dot, y_dot (map frame)
-                self._start((x, y, psi, u, v, r), uav)
-                for sub in self._ship_subs:
-                    if sub is not None:  # (None: served in-process, nothing to destroy)
-                        self.destroy_subscription(sub)
+            self._store_start(slot, values if not slot.startswith("uav") else msg)
         return cb
+
+    def _store_start(self, slot: str, value) -> None:
+        """Keep one of the states at t = 0 the clean start needs; with all of them, start."""
+        self._ship0[slot] = value
+        if len(self._ship0) == (4 if self.cfg["uav_enabled"] else 2):
+            x, y, psi = self._ship0["pose"]
+            u, v, r = self._ship0["twist"]
+            uav = None
+            if self.cfg["uav_enabled"]:
+                q = cv.unpack_uav_state(self._ship0["uav_pose"], self._ship0["uav_twist"])
+                uav = (q[0], q[1], q[5], q[6], q[7], q[2])  # x, y, psi, x_dot, y_dot (map frame); z
+            self._start((x, y, psi, u, v, r), uav)
+            for sub in self._ship_subs:
+                if sub is not None:  # (None: served in-process, nothing to destroy)
+                    self.destroy_subscription(sub)
 
     def _start(self, ship, uav=None) -> None:
         """Build the LVS (and the LVA) and publish the reference of step 0; then run a step that
@@ -111,8 +115,9 @@ class GuidanceNode(Node):
         p = self.cfg
         self.lvs = make_ship_reference(p, ship)
         if p["uav_enabled"]:
-            # the altitude reference climbs from sea level (the paper's UAV starts at z = 0)
-            self.lva = make_aircraft_reference(p, self.lvs, z0=0.0, uav=uav)
+            # the altitude reference climbs from the drone's altitude at t = 0 (clean start), else
+            # from sea level (the paper's UAV starts at z = 0)
+            self.lva = make_aircraft_reference(p, self.lvs, z0=uav[5] if uav else 0.0, uav=uav and uav[:5])
             self.phase = self.lva.phase
         self._publish_scene()
         self._publish(0)
@@ -156,13 +161,13 @@ class GuidanceNode(Node):
                 self._advance(*done)
 
     def on_uav_pose(self, data: bytes) -> None:
-        if self.lvs is None and needs_ship_state(self.cfg):
-            self._ship_cb("uav_pose", 7)(data)  # the clean start's drone pose at t = 0
         msg = cdr.decode_pose(data)
         x, y = msg.v[0], msg.v[1]
         t = msg.t_ns
-        if not self.hygiene.ok("uav pose", (x, y), msg.frame, topics.MAP_FRAME, t, self.k * self.dt_ns):
+        if not self.hygiene.ok("uav pose", msg.v, msg.frame, topics.MAP_FRAME, t, self.k * self.dt_ns):
             return
+        if self.lvs is None and t == 0 and needs_ship_state(self.cfg):
+            self._store_start("uav_pose", msg)  # the clean start's drone pose at t = 0
         done = self.sync.put("uav_pose", t, (x, y))
         if done is not None:
             self._advance(*done)

@@ -524,7 +524,8 @@ class LogicVirtualAircraft:
         self._climb(dt, t)
         state = self._smoothed(self._govern_heading(self._compute(), dt), dt)
         if was_rendezvous and uav_xy is not None:
-            if math.hypot(uav_xy[0] - state.x, uav_xy[1] - state.y) <= p.rendezvous_radius_m:
+            ax, ay, _, _ = self._accompany(self.lvs.state())  # (the accompany point itself, not the blend)
+            if math.hypot(uav_xy[0] - ax, uav_xy[1] - ay) <= p.rendezvous_radius_m:
                 self.phase, self.completed = ACCOMPANY, True
                 self.phase_times[ACCOMPANY_AGAIN] = float(t)
                 self._event("rendezvous_complete", t, (state.x, state.y))
@@ -573,10 +574,11 @@ class LogicVirtualAircraft:
     def _start_blend(self, here: LvaState) -> None:
         """Join the accompany reference from ``here`` (the detour's reference at the hand-over, or
         the UAV at a clean start): the gap g0 and velocity gap dv0 between the two are added to
-        the accompany reference and taken out along a cubic Hermite curve over T, so the
-        reference's position and velocity stay continuous (a step of 0.9 m/s at the hand-over
-        asked the drone for 165 in tau_theta). T keeps the blend's acceleration within
-        accel_mps2: max(sqrt(6 |g0| / a), 4 |dv0| / a)."""
+        the accompany reference and taken out along a quintic Hermite curve over T, so the
+        reference's position, velocity and acceleration stay continuous (a step of 0.9 m/s at the
+        hand-over asked the drone for 165 in tau_theta). T = max(sqrt(6 |g0| / a), 4 |dv0| / a)
+        keeps each of the two terms' acceleration within accel_mps2 (5.77 |g0| / T^2 and
+        3.94 |dv0| / T at most); together, when both gaps point the same way, up to twice that."""
         ls = self.lvs.state()
         x, y, vx, vy = self._accompany(ls)
         g = (here.x - x, here.y - y)

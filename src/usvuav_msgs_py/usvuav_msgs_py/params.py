@@ -213,7 +213,7 @@ SCHEMA = {
         "uav.side": S("side of the ship path the target area lies on", ("left", "right")),
         "uav.offset_m": A("[along-track, cross-track] offset of the UAV reference from the LVS [m]", 2),
         "uav.rendezvous_radius_m": POS("rendezvous ends when the UAV is this close to its accompany reference [m]"),
-        "uav.accel_mps2": POS("the most the LVA's speed along the detour changes per second [m/s^2]"),
+        "uav.accel_mps2": POS("the LVA's acceleration: its detour speed ramp, its climb's start and end, its blends [m/s^2]"),
         "uav.yaw_accel_max_rad_s2": POS("bound on the LVA heading's acceleration |d r_al/dt| [rad/s^2]"),
         "uav.smoothing_s": NONNEG("time constant of the LVA's reference smoother (0: none) [s]"),
     },

@@ -366,6 +366,9 @@ def main(argv=None) -> None:
         except (BagError, ValueError) as e:
             print(f"usvuav-replay: {e}", file=sys.stderr)
             code = 2
+        except RuntimeError as e:  # foxglove-sdk could not serve (the port taken since the check)
+            print(f"usvuav-replay: --viz: {e}", file=sys.stderr)
+            code = 2
         except SubscriberTimeout as e:
             print(f"usvuav-replay: {e}", file=sys.stderr)
             code = 1

@@ -4,26 +4,34 @@
 - Raw subscriptions with the recorder's QoS (reliable, transient local, deep): the CDR bytes
   go on as they came, from step 0 on even if the bridge matched late, and the latched path
   and markers arrive whenever the bridge joins.
-- It is off the loop's critical path: the plant does not wait for it, its callbacks only hand
-  bytes to the server (which sends from its own threads and drops a slow viewer's oldest
-  messages), and it runs at nice 10 like the recorder.
+- It is off the loop's critical path: the plant waits for it to be up (so a viewer sees step 0),
+  never for it to keep up; its callbacks only hand bytes to the server (which sends from its own
+  threads and drops a slow viewer's oldest messages), and it runs at nice 10 like the recorder.
+- It is stopped after the nodes that publish (once their readers, it among them, have acknowledged
+  what they sent), takes what is still queued, and gives its viewers time to get it.
 - With ``tap=True`` (the single-process mode) it makes no subscriptions: the tapped publishers
   call :meth:`record` (see `usvuav_sim.run.intra_process`).
 """
 from __future__ import annotations
 
 import os
+import signal
 import sys
+import time
 
+import rclpy
 from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
 
 from usvuav_msgs_py import qos, topics
 from usvuav_msgs_py.params import ConfigError
 from usvuav_msgs_py.ros_params import declare_validated
-from usvuav_msgs_py.runtime import run_node
+from usvuav_msgs_py.runtime import make_executor
 
 from usvuav_sim.nodes.recorder_node import msg_class
 from usvuav_sim.viz.bridge import LATCHED_NAMES, FoxgloveBridge
+
+DRAIN_S = 1.0  # [s] spent taking what is queued once asked to stop
 
 
 class FoxgloveBridgeNode(Node):
@@ -52,11 +60,43 @@ class FoxgloveBridgeNode(Node):
 
 
 def main(args=None) -> None:
+    """As `runtime.run_node`, but on SIGINT/SIGTERM it first takes what is still queued for it
+    (the launcher stops it after the nodes that publish, once they have their readers' acks) for
+    ``DRAIN_S``, then closes the server (which gives its viewers `bridge.FLUSH_S` to get the rest)."""
     try:
         os.nice(10)  # off the loop's critical path, as the recorder
     except OSError:
         pass
-    sys.exit(run_node(FoxgloveBridgeNode, args if args is not None else sys.argv))
+    stop = {"requested": False}
+
+    def request_stop(signum, frame):
+        stop["requested"] = True
+
+    rclpy.init(args=args if args is not None else sys.argv, signal_handler_options=SignalHandlerOptions.NO)
+    signal.signal(signal.SIGINT, request_stop)
+    signal.signal(signal.SIGTERM, request_stop)
+    node = None
+    code = 0
+    try:
+        try:
+            node = FoxgloveBridgeNode()
+        except ConfigError as e:
+            print(f"[ERROR] foxglove_bridge: {e}", file=sys.stderr, flush=True)
+            code = 2
+            return
+        executor = make_executor()
+        executor.add_node(node)
+        while rclpy.ok() and not stop["requested"]:
+            executor.spin_once(timeout_sec=0.1)
+        deadline = time.monotonic() + DRAIN_S  # spin_once returns at once while messages wait
+        while rclpy.ok() and time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.05)
+    finally:
+        if node is not None:
+            node.close()
+            node.destroy_node()
+        rclpy.try_shutdown()
+        sys.exit(code)
 
 
 if __name__ == "__main__":

@@ -893,7 +893,8 @@ def print_table(r: dict) -> None:
 
 # what the issues ask of each ratio (printed beside it; nothing is asserted)
 RATIO_TARGETS = {"full_system_over_floor": ">= 0.6, issue 7", "full_system_over_floor_graph": ">= 0.8, issue 15",
-                 "single_process_over_full_system": ">= 3, issue 7", "cores_over_full_system": ">= 5, issue 7"}
+                 "single_process_over_full_system": ">= 3, issue 7", "cores_over_full_system": ">= 5, issue 7",
+                 "viz_over_full_system": ">= 0.9, issue 16"}
 
 
 def ratios(r: dict) -> dict:

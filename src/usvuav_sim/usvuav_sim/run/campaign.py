@@ -200,7 +200,9 @@ def expand(campaign: dict) -> list:
 
 def config_of(campaign: dict, spec: dict) -> dict:
     extra = [P.scheme_file(spec["scheme"])] if spec["scheme"] else []
-    return load_system_config(campaign["base"], spec["overrides"], extra)
+    cfg = load_system_config(campaign["base"], spec["overrides"], extra)
+    cfg["foxglove_bridge"]["enabled"] = False  # (a live viewer is run.sh --viz's: not one per campaign run)
+    return cfg
 
 
 # ----------------------------------------------------------------------------- running

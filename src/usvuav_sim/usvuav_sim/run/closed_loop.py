@@ -75,8 +75,8 @@ class ClosedLoop:
             self.k_d = np.array([q.k_dx, q.k_dy, q.k_dz])
         self.env = Environment(p, np.random.default_rng(p["seed"]))
         self.lvs = make_ship_reference(g, tuple(self.ship.x))
-        self.lva = make_aircraft_reference(g, self.lvs, z0=0.0, uav=self.uav.x[[0, 1, 5, 6, 7]].tolist()) \
-            if self.uav is not None else None
+        self.lva = make_aircraft_reference(g, self.lvs, z0=float(self.uav.x[2]),
+                                           uav=self.uav.x[[0, 1, 5, 6, 7]].tolist()) if self.uav is not None else None
         self.usv_ctl = UsvController(UsvControllerParams.from_config(cfg["usv_controller"]))
         self.uav_ctl = UavController(UavControllerParams.from_config(cfg["uav_controller"])) \
             if self.uav is not None else None

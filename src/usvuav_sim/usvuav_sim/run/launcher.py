@@ -126,6 +126,8 @@ def run(args) -> int:
             print(f"run.sh: {e}", file=sys.stderr)
             return 2
         overrides["foxglove_bridge"] = {"enabled": True, "host": args.viz_host, "port": args.viz_port}
+    else:  # (only --viz starts the bridge: a scenario cannot, past the port check and the warning)
+        overrides["foxglove_bridge"] = {"enabled": False}
     try:
         meta = scenario_meta(args.scenario)
         schemes = list(meta.get("schemes", []))
@@ -246,9 +248,10 @@ def run_one(args, cfg: dict, name: str, run_dir: Path) -> dict:
         # acknowledged what it sent; aborted because a node died (or one was respawned: its
         # dead incarnation stays matched): SIGTERM, stop now
         dead = bool(respawns) or (reason is not None and " died " in reason)
-        _stop(procs, [n for n, _ in nodes if n != "recorder"], signal.SIGTERM if dead else signal.SIGINT,
+        sinks = ("recorder", "foxglove_bridge")  # they take what the others sent: stopped after them
+        _stop(procs, [n for n, _ in nodes if n not in sinks], signal.SIGTERM if dead else signal.SIGINT,
               5.0 if dead else 40.0)
-        _stop(procs, ["recorder"], signal.SIGINT, 20.0)
+        _stop(procs, [n for n in sinks if n in procs], signal.SIGINT, 20.0)
         if progress is not None:
             progress.close()
         for f in logs.values():

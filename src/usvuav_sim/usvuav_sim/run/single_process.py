@@ -197,7 +197,10 @@ def run_single_process(cfg: dict, run_dir: Path, quiet: bool = False, progress_c
                            reason="; ".join(r for r in (out["reason"], f"bag not closed: {e}") if r))
             out["bag_messages"] = nodes["recorder"].bag.count
         if "foxglove_bridge" in nodes:
-            nodes["foxglove_bridge"].close()
+            try:
+                nodes["foxglove_bridge"].close()
+            except Exception:  # the run stands without its viewers; say why, clean up below
+                traceback.print_exc(file=sys.stderr)
         for n, node in nodes.items():
             if n in attached:
                 executor.remove_node(node)
@@ -224,6 +227,7 @@ def main(argv=None) -> None:
     ap.add_argument("--wall-limit", type=float, default=3600.0, help="abort after this many wall seconds")
     args = ap.parse_args(argv)
     overrides = {"/**": {"seed": args.seed}} if args.seed is not None else {}
+    overrides["foxglove_bridge"] = {"enabled": False}  # (live viewing: run.sh --viz --single-process)
     try:
         cfg = load_system_config(args.scenario, overrides)
     except ConfigError as e:

@@ -16,11 +16,13 @@ from __future__ import annotations
 import ipaddress
 import socket
 import threading
+import time
 
 from usvuav_msgs_py import cdr, topics
 
 DEFAULT_HOST = "127.0.0.1"
 DEFAULT_PORT = 8765
+FLUSH_S = 0.5  # [s] what the server gets to send its viewers' queues out before it stops
 # the relative names of the topics published once for a whole run (a new viewer gets them)
 LATCHED_NAMES = (topics.USV_PATH, topics.GUIDANCE_MARKERS)
 
@@ -40,10 +42,10 @@ def check_viz_address(host: str, port: int) -> int:
     if not 0 <= port <= 65535:
         raise ValueError(f"--viz-port {port}: a port is 0..65535")
     try:
-        family = socket.AF_INET6 if ":" in host else socket.AF_INET
+        family, _, _, _, address = socket.getaddrinfo(host, port, type=socket.SOCK_STREAM)[0]
         with socket.socket(family, socket.SOCK_STREAM) as s:
             s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
-            s.bind((host, port))
+            s.bind(address)
             return s.getsockname()[1]
     except OSError as e:
         raise ValueError(f"--viz-host {host} --viz-port {port}: cannot listen there ({e.strerror or e}); "
@@ -71,7 +73,7 @@ def message_definition(type_name: str) -> str:
 
 def viewer_url(host: str, port: int) -> str:
     """The address a Foxglove app opens (Open connection -> Foxglove WebSocket)."""
-    return f"ws://{host}:{port}"
+    return f"ws://[{host}]:{port}" if ":" in host else f"ws://{host}:{port}"
 
 
 class FoxgloveBridge:
@@ -98,7 +100,6 @@ class FoxgloveBridge:
         self._lock = threading.Lock()
         self.latched = {t: None for t in latched if t in self.channels}  # topic -> (data, log time)
         self._by_channel_id = {ch.id(): topic for topic, ch in self.channels.items()}
-        self.subscriptions = 0
         self.server = foxglove.start_server(
             name=name, host=host, port=port, capabilities=[Capability.Time], context=self.context,
             server_listener=_Listener(self), message_backlog_size=backlog)
@@ -120,8 +121,10 @@ class FoxgloveBridge:
             return
         t = log_time_ns if log_time_ns is not None else cdr.log_time_ns(self.types[topic], data)
         if topic in self.latched:
-            with self._lock:
+            with self._lock:  # (stored and sent together: a new viewer never gets an older one after)
                 self.latched[topic] = (data, t)
+                ch.log(data, log_time=t)
+            return
         if topic == self.clock_topic and t is not None:
             self.server.broadcast_time(t)
         ch.log(data, log_time=t)
@@ -140,14 +143,16 @@ class FoxgloveBridge:
 
     def _on_subscribe(self, channel_id: int) -> None:
         topic = self._by_channel_id.get(channel_id)
-        self.subscriptions += 1
         if topic in self.latched:
             with self._lock:
                 last = self.latched[topic]
-            if last is not None:  # (to every subscriber of it: the others get the same again)
-                self.channels[topic].log(last[0], log_time=last[1])
+                if last is not None:  # (to every subscriber of it: the others get the same again)
+                    self.channels[topic].log(last[0], log_time=last[1])
 
-    def close(self) -> None:
+    def close(self, flush_s: float = FLUSH_S) -> None:
+        """Stop the server after ``flush_s``: stopping drops what is still queued for a viewer, so
+        the last messages of a run get that long to go out first."""
+        time.sleep(flush_s)
         self.server.stop()
         for ch in self.channels.values():
             ch.close()
