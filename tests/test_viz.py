@@ -53,6 +53,15 @@ def _assert_contiguous_part_of(received, recorded, what: str, min_count: int) ->
         f"{what}: not the bag's messages in the bag's order (received {len(received)}, bag {len(recorded)})"
 
 
+def _assert_served_the_bag(returncode: int, stderr: str, port: int, viewer, bag) -> None:
+    """A --viz process ended well, printed its URL, and the viewer got the bag's /usv/pose bytes
+    in the bag's order up to its last message."""
+    assert returncode == 0, stderr[-3000:]
+    assert f"open connection ws://127.0.0.1:{port}" in stderr
+    recorded = _bag_messages(bag, "/usv/pose")
+    _assert_contiguous_part_of(viewer.messages["/usv/pose"], recorded, "/usv/pose", min_count=len(recorded) // 2)
+
+
 # ----------------------------------------------------------------------- the core, without ROS
 
 def test_bridge_forwards_bytes_with_stamps_and_resends_latched_topics():
@@ -237,11 +246,9 @@ def test_live_run_serves_the_bags_messages_to_a_viewer(mode, tmp_path):
         if proc.poll() is None:
             proc.kill()
             proc.wait()
-    assert proc.returncode == 0, stderr[-3000:]
-    assert f"open connection ws://127.0.0.1:{port}" in stderr
     bag = out / "bag"
+    _assert_served_the_bag(proc.returncode, stderr, port, viewer, bag)
     recorded = _bag_messages(bag, "/usv/pose")
-    _assert_contiguous_part_of(viewer.messages["/usv/pose"], recorded, "/usv/pose", min_count=len(recorded) // 2)
     assert _decoded_poses(p for _, p in viewer.messages["/usv/pose"])[-1] == _decoded_poses([recorded[-1][1]])[0]
     clock = [t for t, _ in _bag_messages(bag, "/clock")]
     assert viewer.times == sorted(viewer.times) and set(viewer.times) <= set(clock)
@@ -272,11 +279,8 @@ def test_replay_serves_a_bag_to_a_viewer(tmp_path):
         if proc.poll() is None:
             proc.kill()
             proc.wait()
-    assert proc.returncode == 0, stderr[-3000:]
-    assert f"open connection ws://127.0.0.1:{port}" in stderr
     bag = out / "bag"
-    recorded = _bag_messages(bag, "/usv/pose")
-    _assert_contiguous_part_of(viewer.messages["/usv/pose"], recorded, "/usv/pose", min_count=len(recorded) // 2)
+    _assert_served_the_bag(proc.returncode, stderr, port, viewer, bag)
     assert viewer.messages["/usv/path"] == _bag_messages(bag, "/usv/path")
 
 

@@ -38,6 +38,9 @@ def run_node(node_cls, args=None, ack_timeout_s: float = 2.0, drain_timeout_s: f
     starved by a loaded machine may need seconds to catch up) and by ``ack_timeout_s``
     on SIGTERM (stop now: the run is aborted, e.g. a node died, and a dead reader
     stays matched until its lease runs out).
+
+    A node with a ``drain(executor)`` method (a sink: the recorder, the Foxglove bridge) does not
+    wait for acknowledgements: once asked to stop it takes what is still queued for it instead.
     """
     stop = {"requested": False, "signal": None}
 
@@ -63,7 +66,10 @@ def run_node(node_cls, args=None, ack_timeout_s: float = 2.0, drain_timeout_s: f
             if tick is not None:
                 tick()
         code = getattr(node, "exit_code", 0)
-        if rclpy.ok():
+        drain = getattr(node, "drain", None)
+        if drain is not None:
+            drain(executor)
+        elif rclpy.ok():
             # one budget for all publishers: a reader that died unannounced (SIGKILL) is
             # still matched until its lease runs out and would otherwise hold each wait
             deadline = time.monotonic() + (ack_timeout_s if stop["signal"] == signal.SIGTERM else drain_timeout_s)

@@ -15,18 +15,16 @@
 from __future__ import annotations
 
 import os
-import signal
 import sys
 import time
 
 import rclpy
 from rclpy.node import Node
-from rclpy.signals import SignalHandlerOptions
 
 from usvuav_msgs_py import qos, topics
 from usvuav_msgs_py.params import ConfigError
 from usvuav_msgs_py.ros_params import declare_validated
-from usvuav_msgs_py.runtime import make_executor
+from usvuav_msgs_py.runtime import run_node
 
 from usvuav_sim.nodes.recorder_node import msg_class
 from usvuav_sim.viz.bridge import LATCHED_NAMES, FoxgloveBridge
@@ -55,48 +53,24 @@ class FoxgloveBridgeNode(Node):
     def _make_cb(self, topic: str):
         return self.bridge.sender(topic)
 
+    def drain(self, executor) -> None:
+        """Once asked to stop (`runtime.run_node`): take what is still queued for ``DRAIN_S``
+        (spin_once returns at once while messages wait); close() then gives the viewers
+        `bridge.FLUSH_S` to get the rest."""
+        deadline = time.monotonic() + DRAIN_S
+        while rclpy.ok(context=self.context) and time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.05)
+
     def close(self) -> None:
         self.bridge.close()
 
 
 def main(args=None) -> None:
-    """As `runtime.run_node`, but on SIGINT/SIGTERM it first takes what is still queued for it
-    (the launcher stops it after the nodes that publish, once they have their readers' acks) for
-    ``DRAIN_S``, then closes the server (which gives its viewers `bridge.FLUSH_S` to get the rest)."""
     try:
         os.nice(10)  # off the loop's critical path, as the recorder
     except OSError:
         pass
-    stop = {"requested": False}
-
-    def request_stop(signum, frame):
-        stop["requested"] = True
-
-    rclpy.init(args=args if args is not None else sys.argv, signal_handler_options=SignalHandlerOptions.NO)
-    signal.signal(signal.SIGINT, request_stop)
-    signal.signal(signal.SIGTERM, request_stop)
-    node = None
-    code = 0
-    try:
-        try:
-            node = FoxgloveBridgeNode()
-        except ConfigError as e:
-            print(f"[ERROR] foxglove_bridge: {e}", file=sys.stderr, flush=True)
-            code = 2
-            return
-        executor = make_executor()
-        executor.add_node(node)
-        while rclpy.ok() and not stop["requested"]:
-            executor.spin_once(timeout_sec=0.1)
-        deadline = time.monotonic() + DRAIN_S  # spin_once returns at once while messages wait
-        while rclpy.ok() and time.monotonic() < deadline:
-            executor.spin_once(timeout_sec=0.05)
-    finally:
-        if node is not None:
-            node.close()
-            node.destroy_node()
-        rclpy.try_shutdown()
-        sys.exit(code)
+    sys.exit(run_node(FoxgloveBridgeNode, args if args is not None else sys.argv))
 
 
 if __name__ == "__main__":

@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import importlib
 import os
-import signal
 import sys
 import time
 from pathlib import Path
@@ -21,14 +20,13 @@ from pathlib import Path
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.node import Node
-from rclpy.signals import SignalHandlerOptions
 
 from usvuav_msgs_py import cdr
 from usvuav_msgs_py import conversions as cv
 from usvuav_msgs_py import qos, topics
 from usvuav_msgs_py.params import ConfigError
 from usvuav_msgs_py.ros_params import declare_validated
-from usvuav_msgs_py.runtime import make_executor
+from usvuav_msgs_py.runtime import run_node
 
 from usvuav_sim.bag.writer import BagWriter, BagWriterProcess
 
@@ -114,52 +112,28 @@ class RecorderNode(Node):
             self.last_message_wall = time.monotonic()
         return cb
 
+    def drain(self, executor) -> None:
+        """Once asked to stop (`runtime.run_node`): take what is still queued until the line has
+        been quiet for idle_drain_s, 10 s at most."""
+        deadline = time.monotonic() + 10.0
+        self.last_message_wall = time.monotonic()
+        while rclpy.ok(context=self.context) and time.monotonic() < deadline and \
+                time.monotonic() - self.last_message_wall < self.cfg["idle_drain_s"]:
+            executor.spin_once(timeout_sec=0.05)
+
     def close(self) -> None:
         self.bag.close()
         self.get_logger().info(f"bag closed: {self.bag.count} messages in {self.bag.path}")
 
 
 def main(args=None) -> None:
-    stop = {"requested": False}
-
-    def request_stop(signum, frame):
-        stop["requested"] = True
-
     # off the loop's critical path: on a busy machine the recorder yields the CPU to the loop
     # (measured +17-21 % steps/s on 2 cores); its deep reliable queues keep every message
     try:
         os.nice(10)
     except OSError:
         pass
-    rclpy.init(args=args if args is not None else sys.argv, signal_handler_options=SignalHandlerOptions.NO)
-    signal.signal(signal.SIGINT, request_stop)
-    signal.signal(signal.SIGTERM, request_stop)
-    node = None
-    code = 0
-    try:
-        try:
-            node = RecorderNode()
-        except ConfigError as e:
-            print(f"[ERROR] recorder: {e}", file=sys.stderr, flush=True)
-            code = 2
-            return
-        executor = make_executor()
-        executor.add_node(node)
-        while rclpy.ok() and not stop["requested"]:
-            executor.spin_once(timeout_sec=0.1)
-            node.tick()
-        # drain: take what is still queued until the line has been quiet for idle_drain_s
-        deadline = time.monotonic() + 10.0
-        node.last_message_wall = time.monotonic()
-        while rclpy.ok() and time.monotonic() < deadline and \
-                time.monotonic() - node.last_message_wall < node.cfg["idle_drain_s"]:
-            executor.spin_once(timeout_sec=0.05)
-    finally:
-        if node is not None:
-            node.close()
-            node.destroy_node()
-        rclpy.try_shutdown()
-        sys.exit(code)
+    sys.exit(run_node(RecorderNode, args if args is not None else sys.argv))
 
 
 if __name__ == "__main__":
