@@ -329,6 +329,34 @@ def test_replay_stops_cleanly_on_sigint_and_sigterm(tmp_path, recorded_bag):
                 p.wait()
 
 
+# the signal arrives while the main thread holds the event's lock, as it does inside event.wait(t)
+# (the replay's pacing) or event.set(): deterministic, where the race in a replay is not
+_SIGNAL_WHILE_LOCKED = """
+import signal, sys, threading
+ev = threading.Event()
+if sys.argv[1] == "helper":
+    from usvuav_msgs_py.runtime import stop_on_signals
+    stop_on_signals(ev)
+else:
+    signal.signal(signal.SIGINT, lambda signum, frame: ev.set())
+with ev._cond:
+    signal.raise_signal(signal.SIGINT)
+print("stopped" if ev.wait(10) else "not stopped", flush=True)
+"""
+
+
+def test_a_stop_signal_never_deadlocks_on_the_event():
+    """The replay's and the topic tools' SIGINT/SIGTERM handler (runtime.stop_on_signals) sets their
+    stop event even when the signal lands while the main thread holds that event's lock. Calling
+    event.set() in the handler, as both did, hangs there for good (the replay that once did not
+    exit within 15 s of its signal, test above)."""
+    p = subprocess.run([sys.executable, "-c", _SIGNAL_WHILE_LOCKED, "helper"], capture_output=True, text=True,
+                       timeout=30)
+    assert p.returncode == 0 and p.stdout.strip() == "stopped", (p.stdout, p.stderr)
+    with pytest.raises(subprocess.TimeoutExpired):  # what the helper replaces: a lasting hang
+        subprocess.run([sys.executable, "-c", _SIGNAL_WHILE_LOCKED, "naive"], capture_output=True, timeout=3)
+
+
 def test_wait_for_subscriber_is_bounded(recorded_bag):
     t0 = time.monotonic()
     p = subprocess.run(py_module("usvuav_sim.bag.replay", recorded_bag, "--wait-for-subscriber", "/usv/pose",

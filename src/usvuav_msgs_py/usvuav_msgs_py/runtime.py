@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import signal
 import sys
+import threading
 import time
 
 import rclpy
@@ -24,6 +25,22 @@ def make_executor(context=None):
     except ImportError:  # pragma: no cover - older rclpy
         from rclpy.executors import SingleThreadedExecutor
         return SingleThreadedExecutor(context=context)
+
+
+def stop_on_signals(event: threading.Event) -> dict:
+    """Make SIGINT and SIGTERM set ``event``; returns the handlers they replace (to restore).
+
+    The handler does not call ``event.set()`` itself. A Python signal handler runs on the main
+    thread between two bytecodes, possibly while that thread holds the event's lock (inside
+    ``event.wait(t)``, which a paced loop calls for every message, or inside ``event.set()``), and
+    that lock is not reentrant: the process would hang for good (`test_ros_tools.py`
+    `test_a_stop_signal_never_deadlocks_on_the_event`). The handler starts a thread that sets the
+    event as soon as the main thread lets the lock go.
+    """
+    def handler(signum, frame):
+        threading.Thread(target=event.set, name="stop-on-signal", daemon=True).start()
+
+    return {sig: signal.signal(sig, handler) for sig in (signal.SIGINT, signal.SIGTERM)}
 
 
 def run_node(node_cls, args=None, ack_timeout_s: float = 2.0, drain_timeout_s: float = 30.0) -> int:

@@ -340,10 +340,12 @@ def main(argv=None) -> None:
     from rclpy.signals import SignalHandlerOptions
     from rclpy.utilities import remove_ros_args
 
+    from usvuav_msgs_py.runtime import stop_on_signals
+
     full = list(sys.argv if argv is None else ["usvuav-replay", *argv])
     args = parse_args(remove_ros_args(full)[1:])
     stop = threading.Event()
-    old = {s: signal.signal(s, lambda signum, frame: stop.set()) for s in (signal.SIGINT, signal.SIGTERM)}
+    old = stop_on_signals(stop)
     code = 0
     bridge = None
     try:

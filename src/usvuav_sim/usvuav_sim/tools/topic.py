@@ -178,14 +178,13 @@ class Session:
         import rclpy
         from rclpy.signals import SignalHandlerOptions
 
-        from usvuav_msgs_py.runtime import make_executor
+        from usvuav_msgs_py.runtime import make_executor, stop_on_signals
 
         self.rclpy = rclpy
         self.stop = threading.Event()
         self._old = {}
         if threading.current_thread() is threading.main_thread():
-            for s in (signal.SIGINT, signal.SIGTERM):
-                self._old[s] = signal.signal(s, lambda signum, frame: self.stop.set())
+            self._old = stop_on_signals(self.stop)
         self.ctx = rclpy.context.Context()
         rclpy.init(args=ros_args, context=self.ctx, signal_handler_options=SignalHandlerOptions.NO)
         # a leading underscore hides the node, as the ros2 CLI does with its own
