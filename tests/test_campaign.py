@@ -130,15 +130,37 @@ def _wait_for(pred, timeout: float, what: str) -> None:
         time.sleep(0.1)
 
 
-def test_local_cluster_shows_its_dashboard():
-    """The line a campaign prints at its start names a dashboard that answers (bokeh is pinned)."""
+def test_local_cluster_shows_its_dashboard_and_polls_slowly():
+    """The line a campaign prints at its start names a dashboard that answers (bokeh is pinned), and
+    every process of the cluster (scheduler, worker, its nanny) polls at the engine's slowed
+    intervals (CLUSTER_CONFIG), without work stealing: the settings reached them, not only the client."""
     import urllib.request
+
+    from dask.utils import parse_timedelta
+
+    from usvuav_sim.run.dask_engine import CLUSTER_CONFIG
+
+    def ms(key):
+        return 1000 * parse_timedelta(CLUSTER_CONFIG[key])
+
+    def periods(dask_worker=None, dask_scheduler=None):
+        server = dask_worker or dask_scheduler
+        return {name: pc.callback_time for name, pc in server.periodic_callbacks.items()}
 
     with dask_client(1) as c:
         line = dashboard_line(c)
         assert line.startswith("campaign: dashboard http://127.0.0.1:"), line
         with urllib.request.urlopen(line.split()[-1], timeout=30) as page:
             assert page.status == 200
+        scheduler = c.run_on_scheduler(periods)
+        (worker,), (nanny,) = c.run(periods).values(), c.run(periods, nanny=True).values()
+        stealing = c.run_on_scheduler(lambda dask_scheduler: "stealing" in dask_scheduler.extensions)
+    tick, monitor = ms("distributed.admin.tick.interval"), ms("distributed.admin.system-monitor.interval")
+    for p in (scheduler, worker, nanny):
+        assert (p["tick"], p["monitor"]) == (tick, monitor), p
+    for p in (worker, nanny):
+        assert p["memory_monitor"] == ms("distributed.worker.memory.monitor-interval"), p
+    assert not stealing
 
 
 def test_campaign_on_a_dask_scheduler_survives_a_killed_worker(tmp_path):

@@ -745,6 +745,7 @@ def measure_campaign(scenario: str, runs: int, max_steps: int | None, overhead_t
         if "t1" in part:
             w = r["sampler"].window(part["t0"], part["t1"])
             part.update(cores_busy=w.get("cores_busy"), other_load_cores=w.get("other_load_cores"))
+            part["idle_cores"] = r["sampler"].window(part["idle_t0"], part["idle_t1"]).get("cores_busy")
         block["by_workers"][str(n)] = part
     one, two = (block["by_workers"][k].get("runs_per_min") for k in ("1", "2"))
     if one and two:
@@ -860,7 +861,8 @@ def print_table(r: dict) -> None:
               f"{cp['runs_per_min_1_worker']:.1f} runs/min with 1 worker, {cp['runs_per_min_2_workers']:.1f} with 2 "
               f"(x {cp['two_over_one']:.2f}; issue 15 asks >= 1.7); other load "
               f"{_f(one.get('other_load_cores'), '{:.2f}')} and {_f(two.get('other_load_cores'), '{:.2f}')}; "
-              f"cluster start {one['cluster_start_s']:.2f} / {two['cluster_start_s']:.2f} s")
+              f"cluster start {one['cluster_start_s']:.2f} / {two['cluster_start_s']:.2f} s; the idle cluster and "
+              f"client keep {_f(one.get('idle_cores'), '{:.3f}')} / {_f(two.get('idle_cores'), '{:.3f}')} cores busy")
         print(f"  scheduler per task: {cp['task_overhead_ms']:.2f} ms ({two['overhead']['tasks']} no-op tasks in "
               "flight), "
               f"{cp['task_round_trip_ms']:.2f} ms one at a time")

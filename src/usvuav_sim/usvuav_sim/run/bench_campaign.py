@@ -5,6 +5,9 @@ engine campaigns use, ``dask_engine``), and the scheduler's cost per task on tha
 once per worker count) prints one JSON line:
 
 - ``cluster_start_s``: LocalCluster and Client up, every worker connected;
+- ``idle_t0``, ``idle_t1``: then IDLE_S seconds of nothing (unix times), in which bench.sh's
+  sampler measures what the idle cluster and client cost (``idle_cores``: their polling, which on
+  a 2-core machine comes out of the runs' share);
 - ``overhead``: no-op tasks on the idle cluster: ``ms_per_task`` with ``tasks`` of them in flight
   at once (``client.map``: the scheduler's, the workers' and the client's work per task when they
   are pipelined) and ``round_trip_ms`` one at a time (``submit(...).result()``: submission to
@@ -21,6 +24,8 @@ import math
 import statistics
 import time
 from pathlib import Path
+
+IDLE_S = 3.0  # the idle window after the cluster's start [s]
 
 
 def _noop(i):
@@ -64,6 +69,9 @@ def campaign_part(workers: int, runs: int, scenario: str, out: Path, overhead_ta
     with dask_client(workers) as client:
         client.wait_for_workers(workers, timeout=60)
         cluster_start = time.perf_counter() - t0
+        idle_t0 = time.time()
+        time.sleep(IDLE_S)
+        idle_t1 = time.time()
         overhead = task_overhead(client, overhead_tasks)
         t_runs, unix0 = time.perf_counter(), time.time()
         results = run_on(client, tasks, run_dirs, lambda r: None)
@@ -73,7 +81,7 @@ def campaign_part(workers: int, runs: int, scenario: str, out: Path, overhead_ta
             "aborted": sum(r["status"] == "aborted" for r in results),
             "failed": sum(r["status"] == "failed" for r in results),
             "steps_per_run": statistics.mean(steps) if steps else None,
-            "cluster_start_s": round(cluster_start, 3), "overhead": overhead,
+            "cluster_start_s": round(cluster_start, 3), "idle_t0": idle_t0, "idle_t1": idle_t1, "overhead": overhead,
             "runs_wall_s": round(runs_wall, 3), "runs_per_min": round(60 * len(tasks) / runs_wall, 2),
             "task_wall_s_mean": round(statistics.mean(r["wall_s"] for r in results if "wall_s" in r), 3)
             if any("wall_s" in r for r in results) else None,
