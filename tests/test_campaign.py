@@ -1,5 +1,6 @@
 """Campaigns (issue 8): a tiny grid x seeds run in parallel, resume, statistics, validation."""
 import csv
+import json
 import math
 import statistics
 import time
@@ -201,7 +202,18 @@ def test_campaign_on_a_dask_scheduler_survives_a_killed_worker(tmp_path):
         th = threading.Thread(target=run)
         th.start()
         _wait_for(lambda: any(remote.glob("*/metrics.json")), 120, "the first run on the scheduler")
-        workers[0].send_signal(signal.SIGKILL)  # mid-campaign: the other runs are queued or in flight
+        with Client(f"tcp://127.0.0.1:{port}", timeout=60) as c:  # the worker killed while it runs a task
+            pids = c.run(C.os.getpid)  # worker address -> its process
+            busy = {}
+
+            def running() -> bool:  # tasks executing now, per worker
+                busy.update(c.run(lambda dask_worker: len(dask_worker.state.executing)))
+                return any(busy.values())
+
+            _wait_for(running, 60, "a worker running a task")
+            victim = next(a for a, n in busy.items() if n)
+            assert busy[victim] == 1  # one run at a time (--nthreads 1), in flight at the kill
+            next(p for p in workers if p.pid == pids[victim]).send_signal(signal.SIGKILL)
         th.join(timeout=300)
         assert not th.is_alive() and done, "the campaign did not finish after a worker was killed"
         assert done[0]["executed"] == 8 and done[0]["aborted"] == 0
@@ -214,6 +226,8 @@ def test_campaign_on_a_dask_scheduler_survives_a_killed_worker(tmp_path):
     rows_remote = T1.read_results_csv(remote / "results.csv")
     assert len(rows_remote) == 8 and len({r["name"] for r in rows_remote}) == 8  # every run once
     assert rows_remote == rows_local  # the same numbers, wherever they ran
+    ran_on = {json.loads(f.read_text())["campaign"]["worker"] for f in remote.glob("*/metrics.json")}
+    assert ran_on <= set(pids) and ran_on - {victim}, ran_on  # each run says where it ran; the rest, elsewhere
 
 
 def test_campaign_resumes_after_its_client_is_killed(tmp_path):

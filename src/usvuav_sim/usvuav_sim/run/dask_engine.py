@@ -18,6 +18,7 @@ import io
 import logging
 import os
 import shutil
+import socket
 import sys
 import tarfile
 import tempfile
@@ -71,11 +72,14 @@ def run_remote(task: tuple) -> dict:
 
     campaign_block, cfg, keep_bags, wall_limit, domain_base = task
     t0 = time.monotonic()
+    where = {"host": socket.gethostname(), "worker": None}  # recorded in metrics.json's campaign block
     try:
         from distributed import get_worker
 
-        if get_worker().state.nthreads != 1:  # two runs at once in one process would share its domain
+        worker = get_worker()
+        if worker.state.nthreads != 1:  # two runs at once in one process would share its domain
             raise RuntimeError("usvuav runs need single-threaded Dask workers: start them with --nthreads 1")
+        where["worker"] = worker.address
     except ValueError:  # not on a worker (called directly)
         pass
     domain = claim_domain(domain_base)
@@ -89,7 +93,7 @@ def run_remote(task: tuple) -> dict:
         out = {"name": campaign_block["run"], "params_yaml": (work / "params.yaml").read_text(), "bag_tar": None}
         metrics = run_fields(P.scenario_name(campaign_block["base"]), cfg, aborted=bool(res.get("aborted")),
                              reason=res.get("reason", ""), wall_time_s=res.get("wall_time_s", 0.0),
-                             single_process=res, campaign=dict(campaign_block, domain_id=domain))
+                             single_process=res, campaign=dict(campaign_block, domain_id=domain, **where))
         finish_metrics(work, cfg, metrics)
         if keep_bags and (work / "bag").is_dir():
             buf = io.BytesIO()
