@@ -133,16 +133,18 @@ def _wait_for(pred, timeout: float, what: str) -> None:
 
 def test_local_cluster_shows_its_dashboard_and_polls_slowly():
     """The line a campaign prints at its start names a dashboard that answers (bokeh is pinned), and
-    every process of the cluster (scheduler, worker, its nanny) polls at the engine's slowed
-    intervals (CLUSTER_CONFIG), without work stealing: the settings reached them, not only the client."""
+    every process of the cluster (scheduler, worker, its nanny) polls at the slowed intervals of
+    config/dask/usvuav.yaml, without work stealing: the settings reached them."""
     import urllib.request
 
     from dask.utils import parse_timedelta
 
-    from usvuav_sim.run.dask_engine import CLUSTER_CONFIG
+    from usvuav_sim.run.dask_engine import cluster_config
+
+    settings = cluster_config()
 
     def ms(key):
-        return 1000 * parse_timedelta(CLUSTER_CONFIG[key])
+        return 1000 * parse_timedelta(settings[key])
 
     def periods(dask_worker=None, dask_scheduler=None):
         server = dask_worker or dask_scheduler
@@ -202,18 +204,26 @@ def test_campaign_on_a_dask_scheduler_survives_a_killed_worker(tmp_path):
         th = threading.Thread(target=run)
         th.start()
         _wait_for(lambda: any(remote.glob("*/metrics.json")), 120, "the first run on the scheduler")
-        with Client(f"tcp://127.0.0.1:{port}", timeout=60) as c:  # the worker killed while it runs a task
-            pids = c.run(C.os.getpid)  # worker address -> its process
-            busy = {}
+        killed = tmp_path / "killed"  # "<run> <worker address>", written by the worker it names
 
-            def running() -> bool:  # tasks executing now, per worker
-                busy.update(c.run(lambda dask_worker: len(dask_worker.state.executing)))
-                return any(busy.values())
+        def kill_if_running(dask_worker):  # look and kill in one step, in the worker: a run is in flight
+            running = list(dask_worker.state.executing)
+            if running:
+                (ts,) = running  # (one thread: one run at a time)
+                killed.write_text(f"{ts.run_spec.args[0][0]['run']} {dask_worker.address}")
+                C.os.kill(C.os.getpid(), signal.SIGKILL)
 
-            _wait_for(running, 60, "a worker running a task")
-            victim = next(a for a, n in busy.items() if n)
-            assert busy[victim] == 1  # one run at a time (--nthreads 1), in flight at the kill
-            next(p for p in workers if p.pid == pids[victim]).send_signal(signal.SIGKILL)
+        with Client(f"tcp://127.0.0.1:{port}", timeout=60) as c:
+            addresses = list(c.scheduler_info()["workers"])
+
+            def killed_one() -> bool:
+                for a in addresses:
+                    c.run(kill_if_running, workers=[a], on_error="return")
+                    if killed.exists():
+                        return True
+                return False
+
+            _wait_for(killed_one, 60, "a worker running a task")
         th.join(timeout=300)
         assert not th.is_alive() and done, "the campaign did not finish after a worker was killed"
         assert done[0]["executed"] == 8 and done[0]["aborted"] == 0
@@ -226,8 +236,10 @@ def test_campaign_on_a_dask_scheduler_survives_a_killed_worker(tmp_path):
     rows_remote = T1.read_results_csv(remote / "results.csv")
     assert len(rows_remote) == 8 and len({r["name"] for r in rows_remote}) == 8  # every run once
     assert rows_remote == rows_local  # the same numbers, wherever they ran
-    ran_on = {json.loads(f.read_text())["campaign"]["worker"] for f in remote.glob("*/metrics.json")}
-    assert ran_on <= set(pids) and ran_on - {victim}, ran_on  # each run says where it ran; the rest, elsewhere
+    run, victim = killed.read_text().split()
+    ran_on = {f.parent.name: json.loads(f.read_text())["campaign"]["worker"] for f in remote.glob("*/metrics.json")}
+    assert set(ran_on.values()) <= set(addresses), ran_on  # each run says where it ran
+    assert ran_on[run] != victim, ran_on  # the run in flight at the kill ran again, on the other worker
 
 
 def test_campaign_resumes_after_its_client_is_killed(tmp_path):

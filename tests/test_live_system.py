@@ -32,6 +32,18 @@ def short_scenario(tmp_path, steps):
     return f
 
 
+# what `usvuav-topic list -t` must show during a ship-only run
+LIVE_TOPICS = {"/clock": "rosgraph_msgs/msg/Clock", "/usv/pose": "geometry_msgs/msg/PoseStamped",
+               "/usv/twist": "geometry_msgs/msg/TwistStamped", "/usv/reference/pose": "geometry_msgs/msg/PoseStamped",
+               "/usv/reference/twist": "geometry_msgs/msg/TwistStamped", "/usv/cmd_raw": "geometry_msgs/msg/WrenchStamped",
+               "/usv/cmd": "geometry_msgs/msg/WrenchStamped", "/guidance/status": "diagnostic_msgs/msg/DiagnosticArray",
+               "/diagnostics": "diagnostic_msgs/msg/DiagnosticArray"}
+
+
+def listed(listing: str, topic: str, mtype: str) -> bool:
+    return re.search(rf"^{re.escape(topic)} \[{re.escape(mtype)}\]", listing, re.M) is not None
+
+
 def test_inspection_during_a_realtime_run(tmp_path):
     domain = free_domain_id(90)
     scen = short_scenario(tmp_path, 400)  # 40 s of sim time, 40 s wall in real time
@@ -41,9 +53,10 @@ def test_inspection_during_a_realtime_run(tmp_path):
     try:
         time.sleep(4.0)  # let the system come up (the tools below wait for discovery themselves)
         # discovery is gradual on a loaded machine: look again (bounded) until every topic is seen
+        # (the run has more topics than these, so a count of lines says nothing)
         for _ in range(5):
             listing = topic_tool(domain, "list", "-t", "--timeout", "20")
-            if listing.stdout.count("\n") >= 9:
+            if all(listed(listing.stdout, t, m) for t, m in LIVE_TOPICS.items()):
                 break
             time.sleep(1.0)
         hz = topic_tool(domain, "hz", "/usv/pose", "--duration", "10", "--timeout", "20")
@@ -53,13 +66,8 @@ def test_inspection_during_a_realtime_run(tmp_path):
         if run.poll() is None:
             run.kill()
     assert run.returncode == 0, err[-2000:]
-    expected = {"/clock": "rosgraph_msgs/msg/Clock", "/usv/pose": "geometry_msgs/msg/PoseStamped",
-                "/usv/twist": "geometry_msgs/msg/TwistStamped", "/usv/reference/pose": "geometry_msgs/msg/PoseStamped",
-                "/usv/reference/twist": "geometry_msgs/msg/TwistStamped", "/usv/cmd_raw": "geometry_msgs/msg/WrenchStamped",
-                "/usv/cmd": "geometry_msgs/msg/WrenchStamped", "/guidance/status": "diagnostic_msgs/msg/DiagnosticArray",
-                "/diagnostics": "diagnostic_msgs/msg/DiagnosticArray"}
-    for topic, mtype in expected.items():
-        assert re.search(rf"^{re.escape(topic)} \[{re.escape(mtype)}\]", listing.stdout, re.M), (topic, listing.stdout)
+    for topic, mtype in LIVE_TOPICS.items():
+        assert listed(listing.stdout, topic, mtype), (topic, listing.stdout)
     # the control rate, 10 Hz in real time, within 10 %, over hz's whole window (its last report)
     rates = re.findall(r"average rate: ([0-9.]+)", hz.stdout)
     assert rates, hz.stdout + hz.stderr

@@ -38,6 +38,8 @@ def stop_on_signals(event: threading.Event) -> dict:
     event as soon as the main thread lets the lock go.
     """
     def handler(signum, frame):
+        # daemon: a non-daemon thread registers with threading's shutdown lock, which the main thread
+        # may hold when the signal lands (joining threads at exit), and would hang the same way
         threading.Thread(target=event.set, name="stop-on-signal", daemon=True).start()
 
     return {sig: signal.signal(sig, handler) for sig in (signal.SIGINT, signal.SIGTERM)}

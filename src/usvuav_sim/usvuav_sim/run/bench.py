@@ -862,7 +862,7 @@ def print_table(r: dict) -> None:
               f"(x {cp['two_over_one']:.2f}; issue 15 asks >= 1.7); other load "
               f"{_f(one.get('other_load_cores'), '{:.2f}')} and {_f(two.get('other_load_cores'), '{:.2f}')}; "
               f"cluster start {one['cluster_start_s']:.2f} / {two['cluster_start_s']:.2f} s; the idle cluster and "
-              f"client keep {_f(one.get('idle_cores'), '{:.3f}')} / {_f(two.get('idle_cores'), '{:.3f}')} cores busy")
+              f"client keep {_f(one.get('idle_cores'), '{:.2f}')} / {_f(two.get('idle_cores'), '{:.2f}')} cores busy")
         print(f"  scheduler per task: {cp['task_overhead_ms']:.2f} ms ({two['overhead']['tasks']} no-op tasks in "
               "flight), "
               f"{cp['task_round_trip_ms']:.2f} ms one at a time")

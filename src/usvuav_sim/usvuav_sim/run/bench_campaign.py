@@ -5,7 +5,7 @@ engine campaigns use, ``dask_engine``), and the scheduler's cost per task on tha
 once per worker count) prints one JSON line:
 
 - ``cluster_start_s``: LocalCluster and Client up, every worker connected;
-- ``idle_t0``, ``idle_t1``: then IDLE_S seconds of nothing (unix times), in which bench.sh's
+- ``idle_t0``, ``idle_t1``: then, from 1 s on, IDLE_S seconds of nothing (unix times), in which bench.sh's
   sampler measures what the idle cluster and client cost (``idle_cores``: their polling, which on
   a 2-core machine comes out of the runs' share);
 - ``overhead``: no-op tasks on the idle cluster: ``ms_per_task`` with ``tasks`` of them in flight
@@ -69,6 +69,7 @@ def campaign_part(workers: int, runs: int, scenario: str, out: Path, overhead_ta
     with dask_client(workers) as client:
         client.wait_for_workers(workers, timeout=60)
         cluster_start = time.perf_counter() - t0
+        time.sleep(1.0)  # (the workers' own start-up settles)
         idle_t0 = time.time()
         time.sleep(IDLE_S)
         idle_t1 = time.time()

@@ -26,17 +26,31 @@ import time
 from contextlib import contextmanager
 from pathlib import Path
 
-# a run is one long CPU-bound task: one at a time per worker (no queue behind a long run), no
-# statistical profiler (every 10 ms) and no work stealing taking CPU from the runs. The polling of
-# the scheduler, the nannies and the workers slowed from its defaults (the event loop's health tick
-# every 20 ms, the memory monitor every 100 ms, the system monitor every 500 ms): an idle
-# LocalCluster(2) with its client took 0.11 to 0.14 cores with them, 0.03 without, on a 2-core
-# machine where the two runs need all the rest (docs/performance.md, "Campaigns")
-CLUSTER_CONFIG = {"distributed.worker.profile.enabled": False, "distributed.scheduler.work-stealing": False,
-                  "distributed.scheduler.worker-saturation": 1.0,
-                  "distributed.admin.tick.interval": "500ms",
-                  "distributed.worker.memory.monitor-interval": "1s",
-                  "distributed.admin.system-monitor.interval": "2s"}
+# config/dask/usvuav.yaml: the Dask settings of a campaign, flattened to dotted keys for
+# dask.config.set (which replaces a nested mapping whole). A run is one long CPU-bound task, and the
+# cluster's polling comes out of the runs' cores (docs/performance.md, "Campaigns").
+DASK_CONFIG_FILE = Path("dask") / "usvuav.yaml"  # under config/
+
+
+def _dotted(tree: dict, prefix: str = "") -> dict:
+    out = {}
+    for k, v in tree.items():
+        if isinstance(v, dict):
+            out.update(_dotted(v, f"{prefix}{k}."))
+        else:
+            out[f"{prefix}{k}"] = v
+    return out
+
+
+def cluster_config() -> dict:
+    """The settings of config/dask/usvuav.yaml as dotted keys (``distributed.admin.tick.interval``)."""
+    import yaml
+
+    from usvuav_msgs_py.params import config_dir
+
+    return _dotted(yaml.safe_load((config_dir() / DASK_CONFIG_FILE).read_text()))
+
+
 _DOMAIN = {"id": None, "lock": None}  # the worker process's claimed ROS domain and its lock file
 
 
@@ -124,19 +138,18 @@ def write_result(run_dir: Path, result: dict) -> None:
 @contextmanager
 def dask_client(jobs: int, scheduler: str | None = None):
     """A Client on ``scheduler``, or on a LocalCluster of ``jobs`` single-threaded worker processes
-    (CLUSTER_CONFIG, the client's own polling too) with its dashboard on a free port of this host;
-    both closed on leaving."""
+    (with :func:`cluster_config`; a scheduler of your own has its own settings) with its dashboard on
+    a free port of this host; both closed on leaving."""
     import dask
     from distributed import Client, LocalCluster
 
     cluster = None
-    with dask.config.set(CLUSTER_CONFIG):
-        if scheduler is None:
+    if scheduler is None:
+        with dask.config.set(cluster_config()):
             cluster = LocalCluster(n_workers=jobs, threads_per_worker=1, processes=True,
                                    dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR)
     try:
-        with dask.config.set(CLUSTER_CONFIG):
-            client = Client(scheduler or cluster)
+        client = Client(scheduler or cluster)
         try:
             yield client
         finally:
