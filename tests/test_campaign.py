@@ -1,5 +1,4 @@
 """Campaigns (issue 8): a tiny grid x seeds run in parallel, resume, statistics, validation."""
-import csv
 import json
 import math
 import statistics

@@ -7,8 +7,6 @@ import subprocess
 import sys
 import time
 
-import pytest
-
 from conftest import ROOT, free_domain_id
 
 RUN = str(ROOT / "scripts" / "run.sh")
