@@ -428,12 +428,13 @@ def config_dir() -> Path:
     raise ConfigError("cannot find config/defaults.yaml: set USVUAV_CONFIG_DIR")
 
 
-def _flatten(d: dict, prefix: str = "") -> dict:
+def flatten(d: dict, prefix: str = "") -> dict:
+    """A nested mapping as dotted keys: {"a": {"b": 1}} -> {"a.b": 1}."""
     out = {}
     for k, v in d.items():
         key = f"{prefix}{k}"
         if isinstance(v, dict):
-            out.update(_flatten(v, key + "."))
+            out.update(flatten(v, key + "."))
         else:
             out[key] = v
     return out
@@ -475,7 +476,7 @@ def _check_layer(src: str, layer: dict) -> tuple[dict, dict]:
     """Split {node: params, "/**": shared} into (nodes, shared), flattened and checked for unknown names."""
     nodes, shared = {}, {}
     for node, params in layer.items():
-        params = _flatten(params or {})
+        params = flatten(params or {})
         if node == "/**":
             for key in params:
                 if key not in SHARED:

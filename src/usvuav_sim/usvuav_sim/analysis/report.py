@@ -91,22 +91,12 @@ def key_label(key: str) -> str:
 
 # ----------------------------------------------------------------------------- loading
 
-def _flat(d: dict, prefix: str = "") -> dict:
-    out = {}
-    for k, v in (d or {}).items():
-        if isinstance(v, dict):
-            out.update(_flat(v, f"{prefix}{k}."))
-        else:
-            out[f"{prefix}{k}"] = v
-    return out
-
-
 def read_params(path: Path) -> dict | None:
     """{node: {param: value}} of a run's params.yaml (the merged config the nodes got)."""
     if not path.is_file():
         return None
     data = yaml.safe_load(path.read_text()) or {}
-    return {n: _flat(b.get("ros__parameters", {}) if isinstance(b, dict) else {}) for n, b in data.items()}
+    return {n: P.flatten((b.get("ros__parameters") if isinstance(b, dict) else None) or {}) for n, b in data.items()}
 
 
 def _is_bag(path: Path) -> bool:

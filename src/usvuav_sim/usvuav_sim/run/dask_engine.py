@@ -26,29 +26,17 @@ import time
 from contextlib import contextmanager
 from pathlib import Path
 
-# config/dask/usvuav.yaml: the Dask settings of a campaign, flattened to dotted keys for
-# dask.config.set (which replaces a nested mapping whole). A run is one long CPU-bound task, and the
-# cluster's polling comes out of the runs' cores (docs/performance.md, "Campaigns").
+# config/dask/usvuav.yaml: the Dask settings of a campaign. A run is one long CPU-bound task, and
+# the cluster's polling comes out of the runs' cores (docs/performance.md, "Campaigns").
 DASK_CONFIG_FILE = Path("dask") / "usvuav.yaml"  # under config/
 
 
-def _dotted(tree: dict, prefix: str = "") -> dict:
-    out = {}
-    for k, v in tree.items():
-        if isinstance(v, dict):
-            out.update(_dotted(v, f"{prefix}{k}."))
-        else:
-            out[f"{prefix}{k}"] = v
-    return out
-
-
 def cluster_config() -> dict:
-    """The settings of config/dask/usvuav.yaml as dotted keys (``distributed.admin.tick.interval``)."""
-    import yaml
+    """The settings of config/dask/usvuav.yaml as dotted keys (``distributed.admin.tick.interval``):
+    dask.config.set replaces a nested mapping whole."""
+    from usvuav_msgs_py.params import config_dir, flatten, read_yaml_mapping
 
-    from usvuav_msgs_py.params import config_dir
-
-    return _dotted(yaml.safe_load((config_dir() / DASK_CONFIG_FILE).read_text()))
+    return flatten(read_yaml_mapping(config_dir() / DASK_CONFIG_FILE, "Dask settings"))
 
 
 _DOMAIN = {"id": None, "lock": None}  # the worker process's claimed ROS domain and its lock file
