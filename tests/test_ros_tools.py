@@ -421,6 +421,7 @@ def test_bag_info_on_a_handwritten_sqlite3_bag(tmp_path, capsys):
 
 TOOL_TOPIC = "/tool_test/pose"
 TOOL_HZ = 20.0
+SILENT_TOPIC = "/tool_test/silent"  # advertised, never published
 
 
 @pytest.fixture(scope="module")
@@ -439,7 +440,8 @@ def topic_tool_runs(tmp_path_factory):
     batches = [
         {"list": ["list", "-t", "--timeout", "15"],
          "info": ["info", TOOL_TOPIC, "-v", "--timeout", "15"],
-         "missing": ["echo", "/no_such_topic", "--timeout", "2"]},
+         "missing": ["echo", "/no_such_topic", "--timeout", "2"],
+         "silent": ["hz", SILENT_TOPIC, "--duration", "1", "--timeout", "4"]},
         {"echo": ["echo", TOOL_TOPIC, "--once", "--timeout", "15"],
          "csv": ["echo", TOOL_TOPIC, "--csv", "-n", "3", "--timeout", "15"],
          "hz": ["hz", TOOL_TOPIC, "--duration", "3", "--window", "40", "--timeout", "15"]},
@@ -447,6 +449,7 @@ def topic_tool_runs(tmp_path_factory):
     with localhost_context(domain) as ctx:
         node = rclpy.create_node("tool_talker", context=ctx)
         pub = node.create_publisher(PoseStamped, TOOL_TOPIC, REPLAY_QOS)
+        node.create_publisher(PoseStamped, SILENT_TOPIC, REPLAY_QOS)
         stop = threading.Event()
 
         def talk():
@@ -530,6 +533,13 @@ def test_topic_hz_reports_about_the_publisher_rate(topic_tool_runs):
     assert rates, r["out"]
     assert 0.25 * TOOL_HZ <= rates[-1] <= 3.0 * TOOL_HZ  # sanity only, not a timing test
     assert re.search(r"min: [0-9.]+s max: [0-9.]+s std dev: [0-9.]+s window: \d+", r["out"])
+
+
+def test_topic_hz_on_a_silent_publisher_fails_after_its_timeout(topic_tool_runs):
+    r = topic_tool_runs["silent"]
+    assert r["rc"] == 1
+    assert f"no message on {SILENT_TOPIC} [geometry_msgs/msg/PoseStamped] within 4 s (publishers: 1)" in r["err"]
+    assert "Traceback" not in r["err"] and "average rate" not in r["out"]
 
 
 def test_topic_that_never_appears_fails_with_its_name(topic_tool_runs):

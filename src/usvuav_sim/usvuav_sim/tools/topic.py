@@ -294,6 +294,12 @@ def cmd_list(session: Session, args) -> int:
     return 0
 
 
+def _no_message(session: Session, topic: str, type_name: str, timeout: float) -> int:
+    print(f"usvuav-topic: no message on {topic} [{type_name}] within {timeout:g} s "
+          f"(publishers: {session.node.count_publishers(topic)})", file=sys.stderr)
+    return 1
+
+
 def cmd_echo(session: Session, args) -> int:
     topic, types, code = _wait_for_topic(session, args)
     if types is None:
@@ -331,9 +337,7 @@ def cmd_echo(session: Session, args) -> int:
     while session.running() and not (limit and state["n"] >= limit):
         session.spin(0.1)
         if limit and state["n"] == 0 and time.monotonic() > first_deadline:
-            print(f"usvuav-topic: no message on {topic} [{types[0]}] within {args.timeout:g} s "
-                  f"(publishers: {session.node.count_publishers(topic)})", file=sys.stderr)
-            return 1
+            return _no_message(session, topic, types[0], args.timeout)
     return 0
 
 
@@ -352,6 +356,12 @@ def cmd_hz(session: Session, args) -> int:
         total["n"] += 1
 
     session.node.create_subscription(cls, topic, cb, subscriber_qos(session, topic, args.qos_reliability), raw=True)
+    # the window opens at the first message: matching a new subscription can take seconds on a loaded host
+    first_deadline = time.monotonic() + args.timeout
+    while session.running() and total["n"] == 0:
+        if time.monotonic() > first_deadline:
+            return _no_message(session, topic, types[0], args.timeout)
+        session.spin(0.05)
     t0 = time.monotonic()
     end = t0 + args.duration if args.duration else math.inf
     next_print = t0 + 1.0
@@ -446,7 +456,7 @@ def parse_args(argv):
     p = with_timeout(sub.add_parser("hz", help="receive rate of a topic"))
     p.add_argument("topic")
     p.add_argument("-w", "--window", type=int, default=10000, metavar="N", help="messages in the window")
-    p.add_argument("--duration", type=float, default=0.0, metavar="S", help="stop after S seconds")
+    p.add_argument("--duration", type=float, default=0.0, metavar="S", help="stop S seconds after the first message")
     p.add_argument("--qos-reliability", choices=["auto", "reliable", "best_effort"], default="auto")
 
     p = with_timeout(sub.add_parser("info", help="type, publishers and subscriptions of a topic"))
