@@ -139,7 +139,7 @@ usv_controller:
     diagnostics_period_s: 1.0  # sim time between the estimates on /diagnostics (metrics.json: adaptation)
     # eq (58), where they stand; the retuned ones say why in docs/equations.md ("Loops and bandwidths")
     k_ue: 0.3                  # eq (58) gives 5.1: the outer loop must be slower than the surge loop it drives
-    k_re: 0.2                  # eq (58) gives 3.7: slower than the yaw-rate loop it drives (0.88 1/s)
+    k_re: 0.25                 # eq (58) gives 3.7: below a third of the yaw-rate loop it drives (0.88 1/s)
     k_u: 130.0
     k_r: 6.0e+5
     k_lambda_rate: 1.0         # k_lambda_zeta = k_lambda_sigma
@@ -151,7 +151,7 @@ usv_controller:
     eps_u: 0.2
     eps_r: 0.05
     cos_min: 0.2
-    sway_filter_s: 3.0         # wave filtering of v in the line of sight's rate
+    sway_filter_s: 4.0         # wave filtering of v in the line of sight's rate
     # hat-Gamma(0) = prior * inner_rate / k: the inner loop runs at inner_rate on the nominal ship
     prior_u: 1.200e+5          # m_u the controller assumes [kg] (the nominal ship)
     inner_rate_u: 1.0          # [1/s]: > k_ue = 0.3
@@ -163,7 +163,7 @@ usv_controller:
     w_leak_u: 0.01
     w_max_u: 1.0e+4
     prior_r: 6.360e+7          # m_r the controller assumes [kg m^2] (the nominal ship)
-    inner_rate_r: 0.75         # [1/s]: + d_r1/m_r = 0.88 1/s > k_re = 0.2
+    inner_rate_r: 0.75         # [1/s]: + d_r1/m_r = 0.88 1/s > 3 k_re = 0.75
     gamma_range_r: [0.5, 2.0]
     lambda0_r: 0.0
     lambda_max_r: 100.0
@@ -313,8 +313,8 @@ quantizer_channel:
       trigger_m: 1.0e+3
     tau_r:
       mode: hysteresis
-      rho: 0.3                 # coarse: the turn moment's slow wave part spans +-50 %
-      u_min: 4.0e+5            # the steady turn moment of the eq (59) turn; above the straight-leg jitter
+      rho: 0.25                # coarse: the turn moment's slow wave part spans +-50 %
+      u_min: 4.25e+5           # about the steady turn moment of the eq (59) turn; above the straight-leg jitter
       trigger_d: 0.1
       trigger_m: 1.0e+5
     # the UAV's four channels (used when uav_enabled)

@@ -45,7 +45,7 @@ def test_tiny_campaign_runs_resumes_and_aggregates(tmp_path):
     assert sorted((float(r[key]), int(r["seed"])) for r in rows) == [(0.6, 1), (0.6, 2), (0.9, 1), (0.9, 2)]
     assert {r["scheme"] for r in rows} == {"proposed"}
     for r in rows:
-        m = C.json.loads((out / r["name"] / "metrics.json").read_text())
+        m = json.loads((out / r["name"] / "metrics.json").read_text())
         assert m["campaign"]["seed"] == int(r["seed"]) and m["campaign"]["grid"] == {key: float(r[key])}
         assert m["seed"] == int(r["seed"]) and m["scheme"] == "proposed" and not m["aborted"]
         assert m["steps"] == 150
@@ -58,6 +58,11 @@ def test_tiny_campaign_runs_resumes_and_aggregates(tmp_path):
     s2 = C.run_campaign(camp, out=out, jobs=2, quiet=True)  # resume: everything is done
     assert (s2["executed"], s2["skipped"]) == (0, 4)
     assert {p: p.stat().st_mtime_ns for p in out.glob("*/metrics.json")} == mtimes
+    scen = tmp_path / "tiny_scenario.yaml"  # a config edited since: its runs are stale and run again
+    scen.write_text(scen.read_text().replace("max_steps: 150", "max_steps: 120"))
+    s3 = C.run_campaign(camp, out=out, jobs=2, quiet=True)
+    assert (s3["executed"], s3["skipped"]) == (4, 0)
+    assert {json.loads(p.read_text())["steps"] for p in out.glob("*/metrics.json")} == {120}
 
     agg = T1.aggregate(rows, [key])
     assert len(agg) == 2

@@ -571,12 +571,17 @@ def scenario_name(scenario: str | None) -> str:
     return Path(scenario).stem
 
 
-def write_params_file(cfg: dict, path: Path, namespace: str = "") -> None:
-    """Write validated config as a ROS 2 params file (one section per node, keyed by the
+def params_text(cfg: dict, namespace: str = "") -> str:
+    """Validated config as the text of a ROS 2 params file (one section per node, keyed by the
     node's fully qualified name when the system runs under a namespace)."""
     ns = namespace.rstrip("/")
     data = {(f"{ns}/{n}" if ns else n): {"ros__parameters": dict(p)} for n, p in cfg.items()}
-    Path(path).write_text(yaml.safe_dump(data, sort_keys=False, default_flow_style=None))
+    return yaml.safe_dump(data, sort_keys=False, default_flow_style=None)
+
+
+def write_params_file(cfg: dict, path: Path, namespace: str = "") -> None:
+    """Write :func:`params_text` of ``cfg`` to ``path``."""
+    Path(path).write_text(params_text(cfg, namespace))
 
 
 def scenario_meta(scenario: str | None) -> dict:

@@ -256,13 +256,20 @@ def _domain_base(jobs: int) -> int:
     return pid_domain_id(jobs)
 
 
+def is_done(run_dir: Path, cfg: dict) -> bool:
+    """A run is done when its folder has a metrics.json and the params.yaml of ``cfg``: a run made
+    with other parameters (a default or a scenario edited since) is not."""
+    params = run_dir / "params.yaml"
+    return (run_dir / "metrics.json").is_file() and params.is_file() and params.read_text() == P.params_text(cfg)
+
+
 def pending_tasks(camp: dict, specs: list, cfgs: list, out: Path, domain_base: int) -> tuple[list, list]:
-    """The tasks (``dask_engine.run_remote``'s) of the runs without a metrics.json in ``out``, and
-    their run folders."""
+    """The tasks (``dask_engine.run_remote``'s) of the runs of ``out`` not done (:func:`is_done`),
+    and their run folders."""
     tasks, run_dirs = [], []
     for s, cfg in zip(specs, cfgs):
         d = out / s["name"]
-        if (d / "metrics.json").is_file():
+        if is_done(d, cfg):
             continue
         block = {"name": camp["name"], "run": s["name"], "base": camp["base"], "scheme": s["scheme"],
                  "seed": s["seed"], "grid": s["grid"]}
