@@ -441,7 +441,7 @@ def topic_tool_runs(tmp_path_factory):
         {"list": ["list", "-t", "--timeout", "15"],
          "info": ["info", TOOL_TOPIC, "-v", "--timeout", "15"],
          "missing": ["echo", "/no_such_topic", "--timeout", "2"],
-         "silent": ["hz", SILENT_TOPIC, "--duration", "1", "--timeout", "4"]},
+         "silent": ["hz", SILENT_TOPIC, "--duration", "1", "--timeout", "10"]},
         {"echo": ["echo", TOOL_TOPIC, "--once", "--timeout", "15"],
          "csv": ["echo", TOOL_TOPIC, "--csv", "-n", "3", "--timeout", "15"],
          "hz": ["hz", TOOL_TOPIC, "--duration", "3", "--window", "40", "--timeout", "15"]},
@@ -538,7 +538,7 @@ def test_topic_hz_reports_about_the_publisher_rate(topic_tool_runs):
 def test_topic_hz_on_a_silent_publisher_fails_after_its_timeout(topic_tool_runs):
     r = topic_tool_runs["silent"]
     assert r["rc"] == 1
-    assert f"no message on {SILENT_TOPIC} [geometry_msgs/msg/PoseStamped] within 4 s (publishers: 1)" in r["err"]
+    assert f"no message on {SILENT_TOPIC} [geometry_msgs/msg/PoseStamped] within 10 s (publishers: 1)" in r["err"]
     assert "Traceback" not in r["err"] and "average rate" not in r["out"]
 
 

@@ -22,8 +22,8 @@ A config key is ``node.param`` as in ``params.SCHEMA`` (``quantizer_channel.tau_
 every node in one process (``single_process.run_single_process``), as a task on Dask
 distributed (``run.dask_engine``: a LocalCluster of ``--jobs`` worker processes, or
 ``--scheduler``), each worker with its own ``ROS_DOMAIN_ID`` (a per-host lock) and
-``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``. A run whose ``metrics.json`` exists is not run
-again (resume). Outputs in ``runs/campaigns/<name>/`` (or ``--out``): one folder per run with
+``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``. A run whose ``metrics.json`` exists beside the
+params.yaml of the configuration it would run now is not run again (resume, ``is_done``). Outputs in ``runs/campaigns/<name>/`` (or ``--out``): one folder per run with
 its metrics.json (the campaign's scheme, seed and grid values under ``"campaign"``),
 ``results.csv`` (one row per run), ``campaign_report.md`` (mean and 95 % interval per scheme and
 grid point across seeds; for the Table 1 schemes x seeds without a grid, e.g. table1_seeds.yaml,
@@ -305,7 +305,7 @@ def run_campaign(path, out=None, jobs=None, quiet=False, scheduler=None) -> dict
             print("campaign: interrupted; run it again to resume", file=sys.stderr)
             raise
     bar.close()
-    rows = collect_rows(camp, specs, out)
+    rows = collect_rows(camp, specs, cfgs, out)
     csv_path = write_results_csv(rows, grid_keys(camp), out / "results.csv")
     agg = aggregate(rows, grid_keys(camp))
     report = write_campaign_report(camp, rows, agg, out / "campaign_report.md")
@@ -334,13 +334,14 @@ def run_campaign(path, out=None, jobs=None, quiet=False, scheduler=None) -> dict
 
 # ----------------------------------------------------------------------------- outputs
 
-def collect_rows(camp: dict, specs: list, out: Path) -> list:
-    """One results.csv row per run that has its metrics.json, in campaign order."""
+def collect_rows(camp: dict, specs: list, cfgs: list, out: Path) -> list:
+    """One results.csv row per run done with its current configuration (``is_done``), in campaign
+    order: a stale run whose re-run failed is left out, not reported as current."""
     keys = grid_keys(camp)
     rows = []
-    for s in specs:
+    for s, cfg in zip(specs, cfgs):
         f = out / s["name"] / "metrics.json"
-        if not f.is_file():
+        if not is_done(out / s["name"], cfg):
             continue
         m = json.loads(f.read_text())
         u = m.get("usv", {})

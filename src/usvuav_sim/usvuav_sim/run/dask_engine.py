@@ -109,11 +109,13 @@ def run_remote(task: tuple) -> dict:
 
 
 def write_result(run_dir: Path, result: dict) -> None:
-    """Client: a finished task's files in ``run_dir`` (metrics.json last and atomically: a run with
-    a metrics.json is complete, and a campaign resumed later skips it)."""
+    """Client: a finished task's files in ``run_dir`` (a stale metrics.json removed first, the new one
+    written last and atomically: a run with a metrics.json beside its params.yaml is complete, and a
+    campaign resumed later skips it, ``campaign.is_done``)."""
     from usvuav_sim.analysis.runs import write_metrics
 
     run_dir.mkdir(parents=True, exist_ok=True)
+    (run_dir / "metrics.json").unlink(missing_ok=True)  # a kill before the new one leaves the run to do
     (run_dir / "params.yaml").write_text(result["params_yaml"])
     if result.get("bag_tar"):
         if (run_dir / "bag").exists():

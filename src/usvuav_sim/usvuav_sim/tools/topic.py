@@ -356,8 +356,9 @@ def cmd_hz(session: Session, args) -> int:
         total["n"] += 1
 
     session.node.create_subscription(cls, topic, cb, subscriber_qos(session, topic, args.qos_reliability), raw=True)
-    # the window opens at the first message: matching a new subscription can take seconds on a loaded host
-    first_deadline = time.monotonic() + args.timeout
+    # with --duration the window opens at the first message (matching a new subscription can take
+    # seconds on a loaded host), awaited for --timeout; without, hz waits for messages until stopped
+    first_deadline = time.monotonic() + args.timeout if args.duration else math.inf
     while session.running() and total["n"] == 0:
         if time.monotonic() > first_deadline:
             return _no_message(session, topic, types[0], args.timeout)
@@ -436,7 +437,8 @@ def parse_args(argv):
 
     def with_timeout(p):
         p.add_argument("--timeout", type=float, default=DEFAULT_TIMEOUT_S, metavar="S",
-                       help=f"discovery bound [s] (default {DEFAULT_TIMEOUT_S:g})")
+                       help=f"bound on the wait for the topic, and with echo -n/--once or hz --duration "
+                            f"for its first message [s] (default {DEFAULT_TIMEOUT_S:g})")
         return p
 
     p = with_timeout(sub.add_parser("list", help="topics in the graph"))
@@ -456,7 +458,7 @@ def parse_args(argv):
     p = with_timeout(sub.add_parser("hz", help="receive rate of a topic"))
     p.add_argument("topic")
     p.add_argument("-w", "--window", type=int, default=10000, metavar="N", help="messages in the window")
-    p.add_argument("--duration", type=float, default=0.0, metavar="S", help="stop S seconds after the first message")
+    p.add_argument("--duration", type=float, default=0.0, metavar="S", help="stop S seconds after the first message (default: run until stopped)")
     p.add_argument("--qos-reliability", choices=["auto", "reliable", "best_effort"], default="auto")
 
     p = with_timeout(sub.add_parser("info", help="type, publishers and subscriptions of a topic"))
