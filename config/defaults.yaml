@@ -151,7 +151,7 @@ usv_controller:
     eps_u: 0.2
     eps_r: 0.05
     cos_min: 0.2
-    sway_filter_s: 4.0         # wave filtering of v in the line of sight's rate
+    sway_filter_s: 5.0         # wave filtering of v in the line of sight's rate
     # hat-Gamma(0) = prior * inner_rate / k: the inner loop runs at inner_rate on the nominal ship
     prior_u: 1.200e+5          # m_u the controller assumes [kg] (the nominal ship)
     inner_rate_u: 1.0          # [1/s]: > k_ue = 0.3
@@ -313,8 +313,8 @@ quantizer_channel:
       trigger_m: 1.0e+3
     tau_r:
       mode: hysteresis
-      rho: 0.25                # coarse: the turn moment's slow wave part spans +-50 %
-      u_min: 4.25e+5           # about the steady turn moment of the eq (59) turn; above the straight-leg jitter
+      rho: 0.3                 # coarse: the turn moment's slow wave part spans +-50 %
+      u_min: 4.0e+5            # the steady turn moment of the eq (59) turn; above the straight-leg jitter
       trigger_d: 0.1
       trigger_m: 1.0e+5
     # the UAV's four channels (used when uav_enabled)

@@ -56,6 +56,28 @@ def test_start_without_reversal_or_saturation(fixture, request):
     assert np.max(np.abs(log.usv_raw[first, 1])) < 0.5 * c["tau_r_max"]
 
 
+def top_reachable_level(q, limit: float) -> float:
+    """The largest output of hysteresis link ``q`` for inputs within [0, limit]: a ramp to the limit."""
+    return max(q(u) for u in np.linspace(0.0, limit, 20001))
+
+
+def test_the_tau_r_link_delivers_every_moment_the_comparison_asks():
+    """Quantizer rule 3 (docs/equations.md): a level is reached only once the input exceeds its
+    threshold, and the input is clipped at tau_r_max, so the top level reachable must cover the
+    largest moment asked; else the command winds up to the clip (what rho 0.25, u_min 4.25e5 did:
+    top level 1.7e6 N m)."""
+    from usvuav_control.quantizer import make_link
+    from usvuav_msgs_py.params import prefixed
+
+    asked = 0.0
+    for seed in (1, 2, 3):
+        cfg, log = run("comparison", "proposed", seed=seed)
+        asked = max(asked, float(np.max(np.abs(log.usv_raw[:, 1]))))
+    q = cfg["quantizer_channel"]
+    top = top_reachable_level(make_link("hysteresis", prefixed(q, "tau_r.")), cfg["usv_controller"]["tau_r_max"])
+    assert asked < top < cfg["usv_controller"]["tau_r_max"]
+
+
 def test_lvs_speed_ramps_from_the_ships(comparison):
     cfg, log = comparison
     g = cfg["guidance"]
