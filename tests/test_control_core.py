@@ -178,7 +178,6 @@ def test_surge_loop_rate_is_what_the_rule_gives():
     g = replace(p.surge, adaptive=False)
     ship, u0 = ShipParams(), 4.0
     loop = AdaptiveFuzzyLoop(g)
-    s = Ship(ship, [0.0, 0.0, 0.0, u0, 0.0, 0.0], 0.02)
     beta = u0 + 0.2  # a small step of the virtual speed
 
     def decay_rate(feedforward):

@@ -23,9 +23,9 @@ every node in one process (``single_process.run_single_process``), as a task on 
 distributed (``run.dask_engine``: a LocalCluster of ``--jobs`` worker processes, or
 ``--scheduler``), each worker with its own ``ROS_DOMAIN_ID`` (a per-host lock) and
 ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``. A run whose ``metrics.json`` exists beside the
-params.yaml of the configuration it would run now is not run again (resume, ``is_done``). Outputs in ``runs/campaigns/<name>/`` (or ``--out``): one folder per run with
-its metrics.json (the campaign's scheme, seed and grid values under ``"campaign"``),
-``results.csv`` (one row per run), ``campaign_report.md`` (mean and 95 % interval per scheme and
+params.yaml of the configuration it would run now is not run again (resume, ``is_done``).
+Outputs in ``runs/campaigns/<name>/`` (or ``--out``): one folder per run with its metrics.json
+(the campaign's scheme, seed and grid values under ``"campaign"``), ``results.csv`` (one row per run), ``campaign_report.md`` (mean and 95 % interval per scheme and
 grid point across seeds; for the Table 1 schemes x seeds without a grid, e.g. table1_seeds.yaml,
 also Table 1 in the layout of the experiments report, ``report.table1_lines``) and
 ``tradeoff.png`` (transmissions against MAE z_se and MAE psi_e, Pareto front marked).
@@ -260,7 +260,8 @@ def is_done(run_dir: Path, cfg: dict) -> bool:
     """A run is done when its folder has a metrics.json and the params.yaml of ``cfg``: a run made
     with other parameters (a default or a scenario edited since) is not."""
     params = run_dir / "params.yaml"
-    return (run_dir / "metrics.json").is_file() and params.is_file() and params.read_text() == P.params_text(cfg)
+    return ((run_dir / "metrics.json").is_file() and params.is_file()
+            and params.read_text() == P.params_text(cfg))
 
 
 def pending_tasks(camp: dict, specs: list, cfgs: list, out: Path, domain_base: int) -> tuple[list, list]:

@@ -458,7 +458,8 @@ def parse_args(argv):
     p = with_timeout(sub.add_parser("hz", help="receive rate of a topic"))
     p.add_argument("topic")
     p.add_argument("-w", "--window", type=int, default=10000, metavar="N", help="messages in the window")
-    p.add_argument("--duration", type=float, default=0.0, metavar="S", help="stop S seconds after the first message (default: run until stopped)")
+    p.add_argument("--duration", type=float, default=0.0, metavar="S",
+                   help="stop S seconds after the first message (default: run until stopped)")
     p.add_argument("--qos-reliability", choices=["auto", "reliable", "best_effort"], default="auto")
 
     p = with_timeout(sub.add_parser("info", help="type, publishers and subscriptions of a topic"))
