@@ -314,7 +314,8 @@ quantizer_channel:
     tau_r:
       mode: hysteresis
       rho: 0.3                 # coarse: the turn moment's slow wave part spans +-50 %
-      u_min: 4.0e+5            # the steady turn moment of the eq (59) turn; above the straight-leg jitter
+      u_min: 4.0e+5            # the steady turn moment of the eq (59) turn; above the straight-leg jitter;
+                               # rule 3: at rho 0.3 below 4.15e5, or the top level under tau_r_max drops to u_min / 0.3
       trigger_d: 0.1
       trigger_m: 1.0e+5
     # the UAV's four channels (used when uav_enabled)

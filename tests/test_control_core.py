@@ -61,17 +61,17 @@ def top_reachable_level(q, limit: float) -> float:
     return max(q(u) for u in np.linspace(0.0, limit, 20001))
 
 
-def test_the_tau_r_link_delivers_every_moment_the_comparison_asks():
+def test_the_tau_r_link_never_runs_out_of_levels_in_the_comparison(comparison):
     """Quantizer rule 3 (docs/equations.md): a level is reached only once the input exceeds its
-    threshold, and the input is clipped at tau_r_max, so the top level reachable must cover the
-    largest moment asked; else the command winds up to the clip (what rho 0.25, u_min 4.25e5 did:
-    top level 1.7e6 N m)."""
+    step-up threshold, and the input is clipped at tau_r_max, so the link has a top level. The
+    largest moment the controller asks stays below it: the top level is never even needed (rho 0.25,
+    u_min 4.25e5 gave a top level of 1.7e6 N m against asks of 2.09e6)."""
     from usvuav_control.quantizer import make_link
     from usvuav_msgs_py.params import prefixed
 
     asked = 0.0
     for seed in (1, 2, 3):
-        cfg, log = run("comparison", "proposed", seed=seed)
+        cfg, log = comparison if seed == 1 else run("comparison", "proposed", seed=seed)
         asked = max(asked, float(np.max(np.abs(log.usv_raw[:, 1]))))
     q = cfg["quantizer_channel"]
     top = top_reachable_level(make_link("hysteresis", prefixed(q, "tau_r.")), cfg["usv_controller"]["tau_r_max"])

@@ -25,8 +25,8 @@ distributed (``run.dask_engine``: a LocalCluster of ``--jobs`` worker processes,
 ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``. A run whose ``metrics.json`` exists beside the
 params.yaml of the configuration it would run now is not run again (resume, ``is_done``).
 Outputs in ``runs/campaigns/<name>/`` (or ``--out``): one folder per run with its metrics.json
-(the campaign's scheme, seed and grid values under ``"campaign"``), ``results.csv`` (one row per run), ``campaign_report.md`` (mean and 95 % interval per scheme and
-grid point across seeds; for the Table 1 schemes x seeds without a grid, e.g. table1_seeds.yaml,
+(the campaign's scheme, seed and grid values under ``"campaign"``), ``results.csv`` (one row per
+run), ``campaign_report.md`` (mean and 95 % interval per scheme and grid point across seeds; for the Table 1 schemes x seeds without a grid, e.g. table1_seeds.yaml,
 also Table 1 in the layout of the experiments report, ``report.table1_lines``) and
 ``tradeoff.png`` (transmissions against MAE z_se and MAE psi_e, Pareto front marked).
 

@@ -363,6 +363,8 @@ def cmd_hz(session: Session, args) -> int:
         if time.monotonic() > first_deadline:
             return _no_message(session, topic, types[0], args.timeout)
         session.spin(0.05)
+    if total["n"] == 0:  # stopped (Ctrl-C, SIGTERM) before the first message: a clean end
+        return 0
     t0 = time.monotonic()
     end = t0 + args.duration if args.duration else math.inf
     next_print = t0 + 1.0
