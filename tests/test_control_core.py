@@ -56,11 +56,6 @@ def test_start_without_reversal_or_saturation(fixture, request):
     assert np.max(np.abs(log.usv_raw[first, 1])) < 0.5 * c["tau_r_max"]
 
 
-def top_reachable_level(q, limit: float) -> float:
-    """The largest output of hysteresis link ``q`` for inputs within [0, limit]: a ramp to the limit."""
-    return max(q(u) for u in np.linspace(0.0, limit, 20001))
-
-
 def test_the_tau_r_link_never_runs_out_of_levels_in_the_comparison(comparison):
     """Quantizer rule 3 (docs/equations.md): a level is reached only once the input exceeds its
     step-up threshold, and the input is clipped at tau_r_max, so the link has a top level. The
@@ -74,7 +69,8 @@ def test_the_tau_r_link_never_runs_out_of_levels_in_the_comparison(comparison):
         cfg, log = comparison if seed == 1 else run("comparison", "proposed", seed=seed)
         asked = max(asked, float(np.max(np.abs(log.usv_raw[:, 1]))))
     q = cfg["quantizer_channel"]
-    top = top_reachable_level(make_link("hysteresis", prefixed(q, "tau_r.")), cfg["usv_controller"]["tau_r_max"])
+    # from level 0 one input steps up through every level whose threshold it exceeds: the top one
+    top = make_link("hysteresis", prefixed(q, "tau_r."))(cfg["usv_controller"]["tau_r_max"])
     assert asked < top < cfg["usv_controller"]["tau_r_max"]
 
 

@@ -26,8 +26,9 @@ distributed (``run.dask_engine``: a LocalCluster of ``--jobs`` worker processes,
 params.yaml of the configuration it would run now is not run again (resume, ``is_done``).
 Outputs in ``runs/campaigns/<name>/`` (or ``--out``): one folder per run with its metrics.json
 (the campaign's scheme, seed and grid values under ``"campaign"``), ``results.csv`` (one row per
-run), ``campaign_report.md`` (mean and 95 % interval per scheme and grid point across seeds; for the Table 1 schemes x seeds without a grid, e.g. table1_seeds.yaml,
-also Table 1 in the layout of the experiments report, ``report.table1_lines``) and
+run), ``campaign_report.md`` (mean and 95 % interval per scheme and grid point across seeds;
+for the Table 1 schemes x seeds without a grid, e.g. table1_seeds.yaml, also Table 1 in the
+layout of the experiments report, ``report.table1_lines``) and
 ``tradeoff.png`` (transmissions against MAE z_se and MAE psi_e, Pareto front marked).
 
 95 % intervals: mean +- t_{0.975, n-1} s / sqrt(n), the t quantile from scipy.stats
@@ -341,10 +342,10 @@ def collect_rows(camp: dict, specs: list, cfgs: list, out: Path) -> list:
     keys = grid_keys(camp)
     rows = []
     for s, cfg in zip(specs, cfgs):
-        f = out / s["name"] / "metrics.json"
-        if not is_done(out / s["name"], cfg):
+        d = out / s["name"]
+        if not is_done(d, cfg):
             continue
-        m = json.loads(f.read_text())
+        m = json.loads((d / "metrics.json").read_text())
         u = m.get("usv", {})
         row = {"name": s["name"], "scheme": s["scheme"] or m.get("scheme", ""), "seed": s["seed"]}
         row.update({k: s["grid"].get(k, "") for k in keys})

@@ -294,10 +294,18 @@ def cmd_list(session: Session, args) -> int:
     return 0
 
 
-def _no_message(session: Session, topic: str, type_name: str, timeout: float) -> int:
-    print(f"usvuav-topic: no message on {topic} [{type_name}] within {timeout:g} s "
-          f"(publishers: {session.node.count_publishers(topic)})", file=sys.stderr)
-    return 1
+def _wait_first_message(session: Session, received, topic: str, type_name: str,
+                        timeout: float | None) -> int | None:
+    """Spin until ``received()`` counts a message: None once one came, else the exit code, 1 after
+    ``timeout`` seconds (None: no bound) with a line naming the topic, 0 when stopped before."""
+    deadline = time.monotonic() + timeout if timeout is not None else math.inf
+    while session.running() and received() == 0:
+        if time.monotonic() > deadline:
+            print(f"usvuav-topic: no message on {topic} [{type_name}] within {timeout:g} s "
+                  f"(publishers: {session.node.count_publishers(topic)})", file=sys.stderr)
+            return 1
+        session.spin(0.05)
+    return None if received() else 0
 
 
 def cmd_echo(session: Session, args) -> int:
@@ -333,11 +341,12 @@ def cmd_echo(session: Session, args) -> int:
 
     qos = subscriber_qos(session, topic, args.qos_reliability, args.transient_local)
     session.node.create_subscription(cls, topic, cb, qos)
-    first_deadline = time.monotonic() + args.timeout
+    # with -n or --once the first message is awaited for --timeout; without, echo runs until stopped
+    code = _wait_first_message(session, lambda: state["n"], topic, types[0], args.timeout if limit else None)
+    if code is not None:
+        return code
     while session.running() and not (limit and state["n"] >= limit):
         session.spin(0.1)
-        if limit and state["n"] == 0 and time.monotonic() > first_deadline:
-            return _no_message(session, topic, types[0], args.timeout)
     return 0
 
 
@@ -358,13 +367,9 @@ def cmd_hz(session: Session, args) -> int:
     session.node.create_subscription(cls, topic, cb, subscriber_qos(session, topic, args.qos_reliability), raw=True)
     # with --duration the window opens at the first message (matching a new subscription can take
     # seconds on a loaded host), awaited for --timeout; without, hz waits for messages until stopped
-    first_deadline = time.monotonic() + args.timeout if args.duration else math.inf
-    while session.running() and total["n"] == 0:
-        if time.monotonic() > first_deadline:
-            return _no_message(session, topic, types[0], args.timeout)
-        session.spin(0.05)
-    if total["n"] == 0:  # stopped (Ctrl-C, SIGTERM) before the first message: a clean end
-        return 0
+    code = _wait_first_message(session, lambda: total["n"], topic, types[0], args.timeout if args.duration else None)
+    if code is not None:
+        return code
     t0 = time.monotonic()
     end = t0 + args.duration if args.duration else math.inf
     next_print = t0 + 1.0
