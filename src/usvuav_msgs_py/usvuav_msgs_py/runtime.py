@@ -45,7 +45,7 @@ def stop_on_signals(event: threading.Event) -> dict:
     return {sig: signal.signal(sig, handler) for sig in (signal.SIGINT, signal.SIGTERM)}
 
 
-def run_node(node_cls, args=None, ack_timeout_s: float = 2.0, drain_timeout_s: float = 30.0) -> int:
+def run_node(node_cls, args=None, ack_timeout_s: float = 0.5, drain_timeout_s: float = 30.0) -> int:
     """Start ``node_cls()`` in its own process; returns the exit code.
 
     SIGINT and SIGTERM end the spin loop through a flag (not by shutting the context
@@ -56,7 +56,13 @@ def run_node(node_cls, args=None, ack_timeout_s: float = 2.0, drain_timeout_s: f
     ``drain_timeout_s`` at the end of a run (SIGINT, or the node is done: a recorder
     starved by a loaded machine may need seconds to catch up) and by ``ack_timeout_s``
     on SIGTERM (stop now: the run is aborted, e.g. a node died, and a dead reader
-    stays matched until its lease runs out).
+    stays matched until its lease runs out, so that wait always runs to its bound).
+
+    ``ack_timeout_s`` is short because the SIGTERM has often waited already: a publish to a
+    reader SIGKILLed while it held its Fast DDS shared-memory port's lock blocks for 1 s (the
+    transport's timed lock), and a node publishing a step's pose and twist to it blocks twice
+    before it sees the signal (measured: up to 2.0 s). A live recorder acknowledges within
+    milliseconds; 0.5 s keeps a killed node's run within the 5 s teardown asked of it.
 
     A node with a ``drain(executor)`` method (a sink: the recorder, the Foxglove bridge) does not
     wait for acknowledgements: once asked to stop it takes what is still queued for it instead.
