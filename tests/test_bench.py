@@ -133,10 +133,11 @@ def test_the_real_nodes_make_17_publications_and_33_deliveries_a_step():
 
 def test_quick_floor_graph_and_campaign_blocks(tmp_path):
     """The two blocks in a quick form: every message of every step delivered in the floor graph,
-    the campaign run whole with 1 and with 2 workers (their speed is only measured, not asserted)."""
+    the campaign run whole with 1 and with 2 workers, the pair twice (their speed is only measured,
+    not asserted; the ratio reported is the lower median of the pairs')."""
     out = tmp_path / "bench.json"
     p = subprocess.run([sys.executable, "-m", "usvuav_sim.run.bench", "--quick", "--only", "floor_graph,campaign",
-                        "--floor-steps", "300", "--campaign-runs", "2", "--out", str(out)], env=_env(43),
+                        "--floor-steps", "300", "--campaign-runs", "2", "--campaign-repeats", "2", "--out", str(out)], env=_env(43),
                        capture_output=True, text=True, timeout=300)
     assert p.returncode == 0, p.stderr[-2000:]
     r = json.loads(out.read_text())
@@ -153,6 +154,7 @@ def test_quick_floor_graph_and_campaign_blocks(tmp_path):
         assert (b["workers"], b["runs"], b["done"], b["failed"]) == (int(n), 2, 2, 0)
         assert b["steps_per_run"] == 100 and b["runs_per_min"] > 0 and b["overhead"]["ms_per_task"] > 0
     assert c["two_over_one"] == round(c["runs_per_min_2_workers"] / c["runs_per_min_1_worker"], 3)
+    assert c["repeats"] == 2 and c["two_over_one"] == min(c["two_over_one_pairs"]) and len(c["two_over_one_pairs"]) == 2
     e = c["estimate_10000_runs"]
     assert (e["workers"], e["waves"]) == (80, 125) and e["wall_s"] >= e["compute_s"] > 0
     assert "floor graph" in p.stdout and "campaign (2 runs" in p.stdout

@@ -43,6 +43,10 @@ class BagWriter:
         self.count = 0
         self.closed = False
 
+    def ready(self, timeout_s: float = 0.0) -> bool:
+        """`BagWriterProcess.ready`'s interface: this writer has the bag open once it exists."""
+        return True
+
     def write(self, topic: str, t_ns: int, data: bytes) -> None:
         self.writer.write(self.connections[topic], t_ns, data)
         self.count += 1

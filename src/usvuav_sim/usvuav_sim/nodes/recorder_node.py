@@ -49,9 +49,11 @@ class RecorderNode(Node):
     through :meth:`record`, called by the tapped publishers themselves (see
     `intra_process.in_process`): the same bytes, without a second DDS delivery of every
     message inside the process, and written to the bag by a child process
-    (`bag_writer.BagWriterProcess`)."""
+    (`bag_writer.BagWriterProcess`) unless ``bag_in_child`` is False (a campaign's runs, where
+    every core already runs a run of its own)."""
 
-    def __init__(self, topic_types: dict | None = None, tap: bool = False, **kwargs):
+    def __init__(self, topic_types: dict | None = None, tap: bool = False, bag_in_child: bool | None = None,
+                 **kwargs):
         super().__init__("recorder", **kwargs)
         self.tap = tap
         p = self.cfg = declare_validated(self, "recorder")
@@ -62,7 +64,8 @@ class RecorderNode(Node):
             raise ConfigError(f"recorder.bag_path = {str(bag)!r}: the bag directory already exists")
         bag.parent.mkdir(parents=True, exist_ok=True)
         # tapped, the recorder shares its process with the loop: the writing goes to a child
-        self.bag = (BagWriterProcess if tap else BagWriter)(bag, self.topic_types)
+        self.bag = (BagWriterProcess if (tap if bag_in_child is None else bag_in_child) else BagWriter)(
+            bag, self.topic_types)
         self.last_clock_ns = 0
         self.clock_topic = topics.resolve(topics.CLOCK, "" if ns == "/" else ns)
         self.last_message_wall = time.monotonic()

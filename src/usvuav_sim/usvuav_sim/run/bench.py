@@ -32,7 +32,8 @@ cores
     quantizers, ship and quadrotor models, waves and wind; no messages, no rclpy.
 campaign
     One small campaign (20 ship_short runs, ``--quick`` 4 of 100 steps) on a LocalCluster of 1,
-    then of 2 workers (:mod:`usvuav_sim.run.bench_campaign`): runs per minute, their ratio, the
+    then of 2 workers (:mod:`usvuav_sim.run.bench_campaign`), the pair 5 times in turn (``--quick``
+    once; the median pair's ratio is reported): runs per minute, their ratio, the
     scheduler's cost per task from no-op tasks on the same cluster, and from those the wall time
     of 10,000 runs on 10 hosts x 8 cores.
 
@@ -722,39 +723,57 @@ def measure_floor_graph(scenario: str, seed, domain: int, steps: int, warmup: in
 
 
 def measure_campaign(scenario: str, runs: int, max_steps: int | None, overhead_tasks: int, domain_base: int,
-                     work: Path) -> dict:
+                     work: Path, repeats: int = 5) -> dict:
     """The same small campaign on a LocalCluster of 1 and of 2 workers (``bench_campaign``), each in
     a process of its own, sampled; runs per minute, their ratio, the per-task overhead, and the
-    10,000-run estimate from them (``bench_campaign.estimate``)."""
+    10,000-run estimate from them (``bench_campaign.estimate``).
+
+    The pair (1 worker, then 2) is measured ``repeats`` times in turn: this VM's speed changes from
+    one minute to the next (one worker ran 51 to 100 runs a minute within an hour, and single
+    pairs' ratios went from 0.75 to 3.02 on one day), so one pair says little. ``two_over_one`` is
+    the median of the pairs' ratios (``two_over_one_pairs`` each), ``by_workers`` the pair that
+    gave it."""
     from usvuav_sim.run import bench_campaign as BC
 
     block = {"how": f"{runs} single-process runs of {scenario} (seeds 1..{runs}) as one campaign on a LocalCluster "
              "of N single-threaded workers (run/dask_engine.py, as campaign.sh); runs per minute from their "
-             "submission to the last result written; per-task overhead from no-op tasks on the same cluster",
-             "scenario": scenario, "runs": runs, "max_steps": max_steps, "by_workers": {}}
-    for n in (1, 2):
-        out = work / f"campaign_{n}"
-        cmd = _py(_BENCH_CAMPAIGN) + ["--workers", str(n), "--runs", str(runs), "--out", str(out), "--scenario",
-                                      scenario, "--overhead-tasks", str(overhead_tasks), "--domain-base",
-                                      str(domain_base)]
-        cmd += ["--max-steps", str(max_steps)] if max_steps else []
-        with open(work / f"campaign_{n}.json", "w") as f:
-            r = run_tree(cmd, _env(domain_base), 600, stdout=f)
-        lines = (work / f"campaign_{n}.json").read_text().strip().splitlines()
-        part = json.loads(lines[-1]) if lines and r["returncode"] == 0 else {"returncode": r["returncode"]}
-        if "t1" in part:
-            w = r["sampler"].window(part["t0"], part["t1"])
-            part.update(cores_busy=w.get("cores_busy"), other_load_cores=w.get("other_load_cores"))
-            part["idle_cores"] = r["sampler"].window(part["idle_t0"], part["idle_t1"]).get("cores_busy")
-        block["by_workers"][str(n)] = part
-    one, two = (block["by_workers"][k].get("runs_per_min") for k in ("1", "2"))
-    if one and two:
-        over = block["by_workers"]["2"]["overhead"]
-        block.update(runs_per_min_1_worker=one, runs_per_min_2_workers=two, two_over_one=round(two / one, 3),
+             "submission to the last result written; per-task overhead from no-op tasks on the same cluster; "
+             f"1 then 2 workers, {repeats} times in turn, the median pair's ratio",
+             "scenario": scenario, "runs": runs, "max_steps": max_steps, "repeats": repeats, "by_workers": {}}
+    pairs = []
+    for rep in range(repeats):
+        pair = {}
+        for n in (1, 2):
+            out = work / f"campaign_{rep}_{n}"
+            cmd = _py(_BENCH_CAMPAIGN) + ["--workers", str(n), "--runs", str(runs), "--out", str(out), "--scenario",
+                                          scenario, "--overhead-tasks", str(overhead_tasks), "--domain-base",
+                                          str(domain_base)]
+            cmd += ["--max-steps", str(max_steps)] if max_steps else []
+            with open(work / f"campaign_{rep}_{n}.json", "w") as f:
+                r = run_tree(cmd, _env(domain_base), 600, stdout=f)
+            lines = (work / f"campaign_{rep}_{n}.json").read_text().strip().splitlines()
+            part = json.loads(lines[-1]) if lines and r["returncode"] == 0 else {"returncode": r["returncode"]}
+            if "t1" in part:
+                w = r["sampler"].window(part["t0"], part["t1"])
+                part.update(cores_busy=w.get("cores_busy"), other_load_cores=w.get("other_load_cores"))
+                part["idle_cores"] = r["sampler"].window(part["idle_t0"], part["idle_t1"]).get("cores_busy")
+            pair[str(n)] = part
+        one, two = (pair[k].get("runs_per_min") for k in ("1", "2"))
+        pairs.append((round(two / one, 3) if one and two else None, pair))
+    measured = sorted((p for p in pairs if p[0] is not None), key=lambda p: p[0])
+    block["two_over_one_pairs"] = [p[0] for p in pairs]
+    if measured:
+        ratio, pair = measured[(len(measured) - 1) // 2]  # the median (the lower one of an even count)
+        block["by_workers"] = pair
+        one, two = pair["1"]["runs_per_min"], pair["2"]["runs_per_min"]
+        over = pair["2"]["overhead"]
+        block.update(runs_per_min_1_worker=one, runs_per_min_2_workers=two, two_over_one=ratio,
                      task_overhead_ms=over["ms_per_task"], task_round_trip_ms=over["round_trip_ms"],
                      # one run per core of a busy host: the 2-worker rate per worker
                      estimate_10000_runs=BC.estimate(two / 2, over["ms_per_task"]))
-    block["other_load_cores"] = max((p.get("other_load_cores") or 0 for p in block["by_workers"].values()),
+    else:
+        block["by_workers"] = pairs[-1][1] if pairs else {}
+    block["other_load_cores"] = max((p.get("other_load_cores") or 0 for _, pair in pairs for p in pair.values()),
                                     default=None)
     return block
 
@@ -859,7 +878,8 @@ def print_table(r: dict) -> None:
         one, two = cp["by_workers"]["1"], cp["by_workers"]["2"]
         print(f"\ncampaign ({cp['runs']} runs of {cp['scenario']}, {_f(one.get('steps_per_run'))} steps each): "
               f"{cp['runs_per_min_1_worker']:.1f} runs/min with 1 worker, {cp['runs_per_min_2_workers']:.1f} with 2 "
-              f"(x {cp['two_over_one']:.2f}; issue 15 asks >= 1.7); other load "
+              f"(x {cp['two_over_one']:.2f}, the median of the pairs' "
+              f"{', '.join(f'{x:.2f}' for x in cp['two_over_one_pairs'] if x is not None)}; issue 15 asks >= 1.7); other load "
               f"{_f(one.get('other_load_cores'), '{:.2f}')} and {_f(two.get('other_load_cores'), '{:.2f}')}; "
               f"cluster start {one['cluster_start_s']:.2f} / {two['cluster_start_s']:.2f} s; the idle cluster and "
               f"client keep {_f(one.get('idle_cores'), '{:.2f}')} / {_f(two.get('idle_cores'), '{:.2f}')} cores busy")
@@ -941,6 +961,8 @@ def main(argv=None) -> None:
     ap.add_argument("--floor-steps", type=int, help="ring round trips timed (default 3000, --quick 1000)")
     ap.add_argument("--floor-repeats", type=int, help="ring runs (default 3, --quick 1)")
     ap.add_argument("--campaign-runs", type=int, help="runs of the campaign block (default 20, --quick 4)")
+    ap.add_argument("--campaign-repeats", type=int,
+                    help="times the campaign block's pair (1, then 2 workers) is measured (default 5, --quick 1)")
     ap.add_argument("--keep", type=Path, help="keep the runs (bags, logs) in this folder")
     ap.add_argument("--profile", type=Path, help="run single_process and cores under cProfile, .prof files here "
                     "(their numbers are then not comparable)")
@@ -977,12 +999,14 @@ def main(argv=None) -> None:
     domains = {k: (base + i) % 233 for i, k in enumerate(("floor", "floor_ip", "full_system", "single_process",
                                                           "floor_graph", "campaign", "viz"))}
     campaign_runs = args.campaign_runs or (4 if args.quick else 20)
+    campaign_repeats = args.campaign_repeats or (1 if args.quick else 5)
     if args.profile:
         args.profile.mkdir(parents=True, exist_ok=True)
     t_bench = time.monotonic()
     results = {"machine": machine_info(), "versions": versions(),
                "settings": {"scenario": scenario, "seed": args.seed, "quick": args.quick,
                             "floor_steps": floor_steps, "floor_repeats": floor_repeats, "campaign_runs": campaign_runs,
+                            "campaign_repeats": campaign_repeats,
                             "ros_domain_ids": domains, "profiled": bool(args.profile),
                             "discovery_range": os.environ.get("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")}}
     tmp = None
@@ -1021,10 +1045,12 @@ def main(argv=None) -> None:
             results["cores"] = measure_cores(scenario, args.seed, work, 900,
                                              args.profile / "cores.prof" if args.profile else None)
         if "campaign" in only:
-            print(f"bench: campaign of {campaign_runs} ship_short runs on 1, then 2 workers", file=sys.stderr,
+            print(f"bench: campaign of {campaign_runs} ship_short runs on 1, then 2 workers, {campaign_repeats} times",
+                  file=sys.stderr,
                   flush=True)
             results["campaign"] = measure_campaign("ship_short", campaign_runs, 100 if args.quick else None,
-                                                   200 if args.quick else 1000, domains["campaign"], work)
+                                                   200 if args.quick else 1000, domains["campaign"], work,
+                                                   campaign_repeats)
         eq = _metrics_equal(work)
         if eq is not None:
             results["metrics_identical"] = eq

@@ -89,7 +89,10 @@ def run_remote(task: tuple) -> dict:
     try:
         P.write_params_file(cfg, work / "params.yaml")
         try:
-            res = run_single_process(cfg, work, quiet=True, domain_id=domain, wall_limit_s=wall_limit)
+            # the bag written in this process: a campaign keeps every core busy with a run of its own,
+            # where a writer child's start and pipe are CPU taken from the runs (docs/performance.md)
+            res = run_single_process(cfg, work, quiet=True, domain_id=domain, wall_limit_s=wall_limit,
+                                     bag_in_child=False)
         except Exception as e:  # a run that cannot start is a result too
             res = {"aborted": True, "reason": f"{type(e).__name__}: {e}", "wall_time_s": time.monotonic() - t0}
         out = {"name": campaign_block["run"], "params_yaml": (work / "params.yaml").read_text(), "bag_tar": None}

@@ -50,7 +50,8 @@ def _overrides(params: dict) -> list:
 
 
 def run_single_process(cfg: dict, run_dir: Path, quiet: bool = False, progress_cb=None, *,
-                       domain_id: int | None = None, namespace: str = "", wall_limit_s: float = 3600.0) -> dict:
+                       domain_id: int | None = None, namespace: str = "", wall_limit_s: float = 3600.0,
+                       bag_in_child: bool = True) -> dict:
     """Run the system described by ``cfg`` with every node in this process; returns a summary.
 
     Parameters
@@ -67,6 +68,9 @@ def run_single_process(cfg: dict, run_dir: Path, quiet: bool = False, progress_c
         defaults to LOCALHOST (set in ``os.environ`` if unset), so tools on this host see the run.
     namespace : put every node under this namespace ("" or "/ns").
     wall_limit_s : the run is aborted after this much wall time [s].
+    bag_in_child : the bag written by a child process (`BagWriterProcess`: the writing on another
+        core, off the loop's), or, False, by this process (a campaign's worker, where every core
+        runs a run and the child would take CPU from them; docs/performance.md).
 
     Returns
     -------
@@ -129,7 +133,7 @@ def run_single_process(cfg: dict, run_dir: Path, quiet: bool = False, progress_c
             try:
                 if n in ("recorder", "foxglove_bridge"):  # the taps: fed by the publishers themselves
                     nodes[n] = cls(context=ctx, namespace=namespace or None, parameter_overrides=_overrides(params[n]),
-                                   tap=True)
+                                   tap=True, **({"bag_in_child": bag_in_child} if n == "recorder" else {}))
                     if n == "recorder":
                         routes = IntraProcessRoutes(nodes[n].topic_types)
                     taps = Taps(*(nodes[t] for t in ("recorder", "foxglove_bridge") if t in nodes))
