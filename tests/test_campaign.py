@@ -272,3 +272,26 @@ def test_campaign_resumes_after_its_client_is_killed(tmp_path):
     rows = T1.read_results_csv(out / "results.csv")
     assert sorted((r["quantizer_channel.tau_r.rho"], r["seed"]) for r in rows) == \
         sorted((rho, str(seed)) for rho in ("0.6", "0.9") for seed in (1, 2, 3, 4))
+
+
+def test_the_client_writes_the_params_file_that_resume_compares(tmp_path):
+    """``write_result`` writes the client's own params.yaml of the run, whatever text the worker had:
+    ``is_done`` compares with that, so a worker host with another PyYAML cannot make a resumed
+    campaign run everything again; a stale metrics.json goes first."""
+    import copy
+
+    from usvuav_msgs_py import params as P
+    from usvuav_sim.run.dask_engine import write_result
+
+    cfg = P.load_config("ship_short")
+    run = tmp_path / "run"
+    run.mkdir()
+    (run / "metrics.json").write_text("{}")  # a run made before with other parameters
+    write_result(run, {"metrics": {"aborted": False, "steps": 3}, "params_yaml": "worker's own text"},
+                 P.params_text(cfg))
+    assert (run / "params.yaml").read_text() == P.params_text(cfg)
+    assert json.loads((run / "metrics.json").read_text()) == {"aborted": False, "steps": 3}
+    assert C.is_done(run, cfg)
+    edited = copy.deepcopy(cfg)
+    edited["plant"]["max_steps"] = cfg["plant"]["max_steps"] + 1
+    assert not C.is_done(run, edited)

@@ -2,8 +2,9 @@
 scheduler (``--scheduler tcp://HOST:PORT``: ``dask scheduler`` / ``dask worker`` on other hosts).
 
 Workers need no shared disk: a task runs in a temporary folder on its worker and returns the run's
-metrics.json content, params.yaml and, when the campaign keeps bags, the bag as a tar's bytes; the
-client writes them (``write_result``), each run's metrics.json atomically as it arrives. A worker
+metrics.json content and, when the campaign keeps bags, the bag as a tar's bytes; the client writes
+them with its own params.yaml of the run (``write_result``), each run's metrics.json atomically as
+it arrives. A worker
 takes its ROS domain from a per-host lock file (``claim_domain``), so workers of several clients
 on one host do not meet. A task whose worker dies is run again by the scheduler (up to its
 ``distributed.scheduler.allowed-failures``, 3), on another worker or on the restarted one; a task
@@ -67,7 +68,7 @@ def claim_domain(base: int) -> int:
 
 def run_remote(task: tuple) -> dict:
     """Worker: one configuration in single-process mode in a temporary folder; returns
-    {name, status, metrics, params_yaml, bag_tar (bytes or None), wall_s}."""
+    {name, status, metrics, bag_tar (bytes or None), wall_s} (the client writes params.yaml itself)."""
     from usvuav_msgs_py import params as P
     from usvuav_sim.analysis.runs import finish_metrics, run_fields
     from usvuav_sim.run.single_process import run_single_process
@@ -95,7 +96,7 @@ def run_remote(task: tuple) -> dict:
                                      bag_in_child=False)
         except Exception as e:  # a run that cannot start is a result too
             res = {"aborted": True, "reason": f"{type(e).__name__}: {e}", "wall_time_s": time.monotonic() - t0}
-        out = {"name": campaign_block["run"], "params_yaml": (work / "params.yaml").read_text(), "bag_tar": None}
+        out = {"name": campaign_block["run"], "bag_tar": None}
         metrics = run_fields(P.scenario_name(campaign_block["base"]), cfg, aborted=bool(res.get("aborted")),
                              reason=res.get("reason", ""), wall_time_s=res.get("wall_time_s", 0.0),
                              single_process=res, campaign=dict(campaign_block, domain_id=domain, **where))
@@ -111,15 +112,17 @@ def run_remote(task: tuple) -> dict:
         shutil.rmtree(work, ignore_errors=True)
 
 
-def write_result(run_dir: Path, result: dict) -> None:
+def write_result(run_dir: Path, result: dict, params_yaml: str) -> None:
     """Client: a finished task's files in ``run_dir`` (a stale metrics.json removed first, the new one
     written last and atomically: a run with a metrics.json beside its params.yaml is complete, and a
-    campaign resumed later skips it, ``campaign.is_done``)."""
+    campaign resumed later skips it, ``campaign.is_done``). ``params_yaml`` is the client's own text
+    of the run's configuration, the one ``is_done`` compares with: a worker's, written by another
+    host's PyYAML, could differ in form and make every resumed run look stale."""
     from usvuav_sim.analysis.runs import write_metrics
 
     run_dir.mkdir(parents=True, exist_ok=True)
     (run_dir / "metrics.json").unlink(missing_ok=True)  # a kill before the new one leaves the run to do
-    (run_dir / "params.yaml").write_text(result["params_yaml"])
+    (run_dir / "params.yaml").write_text(params_yaml)
     if result.get("bag_tar"):
         if (run_dir / "bag").exists():
             shutil.rmtree(run_dir / "bag")
@@ -177,6 +180,8 @@ def run_on(client, tasks: list, run_dirs: list, on_result) -> list:
     folder and call ``on_result(result)``. Returns the results, in the order they came."""
     from distributed import as_completed
 
+    from usvuav_msgs_py import params as P
+
     results = []
     futures = {client.submit(run_remote, t, pure=False): (t, d) for t, d in zip(tasks, run_dirs)}
     for fut in as_completed(futures):
@@ -188,7 +193,7 @@ def run_on(client, tasks: list, run_dirs: list, on_result) -> list:
                  "reason": f"task failed: {type(e).__name__}: {e}"}
         fut.release()
         if r["status"] in ("done", "aborted"):
-            write_result(Path(run_dir), r)
+            write_result(Path(run_dir), r, P.params_text(task[1]))
         r.pop("bag_tar", None)  # (written: not kept in memory for the rest of the campaign)
         results.append(r)
         on_result(r)
