@@ -154,11 +154,21 @@ def test_quick_floor_graph_and_campaign_blocks(tmp_path):
         assert (b["workers"], b["runs"], b["done"], b["failed"]) == (int(n), 2, 2, 0)
         assert b["steps_per_run"] == 100 and b["runs_per_min"] > 0 and b["overhead"]["ms_per_task"] > 0
     assert c["two_over_one"] == round(c["runs_per_min_2_workers"] / c["runs_per_min_1_worker"], 3)
-    assert c["repeats"] == 2 and c["two_over_one"] == min(c["two_over_one_pairs"]) and len(c["two_over_one_pairs"]) == 2
+    assert c["repeats"] == 2 and None not in c["two_over_one_pairs"] and len(c["two_over_one_pairs"]) == 2
+    assert c["two_over_one"] == min(c["two_over_one_pairs"])  # the lower median of two
     e = c["estimate_10000_runs"]
     assert (e["workers"], e["waves"]) == (80, 125) and e["wall_s"] >= e["compute_s"] > 0
     assert "floor graph" in p.stdout and "campaign (2 runs" in p.stdout
     assert "full_system_over_floor_graph" not in r["ratios"]  # no full system in this run
+
+
+def test_the_campaign_ratio_is_the_median_pair():
+    from usvuav_sim.run.bench import median_index
+
+    assert median_index([1.5, 1.9, 1.7]) == 2
+    assert median_index([None, 1.2, 3.0, 2.0]) == 3  # a failed pair left out; of 1.2, 2.0, 3.0 the middle
+    assert median_index([1.8, 1.6]) == 1  # even count: the lower one
+    assert median_index([None, None]) is None
 
 
 def test_estimate_of_a_large_campaign():

@@ -64,6 +64,9 @@ def run_node(node_cls, args=None, ack_timeout_s: float = 0.5, drain_timeout_s: f
     before it sees the signal (measured: up to 2.0 s). A live recorder acknowledges within
     milliseconds; 0.5 s keeps a killed node's run within the 5 s teardown asked of it.
 
+    A SIGINT, once seen, is kept: the launcher of a run in which a node was respawned stops the
+    nodes with SIGTERM, and on Ctrl-C that SIGTERM follows the terminal's SIGINT within a moment.
+
     A node with a ``drain(executor)`` method (a sink: the recorder, the Foxglove bridge) does not
     wait for acknowledgements: once asked to stop it takes what is still queued for it instead.
     """
@@ -71,7 +74,8 @@ def run_node(node_cls, args=None, ack_timeout_s: float = 0.5, drain_timeout_s: f
 
     def request_stop(signum, frame):
         stop["requested"] = True
-        stop["signal"] = signum
+        if stop["signal"] != signal.SIGINT:  # Ctrl-C's budget is not cut by a SIGTERM after it
+            stop["signal"] = signum
 
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     old = {sig: signal.signal(sig, request_stop) for sig in (signal.SIGINT, signal.SIGTERM)}

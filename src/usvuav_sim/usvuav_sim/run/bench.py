@@ -722,6 +722,13 @@ def measure_floor_graph(scenario: str, seed, domain: int, steps: int, warmup: in
     return block
 
 
+def median_index(values: list) -> int | None:
+    """Index of the median of the values that are not None (the lower one of an even count), None if
+    there is none."""
+    known = sorted((v, i) for i, v in enumerate(values) if v is not None)
+    return known[(len(known) - 1) // 2][1] if known else None
+
+
 def measure_campaign(scenario: str, runs: int, max_steps: int | None, overhead_tasks: int, domain_base: int,
                      work: Path, repeats: int = 5) -> dict:
     """The same small campaign on a LocalCluster of 1 and of 2 workers (``bench_campaign``), each in
@@ -760,10 +767,10 @@ def measure_campaign(scenario: str, runs: int, max_steps: int | None, overhead_t
             pair[str(n)] = part
         one, two = (pair[k].get("runs_per_min") for k in ("1", "2"))
         pairs.append((round(two / one, 3) if one and two else None, pair))
-    measured = sorted((p for p in pairs if p[0] is not None), key=lambda p: p[0])
     block["two_over_one_pairs"] = [p[0] for p in pairs]
-    if measured:
-        ratio, pair = measured[(len(measured) - 1) // 2]  # the median (the lower one of an even count)
+    i = median_index([p[0] for p in pairs])
+    if i is not None:
+        ratio, pair = pairs[i]
         block["by_workers"] = pair
         one, two = pair["1"]["runs_per_min"], pair["2"]["runs_per_min"]
         over = pair["2"]["overhead"]

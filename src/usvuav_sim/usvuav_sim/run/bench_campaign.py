@@ -1,8 +1,9 @@
 """``bench.sh``'s ``campaign`` block: one small campaign on a LocalCluster of N workers (the
 engine campaigns use, ``dask_engine``), and the scheduler's cost per task on that same cluster.
 
-``python -m usvuav_sim.run.bench_campaign --workers N --runs R --out DIR`` (what bench.sh starts,
-once per worker count) prints one JSON line:
+``python -m usvuav_sim.run.bench_campaign --workers N --runs R --out DIR`` (what bench.sh starts
+for 1 and then 2 workers, that pair five times in turn: ``bench.measure_campaign``) prints one JSON
+line:
 
 - ``cluster_start_s``: LocalCluster and Client up, every worker connected;
 - ``idle_t0``, ``idle_t1``: then, from 1 s on, IDLE_S seconds of nothing (unix times), in which bench.sh's
