@@ -127,3 +127,13 @@ def test_killed_controller_is_respawned_and_the_path_completes(tmp_path):
     assert [r["node"] for r in m["respawns"]] == ["usv_controller"] and m["respawns"][0]["exit_code"] == -9
     log = (d / "logs" / "usv_controller.log").read_text()
     assert log.count("adaptive state initialised from the configuration") == 2  # first start and respawn
+
+
+def test_a_sigint_is_kept_when_a_sigterm_follows():
+    """Ctrl-C of a run with a respawned node: the terminal's SIGINT, then the launcher's SIGTERM;
+    the node keeps SIGINT's acknowledgement budget (runtime.run_node), a SIGTERM alone gets its own."""
+    from usvuav_msgs_py.runtime import stop_signal
+
+    assert stop_signal(None, signal.SIGTERM) == signal.SIGTERM
+    assert stop_signal(signal.SIGINT, signal.SIGTERM) == signal.SIGINT
+    assert stop_signal(signal.SIGTERM, signal.SIGINT) == signal.SIGINT

@@ -45,6 +45,12 @@ def stop_on_signals(event: threading.Event) -> dict:
     return {sig: signal.signal(sig, handler) for sig in (signal.SIGINT, signal.SIGTERM)}
 
 
+def stop_signal(previous, received):
+    """The signal a node stops by, after ``received`` came on top of ``previous`` (None at first): a
+    SIGINT is kept, so Ctrl-C's acknowledgement budget is not cut by a SIGTERM after it."""
+    return previous if previous == signal.SIGINT else received
+
+
 def run_node(node_cls, args=None, ack_timeout_s: float = 0.5, drain_timeout_s: float = 30.0) -> int:
     """Start ``node_cls()`` in its own process; returns the exit code.
 
@@ -74,8 +80,7 @@ def run_node(node_cls, args=None, ack_timeout_s: float = 0.5, drain_timeout_s: f
 
     def request_stop(signum, frame):
         stop["requested"] = True
-        if stop["signal"] != signal.SIGINT:  # Ctrl-C's budget is not cut by a SIGTERM after it
-            stop["signal"] = signum
+        stop["signal"] = stop_signal(stop["signal"], signum)
 
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     old = {sig: signal.signal(sig, request_stop) for sig in (signal.SIGINT, signal.SIGTERM)}
