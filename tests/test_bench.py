@@ -137,8 +137,8 @@ def test_quick_floor_graph_and_campaign_blocks(tmp_path):
     not asserted; the ratio reported is the lower median of the pairs')."""
     out = tmp_path / "bench.json"
     p = subprocess.run([sys.executable, "-m", "usvuav_sim.run.bench", "--quick", "--only", "floor_graph,campaign",
-                        "--floor-steps", "300", "--campaign-runs", "2", "--campaign-repeats", "2", "--out", str(out)], env=_env(43),
-                       capture_output=True, text=True, timeout=300)
+                        "--floor-steps", "300", "--campaign-runs", "2", "--campaign-repeats", "2", "--out", str(out)],
+                       env=_env(43), capture_output=True, text=True, timeout=300)
     assert p.returncode == 0, p.stderr[-2000:]
     r = json.loads(out.read_text())
     fg = r["floor_graph"]

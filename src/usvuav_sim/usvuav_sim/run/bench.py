@@ -886,7 +886,8 @@ def print_table(r: dict) -> None:
         print(f"\ncampaign ({cp['runs']} runs of {cp['scenario']}, {_f(one.get('steps_per_run'))} steps each): "
               f"{cp['runs_per_min_1_worker']:.1f} runs/min with 1 worker, {cp['runs_per_min_2_workers']:.1f} with 2 "
               f"(x {cp['two_over_one']:.2f}, the median of the pairs' "
-              f"{', '.join(f'{x:.2f}' for x in cp['two_over_one_pairs'] if x is not None)}; issue 15 asks >= 1.7); other load "
+              f"{', '.join(f'{x:.2f}' for x in cp['two_over_one_pairs'] if x is not None)}; "
+              "issue 15 asks >= 1.7); other load "
               f"{_f(one.get('other_load_cores'), '{:.2f}')} and {_f(two.get('other_load_cores'), '{:.2f}')}; "
               f"cluster start {one['cluster_start_s']:.2f} / {two['cluster_start_s']:.2f} s; the idle cluster and "
               f"client keep {_f(one.get('idle_cores'), '{:.2f}')} / {_f(two.get('idle_cores'), '{:.2f}')} cores busy")
@@ -1053,8 +1054,7 @@ def main(argv=None) -> None:
                                              args.profile / "cores.prof" if args.profile else None)
         if "campaign" in only:
             print(f"bench: campaign of {campaign_runs} ship_short runs on 1, then 2 workers, {campaign_repeats} times",
-                  file=sys.stderr,
-                  flush=True)
+                  file=sys.stderr, flush=True)
             results["campaign"] = measure_campaign("ship_short", campaign_runs, 100 if args.quick else None,
                                                    200 if args.quick else 1000, domains["campaign"], work,
                                                    campaign_repeats)
