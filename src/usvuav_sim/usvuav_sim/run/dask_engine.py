@@ -7,9 +7,10 @@ them with its own params.yaml of the run (``write_result``), each run's metrics.
 it arrives. A worker takes its ROS domain from a per-host lock file (``claim_domain``), so workers
 of several clients on one host do not meet. A task whose worker dies is run again by the
 scheduler (up to its ``distributed.scheduler.allowed-failures``, 3), on another worker or on the
-restarted one; a task that fails for good (``KilledWorker``, or an error of its environment) writes nothing, so the next
-call of the campaign runs it again. A campaign prints the scheduler's dashboard address at its
-start (``dashboard_line``; the LocalCluster's on a free port of 127.0.0.1, bokeh is pinned).
+restarted one; a task that fails for good (``KilledWorker``, or an error of its environment)
+writes nothing, so the next call of the campaign runs it again. A campaign prints the scheduler's
+dashboard address at its start (``dashboard_line``; the LocalCluster's on a free port of
+127.0.0.1, bokeh is pinned).
 """
 from __future__ import annotations
 
