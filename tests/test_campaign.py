@@ -295,3 +295,28 @@ def test_the_client_writes_the_params_file_that_resume_compares(tmp_path):
     edited = copy.deepcopy(cfg)
     edited["plant"]["max_steps"] = cfg["plant"]["max_steps"] + 1
     assert not C.is_done(run, edited)
+
+
+def test_run_on_writes_the_clients_params_text_not_the_workers(tmp_path, monkeypatch):
+    """``run_on`` hands ``write_result`` the client's text of each task's configuration: a worker
+    result carrying a params text of its own (another host's PyYAML) does not reach the run folder."""
+    from distributed import Client
+
+    from usvuav_msgs_py import params as P
+    from usvuav_sim.run import dask_engine as D
+
+    def fake_run_remote(task):  # what a worker with another YAML writer would send back
+        return {"name": task[0]["run"], "status": "done", "metrics": {"aborted": False, "steps": 1},
+                "params_yaml": "worker: text\n", "bag_tar": None, "wall_s": 0.0}
+
+    monkeypatch.setattr(D, "run_remote", fake_run_remote)
+    cfgs = [P.load_config("ship_short"), P.load_config("ship_waypoints")]
+    tasks = [({"run": f"r{i}"}, cfg, False, 60, 1) for i, cfg in enumerate(cfgs)]
+    dirs = [tmp_path / f"r{i}" for i in range(2)]
+    with Client(processes=False, n_workers=1, threads_per_worker=1, dashboard_address=None) as client:
+        results = D.run_on(client, tasks, dirs, lambda r: None)
+    assert sorted(r["name"] for r in results) == ["r0", "r1"]
+    for d, cfg in zip(dirs, cfgs):
+        assert json.loads((d / "metrics.json").read_text())["steps"] == 1  # (the fake worker ran)
+        assert (d / "params.yaml").read_text() == P.params_text(cfg)
+        assert C.is_done(d, cfg)
