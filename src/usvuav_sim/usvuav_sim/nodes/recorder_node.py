@@ -52,8 +52,7 @@ class RecorderNode(Node):
     (`bag_writer.BagWriterProcess`) unless ``bag_in_child`` is False (a campaign's runs, where
     every core already runs a run of its own)."""
 
-    def __init__(self, topic_types: dict | None = None, tap: bool = False, bag_in_child: bool | None = None,
-                 **kwargs):
+    def __init__(self, topic_types: dict | None = None, tap: bool = False, bag_in_child: bool = True, **kwargs):
         super().__init__("recorder", **kwargs)
         self.tap = tap
         p = self.cfg = declare_validated(self, "recorder")
@@ -64,8 +63,7 @@ class RecorderNode(Node):
             raise ConfigError(f"recorder.bag_path = {str(bag)!r}: the bag directory already exists")
         bag.parent.mkdir(parents=True, exist_ok=True)
         # tapped, the recorder shares its process with the loop: the writing goes to a child
-        self.bag = (BagWriterProcess if (tap if bag_in_child is None else bag_in_child) else BagWriter)(
-            bag, self.topic_types)
+        self.bag = (BagWriterProcess if tap and bag_in_child else BagWriter)(bag, self.topic_types)
         self.last_clock_ns = 0
         self.clock_topic = topics.resolve(topics.CLOCK, "" if ns == "/" else ns)
         self.last_message_wall = time.monotonic()

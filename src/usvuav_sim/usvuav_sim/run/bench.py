@@ -768,7 +768,7 @@ def measure_campaign(scenario: str, runs: int, max_steps: int | None, overhead_t
         one, two = (pair[k].get("runs_per_min") for k in ("1", "2"))
         pairs.append((round(two / one, 3) if one and two else None, pair))
     block["two_over_one_pairs"] = [p[0] for p in pairs]
-    i = median_index([p[0] for p in pairs])
+    i = median_index(block["two_over_one_pairs"])
     if i is not None:
         ratio, pair = pairs[i]
         block["by_workers"] = pair

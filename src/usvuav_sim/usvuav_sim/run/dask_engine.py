@@ -88,7 +88,6 @@ def run_remote(task: tuple) -> dict:
     domain = claim_domain(domain_base)
     work = Path(tempfile.mkdtemp(prefix="usvuav-run-"))
     try:
-        P.write_params_file(cfg, work / "params.yaml")
         try:
             # the bag written in this process: a campaign keeps every core busy with a run of its own,
             # where a writer child's start and pipe are CPU taken from the runs (docs/performance.md)
