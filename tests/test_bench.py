@@ -65,6 +65,34 @@ def test_ratio_to_the_floor_graph():
     assert bench.ratios(r) == {"full_system_over_floor_graph": 0.75}
 
 
+def test_the_pairs_median_is_the_ratio_to_the_floor_graph():
+    """Each floor-graph run with the full-system run beside it: the ratio is the pairs' median (a
+    failed pair left out), the two blocks' ratio kept beside it."""
+    runs = [{"steps_per_s": 1000.0, "paired_full_system": {"steps_per_s": 700.0}},
+            {"steps_per_s": 800.0, "paired_full_system": {"steps_per_s": 720.0}},
+            {"steps_per_s": 900.0, "paired_full_system": {"steps_per_s": None}},  # the full system failed
+            {"steps_per_s": 500.0, "paired_full_system": {"steps_per_s": 400.0}},
+            {"steps_per_s": 1200.0}]  # no pair
+    assert bench.pair_ratios(runs) == [0.7, 0.9, None, 0.8, None]
+    r = {"floor_graph": {"steps_per_s": 900.0, "pair_ratios": bench.pair_ratios(runs)},
+         "full_system": {"steps_per_s": 450.0}}
+    assert bench.ratios(r) == {"full_system_over_floor_graph": 0.8, "full_system_over_floor_graph_blocks": 0.5}
+    # without the full-system block the pairs still give the ratio
+    assert bench.ratios({"floor_graph": r["floor_graph"]}) == {"full_system_over_floor_graph": 0.8}
+
+
+def test_the_capped_scenario_is_the_scenario_with_max_steps(tmp_path):
+    """The pairs' full system: the same scenario, loaded the way the launcher loads it, stopping after
+    as many steps as the floor graph runs."""
+    from usvuav_msgs_py.params import load_config
+
+    f = bench.capped_scenario_file("mission", 3200, tmp_path)
+    capped, full = load_config(str(f)), load_config("mission")
+    assert capped["plant"]["max_steps"] == 3200 and full["plant"]["max_steps"] > 3200
+    capped["plant"]["max_steps"] = full["plant"]["max_steps"]
+    assert capped == full
+
+
 def test_topic_graph_rules_from_a_trace():
     """A made-up trace: a source one step ahead (joins its two inputs, /diag every 2 steps), a
     node that passes each input through, a sink; the rules and counts come out of the trace alone."""

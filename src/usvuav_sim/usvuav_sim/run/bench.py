@@ -14,8 +14,10 @@ floor_graph
     The floor of the full system: the same six processes with the same topics, types, QoS,
     message sizes and publications and deliveries per step, in lock-step, with callbacks that only
     forward bytes (:mod:`usvuav_sim.run.floor_graph`: the graph traced from the real nodes).
-    steps/s over the timed steps; repeated like the floor; CPU per process over the timed part,
-    printed beside the full system's (the difference is the price of our own code there).
+    steps/s over the timed steps; repeated 5 times; CPU per process over the timed part,
+    printed beside the full system's (the difference is the price of our own code there). When
+    the full system is measured too, each floor-graph run is followed by a full-system run of as
+    many steps (``pair_ratios``): ``full_system_over_floor_graph`` is the median of the pairs.
 full_system
     The launcher (what scripts/run.sh execs) with every node in its own process,
     lock-step, recording on. steps/s over the lock-step part only: from the plant log's
@@ -38,7 +40,8 @@ campaign
     of 10,000 runs on 10 hosts x 8 cores.
 
 Scenarios: floor_graph, full_system, single_process and cores run the default mission (``--quick``:
-ship_short); the floor and the floor graph are repeated (3 x 3000 steps, ``--quick`` 1 x 1000).
+ship_short); the floor is repeated 3 times and the floor graph 5 times, 3000 steps each (``--quick``
+once, 1000 steps).
 
 Memory: VmHWM of each process (the high-water mark only grows, so the last 0.25 s sample
 is the peak), and the largest VmRSS sampled during the lock-step part (without what the
@@ -660,9 +663,55 @@ def _metrics_equal(work: Path) -> bool | None:
     return all(ma.get(k) == mb.get(k) for k in keys)
 
 
-def measure_floor_graph(scenario: str, seed, domain: int, steps: int, warmup: int, repeats: int, work: Path) -> dict:
+def capped_scenario_file(scenario: str, max_steps: int, work: Path) -> Path:
+    """A copy of the scenario's file with ``plant.max_steps`` set: the full system of the floor
+    graph's pairs, run for as many steps as the floor graph."""
+    import yaml
+
+    from usvuav_msgs_py.params import read_yaml_mapping, scenario_path
+
+    data = read_yaml_mapping(scenario_path(scenario), "scenario")
+    plant = data.setdefault("plant", {}).setdefault("ros__parameters", {})
+    plant["max_steps"] = max_steps
+    out = work / f"{Path(scenario).stem}_capped.yaml"
+    out.write_text(yaml.safe_dump(data, sort_keys=False))
+    return out
+
+
+def paired_full_system(scenario: str, seed, domain: int, max_steps: int, work: Path):
+    """The callable ``measure_floor_graph`` runs after each of its repeats: the full system (as
+    ``measure_full_system``) for ``max_steps`` steps; its steps/s and CPU ms a step."""
+    capped = capped_scenario_file(scenario, max_steps, work)
+
+    def run(rep: int) -> dict:
+        d = work / f"pair{rep}"
+        d.mkdir(parents=True, exist_ok=True)
+        b = measure_full_system(str(capped), seed, domain, d, 300)
+        cpu = b.get("lockstep_cpu", {}).get("processes", {})
+        return {"steps": b.get("steps"), "steps_per_s": b.get("steps_per_s"),
+                "cpu_ms_per_step": round(sum(p["cpu_ms_per_step"] or 0 for k, p in cpu.items() if k != "launcher"),
+                                         3) if cpu else None, "returncode": b.get("returncode")}
+    return run
+
+
+def pair_ratios(runs: list) -> list:
+    """full system / floor graph steps/s of each pair (None where either is missing)."""
+    out = []
+    for r in runs:
+        fs, fg = (r.get("paired_full_system") or {}).get("steps_per_s"), r.get("steps_per_s")
+        out.append(round(fs / fg, 3) if fs and fg else None)
+    return out
+
+
+def measure_floor_graph(scenario: str, seed, domain: int, steps: int, warmup: int, repeats: int, work: Path,
+                        pair=None) -> dict:
     """The real nodes' topic graph traced (``floor_graph.topic_graph``), then run ``repeats`` times by
-    six forwarding processes for ``warmup + steps`` lock-step steps (the last ``steps`` timed)."""
+    six forwarding processes for ``warmup + steps`` lock-step steps (the last ``steps`` timed).
+
+    ``pair`` (``paired_full_system``): run after each repeat, right after it, so that each floor-graph
+    run has a full-system run beside it in time. This VM's speed moves by a quarter within seconds and
+    by half within minutes (the same full-system run gave 390 to 829 steps/s within an hour), so a
+    ratio of two measurements minutes apart says little; ``pair_ratios`` and their median say more."""
     from usvuav_sim.run import floor_graph as FG
 
     cmd = _py(_FLOOR_GRAPH) + ["--trace", scenario] + (["--seed", str(seed)] if seed is not None else [])
@@ -706,6 +755,11 @@ def measure_floor_graph(scenario: str, seed, domain: int, steps: int, warmup: in
         other.append(s.window(s.timeline[0][0], s.timeline[-1][0]).get("other_load_cores"))
         windows.append(_window_block(s, owner["t0"], owner["t1"], steps) if owner.get("t1") else {})
         procs.append(s.summary(total))
+        if windows[-1].get("processes"):
+            runs[-1]["cpu_ms_per_step"] = round(sum(p["cpu_ms_per_step"] or 0
+                                                    for p in windows[-1]["processes"].values()), 3)
+        if pair is not None:
+            runs[-1]["paired_full_system"] = pair(rep)
     rates = [r["steps_per_s"] for r in runs if r["steps_per_s"]]
     med = sorted(range(len(runs)), key=lambda i: runs[i]["steps_per_s"] or 0)[len(runs) // 2]
     block.update({
@@ -719,6 +773,8 @@ def measure_floor_graph(scenario: str, seed, domain: int, steps: int, warmup: in
         "lockstep_cpu": windows[med], "processes": procs[med],
         "other_load_cores": max((o for o in other if o is not None), default=None),
         "other_load_cores_timed": windows[med].get("other_load_cores")})
+    if pair is not None:
+        block["pair_ratios"] = pair_ratios(runs)
     return block
 
 
@@ -880,6 +936,14 @@ def print_table(r: dict) -> None:
                     print(f"  {name:18s} {a:6.3f} | {b:6.3f}  ({a - b:+.3f})")
             a, b = fs["lockstep_cpu"]["cores_busy"], fg["lockstep_cpu"]["cores_busy"]
             print(f"  cores busy         {a:6.2f} | {b:6.2f}")
+    if fg and fg.get("pair_ratios"):
+        print(f"\nfloor graph and full system in pairs ({fg['steps']} + {fg['warmup_steps']} steps each, the full system "
+              "right after the floor graph), steps/s and CPU ms a step:")
+        for run, ratio in zip(fg["runs"], fg["pair_ratios"]):
+            f = run.get("paired_full_system") or {}
+            print(f"  floor graph {_f(run.get('steps_per_s')):>5} ({_f(run.get('cpu_ms_per_step'), '{:.2f}')} ms), "
+                  f"full system {_f(f.get('steps_per_s')):>5} ({_f(f.get('cpu_ms_per_step'), '{:.2f}')} ms): "
+                  f"{_f(ratio, '{:.2f}')}")
     cp = r.get("campaign")
     if cp and cp.get("two_over_one"):
         one, two = cp["by_workers"]["1"], cp["by_workers"]["2"]
@@ -922,28 +986,36 @@ def print_table(r: dict) -> None:
 
 
 # what the issues ask of each ratio (printed beside it; nothing is asserted)
-RATIO_TARGETS = {"full_system_over_floor": ">= 0.6, issue 7", "full_system_over_floor_graph": ">= 0.8, issue 15",
+RATIO_TARGETS = {"full_system_over_floor": ">= 0.6, issue 7",
+                 "full_system_over_floor_graph": ">= 0.8, issue 15; the median of the pairs",
                  "single_process_over_full_system": ">= 3, issue 7", "cores_over_full_system": ">= 5, issue 7",
                  "viz_over_full_system": ">= 0.9, issue 16"}
 
 
 def ratios(r: dict) -> dict:
-    """The ratios issues 7 and 15 name, from the blocks measured in this run (numbers only)."""
+    """The ratios issues 7 and 15 name, from the blocks measured in this run (numbers only).
+    ``full_system_over_floor_graph`` is the median of the floor graph's pairs when it has them
+    (``pair_ratios``), the ratio of the two blocks (kept as ``..._blocks``) otherwise."""
     sps = {k: r[k]["steps_per_s"] for k in ("floor", "floor_graph", "full_system", "single_process", "cores")
            if isinstance(r.get(k), dict) and r[k].get("steps_per_s")}
+    paired = [x for x in (r.get("floor_graph") or {}).get("pair_ratios", []) if x is not None]
     out = {}
-    if "full_system" in sps:
-        full = sps["full_system"]
-        if "floor" in sps:
-            out["full_system_over_floor"] = full / sps["floor"]
-        if "floor_graph" in sps:
-            out["full_system_over_floor_graph"] = full / sps["floor_graph"]
-        if "single_process" in sps:
-            out["single_process_over_full_system"] = sps["single_process"] / full
-        if "cores" in sps:
-            out["cores_over_full_system"] = sps["cores"] / full
-        if isinstance(r.get("viz"), dict) and r["viz"].get("steps_per_s"):
-            out["viz_over_full_system"] = r["viz"]["steps_per_s"] / full  # issue 16 asks >= 0.9
+    if paired:
+        out["full_system_over_floor_graph"] = statistics.median(paired)
+    if "full_system" not in sps:
+        return out
+    full = sps["full_system"]
+    if "floor" in sps:
+        out["full_system_over_floor"] = full / sps["floor"]
+    if "floor_graph" in sps:
+        out["full_system_over_floor_graph_blocks" if paired else "full_system_over_floor_graph"] = \
+            full / sps["floor_graph"]
+    if "single_process" in sps:
+        out["single_process_over_full_system"] = sps["single_process"] / full
+    if "cores" in sps:
+        out["cores_over_full_system"] = sps["cores"] / full
+    if isinstance(r.get("viz"), dict) and r["viz"].get("steps_per_s"):
+        out["viz_over_full_system"] = r["viz"]["steps_per_s"] / full  # issue 16 asks >= 0.9
     return out
 
 
@@ -968,6 +1040,8 @@ def main(argv=None) -> None:
     ap.add_argument("--only", default=",".join(BLOCKS), help="comma-separated subset of " + ", ".join(BLOCKS))
     ap.add_argument("--floor-steps", type=int, help="ring round trips timed (default 3000, --quick 1000)")
     ap.add_argument("--floor-repeats", type=int, help="ring runs (default 3, --quick 1)")
+    ap.add_argument("--graph-repeats", type=int, help="floor-graph runs, each followed by a full-system run of as "
+                    "many steps when full_system is measured too (default 5, --quick 1)")
     ap.add_argument("--campaign-runs", type=int, help="runs of the campaign block (default 20, --quick 4)")
     ap.add_argument("--campaign-repeats", type=int,
                     help="times the campaign block's pair (1, then 2 workers) is measured (default 5, --quick 1)")
@@ -1001,6 +1075,7 @@ def main(argv=None) -> None:
     scenario = args.scenario or ("ship_short" if args.quick else "mission")
     floor_steps = args.floor_steps or (1000 if args.quick else 3000)
     floor_repeats = args.floor_repeats or (1 if args.quick else 3)
+    graph_repeats = args.graph_repeats or (1 if args.quick else 5)
     from usvuav_sim.run.system import default_domain_id
 
     base = default_domain_id(7)
@@ -1013,7 +1088,8 @@ def main(argv=None) -> None:
     t_bench = time.monotonic()
     results = {"machine": machine_info(), "versions": versions(),
                "settings": {"scenario": scenario, "seed": args.seed, "quick": args.quick,
-                            "floor_steps": floor_steps, "floor_repeats": floor_repeats, "campaign_runs": campaign_runs,
+                            "floor_steps": floor_steps, "floor_repeats": floor_repeats, "graph_repeats": graph_repeats,
+                            "campaign_runs": campaign_runs,
                             "campaign_repeats": campaign_repeats,
                             "ros_domain_ids": domains, "profiled": bool(args.profile),
                             "discovery_range": os.environ.get("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")}}
@@ -1032,10 +1108,15 @@ def main(argv=None) -> None:
             print(f"bench: floor ({floor_repeats} x {floor_steps} ring round trips)", file=sys.stderr, flush=True)
             results["floor"] = measure_floor(domains["floor"], floor_steps, 200, floor_repeats, work)
         if "floor_graph" in only:
-            print(f"bench: floor graph of {scenario} ({floor_repeats} x {floor_steps} steps)", file=sys.stderr,
-                  flush=True)
+            print(f"bench: floor graph of {scenario} ({graph_repeats} x {floor_steps} steps"
+                  + (", each followed by the full system for as many)" if "full_system" in only else ")"),
+                  file=sys.stderr, flush=True)
+            # with the full system asked too, each floor-graph run is followed by a full-system run of as
+            # many steps (the pairs whose median is full_system_over_floor_graph)
+            pair = paired_full_system(scenario, args.seed, domains["full_system"], floor_steps + 200, work) \
+                if "full_system" in only else None
             results["floor_graph"] = measure_floor_graph(scenario, args.seed, domains["floor_graph"], floor_steps, 200,
-                                                         floor_repeats, work)
+                                                         graph_repeats, work, pair)
         if "full_system" in only:
             print(f"bench: full system, scenario {scenario}", file=sys.stderr, flush=True)
             results["full_system"] = measure_full_system(scenario, args.seed, domains["full_system"], work, 900)
