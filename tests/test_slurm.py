@@ -23,7 +23,10 @@ from usvuav_sim.run import campaign as C
 
 ROOT = Path(__file__).resolve().parents[1]
 PROGRAMS = ("munged", "slurmctld", "slurmd", "sinfo", "squeue", "sbatch", "scancel")
-_missing = [p for p in PROGRAMS if shutil.which(p) is None]
+# the daemons live in /usr/sbin, which a user's PATH may not hold
+BIN = {p: shutil.which(p, path=os.pathsep.join([os.environ.get("PATH", ""), "/usr/sbin", "/sbin"]))
+       for p in PROGRAMS}
+_missing = [p for p, path in BIN.items() if path is None]
 pytestmark = pytest.mark.skipif(bool(_missing) or os.geteuid() != 0,
                                 reason=f"no Slurm here (missing: {', '.join(_missing)})" if _missing
                                 else "slurmd must run as root to start jobs")
@@ -81,7 +84,7 @@ def slurm(tmp_path_factory, monkeypatch):
     key.write_bytes(os.urandom(1024))
     key.chmod(0o400)
     sock = m / "munge.socket"
-    subprocess.run(["munged", "--force", f"--key-file={key}", f"--socket={sock}", f"--pid-file={m / 'munged.pid'}",
+    subprocess.run([BIN["munged"], "--force", f"--key-file={key}", f"--socket={sock}", f"--pid-file={m / 'munged.pid'}",
                     f"--log-file={m / 'munged.log'}", f"--seed-file={m / 'munged.seed'}"],
                    check=True, timeout=30, capture_output=True)
     host = socket.gethostname().split(".")[0]
@@ -89,8 +92,8 @@ def slurm(tmp_path_factory, monkeypatch):
     conf.write_text(_slurm_conf(d, host, sock))
     monkeypatch.setenv("SLURM_CONF", str(conf))
     try:
-        subprocess.run(["slurmctld", "-f", str(conf)], check=True, timeout=30, capture_output=True)
-        subprocess.run(["slurmd", "-f", str(conf), "-N", host], check=True, timeout=30, capture_output=True)
+        subprocess.run([BIN["slurmctld"], "-f", str(conf)], check=True, timeout=30, capture_output=True)
+        subprocess.run([BIN["slurmd"], "-f", str(conf), "-N", host], check=True, timeout=30, capture_output=True)
         t_end = time.monotonic() + 60
         state = ""
         while state != "idle":
@@ -98,11 +101,11 @@ def slurm(tmp_path_factory, monkeypatch):
                 log = (d / "slurmctld.log").read_text()[-2000:] if (d / "slurmctld.log").exists() else ""
                 raise AssertionError(f"Slurm's node not idle after 60 s (sinfo: {state!r}); slurmctld.log:\n{log}")
             time.sleep(0.3)
-            p = subprocess.run(["sinfo", "-h", "-o", "%T"], capture_output=True, text=True, timeout=30)
+            p = subprocess.run([BIN["sinfo"], "-h", "-o", "%T"], capture_output=True, text=True, timeout=30)
             state = p.stdout.strip()
         yield d
     finally:
-        subprocess.run(["scancel", "--partition=compute"], capture_output=True, timeout=30)
+        subprocess.run([BIN["scancel"], "--partition=compute"], capture_output=True, timeout=30)
         for f in ("slurmd.pid", "slurmctld.pid", "munge/munged.pid"):
             _stop(d / f)
 
@@ -141,7 +144,7 @@ wall_limit_s: 60
         with Client(cluster, timeout=60) as c:
             c.wait_for_workers(2, timeout=120)
             workers = set(c.scheduler_info()["workers"])
-        jobs = subprocess.run(["squeue", "-h", "-o", "%j %T"], capture_output=True, text=True, timeout=30).stdout
+        jobs = subprocess.run([BIN["squeue"], "-h", "-o", "%j %T"], capture_output=True, text=True, timeout=30).stdout
         assert jobs.split().count("RUNNING") == 2, jobs  # the workers are Slurm's jobs
         remote = tmp_path / "remote"
         summary = C.run_campaign(camp, out=remote, jobs=2, quiet=True, scheduler=cluster.scheduler_address)
