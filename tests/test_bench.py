@@ -79,6 +79,9 @@ def test_the_pairs_median_is_the_ratio_to_the_floor_graph():
     assert bench.ratios(r) == {"full_system_over_floor_graph": 0.8, "full_system_over_floor_graph_blocks": 0.5}
     # without the full-system block the pairs still give the ratio
     assert bench.ratios({"floor_graph": r["floor_graph"]}) == {"full_system_over_floor_graph": 0.8}
+    # an even count: the lower middle pair, one that was measured (not the mean of two)
+    assert bench.ratios({"floor_graph": {"pair_ratios": [0.5, 0.9, None, 0.7, 0.6]}}) == \
+        {"full_system_over_floor_graph": 0.6}
 
 
 def test_the_capped_scenario_is_the_scenario_with_max_steps(tmp_path):

@@ -38,9 +38,18 @@ def _free_port() -> int:
         return s.getsockname()[1]
 
 
+def _memory_mb() -> int:
+    """What the node may offer (slurmd refuses a node that has less than its RealMemory)."""
+    for line in Path("/proc/meminfo").read_text().splitlines():
+        if line.startswith("MemTotal:"):
+            return max(1, int(line.split()[1]) // 1024 // 2)
+    return 1000
+
+
 def _slurm_conf(d: Path, host: str, munge_socket: Path) -> str:
     return "\n".join([
-        "ClusterName=usvuav_test", f"SlurmctldHost={host}", "SlurmUser=root", "SlurmdUser=root",
+        # the node's name is the host's (slurmd checks it), its address loopback: no name lookup
+        "ClusterName=usvuav_test", f"SlurmctldHost={host}(127.0.0.1)", "SlurmUser=root", "SlurmdUser=root",
         "AuthType=auth/munge", f"AuthInfo=socket={munge_socket}", "CredType=cred/munge",
         f"SlurmctldPort={_free_port()}", f"SlurmdPort={_free_port()}",
         f"StateSaveLocation={d / 'state'}", f"SlurmdSpoolDir={d / 'spool'}",
@@ -50,27 +59,37 @@ def _slurm_conf(d: Path, host: str, munge_socket: Path) -> str:
         "ProctrackType=proctrack/linuxproc", "TaskPlugin=task/none", "JobAcctGatherType=jobacct_gather/none",
         "AccountingStorageType=accounting_storage/none", "MpiDefault=none", "SchedulerType=sched/backfill",
         "SelectType=select/cons_tres", "SelectTypeParameters=CR_CPU", "ReturnToService=2",
-        f"NodeName={host} CPUs={os.cpu_count()} RealMemory=4000 State=UNKNOWN",
+        f"NodeName={host} NodeAddr=127.0.0.1 CPUs={os.cpu_count()} RealMemory={_memory_mb()} State=UNKNOWN",
         "PartitionName=compute Nodes=ALL Default=YES MaxTime=60 State=UP", ""])
 
 
 def _stop(pid_file: Path) -> None:
+    """SIGTERM the daemon of this pid file, SIGKILL after 15 s; nothing if it is gone."""
     try:
         pid = int(pid_file.read_text().split()[0])
-    except (OSError, ValueError, IndexError):
-        return
-    try:
         os.kill(pid, signal.SIGTERM)
-    except ProcessLookupError:
-        return
-    t_end = time.monotonic() + 15
-    while time.monotonic() < t_end:
-        try:
+        t_end = time.monotonic() + 15
+        while time.monotonic() < t_end:
             os.kill(pid, 0)
-        except ProcessLookupError:
-            return
-        time.sleep(0.1)
-    os.kill(pid, signal.SIGKILL)
+            time.sleep(0.1)
+        os.kill(pid, signal.SIGKILL)
+    except (OSError, ValueError, IndexError):  # no pid file, or the process has ended
+        return
+
+
+def _cancel_jobs() -> None:
+    """Cancel the test Slurm's jobs and wait (30 s at most) until none is left: slurmd stopped
+    first would leave their slurmstepd and Dask workers behind."""
+    try:
+        subprocess.run([BIN["scancel"], "--partition=compute"], capture_output=True, timeout=30)
+        t_end = time.monotonic() + 30
+        while time.monotonic() < t_end:
+            p = subprocess.run([BIN["squeue"], "-h"], capture_output=True, text=True, timeout=30)
+            if p.returncode != 0 or not p.stdout.strip():
+                return
+            time.sleep(0.3)
+    except (subprocess.TimeoutExpired, OSError):
+        return
 
 
 @pytest.fixture
@@ -84,14 +103,14 @@ def slurm(tmp_path_factory, monkeypatch):
     key.write_bytes(os.urandom(1024))
     key.chmod(0o400)
     sock = m / "munge.socket"
-    subprocess.run([BIN["munged"], "--force", f"--key-file={key}", f"--socket={sock}", f"--pid-file={m / 'munged.pid'}",
-                    f"--log-file={m / 'munged.log'}", f"--seed-file={m / 'munged.seed'}"],
-                   check=True, timeout=30, capture_output=True)
     host = socket.gethostname().split(".")[0]
     conf = d / "slurm.conf"
     conf.write_text(_slurm_conf(d, host, sock))
-    monkeypatch.setenv("SLURM_CONF", str(conf))
+    monkeypatch.setenv("SLURM_CONF", str(conf))  # (undone after this fixture's teardown)
     try:
+        subprocess.run([BIN["munged"], "--force", f"--key-file={key}", f"--socket={sock}",
+                        f"--pid-file={m / 'munged.pid'}", f"--log-file={m / 'munged.log'}",
+                        f"--seed-file={m / 'munged.seed'}"], check=True, timeout=30, capture_output=True)
         subprocess.run([BIN["slurmctld"], "-f", str(conf)], check=True, timeout=30, capture_output=True)
         subprocess.run([BIN["slurmd"], "-f", str(conf), "-N", host], check=True, timeout=30, capture_output=True)
         t_end = time.monotonic() + 60
@@ -105,7 +124,7 @@ def slurm(tmp_path_factory, monkeypatch):
             state = p.stdout.strip()
         yield d
     finally:
-        subprocess.run([BIN["scancel"], "--partition=compute"], capture_output=True, timeout=30)
+        _cancel_jobs()
         for f in ("slurmd.pid", "slurmctld.pid", "munge/munged.pid"):
             _stop(d / f)
 

@@ -16,8 +16,11 @@ floor_graph
     forward bytes (:mod:`usvuav_sim.run.floor_graph`: the graph traced from the real nodes).
     steps/s over the timed steps; repeated 5 times; CPU per process over the timed part,
     printed beside the full system's (the difference is the price of our own code there). When
-    the full system is measured too, each floor-graph run is followed by a full-system run of as
-    many steps (``pair_ratios``): ``full_system_over_floor_graph`` is the median of the pairs.
+    the full system is measured too, each floor-graph run is followed by a full-system run capped at
+    as many steps (``pair_ratios``; timed over all its steps, the first 200 included, while the floor
+    graph times the 3000 after its 200; a scenario that ends sooner, as ship_short does at 832,
+    ends sooner): ``full_system_over_floor_graph`` is the median of the pairs (the lower middle
+    one of an even count), the two blocks' ratio beside it as ``..._blocks``.
 full_system
     The launcher (what scripts/run.sh execs) with every node in its own process,
     lock-step, recording on. steps/s over the lock-step part only: from the plant log's
@@ -981,13 +984,17 @@ def print_table(r: dict) -> None:
     if "metrics_identical" in r:
         print(f"\nsingle-process metrics identical to the full system's: {r['metrics_identical']}")
     if r.get("ratios"):
-        print("\nratios (asked): " + ", ".join(f"{k} {v:.2f} ({RATIO_TARGETS.get(k, '-')})"
-                                              for k, v in r["ratios"].items()))
+        paired = bool([x for x in (fg or {}).get("pair_ratios", []) if x is not None])
+        how = {"full_system_over_floor_graph": "; the median of the pairs" if paired else "; the two blocks",
+               "full_system_over_floor_graph_blocks": "the two blocks"}
+        print("\nratios (asked): " + ", ".join(
+            f"{k} {v:.2f} ({RATIO_TARGETS.get(k, '')}{how.get(k, '')})".replace("()", "(-)")
+            for k, v in r["ratios"].items()))
 
 
 # what the issues ask of each ratio (printed beside it; nothing is asserted)
 RATIO_TARGETS = {"full_system_over_floor": ">= 0.6, issue 7",
-                 "full_system_over_floor_graph": ">= 0.8, issue 15; the median of the pairs",
+                 "full_system_over_floor_graph": ">= 0.8, issue 15",
                  "single_process_over_full_system": ">= 3, issue 7", "cores_over_full_system": ">= 5, issue 7",
                  "viz_over_full_system": ">= 0.9, issue 16"}
 
@@ -1000,8 +1007,8 @@ def ratios(r: dict) -> dict:
            if isinstance(r.get(k), dict) and r[k].get("steps_per_s")}
     paired = [x for x in (r.get("floor_graph") or {}).get("pair_ratios", []) if x is not None]
     out = {}
-    if paired:
-        out["full_system_over_floor_graph"] = statistics.median(paired)
+    if paired:  # (the lower middle one of an even count: a pair that was measured, as median_index picks)
+        out["full_system_over_floor_graph"] = statistics.median_low(paired)
     if "full_system" not in sps:
         return out
     full = sps["full_system"]
@@ -1097,7 +1104,7 @@ def main(argv=None) -> None:
     if args.keep:
         work = args.keep
         work.mkdir(parents=True, exist_ok=True)
-        for d in ("full_system", "viz", "single_process"):
+        for d in ("full_system", "viz", "single_process", *(f"pair{i}" for i in range(graph_repeats))):
             if (work / d).exists():
                 ap.error(f"--keep: {work / d} exists")
     else:
