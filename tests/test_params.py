@@ -206,6 +206,28 @@ def test_malformed_scenario_file(tmp_path, text, words):
         load_config(scenario=str(path))
 
 
+@pytest.mark.parametrize("text,words", [
+    ("usv_controller:\n\t- 1\n", r"line 2, column 1: found character '\\t' that cannot start any token"),
+    ("usv_controller: *x\n", r"line 1, column 17: found undefined alias 'x'"),
+])
+def test_a_refused_file_is_explained_by_pyyamls_own_parser(tmp_path, text, words):
+    """The fast parser (libyaml) reads the files; where it refuses one, the message is PyYAML's, which
+    names the character and the alias, at the same line and column."""
+    path = tmp_path / "bad.yaml"
+    path.write_text(text)
+    with pytest.raises(ConfigError, match=words):
+        load_config(scenario=str(path))
+
+
+def test_the_fast_parser_reads_every_shipped_file_as_pyyaml_does():
+    from usvuav_msgs_py.params import read_yaml_mapping
+
+    files = sorted((ROOT / "config").rglob("*.yaml"))
+    assert len(files) > 10
+    for f in files:
+        assert read_yaml_mapping(f, "test") == (yaml.safe_load(f.read_text()) or {}), f
+
+
 # --- what is applied ----------------------------------------------------------------
 
 def test_valid_override_is_applied():
