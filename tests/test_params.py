@@ -220,12 +220,28 @@ def test_a_refused_file_is_explained_by_pyyamls_own_parser(tmp_path, text, words
 
 
 def test_the_fast_parser_reads_every_shipped_file_as_pyyaml_does():
-    from usvuav_msgs_py.params import read_yaml_mapping
+    from usvuav_msgs_py import params
 
+    assert params._FAST_LOADER is yaml.CSafeLoader  # the pinned PyYAML has libyaml
     files = sorted((ROOT / "config").rglob("*.yaml"))
     assert len(files) > 10
-    for f in files:
-        assert read_yaml_mapping(f, "test") == (yaml.safe_load(f.read_text()) or {}), f
+    for f in files:  # repr: 1, 1.0 and True are equal under ==
+        assert repr(params.read_yaml_mapping(f, "test")) == repr(yaml.safe_load(f.read_text()) or {}), f
+
+
+def test_a_file_only_libyaml_refuses_is_read(tmp_path, monkeypatch):
+    """Where libyaml refuses a file PyYAML's own parser reads, the file is read: the fast parser
+    never refuses what the config reader accepted before it."""
+    from usvuav_msgs_py import params
+
+    class Refusing(yaml.CSafeLoader):
+        def get_single_data(self):
+            raise yaml.YAMLError("libyaml says no")
+
+    monkeypatch.setattr(params, "_FAST_LOADER", Refusing)
+    path = tmp_path / "ok.yaml"
+    path.write_text("usv_controller:\n  ros__parameters:\n    k_u: 150.0\n")
+    assert load_config(scenario=str(path))["usv_controller"]["k_u"] == 150.0
 
 
 # --- what is applied ----------------------------------------------------------------

@@ -440,10 +440,12 @@ def flatten(d: dict, prefix: str = "") -> dict:
     return out
 
 
-# libyaml's parser when PyYAML has it (the pinned wheel does): the same data, 7 times faster on
-# defaults.yaml (2.2 against 16.7 ms), read by every node and every run of a campaign. A file it
-# refuses is parsed again by PyYAML's own, whose messages say more at the same line and column
-# ("found undefined alias 'x'" where libyaml says "found undefined alias").
+# libyaml's parser when PyYAML has it (the pinned wheel does): the same data for every shipped file,
+# 7 times faster on defaults.yaml (2.2 against 16.7 ms), read by every node and every run of a
+# campaign. A file it refuses is parsed again by PyYAML's own parser: what that one reads is
+# returned (a file the pure-Python parser accepts is never refused), and where it refuses too its
+# messages say more at the same line and column ("found undefined alias 'x'" where libyaml says
+# "found undefined alias").
 _FAST_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 
 
@@ -454,10 +456,11 @@ def _load_yaml(text: str):
         if _FAST_LOADER is yaml.SafeLoader:
             raise
         try:
-            yaml.load(text, Loader=yaml.SafeLoader)
+            return yaml.load(text, Loader=yaml.SafeLoader)
         except yaml.YAMLError:
             raise
-        raise fast_error
+        except Exception:  # e.g. RecursionError on a file nested a thousand levels deep
+            raise fast_error from None
 
 
 def read_yaml_mapping(path: Path, kind: str, top: str = "a mapping") -> dict:
