@@ -109,7 +109,7 @@ def test_unknown_grid_key_raises(tmp_path):
 
 
 def test_shipped_campaigns_expand():
-    for name, n in (("rho_tradeoff", 120), ("sea_states", 120), ("adaptation_ablation", 40)):
+    for name, n in (("rho_tradeoff", 120), ("sea_states", 120), ("adaptation_ablation", 40), ("tau_u_rho", 50)):
         camp = C.load_campaign(ROOT / "config" / "campaigns" / f"{name}.yaml")
         specs = C.expand(camp)
         assert len(specs) == n and len({s["name"] for s in specs}) == n
