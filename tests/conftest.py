@@ -13,6 +13,34 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 
 
+def free_port() -> int:
+    """A TCP port free on 127.0.0.1 now (the OS's pick)."""
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def write_tiny_campaign(tmp_path: Path, grid_key: str = "quantizer_channel.tau_r.rho") -> Path:
+    """A 4-run campaign (the proposed scheme, ``grid_key`` at 0.6 and 0.9, seeds 1 and 2) on
+    ship_short cut to 150 steps, written into ``tmp_path``; returns the campaign file."""
+    scen = tmp_path / "tiny_scenario.yaml"
+    scen.write_text((ROOT / "config" / "scenarios" / "ship_short.yaml").read_text()
+                    + "plant:\n  ros__parameters:\n    max_steps: 150\n")
+    camp = tmp_path / "tiny.yaml"
+    camp.write_text(f"""
+name: tiny
+base: {scen.name}
+schemes: [proposed]
+grid:
+  "{grid_key}": [0.6, 0.9]
+seeds: [1, 2]
+wall_limit_s: 60
+""")
+    return camp
+
+
 def free_domain_id(offset: int = 0) -> int:
     """A domain id for this test run: derived from the pid so concurrent runs differ."""
     return 1 + (os.getpid() * 7 + offset) % 200

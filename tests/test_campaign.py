@@ -7,6 +7,7 @@ from pathlib import Path
 
 import pytest
 
+from conftest import free_port, write_tiny_campaign
 from usvuav_msgs_py.params import ConfigError
 from usvuav_sim.run import campaign as C
 from usvuav_sim.run.dask_engine import dashboard_line, dask_client
@@ -15,25 +16,8 @@ from usvuav_sim.analysis import table1 as T1
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def _write_tiny(tmp_path: Path, grid_key="quantizer_channel.tau_r.rho") -> Path:
-    scen = tmp_path / "tiny_scenario.yaml"
-    scen.write_text((ROOT / "config" / "scenarios" / "ship_short.yaml").read_text()
-                    + "plant:\n  ros__parameters:\n    max_steps: 150\n")
-    camp = tmp_path / "tiny.yaml"
-    camp.write_text(f"""
-name: tiny
-base: {scen.name}
-schemes: [proposed]
-grid:
-  "{grid_key}": [0.6, 0.9]
-seeds: [1, 2]
-wall_limit_s: 60
-""")
-    return camp
-
-
 def test_tiny_campaign_runs_resumes_and_aggregates(tmp_path):
-    camp = _write_tiny(tmp_path)
+    camp = write_tiny_campaign(tmp_path)
     out = tmp_path / "out"
     t0 = time.monotonic()
     s1 = C.run_campaign(camp, out=out, jobs=2, quiet=True)
@@ -95,7 +79,7 @@ def test_pareto_front():
 
 def test_unknown_grid_key_raises(tmp_path):
     with pytest.raises(ConfigError, match="quantizer_channel.tau_u.rhoo"):
-        C.load_campaign(_write_tiny(tmp_path, "quantizer_channel.tau_u.rhoo"))
+        C.load_campaign(write_tiny_campaign(tmp_path, "quantizer_channel.tau_u.rhoo"))
     bad = tmp_path / "bad.yaml"
     bad.write_text("base: comparison\nseeds: [1]\ngrids: {}\n")
     with pytest.raises(ConfigError, match="grids"):
@@ -117,14 +101,6 @@ def test_shipped_campaigns_expand():
         for k, v in specs[-1]["grid"].items():
             node, param = k.split(".", 1)
             assert cfg[node][param] == v
-
-
-def _free_port() -> int:
-    import socket
-
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 def _wait_for(pred, timeout: float, what: str) -> None:
@@ -178,12 +154,12 @@ def test_campaign_on_a_dask_scheduler_survives_a_killed_worker(tmp_path):
     import subprocess
     import sys
 
-    camp = _write_tiny(tmp_path)
+    camp = write_tiny_campaign(tmp_path)
     text = camp.read_text().replace("seeds: [1, 2]", "seeds: [1, 2, 3, 4]")
     camp.write_text(text)
     local = tmp_path / "local"
     C.run_campaign(camp, out=local, jobs=2, quiet=True)
-    port = _free_port()
+    port = free_port()
     env = dict(C.os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
     sched = subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1",
                               "--port", str(port), "--no-dashboard"], env=env,
@@ -254,7 +230,7 @@ def test_campaign_resumes_after_its_client_is_killed(tmp_path):
     import subprocess
     import sys
 
-    camp = _write_tiny(tmp_path)
+    camp = write_tiny_campaign(tmp_path)
     camp.write_text(camp.read_text().replace("seeds: [1, 2]", "seeds: [1, 2, 3, 4]"))
     out = tmp_path / "out"
     p = subprocess.Popen([sys.executable, "-m", C.__spec__.name, str(camp), "--out", str(out), "--jobs", "2",

@@ -18,6 +18,7 @@ from pathlib import Path
 
 import pytest
 
+from conftest import free_port, write_tiny_campaign
 from usvuav_sim.analysis import table1 as T1
 from usvuav_sim.run import campaign as C
 
@@ -30,12 +31,6 @@ _missing = [p for p, path in BIN.items() if path is None]
 pytestmark = pytest.mark.skipif(bool(_missing) or os.geteuid() != 0,
                                 reason=f"no Slurm here (missing: {', '.join(_missing)})" if _missing
                                 else "slurmd must run as root to start jobs")
-
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 def _memory_mb() -> int:
@@ -51,7 +46,7 @@ def _slurm_conf(d: Path, host: str, munge_socket: Path) -> str:
         # the node's name is the host's (slurmd checks it), its address loopback: no name lookup
         "ClusterName=usvuav_test", f"SlurmctldHost={host}(127.0.0.1)", "SlurmUser=root", "SlurmdUser=root",
         "AuthType=auth/munge", f"AuthInfo=socket={munge_socket}", "CredType=cred/munge",
-        f"SlurmctldPort={_free_port()}", f"SlurmdPort={_free_port()}",
+        f"SlurmctldPort={free_port()}", f"SlurmdPort={free_port()}",
         f"StateSaveLocation={d / 'state'}", f"SlurmdSpoolDir={d / 'spool'}",
         f"SlurmctldPidFile={d / 'slurmctld.pid'}", f"SlurmdPidFile={d / 'slurmd.pid'}",
         f"SlurmctldLogFile={d / 'slurmctld.log'}", f"SlurmdLogFile={d / 'slurmd.log'}",
@@ -137,19 +132,7 @@ def test_campaign_on_slurm_gives_the_local_results(slurm, tmp_path):
     from dask_jobqueue import SLURMCluster
     from distributed import Client
 
-    camp = tmp_path / "tiny.yaml"
-    scen = tmp_path / "tiny_scenario.yaml"
-    scen.write_text((ROOT / "config" / "scenarios" / "ship_short.yaml").read_text()
-                    + "plant:\n  ros__parameters:\n    max_steps: 150\n")
-    camp.write_text(f"""
-name: tiny
-base: {scen.name}
-schemes: [proposed]
-grid:
-  "quantizer_channel.tau_r.rho": [0.6, 0.9]
-seeds: [1, 2]
-wall_limit_s: 60
-""")
+    camp = write_tiny_campaign(tmp_path)
     local = tmp_path / "local"
     C.run_campaign(camp, out=local, jobs=2, quiet=True)
 

@@ -12,17 +12,11 @@ import time
 
 import pytest
 
-from conftest import ROOT, free_domain_id
+from conftest import ROOT, free_domain_id, free_port
 from usvuav_sim.viz.viewer import Viewer
 
 RUN = str(ROOT / "scripts" / "run.sh")
 REPLAY = str(ROOT / "scripts" / "replay.sh")
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 def _env(offset: int) -> dict:

@@ -666,6 +666,14 @@ def _metrics_equal(work: Path) -> bool | None:
     return all(ma.get(k) == mb.get(k) for k in keys)
 
 
+def cpu_ms_per_step_total(processes: dict) -> float | None:
+    """The CPU ms a step of the processes of a lock-step window (``_window_block``), added up without
+    the launcher's (its progress line is not a node); None for an empty window."""
+    if not processes:
+        return None
+    return round(sum(p["cpu_ms_per_step"] or 0 for k, p in processes.items() if k != "launcher"), 3)
+
+
 def capped_scenario_file(scenario: str, max_steps: int, work: Path) -> Path:
     """A copy of the scenario's file with ``plant.max_steps`` set: the full system of the floor
     graph's pairs, run for as many steps as the floor graph."""
@@ -690,10 +698,8 @@ def paired_full_system(scenario: str, seed, domain: int, max_steps: int, work: P
         d = work / f"pair{rep}"
         d.mkdir(parents=True, exist_ok=True)
         b = measure_full_system(str(capped), seed, domain, d, 300)
-        cpu = b.get("lockstep_cpu", {}).get("processes", {})
-        return {"steps": b.get("steps"), "steps_per_s": b.get("steps_per_s"),
-                "cpu_ms_per_step": round(sum(p["cpu_ms_per_step"] or 0 for k, p in cpu.items() if k != "launcher"),
-                                         3) if cpu else None, "returncode": b.get("returncode")}
+        return {"steps": b.get("steps"), "steps_per_s": b.get("steps_per_s"), "returncode": b.get("returncode"),
+                "cpu_ms_per_step": cpu_ms_per_step_total(b.get("lockstep_cpu", {}).get("processes", {}))}
     return run
 
 
@@ -759,8 +765,7 @@ def measure_floor_graph(scenario: str, seed, domain: int, steps: int, warmup: in
         windows.append(_window_block(s, owner["t0"], owner["t1"], steps) if owner.get("t1") else {})
         procs.append(s.summary(total))
         if windows[-1].get("processes"):
-            runs[-1]["cpu_ms_per_step"] = round(sum(p["cpu_ms_per_step"] or 0
-                                                    for p in windows[-1]["processes"].values()), 3)
+            runs[-1]["cpu_ms_per_step"] = cpu_ms_per_step_total(windows[-1]["processes"])
         if pair is not None:
             runs[-1]["paired_full_system"] = pair(rep)
     rates = [r["steps_per_s"] for r in runs if r["steps_per_s"]]
@@ -984,7 +989,7 @@ def print_table(r: dict) -> None:
     if "metrics_identical" in r:
         print(f"\nsingle-process metrics identical to the full system's: {r['metrics_identical']}")
     if r.get("ratios"):
-        paired = bool([x for x in (fg or {}).get("pair_ratios", []) if x is not None])
+        paired = any(x is not None for x in (fg or {}).get("pair_ratios", []))
         how = {"full_system_over_floor_graph": "; the median of the pairs" if paired else "; the two blocks",
                "full_system_over_floor_graph_blocks": "the two blocks"}
         print("\nratios (asked): " + ", ".join(
