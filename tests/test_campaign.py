@@ -93,7 +93,8 @@ def test_unknown_grid_key_raises(tmp_path):
 
 
 def test_shipped_campaigns_expand():
-    for name, n in (("rho_tradeoff", 120), ("sea_states", 120), ("adaptation_ablation", 40), ("tau_u_rho", 50)):
+    for name, n in (("rho_tradeoff", 120), ("sea_states", 120), ("adaptation_ablation", 40), ("tau_u_rho", 50),
+                    ("uav_attitude_front", 30)):
         camp = C.load_campaign(ROOT / "config" / "campaigns" / f"{name}.yaml")
         specs = C.expand(camp)
         assert len(specs) == n and len({s["name"] for s in specs}) == n
@@ -296,3 +297,49 @@ def test_run_on_writes_the_clients_params_text_not_the_workers(tmp_path, monkeyp
         assert json.loads((d / "metrics.json").read_text())["steps"] == 1  # (the fake worker ran)
         assert (d / "params.yaml").read_text() == P.params_text(cfg)
         assert C.is_done(d, cfg)
+
+
+def test_a_campaign_with_the_drone_reports_its_links(tmp_path):
+    """The uav block's indexes go to results.csv, the aggregate and the report where the drone flies,
+    and a campaign without it keeps the columns it always had."""
+    import csv
+
+    from usvuav_msgs_py import params as P
+
+    camp = C.load_campaign(ROOT / "config" / "campaigns" / "uav_attitude_front.yaml")
+    specs, out = C.expand(camp)[:4], tmp_path / "camp"
+    cfgs = [C.config_of(camp, s) for s in specs]
+    for i, (s, cfg) in enumerate(zip(specs, cfgs)):  # what a run leaves: metrics.json and its params.yaml
+        d = out / s["name"]
+        d.mkdir(parents=True)
+        (d / "params.yaml").write_text(P.params_text(cfg))
+        uav = {"mae_x_ae_m": 0.04 + 0.01 * i, "transmission_fraction_tau_phi": 0.16 + 0.01 * i,
+               "saturated_steps": {"f_f": 0, "tau_phi": i, "tau_theta": 0, "tau_psi": 0}}
+        (d / "metrics.json").write_text(json.dumps({"usv": {"mae_z_se_m": 5.0}, "uav": uav}))
+    rows = C.collect_rows(camp, specs, cfgs, out)
+    assert [r["uav.transmission_fraction_tau_phi"] for r in rows] == [0.16, 0.17, 0.18, 0.19]
+    assert [r["uav.saturated_steps.tau_phi"] for r in rows] == [0, 1, 2, 3]
+    assert math.isnan(rows[0]["uav.mae_y_ae_m"])  # not in this metrics.json
+    with open(T1.write_results_csv(rows, C.grid_keys(camp), tmp_path / "results.csv"), newline="") as f:
+        header = next(csv.reader(f))
+    assert set(T1.UAV_INDICES) <= set(header) and header[-2:] == ["transmissions_total", "aborted"]
+    agg = T1.aggregate(rows, C.grid_keys(camp))
+    # seeds 1..3 of the first grid point, then seed 1 of the second
+    assert [a["n"] for a in agg] == [3, 1]
+    assert agg[0]["stats"]["uav.mae_x_ae_m"][0] == pytest.approx(0.05)
+    text = C.write_campaign_report(camp, rows, agg, tmp_path / "campaign_report.md").read_text()
+    assert "### proposed: the drone" in text and "UAV tau_phi changes (fraction of steps)" in text
+    # without the drone: no uav column
+    for r in rows:
+        for k in T1.UAV_INDICES:
+            r.pop(k)
+    with open(T1.write_results_csv(rows, C.grid_keys(camp), tmp_path / "ship.csv"), newline="") as f:
+        assert not any(h.startswith("uav.") for h in next(csv.reader(f)))
+
+
+def test_a_figure_of_an_unknown_index_is_refused(tmp_path):
+    f = tmp_path / "c.yaml"
+    f.write_text("name: c\nbase: mission\nschemes: [proposed]\nseeds: [1]\n"
+                 "figure: {x: uav.transmission_fraction_tau_phi, y: uav.mae_w_m}\n")
+    with pytest.raises(ConfigError, match=r"'uav.mae_w_m' is not an index of results.csv"):
+        C.load_campaign(f)

@@ -14,6 +14,12 @@ TABLE1_KEYS = ("mae_z_se_m", "mae_psi_e_deg", "mae_psi_e_lvs_deg", "mci_tau_u", 
 # the usv block's indexes, then its settled block's (t >= t_settle_s) as "settled.<key>"
 INDICES = (*TABLE1_KEYS, "path_completed", "min_surge_mps", "saturated_steps.tau_u", "saturated_steps.tau_r",
            *(f"settled.{k}" for k in TABLE1_KEYS))
+# the uav block's indexes as "uav.<key>", in results.csv where the drone flies (a campaign on the mission)
+UAV_CHANNELS = ("f_f", "tau_phi", "tau_theta", "tau_psi")
+UAV_KEYS = ("mae_x_ae_m", "mae_y_ae_m", "mae_z_ae_m", "mae_psi_ae_deg", "max_tilt_deg", "rendezvous_distance_m",
+            *(f"transmission_fraction_{c}" for c in UAV_CHANNELS), *(f"flip_backs_{c}" for c in UAV_CHANNELS),
+            *(f"saturated_steps.{c}" for c in UAV_CHANNELS))
+UAV_INDICES = tuple(f"uav.{k}" for k in UAV_KEYS)
 DERIVED = ("transmissions_total",)  # tau_u + tau_r, the x axis of the trade-off plot
 FIXED_COLUMNS = ("name", "scheme", "seed")
 
@@ -59,7 +65,7 @@ def aggregate(rows, params=None) -> list:
     order of their first row.
     """
     rows = list(rows)
-    skip = set(FIXED_COLUMNS) | set(INDICES) | set(DERIVED) | {"aborted"}
+    skip = set(FIXED_COLUMNS) | set(INDICES) | set(UAV_INDICES) | set(DERIVED) | {"aborted"}
     if params is None:
         params = [k for k in (rows[0] if rows else {}) if k not in skip]
     groups: dict = {}
@@ -70,7 +76,8 @@ def aggregate(rows, params=None) -> list:
         groups.setdefault(key, []).append(r)
     out = []
     for key, rs in groups.items():
-        stats = {i: mean_ci([as_number(r.get(i)) for r in rs]) for i in (*INDICES, *DERIVED) if i in rs[0]}
+        stats = {i: mean_ci([as_number(r.get(i)) for r in rs]) for i in (*INDICES, *UAV_INDICES, *DERIVED)
+                 if i in rs[0]}
         out.append({"scheme": key[0], **dict(zip(params, key[1:])), "n": len(rs), "seeds": [r["seed"] for r in rs],
                     "stats": stats})
     return out
@@ -91,7 +98,10 @@ def pareto_front(points) -> list:
 
 
 def write_results_csv(rows: list, keys: list, path: Path) -> Path:
-    cols = [*FIXED_COLUMNS, *keys, *INDICES, *DERIVED, "aborted"]
+    """One row per run: the fixed columns, the grid's, the usv indexes, the uav ones if a run has
+    them (a campaign without the drone keeps the columns it always had), the derived ones."""
+    uav = [*UAV_INDICES] if any(i in r for r in rows for i in UAV_INDICES) else []
+    cols = [*FIXED_COLUMNS, *keys, *INDICES, *uav, *DERIVED, "aborted"]
     with open(path, "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=cols)
         w.writeheader()

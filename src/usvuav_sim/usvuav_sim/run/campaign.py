@@ -50,7 +50,7 @@ from usvuav_msgs_py import params as P
 from usvuav_msgs_py.params import ConfigError
 
 from usvuav_sim.run.system import load_system_config, pid_domain_id
-from usvuav_sim.analysis.table1 import INDICES, aggregate, pareto_front, write_results_csv
+from usvuav_sim.analysis.table1 import INDICES, UAV_INDICES, UAV_KEYS, aggregate, pareto_front, write_results_csv
 
 TOP_KEYS = ("name", "description", "base", "schemes", "grid", "scheme_grids", "set", "seeds", "keep_bags",
             "wall_limit_s", "figure")
@@ -95,8 +95,9 @@ def _check_figure(fig, src: str):
         raise ConfigError(f"{src}: must be a mapping with x, y and optionally paper, file")
     ys = fig["y"] if isinstance(fig["y"], list) else [fig["y"]]
     for k in [fig["x"], *ys]:
-        if k not in INDICES:
-            raise ConfigError(f"{src}: {k!r} is not an index of results.csv (known: {', '.join(INDICES)})")
+        if k not in INDICES and k not in UAV_INDICES:
+            raise ConfigError(f"{src}: {k!r} is not an index of results.csv (known: {', '.join(INDICES)}; "
+                              f"with the drone on: {', '.join(UAV_INDICES)})")
     if not isinstance(fig.get("paper", False), bool):
         raise ConfigError(f"{src}: paper must be true or false")
     name = str(fig.get("file", "figure.png"))
@@ -350,6 +351,8 @@ def collect_rows(camp: dict, specs: list, cfgs: list, out: Path) -> list:
         row = {"name": s["name"], "scheme": s["scheme"] or m.get("scheme", ""), "seed": s["seed"]}
         row.update({k: s["grid"].get(k, "") for k in keys})
         row.update({i: _index(u, i) for i in INDICES})
+        if isinstance(m.get("uav"), dict):
+            row.update({f"uav.{k}": _index(m["uav"], k) for k in UAV_KEYS})
         tu, tr = u.get("transmissions_tau_u"), u.get("transmissions_tau_r")
         row["transmissions_total"] = tu + tr if tu is not None and tr is not None else math.nan
         row["aborted"] = bool(m.get("aborted"))
@@ -383,6 +386,18 @@ def _short(key: str) -> str:
 def _swept(camp: dict, scheme) -> list:
     axes = camp["grid"] + camp["scheme_grids"].get(scheme, [])
     return [k for keys, _ in axes for k in keys]
+
+
+def _axis_heads(camp: dict, scheme) -> list:
+    """The first key of each grid axis (keys swept together share one value: one label for them)."""
+    return [keys[0] for keys, _ in camp["grid"] + camp["scheme_grids"].get(scheme, [])]
+
+
+# the drone's columns of the report, where its runs have them
+UAV_HEADS = ("uav.transmission_fraction_tau_phi", "uav.transmission_fraction_tau_theta", "uav.transmission_fraction_f_f",
+             "uav.transmission_fraction_tau_psi", "uav.mae_x_ae_m", "uav.mae_y_ae_m", "uav.mae_z_ae_m",
+             "uav.max_tilt_deg", "uav.rendezvous_distance_m")
+_NAN_STAT = (math.nan, math.nan, 0)
 
 
 def write_campaign_report(camp: dict, rows: list, agg: list, path: Path) -> Path:
@@ -419,6 +434,15 @@ def write_campaign_report(camp: dict, rows: list, agg: list, path: Path) -> Path
             lines.append("| " + " | ".join([*[_fmt(a.get(k, "")) for k in sw], str(a["n"]),
                                             *[_pm(a["stats"][h]) for h in heads]]) + " |")
         lines.append("")
+        uav = [h for h in UAV_HEADS if any(h in a["stats"] for a in g)]
+        if uav:  # the drone flies: its links and tracking
+            lines += [f"### {scheme or 'base'}: the drone", "",
+                      "| " + " | ".join([*sw, "n", *[R.key_label(h) for h in uav]]) + " |",
+                      "|" + "---|" * (len(sw) + 1 + len(uav))]
+            for a in g:
+                lines.append("| " + " | ".join([*[_fmt(a.get(k, "")) for k in sw], str(a["n"]),
+                                                *[_pm(a["stats"].get(h, _NAN_STAT)) for h in uav]]) + " |")
+            lines.append("")
     lines += ["## Pareto front", "", "Non-dominated (scheme, grid point)s: no other has both fewer transmissions "
               "(tau_u + tau_r, mean) and a lower mean error.", ""]
     for err in ("settled.mae_z_se_m", "settled.mae_psi_e_deg"):
@@ -503,9 +527,9 @@ def plot_figure(camp: dict, agg: list, path: Path) -> Path:
             g = [a for a in agg if scheme is None or a["scheme"] == scheme]
             if not g:
                 continue
-            sw = _swept(camp, scheme)
-            x = [a["stats"][spec["x"]] for a in g]
-            y = [a["stats"][yk] for a in g]
+            sw = _axis_heads(camp, scheme)
+            x = [a["stats"].get(spec["x"], _NAN_STAT) for a in g]  # a uav index of a run without the drone: nan
+            y = [a["stats"].get(yk, _NAN_STAT) for a in g]
             ax.errorbar([v[0] for v in x], [v[0] for v in y], xerr=[nan0(v[1]) for v in x], ls="none",
                         yerr=[nan0(v[1]) for v in y], marker="o", ms=4, capsize=3,
                         color=F.SCHEME_COLOR.get(scheme), label=f"{F.SCHEME_TITLE.get(scheme, scheme or 'base')}"
