@@ -84,6 +84,38 @@ def test_the_pairs_median_is_the_ratio_to_the_floor_graph():
         {"full_system_over_floor_graph": 0.6}
 
 
+def test_the_cores_work_goes_to_the_node_that_computes_it():
+    us = {"environment": 40.0, "guidance": 55.0, "usv_controller": 23.0, "uav_controller": 29.0,
+          "quantizers": 3.5, "ship_model": 22.0, "uav_model": 27.0}
+    w = bench.cores_work_by_node(us)
+    assert w == {"plant": 89.0, "guidance": 55.0, "usv_controller": 23.0, "uav_controller": 29.0,
+                 "quantizer_channel": 3.5, "recorder": 0.0}
+    assert sum(w.values()) == sum(us.values())  # every microsecond once
+    # the ship alone: no drone in the cores, none in the nodes
+    assert bench.cores_work_by_node({"guidance": 50.0, "ship_model": 20.0})["uav_controller"] == 0.0
+
+
+def test_the_ceiling_is_the_median_of_the_floor_graph_with_the_cores():
+    runs = [{"steps_per_s": 1000.0, "with_cores": {"steps_per_s": 850.0}},
+            {"steps_per_s": 800.0, "with_cores": {"steps_per_s": None}},
+            {"steps_per_s": 900.0, "with_cores": {"steps_per_s": 810.0}},
+            {"steps_per_s": 500.0}]
+    assert bench.with_cores_ratios(runs) == [0.85, None, 0.9, None]
+    assert bench.ratios({"floor_graph": {"with_cores_ratios": [0.85, None, 0.9, None]}}) == \
+        {"floor_graph_with_cores_over_floor_graph": 0.85}
+
+
+def test_burn_cpu_spends_this_threads_cpu():
+    """The floor graph's stand-in for a core's arithmetic: at least the CPU asked, in this thread."""
+    import time
+
+    from usvuav_sim.run.floor_graph import burn_cpu
+
+    t0 = time.thread_time_ns()
+    burn_cpu(3000.0)
+    assert time.thread_time_ns() - t0 >= 3_000_000
+
+
 def test_the_capped_scenario_is_the_scenario_with_max_steps(tmp_path):
     """The pairs' full system: the same scenario, loaded the way the launcher loads it, stopping after
     as many steps as the floor graph runs."""
@@ -179,6 +211,11 @@ def test_quick_floor_graph_and_campaign_blocks(tmp_path):
     assert (totals["publications_per_step"], totals["deliveries_per_step"]) == (10, 19)
     assert [(x["publications_per_step"], x["deliveries_per_step"]) for x in fg["runs"]] == [(10.0, 19.0)]
     assert {"graph_plant", "graph_recorder", "graph_usv_controller"} <= set(fg["lockstep_cpu"]["processes"])
+    # each repeat once more with the cores' arithmetic: the ship's nodes work, the recorder does not
+    wc = fg["with_cores_us_per_step"]
+    assert wc["plant"] > 0 and wc["guidance"] > 0 and wc["usv_controller"] > 0 and wc["recorder"] == 0
+    assert fg["runs"][0]["with_cores"]["all_done"] and fg["runs"][0]["with_cores"]["steps_per_s"] > 0
+    assert r["ratios"]["floor_graph_with_cores_over_floor_graph"] == fg["with_cores_ratios"][0] > 0
     c = r["campaign"]
     for n in ("1", "2"):
         b = c["by_workers"][n]

@@ -20,7 +20,11 @@ floor_graph
     as many steps (``pair_ratios``; timed over all its steps, the first 200 included, while the floor
     graph times the 3000 after its 200; a scenario that ends sooner, as ship_short does at 832,
     ends sooner): ``full_system_over_floor_graph`` is the median of the pairs (the lower middle
-    one of an even count), the two blocks' ratio beside it as ``..._blocks``.
+    one of an even count), the two blocks' ratio beside it as ``..._blocks``. Between the two, the
+    floor graph runs once more with the cores' arithmetic (each node burns the CPU microseconds a
+    step the ``cores`` measurement, made first, gives its models and laws):
+    ``floor_graph_with_cores_over_floor_graph``, the ratio the full system would reach if our code
+    around the cores cost nothing (its ceiling).
 full_system
     The launcher (what scripts/run.sh execs) with every node in its own process,
     lock-step, recording on. steps/s over the lock-step part only: from the plant log's
@@ -712,15 +716,37 @@ def pair_ratios(runs: list) -> list:
     return out
 
 
+def cores_work_by_node(us_per_step: dict) -> dict:
+    """The ``cores`` block's microseconds a step, per node of the full system that computes them."""
+    us = {k: float(v or 0.0) for k, v in us_per_step.items()}
+    return {"plant": us.get("environment", 0.0) + us.get("ship_model", 0.0) + us.get("uav_model", 0.0),
+            "guidance": us.get("guidance", 0.0), "usv_controller": us.get("usv_controller", 0.0),
+            "uav_controller": us.get("uav_controller", 0.0), "quantizer_channel": us.get("quantizers", 0.0),
+            "recorder": 0.0}
+
+
+def with_cores_ratios(runs: list) -> list:
+    """floor graph with the cores' arithmetic / floor graph steps/s of each repeat (None where missing)."""
+    out = []
+    for r in runs:
+        wc, fg = (r.get("with_cores") or {}).get("steps_per_s"), r.get("steps_per_s")
+        out.append(round(wc / fg, 3) if wc and fg else None)
+    return out
+
+
 def measure_floor_graph(scenario: str, seed, domain: int, steps: int, warmup: int, repeats: int, work: Path,
-                        pair=None) -> dict:
+                        pair=None, with_cores: dict | None = None) -> dict:
     """The real nodes' topic graph traced (``floor_graph.topic_graph``), then run ``repeats`` times by
     six forwarding processes for ``warmup + steps`` lock-step steps (the last ``steps`` timed).
 
     ``pair`` (``paired_full_system``): run after each repeat, right after it, so that each floor-graph
     run has a full-system run beside it in time. This VM's speed moves by a quarter within seconds and
     by half within minutes (the same full-system run gave 390 to 829 steps/s within an hour), so a
-    ratio of two measurements minutes apart says little; ``pair_ratios`` and their median say more."""
+    ratio of two measurements minutes apart says little; ``pair_ratios`` and their median say more.
+
+    ``with_cores`` (node -> CPU us a step, ``cores_work_by_node``): after each repeat, the graph runs
+    once more with each node spending that much (``floor_graph.burn_cpu``), before the pair: ``with_cores_ratios`` say what the cores' arithmetic alone costs
+    the floor graph, the ceiling of ``full_system_over_floor_graph``."""
     from usvuav_sim.run import floor_graph as FG
 
     cmd = _py(_FLOOR_GRAPH) + ["--trace", scenario] + (["--seed", str(seed)] if seed is not None else [])
@@ -734,14 +760,16 @@ def measure_floor_graph(scenario: str, seed, domain: int, steps: int, warmup: in
     if not graph:
         return block
     total = steps + warmup + 1  # (the plant times steps warmup .. total - 1)
-    runs, procs, other, windows = [], [], [], []
-    for rep in range(repeats):
+
+    def run_graph(tag: str, us: dict) -> tuple:
+        """One run of the graph, node -> ``us`` CPU microseconds a step: (run, window, processes, other load)."""
         outs, ps = {}, []
         for name in graph["nodes"]:
-            outs[name] = work / f"graph{rep}_{name}.json"
+            outs[name] = work / f"graph{tag}_{name}.json"
             with open(outs[name], "w") as f:
                 ps.append(subprocess.Popen(_py(_FLOOR_GRAPH) + ["--node", name, "--graph", str(graph_file), "--steps",
-                                                             str(total), "--warmup", str(warmup)],
+                                                             str(total), "--warmup", str(warmup),
+                                                             "--work-us", str(us.get(name, 0.0))],
                                            env=_env(domain), stdout=f, start_new_session=True))
         s = ProcSampler([p.pid for p in ps])
         s.sample()
@@ -759,15 +787,25 @@ def measure_floor_graph(scenario: str, seed, domain: int, steps: int, warmup: in
             res.append(json.loads(lines[-1]) if lines else {"node": name, "done": False, "published": {},
                                                              "delivered": {}})
         owner = next(r for r in res if r["node"] == graph["clock_owner"])
-        runs.append({"steps_per_s": owner.get("steps_per_s"), "all_done": all(r["done"] for r in res),
-                     **FG.delivered_per_step([r for r in res if r["published"] or r["delivered"]], graph, total)})
-        other.append(s.window(s.timeline[0][0], s.timeline[-1][0]).get("other_load_cores"))
-        windows.append(_window_block(s, owner["t0"], owner["t1"], steps) if owner.get("t1") else {})
-        procs.append(s.summary(total))
-        if windows[-1].get("processes"):
-            runs[-1]["cpu_ms_per_step"] = cpu_ms_per_step_total(windows[-1]["processes"])
+        run = {"steps_per_s": owner.get("steps_per_s"), "all_done": all(r["done"] for r in res),
+               **FG.delivered_per_step([r for r in res if r["published"] or r["delivered"]], graph, total)}
+        window = _window_block(s, owner["t0"], owner["t1"], steps) if owner.get("t1") else {}
+        if window.get("processes"):
+            run["cpu_ms_per_step"] = cpu_ms_per_step_total(window["processes"])
+        return run, window, s.summary(total), s.window(s.timeline[0][0], s.timeline[-1][0]).get("other_load_cores")
+
+    runs, procs, other, windows = [], [], [], []
+    for rep in range(repeats):
+        run, window, summary, load = run_graph(str(rep), {})
+        runs.append(run)
+        windows.append(window)
+        procs.append(summary)
+        other.append(load)
+        if with_cores:  # the same graph at once with the cores' arithmetic in its nodes
+            wc = run_graph(f"{rep}_with_cores", with_cores)[0]
+            run["with_cores"] = {k: wc.get(k) for k in ("steps_per_s", "all_done", "cpu_ms_per_step")}
         if pair is not None:
-            runs[-1]["paired_full_system"] = pair(rep)
+            run["paired_full_system"] = pair(rep)
     rates = [r["steps_per_s"] for r in runs if r["steps_per_s"]]
     med = sorted(range(len(runs)), key=lambda i: runs[i]["steps_per_s"] or 0)[len(runs) // 2]
     block.update({
@@ -783,6 +821,9 @@ def measure_floor_graph(scenario: str, seed, domain: int, steps: int, warmup: in
         "other_load_cores_timed": windows[med].get("other_load_cores")})
     if pair is not None:
         block["pair_ratios"] = pair_ratios(runs)
+    if with_cores:
+        block["with_cores_us_per_step"] = with_cores
+        block["with_cores_ratios"] = with_cores_ratios(runs)
     return block
 
 
@@ -946,11 +987,14 @@ def print_table(r: dict) -> None:
             print(f"  cores busy         {a:6.2f} | {b:6.2f}")
     if fg and fg.get("pair_ratios"):
         print(f"\nfloor graph and full system in pairs ({fg['steps']} + {fg['warmup_steps']} steps each, the full system "
-              "right after the floor graph), steps/s and CPU ms a step:")
-        for run, ratio in zip(fg["runs"], fg["pair_ratios"]):
-            f = run.get("paired_full_system") or {}
+              "right after the floor graph and the floor graph with the cores' arithmetic), steps/s and CPU ms a step:")
+        ceiling = fg.get("with_cores_ratios") or [None] * len(fg["runs"])
+        for run, ratio, top in zip(fg["runs"], fg["pair_ratios"], ceiling):
+            f, w = run.get("paired_full_system") or {}, run.get("with_cores") or {}
             print(f"  floor graph {_f(run.get('steps_per_s')):>5} ({_f(run.get('cpu_ms_per_step'), '{:.2f}')} ms), "
-                  f"full system {_f(f.get('steps_per_s')):>5} ({_f(f.get('cpu_ms_per_step'), '{:.2f}')} ms): "
+                  + (f"with the cores {_f(w.get('steps_per_s')):>5} ({_f(w.get('cpu_ms_per_step'), '{:.2f}')} ms): "
+                     f"{_f(top, '{:.2f}')}, " if w else "")
+                  + f"full system {_f(f.get('steps_per_s')):>5} ({_f(f.get('cpu_ms_per_step'), '{:.2f}')} ms): "
                   f"{_f(ratio, '{:.2f}')}")
     cp = r.get("campaign")
     if cp and cp.get("two_over_one"):
@@ -1000,6 +1044,7 @@ def print_table(r: dict) -> None:
 # what the issues ask of each ratio (printed beside it; nothing is asserted)
 RATIO_TARGETS = {"full_system_over_floor": ">= 0.6, issue 7",
                  "full_system_over_floor_graph": ">= 0.8, issue 15",
+                 "floor_graph_with_cores_over_floor_graph": "the ceiling of the one above",
                  "single_process_over_full_system": ">= 3, issue 7", "cores_over_full_system": ">= 5, issue 7",
                  "viz_over_full_system": ">= 0.9, issue 16"}
 
@@ -1007,13 +1052,17 @@ RATIO_TARGETS = {"full_system_over_floor": ">= 0.6, issue 7",
 def ratios(r: dict) -> dict:
     """The ratios issues 7 and 15 name, from the blocks measured in this run (numbers only).
     ``full_system_over_floor_graph`` is the median of the floor graph's pairs when it has them
-    (``pair_ratios``), the ratio of the two blocks (kept as ``..._blocks``) otherwise."""
+    (``pair_ratios``), the ratio of the two blocks (kept as ``..._blocks``) otherwise;
+    ``floor_graph_with_cores_over_floor_graph`` the median of ``with_cores_ratios``, its ceiling."""
     sps = {k: r[k]["steps_per_s"] for k in ("floor", "floor_graph", "full_system", "single_process", "cores")
            if isinstance(r.get(k), dict) and r[k].get("steps_per_s")}
     paired = [x for x in (r.get("floor_graph") or {}).get("pair_ratios", []) if x is not None]
     out = {}
     if paired:  # (the lower middle one of an even count: a pair that was measured, as median_index picks)
         out["full_system_over_floor_graph"] = statistics.median_low(paired)
+    ceiling = [x for x in (r.get("floor_graph") or {}).get("with_cores_ratios", []) if x is not None]
+    if ceiling:  # the ceiling of the one above: the cores' arithmetic in the floor graph, no code of ours
+        out["floor_graph_with_cores_over_floor_graph"] = statistics.median_low(ceiling)
     if "full_system" not in sps:
         return out
     full = sps["full_system"]
@@ -1127,8 +1176,12 @@ def main(argv=None) -> None:
             # many steps (the pairs whose median is full_system_over_floor_graph)
             pair = paired_full_system(scenario, args.seed, domains["full_system"], floor_steps + 200, work) \
                 if "full_system" in only else None
+            # and, before that, by the floor graph with the cores' arithmetic in its nodes (their us a step
+            # measured now)
+            cores_us = measure_cores(scenario, args.seed, work, 300, None).get("us_per_step")
             results["floor_graph"] = measure_floor_graph(scenario, args.seed, domains["floor_graph"], floor_steps, 200,
-                                                         graph_repeats, work, pair)
+                                                         graph_repeats, work, pair,
+                                                         with_cores=cores_work_by_node(cores_us) if cores_us else None)
         if "full_system" in only:
             print(f"bench: full system, scenario {scenario}", file=sys.stderr, flush=True)
             results["full_system"] = measure_full_system(scenario, args.seed, domains["full_system"], work, 900)

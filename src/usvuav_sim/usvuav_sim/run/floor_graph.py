@@ -17,7 +17,10 @@ traced, and the same graph run by processes whose callbacks only forward bytes.
 3. :func:`floor_node` is one node of that graph in its own process: the same publishers and
    raw subscriptions with the same QoS, the same publications per step in the same order, in
    lock-step by counting deliveries per topic (the real nodes match stamps); no models, no
-   control, no decoding, no bag.
+   control, no decoding, no bag. With ``--work-us`` a node also spends that much CPU a step where
+   the real one computes: bench.sh's floor graph "with the cores", the ceiling of the full
+   system's ratio to the floor graph (the paper's arithmetic costs what it costs, wrapped in no
+   code at all).
 
 Left out: endpoints that carry nothing in the steady state (the recorder's status, the guidance's
 /diagnostics on rejected messages, its clean-start subscriptions to the ship's first state) and the
@@ -277,10 +280,21 @@ def _msg_class(type_name: str):
     return getattr(importlib.import_module(f"{pkg}.msg"), cls)
 
 
-def floor_node(name: str, graph: dict, steps: int, warmup: int, timeout: float) -> int:
+def burn_cpu(us: float) -> None:
+    """Spend ``us`` microseconds of this thread's CPU time (the arithmetic of a core, without the core)."""
+    end = time.thread_time_ns() + int(us * 1000)
+    while time.thread_time_ns() < end:
+        pass
+
+
+def floor_node(name: str, graph: dict, steps: int, warmup: int, timeout: float, work_us: float = 0.0) -> int:
     """Node ``name`` of ``graph`` (:func:`topic_graph`) in this process, for ``steps`` steps (the
     first ``warmup`` untimed); prints one JSON line: what it published and was delivered per topic
-    and, for the clock owner, the timed steps per second (unix times t0, t1 of the timed part)."""
+    and, for the clock owner, the timed steps per second (unix times t0, t1 of the timed part).
+
+    ``work_us``: CPU microseconds of work a step (:func:`burn_cpu`), where the real node computes:
+    a joining node before it publishes the step's outputs, another one spread over its every-step
+    inputs (bench.sh's floor graph with the cores' arithmetic)."""
     import rclpy
     from rclpy.duration import Duration
     from rclpy.signals import SignalHandlerOptions
@@ -323,6 +337,8 @@ def floor_node(name: str, graph: dict, steps: int, warmup: int, timeout: float) 
             for out in passes:  # pass-through: one output per input message, same step
                 publish(out, got[topic] - 1 + g["lead"])
             if g["rule"] != "join":
+                if work_us and topic in steady:  # a step's work spread over its every-step inputs
+                    burn_cpu(work_us / len(steady))
                 return
             while st["next"] < steps and all(got[t] > st["next"] for t in steady):
                 k = st["next"]
@@ -330,6 +346,8 @@ def floor_node(name: str, graph: dict, steps: int, warmup: int, timeout: float) 
                     st["t0"] = time.time()
                 if owner and k == steps - 1:
                     st["t1"] = time.time()
+                if work_us:
+                    burn_cpu(work_us)
                 step_outputs(k + g["lead"])
                 st["next"] = k + 1
         return cb
@@ -403,10 +421,12 @@ def main(argv=None) -> None:
     ap.add_argument("--steps", type=int, default=3200, help="lock-step steps of the floor graph")
     ap.add_argument("--warmup", type=int, default=200, help="of which untimed")
     ap.add_argument("--timeout", type=float, default=120.0)
+    ap.add_argument("--work-us", type=float, default=0.0,
+                    help="CPU microseconds this node spends before each step's outputs (join nodes)")
     args = ap.parse_args(argv)
     if args.node:
         graph = json.loads(args.graph.read_text().strip().splitlines()[-1])
-        sys.exit(floor_node(args.node, graph, args.steps, args.warmup, args.timeout))
+        sys.exit(floor_node(args.node, graph, args.steps, args.warmup, args.timeout, args.work_us))
     if not args.trace:
         ap.error("--trace SCENARIO or --node NAME --graph FILE")
     from usvuav_sim.run.system import load_system_config
