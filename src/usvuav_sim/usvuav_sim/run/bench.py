@@ -802,8 +802,14 @@ def measure_floor_graph(scenario: str, seed, domain: int, steps: int, warmup: in
         procs.append(summary)
         other.append(load)
         if with_cores:  # the same graph at once with the cores' arithmetic in its nodes
-            wc = run_graph(f"{rep}_with_cores", with_cores)[0]
+            wc, wwin = run_graph(f"{rep}_with_cores", with_cores)[:2]
             run["with_cores"] = {k: wc.get(k) for k in ("steps_per_s", "all_done", "cpu_ms_per_step")}
+            # per process: all threads and the Python thread alone, ms a step (what the work costs beyond itself)
+            run["with_cores"]["processes"] = {
+                n: {"cpu_ms_per_step": p["cpu_ms_per_step"],
+                    "main_ms_per_step": round(1000 * p["main_thread_cpu_s"] / steps, 3)
+                    if p.get("main_thread_cpu_s") is not None else None}
+                for n, p in (wwin.get("processes") or {}).items()}
         if pair is not None:
             run["paired_full_system"] = pair(rep)
     rates = [r["steps_per_s"] for r in runs if r["steps_per_s"]]
