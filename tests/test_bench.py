@@ -3,6 +3,8 @@ import json
 import subprocess
 import sys
 
+import pytest
+
 from usvuav_sim.run import bench
 
 
@@ -93,6 +95,12 @@ def test_the_cores_work_goes_to_the_node_that_computes_it():
     assert sum(w.values()) == sum(us.values())  # every microsecond once
     # the ship alone: no drone in the cores, none in the nodes
     assert bench.cores_work_by_node({"guidance": 50.0, "ship_model": 20.0})["uav_controller"] == 0.0
+    # every part the cores time has its node; one without is refused, not dropped
+    from usvuav_sim.run.closed_loop import PARTS
+
+    assert sum(bench.cores_work_by_node(dict.fromkeys(PARTS, 1.0)).values()) == len(PARTS)
+    with pytest.raises(ValueError, match=r"cores parts without a node: \['wind_model'\]"):
+        bench.cores_work_by_node({"wind_model": 3.0})
 
 
 def test_the_ceiling_is_the_median_of_the_floor_graph_with_the_cores():
@@ -214,7 +222,10 @@ def test_quick_floor_graph_and_campaign_blocks(tmp_path):
     # each repeat once more with the cores' arithmetic: the ship's nodes work, the recorder does not
     wc = fg["with_cores_us_per_step"]
     assert wc["plant"] > 0 and wc["guidance"] > 0 and wc["usv_controller"] > 0 and wc["recorder"] == 0
-    assert fg["runs"][0]["with_cores"]["all_done"] and fg["runs"][0]["with_cores"]["steps_per_s"] > 0
+    wr = fg["runs"][0]["with_cores"]
+    assert wr["all_done"] and wr["steps_per_s"] > 0
+    assert {"graph_plant", "graph_guidance"} <= set(wr["processes"])
+    assert all(p["cpu_ms_per_step"] >= p["main_ms_per_step"] > 0 for p in wr["processes"].values())
     assert r["ratios"]["floor_graph_with_cores_over_floor_graph"] == fg["with_cores_ratios"][0] > 0
     c = r["campaign"]
     for n in ("1", "2"):

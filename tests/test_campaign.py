@@ -329,12 +329,15 @@ def test_a_campaign_with_the_drone_reports_its_links(tmp_path):
     assert agg[0]["stats"]["uav.mae_x_ae_m"][0] == pytest.approx(0.05)
     text = C.write_campaign_report(camp, rows, agg, tmp_path / "campaign_report.md").read_text()
     assert "### proposed: the drone" in text and "UAV tau_phi changes (fraction of steps)" in text
-    # without the drone: no uav column
+    # without the drone: the columns a campaign always had, and no drone table
     for r in rows:
         for k in T1.UAV_INDICES:
             r.pop(k)
     with open(T1.write_results_csv(rows, C.grid_keys(camp), tmp_path / "ship.csv"), newline="") as f:
-        assert not any(h.startswith("uav.") for h in next(csv.reader(f)))
+        assert next(csv.reader(f)) == [*T1.FIXED_COLUMNS, *C.grid_keys(camp), *T1.INDICES, *T1.DERIVED, "aborted"]
+    text = C.write_campaign_report(camp, rows, T1.aggregate(rows, C.grid_keys(camp)),
+                                   tmp_path / "ship_report.md").read_text()
+    assert "the drone" not in text and "## proposed" in text
 
 
 def test_a_figure_of_an_unknown_index_is_refused(tmp_path):

@@ -78,11 +78,12 @@ KEY_LABEL = {"mae_z_se_m": ("MAE z_se", "m"), "mae_psi_e_deg": ("MAE psi_e vs ps
              "path_completed": ("path completed", ""), "min_surge_mps": ("lowest surge speed", "m/s"),
              # the drone's, as "uav.<key>"
              **{f"uav.transmission_fraction_{c}": (f"UAV {c} changes (fraction of steps)", "")
-                for c in ("f_f", "tau_phi", "tau_theta", "tau_psi")},
-             **{f"uav.flip_backs_{c}": (f"UAV flip-backs {c}", "") for c in ("f_f", "tau_phi", "tau_theta", "tau_psi")},
+                for c in M.UAV_CHANNELS},
+             **{f"uav.flip_backs_{c}": (f"UAV flip-backs {c}", "") for c in M.UAV_CHANNELS},
+             **{f"uav.saturated_steps.{c}": (f"UAV saturated steps {c}", "") for c in M.UAV_CHANNELS},
              "uav.mae_x_ae_m": ("UAV MAE x_ae", "m"), "uav.mae_y_ae_m": ("UAV MAE y_ae", "m"),
              "uav.mae_z_ae_m": ("UAV MAE z_ae", "m"), "uav.mae_psi_ae_deg": ("UAV MAE psi_ae", "deg"),
-             "uav.max_tilt_deg": ("UAV largest tilt", "deg"), "uav.rendezvous_distance_m": ("rendezvous distance", "m")}
+             "uav.max_tilt_deg": ("UAV largest tilt", "deg"), "uav.rendezvous_distance_m": ("UAV rendezvous distance", "m")}
 
 
 def key_label(key: str) -> str:

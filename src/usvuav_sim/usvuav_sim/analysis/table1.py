@@ -8,6 +8,8 @@ from pathlib import Path
 
 from scipy.stats import t as student_t
 
+from usvuav_sim.analysis.metrics import UAV_CHANNELS
+
 TABLE1_KEYS = ("mae_z_se_m", "mae_psi_e_deg", "mae_psi_e_lvs_deg", "mci_tau_u", "mci_tau_r", "mvc_tau_u", "mvc_tau_r",
                "transmissions_tau_u", "transmissions_tau_r", "transmission_fraction_tau_u",
                "transmission_fraction_tau_r", "flip_backs_tau_u", "flip_backs_tau_r")
@@ -15,7 +17,6 @@ TABLE1_KEYS = ("mae_z_se_m", "mae_psi_e_deg", "mae_psi_e_lvs_deg", "mci_tau_u", 
 INDICES = (*TABLE1_KEYS, "path_completed", "min_surge_mps", "saturated_steps.tau_u", "saturated_steps.tau_r",
            *(f"settled.{k}" for k in TABLE1_KEYS))
 # the uav block's indexes as "uav.<key>", in results.csv where the drone flies (a campaign on the mission)
-UAV_CHANNELS = ("f_f", "tau_phi", "tau_theta", "tau_psi")
 UAV_KEYS = ("mae_x_ae_m", "mae_y_ae_m", "mae_z_ae_m", "mae_psi_ae_deg", "max_tilt_deg", "rendezvous_distance_m",
             *(f"transmission_fraction_{c}" for c in UAV_CHANNELS), *(f"flip_backs_{c}" for c in UAV_CHANNELS),
             *(f"saturated_steps.{c}" for c in UAV_CHANNELS))

@@ -20,8 +20,8 @@ floor_graph
     as many steps (``pair_ratios``; timed over all its steps, the first 200 included, while the floor
     graph times the 3000 after its 200; a scenario that ends sooner, as ship_short does at 832,
     ends sooner): ``full_system_over_floor_graph`` is the median of the pairs (the lower middle
-    one of an even count), the two blocks' ratio beside it as ``..._blocks``. Between the two, the
-    floor graph runs once more with the cores' arithmetic (each node burns the CPU microseconds a
+    one of an even count), the two blocks' ratio beside it as ``..._blocks``. Before each run, the
+    floor graph runs once with the cores' arithmetic (each node burns the CPU microseconds a
     step the ``cores`` measurement, made first, gives its models and laws):
     ``floor_graph_with_cores_over_floor_graph``, the ratio the full system would reach if our code
     around the cores cost nothing (its ceiling).
@@ -716,13 +716,22 @@ def pair_ratios(runs: list) -> list:
     return out
 
 
+# which node of the full system computes each part of the cores (closed_loop.PARTS)
+NODE_OF_PART = {"environment": "plant", "ship_model": "plant", "uav_model": "plant", "guidance": "guidance",
+                "usv_controller": "usv_controller", "uav_controller": "uav_controller",
+                "quantizers": "quantizer_channel"}
+
+
 def cores_work_by_node(us_per_step: dict) -> dict:
-    """The ``cores`` block's microseconds a step, per node of the full system that computes them."""
-    us = {k: float(v or 0.0) for k, v in us_per_step.items()}
-    return {"plant": us.get("environment", 0.0) + us.get("ship_model", 0.0) + us.get("uav_model", 0.0),
-            "guidance": us.get("guidance", 0.0), "usv_controller": us.get("usv_controller", 0.0),
-            "uav_controller": us.get("uav_controller", 0.0), "quantizer_channel": us.get("quantizers", 0.0),
-            "recorder": 0.0}
+    """The ``cores`` block's microseconds a step, per node of the full system that computes them (0.1 us);
+    a part no node is known to compute is an error, not a microsecond lost."""
+    unknown = set(us_per_step) - set(NODE_OF_PART)
+    if unknown:
+        raise ValueError(f"cores parts without a node: {sorted(unknown)}")
+    out = dict.fromkeys((*dict.fromkeys(NODE_OF_PART.values()), "recorder"), 0.0)
+    for part, v in us_per_step.items():
+        out[NODE_OF_PART[part]] += float(v or 0.0)
+    return {k: round(v, 1) for k, v in out.items()}
 
 
 def with_cores_ratios(runs: list) -> list:
@@ -744,9 +753,10 @@ def measure_floor_graph(scenario: str, seed, domain: int, steps: int, warmup: in
     by half within minutes (the same full-system run gave 390 to 829 steps/s within an hour), so a
     ratio of two measurements minutes apart says little; ``pair_ratios`` and their median say more.
 
-    ``with_cores`` (node -> CPU us a step, ``cores_work_by_node``): after each repeat, the graph runs
-    once more with each node spending that much (``floor_graph.burn_cpu``), before the pair: ``with_cores_ratios`` say what the cores' arithmetic alone costs
-    the floor graph, the ceiling of ``full_system_over_floor_graph``."""
+    ``with_cores`` (node -> CPU us a step, ``cores_work_by_node``): before each repeat, the graph runs
+    once with each node spending that much (``floor_graph.burn_cpu``), so the repeat and its pair stay
+    adjacent: ``with_cores_ratios`` say what the cores' arithmetic alone costs the floor graph, the
+    ceiling of ``full_system_over_floor_graph``."""
     from usvuav_sim.run import floor_graph as FG
 
     cmd = _py(_FLOOR_GRAPH) + ["--trace", scenario] + (["--seed", str(seed)] if seed is not None else [])
@@ -796,20 +806,22 @@ def measure_floor_graph(scenario: str, seed, domain: int, steps: int, warmup: in
 
     runs, procs, other, windows = [], [], [], []
     for rep in range(repeats):
+        wc = None
+        if with_cores:  # first the graph with the cores' arithmetic in its nodes, so that the floor graph
+            wc, wwin = run_graph(f"{rep}_with_cores", with_cores)[:2]  # and its pair's full system stay adjacent
+            wc = {**{k: wc.get(k) for k in ("steps_per_s", "all_done", "cpu_ms_per_step")},
+                  # per process: all threads and the Python thread alone, ms a step
+                  "processes": {n: {"cpu_ms_per_step": p["cpu_ms_per_step"],
+                                    "main_ms_per_step": round(1000 * p["main_thread_cpu_s"] / steps, 3)
+                                    if p.get("main_thread_cpu_s") is not None else None}
+                                for n, p in (wwin.get("processes") or {}).items()}}
         run, window, summary, load = run_graph(str(rep), {})
         runs.append(run)
         windows.append(window)
         procs.append(summary)
         other.append(load)
-        if with_cores:  # the same graph at once with the cores' arithmetic in its nodes
-            wc, wwin = run_graph(f"{rep}_with_cores", with_cores)[:2]
-            run["with_cores"] = {k: wc.get(k) for k in ("steps_per_s", "all_done", "cpu_ms_per_step")}
-            # per process: all threads and the Python thread alone, ms a step (what the work costs beyond itself)
-            run["with_cores"]["processes"] = {
-                n: {"cpu_ms_per_step": p["cpu_ms_per_step"],
-                    "main_ms_per_step": round(1000 * p["main_thread_cpu_s"] / steps, 3)
-                    if p.get("main_thread_cpu_s") is not None else None}
-                for n, p in (wwin.get("processes") or {}).items()}
+        if wc is not None:
+            run["with_cores"] = wc
         if pair is not None:
             run["paired_full_system"] = pair(rep)
     rates = [r["steps_per_s"] for r in runs if r["steps_per_s"]]
@@ -993,7 +1005,8 @@ def print_table(r: dict) -> None:
             print(f"  cores busy         {a:6.2f} | {b:6.2f}")
     if fg and fg.get("pair_ratios"):
         print(f"\nfloor graph and full system in pairs ({fg['steps']} + {fg['warmup_steps']} steps each, the full system "
-              "right after the floor graph and the floor graph with the cores' arithmetic), steps/s and CPU ms a step:")
+              "right after the floor graph, which follows the floor graph with the cores' arithmetic), steps/s and CPU ms a "
+              "step:")
         ceiling = fg.get("with_cores_ratios") or [None] * len(fg["runs"])
         for run, ratio, top in zip(fg["runs"], fg["pair_ratios"], ceiling):
             f, w = run.get("paired_full_system") or {}, run.get("with_cores") or {}
@@ -1050,7 +1063,7 @@ def print_table(r: dict) -> None:
 # what the issues ask of each ratio (printed beside it; nothing is asserted)
 RATIO_TARGETS = {"full_system_over_floor": ">= 0.6, issue 7",
                  "full_system_over_floor_graph": ">= 0.8, issue 15",
-                 "floor_graph_with_cores_over_floor_graph": "the ceiling of the one above",
+                 "floor_graph_with_cores_over_floor_graph": "the ceiling of full_system_over_floor_graph",
                  "single_process_over_full_system": ">= 3, issue 7", "cores_over_full_system": ">= 5, issue 7",
                  "viz_over_full_system": ">= 0.9, issue 16"}
 
@@ -1100,7 +1113,7 @@ def main(argv=None) -> None:
                                  "(numbers only, no pass/fail).")
     ap.add_argument("--out", type=Path, default=Path("bench.json"), help="where to write the results (bench.json)")
     ap.add_argument("--quick", action="store_true", help="short scenario (ship_short), a short floor and floor "
-                    "graph, a 4-run campaign: ~50 s")
+                    "graph, a 4-run campaign: ~70 s")
     ap.add_argument("--scenario", help="scenario of full_system, single_process and cores (default mission, "
                     "with --quick ship_short)")
     ap.add_argument("--seed", type=int, help="seed of the runs (default: the scenario's)")
@@ -1175,8 +1188,9 @@ def main(argv=None) -> None:
             print(f"bench: floor ({floor_repeats} x {floor_steps} ring round trips)", file=sys.stderr, flush=True)
             results["floor"] = measure_floor(domains["floor"], floor_steps, 200, floor_repeats, work)
         if "floor_graph" in only:
-            print(f"bench: floor graph of {scenario} ({graph_repeats} x {floor_steps} steps"
-                  + (", each followed by the full system for as many)" if "full_system" in only else ")"),
+            print(f"bench: floor graph of {scenario} ({graph_repeats} x {floor_steps} steps, each after the floor graph "
+                  "with the cores' arithmetic" + (" and followed by the full system for as many)"
+                                                  if "full_system" in only else ")"),
                   file=sys.stderr, flush=True)
             # with the full system asked too, each floor-graph run is followed by a full-system run of as
             # many steps (the pairs whose median is full_system_over_floor_graph)

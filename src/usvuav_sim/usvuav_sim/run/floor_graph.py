@@ -334,11 +334,11 @@ def floor_node(name: str, graph: dict, steps: int, warmup: int, timeout: float, 
 
         def cb(_data: bytes) -> None:
             got[topic] += 1
+            if work_us and g["rule"] != "join" and topic in steady:  # a step's work over its every-step
+                burn_cpu(work_us / len(steady))  # inputs, before what it forwards (the link quantizes first)
             for out in passes:  # pass-through: one output per input message, same step
                 publish(out, got[topic] - 1 + g["lead"])
             if g["rule"] != "join":
-                if work_us and topic in steady:  # a step's work spread over its every-step inputs
-                    burn_cpu(work_us / len(steady))
                 return
             while st["next"] < steps and all(got[t] > st["next"] for t in steady):
                 k = st["next"]
@@ -422,7 +422,7 @@ def main(argv=None) -> None:
     ap.add_argument("--warmup", type=int, default=200, help="of which untimed")
     ap.add_argument("--timeout", type=float, default=120.0)
     ap.add_argument("--work-us", type=float, default=0.0,
-                    help="CPU microseconds this node spends before each step's outputs (join nodes)")
+                    help="CPU microseconds a step this node spends where the real one computes")
     args = ap.parse_args(argv)
     if args.node:
         graph = json.loads(args.graph.read_text().strip().splitlines()[-1])
