@@ -113,6 +113,26 @@ def test_the_ceiling_is_the_median_of_the_floor_graph_with_the_cores():
         {"floor_graph_with_cores_over_floor_graph": 0.85}
 
 
+def test_the_io_encoders_give_the_real_bytes_back():
+    """``floor_graph --io`` packs every publication again from one real message's values: with that
+    message's stamp, the same bytes (stamped types of 3, 6 and 7 values, the status, the clock)."""
+    from usvuav_msgs_py import cdr
+    from usvuav_sim.run.floor_graph import io_codec
+
+    t = 12_300_000_000
+    for type_name, data in (
+            ("geometry_msgs/msg/PoseStamped", cdr.encode(t, "map", (1.0, 2.0, 3.0, 0.0, 0.0, 0.6, 0.8))),
+            ("geometry_msgs/msg/WrenchStamped", cdr.encode(t, "usv_base_link", (7.5e5, 0, 0, 0, 0, -4e5))),
+            ("geometry_msgs/msg/Vector3Stamped", cdr.encode(t, "usv_base_link", (0.5, -0.1, 0.02))),
+            ("diagnostic_msgs/msg/DiagnosticArray", cdr.encode_diagnostics(t, "guidance", {"finished": "False",
+                                                                                           "s_m": "12.5"})),
+            ("rosgraph_msgs/msg/Clock", cdr.encode_clock(t))):
+        assert io_codec(type_name, data)(t) == data, type_name
+    # another step's stamp: the same values under it
+    later = io_codec("geometry_msgs/msg/PoseStamped", cdr.encode(t, "map", (1.0,) * 7))(t + 100_000_000)
+    assert cdr.decode(later, 7) == (t + 100_000_000, "map", (1.0,) * 7)
+
+
 def test_burn_cpu_spends_this_threads_cpu():
     """The floor graph's stand-in for a core's arithmetic: at least the CPU asked, in this thread."""
     import time
@@ -227,6 +247,9 @@ def test_quick_floor_graph_and_campaign_blocks(tmp_path):
     assert {"graph_plant", "graph_guidance"} <= set(wr["processes"])
     assert all(p["cpu_ms_per_step"] >= p["main_ms_per_step"] > 0 for p in wr["processes"].values())
     assert r["ratios"]["floor_graph_with_cores_over_floor_graph"] == fg["with_cores_ratios"][0] > 0
+    # and once more with the messages decoded, encoded and (the recorder) written to a bag
+    assert fg["runs"][0]["with_io"]["all_done"] and fg["runs"][0]["with_io"]["steps_per_s"] > 0
+    assert r["ratios"]["floor_graph_with_io_over_floor_graph"] == fg["with_io_ratios"][0] > 0
     c = r["campaign"]
     for n in ("1", "2"):
         b = c["by_workers"][n]

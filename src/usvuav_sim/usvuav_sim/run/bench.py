@@ -734,11 +734,12 @@ def cores_work_by_node(us_per_step: dict) -> dict:
     return {k: round(v, 1) for k, v in out.items()}
 
 
-def with_cores_ratios(runs: list) -> list:
-    """floor graph with the cores' arithmetic / floor graph steps/s of each repeat (None where missing)."""
+def with_cores_ratios(runs: list, key: str = "with_cores") -> list:
+    """floor graph with the cores' arithmetic (``key`` "with_cores"; "with_io": and the messages'
+    decoding, encoding and recording) / floor graph, steps/s of each repeat (None where missing)."""
     out = []
     for r in runs:
-        wc, fg = (r.get("with_cores") or {}).get("steps_per_s"), r.get("steps_per_s")
+        wc, fg = (r.get(key) or {}).get("steps_per_s"), r.get("steps_per_s")
         out.append(round(wc / fg, 3) if wc and fg else None)
     return out
 
@@ -771,15 +772,17 @@ def measure_floor_graph(scenario: str, seed, domain: int, steps: int, warmup: in
         return block
     total = steps + warmup + 1  # (the plant times steps warmup .. total - 1)
 
-    def run_graph(tag: str, us: dict) -> tuple:
-        """One run of the graph, node -> ``us`` CPU microseconds a step: (run, window, processes, other load)."""
+    def run_graph(tag: str, us: dict, io: bool = False) -> tuple:
+        """One run of the graph, node -> ``us`` CPU microseconds a step, ``io`` (``floor_graph --io``):
+        (run, window, processes, other load)."""
         outs, ps = {}, []
         for name in graph["nodes"]:
             outs[name] = work / f"graph{tag}_{name}.json"
             with open(outs[name], "w") as f:
                 ps.append(subprocess.Popen(_py(_FLOOR_GRAPH) + ["--node", name, "--graph", str(graph_file), "--steps",
                                                              str(total), "--warmup", str(warmup),
-                                                             "--work-us", str(us.get(name, 0.0))],
+                                                             "--work-us", str(us.get(name, 0.0))]
+                                           + (["--io"] if io else []),
                                            env=_env(domain), stdout=f, start_new_session=True))
         s = ProcSampler([p.pid for p in ps])
         s.sample()
@@ -805,23 +808,27 @@ def measure_floor_graph(scenario: str, seed, domain: int, steps: int, warmup: in
         return run, window, s.summary(total), s.window(s.timeline[0][0], s.timeline[-1][0]).get("other_load_cores")
 
     runs, procs, other, windows = [], [], [], []
+    def variant(tag: str, io: bool) -> dict:
+        r, win = run_graph(tag, with_cores, io)[:2]
+        return {**{k: r.get(k) for k in ("steps_per_s", "all_done", "cpu_ms_per_step")},
+                # per process: all threads and the Python thread alone, ms a step
+                "processes": {n: {"cpu_ms_per_step": p["cpu_ms_per_step"],
+                                  "main_ms_per_step": round(1000 * p["main_thread_cpu_s"] / steps, 3)
+                                  if p.get("main_thread_cpu_s") is not None else None}
+                              for n, p in (win.get("processes") or {}).items()}}
+
     for rep in range(repeats):
-        wc = None
-        if with_cores:  # first the graph with the cores' arithmetic in its nodes, so that the floor graph
-            wc, wwin = run_graph(f"{rep}_with_cores", with_cores)[:2]  # and its pair's full system stay adjacent
-            wc = {**{k: wc.get(k) for k in ("steps_per_s", "all_done", "cpu_ms_per_step")},
-                  # per process: all threads and the Python thread alone, ms a step
-                  "processes": {n: {"cpu_ms_per_step": p["cpu_ms_per_step"],
-                                    "main_ms_per_step": round(1000 * p["main_thread_cpu_s"] / steps, 3)
-                                    if p.get("main_thread_cpu_s") is not None else None}
-                                for n, p in (wwin.get("processes") or {}).items()}}
+        # first the graph with the cores' arithmetic in its nodes, then with that and the messages'
+        # decoding, encoding and recording too, so that the floor graph and its pair stay adjacent
+        wc = variant(f"{rep}_with_cores", False) if with_cores else None
+        wio = variant(f"{rep}_with_io", True) if with_cores else None
         run, window, summary, load = run_graph(str(rep), {})
         runs.append(run)
         windows.append(window)
         procs.append(summary)
         other.append(load)
         if wc is not None:
-            run["with_cores"] = wc
+            run["with_cores"], run["with_io"] = wc, wio
         if pair is not None:
             run["paired_full_system"] = pair(rep)
     rates = [r["steps_per_s"] for r in runs if r["steps_per_s"]]
@@ -842,6 +849,7 @@ def measure_floor_graph(scenario: str, seed, domain: int, steps: int, warmup: in
     if with_cores:
         block["with_cores_us_per_step"] = with_cores
         block["with_cores_ratios"] = with_cores_ratios(runs)
+        block["with_io_ratios"] = with_cores_ratios(runs, "with_io")
     return block
 
 
@@ -1007,12 +1015,15 @@ def print_table(r: dict) -> None:
         print(f"\nfloor graph and full system in pairs ({fg['steps']} + {fg['warmup_steps']} steps each, the full system "
               "right after the floor graph, which follows the floor graph with the cores' arithmetic), steps/s and CPU ms a "
               "step:")
-        ceiling = fg.get("with_cores_ratios") or [None] * len(fg["runs"])
-        for run, ratio, top in zip(fg["runs"], fg["pair_ratios"], ceiling):
-            f, w = run.get("paired_full_system") or {}, run.get("with_cores") or {}
+        n = len(fg["runs"])
+        tops = zip(fg.get("with_cores_ratios") or [None] * n, fg.get("with_io_ratios") or [None] * n)
+        for run, ratio, (top, top_io) in zip(fg["runs"], fg["pair_ratios"], tops):
+            f, w, wi = run.get("paired_full_system") or {}, run.get("with_cores") or {}, run.get("with_io") or {}
             print(f"  floor graph {_f(run.get('steps_per_s')):>5} ({_f(run.get('cpu_ms_per_step'), '{:.2f}')} ms), "
                   + (f"with the cores {_f(w.get('steps_per_s')):>5} ({_f(w.get('cpu_ms_per_step'), '{:.2f}')} ms): "
                      f"{_f(top, '{:.2f}')}, " if w else "")
+                  + (f"and the I/O {_f(wi.get('steps_per_s')):>5} ({_f(wi.get('cpu_ms_per_step'), '{:.2f}')} ms): "
+                     f"{_f(top_io, '{:.2f}')}, " if wi else "")
                   + f"full system {_f(f.get('steps_per_s')):>5} ({_f(f.get('cpu_ms_per_step'), '{:.2f}')} ms): "
                   f"{_f(ratio, '{:.2f}')}")
     cp = r.get("campaign")
@@ -1064,6 +1075,7 @@ def print_table(r: dict) -> None:
 RATIO_TARGETS = {"full_system_over_floor": ">= 0.6, issue 7",
                  "full_system_over_floor_graph": ">= 0.8, issue 15",
                  "floor_graph_with_cores_over_floor_graph": "the ceiling of full_system_over_floor_graph",
+                 "floor_graph_with_io_over_floor_graph": "its ceiling for nodes that decode, encode and record",
                  "single_process_over_full_system": ">= 3, issue 7", "cores_over_full_system": ">= 5, issue 7",
                  "viz_over_full_system": ">= 0.9, issue 16"}
 
@@ -1079,9 +1091,10 @@ def ratios(r: dict) -> dict:
     out = {}
     if paired:  # (the lower middle one of an even count: a pair that was measured, as median_index picks)
         out["full_system_over_floor_graph"] = statistics.median_low(paired)
-    ceiling = [x for x in (r.get("floor_graph") or {}).get("with_cores_ratios", []) if x is not None]
-    if ceiling:  # the ceiling of the one above: the cores' arithmetic in the floor graph, no code of ours
-        out["floor_graph_with_cores_over_floor_graph"] = statistics.median_low(ceiling)
+    for key in ("with_cores", "with_io"):  # the ceilings of the one above: the cores' arithmetic in the
+        ceiling = [x for x in (r.get("floor_graph") or {}).get(f"{key}_ratios", []) if x is not None]
+        if ceiling:  # floor graph (and the messages' decoding, encoding and recording), nothing else of ours
+            out[f"floor_graph_{key}_over_floor_graph"] = statistics.median_low(ceiling)
     if "full_system" not in sps:
         return out
     full = sps["full_system"]

@@ -32,10 +32,13 @@ from __future__ import annotations
 import json
 import os
 import shutil
+import struct
 import sys
 import tempfile
 import time
 from pathlib import Path
+
+from usvuav_msgs_py import cdr
 
 # the real recorder lowers its priority (recorder_node.main): the floor's does the same, so that
 # the two differ only in what the callbacks do
@@ -273,6 +276,32 @@ def _qos(d: dict):
                       reliability=ReliabilityPolicy[d["reliability"]], durability=DurabilityPolicy[d["durability"]])
 
 
+# what a node must do with a message of each type it takes (``--io``): the real nodes' decoders
+_DECODE = {"geometry_msgs/msg/PoseStamped": lambda d: cdr.decode(d, 7),
+           "geometry_msgs/msg/TwistStamped": lambda d: cdr.decode(d, 6),
+           "geometry_msgs/msg/WrenchStamped": lambda d: cdr.decode(d, 6),
+           "rosgraph_msgs/msg/Clock": cdr.stamp_ns,
+           "diagnostic_msgs/msg/DiagnosticArray": cdr.decode_diagnostics}
+
+
+def io_codec(type_name: str, data: bytes):
+    """``--io``: the encoder of a published topic, step stamp (ns) -> bytes, made from one real
+    message's bytes: its frame and values packed again with the real nodes' encoders (a type with
+    no encoder of ours keeps its bytes)."""
+    if type_name == "rosgraph_msgs/msg/Clock":
+        return cdr.encode_clock
+    if type_name == "diagnostic_msgs/msg/DiagnosticArray":
+        _, name, values = cdr.decode_diagnostics(data)
+        return lambda t: cdr.encode_diagnostics(t, name, values)
+    if type_name.startswith("geometry_msgs/msg/") and type_name.endswith("Stamped"):
+        sec, nsec, length = struct.unpack_from("<iII", data, 4)
+        end = 16 + length
+        frame, offset = data[16:end - 1].decode(), end + (-(end - 4) % 8)
+        values = struct.unpack_from(f"<{(len(data) - offset) // 8}d", data, offset)
+        return lambda t: cdr.encode(t, frame, values)
+    return lambda t: data
+
+
 def _msg_class(type_name: str):
     import importlib
 
@@ -287,14 +316,18 @@ def burn_cpu(us: float) -> None:
         pass
 
 
-def floor_node(name: str, graph: dict, steps: int, warmup: int, timeout: float, work_us: float = 0.0) -> int:
+def floor_node(name: str, graph: dict, steps: int, warmup: int, timeout: float, work_us: float = 0.0,
+               io: bool = False) -> int:
     """Node ``name`` of ``graph`` (:func:`topic_graph`) in this process, for ``steps`` steps (the
     first ``warmup`` untimed); prints one JSON line: what it published and was delivered per topic
     and, for the clock owner, the timed steps per second (unix times t0, t1 of the timed part).
 
     ``work_us``: CPU microseconds of work a step (:func:`burn_cpu`), where the real node computes:
     a joining node before it publishes the step's outputs, another one spread over its every-step
-    inputs (bench.sh's floor graph with the cores' arithmetic)."""
+    inputs (bench.sh's floor graph with the cores' arithmetic). ``io``: what any node of ours must do
+    with its messages, done as the real nodes do it: each delivery decoded (the sink: stamped and
+    written to an MCAP bag by `BagWriter`, in a temporary folder), each publication encoded from
+    its values (:func:`io_codec`)."""
     import rclpy
     from rclpy.duration import Duration
     from rclpy.signals import SignalHandlerOptions
@@ -317,11 +350,20 @@ def floor_node(name: str, graph: dict, steps: int, warmup: int, timeout: float, 
     got = {i["topic"]: 0 for i in g["inputs"]}
     steady = [i["topic"] for i in g["inputs"] if i["every"] == 1]
     st = {"next": 0, "t0": None, "t1": None}
+    types = {i["topic"]: i["type"] for i in g["inputs"]}
+    encode = {o["topic"]: io_codec(o["type"], data[o["topic"]]) for o in g["outputs"]} if io else {}
+    bag_dir = bag = None
+    if io and g["rule"] == "sink":  # the recorder: every message stamped and written, as recorder_node does
+        from usvuav_sim.bag.writer import BagWriter
+
+        bag_dir = Path(tempfile.mkdtemp(prefix="usvuav-floor-bag-"))
+        bag = BagWriter(bag_dir / "bag", types)
+    dt_ns = 100_000_000
 
     def publish(topic: str, k: int) -> None:
         e, phase = every[topic]
         if k % e == phase:
-            pubs[topic].publish(data[topic])
+            pubs[topic].publish(encode[topic](k * dt_ns) if io else data[topic])
             published[topic] += 1
 
     def step_outputs(k: int) -> None:  # the outputs of step k, in the real order
@@ -332,8 +374,16 @@ def floor_node(name: str, graph: dict, steps: int, warmup: int, timeout: float, 
     def on_message(topic: str):
         passes = g["passes"].get(topic, ())
 
+        decode = _DECODE.get(types[topic], lambda d: None)
+        log_type = types[topic]
+
         def cb(_data: bytes) -> None:
             got[topic] += 1
+            if bag is not None:
+                t = cdr.log_time_ns(log_type, _data)
+                bag.write(topic, t if t is not None else 0, _data)
+            elif io:
+                decode(_data)
             if work_us and g["rule"] != "join" and topic in steady:  # a step's work over its every-step
                 burn_cpu(work_us / len(steady))  # inputs, before what it forwards (the link quantizes first)
             for out in passes:  # pass-through: one output per input message, same step
@@ -393,6 +443,9 @@ def floor_node(name: str, graph: dict, steps: int, warmup: int, timeout: float, 
     finally:
         node.destroy_node()
         rclpy.try_shutdown()
+        if bag is not None:
+            bag.close()
+            shutil.rmtree(bag_dir, ignore_errors=True)
     return code
 
 
@@ -421,12 +474,15 @@ def main(argv=None) -> None:
     ap.add_argument("--steps", type=int, default=3200, help="lock-step steps of the floor graph")
     ap.add_argument("--warmup", type=int, default=200, help="of which untimed")
     ap.add_argument("--timeout", type=float, default=120.0)
+    ap.add_argument("--io", action="store_true",
+                    help="decode what this node takes, encode what it sends, write the bag (the sink)")
     ap.add_argument("--work-us", type=float, default=0.0,
                     help="CPU microseconds a step this node spends where the real one computes")
     args = ap.parse_args(argv)
     if args.node:
         graph = json.loads(args.graph.read_text().strip().splitlines()[-1])
-        sys.exit(floor_node(args.node, graph, args.steps, args.warmup, args.timeout, args.work_us))
+        sys.exit(floor_node(args.node, graph, args.steps, args.warmup, args.timeout, args.work_us,
+                            args.io))
     if not args.trace:
         ap.error("--trace SCENARIO or --node NAME --graph FILE")
     from usvuav_sim.run.system import load_system_config
