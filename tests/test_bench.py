@@ -109,6 +109,12 @@ def test_the_ceiling_is_the_median_of_the_floor_graph_with_the_cores():
             {"steps_per_s": 900.0, "with_cores": {"steps_per_s": 810.0}},
             {"steps_per_s": 500.0}]
     assert bench.with_cores_ratios(runs) == [0.85, None, 0.9, None]
+    runs[0].update(with_io={"steps_per_s": 800.0}, paired_full_system={"steps_per_s": 720.0})
+    runs[2].update(with_io={"steps_per_s": 600.0})  # its full system missing
+    assert bench.with_cores_ratios(runs, "with_io") == [0.8, None, 0.667, None]
+    assert bench.full_system_over_with_io(runs) == [0.9, None, None, None]
+    assert bench.ratios({"floor_graph": {"full_system_over_with_io": [0.9, None, 0.95]}}) == \
+        {"full_system_over_floor_graph_with_io": 0.9}
     assert bench.ratios({"floor_graph": {"with_cores_ratios": [0.85, None, 0.9, None]}}) == \
         {"floor_graph_with_cores_over_floor_graph": 0.85}
 

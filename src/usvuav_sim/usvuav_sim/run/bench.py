@@ -744,6 +744,16 @@ def with_cores_ratios(runs: list, key: str = "with_cores") -> list:
     return out
 
 
+def full_system_over_with_io(runs: list) -> list:
+    """The pair's full system / the floor graph with the cores' arithmetic and the I/O of the same
+    repeat, steps/s (None where missing): what the rest of our code costs."""
+    out = []
+    for r in runs:
+        fs, wio = (r.get("paired_full_system") or {}).get("steps_per_s"), (r.get("with_io") or {}).get("steps_per_s")
+        out.append(round(fs / wio, 3) if fs and wio else None)
+    return out
+
+
 def measure_floor_graph(scenario: str, seed, domain: int, steps: int, warmup: int, repeats: int, work: Path,
                         pair=None, with_cores: dict | None = None) -> dict:
     """The real nodes' topic graph traced (``floor_graph.topic_graph``), then run ``repeats`` times by
@@ -850,6 +860,8 @@ def measure_floor_graph(scenario: str, seed, domain: int, steps: int, warmup: in
         block["with_cores_us_per_step"] = with_cores
         block["with_cores_ratios"] = with_cores_ratios(runs)
         block["with_io_ratios"] = with_cores_ratios(runs, "with_io")
+        if pair is not None:
+            block["full_system_over_with_io"] = full_system_over_with_io(runs)
     return block
 
 
@@ -1013,8 +1025,8 @@ def print_table(r: dict) -> None:
             print(f"  cores busy         {a:6.2f} | {b:6.2f}")
     if fg and fg.get("pair_ratios"):
         print(f"\nfloor graph and full system in pairs ({fg['steps']} + {fg['warmup_steps']} steps each, the full system "
-              "right after the floor graph, which follows the floor graph with the cores' arithmetic), steps/s and CPU ms a "
-              "step:")
+              "right after the floor graph, which follows it with the cores' arithmetic and with the arithmetic and the I/O), "
+              "steps/s and CPU ms a step:")
         n = len(fg["runs"])
         tops = zip(fg.get("with_cores_ratios") or [None] * n, fg.get("with_io_ratios") or [None] * n)
         for run, ratio, (top, top_io) in zip(fg["runs"], fg["pair_ratios"], tops):
@@ -1075,7 +1087,8 @@ def print_table(r: dict) -> None:
 RATIO_TARGETS = {"full_system_over_floor": ">= 0.6, issue 7",
                  "full_system_over_floor_graph": ">= 0.8, issue 15",
                  "floor_graph_with_cores_over_floor_graph": "the ceiling of full_system_over_floor_graph",
-                 "floor_graph_with_io_over_floor_graph": "its ceiling for nodes that decode, encode and record",
+                 "floor_graph_with_io_over_floor_graph": "nodes that only compute, decode, encode and record",
+                 "full_system_over_floor_graph_with_io": "the price of the rest of our code",
                  "single_process_over_full_system": ">= 3, issue 7", "cores_over_full_system": ">= 5, issue 7",
                  "viz_over_full_system": ">= 0.9, issue 16"}
 
@@ -1095,6 +1108,9 @@ def ratios(r: dict) -> dict:
         ceiling = [x for x in (r.get("floor_graph") or {}).get(f"{key}_ratios", []) if x is not None]
         if ceiling:  # floor graph (and the messages' decoding, encoding and recording), nothing else of ours
             out[f"floor_graph_{key}_over_floor_graph"] = statistics.median_low(ceiling)
+    rest = [x for x in (r.get("floor_graph") or {}).get("full_system_over_with_io", []) if x is not None]
+    if rest:
+        out["full_system_over_floor_graph_with_io"] = statistics.median_low(rest)
     if "full_system" not in sps:
         return out
     full = sps["full_system"]
@@ -1201,16 +1217,15 @@ def main(argv=None) -> None:
             print(f"bench: floor ({floor_repeats} x {floor_steps} ring round trips)", file=sys.stderr, flush=True)
             results["floor"] = measure_floor(domains["floor"], floor_steps, 200, floor_repeats, work)
         if "floor_graph" in only:
+            then = ", then by the full system for as many" if "full_system" in only else ""
             print(f"bench: floor graph of {scenario} ({graph_repeats} x {floor_steps} steps, each after the floor graph "
-                  "with the cores' arithmetic" + (" and followed by the full system for as many)"
-                                                  if "full_system" in only else ")"),
-                  file=sys.stderr, flush=True)
+                  f"with the cores' arithmetic and with it and the I/O{then})", file=sys.stderr, flush=True)
             # with the full system asked too, each floor-graph run is followed by a full-system run of as
             # many steps (the pairs whose median is full_system_over_floor_graph)
             pair = paired_full_system(scenario, args.seed, domains["full_system"], floor_steps + 200, work) \
                 if "full_system" in only else None
             # and, before that, by the floor graph with the cores' arithmetic in its nodes (their us a step
-            # measured now)
+            # measured now), and with it and the messages' I/O
             cores_us = measure_cores(scenario, args.seed, work, 300, None).get("us_per_step")
             results["floor_graph"] = measure_floor_graph(scenario, args.seed, domains["floor_graph"], floor_steps, 200,
                                                          graph_repeats, work, pair,
