@@ -103,20 +103,26 @@ def test_the_cores_work_goes_to_the_node_that_computes_it():
         bench.cores_work_by_node({"wind_model": 3.0})
 
 
-def test_the_ceiling_is_the_median_of_the_floor_graph_with_the_cores():
-    runs = [{"steps_per_s": 1000.0, "with_cores": {"steps_per_s": 850.0}},
-            {"steps_per_s": 800.0, "with_cores": {"steps_per_s": None}},
-            {"steps_per_s": 900.0, "with_cores": {"steps_per_s": 810.0}},
-            {"steps_per_s": 500.0}]
-    assert bench.with_cores_ratios(runs) == [0.85, None, 0.9, None]
-    runs[0].update(with_io={"steps_per_s": 800.0}, paired_full_system={"steps_per_s": 720.0})
-    runs[2].update(with_io={"steps_per_s": 600.0})  # its full system missing
-    assert bench.with_cores_ratios(runs, "with_io") == [0.8, None, 0.667, None]
-    assert bench.full_system_over_with_io(runs) == [0.9, None, None, None]
-    assert bench.ratios({"floor_graph": {"full_system_over_with_io": [0.9, None, 0.95]}}) == \
-        {"full_system_over_floor_graph_with_io": 0.9}
-    assert bench.ratios({"floor_graph": {"with_cores_ratios": [0.85, None, 0.9, None]}}) == \
-        {"floor_graph_with_cores_over_floor_graph": 0.85}
+def test_the_ceilings_are_medians_of_the_floor_graphs_variants():
+    """Each variant against the floor graph of its own repeat; a run that lost a message gives no
+    ratio; the full system against the bare nodes of its repeat."""
+    ok = {"all_done": True}
+    runs = [{"steps_per_s": 1000.0, **ok, "with_cores": {"steps_per_s": 850.0, **ok},
+             "bare_nodes": {"steps_per_s": 800.0, **ok}, "paired_full_system": {"steps_per_s": 720.0}},
+            {"steps_per_s": 800.0, **ok, "with_cores": {"steps_per_s": None, "all_done": False}},
+            {"steps_per_s": 900.0, **ok, "with_cores": {"steps_per_s": 810.0, **ok},
+             "bare_nodes": {"steps_per_s": 600.0, **ok}},  # its full system missing
+            {"steps_per_s": 500.0, **ok},
+            {"steps_per_s": 700.0, **ok, "bare_nodes": {"steps_per_s": 650.0, "all_done": False},
+             "paired_full_system": {"steps_per_s": 600.0}}]  # the bare nodes lost a message
+    assert bench.variant_ratios(runs, "with_cores") == [0.85, None, 0.9, None, None]
+    assert bench.variant_ratios(runs, "bare_nodes") == [0.8, None, 0.667, None, None]
+    assert bench.full_system_over_bare_nodes(runs) == [0.9, None, None, None, None]
+    fg = {"with_cores_ratios": [0.85, None, 0.9], "bare_nodes_ratios": [0.8, 0.667],
+          "full_system_over_bare_nodes": [0.9, None, 0.95]}
+    assert bench.ratios({"floor_graph": fg}) == {"floor_graph_with_cores_over_floor_graph": 0.85,
+                                                 "bare_nodes_over_floor_graph": 0.667,
+                                                 "full_system_over_bare_nodes": 0.9}
 
 
 def test_the_io_encoders_give_the_real_bytes_back():
@@ -253,9 +259,9 @@ def test_quick_floor_graph_and_campaign_blocks(tmp_path):
     assert {"graph_plant", "graph_guidance"} <= set(wr["processes"])
     assert all(p["cpu_ms_per_step"] >= p["main_ms_per_step"] > 0 for p in wr["processes"].values())
     assert r["ratios"]["floor_graph_with_cores_over_floor_graph"] == fg["with_cores_ratios"][0] > 0
-    # and once more with the messages decoded, encoded and (the recorder) written to a bag
-    assert fg["runs"][0]["with_io"]["all_done"] and fg["runs"][0]["with_io"]["steps_per_s"] > 0
-    assert r["ratios"]["floor_graph_with_io_over_floor_graph"] == fg["with_io_ratios"][0] > 0
+    # and as the bare nodes: the messages decoded, encoded and (the recorder) written to a bag
+    assert fg["runs"][0]["bare_nodes"]["all_done"] and fg["runs"][0]["bare_nodes"]["steps_per_s"] > 0
+    assert r["ratios"]["bare_nodes_over_floor_graph"] == fg["bare_nodes_ratios"][0] > 0
     c = r["campaign"]
     for n in ("1", "2"):
         b = c["by_workers"][n]

@@ -21,7 +21,9 @@ floor_graph
     graph times the 3000 after its 200; a scenario that ends sooner, as ship_short does at 832,
     ends sooner): ``full_system_over_floor_graph`` is the median of the pairs (the lower middle
     one of an even count), the two blocks' ratio beside it as ``..._blocks``. Before each run, the
-    floor graph runs once with the cores' arithmetic (each node burns the CPU microseconds a
+    floor graph runs as the bare nodes (``floor_graph --io``: the cores' arithmetic and every message
+    decoded, encoded, recorded as ours do; ``bare_nodes_over_floor_graph``, and
+    ``full_system_over_bare_nodes`` repeat by repeat) and once with the cores' arithmetic (each node burns the CPU microseconds a
     step the ``cores`` measurement, made first, gives its models and laws):
     ``floor_graph_with_cores_over_floor_graph``, the ratio the full system would reach if our code
     around the cores cost nothing (its ceiling).
@@ -734,23 +736,26 @@ def cores_work_by_node(us_per_step: dict) -> dict:
     return {k: round(v, 1) for k, v in out.items()}
 
 
-def with_cores_ratios(runs: list, key: str = "with_cores") -> list:
-    """floor graph with the cores' arithmetic (``key`` "with_cores"; "with_io": and the messages'
-    decoding, encoding and recording) / floor graph, steps/s of each repeat (None where missing)."""
+def variant_ratios(runs: list, key: str) -> list:
+    """A variant of the floor graph / the floor graph of the same repeat, steps/s (None where either
+    is missing or did not deliver every message): ``key`` "with_cores" (the cores' arithmetic) or
+    "bare_nodes" (the arithmetic and the messages' I/O)."""
     out = []
     for r in runs:
-        wc, fg = (r.get(key) or {}).get("steps_per_s"), r.get("steps_per_s")
+        v = r.get(key) or {}
+        wc, fg = v.get("steps_per_s") if v.get("all_done") else None, r.get("steps_per_s") if r.get("all_done") else None
         out.append(round(wc / fg, 3) if wc and fg else None)
     return out
 
 
-def full_system_over_with_io(runs: list) -> list:
-    """The pair's full system / the floor graph with the cores' arithmetic and the I/O of the same
-    repeat, steps/s (None where missing): what the rest of our code costs."""
+def full_system_over_bare_nodes(runs: list) -> list:
+    """The pair's full system / the bare nodes of the same repeat (the floor graph with the cores'
+    arithmetic and the messages' I/O), steps/s, None where missing: what the rest of our code costs."""
     out = []
     for r in runs:
-        fs, wio = (r.get("paired_full_system") or {}).get("steps_per_s"), (r.get("with_io") or {}).get("steps_per_s")
-        out.append(round(fs / wio, 3) if fs and wio else None)
+        b = r.get("bare_nodes") or {}
+        fs, bare = (r.get("paired_full_system") or {}).get("steps_per_s"), b.get("steps_per_s") if b.get("all_done") else None
+        out.append(round(fs / bare, 3) if fs and bare else None)
     return out
 
 
@@ -767,7 +772,10 @@ def measure_floor_graph(scenario: str, seed, domain: int, steps: int, warmup: in
     ``with_cores`` (node -> CPU us a step, ``cores_work_by_node``): before each repeat, the graph runs
     once with each node spending that much (``floor_graph.burn_cpu``), so the repeat and its pair stay
     adjacent: ``with_cores_ratios`` say what the cores' arithmetic alone costs the floor graph, the
-    ceiling of ``full_system_over_floor_graph``."""
+    ceiling of ``full_system_over_floor_graph``. With it, the graph also runs as the bare nodes
+    (``floor_graph --io``: that arithmetic and every message decoded, encoded, recorded as our nodes
+    do): ``bare_nodes_ratios``, and ``full_system_over_bare_nodes`` with a pair. The two variants
+    alternate in order from repeat to repeat."""
     from usvuav_sim.run import floor_graph as FG
 
     cmd = _py(_FLOOR_GRAPH) + ["--trace", scenario] + (["--seed", str(seed)] if seed is not None else [])
@@ -792,7 +800,7 @@ def measure_floor_graph(scenario: str, seed, domain: int, steps: int, warmup: in
                 ps.append(subprocess.Popen(_py(_FLOOR_GRAPH) + ["--node", name, "--graph", str(graph_file), "--steps",
                                                              str(total), "--warmup", str(warmup),
                                                              "--work-us", str(us.get(name, 0.0))]
-                                           + (["--io"] if io else []),
+                                           + (["--io", "--bag-dir", str(work / f"bag{tag}")] if io else []),
                                            env=_env(domain), stdout=f, start_new_session=True))
         s = ProcSampler([p.pid for p in ps])
         s.sample()
@@ -828,17 +836,16 @@ def measure_floor_graph(scenario: str, seed, domain: int, steps: int, warmup: in
                               for n, p in (win.get("processes") or {}).items()}}
 
     for rep in range(repeats):
-        # first the graph with the cores' arithmetic in its nodes, then with that and the messages'
-        # decoding, encoding and recording too, so that the floor graph and its pair stay adjacent
-        wc = variant(f"{rep}_with_cores", False) if with_cores else None
-        wio = variant(f"{rep}_with_io", True) if with_cores else None
+        # first the variants (the graph with the cores' arithmetic in its nodes, and the bare nodes:
+        # that and the messages' I/O; their order alternates), then the floor graph and its pair
+        order = ("with_cores", "bare_nodes") if rep % 2 == 0 else ("bare_nodes", "with_cores")
+        variants = {key: variant(f"{rep}_{key}", key == "bare_nodes") for key in (order if with_cores else ())}
         run, window, summary, load = run_graph(str(rep), {})
         runs.append(run)
         windows.append(window)
         procs.append(summary)
         other.append(load)
-        if wc is not None:
-            run["with_cores"], run["with_io"] = wc, wio
+        run.update(variants)
         if pair is not None:
             run["paired_full_system"] = pair(rep)
     rates = [r["steps_per_s"] for r in runs if r["steps_per_s"]]
@@ -858,10 +865,10 @@ def measure_floor_graph(scenario: str, seed, domain: int, steps: int, warmup: in
         block["pair_ratios"] = pair_ratios(runs)
     if with_cores:
         block["with_cores_us_per_step"] = with_cores
-        block["with_cores_ratios"] = with_cores_ratios(runs)
-        block["with_io_ratios"] = with_cores_ratios(runs, "with_io")
+        block["with_cores_ratios"] = variant_ratios(runs, "with_cores")
+        block["bare_nodes_ratios"] = variant_ratios(runs, "bare_nodes")
         if pair is not None:
-            block["full_system_over_with_io"] = full_system_over_with_io(runs)
+            block["full_system_over_bare_nodes"] = full_system_over_bare_nodes(runs)
     return block
 
 
@@ -1025,16 +1032,16 @@ def print_table(r: dict) -> None:
             print(f"  cores busy         {a:6.2f} | {b:6.2f}")
     if fg and fg.get("pair_ratios"):
         print(f"\nfloor graph and full system in pairs ({fg['steps']} + {fg['warmup_steps']} steps each, the full system "
-              "right after the floor graph, which follows it with the cores' arithmetic and with the arithmetic and the I/O), "
-              "steps/s and CPU ms a step:")
+              "right after the floor graph; before them the floor graph with the cores' arithmetic and as the bare nodes: "
+              "the arithmetic and the messages' I/O), steps/s and CPU ms a step:")
         n = len(fg["runs"])
-        tops = zip(fg.get("with_cores_ratios") or [None] * n, fg.get("with_io_ratios") or [None] * n)
+        tops = zip(fg.get("with_cores_ratios") or [None] * n, fg.get("bare_nodes_ratios") or [None] * n)
         for run, ratio, (top, top_io) in zip(fg["runs"], fg["pair_ratios"], tops):
-            f, w, wi = run.get("paired_full_system") or {}, run.get("with_cores") or {}, run.get("with_io") or {}
+            f, w, wi = run.get("paired_full_system") or {}, run.get("with_cores") or {}, run.get("bare_nodes") or {}
             print(f"  floor graph {_f(run.get('steps_per_s')):>5} ({_f(run.get('cpu_ms_per_step'), '{:.2f}')} ms), "
                   + (f"with the cores {_f(w.get('steps_per_s')):>5} ({_f(w.get('cpu_ms_per_step'), '{:.2f}')} ms): "
                      f"{_f(top, '{:.2f}')}, " if w else "")
-                  + (f"and the I/O {_f(wi.get('steps_per_s')):>5} ({_f(wi.get('cpu_ms_per_step'), '{:.2f}')} ms): "
+                  + (f"bare nodes {_f(wi.get('steps_per_s')):>5} ({_f(wi.get('cpu_ms_per_step'), '{:.2f}')} ms): "
                      f"{_f(top_io, '{:.2f}')}, " if wi else "")
                   + f"full system {_f(f.get('steps_per_s')):>5} ({_f(f.get('cpu_ms_per_step'), '{:.2f}')} ms): "
                   f"{_f(ratio, '{:.2f}')}")
@@ -1087,8 +1094,8 @@ def print_table(r: dict) -> None:
 RATIO_TARGETS = {"full_system_over_floor": ">= 0.6, issue 7",
                  "full_system_over_floor_graph": ">= 0.8, issue 15",
                  "floor_graph_with_cores_over_floor_graph": "the ceiling of full_system_over_floor_graph",
-                 "floor_graph_with_io_over_floor_graph": "nodes that only compute, decode, encode and record",
-                 "full_system_over_floor_graph_with_io": "the price of the rest of our code",
+                 "bare_nodes_over_floor_graph": "nodes that only compute, decode, encode and record",
+                 "full_system_over_bare_nodes": "the price of the rest of our code",
                  "single_process_over_full_system": ">= 3, issue 7", "cores_over_full_system": ">= 5, issue 7",
                  "viz_over_full_system": ">= 0.9, issue 16"}
 
@@ -1097,20 +1104,24 @@ def ratios(r: dict) -> dict:
     """The ratios issues 7 and 15 name, from the blocks measured in this run (numbers only).
     ``full_system_over_floor_graph`` is the median of the floor graph's pairs when it has them
     (``pair_ratios``), the ratio of the two blocks (kept as ``..._blocks``) otherwise;
-    ``floor_graph_with_cores_over_floor_graph`` the median of ``with_cores_ratios``, its ceiling."""
+    ``floor_graph_with_cores_over_floor_graph``, ``bare_nodes_over_floor_graph`` and
+    ``full_system_over_bare_nodes`` the medians of the floor graph's ``with_cores_ratios``,
+    ``bare_nodes_ratios`` and ``full_system_over_bare_nodes``."""
     sps = {k: r[k]["steps_per_s"] for k in ("floor", "floor_graph", "full_system", "single_process", "cores")
            if isinstance(r.get(k), dict) and r[k].get("steps_per_s")}
     paired = [x for x in (r.get("floor_graph") or {}).get("pair_ratios", []) if x is not None]
     out = {}
     if paired:  # (the lower middle one of an even count: a pair that was measured, as median_index picks)
         out["full_system_over_floor_graph"] = statistics.median_low(paired)
-    for key in ("with_cores", "with_io"):  # the ceilings of the one above: the cores' arithmetic in the
-        ceiling = [x for x in (r.get("floor_graph") or {}).get(f"{key}_ratios", []) if x is not None]
-        if ceiling:  # floor graph (and the messages' decoding, encoding and recording), nothing else of ours
-            out[f"floor_graph_{key}_over_floor_graph"] = statistics.median_low(ceiling)
-    rest = [x for x in (r.get("floor_graph") or {}).get("full_system_over_with_io", []) if x is not None]
-    if rest:
-        out["full_system_over_floor_graph_with_io"] = statistics.median_low(rest)
+    fgb = r.get("floor_graph") or {}
+    # the ceilings of full_system_over_floor_graph: the cores' arithmetic in the floor graph, and that
+    # with the messages' decoding, encoding and recording (the bare nodes), nothing else of ours
+    for key, name in (("with_cores_ratios", "floor_graph_with_cores_over_floor_graph"),
+                      ("bare_nodes_ratios", "bare_nodes_over_floor_graph"),
+                      ("full_system_over_bare_nodes", "full_system_over_bare_nodes")):
+        xs = [x for x in fgb.get(key, []) if x is not None]
+        if xs:
+            out[name] = statistics.median_low(xs)
     if "full_system" not in sps:
         return out
     full = sps["full_system"]
@@ -1217,9 +1228,9 @@ def main(argv=None) -> None:
             print(f"bench: floor ({floor_repeats} x {floor_steps} ring round trips)", file=sys.stderr, flush=True)
             results["floor"] = measure_floor(domains["floor"], floor_steps, 200, floor_repeats, work)
         if "floor_graph" in only:
-            then = ", then by the full system for as many" if "full_system" in only else ""
-            print(f"bench: floor graph of {scenario} ({graph_repeats} x {floor_steps} steps, each after the floor graph "
-                  f"with the cores' arithmetic and with it and the I/O{then})", file=sys.stderr, flush=True)
+            then = ", each followed by the full system for as many" if "full_system" in only else ""
+            print(f"bench: floor graph of {scenario} ({graph_repeats} x {floor_steps} steps{then}; before each, the "
+                  "graph with the cores' arithmetic and as the bare nodes)", file=sys.stderr, flush=True)
             # with the full system asked too, each floor-graph run is followed by a full-system run of as
             # many steps (the pairs whose median is full_system_over_floor_graph)
             pair = paired_full_system(scenario, args.seed, domains["full_system"], floor_steps + 200, work) \

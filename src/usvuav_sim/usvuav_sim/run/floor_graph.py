@@ -20,7 +20,9 @@ traced, and the same graph run by processes whose callbacks only forward bytes.
    control, no decoding, no bag. With ``--work-us`` a node also spends that much CPU a step where
    the real one computes: bench.sh's floor graph "with the cores", the ceiling of the full
    system's ratio to the floor graph (the paper's arithmetic costs what it costs, wrapped in no
-   code at all).
+   code at all). With ``--io`` as well it handles its messages as our nodes must: every delivery
+   decoded, every publication encoded from its values, the recorder's written to an MCAP bag
+   (bench.sh's "bare nodes").
 
 Left out: endpoints that carry nothing in the steady state (the recorder's status, the guidance's
 /diagnostics on rejected messages, its clean-start subscriptions to the ship's first state) and the
@@ -317,7 +319,7 @@ def burn_cpu(us: float) -> None:
 
 
 def floor_node(name: str, graph: dict, steps: int, warmup: int, timeout: float, work_us: float = 0.0,
-               io: bool = False) -> int:
+               io: bool = False, bag_dir: Path | None = None) -> int:
     """Node ``name`` of ``graph`` (:func:`topic_graph`) in this process, for ``steps`` steps (the
     first ``warmup`` untimed); prints one JSON line: what it published and was delivered per topic
     and, for the clock owner, the timed steps per second (unix times t0, t1 of the timed part).
@@ -327,7 +329,8 @@ def floor_node(name: str, graph: dict, steps: int, warmup: int, timeout: float, 
     inputs (bench.sh's floor graph with the cores' arithmetic). ``io``: what any node of ours must do
     with its messages, done as the real nodes do it: each delivery decoded (the sink: stamped and
     written to an MCAP bag by `BagWriter`, in a temporary folder), each publication encoded from
-    its values (:func:`io_codec`)."""
+    its values (:func:`io_codec`, checked at the start to give each traced message's bytes back).
+    The sink's bag goes into ``bag_dir`` (a temporary folder if None), removed at the end."""
     import rclpy
     from rclpy.duration import Duration
     from rclpy.signals import SignalHandlerOptions
@@ -349,15 +352,18 @@ def floor_node(name: str, graph: dict, steps: int, warmup: int, timeout: float, 
     published = dict.fromkeys(pubs, 0)
     got = {i["topic"]: 0 for i in g["inputs"]}
     steady = [i["topic"] for i in g["inputs"] if i["every"] == 1]
-    st = {"next": 0, "t0": None, "t1": None}
+    st = {"next": 0, "t0": None, "t1": None, "clock": 0}
     types = {i["topic"]: i["type"] for i in g["inputs"]}
-    encode = {o["topic"]: io_codec(o["type"], data[o["topic"]]) for o in g["outputs"]} if io else {}
-    bag_dir = bag = None
-    if io and g["rule"] == "sink":  # the recorder: every message stamped and written, as recorder_node does
-        from usvuav_sim.bag.writer import BagWriter
-
-        bag_dir = Path(tempfile.mkdtemp(prefix="usvuav-floor-bag-"))
-        bag = BagWriter(bag_dir / "bag", types)
+    encode = {}
+    if io:
+        for o in g["outputs"]:
+            encode[o["topic"]] = io_codec(o["type"], data[o["topic"]])
+            t = cdr.log_time_ns(o["type"], data[o["topic"]])
+            if encode[o["topic"]](t) != data[o["topic"]]:
+                raise ValueError(f"--io: {o['topic']} ({o['type']}) does not encode to its traced bytes")
+        missing = [t for t, ty in types.items() if ty not in _DECODE]
+        if missing and g["rule"] != "sink":
+            raise ValueError(f"--io: no decoder for {', '.join(f'{t} ({types[t]})' for t in missing)}")
     dt_ns = 100_000_000
 
     def publish(topic: str, k: int) -> None:
@@ -374,14 +380,18 @@ def floor_node(name: str, graph: dict, steps: int, warmup: int, timeout: float, 
     def on_message(topic: str):
         passes = g["passes"].get(topic, ())
 
-        decode = _DECODE.get(types[topic], lambda d: None)
+        decode = _DECODE.get(types[topic])
         log_type = types[topic]
 
         def cb(_data: bytes) -> None:
             got[topic] += 1
             if bag is not None:
                 t = cdr.log_time_ns(log_type, _data)
-                bag.write(topic, t if t is not None else 0, _data)
+                if t is None:
+                    t = st["clock"]
+                elif log_type == "rosgraph_msgs/msg/Clock":
+                    st["clock"] = t
+                bag.write(topic, t, _data)
             elif io:
                 decode(_data)
             if work_us and g["rule"] != "join" and topic in steady:  # a step's work over its every-step
@@ -402,6 +412,12 @@ def floor_node(name: str, graph: dict, steps: int, warmup: int, timeout: float, 
                 st["next"] = k + 1
         return cb
 
+    bag, bag_root = None, None
+    if io and g["rule"] == "sink":  # the recorder: every message stamped and written, as recorder_node does
+        from usvuav_sim.bag.writer import BagWriter
+
+        bag_root = Path(bag_dir) if bag_dir is not None else Path(tempfile.mkdtemp(prefix="usvuav-floor-bag-"))
+        bag_root.mkdir(parents=True, exist_ok=True)
     subs = [node.create_subscription(_msg_class(i["type"]), i["topic"], on_message(i["topic"]), _qos(i["qos"]),
                                      raw=True) for i in g["inputs"]]
     ex = make_executor()
@@ -409,6 +425,8 @@ def floor_node(name: str, graph: dict, steps: int, warmup: int, timeout: float, 
     deadline = time.monotonic() + timeout
     code = 0
     try:
+        if bag_root is not None:
+            bag = BagWriter(bag_root / "bag", types)
         if g["lead"] and not owner:  # ahead of the loop: its step-0 outputs at once (the guidance's constructor)
             step_outputs(0)
         if owner:  # every node up and this node's endpoints matched, then let discovery settle (the plant)
@@ -441,11 +459,14 @@ def floor_node(name: str, graph: dict, steps: int, warmup: int, timeout: float, 
         print(json.dumps(out), flush=True)
         code = 0 if done else 1
     finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
-        if bag is not None:
-            bag.close()
-            shutil.rmtree(bag_dir, ignore_errors=True)
+        try:
+            if bag is not None:
+                bag.close()
+        finally:
+            if bag_root is not None:
+                shutil.rmtree(bag_root, ignore_errors=True)
+            node.destroy_node()
+            rclpy.try_shutdown()
     return code
 
 
@@ -476,13 +497,14 @@ def main(argv=None) -> None:
     ap.add_argument("--timeout", type=float, default=120.0)
     ap.add_argument("--io", action="store_true",
                     help="decode what this node takes, encode what it sends, write the bag (the sink)")
+    ap.add_argument("--bag-dir", type=Path, help="with --io, the sink's bag goes here (removed at the end)")
     ap.add_argument("--work-us", type=float, default=0.0,
                     help="CPU microseconds a step this node spends where the real one computes")
     args = ap.parse_args(argv)
     if args.node:
         graph = json.loads(args.graph.read_text().strip().splitlines()[-1])
         sys.exit(floor_node(args.node, graph, args.steps, args.warmup, args.timeout, args.work_us,
-                            args.io))
+                            args.io, args.bag_dir))
     if not args.trace:
         ap.error("--trace SCENARIO or --node NAME --graph FILE")
     from usvuav_sim.run.system import load_system_config
