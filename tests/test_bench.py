@@ -125,6 +125,23 @@ def test_the_ceilings_are_medians_of_the_floor_graphs_variants():
                                                  "full_system_over_bare_nodes": 0.9}
 
 
+def test_the_median_interval_is_the_sign_test_interval():
+    """Distribution-free: the order statistics of a binomial(n, 1/2) coverage of at least 95 % (the
+    textbook ranks: n = 10 -> 2nd and 9th, n = 30 -> 10th and 21st); with 5 values the extremes at
+    93.75 %, the most 5 values can give."""
+    from usvuav_sim.run.bench import median_interval
+
+    assert median_interval([5.0, 1.0, 4.0, 2.0, 3.0]) == (1.0, 5.0, 0.9375)
+    lo, hi, c = median_interval(list(range(10, 0, -1)) + [None])
+    assert (lo, hi) == (2, 9) and c == pytest.approx(1 - 2 * 11 / 1024)
+    lo, hi, c = median_interval(list(range(1, 31)))
+    assert (lo, hi) == (10, 21) and 0.95 <= c < 0.96
+    assert median_interval([None]) is None
+    r = {"floor_graph": {"pair_ratios": [0.6, 0.5, None, 0.7, 0.65, 0.55], "bare_nodes_ratios": [0.6]}}
+    assert bench.ratio_intervals(r) == {"full_system_over_floor_graph": [0.5, 0.7, 0.9375],
+                                        "bare_nodes_over_floor_graph": [0.6, 0.6, 0.0]}
+
+
 def test_the_io_encoders_give_the_real_bytes_back():
     """``floor_graph --io`` packs every publication again from one real message's values: with that
     message's stamp, the same bytes (stamped types of 3, 6 and 7 values, the status, the clock)."""
@@ -262,6 +279,9 @@ def test_quick_floor_graph_and_campaign_blocks(tmp_path):
     # and as the bare nodes: the messages decoded, encoded and (the recorder) written to a bag
     assert fg["runs"][0]["bare_nodes"]["all_done"] and fg["runs"][0]["bare_nodes"]["steps_per_s"] > 0
     assert r["ratios"]["bare_nodes_over_floor_graph"] == fg["bare_nodes_ratios"][0] > 0
+    # one repeat: its interval is the one value, with no coverage
+    x = fg["bare_nodes_ratios"][0]
+    assert r["ratio_intervals"]["bare_nodes_over_floor_graph"] == [x, x, 0.0]
     c = r["campaign"]
     for n in ("1", "2"):
         b = c["by_workers"][n]

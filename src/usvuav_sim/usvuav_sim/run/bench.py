@@ -879,6 +879,26 @@ def median_index(values: list) -> int | None:
     return known[(len(known) - 1) // 2][1] if known else None
 
 
+def median_interval(values: list, level: float = 0.95) -> tuple | None:
+    """Distribution-free interval of the median of the values that are not None: (low, high,
+    coverage), the order statistics x_(k) and x_(n+1-k) with the largest k whose coverage
+    P(k <= B <= n - k), B ~ Binomial(n, 1/2), is at least ``level`` (the smallest and the largest
+    value, with the coverage they give, when no k reaches it); None for no value."""
+    from scipy.stats import binom
+
+    xs = sorted(v for v in values if v is not None)
+    n = len(xs)
+    if n == 0:
+        return None
+    best = (xs[0], xs[-1], float(binom.cdf(n - 1, n, 0.5) - binom.cdf(0, n, 0.5)) if n > 1 else 0.0)
+    for k in range(1, n // 2 + 1):
+        cover = float(binom.cdf(n - k, n, 0.5) - binom.cdf(k - 1, n, 0.5))
+        if cover < level:
+            break
+        best = (xs[k - 1], xs[n - k], cover)
+    return best
+
+
 def measure_campaign(scenario: str, runs: int, max_steps: int | None, overhead_tasks: int, domain_base: int,
                      work: Path, repeats: int = 5) -> dict:
     """The same small campaign on a LocalCluster of 1 and of 2 workers (``bench_campaign``), each in
@@ -1088,6 +1108,10 @@ def print_table(r: dict) -> None:
         print("\nratios (asked): " + ", ".join(
             f"{k} {v:.2f} ({RATIO_TARGETS.get(k, '')}{how.get(k, '')})".replace("()", "(-)")
             for k, v in r["ratios"].items()))
+        iv = r.get("ratio_intervals") or {}
+        if iv:
+            print("  distribution-free intervals of those medians (over the repeats): " + "; ".join(
+                f"{k} {lo:.2f} to {hi:.2f} ({100 * c:.1f} %)" for k, (lo, hi, c) in iv.items()))
 
 
 # what the issues ask of each ratio (printed beside it; nothing is asserted)
@@ -1136,6 +1160,26 @@ def ratios(r: dict) -> dict:
         out["cores_over_full_system"] = sps["cores"] / full
     if isinstance(r.get("viz"), dict) and r["viz"].get("steps_per_s"):
         out["viz_over_full_system"] = r["viz"]["steps_per_s"] / full  # issue 16 asks >= 0.9
+    return out
+
+
+# the repeat-by-repeat lists of the floor graph's block behind the ratios of the same names
+_REPEAT_RATIOS = {"full_system_over_floor_graph": "pair_ratios",
+                  "floor_graph_with_cores_over_floor_graph": "with_cores_ratios",
+                  "bare_nodes_over_floor_graph": "bare_nodes_ratios",
+                  "full_system_over_bare_nodes": "full_system_over_bare_nodes"}
+
+
+def ratio_intervals(r: dict) -> dict:
+    """Per ratio taken as a median over the floor graph's repeats: [low, high, coverage] of its
+    distribution-free 95 % interval (``median_interval``; with 5 repeats the smallest and the
+    largest, 93.75 %: ``--graph-repeats`` 10 or more for 95 %)."""
+    fg = r.get("floor_graph") or {}
+    out = {}
+    for name, key in _REPEAT_RATIOS.items():
+        iv = median_interval(fg.get(key) or [])
+        if iv is not None:
+            out[name] = [round(iv[0], 3), round(iv[1], 3), round(iv[2], 4)]
     return out
 
 
@@ -1267,6 +1311,7 @@ def main(argv=None) -> None:
         if eq is not None:
             results["metrics_identical"] = eq
         results["ratios"] = ratios(results)
+        results["ratio_intervals"] = ratio_intervals(results)
     finally:
         results["bench_wall_s"] = round(time.monotonic() - t_bench, 1)
         if tmp is not None:
