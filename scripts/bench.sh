@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Benchmark the closed loop beside the ROS floor (numbers only, no pass/fail); writes bench.json.
 #   ./scripts/bench.sh [--quick] [--out bench.json] [--scenario NAME] [--only floor,floor_graph,full_system,viz,single_process,cores,campaign]
-# About 7 minutes on a 2-core machine (--quick: ~70 s). Other load on the machine skews the
+# About 8 minutes on a 2-core machine (--quick: ~70 s). Other load on the machine skews the
 # numbers: the table's "other load" column says how much there was.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
