@@ -70,12 +70,18 @@ def test_ratio_to_the_floor_graph():
 def test_the_pairs_median_is_the_ratio_to_the_floor_graph():
     """Each floor-graph run with the full-system run beside it: the ratio is the pairs' median (a
     failed pair left out), the two blocks' ratio kept beside it."""
-    runs = [{"steps_per_s": 1000.0, "paired_full_system": {"steps_per_s": 700.0}},
-            {"steps_per_s": 800.0, "paired_full_system": {"steps_per_s": 720.0}},
-            {"steps_per_s": 900.0, "paired_full_system": {"steps_per_s": None}},  # the full system failed
-            {"steps_per_s": 500.0, "paired_full_system": {"steps_per_s": 400.0}},
-            {"steps_per_s": 1200.0}]  # no pair
+    ok, fs = {"all_done": True}, {"returncode": 0}
+    runs = [{"steps_per_s": 1000.0, **ok, "paired_full_system": {"steps_per_s": 700.0, **fs}},
+            {"steps_per_s": 800.0, **ok, "paired_full_system": {"steps_per_s": 720.0, **fs}},
+            {"steps_per_s": 900.0, **ok, "paired_full_system": {"steps_per_s": None, "returncode": 1}},  # failed
+            {"steps_per_s": 500.0, **ok, "paired_full_system": {"steps_per_s": 400.0, **fs}},
+            {"steps_per_s": 1200.0, **ok}]  # no pair
     assert bench.pair_ratios(runs) == [0.7, 0.9, None, 0.8, None]
+    # a full system that exited non-zero, a floor graph that lost a message: no ratio
+    assert bench.pair_ratios([{"steps_per_s": 1000.0, **ok, "paired_full_system": {"steps_per_s": 700.0,
+                                                                                     "returncode": 2}},
+                              {"steps_per_s": 1000.0, "all_done": False, "paired_full_system": {"steps_per_s": 700.0,
+                                                                                                **fs}}]) == [None, None]
     r = {"floor_graph": {"steps_per_s": 900.0, "pair_ratios": bench.pair_ratios(runs)},
          "full_system": {"steps_per_s": 450.0}}
     assert bench.ratios(r) == {"full_system_over_floor_graph": 0.8, "full_system_over_floor_graph_blocks": 0.5}
@@ -108,13 +114,13 @@ def test_the_ceilings_are_medians_of_the_floor_graphs_variants():
     ratio; the full system against the bare nodes of its repeat."""
     ok = {"all_done": True}
     runs = [{"steps_per_s": 1000.0, **ok, "with_cores": {"steps_per_s": 850.0, **ok},
-             "bare_nodes": {"steps_per_s": 800.0, **ok}, "paired_full_system": {"steps_per_s": 720.0}},
+             "bare_nodes": {"steps_per_s": 800.0, **ok}, "paired_full_system": {"steps_per_s": 720.0, "returncode": 0}},
             {"steps_per_s": 800.0, **ok, "with_cores": {"steps_per_s": None, "all_done": False}},
             {"steps_per_s": 900.0, **ok, "with_cores": {"steps_per_s": 810.0, **ok},
              "bare_nodes": {"steps_per_s": 600.0, **ok}},  # its full system missing
             {"steps_per_s": 500.0, **ok},
             {"steps_per_s": 700.0, **ok, "bare_nodes": {"steps_per_s": 650.0, "all_done": False},
-             "paired_full_system": {"steps_per_s": 600.0}}]  # the bare nodes lost a message
+             "paired_full_system": {"steps_per_s": 600.0, "returncode": 0}}]  # the bare nodes lost a message
     assert bench.variant_ratios(runs, "with_cores") == [0.85, None, 0.9, None, None]
     assert bench.variant_ratios(runs, "bare_nodes") == [0.8, None, 0.667, None, None]
     assert bench.full_system_over_bare_nodes(runs) == [0.9, None, None, None, None]
@@ -160,6 +166,25 @@ def test_the_io_encoders_give_the_real_bytes_back():
     # another step's stamp: the same values under it
     later = io_codec("geometry_msgs/msg/PoseStamped", cdr.encode(t, "map", (1.0,) * 7))(t + 100_000_000)
     assert cdr.decode(later, 7) == (t + 100_000_000, "map", (1.0,) * 7)
+
+
+def test_the_bare_nodes_refuse_what_they_cannot_replay():
+    """``--io`` is checked before anything starts: an input a node (not the sink) cannot decode, or a
+    traced message its encoder does not give back, is refused with the topic's name."""
+    from usvuav_msgs_py import cdr
+    from usvuav_sim.run.floor_graph import io_encoders
+
+    pose = cdr.encode(5_000_000_000, "map", (1.0,) * 7)
+    node = {"rule": "join", "inputs": [{"topic": "/usv/pose", "type": "geometry_msgs/msg/PoseStamped"}],
+            "outputs": [{"topic": "/usv/reference/pose", "type": "geometry_msgs/msg/PoseStamped", "data": pose.hex()}]}
+    assert io_encoders(node)["/usv/reference/pose"](5_000_000_000) == pose
+    errors = {**node, "inputs": [{"topic": "/usv/errors", "type": "geometry_msgs/msg/Vector3Stamped"}]}
+    with pytest.raises(ValueError, match=r"no decoder for /usv/errors \(geometry_msgs/msg/Vector3Stamped\)"):
+        io_encoders(errors)
+    io_encoders({**errors, "rule": "sink", "outputs": []})  # the recorder decodes nothing
+    bad = {**node, "outputs": [{**node["outputs"][0], "data": (pose[:-8] + bytes(7)).hex()}]}  # cut short
+    with pytest.raises(ValueError, match=r"/usv/reference/pose .* does not encode to its traced bytes"):
+        io_encoders(bad)
 
 
 def test_burn_cpu_spends_this_threads_cpu():

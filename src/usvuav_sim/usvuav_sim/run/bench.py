@@ -709,13 +709,23 @@ def paired_full_system(scenario: str, seed, domain: int, max_steps: int, work: P
     return run
 
 
+def _graph_rate(r: dict | None):
+    """steps/s of a floor-graph run (or variant) that delivered every every-step message, else None."""
+    return (r or {}).get("steps_per_s") if (r or {}).get("all_done") else None
+
+
+def _full_system_rate(f: dict | None):
+    """steps/s of a paired full-system run that ended with code 0, else None."""
+    return (f or {}).get("steps_per_s") if (f or {}).get("returncode") == 0 else None
+
+
+def _ratio(a, b):
+    return round(a / b, 3) if a and b else None
+
+
 def pair_ratios(runs: list) -> list:
-    """full system / floor graph steps/s of each pair (None where either is missing)."""
-    out = []
-    for r in runs:
-        fs, fg = (r.get("paired_full_system") or {}).get("steps_per_s"), r.get("steps_per_s")
-        out.append(round(fs / fg, 3) if fs and fg else None)
-    return out
+    """full system / floor graph steps/s of each pair (None where either is missing or incomplete)."""
+    return [_ratio(_full_system_rate(r.get("paired_full_system")), _graph_rate(r)) for r in runs]
 
 
 # which node of the full system computes each part of the cores (closed_loop.PARTS)
@@ -740,23 +750,13 @@ def variant_ratios(runs: list, key: str) -> list:
     """A variant of the floor graph / the floor graph of the same repeat, steps/s (None where either
     is missing or did not deliver every message): ``key`` "with_cores" (the cores' arithmetic) or
     "bare_nodes" (the arithmetic and the messages' I/O)."""
-    out = []
-    for r in runs:
-        v = r.get(key) or {}
-        wc, fg = v.get("steps_per_s") if v.get("all_done") else None, r.get("steps_per_s") if r.get("all_done") else None
-        out.append(round(wc / fg, 3) if wc and fg else None)
-    return out
+    return [_ratio(_graph_rate(r.get(key)), _graph_rate(r)) for r in runs]
 
 
 def full_system_over_bare_nodes(runs: list) -> list:
     """The pair's full system / the bare nodes of the same repeat (the floor graph with the cores'
     arithmetic and the messages' I/O), steps/s, None where missing: what the rest of our code costs."""
-    out = []
-    for r in runs:
-        b = r.get("bare_nodes") or {}
-        fs, bare = (r.get("paired_full_system") or {}).get("steps_per_s"), b.get("steps_per_s") if b.get("all_done") else None
-        out.append(round(fs / bare, 3) if fs and bare else None)
-    return out
+    return [_ratio(_full_system_rate(r.get("paired_full_system")), _graph_rate(r.get("bare_nodes"))) for r in runs]
 
 
 def measure_floor_graph(scenario: str, seed, domain: int, steps: int, warmup: int, repeats: int, work: Path,
@@ -825,7 +825,6 @@ def measure_floor_graph(scenario: str, seed, domain: int, steps: int, warmup: in
             run["cpu_ms_per_step"] = cpu_ms_per_step_total(window["processes"])
         return run, window, s.summary(total), s.window(s.timeline[0][0], s.timeline[-1][0]).get("other_load_cores")
 
-    runs, procs, other, windows = [], [], [], []
     def variant(tag: str, io: bool) -> dict:
         r, win = run_graph(tag, with_cores, io)[:2]
         return {**{k: r.get(k) for k in ("steps_per_s", "all_done", "cpu_ms_per_step")},
@@ -835,11 +834,20 @@ def measure_floor_graph(scenario: str, seed, domain: int, steps: int, warmup: in
                                   if p.get("main_thread_cpu_s") is not None else None}
                               for n, p in (win.get("processes") or {}).items()}}
 
+    bare_error = None
+    if with_cores:  # the bare nodes replay what --io can encode and decode: checked once, here
+        try:
+            for g in graph["nodes"].values():
+                FG.io_encoders(g)
+        except ValueError as e:
+            bare_error = str(e)
+    runs, procs, other, windows = [], [], [], []
     for rep in range(repeats):
         # first the variants (the graph with the cores' arithmetic in its nodes, and the bare nodes:
         # that and the messages' I/O; their order alternates), then the floor graph and its pair
         order = ("with_cores", "bare_nodes") if rep % 2 == 0 else ("bare_nodes", "with_cores")
-        variants = {key: variant(f"{rep}_{key}", key == "bare_nodes") for key in (order if with_cores else ())}
+        variants = {key: variant(f"{rep}_{key}", key == "bare_nodes") for key in (order if with_cores else ())
+                    if not (key == "bare_nodes" and bare_error)}
         run, window, summary, load = run_graph(str(rep), {})
         runs.append(run)
         windows.append(window)
@@ -867,6 +875,8 @@ def measure_floor_graph(scenario: str, seed, domain: int, steps: int, warmup: in
         block["with_cores_us_per_step"] = with_cores
         block["with_cores_ratios"] = variant_ratios(runs, "with_cores")
         block["bare_nodes_ratios"] = variant_ratios(runs, "bare_nodes")
+        if bare_error:
+            block["bare_nodes_error"] = bare_error
         if pair is not None:
             block["full_system_over_bare_nodes"] = full_system_over_bare_nodes(runs)
     return block

@@ -304,6 +304,24 @@ def io_codec(type_name: str, data: bytes):
     return lambda t: data
 
 
+def io_encoders(g: dict) -> dict:
+    """``--io``'s encoders of one node of the graph (topic -> step stamp -> bytes), checked: each
+    must give its traced message's bytes back, and a node that is not the sink must have a decoder
+    for every input. Raises ValueError naming the topic otherwise (bench.sh checks every node once,
+    before it starts the bare nodes)."""
+    encode = {}
+    for o in g["outputs"]:
+        data = bytes.fromhex(o["data"])
+        encode[o["topic"]] = io_codec(o["type"], data)
+        t = cdr.log_time_ns(o["type"], data)
+        if t is None or encode[o["topic"]](t) != data:
+            raise ValueError(f"--io: {o['topic']} ({o['type']}) does not encode to its traced bytes")
+    missing = [i for i in g["inputs"] if i["type"] not in _DECODE]
+    if missing and g["rule"] != "sink":
+        raise ValueError("--io: no decoder for " + ", ".join(f"{i['topic']} ({i['type']})" for i in missing))
+    return encode
+
+
 def _msg_class(type_name: str):
     import importlib
 
@@ -330,7 +348,7 @@ def floor_node(name: str, graph: dict, steps: int, warmup: int, timeout: float, 
     with its messages, done as the real nodes do it: each delivery decoded (the sink: stamped and
     written to an MCAP bag by `BagWriter`, in a temporary folder), each publication encoded from
     its values (:func:`io_codec`, checked at the start to give each traced message's bytes back).
-    The sink's bag goes into ``bag_dir`` (a temporary folder if None), removed at the end."""
+    The sink's bag goes into ``bag_dir`` (a temporary folder if None); the bag is removed at the end."""
     import rclpy
     from rclpy.duration import Duration
     from rclpy.signals import SignalHandlerOptions
@@ -344,6 +362,7 @@ def floor_node(name: str, graph: dict, steps: int, warmup: int, timeout: float, 
             pass
     g = graph["nodes"][name]
     owner = name == graph["clock_owner"]
+    encode = io_encoders(g) if io else {}  # (before rclpy: a graph --io cannot replay fails here)
     rclpy.init(args=[], signal_handler_options=SignalHandlerOptions.NO)
     node = rclpy.create_node(name)
     pubs = {o["topic"]: node.create_publisher(_msg_class(o["type"]), o["topic"], _qos(o["qos"])) for o in g["outputs"]}
@@ -354,16 +373,6 @@ def floor_node(name: str, graph: dict, steps: int, warmup: int, timeout: float, 
     steady = [i["topic"] for i in g["inputs"] if i["every"] == 1]
     st = {"next": 0, "t0": None, "t1": None, "clock": 0}
     types = {i["topic"]: i["type"] for i in g["inputs"]}
-    encode = {}
-    if io:
-        for o in g["outputs"]:
-            encode[o["topic"]] = io_codec(o["type"], data[o["topic"]])
-            t = cdr.log_time_ns(o["type"], data[o["topic"]])
-            if encode[o["topic"]](t) != data[o["topic"]]:
-                raise ValueError(f"--io: {o['topic']} ({o['type']}) does not encode to its traced bytes")
-        missing = [t for t, ty in types.items() if ty not in _DECODE]
-        if missing and g["rule"] != "sink":
-            raise ValueError(f"--io: no decoder for {', '.join(f'{t} ({types[t]})' for t in missing)}")
     dt_ns = 100_000_000
 
     def publish(topic: str, k: int) -> None:
@@ -412,12 +421,12 @@ def floor_node(name: str, graph: dict, steps: int, warmup: int, timeout: float, 
                 st["next"] = k + 1
         return cb
 
-    bag, bag_root = None, None
+    bag, bag_path = None, None
     if io and g["rule"] == "sink":  # the recorder: every message stamped and written, as recorder_node does
         from usvuav_sim.bag.writer import BagWriter
 
-        bag_root = Path(bag_dir) if bag_dir is not None else Path(tempfile.mkdtemp(prefix="usvuav-floor-bag-"))
-        bag_root.mkdir(parents=True, exist_ok=True)
+        bag_path = (Path(bag_dir) if bag_dir is not None else Path(tempfile.mkdtemp(prefix="usvuav-floor-bag-"))) \
+            / f"floor_bag_{os.getpid()}"
     subs = [node.create_subscription(_msg_class(i["type"]), i["topic"], on_message(i["topic"]), _qos(i["qos"]),
                                      raw=True) for i in g["inputs"]]
     ex = make_executor()
@@ -425,8 +434,9 @@ def floor_node(name: str, graph: dict, steps: int, warmup: int, timeout: float, 
     deadline = time.monotonic() + timeout
     code = 0
     try:
-        if bag_root is not None:
-            bag = BagWriter(bag_root / "bag", types)
+        if bag_path is not None:
+            bag_path.parent.mkdir(parents=True, exist_ok=True)
+            bag = BagWriter(bag_path, types)
         if g["lead"] and not owner:  # ahead of the loop: its step-0 outputs at once (the guidance's constructor)
             step_outputs(0)
         if owner:  # every node up and this node's endpoints matched, then let discovery settle (the plant)
@@ -463,8 +473,8 @@ def floor_node(name: str, graph: dict, steps: int, warmup: int, timeout: float, 
             if bag is not None:
                 bag.close()
         finally:
-            if bag_root is not None:
-                shutil.rmtree(bag_root, ignore_errors=True)
+            if bag_path is not None:  # the bag alone (a folder of its own, named by this process)
+                shutil.rmtree(bag_path, ignore_errors=True)
             node.destroy_node()
             rclpy.try_shutdown()
     return code
@@ -497,7 +507,8 @@ def main(argv=None) -> None:
     ap.add_argument("--timeout", type=float, default=120.0)
     ap.add_argument("--io", action="store_true",
                     help="decode what this node takes, encode what it sends, write the bag (the sink)")
-    ap.add_argument("--bag-dir", type=Path, help="with --io, the sink's bag goes here (removed at the end)")
+    ap.add_argument("--bag-dir", type=Path, help="with --io, the sink's bag goes into this folder (the bag removed "
+                    "at the end, the folder left)")
     ap.add_argument("--work-us", type=float, default=0.0,
                     help="CPU microseconds a step this node spends where the real one computes")
     args = ap.parse_args(argv)

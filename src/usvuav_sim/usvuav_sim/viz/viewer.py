@@ -115,17 +115,23 @@ def watch_in_thread(port: int, host: str = "127.0.0.1", timeout_s: float = 600.0
     def watch() -> None:
         try:
             v = Viewer(port, host, timeout_s=min(timeout_s, 120.0), keep=False)
-            # the advertisements come in the first frames, maybe several: wait until none has come for
-            # 0.2 s (at most 5 s), so that every topic is subscribed, not only the first frame's
-            t_adv, seen, quiet_since = time.monotonic() + 5.0, -1, time.monotonic()
-            while time.monotonic() < t_adv and not (v.channels and len(v.channels) == seen
-                                                    and time.monotonic() - quiet_since >= 0.2):
-                if len(v.channels) != seen:
-                    seen, quiet_since = len(v.channels), time.monotonic()
-                v.pump(0.05)
-            v.subscribe(list(v.topic_ids()))
+            t_adv = time.monotonic() + 5.0  # the advertisements come in the first frames
+            while not v.channels and time.monotonic() < t_adv:
+                v.pump(0.5)
+            # subscribed at once to what is advertised, and to what a later frame advertises as it
+            # comes (the advertisements may take several frames)
+            subscribed = set(v.topic_ids())
+            v.subscribe(sorted(subscribed))
             result["subscribed"] = len(v.subs)
-            v.read_until_closed(timeout_s)
+            n_channels, deadline = len(v.channels), time.monotonic() + timeout_s
+            while time.monotonic() < deadline and v.pump(5.0):
+                if len(v.channels) != n_channels:
+                    n_channels = len(v.channels)
+                    new = sorted(set(v.topic_ids()) - subscribed)
+                    if new:
+                        v.subscribe(new)
+                        subscribed.update(new)
+                        result["subscribed"] = len(v.subs)
             result.update(counts=v.counts, times=len(v.times))
             v.close()
         except Exception as e:  # the bench reports it beside its numbers
