@@ -83,7 +83,8 @@ KEY_LABEL = {"mae_z_se_m": ("MAE z_se", "m"), "mae_psi_e_deg": ("MAE psi_e vs ps
              **{f"uav.saturated_steps.{c}": (f"UAV saturated steps {c}", "") for c in M.UAV_CHANNELS},
              "uav.mae_x_ae_m": ("UAV MAE x_ae", "m"), "uav.mae_y_ae_m": ("UAV MAE y_ae", "m"),
              "uav.mae_z_ae_m": ("UAV MAE z_ae", "m"), "uav.mae_psi_ae_deg": ("UAV MAE psi_ae", "deg"),
-             "uav.max_tilt_deg": ("UAV largest tilt", "deg"), "uav.rendezvous_distance_m": ("UAV rendezvous distance", "m")}
+             "uav.max_tilt_deg": ("UAV largest tilt", "deg"),
+             "uav.rendezvous_distance_m": ("UAV rendezvous distance", "m")}
 
 
 def key_label(key: str) -> str:

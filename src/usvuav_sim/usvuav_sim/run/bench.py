@@ -21,12 +21,13 @@ floor_graph
     graph times the 3000 after its 200; a scenario that ends sooner, as ship_short does at 832,
     ends sooner): ``full_system_over_floor_graph`` is the median of the pairs (the lower middle
     one of an even count), the two blocks' ratio beside it as ``..._blocks``. Before each run, the
-    floor graph runs as the bare nodes (``floor_graph --io``: the cores' arithmetic and every message
-    decoded, encoded, recorded as ours do; ``bare_nodes_over_floor_graph``, and
-    ``full_system_over_bare_nodes`` repeat by repeat) and once with the cores' arithmetic (each node burns the CPU microseconds a
+    floor graph runs twice more: with the cores' arithmetic (each node burns the CPU microseconds a
     step the ``cores`` measurement, made first, gives its models and laws):
     ``floor_graph_with_cores_over_floor_graph``, the ratio the full system would reach if our code
-    around the cores cost nothing (its ceiling).
+    around the cores cost nothing (its ceiling); and as the bare nodes (``floor_graph --io``: that
+    arithmetic and every message decoded, encoded, recorded as ours do):
+    ``bare_nodes_over_floor_graph``, and ``full_system_over_bare_nodes`` repeat by repeat (the
+    price of the rest of our code). ``ratio_intervals``: each median's distribution-free interval.
 full_system
     The launcher (what scripts/run.sh execs) with every node in its own process,
     lock-step, recording on. steps/s over the lock-step part only: from the plant log's
@@ -1062,8 +1063,8 @@ def print_table(r: dict) -> None:
             print(f"  cores busy         {a:6.2f} | {b:6.2f}")
     if fg and fg.get("pair_ratios"):
         print(f"\nfloor graph and full system in pairs ({fg['steps']} + {fg['warmup_steps']} steps each, the full system "
-              "right after the floor graph; before them the floor graph with the cores' arithmetic and as the bare nodes: "
-              "the arithmetic and the messages' I/O), steps/s and CPU ms a step:")
+              "right after the floor graph; before them the floor graph with the cores' arithmetic and as the bare "
+              "nodes: the arithmetic and the messages' I/O), steps/s and CPU ms a step:")
         n = len(fg["runs"])
         tops = zip(fg.get("with_cores_ratios") or [None] * n, fg.get("bare_nodes_ratios") or [None] * n)
         for run, ratio, (top, top_io) in zip(fg["runs"], fg["pair_ratios"], tops):

@@ -394,9 +394,9 @@ def _axis_heads(camp: dict, scheme) -> list:
 
 
 # the drone's columns of the report, where its runs have them
-UAV_HEADS = ("uav.transmission_fraction_tau_phi", "uav.transmission_fraction_tau_theta", "uav.transmission_fraction_f_f",
-             "uav.transmission_fraction_tau_psi", "uav.mae_x_ae_m", "uav.mae_y_ae_m", "uav.mae_z_ae_m",
-             "uav.max_tilt_deg", "uav.rendezvous_distance_m")
+UAV_HEADS = ("uav.transmission_fraction_tau_phi", "uav.transmission_fraction_tau_theta",
+             "uav.transmission_fraction_f_f", "uav.transmission_fraction_tau_psi", "uav.mae_x_ae_m",
+             "uav.mae_y_ae_m", "uav.mae_z_ae_m", "uav.max_tilt_deg", "uav.rendezvous_distance_m")
 _NAN_STAT = (math.nan, math.nan, 0)
 
 

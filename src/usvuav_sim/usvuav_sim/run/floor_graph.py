@@ -346,9 +346,9 @@ def floor_node(name: str, graph: dict, steps: int, warmup: int, timeout: float, 
     a joining node before it publishes the step's outputs, another one spread over its every-step
     inputs (bench.sh's floor graph with the cores' arithmetic). ``io``: what any node of ours must do
     with its messages, done as the real nodes do it: each delivery decoded (the sink: stamped and
-    written to an MCAP bag by `BagWriter`, in a temporary folder), each publication encoded from
-    its values (:func:`io_codec`, checked at the start to give each traced message's bytes back).
-    The sink's bag goes into ``bag_dir`` (a temporary folder if None); the bag is removed at the end."""
+    written to an MCAP bag by `BagWriter`), each publication encoded from its values
+    (:func:`io_encoders`, checked before anything starts). The sink's bag goes into ``bag_dir`` (a
+    temporary folder of its own if None) and is removed at the end."""
     import rclpy
     from rclpy.duration import Duration
     from rclpy.signals import SignalHandlerOptions
@@ -421,12 +421,13 @@ def floor_node(name: str, graph: dict, steps: int, warmup: int, timeout: float, 
                 st["next"] = k + 1
         return cb
 
-    bag, bag_path = None, None
+    bag, bag_path, own_dir = None, None, None
     if io and g["rule"] == "sink":  # the recorder: every message stamped and written, as recorder_node does
         from usvuav_sim.bag.writer import BagWriter
 
-        bag_path = (Path(bag_dir) if bag_dir is not None else Path(tempfile.mkdtemp(prefix="usvuav-floor-bag-"))) \
-            / f"floor_bag_{os.getpid()}"
+        if bag_dir is None:
+            bag_dir = own_dir = Path(tempfile.mkdtemp(prefix="usvuav-floor-bag-"))
+        bag_path = Path(bag_dir) / f"floor_bag_{os.getpid()}"
     subs = [node.create_subscription(_msg_class(i["type"]), i["topic"], on_message(i["topic"]), _qos(i["qos"]),
                                      raw=True) for i in g["inputs"]]
     ex = make_executor()
@@ -473,8 +474,8 @@ def floor_node(name: str, graph: dict, steps: int, warmup: int, timeout: float, 
             if bag is not None:
                 bag.close()
         finally:
-            if bag_path is not None:  # the bag alone (a folder of its own, named by this process)
-                shutil.rmtree(bag_path, ignore_errors=True)
+            if bag_path is not None:  # the bag alone (a folder of its own, named by this process), and
+                shutil.rmtree(own_dir or bag_path, ignore_errors=True)  # the temporary folder made for it
             node.destroy_node()
             rclpy.try_shutdown()
     return code
