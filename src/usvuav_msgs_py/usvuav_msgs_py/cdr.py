@@ -1,7 +1,7 @@
 """Serialized CDR of the loop's fixed-layout messages, packed and unpacked with `struct`.
 
 The loop's messages are a std_msgs/Header followed by a fixed number of float64
-(geometry_msgs PoseStamped: 7, TwistStamped and WrenchStamped: 6) or a bare
+(geometry_msgs PoseStamped: 7, TwistStamped and WrenchStamped: 6, Vector3Stamped: 3) or a bare
 builtin_interfaces/Time (rosgraph_msgs/Clock). rclpy builds a Python message object
 and converts it through C for every publish and every take (about 30 us per
 message here, see `scripts/bench.sh`); a publisher also accepts the serialized
@@ -23,7 +23,7 @@ NS_PER_S = 1_000_000_000
 ENCAPSULATION = b"\x00\x01\x00\x00"  # CDR, little endian
 _HEADER = struct.Struct("<iII")  # sec, nanosec, frame_id length (at offset 4)
 _CLOCK = struct.Struct("<4siI")
-_DOUBLES = {n: struct.Struct(f"<{n}d") for n in (6, 7)}
+_DOUBLES = {n: struct.Struct(f"<{n}d") for n in (3, 6, 7)}
 
 
 class Stamped(NamedTuple):

@@ -1135,6 +1135,13 @@ RATIO_TARGETS = {"full_system_over_floor": ">= 0.6, issue 7",
                  "viz_over_full_system": ">= 0.9, issue 16"}
 
 
+# the repeat-by-repeat lists of the floor graph's block behind the ratios of the same names
+_REPEAT_RATIOS = {"full_system_over_floor_graph": "pair_ratios",
+                  "floor_graph_with_cores_over_floor_graph": "with_cores_ratios",
+                  "bare_nodes_over_floor_graph": "bare_nodes_ratios",
+                  "full_system_over_bare_nodes": "full_system_over_bare_nodes"}
+
+
 def ratios(r: dict) -> dict:
     """The ratios issues 7 and 15 name, from the blocks measured in this run (numbers only).
     ``full_system_over_floor_graph`` is the median of the floor graph's pairs when it has them
@@ -1144,16 +1151,13 @@ def ratios(r: dict) -> dict:
     ``bare_nodes_ratios`` and ``full_system_over_bare_nodes``."""
     sps = {k: r[k]["steps_per_s"] for k in ("floor", "floor_graph", "full_system", "single_process", "cores")
            if isinstance(r.get(k), dict) and r[k].get("steps_per_s")}
-    paired = [x for x in (r.get("floor_graph") or {}).get("pair_ratios", []) if x is not None]
-    out = {}
-    if paired:  # (the lower middle one of an even count: a pair that was measured, as median_index picks)
-        out["full_system_over_floor_graph"] = statistics.median_low(paired)
     fgb = r.get("floor_graph") or {}
-    # the ceilings of full_system_over_floor_graph: the cores' arithmetic in the floor graph, and that
-    # with the messages' decoding, encoding and recording (the bare nodes), nothing else of ours
-    for key, name in (("with_cores_ratios", "floor_graph_with_cores_over_floor_graph"),
-                      ("bare_nodes_ratios", "bare_nodes_over_floor_graph"),
-                      ("full_system_over_bare_nodes", "full_system_over_bare_nodes")):
+    paired = [x for x in fgb.get("pair_ratios", []) if x is not None]
+    out = {}
+    # the pairs' ratio and its ceilings (the cores' arithmetic in the floor graph, and that with the
+    # messages' decoding, encoding and recording: the bare nodes), each the lower middle one of an
+    # even count (a repeat that was measured, as median_index picks)
+    for name, key in _REPEAT_RATIOS.items():
         xs = [x for x in fgb.get(key, []) if x is not None]
         if xs:
             out[name] = statistics.median_low(xs)
@@ -1172,13 +1176,6 @@ def ratios(r: dict) -> dict:
     if isinstance(r.get("viz"), dict) and r["viz"].get("steps_per_s"):
         out["viz_over_full_system"] = r["viz"]["steps_per_s"] / full  # issue 16 asks >= 0.9
     return out
-
-
-# the repeat-by-repeat lists of the floor graph's block behind the ratios of the same names
-_REPEAT_RATIOS = {"full_system_over_floor_graph": "pair_ratios",
-                  "floor_graph_with_cores_over_floor_graph": "with_cores_ratios",
-                  "bare_nodes_over_floor_graph": "bare_nodes_ratios",
-                  "full_system_over_bare_nodes": "full_system_over_bare_nodes"}
 
 
 def ratio_intervals(r: dict) -> dict:

@@ -400,6 +400,17 @@ UAV_HEADS = ("uav.transmission_fraction_tau_phi", "uav.transmission_fraction_tau
 _NAN_STAT = (math.nan, math.nan, 0)
 
 
+def _grid_table(swept: list, group: list, heads, label: dict) -> list:
+    """Markdown lines of one scheme's table: a row per grid point, its swept values, n and the
+    mean ± half-width of each of ``heads`` (nan where its runs lack the index), then a blank line."""
+    lines = ["| " + " | ".join([*swept, "n", *[label[h] for h in heads]]) + " |",
+             "|" + "---|" * (len(swept) + 1 + len(heads))]
+    for a in group:
+        lines.append("| " + " | ".join([*[_fmt(a.get(k, "")) for k in swept], str(a["n"]),
+                                        *[_pm(a["stats"].get(h, _NAN_STAT)) for h in heads]]) + " |")
+    return lines + [""]
+
+
 def write_campaign_report(camp: dict, rows: list, agg: list, path: Path) -> Path:
     lines = [f"# Campaign `{camp['name']}`", ""]
     if camp["description"]:
@@ -427,22 +438,10 @@ def write_campaign_report(camp: dict, rows: list, agg: list, path: Path) -> Path
     for scheme in camp["schemes"]:
         sw = _swept(camp, scheme)
         g = [a for a in agg if a["scheme"] == (scheme or a["scheme"])]
-        lines += [f"## {scheme or 'base'}", ""]
-        lines += ["| " + " | ".join([*sw, "n", *[label[h] for h in heads]]) + " |",
-                  "|" + "---|" * (len(sw) + 1 + len(heads))]
-        for a in g:
-            lines.append("| " + " | ".join([*[_fmt(a.get(k, "")) for k in sw], str(a["n"]),
-                                            *[_pm(a["stats"][h]) for h in heads]]) + " |")
-        lines.append("")
+        lines += [f"## {scheme or 'base'}", ""] + _grid_table(sw, g, heads, label)
         uav = [h for h in UAV_HEADS if any(h in a["stats"] for a in g)]
         if uav:  # the drone flies: its links and tracking
-            lines += [f"### {scheme or 'base'}: the drone", "",
-                      "| " + " | ".join([*sw, "n", *[R.key_label(h) for h in uav]]) + " |",
-                      "|" + "---|" * (len(sw) + 1 + len(uav))]
-            for a in g:
-                lines.append("| " + " | ".join([*[_fmt(a.get(k, "")) for k in sw], str(a["n"]),
-                                                *[_pm(a["stats"].get(h, _NAN_STAT)) for h in uav]]) + " |")
-            lines.append("")
+            lines += [f"### {scheme or 'base'}: the drone", ""] + _grid_table(sw, g, uav, {h: R.key_label(h) for h in uav})
     lines += ["## Pareto front", "", "Non-dominated (scheme, grid point)s: no other has both fewer transmissions "
               "(tau_u + tau_r, mean) and a lower mean error.", ""]
     for err in ("settled.mae_z_se_m", "settled.mae_psi_e_deg"):

@@ -286,6 +286,11 @@ _DECODE = {"geometry_msgs/msg/PoseStamped": lambda d: cdr.decode(d, 7),
            "diagnostic_msgs/msg/DiagnosticArray": cdr.decode_diagnostics}
 
 
+# the stamped types of the graph: a header and this many float64 (cdr's layout)
+_STAMPED_DOUBLES = {"geometry_msgs/msg/PoseStamped": 7, "geometry_msgs/msg/TwistStamped": 6,
+                    "geometry_msgs/msg/WrenchStamped": 6, "geometry_msgs/msg/Vector3Stamped": 3}
+
+
 def io_codec(type_name: str, data: bytes):
     """``--io``: the encoder of a published topic, step stamp (ns) -> bytes, made from one real
     message's bytes: its frame and values packed again with the real nodes' encoders (a type with
@@ -295,12 +300,9 @@ def io_codec(type_name: str, data: bytes):
     if type_name == "diagnostic_msgs/msg/DiagnosticArray":
         _, name, values = cdr.decode_diagnostics(data)
         return lambda t: cdr.encode_diagnostics(t, name, values)
-    if type_name.startswith("geometry_msgs/msg/") and type_name.endswith("Stamped"):
-        sec, nsec, length = struct.unpack_from("<iII", data, 4)
-        end = 16 + length
-        frame, offset = data[16:end - 1].decode(), end + (-(end - 4) % 8)
-        values = struct.unpack_from(f"<{(len(data) - offset) // 8}d", data, offset)
-        return lambda t: cdr.encode(t, frame, values)
+    if type_name in _STAMPED_DOUBLES:
+        m = cdr.decode(data, _STAMPED_DOUBLES[type_name])
+        return lambda t: cdr.encode(t, m.frame, m.v)
     return lambda t: data
 
 
@@ -312,9 +314,13 @@ def io_encoders(g: dict) -> dict:
     encode = {}
     for o in g["outputs"]:
         data = bytes.fromhex(o["data"])
-        encode[o["topic"]] = io_codec(o["type"], data)
         t = cdr.log_time_ns(o["type"], data)
-        if t is None or encode[o["topic"]](t) != data:
+        try:
+            encode[o["topic"]] = io_codec(o["type"], data)
+            same = t is not None and encode[o["topic"]](t) == data
+        except struct.error:  # bytes that are not the layout of their type
+            same = False
+        if not same:
             raise ValueError(f"--io: {o['topic']} ({o['type']}) does not encode to its traced bytes")
     missing = [i for i in g["inputs"] if i["type"] not in _DECODE]
     if missing and g["rule"] != "sink":

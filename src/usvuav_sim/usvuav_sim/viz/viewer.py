@@ -23,7 +23,8 @@ class Viewer:
     channels, subscribes, and collects message data by topic (``keep=False``: counts only)
     and the server's time."""
 
-    def __init__(self, port: int, host: str = "127.0.0.1", timeout_s: float = 60.0, keep: bool = True):
+    def __init__(self, port: int, host: str = "127.0.0.1", timeout_s: float = 60.0, keep: bool = True,
+                 subscribe_all: bool = False):
         from websockets.sync.client import connect
         from websockets.typing import Subprotocol
 
@@ -39,6 +40,7 @@ class Viewer:
                     raise
                 time.sleep(0.1)
         self.keep = keep
+        self.subscribe_all = subscribe_all  # subscribe to every channel as its advertisement comes
         self.channels: dict = {}  # id -> channel advertisement
         self.server_info = None
         self.subs: dict = {}  # subscription id -> topic
@@ -63,6 +65,11 @@ class Viewer:
                 self.server_info = msg
             elif msg["op"] == "advertise":
                 self.channels.update({c["id"]: c for c in msg["channels"]})
+                if self.subscribe_all:  # (the advertisements may take several frames)
+                    taken = set(self.subs.values())
+                    new = sorted({c["topic"] for c in msg["channels"]} - taken)
+                    if new:
+                        self.subscribe(new)
             elif msg["op"] == "unadvertise":
                 for i in msg["channelIds"]:
                     self.channels.pop(i, None)
@@ -114,25 +121,13 @@ def watch_in_thread(port: int, host: str = "127.0.0.1", timeout_s: float = 600.0
 
     def watch() -> None:
         try:
-            v = Viewer(port, host, timeout_s=min(timeout_s, 120.0), keep=False)
+            v = Viewer(port, host, timeout_s=min(timeout_s, 120.0), keep=False, subscribe_all=True)
             t_adv = time.monotonic() + 5.0  # the advertisements come in the first frames
             while not v.channels and time.monotonic() < t_adv:
                 v.pump(0.5)
-            # subscribed at once to what is advertised, and to what a later frame advertises as it
-            # comes (the advertisements may take several frames)
-            subscribed = set(v.topic_ids())
-            v.subscribe(sorted(subscribed))
             result["subscribed"] = len(v.subs)
-            n_channels, deadline = len(v.channels), time.monotonic() + timeout_s
-            while time.monotonic() < deadline and v.pump(5.0):
-                if len(v.channels) != n_channels:
-                    n_channels = len(v.channels)
-                    new = sorted(set(v.topic_ids()) - subscribed)
-                    if new:
-                        v.subscribe(new)
-                        subscribed.update(new)
-                        result["subscribed"] = len(v.subs)
-            result.update(counts=v.counts, times=len(v.times))
+            v.read_until_closed(timeout_s)
+            result.update(counts=v.counts, times=len(v.times), subscribed=len(v.subs))
             v.close()
         except Exception as e:  # the bench reports it beside its numbers
             result["error"] = f"{type(e).__name__}: {e}"
