@@ -185,23 +185,23 @@ uav_controller:
     adaptation: "on"
     diagnostics_period_s: 1.0
     # eq (58), where they stand; the retuned ones say why in docs/equations.md ("UAV loops")
-    k_x: 0.5                   # eq (58) gives 0.1: the inner x loop must be faster than k_xe = 0.2
-    k_y: 0.5
+    k_x: 4.0                   # eq (58) gives 0.1 (was 0.5): with inner_rate_x 0.5, hat-Gamma_x(0) = 0.125 weighs
+    k_y: 4.0                   # eq (27)'s -x_ae term at 0.125 1/s^2, not 1: roll/pitch changes 16 -> 9.4 % (docs)
     k_z: 4.0                   # eq (58) gives 10: the thrust limit cycle slows with it (f_f changes 13 -> 8 %)
     k_psi: 5.0                 # eq (58) gives 17: k_psi dt = 1.7 overshot each sample (tau_psi changes 36 -> 7 %)
-    k_phi: 5.0                 # eq (58) gives 0.2: retuned, see docs/equations.md
-    k_theta: 5.0               # eq (58) gives 0.2: retuned
+    k_phi: 4.0                 # eq (58) gives 0.2: retuned, see docs/equations.md ("UAV loops")
+    k_theta: 4.0               # eq (58) gives 0.2: retuned
     k_lambda_rate: 1.0
     k_lambda_leak: 0.05
     k_gamma_rate: 0.1
     k_gamma_leak: 1.0e+3
     # left free by the paper (docs/equations.md, uav_controller.py docstring)
-    k_xe: 0.2                  # below k_x = k_y = 0.5 (the outer loop slower than the one it drives)
+    k_xe: 0.2                  # below inner_rate_x = 0.5 (the outer loop slower than the one it drives)
     k_ye: 0.2
     k_ze: 1.0
     k_psie: 1.0
-    k_phie: 3.0
-    k_thetae: 3.0
+    k_phie: 2.25               # K0 = k_phi k_phie + 1 = 10: the attitude's own pulse cycle, K0 dt^2 / (2 - D dt) = 7 %
+    k_thetae: 2.25
     eps_x: 0.1
     eps_y: 0.1
     eps_z: 0.1
@@ -245,7 +245,7 @@ uav_controller:
     w_leak_psi: 0.0
     w_max_psi: 1.0e+6
     prior_phi: 6.25           # I_xx / d [kg m^2/m]
-    inner_rate_phi: 5.0
+    inner_rate_phi: 4.0
     gamma_range_phi: [0.5, 2.0]
     lambda0_phi: 0.0
     lambda_max_phi: 1.0
@@ -254,7 +254,7 @@ uav_controller:
     w_leak_phi: 0.0
     w_max_phi: 1.0e+6
     prior_theta: 6.25         # I_yy / d [kg m^2/m]
-    inner_rate_theta: 5.0
+    inner_rate_theta: 4.0
     gamma_range_theta: [0.5, 2.0]
     lambda0_theta: 0.0
     lambda_max_theta: 1.0

@@ -94,7 +94,7 @@ def test_unknown_grid_key_raises(tmp_path):
 
 def test_shipped_campaigns_expand():
     for name, n in (("rho_tradeoff", 120), ("sea_states", 120), ("adaptation_ablation", 40), ("tau_u_rho", 50),
-                    ("uav_attitude_front", 30)):
+                    ("uav_attitude_front", 80)):
         camp = C.load_campaign(ROOT / "config" / "campaigns" / f"{name}.yaml")
         specs = C.expand(camp)
         assert len(specs) == n and len({s["name"] for s in specs}) == n
@@ -307,7 +307,10 @@ def test_a_campaign_with_the_drone_reports_its_links(tmp_path):
     from usvuav_msgs_py import params as P
 
     camp = C.load_campaign(ROOT / "config" / "campaigns" / "uav_attitude_front.yaml")
-    specs, out = C.expand(camp)[:4], tmp_path / "camp"
+    every = C.expand(camp)
+    first = [s for s in every if s["grid"] == every[0]["grid"]][:3]
+    specs = first + [next(s for s in every if s["grid"] != every[0]["grid"])]
+    out = tmp_path / "camp"
     cfgs = [C.config_of(camp, s) for s in specs]
     for i, (s, cfg) in enumerate(zip(specs, cfgs)):  # what a run leaves: metrics.json and its params.yaml
         d = out / s["name"]

@@ -9,6 +9,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 import pytest
 
+from usvuav_control.quantizer import HysteresisQuantizer
 from usvuav_control.uav_controller import CHANNELS, UavController, UavControllerParams
 from usvuav_msgs_py.params import load_config
 from usvuav_sim.plant.quadrotor_model import (
@@ -21,17 +22,18 @@ MAX_TILT = math.radians(35.0)
 # The gains of config/defaults.yaml's uav_controller block (reasons: docs/equations.md, "UAV loops",
 # and the module docstring of usvuav_control.uav_controller)
 PROPOSED = {
-    "k_xe": 0.2, "k_ye": 0.2, "k_ze": 1.0, "k_psie": 1.0, "k_phie": 3.0, "k_thetae": 3.0,
-    "k_x": 0.5, "k_y": 0.5, "k_z": 4.0, "k_psi": 5.0, "k_phi": 5.0, "k_theta": 5.0,
+    "k_xe": 0.2, "k_ye": 0.2, "k_ze": 1.0, "k_psie": 1.0, "k_phie": 2.25, "k_thetae": 2.25,
+    "k_x": 4.0, "k_y": 4.0, "k_z": 4.0, "k_psi": 5.0, "k_phi": 4.0, "k_theta": 4.0,
     "k_lambda_rate": 1.0, "k_lambda_leak": 0.05, "k_gamma_rate": 0.1, "k_gamma_leak": 1.0e3,
     "eps_x": 0.1, "eps_y": 0.1, "eps_z": 0.1, "eps_psi": 0.05, "eps_phi": 0.05, "eps_theta": 0.05,
     "m": 2.0, "g": 9.81, "max_tilt_deg": 25.0, "F_min": 0.0, "F_max": 49.05, "tau_phi_max": 12.26,
     "tau_theta_max": 12.26, "tau_psi_max": 0.42,
 }
 PROPOSED["adaptation"] = "on"
-for _ch, _g0 in (("x", 1.0), ("y", 1.0), ("z", 1.0), ("psi", 2.5), ("phi", 6.25), ("theta", 6.25)):
-    # hat-Gamma(0) = prior * inner_rate / k = _g0 with inner_rate = k (LoopGains.gamma0)
-    PROPOSED.update({f"prior_{_ch}": _g0, f"inner_rate_{_ch}": PROPOSED[f"k_{_ch}"], f"gamma_range_{_ch}": [0.5, 2.0],
+for _ch, _prior, _rate in (("x", 1.0, 0.5), ("y", 1.0, 0.5), ("z", 1.0, 4.0), ("psi", 2.5, 5.0), ("phi", 6.25, 4.0),
+                          ("theta", 6.25, 4.0)):
+    # hat-Gamma(0) = prior * inner_rate / k (LoopGains.gamma0): 0.125 in x and y, the prior elsewhere
+    PROPOSED.update({f"prior_{_ch}": _prior, f"inner_rate_{_ch}": _rate, f"gamma_range_{_ch}": [0.5, 2.0],
                      f"lambda0_{_ch}": 0.0, f"lambda_max_{_ch}": 0.25 if _ch == "psi" else 1.0,
                      f"a_{_ch}": 0.7071, f"w_rate_{_ch}": 0.0, f"w_leak_{_ch}": 0.0, f"w_max_{_ch}": 1.0e6})
 for _ch, _s in (("x", 4.0), ("y", 4.0), ("z", 2.0), ("psi", 1.0), ("phi", 1.0), ("theta", 1.0)):
@@ -136,9 +138,10 @@ def speed_step_and_turn(t):
 def test_from_config_reads_every_channel():
     p = UavControllerParams.from_config(PROPOSED)
     assert set(p.loops) == set(p.k_e) == set(p.eps) == set(CHANNELS)
-    assert (p.loops["x"].k, p.loops["y"].k, p.loops["z"].k, p.loops["psi"].k) == (0.5, 0.5, 4.0, 5.0)
-    assert p.k_e["theta"] == 3.0 and p.eps["psi"] == 0.05
+    assert (p.loops["x"].k, p.loops["y"].k, p.loops["z"].k, p.loops["psi"].k) == (4.0, 4.0, 4.0, 5.0)
+    assert p.k_e["theta"] == 2.25 and p.eps["psi"] == 0.05
     assert p.loops["phi"].gamma0 == pytest.approx(6.25, rel=1e-12) and p.loops["psi"].lambda_max == 0.25
+    assert p.loops["x"].gamma0 == pytest.approx(0.125, rel=1e-12)
     assert p.fls_centres["z"] == (-4.0, -2.0, 0.0, 2.0, 4.0) and p.fls_width["z"] == 1.0
     assert p.max_tilt == pytest.approx(math.radians(25.0))
     for key in ("k_thetae", "eps_z", "prior_psi", "fls_phi_width", "tau_psi_max"):
@@ -270,13 +273,14 @@ def test_attitude_references_point_the_thrust_at_the_reference(params, psi, psi_
 
 
 def test_input_limits_are_respected(params):
-    p = replace(params, F_max=30.0, tau_max=dict.fromkeys(("tau_phi", "tau_theta", "tau_psi"), 40.0))
+    # from a 5 m offset, its thrust held at 30 N, the unlimited law asks up to 10 N m of roll
+    p = replace(params, F_max=30.0, tau_max=dict.fromkeys(("tau_phi", "tau_theta", "tau_psi"), 2.5))
     f = fly(p, state(x=5.0, y=-5.0, z=5.0), hold(0.0, 0.0, 10.0), 30.0)
     assert np.max(f.u[:, 0]) <= 30.0 and np.min(f.u[:, 0]) >= p.F_min
-    assert np.max(np.abs(f.u[:, 1:])) <= 40.0
+    assert np.max(np.abs(f.u[:, 1:])) <= 2.5
     # the limits were active (the unlimited run asks for more), so the check can fail
     assert np.count_nonzero(f.u[:, 0] == 30.0) > 3
-    assert np.count_nonzero(np.abs(f.u[:, 1:3]) == 40.0) > 3
+    assert np.count_nonzero(np.abs(f.u[:, 1:3]) == 2.5) > 3
     assert np.max(np.abs(f.err[f.t >= 25.0, :3])) < 0.05
 
 
@@ -293,3 +297,101 @@ def test_reset_restores_initial_estimates(params):
     again = fly(params, state(x=5.0, y=-5.0, z=5.0), hold(0.0, 0.0, 10.0), 5.0, controller=c)
     np.testing.assert_array_equal(again.u, f.u)
     np.testing.assert_array_equal(again.x, f.x)
+
+
+# --- the quantized attitude links (docs/equations.md, "UAV loops") ------------------------
+
+def _link(cfg: dict, ch: str, u_min_scale: float = 1.0) -> HysteresisQuantizer:
+    q = cfg["quantizer_channel"]
+    return HysteresisQuantizer(q[f"{ch}.rho"], u_min_scale * q[f"{ch}.u_min"])
+
+
+def _roll_axis_share(p: UavControllerParams, link: HysteresisQuantizer, phi0: float = 0.02, n: int = 6000) -> float:
+    """One roll axis, the roll channel of the controller (its DSC filter, loop and eq 41) on the
+    quadrotor's roll dynamics phi'' = tau_phi d / I_xx (held over DT, exact), behind ``link``,
+    the reference still at 0, from ``phi0`` [rad]: the share of the steps after the first quarter on
+    which the delivered torque changed."""
+    from usvuav_control import uav_controller as U
+
+    c = UavController(p)
+    parts = c._parts[CHANNELS.index("phi")]
+    quad = QuadrotorParams()
+    b = quad.d / quad.I_xx
+    phi, rate, sent = phi0, 0.0, []
+    for _ in range(n):
+        tau, alpha = U._channel(parts, phi, 0.0, rate)
+        parts[3].adapt(DT)
+        parts[1].advance(alpha, DT)
+        sent.append(link(tau))
+        acc = sent[-1] * b
+        phi, rate = phi + rate * DT + 0.5 * acc * DT * DT, rate + acc * DT
+    s = np.array(sent[n // 4:])
+    return float(np.mean(np.diff(s) != 0.0))
+
+
+@pytest.mark.parametrize("k_phi,k_phie", [(4.0, 2.25), (5.0, 3.0), (7.0, 3.0)])
+def test_the_attitude_links_own_pulse_cycle_takes_k0_dt2_over_2_minus_d_dt(k_phi, k_phie):
+    """With the reference still, the quantized roll loop settles into one-sample pulses of u_min
+    that each reverse the roll rate: it drifts at half a pulse's rate change, u_min dt d / (2 I),
+    across the band where |tau| < u_min, 4 (1 - D dt / 2) / (K0 dt) s wide, and sends twice per
+    crossing. Its share of the steps is K0 dt^2 / (2 - D dt), K0 = k_phi k_phie + 1 and
+    D = k_phi + k_phie: neither u_min nor the inertia enters. With hat-lambda held at 0 (its
+    forcing kappa e^2 is the one term that does not scale) the loop and the quantizer are
+    homogeneous: 10 x u_min from a 10 x larger start gives the same cycle, 10 x larger."""
+    cfg = load_config("mission")
+    c = dict(cfg["uav_controller"], k_phi=k_phi, inner_rate_phi=k_phi, k_phie=k_phie)
+    p = UavControllerParams.from_config(c)
+    k0, d = k_phi * k_phie + 1.0, k_phi + k_phie
+    share = _roll_axis_share(p, _link(cfg, "tau_phi"))
+    assert share == pytest.approx(k0 * DT**2 / (2.0 - d * DT), rel=0.2)
+    linear = UavControllerParams.from_config(dict(c, lambda_max_phi=0.0))
+    one = _roll_axis_share(linear, _link(cfg, "tau_phi"))
+    assert _roll_axis_share(linear, _link(cfg, "tau_phi", 10.0), phi0=0.2) == pytest.approx(one, rel=0.05)
+
+
+def _hover_with_links(p: UavControllerParams, cfg: dict, x0: float, y0: float, t_end: float = 120.0):
+    """The controller, its four hysteresis links (config quantizer_channel) and the quadrotor,
+    holding a still reference at (0, 0, 10) m from (x0, y0, 10) at rest, no wind."""
+    c = UavController(p)
+    links = [_link(cfg, ch) for ch in ("f_f", "tau_phi", "tau_theta", "tau_psi")]
+    uav = Quadrotor(QuadrotorParams(), state(x=x0, y=y0, z=10.0), H_INT)
+    ref = hold(0.0, 0.0, 10.0)
+    n = int(round(t_end / DT))
+    sent, xy = np.empty((n, 4)), np.empty((n, 2))
+    for k in range(n):
+        r, psi_ref = ref(k * DT)
+        sent[k] = [q(u) for q, u in zip(links, c.compute(uav.x, r, psi_ref, DT))]
+        xy[k] = uav.x[:2]
+        uav.step(*sent[k], period_s=DT)
+    return sent, xy
+
+
+def _dead_band_m(p: UavControllerParams, cfg: dict) -> float:
+    """The hover position error at which the pitch command reaches the link's u_min: at rest,
+    eq (27) gives Gamma_x chi = -Gamma_x (k_x k_xe + 1) x_ae, eq (29) theta_al = that / g, and
+    eq (41) tau_theta = Gamma_theta K0 theta_al, K0 = k_theta k_thetae + 1."""
+    lx, lt = p.loops["x"], p.loops["theta"]
+    k0 = lt.k * p.k_e["theta"] + 1.0
+    return cfg["quantizer_channel"]["tau_theta.u_min"] * p.g / (lt.gamma0 * k0 * lx.gamma0 * (lx.k * p.k_e["x"] + 1.0))
+
+
+def test_hover_behind_the_links_rests_within_the_dead_band_the_gains_give():
+    """The default gains (hat-Gamma_x(0) = inner_rate_x / k_x = 0.125) in hover: from inside the
+    dead band nothing is sent and the drone stays; from outside, it closes to within the band and
+    its roll and pitch links then send on few steps. With eq (27)'s -x_ae term weighted 1
+    (k_x = inner_rate_x, the old tuning), the same hover keeps roll and pitch cycling."""
+    cfg = load_config("mission")
+    p = UavControllerParams.from_config(cfg["uav_controller"])
+    band = _dead_band_m(p, cfg)
+    assert 0.5 < band < 1.0  # 0.70 m at the defaults
+    sent, xy = _hover_with_links(p, cfg, 0.5 * band, -0.3 * band)
+    assert np.count_nonzero(np.diff(sent[:, 1:3], axis=0)) == 0
+    np.testing.assert_allclose(xy[-1], [0.5 * band, -0.3 * band], atol=1e-3)
+    sent, xy = _hover_with_links(p, cfg, 2.0, 1.0)
+    late = slice(len(xy) // 2, None)
+    assert np.max(np.hypot(*xy[late].T)) < band
+    assert np.max(np.mean(np.diff(sent[late, 1:3], axis=0) != 0.0, axis=0)) < 0.10
+    stiff = UavControllerParams.from_config(dict(cfg["uav_controller"], k_x=0.5, k_y=0.5))
+    assert _dead_band_m(stiff, cfg) < 0.25 * band  # 0.14 m
+    sent, _ = _hover_with_links(stiff, cfg, 2.0, 1.0)
+    assert np.min(np.mean(np.diff(sent[late, 1:3], axis=0) != 0.0, axis=0)) > 0.15

@@ -7,12 +7,13 @@ the yaw reference psi_ad [rad] (eq 15's line-of-sight angle, or the LVA heading
 near the LVA: the caller chooses). Outputs F_f [N], tau_phi, tau_theta, tau_psi [N m].
 
 Readings of the paper:
-- Gamma_hat of eq (26) is dimensionless (~1): Gamma chi is the demanded acceleration [m/s^2]; the
+- Gamma_hat of eq (26) is dimensionless: Gamma chi is the demanded acceleration [m/s^2]; the
   mass is known to the controller through m in eq (29), which gives F_f, phi_al and theta_al.
+  hat-Gamma(0) = inner_rate / k (the ship's rule): 0.125 in x and y, 1 in z.
 - Gamma_hat of eq (40) absorbs the inertia, so chi is the demanded angular acceleration [rad/s^2]:
   gamma0 = I/d for roll and pitch (6.25 kg m^2/m), I_zz for yaw (2.5 kg m^2: the plant applies
   tau_psi / I_zz, reference sheet section 2). In config terms (the rule of ``LoopGains.gamma0``):
-  prior = that inertia (1 for x, y, z), inner_rate = k, so that hat-Gamma(0) = prior.
+  prior = that inertia, inner_rate = k, so that hat-Gamma(0) = prior.
 - eq (29) is evaluated at the measured yaw psi_a (the yaw the thrust is applied at), not psi_ad.
 - Reference rates of eq (32) = 0 (beta_dot of eq 41 carries the references' motion): finite
   differences track a smooth path better (0.05 vs 0.18 m) but turn each jump of phi_al, theta_al
@@ -24,20 +25,27 @@ Readings of the paper:
 Gains (config ``uav_controller``), tuned at dt = 0.1 s (zero-order hold) on the real quadrotor and
 checked on the linearised sampled loop (``DscFilter.derivative`` with eps < dt returns
 dt / (eps (1 - exp(-dt/eps))) times alpha_dot, 2.3 at eps = 0.05 s: continuous poles only guide):
-- k_y = 0.5, k_lambda 1 / 0.05, k_Gamma 0.1 / 1e3: eq (58). Retuned from eq (58) (docs/equations.md,
-  "UAV loops"; measured on the mission, seeds 1..3): k_x = 0.5 (0.1), so the inner x loop is faster
-  than the outer k_xe = k_ye = 0.2 (before 1: the ordering was inverted); k_z = 4 (10): the thrust
-  limit cycle around m g slows with k_z, f_f changes 13 -> 8 % of the steps; k_psi = 5 (17):
-  k_psi dt = 1.7 overshot each sample, tau_psi changed on 36 % of the steps, now 7.5 %.
-- k_phi = k_theta = 5, retuned from eq (58)'s 0.2: with 0.2 the roll loop is <= 1.2 rad/s and the
-  sampled x cascade is unstable once lambda kappa in x passes ~2-3; 5 keeps it stable for all lambda.
-- k_phie = k_thetae = 3: attitude response without resonance (peak |H| = 1.0) for all lambda; 5: 1.8.
+- k_lambda 1 / 0.05, k_Gamma 0.1 / 1e3: eq (58). Retuned from eq (58) (docs/equations.md,
+  "UAV loops"; measured on the mission): k_x = k_y = 4 (0.1 and 0.5) with inner_rate_x =
+  inner_rate_y = 0.5: the velocity loops run at 0.5 1/s, above the outer k_xe = k_ye = 0.2, and
+  hat-Gamma_x = 0.125 weighs eq (27)'s -x_ae term (a stiffness of 0.125 1/s^2, not 1), which at 1
+  pushed the quantized attitude loop into a slow cycle (roll and pitch changes 16 -> 9.4 % of the
+  steps, at MAE x / y 0.04 -> 0.23 m); k_z = 4 (10): the thrust limit cycle around m g slows with
+  k_z, f_f changes 13 -> 8 % of the steps; k_psi = 5 (17): k_psi dt = 1.7 overshot each sample,
+  tau_psi changed on 36 % of the steps, now 7.5 %.
+- k_phi = k_theta = 4, retuned from eq (58)'s 0.2: with 0.2 the roll loop is <= 1.2 rad/s and the
+  sampled x cascade is unstable once lambda kappa in x passes ~2-3.
+- k_phie = k_thetae = 2.25: with k_phi = 4, K0 = k_phi k_phie + 1 = 10 and D = k_phi + k_phie =
+  6.25; the quantized attitude link's own pulse cycle takes K0 dt^2 / (2 - D dt) = 7 % of the
+  steps (5 | 3: 13 %).
 - k_psie = 1: a 90 deg yaw step settles in ~5 s without overshoot.
 - eps = 0.1 s in x, y, z and 0.05 s in psi, phi, theta: the sampled cascade stays stable for every
-  hat-lambda in [0, lambda_max]; with eps_phi = 0.1 it is unstable at the top of that range.
+  hat-lambda in [0, lambda_max] (every estimate held at its bound, from a (5, -5, -5) m offset:
+  settled within 1e-4 m in 60 s, largest tilt 20 deg).
 - lambda0 = 0 (no extra damping at start); lambda_max = 1 (lambda kappa <= 4), 0.25 in psi
   (k_psi + lambda kappa <= 6, far inside the sampled limit 2 / dt = 20).
-- hat-Gamma(0) = 1 in x, y, z and the inertias above; gamma_range = [0.5, 2] x hat-Gamma(0) (projection).
+- hat-Gamma(0) = 0.125 in x and y, 1 in z, the inertias above in the attitude; gamma_range = [0.5, 2] x
+  hat-Gamma(0) (projection).
 - a = 0.7071, so kappa = gamma^2 (as the ship's controller).
 - FLS: 5 rules; velocity centres -8..8 m/s (x, y), -4..4 m/s (z), rate centres -2..2 rad/s;
   width half the spacing.
