@@ -196,7 +196,7 @@ uav_controller:
     k_gamma_rate: 0.1
     k_gamma_leak: 1.0e+3
     # left free by the paper (docs/equations.md, uav_controller.py docstring)
-    k_xe: 0.2                  # below inner_rate_x = 0.5 (the outer loop slower than the one it drives)
+    k_xe: 0.2                  # below inner_rate_x = 0.5; with eq (27)'s -x_ae one loop at 0.47 rad/s (docs)
     k_ye: 0.2
     k_ze: 1.0
     k_psie: 1.0
@@ -328,13 +328,13 @@ quantizer_channel:
     tau_phi:
       mode: hysteresis
       rho: 0.95
-      u_min: 1.0               # the rule: below the manoeuvre moments (99th percentile 2 to 2.7), above cruise (0.004)
+      u_min: 1.0               # the rule: below the manoeuvre moments (99th percentile 1.1, largest 1.5), above cruise (0.004)
       trigger_d: 0.05
       trigger_m: 0.05
     tau_theta:
       mode: hysteresis
       rho: 0.95
-      u_min: 1.0               # the rule: below the manoeuvre moments (99th percentile 2 to 2.7), above cruise (0.004)
+      u_min: 1.0               # the rule: below the manoeuvre moments (99th percentile 1.1, largest 1.5), above cruise (0.004)
       trigger_d: 0.05
       trigger_m: 0.05
     tau_psi:

@@ -150,14 +150,21 @@ def test_every_inner_loop_is_faster_than_the_loop_it_serves():
 
 
 def test_uav_loops_are_ordered():
-    """Each UAV channel's inner loop (its rate k of eq 26/40, hat-Gamma(0) = prior k / k) is faster
-    than its outer gain k_e, and the attitude's outer loop faster than the position loops it serves."""
+    """Each UAV channel's inner loop (its rate inner_rate = hat-Gamma(0) k / prior, eq 26/40) is
+    faster than its outer gain k_e, and the attitude's outer loop k_phie at least 3 times faster
+    than the x / y loop it serves. That loop is one second-order loop: with the attitude ideal,
+    eq (18), (26) and (27) give x_ae'' + G (k_x + k_xe) x_ae' + G (k_x k_xe + 1) x_ae = 0, G =
+    hat-Gamma_x (eq 27's -x_ae term adds the G). At the old G = 1 (k_x = 0.5) it ran at 1.05 rad/s,
+    within 3 times of k_phie."""
     from usvuav_control.uav_controller import UavControllerParams
 
     p = UavControllerParams.from_config(load_config("mission")["uav_controller"])
     for ch in ("x", "y", "z", "psi", "phi", "theta"):
         assert p.loops[ch].inner_rate > p.k_e[ch], ch
-    assert min(p.k_e["phi"], p.k_e["theta"]) > max(p.loops[ch].inner_rate for ch in ("x", "y"))
+    for ch in ("x", "y"):
+        g, k, k_e = p.loops[ch].gamma0, p.loops[ch].k, p.k_e[ch]
+        rate = max(abs(np.roots([1.0, g * (k + k_e), g * (k * k_e + 1.0)])))
+        assert 3.0 * rate < min(p.k_e["phi"], p.k_e["theta"]), ch
 
 
 def test_surge_loop_rate_is_what_the_rule_gives():

@@ -333,10 +333,12 @@ def _roll_axis_share(p: UavControllerParams, link: HysteresisQuantizer, phi0: fl
 def test_the_attitude_links_own_pulse_cycle_takes_k0_dt2_over_2_minus_d_dt(k_phi, k_phie):
     """With the reference still, the quantized roll loop settles into one-sample pulses of u_min
     that each reverse the roll rate: it drifts at half a pulse's rate change, u_min dt d / (2 I),
-    across the band where |tau| < u_min, 4 (1 - D dt / 2) / (K0 dt) s wide, and sends twice per
-    crossing. Its share of the steps is K0 dt^2 / (2 - D dt), K0 = k_phi k_phie + 1 and
-    D = k_phi + k_phie: neither u_min nor the inertia enters. With hat-lambda held at 0 (its
-    forcing kappa e^2 is the one term that does not scale) the loop and the quantizer are
+    across the band where |tau| < u_min, which takes 4 (1 - D dt / 2) / (K0 dt) s, and sends
+    twice per crossing. Its share of the steps is K0 dt^2 / (2 - D dt), K0 = k_phi k_phie + 1 and
+    D = k_phi + k_phie, with hat-Gamma_phi = I / d (the prior right) and the continuous beta_dot
+    (the sampled DSC derivative puts the measured share within a fifth of it); u_min does not
+    enter. With hat-lambda held at 0 (its forcing kappa e^2 does not scale; hat-Gamma's, -chi e,
+    neither, but it is negligible under the 1e3 leakage) the loop and the quantizer are
     homogeneous: 10 x u_min from a 10 x larger start gives the same cycle, 10 x larger."""
     cfg = load_config("mission")
     c = dict(cfg["uav_controller"], k_phi=k_phi, inner_rate_phi=k_phi, k_phie=k_phie)
@@ -346,6 +348,7 @@ def test_the_attitude_links_own_pulse_cycle_takes_k0_dt2_over_2_minus_d_dt(k_phi
     assert share == pytest.approx(k0 * DT**2 / (2.0 - d * DT), rel=0.2)
     linear = UavControllerParams.from_config(dict(c, lambda_max_phi=0.0))
     one = _roll_axis_share(linear, _link(cfg, "tau_phi"))
+    assert one > 0.05
     assert _roll_axis_share(linear, _link(cfg, "tau_phi", 10.0), phi0=0.2) == pytest.approx(one, rel=0.05)
 
 
@@ -366,32 +369,46 @@ def _hover_with_links(p: UavControllerParams, cfg: dict, x0: float, y0: float, t
     return sent, xy
 
 
-def _dead_band_m(p: UavControllerParams, cfg: dict) -> float:
-    """The hover position error at which the pitch command reaches the link's u_min: at rest,
-    eq (27) gives Gamma_x chi = -Gamma_x (k_x k_xe + 1) x_ae, eq (29) theta_al = that / g, and
-    eq (41) tau_theta = Gamma_theta K0 theta_al, K0 = k_theta k_thetae + 1."""
+def _dead_band_m(p: UavControllerParams, cfg: dict, lam: float) -> float:
+    """The hover position error at which the pitch command reaches the link's u_min, hat-lambda_x
+    at ``lam``: at rest eq (27) gives Gamma_x chi = -Gamma_x (k_x k_xe + 1 + lam kappa k_xe) x_ae
+    (kappa of eq 24 at zero speed), eq (29) theta_al = that / g, and eq (41) tau_theta =
+    Gamma_theta K0 theta_al, K0 = k_theta k_thetae + 1."""
     lx, lt = p.loops["x"], p.loops["theta"]
+    kappa = (UavController(p).fls["x"].norm(0.0) + 1.0) ** 2 / (2.0 * lx.a ** 2)
     k0 = lt.k * p.k_e["theta"] + 1.0
-    return cfg["quantizer_channel"]["tau_theta.u_min"] * p.g / (lt.gamma0 * k0 * lx.gamma0 * (lx.k * p.k_e["x"] + 1.0))
+    stiffness = lx.k * p.k_e["x"] + 1.0 + lam * kappa * p.k_e["x"]
+    return cfg["quantizer_channel"]["tau_theta.u_min"] * p.g / (lt.gamma0 * k0 * lx.gamma0 * stiffness)
 
 
-def test_hover_behind_the_links_rests_within_the_dead_band_the_gains_give():
-    """The default gains (hat-Gamma_x(0) = inner_rate_x / k_x = 0.125) in hover: from inside the
-    dead band nothing is sent and the drone stays; from outside, it closes to within the band and
-    its roll and pitch links then send on few steps. With eq (27)'s -x_ae term weighted 1
-    (k_x = inner_rate_x, the old tuning), the same hover keeps roll and pitch cycling."""
+def _link_shares(sent: np.ndarray) -> np.ndarray:
+    """Per roll and pitch link, the share of the steps on which the delivered torque changed."""
+    return np.mean(np.diff(sent[:, 1:3], axis=0) != 0.0, axis=0)
+
+
+def test_hover_behind_the_links_holds_the_dead_band_the_gains_give():
+    """The default gains (hat-Gamma_x(0) = inner_rate_x / k_x = 0.125) in hover, no wind. A lasting
+    offset drives hat-lambda_x to its bound, so the band in which the pitch and roll commands stay
+    under u_min (nothing sent) is the one at lambda_max: a start just inside it stays where it is
+    for two minutes, a start just outside the band at hat-lambda = 0 moves. From (2, 1) m the drone
+    closes to within the band, and its links then pulse at their own cycle's share (about 8 %).
+    With eq (27)'s -x_ae term weighted 1 (k_x = inner_rate_x, the old tuning) the band is a fifth
+    as wide and the same hover keeps roll and pitch changing on about 20 % of the steps."""
     cfg = load_config("mission")
-    p = UavControllerParams.from_config(cfg["uav_controller"])
-    band = _dead_band_m(p, cfg)
-    assert 0.5 < band < 1.0  # 0.70 m at the defaults
-    sent, xy = _hover_with_links(p, cfg, 0.5 * band, -0.3 * band)
+    c = cfg["uav_controller"]
+    p = UavControllerParams.from_config(c)
+    band, band_0 = _dead_band_m(p, cfg, c["lambda_max_x"]), _dead_band_m(p, cfg, 0.0)
+    assert 0.45 < band < band_0 < 0.75  # 0.51 and 0.70 m at the defaults
+    sent, xy = _hover_with_links(p, cfg, 0.9 * band, -0.9 * band)
     assert np.count_nonzero(np.diff(sent[:, 1:3], axis=0)) == 0
-    np.testing.assert_allclose(xy[-1], [0.5 * band, -0.3 * band], atol=1e-3)
+    np.testing.assert_allclose(xy[-1], [0.9 * band, -0.9 * band], atol=1e-3)
+    sent, xy = _hover_with_links(p, cfg, 1.1 * band_0, 0.0, t_end=30.0)
+    assert np.count_nonzero(np.diff(sent[:, 2])) > 0 and xy[-1, 0] < 1.1 * band_0 - 0.1
     sent, xy = _hover_with_links(p, cfg, 2.0, 1.0)
     late = slice(len(xy) // 2, None)
     assert np.max(np.hypot(*xy[late].T)) < band
-    assert np.max(np.mean(np.diff(sent[late, 1:3], axis=0) != 0.0, axis=0)) < 0.10
-    stiff = UavControllerParams.from_config(dict(cfg["uav_controller"], k_x=0.5, k_y=0.5))
-    assert _dead_band_m(stiff, cfg) < 0.25 * band  # 0.14 m
+    assert np.all(0.05 < _link_shares(sent[late])) and np.all(_link_shares(sent[late]) < 0.10)
+    stiff = UavControllerParams.from_config(dict(c, k_x=0.5, k_y=0.5))
+    assert _dead_band_m(stiff, cfg, c["lambda_max_x"]) < 0.25 * band
     sent, _ = _hover_with_links(stiff, cfg, 2.0, 1.0)
-    assert np.min(np.mean(np.diff(sent[late, 1:3], axis=0) != 0.0, axis=0)) > 0.15
+    assert np.all(_link_shares(sent[late]) > 0.15)

@@ -16,8 +16,9 @@ Readings of the paper:
   prior = that inertia, inner_rate = k, so that hat-Gamma(0) = prior.
 - eq (29) is evaluated at the measured yaw psi_a (the yaw the thrust is applied at), not psi_ad.
 - Reference rates of eq (32) = 0 (beta_dot of eq 41 carries the references' motion): finite
-  differences track a smooth path better (0.05 vs 0.18 m) but turn each jump of phi_al, theta_al
-  into a rate spike (58 deg of tilt from a (5, -5, -5) m offset).
+  differences track a smooth path better (0.05 vs 0.18 m, at the gains of then: 5 | 3,
+  hat-Gamma_x = 1) but turn each jump of phi_al, theta_al into a rate spike (58 deg of tilt from a
+  (5, -5, -5) m offset).
 - gamma of eq (24)/(38) = ||phi(v)|| + 1, phi a GaussianFLS on the channel's own velocity
   (xdot, ydot, zdot) or Euler rate (phi_dot, theta_dot, psi_dot).
 - kappa and the lambda and Gamma laws are those of ``fuzzy_dsc.AdaptiveFuzzyLoop`` (as the ship's).
@@ -27,12 +28,12 @@ checked on the linearised sampled loop (``DscFilter.derivative`` with eps < dt r
 dt / (eps (1 - exp(-dt/eps))) times alpha_dot, 2.3 at eps = 0.05 s: continuous poles only guide):
 - k_lambda 1 / 0.05, k_Gamma 0.1 / 1e3: eq (58). Retuned from eq (58) (docs/equations.md,
   "UAV loops"; measured on the mission): k_x = k_y = 4 (0.1 and 0.5) with inner_rate_x =
-  inner_rate_y = 0.5: the velocity loops run at 0.5 1/s, above the outer k_xe = k_ye = 0.2, and
-  hat-Gamma_x = 0.125 weighs eq (27)'s -x_ae term (a stiffness of 0.125 1/s^2, not 1), which at 1
-  pushed the quantized attitude loop into a slow cycle (roll and pitch changes 16 -> 9.4 % of the
-  steps, at MAE x / y 0.04 -> 0.23 m); k_z = 4 (10): the thrust limit cycle around m g slows with
+  inner_rate_y = 0.5 (> k_xe = k_ye = 0.2): hat-Gamma_x = 0.125 weighs eq (27)'s -x_ae term (a
+  stiffness of 0.125 1/s^2, not 1), and the x / y loop runs at 0.47 rad/s, 4.8 times below
+  k_phie; at 1 it pushed the quantized attitude loop into a slow cycle (roll and pitch changes
+  16 -> 9.4 % of the steps, at MAE x / y 0.04 -> 0.23 m); k_z = 4 (10): the thrust limit cycle around m g slows with
   k_z, f_f changes 13 -> 8 % of the steps; k_psi = 5 (17): k_psi dt = 1.7 overshot each sample,
-  tau_psi changed on 36 % of the steps, now 7.5 %.
+  tau_psi changed on 36 % of the steps, now 7.2 %.
 - k_phi = k_theta = 4, retuned from eq (58)'s 0.2: with 0.2 the roll loop is <= 1.2 rad/s and the
   sampled x cascade is unstable once lambda kappa in x passes ~2-3.
 - k_phie = k_thetae = 2.25: with k_phi = 4, K0 = k_phi k_phie + 1 = 10 and D = k_phi + k_phie =
