@@ -9,9 +9,10 @@ from dataclasses import dataclass, replace
 import numpy as np
 import pytest
 
-from usvuav_control.quantizer import HysteresisQuantizer
+from usvuav_control.fuzzy_dsc import GaussianFLS
+from usvuav_control.quantizer import make_link
 from usvuav_control.uav_controller import CHANNELS, UavController, UavControllerParams
-from usvuav_msgs_py.params import load_config
+from usvuav_msgs_py.params import load_config, prefixed
 from usvuav_sim.plant.quadrotor_model import (
     PHI, PSI, THETA, Quadrotor, QuadrotorParams, hover_thrust, tilt_angle,
 )
@@ -82,8 +83,10 @@ class Flight:
     controller: UavController
 
 
-def fly(p, x0, reference, t_end, plant=None, controller=None) -> Flight:
-    """Closed loop: ``reference(t) -> (Ref, psi_ref)`` sampled at DT, the input held over DT."""
+def fly(p, x0, reference, t_end, plant=None, controller=None, links=None) -> Flight:
+    """Closed loop: ``reference(t) -> (Ref, psi_ref)`` sampled at DT, the input held over DT; with
+    ``links`` (one per input, F_f, tau_phi, tau_theta, tau_psi) the plant gets, and ``u`` holds,
+    what they deliver."""
     c = controller or UavController(p)
     uav = Quadrotor(plant or QuadrotorParams(), x0, H_INT)
     n = int(round(t_end / DT))
@@ -92,6 +95,8 @@ def fly(p, x0, reference, t_end, plant=None, controller=None) -> Flight:
     for k in range(n):
         ref, psi_ref = reference(t[k])
         u[k] = c.compute(uav.x, ref, psi_ref, DT)
+        if links is not None:
+            u[k] = [q(v) for q, v in zip(links, u[k])]
         e = c.errors
         err[k] = (e.x_ae, e.y_ae, e.z_ae, e.psi_ae, e.phi_ae, e.theta_ae)
         tilt[k] = tilt_angle(uav.x[PHI], uav.x[THETA])
@@ -301,12 +306,13 @@ def test_reset_restores_initial_estimates(params):
 
 # --- the quantized attitude links (docs/equations.md, "UAV loops") ------------------------
 
-def _link(cfg: dict, ch: str, u_min_scale: float = 1.0) -> HysteresisQuantizer:
-    q = cfg["quantizer_channel"]
-    return HysteresisQuantizer(q[f"{ch}.rho"], u_min_scale * q[f"{ch}.u_min"])
+def _link(cfg: dict, ch: str, u_min_scale: float = 1.0):
+    """Channel ``ch``'s hysteresis link as configured, its u_min scaled by ``u_min_scale``."""
+    q = prefixed(cfg["quantizer_channel"], f"{ch}.")
+    return make_link("hysteresis", {**q, "u_min": u_min_scale * q["u_min"]})
 
 
-def _roll_axis_share(p: UavControllerParams, link: HysteresisQuantizer, phi0: float = 0.02, n: int = 6000) -> float:
+def _roll_axis_share(p: UavControllerParams, link, phi0: float = 0.02, n: int = 6000) -> float:
     """One roll axis, the roll channel of the controller (its DSC filter, loop and eq 41) on the
     quadrotor's roll dynamics phi'' = tau_phi d / I_xx (held over DT, exact), behind ``link``,
     the reference still at 0, from ``phi0`` [rad]: the share of the steps after the first quarter on
@@ -352,21 +358,11 @@ def test_the_attitude_links_own_pulse_cycle_takes_k0_dt2_over_2_minus_d_dt(k_phi
     assert _roll_axis_share(linear, _link(cfg, "tau_phi", 10.0), phi0=0.2) == pytest.approx(one, rel=0.05)
 
 
-def _hover_with_links(p: UavControllerParams, cfg: dict, x0: float, y0: float, t_end: float = 120.0):
-    """The controller, its four hysteresis links (config quantizer_channel) and the quadrotor,
-    holding a still reference at (0, 0, 10) m from (x0, y0, 10) at rest, no wind."""
-    c = UavController(p)
+def _hover_with_links(p: UavControllerParams, cfg: dict, x0: float, y0: float, t_end: float = 120.0) -> Flight:
+    """:func:`fly` behind the four hysteresis links (config quantizer_channel), holding a still
+    reference at (0, 0, 10) m from (x0, y0, 10) at rest, no wind."""
     links = [_link(cfg, ch) for ch in ("f_f", "tau_phi", "tau_theta", "tau_psi")]
-    uav = Quadrotor(QuadrotorParams(), state(x=x0, y=y0, z=10.0), H_INT)
-    ref = hold(0.0, 0.0, 10.0)
-    n = int(round(t_end / DT))
-    sent, xy = np.empty((n, 4)), np.empty((n, 2))
-    for k in range(n):
-        r, psi_ref = ref(k * DT)
-        sent[k] = [q(u) for q, u in zip(links, c.compute(uav.x, r, psi_ref, DT))]
-        xy[k] = uav.x[:2]
-        uav.step(*sent[k], period_s=DT)
-    return sent, xy
+    return fly(p, state(x=x0, y=y0, z=10.0), hold(0.0, 0.0, 10.0), t_end, links=links)
 
 
 def _dead_band_m(p: UavControllerParams, cfg: dict, lam: float) -> float:
@@ -375,15 +371,15 @@ def _dead_band_m(p: UavControllerParams, cfg: dict, lam: float) -> float:
     (kappa of eq 24 at zero speed), eq (29) theta_al = that / g, and eq (41) tau_theta =
     Gamma_theta K0 theta_al, K0 = k_theta k_thetae + 1."""
     lx, lt = p.loops["x"], p.loops["theta"]
-    kappa = (UavController(p).fls["x"].norm(0.0) + 1.0) ** 2 / (2.0 * lx.a ** 2)
+    kappa = (GaussianFLS(p.fls_centres["x"], p.fls_width["x"]).norm(0.0) + 1.0) ** 2 / (2.0 * lx.a ** 2)
     k0 = lt.k * p.k_e["theta"] + 1.0
     stiffness = lx.k * p.k_e["x"] + 1.0 + lam * kappa * p.k_e["x"]
     return cfg["quantizer_channel"]["tau_theta.u_min"] * p.g / (lt.gamma0 * k0 * lx.gamma0 * stiffness)
 
 
-def _link_shares(sent: np.ndarray) -> np.ndarray:
+def _link_shares(u: np.ndarray) -> np.ndarray:
     """Per roll and pitch link, the share of the steps on which the delivered torque changed."""
-    return np.mean(np.diff(sent[:, 1:3], axis=0) != 0.0, axis=0)
+    return np.mean(np.diff(u[:, 1:3], axis=0) != 0.0, axis=0)
 
 
 def test_hover_behind_the_links_holds_the_dead_band_the_gains_give():
@@ -399,16 +395,17 @@ def test_hover_behind_the_links_holds_the_dead_band_the_gains_give():
     p = UavControllerParams.from_config(c)
     band, band_0 = _dead_band_m(p, cfg, c["lambda_max_x"]), _dead_band_m(p, cfg, 0.0)
     assert 0.45 < band < band_0 < 0.75  # 0.51 and 0.70 m at the defaults
-    sent, xy = _hover_with_links(p, cfg, 0.9 * band, -0.9 * band)
-    assert np.count_nonzero(np.diff(sent[:, 1:3], axis=0)) == 0
-    np.testing.assert_allclose(xy[-1], [0.9 * band, -0.9 * band], atol=1e-3)
-    sent, xy = _hover_with_links(p, cfg, 1.1 * band_0, 0.0, t_end=30.0)
-    assert np.count_nonzero(np.diff(sent[:, 2])) > 0 and xy[-1, 0] < 1.1 * band_0 - 0.1
-    sent, xy = _hover_with_links(p, cfg, 2.0, 1.0)
-    late = slice(len(xy) // 2, None)
-    assert np.max(np.hypot(*xy[late].T)) < band
-    assert np.all(0.05 < _link_shares(sent[late])) and np.all(_link_shares(sent[late]) < 0.10)
+    f = _hover_with_links(p, cfg, 0.9 * band, -0.9 * band)
+    assert np.count_nonzero(np.diff(f.u[:, 1:3], axis=0)) == 0
+    np.testing.assert_allclose(f.x[-1, :2], [0.9 * band, -0.9 * band], atol=1e-3)
+    f = _hover_with_links(p, cfg, 1.1 * band_0, 0.0, t_end=30.0)
+    assert np.count_nonzero(np.diff(f.u[:, 2])) > 0 and f.x[-1, 0] < 1.1 * band_0 - 0.1
+    f = _hover_with_links(p, cfg, 2.0, 1.0)
+    late = f.t >= 60.0
+    assert np.max(np.hypot(*f.x[late, :2].T)) < band
+    shares = _link_shares(f.u[late])
+    assert np.all(0.05 < shares) and np.all(shares < 0.10)
     stiff = UavControllerParams.from_config(dict(c, k_x=0.5, k_y=0.5))
     assert _dead_band_m(stiff, cfg, c["lambda_max_x"]) < 0.25 * band
-    sent, _ = _hover_with_links(stiff, cfg, 2.0, 1.0)
-    assert np.all(_link_shares(sent[late]) > 0.15)
+    f = _hover_with_links(stiff, cfg, 2.0, 1.0)
+    assert np.all(_link_shares(f.u[late]) > 0.15)
