@@ -135,6 +135,7 @@ guidance:
 
 usv_controller:
   ros__parameters:
+    law: adaptive_fuzzy_dsc    # a registered ship law (docs/extending.md): adaptive_fuzzy_dsc (the paper's), los_pid
     adaptation: "on"           # on | off (the ablation: every estimate held at its initial value)
     diagnostics_period_s: 1.0  # sim time between the estimates on /diagnostics (metrics.json: adaptation)
     # eq (58), where they stand; the retuned ones say why in docs/equations.md ("Loops and bandwidths")
@@ -182,6 +183,7 @@ usv_controller:
 
 uav_controller:
   ros__parameters:
+    law: adaptive_fuzzy_dsc    # a registered drone law: adaptive_fuzzy_dsc (the paper's), cascaded_pid
     adaptation: "on"
     diagnostics_period_s: 1.0
     # eq (58), where they stand; the retuned ones say why in docs/equations.md ("UAV loops")
@@ -306,7 +308,7 @@ quantizer_channel:
     # smallest steady command that must get through; rho so that the hysteresis gap at the
     # cruise command exceeds that command's wave-frequency jitter
     tau_u:
-      mode: hysteresis         # hysteresis (proposed) | static_trigger ([41]) | pass_through ([42])
+      mode: hysteresis         # a registered link: hysteresis (proposed), static_trigger ([41]), pass_through ([42]), ...
       rho: 0.94                # gap (1-rho)/(1+rho) = 3.1 %: 2.3e4 N at the 7.5e5 N cruise (jitter ~2e4 N p-p)
       u_min: 2.0e+4            # below the first thrust of the ramp-up (the LVS starts ahead)
       trigger_d: 0.1

@@ -5,9 +5,10 @@ import math
 import numpy as np
 import pytest
 
-from usvuav_control.bandwidths import lateral_mode, ship_loop_rates
-from usvuav_control.usv_controller import UsvControllerParams
-from usvuav_msgs_py.params import load_config, scheme_file
+from usvuav_control.laws.bandwidths import lateral_mode, ship_loop_rates
+from usvuav_control.laws.ship_fuzzy_dsc import FuzzyDscShipParams
+from usvuav_msgs_py.params import load_config
+from usvuav_msgs_py.schemes import scheme_file
 from usvuav_sim.analysis import metrics as M
 from usvuav_sim.run.closed_loop import ClosedLoop
 from usvuav_sim.plant.ship_model import ShipParams
@@ -61,7 +62,7 @@ def test_the_tau_r_link_never_runs_out_of_levels_in_the_comparison(comparison):
     step-up threshold, and the input is clipped at tau_r_max, so the link has a top level. The
     largest moment the controller asks stays below it: the top level is never even needed (rho 0.25,
     u_min 4.25e5 gave a top level of 1.7e6 N m against asks of 2.09e6)."""
-    from usvuav_control.quantizer import make_link
+    from usvuav_control.factories import link as make_link
     from usvuav_msgs_py.params import prefixed
 
     asked = 0.0
@@ -138,7 +139,7 @@ def test_drone_fls_learns_the_mass_eq_29_misses():
 
 def test_every_inner_loop_is_faster_than_the_loop_it_serves():
     cfg = load_config("comparison")
-    p, ship = UsvControllerParams.from_config(cfg["usv_controller"]), ShipParams()
+    p, ship = FuzzyDscShipParams.from_config(cfg["usv_controller"]), ShipParams()
     for u_d in (4.0, 6.0):
         r = ship_loop_rates(p, ship.m_u, ship.d_u, ship.m_r, ship.d_r, u_d, p.delta)
         assert r["surge"] > 3.0 * r["along_track"] and r["surge_filter"] > r["along_track"]
@@ -156,9 +157,9 @@ def test_uav_loops_are_ordered():
     eq (18), (26) and (27) give x_ae'' + G (k_x + k_xe) x_ae' + G (k_x k_xe + 1) x_ae = 0, G =
     hat-Gamma_x (eq 27's -x_ae term adds the G). At the old G = 1 (k_x = 0.5) it ran at 1.05 rad/s,
     within 3 times of k_phie."""
-    from usvuav_control.uav_controller import UavControllerParams
+    from usvuav_control.laws.aircraft_fuzzy_dsc import FuzzyDscAircraftParams
 
-    p = UavControllerParams.from_config(load_config("mission")["uav_controller"])
+    p = FuzzyDscAircraftParams.from_config(load_config("mission")["uav_controller"])
     for ch in ("x", "y", "z", "psi", "phi", "theta"):
         assert p.loops[ch].inner_rate > p.k_e[ch], ch
     for ch in ("x", "y"):
@@ -172,12 +173,12 @@ def test_surge_loop_rate_is_what_the_rule_gives():
     (what the FLS term supplies at cruise): the speed error decays at a_u + f_u'(u)/m_u (the rule
     hat-Gamma(0) = m_u a_u / k_u plus the ship's own damping slope), within 15 %; with the whole
     drag curve fed forward, at a_u alone."""
-    from usvuav_control.fuzzy_dsc import AdaptiveFuzzyLoop
+    from usvuav_control.laws.fuzzy_dsc import AdaptiveFuzzyLoop
     from dataclasses import replace
 
     from usvuav_sim.plant.ship_model import Ship, steady_surge_force
 
-    p = UsvControllerParams.from_config(load_config()["usv_controller"])
+    p = FuzzyDscShipParams.from_config(load_config()["usv_controller"])
     g = replace(p.surge, adaptive=False)
     ship, u0 = ShipParams(), 4.0
     loop = AdaptiveFuzzyLoop(g)

@@ -19,7 +19,7 @@ def usv_controller(ros_context):
     from diagnostic_msgs.msg import DiagnosticArray
     from geometry_msgs.msg import PoseStamped, TwistStamped, WrenchStamped
 
-    from usvuav_control.usv_controller_node import UsvControllerNode
+    from usvuav_control.nodes.usv_controller_node import UsvControllerNode
     from usvuav_msgs_py import qos, topics
     from usvuav_msgs_py.runtime import make_executor
 

@@ -11,8 +11,8 @@ SHORT_PATH = {"usv.waypoints_x": [0.0, 150.0, 250.0], "usv.waypoints_y": [2000.0
 
 
 def build_system(ctx, bag_path, guidance_params=None):
-    from usvuav_control.quantizer_channel_node import QuantizerChannelNode
-    from usvuav_control.usv_controller_node import UsvControllerNode
+    from usvuav_control.nodes.quantizer_channel_node import QuantizerChannelNode
+    from usvuav_control.nodes.usv_controller_node import UsvControllerNode
     from usvuav_guidance.guidance_node import GuidanceNode
     from usvuav_sim.nodes.plant_node import PlantNode
     from usvuav_sim.nodes.recorder_node import RecorderNode
@@ -81,9 +81,9 @@ UAV_SHORT = {"uav.w_start_s_m": 20.0, "uav.w_end_s_m": 130.0, "uav.l_a_m": 30.0,
 def test_inprocess_closed_loop_with_both_vehicles(ros_context, tmp_path):
     """Ship and drone, six nodes on one executor: the UAV separates, surveys, returns and
     meets the ship again on a short path."""
-    from usvuav_control.quantizer_channel_node import QuantizerChannelNode
-    from usvuav_control.uav_controller_node import UavControllerNode
-    from usvuav_control.usv_controller_node import UsvControllerNode
+    from usvuav_control.nodes.quantizer_channel_node import QuantizerChannelNode
+    from usvuav_control.nodes.uav_controller_node import UavControllerNode
+    from usvuav_control.nodes.usv_controller_node import UsvControllerNode
     from usvuav_guidance.guidance_node import GuidanceNode
     from usvuav_sim.bag import reader as bagio
     from usvuav_sim.analysis.metrics import phase_start_times

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from usvuav_control.link_faults import FaultyChannel, LinkFaultParams
+from usvuav_control.links.faults import FaultyChannel, LinkFaultParams
 
 
 def drive(p, values, seed=1, dt=0.1):

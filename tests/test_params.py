@@ -5,8 +5,9 @@ from pathlib import Path
 import pytest
 import yaml
 
-from usvuav_control.usv_controller import UsvControllerParams
-from usvuav_msgs_py.params import SCHEMA, ConfigError, config_dir, load_config, validate_node
+from usvuav_control.laws.ship_fuzzy_dsc import FuzzyDscShipParams
+from usvuav_msgs_py.params import (SCHEMA, ConfigError, config_dir, known_params, load_config, node_schema,
+                                   validate_node)
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -31,8 +32,11 @@ def node_file(node, params):
 def test_defaults_validate():
     cfg = load_config()
     assert set(cfg) == set(SCHEMA)
-    for node, schema in SCHEMA.items():
-        assert set(cfg[node]) == set(schema), node
+    for node in SCHEMA:
+        # the node's own parameters and its selected law's or links' are there; the rest are those of
+        # other registered implementations (the gains of the laws another scheme selects)
+        schema = node_schema(node, cfg[node])
+        assert set(schema) <= set(cfg[node]) <= set(known_params(node)), node
         for key, spec in schema.items():
             v = cfg[node][key]
             if spec.kind == "float":
@@ -45,7 +49,7 @@ def test_defaults_validate():
     assert c["k_u"] == 130.0 and c["k_r"] == 6.0e5  # eq (58)
     assert 0.0 < cfg["quantizer_channel"]["tau_u.rho"] < 1.0
     assert cfg["plant"]["control_period_s"] == cfg["usv_controller"]["control_period_s"] == 0.1  # shared
-    UsvControllerParams.from_config(c)  # everything the controller needs is there
+    FuzzyDscShipParams.from_config(c)  # everything the controller needs is there
 
 
 @pytest.mark.parametrize("scenario", sorted(p.name for p in (ROOT / "config" / "scenarios").glob("*.yaml")))
@@ -75,7 +79,7 @@ BAD_VALUES = [
     ("usv_controller", "k_ue", True, "not a number"),
     ("guidance", "usv.u_d", [4.0], "not a number"),
     ("usv_controller", "fls_u_centres", [0.0, math.nan], "not finite"),
-    ("quantizer_channel", "tau_u.mode", "log", "one of hysteresis, static_trigger, pass_through"),
+    ("quantizer_channel", "tau_u.mode", "log", "must be a registered link"),
     ("usv_controller", "cos_min", 0.0, "(0, 1]"),
 ]
 

@@ -4,7 +4,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from usvuav_control.attitude import attitude_references
+from usvuav_control.laws.attitude import attitude_references
 from usvuav_sim.plant.quadrotor_model import (
     ATT, PHI, POS, PSI, RATE, THETA, VEL, VZ, Z, P, Q, R, Quadrotor, QuadrotorParams,
     hover_thrust, quadrotor_derivative, rotational_kinetic_energy, thrust_direction, tilt_angle,

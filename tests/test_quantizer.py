@@ -5,7 +5,11 @@ import math
 import numpy as np
 import pytest
 
-from usvuav_control.quantizer import HysteresisQuantizer, PassThrough, StaticEventTrigger, make_link
+from usvuav_control.factories import link as make_link
+from usvuav_control.links.hysteresis import HysteresisQuantizer
+from usvuav_control.links.pass_through import PassThrough
+from usvuav_control.links.static_trigger import StaticEventTrigger
+from usvuav_msgs_py.registry import PluginError
 
 RHO, U_MIN = 0.85, 1.0e3
 DELTA = (1.0 - RHO) / (1.0 + RHO)
@@ -277,7 +281,7 @@ def test_make_link_modes():
     s = make_link("static_trigger", cfg)
     assert isinstance(s, StaticEventTrigger) and (s.d, s.m) == (0.1, 1e3)
     assert isinstance(make_link("pass_through", cfg), PassThrough)
-    with pytest.raises(ValueError, match="unknown link mode 'log'"):
+    with pytest.raises(PluginError, match="must be a registered link; known: .*hysteresis.*pass_through.*static_trigger"):
         make_link("log", cfg)
-    with pytest.raises(ValueError, match="hysteresis, static_trigger or pass_through"):
+    with pytest.raises(PluginError, match="did you mean `hysteresis`"):
         make_link("Hysteresis", cfg)

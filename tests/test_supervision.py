@@ -69,7 +69,7 @@ def kill_usv_controller_mid_run(d):
     """SIGKILL the run's USV controller 2 s after the lock-step started."""
     wait_started(d)
     time.sleep(2.0)
-    pids = node_pids(d, "usvuav_control.usv_controller_node")
+    pids = node_pids(d, "usvuav_control.nodes.usv_controller_node")
     assert len(pids) == 1
     os.kill(pids[0], signal.SIGKILL)
 

@@ -91,7 +91,7 @@ def table1_columns(text: str) -> dict:
 
 
 def interval_header(s: str) -> str:
-    return f"{R.SCHEME_TITLE[s]}: ours, mean ± hw (95 % t, {N_SEEDS[s]} seeds)"
+    return f"{R._title(s)}: ours, mean ± hw (95 % t, {N_SEEDS[s]} seeds)"
 
 
 # the rows of the report's Table 1: the indexes, then transmissions and flip-backs per channel
@@ -104,7 +104,7 @@ def check_intervals(cols: dict) -> None:
     for s, want in EXPECTED.items():
         by_key = dict(zip(KEYS, want))  # an index without values in results.csv: "n/a"
         assert cols[interval_header(s)] == [by_key.get(k, "n/a") for k in ROW_KEYS], s
-        assert cols[f"{R.SCHEME_SHORT[s]}: paper"][:n] == [R._fmt_paper(R.PAPER_TABLE1[s][k]) for k in ROW_KEYS[:n]]
+        assert cols[f"{R._short(s)}: paper"][:n] == [R._fmt_paper(R.PAPER_TABLE1[s][k]) for k in ROW_KEYS[:n]]
 
 
 def test_hand_numbers_behind_the_strings(tmp_path):
@@ -126,7 +126,7 @@ def test_report_table1_with_campaign_intervals(tmp_path, capsys):
     cols = table1_columns(text)
     check_intervals(cols)
     # our single runs stay beside them (test_report's hand-made set: MAE z_se 6, 8, 2 m)
-    assert [float(cols[f"{R.SCHEME_TITLE[s]}: ours (run)"][0]) for s in R.SCHEMES] == [6.0, 8.0, 2.0]
+    assert [float(cols[f"{R._title(s)}: ours (run)"][0]) for s in R.SCHEMES] == [6.0, 8.0, 2.0]
     assert cols["[42] adaptive fuzzy: ours (run)"][ROW_KEYS.index("transmissions_tau_u")].startswith("101")
     assert list(cols)[:5] == ["Index", "Item", "proposed: ours (run)", interval_header("proposed"), "proposed: paper"]
     assert "campaign `table1_seeds`" in text and "1 aborted run(s) left out" in text
@@ -139,7 +139,7 @@ def test_report_without_campaign_keeps_its_table(tmp_path):
     rep = R.write_report(dirs, tmp_path / "rep", per_run_figures=False)
     cols = table1_columns(rep.read_text())
     assert list(cols) == ["Index", "Item"] + [h for s in R.SCHEMES for h in
-                                              (f"{R.SCHEME_TITLE[s]}: ours", f"{R.SCHEME_SHORT[s]}: paper")]
+                                              (f"{R._title(s)}: ours", f"{R._short(s)}: paper")]
 
 
 def test_campaign_report_carries_table1(tmp_path):

@@ -9,9 +9,9 @@ from dataclasses import dataclass, replace
 import numpy as np
 import pytest
 
-from usvuav_control.fuzzy_dsc import GaussianFLS
-from usvuav_control.quantizer import make_link
-from usvuav_control.uav_controller import CHANNELS, UavController, UavControllerParams
+from usvuav_control.laws.fuzzy_dsc import GaussianFLS
+from usvuav_control.factories import link as make_link
+from usvuav_control.laws.aircraft_fuzzy_dsc import CHANNELS, FuzzyDscAircraftController, FuzzyDscAircraftParams
 from usvuav_msgs_py.params import load_config, prefixed
 from usvuav_sim.plant.quadrotor_model import (
     PHI, PSI, THETA, Quadrotor, QuadrotorParams, hover_thrust, tilt_angle,
@@ -21,7 +21,7 @@ DT, H_INT = 0.1, 0.01
 MAX_TILT = math.radians(35.0)
 
 # The gains of config/defaults.yaml's uav_controller block (reasons: docs/equations.md, "UAV loops",
-# and the module docstring of usvuav_control.uav_controller)
+# and the module docstring of usvuav_control.laws.aircraft_fuzzy_dsc)
 PROPOSED = {
     "k_xe": 0.2, "k_ye": 0.2, "k_ze": 1.0, "k_psie": 1.0, "k_phie": 2.25, "k_thetae": 2.25,
     "k_x": 4.0, "k_y": 4.0, "k_z": 4.0, "k_psi": 5.0, "k_phi": 4.0, "k_theta": 4.0,
@@ -56,7 +56,7 @@ class Ref:
 @pytest.fixture(scope="module")
 def params():
     cfg = load_config().get("uav_controller") or PROPOSED
-    return UavControllerParams.from_config(cfg)
+    return FuzzyDscAircraftParams.from_config(cfg)
 
 
 @pytest.fixture(scope="module")
@@ -80,14 +80,14 @@ class Flight:
     tilt: np.ndarray  # [rad]
     u: np.ndarray  # F_f, tau_phi, tau_theta, tau_psi
     x: np.ndarray  # plant state after each step
-    controller: UavController
+    controller: FuzzyDscAircraftController
 
 
 def fly(p, x0, reference, t_end, plant=None, controller=None, links=None) -> Flight:
     """Closed loop: ``reference(t) -> (Ref, psi_ref)`` sampled at DT, the input held over DT; with
     ``links`` (one per input, F_f, tau_phi, tau_theta, tau_psi) the plant gets, and ``u`` holds,
     what they deliver."""
-    c = controller or UavController(p)
+    c = controller or FuzzyDscAircraftController(p)
     uav = Quadrotor(plant or QuadrotorParams(), x0, H_INT)
     n = int(round(t_end / DT))
     t = np.arange(n) * DT
@@ -141,7 +141,7 @@ def speed_step_and_turn(t):
 # --- configuration ------------------------------------------------------------------
 
 def test_from_config_reads_every_channel():
-    p = UavControllerParams.from_config(PROPOSED)
+    p = FuzzyDscAircraftParams.from_config(PROPOSED)
     assert set(p.loops) == set(p.k_e) == set(p.eps) == set(CHANNELS)
     assert (p.loops["x"].k, p.loops["y"].k, p.loops["z"].k, p.loops["psi"].k) == (4.0, 4.0, 4.0, 5.0)
     assert p.k_e["theta"] == 2.25 and p.eps["psi"] == 0.05
@@ -151,7 +151,7 @@ def test_from_config_reads_every_channel():
     assert p.max_tilt == pytest.approx(math.radians(25.0))
     for key in ("k_thetae", "eps_z", "prior_psi", "fls_phi_width", "tau_psi_max"):
         with pytest.raises(KeyError):
-            UavControllerParams.from_config({k: v for k, v in PROPOSED.items() if k != key})
+            FuzzyDscAircraftParams.from_config({k: v for k, v in PROPOSED.items() if k != key})
 
 
 # --- closed loops on the nominal quadrotor ----------------------------------------------
@@ -236,7 +236,7 @@ def test_offset_on_a_mismatched_quadrotor(params, plant):
 
 def test_first_sample_by_hand(params):
     # at rest, level, 1 m past a still reference in x: beta(0) = alpha(0), so beta_dot = 0
-    c = UavController(params)
+    c = FuzzyDscAircraftController(params)
     still = Ref(0.0, 0.0, 10.0, 0.0, 0.0, 0.0)
     F_f, tau_phi, tau_theta, tau_psi = c.compute(state(x=1.0, z=10.0), still, 0.0, DT)
     lx = params.loops["x"]
@@ -265,7 +265,7 @@ def test_attitude_references_point_the_thrust_at_the_reference(params, psi, psi_
                                                                theta_sign, phi_sign):
     # reference ahead of a level hover: eq (29) at the measured yaw tilts the thrust toward it,
     # also while the yaw is still turning to psi_ref (last case)
-    c = UavController(params)
+    c = FuzzyDscAircraftController(params)
     c.compute(state(z=10.0, psi=psi), Ref(dx, dy, 10.0, 0.0, 0.0, 0.0), psi_ref, DT)
     e = c.errors
     for ref, sign in ((e.theta_al, theta_sign), (e.phi_al, phi_sign)):
@@ -312,14 +312,14 @@ def _link(cfg: dict, ch: str, u_min_scale: float = 1.0):
     return make_link("hysteresis", {**q, "u_min": u_min_scale * q["u_min"]})
 
 
-def _roll_axis_share(p: UavControllerParams, link, phi0: float = 0.02, n: int = 6000) -> float:
+def _roll_axis_share(p: FuzzyDscAircraftParams, link, phi0: float = 0.02, n: int = 6000) -> float:
     """One roll axis, the roll channel of the controller (its DSC filter, loop and eq 41) on the
     quadrotor's roll dynamics phi'' = tau_phi d / I_xx (held over DT, exact), behind ``link``,
     the reference still at 0, from ``phi0`` [rad]: the share of the steps after the first quarter on
     which the delivered torque changed."""
-    from usvuav_control import uav_controller as U
+    from usvuav_control.laws import aircraft_fuzzy_dsc as U
 
-    c = UavController(p)
+    c = FuzzyDscAircraftController(p)
     parts = c._parts[CHANNELS.index("phi")]
     quad = QuadrotorParams()
     b = quad.d / quad.I_xx
@@ -348,24 +348,24 @@ def test_the_attitude_links_own_pulse_cycle_takes_k0_dt2_over_2_minus_d_dt(k_phi
     homogeneous: 10 x u_min from a 10 x larger start gives the same cycle, 10 x larger."""
     cfg = load_config("mission")
     c = dict(cfg["uav_controller"], k_phi=k_phi, inner_rate_phi=k_phi, k_phie=k_phie)
-    p = UavControllerParams.from_config(c)
+    p = FuzzyDscAircraftParams.from_config(c)
     k0, d = k_phi * k_phie + 1.0, k_phi + k_phie
     share = _roll_axis_share(p, _link(cfg, "tau_phi"))
     assert share == pytest.approx(k0 * DT**2 / (2.0 - d * DT), rel=0.2)
-    linear = UavControllerParams.from_config(dict(c, lambda_max_phi=0.0))
+    linear = FuzzyDscAircraftParams.from_config(dict(c, lambda_max_phi=0.0))
     one = _roll_axis_share(linear, _link(cfg, "tau_phi"))
     assert one > 0.05
     assert _roll_axis_share(linear, _link(cfg, "tau_phi", 10.0), phi0=0.2) == pytest.approx(one, rel=0.05)
 
 
-def _hover_with_links(p: UavControllerParams, cfg: dict, x0: float, y0: float, t_end: float = 120.0) -> Flight:
+def _hover_with_links(p: FuzzyDscAircraftParams, cfg: dict, x0: float, y0: float, t_end: float = 120.0) -> Flight:
     """:func:`fly` behind the four hysteresis links (config quantizer_channel), holding a still
     reference at (0, 0, 10) m from (x0, y0, 10) at rest, no wind."""
     links = [_link(cfg, ch) for ch in ("f_f", "tau_phi", "tau_theta", "tau_psi")]
     return fly(p, state(x=x0, y=y0, z=10.0), hold(0.0, 0.0, 10.0), t_end, links=links)
 
 
-def _dead_band_m(p: UavControllerParams, cfg: dict, lam: float) -> float:
+def _dead_band_m(p: FuzzyDscAircraftParams, cfg: dict, lam: float) -> float:
     """The hover position error at which the pitch command reaches the link's u_min, hat-lambda_x
     at ``lam``: at rest eq (27) gives Gamma_x chi = -Gamma_x (k_x k_xe + 1 + lam kappa k_xe) x_ae
     (kappa of eq 24 at zero speed), eq (29) theta_al = that / g, and eq (41) tau_theta =
@@ -392,7 +392,7 @@ def test_hover_behind_the_links_holds_the_dead_band_the_gains_give():
     as wide and the same hover keeps roll and pitch changing on about 20 % of the steps."""
     cfg = load_config("mission")
     c = cfg["uav_controller"]
-    p = UavControllerParams.from_config(c)
+    p = FuzzyDscAircraftParams.from_config(c)
     band, band_0 = _dead_band_m(p, cfg, c["lambda_max_x"]), _dead_band_m(p, cfg, 0.0)
     assert 0.45 < band < band_0 < 0.75  # 0.51 and 0.70 m at the defaults
     f = _hover_with_links(p, cfg, 0.9 * band, -0.9 * band)
@@ -405,7 +405,7 @@ def test_hover_behind_the_links_holds_the_dead_band_the_gains_give():
     assert np.max(np.hypot(*f.x[late, :2].T)) < band
     shares = _link_shares(f.u[late])
     assert np.all(0.05 < shares) and np.all(shares < 0.10)
-    stiff = UavControllerParams.from_config(dict(c, k_x=0.5, k_y=0.5))
+    stiff = FuzzyDscAircraftParams.from_config(dict(c, k_x=0.5, k_y=0.5))
     assert _dead_band_m(stiff, cfg, c["lambda_max_x"]) < 0.25 * band
     f = _hover_with_links(stiff, cfg, 2.0, 1.0)
     assert np.all(_link_shares(f.u[late]) > 0.15)

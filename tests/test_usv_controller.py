@@ -5,8 +5,8 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from usvuav_control.fuzzy_dsc import AdaptiveFuzzyLoop, DscFilter, GaussianFLS, leaky_update
-from usvuav_control.usv_controller import UsvController, UsvControllerParams
+from usvuav_control.laws.fuzzy_dsc import AdaptiveFuzzyLoop, DscFilter, GaussianFLS, leaky_update
+from usvuav_control.laws.ship_fuzzy_dsc import FuzzyDscShipController, FuzzyDscShipParams
 from usvuav_guidance.lvs import LogicVirtualShip, WaypointPath
 from usvuav_msgs_py.params import load_config
 from usvuav_sim.plant.ship_model import Ship, ShipParams, steady_surge_force
@@ -19,12 +19,12 @@ NORMAL = np.array([-DIR[1], DIR[0]])
 
 @pytest.fixture(scope="module")
 def params():
-    return UsvControllerParams.from_config(load_config()["usv_controller"])
+    return FuzzyDscShipParams.from_config(load_config()["usv_controller"])
 
 
 def closed_loop(p, steps=3000, behind=10.0, lateral=3.0, dpsi_deg=10.0, controller=None):
     """Nominal ship (RK4, ZOH at DT) behind a straight-line LVS at U_D."""
-    c = controller or UsvController(p)
+    c = controller or FuzzyDscShipController(p)
     lvs = LogicVirtualShip(WaypointPath([0.0, 5000 * DIR[0]], [0.0, 5000 * DIR[1]]), U_D, 100.0)
     pos = -behind * DIR + lateral * NORMAL
     ship = Ship(ShipParams(), [pos[0], pos[1], ANGLE + math.radians(dpsi_deg), 0.0, 0.0, 0.0], 0.02)

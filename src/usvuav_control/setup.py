@@ -16,13 +16,26 @@ setup(
     zip_safe=True,
     maintainer='usvuav developers',
     maintainer_email='dev@usvuav.invalid',
-    description='Adaptive fuzzy DSC controllers, hysteresis quantizer and link node of usvuav',
+    description='Control laws (the paper adaptive fuzzy DSC, classic baselines), links and controller nodes of usvuav',
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
-            'usv_controller = usvuav_control.usv_controller_node:main',
-            'quantizer_channel = usvuav_control.quantizer_channel_node:main',
-            'uav_controller = usvuav_control.uav_controller_node:main'
+            'usv_controller = usvuav_control.nodes.usv_controller_node:main',
+            'quantizer_channel = usvuav_control.nodes.quantizer_channel_node:main',
+            'uav_controller = usvuav_control.nodes.uav_controller_node:main'
+        ],
+        # the extension points (usvuav_msgs_py.registry): the built-in laws and links register
+        # here exactly as an outside package does in its own pyproject.toml
+        'usvuav.ship_controller': [
+            'adaptive_fuzzy_dsc = usvuav_control.laws.ship_fuzzy_dsc:FuzzyDscShipController',
+        ],
+        'usvuav.aircraft_controller': [
+            'adaptive_fuzzy_dsc = usvuav_control.laws.aircraft_fuzzy_dsc:FuzzyDscAircraftController',
+        ],
+        'usvuav.link': [
+            'hysteresis = usvuav_control.links.hysteresis:HysteresisQuantizer',
+            'static_trigger = usvuav_control.links.static_trigger:StaticEventTrigger',
+            'pass_through = usvuav_control.links.pass_through:PassThrough',
         ],
     },
 )

@@ -6,15 +6,10 @@ from pathlib import Path
 
 import numpy as np
 
-from usvuav_msgs_py.params import SCHEMES
+from usvuav_msgs_py.schemes import PAPER_SCHEMES, display
 from usvuav_sim.analysis import metrics as M
 from usvuav_sim.analysis.runs import Run, cfg_get
 
-SCHEME_TITLE = {"proposed": "proposed", "static_trigger": "[41] static trigger",
-                "adaptive_fuzzy": "[42] adaptive fuzzy"}
-SCHEME_SHORT = {"proposed": "proposed", "static_trigger": "[41]", "adaptive_fuzzy": "[42]"}
-SCHEME_COLOR = {"proposed": "tab:red", "static_trigger": "tab:blue", "adaptive_fuzzy": "tab:green"}
-SCHEME_LINE = {"proposed": ("-", 2.4), "static_trigger": ("--", 1.6), "adaptive_fuzzy": (":", 1.6)}
 UAV_CHANNEL_LABEL = {"f_f": ("F_f", "N"), "tau_phi": ("tau_phi", "N m"), "tau_theta": ("tau_theta", "N m"),
                      "tau_psi": ("tau_psi", "N m")}
 DPI = 120
@@ -201,9 +196,22 @@ def fig8_uav_inputs(run: Run, out_dir: Path, suffix: str = "") -> list[Path]:
     return [_save(fig, out_dir, f"fig8_uav_inputs{suffix}")]
 
 
+def scheme_order(names) -> list:
+    """The schemes ``names``, the paper's three first in Table 1's order, then the others as given."""
+    names = list(dict.fromkeys(names))
+    return [s for s in PAPER_SCHEMES if s in names] + [s for s in names if s not in PAPER_SCHEMES]
+
+
 def ordered(sel: dict) -> list:
-    """(scheme, run) of the schemes in ``sel`` that have samples, in Table 1's order."""
-    return [(s, sel[s]) for s in SCHEMES if s in sel and len(sel[s].t)]
+    """(scheme, run) of the schemes in ``sel`` that have samples, in :func:`scheme_order`."""
+    return [(s, sel[s]) for s in scheme_order(sel) if len(sel[s].t)]
+
+
+def _scheme_style(s: str, i: int) -> dict:
+    """matplotlib keywords of scheme ``s`` (its file's colour and line; the i-th colour of the cycle
+    where it has none)."""
+    d = display(s)
+    return {"color": d.color or f"C{i % 10}", "ls": d.line[0], "lw": d.line[1], "label": d.title}
 
 
 def fig9_comparison_trajectories(sel: dict, out_dir: Path) -> list[Path]:
@@ -213,40 +221,42 @@ def fig9_comparison_trajectories(sel: dict, out_dir: Path) -> list[Path]:
     ref = runs[0][1]
     if len(ref.lvs_all):
         ax.plot(ref.lvs_all[:, 0], ref.lvs_all[:, 1], "k--", lw=0.9, label="reference (LVS)", zorder=3)
-    for s, r in runs:
-        ls, lw = SCHEME_LINE[s]
-        ax.plot(r.ship[:, 0], r.ship[:, 1], color=SCHEME_COLOR[s], ls=ls, lw=lw, label=SCHEME_TITLE[s])
+    for i, (s, r) in enumerate(runs):
+        ax.plot(r.ship[:, 0], r.ship[:, 1], **_scheme_style(s, i))
     ax.plot(ref.ship[:1, 0], ref.ship[:1, 1], "ko", ms=4, label="start")
     ax.set_aspect("equal", adjustable="datalim")
-    ax.set_title("USV trajectories under the three schemes")
+    ax.set_title(f"USV trajectories under the {len(runs)} schemes")
     _style(ax, "x [m]", "y [m]")
     return [_save(fig, out_dir, "fig9_comparison_trajectories")]
 
 
 def fig10_comparison_errors(sel: dict, out_dir: Path) -> list[Path]:
     fig, axes = _figure(2, 1, size=(8.0, 5.5), sharex=True)
-    for s, r in ordered(sel):
-        ls, lw = SCHEME_LINE[s]
-        axes[0, 0].plot(r.t, r.z_se, color=SCHEME_COLOR[s], ls=ls, lw=0.6 * lw, label=SCHEME_TITLE[s])
-        axes[1, 0].plot(r.t, np.degrees(r.psi_e), color=SCHEME_COLOR[s], ls=ls, lw=0.6 * lw, label=SCHEME_TITLE[s])
+    runs = ordered(sel)
+    for i, (s, r) in enumerate(runs):
+        st = _scheme_style(s, i)
+        st["lw"] *= 0.6
+        axes[0, 0].plot(r.t, r.z_se, **st)
+        axes[1, 0].plot(r.t, np.degrees(r.psi_e), **st)
     _style(axes[0, 0], "", _lab("z_se", "m"))
     _style(axes[1, 0], "t [s]", _lab("psi_e", "deg"))
-    fig.suptitle("Position and heading errors under the three schemes")
+    fig.suptitle(f"Position and heading errors under the {len(runs)} schemes")
     return [_save(fig, out_dir, "fig10_comparison_errors")]
 
 
 def fig11_comparison_inputs(sel: dict, out_dir: Path) -> list[Path]:
     fig, axes = _figure(2, 1, size=(8.0, 5.5), sharex=True)
-    for s, r in ordered(sel):
-        ls, lw = SCHEME_LINE[s]
+    runs = ordered(sel)
+    for j, (s, r) in enumerate(runs):
+        st = _scheme_style(s, j)
+        st["lw"] *= 0.6
         for i in range(2):
-            axes[i, 0].plot(r.t, r.cmd[:, i], color=SCHEME_COLOR[s], ls=ls, lw=0.6 * lw, drawstyle="steps-post",
-                            label=SCHEME_TITLE[s], alpha=0.9)
+            axes[i, 0].plot(r.t, r.cmd[:, i], drawstyle="steps-post", alpha=0.9, **st)
     for i in range(2):
-        _clip_transient(axes[i, 0], *[r.cmd[:, i] for _, r in ordered(sel)])
+        _clip_transient(axes[i, 0], *[r.cmd[:, i] for _, r in runs])
     _style(axes[0, 0], "", _lab("tau_u", "N"))
     _style(axes[1, 0], "t [s]", _lab("tau_r", "N m"))
-    fig.suptitle("Delivered control inputs (/usv/cmd) under the three schemes")
+    fig.suptitle(f"Delivered control inputs (/usv/cmd) under the {len(runs)} schemes")
     return [_save(fig, out_dir, "fig11_comparison_inputs")]
 
 
@@ -271,9 +281,9 @@ def fig12_intervals(sel: dict, out_dir: Path) -> list[Path]:
                 continue
             tk, dt = change_intervals(r.t, r.cmd[:, i])
             n = M.transmissions(r.cmd[:, i])
-            ax.vlines(tk, 0.0, dt, color=SCHEME_COLOR[s], lw=0.8, alpha=0.6)
-            ax.plot(tk, dt, mk, color=SCHEME_COLOR[s], ms=3.5, mfc="none",
-                    label=f"{SCHEME_TITLE[s]} ({n} transmissions)")
+            color = display(s).color or ("C0" if s == "static_trigger" else "C1")
+            ax.vlines(tk, 0.0, dt, color=color, lw=0.8, alpha=0.6)
+            ax.plot(tk, dt, mk, color=color, ms=3.5, mfc="none", label=f"{display(s).title} ({n} transmissions)")
         ax.set_ylim(bottom=0.0)
         ax.set_title(f"{_lab(lab)}: intervals between transmissions", fontsize=10)
         _style(ax, "t [s]" if i == 1 else "", "interval [s]")

@@ -31,16 +31,22 @@ from usvuav_control.heading import heading_references
 from usvuav_msgs_py import params as P
 from usvuav_sim.bag import reader as bagio
 from usvuav_sim.analysis import table1 as C
-from usvuav_sim.analysis.figures import (SCHEME_SHORT, SCHEME_TITLE, UAV_CHANNEL_LABEL, fig5_trajectories,
-                                          fig6_errors, fig7_usv_inputs, fig8_uav_inputs,
-                                          fig9_comparison_trajectories, fig10_comparison_errors,
-                                          fig11_comparison_inputs, fig12_intervals, ordered)
+from usvuav_msgs_py import schemes as SCH
+from usvuav_sim.analysis.figures import (UAV_CHANNEL_LABEL, fig5_trajectories, fig6_errors, fig7_usv_inputs,
+                                          fig8_uav_inputs, fig9_comparison_trajectories, fig10_comparison_errors,
+                                          fig11_comparison_inputs, fig12_intervals, ordered, scheme_order)
 from usvuav_sim.analysis.runs import Run, align, cfg_get
 from usvuav_sim.analysis import metrics as M
 
-SCHEMES = P.SCHEMES
-# line style and width per scheme, so that paths lying on each other stay apart
-# quantizer_channel mode of the ship's channels -> scheme (reference sheet section 6)
+SCHEMES = SCH.PAPER_SCHEMES
+
+
+def _title(s) -> str:
+    return SCH.display(s).title
+
+
+def _short(s) -> str:
+    return SCH.display(s).short
 
 # The paper's Table 1 ("Quantitative results for the proposed scheme and [41,42]",
 # Section 5.2 comparison run; reference sheet section 7): reference data, not ours.
@@ -113,15 +119,17 @@ def _is_bag(path: Path) -> bool:
 
 
 def scheme_of(metrics: dict, cfg: dict | None) -> str | None:
-    """The run's scheme: metrics.json's, else what its params.yaml's ship link is (params.scheme_of)."""
+    """The run's scheme: metrics.json's, else the known scheme its params.yaml is (schemes.scheme_of);
+    None for a bare bag."""
     s = metrics.get("scheme")
-    if s in SCHEMES:
-        return s
-    try:
-        s = P.scheme_of(cfg)
-    except (KeyError, TypeError):  # no params.yaml, or one without the link's modes
+    if s:
+        return str(s)
+    if not cfg:
         return None
-    return s if s in SCHEMES else None
+    try:
+        return SCH.scheme_of(cfg)
+    except (KeyError, TypeError):  # a params.yaml of another version
+        return None
 
 
 def load_run(path) -> Run:
@@ -271,7 +279,7 @@ def by_scheme(runs: list[Run]) -> tuple[dict, list[str]]:
         if r.scheme is None:
             continue
         if r.scheme in out:
-            notes.append(f"{r.path}: a second {SCHEME_TITLE[r.scheme]} run, left out of Table 1 "
+            notes.append(f"{r.path}: a second {_title(r.scheme)} run, left out of Table 1 "
                          f"(the table uses {out[r.scheme].path})")
         else:
             out[r.scheme] = r
@@ -334,11 +342,11 @@ def _compare(values: dict, key: str, other: str, judged: bool = True, fmt=_fmt, 
     a = _num(values.get("proposed", {}).get(part + key))
     b = _num(values.get(other, {}).get(part + key))
     if a is None or b is None:
-        missing = SCHEME_SHORT["proposed"] if a is None else SCHEME_SHORT[other]
+        missing = _short("proposed") if a is None else _short(other)
         return f"{label}: no {missing} number", None
     ok = a < b
     rel = "<" if ok else (">" if a > b else "=")
-    text = f"{label}: proposed {fmt(a, unit)} {rel} {SCHEME_SHORT[other]} {fmt(b, unit)}"
+    text = f"{label}: proposed {fmt(a, unit)} {rel} {_short(other)} {fmt(b, unit)}"
     return text + ("" if not judged else (" (lower)" if ok else " (not lower)")), ok
 
 
@@ -353,10 +361,10 @@ def _compare_ci(intervals, key: str, other: str, part: str = "settled."):
         return f"{label}: no interval", None
     (ma, ha, _), (mb, hb, _) = a, b
     if not (math.isfinite(ha) and math.isfinite(hb)):  # one seed: no interval, nothing decided
-        return f"{label}: proposed {_fmt_ci(a, a[2])} vs {SCHEME_SHORT[other]} {_fmt_ci(b, b[2])} {unit} (no interval)", None
+        return f"{label}: proposed {_fmt_ci(a, a[2])} vs {_short(other)} {_fmt_ci(b, b[2])} {unit} (no interval)", None
     ok = True if ma + ha < mb - hb else (False if ma - ha > mb + hb else None)
     word = {True: "lower, intervals apart", False: "higher, intervals apart", None: "intervals overlap"}[ok]
-    return (f"{label}: proposed {_fmt_ci(a, a[2])} vs {SCHEME_SHORT[other]} {_fmt_ci(b, b[2])} {unit} ({word})",
+    return (f"{label}: proposed {_fmt_ci(a, a[2])} vs {_short(other)} {_fmt_ci(b, b[2])} {unit} ({word})",
             ok)
 
 
@@ -409,7 +417,7 @@ def _runs_table(runs: list[Run]) -> list[str]:
     for r in runs:
         m = r.metrics
         status = ("ABORTED: " + m.get("reason", "")) if m.get("aborted") else "ok"
-        rows.append([r.label, SCHEME_TITLE.get(r.scheme, "-"), m.get("scenario", "-"), m.get("seed", "-"),
+        rows.append([r.label, (_title(r.scheme) if r.scheme else "-"), m.get("scenario", "-"), m.get("seed", "-"),
                      cfg_get(r.cfg, "guidance", "usv.mode", "-"), m.get("steps", "-"),
                      _fmt(m.get("sim_time_s")), _fmt(m.get("wall_time_s")), status, r.metrics_source,
                      f"`{r.path}`"])
@@ -438,18 +446,26 @@ def _fmt_ci(st: tuple, n_all: int) -> str:
     return s + (f" (n = {n})" if n != n_all else "")
 
 
+def _paper_of(s):
+    """The column of the paper's Table 1 that scheme ``s`` is (its file's ``paper``), or None."""
+    return SCH.display(s).paper
+
+
 def table1_lines(values: dict, intervals: CampaignIntervals | None = None, part: str = "") -> list[str]:
-    """Table 1 as Markdown: per scheme, our single run's value (``values``: {scheme: {key: value}},
-    e.g. table1(runs); left out when empty), the campaign's mean ± half-width (``intervals``;
-    left out when None) and the paper's value; ``part``: "" the whole run, "settled." t >= t_settle."""
+    """Table 1 as Markdown: per scheme (those of ``values`` and ``intervals``, the paper's three first),
+    our single run's value (``values``: {scheme: {key: value}}, e.g. table1(runs); left out when
+    empty), the campaign's mean ± half-width (``intervals``; left out when None) and, for the paper's
+    schemes, the paper's value; ``part``: "" the whole run, "settled." t >= t_settle."""
+    schemes = scheme_order([*values, *(intervals.stats if intervals else [])])
     header = ["Index", "Item"]
-    for s in SCHEMES:
+    for s in schemes:
         if values:
-            header.append(f"{SCHEME_TITLE[s]}: ours" + (" (run)" if intervals else ""))
+            header.append(f"{_title(s)}: ours" + (" (run)" if intervals else ""))
         if intervals:
             n = intervals.n.get(s, 0)
-            header.append(f"{SCHEME_TITLE[s]}: ours, mean ± hw (95 % t, {n} seeds)")
-        header.append(f"{SCHEME_SHORT[s]}: paper")
+            header.append(f"{_title(s)}: ours, mean ± hw (95 % t, {n} seeds)")
+        if _paper_of(s):
+            header.append(f"{_short(s)}: paper")
 
     def ci(s, key):
         st = intervals.stats.get(s, {}).get(part + key)
@@ -458,23 +474,25 @@ def table1_lines(values: dict, intervals: CampaignIntervals | None = None, part:
     rows = []
     for idx, item, key, _ in TABLE1_ROWS:
         row = [idx, item]
-        for s in SCHEMES:
+        for s in schemes:
             if values:
                 row.append(_fmt(values[s].get(part + key)) if s in values else "-")
             if intervals:
                 row.append(ci(s, key))
-            row.append(_fmt_paper(PAPER_TABLE1[s][key]))
+            if _paper_of(s):
+                row.append(_fmt_paper(PAPER_TABLE1[_paper_of(s)][key]))
         rows.append(row)
     for ch in ("tau_u", "tau_r"):
         for kind, name in (("transmissions", "transmissions"), ("flip_backs", "flip-backs (undone within 10 steps)")):
             row = [name, ch]
-            for s in SCHEMES:
+            for s in schemes:
                 if values:
                     row.append(_tx(values, s, ch, part) if kind == "transmissions"
                                else _fmt(values.get(s, {}).get(f"{part}{kind}_{ch}")))
                 if intervals:
                     row.append(ci(s, f"{kind}_{ch}"))
-                row.append("not reported")
+                if _paper_of(s):
+                    row.append("not reported")
             rows.append(row)
     return _md_table(header, rows)
 
@@ -684,14 +702,14 @@ def write_report(run_dirs, out_dir=None, per_run_figures: bool = True, campaign=
     if campaign is not None:
         if not sel:
             raise ValueError(f"--campaign {campaign}: the runs carry no scheme, so the report has no Table 1")
-        intervals = load_campaign_intervals(campaign, [s for s in SCHEMES if s in sel])
+        intervals = load_campaign_intervals(campaign, scheme_order(sel))
 
     lines = ["# usvuav report", ""]
     if len(runs) == 1:
         m = runs[0].metrics
         lines += [f"- scenario: {m.get('scenario', 'n/a')}", f"- seed: {m.get('seed', 'n/a')}",
                   f"- steps: {m.get('steps', 'n/a')}", f"- sim time: {_fmt(m.get('sim_time_s'), 's')}",
-                  f"- scheme: {SCHEME_TITLE.get(runs[0].scheme, 'n/a')}",
+                  f"- scheme: {_title(runs[0].scheme) if runs[0].scheme else 'n/a'}",
                   f"- guidance: {cfg_get(runs[0].cfg, 'guidance', 'usv.mode', 'n/a')}",
                   f"- numbers from: {runs[0].metrics_source}", f"- folder: `{runs[0].path}`", ""]
     else:
@@ -731,7 +749,7 @@ def write_report(run_dirs, out_dir=None, per_run_figures: bool = True, campaign=
         lines += ["## Claims of Section 5.2, checked on our runs", ""]
         if len(values) < 2 or "proposed" not in values:
             lines += [f"Not judged: the claims compare the proposed scheme with [41] and [42]; these runs have "
-                      f"{', '.join(SCHEME_TITLE[s] for s in values)} only.", ""]
+                      f"{', '.join(_title(s) for s in values)} only.", ""]
         elif intervals is not None:
             lines += [f"Judged on the settled part by the 95 % intervals of campaign `{intervals.name}`: a "
                       "comparison counts only where the two intervals are apart; a claim holds when every "

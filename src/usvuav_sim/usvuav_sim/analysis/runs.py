@@ -89,7 +89,7 @@ def compute_metrics(run_dir: Path, cfg: dict) -> dict:
                       int(last_plant.get("lost_commands", 0)), t=t_k / 1e9, t_settle=cfg["plant"]["t_settle_s"],
                       raw=raw_k, limits=(c["tau_u_max"], c["tau_r_max"]), surge=tw_k[:, 0])
     diag = data.get(T.resolve(T.DIAGNOSTICS), [])
-    usv["adaptation"] = controller_adaptation(diag, "usv_controller", USV_CHANNELS)
+    usv["adaptation"] = controller_adaptation(diag, "usv_controller")
     link = bagio.diagnostics(diag, "quantizer_channel")
     last_link = link[-1][1] if link else {}
     usv["link"] = link_block(last_link, USV_CHANNELS, cfg["quantizer_channel"], "usv")
@@ -102,19 +102,22 @@ def compute_metrics(run_dir: Path, cfg: dict) -> dict:
     return out
 
 
-def controller_adaptation(diag_msgs, node: str, channels) -> dict:
-    """metrics.json's ``adaptation`` block of a controller from its estimates on /diagnostics
-    (``<channel>.<estimate>`` values, ``.at_bound`` and ``samples`` counts; see
-    ``usvuav_control.fuzzy_dsc.adaptation_values``)."""
-    from usvuav_control.fuzzy_dsc import ESTIMATES
-
+def controller_adaptation(diag_msgs, node: str) -> dict:
+    """metrics.json's ``adaptation`` block of a controller from its law's states on /diagnostics:
+    every ``<channel>.<state>`` value with its ``.at_bound`` count, and ``samples``, in the order the
+    law publishes them (``usvuav_control.interfaces``: the fuzzy laws' hat-lambda, hat-Gamma and
+    W^T phi, a PID's integrators)."""
     series = [v for _, v in bagio.diagnostics(diag_msgs, node) if "samples" in v]
     if not series:
         return {}
     last = series[-1]
     steps = int(float(last["samples"]))
-    samples = {ch: {n: ([float(v[f"{ch}.{n}"]) for v in series], int(float(last[f"{ch}.{n}.at_bound"])))
-                    for n in ESTIMATES} for ch in channels}
+    samples: dict = {}
+    for key in last:
+        if key.count(".") == 1 and f"{key}.at_bound" in last:
+            ch, name = key.split(".")
+            samples.setdefault(ch, {})[name] = ([float(v[key]) for v in series if key in v],
+                                                int(float(last[f"{key}.at_bound"])))
     return adaptation_block(samples, steps)
 
 
@@ -143,7 +146,6 @@ def link_block(diag: dict, channels, qcfg: dict, vehicle: str) -> dict:
 
 
 def uav_block(data: dict, cfg: dict, ship_k: np.ndarray, status) -> dict:
-    from usvuav_control.uav_controller import CHANNELS as UAV_LOOPS
     from usvuav_msgs_py import topics as T
 
     t_a, uav = bagio.poses3d(data[T.resolve(T.UAV_POSE)])
@@ -164,8 +166,7 @@ def uav_block(data: dict, cfg: dict, ship_k: np.ndarray, status) -> dict:
                                                           | (raw_k[:, 0] <= c["F_min"]))),
                               **{ch: saturated_steps(raw_k[:, i], c[f"{ch}_max"])
                                  for i, ch in enumerate(UAV_CHANNELS[1:], start=1)}}
-    out["adaptation"] = controller_adaptation(data.get(T.resolve(T.DIAGNOSTICS), []), "uav_controller",
-                                              UAV_LOOPS)
+    out["adaptation"] = controller_adaptation(data.get(T.resolve(T.DIAGNOSTICS), []), "uav_controller")
     return out
 
 
@@ -190,11 +191,22 @@ def write_metrics(run_dir: Path, metrics: dict) -> Path:
     return path
 
 
-def run_fields(scenario: str, cfg: dict, **fields) -> dict:
-    """The fields every metrics.json starts with: scenario, scheme, seed, then ``fields``."""
-    from usvuav_msgs_py.params import scheme_of
+def run_fields(scenario: str, cfg: dict, scheme: str | None = None, **fields) -> dict:
+    """The fields every metrics.json starts with: scenario, scheme (``scheme``, the one the run was
+    started with, else the known scheme the configuration is: ``schemes.scheme_of``), seed, the
+    laws and links the run used (their registered names), then ``fields``."""
+    from usvuav_msgs_py.schemes import scheme_of
 
-    return {"scenario": scenario, "scheme": scheme_of(cfg), "seed": cfg["plant"]["seed"], **fields}
+    return {"scenario": scenario, "scheme": scheme or scheme_of(cfg), "seed": cfg["plant"]["seed"],
+            **implementations(cfg), **fields}
+
+
+def implementations(cfg: dict) -> dict:
+    """{"laws": {vehicle: law}, "links": {channel: link}} of the vehicles that take part."""
+    uav = cfg["plant"]["uav_enabled"]
+    q = cfg["quantizer_channel"]
+    laws = {"usv": cfg["usv_controller"]["law"], **({"uav": cfg["uav_controller"]["law"]} if uav else {})}
+    return {"laws": laws, "links": {ch: q[f"{ch}.mode"] for ch in USV_CHANNELS + (UAV_CHANNELS if uav else ())}}
 
 
 def finish_metrics(run_dir: Path, cfg: dict, metrics: dict) -> dict:

@@ -48,6 +48,9 @@ from pathlib import Path
 
 from usvuav_msgs_py import params as P
 from usvuav_msgs_py.params import ConfigError
+from usvuav_msgs_py.registry import did_you_mean
+from usvuav_msgs_py.schema import SELECTORS
+from usvuav_msgs_py.schemes import display, load_scheme
 
 from usvuav_sim.run.system import load_system_config, pid_domain_id
 from usvuav_sim.analysis.table1 import INDICES, UAV_INDICES, UAV_KEYS, aggregate, pareto_front, write_results_csv
@@ -57,15 +60,26 @@ TOP_KEYS = ("name", "description", "base", "schemes", "grid", "scheme_grids", "s
 # ----------------------------------------------------------------------------- the file
 
 def _split_key(key: str, src: str) -> tuple[str, str]:
-    """'node.param' -> (node, param), checked against params.SCHEMA."""
+    """'node.param' -> (node, param), checked against the node's known parameters (its own and those of
+    every registered law or link it may select: ``params.known_params``)."""
     if not isinstance(key, str) or "." not in key:
         raise ConfigError(f"{src}: grid key {key!r} must be 'node.param'")
     node, param = key.split(".", 1)
     if node not in P.SCHEMA:
-        raise ConfigError(f"{src}: unknown config key {key!r}: unknown node {node!r} (known: {', '.join(P.SCHEMA)})")
-    if param not in P.SCHEMA[node]:
-        raise ConfigError(f"{src}: unknown config key {key!r}: {node} has no parameter {param!r}")
+        raise ConfigError(f"{src}: unknown config key {key!r}: unknown node {node!r}"
+                          f"{did_you_mean(node, P.SCHEMA)} (known: {', '.join(P.SCHEMA)})")
+    if param not in P.known_params(node):
+        raise ConfigError(f"{src}: unknown config key {key!r}: {node} has no parameter {param!r}"
+                          f"{did_you_mean(param, P.known_params(node))}")
     return node, param
+
+
+def _check(node: str, param: str, value, src: str):
+    """One value of a grid or ``set`` against its parameter's Spec (a law's name: against the registry)."""
+    P.check_value(node, param, value, P.known_params(node)[param], src)
+    for sel in SELECTORS.get(node, ()):
+        if sel.key == param:
+            P.implementation(node, sel, value, src)
 
 
 def _check_grid(grid, src: str) -> list:
@@ -82,7 +96,7 @@ def _check_grid(grid, src: str) -> list:
             if not isinstance(values, list) or not values:
                 raise ConfigError(f"{src}: {axis}: needs a non-empty list of values")
             for v in values:
-                P.check_value(node, param, v, P.SCHEMA[node][param], src)
+                _check(node, param, v, src)
         axes.append((keys, list(values)))
     return axes
 
@@ -127,9 +141,16 @@ def load_campaign(path) -> dict:
         schemes = list(P.scenario_meta(base).get("schemes", [])) or [None]
     if not isinstance(schemes, list) or not schemes:
         raise ConfigError(f"{path}: schemes must be a non-empty list (or left out)")
-    for s in schemes:
+    schemes = list(schemes)
+    scheme_paths = {}
+    for i, s in enumerate(schemes):
         if s is not None:
-            P.scheme_file(s)  # raises for an unknown scheme
+            sp = Path(str(s))
+            if str(s).endswith((".yaml", ".yml")) and not sp.is_absolute() and not sp.is_file():
+                s = str(path.parent / sp)  # a scheme file beside the campaign file
+            sch = load_scheme(s)  # raises for an unknown scheme
+            schemes[i] = sch.name
+            scheme_paths[sch.name] = str(sch.path)
     grid = _check_grid(data.get("grid"), f"{path}: grid")
     sg = data.get("scheme_grids") or {}
     if not isinstance(sg, dict):
@@ -144,7 +165,7 @@ def load_campaign(path) -> dict:
         raise ConfigError(f"{path}: set must map config keys to values")
     for k, v in fixed.items():
         node, param = _split_key(k, f"{path}: set")
-        P.check_value(node, param, v, P.SCHEMA[node][param], f"{path}: set")
+        _check(node, param, v, f"{path}: set")
     seeds = data.get("seeds")
     if isinstance(seeds, dict) and set(seeds) == {"from", "to"}:
         seeds = list(range(int(seeds["from"]), int(seeds["to"]) + 1))
@@ -165,7 +186,7 @@ def load_campaign(path) -> dict:
     if not name or "/" in name:
         raise ConfigError(f"{path}: name {name!r} must be a non-empty folder name")
     return {"name": name, "description": str(data.get("description", "")), "path": str(path), "base": base,
-            "schemes": schemes, "grid": grid, "scheme_grids": scheme_grids, "set": dict(fixed),
+            "schemes": schemes, "scheme_paths": scheme_paths, "grid": grid, "scheme_grids": scheme_grids, "set": dict(fixed),
             "seeds": [int(s) for s in seeds], "keep_bags": keep, "wall_limit_s": float(wall), "figure": figure}
 
 
@@ -201,7 +222,7 @@ def expand(campaign: dict) -> list:
 
 
 def config_of(campaign: dict, spec: dict) -> dict:
-    extra = [P.scheme_file(spec["scheme"])] if spec["scheme"] else []
+    extra = [campaign["scheme_paths"][spec["scheme"]]] if spec["scheme"] else []
     cfg = load_system_config(campaign["base"], spec["overrides"], extra)
     cfg["foxglove_bridge"]["enabled"] = False  # (a live viewer is run.sh --viz's: not one per campaign run)
     return cfg
@@ -427,7 +448,7 @@ def write_campaign_report(camp: dict, rows: list, agg: list, path: Path) -> Path
              "mae_z_se_m", "mae_psi_e_deg", "path_completed")
     from usvuav_sim.analysis import report as R
     label = {k: R.key_label(k) for k in heads}
-    if not grid_keys(camp) and set(camp["schemes"]) & set(R.SCHEMES):  # schemes x seeds: Table 1
+    if not grid_keys(camp) and any(camp["schemes"]):  # schemes x seeds: Table 1
         ci = R.intervals_from_aggregate(agg, "results.csv", camp["name"], P.scenario_name(camp["base"]), n_ab)
         lines += ["## Table 1: mean across seeds beside the paper's", "", ci.text(),
                   "The paper's numbers are its Table 1 (one run of the Section 5.2 comparison). The same table "
@@ -515,7 +536,6 @@ def plot_figure(camp: dict, agg: list, path: Path) -> Path:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from usvuav_sim.analysis import figures as F
     from usvuav_sim.analysis import report as R
 
     spec = camp["figure"]
@@ -531,7 +551,8 @@ def plot_figure(camp: dict, agg: list, path: Path) -> Path:
             y = [a["stats"].get(yk, _NAN_STAT) for a in g]
             ax.errorbar([v[0] for v in x], [v[0] for v in y], xerr=[nan0(v[1]) for v in x], ls="none",
                         yerr=[nan0(v[1]) for v in y], marker="o", ms=4, capsize=3,
-                        color=F.SCHEME_COLOR.get(scheme), label=f"{F.SCHEME_TITLE.get(scheme, scheme or 'base')}"
+                        color=display(scheme).color if scheme else None,
+                        label=f"{display(scheme).title if scheme else 'base'}"
                         + (f" ({', '.join(_short(k) for k in sw)})" if sw else ""))
             for a, xi, yi in zip(g, x, y):
                 if sw:
@@ -540,11 +561,11 @@ def plot_figure(camp: dict, agg: list, path: Path) -> Path:
         if spec["paper"]:
             base = lambda k: k.split(".", 1)[1] if k.startswith("settled.") else k  # noqa: E731
             for scheme in camp["schemes"]:
-                pv = R.PAPER_TABLE1.get(scheme, {})
+                pv = R.PAPER_TABLE1.get(display(scheme).paper, {}) if scheme else {}
                 if base(spec["x"]) in pv and base(yk) in pv:
                     ax.plot(pv[base(spec["x"])], pv[base(yk)], marker="*", ms=14, ls="none",
-                            color=F.SCHEME_COLOR.get(scheme), markeredgecolor="k",
-                            label=f"paper, Table 1: {F.SCHEME_SHORT.get(scheme, scheme)}")
+                            color=display(scheme).color, markeredgecolor="k",
+                            label=f"paper, Table 1: {display(scheme).short}")
         ax.set_xlabel(R.key_label(spec["x"]))
         ax.set_ylabel(R.key_label(yk))
         _style_axes(ax)

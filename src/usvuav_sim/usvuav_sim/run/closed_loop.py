@@ -18,14 +18,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from usvuav_control.fuzzy_dsc import ESTIMATES
+from usvuav_control.factories import aircraft_controller, channel_links, ship_controller
 from usvuav_control.heading import heading_reference
-from usvuav_control.quantizer import make_link
-from usvuav_control.uav_controller import UavController, UavControllerParams
-from usvuav_control.usv_controller import UsvController, UsvControllerParams
 from usvuav_guidance.build import make_aircraft_reference, make_ship_reference
 from usvuav_guidance.watchdog import StallLimits, StallWatchdog
-from usvuav_msgs_py.params import prefixed
 
 from usvuav_sim.plant.disturbances import Environment
 from usvuav_sim.plant.vehicles import initial_vehicles
@@ -35,7 +31,7 @@ UAV_LINKS = ("f_f", "tau_phi", "tau_theta", "tau_psi")
 PARTS = ("environment", "guidance", "usv_controller", "uav_controller", "quantizers", "ship_model", "uav_model")
 
 
-class _Ref:  # the fields UavController.compute reads (uav_controller_node.LvaReference)
+class _Ref:  # the fields FuzzyDscAircraftController.compute reads (uav_controller_node.LvaReference)
     __slots__ = ("x", "y", "z", "vx", "vy", "vz", "psi", "r")
 
 
@@ -44,7 +40,8 @@ class Log:
     """Per-step arrays of a run (rows = steps k = 0..n-1, t = k dt).
 
     ship: [x, y, psi, u, v, r]; lvs: [x, y, psi, u, r]; usv_raw / usv_cmd: [tau_u, tau_r] before
-    and after the link; usv_est: per channel (tau_u, tau_r) and estimate (lambda, gamma, fls);
+    and after the link; usv_est: per (channel, state) of the ship law's diagnostics (the fuzzy law's
+    (tau_u, lambda), (tau_u, gamma), ...);
     uav, lva, uav_raw, uav_cmd likewise when the drone flies (lva: [x, y, z, psi]).
     """
 
@@ -77,13 +74,12 @@ class ClosedLoop:
         self.lvs = make_ship_reference(g, tuple(self.ship.x))
         self.lva = make_aircraft_reference(g, self.lvs, z0=float(self.uav.x[2]),
                                            uav=self.uav.x[[0, 1, 5, 6, 7]].tolist()) if self.uav is not None else None
-        self.usv_ctl = UsvController(UsvControllerParams.from_config(cfg["usv_controller"]))
-        self.uav_ctl = UavController(UavControllerParams.from_config(cfg["uav_controller"])) \
-            if self.uav is not None else None
+        self.usv_ctl = ship_controller(cfg["usv_controller"])
+        self.uav_ctl = aircraft_controller(cfg["uav_controller"]) if self.uav is not None else None
         self.los = cfg["uav_controller"]["psi_los_distance_m"]
-        q = cfg["quantizer_channel"]
-        self.links = {ch: make_link(q[f"{ch}.mode"], prefixed(q, ch + "."))
-                      for ch in USV_LINKS + (UAV_LINKS if self.uav is not None else ())}
+        self.links = channel_links(cfg["quantizer_channel"], USV_LINKS + (UAV_LINKS if self.uav is not None else ()))
+        # the ship law's states recorded per step (Log.usv_est): its diagnostics' <channel>.<state> values
+        self.usv_states = states_of(self.usv_ctl.diagnostics())
         self.max_steps = p["max_steps"] or math.inf
         self.watchdog = StallWatchdog(StallLimits.from_config(p))
         self.stalled = ""  # the watchdog's reason, when it stopped the run
@@ -134,8 +130,9 @@ class ClosedLoop:
                 f = pc()
                 parts["quantizers"] += f - e
             if record:
+                diag = usv_ctl.diagnostics()
                 row = [ship_x, (ref.x, ref.y, ref.psi, ref.u, ref.r), (tau_u, tau_r), cmd_u,
-                       [usv_ctl.loops[ch].estimates()[n] for ch in USV_LINKS for n in ESTIMATES]]
+                       [diag[f"{ch}.{n}"] for ch, n in self.usv_states]]
                 if uav is not None:
                     row += [uav_x[:6], (s.x, s.y, s.z, s.psi), raw_a, cmd_a]
                 rows.append(row)
@@ -168,9 +165,8 @@ class ClosedLoop:
 
     def _log(self, rows: list, finished: bool) -> Log:
         cols = list(zip(*rows))
-        est = np.array(cols[4])
-        usv_est = {(ch, n): est[:, i * len(ESTIMATES) + j]
-                   for i, ch in enumerate(USV_LINKS) for j, n in enumerate(ESTIMATES)}
+        est = np.array(cols[4]).reshape(len(rows), len(self.usv_states))
+        usv_est = {key: est[:, i] for i, key in enumerate(self.usv_states)}
         log = Log(t=np.arange(len(rows)) * self.dt, ship=np.array(cols[0]), lvs=np.array(cols[1]),
                   usv_raw=np.array(cols[2]), usv_cmd=np.array(cols[3]), usv_est=usv_est, finished=bool(finished),
                   controllers={"usv": self.usv_ctl, "uav": self.uav_ctl})

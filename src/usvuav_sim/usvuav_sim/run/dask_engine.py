@@ -96,7 +96,8 @@ def run_remote(task: tuple) -> dict:
         except Exception as e:  # a run that cannot start is a result too
             res = {"aborted": True, "reason": f"{type(e).__name__}: {e}", "wall_time_s": time.monotonic() - t0}
         out = {"name": campaign_block["run"], "bag_tar": None}
-        metrics = run_fields(P.scenario_name(campaign_block["base"]), cfg, aborted=bool(res.get("aborted")),
+        metrics = run_fields(P.scenario_name(campaign_block["base"]), cfg, campaign_block["scheme"],
+                             aborted=bool(res.get("aborted")),
                              reason=res.get("reason", ""), wall_time_s=res.get("wall_time_s", 0.0),
                              single_process=res, campaign=dict(campaign_block, domain_id=domain, **where))
         finish_metrics(work, cfg, metrics)

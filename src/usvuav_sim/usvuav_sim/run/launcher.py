@@ -12,8 +12,8 @@ import time
 from datetime import datetime
 from pathlib import Path
 
-from usvuav_msgs_py.params import (ConfigError, scenario_meta, scenario_name, scheme_file,
-                                   write_params_file)
+from usvuav_msgs_py.params import ConfigError, scenario_meta, scenario_name, write_params_file
+from usvuav_msgs_py.schemes import load_scheme
 
 from usvuav_sim.analysis.runs import finish_metrics, run_fields
 from usvuav_sim.run.node_list import nodes_for
@@ -34,6 +34,8 @@ def parse_args(argv=None):
                     "(same topics, same lock-step, same metrics; for fast experiments)")
     ap.add_argument("--respawn", action="store_true", help="restart a node that dies (guidance, controllers, link) "
                     "instead of stopping the run")
+    ap.add_argument("--schemes", help="comma-separated schemes to run the scenario under, one run each (names "
+                    "from config/schemes/ or an installed package, or scheme files), instead of the scenario's own")
     ap.add_argument("--campaign", type=Path, help="a seeds campaign folder (e.g. runs/campaigns/table1_seeds): "
                     "its mean ± 95 %% half-width beside Table 1 of the run's report")
     add_viz_arguments(ap)
@@ -130,8 +132,11 @@ def run(args) -> int:
         overrides["foxglove_bridge"] = {"enabled": False}
     try:
         meta = scenario_meta(args.scenario)
-        schemes = list(meta.get("schemes", []))
-        variants = [(sch, load_system_config(args.scenario, overrides, [scheme_file(sch)])) for sch in schemes] or \
+        schemes = [s.strip() for s in args.schemes.split(",") if s.strip()] if args.schemes else \
+            list(meta.get("schemes", []))
+        loaded = [load_scheme(sch) for sch in schemes]
+        schemes = [sch.name for sch in loaded]
+        variants = [(sch.name, load_system_config(args.scenario, overrides, [sch.path])) for sch in loaded] or \
             [(None, load_system_config(args.scenario, overrides))]
     except ConfigError as e:
         print(f"run.sh: configuration error: {e}", file=sys.stderr)
@@ -155,7 +160,7 @@ def run(args) -> int:
     for (sch, cfg), d in zip(variants, dirs):
         if sch:
             print(f"run.sh: scheme {sch} ({schemes.index(sch) + 1}/{len(schemes)})", file=sys.stderr)
-        m = run_one(args, cfg, name, d)
+        m = run_one(args, cfg, name, d, sch)
         code = max(code, 0 if not m["aborted"] else 1)
         if m["aborted"] and m["reason"].startswith("interrupted"):
             break
@@ -178,10 +183,11 @@ def run(args) -> int:
     return code
 
 
-def run_one(args, cfg: dict, name: str, run_dir: Path) -> dict:
-    """Start the nodes of one configuration, supervise them, write the bag and metrics.json."""
+def run_one(args, cfg: dict, name: str, run_dir: Path, scheme: str | None = None) -> dict:
+    """Start the nodes of one configuration (of ``scheme``, when the run was asked for one), supervise
+    them, write the bag and metrics.json."""
     if getattr(args, "single_process", False):
-        return run_one_in_process(args, cfg, name, run_dir)
+        return run_one_in_process(args, cfg, name, run_dir, scheme)
     (run_dir / "logs").mkdir(parents=True, exist_ok=True)
     cfg["recorder"]["bag_path"] = str((run_dir / "bag").resolve())
     nodes = nodes_for(cfg)
@@ -268,7 +274,7 @@ def run_one(args, cfg: dict, name: str, run_dir: Path) -> dict:
             tail = (run_dir / "logs" / f"{n}.log").read_text().strip().splitlines()[-5:]
             if any("ERROR" in line or "Traceback" in line for line in tail):
                 print(f"--- {n} log (last lines) ---\n" + "\n".join(tail), file=sys.stderr)
-    metrics = run_fields(name, cfg, namespace=args.namespace, realtime_rate=cfg["plant"]["realtime_rate"],
+    metrics = run_fields(name, cfg, scheme, namespace=args.namespace, realtime_rate=cfg["plant"]["realtime_rate"],
                          respawns=respawns, aborted=reason is not None, reason=reason or "", wall_time_s=wall)
     cfg["_namespace"] = args.namespace
     finish_metrics(run_dir, cfg, metrics)
@@ -276,14 +282,14 @@ def run_one(args, cfg: dict, name: str, run_dir: Path) -> dict:
     return metrics
 
 
-def run_one_in_process(args, cfg: dict, name: str, run_dir: Path) -> dict:
+def run_one_in_process(args, cfg: dict, name: str, run_dir: Path, scheme: str | None = None) -> dict:
     """The --single-process mode: every node in this process (single_process.py)."""
     from usvuav_sim.run.single_process import run_single_process
 
     run_dir.mkdir(parents=True, exist_ok=True)
     write_params_file(cfg, run_dir / "params.yaml", args.namespace)
     res = run_single_process(cfg, run_dir, quiet=args.quiet, namespace=args.namespace)
-    metrics = run_fields(name, cfg, namespace=args.namespace, realtime_rate=cfg["plant"]["realtime_rate"],
+    metrics = run_fields(name, cfg, scheme, namespace=args.namespace, realtime_rate=cfg["plant"]["realtime_rate"],
                          mode="single_process", respawns=[], aborted=bool(res["aborted"]),
                          reason=res.get("reason", ""), wall_time_s=res["wall_time_s"])
     finish_metrics(run_dir, dict(cfg, _namespace=args.namespace), metrics)

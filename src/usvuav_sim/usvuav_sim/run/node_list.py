@@ -1,7 +1,7 @@
 """The nodes of a run, in start order, with their modules (from the modules themselves) and classes."""
 from __future__ import annotations
 
-from usvuav_control import quantizer_channel_node, uav_controller_node, usv_controller_node
+from usvuav_control.nodes import quantizer_channel_node, uav_controller_node, usv_controller_node
 from usvuav_guidance import guidance_node
 from usvuav_sim.nodes import foxglove_bridge_node, plant_node, recorder_node
 

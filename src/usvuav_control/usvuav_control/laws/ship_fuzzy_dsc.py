@@ -1,4 +1,5 @@
-"""The ship's adaptive fuzzy DSC controller: position loop eq (16)-(28), heading loop eq (30)-(42).
+"""The paper's ship law, ``adaptive_fuzzy_dsc`` (entry-point group usvuav.ship_controller): the
+adaptive fuzzy DSC controller, position loop eq (16)-(28), heading loop eq (30)-(42).
 
 Inputs per sample: the ship state [x, y, psi, u, v, r] and the LVS reference
 (x_sl, y_sl, psi_sl, u_sl, r_sl). Outputs tau_u [N] and tau_r [N m].
@@ -11,13 +12,33 @@ from dataclasses import dataclass
 
 from usvuav_guidance.lvs import LvsState, desired_heading, wrap_angle
 
-from .fuzzy_dsc import AdaptiveFuzzyLoop, DscFilter, GaussianFLS, LoopGains, adaptation_values, clip_counted
+from usvuav_msgs_py.spec import NONNEG, POS, A, Spec
+
+from .fuzzy_dsc import (AdaptiveFuzzyLoop, DscFilter, GaussianFLS, LoopGains, adaptation_values,
+                        adaptive_law_params, check_loop_params, clip_counted, loop_gain_params)
 
 CHANNELS = ("tau_u", "tau_r")  # the inputs, in output order
 
+# the law's own parameters (usv_controller.<key>); delta and the actuator limits are the node's
+PARAMS = {
+    "k_ue": POS("position-loop gain k_ue of eq (18)"),
+    "k_re": POS("heading-loop gain k_re of eq (32)"),
+    "eps_u": POS("DSC filter time constant eps_u, eq (19) [s]"),
+    "eps_r": POS("DSC filter time constant eps_r, eq (33) [s]"),
+    "cos_min": Spec("float", "lower bound on cos(psi_se) in eq (18)", 0.0, 1.0, True, False),
+    "sway_filter_s": NONNEG("time constant of the low-pass on the sway v in omega (eq 17) and the "
+                            "line-of-sight rate (eq 32) [s], 0 = none"),
+    **adaptive_law_params("28"),
+    **loop_gain_params("u"), **loop_gain_params("r"),
+    "fls_u_centres": A("FLS centres mu_l for the surge input u [m/s]", 2),
+    "fls_u_width": POS("FLS width sigma for u [m/s]"),
+    "fls_r_centres": A("FLS centres mu_l for the yaw-rate input r [rad/s]", 2),
+    "fls_r_width": POS("FLS width sigma for r [rad/s]"),
+}
+
 
 @dataclass(frozen=True)
-class UsvControllerParams:
+class FuzzyDscShipParams:
     k_ue: float  # eq (18)
     k_re: float  # eq (32)
     delta: float  # eq (18): distance kept between the ship and the LVS ahead [m]
@@ -35,8 +56,8 @@ class UsvControllerParams:
     tau_r_max: float
 
     @staticmethod
-    def from_config(c: dict) -> "UsvControllerParams":
-        return UsvControllerParams(
+    def from_config(c: dict) -> "FuzzyDscShipParams":
+        return FuzzyDscShipParams(
             k_ue=float(c["k_ue"]), k_re=float(c["k_re"]), delta=float(c["delta"]),
             eps_u=float(c["eps_u"]), eps_r=float(c["eps_r"]), cos_min=float(c["cos_min"]),
             sway_filter_s=float(c["sway_filter_s"]),
@@ -57,14 +78,25 @@ class UsvErrors:
     r_re: float
 
 
-class UsvController:
-    """Discrete-time implementation of the ship controller at sample period dt.
+class FuzzyDscShipController:
+    """Discrete-time implementation of the ship controller at sample period dt
+    (a ``usvuav_control.interfaces.ShipController``).
 
     ``saturated[ch]`` counts the samples at which channel ch's input was clipped to its
     actuator limit; ``loops`` maps each channel to its :class:`AdaptiveFuzzyLoop`.
     """
 
-    def __init__(self, p: UsvControllerParams):
+    PARAMS = PARAMS
+
+    @classmethod
+    def from_params(cls, params: dict) -> "FuzzyDscShipController":
+        return cls(FuzzyDscShipParams.from_config(params))
+
+    @staticmethod
+    def check_params(params: dict) -> None:
+        check_loop_params(params, ("u", "r"))
+
+    def __init__(self, p: FuzzyDscShipParams):
         self.p = p
         self.fls_u = GaussianFLS(p.fls_u_centres, p.fls_u_width)
         self.fls_r = GaussianFLS(p.fls_r_centres, p.fls_r_width)
@@ -92,8 +124,8 @@ class UsvController:
         self._dt, self._v_gain = None, 1.0
         self.saturated = dict.fromkeys(CHANNELS, 0)
 
-    def adaptation_values(self) -> dict:
-        """The estimates and their bound counts, as diagnostics key-values."""
+    def diagnostics(self) -> dict:
+        """The estimates and their bound counts, as diagnostics key-values (``fuzzy_dsc.adaptation_values``)."""
         return adaptation_values(self.loops)
 
     def _filtered_sway(self, v: float, dt: float) -> float:

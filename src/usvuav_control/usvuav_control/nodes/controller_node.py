@@ -1,7 +1,8 @@
 """What the two controller nodes share: the four inputs of a step joined by stamp, hygiene
 on each input, one command per complete new step, and on /diagnostics the rejection counts
-and, every ``diagnostics_period_s`` of sim time, the adaptive estimates (their values and how
-many samples each spent at a projection bound: metrics.json's ``adaptation`` block)."""
+and, every ``diagnostics_period_s`` of sim time, the law's ``diagnostics()`` (the adaptive
+estimates, their values and how many samples each spent at a projection bound: metrics.json's
+``adaptation`` block)."""
 from __future__ import annotations
 
 from diagnostic_msgs.msg import DiagnosticArray
@@ -35,8 +36,7 @@ class LockStepControllerNode(Node):
         self.keep_msg = keep_msg
         self.sync = StampSync(tuple(i[0] for i in inputs))
         self.front_ns = -1  # the newest stamp accepted on any input
-        self.get_logger().info("adaptive state initialised from the configuration (Gamma_hat(0), lambda_hat(0), "
-                               "DSC filters at their first alpha)")
+        self.get_logger().info(f"law {self.cfg['law']}: its state initialised from the configuration")
         self.pub_cmd = self.create_publisher(WrenchStamped, cmd_topic, qos.LOOP)
         self.pub_diag = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, qos.LOOP)
         self.hygiene = Hygiene(self.get_logger(), self._publish_hygiene)
@@ -47,7 +47,7 @@ class LockStepControllerNode(Node):
     def _publish_status(self, t_ns: int) -> None:
         """The rejection counts and the controller's estimates (none before it exists) on /diagnostics."""
         c = getattr(self, "controller", None)
-        values = dict(self.hygiene.values(), **(c.adaptation_values() if c is not None else {}))
+        values = dict(self.hygiene.values(), **(c.diagnostics() if c is not None else {}))
         self.pub_diag.publish(cv.diagnostic_array(t_ns, self.diag_name, values))
 
     def _publish_hygiene(self) -> None:

@@ -1,12 +1,10 @@
-"""Link modes between a controller and its actuator: eq (8) hysteresis quantizer,
-the static event trigger of the comparison scheme [41], and pass-through [42].
-
-All three share one interface: ``q = link(u)`` per control sample, with
-``transmissions`` counting how often the delivered value changed.
-"""
+"""``hysteresis`` (entry-point group usvuav.link): the hysteresis quantizer of eq (8), the link of the
+paper's proposed scheme."""
 from __future__ import annotations
 
 import math
+
+from usvuav_msgs_py.spec import POS, Spec
 
 
 class HysteresisQuantizer:
@@ -19,6 +17,15 @@ class HysteresisQuantizer:
     This is the memory form of eq (8): it equals the du-sign rule wherever u is
     monotone and does not chatter on a noisy signal (reference sheet section 3).
     """
+
+    PARAMS = {
+        "rho": Spec("float", "quantization density rho, eq (8)", 0.0, 1.0, True, True),
+        "u_min": POS("dead zone u_min, eq (8) [the channel's unit: N or N m]"),
+    }
+
+    @classmethod
+    def from_params(cls, p: dict) -> "HysteresisQuantizer":
+        return cls(p["rho"], p["u_min"])
 
     def __init__(self, rho: float, u_min: float):
         if not (0.0 < rho < 1.0) or not math.isfinite(rho):
@@ -89,65 +96,3 @@ class HysteresisQuantizer:
             self.transmissions += 1
         self.output = q
         return q
-
-
-class StaticEventTrigger:
-    """Static event trigger of the comparison scheme [41].
-
-    A new value is sent when |tau(t) - tau(t_k)| >= d |tau(t)| + m; otherwise the
-    last sent value tau(t_k) is held. The first sample is always sent.
-    """
-
-    def __init__(self, d: float, m: float):
-        if not (0.0 < d < 1.0):
-            raise ValueError(f"d must be in (0, 1), got {d}")
-        if not (m > 0.0):
-            raise ValueError(f"m must be > 0, got {m}")
-        self.d = float(d)
-        self.m = float(m)
-        self.reset()
-
-    def reset(self) -> None:
-        self.output = 0.0
-        self.transmissions = 0
-        self._started = False
-
-    def fires(self, u: float) -> bool:
-        """The trigger rule alone: True when u would be sent now."""
-        return (not self._started) or abs(u - self.output) >= self.d * abs(u) + self.m
-
-    def __call__(self, u: float) -> float:
-        if self.fires(u):
-            self._started = True
-            if u != self.output:
-                self.transmissions += 1
-            self.output = u
-        return self.output
-
-
-class PassThrough:
-    """Every sample is sent unchanged (the adaptive fuzzy scheme [42])."""
-
-    def __init__(self):
-        self.reset()
-
-    def reset(self) -> None:
-        self.output = 0.0
-        self.transmissions = 0
-
-    def __call__(self, u: float) -> float:
-        if u != self.output:
-            self.transmissions += 1
-        self.output = u
-        return u
-
-
-def make_link(mode: str, cfg: dict):
-    """Build a link for one channel. ``mode`` is hysteresis | static_trigger | pass_through."""
-    if mode == "hysteresis":
-        return HysteresisQuantizer(cfg["rho"], cfg["u_min"])
-    if mode == "static_trigger":
-        return StaticEventTrigger(cfg["trigger_d"], cfg["trigger_m"])
-    if mode == "pass_through":
-        return PassThrough()
-    raise ValueError(f"unknown link mode {mode!r}: use hysteresis, static_trigger or pass_through")

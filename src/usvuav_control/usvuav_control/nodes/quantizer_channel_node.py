@@ -1,8 +1,9 @@
 """Quantizer-channel node: the communication link from the controllers to the plant.
 
-Per channel (tau_u, tau_r) a link mode (eq (8) hysteresis quantizer, static
-event trigger, or pass-through) turns /usv/cmd_raw into /usv/cmd, same stamp.
-Transmissions (changes of the delivered value) are reported on /diagnostics.
+Per channel (tau_u, tau_r, and the drone's four) the link its ``<channel>.mode`` names (a
+registered link: eq (8) hysteresis quantizer, static event trigger, pass-through, ...) turns
+/usv/cmd_raw into /usv/cmd (and /uav/cmd_raw into /uav/cmd), same stamp, through the link's
+faults. Transmissions (changes of the delivered value) are reported on /diagnostics.
 """
 from __future__ import annotations
 
@@ -19,20 +20,10 @@ from usvuav_msgs_py.runtime import main_for
 
 import numpy as np
 
-from .link_faults import FaultyChannel, LinkFaultParams
-from .quantizer import make_link
+from usvuav_msgs_py.schema import UAV_CHANNELS, USV_CHANNELS
 
-USV_CHANNELS = ("tau_u", "tau_r")
-UAV_CHANNELS = ("f_f", "tau_phi", "tau_theta", "tau_psi")
-
-
-def channel_links(p: dict, channels) -> dict:
-    """One link per channel from the parameters `<channel>.mode`, `.rho`, ..."""
-    links = {}
-    for ch in channels:
-        c = {k.split(".", 1)[1]: v for k, v in p.items() if k.startswith(ch + ".")}
-        links[ch] = make_link(c["mode"], c)
-    return links
+from ..factories import channel_links
+from ..links.faults import FaultyChannel, LinkFaultParams
 
 
 class QuantizerChannelNode(Node):

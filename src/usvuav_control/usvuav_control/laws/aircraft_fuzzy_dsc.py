@@ -1,4 +1,5 @@
-"""The UAV's adaptive fuzzy DSC controller: position loop eq (16)-(29), attitude loop eq (30)-(42).
+"""The paper's drone law, ``adaptive_fuzzy_dsc`` (entry-point group usvuav.aircraft_controller): the
+UAV's adaptive fuzzy DSC controller, position loop eq (16)-(29), attitude loop eq (30)-(42).
 
 Inputs per sample: the quadrotor state ``[x, y, z, phi, theta, psi, xdot, ydot,
 zdot, phi_dot, theta_dot, psi_dot]`` of ``usvuav_sim.plant.quadrotor_model``, the
@@ -64,8 +65,11 @@ from dataclasses import dataclass
 
 from usvuav_guidance.lvs import wrap_angle
 
+from usvuav_msgs_py.spec import POS, A
+
 from .attitude import attitude_references
-from .fuzzy_dsc import AdaptiveFuzzyLoop, DscFilter, GaussianFLS, LoopGains, adaptation_values, clip_counted
+from .fuzzy_dsc import (AdaptiveFuzzyLoop, DscFilter, GaussianFLS, LoopGains, adaptation_values,
+                        adaptive_law_params, check_loop_params, clip_counted, loop_gain_params)
 
 POSITION_CHANNELS = ("x", "y", "z")
 ATTITUDE_CHANNELS = ("psi", "phi", "theta")
@@ -73,9 +77,21 @@ CHANNELS = POSITION_CHANNELS + ATTITUDE_CHANNELS
 TORQUES = ("tau_phi", "tau_theta", "tau_psi")  # the bounded moment inputs
 INPUTS = ("f_f", "tau_phi", "tau_theta", "tau_psi")  # the outputs, in order
 
+# the law's own parameters (uav_controller.<key>); the nominal mass and the limits are the node's
+PARAMS = {
+    **adaptive_law_params("28)/(42"),
+    **{k: v for ch in CHANNELS for k, v in {
+        **loop_gain_params(ch),
+        f"k_{ch}e": POS(f"virtual-control gain k_{ch}e of eq (18)/(32)"),
+        f"eps_{ch}": POS(f"DSC filter time constant eps_{ch} of eq (19)/(33) [s]"),
+        f"fls_{ch}_centres": A(f"FLS centres for the {ch} channel's rate", 2),
+        f"fls_{ch}_width": POS(f"FLS width for the {ch} channel's rate"),
+    }.items()},
+}
+
 
 @dataclass(frozen=True)
-class UavControllerParams:
+class FuzzyDscAircraftParams:
     k_e: dict  # k_xe, k_ye, k_ze of eq (18); k_psie, k_phie, k_thetae of eq (32)
     eps: dict  # DSC time constants of eq (19)/(33) [s]
     loops: dict  # step-2 gains per channel, eq (27)-(28)/(41)-(42)
@@ -89,8 +105,8 @@ class UavControllerParams:
     tau_max: dict  # bound on |tau_phi|, |tau_theta| [N, the model's d tau form] and |tau_psi| [N m]
 
     @staticmethod
-    def from_config(c: dict) -> "UavControllerParams":
-        return UavControllerParams(
+    def from_config(c: dict) -> "FuzzyDscAircraftParams":
+        return FuzzyDscAircraftParams(
             k_e={ch: float(c[f"k_{ch}e"]) for ch in CHANNELS},
             eps={ch: float(c[f"eps_{ch}"]) for ch in CHANNELS},
             loops={ch: LoopGains.from_config(c, ch) for ch in CHANNELS},
@@ -117,10 +133,21 @@ class UavErrors:
     theta_al: float
 
 
-class UavController:
-    """Discrete-time implementation of the UAV controller at sample period dt."""
+class FuzzyDscAircraftController:
+    """Discrete-time implementation of the UAV controller at sample period dt
+    (a ``usvuav_control.interfaces.AircraftController``)."""
 
-    def __init__(self, p: UavControllerParams):
+    PARAMS = PARAMS
+
+    @classmethod
+    def from_params(cls, params: dict) -> "FuzzyDscAircraftController":
+        return cls(FuzzyDscAircraftParams.from_config(params))
+
+    @staticmethod
+    def check_params(params: dict) -> None:
+        check_loop_params(params, CHANNELS)
+
+    def __init__(self, p: FuzzyDscAircraftParams):
         self.p = p
         self.fls = {ch: GaussianFLS(p.fls_centres[ch], p.fls_width[ch]) for ch in CHANNELS}
         self.filters = {ch: DscFilter(p.eps[ch]) for ch in CHANNELS}
@@ -148,8 +175,8 @@ class UavController:
         self.errors = None
         self.saturated = dict.fromkeys(INPUTS, 0)
 
-    def adaptation_values(self) -> dict:
-        """The estimates and their bound counts, as diagnostics key-values."""
+    def diagnostics(self) -> dict:
+        """The estimates and their bound counts, as diagnostics key-values (``fuzzy_dsc.adaptation_values``)."""
         return adaptation_values(self.loops)
 
     def _channel(self, ch: str, err: float, ref_rate: float, rate: float) -> tuple[float, float]:
@@ -195,7 +222,7 @@ class UavController:
 
 
 def _channel(parts: tuple, err: float, ref_rate: float, rate: float) -> tuple[float, float]:
-    """:meth:`UavController._channel` for the channel ``parts`` = (k_e, filter, FLS, loop)."""
+    """:meth:`FuzzyDscAircraftController._channel` for the channel ``parts`` = (k_e, filter, FLS, loop)."""
     k_e, filt, fls, loop = parts
     alpha = -k_e * err + ref_rate  # eq (18)/(32)
     beta_dot = filt.derivative(alpha)  # eq (19)-(20)/(33)-(34)

@@ -1,4 +1,5 @@
-"""UAV controller node: UAV state + LVA reference (stamped t_k) -> /uav/cmd_raw (F_f and three torques)."""
+"""UAV controller node: UAV state + LVA reference (stamped t_k) -> /uav/cmd_raw (F_f and three torques), by
+the drone law ``uav_controller.law`` names."""
 from __future__ import annotations
 
 import math
@@ -11,9 +12,9 @@ from usvuav_msgs_py.cdr import Stamped
 from usvuav_msgs_py import topics
 from usvuav_msgs_py.runtime import main_for
 
+from ..factories import aircraft_controller
+from ..heading import heading_reference
 from .controller_node import LockStepControllerNode
-from .heading import heading_reference
-from .uav_controller import UavController, UavControllerParams
 
 
 @dataclass(frozen=True)
@@ -49,7 +50,7 @@ class UavControllerNode(LockStepControllerNode):
             ("ref_pose", PoseStamped, topics.UAV_REF_POSE, topics.MAP_FRAME, _values),
             ("ref_twist", TwistStamped, topics.UAV_REF_TWIST, topics.LVA_FRAME, _values)),
             keep_msg=True, **kwargs)
-        self.controller = UavController(UavControllerParams.from_config(self.cfg))
+        self.controller = aircraft_controller(self.cfg)
 
     def command(self, t: int, m: dict) -> None:
         state = cv.unpack_uav_state(m["pose"], m["twist"])

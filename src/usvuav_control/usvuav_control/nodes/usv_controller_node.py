@@ -1,7 +1,6 @@
-"""USV controller node: ship state + LVS reference (stamped t_k) -> /usv/cmd_raw (tau_u, tau_r)."""
+"""USV controller node: ship state + LVS reference (stamped t_k) -> /usv/cmd_raw (tau_u, tau_r), by the
+ship law ``usv_controller.law`` names; /usv/errors the errors every law is judged by."""
 from __future__ import annotations
-
-import math
 
 from geometry_msgs.msg import PoseStamped, TwistStamped, Vector3Stamped
 
@@ -10,8 +9,9 @@ from usvuav_msgs_py import conversions as cv
 from usvuav_msgs_py import cdr, qos, topics
 from usvuav_msgs_py.runtime import main_for
 
+from ..factories import ship_controller
+from ..tracking import ship_errors
 from .controller_node import LockStepControllerNode
-from .usv_controller import UsvController, UsvControllerParams
 
 
 class UsvControllerNode(LockStepControllerNode):
@@ -21,7 +21,7 @@ class UsvControllerNode(LockStepControllerNode):
             ("twist", TwistStamped, topics.USV_TWIST, topics.USV_FRAME, cv.unpack_planar_twist),
             ("ref_pose", PoseStamped, topics.USV_REF_POSE, topics.MAP_FRAME, cv.unpack_planar_pose),
             ("ref_twist", TwistStamped, topics.USV_REF_TWIST, topics.LVS_FRAME, cv.unpack_planar_twist)), **kwargs)
-        self.controller = UsvController(UsvControllerParams.from_config(self.cfg))
+        self.controller = ship_controller(self.cfg)
         self.pub_errors = self.create_publisher(Vector3Stamped, topics.USV_ERRORS, qos.LOOP)
 
     def command(self, t: int, m: dict) -> None:
@@ -31,9 +31,7 @@ class UsvControllerNode(LockStepControllerNode):
         ul, _, rl = m["ref_twist"]
         tau_u, tau_r = self.controller.compute((x, y, psi, u, v, r), LvsState(xl, yl, psil, ul, rl), self.dt)
         self.pub_cmd.publish(cv.ship_wrench(t, tau_u, tau_r, topics.USV_FRAME))
-        e = self.controller.errors
-        psi_e = math.remainder(psi - psil, math.tau)  # eq (17): psi_s - psi_sl
-        self.pub_errors.publish(cdr.encode(t, topics.USV_FRAME, (e.z_se, e.psi_se, psi_e)))
+        self.pub_errors.publish(cdr.encode(t, topics.USV_FRAME, ship_errors(x, y, psi, xl, yl, psil)))
 
 
 main = main_for(UsvControllerNode)

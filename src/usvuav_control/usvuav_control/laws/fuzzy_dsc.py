@@ -21,6 +21,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from usvuav_msgs_py.spec import INF, NONNEG, POS, S, Spec
+
 
 class GaussianFLS:
     """Normalised Gaussian fuzzy basis of eq (5)/(7) for a scalar input.
@@ -177,6 +179,54 @@ class LoopGains:
 
 
 ESTIMATES = ("lambda", "gamma", "fls")  # the adaptive estimates of one channel, as reported
+
+# ------------------------------------------------------------------ the parameters of a fuzzy DSC law
+
+ADAPTATION = S("on: the adaptive laws run; off: hat-lambda held at 0, hat-Gamma at hat-Gamma(0), "
+               "the FLS weights at 0 (the ablation)", ("on", "off"))
+
+
+def adaptive_law_params(eq: str) -> dict:
+    """The gains of the adaptive laws of eq ``eq`` (28 or 28/42), shared by every channel, and the
+    ablation switch."""
+    return {
+        "adaptation": ADAPTATION,
+        "k_lambda_rate": POS(f"k_lambda_zeta of eq ({eq})"),
+        "k_lambda_leak": NONNEG(f"k_lambda^zeta of eq ({eq})"),
+        "k_gamma_rate": POS(f"k_Gamma_zeta of eq ({eq})"),
+        "k_gamma_leak": NONNEG(f"k_Gamma^zeta of eq ({eq})"),
+    }
+
+
+def loop_gain_params(ch: str) -> dict:
+    """The parameters of channel ``ch``'s step 2 (:meth:`LoopGains.from_config` reads them)."""
+    return {
+        f"k_{ch}": POS(f"gain k_{ch} of eq (27)/(41)"),
+        f"prior_{ch}": POS(f"nominal inertia the controller assumes in channel {ch} (prior knowledge; "
+                           f"hat-Gamma_{ch}(0) = prior_{ch} inner_rate_{ch} / k_{ch}) [kg, kg m^2, ...]"),
+        f"inner_rate_{ch}": POS(f"bandwidth a_{ch} wanted of the {ch} inner loop at the prior inertia [1/s]"),
+        f"gamma_range_{ch}": Spec("float_array", f"projection bounds of hat-Gamma_{ch} as [low, high] multiples "
+                                  f"of hat-Gamma_{ch}(0)", 0.0, INF, open_lo=True, min_len=2),
+        f"lambda0_{ch}": NONNEG(f"initial hat-lambda_{ch}(0) of eq (28)/(42)"),
+        f"lambda_max_{ch}": NONNEG(f"projection upper bound of hat-lambda_{ch}"),
+        f"a_{ch}": POS(f"design constant a_{ch} of kappa = gamma^2/(2 a^2)"),
+        f"w_rate_{ch}": NONNEG(f"adaptation gain of the FLS weights W_{ch} of eq (22) (0: no FLS term)"),
+        f"w_leak_{ch}": NONNEG(f"sigma-leakage of the FLS weights W_{ch} [1/s]"),
+        f"w_max_{ch}": POS(f"projection bound |W_{ch},l| <= w_max_{ch} of the FLS weights (chi units)"),
+    }
+
+
+def check_loop_params(p: dict, channels) -> None:
+    """The rules between one channel's gains: hat-Gamma(0) inside its projection, hat-lambda(0) below
+    its bound. Raises ValueError naming the parameter (the caller adds the node)."""
+    for ch in channels:
+        lo_hi = p[f"gamma_range_{ch}"]
+        if len(lo_hi) != 2 or not lo_hi[0] <= 1.0 <= lo_hi[1]:
+            raise ValueError(f"gamma_range_{ch} = {lo_hi} must be two multiples [low, high] with low <= 1 <= high "
+                             f"(hat-Gamma(0) inside its projection)")
+        if p[f"lambda0_{ch}"] > p[f"lambda_max_{ch}"]:
+            raise ValueError(f"lambda0_{ch} must not exceed lambda_max_{ch}")
+
 
 
 def clip_counted(x: float, lo: float, hi: float, counts: dict, key: str) -> tuple[float, bool]:
