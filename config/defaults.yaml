@@ -180,6 +180,22 @@ usv_controller:
     # its top speed of 8 m/s on its own damping; the rudder's moment at full lift in the slipstream
     tau_u_max: 1.55e+6         # f_u(8 m/s) [N]
     tau_r_max: 3.0e+6          # 0.5 rho_w A_R C_L V_R^2 x_R, 5 m^2, 1.2, 7.8 m/s, 16 m [N m]
+    # the classic baseline, law los_pid (docs/equations.md, "Baselines"): LOS to the LVS, PI on the speed,
+    # PID on the heading, gains placed on the nominal ship at the paper's law's bandwidths
+    los_pid:
+      k_s: 0.3                 # along-track: k_ue of eq (18)
+      surge_omega: 1.0         # speed loop s^2 + 2 zeta w s + w^2: inner_rate_u = 1 [rad/s]
+      surge_zeta: 1.0
+      heading_omega: 0.468     # the paper's heading cascade s^2 + 0.876 s + 0.219 (a = inner_rate_r + d_r1/m_r,
+      heading_zeta: 0.936      #   then a k_re): w = 0.468 rad/s, zeta = 0.936
+      integral_ratio: 0.1      # the heading's integral pole at a tenth of w (Fossen, ch. 12.2)
+      prior_m_u: 1.200e+5      # the nominal ship, as prior_u / prior_r above [kg, kg m^2]
+      prior_d_u1: 2.150e+4     # and its linear damping [kg/s, kg m^2/s], fed forward
+      prior_m_r: 6.360e+7
+      prior_d_r1: 8.020e+6
+      sway_filter_s: 5.0       # the same wave filtering of v in the line of sight as above
+      integral_limit_u: 1.0    # the speed's integral term within tau_u_max (at 0.5 it clamped on mismatch)
+      integral_limit_r: 0.5    # the heading's within half tau_r_max (at 1 it wound to the limit on mismatch)
 
 uav_controller:
   ros__parameters:
@@ -285,6 +301,25 @@ uav_controller:
     tau_theta_max: 12.26
     tau_psi_max: 0.42          # rotor drag torque: Q/T = 0.017 m x 2 x 12.26 N [N m]
     psi_los_distance_m: 5.0    # closer than this to the LVA, psi_ref = psi_al (the LOS is ill-defined)
+    # the classic baseline, law cascaded_pid (docs/equations.md, "Baselines"): PX4's cascade, each loop
+    # at the rate of the paper's law's loop at the same place
+    cascaded_pid:
+      # x and y: the paper's law's closed loop there, s^2 + 0.525 s + 0.225 (its -x_ae term makes
+      # position and velocity one loop, docs/equations.md "UAV loops"): K_v = 0.525, K_p = 0.225 / K_v.
+      # At k_xe 0.2 / inner_rate_x 0.5 the drone lagged past psi_los_distance_m in the detour and
+      # tau_psi sat at its limit on 259 steps
+      k_pos_xy: 0.43
+      vel_rate_xy: 0.525
+      k_pos_z: 1.0             # k_ze [1/s]
+      vel_rate_z: 4.0          # inner_rate_z
+      k_att_rp: 2.25           # k_phie, k_thetae
+      k_att_yaw: 1.0           # k_psie
+      rate_rp: 4.0             # inner_rate_phi, inner_rate_theta
+      rate_yaw: 5.0            # inner_rate_psi
+      integral_ratio: 0.1      # each PI's slow pole at about a tenth of its loop's rate
+      prior_roll_pitch: 6.25   # I_xx / d, as prior_phi [kg m^2/m]
+      prior_yaw: 2.5           # I_zz, as prior_psi [kg m^2]
+      integral_limit: 0.5      # the velocity integrals within g / 2, the rate integrals within half their limit
 
 quantizer_channel:
   ros__parameters:
@@ -313,6 +348,7 @@ quantizer_channel:
       u_min: 2.0e+4            # below the first thrust of the ramp-up (the LVS starts ahead)
       trigger_d: 0.1
       trigger_m: 1.0e+3
+      step: 2.4e+4             # uniform link: the hysteresis levels' spacing at the 7.5e5 N cruise (6 m/s)
     tau_r:
       mode: hysteresis
       rho: 0.3                 # coarse: the turn moment's slow wave part spans +-50 %
@@ -320,6 +356,7 @@ quantizer_channel:
                                # rule 3: at rho 0.3 below 4.15e5, or the top level under tau_r_max drops to u_min / 0.3
       trigger_d: 0.1
       trigger_m: 1.0e+5
+      step: 4.0e+5             # uniform link: the steady turn moment, tau_r's first hysteresis level
     # the UAV's four channels (used when uav_enabled)
     f_f:
       mode: hysteresis
@@ -327,24 +364,28 @@ quantizer_channel:
       u_min: 0.05
       trigger_d: 0.05
       trigger_m: 0.05
+      step: 0.5                # uniform link: the hysteresis levels' spacing at the 19.6 N hover
     tau_phi:
       mode: hysteresis
       rho: 0.95
       u_min: 1.0               # the rule: below the manoeuvre moments (99th percentile 1.1, largest 1.5), above cruise (0.004)
       trigger_d: 0.05
       trigger_m: 0.05
+      step: 1.0                # uniform link: u_min: the first hysteresis level
     tau_theta:
       mode: hysteresis
       rho: 0.95
       u_min: 1.0               # the rule: below the manoeuvre moments (99th percentile 1.1, largest 1.5), above cruise (0.004)
       trigger_d: 0.05
       trigger_m: 0.05
+      step: 1.0                # uniform link: u_min: the first hysteresis level
     tau_psi:
       mode: hysteresis
       rho: 0.95
       u_min: 0.05
       trigger_d: 0.05
       trigger_m: 0.05
+      step: 0.05               # uniform link: u_min: the first hysteresis level
 
 recorder:
   ros__parameters:

@@ -28,14 +28,18 @@ setup(
         # here exactly as an outside package does in its own pyproject.toml
         'usvuav.ship_controller': [
             'adaptive_fuzzy_dsc = usvuav_control.laws.ship_fuzzy_dsc:FuzzyDscShipController',
+            'los_pid = usvuav_control.laws.ship_los_pid:LosPidShipController',
         ],
         'usvuav.aircraft_controller': [
             'adaptive_fuzzy_dsc = usvuav_control.laws.aircraft_fuzzy_dsc:FuzzyDscAircraftController',
+            'cascaded_pid = usvuav_control.laws.aircraft_cascaded_pid:CascadedPidAircraftController',
         ],
         'usvuav.link': [
             'hysteresis = usvuav_control.links.hysteresis:HysteresisQuantizer',
             'static_trigger = usvuav_control.links.static_trigger:StaticEventTrigger',
             'pass_through = usvuav_control.links.pass_through:PassThrough',
+            'uniform = usvuav_control.links.uniform:UniformQuantizer',
+            'logarithmic = usvuav_control.links.logarithmic:LogarithmicQuantizer',
         ],
     },
 )

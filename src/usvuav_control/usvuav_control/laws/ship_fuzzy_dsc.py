@@ -10,10 +10,11 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from usvuav_guidance.lvs import LvsState, desired_heading, wrap_angle
+from usvuav_guidance.lvs import LvsState
 
 from usvuav_msgs_py.spec import NONNEG, POS, A, Spec
 
+from .line_of_sight import SwayFilter, line_of_sight
 from .fuzzy_dsc import (AdaptiveFuzzyLoop, DscFilter, GaussianFLS, LoopGains, adaptation_values,
                         adaptive_law_params, check_loop_params, clip_counted, loop_gain_params)
 
@@ -102,6 +103,7 @@ class FuzzyDscShipController:
         self.fls_r = GaussianFLS(p.fls_r_centres, p.fls_r_width)
         self.filter_u = DscFilter(p.eps_u)
         self.filter_r = DscFilter(p.eps_r)
+        self.sway_filter = SwayFilter(p.sway_filter_s)
         self.surge = AdaptiveFuzzyLoop(p.surge)
         self.yaw = AdaptiveFuzzyLoop(p.yaw)
         self.loops = {"tau_u": self.surge, "tau_r": self.yaw}
@@ -120,48 +122,21 @@ class FuzzyDscShipController:
         for part in (self.filter_u, self.filter_r, self.surge, self.yaw):
             part.reset()
         self._errors = None
-        self._v_f = None  # low-passed sway velocity [m/s]
-        self._dt, self._v_gain = None, 1.0
+        self.sway_filter.reset()
         self.saturated = dict.fromkeys(CHANNELS, 0)
 
     def diagnostics(self) -> dict:
         """The estimates and their bound counts, as diagnostics key-values (``fuzzy_dsc.adaptation_values``)."""
         return adaptation_values(self.loops)
 
-    def _filtered_sway(self, v: float, dt: float) -> float:
-        """v through a first-order low-pass of time constant sway_filter_s (exact for v held over dt)."""
-        if self._v_f is None or self.p.sway_filter_s <= 0.0:
-            self._v_f = v
-            return v
-        if dt != self._dt:
-            self._dt, self._v_gain = dt, 1.0 - math.exp(-dt / self.p.sway_filter_s)
-        self._v_f += (v - self._v_f) * self._v_gain
-        return self._v_f
-
     def compute(self, ship, ref: LvsState, dt: float) -> tuple[float, float]:
         """tau_u, tau_r for ship state [x, y, psi, u, v, r] and LVS reference ``ref``."""
         p = self.p
         x, y, psi, u, v, r = map(float, ship)
-        cos, sin = math.cos, math.sin
-        dx, dy = ref.x - x, ref.y - y
-        z_se = math.hypot(dx, dy)  # eq (16): z_se = sqrt(x_se^2 + y_se^2)
-        psi_sd = desired_heading(ref.x, ref.y, x, y)
-        psi_se = wrap_angle(psi - psi_sd)  # eq (30)
-        # the wave-frequency part of the sway kept out of the line of sight's rate (wave filtering,
-        # docs/equations.md): the line of sight turns sway jitter into yaw-rate demands at short range
-        v_f = self._filtered_sway(v, dt)
-        # eq (17): z_se_dot = omega - u cos(psi_se), omega = LVS speed along the line of sight plus the
-        # ship's sway contribution (our reading of the garbled omega)
-        omega = ref.u * cos(ref.psi - psi_sd) + v_f * sin(psi_se)
-        cos_e = max(cos(psi_se), p.cos_min)
+        # the line of sight to the LVS (eq 16, 17, 30), the sway's wave-frequency part kept out of it
+        _, _, z_se, psi_sd, psi_se, omega, psi_sd_dot = line_of_sight(x, y, psi, u, self.sway_filter(v, dt), ref)
+        cos_e = max(math.cos(psi_se), p.cos_min)
         alpha_u = (p.k_ue * (z_se - p.delta) + omega) / cos_e  # eq (18)
-        # psi_sd_dot: rate of the line-of-sight angle from the relative velocity
-        c_psi, s_psi = cos(psi), sin(psi)
-        vx_s = u * c_psi - v_f * s_psi
-        vy_s = u * s_psi + v_f * c_psi
-        dvx = ref.u * cos(ref.psi) - vx_s
-        dvy = ref.u * sin(ref.psi) - vy_s
-        psi_sd_dot = (dx * dvy - dy * dvx) / max(z_se * z_se, 1e-6)
         alpha_r = -p.k_re * psi_se + psi_sd_dot  # eq (32)
 
         beta_u_dot = self.filter_u.derivative(alpha_u)  # eq (19)-(20)

@@ -1,0 +1,130 @@
+"""``cascaded_pid`` (entry-point group usvuav.aircraft_controller): the classic baseline of the drone,
+a cascaded PID structured as PX4's multicopter controller (mc_pos_control, mc_att_control,
+mc_rate_control): position P -> velocity PI -> acceleration -> thrust and attitude (eq 29, the same
+``attitude_references`` the paper's law uses) -> attitude P -> angular-rate PI -> moments.
+
+Each loop's rate is the paper's law's at the same place (docs/equations.md, "Baselines"), so the two
+are compared at equal bandwidth: position k_pos (k_xe, k_ye, k_ze), velocity vel_rate (inner_rate_x,
+inner_rate_y, inner_rate_z), attitude k_att (k_phie, k_thetae, k_psie), rate rate_* (the attitude
+inner rates). The moments are the rate loop's angular acceleration times the nominal inertia over the
+arm (I/d for roll and pitch, the model's d tau form) and I_zz for yaw; the thrust uses the nominal
+mass m of the node. Integrators: velocity and rate, each with anti-windup (``pid.PidAxis``) and its
+term bounded (integral_limit of g, or of the moment's limit). Reference rates of the attitude are 0,
+as in the paper's law (the LVA's motion enters through the velocity reference).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from usvuav_guidance.lvs import wrap_angle
+from usvuav_msgs_py.spec import POS, Spec
+
+from .attitude import attitude_references
+from .pid import PidAxis, PidGains, pid_diagnostics
+
+PREFIX = "cascaded_pid."
+PARAMS = {f"{PREFIX}{k}": v for k, v in {
+    "k_pos_xy": POS("position gain in x and y: the velocity asked per metre of error [1/s]"),
+    "k_pos_z": POS("position gain in z [1/s]"),
+    "vel_rate_xy": POS("bandwidth of the velocity loop in x and y (its proportional gain) [1/s]"),
+    "vel_rate_z": POS("bandwidth of the velocity loop in z [1/s]"),
+    "k_att_rp": POS("attitude gain in roll and pitch: the rate asked per radian of error [1/s]"),
+    "k_att_yaw": POS("attitude gain in yaw [1/s]"),
+    "rate_rp": POS("bandwidth of the roll and pitch rate loops [1/s]"),
+    "rate_yaw": POS("bandwidth of the yaw rate loop [1/s]"),
+    "integral_ratio": Spec("float", "each PI's integral gain over its proportional gain squared (its slow pole "
+                           "at about that fraction of the loop's bandwidth)", 0.0, 1.0, False, True),
+    "prior_roll_pitch": POS("nominal roll and pitch inertia over the arm, I/d [kg m^2/m]"),
+    "prior_yaw": POS("nominal yaw inertia I_zz [kg m^2]"),
+    "integral_limit": Spec("float", "bound on each integral term: a fraction of g (velocity loops) or of the "
+                           "moment's limit (rate loops)", 0.0, 1.0, True, False),
+}.items()}
+INF = math.inf
+
+
+@dataclass(frozen=True)
+class CascadedPidErrors:
+    """Errors at one sample: x_ae, y_ae, z_ae [m], psi_ae, phi_ae, theta_ae [rad] and the attitude
+    references phi_al, theta_al of eq (29) [rad]."""
+
+    x_ae: float
+    y_ae: float
+    z_ae: float
+    psi_ae: float
+    phi_ae: float
+    theta_ae: float
+    phi_al: float
+    theta_al: float
+
+
+def _pi(rate: float, ratio: float, scale: float, i_max: float) -> PidAxis:
+    """A PI of bandwidth ``rate`` on a first-order loop of inertia ``scale``: kp = scale rate,
+    ki = scale ratio rate^2."""
+    return PidAxis(PidGains(scale * rate, scale * ratio * rate * rate, 0.0, i_max))
+
+
+class CascadedPidAircraftController:
+    """The drone's cascaded PID baseline (a ``usvuav_control.interfaces.AircraftController``)."""
+
+    PARAMS = PARAMS
+
+    @classmethod
+    def from_params(cls, params: dict) -> "CascadedPidAircraftController":
+        return cls(params)
+
+    def __init__(self, params: dict):
+        p = {k[len(PREFIX):]: float(v) for k, v in params.items() if k.startswith(PREFIX)}
+        self.p = p
+        self.m, self.g = float(params["m"]), float(params["g"])
+        self.max_tilt = math.radians(float(params["max_tilt_deg"]))
+        self.f_lim = (float(params["F_min"]), float(params["F_max"]))
+        self.tau_max = {ch: float(params[f"{ch}_max"]) for ch in ("tau_phi", "tau_theta", "tau_psi")}
+        ratio, lim = p["integral_ratio"], p["integral_limit"]
+        a_max = lim * self.g
+        self.velocity = {"x": _pi(p["vel_rate_xy"], ratio, 1.0, a_max), "y": _pi(p["vel_rate_xy"], ratio, 1.0, a_max),
+                         "z": _pi(p["vel_rate_z"], ratio, 1.0, a_max)}
+        self.rate = {"phi": _pi(p["rate_rp"], ratio, p["prior_roll_pitch"], lim * self.tau_max["tau_phi"]),
+                     "theta": _pi(p["rate_rp"], ratio, p["prior_roll_pitch"], lim * self.tau_max["tau_theta"]),
+                     "psi": _pi(p["rate_yaw"], ratio, p["prior_yaw"], lim * self.tau_max["tau_psi"])}
+        self.axes = {**self.velocity, **self.rate}
+        self.reset()
+
+    @property
+    def errors(self) -> CascadedPidErrors | None:
+        return self._errors
+
+    def reset(self) -> None:
+        for ax in self.axes.values():
+            ax.reset()
+        self._errors = None
+        self.saturated = dict.fromkeys(("f_f", "tau_phi", "tau_theta", "tau_psi"), 0)
+
+    def diagnostics(self) -> dict:
+        return pid_diagnostics(self.axes)
+
+    def compute(self, uav, ref, psi_ref: float, dt: float) -> tuple[float, float, float, float]:
+        """F_f, tau_phi, tau_theta, tau_psi for the 12-vector ``uav``, the LVA's ``ref`` and ``psi_ref``."""
+        p = self.p
+        x, y, z, phi, theta, psi, vx, vy, vz, w_phi, w_theta, w_psi = map(float, uav)
+        acc = []
+        for ch, pos, vel, p_ref, v_ref, k in (("x", x, vx, ref.x, ref.vx, p["k_pos_xy"]),
+                                              ("y", y, vy, ref.y, ref.vy, p["k_pos_xy"]),
+                                              ("z", z, vz, ref.z, ref.vz, p["k_pos_z"])):
+            v_sp = v_ref + k * (p_ref - pos)  # position P (mc_pos_control)
+            acc.append(self.velocity[ch](v_sp - vel, 0.0, dt, 0.0, -INF, INF)[0])  # velocity PI
+        f_f, phi_al, theta_al = attitude_references(*acc, psi, self.g, self.m, self.max_tilt)  # eq (29)
+        f_f, sat_f = min(max(f_f, self.f_lim[0]), self.f_lim[1]), not self.f_lim[0] <= f_f <= self.f_lim[1]
+        self.saturated["f_f"] += sat_f
+        out = [f_f]
+        for ch, att, att_sp, w, k, tau in (("phi", phi, phi_al, w_phi, p["k_att_rp"], "tau_phi"),
+                                           ("theta", theta, theta_al, w_theta, p["k_att_rp"], "tau_theta"),
+                                           ("psi", psi, psi_ref, w_psi, p["k_att_yaw"], "tau_psi")):
+            rate_sp = k * wrap_angle(att_sp - att)  # attitude P (mc_att_control)
+            m = self.tau_max[tau]
+            moment, sat = self.rate[ch](rate_sp - w, 0.0, dt, 0.0, -m, m)  # rate PI (mc_rate_control)
+            self.saturated[tau] += sat
+            out.append(moment)
+        self._errors = CascadedPidErrors(x - ref.x, y - ref.y, z - ref.z, wrap_angle(psi - psi_ref),
+                                         wrap_angle(phi - phi_al), wrap_angle(theta - theta_al), phi_al, theta_al)
+        return out[0], out[1], out[2], out[3]
