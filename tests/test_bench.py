@@ -5,20 +5,20 @@ import sys
 
 import pytest
 
-from usvuav_sim.run import bench
+from usvuav_sim.bench import cores, full_system, stats
 
 
 def test_ratios_from_the_blocks():
     r = {"floor": {"steps_per_s": 1000.0}, "full_system": {"steps_per_s": 250.0},
          "single_process": {"steps_per_s": 1000.0}, "cores": {"steps_per_s": 5000.0}}
-    assert bench.ratios(r) == {"full_system_over_floor": 0.25, "single_process_over_full_system": 4.0,
+    assert stats.ratios(r) == {"full_system_over_floor": 0.25, "single_process_over_full_system": 4.0,
                                "cores_over_full_system": 20.0}
-    assert bench.ratios({"cores": {"steps_per_s": 5000.0}}) == {}  # nothing to compare with
+    assert stats.ratios({"cores": {"steps_per_s": 5000.0}}) == {}  # nothing to compare with
 
 
 def test_quick_cores_block_and_machine(tmp_path):
     out = tmp_path / "sub" / "bench.json"  # the folder does not exist yet
-    p = subprocess.run([sys.executable, "-m", "usvuav_sim.run.bench", "--quick", "--only", "cores", "--out", str(out)],
+    p = subprocess.run([sys.executable, "-m", "usvuav_sim.bench", "--quick", "--only", "cores", "--out", str(out)],
                        capture_output=True, text=True, timeout=300)
     assert p.returncode == 0, p.stderr[-2000:]
     r = json.loads(out.read_text())
@@ -38,7 +38,7 @@ def test_quick_viz_block_counts_what_the_viewer_got(tmp_path):
 
     out = tmp_path / "bench.json"
     env = dict(os.environ, ROS_DOMAIN_ID=str(free_domain_id(71)), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
-    p = subprocess.run([sys.executable, "-m", "usvuav_sim.run.bench", "--quick", "--only", "viz", "--out", str(out)],
+    p = subprocess.run([sys.executable, "-m", "usvuav_sim.bench", "--quick", "--only", "viz", "--out", str(out)],
                        capture_output=True, text=True, timeout=600, env=env)
     assert p.returncode == 0, p.stderr[-2000:]
     v = json.loads(out.read_text())["viz"]
@@ -64,7 +64,7 @@ def _env(offset: int) -> dict:
 
 def test_ratio_to_the_floor_graph():
     r = {"floor_graph": {"steps_per_s": 800.0}, "full_system": {"steps_per_s": 600.0}}
-    assert bench.ratios(r) == {"full_system_over_floor_graph": 0.75}
+    assert stats.ratios(r) == {"full_system_over_floor_graph": 0.75}
 
 
 def test_the_pairs_median_is_the_ratio_to_the_floor_graph():
@@ -76,37 +76,37 @@ def test_the_pairs_median_is_the_ratio_to_the_floor_graph():
             {"steps_per_s": 900.0, **ok, "paired_full_system": {"steps_per_s": None, "returncode": 1}},  # failed
             {"steps_per_s": 500.0, **ok, "paired_full_system": {"steps_per_s": 400.0, **fs}},
             {"steps_per_s": 1200.0, **ok}]  # no pair
-    assert bench.pair_ratios(runs) == [0.7, 0.9, None, 0.8, None]
+    assert stats.pair_ratios(runs) == [0.7, 0.9, None, 0.8, None]
     # a full system that exited non-zero, a floor graph that lost a message: no ratio
-    assert bench.pair_ratios([{"steps_per_s": 1000.0, **ok, "paired_full_system": {"steps_per_s": 700.0,
+    assert stats.pair_ratios([{"steps_per_s": 1000.0, **ok, "paired_full_system": {"steps_per_s": 700.0,
                                                                                      "returncode": 2}},
                               {"steps_per_s": 1000.0, "all_done": False, "paired_full_system": {"steps_per_s": 700.0,
                                                                                                 **fs}}]) == [None, None]
-    r = {"floor_graph": {"steps_per_s": 900.0, "pair_ratios": bench.pair_ratios(runs)},
+    r = {"floor_graph": {"steps_per_s": 900.0, "pair_ratios": stats.pair_ratios(runs)},
          "full_system": {"steps_per_s": 450.0}}
-    assert bench.ratios(r) == {"full_system_over_floor_graph": 0.8, "full_system_over_floor_graph_blocks": 0.5}
+    assert stats.ratios(r) == {"full_system_over_floor_graph": 0.8, "full_system_over_floor_graph_blocks": 0.5}
     # without the full-system block the pairs still give the ratio
-    assert bench.ratios({"floor_graph": r["floor_graph"]}) == {"full_system_over_floor_graph": 0.8}
+    assert stats.ratios({"floor_graph": r["floor_graph"]}) == {"full_system_over_floor_graph": 0.8}
     # an even count: the lower middle pair, one that was measured (not the mean of two)
-    assert bench.ratios({"floor_graph": {"pair_ratios": [0.5, 0.9, None, 0.7, 0.6]}}) == \
+    assert stats.ratios({"floor_graph": {"pair_ratios": [0.5, 0.9, None, 0.7, 0.6]}}) == \
         {"full_system_over_floor_graph": 0.6}
 
 
 def test_the_cores_work_goes_to_the_node_that_computes_it():
     us = {"environment": 40.0, "guidance": 55.0, "usv_controller": 23.0, "uav_controller": 29.0,
           "quantizers": 3.5, "ship_model": 22.0, "uav_model": 27.0}
-    w = bench.cores_work_by_node(us)
+    w = cores.cores_work_by_node(us)
     assert w == {"plant": 89.0, "guidance": 55.0, "usv_controller": 23.0, "uav_controller": 29.0,
                  "quantizer_channel": 3.5, "recorder": 0.0}
     assert sum(w.values()) == sum(us.values())  # every microsecond once
     # the ship alone: no drone in the cores, none in the nodes
-    assert bench.cores_work_by_node({"guidance": 50.0, "ship_model": 20.0})["uav_controller"] == 0.0
+    assert cores.cores_work_by_node({"guidance": 50.0, "ship_model": 20.0})["uav_controller"] == 0.0
     # every part the cores time has its node; one without is refused, not dropped
     from usvuav_sim.run.closed_loop import PARTS
 
-    assert sum(bench.cores_work_by_node(dict.fromkeys(PARTS, 1.0)).values()) == len(PARTS)
+    assert sum(cores.cores_work_by_node(dict.fromkeys(PARTS, 1.0)).values()) == len(PARTS)
     with pytest.raises(ValueError, match=r"cores parts without a node: \['wind_model'\]"):
-        bench.cores_work_by_node({"wind_model": 3.0})
+        cores.cores_work_by_node({"wind_model": 3.0})
 
 
 def test_the_ceilings_are_medians_of_the_floor_graphs_variants():
@@ -121,12 +121,12 @@ def test_the_ceilings_are_medians_of_the_floor_graphs_variants():
             {"steps_per_s": 500.0, **ok},
             {"steps_per_s": 700.0, **ok, "bare_nodes": {"steps_per_s": 650.0, "all_done": False},
              "paired_full_system": {"steps_per_s": 600.0, "returncode": 0}}]  # the bare nodes lost a message
-    assert bench.variant_ratios(runs, "with_cores") == [0.85, None, 0.9, None, None]
-    assert bench.variant_ratios(runs, "bare_nodes") == [0.8, None, 0.667, None, None]
-    assert bench.full_system_over_bare_nodes(runs) == [0.9, None, None, None, None]
+    assert stats.variant_ratios(runs, "with_cores") == [0.85, None, 0.9, None, None]
+    assert stats.variant_ratios(runs, "bare_nodes") == [0.8, None, 0.667, None, None]
+    assert stats.full_system_over_bare_nodes(runs) == [0.9, None, None, None, None]
     fg = {"with_cores_ratios": [0.85, None, 0.9], "bare_nodes_ratios": [0.8, 0.667],
           "full_system_over_bare_nodes": [0.9, None, 0.95]}
-    assert bench.ratios({"floor_graph": fg}) == {"floor_graph_with_cores_over_floor_graph": 0.85,
+    assert stats.ratios({"floor_graph": fg}) == {"floor_graph_with_cores_over_floor_graph": 0.85,
                                                  "bare_nodes_over_floor_graph": 0.667,
                                                  "full_system_over_bare_nodes": 0.9}
 
@@ -135,7 +135,7 @@ def test_the_median_interval_is_the_sign_test_interval():
     """Distribution-free: the order statistics of a binomial(n, 1/2) coverage of at least 95 % (the
     textbook ranks: n = 10 -> 2nd and 9th, n = 30 -> 10th and 21st); with 5 values the extremes at
     93.75 %, the most 5 values can give."""
-    from usvuav_sim.run.bench import median_interval
+    from usvuav_sim.bench.stats import median_interval
 
     assert median_interval([5.0, 1.0, 4.0, 2.0, 3.0]) == (1.0, 5.0, 0.9375)
     lo, hi, c = median_interval(list(range(10, 0, -1)) + [None])
@@ -144,7 +144,7 @@ def test_the_median_interval_is_the_sign_test_interval():
     assert (lo, hi) == (10, 21) and 0.95 <= c < 0.96
     assert median_interval([None]) is None
     r = {"floor_graph": {"pair_ratios": [0.6, 0.5, None, 0.7, 0.65, 0.55], "bare_nodes_ratios": [0.6]}}
-    assert bench.ratio_intervals(r) == {"full_system_over_floor_graph": [0.5, 0.7, 0.9375],
+    assert stats.ratio_intervals(r) == {"full_system_over_floor_graph": [0.5, 0.7, 0.9375],
                                         "bare_nodes_over_floor_graph": [0.6, 0.6, 0.0]}
 
 
@@ -152,7 +152,7 @@ def test_the_io_encoders_give_the_real_bytes_back():
     """``floor_graph --io`` packs every publication again from one real message's values: with that
     message's stamp, the same bytes (stamped types of 3, 6 and 7 values, the status, the clock)."""
     from usvuav_msgs_py import cdr
-    from usvuav_sim.run.floor_graph import io_codec
+    from usvuav_sim.bench.floor_graph import io_codec
 
     t = 12_300_000_000
     for type_name, data in (
@@ -172,7 +172,7 @@ def test_the_bare_nodes_refuse_what_they_cannot_replay():
     """``--io`` is checked before anything starts: an input a node (not the sink) cannot decode, or a
     traced message its encoder does not give back, is refused with the topic's name."""
     from usvuav_msgs_py import cdr
-    from usvuav_sim.run.floor_graph import io_encoders
+    from usvuav_sim.bench.floor_graph import io_encoders
 
     pose = cdr.encode(5_000_000_000, "map", (1.0,) * 7)
     node = {"rule": "join", "inputs": [{"topic": "/usv/pose", "type": "geometry_msgs/msg/PoseStamped"}],
@@ -191,7 +191,7 @@ def test_burn_cpu_spends_this_threads_cpu():
     """The floor graph's stand-in for a core's arithmetic: at least the CPU asked, in this thread."""
     import time
 
-    from usvuav_sim.run.floor_graph import burn_cpu
+    from usvuav_sim.bench.floor_graph import burn_cpu
 
     t0 = time.thread_time_ns()
     burn_cpu(3000.0)
@@ -203,7 +203,7 @@ def test_the_capped_scenario_is_the_scenario_with_max_steps(tmp_path):
     as many steps as the floor graph runs."""
     from usvuav_msgs_py.params import load_config
 
-    f = bench.capped_scenario_file("mission", 3200, tmp_path)
+    f = full_system.capped_scenario_file("mission", 3200, tmp_path)
     capped, full = load_config(str(f)), load_config("mission")
     assert capped["plant"]["max_steps"] == 3200 and full["plant"]["max_steps"] > 3200
     capped["plant"]["max_steps"] = full["plant"]["max_steps"]
@@ -213,7 +213,7 @@ def test_the_capped_scenario_is_the_scenario_with_max_steps(tmp_path):
 def test_topic_graph_rules_from_a_trace():
     """A made-up trace: a source one step ahead (joins its two inputs, /diag every 2 steps), a
     node that passes each input through, a sink; the rules and counts come out of the trace alone."""
-    from usvuav_sim.run.floor_graph import delivered_per_step, topic_graph
+    from usvuav_sim.bench.floor_graph import delivered_per_step, topic_graph
 
     dt = 100
     q = {"history": "KEEP_LAST", "depth": 10, "reliability": "RELIABLE", "durability": "TRANSIENT_LOCAL"}
@@ -256,7 +256,7 @@ def test_the_real_nodes_make_17_publications_and_33_deliveries_a_step():
     """The mission's graph traced from the real nodes: the counts issue 15 names (16 and 32, and
     since then /usv/errors to the recorder), who joins what; the path and its markers, published
     once at the start, are not part of a step."""
-    p = subprocess.run([sys.executable, "-m", "usvuav_sim.run.floor_graph", "--trace", "mission"], env=_env(41),
+    p = subprocess.run([sys.executable, "-m", "usvuav_sim.bench.floor_graph", "--trace", "mission"], env=_env(41),
                        capture_output=True, text=True, timeout=120)
     assert p.returncode == 0, p.stderr[-2000:]
     g = json.loads(p.stdout.strip().splitlines()[-1])
@@ -281,7 +281,7 @@ def test_quick_floor_graph_and_campaign_blocks(tmp_path):
     the campaign run whole with 1 and with 2 workers, the pair twice (their speed is only measured,
     not asserted; the ratio reported is the lower median of the pairs')."""
     out = tmp_path / "bench.json"
-    p = subprocess.run([sys.executable, "-m", "usvuav_sim.run.bench", "--quick", "--only", "floor_graph,campaign",
+    p = subprocess.run([sys.executable, "-m", "usvuav_sim.bench", "--quick", "--only", "floor_graph,campaign",
                         "--floor-steps", "300", "--campaign-runs", "2", "--campaign-repeats", "2", "--out", str(out)],
                        env=_env(43), capture_output=True, text=True, timeout=300)
     assert p.returncode == 0, p.stderr[-2000:]
@@ -322,7 +322,7 @@ def test_quick_floor_graph_and_campaign_blocks(tmp_path):
 
 
 def test_the_campaign_ratio_is_the_median_pair():
-    from usvuav_sim.run.bench import median_index
+    from usvuav_sim.bench.stats import median_index
 
     assert median_index([1.5, 1.9, 1.7]) == 2
     assert median_index([None, 1.2, 3.0, 2.0]) == 3  # a failed pair left out; of 1.2, 2.0, 3.0 the middle
@@ -331,7 +331,7 @@ def test_the_campaign_ratio_is_the_median_pair():
 
 
 def test_estimate_of_a_large_campaign():
-    from usvuav_sim.run.bench_campaign import estimate
+    from usvuav_sim.bench.campaign import estimate
 
     e = estimate(30.0, 2.0)  # 2 s a run per core, 2 ms a task
     assert (e["workers"], e["run_s"], e["waves"], e["compute_s"], e["scheduler_busy_s"], e["wall_s"]) == \

@@ -12,8 +12,9 @@ from conftest import ROOT
 PACKAGES = ("usvuav_msgs_py", "usvuav_guidance", "usvuav_control", "usvuav_sim")
 # a package may import those below it only: run -> analysis -> control -> guidance -> msgs_py
 PACKAGE_RANK = {p: i for i, p in enumerate(PACKAGES)}
-# inside usvuav_sim: nodes, tools -> bag -> plant, viz; analysis -> bag; run -> everything
-SIM_LAYERS = {"plant": 0, "viz": 0, "bag": 1, "nodes": 2, "tools": 2, "analysis": 3, "run": 4}
+# inside usvuav_sim: nodes, tools -> bag -> plant, viz; analysis -> bag; run -> everything below it;
+# bench -> everything (nothing imports bench)
+SIM_LAYERS = {"plant": 0, "viz": 0, "bag": 1, "nodes": 2, "tools": 2, "analysis": 3, "run": 4, "bench": 5}
 # import name -> the rosdep key a full ROS install resolves (pip-only libraries: the -pip keys)
 ROSDEP = {"numpy": "python3-numpy", "yaml": "python3-yaml", "matplotlib": "python3-matplotlib",
           "scipy": "python3-scipy", "rosbags": "python3-rosbags-pip", "mcap": "python3-mcap-pip",
@@ -95,7 +96,7 @@ def test_imports_go_one_way():
 
 def test_usvuav_sim_is_in_layers():
     loose = [n for n in modules() if n.startswith("usvuav_sim.") and n.split(".")[1] not in SIM_LAYERS]
-    assert not loose, f"modules outside plant/, bag/, nodes/, tools/, analysis/, run/: {loose}"
+    assert not loose, f"modules outside plant/, bag/, nodes/, tools/, analysis/, run/, bench/: {loose}"
 
 
 @pytest.mark.parametrize("pkg", PACKAGES)

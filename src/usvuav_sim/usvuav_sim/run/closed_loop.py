@@ -31,7 +31,13 @@ UAV_LINKS = ("f_f", "tau_phi", "tau_theta", "tau_psi")
 PARTS = ("environment", "guidance", "usv_controller", "uav_controller", "quantizers", "ship_model", "uav_model")
 
 
-class _Ref:  # the fields FuzzyDscAircraftController.compute reads (uav_controller_node.LvaReference)
+def states_of(diagnostics: dict) -> list:
+    """[(channel, state)] of a law's diagnostics keys ``<channel>.<state>`` (not their ``.at_bound``
+    counts): the states metrics.json's adaptation block and ``Log.usv_est`` follow."""
+    return [tuple(k.split(".")) for k in diagnostics if k.count(".") == 1]
+
+
+class _Ref:  # the fields an AircraftController's compute reads (nodes.uav_controller_node.LvaReference)
     __slots__ = ("x", "y", "z", "vx", "vy", "vz", "psi", "r")
 
 

@@ -39,6 +39,7 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+from types import SimpleNamespace
 
 from usvuav_msgs_py import cdr
 
@@ -342,36 +343,23 @@ def burn_cpu(us: float) -> None:
         pass
 
 
-def floor_node(name: str, graph: dict, steps: int, warmup: int, timeout: float, work_us: float = 0.0,
-               io: bool = False, bag_dir: Path | None = None) -> int:
-    """Node ``name`` of ``graph`` (:func:`topic_graph`) in this process, for ``steps`` steps (the
-    first ``warmup`` untimed); prints one JSON line: what it published and was delivered per topic
-    and, for the clock owner, the timed steps per second (unix times t0, t1 of the timed part).
-
-    ``work_us``: CPU microseconds of work a step (:func:`burn_cpu`), where the real node computes:
-    a joining node before it publishes the step's outputs, another one spread over its every-step
-    inputs (bench.sh's floor graph with the cores' arithmetic). ``io``: what any node of ours must do
-    with its messages, done as the real nodes do it: each delivery decoded (the sink: stamped and
-    written to an MCAP bag by `BagWriter`), each publication encoded from its values
-    (:func:`io_encoders`, checked before anything starts). The sink's bag goes into ``bag_dir`` (a
-    temporary folder of its own if None) and is removed at the end."""
-    import rclpy
-    from rclpy.duration import Duration
-    from rclpy.signals import SignalHandlerOptions
-
-    from usvuav_msgs_py.runtime import make_executor
-
+def _renice(name: str) -> None:
+    """Lower this process's priority as the real node of that name does (``NICE``)."""
     if name in NICE:
         try:
             os.nice(NICE[name])
         except OSError:
             pass
-    g = graph["nodes"][name]
-    owner = name == graph["clock_owner"]
-    encode = io_encoders(g) if io else {}  # (before rclpy: a graph --io cannot replay fails here)
-    rclpy.init(args=[], signal_handler_options=SignalHandlerOptions.NO)
-    node = rclpy.create_node(name)
-    pubs = {o["topic"]: node.create_publisher(_msg_class(o["type"]), o["topic"], _qos(o["qos"])) for o in g["outputs"]}
+
+
+def _lockstep(g: dict, pubs: dict, steps: int, warmup: int, owner: bool, work_us: float, io: bool,
+              encode: dict) -> SimpleNamespace:
+    """One floor node's lock-step: its counters and its callbacks, plain closures over them (a message
+    costs the node these calls and no more). ``on_message(topic)``: the raw subscription callback of
+    that input; ``step_outputs(k)``: step k's outputs, published; ``set_bag(writer)``: what the sink
+    writes its inputs to (``--io``), closed by ``close_bag()``; ``got``, ``published``: the counts per
+    topic; ``steady``: the every-step inputs; ``st``: the owner's t0 and t1 (unix times of the timed
+    part); ``types``: the inputs' types."""
     data = {o["topic"]: bytes.fromhex(o["data"]) for o in g["outputs"]}
     every = {o["topic"]: (o["every"], o["phase"]) for o in g["outputs"]}
     published = dict.fromkeys(pubs, 0)
@@ -380,6 +368,7 @@ def floor_node(name: str, graph: dict, steps: int, warmup: int, timeout: float, 
     st = {"next": 0, "t0": None, "t1": None, "clock": 0}
     types = {i["topic"]: i["type"] for i in g["inputs"]}
     dt_ns = 100_000_000
+    bag = None
 
     def publish(topic: str, k: int) -> None:
         e, phase = every[topic]
@@ -427,14 +416,101 @@ def floor_node(name: str, graph: dict, steps: int, warmup: int, timeout: float, 
                 st["next"] = k + 1
         return cb
 
-    bag, bag_path, own_dir = None, None, None
-    if io and g["rule"] == "sink":  # the recorder: every message stamped and written, as recorder_node does
-        from usvuav_sim.bag.writer import BagWriter
+    def set_bag(writer) -> None:
+        nonlocal bag
+        bag = writer
 
-        if bag_dir is None:
-            bag_dir = own_dir = Path(tempfile.mkdtemp(prefix="usvuav-floor-bag-"))
-        bag_path = Path(bag_dir) / f"floor_bag_{os.getpid()}"
-    subs = [node.create_subscription(_msg_class(i["type"]), i["topic"], on_message(i["topic"]), _qos(i["qos"]),
+    def close_bag() -> None:
+        if bag is not None:
+            bag.close()
+
+    return SimpleNamespace(on_message=on_message, step_outputs=step_outputs, set_bag=set_bag, close_bag=close_bag,
+                           got=got, published=published, steady=steady, st=st, types=types)
+
+
+def _sink_bag(g: dict, io: bool, bag_dir: Path | None) -> tuple:
+    """``--io``'s sink, the recorder (every message stamped and written, as recorder_node does): (its
+    writer class, the path of its bag, the temporary folder made for it or None); (None, None, None)
+    for any other node."""
+    if not (io and g["rule"] == "sink"):
+        return None, None, None
+    from usvuav_sim.bag.writer import BagWriter
+
+    own_dir = None
+    if bag_dir is None:
+        bag_dir = own_dir = Path(tempfile.mkdtemp(prefix="usvuav-floor-bag-"))
+    return BagWriter, Path(bag_dir) / f"floor_bag_{os.getpid()}", own_dir
+
+
+def _await_graph(node, ex, graph: dict, pubs: dict, subs: list, deadline: float) -> None:
+    """The clock owner's start (the plant's): every node up and this node's endpoints matched, then
+    0.5 s more for discovery to settle."""
+    names = set(graph["nodes"])
+    want_subs = {t: len(graph["topics"][t]["subscribers"]) for t in pubs}
+    while time.monotonic() < deadline and not (
+            names <= set(node.get_node_names())
+            and all(pubs[t].get_subscription_count() >= want_subs[t] for t in pubs)
+            and all(s.get_publisher_count() >= 1 for s in subs)):
+        ex.spin_once(timeout_sec=0.05)
+    t_settle = time.monotonic() + 0.5
+    while time.monotonic() < t_settle:
+        ex.spin_once(timeout_sec=0.05)
+
+
+def _await_acks(pubs: dict, deadline: float) -> None:
+    """Every reader has what was sent before the participant goes (as runtime.run_node waits)."""
+    from rclpy.duration import Duration
+
+    for pub in pubs.values():
+        left = deadline - time.monotonic()
+        if left <= 0 or not pub.wait_for_all_acked(Duration(seconds=left)):
+            break
+
+
+def _report(name: str, loop: SimpleNamespace, steps: int, warmup: int, owner: bool) -> int:
+    """Print the node's JSON line (see :func:`floor_node`); 0 if every every-step input came whole
+    (and, for the clock owner, the timed part was timed), else 1."""
+    st = loop.st
+    done = all(loop.got[t] >= steps for t in loop.steady)
+    out = {"node": name, "done": done, "published": loop.published, "delivered": loop.got}
+    if owner:
+        ok = st["t0"] is not None and st["t1"] is not None
+        timed = steps - 1 - warmup
+        out.update(timed_steps=timed, t0=st["t0"], t1=st["t1"],
+                   steps_per_s=timed / (st["t1"] - st["t0"]) if ok else None)
+        done = done and ok
+    print(json.dumps(out), flush=True)
+    return 0 if done else 1
+
+
+def floor_node(name: str, graph: dict, steps: int, warmup: int, timeout: float, work_us: float = 0.0,
+               io: bool = False, bag_dir: Path | None = None) -> int:
+    """Node ``name`` of ``graph`` (:func:`topic_graph`) in this process, for ``steps`` steps (the
+    first ``warmup`` untimed); prints one JSON line: what it published and was delivered per topic
+    and, for the clock owner, the timed steps per second (unix times t0, t1 of the timed part).
+
+    ``work_us``: CPU microseconds of work a step (:func:`burn_cpu`), where the real node computes:
+    a joining node before it publishes the step's outputs, another one spread over its every-step
+    inputs (bench.sh's floor graph with the cores' arithmetic). ``io``: what any node of ours must do
+    with its messages, done as the real nodes do it: each delivery decoded (the sink: stamped and
+    written to an MCAP bag by `BagWriter`), each publication encoded from its values
+    (:func:`io_encoders`, checked before anything starts). The sink's bag goes into ``bag_dir`` (a
+    temporary folder of its own if None) and is removed at the end."""
+    import rclpy
+    from rclpy.signals import SignalHandlerOptions
+
+    from usvuav_msgs_py.runtime import make_executor
+
+    _renice(name)
+    g = graph["nodes"][name]
+    owner = name == graph["clock_owner"]
+    encode = io_encoders(g) if io else {}  # (before rclpy: a graph --io cannot replay fails here)
+    rclpy.init(args=[], signal_handler_options=SignalHandlerOptions.NO)
+    node = rclpy.create_node(name)
+    pubs = {o["topic"]: node.create_publisher(_msg_class(o["type"]), o["topic"], _qos(o["qos"])) for o in g["outputs"]}
+    loop = _lockstep(g, pubs, steps, warmup, owner, work_us, io, encode)
+    writer, bag_path, own_dir = _sink_bag(g, io, bag_dir)
+    subs = [node.create_subscription(_msg_class(i["type"]), i["topic"], loop.on_message(i["topic"]), _qos(i["qos"]),
                                      raw=True) for i in g["inputs"]]
     ex = make_executor()
     ex.add_node(node)
@@ -443,42 +519,19 @@ def floor_node(name: str, graph: dict, steps: int, warmup: int, timeout: float, 
     try:
         if bag_path is not None:
             bag_path.parent.mkdir(parents=True, exist_ok=True)
-            bag = BagWriter(bag_path, types)
+            loop.set_bag(writer(bag_path, loop.types))
         if g["lead"] and not owner:  # ahead of the loop: its step-0 outputs at once (the guidance's constructor)
-            step_outputs(0)
+            loop.step_outputs(0)
         if owner:  # every node up and this node's endpoints matched, then let discovery settle (the plant)
-            names = set(graph["nodes"])
-            want_subs = {t: len(graph["topics"][t]["subscribers"]) for t in pubs}
-            while time.monotonic() < deadline and not (
-                    names <= set(node.get_node_names())
-                    and all(pubs[t].get_subscription_count() >= want_subs[t] for t in pubs)
-                    and all(s.get_publisher_count() >= 1 for s in subs)):
-                ex.spin_once(timeout_sec=0.05)
-            t_settle = time.monotonic() + 0.5
-            while time.monotonic() < t_settle:
-                ex.spin_once(timeout_sec=0.05)
-            step_outputs(0)
-        while time.monotonic() < deadline and not all(got[t] >= steps for t in steady):
+            _await_graph(node, ex, graph, pubs, subs, deadline)
+            loop.step_outputs(0)
+        while time.monotonic() < deadline and not all(loop.got[t] >= steps for t in loop.steady):
             ex.spin_once(timeout_sec=0.1)
-        # every reader has what was sent before the participant goes (as runtime.run_node waits)
-        for pub in pubs.values():
-            left = deadline - time.monotonic()
-            if left <= 0 or not pub.wait_for_all_acked(Duration(seconds=left)):
-                break
-        done = all(got[t] >= steps for t in steady)
-        out = {"node": name, "done": done, "published": published, "delivered": got}
-        if owner:
-            ok = st["t0"] is not None and st["t1"] is not None
-            timed = steps - 1 - warmup
-            out.update(timed_steps=timed, t0=st["t0"], t1=st["t1"],
-                       steps_per_s=timed / (st["t1"] - st["t0"]) if ok else None)
-            done = done and ok
-        print(json.dumps(out), flush=True)
-        code = 0 if done else 1
+        _await_acks(pubs, deadline)
+        code = _report(name, loop, steps, warmup, owner)
     finally:
         try:
-            if bag is not None:
-                bag.close()
+            loop.close_bag()
         finally:
             if bag_path is not None:  # the bag alone (a folder of its own, named by this process), and
                 shutil.rmtree(own_dir or bag_path, ignore_errors=True)  # the temporary folder made for it
@@ -503,7 +556,7 @@ def main(argv=None) -> None:
     that node of the floor graph (what bench.sh starts, one process per node)."""
     import argparse
 
-    ap = argparse.ArgumentParser(prog="python -m usvuav_sim.run.floor_graph")
+    ap = argparse.ArgumentParser(prog="python -m usvuav_sim.bench.floor_graph")
     ap.add_argument("--trace", metavar="SCENARIO", help="trace the real nodes of this scenario, print the graph")
     ap.add_argument("--seed", type=int)
     ap.add_argument("--trace-steps", type=int, default=230, help="steps of the traced run (window: 10 .. N - 20)")

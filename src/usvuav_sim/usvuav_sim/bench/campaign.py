@@ -1,9 +1,8 @@
-"""``bench.sh``'s ``campaign`` block: one small campaign on a LocalCluster of N workers (the
-engine campaigns use, ``dask_engine``), and the scheduler's cost per task on that same cluster.
+"""Block ``campaign``: one small campaign on a LocalCluster of N workers (the engine campaigns use,
+``dask_engine``), and the scheduler's cost per task on that same cluster.
 
-``python -m usvuav_sim.run.bench_campaign --workers N --runs R --out DIR`` (what bench.sh starts
-for 1 and then 2 workers, that pair five times in turn: ``bench.measure_campaign``) prints one JSON
-line:
+``python -m usvuav_sim.bench.campaign --workers N --runs R --out DIR`` (what bench.sh starts for 1
+and then 2 workers, that pair five times in turn: :func:`measure_campaign`) prints one JSON line:
 
 - ``cluster_start_s``: LocalCluster and Client up, every worker connected;
 - ``idle_t0``, ``idle_t1``: then, from 1 s on, IDLE_S seconds of nothing (unix times), in which bench.sh's
@@ -25,6 +24,10 @@ import math
 import statistics
 import time
 from pathlib import Path
+
+from usvuav_sim.bench.common import env, py
+from usvuav_sim.bench.proc import CAMPAIGN, run_tree
+from usvuav_sim.bench.stats import median_index
 
 IDLE_S = 3.0  # the idle window after the cluster's start [s]
 
@@ -110,10 +113,64 @@ def estimate(runs_per_min_per_core: float, ms_per_task: float, runs: int = 10_00
             "scheduler_load": round(scheduler_s / compute_s, 3), "wall_s": round(max(compute_s, scheduler_s), 1)}
 
 
+def measure_campaign(scenario: str, runs: int, max_steps: int | None, overhead_tasks: int, domain_base: int,
+                     work: Path, repeats: int = 5) -> dict:
+    """The same small campaign on a LocalCluster of 1 and of 2 workers (:func:`campaign_part`), each in
+    a process of its own, sampled; runs per minute, their ratio, the per-task overhead, and the
+    10,000-run estimate from them (:func:`estimate`).
+
+    The pair (1 worker, then 2) is measured ``repeats`` times in turn: this VM's speed changes from
+    one minute to the next (one worker ran 51 to 100 runs a minute within an hour, and single
+    pairs' ratios went from 0.75 to 3.02 on one day), so one pair says little. ``two_over_one`` is
+    the median of the pairs' ratios (``two_over_one_pairs`` each), ``by_workers`` the pair that
+    gave it."""
+    block = {"how": f"{runs} single-process runs of {scenario} (seeds 1..{runs}) as one campaign on a LocalCluster "
+             "of N single-threaded workers (run/dask_engine.py, as campaign.sh); runs per minute from their "
+             "submission to the last result written; per-task overhead from no-op tasks on the same cluster; "
+             f"1 then 2 workers, {repeats} times in turn, the median pair's ratio",
+             "scenario": scenario, "runs": runs, "max_steps": max_steps, "repeats": repeats, "by_workers": {}}
+    pairs = []
+    for rep in range(repeats):
+        pair = {}
+        for n in (1, 2):
+            out = work / f"campaign_{rep}_{n}"
+            cmd = py(CAMPAIGN) + ["--workers", str(n), "--runs", str(runs), "--out", str(out), "--scenario",
+                                  scenario, "--overhead-tasks", str(overhead_tasks), "--domain-base",
+                                  str(domain_base)]
+            cmd += ["--max-steps", str(max_steps)] if max_steps else []
+            with open(work / f"campaign_{rep}_{n}.json", "w") as f:
+                r = run_tree(cmd, env(domain_base), 600, stdout=f)
+            lines = (work / f"campaign_{rep}_{n}.json").read_text().strip().splitlines()
+            part = json.loads(lines[-1]) if lines and r["returncode"] == 0 else {"returncode": r["returncode"]}
+            if "t1" in part:
+                w = r["sampler"].window(part["t0"], part["t1"])
+                part.update(cores_busy=w.get("cores_busy"), other_load_cores=w.get("other_load_cores"))
+                part["idle_cores"] = r["sampler"].window(part["idle_t0"], part["idle_t1"]).get("cores_busy")
+            pair[str(n)] = part
+        one, two = (pair[k].get("runs_per_min") for k in ("1", "2"))
+        pairs.append((round(two / one, 3) if one and two else None, pair))
+    block["two_over_one_pairs"] = [p[0] for p in pairs]
+    i = median_index(block["two_over_one_pairs"])
+    if i is not None:
+        ratio, pair = pairs[i]
+        block["by_workers"] = pair
+        one, two = pair["1"]["runs_per_min"], pair["2"]["runs_per_min"]
+        over = pair["2"]["overhead"]
+        block.update(runs_per_min_1_worker=one, runs_per_min_2_workers=two, two_over_one=ratio,
+                     task_overhead_ms=over["ms_per_task"], task_round_trip_ms=over["round_trip_ms"],
+                     # one run per core of a busy host: the 2-worker rate per worker
+                     estimate_10000_runs=estimate(two / 2, over["ms_per_task"]))
+    else:
+        block["by_workers"] = pairs[-1][1] if pairs else {}
+    block["other_load_cores"] = max((p.get("other_load_cores") or 0 for _, pair in pairs for p in pair.values()),
+                                    default=None)
+    return block
+
+
 def main(argv=None) -> None:
     import argparse
 
-    ap = argparse.ArgumentParser(prog="python -m usvuav_sim.run.bench_campaign")
+    ap = argparse.ArgumentParser(prog="python -m usvuav_sim.bench.campaign")
     ap.add_argument("--workers", type=int, required=True)
     ap.add_argument("--runs", type=int, required=True)
     ap.add_argument("--out", type=Path, required=True)
