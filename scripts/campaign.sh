@@ -5,4 +5,4 @@ set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 "$root/scripts/setup.sh"
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
-exec "${USVUAV_VENV:-$root/.venv}/bin/python" -m usvuav_sim.run.campaign "$@"
+exec "${USVUAV_VENV:-$root/.venv}/bin/python" -m usvuav_sim.campaign "$@"

@@ -1,5 +1,6 @@
 """Campaigns (issue 8): a tiny grid x seeds run in parallel, resume, statistics, validation."""
 import json
+import os
 import math
 import statistics
 import time
@@ -9,8 +10,9 @@ import pytest
 
 from conftest import free_port, write_tiny_campaign
 from usvuav_msgs_py.params import ConfigError
-from usvuav_sim.run import campaign as C
-from usvuav_sim.run.dask_engine import dashboard_line, dask_client
+from usvuav_sim.campaign import engine, spec
+from usvuav_sim.campaign import report as campaign_report
+from usvuav_sim.campaign.dask_engine import dashboard_line, dask_client
 from usvuav_sim.analysis import table1 as T1
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -20,7 +22,7 @@ def test_tiny_campaign_runs_resumes_and_aggregates(tmp_path):
     camp = write_tiny_campaign(tmp_path)
     out = tmp_path / "out"
     t0 = time.monotonic()
-    s1 = C.run_campaign(camp, out=out, jobs=2, quiet=True)
+    s1 = engine.run_campaign(camp, out=out, jobs=2, quiet=True)
     assert time.monotonic() - t0 < 120
     assert (s1["runs"], s1["executed"], s1["skipped"], s1["aborted"]) == (4, 4, 0, 0)
     rows = T1.read_results_csv(out / "results.csv")
@@ -39,12 +41,12 @@ def test_tiny_campaign_runs_resumes_and_aggregates(tmp_path):
     mtimes = {p: p.stat().st_mtime_ns for p in out.glob("*/metrics.json")}
     assert len(mtimes) == 4
 
-    s2 = C.run_campaign(camp, out=out, jobs=2, quiet=True)  # resume: everything is done
+    s2 = engine.run_campaign(camp, out=out, jobs=2, quiet=True)  # resume: everything is done
     assert (s2["executed"], s2["skipped"]) == (0, 4)
     assert {p: p.stat().st_mtime_ns for p in out.glob("*/metrics.json")} == mtimes
     scen = tmp_path / "tiny_scenario.yaml"  # a config edited since: its runs are stale and run again
     scen.write_text(scen.read_text().replace("max_steps: 150", "max_steps: 120"))
-    s3 = C.run_campaign(camp, out=out, jobs=2, quiet=True)
+    s3 = engine.run_campaign(camp, out=out, jobs=2, quiet=True)
     assert (s3["executed"], s3["skipped"]) == (4, 0)
     assert {json.loads(p.read_text())["steps"] for p in out.glob("*/metrics.json")} == {120}
 
@@ -79,26 +81,26 @@ def test_pareto_front():
 
 def test_unknown_grid_key_raises(tmp_path):
     with pytest.raises(ConfigError, match="quantizer_channel.tau_u.rhoo"):
-        C.load_campaign(write_tiny_campaign(tmp_path, "quantizer_channel.tau_u.rhoo"))
+        spec.load_campaign(write_tiny_campaign(tmp_path, "quantizer_channel.tau_u.rhoo"))
     bad = tmp_path / "bad.yaml"
     bad.write_text("base: comparison\nseeds: [1]\ngrids: {}\n")
     with pytest.raises(ConfigError, match="grids"):
-        C.load_campaign(bad)
+        spec.load_campaign(bad)
     bad.write_text("base: comparison\nseeds: []\n")
     with pytest.raises(ConfigError, match="seeds"):
-        C.load_campaign(bad)
+        spec.load_campaign(bad)
     bad.write_text("base: comparison\nseeds: [1]\ngrid: {plant.env.waves.hs_m: [-1.0]}\n")
     with pytest.raises(ConfigError, match="hs_m"):
-        C.load_campaign(bad)
+        spec.load_campaign(bad)
 
 
 def test_shipped_campaigns_expand():
     for name, n in (("rho_tradeoff", 120), ("sea_states", 120), ("adaptation_ablation", 40), ("tau_u_rho", 50),
                     ("uav_attitude_front", 80)):
-        camp = C.load_campaign(ROOT / "config" / "campaigns" / f"{name}.yaml")
-        specs = C.expand(camp)
+        camp = spec.load_campaign(ROOT / "config" / "campaigns" / f"{name}.yaml")
+        specs = spec.expand(camp)
         assert len(specs) == n and len({s["name"] for s in specs}) == n
-        cfg = C.config_of(camp, specs[-1])
+        cfg = spec.config_of(camp, specs[-1])
         for k, v in specs[-1]["grid"].items():
             node, param = k.split(".", 1)
             assert cfg[node][param] == v
@@ -120,7 +122,7 @@ def test_local_cluster_shows_its_dashboard_and_polls_slowly():
 
     from dask.utils import parse_timedelta
 
-    from usvuav_sim.run.dask_engine import cluster_config
+    from usvuav_sim.campaign.dask_engine import cluster_config
 
     settings = cluster_config()
 
@@ -159,9 +161,9 @@ def test_campaign_on_a_dask_scheduler_survives_a_killed_worker(tmp_path):
     text = camp.read_text().replace("seeds: [1, 2]", "seeds: [1, 2, 3, 4]")
     camp.write_text(text)
     local = tmp_path / "local"
-    C.run_campaign(camp, out=local, jobs=2, quiet=True)
+    engine.run_campaign(camp, out=local, jobs=2, quiet=True)
     port = free_port()
-    env = dict(C.os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
+    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
     sched = subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1",
                               "--port", str(port), "--no-dashboard"], env=env,
                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
@@ -178,7 +180,7 @@ def test_campaign_on_a_dask_scheduler_survives_a_killed_worker(tmp_path):
         done = []
 
         def run():
-            done.append(C.run_campaign(camp, out=remote, jobs=2, quiet=True, scheduler=f"tcp://127.0.0.1:{port}"))
+            done.append(engine.run_campaign(camp, out=remote, jobs=2, quiet=True, scheduler=f"tcp://127.0.0.1:{port}"))
 
         import threading
 
@@ -192,7 +194,7 @@ def test_campaign_on_a_dask_scheduler_survives_a_killed_worker(tmp_path):
             if running:
                 (ts,) = running  # (one thread: one run at a time)
                 killed.write_text(f"{ts.run_spec.args[0][0]['run']} {dask_worker.address}")
-                C.os.kill(C.os.getpid(), signal.SIGKILL)
+                os.kill(os.getpid(), signal.SIGKILL)
 
         with Client(f"tcp://127.0.0.1:{port}", timeout=60) as c:
             addresses = list(c.scheduler_info()["workers"])
@@ -234,7 +236,7 @@ def test_campaign_resumes_after_its_client_is_killed(tmp_path):
     camp = write_tiny_campaign(tmp_path)
     camp.write_text(camp.read_text().replace("seeds: [1, 2]", "seeds: [1, 2, 3, 4]"))
     out = tmp_path / "out"
-    p = subprocess.Popen([sys.executable, "-m", C.__spec__.name, str(camp), "--out", str(out), "--jobs", "2",
+    p = subprocess.Popen([sys.executable, "-m", "usvuav_sim.campaign", str(camp), "--out", str(out), "--jobs", "2",
                           "--quiet"], start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
         _wait_for(lambda: len(list(out.glob("*/metrics.json"))) >= 2 or p.poll() is not None, 180, "two runs")
@@ -242,8 +244,8 @@ def test_campaign_resumes_after_its_client_is_killed(tmp_path):
         os.killpg(p.pid, signal.SIGKILL)  # the client and its cluster's processes at once
         p.wait(timeout=30)
     before = {f: f.stat().st_mtime_ns for f in out.glob("*/metrics.json")}
-    assert 2 <= len(before) and all(C.json.loads(f.read_text())["steps"] == 150 for f in before)  # whole files
-    s = C.run_campaign(camp, out=out, jobs=2, quiet=True)
+    assert 2 <= len(before) and all(json.loads(f.read_text())["steps"] == 150 for f in before)  # whole files
+    s = engine.run_campaign(camp, out=out, jobs=2, quiet=True)
     assert s["runs"] == 8 and s["skipped"] == len(before) and s["executed"] == 8 - len(before) and s["aborted"] == 0
     assert {f: f.stat().st_mtime_ns for f in before} == before  # the runs done before were not run again
     rows = T1.read_results_csv(out / "results.csv")
@@ -258,7 +260,7 @@ def test_the_client_writes_the_params_file_that_resume_compares(tmp_path):
     import copy
 
     from usvuav_msgs_py import params as P
-    from usvuav_sim.run.dask_engine import write_result
+    from usvuav_sim.campaign.dask_engine import write_result
 
     cfg = P.load_config("ship_short")
     run = tmp_path / "run"
@@ -268,10 +270,10 @@ def test_the_client_writes_the_params_file_that_resume_compares(tmp_path):
                  P.params_text(cfg))
     assert (run / "params.yaml").read_text() == P.params_text(cfg)
     assert json.loads((run / "metrics.json").read_text()) == {"aborted": False, "steps": 3}
-    assert C.is_done(run, cfg)
+    assert engine.is_done(run, cfg)
     edited = copy.deepcopy(cfg)
     edited["plant"]["max_steps"] = cfg["plant"]["max_steps"] + 1
-    assert not C.is_done(run, edited)
+    assert not engine.is_done(run, edited)
 
 
 def test_run_on_writes_the_clients_params_text_not_the_workers(tmp_path, monkeypatch):
@@ -280,7 +282,7 @@ def test_run_on_writes_the_clients_params_text_not_the_workers(tmp_path, monkeyp
     from distributed import Client
 
     from usvuav_msgs_py import params as P
-    from usvuav_sim.run import dask_engine as D
+    from usvuav_sim.campaign import dask_engine as D
 
     def fake_run_remote(task):  # what a worker with another YAML writer would send back
         return {"name": task[0]["run"], "status": "done", "metrics": {"aborted": False, "steps": 1},
@@ -296,7 +298,7 @@ def test_run_on_writes_the_clients_params_text_not_the_workers(tmp_path, monkeyp
     for d, cfg in zip(dirs, cfgs):
         assert json.loads((d / "metrics.json").read_text())["steps"] == 1  # (the fake worker ran)
         assert (d / "params.yaml").read_text() == P.params_text(cfg)
-        assert C.is_done(d, cfg)
+        assert engine.is_done(d, cfg)
 
 
 def test_a_campaign_with_the_drone_reports_its_links(tmp_path):
@@ -306,12 +308,12 @@ def test_a_campaign_with_the_drone_reports_its_links(tmp_path):
 
     from usvuav_msgs_py import params as P
 
-    camp = C.load_campaign(ROOT / "config" / "campaigns" / "uav_attitude_front.yaml")
-    every = C.expand(camp)
+    camp = spec.load_campaign(ROOT / "config" / "campaigns" / "uav_attitude_front.yaml")
+    every = spec.expand(camp)
     first = [s for s in every if s["grid"] == every[0]["grid"]][:3]
     specs = first + [next(s for s in every if s["grid"] != every[0]["grid"])]
     out = tmp_path / "camp"
-    cfgs = [C.config_of(camp, s) for s in specs]
+    cfgs = [spec.config_of(camp, s) for s in specs]
     for i, (s, cfg) in enumerate(zip(specs, cfgs)):  # what a run leaves: metrics.json and its params.yaml
         d = out / s["name"]
         d.mkdir(parents=True)
@@ -319,26 +321,26 @@ def test_a_campaign_with_the_drone_reports_its_links(tmp_path):
         uav = {"mae_x_ae_m": 0.04 + 0.01 * i, "transmission_fraction_tau_phi": 0.16 + 0.01 * i,
                "saturated_steps": {"f_f": 0, "tau_phi": i, "tau_theta": 0, "tau_psi": 0}}
         (d / "metrics.json").write_text(json.dumps({"usv": {"mae_z_se_m": 5.0}, "uav": uav}))
-    rows = C.collect_rows(camp, specs, cfgs, out)
+    rows = engine.collect_rows(camp, specs, cfgs, out)
     assert [r["uav.transmission_fraction_tau_phi"] for r in rows] == [0.16, 0.17, 0.18, 0.19]
     assert [r["uav.saturated_steps.tau_phi"] for r in rows] == [0, 1, 2, 3]
     assert math.isnan(rows[0]["uav.mae_y_ae_m"])  # not in this metrics.json
-    with open(T1.write_results_csv(rows, C.grid_keys(camp), tmp_path / "results.csv"), newline="") as f:
+    with open(T1.write_results_csv(rows, spec.grid_keys(camp), tmp_path / "results.csv"), newline="") as f:
         header = next(csv.reader(f))
     assert set(T1.UAV_INDICES) <= set(header) and header[-2:] == ["transmissions_total", "aborted"]
-    agg = T1.aggregate(rows, C.grid_keys(camp))
+    agg = T1.aggregate(rows, spec.grid_keys(camp))
     # seeds 1..3 of the first grid point, then seed 1 of the second
     assert [a["n"] for a in agg] == [3, 1]
     assert agg[0]["stats"]["uav.mae_x_ae_m"][0] == pytest.approx(0.05)
-    text = C.write_campaign_report(camp, rows, agg, tmp_path / "campaign_report.md").read_text()
+    text = campaign_report.write_campaign_report(camp, rows, agg, tmp_path / "campaign_report.md").read_text()
     assert "### proposed: the drone" in text and "UAV tau_phi changes (fraction of steps)" in text
     # without the drone: the columns a campaign always had, and no drone table
     for r in rows:
         for k in T1.UAV_INDICES:
             r.pop(k)
-    with open(T1.write_results_csv(rows, C.grid_keys(camp), tmp_path / "ship.csv"), newline="") as f:
-        assert next(csv.reader(f)) == [*T1.FIXED_COLUMNS, *C.grid_keys(camp), *T1.INDICES, *T1.DERIVED, "aborted"]
-    text = C.write_campaign_report(camp, rows, T1.aggregate(rows, C.grid_keys(camp)),
+    with open(T1.write_results_csv(rows, spec.grid_keys(camp), tmp_path / "ship.csv"), newline="") as f:
+        assert next(csv.reader(f)) == [*T1.FIXED_COLUMNS, *spec.grid_keys(camp), *T1.INDICES, *T1.DERIVED, "aborted"]
+    text = campaign_report.write_campaign_report(camp, rows, T1.aggregate(rows, spec.grid_keys(camp)),
                                    tmp_path / "ship_report.md").read_text()
     assert "the drone" not in text and "## proposed" in text
 
@@ -348,4 +350,4 @@ def test_a_figure_of_an_unknown_index_is_refused(tmp_path):
     f.write_text("name: c\nbase: mission\nschemes: [proposed]\nseeds: [1]\n"
                  "figure: {x: uav.transmission_fraction_tau_phi, y: uav.mae_w_m}\n")
     with pytest.raises(ConfigError, match=r"'uav.mae_w_m' is not an index of results.csv"):
-        C.load_campaign(f)
+        spec.load_campaign(f)

@@ -13,7 +13,12 @@ import numpy as np
 import pytest
 import yaml
 
+from usvuav_msgs_py.schemes import PAPER_SCHEMES
+from usvuav_sim.analysis import claims as CL
+from usvuav_sim.analysis import loading, paper
+from usvuav_sim.analysis import metric_table as MT
 from usvuav_sim.analysis import report as R
+from usvuav_sim.analysis import tables as TB
 from usvuav_sim.analysis import figures as F
 
 N = 101  # steps 0..100 at 0.1 s
@@ -171,7 +176,7 @@ def test_single_run_numbers_and_figures(tmp_path):
     rep = R.write_report([run], tmp_path / "out")
     text = rep.read_text()
 
-    loaded = R.load_run(run)
+    loaded = loading.load_run(run)
     for k, v in SINGLE_EXPECTED.items():
         assert loaded.usv[k] == pytest.approx(v, rel=1e-9), k
     for k, v in UAV_EXPECTED.items():
@@ -181,23 +186,23 @@ def test_single_run_numbers_and_figures(tmp_path):
     assert loaded.scheme == "proposed"  # from the link mode in params.yaml
 
     # the same numbers as printed (5 significant digits)
-    assert value_of(text, "MAE z_se") == pytest.approx(5.5, rel=1e-4)
-    assert value_of(text, "MAE psi_e vs psi_sd (eq 30)") == pytest.approx(math.degrees(0.1), rel=1e-4)
-    assert value_of(text, "MCI tau_u") == pytest.approx(1500.0, rel=1e-4)
-    assert value_of(text, "MCI tau_r") == pytest.approx(91e5 / 101, rel=1e-4)
-    assert value_of(text, "MVC tau_u") == pytest.approx(15.0, rel=1e-4)
-    assert value_of(text, "MVC tau_r") == pytest.approx(1000.0, rel=1e-4)
+    assert value_of(text, "MAE z_se (m)") == pytest.approx(5.5, rel=1e-4)
+    assert value_of(text, "MAE psi_e vs psi_sd, eq 30 (deg)") == pytest.approx(math.degrees(0.1), rel=1e-4)
+    assert value_of(text, "MCI tau_u (N)") == pytest.approx(1500.0, rel=1e-4)
+    assert value_of(text, "MCI tau_r (N m)") == pytest.approx(91e5 / 101, rel=1e-4)
+    assert value_of(text, "MVC tau_u (N)") == pytest.approx(15.0, rel=1e-4)
+    assert value_of(text, "MVC tau_r (N m)") == pytest.approx(1000.0, rel=1e-4)
     assert value_of(text, "transmissions tau_u") == 3
     assert value_of(text, "transmissions tau_r") == 1
-    assert value_of(text, "MAE x_ae") == pytest.approx(1.0, rel=1e-4)
-    assert value_of(text, "MAE psi_ae") == pytest.approx(math.degrees(0.2), rel=1e-4)
+    assert value_of(text, "UAV MAE x_ae (m)") == pytest.approx(1.0, rel=1e-4)
+    assert value_of(text, "UAV MAE psi_ae (deg)") == pytest.approx(math.degrees(0.2), rel=1e-4)
     assert md_table_rows(text, ("separate",))[0][1] == "3"
     for line in ("- scenario:", "- seed:", "- steps: 101", "- sim time: 10 s"):
         assert line in text
 
-    # Table 1 with the proposed column only: the claims need the other schemes
+    # Table 1 with the proposed scheme's columns only (ours, the paper's): the claims need the other schemes
     row = md_table_rows(text, ("MAE", "z_se (m)"))[0]
-    assert float(row[2]) == pytest.approx(5.5) and float(row[3]) == 4.6514 and row[4] == "-"
+    assert float(row[2]) == pytest.approx(5.5) and float(row[3]) == 4.6514 and len(row) == 4
     assert "Not judged" in text and "### (a)" not in text
 
     names = ["fig5_trajectories", "fig5b_trajectories_3d", "fig6_errors", "fig7_usv_inputs", "fig8_uav_inputs"]
@@ -214,20 +219,20 @@ def test_bag_folder_alone(tmp_path):
     run = write_run(tmp_path / "run1", **SINGLE, uav=True)
     rep = R.write_report([run / "bag"], tmp_path / "out")
     text = rep.read_text()
-    loaded = R.load_run(run / "bag")
+    loaded = loading.load_run(run / "bag")
     for k, v in SINGLE_EXPECTED.items():
         assert loaded.usv[k] == pytest.approx(v, rel=1e-9), k
     assert "path_completed" not in loaded.usv and "path completed" not in text
     assert loaded.metrics["uav"]["mae_psi_ae_deg"] == pytest.approx(math.degrees(0.2))  # against psi_al
     assert "no psi_los_distance_m" in text
-    assert value_of(text, "MVC tau_u") == pytest.approx(15.0, rel=1e-4)
+    assert value_of(text, "MVC tau_u (N)") == pytest.approx(15.0, rel=1e-4)
     assert loaded.scheme is None and "## Table 1" not in text
     assert (rep.parent / "fig7_usv_inputs.png").stat().st_size > 5000
 
 
 def test_not_a_run(tmp_path):
     with pytest.raises(FileNotFoundError):
-        R.load_run(tmp_path)
+        loading.load_run(tmp_path)
 
 
 def test_change_intervals():
@@ -284,17 +289,17 @@ def test_comparison_set_table_claims_figures(tmp_path, capsys):
         row = md_table_rows(text, (idx, item))
         assert len(row) == 3, (idx, item)  # Table 1 over the whole run, over the settled part, the ratios
         cells = row[0]
-        key = next(k for i, it, k, _ in R.TABLE1_ROWS if (i, it) == (idx, item))
-        for j, s in enumerate(R.SCHEMES):
+        key = next(k for i, it, k, _ in MT.TABLE1_ROWS if (i, it) == (idx, item))
+        for j, s in enumerate(PAPER_SCHEMES):
             assert float(cells[2 + 2 * j]) == pytest.approx(ours[j], rel=1e-4, abs=1e-12), (item, s)
-            assert float(cells[3 + 2 * j]) == pytest.approx(R.PAPER_TABLE1[s][key]), (item, s)
+            assert float(cells[3 + 2 * j]) == pytest.approx(paper.PAPER_TABLE1[s][key]), (item, s)
     tx_u = md_table_rows(text, ("transmissions", "tau_u"))[0]
     assert [int(c.split()[0]) for c in tx_u[2::2]] == [2, 5, 101]
     tx_r = md_table_rows(text, ("transmissions", "tau_r"))[0]
     assert [int(c.split()[0]) for c in tx_r[2::2]] == [1, 3, 101]
 
     # the claims as constructed
-    verdicts = {c.letter: c.verdict for c in R.claims(R.table1([R.load_run(p) for p in dirs]))}
+    verdicts = {c.letter: c.verdict for c in CL.claims(R.table1([loading.load_run(p) for p in dirs]))}
     assert verdicts == {"a": "holds", "b": "does not hold", "c": "holds", "d": "holds", "e": "holds",
                         "f": "does not hold"}
     f = section(text, "### (f)")
@@ -317,6 +322,6 @@ def test_worse_proposed_and_missing_scheme():
     """Claims from values alone: ties and larger values do not hold; a missing scheme cannot be judged."""
     vals = {"proposed": {"mae_z_se_m": 3.0, "mae_psi_e_deg": 1.0},
             "static_trigger": {"mae_z_se_m": 3.0, "mae_psi_e_deg": 2.0}}
-    cs = {c.letter: c for c in R.claims(vals)}
+    cs = {c.letter: c for c in CL.claims(vals)}
     assert cs["a"].verdict == "does not hold" and "proposed 3 m = [41] 3 m" in cs["a"].ours
     assert cs["f"].verdict == "cannot be judged" and "no [42] number" in cs["f"].ours

@@ -20,7 +20,7 @@ import pytest
 
 from conftest import free_port, write_tiny_campaign
 from usvuav_sim.analysis import table1 as T1
-from usvuav_sim.run import campaign as C
+from usvuav_sim.campaign import engine
 
 ROOT = Path(__file__).resolve().parents[1]
 PROGRAMS = ("munged", "slurmctld", "slurmd", "sinfo", "squeue", "sbatch", "scancel")
@@ -134,7 +134,7 @@ def test_campaign_on_slurm_gives_the_local_results(slurm, tmp_path):
 
     camp = write_tiny_campaign(tmp_path)
     local = tmp_path / "local"
-    C.run_campaign(camp, out=local, jobs=2, quiet=True)
+    engine.run_campaign(camp, out=local, jobs=2, quiet=True)
 
     with SLURMCluster(queue="compute", cores=1, processes=1, memory="1GB", walltime="00:15:00",
                       python=sys.executable, log_directory=str(slurm / "jobs"),
@@ -149,7 +149,7 @@ def test_campaign_on_slurm_gives_the_local_results(slurm, tmp_path):
         jobs = subprocess.run([BIN["squeue"], "-h", "-o", "%j %T"], capture_output=True, text=True, timeout=30).stdout
         assert jobs.split().count("RUNNING") == 2, jobs  # the workers are Slurm's jobs
         remote = tmp_path / "remote"
-        summary = C.run_campaign(camp, out=remote, jobs=2, quiet=True, scheduler=cluster.scheduler_address)
+        summary = engine.run_campaign(camp, out=remote, jobs=2, quiet=True, scheduler=cluster.scheduler_address)
     assert (summary["executed"], summary["aborted"]) == (4, 0)
     rows_remote = T1.read_results_csv(remote / "results.csv")
     assert len({r["name"] for r in rows_remote}) == 4

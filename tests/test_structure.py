@@ -14,7 +14,9 @@ PACKAGES = ("usvuav_msgs_py", "usvuav_guidance", "usvuav_control", "usvuav_sim")
 PACKAGE_RANK = {p: i for i, p in enumerate(PACKAGES)}
 # inside usvuav_sim: nodes, tools -> bag -> plant, viz; analysis -> bag; run -> everything below it;
 # bench -> everything (nothing imports bench)
-SIM_LAYERS = {"plant": 0, "viz": 0, "bag": 1, "nodes": 2, "tools": 2, "analysis": 3, "run": 4, "bench": 5}
+SIM_LAYERS = {"plant": 0, "viz": 0, "bag": 1, "nodes": 2, "tools": 2, "analysis": 3, "run": 4, "campaign": 5, "bench": 6}
+# inside usvuav_control: nodes -> factories -> interfaces; laws, links (apart from each other), heading, tracking
+CONTROL_LAYERS = {"laws": 0, "links": 0, "heading": 0, "tracking": 0, "interfaces": 1, "factories": 2, "nodes": 3}
 # import name -> the rosdep key a full ROS install resolves (pip-only libraries: the -pip keys)
 ROSDEP = {"numpy": "python3-numpy", "yaml": "python3-yaml", "matplotlib": "python3-matplotlib",
           "scipy": "python3-scipy", "rosbags": "python3-rosbags-pip", "mcap": "python3-mcap-pip",
@@ -87,16 +89,22 @@ def test_imports_go_one_way():
             a, b = src.split(".")[0], dst.split(".")[0]
             if PACKAGE_RANK[b] > PACKAGE_RANK[a]:
                 bad.append(f"{src} -> {dst} (package {a} must not import {b})")
-            if a == b == "usvuav_sim":
-                la, lb = src.split(".")[1], dst.split(".")[1]
-                if la in SIM_LAYERS and lb in SIM_LAYERS and la != lb and SIM_LAYERS[lb] >= SIM_LAYERS[la]:
-                    bad.append(f"{src} -> {dst} (usvuav_sim.{la} must not import usvuav_sim.{lb})")
+            for pkg, layers in (("usvuav_sim", SIM_LAYERS), ("usvuav_control", CONTROL_LAYERS)):
+                if a == b == pkg and src.count(".") and dst.count("."):
+                    la, lb = src.split(".")[1], dst.split(".")[1]
+                    if la in layers and lb in layers and la != lb and layers[lb] >= layers[la]:
+                        bad.append(f"{src} -> {dst} ({pkg}.{la} must not import {pkg}.{lb})")
     assert not bad, "\n".join(bad)
+
+
+def test_usvuav_control_is_in_layers():
+    loose = [n for n in modules() if n.startswith("usvuav_control.") and n.split(".")[1] not in CONTROL_LAYERS]
+    assert not loose, f"modules outside laws/, links/, nodes/ and the interfaces, factories: {loose}"
 
 
 def test_usvuav_sim_is_in_layers():
     loose = [n for n in modules() if n.startswith("usvuav_sim.") and n.split(".")[1] not in SIM_LAYERS]
-    assert not loose, f"modules outside plant/, bag/, nodes/, tools/, analysis/, run/, bench/: {loose}"
+    assert not loose, f"modules outside plant/, bag/, nodes/, tools/, analysis/, run/, campaign/, bench/: {loose}"
 
 
 @pytest.mark.parametrize("pkg", PACKAGES)

@@ -9,9 +9,15 @@ from pathlib import Path
 import pytest
 
 from test_report import md_table_rows, write_set
-from usvuav_sim.run import campaign as C
+from usvuav_sim.campaign import engine, spec
+from usvuav_sim.campaign import report as campaign_report
 from usvuav_sim.analysis import table1 as T1
+from usvuav_msgs_py.schemes import PAPER_SCHEMES
+from usvuav_sim.analysis import claims as CL
+from usvuav_sim.analysis import loading, paper
+from usvuav_sim.analysis import metric_table as MT
 from usvuav_sim.analysis import report as R
+from usvuav_sim.analysis import tables as TB
 
 ROOT = Path(__file__).resolve().parents[1]
 COLS = [*T1.FIXED_COLUMNS, *T1.INDICES, *T1.DERIVED, "aborted"]
@@ -91,24 +97,24 @@ def table1_columns(text: str) -> dict:
 
 
 def interval_header(s: str) -> str:
-    return f"{R._title(s)}: ours, mean ± hw (95 % t, {N_SEEDS[s]} seeds)"
+    return f"{TB.title(s)}: ours, mean ± hw (95 % t, {N_SEEDS[s]} seeds)"
 
 
 # the rows of the report's Table 1: the indexes, then transmissions and flip-backs per channel
-ROW_KEYS = [k for _, _, k, _ in R.TABLE1_ROWS] + ["transmissions_tau_u", "flip_backs_tau_u",
+ROW_KEYS = [k for _, _, k, _ in MT.TABLE1_ROWS] + ["transmissions_tau_u", "flip_backs_tau_u",
                                                    "transmissions_tau_r", "flip_backs_tau_r"]
 
 
 def check_intervals(cols: dict) -> None:
-    n = len(R.TABLE1_ROWS)
+    n = len(MT.TABLE1_ROWS)
     for s, want in EXPECTED.items():
         by_key = dict(zip(KEYS, want))  # an index without values in results.csv: "n/a"
         assert cols[interval_header(s)] == [by_key.get(k, "n/a") for k in ROW_KEYS], s
-        assert cols[f"{R._short(s)}: paper"][:n] == [R._fmt_paper(R.PAPER_TABLE1[s][k]) for k in ROW_KEYS[:n]]
+        assert cols[f"{TB.short(s)}: paper"][:n] == [TB.fmt_paper(paper.PAPER_TABLE1[s][k]) for k in ROW_KEYS[:n]]
 
 
 def test_hand_numbers_behind_the_strings(tmp_path):
-    ci = R.load_campaign_intervals(write_results(tmp_path / "camp"), R.SCHEMES)
+    ci = T1.load_campaign_intervals(write_results(tmp_path / "camp"), PAPER_SCHEMES)
     for (s, k), (m, hw) in HAND.items():
         got = ci.stats[s][k]
         assert got[0] == pytest.approx(m, rel=1e-12) and got[1] == pytest.approx(hw, rel=1e-4), (s, k)
@@ -126,7 +132,7 @@ def test_report_table1_with_campaign_intervals(tmp_path, capsys):
     cols = table1_columns(text)
     check_intervals(cols)
     # our single runs stay beside them (test_report's hand-made set: MAE z_se 6, 8, 2 m)
-    assert [float(cols[f"{R._title(s)}: ours (run)"][0]) for s in R.SCHEMES] == [6.0, 8.0, 2.0]
+    assert [float(cols[f"{TB.title(s)}: ours (run)"][0]) for s in PAPER_SCHEMES] == [6.0, 8.0, 2.0]
     assert cols["[42] adaptive fuzzy: ours (run)"][ROW_KEYS.index("transmissions_tau_u")].startswith("101")
     assert list(cols)[:5] == ["Index", "Item", "proposed: ours (run)", interval_header("proposed"), "proposed: paper"]
     assert "campaign `table1_seeds`" in text and "1 aborted run(s) left out" in text
@@ -138,19 +144,20 @@ def test_report_without_campaign_keeps_its_table(tmp_path):
     dirs = write_set(tmp_path / "runs")
     rep = R.write_report(dirs, tmp_path / "rep", per_run_figures=False)
     cols = table1_columns(rep.read_text())
-    assert list(cols) == ["Index", "Item"] + [h for s in R.SCHEMES for h in
-                                              (f"{R._title(s)}: ours", f"{R._short(s)}: paper")]
+    assert list(cols) == ["Index", "Item"] + [h for s in PAPER_SCHEMES for h in
+                                              (f"{TB.title(s)}: ours", f"{TB.short(s)}: paper")]
 
 
 def test_campaign_report_carries_table1(tmp_path):
-    camp = C.load_campaign(ROOT / "config" / "campaigns" / "table1_seeds.yaml")
-    assert C.grid_keys(camp) == [] and camp["schemes"] == list(R.SCHEMES) and camp["seeds"] == list(range(1, 11))
-    assert len(C.expand(camp)) == 30
+    camp = spec.load_campaign(ROOT / "config" / "campaigns" / "table1_seeds.yaml")
+    assert spec.grid_keys(camp) == [] and camp["seeds"] == list(range(1, 11))
+    assert camp["schemes"] == [*PAPER_SCHEMES, "los_pid", "los_pid_hysteresis"]
+    assert len(spec.expand(camp)) == 50
     rows = T1.read_results_csv(write_results(tmp_path / "camp") / "results.csv")
     for r in rows:
         r["aborted"] = r["aborted"] == "True"  # as collect_rows gives them
-    agg = T1.aggregate(rows, C.grid_keys(camp))
-    text = C.write_campaign_report(camp, rows, agg, tmp_path / "campaign_report.md").read_text()
+    agg = T1.aggregate(rows, spec.grid_keys(camp))
+    text = campaign_report.write_campaign_report(camp, rows, agg, tmp_path / "campaign_report.md").read_text()
     assert "## Table 1: mean across seeds beside the paper's" in text
     cols = table1_columns(text)
     check_intervals(cols)
@@ -158,14 +165,14 @@ def test_campaign_report_carries_table1(tmp_path):
 
 
 def test_campaign_report_of_a_grid_has_no_table1(tmp_path):
-    camp = C.load_campaign(ROOT / "config" / "campaigns" / "sea_states.yaml")
+    camp = spec.load_campaign(ROOT / "config" / "campaigns" / "sea_states.yaml")
     key = "plant.env.waves.hs_m"
     rows = T1.read_results_csv(write_results(tmp_path / "camp") / "results.csv")
     for i, r in enumerate(rows):
         r["aborted"] = r["aborted"] == "True"
         r[key] = (0.3, 1.0)[i % 2]
     agg = T1.aggregate(rows, [key])
-    text = C.write_campaign_report(camp, rows, agg, tmp_path / "campaign_report.md").read_text()
+    text = campaign_report.write_campaign_report(camp, rows, agg, tmp_path / "campaign_report.md").read_text()
     assert "## Table 1" not in text and "## proposed" in text
 
 
@@ -184,16 +191,16 @@ def test_no_rows_for_a_scheme(tmp_path):
     camp = write_results(tmp_path / "camp", [r for r in ROWS if r[0] != "adaptive_fuzzy"])
     with pytest.raises(ValueError, match=r"no rows for scheme adaptive_fuzzy; it has rows for: proposed, "
                                          r"static_trigger"):
-        R.load_campaign_intervals(camp, R.SCHEMES)
+        T1.load_campaign_intervals(camp, PAPER_SCHEMES)
     only_aborted = write_results(tmp_path / "camp2", [r for r in ROWS if r[0] != "static_trigger" or r[-1]])
     with pytest.raises(ValueError, match=r"no completed rows \(1 aborted\) for scheme static_trigger"):
-        R.load_campaign_intervals(only_aborted, R.SCHEMES)
+        T1.load_campaign_intervals(only_aborted, PAPER_SCHEMES)
     # through the report: the runs' schemes are what the campaign must have
     dirs = write_set(tmp_path / "runs")
     with pytest.raises(ValueError, match="no rows for scheme adaptive_fuzzy"):
         R.write_report(dirs, tmp_path / "rep", per_run_figures=False, campaign=camp)
     # a campaign with only the schemes of the runs is enough
-    R.load_campaign_intervals(camp, ("proposed",))
+    T1.load_campaign_intervals(camp, ("proposed",))
 
 
 def test_grid_campaign_refused(tmp_path):
@@ -206,7 +213,7 @@ def test_grid_campaign_refused(tmp_path):
         for i, r in enumerate(rows):
             w.writerow({**r, "plant.env.waves.hs_m": (0.3, 1.0)[i % 2]})
     with pytest.raises(ValueError, match="several grid points"):
-        R.load_campaign_intervals(d, R.SCHEMES)
+        T1.load_campaign_intervals(d, PAPER_SCHEMES)
 
 
 def test_run_sh_campaign_option_needs_results_csv(tmp_path, capsys):
@@ -224,14 +231,14 @@ def test_run_sh_campaign_option_needs_results_csv(tmp_path, capsys):
 def test_claims_by_intervals_count_only_where_they_are_apart():
     """A comparison holds when the proposed interval lies wholly below the other's, fails when
     wholly above, and leaves the claim open when they overlap."""
-    ci = R.CampaignIntervals(source="x", name="c", n={"proposed": 10, "static_trigger": 10, "adaptive_fuzzy": 10})
+    ci = T1.CampaignIntervals(source="x", name="c", n={"proposed": 10, "static_trigger": 10, "adaptive_fuzzy": 10})
     ci.stats = {"proposed": {"settled.mae_z_se_m": (5.0, 0.5, 10), "settled.mae_psi_e_deg": (1.0, 0.1, 10)},
                 "static_trigger": {"settled.mae_z_se_m": (6.0, 0.4, 10), "settled.mae_psi_e_deg": (2.0, 0.1, 10)},
                 "adaptive_fuzzy": {"settled.mae_z_se_m": (4.0, 0.2, 10), "settled.mae_psi_e_deg": (1.05, 0.1, 10)}}
-    assert R._compare_ci(ci, "mae_z_se_m", "static_trigger")[1] is True  # 5.5 < 5.6
-    assert R._compare_ci(ci, "mae_z_se_m", "adaptive_fuzzy")[1] is False  # 4.5 > 4.2
-    text, ok = R._compare_ci(ci, "mae_psi_e_deg", "adaptive_fuzzy")
+    assert CL.compare_ci(ci, "mae_z_se_m", "proposed", "static_trigger")[1] is True  # 5.5 < 5.6
+    assert CL.compare_ci(ci, "mae_z_se_m", "proposed", "adaptive_fuzzy")[1] is False  # 4.5 > 4.2
+    text, ok = CL.compare_ci(ci, "mae_psi_e_deg", "proposed", "adaptive_fuzzy")
     assert ok is None and "intervals overlap" in text
-    cs = {c.letter: c for c in R.claims({"proposed": {}, "static_trigger": {}}, ci, "settled.")}
+    cs = {c.letter: c for c in CL.claims({"proposed": {}, "static_trigger": {}}, ci, "settled.")}
     assert cs["a"].verdict == "holds"  # z_se and psi_e below [41], intervals apart
     assert cs["f"].verdict == "cannot be judged"  # psi_e against [42]: they overlap

@@ -1,10 +1,11 @@
 # The paper's Section 5.2 comparative experiment: the ship follows the LVS driven by the
 # yaw-rate profile of eq (59) at u_d = 6 m/s, 0.1 s sampling, sea state 3 (JONSWAP);
-# start at (-1 m, -1 m, 0 deg) at rest. Run once per scheme of Table 1 (same controller,
-# same gains: a scheme is a link mode, config/schemes/).
+# start at (-1 m, -1 m, 0 deg) at rest. Run once per scheme (config/schemes/): the three of Table 1
+# (the same adaptive fuzzy DSC law behind three links) and the classic baseline, LOS-PID, behind the
+# continuous link and behind the hysteresis quantizer.
 scenario:
-  description: "Section 5.2: comparison of the three schemes of Table 1"
-  schemes: [proposed, static_trigger, adaptive_fuzzy]
+  description: "Section 5.2: the three schemes of Table 1 and the LOS-PID baseline, continuous and quantized"
+  schemes: [proposed, static_trigger, adaptive_fuzzy, los_pid, los_pid_hysteresis]
 plant:
   ros__parameters:
     usv:

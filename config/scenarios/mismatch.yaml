@@ -2,10 +2,11 @@
 # on a ship that is not the one the controller's prior assumes: 30 % heavier in surge and yaw,
 # 40 % more surge damping, 30 % less yaw damping, and a steady 10 m/s wind from 20 deg (a bias
 # load of about 2e4 N and 3e5 N m). The controller keeps its prior (prior_u, prior_r = the
-# nominal ship). config/campaigns/mismatch.yaml runs it with adaptation on and off, 10 seeds.
+# nominal ship; the LOS-PID places its gains on it too). config/campaigns/mismatch.yaml runs the proposed
+# scheme with adaptation on and off, config/campaigns/mismatch_schemes.yaml the five schemes, 10 seeds each.
 scenario:
   description: "model mismatch: the comparison on a heavier, differently damped ship in a steady wind"
-  schemes: [proposed]
+  schemes: [proposed, static_trigger, adaptive_fuzzy, los_pid, los_pid_hysteresis]
 plant:
   ros__parameters:
     usv:

@@ -28,7 +28,7 @@ setup(
             'usvuav-topic = usvuav_sim.tools.topic:main',
             'usvuav-bag = usvuav_sim.bag.info:main',
             'usvuav-report = usvuav_sim.analysis.report:main',
-            'usvuav-campaign = usvuav_sim.run.campaign:main'
+            'usvuav-campaign = usvuav_sim.campaign.cli:main'
         ],
     },
 )

@@ -62,6 +62,13 @@ def builtin_names() -> list[str]:
     return [n for n in PAPER_SCHEMES if n in names] + [n for n in names if n not in PAPER_SCHEMES]
 
 
+def in_order(names) -> list[str]:
+    """The schemes ``names`` without repeats, the paper's three first in Table 1's order, then the
+    others as given: the order of every table's columns and every figure's legend."""
+    names = list(dict.fromkeys(names))
+    return [s for s in PAPER_SCHEMES if s in names] + [s for s in names if s not in PAPER_SCHEMES]
+
+
 def known_names() -> list[str]:
     """Every scheme found by name: the built-in files, then the installed packages' entry points."""
     out = builtin_names()

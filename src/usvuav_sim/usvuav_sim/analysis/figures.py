@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from usvuav_msgs_py.schemes import PAPER_SCHEMES, display
+from usvuav_msgs_py.schemes import display, in_order
 from usvuav_sim.analysis import metrics as M
 from usvuav_sim.analysis.runs import Run, cfg_get
 
@@ -196,15 +196,9 @@ def fig8_uav_inputs(run: Run, out_dir: Path, suffix: str = "") -> list[Path]:
     return [_save(fig, out_dir, f"fig8_uav_inputs{suffix}")]
 
 
-def scheme_order(names) -> list:
-    """The schemes ``names``, the paper's three first in Table 1's order, then the others as given."""
-    names = list(dict.fromkeys(names))
-    return [s for s in PAPER_SCHEMES if s in names] + [s for s in names if s not in PAPER_SCHEMES]
-
-
 def ordered(sel: dict) -> list:
-    """(scheme, run) of the schemes in ``sel`` that have samples, in :func:`scheme_order`."""
-    return [(s, sel[s]) for s in scheme_order(sel) if len(sel[s].t)]
+    """(scheme, run) of the schemes in ``sel`` that have samples, in ``schemes.in_order``."""
+    return [(s, sel[s]) for s in in_order(sel) if len(sel[s].t)]
 
 
 def _scheme_style(s: str, i: int) -> dict:

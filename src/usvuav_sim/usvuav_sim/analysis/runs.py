@@ -1,5 +1,6 @@
-"""A run's metrics.json from its bag: the one place that reads a run back (the launcher, the
-single-process mode, campaigns and the report all call it) and the one that writes metrics.json."""
+"""A run read back from its bag (``read_run_data``: the one reader, every caller aligns the samples the
+same way) and its metrics.json (``compute_metrics``, for the launcher, the single-process mode,
+campaigns and the report; the one place that writes metrics.json)."""
 from __future__ import annotations
 
 import json
@@ -61,44 +62,76 @@ def align_by_stamp(*series):
     return out
 
 
-def compute_metrics(run_dir: Path, cfg: dict) -> dict:
-    """metrics.json content from the run's bag."""
+@dataclass
+class RunData:
+    """A run's bag read back: the one reader of a run (``compute_metrics`` and
+    ``analysis.loading.load_run`` both start from it). Each series is (stamps [ns], values) as the
+    bag has it; :meth:`aligned` gives the rows of several at the stamps all of them have (the one
+    alignment of a run's samples). SI units, angles in radians."""
+    steps: int  # the ship states the plant published
+    t_end_ns: int
+    series: dict  # pose [x, y, psi], twist [u, v, r], ref [x_sl, y_sl, psi_sl], cmd, raw [tau_u, tau_r];
+    # uav_pose [x, y, z, phi, theta, psi], uav_ref (the LVA's, same layout), uav_cmd, uav_raw [F_f, 3 moments]
+    diag: list  # the /diagnostics messages, decoded
+    status: list  # the guidance's (t, {key: value})
+
+    def aligned(self, *names: str) -> list:
+        """[stamps, values of each of ``names``] at the stamps every one of them has, in the first's order."""
+        first = self.series[names[0]]
+        return align_by_stamp((first[0], first[0]), *(self.series[n] for n in names))
+
+    def has(self, name: str) -> bool:
+        return len(self.series.get(name, ((), ()))[0]) > 0
+
+
+_SERIES = (("pose", "USV_POSE", "poses"), ("twist", "USV_TWIST", "twists"), ("ref", "USV_REF_POSE", "poses"),
+           ("cmd", "USV_CMD", "wrenches"), ("raw", "USV_CMD_RAW", "wrenches"), ("uav_pose", "UAV_POSE", "poses3d"),
+           ("uav_ref", "UAV_REF_POSE", "poses3d"), ("uav_cmd", "UAV_CMD", "uav_wrenches"),
+           ("uav_raw", "UAV_CMD_RAW", "uav_wrenches"))
+
+
+def read_run_data(bag: Path, namespace: str = "") -> RunData | None:
+    """The bag at ``bag`` read back (:class:`RunData`); None when it holds no ship pose."""
     from usvuav_msgs_py import topics as T
 
-    data = bagio.read_bag(run_dir / "bag", decoded=True)
-    ns = cfg.get("_namespace", "")
+    data = bagio.read_bag(bag, decoded=True)
+    ns = namespace
     data = {k[len(ns):] if ns and k.startswith(ns + "/") else k: v for k, v in data.items()}
     if T.resolve(T.USV_POSE) not in data:
+        return None
+    series = {name: getattr(bagio, reader)(data.get(T.resolve(getattr(T, topic)), []))
+              for name, topic, reader in _SERIES}
+    t_pose = series["pose"][0]
+    return RunData(steps=len(t_pose), t_end_ns=int(t_pose[-1]) if len(t_pose) else 0, series=series,
+                   diag=data.get(T.resolve(T.DIAGNOSTICS), []),
+                   status=bagio.diagnostics(data.get(T.resolve(T.GUIDANCE_STATUS), []), "guidance"))
+
+
+def compute_metrics(run_dir: Path, cfg: dict) -> dict:
+    """metrics.json content from the run's bag."""
+    d = read_run_data(Path(run_dir) / "bag", cfg.get("_namespace", ""))
+    if d is None:
         return {"steps": 0, "sim_time_s": 0.0}
-    t_pose, ship = bagio.poses(data[T.resolve(T.USV_POSE)])
-    t_tw, twist = bagio.twists(data.get(T.resolve(T.USV_TWIST), []))
-    t_ref, lvs = bagio.poses(data.get(T.resolve(T.USV_REF_POSE), []))
-    t_cmd, cmd = bagio.wrenches(data.get(T.resolve(T.USV_CMD), []))
-    t_raw, raw = bagio.wrenches(data.get(T.resolve(T.USV_CMD_RAW), []))
-    # align on the steps that have the ship state, its reference and the delivered and raw commands
-    t_k, ship_k, tw_k, lvs_k, cmd_k, raw_k = align_by_stamp(
-        (t_pose, t_pose), (t_pose, ship), (t_tw, twist), (t_ref, lvs), (t_cmd, cmd), (t_raw, raw))
-    plant_diag = bagio.diagnostics(data.get(T.resolve(T.DIAGNOSTICS), []), "plant")
-    status = bagio.diagnostics(data.get(T.resolve(T.GUIDANCE_STATUS), []), "guidance")
+    plant_diag = bagio.diagnostics(d.diag, "plant")
     last_plant = plant_diag[-1][1] if plant_diag else {}
-    finished = any(v.get("finished") == "True" for t, v in status if t <= (t_pose[-1] if len(t_pose) else 0))
+    finished = any(v.get("finished") == "True" for t, v in d.status if t <= d.t_end_ns)
     g, c = cfg["guidance"], cfg["usv_controller"]
+    lvs_all = d.series["ref"][1]
     end = (g["usv.waypoints_x"][-1], g["usv.waypoints_y"][-1]) if g["usv.mode"] == "waypoints" else \
-        tuple(lvs[-1, :2]) if len(lvs) else (math.nan, math.nan)
+        tuple(lvs_all[-1, :2]) if len(lvs_all) else (math.nan, math.nan)
+    # the steps that have the ship state, its reference and the delivered and raw commands
+    t_k, ship_k, tw_k, lvs_k, cmd_k, raw_k = d.aligned("pose", "twist", "ref", "cmd", "raw")
     usv = usv_metrics(ship_k, lvs_k, cmd_k, end, cfg["plant"]["usv.completion_radius_m"], finished,
                       int(last_plant.get("lost_commands", 0)), t=t_k / 1e9, t_settle=cfg["plant"]["t_settle_s"],
                       raw=raw_k, limits=(c["tau_u_max"], c["tau_r_max"]), surge=tw_k[:, 0])
-    diag = data.get(T.resolve(T.DIAGNOSTICS), [])
-    usv["adaptation"] = controller_adaptation(diag, "usv_controller")
-    link = bagio.diagnostics(diag, "quantizer_channel")
-    last_link = link[-1][1] if link else {}
-    usv["link"] = link_block(last_link, USV_CHANNELS, cfg["quantizer_channel"], "usv")
-    out = {"steps": len(t_pose), "sim_time_s": float(t_pose[-1]) / 1e9 if len(t_pose) else 0.0, "usv": usv,
-           "rejected_messages": hygiene_block(diag)}
+    usv["adaptation"] = controller_adaptation(d.diag, "usv_controller")
+    link = bagio.diagnostics(d.diag, "quantizer_channel")
+    usv["link"] = link_block(link[-1][1] if link else {}, USV_CHANNELS, cfg["quantizer_channel"], "usv")
+    out = {"steps": d.steps, "sim_time_s": d.t_end_ns / 1e9, "usv": usv, "rejected_messages": hygiene_block(d.diag)}
     if last_plant.get("stalled"):  # the plant's stall watchdog stopped the run (exit code 5)
         out.update(aborted=True, reason=f"stalled: {last_plant['stalled']}")
-    if cfg["plant"]["uav_enabled"] and T.resolve(T.UAV_POSE) in data:
-        out["uav"] = uav_block(data, cfg, ship_k, status)
+    if cfg["plant"]["uav_enabled"] and d.has("uav_pose"):
+        out["uav"] = uav_block(d, cfg, ship_k)
     return out
 
 
@@ -145,28 +178,22 @@ def link_block(diag: dict, channels, qcfg: dict, vehicle: str) -> dict:
     return out
 
 
-def uav_block(data: dict, cfg: dict, ship_k: np.ndarray, status) -> dict:
-    from usvuav_msgs_py import topics as T
-
-    t_a, uav = bagio.poses3d(data[T.resolve(T.UAV_POSE)])
-    t_l, lva = bagio.poses3d(data.get(T.resolve(T.UAV_REF_POSE), []))
-    t_c, cmd = bagio.uav_wrenches(data.get(T.resolve(T.UAV_CMD), []))
-    t_r, raw = bagio.uav_wrenches(data.get(T.resolve(T.UAV_CMD_RAW), []))
-    uav_k, lva_k, cmd_k, raw_k = align_by_stamp((t_a, uav), (t_l, lva), (t_c, cmd), (t_r, raw))
+def uav_block(d: RunData, cfg: dict, ship_k: np.ndarray) -> dict:
+    """metrics.json's ``uav`` block from the run's drone samples (``ship_k``: the ship's aligned poses)."""
+    _, uav_k, lva_k, cmd_k, raw_k = d.aligned("uav_pose", "uav_ref", "uav_cmd", "uav_raw")
     lva_k = lva_k[:, [0, 1, 2, 5]]
-    los = cfg["uav_controller"]["psi_los_distance_m"]
-    psi_ref = heading_references(lva_k, uav_k[:, :2], los)
-    phase_times = phase_start_times([(t / 1e9, v["phase"]) for t, v in status if "phase" in v])
+    psi_ref = heading_references(lva_k, uav_k[:, :2], cfg["uav_controller"]["psi_los_distance_m"])
+    phase_times = phase_start_times([(t / 1e9, v["phase"]) for t, v in d.status if "phase" in v])
     out = uav_metrics(uav_k, lva_k, psi_ref, cmd_k, ship_k[-1, :2] if len(ship_k) else (math.nan, math.nan),
                       phase_times)
-    link = bagio.diagnostics(data.get(T.resolve(T.DIAGNOSTICS), []), "quantizer_channel")
+    link = bagio.diagnostics(d.diag, "quantizer_channel")
     out["link"] = link_block(link[-1][1] if link else {}, UAV_CHANNELS, cfg["quantizer_channel"], "uav")
     c = cfg["uav_controller"]
     out["saturated_steps"] = {"f_f": int(np.count_nonzero((raw_k[:, 0] >= c["F_max"] * (1 - 1e-12))
                                                           | (raw_k[:, 0] <= c["F_min"]))),
                               **{ch: saturated_steps(raw_k[:, i], c[f"{ch}_max"])
                                  for i, ch in enumerate(UAV_CHANNELS[1:], start=1)}}
-    out["adaptation"] = controller_adaptation(data.get(T.resolve(T.DIAGNOSTICS), []), "uav_controller")
+    out["adaptation"] = controller_adaptation(d.diag, "uav_controller")
     return out
 
 

@@ -1,27 +1,19 @@
-"""Table 1 over seeds: a campaign's results.csv, its per-scheme aggregate and the 95 % t intervals
-(the report and the campaign runner both read them from here)."""
+"""Table 1 over seeds: a campaign's results.csv, its per-scheme aggregate, the 95 % t intervals and the
+paired differences between two schemes on the same seeds (the report and the campaign runner both read
+them from here). The columns: ``metric_table``."""
 from __future__ import annotations
 
 import csv
 import math
+from dataclasses import dataclass, field
 from pathlib import Path
 
+import yaml
 from scipy.stats import t as student_t
+from scipy.stats import ttest_rel
 
-from usvuav_sim.analysis.metrics import UAV_CHANNELS
+from usvuav_sim.analysis.metric_table import DERIVED, INDICES, TABLE1_KEYS, UAV_INDICES, UAV_KEYS  # noqa: F401
 
-TABLE1_KEYS = ("mae_z_se_m", "mae_psi_e_deg", "mae_psi_e_lvs_deg", "mci_tau_u", "mci_tau_r", "mvc_tau_u", "mvc_tau_r",
-               "transmissions_tau_u", "transmissions_tau_r", "transmission_fraction_tau_u",
-               "transmission_fraction_tau_r", "flip_backs_tau_u", "flip_backs_tau_r")
-# the usv block's indexes, then its settled block's (t >= t_settle_s) as "settled.<key>"
-INDICES = (*TABLE1_KEYS, "path_completed", "min_surge_mps", "saturated_steps.tau_u", "saturated_steps.tau_r",
-           *(f"settled.{k}" for k in TABLE1_KEYS))
-# the uav block's indexes as "uav.<key>", in results.csv where the drone flies (a campaign on the mission)
-UAV_KEYS = ("mae_x_ae_m", "mae_y_ae_m", "mae_z_ae_m", "mae_psi_ae_deg", "max_tilt_deg", "rendezvous_distance_m",
-            *(f"transmission_fraction_{c}" for c in UAV_CHANNELS), *(f"flip_backs_{c}" for c in UAV_CHANNELS),
-            *(f"saturated_steps.{c}" for c in UAV_CHANNELS))
-UAV_INDICES = tuple(f"uav.{k}" for k in UAV_KEYS)
-DERIVED = ("transmissions_total",)  # tau_u + tau_r, the x axis of the trade-off plot
 FIXED_COLUMNS = ("name", "scheme", "seed")
 
 
@@ -114,3 +106,89 @@ def write_results_csv(rows: list, keys: list, path: Path) -> Path:
 def read_results_csv(path) -> list:
     with open(path, newline="") as f:
         return list(csv.DictReader(f))
+
+
+# ----------------------------------------------------------------------------- a campaign's intervals
+
+@dataclass
+class CampaignIntervals:
+    """Table 1 statistics of a campaign of schemes x seeds (no grid)."""
+    source: str                  # the results.csv it came from
+    name: str = ""
+    scenario: str = ""           # the campaign's base scenario
+    seeds: list = field(default_factory=list)
+    n: dict = field(default_factory=dict)       # {scheme: runs in the statistics (aborted left out)}
+    stats: dict = field(default_factory=dict)   # {scheme: {key: (mean, half-width, n)}}
+    aborted: int = 0
+    rows: list = field(default_factory=list)    # the completed results.csv rows (for paired differences)
+
+    def text(self) -> str:
+        """The sentence that says what the interval columns are."""
+        seeds = sorted({int(s) for s in self.seeds})
+        span = f"{seeds[0]}..{seeds[-1]}" if seeds and seeds == list(range(seeds[0], seeds[-1] + 1)) \
+            else ", ".join(map(str, seeds))
+        return (f"Mean ± hw: campaign `{self.name}` ({self.source}; base scenario `{self.scenario or 'n/a'}`, "
+                f"seeds {span}), mean across its seeds ± half-width of the 95 % interval "
+                f"t_{{0.975,n-1}} s/sqrt(n)" + (f"; {self.aborted} aborted run(s) left out" if self.aborted else "")
+                + ".")
+
+    def paired_difference(self, key: str, a: str, b: str):
+        """(mean, 95 % half-width, n) of ``key`` of scheme a minus scheme b over the seeds both ran
+        (scipy's paired t: the seeds give both schemes the same waves and wind), None without two seeds."""
+        by = {s: {r["seed"]: as_number(r.get(key)) for r in self.rows if r["scheme"] == s} for s in (a, b)}
+        pairs = [(by[a][k], by[b][k]) for k in by[a] if k in by[b]
+                 and math.isfinite(by[a][k]) and math.isfinite(by[b][k])]
+        if len(pairs) < 2:
+            return None
+        xa, xb = zip(*pairs)
+        diff = [p - q for p, q in pairs]
+        m = sum(diff) / len(diff)
+        if all(d == diff[0] for d in diff):  # no spread: the interval is the point
+            return m, 0.0, len(diff)
+        lo, hi = ttest_rel(xa, xb).confidence_interval(0.95)
+        return m, 0.5 * (hi - lo), len(diff)
+
+
+def intervals_from_aggregate(agg: list, source: str, name: str = "", scenario: str = "", aborted: int = 0,
+                             rows=()) -> CampaignIntervals:
+    """CampaignIntervals from ``aggregate`` groups; ValueError unless each scheme has one group (a
+    campaign whose grid is schemes x seeds)."""
+    out = CampaignIntervals(source=source, name=name, scenario=scenario, aborted=aborted,
+                            rows=[r for r in rows if str(r.get("aborted", False)) != "True"])
+    for a in agg:
+        s = a["scheme"]
+        if s in out.stats:
+            grid = {k: v for k, v in a.items() if k not in ("scheme", "n", "seeds", "stats")}
+            raise ValueError(f"{source}: scheme {s} has several grid points ({', '.join(grid) or 'grid columns'}); "
+                             "Table 1 intervals need a campaign of schemes x seeds only "
+                             "(e.g. config/campaigns/table1_seeds.yaml)")
+        out.stats[s], out.n[s] = a["stats"], a["n"]
+        out.seeds += [x for x in a["seeds"] if x not in out.seeds]
+    return out
+
+
+def load_campaign_intervals(campaign_dir, schemes=()) -> CampaignIntervals:
+    """The Table 1 intervals of a campaign folder (its results.csv; its campaign.yaml for the name and
+    base scenario). FileNotFoundError without results.csv; ValueError when a scheme of ``schemes`` has
+    no completed row or the campaign sweeps a grid."""
+    d = Path(campaign_dir)
+    csv_path = d / "results.csv"
+    if not csv_path.is_file():
+        raise FileNotFoundError(f"--campaign {d}: no results.csv there (a campaign folder, e.g. "
+                                "runs/campaigns/table1_seeds after ./scripts/campaign.sh "
+                                "config/campaigns/table1_seeds.yaml)")
+    rows = read_results_csv(csv_path)
+    meta = {}
+    if (d / "campaign.yaml").is_file():
+        meta = yaml.safe_load((d / "campaign.yaml").read_text()) or {}
+    aborted = sum(str(r.get("aborted")) == "True" for r in rows)
+    base = Path(str(meta["base"])).stem if meta.get("base") else ""  # as params.scenario_name
+    ci = intervals_from_aggregate(aggregate(rows), str(csv_path), str(meta.get("name") or d.name), base, aborted,
+                                  rows)
+    for s in schemes:
+        if s not in ci.stats:
+            have = sorted(ci.stats)
+            n_ab = sum(r.get("scheme") == s for r in rows)
+            raise ValueError(f"{csv_path}: no " + (f"completed rows ({n_ab} aborted)" if n_ab else "rows")
+                             + f" for scheme {s}; it has rows for: {', '.join(have) or 'nothing'}")
+    return ci

@@ -60,15 +60,15 @@ def task_overhead(client, tasks: int) -> dict:
 def campaign_part(workers: int, runs: int, scenario: str, out: Path, overhead_tasks: int,
                   max_steps: int | None, domain_base: int) -> dict:
     """The campaign of :func:`campaign_yaml` on a LocalCluster of ``workers`` (see the module docstring)."""
-    from usvuav_sim.run import campaign as C
-    from usvuav_sim.run.dask_engine import dask_client, run_on
+    from usvuav_sim.campaign import engine, spec
+    from usvuav_sim.campaign.dask_engine import dask_client, run_on
 
     out.mkdir(parents=True, exist_ok=True)
     f = out / "campaign.yaml"
     f.write_text(campaign_yaml(scenario, runs, max_steps))
-    camp = C.load_campaign(f)
-    specs = C.expand(camp)
-    tasks, run_dirs = C.pending_tasks(camp, specs, [C.config_of(camp, s) for s in specs], out, domain_base)
+    camp = spec.load_campaign(f)
+    specs = spec.expand(camp)
+    tasks, run_dirs = engine.pending_tasks(camp, specs, [spec.config_of(camp, s) for s in specs], out, domain_base)
     t0 = time.perf_counter()
     with dask_client(workers) as client:
         client.wait_for_workers(workers, timeout=60)
@@ -125,7 +125,7 @@ def measure_campaign(scenario: str, runs: int, max_steps: int | None, overhead_t
     the median of the pairs' ratios (``two_over_one_pairs`` each), ``by_workers`` the pair that
     gave it."""
     block = {"how": f"{runs} single-process runs of {scenario} (seeds 1..{runs}) as one campaign on a LocalCluster "
-             "of N single-threaded workers (run/dask_engine.py, as campaign.sh); runs per minute from their "
+             "of N single-threaded workers (campaign/dask_engine.py, as campaign.sh); runs per minute from their "
              "submission to the last result written; per-task overhead from no-op tasks on the same cluster; "
              f"1 then 2 workers, {repeats} times in turn, the median pair's ratio",
              "scenario": scenario, "runs": runs, "max_steps": max_steps, "repeats": repeats, "by_workers": {}}
