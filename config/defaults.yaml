@@ -194,6 +194,7 @@ usv_controller:
       prior_m_r: 6.360e+7
       prior_d_r1: 8.020e+6
       sway_filter_s: 5.0       # the same wave filtering of v in the line of sight as above
+      rate_filter_s: 0.0       # the derivative filter on the line of sight's rate (docs/equations.md, "Baselines")
       integral_limit_u: 1.0    # the speed's integral term within tau_u_max (at 0.5 it clamped on mismatch)
       integral_limit_r: 0.5    # the heading's within half tau_r_max (at 1 it wound to the limit on mismatch)
 

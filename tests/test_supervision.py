@@ -126,7 +126,7 @@ def test_killed_controller_is_respawned_and_the_path_completes(tmp_path):
     assert not m["aborted"] and m["usv"]["path_completed"]
     assert [r["node"] for r in m["respawns"]] == ["usv_controller"] and m["respawns"][0]["exit_code"] == -9
     log = (d / "logs" / "usv_controller.log").read_text()
-    assert log.count("adaptive state initialised from the configuration") == 2  # first start and respawn
+    assert log.count("law adaptive_fuzzy_dsc: its state initialised from the configuration") == 2  # start, respawn
 
 
 def test_a_sigint_is_kept_when_a_sigterm_follows():

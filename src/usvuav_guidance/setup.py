@@ -22,5 +22,10 @@ setup(
         'console_scripts': [
             'guidance = usvuav_guidance.guidance_node:main'
         ],
+        # the kinds of path (usvuav_msgs_py.registry), registered as an outside package's would be
+        'usvuav.path': [
+            'waypoints = usvuav_guidance.paths.waypoints:Waypoints',
+            'yaw_rate_profile = usvuav_guidance.paths.yaw_rate_profile:YawRateProfileKind',
+        ],
     },
 )

@@ -2,12 +2,10 @@
 `guidance` section (the node and the ROS-free closed loop both call these)."""
 from __future__ import annotations
 
-import math
-
-from usvuav_msgs_py.params import prefixed
+from usvuav_msgs_py.params import path_of, prefixed
 
 from .lva import LogicVirtualAircraft, LvaParams
-from .lvs import LogicVirtualShip, LvsStart, ProfileVirtualShip, WaypointPath, YawRateProfile
+from .lvs import LogicVirtualShip, LvsStart
 
 
 def needs_ship_state(p: dict) -> bool:
@@ -16,7 +14,8 @@ def needs_ship_state(p: dict) -> bool:
 
 
 def make_ship_reference(p: dict, ship=None):
-    """The ship's reference generator (LVS on the waypoints, or the eq (59) profile).
+    """The ship's reference generator: the path kind ``usv.mode`` names builds it (an LVS on the
+    waypoints, the eq (59) profile, or a registered path of another package: ``interfaces.PathKind``).
 
     ``ship``: the ship's state [x, y, psi, u, v, r] at t = 0 (SI, radians), needed when
     ``usv.start`` is ``from_ship`` (a clean start: :class:`usvuav_guidance.lvs.LvsStart`).
@@ -27,12 +26,7 @@ def make_ship_reference(p: dict, ship=None):
             raise ValueError("usv.start = from_ship needs the ship's initial state")
         start = LvsStart(p["usv.start_ahead_m"], p["usv.accel_mps2"], p["usv.yaw_accel_max_rad_s2"],
                          p["usv.decel_mps2"])
-    if p["usv.mode"] == "waypoints":
-        path = WaypointPath(p["usv.waypoints_x"], p["usv.waypoints_y"])
-        return LogicVirtualShip(path, p["usv.u_d"], p["usv.lookahead_m"], p["usv.substeps"], start, ship)
-    prof = YawRateProfile(tuple(p["usv.profile_t_end"]), tuple(p["usv.profile_r0"]), tuple(p["usv.profile_tau"]))
-    x0, y0, psi0 = p["usv.profile_start"][:3]
-    return ProfileVirtualShip(prof, p["usv.u_d"], x0, y0, math.radians(psi0), p["usv.substeps"], start, ship)
+    return path_of(p).build(p, start, ship)
 
 
 def make_aircraft_reference(p: dict, lvs: LogicVirtualShip, z0: float = 0.0, uav=None) -> LogicVirtualAircraft:

@@ -77,6 +77,9 @@ def _registered_params(node: str) -> tuple:
     return tuple(out.items())
 
 
+registry.on_clear(_registered_params.cache_clear)
+
+
 def known_params(node: str) -> dict:
     """{key: Spec} of everything ``node`` may be given: its base schema and the parameters of every
     registered implementation of its selectors (a scheme's file may set the law and its gains; the
@@ -129,24 +132,11 @@ def cross_checks(node: str, p: dict, source: str = "") -> None:
     def fail(msg):
         raise ConfigError(f"{source}: {node}.{msg}")
 
-    if node == "guidance" and p["usv.mode"] == "waypoints":
-        nx, ny = len(p["usv.waypoints_x"]), len(p["usv.waypoints_y"])
-        if nx != ny:
-            fail(f"usv.waypoints_y has {ny} values and usv.waypoints_x {nx}: they must have the same length "
-                 "(one x and one y per waypoint)")
-        pts = list(zip(p["usv.waypoints_x"], p["usv.waypoints_y"]))
-        for i, (a, b) in enumerate(zip(pts, pts[1:])):
-            if a == b:
-                fail(f"usv.waypoints_x/y: W_{i + 1} and W_{i + 2} are both ({a[0]:g}, {a[1]:g}): consecutive "
-                     "waypoints must differ")
-    if node == "guidance" and p["usv.mode"] == "yaw_rate_profile":
-        n = len(p["usv.profile_t_end"])
-        if len(p["usv.profile_r0"]) != n or len(p["usv.profile_tau"]) != n:
-            fail("usv.profile_t_end, usv.profile_r0 and usv.profile_tau must have the same length")
-        if any(b <= a for a, b in zip(p["usv.profile_t_end"], p["usv.profile_t_end"][1:])):
-            fail("usv.profile_t_end must be increasing")
-    if node == "guidance" and p["uav_enabled"] and p["usv.mode"] != "waypoints":
-        fail("uav_enabled needs usv.mode = waypoints (the separation lies on a waypoint leg)")
+    if node == "guidance" and p["uav_enabled"]:
+        path = implementation(node, SELECTORS["guidance"][0], p["usv.mode"], source)
+        if not getattr(path, "HAS_LEGS", False):
+            fail(f"uav_enabled needs a path with legs (usv.mode = waypoints), not {p['usv.mode']}: the separation "
+                 "lies on a leg")
     if node == "quantizer_channel":
         for v in ("usv", "uav"):
             a, b = p[f"{v}.faults.outage_start_s"], p[f"{v}.faults.outage_end_s"]
@@ -167,7 +157,8 @@ def prefixed(params: dict, prefix: str) -> dict:
 # ---------------------------------------------------------------- files
 
 def config_dir() -> Path:
-    """Where `config/` is: $USVUAV_CONFIG_DIR, the ament index share, or the source tree."""
+    """Where `config/` is: $USVUAV_CONFIG_DIR, the ament index share, the source tree (a venv inside the
+    checkout), or the install prefix's share (a venv elsewhere: pip puts the data_files there)."""
     env = os.environ.get("USVUAV_CONFIG_DIR")
     if env:
         return Path(env)
@@ -176,12 +167,17 @@ def config_dir() -> Path:
         p = Path(get_package_share_directory("usvuav_msgs_py")) / "config"
         if (p / "defaults.yaml").is_file():
             return p
-    except Exception:  # not on an ament index: fall back to the source tree
+    except Exception:  # not on an ament index: fall back to the source tree, then the install prefix
         pass
     here = Path(__file__).resolve()
     for parent in here.parents:
         if (parent / "config" / "defaults.yaml").is_file():
             return parent / "config"
+    import sys
+
+    p = Path(sys.prefix) / "share" / "usvuav_msgs_py" / "config"
+    if (p / "defaults.yaml").is_file():
+        return p
     raise ConfigError("cannot find config/defaults.yaml: set USVUAV_CONFIG_DIR")
 
 
@@ -248,6 +244,9 @@ def read_params_file(path: Path) -> tuple[dict, dict]:
             continue  # metadata blocks: a scenario's (description, schemes), a scheme's (its display)
         if not isinstance(body, dict) or set(body) != {"ros__parameters"}:
             raise ConfigError(f"{path}: {node} must hold exactly one key, ros__parameters")
+        if not isinstance(body["ros__parameters"] or {}, dict):
+            raise ConfigError(f"{path}: {node}.ros__parameters must be a mapping of parameter names to values, "
+                              f"not {body['ros__parameters']!r}")
         layer[node] = body["ros__parameters"] or {}
     return _check_layer(str(path), layer)
 
@@ -256,6 +255,8 @@ def _check_layer(src: str, layer: dict) -> tuple[dict, dict]:
     """Split {node: params, "/**": shared} into (nodes, shared), flattened and checked for unknown names."""
     nodes, shared = {}, {}
     for node, params in layer.items():
+        if not isinstance(params or {}, dict):
+            raise ConfigError(f"{src}: {node} must be a mapping of parameter names to values, not {params!r}")
         params = flatten(params or {})
         if node == "/**":
             for key in params:
@@ -324,17 +325,17 @@ def load_config(scenario: str | None = None, overrides: dict | None = None, extr
     return out
 
 
+def path_of(guidance: dict):
+    """The path kind ``guidance.usv.mode`` names (``usvuav_guidance.interfaces.PathKind``)."""
+    return implementation("guidance", SELECTORS["guidance"][0], guidance["usv.mode"])
+
+
 def max_steps_from_reference(cfg: dict) -> int:
     """plant.max_steps = 0: 3 x the reference's duration + 60 s over the control period, the duration
-    being the path length / u_d (plus the clean start's ramps) or the yaw-rate profile's length."""
+    being the path's own (``PathKind.duration``: the path length / u_d plus the clean start's ramps,
+    or the yaw-rate profile's length)."""
     g, dt = cfg["guidance"], cfg["plant"]["control_period_s"]
-    if g["usv.mode"] == "waypoints":
-        xs, ys = g["usv.waypoints_x"], g["usv.waypoints_y"]
-        length = sum(math.hypot(x1 - x0, y1 - y0) for x0, y0, x1, y1 in zip(xs, ys, xs[1:], ys[1:]))
-        ramps = g["usv.u_d"] / g["usv.accel_mps2"] + g["usv.u_d"] / g["usv.decel_mps2"]
-        duration = length / g["usv.u_d"] + (ramps if g["usv.start"] == "from_ship" else 0.0)
-    else:
-        duration = g["usv.profile_t_end"][-1]
+    duration = path_of(g).duration(g)
     return int(math.ceil((3.0 * duration + 60.0) / dt))  # (+ 60 s: sharp turns on a short path take longer)
 
 

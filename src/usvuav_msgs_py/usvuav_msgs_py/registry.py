@@ -20,9 +20,10 @@ from .spec import ConfigError
 SHIP_CONTROLLER = "usvuav.ship_controller"
 AIRCRAFT_CONTROLLER = "usvuav.aircraft_controller"
 LINK = "usvuav.link"
+PATH = "usvuav.path"
 SCHEME = "usvuav.scheme"
 WHAT = {SHIP_CONTROLLER: "ship controller", AIRCRAFT_CONTROLLER: "aircraft controller", LINK: "link",
-        SCHEME: "scheme"}
+        PATH: "path", SCHEME: "scheme"}
 
 
 class PluginError(ConfigError):
@@ -77,7 +78,18 @@ def load(group: str, name: str):
     return _load(group, str(name))
 
 
+_DERIVED_CACHES: list = []  # the cache_clear of what other modules derive from the registry (params, schemes)
+
+
+def on_clear(cache_clear) -> None:
+    """Register a cache built from what the registry finds, so that :func:`clear_cache` clears it too."""
+    _DERIVED_CACHES.append(cache_clear)
+
+
 def clear_cache() -> None:
-    """Forget what was found (a test that installs or removes a package in this process)."""
+    """Forget what was found and everything built from it (a process that installs or removes a
+    package and goes on)."""
     _entry_points.cache_clear()
     _load.cache_clear()
+    for clear in _DERIVED_CACHES:
+        clear()

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .registry import AIRCRAFT_CONTROLLER, LINK, SHIP_CONTROLLER
+from .registry import AIRCRAFT_CONTROLLER, LINK, PATH, SHIP_CONTROLLER
 from .spec import INF, NONNEG, POS, A, F, I, S, Spec
 
 SHARED = {
@@ -96,16 +96,10 @@ SCHEMA = {
     },
     "guidance": {
         **SHARED,
-        "usv.mode": S("reference of the ship", ("waypoints", "yaw_rate_profile")),
-        "usv.waypoints_x": A("waypoint x coordinates W_i [m]", 2),
-        "usv.waypoints_y": A("waypoint y coordinates W_i [m]", 2),
+        "usv.mode": S("the ship's reference: a registered path (entry-point group usvuav.path: waypoints, "
+                      "yaw_rate_profile); its own parameters, under usv., are validated with it"),
         "usv.u_d": POS("desired LVS surge speed u_sl [m/s]"),
-        "usv.lookahead_m": POS("look-ahead l_i of the lateral-acceleration law, eq (11) [m]"),
         "usv.substeps": I("LVS integration sub-steps per control period", 1, 1000),
-        "usv.profile_t_end": A("end times of the yaw-rate profile segments, eq (59) [s]", 1, 0.0),
-        "usv.profile_r0": A("yaw rate r0 of each segment [rad/s]", 1),
-        "usv.profile_tau": A("growth time constant of each segment, 0 = constant [s]", 1, 0.0),
-        "usv.profile_start": A("LVS start [x m, y m, psi deg] for the profile (usv.start = fixed)", 3),
         "usv.start": S("from_ship: the LVS starts start_ahead_m ahead of the ship's initial state at its speed "
                        "and ramps up (a clean start); fixed: at W_1 (or profile_start) at u_d",
                        ("from_ship", "fixed")),
@@ -194,6 +188,7 @@ class Selector:
 
 
 SELECTORS = {
+    "guidance": (Selector("usv.mode", PATH, "usv."),),
     "usv_controller": (Selector("law", SHIP_CONTROLLER),),
     "uav_controller": (Selector("law", AIRCRAFT_CONTROLLER),),
     "quantizer_channel": tuple(Selector(f"{ch}.mode", LINK, f"{ch}.") for ch in LINK_CHANNELS),

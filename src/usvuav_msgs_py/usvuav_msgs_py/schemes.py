@@ -139,6 +139,9 @@ def load_scheme(name: str) -> Scheme:
     return Scheme(name=key, path=path, settings=settings, **_display(path, key, meta))
 
 
+registry.on_clear(load_scheme.cache_clear)
+
+
 def scheme_file(name: str) -> Path:
     """The file of scheme ``name``, checked (``load_scheme``): the layer a run of that scheme adds."""
     return load_scheme(name).path

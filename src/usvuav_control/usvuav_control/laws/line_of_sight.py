@@ -18,7 +18,8 @@ from usvuav_guidance.lvs import desired_heading, wrap_angle
 
 
 class SwayFilter:
-    """v through a first-order low-pass of time constant ``tau`` [s] (0: none), exact for v held over dt."""
+    """v through a first-order low-pass of time constant ``tau`` [s] (0: none), exact for v held over dt
+    (the sway's wave filter; the LOS-PID low-passes its rate reference with it too)."""
 
     def __init__(self, tau: float):
         self.tau = float(tau)

@@ -8,8 +8,9 @@ Motion Control*, 2011: ch. 10.3 line of sight for target tracking, ch. 12.2 PID 
 - Surge: a speed command from the along-track gap, u_d = omega + k_s (z_se - delta) (the LVS's speed
   along the line of sight plus a closing speed, the outer loop at rate k_s), held by a PI on u with
   the nominal linear damping fed forward: tau_u = d_u1 u_d + kp e_u + ki int(e_u).
-- Heading: a PID on psi_sd - psi with the line of sight's rate as the rate reference and the nominal
-  yaw damping fed forward: tau_r = d_r1 psi_sd_dot + kp e_psi + ki int(e_psi) + kd (psi_sd_dot - r).
+- Heading: a PID on psi_sd - psi with the line of sight's rate, low-passed (the derivative filter,
+  rate_filter_s), as the rate reference r_d and the nominal yaw damping fed forward:
+  tau_r = d_r1 r_d + kp e_psi + ki int(e_psi) + kd (r_d - r).
 - Gains by pole placement on the nominal ship (its priors: m_u, d_u1, m_r, d_r1), at the bandwidths
   the paper's law's loops run at (docs/equations.md, "Baselines"): the speed loop's poles at
   s^2 + 2 zeta_u omega_u s + omega_u^2, the heading's at (s^2 + 2 zeta_r omega_r s + omega_r^2)(s +
@@ -37,6 +38,8 @@ PARAMS = {f"{PREFIX}{k}": v for k, v in {
     "prior_m_r": POS("yaw inertia m_r of the nominal ship [kg m^2]"),
     "prior_d_r1": NONNEG("linear yaw damping d_r1 of the nominal ship [kg m^2/s]"),
     "sway_filter_s": NONNEG("time constant of the low-pass on the sway v in the line of sight [s], 0 = none"),
+    "rate_filter_s": NONNEG("time constant of the low-pass on the line of sight's rate, the heading's rate reference "
+                            "(the derivative filter of a PID) [s], 0 = none"),
     "integral_limit_u": Spec("float", "bound on the speed loop's integral term, as a fraction of tau_u_max",
                              0.0, 1.0, True, False),
     "integral_limit_r": Spec("float", "bound on the heading loop's integral term, as a fraction of tau_r_max",
@@ -89,6 +92,7 @@ class LosPidShipController:
         self.yaw = PidAxis(PidGains(kp_r, ki_r, kd_r, p["integral_limit_r"] * self.limits[1]))
         self.axes = {"tau_u": self.surge, "tau_r": self.yaw}
         self.sway_filter = SwayFilter(p["sway_filter_s"])
+        self.rate_filter = SwayFilter(p["rate_filter_s"])  # (the same exact first-order low-pass)
         self.reset()
 
     @property
@@ -104,6 +108,7 @@ class LosPidShipController:
         for ax in self.axes.values():
             ax.reset()
         self.sway_filter.reset()
+        self.rate_filter.reset()
         self._errors = None
         self.saturated = dict.fromkeys(CHANNELS, 0)
 
@@ -119,8 +124,8 @@ class LosPidShipController:
         e_u = u_d - u
         tau_u, sat_u = self.surge(e_u, 0.0, dt, p["prior_d_u1"] * u_d, -self.limits[0], self.limits[0])
         e_psi = -psi_se  # psi_sd - psi, wrapped
-        tau_r, sat_r = self.yaw(e_psi, psi_sd_dot - r, dt, p["prior_d_r1"] * psi_sd_dot,
-                                -self.limits[1], self.limits[1])
+        r_d = self.rate_filter(psi_sd_dot, dt)  # the rate reference, through the derivative filter
+        tau_r, sat_r = self.yaw(e_psi, r_d - r, dt, p["prior_d_r1"] * r_d, -self.limits[1], self.limits[1])
         self.saturated["tau_u"] += sat_u
         self.saturated["tau_r"] += sat_r
         self._errors = LosPidErrors(z_se, psi_se, e_u)

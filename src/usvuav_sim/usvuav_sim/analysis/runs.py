@@ -117,8 +117,11 @@ def compute_metrics(run_dir: Path, cfg: dict) -> dict:
     finished = any(v.get("finished") == "True" for t, v in d.status if t <= d.t_end_ns)
     g, c = cfg["guidance"], cfg["usv_controller"]
     lvs_all = d.series["ref"][1]
-    end = (g["usv.waypoints_x"][-1], g["usv.waypoints_y"][-1]) if g["usv.mode"] == "waypoints" else \
-        tuple(lvs_all[-1, :2]) if len(lvs_all) else (math.nan, math.nan)
+    from usvuav_msgs_py.params import path_of
+
+    end = path_of(g).end_point(g)  # the path's own end, else the LVS's last point
+    if end is None:
+        end = tuple(lvs_all[-1, :2]) if len(lvs_all) else (math.nan, math.nan)
     # the steps that have the ship state, its reference and the delivered and raw commands
     t_k, ship_k, tw_k, lvs_k, cmd_k, raw_k = d.aligned("pose", "twist", "ref", "cmd", "raw")
     usv = usv_metrics(ship_k, lvs_k, cmd_k, end, cfg["plant"]["usv.completion_radius_m"], finished,

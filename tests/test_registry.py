@@ -1,0 +1,165 @@
+"""The registry of laws and links (entry points, one group per extension point) and its errors: an
+unknown name lists the known ones, a bad gain names the law and the parameter, a plugin that fails to
+import says why, each one line and exit code 2 from run.sh's launcher, before anything starts."""
+import subprocess
+import sys
+import textwrap
+
+import pytest
+
+from conftest import ROOT
+from usvuav_control import factories
+from usvuav_control.interfaces import AircraftController, Link, ShipController
+from usvuav_msgs_py import registry
+from usvuav_msgs_py.params import ConfigError, known_params, load_config, node_schema
+from usvuav_msgs_py.registry import PluginError
+from usvuav_sim.campaign import spec
+
+
+def test_the_built_ins_register_through_the_same_groups():
+    assert {"adaptive_fuzzy_dsc", "los_pid"} <= set(registry.names(registry.SHIP_CONTROLLER))
+    assert {"adaptive_fuzzy_dsc", "cascaded_pid"} <= set(registry.names(registry.AIRCRAFT_CONTROLLER))
+    assert {"hysteresis", "static_trigger", "pass_through", "uniform", "logarithmic"} <= set(registry.names(registry.LINK))
+    cfg = load_config()
+    for law in registry.names(registry.SHIP_CONTROLLER):
+        assert isinstance(factories.ship_controller(dict(cfg["usv_controller"], law=law)), ShipController)
+    for law in registry.names(registry.AIRCRAFT_CONTROLLER):
+        assert isinstance(factories.aircraft_controller(dict(cfg["uav_controller"], law=law)), AircraftController)
+    q = cfg["quantizer_channel"]
+    for mode in registry.names(registry.LINK):
+        assert isinstance(factories.channel_links(dict(q, **{"tau_u.mode": mode}), ("tau_u",))["tau_u"], Link)
+
+
+def test_each_law_owns_its_parameters():
+    c = load_config()["usv_controller"]
+    fuzzy, pid = node_schema("usv_controller", c), node_schema("usv_controller", dict(c, law="los_pid"))
+    assert "k_ue" in fuzzy and "los_pid.k_s" not in fuzzy
+    assert "los_pid.k_s" in pid and "k_ue" not in pid
+    assert {"delta", "tau_u_max", "law"} <= set(fuzzy) & set(pid)  # the node's own
+    assert {"k_ue", "los_pid.k_s"} <= set(known_params("usv_controller"))
+
+
+def test_unknown_names_get_the_known_ones():
+    with pytest.raises(PluginError, match=r"usv_controller\.law = 'los_pd' is not allowed: must be a registered "
+                                          r"ship controller \(did you mean `los_pid`\?\); known: adaptive_fuzzy_dsc, "
+                                          r"(.*, )?los_pid"):
+        load_config(overrides={"usv_controller": {"law": "los_pd"}})
+    with pytest.raises(ConfigError, match=r"unknown parameter usv_controller\.k_uee \(did you mean `k_ue` or `k_u`\?\)"):
+        load_config(overrides={"usv_controller": {"k_uee": 0.3}})
+    with pytest.raises(ConfigError, match=r"quantizer_channel\.tau_r\.mode = 'uniforms' .*did you mean `uniform`"):
+        load_config(overrides={"quantizer_channel": {"tau_r.mode": "uniforms"}})
+
+
+def test_a_campaign_sweeps_the_law(tmp_path):
+    camp = tmp_path / "laws.yaml"
+    camp.write_text("base: ship_short\ngrid:\n  usv_controller.law: [adaptive_fuzzy_dsc, los_pid]\nseeds: [1]\n")
+    c = spec.load_campaign(camp)
+    runs = spec.expand(c)
+    assert [spec.config_of(c, r)["usv_controller"]["law"] for r in runs] == ["adaptive_fuzzy_dsc", "los_pid"]
+    camp.write_text("base: ship_short\ngrid:\n  usv_controller.law: [adaptive_fuzzy_dsc, nope]\nseeds: [1]\n")
+    with pytest.raises(ConfigError, match=r"usv_controller\.law = 'nope' is not allowed: must be a registered"):
+        spec.load_campaign(camp)
+
+
+def _launch(tmp_path, scenario_text, extra_path=None):
+    scen = tmp_path / "scen.yaml"
+    scen.write_text(textwrap.dedent(scenario_text))
+    env = None
+    if extra_path is not None:
+        import os
+        env = dict(os.environ, PYTHONPATH=str(extra_path))
+    return subprocess.run([sys.executable, "-m", "usvuav_sim.run.launcher", "--scenario", str(scen), "--quiet",
+                           "--out", str(tmp_path / "out")], capture_output=True, text=True, timeout=120, env=env,
+                          cwd=ROOT)
+
+
+def test_run_stops_before_anything_starts_on_an_unknown_law(tmp_path):
+    p = _launch(tmp_path, """\
+        usv_controller:
+          ros__parameters:
+            law: los_pd
+        """)
+    assert p.returncode == 2, p.stderr
+    lines = p.stderr.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in p.stderr
+    assert "scen.yaml: usv_controller.law = 'los_pd' is not allowed" in lines[0] and "known: adaptive_fuzzy_dsc" in lines[0]
+    assert not (tmp_path / "out").exists()
+
+
+def test_run_stops_on_a_bad_gain_of_the_selected_law(tmp_path):
+    p = _launch(tmp_path, """\
+        usv_controller:
+          ros__parameters:
+            law: los_pid
+            los_pid:
+              heading_zeta: -2.0
+        """)
+    assert p.returncode == 2 and len(p.stderr.strip().splitlines()) == 1
+    assert "usv_controller.los_pid.heading_zeta = -2.0 is not allowed: must be a finite float in (0, inf)" in p.stderr
+
+
+def test_a_plugin_that_fails_to_import_says_why(tmp_path):
+    """An installed distribution whose entry point names a module that is not there (its dist-info on
+    the path, as pip would leave it): the run that selects it stops with the import's error; the
+    other runs do not notice it."""
+    site = tmp_path / "site"
+    info = site / "broken_law-0.1.dist-info"
+    info.mkdir(parents=True)
+    (info / "METADATA").write_text("Metadata-Version: 2.1\nName: broken-law\nVersion: 0.1\n")
+    (info / "entry_points.txt").write_text("[usvuav.ship_controller]\nbroken = no_such_module_xyz.law:Law\n")
+    p = _launch(tmp_path, """\
+        usv_controller:
+          ros__parameters:
+            law: broken
+        """, extra_path=site)
+    assert p.returncode == 2 and len(p.stderr.strip().splitlines()) == 1, p.stderr
+    assert ("usv_controller.law = 'broken' is not allowed: its plugin (no_such_module_xyz.law:Law, entry-point group "
+            "usvuav.ship_controller) failed to import: ModuleNotFoundError: No module named 'no_such_module_xyz'"
+            in p.stderr)
+    ok = subprocess.run([sys.executable, "-c", "from usvuav_msgs_py.params import load_config; "
+                         "print(load_config()['usv_controller']['law'])"], capture_output=True, text=True,
+                        timeout=60, env=dict(__import__("os").environ, PYTHONPATH=str(site)))
+    assert ok.returncode == 0 and ok.stdout.strip() == "adaptive_fuzzy_dsc", ok.stderr
+
+
+def test_a_package_installed_in_a_running_process_is_found_after_clear_cache(tmp_path, monkeypatch):
+    """A law made visible mid-process (its dist-info on sys.path, as pip would leave it): after
+    ``registry.clear_cache`` the registry, the known parameters and the schemes all see it."""
+    site = tmp_path / "site"
+    (site / "tiny_law").mkdir(parents=True)
+    (site / "tiny_law" / "__init__.py").write_text(textwrap.dedent('''\
+        from usvuav_control.laws.ship_los_pid import LosPidShipController
+        from usvuav_msgs_py.spec import POS
+
+        class TinyLaw(LosPidShipController):
+            PARAMS = {**LosPidShipController.PARAMS, "tiny.gain": POS("a gain of its own", default=1.0)}
+        '''))
+    info = site / "tiny_law-0.1.dist-info"
+    info.mkdir()
+    (info / "METADATA").write_text("Metadata-Version: 2.1\nName: tiny-law\nVersion: 0.1\n")
+    (info / "entry_points.txt").write_text("[usvuav.ship_controller]\ntiny = tiny_law:TinyLaw\n")
+    load_config()  # the caches filled without it
+    monkeypatch.syspath_prepend(str(site))
+    registry.clear_cache()
+    try:
+        cfg = load_config(overrides={"usv_controller": {"law": "tiny", "tiny.gain": 2.0}})
+        assert cfg["usv_controller"]["tiny.gain"] == 2.0 and "tiny.gain" in known_params("usv_controller")
+    finally:
+        monkeypatch.undo()
+        registry.clear_cache()
+    assert "tiny" not in registry.names(registry.SHIP_CONTROLLER)
+    with pytest.raises(ConfigError, match="unknown parameter usv_controller.tiny.gain"):
+        load_config(overrides={"usv_controller": {"tiny.gain": 2.0}})
+
+
+@pytest.mark.parametrize("body,words", [
+    ("usv_controller:\n  ros__parameters: 5\n", "usv_controller.ros__parameters must be a mapping"),
+    ("usv_controller:\n  ros__parameters: [1, 2]\n", "usv_controller.ros__parameters must be a mapping"),
+])
+def test_a_node_block_that_is_not_a_mapping_is_refused(tmp_path, body, words):
+    f = tmp_path / "s.yaml"
+    f.write_text(body)
+    with pytest.raises(ConfigError, match=words):
+        load_config(str(f))
+    with pytest.raises(ConfigError, match="usv_controller must be a mapping"):
+        load_config(overrides={"usv_controller": 5})
