@@ -193,3 +193,17 @@ def test_static_quantizers_chatter_where_the_hysteresis_one_does_not():
     [uni(u) for u in uni.step * (np.round(threshold / uni.step) + 0.5) + rng.uniform(-5e3, 5e3, 500)]
     assert hyst.transmissions <= 2
     assert log_q.transmissions > 100 and uni.transmissions > 100
+
+
+@pytest.mark.parametrize("scheme", ["fuzzy_uniform", "fuzzy_logarithmic"])
+def test_the_static_links_in_closed_loop_settle_without_saturation(scheme):
+    """The paper's law behind the uniform and the logarithmic quantizer: the comparison completes, no
+    input at its limit, and the links send far more than the hysteresis quantizer (>= 10 % of the steps
+    on tau_u against its 3 %): they have no memory to hold a level."""
+    cfg, log = run("comparison", scheme)
+    c = cfg["usv_controller"]
+    m = M.usv_metrics(log.ship, log.lvs, log.usv_cmd, (0.0, 0.0), 1.0, True, 0, t=log.t, t_settle=10.0,
+                      raw=log.usv_raw, limits=(c["tau_u_max"], c["tau_r_max"]), surge=log.ship[:, 3])
+    assert log.finished and m["saturated_steps"] == {"tau_u": 0, "tau_r": 0}
+    assert m["settled"]["mae_z_se_m"] < c["delta"] + 1.0 and m["settled"]["mae_psi_e_deg"] < 2.0
+    assert m["settled"]["transmission_fraction_tau_u"] > 0.1

@@ -161,113 +161,157 @@ def replay(bag_path, rate: float = 1.0, topics=None, loop: bool = False, start_o
     -------
     ReplayResult
     """
-    import rclpy
-    from rclpy.duration import Duration
-
-    if not (isinstance(rate, (int, float)) and math.isfinite(rate) and rate > 0):
-        raise ValueError(f"rate must be a finite number > 0, got {rate!r}")
-    if not (math.isfinite(start_offset_s) and start_offset_s >= 0):
-        raise ValueError(f"start offset must be >= 0 s, got {start_offset_s!r}")
+    _check_timing(rate, start_offset_s)
     stop_event = stop_event or threading.Event()
     log = (lambda text: print(text, file=progress, flush=True)) if progress is not None else None
     result = ReplayResult()
-    own_context = own_node = None
-    pubs: dict = {}
+    out = _Publishers(sink)
     reader = open_reader(bag_path)
     try:
-        by_topic: dict = {}
-        for c in reader.connections:
-            by_topic.setdefault(c.topic, []).append(c)
-        if topics is not None:
-            unknown = [t for t in topics if t not in by_topic]
-            if unknown:
-                raise BagError(f"topic(s) {unknown} not in the bag (it has {sorted(by_topic)})")
-            by_topic = {t: by_topic[t] for t in topics}
-        classes = {}
-        for topic, conns in by_topic.items():
-            try:
-                classes[topic] = msg_class(conns[0].msgtype)
-            except ImportError as e:
-                result.skipped_topics.append(topic)
-                if log:
-                    log(f"replay: skipping {topic}: type {conns[0].msgtype} not importable ({e})")
-        if not classes:
-            raise BagError("nothing to replay: no topic with an importable message type")
-        # connections of one topic with another type than the publisher's are left out
-        conns = [c for t in classes for c in by_topic[t] if c.msgtype == by_topic[t][0].msgtype]
-        if _first_log_time(reader, conns) is None:
-            raise BagError("the selected topics have no messages")
-        # as ros2 bag play: the clock of the replay starts at the bag's start, whatever the topics
-        start_ns = reader.start_time + int(round(start_offset_s * NS_PER_S))
-        result.span_s = max(0.0, (_last_log_time(reader, conns) - start_ns) / NS_PER_S)
-
-        if node is None:
-            if context is None:
-                own_context = rclpy.context.Context()
-                rclpy.init(context=own_context, signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
-                context = own_context
-            node = own_node = rclpy.create_node("usvuav_replay", context=context,
-                                                start_parameter_services=False)
-        context = node.context
-        pubs = {t: node.create_publisher(cls, t, qos_profile) for t, cls in classes.items()}
+        classes, conns, start_ns = _selection(reader, topics, start_offset_s, result, log)
+        pubs = out.open(classes, qos_profile, context, node)
         result.per_topic = {t: 0 for t in pubs}
         if wait_for_subscriber not in (None, False):
             watched, need_all = _wait_targets(wait_for_subscriber, pubs)
-            if not _wait_for_subscribers(watched, need_all, timeout_s, stop_event, context, log):
+            if not _wait_for_subscribers(watched, need_all, timeout_s, stop_event, out.context, log):
                 result.interrupted = True
                 return result
         if log:
             log(f"replay: playing {Path(bag_path)}: {len(pubs)} topics, {result.span_s:.2f} s of bag "
-                f"at rate {rate:g}" + (" (loop)" if loop else "") + f", ROS_DOMAIN_ID={context.get_domain_id()}")
-        show = _Progress(progress, result.span_s, rate)
-        wall0 = time.monotonic()
-        last_publish = wall0
-        while True:
-            result.passes += 1
-            pass_wall0 = time.monotonic()
-            bag_t = 0.0
-            before = result.published
-            for conn, t_ns, data in reader.messages(connections=conns, start=start_ns):
-                if stop_event.is_set() or not context.ok():
-                    result.interrupted = True
-                    break
-                bag_t = (t_ns - start_ns) / NS_PER_S
-                delay = pass_wall0 + bag_t / rate - time.monotonic()
-                if delay > 0 and stop_event.wait(delay):
-                    result.interrupted = True
-                    break
-                data = bytes(data)
-                pubs[conn.topic].publish(data)
-                if sink is not None:
-                    sink(conn.topic, data, t_ns)
-                last_publish = time.monotonic()
-                result.published += 1
-                result.per_topic[conn.topic] += 1
-                show.update(bag_t, result.published, result.passes)
-            if result.interrupted or not loop or result.published == before:  # an empty pass ends a loop
-                break
-        result.wall_s = last_publish - wall0
-        if show.tty:
-            show.update(bag_t, result.published, result.passes, force=True)
-        show.done(f"replay: {'stopped' if result.interrupted else 'done'}: {result.published} messages "
-                  f"in {result.wall_s:.2f} s wall")
+                f"at rate {rate:g}" + (" (loop)" if loop else "") + f", ROS_DOMAIN_ID={out.context.get_domain_id()}")
+        _play(reader, conns, start_ns, out, result, rate=rate, loop=loop, stop_event=stop_event, progress=progress)
         return result
     finally:
         reader.close()
+        out.close(0.2 if result.interrupted else ack_timeout_s)
+
+
+def _check_timing(rate, start_offset_s) -> None:
+    """ValueError unless the rate is a finite number > 0 and the start offset finite and >= 0."""
+    if not (isinstance(rate, (int, float)) and math.isfinite(rate) and rate > 0):
+        raise ValueError(f"rate must be a finite number > 0, got {rate!r}")
+    if not (math.isfinite(start_offset_s) and start_offset_s >= 0):
+        raise ValueError(f"start offset must be >= 0 s, got {start_offset_s!r}")
+
+
+def _selection(reader, topics, start_offset_s: float, result: ReplayResult, log) -> tuple[dict, list, int]:
+    """(message class of each replayed topic, the connections to read, start of the replay's clock [ns]);
+    the topics left out into ``result.skipped_topics``, one pass's span into ``result.span_s``."""
+    by_topic: dict = {}
+    for c in reader.connections:
+        by_topic.setdefault(c.topic, []).append(c)
+    if topics is not None:
+        unknown = [t for t in topics if t not in by_topic]
+        if unknown:
+            raise BagError(f"topic(s) {unknown} not in the bag (it has {sorted(by_topic)})")
+        by_topic = {t: by_topic[t] for t in topics}
+    classes = {}
+    for topic, conns in by_topic.items():
+        try:
+            classes[topic] = msg_class(conns[0].msgtype)
+        except ImportError as e:
+            result.skipped_topics.append(topic)
+            if log:
+                log(f"replay: skipping {topic}: type {conns[0].msgtype} not importable ({e})")
+    if not classes:
+        raise BagError("nothing to replay: no topic with an importable message type")
+    # connections of one topic with another type than the publisher's are left out
+    conns = [c for t in classes for c in by_topic[t] if c.msgtype == by_topic[t][0].msgtype]
+    if _first_log_time(reader, conns) is None:
+        raise BagError("the selected topics have no messages")
+    # as ros2 bag play: the clock of the replay starts at the bag's start, whatever the topics
+    start_ns = reader.start_time + int(round(start_offset_s * NS_PER_S))
+    result.span_s = max(0.0, (_last_log_time(reader, conns) - start_ns) / NS_PER_S)
+    return classes, conns, start_ns
+
+
+class _Publishers:
+    """The replay's publishers: on the caller's node, on a node of its own in the caller's context, or
+    on a node in a context of its own; ``close`` waits (bounded) for the acknowledgements, then
+    releases what was made here."""
+
+    def __init__(self, sink=None):
+        self.sink = sink
+        self.pubs: dict = {}
+        self.node = self.context = None
+        self.own_node = self.own_context = None
+
+    def open(self, classes: dict, qos_profile: QoSProfile, context, node) -> dict:
+        """A publisher per topic of ``classes`` (``{topic: message class}``); returns them by topic."""
+        import rclpy
+
+        if node is None:
+            if context is None:
+                self.own_context = rclpy.context.Context()
+                rclpy.init(context=self.own_context, signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
+                context = self.own_context
+            node = self.own_node = rclpy.create_node("usvuav_replay", context=context,
+                                                     start_parameter_services=False)
+        self.node, self.context = node, node.context
+        self.pubs = {t: node.create_publisher(cls, t, qos_profile) for t, cls in classes.items()}
+        return self.pubs
+
+    def publish(self, topic: str, data: bytes, t_ns: int) -> None:
+        self.pubs[topic].publish(data)
+        if self.sink is not None:
+            self.sink(topic, data, t_ns)
+
+    def close(self, ack_timeout_s: float) -> None:
+        """Wait at most ``ack_timeout_s`` for the acknowledgements, then release the publishers, the
+        node and the context made here."""
+        import rclpy
+        from rclpy.duration import Duration
+
         # give reliable subscribers the time to take the last messages, bounded
-        deadline = time.monotonic() + (0.2 if result.interrupted else ack_timeout_s)
-        for p in pubs.values():
+        deadline = time.monotonic() + ack_timeout_s
+        for p in self.pubs.values():
             left = deadline - time.monotonic()
-            if left <= 0 or context is None or not context.ok():
+            if left <= 0 or self.context is None or not self.context.ok():
                 break
             p.wait_for_all_acked(Duration(nanoseconds=int(left * NS_PER_S)))
-        if own_node is not None:
-            own_node.destroy_node()
-        elif node is not None:
-            for p in pubs.values():
-                node.destroy_publisher(p)
-        if own_context is not None:
-            rclpy.try_shutdown(context=own_context)
+        if self.own_node is not None:
+            self.own_node.destroy_node()
+        elif self.node is not None:
+            for p in self.pubs.values():
+                self.node.destroy_publisher(p)
+        if self.own_context is not None:
+            rclpy.try_shutdown(context=self.own_context)
+
+
+def _play(reader, conns: list, start_ns: int, out: _Publishers, result: ReplayResult, *, rate: float,
+          loop: bool, stop_event: threading.Event, progress) -> None:
+    """Publish the messages of ``conns`` at their log times (from ``start_ns``) / ``rate``, one pass or,
+    with ``loop``, pass after pass until stopped; counts, passes and wall time into ``result``."""
+    context = out.context
+    show = _Progress(progress, result.span_s, rate)
+    wall0 = time.monotonic()
+    last_publish = wall0
+    while True:
+        result.passes += 1
+        pass_wall0 = time.monotonic()
+        bag_t = 0.0
+        before = result.published
+        for conn, t_ns, data in reader.messages(connections=conns, start=start_ns):
+            if stop_event.is_set() or not context.ok():
+                result.interrupted = True
+                break
+            bag_t = (t_ns - start_ns) / NS_PER_S
+            delay = pass_wall0 + bag_t / rate - time.monotonic()
+            if delay > 0 and stop_event.wait(delay):
+                result.interrupted = True
+                break
+            out.publish(conn.topic, bytes(data), t_ns)
+            last_publish = time.monotonic()
+            result.published += 1
+            result.per_topic[conn.topic] += 1
+            show.update(bag_t, result.published, result.passes)
+        if result.interrupted or not loop or result.published == before:  # an empty pass ends a loop
+            break
+    result.wall_s = last_publish - wall0
+    if show.tty:
+        show.update(bag_t, result.published, result.passes, force=True)
+    show.done(f"replay: {'stopped' if result.interrupted else 'done'}: {result.published} messages "
+              f"in {result.wall_s:.2f} s wall")
 
 
 def _first_log_time(reader, conns) -> int | None:

@@ -81,7 +81,7 @@ def _trace(scenario: str, seed, domain: int, work: Path) -> tuple:
     cmd = py(FLOOR_GRAPH) + ["--trace", scenario] + (["--seed", str(seed)] if seed is not None else [])
     graph_file = work / "graph.json"
     tr = run_json(cmd, domain, graph_file, 120)
-    block = {"how": "the topic graph of the real nodes traced in a short run (run/floor_graph.py), then one "
+    block = {"how": "the topic graph of the real nodes traced in a short run (bench/floor_graph.py), then one "
              "process per node with the same publishers, raw subscriptions and QoS, publishing real messages' "
              "bytes in lock-step (deliveries counted per topic), no models, no control, no bag",
              "scenario": scenario, "trace_returncode": tr["returncode"]}

@@ -188,6 +188,26 @@ def run_one(args, cfg: dict, name: str, run_dir: Path, scheme: str | None = None
     them, write the bag and metrics.json."""
     if getattr(args, "single_process", False):
         return run_one_in_process(args, cfg, name, run_dir, scheme)
+    nodes, params, env = _prepare_run(args, cfg, name, run_dir)
+    processes = _NodeProcesses(args, run_dir, nodes, params, env)
+    wall = processes.run()
+    reason = processes.reason
+    procs = processes.procs
+    if procs.get("recorder") is not None and procs["recorder"].returncode not in (0, None):
+        reason = reason or f"recorder exited with code {procs['recorder'].returncode}"
+    if reason:
+        _print_log_tails(run_dir, procs)
+    metrics = run_fields(name, cfg, scheme, namespace=args.namespace, realtime_rate=cfg["plant"]["realtime_rate"],
+                         respawns=processes.respawns, aborted=reason is not None, reason=reason or "", wall_time_s=wall)
+    cfg["_namespace"] = args.namespace
+    finish_metrics(run_dir, cfg, metrics)
+    print_summary(metrics, run_dir)
+    return metrics
+
+
+def _prepare_run(args, cfg: dict, name: str, run_dir: Path) -> tuple[list, Path, dict]:
+    """run_dir/logs/ and params.yaml (``cfg`` given the bag's path and the nodes the plant waits for);
+    returns the nodes ``(name, module)``, the params file and the nodes' environment."""
     (run_dir / "logs").mkdir(parents=True, exist_ok=True)
     cfg["recorder"]["bag_path"] = str((run_dir / "bag").resolve())
     nodes = nodes_for(cfg)
@@ -197,89 +217,114 @@ def run_one(args, cfg: dict, name: str, run_dir: Path, scheme: str | None = None
     env = ros_env()
     print(f"run.sh: scenario {name}, seed {cfg['plant']['seed']}, ROS_DOMAIN_ID={env['ROS_DOMAIN_ID']}, "
           f"output {run_dir}", file=sys.stderr)
+    return nodes, params, env
 
-    interrupted = {"sig": None}
 
-    def on_signal(signum, frame):
-        interrupted["sig"] = signum
+def _print_log_tails(run_dir: Path, procs: dict) -> None:
+    """The last lines of each node's log that holds an error or a traceback, on stderr."""
+    for n in procs:
+        tail = (run_dir / "logs" / f"{n}.log").read_text().strip().splitlines()[-5:]
+        if any("ERROR" in line or "Traceback" in line for line in tail):
+            print(f"--- {n} log (last lines) ---\n" + "\n".join(tail), file=sys.stderr)
 
-    old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
-    procs: dict = {}
-    logs = {}
-    cmds = {}
-    respawns = []
-    t0 = time.monotonic()
-    reason = None
-    progress = line = None
-    try:
-        for n, module in nodes:
-            logs[n] = open(run_dir / "logs" / f"{n}.log", "w")
-            cmd = [sys.executable, "-m", module, "--ros-args", "--params-file", str(params)]
-            if args.namespace:
-                cmd += ["-r", f"__ns:={args.namespace}"]
-            cmds[n] = cmd
-            procs[n] = subprocess.Popen(cmd, env=env, stdout=logs[n], stderr=subprocess.STDOUT)
-        progress = Progress(int(env["ROS_DOMAIN_ID"]), args.namespace)
-        line = ProgressLine(args.quiet)
+
+class _NodeProcesses:
+    """The node processes of one run: started, watched (a dead one respawned with --respawn), and
+    stopped in order; ``reason`` says why the run ended early (None when it did not)."""
+
+    def __init__(self, args, run_dir: Path, nodes: list, params: Path, env: dict):
+        self.args, self.run_dir, self.nodes, self.params, self.env = args, run_dir, nodes, params, env
+        self.procs: dict = {}
+        self.logs: dict = {}
+        self.cmds: dict = {}
+        self.respawns: list = []
+        self.sig = None  # the signal that interrupted the run
+        self.reason = None
+        self.progress = self.line = None
+        self.t0 = None
+
+    def _on_signal(self, signum, frame) -> None:
+        self.sig = signum
+
+    def run(self) -> float:
+        """Start the nodes, supervise them to the end of the run, stop them; the wall time [s]."""
+        old = {s: signal.signal(s, self._on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+        self.t0 = time.monotonic()
+        try:
+            self._start()
+            self._supervise()
+        finally:
+            self._stop_all()
+            if self.progress is not None:
+                self.progress.close()
+            for f in self.logs.values():
+                f.close()
+            for s, h in old.items():
+                signal.signal(s, h)
+        wall = time.monotonic() - self.t0
+        if self.line is not None:
+            self.line.close()
+        return wall
+
+    def _start(self) -> None:
+        """A process per node, in start order, its output to run_dir/logs/<node>.log."""
+        for n, module in self.nodes:
+            self.logs[n] = open(self.run_dir / "logs" / f"{n}.log", "w")
+            cmd = [sys.executable, "-m", module, "--ros-args", "--params-file", str(self.params)]
+            if self.args.namespace:
+                cmd += ["-r", f"__ns:={self.args.namespace}"]
+            self.cmds[n] = cmd
+            self.procs[n] = subprocess.Popen(cmd, env=self.env, stdout=self.logs[n], stderr=subprocess.STDOUT)
+
+    def _supervise(self) -> None:
+        """Watch the nodes, with the progress line, until the plant exits, a signal comes or a node dies
+        (and is not respawned)."""
+        procs = self.procs
+        self.progress = Progress(int(self.env["ROS_DOMAIN_ID"]), self.args.namespace)
+        self.line = ProgressLine(self.args.quiet)
         last_print = 0.0
         while True:
-            progress.spin(0.1)
-            if interrupted["sig"] is not None:
-                reason = f"interrupted by signal {signal.Signals(interrupted['sig']).name}"
+            self.progress.spin(0.1)
+            if self.sig is not None:
+                self.reason = f"interrupted by signal {signal.Signals(self.sig).name}"
                 break
             rc = procs["plant"].poll()
             if rc is not None:
                 if rc != 0:
-                    reason = f"plant exited with code {rc}"
+                    self.reason = f"plant exited with code {rc}"
                 break
             dead = [(n, p.returncode) for n, p in procs.items() if n != "plant" and p.poll() is not None]
             if dead:
                 n, rc = dead[0]
-                if args.respawn and n != "recorder":
-                    print(f"\nrun.sh: node {n} died with exit code {rc}: respawning it", file=sys.stderr)
-                    logs[n].write(f"\n--- run.sh: died with exit code {rc}, respawned ---\n")
-                    logs[n].flush()
-                    procs[n] = subprocess.Popen(cmds[n], env=env, stdout=logs[n], stderr=subprocess.STDOUT)
-                    respawns.append({"node": n, "exit_code": rc, "wall_s": round(time.monotonic() - t0, 3)})
+                if self.args.respawn and n != "recorder":
+                    self._respawn(n, rc)
                     continue
-                reason = f"node {n} died with exit code {rc}"
-                print(f"\nrun.sh: {reason}", file=sys.stderr)
+                self.reason = f"node {n} died with exit code {rc}"
+                print(f"\nrun.sh: {self.reason}", file=sys.stderr)
                 break
             now = time.monotonic()
             if now - last_print > 0.5:
                 last_print = now
-                line(progress.t, progress.progress)
-    finally:
+                self.line(self.progress.t, self.progress.progress)
+
+    def _respawn(self, n: str, rc: int) -> None:
+        """Node ``n`` (dead with exit code ``rc``) started again, the same command, the same log."""
+        print(f"\nrun.sh: node {n} died with exit code {rc}: respawning it", file=sys.stderr)
+        self.logs[n].write(f"\n--- run.sh: died with exit code {rc}, respawned ---\n")
+        self.logs[n].flush()
+        self.procs[n] = subprocess.Popen(self.cmds[n], env=self.env, stdout=self.logs[n], stderr=subprocess.STDOUT)
+        self.respawns.append({"node": n, "exit_code": rc, "wall_s": round(time.monotonic() - self.t0, 3)})
+
+    def _stop_all(self) -> None:
+        """Every node stopped: the sources first, then the sinks."""
         # the end of a run or Ctrl-C: SIGINT, each node waits (bounded) until the recorder has
         # acknowledged what it sent; aborted because a node died (or one was respawned: its
         # dead incarnation stays matched): SIGTERM, stop now
-        dead = bool(respawns) or (reason is not None and " died " in reason)
+        dead = bool(self.respawns) or (self.reason is not None and " died " in self.reason)
         sinks = ("recorder", "foxglove_bridge")  # they take what the others sent: stopped after them
-        _stop(procs, [n for n, _ in nodes if n not in sinks], signal.SIGTERM if dead else signal.SIGINT,
+        _stop(self.procs, [n for n, _ in self.nodes if n not in sinks], signal.SIGTERM if dead else signal.SIGINT,
               5.0 if dead else 40.0)
-        _stop(procs, [n for n in sinks if n in procs], signal.SIGINT, 20.0)
-        if progress is not None:
-            progress.close()
-        for f in logs.values():
-            f.close()
-        for s, h in old.items():
-            signal.signal(s, h)
-    wall = time.monotonic() - t0
-    if line is not None:
-        line.close()
-    if procs.get("recorder") is not None and procs["recorder"].returncode not in (0, None):
-        reason = reason or f"recorder exited with code {procs['recorder'].returncode}"
-    if reason:
-        for n in procs:
-            tail = (run_dir / "logs" / f"{n}.log").read_text().strip().splitlines()[-5:]
-            if any("ERROR" in line or "Traceback" in line for line in tail):
-                print(f"--- {n} log (last lines) ---\n" + "\n".join(tail), file=sys.stderr)
-    metrics = run_fields(name, cfg, scheme, namespace=args.namespace, realtime_rate=cfg["plant"]["realtime_rate"],
-                         respawns=respawns, aborted=reason is not None, reason=reason or "", wall_time_s=wall)
-    cfg["_namespace"] = args.namespace
-    finish_metrics(run_dir, cfg, metrics)
-    print_summary(metrics, run_dir)
-    return metrics
+        _stop(self.procs, [n for n in sinks if n in self.procs], signal.SIGINT, 20.0)
 
 
 def run_one_in_process(args, cfg: dict, name: str, run_dir: Path, scheme: str | None = None) -> dict:

@@ -49,6 +49,18 @@ def _overrides(params: dict) -> list:
     return [Parameter(k, value=v) for k, v in params.items()]
 
 
+def _node_params(cfg: dict, names: list, run_dir: Path) -> dict:
+    """Each node's parameters for this run: ``cfg``'s (copied), the bag in ``run_dir / "bag"``, the
+    plant waiting for exactly the nodes in ``names``."""
+    params = {n: dict(cfg[n]) for n in names}
+    params["recorder"]["bag_path"] = str((run_dir / "bag").resolve())
+    params["plant"]["wait_for_nodes"] = [n for n in names if n != "plant"]
+    # the loop's messages go in-process: no discovery to let settle once every node is up (0.5 s of
+    # every campaign run before)
+    params["plant"]["startup_settle_s"] = 0.0
+    return params
+
+
 def run_single_process(cfg: dict, run_dir: Path, quiet: bool = False, progress_cb=None, *,
                        domain_id: int | None = None, namespace: str = "", wall_limit_s: float = 3600.0,
                        bag_in_child: bool = True) -> dict:
@@ -81,76 +93,115 @@ def run_single_process(cfg: dict, run_dir: Path, quiet: bool = False, progress_c
     SIGINT and SIGTERM (when called from the main thread) stop the loop; the bag is closed
     in every case, also when a node raises.
     """
-    import rclpy
-    from rclpy.context import Context
-    from rclpy.logging import LoggingSeverity
-    from rclpy.signals import SignalHandlerOptions
+    return _SingleProcessRun(cfg, run_dir, quiet, progress_cb, domain_id=domain_id, namespace=namespace,
+                             wall_limit_s=wall_limit_s, bag_in_child=bag_in_child).run()
 
-    from usvuav_msgs_py.runtime import make_executor
 
-    t_call = time.monotonic()
-    run_dir = Path(run_dir)
-    names = [n for n, _ in nodes_for(cfg)]
-    modules = MODULES
-    params = {n: dict(cfg[n]) for n in names}
-    params["recorder"]["bag_path"] = str((run_dir / "bag").resolve())
-    params["plant"]["wait_for_nodes"] = [n for n in names if n != "plant"]
-    # the loop's messages go in-process: no discovery to let settle once every node is up (0.5 s of
-    # every campaign run before)
-    params["plant"]["startup_settle_s"] = 0.0
-    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-    if domain_id is None:
-        domain_id = default_domain_id()
+class _SingleProcessRun:
+    """One call of `run_single_process`: its Context, the nodes built, their executor, and ``out``,
+    the dict it returns (filled in as the run goes; its cleanup always closes the bag first)."""
 
-    stop = {"sig": None}
+    def __init__(self, cfg: dict, run_dir: Path, quiet: bool, progress_cb, *, domain_id: int | None,
+                 namespace: str, wall_limit_s: float, bag_in_child: bool):
+        self.t_call = time.monotonic()
+        self.run_dir = Path(run_dir)
+        self.quiet, self.progress_cb, self.namespace = quiet, progress_cb, namespace
+        self.wall_limit_s, self.bag_in_child = wall_limit_s, bag_in_child
+        self.names = [n for n, _ in nodes_for(cfg)]
+        self.params = _node_params(cfg, self.names, self.run_dir)
+        os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+        self.domain_id = default_domain_id() if domain_id is None else domain_id
+        self.stop_sig = None  # the signal that stopped the loop
+        self.old_handlers: dict = {}
+        self.ctx = None
+        self.nodes: dict = {}
+        self.routes = None
+        self.taps = None
+        self.attached: set = set()  # names of the nodes on the executor
+        self.executor = None
+        self.printer = None
+        self.out: dict = {}
+        self.t_started = self.t_done = None
 
-    def on_signal(signum, frame):
-        stop["sig"] = signum
+    def run(self) -> dict:
+        """Start, build the nodes, run the loop to its end; ``out`` (complete also when a node raises)."""
+        self._start()
+        try:
+            if not self._build_nodes():
+                return self.out
+            self._attach_nodes()
+            self._summarise(self._loop())
+            return self.out
+        finally:
+            self._clean_up()
 
-    old_handlers = {}
-    if threading.current_thread() is threading.main_thread():
-        old_handlers = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+    def _on_signal(self, signum, frame) -> None:
+        self.stop_sig = signum
 
-    ctx = Context()
-    rclpy.init(args=[], context=ctx, domain_id=domain_id, signal_handler_options=SignalHandlerOptions.NO)
-    nodes: dict = {}
-    routes = None
-    attached: set = set()  # names of the nodes on the executor
-    executor = None
-    printer = None
-    if progress_cb is None and not quiet:
-        progress_cb = printer = ProgressLine()
-    out = {"steps": 0, "wall_time_s": 0.0, "startup_s": None, "lockstep_s": None, "aborted": True,
-           "reason": "", "exit_code": 0, "lost_commands": 0, "bag_messages": 0, "nodes": names,
-           "domain_id": domain_id}
-    t_started = t_done = None
-    try:
-        for n in names:
-            cls = getattr(importlib.import_module(modules[n]), NODE_CLASSES[n])
-            if quiet:  # before the node exists: its constructor logs too
-                rclpy.logging.get_logger(".".join([*namespace.strip("/").split("/"), n]).lstrip(".")).set_level(
-                    LoggingSeverity.WARN)
+    def _start(self) -> None:
+        """Signal handlers (from the main thread only), the run's Context, the progress line, ``out``."""
+        import rclpy
+        from rclpy.context import Context
+        from rclpy.signals import SignalHandlerOptions
+
+        if threading.current_thread() is threading.main_thread():
+            self.old_handlers = {s: signal.signal(s, self._on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+        self.ctx = Context()
+        rclpy.init(args=[], context=self.ctx, domain_id=self.domain_id,
+                   signal_handler_options=SignalHandlerOptions.NO)
+        if self.progress_cb is None and not self.quiet:
+            self.progress_cb = self.printer = ProgressLine()
+        self.out = {"steps": 0, "wall_time_s": 0.0, "startup_s": None, "lockstep_s": None, "aborted": True,
+                    "reason": "", "exit_code": 0, "lost_commands": 0, "bag_messages": 0, "nodes": self.names,
+                    "domain_id": self.domain_id}
+
+    def _build_nodes(self) -> bool:
+        """The nodes in start order; False, ``out`` saying which and why, on a configuration error."""
+        for n in self.names:
             try:
-                if n in ("recorder", "foxglove_bridge"):  # the taps: fed by the publishers themselves
-                    nodes[n] = cls(context=ctx, namespace=namespace or None, parameter_overrides=_overrides(params[n]),
-                                   tap=True, **({"bag_in_child": bag_in_child} if n == "recorder" else {}))
-                    if n == "recorder":
-                        routes = IntraProcessRoutes(nodes[n].topic_types)
-                    taps = Taps(*(nodes[t] for t in ("recorder", "foxglove_bridge") if t in nodes))
-                else:
-                    nodes[n] = in_process(cls, routes, taps)(
-                        context=ctx, namespace=namespace or None, parameter_overrides=_overrides(params[n]))
+                self._build_node(n)
             except ConfigError as e:
-                out.update(reason=f"node {n}: configuration error: {e}", exit_code=2)
-                return out
-        plant, gui = nodes["plant"], nodes["guidance"]
-        executor = make_executor(ctx)
-        for n, node in nodes.items():
-            executor.add_node(node)
-            attached.add(n)
-        ticks = [node.tick for node in nodes.values() if hasattr(node, "tick")]
+                self.out.update(reason=f"node {n}: configuration error: {e}", exit_code=2)
+                return False
+        return True
+
+    def _build_node(self, n: str) -> None:
+        """Node ``n`` into ``nodes``: a tap (recorder, Foxglove bridge), or a node routed in-process."""
+        import rclpy
+        from rclpy.logging import LoggingSeverity
+
+        cls = getattr(importlib.import_module(MODULES[n]), NODE_CLASSES[n])
+        namespace = self.namespace
+        if self.quiet:  # before the node exists: its constructor logs too
+            rclpy.logging.get_logger(".".join([*namespace.strip("/").split("/"), n]).lstrip(".")).set_level(
+                LoggingSeverity.WARN)
+        if n in ("recorder", "foxglove_bridge"):  # the taps: fed by the publishers themselves
+            self.nodes[n] = cls(context=self.ctx, namespace=namespace or None,
+                                parameter_overrides=_overrides(self.params[n]), tap=True,
+                                **({"bag_in_child": self.bag_in_child} if n == "recorder" else {}))
+            if n == "recorder":
+                self.routes = IntraProcessRoutes(self.nodes[n].topic_types)
+            self.taps = Taps(*(self.nodes[t] for t in ("recorder", "foxglove_bridge") if t in self.nodes))
+        else:
+            self.nodes[n] = in_process(cls, self.routes, self.taps)(
+                context=self.ctx, namespace=namespace or None, parameter_overrides=_overrides(self.params[n]))
+
+    def _attach_nodes(self) -> None:
+        """Every node on the run's one executor."""
+        from usvuav_msgs_py.runtime import make_executor
+
+        self.executor = make_executor(self.ctx)
+        for n, node in self.nodes.items():
+            self.executor.add_node(node)
+            self.attached.add(n)
+
+    def _loop(self) -> str:
+        """Spin and tick until the plant is done; why it stopped before ("" when it did not)."""
+        plant, gui = self.nodes["plant"], self.nodes["guidance"]
+        routes, executor, progress_cb = self.routes, self.executor, self.progress_cb
+        ticks = [node.tick for node in self.nodes.values() if hasattr(node, "tick")]
         spin_timeout = plant.spin_timeout_s
-        deadline = t_call + wall_limit_s
+        deadline = self.t_call + self.wall_limit_s
         next_progress = time.monotonic()
         reason = ""
         # the loop of runtime.run_node, for all nodes at once
@@ -166,14 +217,14 @@ def run_single_process(cfg: dict, run_dir: Path, quiet: bool = False, progress_c
                     executor.spin_once(timeout_sec=0.0)
                 for tick in ticks:
                     tick()
-                if t_started is None and plant.started:
-                    t_started = time.monotonic()
-                if stop["sig"] is not None:
-                    reason = f"interrupted by signal {signal.Signals(stop['sig']).name}"
+                if self.t_started is None and plant.started:
+                    self.t_started = time.monotonic()
+                if self.stop_sig is not None:
+                    reason = f"interrupted by signal {signal.Signals(self.stop_sig).name}"
                     break
                 now = time.monotonic()
                 if now > deadline:
-                    reason = f"wall limit of {wall_limit_s:g} s reached at step {plant.k}"
+                    reason = f"wall limit of {self.wall_limit_s:g} s reached at step {plant.k}"
                     break
                 if progress_cb is not None and now >= next_progress:
                     next_progress = now + PROGRESS_PERIOD_S
@@ -181,17 +232,27 @@ def run_single_process(cfg: dict, run_dir: Path, quiet: bool = False, progress_c
         except Exception as e:  # a node raised in a callback or tick: the run stops, the bag is kept
             traceback.print_exc(file=sys.stderr)
             reason = f"a node raised {type(e).__name__}: {e} at step {plant.k}"
-        t_done = time.monotonic()
+        self.t_done = time.monotonic()
+        return reason
+
+    def _summarise(self, reason: str) -> None:
+        """The plant's count of steps, exit code and lost commands into ``out``."""
+        plant = self.nodes["plant"]
         if plant.done and plant.exit_code != 0:
             reason = f"plant exited with code {plant.exit_code}"
         # nothing to drain: the recorder took every message when it was published
-        out.update(steps=plant.k + 1 if plant.started else 0, aborted=bool(reason), reason=reason,
-                   exit_code=plant.exit_code if plant.exit_code else (1 if reason else 0),
-                   lost_commands=plant.lost_commands)
-        return out
-    finally:
-        if printer is not None:
-            printer.close()
+        self.out.update(steps=plant.k + 1 if plant.started else 0, aborted=bool(reason), reason=reason,
+                        exit_code=plant.exit_code if plant.exit_code else (1 if reason else 0),
+                        lost_commands=plant.lost_commands)
+
+    def _clean_up(self) -> None:
+        """Whatever happened: the bag closed first, then the viewers, the nodes, the Context, the
+        signal handlers; the times into ``out``."""
+        import rclpy
+
+        out, nodes = self.out, self.nodes
+        if self.printer is not None:
+            self.printer.close()
         if "recorder" in nodes:
             try:  # before anything else can fail: a closed bag is the run's record
                 nodes["recorder"].close()
@@ -206,17 +267,17 @@ def run_single_process(cfg: dict, run_dir: Path, quiet: bool = False, progress_c
             except Exception:  # the run stands without its viewers; say why, clean up below
                 traceback.print_exc(file=sys.stderr)
         for n, node in nodes.items():
-            if n in attached:
-                executor.remove_node(node)
+            if n in self.attached:
+                self.executor.remove_node(node)
             node.destroy_node()
-        rclpy.try_shutdown(context=ctx)
-        for s, h in old_handlers.items():
+        rclpy.try_shutdown(context=self.ctx)
+        for s, h in self.old_handlers.items():
             signal.signal(s, h)
         now = time.monotonic()
-        out["wall_time_s"] = now - t_call
-        if t_started is not None:
-            out["startup_s"] = t_started - t_call
-            out["lockstep_s"] = (t_done or now) - t_started
+        out["wall_time_s"] = now - self.t_call
+        if self.t_started is not None:
+            out["startup_s"] = self.t_started - self.t_call
+            out["lockstep_s"] = (self.t_done or now) - self.t_started
 
 
 # ---------------------------------------------------------------- command line
