@@ -214,7 +214,7 @@ uav_controller:
     k_lambda_leak: 0.05
     k_gamma_rate: 0.1
     k_gamma_leak: 1.0e+3
-    # left free by the paper (docs/equations.md, uav_controller.py docstring)
+    # left free by the paper (docs/equations.md, laws/aircraft_fuzzy_dsc.py docstring)
     k_xe: 0.2                  # below inner_rate_x = 0.5; with eq (27)'s -x_ae one loop at 0.47 rad/s (docs)
     k_ye: 0.2
     k_ze: 1.0

@@ -103,8 +103,13 @@ def test_los_pid_integrator_matters_on_the_mismatched_ship():
 def test_a_bad_gain_of_a_law_names_the_law_and_the_parameter():
     with pytest.raises(ConfigError, match=r"usv_controller\.los_pid\.surge_omega = -1.0 is not allowed"):
         load_config(overrides={"usv_controller": {"law": "los_pid", "los_pid.surge_omega": -1.0}})
-    with pytest.raises(ConfigError, match=r"los_pid\.surge_omega: .* must exceed the damping"):
+    with pytest.raises(ConfigError, match=r"usv_controller\.los_pid\.surge_omega = 0\.05 is not allowed \(surge_zeta 1\): "
+                                          r"2 surge_zeta surge_omega must exceed prior_d_u1 / prior_m_u = 0\.179 1/s"):
         load_config(overrides={"usv_controller": {"law": "los_pid", "los_pid.surge_omega": 0.05}})
+    with pytest.raises(ConfigError, match=r"los_pid\.heading_omega = 0\.05 is not allowed .* must be at least "
+                                          r"prior_d_r1 / prior_m_r = 0\.126 1/s"):
+        load_config(overrides={"usv_controller": {"law": "los_pid", "los_pid.heading_omega": 0.05,
+                                                  "los_pid.heading_zeta": 0.5}})
 
 
 # --- the drone's cascaded PID -----------------------------------------------------------------
@@ -127,13 +132,39 @@ def test_cascaded_pid_flies_the_mission_within_its_limits(links):
 
 
 def test_cascaded_pid_loops_are_ordered():
-    """The attitude loop (s^2 + rate_rp s + rate_rp k_att_rp) at least 3 times faster than the x / y
-    position loop it serves (s^2 + vel_rate s + vel_rate k_pos), the rate loop faster than the attitude."""
+    """On the gains the law builds: the attitude loop (s^2 + rate s + rate k_att, the rate PI's kp over the
+    inertia) at least 3 times faster than the x / y loop it serves (s^2 + kp_v s + kp_v k_pos), the rate
+    loop faster than the attitude's; and x / y at the paper's law's closed loop s^2 + 0.525 s + 0.225."""
+    from usvuav_control.factories import aircraft_controller
+
     c = load_config()["uav_controller"]
-    pos = math.sqrt(c["cascaded_pid.vel_rate_xy"] * c["cascaded_pid.k_pos_xy"])
-    att = math.sqrt(c["cascaded_pid.rate_rp"] * c["cascaded_pid.k_att_rp"])
-    assert att >= 3.0 * pos and c["cascaded_pid.rate_rp"] > c["cascaded_pid.k_att_rp"]
-    assert c["cascaded_pid.vel_rate_z"] >= 3.0 * c["cascaded_pid.k_pos_z"]
+    law = aircraft_controller(dict(c, law="cascaded_pid"))
+    kv = law.velocity["x"].g.kp
+    rate = law.rate["phi"].g.kp / c["cascaded_pid.prior_roll_pitch"]
+    pos = math.sqrt(kv * c["cascaded_pid.k_pos_xy"])
+    att = math.sqrt(rate * c["cascaded_pid.k_att_rp"])
+    assert att >= 3.0 * pos and rate > c["cascaded_pid.k_att_rp"]
+    assert kv == pytest.approx(0.525) and kv * c["cascaded_pid.k_pos_xy"] == pytest.approx(0.225, rel=0.01)
+    assert law.velocity["z"].g.kp >= 3.0 * c["cascaded_pid.k_pos_z"]
+
+
+def test_cascaded_pid_velocity_integrators_hold_where_the_tilt_limit_cuts():
+    """A position error far beyond what max_tilt can give: the x integrator holds (counted at its
+    bound) instead of winding up; a small error integrates."""
+    from types import SimpleNamespace
+
+    from usvuav_control.factories import aircraft_controller
+
+    c = load_config()["uav_controller"]
+    law = aircraft_controller(dict(c, law="cascaded_pid"))
+    ref = SimpleNamespace(x=500.0, y=0.0, z=0.0, vx=0.0, vy=0.0, vz=0.0, psi=0.0, r=0.0)
+    hover = [0.0] * 12
+    for _ in range(50):
+        law.compute(hover, ref, 0.0, 0.1)
+    assert law.velocity["x"].integral == 0.0 and law.velocity["x"].at_bound == 50
+    law.reset()
+    law.compute(hover, SimpleNamespace(**{**vars(ref), "x": 0.5}), 0.0, 0.1)
+    assert law.velocity["x"].integral > 0.0 and law.velocity["x"].at_bound == 0
 
 
 # --- the uniform and logarithmic links --------------------------------------------------------
@@ -141,12 +172,22 @@ def test_cascaded_pid_loops_are_ordered():
 @settings(max_examples=300, deadline=None)
 @given(st.floats(-1e7, 1e7, allow_nan=False), st.floats(1e-3, 1e6))
 def test_uniform_quantizer_rounds_to_the_nearest_level(u, step):
+    """Within half a step of u, on a multiple of the step, odd (the halves at the boundary: below)."""
     q = UniformQuantizer(step)
     v = q(u)
     ulp = 1e-12 * max(abs(u), step)  # floating point's share
     assert abs(v - u) <= 0.5 * step + ulp
     assert v / step == pytest.approx(round(v / step), rel=1e-12, abs=1e-9)
     assert UniformQuantizer(step)(-u) == -v or (v == 0.0 and UniformQuantizer(step)(-u) == 0.0)
+
+
+def test_uniform_quantizer_dead_zone_and_halves_exactly():
+    for step in (1.0, 3.0, 2.4e4, 0.05):
+        q = UniformQuantizer(step)
+        assert q(math.nextafter(0.5 * step, 0.0)) == 0.0 and q(0.5 * step) == step and q(-0.5 * step) == -step
+        assert q(math.nextafter(1.5 * step, 0.0)) == step and q(1.5 * step) == 2.0 * step
+        held = q(7.2 * step)
+        assert q(float("nan")) == held and q(float("inf")) == held  # not sent: the actuator keeps its value
 
 
 @settings(max_examples=300, deadline=None)
@@ -169,13 +210,13 @@ def test_logarithmic_quantizer_has_no_memory_and_the_hysteresis_one_has():
     cfg = load_config()["quantizer_channel"]
     p = {"rho": cfg["tau_u.rho"], "u_min": cfg["tau_u.u_min"]}
     log_q, hyst = link("logarithmic", p), link("hysteresis", p)
-    up = [hyst(u) for u in np.linspace(0.0, 8e5, 400)]
-    level = up[-1]
+    ramp = np.linspace(0.0, 8e5, 400)
+    level = [hyst(u) for u in ramp][-1]
+    [log_q(u) for u in ramp]
     u_back = 0.995 * level  # just below the level: inside the hysteresis gap
-    assert hyst(u_back) == level
-    assert log_q(8e5) == log_q(u_back) or log_q(u_back) != level  # memoryless: decided by u alone
+    assert hyst(u_back) == level  # eq (8)'s Q(t^-): held
     fresh = link("logarithmic", p)
-    assert fresh(u_back) == log_q(u_back)
+    assert log_q(u_back) == fresh(u_back) != level  # the static quantizer: decided by u alone, the level below
 
 
 def test_static_quantizers_chatter_where_the_hysteresis_one_does_not():

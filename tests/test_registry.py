@@ -163,3 +163,88 @@ def test_a_node_block_that_is_not_a_mapping_is_refused(tmp_path, body, words):
         load_config(str(f))
     with pytest.raises(ConfigError, match="usv_controller must be a mapping"):
         load_config(overrides={"usv_controller": 5})
+
+
+def test_nodes_declare_and_run_the_law_and_link_their_parameters_select(ros_context):
+    """A node given another law or link than the defaults' (as --params-file or parameter_overrides
+    would): it declares that implementation's parameters, with the values given, and builds it."""
+    from conftest import overrides
+    from usvuav_control.laws.ship_los_pid import LosPidShipController
+    from usvuav_control.links.uniform import UniformQuantizer
+    from usvuav_control.nodes.quantizer_channel_node import QuantizerChannelNode
+    from usvuav_control.nodes.usv_controller_node import UsvControllerNode
+
+    ctl = UsvControllerNode(context=ros_context, parameter_overrides=overrides({"law": "los_pid",
+                                                                               "los_pid.k_s": 0.55}))
+    link = QuantizerChannelNode(context=ros_context, parameter_overrides=overrides({"tau_u.mode": "uniform",
+                                                                                  "tau_u.step": 1234.0}))
+    try:
+        assert isinstance(ctl.controller, LosPidShipController) and ctl.controller.p["k_s"] == 0.55
+        assert ctl.has_parameter("los_pid.k_s") and not ctl.has_parameter("k_ue")  # only the selected law's
+        assert isinstance(link.links["tau_u"], UniformQuantizer) and link.links["tau_u"].step == 1234.0
+    finally:
+        ctl.destroy_node()
+        link.destroy_node()
+
+
+def test_a_non_selected_parameter_is_accepted_when_any_declaring_implementation_accepts_it(tmp_path, monkeypatch):
+    """Two links declaring rho with other ranges: a value one of them accepts is not refused by the other
+    while neither is selected (the defaults' rho = 0.94 with a narrower link installed)."""
+    site = tmp_path / "site"
+    (site / "narrow_link").mkdir(parents=True)
+    (site / "narrow_link" / "__init__.py").write_text(textwrap.dedent('''\
+        from usvuav_control.links.pass_through import PassThrough
+        from usvuav_msgs_py.spec import Spec
+
+        class Narrow(PassThrough):
+            PARAMS = {"rho": Spec("float", "a density of its own", 0.95, 1.0, False, True)}
+        '''))
+    info = site / "narrow_link-0.1.dist-info"
+    info.mkdir()
+    (info / "METADATA").write_text("Metadata-Version: 2.1\nName: narrow-link\nVersion: 0.1\n")
+    (info / "entry_points.txt").write_text("[usvuav.link]\naaa_narrow = narrow_link:Narrow\n")
+    monkeypatch.syspath_prepend(str(site))
+    registry.clear_cache()
+    try:
+        from usvuav_msgs_py.schemes import scheme_file
+
+        cfg = load_config("comparison", extra_files=[scheme_file("static_trigger")])
+        assert cfg["quantizer_channel"]["tau_u.rho"] == 0.94
+        with pytest.raises(ConfigError, match=r"tau_u\.rho = 1\.5 is not allowed: .*declared by .*aaa_narrow.*"
+                                              r"hysteresis.*none accepts it"):
+            load_config(overrides={"quantizer_channel": {"tau_u.mode": "static_trigger", "tau_u.rho": 1.5}})
+        with pytest.raises(ConfigError, match=r"tau_u\.rho = 0\.9 is not allowed: must be a finite float in \[0\.95"):
+            load_config(overrides={"quantizer_channel": {"tau_u.mode": "aaa_narrow", "tau_u.rho": 0.9}})
+    finally:
+        monkeypatch.undo()
+        registry.clear_cache()
+
+
+def test_a_plugins_default_is_validated_and_not_shared(tmp_path, monkeypatch):
+    site = tmp_path / "site"
+    (site / "bad_default").mkdir(parents=True)
+    (site / "bad_default" / "__init__.py").write_text(textwrap.dedent('''\
+        from usvuav_control.laws.ship_los_pid import LosPidShipController
+        from usvuav_msgs_py.spec import POS, A
+
+        class Law(LosPidShipController):
+            PARAMS = {**LosPidShipController.PARAMS, "bd.gain": POS("a gain", default=-3.0),
+                      "bd.list": A("a list", 2, default=[1.0, 2.0])}
+        '''))
+    info = site / "bad_default-0.1.dist-info"
+    info.mkdir()
+    (info / "METADATA").write_text("Metadata-Version: 2.1\nName: bad-default\nVersion: 0.1\n")
+    (info / "entry_points.txt").write_text("[usvuav.ship_controller]\nbd = bad_default:Law\n")
+    monkeypatch.syspath_prepend(str(site))
+    registry.clear_cache()
+    try:
+        with pytest.raises(ConfigError, match=r"\(the default of bd\.gain\): usv_controller\.bd\.gain = -3\.0 is not "
+                                              r"allowed"):
+            load_config(overrides={"usv_controller": {"law": "bd"}})
+        cfg = load_config(overrides={"usv_controller": {"law": "bd", "bd.gain": 1.0}})
+        cfg["usv_controller"]["bd.list"].append(99.0)
+        again = load_config(overrides={"usv_controller": {"law": "bd", "bd.gain": 1.0}})
+        assert again["usv_controller"]["bd.list"] == [1.0, 2.0]
+    finally:
+        monkeypatch.undo()
+        registry.clear_cache()

@@ -18,7 +18,6 @@ from usvuav_sim.analysis import claims as CL
 from usvuav_sim.analysis import loading, paper
 from usvuav_sim.analysis import metric_table as MT
 from usvuav_sim.analysis import report as R
-from usvuav_sim.analysis import tables as TB
 from usvuav_sim.analysis import figures as F
 
 N = 101  # steps 0..100 at 0.1 s

@@ -9,12 +9,12 @@ from pathlib import Path
 import pytest
 
 from test_report import md_table_rows, write_set
-from usvuav_sim.campaign import engine, spec
+from usvuav_sim.campaign import spec
 from usvuav_sim.campaign import report as campaign_report
 from usvuav_sim.analysis import table1 as T1
 from usvuav_msgs_py.schemes import PAPER_SCHEMES
 from usvuav_sim.analysis import claims as CL
-from usvuav_sim.analysis import loading, paper
+from usvuav_sim.analysis import paper
 from usvuav_sim.analysis import metric_table as MT
 from usvuav_sim.analysis import report as R
 from usvuav_sim.analysis import tables as TB

@@ -1,4 +1,4 @@
-# Dask settings of usvuav's campaigns (docs/performance.md, "Campaigns"). run/dask_engine.py applies
+# Dask settings of usvuav's campaigns (docs/performance.md, "Campaigns"). campaign/dask_engine.py applies
 # them to the LocalCluster it starts; on a cluster of your own, start every `dask scheduler` and
 # `dask worker` with them: DASK_CONFIG=config/dask (README, "Campaigns on several hosts").
 distributed:

@@ -2,18 +2,18 @@
 launchers through ``params.load_config(checks=...)``, and by the guidance node at its start)."""
 from __future__ import annotations
 
-from usvuav_msgs_py.params import prefixed
+from usvuav_msgs_py.params import path_of, prefixed
 
 from .lva import LvaParams
-from .lvs import WaypointPath
 
 
 def check_guidance(p: dict) -> None:
     """Raise ValueError ("uav: ...", naming the parameter) when the UAV's separation window does not
     fit the ship's path (LvaParams.validate with the path) or ends where the LVS is stopping."""
-    if not p["uav_enabled"] or p["usv.mode"] != "waypoints":
+    kind = path_of(p)
+    if not p["uav_enabled"] or not getattr(kind, "HAS_LEGS", False):
         return
-    path = WaypointPath(p["usv.waypoints_x"], p["usv.waypoints_y"])
+    path = kind.path(p)
     try:
         LvaParams.from_config(prefixed(p, "uav.")).validate(path)
     except ValueError as e:

@@ -40,12 +40,17 @@ class PathKind(Protocol):
     """A kind of path: its parameters and how it builds the reference."""
 
     PARAMS: Mapping
-    HAS_LEGS: bool  # the drone's separation window can lie on it (Section 3.2)
+    HAS_LEGS: bool  # the drone's separation window can lie on it (Section 3.2): then it has path()
 
     @staticmethod
     def build(p: Mapping, start, ship) -> ShipReference:
         """The reference from the guidance node's parameters ``p`` (``usv.<key>``), the clean start
         (``lvs.LvsStart`` or None) and the ship's initial state."""
+
+    @staticmethod
+    def path(p: Mapping):
+        """A path with legs (HAS_LEGS): its polyline, an ``lvs.WaypointPath`` (the drone's window is
+        checked and flown on it)."""
 
     @staticmethod
     def duration(p: Mapping) -> float:

@@ -19,7 +19,7 @@ import yaml
 from . import registry
 from .registry import PluginError, did_you_mean
 from .schema import SCHEMA, SELECTORS, SHARED, Selector
-from .spec import INF, REQUIRED, ConfigError, Spec, check_value  # noqa: F401 (the names every caller imports from here)
+from .spec import ConfigError, Spec, check_value  # noqa: F401 (ConfigError: the name every caller imports from here)
 
 
 # ---------------------------------------------------------------- implementations and their schemas
@@ -62,35 +62,77 @@ def node_schema(node: str, params: dict, source: str = "") -> dict:
 
 
 @lru_cache(maxsize=None)
-def _registered_params(node: str) -> tuple:
-    """((key, Spec), ...) of every registered implementation of every selector of ``node`` (the first
-    implementation of a name wins; one that fails to import adds nothing)."""
-    out = {}
+def _registered(node: str) -> tuple:
+    """(((key, ((implementation name, Spec), ...)), ...), failures) over every registered implementation of
+    every selector of ``node``: who declares each key, and the implementations that could not be read
+    (a failed import, malformed PARAMS: (group, name, why)), which add nothing here and fail where
+    they are selected."""
+    out: dict = {}
+    failed = []
     for sel in SELECTORS.get(node, ()):
         for name in registry.names(sel.group):
             try:
-                impl = registry.load(sel.group, name)
-            except PluginError:
-                continue  # it fails where it is selected, with its import error
-            for k, spec in implementation_params(impl).items():
-                out.setdefault(sel.prefix + k, spec)
-    return tuple(out.items())
+                params = implementation_params(registry.load(sel.group, name))
+            except ConfigError as e:  # PluginError too
+                failed.append((sel.group, name, str(e)))
+                continue
+            for k, spec in params.items():
+                out.setdefault(sel.prefix + k, []).append((name, spec))
+    return tuple((k, tuple(v)) for k, v in out.items()), tuple(failed)
 
 
-registry.on_clear(_registered_params.cache_clear)
+registry.on_clear(_registered.cache_clear)
 
 
 def known_params(node: str) -> dict:
     """{key: Spec} of everything ``node`` may be given: its base schema and the parameters of every
     registered implementation of its selectors (a scheme's file may set the law and its gains; the
-    defaults hold the gains of laws that another scheme selects)."""
-    return {**dict(_registered_params(node)), **SCHEMA[node]}
+    defaults hold the gains of laws that another scheme selects). Where several declare a key, the
+    first one's Spec (``check_unselected`` accepts what any of them accepts)."""
+    return {**{k: specs[0][1] for k, specs in _registered(node)[0]}, **SCHEMA[node]}
+
+
+def check_unselected(node: str, key: str, value, source: str = ""):
+    """``value`` of ``key``, a parameter of an implementation the node does not select: accepted (and
+    converted) when one of the implementations that declare it accepts it; else the first one's error,
+    naming every one that declares it."""
+    specs = dict(_registered(node)[0]).get(key, ())
+    first = None
+    for _, spec in specs:
+        try:
+            return check_value(node, key, value, spec, source)
+        except ConfigError as e:
+            first = first or e
+    if first is None:
+        raise unknown_param(node, key, source)
+    if len(specs) == 1:
+        raise first
+    raise ConfigError(f"{first} [declared by {', '.join(n for n, _ in specs)}: none accepts it]")
+
+
+def check_known(node: str, key: str, value, source: str = ""):
+    """``value`` of any parameter ``node`` knows (its own, or one of any registered implementation's),
+    converted; ConfigError otherwise (a campaign's grid and a scheme's file check their values so)."""
+    if key in SCHEMA[node]:
+        return check_value(node, key, value, SCHEMA[node][key], source)
+    return check_unselected(node, key, value, source)
+
+
+def effective(cfg: dict) -> dict:
+    """{node: params} with only the parameters each node runs with: its own and those of the
+    implementations it selects (a run's params.yaml; the gains of the laws it does not run are left out,
+    so tuning a baseline does not change another scheme's runs)."""
+    return {n: {k: p[k] for k in node_schema(n, p) if k in p} for n, p in cfg.items() if n in SCHEMA}
 
 
 def unknown_param(node: str, key: str, source: str) -> ConfigError:
-    """The error of a parameter ``node`` does not have, with the nearest names it has."""
+    """The error of a parameter ``node`` does not have, with the nearest names it has, and the plugins
+    whose parameters are unknown because they could not be read."""
     known = known_params(node)
-    return ConfigError(f"{source}: unknown parameter {node}.{key}{did_you_mean(key, known)}")
+    failed = _registered(node)[1]
+    hint = "".join(f" (the {registry.WHAT.get(g, g)} {n!r} could not be read, so its parameters are unknown: {why})"
+                   for g, n, why in failed)
+    return ConfigError(f"{source}: unknown parameter {node}.{key}{did_you_mean(key, known)}{hint}")
 
 
 def validate_node(node: str, params: dict, source: str = "") -> dict:
@@ -100,22 +142,18 @@ def validate_node(node: str, params: dict, source: str = "") -> dict:
     if node not in SCHEMA:
         raise ConfigError(f"{source}: unknown node {node!r}{did_you_mean(node, SCHEMA)} (known: {', '.join(SCHEMA)})")
     schema = node_schema(node, params, source)
-    known = None
     out = {}
     for key, spec in schema.items():
         if key in params:
             out[key] = check_value(node, key, params[key], spec, source)
-        elif spec.has_default:
-            out[key] = spec.default
+        elif spec.has_default:  # (checked too: a plugin's default is as fallible as a file's value)
+            out[key] = check_value(node, key, spec.default, spec, f"{source} (the default of {key})")
         else:
             raise ConfigError(f"{source}: missing parameter {node}.{key} ({spec.description})")
     for key, value in params.items():  # a parameter of another implementation than the selected: kept, checked
         if key in out or key == "use_sim_time":
             continue
-        known = known if known is not None else known_params(node)
-        if key not in known:
-            raise unknown_param(node, key, source)
-        out[key] = check_value(node, key, value, known[key], source)
+        out[key] = value if key in SCHEMA[node] else check_unselected(node, key, value, source)
     cross_checks(node, out, source)
     for sel in SELECTORS.get(node, ()):
         check = getattr(implementation(node, sel, out[sel.key], source), "check_params", None)
@@ -356,9 +394,10 @@ def scenario_name(scenario: str | None) -> str:
 
 def params_text(cfg: dict, namespace: str = "") -> str:
     """Validated config as the text of a ROS 2 params file (one section per node, keyed by the
-    node's fully qualified name when the system runs under a namespace)."""
+    node's fully qualified name when the system runs under a namespace), with the parameters each
+    node runs with (:func:`effective`)."""
     ns = namespace.rstrip("/")
-    data = {(f"{ns}/{n}" if ns else n): {"ros__parameters": dict(p)} for n, p in cfg.items()}
+    data = {(f"{ns}/{n}" if ns else n): {"ros__parameters": dict(p)} for n, p in effective(cfg).items()}
     return yaml.safe_dump(data, sort_keys=False, default_flow_style=None)
 
 

@@ -31,11 +31,17 @@ class PluginError(ConfigError):
 
 
 @lru_cache(maxsize=None)
+def _all_entry_points():
+    """Every installed distribution's entry points, read once (a scan per group costs ~20 ms)."""
+    return entry_points()
+
+
+@lru_cache(maxsize=None)
 def _entry_points(group: str) -> dict:
     """{name: EntryPoint} of ``group`` over every installed distribution (the first of a name wins,
     as importlib.metadata orders them)."""
     out = {}
-    for ep in entry_points(group=group):
+    for ep in _all_entry_points().select(group=group):
         out.setdefault(ep.name, ep)
     return out
 
@@ -89,6 +95,7 @@ def on_clear(cache_clear) -> None:
 def clear_cache() -> None:
     """Forget what was found and everything built from it (a process that installs or removes a
     package and goes on)."""
+    _all_entry_points.cache_clear()
     _entry_points.cache_clear()
     _load.cache_clear()
     for clear in _DERIVED_CACHES:

@@ -12,8 +12,11 @@ def _declare(node, name: str, spec, default) -> None:
     node.declare_parameter(name, default, desc)
 
 
-def _value(node, name: str, spec):
+def _value(node, name: str, spec, has_default: bool = True):
+    """The parameter's value; None when it is unset and nothing gave it a default (then it is missing)."""
     v = node.get_parameter(name).value
+    if v is None and not has_default:
+        return None
     if spec.kind.endswith("_array"):
         # an empty YAML list arrives as an unset parameter (None) or an empty byte array
         v = [] if v is None else list(v)
@@ -41,7 +44,7 @@ def declare_validated(node, schema_key: str, check=None) -> dict:
             continue
         default = defaults.get(name, spec.default if spec.has_default else None)
         _declare(node, name, spec, default)
-        v = _value(node, name, spec)
+        v = _value(node, name, spec, has_default=default is not None)
         if v is not None:  # unset and without a default: validate_node names it as missing
             values[name] = v
     values = validate_node(schema_key, values, source=source)

@@ -27,9 +27,10 @@ from functools import lru_cache
 from pathlib import Path
 
 from . import registry
-from .params import config_dir, known_params, read_params_file, read_yaml_mapping
+from .params import check_known, config_dir, read_params_file, read_yaml_mapping
 from .registry import SCHEME, PluginError, did_you_mean
-from .spec import ConfigError, check_value
+from .schema import SELECTORS
+from .spec import ConfigError
 
 # the paper's three, in the order of its Table 1 (their values and claims apply only to them)
 PAPER_SCHEMES = ("proposed", "static_trigger", "adaptive_fuzzy")
@@ -51,8 +52,33 @@ class Scheme:
     settings: dict = field(default_factory=dict)  # {node: {key: validated value}}
 
     def matches(self, cfg: dict) -> bool:
-        """Every parameter the scheme sets has its value in ``cfg`` ({node: params})."""
-        return all(cfg.get(node, {}).get(k) == v for node, ps in self.settings.items() for k, v in ps.items())
+        """Every parameter the scheme sets has its value in ``cfg`` ({node: params}), and every law,
+        link and path it leaves alone is the defaults' (a drone law or a link it does not name changed
+        makes another scheme)."""
+        if not all(cfg.get(node, {}).get(k) == v for node, ps in self.settings.items() for k, v in ps.items()):
+            return False
+        for node, key, default in _default_selectors():
+            if key in self.settings.get(node, {}) or key not in cfg.get(node, {}):
+                continue
+            if node == "uav_controller" or key in UAV_LINK_MODES:
+                if not cfg.get("plant", {}).get("uav_enabled", True):
+                    continue  # the drone does not fly: its law and links are not part of the run
+            if cfg[node][key] != default:
+                return False
+        return True
+
+
+UAV_LINK_MODES = ("f_f.mode", "tau_phi.mode", "tau_theta.mode", "tau_psi.mode")
+
+
+SCHEME_NODES = ("usv_controller", "uav_controller", "quantizer_channel")  # what a scheme is made of (not the path)
+
+
+@lru_cache(maxsize=None)
+def _default_selectors() -> tuple:
+    """((node, selector key, its value in config/defaults.yaml), ...) of the laws and links."""
+    nodes, _ = read_params_file(config_dir() / "defaults.yaml")
+    return tuple((n, sel.key, nodes.get(n, {}).get(sel.key)) for n in SCHEME_NODES for sel in SELECTORS.get(n, ()))
 
 
 def builtin_names() -> list[str]:
@@ -89,9 +115,12 @@ def scheme_path(name: str) -> Path:
     if s in registry.names(SCHEME):
         try:
             obj = registry.load(SCHEME, s)
+            path = Path(obj() if callable(obj) else obj)
         except PluginError as e:
             raise ConfigError(f"scheme {s!r}: {e}") from None
-        path = Path(obj() if callable(obj) else obj)
+        except Exception as e:  # the entry point's object is not a path, or its function fails
+            raise ConfigError(f"scheme {s!r} (entry-point group {SCHEME}): its entry point gives no file: "
+                              f"{type(e).__name__}: {e}") from None
         if not path.is_file():
             raise ConfigError(f"scheme {s!r} (entry-point group {SCHEME}): its file {path} does not exist")
         return path
@@ -134,12 +163,25 @@ def load_scheme(name: str) -> Scheme:
     nodes, shared = read_params_file(path)
     if shared:
         raise ConfigError(f"{path}: a scheme sets node parameters, not shared /** ones ({', '.join(shared)})")
-    settings = {n: {k: check_value(n, k, v, known_params(n)[k], str(path)) for k, v in ps.items()}
-                for n, ps in nodes.items()}
-    return Scheme(name=key, path=path, settings=settings, **_display(path, key, meta))
+    settings = {n: {k: check_known(n, k, v, str(path)) for k, v in ps.items()} for n, ps in nodes.items()}
+    sch = Scheme(name=key, path=path, settings=settings, **_display(path, key, meta))
+    if str(name).endswith((".yaml", ".yml")):  # a file given by path: its name must not shadow a known scheme's
+        try:
+            known = scheme_path(key)
+        except ConfigError:
+            known = None
+        if known is not None and known.resolve() != path.resolve():
+            raise ConfigError(f"{path}: a scheme file named {key!r} shadows the scheme {key!r} ({known}): rename "
+                              "the file (a scheme's name is its file's stem)")
+        _FROM_FILES[key] = sch
+    return sch
+
+
+_FROM_FILES: dict = {}  # schemes this process loaded from a path, by name (their display block for the report)
 
 
 registry.on_clear(load_scheme.cache_clear)
+registry.on_clear(_default_selectors.cache_clear)
 
 
 def scheme_file(name: str) -> Path:
@@ -162,6 +204,8 @@ def scheme_of(cfg: dict) -> str:
 def display(name: str | None) -> Scheme:
     """How scheme ``name`` is shown; a name that is no known scheme (``custom``, a run of another
     version) gets its own name as title and the figure's colour cycle."""
+    if name in _FROM_FILES:
+        return _FROM_FILES[name]
     if name:
         try:
             return load_scheme(name)

@@ -40,7 +40,6 @@ PARAMS = {f"{PREFIX}{k}": v for k, v in {
     "integral_limit": Spec("float", "bound on each integral term: a fraction of g (velocity loops) or of the "
                            "moment's limit (rate loops)", 0.0, 1.0, True, False),
 }.items()}
-INF = math.inf
 
 
 @dataclass(frozen=True)
@@ -103,18 +102,34 @@ class CascadedPidAircraftController:
     def diagnostics(self) -> dict:
         return pid_diagnostics(self.axes)
 
+    def _advance_velocity(self, errors: list, acc: list, f_f: float, dt: float) -> None:
+        """The velocity integrators, held where the demand is cut (anti-windup): x and y while eq (29)
+        scales the horizontal demand down to max_tilt and the error pushes it further out, z while the
+        thrust is clipped and the error pushes it further."""
+        c = max(acc[2] + self.g, 0.1 * self.g)  # attitude_references' lift floor
+        tilted = math.hypot(acc[0], acc[1]) > c * math.tan(self.max_tilt)
+        f_lo, f_hi = self.f_lim
+        held = (tilted and errors[0] * acc[0] > 0.0, tilted and errors[1] * acc[1] > 0.0,
+                (f_f > f_hi and errors[2] > 0.0) or (f_f < f_lo and errors[2] < 0.0))
+        for ch, e, h in zip(("x", "y", "z"), errors, held):
+            self.velocity[ch].advance(e, dt, h)
+
     def compute(self, uav, ref, psi_ref: float, dt: float) -> tuple[float, float, float, float]:
         """F_f, tau_phi, tau_theta, tau_psi for the 12-vector ``uav``, the LVA's ``ref`` and ``psi_ref``."""
         p = self.p
         x, y, z, phi, theta, psi, vx, vy, vz, w_phi, w_theta, w_psi = map(float, uav)
-        acc = []
+        errors, acc = [], []
         for ch, pos, vel, p_ref, v_ref, k in (("x", x, vx, ref.x, ref.vx, p["k_pos_xy"]),
                                               ("y", y, vy, ref.y, ref.vy, p["k_pos_xy"]),
                                               ("z", z, vz, ref.z, ref.vz, p["k_pos_z"])):
-            v_sp = v_ref + k * (p_ref - pos)  # position P (mc_pos_control)
-            acc.append(self.velocity[ch](v_sp - vel, 0.0, dt, 0.0, -INF, INF)[0])  # velocity PI
+            e_v = v_ref + k * (p_ref - pos) - vel  # position P (mc_pos_control), then the velocity error
+            errors.append(e_v)
+            acc.append(self.velocity[ch].output(e_v, 0.0, 0.0))  # velocity PI
         f_f, phi_al, theta_al = attitude_references(*acc, psi, self.g, self.m, self.max_tilt)  # eq (29)
-        f_f, sat_f = min(max(f_f, self.f_lim[0]), self.f_lim[1]), not self.f_lim[0] <= f_f <= self.f_lim[1]
+        f_lo, f_hi = self.f_lim
+        sat_f = not f_lo <= f_f <= f_hi
+        self._advance_velocity(errors, acc, f_f, dt)
+        f_f = min(max(f_f, f_lo), f_hi)
         self.saturated["f_f"] += sat_f
         out = [f_f]
         for ch, att, att_sp, w, k, tau in (("phi", phi, phi_al, w_phi, p["k_att_rp"], "tau_phi"),

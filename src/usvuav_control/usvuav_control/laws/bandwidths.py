@@ -16,8 +16,6 @@ Each loop's rate is the pole of its linearised error dynamics [1/s]:
 """
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 
@@ -27,7 +25,7 @@ def damping_slope(d: tuple, x: float) -> float:
 
 
 def ship_loop_rates(p, m_u: float, d_u: tuple, m_r: float, d_r: tuple, u_d: float, z_se: float) -> dict:
-    """{loop: rate [1/s]} of the ship controller ``p`` (UsvControllerParams) on a ship of surge mass
+    """{loop: rate [1/s]} of the ship controller ``p`` (FuzzyDscShipParams) on a ship of surge mass
     m_u, surge damping d_u (d_u1, d_u2, d_u3), yaw inertia m_r and yaw damping d_r, cruising at u_d
     with the LVS z_se ahead."""
     return {

@@ -35,22 +35,31 @@ class PidAxis:
         self.at_bound = 0
         self.samples = 0
 
+    def output(self, e: float, e_rate: float, ff: float) -> float:
+        """u before any limit, for error ``e`` and its rate ``e_rate``."""
+        g = self.g
+        return ff + g.kp * e + self.integral + g.kd * e_rate
+
+    def advance(self, e: float, dt: float, held: bool = False) -> None:
+        """The integrator over one sample of ``dt`` [s] (explicit Euler: ki dt << 1 here), held when
+        ``held`` (conditional integration: the output is at a limit and ``e`` drives it further)."""
+        self.samples += 1
+        if held:
+            self.at_bound += 1
+            return
+        g = self.g
+        i = self.integral + g.ki * e * dt
+        if abs(i) > g.i_max:
+            self.at_bound += 1
+            i = g.i_max if i > 0.0 else -g.i_max
+        self.integral = i
+
     def __call__(self, e: float, e_rate: float, dt: float, ff: float, lo: float, hi: float) -> tuple[float, bool]:
         """(u clipped to [lo, hi], whether it was clipped) for error ``e`` and its rate ``e_rate``, one
-        sample of ``dt`` [s] with the integrator then advanced (explicit Euler: ki dt << 1 here)."""
-        g = self.g
-        u = ff + g.kp * e + self.integral + g.kd * e_rate
-        clipped = u > hi or u < lo
-        self.samples += 1
-        if (u > hi and e > 0.0) or (u < lo and e < 0.0):
-            self.at_bound += 1  # conditional integration: the integrator holds
-        else:
-            i = self.integral + g.ki * e * dt
-            if abs(i) > g.i_max:
-                self.at_bound += 1
-                i = g.i_max if i > 0.0 else -g.i_max
-            self.integral = i
-        return (min(max(u, lo), hi), clipped)
+        sample of ``dt`` [s] with the integrator then advanced."""
+        u = self.output(e, e_rate, ff)
+        self.advance(e, dt, held=(u > hi and e > 0.0) or (u < lo and e < 0.0))
+        return (min(max(u, lo), hi), u > hi or u < lo)
 
 
 def pi_first_order(mass: float, damping: float, omega: float, zeta: float) -> tuple[float, float]:

@@ -68,17 +68,19 @@ class LosPidShipController:
 
     @staticmethod
     def check_params(params: dict) -> None:
+        """Gains that pole placement cannot give with positive proportional and derivative terms."""
         p = {k[len(PREFIX):]: v for k, v in params.items() if k.startswith(PREFIX)}
-        kp_u, _ = pi_first_order(p["prior_m_u"], p["prior_d_u1"], p["surge_omega"], p["surge_zeta"])
-        if kp_u <= 0.0:
-            raise ValueError(f"{PREFIX}surge_omega: 2 surge_zeta surge_omega m_u = "
-                             f"{2 * p['surge_zeta'] * p['surge_omega'] * p['prior_m_u']:g} must exceed the damping "
-                             f"d_u1 = {p['prior_d_u1']:g}, or the speed loop's proportional gain is negative")
-        kd_r = pid_second_order(p["prior_m_r"], p["prior_d_r1"], p["heading_omega"], p["heading_zeta"],
-                                p["integral_ratio"] * p["heading_omega"])[2]
-        if kd_r < 0.0:
-            raise ValueError(f"{PREFIX}heading_omega: the heading's derivative gain would be negative "
-                             f"({kd_r:g}): a faster or better damped heading loop")
+        d_u = p["prior_d_u1"] / p["prior_m_u"]
+        if 2.0 * p["surge_zeta"] * p["surge_omega"] <= d_u:
+            raise ValueError(f"{PREFIX}surge_omega = {p['surge_omega']:g} is not allowed (surge_zeta "
+                             f"{p['surge_zeta']:g}): 2 surge_zeta surge_omega must exceed prior_d_u1 / prior_m_u = "
+                             f"{d_u:.3g} 1/s, or the speed loop's proportional gain is negative")
+        d_r = p["prior_d_r1"] / p["prior_m_r"]
+        if (2.0 * p["heading_zeta"] + p["integral_ratio"]) * p["heading_omega"] < d_r:
+            raise ValueError(f"{PREFIX}heading_omega = {p['heading_omega']:g} is not allowed (heading_zeta "
+                             f"{p['heading_zeta']:g}, integral_ratio {p['integral_ratio']:g}): (2 heading_zeta + "
+                             f"integral_ratio) heading_omega must be at least prior_d_r1 / prior_m_r = {d_r:.3g} 1/s, "
+                             "or the heading's derivative gain is negative")
 
     def __init__(self, params: dict):
         p = {k[len(PREFIX):]: float(v) for k, v in params.items() if k.startswith(PREFIX)}

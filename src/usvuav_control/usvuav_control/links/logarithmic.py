@@ -57,6 +57,8 @@ class LogarithmicQuantizer:
         return j
 
     def __call__(self, u: float) -> float:
+        if not math.isfinite(u):  # not sent: the actuator keeps the last value
+            return self.output
         j = self.level_index(abs(u))
         q = math.copysign(self.u_j(j), u) if j else 0.0
         if q != self.output:

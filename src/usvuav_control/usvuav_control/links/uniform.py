@@ -1,5 +1,5 @@
 """``uniform`` (entry-point group usvuav.link): a uniform (mid-tread) quantizer without memory,
-q(u) = step round(u / step): the baseline a reviewer puts beside a logarithmic one (levels evenly
+q(u) = step round(u / step), halves rounded away from zero: the baseline a reviewer puts beside a logarithmic one (levels evenly
 spaced, so the relative resolution is fine at large commands and coarse at small ones; the dead zone
 is |u| < step / 2)."""
 from __future__ import annotations
@@ -10,8 +10,9 @@ from usvuav_msgs_py.spec import POS
 
 
 class UniformQuantizer:
-    """q(u) = sign(u) step floor(|u| / step + 1/2): each level holds the commands within half a step
-    of it, halves rounded away from zero."""
+    """q(u) = sign(u) step n, n the nearest whole number to |u| / step (halves up): each level holds the
+    commands within half a step of it, |u| < step / 2 gives 0. A non-finite command is not sent (the
+    actuator keeps the last value)."""
 
     PARAMS = {
         "step": POS("level spacing of the uniform quantizer [the channel's unit: N or N m]; by the density rule "
@@ -34,8 +35,13 @@ class UniformQuantizer:
         self.transmissions = 0
 
     def __call__(self, u: float) -> float:
-        n = math.floor(abs(u) / self.step + 0.5)
-        q = math.copysign(n * self.step, u) if n else 0.0
+        if not math.isfinite(u):
+            return self.output
+        a, step = abs(u), self.step
+        n = math.floor(a / step)
+        if a - n * step >= 0.5 * step:  # the remainder decides, exactly at the half (no 1/2 added to a/step)
+            n += 1
+        q = math.copysign(n * step, u) if n else 0.0
         if q != self.output:
             self.transmissions += 1
         self.output = q

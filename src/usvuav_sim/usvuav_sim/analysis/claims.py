@@ -9,7 +9,7 @@ import math
 from dataclasses import dataclass
 
 from usvuav_sim.analysis import metric_table as MT
-from usvuav_sim.analysis.paper import BASELINE_CLAIMS, PAPER_CLAIMS, PAPER_TABLE1
+from usvuav_sim.analysis.paper import PAPER_CLAIMS, PAPER_TABLE1
 from usvuav_sim.analysis.tables import fmt, fmt_ci, fmt_paper, num, short
 
 

@@ -201,11 +201,28 @@ def ordered(sel: dict) -> list:
     return [(s, sel[s]) for s in in_order(sel) if len(sel[s].t)]
 
 
+def color_of(s: str, i: int = 0) -> str:
+    """Scheme ``s``'s colour: its file's, or the i-th of the figure's cycle where it has none."""
+    return display(s).color or f"C{i % 10}"
+
+
+def check_scheme_colors(names) -> None:
+    """ValueError naming the scheme and its file when a colour is not one matplotlib knows (before a run
+    starts, not at its report)."""
+    from matplotlib.colors import is_color_like
+
+    for s in names:
+        d = display(s)
+        if d.color is not None and not is_color_like(d.color):
+            raise ValueError(f"{d.path}: scheme.color = {d.color!r} is not a matplotlib colour (e.g. tab:red, "
+                             "#1f77b4, C3)")
+
+
 def _scheme_style(s: str, i: int) -> dict:
     """matplotlib keywords of scheme ``s`` (its file's colour and line; the i-th colour of the cycle
     where it has none)."""
     d = display(s)
-    return {"color": d.color or f"C{i % 10}", "ls": d.line[0], "lw": d.line[1], "label": d.title}
+    return {"color": color_of(s, i), "ls": d.line[0], "lw": d.line[1], "label": d.title}
 
 
 def fig9_comparison_trajectories(sel: dict, out_dir: Path) -> list[Path]:

@@ -139,7 +139,7 @@ def claims_section(values: dict, intervals) -> list[str]:
     lines = ["## Claims of Section 5.2, checked on our runs", ""]
     if "proposed" not in paper or len(paper) < 2:
         lines += [f"Not judged: the claims compare the proposed scheme with [41] and [42]; these runs have "
-                  f"{', '.join(TB.title(s) for s in in_order(have)) or 'no scheme'} only.", ""]
+                  f"{'; '.join(TB.title(s) for s in in_order(sorted(have))) or 'no scheme'} only.", ""]
     else:
         if intervals is not None:
             lines += [f"Judged on the settled part by the 95 % intervals of campaign `{intervals.name}`: a "

@@ -35,7 +35,7 @@ def _split_key(key: str, src: str) -> tuple[str, str]:
 
 def _check(node: str, param: str, value, src: str):
     """One value of a grid or ``set`` against its parameter's Spec (a law's name: against the registry)."""
-    P.check_value(node, param, value, P.known_params(node)[param], src)
+    P.check_known(node, param, value, src)
     for sel in SELECTORS.get(node, ()):
         if sel.key == param:
             P.implementation(node, sel, value, src)
@@ -105,8 +105,17 @@ def load_campaign(path) -> dict:
             if str(s).endswith((".yaml", ".yml")) and not sp.is_absolute() and not sp.is_file():
                 s = str(path.parent / sp)  # a scheme file beside the campaign file
             sch = load_scheme(s)  # raises for an unknown scheme
+            if sch.name in scheme_paths:
+                raise ConfigError(f"{path}: schemes: {sch.name!r} twice ({scheme_paths[sch.name]} and {sch.path}): "
+                                  "each scheme once (a scheme's name is its file's stem)")
             schemes[i] = sch.name
             scheme_paths[sch.name] = str(sch.path)
+    from usvuav_sim.analysis.figures import check_scheme_colors
+
+    try:
+        check_scheme_colors([s for s in schemes if s is not None])
+    except ValueError as e:
+        raise ConfigError(str(e)) from None
     grid = _check_grid(data.get("grid"), f"{path}: grid")
     sg = data.get("scheme_grids") or {}
     if not isinstance(sg, dict):

@@ -136,6 +136,16 @@ def run(args) -> int:
             list(meta.get("schemes", []))
         loaded = [load_scheme(sch) for sch in schemes]
         schemes = [sch.name for sch in loaded]
+        twice = sorted({n for n in schemes if schemes.count(n) > 1})
+        if twice:
+            raise ConfigError(f"--schemes: {', '.join(twice)} more than once: each scheme once (a scheme's name is "
+                              "its file's stem)")
+        from usvuav_sim.analysis.figures import check_scheme_colors
+
+        try:
+            check_scheme_colors(schemes)
+        except ValueError as e:
+            raise ConfigError(str(e)) from None
         variants = [(sch.name, load_system_config(args.scenario, overrides, [sch.path])) for sch in loaded] or \
             [(None, load_system_config(args.scenario, overrides))]
     except ConfigError as e:
