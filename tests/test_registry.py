@@ -61,6 +61,18 @@ def test_a_campaign_sweeps_the_law(tmp_path):
         spec.load_campaign(camp)
 
 
+def fake_distribution(site, dist: str, group: str, entry: str, code: str | None = None, module: str = ""):
+    """A distribution as pip would leave it on ``site``: its dist-info with one entry point ``entry`` of
+    ``group``, and (``code``) the package ``module`` it names."""
+    if code is not None:
+        (site / module).mkdir(parents=True)
+        (site / module / "__init__.py").write_text(textwrap.dedent(code))
+    info = site / f"{dist}-0.1.dist-info"
+    info.mkdir(parents=True)
+    (info / "METADATA").write_text(f"Metadata-Version: 2.1\nName: {dist}\nVersion: 0.1\n")
+    (info / "entry_points.txt").write_text(f"[{group}]\n{entry}\n")
+
+
 def _launch(tmp_path, scenario_text, extra_path=None):
     scen = tmp_path / "scen.yaml"
     scen.write_text(textwrap.dedent(scenario_text))
@@ -103,10 +115,7 @@ def test_a_plugin_that_fails_to_import_says_why(tmp_path):
     the path, as pip would leave it): the run that selects it stops with the import's error; the
     other runs do not notice it."""
     site = tmp_path / "site"
-    info = site / "broken_law-0.1.dist-info"
-    info.mkdir(parents=True)
-    (info / "METADATA").write_text("Metadata-Version: 2.1\nName: broken-law\nVersion: 0.1\n")
-    (info / "entry_points.txt").write_text("[usvuav.ship_controller]\nbroken = no_such_module_xyz.law:Law\n")
+    fake_distribution(site, "broken_law", "usvuav.ship_controller", "broken = no_such_module_xyz.law:Law")
     p = _launch(tmp_path, """\
         usv_controller:
           ros__parameters:
@@ -126,18 +135,13 @@ def test_a_package_installed_in_a_running_process_is_found_after_clear_cache(tmp
     """A law made visible mid-process (its dist-info on sys.path, as pip would leave it): after
     ``registry.clear_cache`` the registry, the known parameters and the schemes all see it."""
     site = tmp_path / "site"
-    (site / "tiny_law").mkdir(parents=True)
-    (site / "tiny_law" / "__init__.py").write_text(textwrap.dedent('''\
+    fake_distribution(site, "tiny_law", "usvuav.ship_controller", "tiny = tiny_law:TinyLaw", '''\
         from usvuav_control.laws.ship_los_pid import LosPidShipController
         from usvuav_msgs_py.spec import POS
 
         class TinyLaw(LosPidShipController):
             PARAMS = {**LosPidShipController.PARAMS, "tiny.gain": POS("a gain of its own", default=1.0)}
-        '''))
-    info = site / "tiny_law-0.1.dist-info"
-    info.mkdir()
-    (info / "METADATA").write_text("Metadata-Version: 2.1\nName: tiny-law\nVersion: 0.1\n")
-    (info / "entry_points.txt").write_text("[usvuav.ship_controller]\ntiny = tiny_law:TinyLaw\n")
+        ''', "tiny_law")
     load_config()  # the caches filled without it
     monkeypatch.syspath_prepend(str(site))
     registry.clear_cache()
@@ -191,18 +195,13 @@ def test_a_non_selected_parameter_is_accepted_when_any_declaring_implementation_
     """Two links declaring rho with other ranges: a value one of them accepts is not refused by the other
     while neither is selected (the defaults' rho = 0.94 with a narrower link installed)."""
     site = tmp_path / "site"
-    (site / "narrow_link").mkdir(parents=True)
-    (site / "narrow_link" / "__init__.py").write_text(textwrap.dedent('''\
+    fake_distribution(site, "narrow_link", "usvuav.link", "aaa_narrow = narrow_link:Narrow", '''\
         from usvuav_control.links.pass_through import PassThrough
         from usvuav_msgs_py.spec import Spec
 
         class Narrow(PassThrough):
             PARAMS = {"rho": Spec("float", "a density of its own", 0.95, 1.0, False, True)}
-        '''))
-    info = site / "narrow_link-0.1.dist-info"
-    info.mkdir()
-    (info / "METADATA").write_text("Metadata-Version: 2.1\nName: narrow-link\nVersion: 0.1\n")
-    (info / "entry_points.txt").write_text("[usvuav.link]\naaa_narrow = narrow_link:Narrow\n")
+        ''', "narrow_link")
     monkeypatch.syspath_prepend(str(site))
     registry.clear_cache()
     try:
@@ -222,19 +221,14 @@ def test_a_non_selected_parameter_is_accepted_when_any_declaring_implementation_
 
 def test_a_plugins_default_is_validated_and_not_shared(tmp_path, monkeypatch):
     site = tmp_path / "site"
-    (site / "bad_default").mkdir(parents=True)
-    (site / "bad_default" / "__init__.py").write_text(textwrap.dedent('''\
+    fake_distribution(site, "bad_default", "usvuav.ship_controller", "bd = bad_default:Law", '''\
         from usvuav_control.laws.ship_los_pid import LosPidShipController
         from usvuav_msgs_py.spec import POS, A
 
         class Law(LosPidShipController):
             PARAMS = {**LosPidShipController.PARAMS, "bd.gain": POS("a gain", default=-3.0),
                       "bd.list": A("a list", 2, default=[1.0, 2.0])}
-        '''))
-    info = site / "bad_default-0.1.dist-info"
-    info.mkdir()
-    (info / "METADATA").write_text("Metadata-Version: 2.1\nName: bad-default\nVersion: 0.1\n")
-    (info / "entry_points.txt").write_text("[usvuav.ship_controller]\nbd = bad_default:Law\n")
+        ''', "bad_default")
     monkeypatch.syspath_prepend(str(site))
     registry.clear_cache()
     try:

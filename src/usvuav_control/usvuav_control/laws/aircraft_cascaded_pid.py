@@ -15,12 +15,11 @@ as in the paper's law (the LVA's motion enters through the velocity reference).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-
 from usvuav_guidance.lvs import wrap_angle
+from usvuav_msgs_py.params import prefixed
 from usvuav_msgs_py.spec import POS, Spec
 
-from .attitude import attitude_references
+from .attitude import AircraftErrors, attitude_references
 from .pid import PidAxis, PidGains, pid_diagnostics
 
 PREFIX = "cascaded_pid."
@@ -42,21 +41,6 @@ PARAMS = {f"{PREFIX}{k}": v for k, v in {
 }.items()}
 
 
-@dataclass(frozen=True)
-class CascadedPidErrors:
-    """Errors at one sample: x_ae, y_ae, z_ae [m], psi_ae, phi_ae, theta_ae [rad] and the attitude
-    references phi_al, theta_al of eq (29) [rad]."""
-
-    x_ae: float
-    y_ae: float
-    z_ae: float
-    psi_ae: float
-    phi_ae: float
-    theta_ae: float
-    phi_al: float
-    theta_al: float
-
-
 def _pi(rate: float, ratio: float, scale: float, i_max: float) -> PidAxis:
     """A PI of bandwidth ``rate`` on a first-order loop of inertia ``scale``: kp = scale rate,
     ki = scale ratio rate^2."""
@@ -73,7 +57,7 @@ class CascadedPidAircraftController:
         return cls(params)
 
     def __init__(self, params: dict):
-        p = {k[len(PREFIX):]: float(v) for k, v in params.items() if k.startswith(PREFIX)}
+        p = prefixed(params, PREFIX)
         self.p = p
         self.m, self.g = float(params["m"]), float(params["g"])
         self.max_tilt = math.radians(float(params["max_tilt_deg"]))
@@ -90,7 +74,7 @@ class CascadedPidAircraftController:
         self.reset()
 
     @property
-    def errors(self) -> CascadedPidErrors | None:
+    def errors(self) -> AircraftErrors | None:
         return self._errors
 
     def reset(self) -> None:
@@ -140,6 +124,6 @@ class CascadedPidAircraftController:
             moment, sat = self.rate[ch](rate_sp - w, 0.0, dt, 0.0, -m, m)  # rate PI (mc_rate_control)
             self.saturated[tau] += sat
             out.append(moment)
-        self._errors = CascadedPidErrors(x - ref.x, y - ref.y, z - ref.z, wrap_angle(psi - psi_ref),
-                                         wrap_angle(phi - phi_al), wrap_angle(theta - theta_al), phi_al, theta_al)
+        self._errors = AircraftErrors(x - ref.x, y - ref.y, z - ref.z, wrap_angle(psi - psi_ref), wrap_angle(phi - phi_al),
+                                      wrap_angle(theta - theta_al), psi_ref, phi_al, theta_al)
         return out[0], out[1], out[2], out[3]

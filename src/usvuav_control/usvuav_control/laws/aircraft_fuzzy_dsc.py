@@ -67,7 +67,7 @@ from usvuav_guidance.lvs import wrap_angle
 
 from usvuav_msgs_py.spec import POS, A
 
-from .attitude import attitude_references
+from .attitude import AircraftErrors, attitude_references
 from .fuzzy_dsc import (AdaptiveFuzzyLoop, DscFilter, GaussianFLS, LoopGains, adaptation_values,
                         adaptive_law_params, check_loop_params, clip_counted, loop_gain_params)
 
@@ -117,22 +117,6 @@ class FuzzyDscAircraftParams:
             tau_max={ch: float(c[f"{ch}_max"]) for ch in TORQUES})
 
 
-@dataclass(frozen=True)
-class UavErrors:
-    """Tracking errors at one sample: x_ae, y_ae, z_ae [m] (eq 16), psi_ae, phi_ae, theta_ae [rad]
-    (eq 30), and the attitude references psi_ad (input) and phi_al, theta_al (eq 29) [rad]."""
-
-    x_ae: float
-    y_ae: float
-    z_ae: float
-    psi_ae: float
-    phi_ae: float
-    theta_ae: float
-    psi_ad: float
-    phi_al: float
-    theta_al: float
-
-
 class FuzzyDscAircraftController:
     """Discrete-time implementation of the UAV controller at sample period dt
     (a ``usvuav_control.interfaces.AircraftController``)."""
@@ -157,11 +141,11 @@ class FuzzyDscAircraftController:
         self.reset()
 
     @property
-    def errors(self) -> UavErrors | None:
+    def errors(self) -> AircraftErrors | None:
         """The errors of the last :meth:`compute` (None before the first), built when asked for."""
         e = self._errors
-        if e is not None and not isinstance(e, UavErrors):
-            e = self._errors = UavErrors(*e)
+        if e is not None and not isinstance(e, AircraftErrors):
+            e = self._errors = AircraftErrors(*e)
         return e
 
     @errors.setter
@@ -217,7 +201,7 @@ class FuzzyDscAircraftController:
         for (_, filt, _, loop), alpha, h in zip(self._parts, (al_x, al_y, al_z, al_psi, al_phi, al_theta), held):
             loop.adapt(dt, h)  # eq (28)/(42)
             filt.advance(alpha, dt)
-        self._errors = (x_ae, y_ae, z_ae, psi_ae, phi_ae, theta_ae, psi_ref, phi_al, theta_al)  # UavErrors when read
+        self._errors = (x_ae, y_ae, z_ae, psi_ae, phi_ae, theta_ae, psi_ref, phi_al, theta_al)  # AircraftErrors when read
         return F_f, tau_phi, tau_theta, tau_psi
 
 

@@ -1,4 +1,5 @@
-"""Eq (29): the thrust and the attitude references the position loop's accelerations ask for.
+"""Eq (29): the thrust and the attitude references the position loop's accelerations ask for, and the
+errors an aircraft law reports (:class:`AircraftErrors`).
 
 A control law (the UAV controller's), so it lives here; the quadrotor plant
 (usvuav_sim.plant.quadrotor_model) uses the same ZYX Euler angles, and the round
@@ -7,6 +8,7 @@ trip through the plant's R e3 is tested (tests/test_quadrotor.py).
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 
 def attitude_references(chi_x: float, chi_y: float, chi_z: float, psi_ref: float,
@@ -65,3 +67,20 @@ def attitude_references(chi_x: float, chi_y: float, chi_z: float, psi_ref: float
     theta_d = math.atan2(a, c)
     phi_d = math.atan2(b, math.hypot(a, c))
     return F_f, phi_d, theta_d
+
+
+@dataclass(frozen=True)
+class AircraftErrors:
+    """An aircraft law's tracking errors at one sample (both laws report these): x_ae, y_ae, z_ae [m]
+    (eq 16), psi_ae, phi_ae, theta_ae [rad] (eq 30), and the attitude references psi_ad (input) and
+    phi_al, theta_al (eq 29) [rad]."""
+
+    x_ae: float
+    y_ae: float
+    z_ae: float
+    psi_ae: float
+    phi_ae: float
+    theta_ae: float
+    psi_ad: float
+    phi_al: float
+    theta_al: float

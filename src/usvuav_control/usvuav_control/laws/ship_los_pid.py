@@ -20,6 +20,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from usvuav_msgs_py.params import prefixed
 from usvuav_msgs_py.spec import NONNEG, POS, Spec
 
 from .line_of_sight import SwayFilter, line_of_sight
@@ -69,7 +70,7 @@ class LosPidShipController:
     @staticmethod
     def check_params(params: dict) -> None:
         """Gains that pole placement cannot give with positive proportional and derivative terms."""
-        p = {k[len(PREFIX):]: v for k, v in params.items() if k.startswith(PREFIX)}
+        p = prefixed(params, PREFIX)
         d_u = p["prior_d_u1"] / p["prior_m_u"]
         if 2.0 * p["surge_zeta"] * p["surge_omega"] <= d_u:
             raise ValueError(f"{PREFIX}surge_omega = {p['surge_omega']:g} is not allowed (surge_zeta "
@@ -83,7 +84,7 @@ class LosPidShipController:
                              "or the heading's derivative gain is negative")
 
     def __init__(self, params: dict):
-        p = {k[len(PREFIX):]: float(v) for k, v in params.items() if k.startswith(PREFIX)}
+        p = prefixed(params, PREFIX)
         self.p = p
         self.delta = float(params["delta"])
         self.limits = (float(params["tau_u_max"]), float(params["tau_r_max"]))

@@ -7,6 +7,21 @@ import math
 from usvuav_msgs_py.spec import POS, Spec
 
 
+# eq (8)'s density and dead zone: the hysteresis quantizer's, and the static logarithmic one's (links/logarithmic.py)
+DENSITY_PARAMS = {
+    "rho": Spec("float", "quantization density rho, eq (8)", 0.0, 1.0, True, True),
+    "u_min": POS("dead zone u_min, eq (8) [the channel's unit: N or N m]"),
+}
+
+
+def check_density(rho: float, u_min: float) -> None:
+    """ValueError unless 0 < rho < 1 and u_min > 0, both finite."""
+    if not (0.0 < rho < 1.0) or not math.isfinite(rho):
+        raise ValueError(f"rho must be in (0, 1), got {rho}")
+    if not (u_min > 0.0) or not math.isfinite(u_min):
+        raise ValueError(f"u_min must be > 0, got {u_min}")
+
+
 class HysteresisQuantizer:
     """Hysteresis quantizer of eq (8) (Zhou, Wen, Yang, IEEE TAC 2014) in relay form.
 
@@ -18,20 +33,14 @@ class HysteresisQuantizer:
     monotone and does not chatter on a noisy signal (reference sheet section 3).
     """
 
-    PARAMS = {
-        "rho": Spec("float", "quantization density rho, eq (8)", 0.0, 1.0, True, True),
-        "u_min": POS("dead zone u_min, eq (8) [the channel's unit: N or N m]"),
-    }
+    PARAMS = DENSITY_PARAMS
 
     @classmethod
     def from_params(cls, p: dict) -> "HysteresisQuantizer":
         return cls(p["rho"], p["u_min"])
 
     def __init__(self, rho: float, u_min: float):
-        if not (0.0 < rho < 1.0) or not math.isfinite(rho):
-            raise ValueError(f"rho must be in (0, 1), got {rho}")
-        if not (u_min > 0.0) or not math.isfinite(u_min):
-            raise ValueError(f"u_min must be > 0, got {u_min}")
+        check_density(rho, u_min)
         self.rho = float(rho)
         self.u_min = float(u_min)
         self.delta = (1.0 - rho) / (1.0 + rho)  # hbar of eq (8)

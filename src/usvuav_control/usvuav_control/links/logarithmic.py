@@ -11,26 +11,20 @@ from __future__ import annotations
 
 import math
 
-from usvuav_msgs_py.spec import POS, Spec
+from .hysteresis import DENSITY_PARAMS, check_density
 
 
 class LogarithmicQuantizer:
     """The memoryless logarithmic quantizer (module docstring); ``q(u)`` depends on u alone."""
 
-    PARAMS = {
-        "rho": Spec("float", "quantization density rho, eq (8)", 0.0, 1.0, True, True),
-        "u_min": POS("dead zone u_min, eq (8) [the channel's unit: N or N m]"),
-    }
+    PARAMS = DENSITY_PARAMS  # the channel's rho and u_min, the hysteresis quantizer's
 
     @classmethod
     def from_params(cls, p: dict) -> "LogarithmicQuantizer":
         return cls(p["rho"], p["u_min"])
 
     def __init__(self, rho: float, u_min: float):
-        if not (0.0 < rho < 1.0) or not math.isfinite(rho):
-            raise ValueError(f"rho must be in (0, 1), got {rho}")
-        if not (u_min > 0.0) or not math.isfinite(u_min):
-            raise ValueError(f"u_min must be > 0, got {u_min}")
+        check_density(rho, u_min)
         self.rho, self.u_min = float(rho), float(u_min)
         self.delta = (1.0 - rho) / (1.0 + rho)
         self._log_rho = math.log(rho)
