@@ -102,6 +102,8 @@ guidance:
       waypoints_y: [2000.0, 2000.0, 200.0, 80.0]
       u_d: 4.0                 # LVS surge speed u_sl [m/s]
       lookahead_m: 100.0       # l_i of eq (11): not given by the paper
+      join_max_m: 500.0        # a clean start away from W1 joins at W1 (docs/equations.md, "Joining the path");
+                               # farther than this (five look-aheads) it is refused before start
       substeps: 5
       # eq (59) as read in the reference sheet: 0.005 exp(t/300) on [0, 30], 0, -0.05
       profile_t_end: [30.0, 70.0, 170.0]

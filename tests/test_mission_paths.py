@@ -90,6 +90,8 @@ def test_a_window_ending_in_the_lvs_stop_is_refused():
 
     # decel 0.1 m/s^2: the LVS stops over the last 4^2 / 0.2 = 80 m of the 2 km path
     over = {"/**": {"uav_enabled": True},
+            "plant": {"usv": {"initial_state": [-10.0, 1.0, 0.0, 0.0, 0.0, 0.0]},  # (the path starts at W_1 = 0, 0)
+                      "uav": {"initial_state": [-5.0, 5.0, 0.0, 0.0, 0.0, 0.0]}},
             "guidance": {"usv": {"waypoints_x": [0.0, 2000.0], "waypoints_y": [0.0, 0.0], "decel_mps2": 0.1},
                          "uav": {"w_start_s_m": 500.0, "w_end_s_m": 1950.0}}}
     with pytest.raises(ConfigError, match=r"guidance\.uav\.w_end_s_m = 1950 m lies in the LVS's stop .* must be <= 1920 m"):

@@ -293,7 +293,9 @@ def test_max_steps_follows_from_the_reference():
     g = cfg["guidance"]
     xs, ys = g["usv.waypoints_x"], g["usv.waypoints_y"]
     length = sum(math.hypot(b - a, d - c) for a, b, c, d in zip(xs, xs[1:], ys, ys[1:]))
-    duration = length / g["usv.u_d"] + g["usv.u_d"] / g["usv.accel_mps2"] + g["usv.u_d"] / g["usv.decel_mps2"]
+    ship = cfg["plant"]["usv.initial_state"]
+    to_w1 = math.hypot(ship[0] - xs[0], ship[1] - ys[0])  # the way from the ship to W_1 (a join leg's bound)
+    duration = (length + to_w1) / g["usv.u_d"] + g["usv.u_d"] / g["usv.accel_mps2"] + g["usv.u_d"] / g["usv.decel_mps2"]
     assert cfg["plant"]["max_steps"] == math.ceil((3 * duration + 60.0) / cfg["plant"]["control_period_s"])
     profile = load_config("comparison")
     assert profile["plant"]["max_steps"] == math.ceil((3 * 170.0 + 60.0) / 0.1)

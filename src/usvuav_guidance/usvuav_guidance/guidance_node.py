@@ -44,6 +44,7 @@ class GuidanceNode(Node):
         self.lvs = None
         self.lva = None
         self.k = 0
+        self._waypoints_told = 0  # waypoints passed and said on /diagnostics so far
         self.pub_pose = self.create_publisher(PoseStamped, topics.USV_REF_POSE, qos.LOOP)
         self.pub_twist = self.create_publisher(TwistStamped, topics.USV_REF_TWIST, qos.LOOP)
         self.pub_status = self.create_publisher(DiagnosticArray, topics.GUIDANCE_STATUS, qos.LOOP)
@@ -139,6 +140,12 @@ class GuidanceNode(Node):
         status = {"progress": round(self.lvs.progress, 6), "finished": self.lvs.finished,
                   "lvs_distance_m": round(self.lvs.distance, 3), "s_m": round(self.lvs.s, 3), "off_path_m": round(self.lvs.off_path, 3), "eta_rad": round(self.lvs.eta, 4),
                   "x_sl": round(s.x, 3), "y_sl": round(s.y, 3)}
+        passed = getattr(self.lvs, "passed", None)  # (a waypoint path's LVS: the waypoints it has passed)
+        if passed is not None:
+            status["waypoint"] = len(passed)  # W_1..W_k passed
+            if self.lvs.join_m > 0.0:
+                status["join_m"] = round(self.lvs.join_m, 3)
+            self._tell_waypoints(t, passed)
         if self.lva is not None:
             a = self.lva.state()
             c, sn = math.cos(a.psi), math.sin(a.psi)
@@ -148,6 +155,16 @@ class GuidanceNode(Node):
                                                        topics.LVA_FRAME, w=a.vz))
             status["phase"] = a.phase
         self.pub_status.publish(cv.diagnostic_array(t, "guidance", status))
+
+    def _tell_waypoints(self, t: int, passed: list) -> None:
+        """Each waypoint passed since the last step, on /diagnostics and in the log (metrics.json's
+        ``usv.waypoints_passed_s`` comes from the status's ``waypoint``)."""
+        while self._waypoints_told < len(passed):
+            i, _ = passed[self._waypoints_told]
+            self._waypoints_told += 1
+            self.pub_diag.publish(cv.diagnostic_array(t, "guidance", {**self.hygiene.values(), "waypoint_passed": i}))
+            self.get_logger().info(f"t = {t / cv.NS_PER_S:.1f} s: W{i} passed" + (
+                f" (after a {self.lvs.join_m:.0f} m join leg)" if i == 1 and self.lvs.join_m > 0.0 else ""))
 
     def on_clock(self, data: bytes) -> None:
         t = cdr.decode_clock(data)

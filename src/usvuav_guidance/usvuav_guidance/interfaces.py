@@ -53,8 +53,9 @@ class PathKind(Protocol):
         checked and flown on it)."""
 
     @staticmethod
-    def duration(p: Mapping) -> float:
-        """How long the reference takes [s] (plant.max_steps = 0 derives the run's cap from it)."""
+    def duration(p: Mapping, ship_xy=None) -> float:
+        """How long the reference takes [s], the ship starting at ``ship_xy`` (plant.max_steps = 0
+        derives the run's cap from it)."""
 
     @staticmethod
     def end_point(p: Mapping):

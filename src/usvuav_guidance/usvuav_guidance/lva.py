@@ -431,7 +431,9 @@ class LogicVirtualAircraft:
         if not lvs.u_d > 0.0:
             raise ValueError(f"the LVS speed u_sl must be > 0 m/s for eq (15), got {lvs.u_d}")
         if lvs.s >= params.w_start_s_m:
-            raise ValueError(f"the LVS (s = {lvs.s:g} m) is already past w_start_s_m = {params.w_start_s_m:g} m")
+            raise ValueError(f"uav.w_start_s_m = {params.w_start_s_m:g} m is not allowed: the LVS starts at s = "
+                             f"{lvs.s:g} m on the path (placed from plant.usv.initial_state), past it: put the "
+                             "window after the LVS's start, or start the ship before W_start")
         self.lvs = lvs
         self.params = params
         path = lvs.path

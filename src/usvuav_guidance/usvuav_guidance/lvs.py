@@ -248,43 +248,80 @@ class LogicVirtualShip:
     """
 
     def __init__(self, path: WaypointPath, speed: float, lookahead: float, substeps: int = 5,
-                 start: LvsStart | None = None, ship=None):
-        self.path = path
+                 start: LvsStart | None = None, ship=None, join_max_m: float = math.inf):
+        self.path = path  # the path asked for, W_1..W_n: s counts from W_1 on it
         self.u_d = float(speed)  # the cruise speed u_sl asked for
         self.speed = self.u_d  # u_sl now (ramps up from the ship's speed on a clean start)
         self.lookahead = float(lookahead)
         self.substeps = int(substeps)
         self.accel, self.yaw_accel_max, self.decel = math.inf, math.inf, math.inf
+        self._steer, self._s0 = path, 0.0  # the path steered along and where W_1 lies on it
+        self.join_m = 0.0  # the join leg's length (0: the LVS starts on the path)
         if start is None:
             p0 = path.points[0]
             self.x, self.y, self.psi, self.r = float(p0[0]), float(p0[1]), path.leg_heading(0), 0.0
-            self.s = 0.0
+            self._s = 0.0
         else:
             # ahead of the ship on its heading: no initial heading error; the L1 law of eq (11)
             # then brings the LVS onto the path within its turn-rate bound
             self.x, self.y, self.psi, self.speed, self.r = start.place(ship, self.u_d)
-            self.s = path.nearest_arc_length((self.x, self.y), 0.5 * self.lookahead)
+            self._s = path.nearest_arc_length((self.x, self.y), 0.5 * self.lookahead)
             self.accel, self.yaw_accel_max, self.decel = start.accel_mps2, start.yaw_accel_max, start.decel_mps2
+            self._join(join_max_m)
         # the reference point's arc length sigma (state, like s: it never goes back)
-        self.sigma = path.circle_exit((self.x, self.y), self.s, self.lookahead, self.s + REACH * self.lookahead)
+        self.sigma = self._steer.circle_exit((self.x, self.y), self._s, self.lookahead,
+                                             self._s + REACH * self.lookahead)
         self.distance = 0.0  # distance travelled by the LVS [m]
         self.steps = 0  # calls of step (the LVA checks it is stepped once per LVS step)
         self.finished = False
+        self.passed = []  # (waypoint index 1..n, LVS step count) of each waypoint passed, in order
+        self._note_passed()
+
+    def _join(self, join_max_m: float) -> None:
+        """A start away from W_1 joins the path at W_1, as an autopilot's AUTO mode does: a join leg
+        from the LVS's start to W_1 is steered along first, so that W_1..W_n are all sailed in order
+        (never skipped). Away means farther than one look-ahead from W_1, or nearest to the path more
+        than half a look-ahead past W_1; farther than ``join_max_m`` from W_1 is refused (ValueError)."""
+        w1 = self.path.points[0]
+        d = math.hypot(self.x - w1[0], self.y - w1[1])
+        if d <= self.lookahead and self._s <= 0.5 * self.lookahead:
+            return  # on the path near W_1: steered as it is (the path's own start)
+        if d > join_max_m:
+            raise ValueError(f"usv.join_max_m = {join_max_m:g} m is not allowed for this start: the LVS would start "
+                             f"{d:.0f} m from W_1 ({w1[0]:g}, {w1[1]:g}) (plant.usv.initial_state, usv.start_ahead_m "
+                             "ahead): start the ship nearer W_1, or raise usv.join_max_m to join from there")
+        self._steer = WaypointPath([self.x, *self.path.points[:, 0]], [self.y, *self.path.points[:, 1]])
+        self._s0 = self.join_m = d
+        self._s = 0.0
+
+    @property
+    def s(self) -> float:
+        """Progress along the path from W_1 [m]: negative before W_1 (on the join leg, or behind W_1)."""
+        return self._s - self._s0
+
+    def _note_passed(self) -> None:
+        """Record each waypoint the progress has passed since the last call (W_n when finished)."""
+        cum = self.path._cumulative
+        while len(self.passed) < len(cum):
+            i = len(self.passed)
+            if not (self.s >= cum[i] - 1e-9 or (self.finished and i == len(cum) - 1)):
+                break
+            self.passed.append((i + 1, self.steps))
 
     def _yaw_rate(self) -> float:
         """r_sl = a_cmd / u_sl of eq (11)-(12) toward the path's point l ahead of the progress s
         (on the last leg's line beyond W_n near the end)."""
         if self.speed <= 0.0:
             return 0.0
-        target = self.path.xy_extended(self.sigma)
+        target = self._steer.xy_extended(self.sigma)
         return l1_lateral_acceleration(self.speed, self.psi, (self.x, self.y), target, self.lookahead) / self.speed
 
     def _advance_progress(self, h: float) -> None:
-        l = self.lookahead
+        l, path = self.lookahead, self._steer
         p, step = (self.x, self.y), PROGRESS_RATE * self.u_d * h
-        near = self.path.nearest_in_window(p, self.s, max(self.s + l, self.sigma))
-        self.s = max(self.s, min(near, self.s + step))
-        want = self.path.circle_exit(p, self.s, l, self.s + REACH * l)
+        near = path.nearest_in_window(p, self._s, max(self._s + l, self.sigma))
+        self._s = max(self._s, min(near, self._s + step))
+        want = path.circle_exit(p, self._s, l, self._s + REACH * l)
         self.sigma = max(self.sigma, min(want, self.sigma + step))
 
     def state(self) -> LvsState:
@@ -293,14 +330,15 @@ class LogicVirtualShip:
 
     @property
     def off_path(self) -> float:
-        """The LVS's distance from the path's point at its progress s [m] (the stall watchdog's)."""
-        x, y = self.path.xy_extended(self.s)
+        """The LVS's distance from the path's point at its progress s [m] (the stall watchdog's; on the join
+        leg while it joins)."""
+        x, y = self._steer.xy_extended(self._s)
         return math.hypot(self.x - x, self.y - y)
 
     @property
     def eta(self) -> float:
         """|angle| from the LVS's heading to the line to its reference point [rad] (the stall watchdog's)."""
-        x, y = self.path.xy_extended(self.sigma)
+        x, y = self._steer.xy_extended(self.sigma)
         return abs(wrap_angle(math.atan2(y - self.y, x - self.x) - self.psi))
 
     @property
@@ -314,7 +352,7 @@ class LogicVirtualShip:
         if self.finished:
             return self.state()
         h = dt / self.substeps
-        path = self.path
+        path = self._steer
         total = path.total_length
         xn, yn = path._points[-1]
         for _ in range(self.substeps):
@@ -323,14 +361,14 @@ class LogicVirtualShip:
             self.x, self.y, self.psi = _advance_unicycle(self.x, self.y, self.psi, u, self.r, h)
             self.distance += u * h
             self._advance_progress(h)
-            if self.s >= total:
+            if self._s >= total:
                 self.finished = True  # W_n abeam or passed: stop here, do not steer back to it
                 break
             # the ramp of a clean start, and the stop at W_n (u^2 = 2 a left, left the larger of
             # the way along the path and the distance to W_n: an LVS still off a short last leg
             # keeps the speed it needs to turn back onto it), never slower than one increment of
             # that ramp (so W_n is reached)
-            left = max(total - self.s, math.hypot(xn - self.x, yn - self.y))
+            left = max(total - self._s, math.hypot(xn - self.x, yn - self.y))
             self.speed = min(self.u_d, u + self.accel * h,
                              max(math.sqrt(2.0 * self.decel * left), self.decel * h))
         if self.finished:
@@ -338,6 +376,7 @@ class LogicVirtualShip:
         elif self.yaw_accel_max == math.inf:
             self.r = self._yaw_rate()  # the L1 rate at the new position
         # (slew-limited: r stays the last sub-step's, so the bound holds across steps too)
+        self._note_passed()
         return self.state()
 
 

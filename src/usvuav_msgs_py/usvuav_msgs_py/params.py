@@ -321,13 +321,15 @@ def scenario_path(name_or_file: str) -> Path:
 
 
 def load_config(scenario: str | None = None, overrides: dict | None = None, extra_files=(),
-                checks: dict | None = None) -> dict:
+                checks: dict | None = None, start_check=None) -> dict:
     """Defaults, then the scenario file, then each of `extra_files` (e.g. a scheme preset),
     then `overrides` ({node: {k: v}} or {"/**": {...}}).
 
     ``checks``: {node: f(params)} of the packages that own a rule over a node's parameters (e.g. the
     guidance's: does the separation window fit the path); f raises ValueError naming the parameter,
-    reported as a ConfigError naming the file that set that node.
+    reported as a ConfigError naming the file that set that node. ``start_check``: f(cfg) that builds
+    what the nodes build at their start; its error's ``node`` (or the start of its message, "node: ")
+    names the node whose file is reported.
     Returns {node: validated params} for every node of the schema.
     """
     defaults_file = config_dir() / "defaults.yaml"
@@ -360,6 +362,13 @@ def load_config(scenario: str | None = None, overrides: dict | None = None, extr
             raise ConfigError(f"{sources[node]}: {node}.{e}") from None
     if out["plant"]["max_steps"] == 0:
         out["plant"]["max_steps"] = max_steps_from_reference(out)
+    if start_check is not None:
+        try:
+            start_check(out)
+        except ValueError as e:
+            node = getattr(e, "node", str(e).split(":", 1)[0])
+            raise ConfigError(f"{sources.get(node, 'the configuration')}: {e} (found before start, building what the "
+                              "nodes build)") from None
     return out
 
 
@@ -370,15 +379,23 @@ def path_of(guidance: dict):
 
 def max_steps_from_reference(cfg: dict) -> int:
     """plant.max_steps = 0: 3 x the reference's duration + 60 s over the control period, the duration
-    being the path's own (``PathKind.duration``: the path length / u_d plus the clean start's ramps,
-    or the yaw-rate profile's length)."""
+    being the path's own (``PathKind.duration``: the path length / u_d plus the clean start's ramps and
+    the way from the ship to W_1, or the yaw-rate profile's length)."""
     g, dt = cfg["guidance"], cfg["plant"]["control_period_s"]
-    duration = path_of(g).duration(g)
+    duration = path_of(g).duration(g, cfg["plant"]["usv.initial_state"][:2])
     return int(math.ceil((3.0 * duration + 60.0) / dt))  # (+ 60 s: sharp turns on a short path take longer)
 
 
 def cross_node_checks(cfg: dict, sources: dict) -> None:
-    """Constraints between the parameters of different nodes."""
+    """Constraints between the parameters of different nodes: a shared parameter has one value in
+    every node (set under ``/**``: a node that flies no drone beside one that does waits forever)."""
+    for key in SHARED:
+        values = {n: cfg[n][key] for n in cfg if key in cfg[n]}
+        if len(set(map(repr, values.values()))) > 1:
+            first = next(iter(values))
+            other = next(n for n, v in values.items() if repr(v) != repr(values[first]))
+            raise ConfigError(f"{sources[other]}: {other}.{key} = {values[other]!r} but {first}.{key} = "
+                              f"{values[first]!r}: {key} is shared by every node, set it once under /**")
     g, c = cfg["guidance"], cfg["usv_controller"]
     if g["usv.start"] == "from_ship" and g["usv.start_ahead_m"] < c["delta"]:
         raise ConfigError(f"{sources['guidance']}: guidance.usv.start_ahead_m = {g['usv.start_ahead_m']:g} is not "

@@ -16,6 +16,8 @@ class Waypoints:
         "waypoints_x": A("waypoint x coordinates W_i [m]", 2),
         "waypoints_y": A("waypoint y coordinates W_i [m]", 2),
         "lookahead_m": POS("look-ahead l_i of the lateral-acceleration law, eq (11) [m]"),
+        "join_max_m": POS("a clean start away from W_1 joins the path at W_1 on a join leg (docs/equations.md, "
+                          "\"Joining the path\"); farther than this from W_1 it is refused [m]"),
     }
     HAS_LEGS = True  # the drone's separation window lies on its legs (Section 3.2)
 
@@ -39,15 +41,19 @@ class Waypoints:
     @staticmethod
     def build(p: dict, start, ship) -> LogicVirtualShip:
         """The LVS on the path (the guidance node's parameters ``p``; ``start``: the clean start or None)."""
-        return LogicVirtualShip(Waypoints.path(p), p["usv.u_d"], p["usv.lookahead_m"], p["usv.substeps"], start, ship)
+        return LogicVirtualShip(Waypoints.path(p), p["usv.u_d"], p["usv.lookahead_m"], p["usv.substeps"], start, ship,
+                                join_max_m=p["usv.join_max_m"])
 
     @staticmethod
-    def duration(p: dict) -> float:
-        """The path's length over u_d, plus the clean start's speed ramps [s]."""
+    def duration(p: dict, ship_xy=None) -> float:
+        """The path's length over u_d, plus the clean start's speed ramps and, from the ship's
+        position ``ship_xy``, its way to W_1 (an upper bound on the join leg) [s]."""
         xs, ys = p["usv.waypoints_x"], p["usv.waypoints_y"]
         length = sum(math.hypot(x1 - x0, y1 - y0) for x0, y0, x1, y1 in zip(xs, ys, xs[1:], ys[1:]))
+        clean = p["usv.start"] == "from_ship"
         ramps = p["usv.u_d"] / p["usv.accel_mps2"] + p["usv.u_d"] / p["usv.decel_mps2"]
-        return length / p["usv.u_d"] + (ramps if p["usv.start"] == "from_ship" else 0.0)
+        join = math.hypot(ship_xy[0] - xs[0], ship_xy[1] - ys[0]) if clean and ship_xy is not None else 0.0
+        return (length + join) / p["usv.u_d"] + (ramps if clean else 0.0)
 
     @staticmethod
     def end_point(p: dict):

@@ -35,7 +35,7 @@ class YawRateProfileKind:
         return ProfileVirtualShip(prof, p["usv.u_d"], x0, y0, math.radians(psi0), p["usv.substeps"], start, ship)
 
     @staticmethod
-    def duration(p: dict) -> float:
+    def duration(p: dict, ship_xy=None) -> float:
         return p["usv.profile_t_end"][-1]
 
     @staticmethod

@@ -124,9 +124,18 @@ def compute_metrics(run_dir: Path, cfg: dict) -> dict:
         end = tuple(lvs_all[-1, :2]) if len(lvs_all) else (math.nan, math.nan)
     # the steps that have the ship state, its reference and the delivered and raw commands
     t_k, ship_k, tw_k, lvs_k, cmd_k, raw_k = d.aligned("pose", "twist", "ref", "cmd", "raw")
+    join = join_block(d.status)
+    if join["join_m"] > 0.0:  # a join leg to W_1: the metrics count from W_1 (the join leg is not the path)
+        keep = t_k >= (join["w1_reached_ns"] if join["w1_reached_ns"] is not None else np.inf)
+        t_k, ship_k, tw_k, lvs_k, cmd_k, raw_k = (a[keep] for a in (t_k, ship_k, tw_k, lvs_k, cmd_k, raw_k))
     usv = usv_metrics(ship_k, lvs_k, cmd_k, end, cfg["plant"]["usv.completion_radius_m"], finished,
                       int(last_plant.get("lost_commands", 0)), t=t_k / 1e9, t_settle=cfg["plant"]["t_settle_s"],
                       raw=raw_k, limits=(c["tau_u_max"], c["tau_r_max"]), surge=tw_k[:, 0])
+    passed = waypoints_passed(d.status)
+    if passed is not None:
+        usv["waypoints_passed_s"] = passed
+        usv["join"] = {"join_m": join["join_m"], "w1_reached_s": (join["w1_reached_ns"] / 1e9 if join["w1_reached_ns"]
+                                                                  is not None else None)}
     usv["adaptation"] = controller_adaptation(d.diag, "usv_controller")
     link = bagio.diagnostics(d.diag, "quantizer_channel")
     usv["link"] = link_block(link[-1][1] if link else {}, USV_CHANNELS, cfg["quantizer_channel"], "usv")
@@ -136,6 +145,27 @@ def compute_metrics(run_dir: Path, cfg: dict) -> dict:
     if cfg["plant"]["uav_enabled"] and d.has("uav_pose"):
         out["uav"] = uav_block(d, cfg, ship_k)
     return out
+
+
+def waypoints_passed(status) -> list | None:
+    """[t [s] at which the LVS passed W_i, or None] for i = 1..n, from the guidance status's
+    ``waypoint`` (the number passed); None for a reference without waypoints."""
+    counts = [(t, int(float(v["waypoint"]))) for t, v in status if "waypoint" in v]
+    if not counts:
+        return None
+    out: list = []
+    for t, n in counts:
+        while len(out) < n:
+            out.append(t / 1e9)
+    return out
+
+
+def join_block(status) -> dict:
+    """The join leg of a clean start away from W_1 (the status's ``join_m``; 0 without one) and when the
+    LVS reached W_1 (the first status with its progress s >= 0) [ns]."""
+    join_m = max((float(v["join_m"]) for _, v in status if "join_m" in v), default=0.0)
+    reached = next((t for t, v in status if float(v.get("s_m", -1.0)) >= 0.0), None) if join_m > 0.0 else 0
+    return {"join_m": join_m, "w1_reached_ns": reached}
 
 
 def controller_adaptation(diag_msgs, node: str) -> dict:

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -65,25 +66,52 @@ class Log:
     controllers: dict = field(default_factory=dict)
 
 
+class StartError(ValueError):
+    """A part of the run that cannot be built from its configuration (what the node that builds it
+    would raise at its start): ``node`` is that node, the message names its parameter."""
+
+    def __init__(self, node: str, message: str):
+        super().__init__(message)
+        self.node = node
+
+
+@contextmanager
+def _built_by(node: str):
+    """Errors while building a part are the ``node``'s that builds it."""
+    try:
+        yield
+    except StartError:
+        raise
+    except (ValueError, KeyError, TypeError) as e:
+        raise StartError(node, f"{node}: {e}") from e
+
+
 class ClosedLoop:
-    """The system of config ``cfg`` ({node: params}, as ``load_config`` returns it)."""
+    """The system of config ``cfg`` ({node: params}, as ``load_config`` returns it). Building it builds
+    every part each node builds at its start (:class:`StartError` names the node that would fail):
+    ``run.system.load_system_config`` does so before anything starts."""
 
     def __init__(self, cfg: dict):
         self.cfg = cfg
         p, g = cfg["plant"], cfg["guidance"]
         self.dt = int(round(p["control_period_s"] * 1e9)) / 1e9  # the nodes' dt_ns / 1e9
-        self.ship, self.uav = initial_vehicles(p)
-        if self.uav is not None:
-            q = self.uav.params
-            self.k_d = np.array([q.k_dx, q.k_dy, q.k_dz])
-        self.env = Environment(p, np.random.default_rng(p["seed"]))
-        self.lvs = make_ship_reference(g, tuple(self.ship.x))
-        self.lva = make_aircraft_reference(g, self.lvs, z0=float(self.uav.x[2]),
-                                           uav=self.uav.x[[0, 1, 5, 6, 7]].tolist()) if self.uav is not None else None
-        self.usv_ctl = ship_controller(cfg["usv_controller"])
-        self.uav_ctl = aircraft_controller(cfg["uav_controller"]) if self.uav is not None else None
+        with _built_by("plant"):
+            self.ship, self.uav = initial_vehicles(p)
+            if self.uav is not None:
+                q = self.uav.params
+                self.k_d = np.array([q.k_dx, q.k_dy, q.k_dz])
+            self.env = Environment(p, np.random.default_rng(p["seed"]))
+        with _built_by("guidance"):
+            self.lvs = make_ship_reference(g, tuple(self.ship.x))
+            self.lva = make_aircraft_reference(g, self.lvs, z0=float(self.uav.x[2]),
+                                               uav=self.uav.x[[0, 1, 5, 6, 7]].tolist()) if self.uav is not None else None
+        with _built_by("usv_controller"):
+            self.usv_ctl = ship_controller(cfg["usv_controller"])
+        with _built_by("uav_controller"):
+            self.uav_ctl = aircraft_controller(cfg["uav_controller"]) if self.uav is not None else None
         self.los = cfg["uav_controller"]["psi_los_distance_m"]
-        self.links = channel_links(cfg["quantizer_channel"], USV_LINKS + (UAV_LINKS if self.uav is not None else ()))
+        with _built_by("quantizer_channel"):
+            self.links = channel_links(cfg["quantizer_channel"], USV_LINKS + (UAV_LINKS if self.uav is not None else ()))
         # the ship law's states recorded per step (Log.usv_est): its diagnostics' <channel>.<state> values
         self.usv_states = states_of(self.usv_ctl.diagnostics())
         self.max_steps = p["max_steps"] or math.inf

@@ -36,6 +36,8 @@ def parse_args(argv=None):
                     "instead of stopping the run")
     ap.add_argument("--schemes", help="comma-separated schemes to run the scenario under, one run each (names "
                     "from config/schemes/ or an installed package, or scheme files), instead of the scenario's own")
+    ap.add_argument("--check", action="store_true", help="validate the scenario (every check a node would make at its "
+                    "start) and exit without starting anything: 0 valid, 2 not")
     ap.add_argument("--campaign", type=Path, help="a seeds campaign folder (e.g. runs/campaigns/table1_seeds): "
                     "its mean ± 95 %% half-width beside Table 1 of the run's report")
     add_viz_arguments(ap)
@@ -115,6 +117,29 @@ def clean_shared_memory() -> None:
             pass
 
 
+def load_variants(args, overrides: dict) -> tuple[list, list]:
+    """(scheme names, [(scheme or None, validated config)]): one configuration per scheme the run asks
+    for (``--schemes``, else the scenario's), each validated and its parts built; ConfigError else."""
+    meta = scenario_meta(args.scenario)
+    schemes = [s.strip() for s in args.schemes.split(",") if s.strip()] if args.schemes else \
+        list(meta.get("schemes", []))
+    loaded = [load_scheme(sch) for sch in schemes]
+    schemes = [sch.name for sch in loaded]
+    twice = sorted({n for n in schemes if schemes.count(n) > 1})
+    if twice:
+        raise ConfigError(f"--schemes: {', '.join(twice)} more than once: each scheme once (a scheme's name is "
+                          "its file's stem)")
+    from usvuav_sim.analysis.figures import check_scheme_colors
+
+    try:
+        check_scheme_colors(schemes)
+    except ValueError as e:
+        raise ConfigError(str(e)) from None
+    variants = [(sch.name, load_system_config(args.scenario, overrides, [sch.path])) for sch in loaded] or \
+        [(None, load_system_config(args.scenario, overrides))]
+    return schemes, variants
+
+
 def run(args) -> int:
     """One run, or one run per scheme when the scenario lists schemes (Section 5.2)."""
     clean_shared_memory()
@@ -131,26 +156,14 @@ def run(args) -> int:
     else:  # (only --viz starts the bridge: a scenario cannot, past the port check and the warning)
         overrides["foxglove_bridge"] = {"enabled": False}
     try:
-        meta = scenario_meta(args.scenario)
-        schemes = [s.strip() for s in args.schemes.split(",") if s.strip()] if args.schemes else \
-            list(meta.get("schemes", []))
-        loaded = [load_scheme(sch) for sch in schemes]
-        schemes = [sch.name for sch in loaded]
-        twice = sorted({n for n in schemes if schemes.count(n) > 1})
-        if twice:
-            raise ConfigError(f"--schemes: {', '.join(twice)} more than once: each scheme once (a scheme's name is "
-                              "its file's stem)")
-        from usvuav_sim.analysis.figures import check_scheme_colors
-
-        try:
-            check_scheme_colors(schemes)
-        except ValueError as e:
-            raise ConfigError(str(e)) from None
-        variants = [(sch.name, load_system_config(args.scenario, overrides, [sch.path])) for sch in loaded] or \
-            [(None, load_system_config(args.scenario, overrides))]
+        schemes, variants = load_variants(args, overrides)
     except ConfigError as e:
         print(f"run.sh: configuration error: {e}", file=sys.stderr)
         return 2
+    if args.check:
+        print(f"run.sh: {args.scenario}: valid, nothing started ({len(variants)} run(s)"
+              + (f": {', '.join(schemes)}" if schemes else "") + ")", file=sys.stderr)
+        return 0
     name = scenario_name(args.scenario)
     if args.viz:
         warning = open_wide_warning(args.viz_host)

@@ -12,9 +12,19 @@ from usvuav_msgs_py.params import load_config
 
 
 def load_system_config(scenario: str | None = None, overrides: dict | None = None, extra_files=()) -> dict:
-    """``params.load_config`` with the packages' own rules (the guidance's path geometry): what every
-    runner loads, so a bad value stops the run before anything starts."""
-    return load_config(scenario, overrides, extra_files, checks=CHECKS)
+    """``params.load_config`` with the packages' own rules (the guidance's path geometry) and a build of
+    every part the nodes build at their start (the ROS-free closed loop: the LVS and the LVA from the
+    vehicles' start, the laws, the links, the plant): what every runner loads, so anything a node
+    would refuse at its start stops the run before anything starts."""
+    return load_config(scenario, overrides, extra_files, checks=CHECKS, start_check=build_parts)
+
+
+def build_parts(cfg: dict) -> None:
+    """Build the run's parts as the nodes do at their start (``closed_loop.ClosedLoop``); a
+    ``closed_loop.StartError`` names the node that would fail."""
+    from usvuav_sim.run.closed_loop import ClosedLoop
+
+    ClosedLoop(cfg)
 
 
 def pid_domain_id(jobs: int = 1) -> int:

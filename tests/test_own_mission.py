@@ -1,0 +1,130 @@
+"""A mission of one's own without traps: a path is sailed from W_1, in order, whatever the ship's start
+(a join leg from a start away from W_1, refused beyond usv.join_max_m), each waypoint's passing time
+in metrics.json, and everything a node would refuse at its start found by run.sh --check."""
+import json
+import os
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+
+from conftest import ROOT, free_domain_id
+from usvuav_msgs_py.params import ConfigError
+from usvuav_sim.run.closed_loop import ClosedLoop
+from usvuav_sim.run.system import load_system_config
+
+ZIGZAG = {"usv": {"waypoints_x": [0.0, 600.0, 1200.0, 1800.0, 2400.0], "waypoints_y": [0.0, 400.0, 0.0, 400.0, 0.0]}}
+AWAY = [-300.0, -200.0, 90.0, 0.0, 0.0, 0.0]  # 357 m from W_1 once the LVS is placed 6 m ahead
+DRONE = {"uav": {"w_start_s_m": 780.0, "w_end_s_m": 1380.0, "w_set_m": 300.0, "l_a_m": 100.0}}
+
+
+def zigzag_scenario(tmp_path, drone: bool, ship=AWAY) -> str:
+    text = textwrap.dedent(f"""\
+        /**:
+          ros__parameters:
+            uav_enabled: {str(drone).lower()}
+        plant:
+          ros__parameters:
+            max_steps: 12000
+            usv:
+              initial_state: {ship}
+            uav:
+              initial_state: [{ship[0] + 5}, {ship[1] + 4}, 0.0, 0.0, 0.0, 0.0]
+        guidance:
+          ros__parameters:
+            usv:
+              waypoints_x: {ZIGZAG["usv"]["waypoints_x"]}
+              waypoints_y: {ZIGZAG["usv"]["waypoints_y"]}
+        """)
+    if drone:  # a window that fits the zigzag's second leg (the defaults' spans a 67 deg turn)
+        text += "    uav:\n" + "".join(f"      {k}: {v}\n" for k, v in DRONE["uav"].items())
+    f = tmp_path / ("zigzag_drone.yaml" if drone else "zigzag.yaml")
+    f.write_text(text)
+    return str(f)
+
+
+def test_a_start_away_from_w1_joins_it_and_sails_every_waypoint_in_order(tmp_path):
+    cfg = load_system_config(zigzag_scenario(tmp_path, drone=False))
+    loop = ClosedLoop(cfg)
+    lvs = loop.lvs
+    assert lvs.join_m == pytest.approx(357.3, abs=0.5) and lvs.s == pytest.approx(-lvs.join_m) and lvs.progress == 0.0
+    log = loop.run()
+    assert log.finished
+    assert [i for i, _ in lvs.passed] == [1, 2, 3, 4, 5]
+    steps = [k for _, k in lvs.passed]
+    assert steps == sorted(steps) and steps[0] > 0.8 * lvs.join_m / cfg["guidance"]["usv.u_d"] / 0.1  # W_1 after the join
+    # the LVS passed each waypoint within the L1 law's corner cut (l = 100 m, the turns 67 deg)
+    wp = np.column_stack([ZIGZAG["usv"]["waypoints_x"], ZIGZAG["usv"]["waypoints_y"]])
+    closest = [np.min(np.hypot(*(log.lvs[:, :2] - w).T)) for w in wp]
+    assert max(closest[1:-1]) < 40.0 and closest[0] < 20.0 and closest[-1] < 25.0
+
+
+def test_the_papers_start_does_not_join_and_is_unchanged():
+    """The mission's ship starts 10 m from W_1: the LVS starts on the path as before (no join leg)."""
+    loop = ClosedLoop(load_system_config("mission"))
+    assert loop.lvs.join_m == 0.0 and -6.0 < loop.lvs.s <= 0.0
+
+
+def test_a_start_too_far_from_w1_is_refused_before_start(tmp_path):
+    with pytest.raises(ConfigError, match=r"zigzag\.yaml: guidance: usv\.join_max_m = 500 m is not allowed for this "
+                                          r"start: the LVS would start 2003 m from W_1"):
+        load_system_config(zigzag_scenario(tmp_path, drone=False, ship=[-10.0, 2001.0, 17.2, 0.0, 0.0, 0.0]))
+
+
+def _run_sh(args, tmp_path, offset, timeout=300):
+    env = dict(os.environ, ROS_DOMAIN_ID=str(free_domain_id(offset)), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
+    return subprocess.run([sys.executable, "-m", "usvuav_sim.run.launcher", *args], capture_output=True, text=True,
+                          timeout=timeout, env=env, cwd=ROOT)
+
+
+@pytest.mark.parametrize("drone", [False, True])
+def test_run_sh_sails_the_zigzag_from_w1_in_order(tmp_path, drone):
+    out = tmp_path / "run"
+    p = _run_sh(["--scenario", zigzag_scenario(tmp_path, drone), "--single-process", "--quiet", "--out", str(out)],
+                tmp_path, 40 + drone)
+    assert p.returncode == 0, p.stderr[-2000:]
+    m = json.loads((out / "metrics.json").read_text())
+    u = m["usv"]
+    passed = u["waypoints_passed_s"]
+    assert len(passed) == 5 and passed == sorted(passed) and u["path_completed"]
+    assert u["join"]["join_m"] == pytest.approx(357.3, abs=0.5) and u["join"]["w1_reached_s"] == passed[0]
+    # the metrics count from W_1: the join leg's steps are not in them
+    assert u["settled"]["steps"] <= round((m["sim_time_s"] - passed[0]) / 0.1) + 1
+    if drone:
+        a = m["uav"]
+        assert a["rendezvous_distance_m"] < 5.0 and a["max_tilt_deg"] < 35.0
+        assert list(a["phase_times_s"]) == ["accompany", "separate", "survey", "return", "rendezvous",
+                                            "accompany_again"]
+
+
+def test_check_validates_without_starting_anything(tmp_path):
+    ok = _run_sh(["--scenario", zigzag_scenario(tmp_path, drone=True), "--check", "--out", str(tmp_path / "a")],
+                 tmp_path, 43, timeout=120)
+    assert ok.returncode == 0 and "valid, nothing started" in ok.stderr and not (tmp_path / "a").exists()
+    bad = _run_sh(["--scenario", zigzag_scenario(tmp_path, drone=True, ship=[-10.0, 2001.0, 17.2, 0.0, 0.0, 0.0]),
+                   "--check", "--out", str(tmp_path / "b")], tmp_path, 44, timeout=120)
+    assert bad.returncode == 2 and len(bad.stderr.strip().splitlines()) == 1 and "Traceback" not in bad.stderr
+    assert "usv.join_max_m = 500 m is not allowed" in bad.stderr and not (tmp_path / "b").exists()
+
+
+def test_a_shared_parameter_set_for_one_node_only_is_refused(tmp_path):
+    f = tmp_path / "half.yaml"
+    f.write_text("plant:\n  ros__parameters:\n    uav_enabled: true\n")
+    with pytest.raises(ConfigError, match=r"uav_enabled = (True|False) but .*uav_enabled = (True|False): uav_enabled is "
+                                          r"shared by every node, set it once under /\*\*"):
+        load_system_config(str(f))
+
+
+def test_a_window_that_does_not_fit_the_path_is_found_before_start(tmp_path):
+    """The zigzag with the defaults' window (W_start 1300 m to W_end 2800 m, across the 67 deg turns):
+    what the guidance node would raise at its start comes from run.sh's validation, one line naming the
+    file and the parameters."""
+    f = zigzag_scenario(tmp_path, drone=True)
+    text = open(f).read()
+    open(f, "w").write(text[:text.index("    uav:\n      w_start_s_m")])
+    p = _run_sh(["--scenario", f, "--check"], tmp_path, 45, timeout=120)
+    assert p.returncode == 2 and len(p.stderr.strip().splitlines()) == 1, p.stderr
+    assert f in p.stderr and "the separation window spans the turn of 67 deg at W_3" in p.stderr
+    assert "r_turn_m" in p.stderr and "l_a_m" in p.stderr
