@@ -2,6 +2,7 @@
 (a join leg from a start away from W_1, refused beyond usv.join_max_m), each waypoint's passing time
 in metrics.json, and everything a node would refuse at its start found by run.sh --check."""
 import json
+import re
 import os
 import subprocess
 import sys
@@ -128,3 +129,38 @@ def test_a_window_that_does_not_fit_the_path_is_found_before_start(tmp_path):
     assert p.returncode == 2 and len(p.stderr.strip().splitlines()) == 1, p.stderr
     assert f in p.stderr and "the separation window spans the turn of 67 deg at W_3" in p.stderr
     assert "r_turn_m" in p.stderr and "l_a_m" in p.stderr
+
+
+def test_a_node_that_dies_says_why(tmp_path):
+    """A law that raises mid-run (an outside plugin, on the path as pip would leave it): run.sh names the
+    node, its exit code, the exception's line and the log; metrics.json is aborted with that line; the
+    report says so at the top and has no NaN cell."""
+    from test_registry import fake_distribution
+
+    site = tmp_path / "site"
+    fake_distribution(site, "boom_law", "usvuav.ship_controller", "boom = boom_law:Boom", '''\
+        from usvuav_control.laws.ship_los_pid import LosPidShipController
+
+        class Boom(LosPidShipController):
+            def compute(self, ship, ref, dt):
+                self.n = getattr(self, "n", 0) + 1
+                if self.n > 30:
+                    raise RuntimeError("boom at step 30")
+                return super().compute(ship, ref, dt)
+        ''', "boom_law")
+    scen = tmp_path / "boom.yaml"
+    scen.write_text("usv_controller:\n  ros__parameters:\n    law: boom\n")
+    out = tmp_path / "run"
+    env = dict(os.environ, PYTHONPATH=str(site), ROS_DOMAIN_ID=str(free_domain_id(46)),
+               ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
+    p = subprocess.run([sys.executable, "-m", "usvuav_sim.run.launcher", "--scenario", "ship_short", "--quiet",
+                        "--out", str(out), "--schemes", str(scen)], capture_output=True, text=True, timeout=240,
+                       env=env, cwd=ROOT)
+    log = out / "boom" / "logs" / "usv_controller.log"
+    line = f"node usv_controller died with exit code 1: RuntimeError: boom at step 30 (log: {log})"
+    assert p.returncode == 1 and line in p.stderr, p.stderr[-3000:]
+    m = json.loads((out / "boom" / "metrics.json").read_text())
+    assert m["aborted"] and m["reason"] == line
+    report = (out / "report" / "report.md").read_text()
+    assert report.splitlines()[2].startswith("**ABORTED**: " + line)
+    assert not re.search(r"\bnan\b", report.lower())  # (n/a where a number is missing)

@@ -199,10 +199,8 @@ def test_single_run_numbers_and_figures(tmp_path):
     for line in ("- scenario:", "- seed:", "- steps: 101", "- sim time: 10 s"):
         assert line in text
 
-    # Table 1 with the proposed scheme's columns only (ours, the paper's): the claims need the other schemes
-    row = md_table_rows(text, ("MAE", "z_se (m)"))[0]
-    assert float(row[2]) == pytest.approx(5.5) and float(row[3]) == 4.6514 and len(row) == 4
-    assert "Not judged" in text and "### (a)" not in text
+    # a waypoint path is not the Section 5.2 comparison: no Table 1, no claims
+    assert "## Table 1" not in text and "### (a)" not in text and "Claims of Section 5.2" not in text
 
     names = ["fig5_trajectories", "fig5b_trajectories_3d", "fig6_errors", "fig7_usv_inputs", "fig8_uav_inputs"]
     for name in names:
@@ -267,7 +265,8 @@ def write_set(root: Path) -> list:
                    lost_commands=0, end_distance_m=d, path_completed=True)
         metrics = {"scenario": "synthetic", "scheme": s, "seed": 1, "steps": N, "sim_time_s": 10.0,
                    "wall_time_s": 0.1, "aborted": False, "reason": "", "usv": usv}
-        dirs.append(write_run(root / f"run_{s}", np.full(N, d), math.radians(psi_deg), tu, tr, metrics=metrics))
+        dirs.append(write_run(root / f"run_{s}", np.full(N, d), math.radians(psi_deg), tu, tr, metrics=metrics,
+                              params={"guidance": {"usv.mode": "yaw_rate_profile"}}))  # the comparison's reference
     return dirs
 
 

@@ -75,6 +75,10 @@ def _label_runs(runs: list[Run]) -> None:
 
 def _header_lines(runs: list[Run]) -> list[str]:
     lines = ["# usvuav report", ""]
+    for r in runs:  # an aborted run says so first: what follows is what it recorded
+        if r.metrics.get("aborted"):
+            lines += [f"**ABORTED{f' ({r.label})' if len(runs) > 1 else ''}**: {r.metrics.get('reason') or 'no reason'}. "
+                      f"What follows is what was recorded until then ({r.metrics.get('steps', 0)} steps).", ""]
     if len(runs) == 1:
         r, m = runs[0], runs[0].metrics
         laws = ", ".join(f"{k} {v}" for k, v in (m.get("laws") or {}).items()) or "n/a"
@@ -84,6 +88,12 @@ def _header_lines(runs: list[Run]) -> list[str]:
                         f"- guidance: {cfg_get(r.cfg, 'guidance', 'usv.mode', 'n/a')}",
                         f"- numbers from: {r.metrics_source}", f"- folder: `{r.path}`", ""]
     return lines + ["## Runs", ""] + TB.runs_table(runs) + [""]
+
+
+def _is_comparison(sel: dict) -> bool:
+    """The runs are the Section 5.2 comparison (its eq (59) profile): Table 1 and its claims are about it,
+    so a mission or a path of one's own has neither (unless a campaign is given)."""
+    return {cfg_get(r.cfg, "guidance", "usv.mode") for r in sel.values()} == {"yaw_rate_profile"}
 
 
 def _intervals_note(sel: dict, intervals: CampaignIntervals) -> str:
@@ -237,7 +247,7 @@ def write_report(run_dirs, out_dir=None, per_run_figures: bool = True, campaign=
             raise ValueError(f"--campaign {campaign}: the runs carry no scheme, so the report has no Table 1")
         intervals = load_campaign_intervals(campaign, in_order(sel))
     lines = _header_lines(runs)
-    if sel:
+    if sel and (intervals is not None or _is_comparison(sel)):
         values = table1(runs)
         lines += _table1_section(sel, values, intervals, sel_notes) + claims_section(values, intervals)
     lines += _comparison_figures(sel, out_dir) + _run_sections(runs, out_dir, per_run_figures)

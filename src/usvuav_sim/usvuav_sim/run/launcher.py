@@ -243,6 +243,28 @@ def _prepare_run(args, cfg: dict, name: str, run_dir: Path) -> tuple[list, Path,
     return nodes, params, env
 
 
+def last_error(log: Path) -> str:
+    """The line of a node's log that says why it died: the last exception's own line (the one a
+    traceback ends with), else the last ERROR or FATAL line, else ''."""
+    try:
+        lines = [ln.rstrip() for ln in log.read_text(errors="replace").splitlines()]
+    except OSError:
+        return ""
+    tb = max((i for i, ln in enumerate(lines) if ln.startswith("Traceback (most recent call last)")), default=None)
+    if tb is not None:
+        tail = [ln for ln in lines[tb + 1:] if ln and not ln[0].isspace()]
+        if tail:
+            return tail[0]
+    return next((ln for ln in reversed(lines) if "ERROR" in ln or "FATAL" in ln), "")
+
+
+def death_reason(what: str, rc: int, log: Path) -> str:
+    """``node guidance died with exit code 1: ValueError: ... (log: .../guidance.log)``: metrics.json's
+    reason and the line run.sh prints."""
+    why = last_error(log)
+    return f"{what} with exit code {rc}" + (f": {why}" if why else "") + f" (log: {log})"
+
+
 def _print_log_tails(run_dir: Path, procs: dict) -> None:
     """The last lines of each node's log that holds an error or a traceback, on stderr."""
     for n in procs:
@@ -314,7 +336,7 @@ class _NodeProcesses:
             rc = procs["plant"].poll()
             if rc is not None:
                 if rc != 0:
-                    self.reason = f"plant exited with code {rc}"
+                    self.reason = death_reason("plant exited", rc, self.run_dir / "logs" / "plant.log")
                 break
             dead = [(n, p.returncode) for n, p in procs.items() if n != "plant" and p.poll() is not None]
             if dead:
@@ -322,7 +344,7 @@ class _NodeProcesses:
                 if self.args.respawn and n != "recorder":
                     self._respawn(n, rc)
                     continue
-                self.reason = f"node {n} died with exit code {rc}"
+                self.reason = death_reason(f"node {n} died", rc, self.run_dir / "logs" / f"{n}.log")
                 print(f"\nrun.sh: {self.reason}", file=sys.stderr)
                 break
             now = time.monotonic()
