@@ -290,25 +290,29 @@ def read_params_file(path: Path) -> tuple[dict, dict]:
 
 
 def _check_layer(src: str, layer: dict) -> tuple[dict, dict]:
-    """Split {node: params, "/**": shared} into (nodes, shared), flattened and checked for unknown names."""
+    """Split {node: params, "/**": shared} into (nodes, shared), flattened, every name known and every
+    value of its parameter's type and range (a value a later layer replaces is refused too: a file is
+    checked as it is written)."""
     nodes, shared = {}, {}
     for node, params in layer.items():
         if not isinstance(params or {}, dict):
             raise ConfigError(f"{src}: {node} must be a mapping of parameter names to values, not {params!r}")
         params = flatten(params or {})
         if node == "/**":
-            for key in params:
+            for key, value in params.items():
                 if key not in SHARED:
                     raise ConfigError(f"{src}: unknown shared parameter /**.{key}{did_you_mean(key, SHARED)} "
                                       f"(known: {', '.join(SHARED)})")
+                check_value("/**", key, value, SHARED[key], src)
             shared.update(params)
             continue
         if node not in SCHEMA:
             raise ConfigError(f"{src}: unknown node {node!r}{did_you_mean(node, SCHEMA)} (known: {', '.join(SCHEMA)})")
         known = known_params(node)
-        for key in params:
+        for key, value in params.items():
             if key not in known:
                 raise unknown_param(node, key, src)
+            check_known(node, key, value, src)
         nodes[node] = params
     return nodes, shared
 
