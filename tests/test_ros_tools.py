@@ -371,7 +371,7 @@ def test_wait_for_subscriber_is_bounded(recorded_bag):
 def test_bag_info_matches_what_rosbags_reads(recorded_bag, capsys):
     from collections import Counter
 
-    from usvuav_sim.bag import info as bag_info
+    from usvuav_sim.bag import cli as bag_cli, info as bag_info
 
     raw = read_raw(recorded_bag)
     counts = Counter({t: len(v) for t, v in raw.items()})
@@ -386,7 +386,7 @@ def test_bag_info_matches_what_rosbags_reads(recorded_bag, capsys):
     assert {t["name"]: t["type"] for t in info["topics"]}["/usv/pose"] == "geometry_msgs/msg/PoseStamped"
     assert all(t["serialization_format"] == "cdr" for t in info["topics"])
     with pytest.raises(SystemExit) as e:
-        bag_info.main(["info", str(recorded_bag)])
+        bag_cli.main(["info", str(recorded_bag)])
     assert e.value.code == 0
     text = capsys.readouterr().out
     assert "Storage id:        mcap" in text and f"Messages:          {sum(counts.values())}" in text
@@ -397,7 +397,7 @@ def test_bag_info_matches_what_rosbags_reads(recorded_bag, capsys):
 
 
 def test_bag_info_on_a_handwritten_sqlite3_bag(tmp_path, capsys):
-    from usvuav_sim.bag import info as bag_info
+    from usvuav_sim.bag import cli as bag_cli, info as bag_info
 
     bag = tmp_path / "hand"
     write_hand_bag(bag, "sqlite3")
@@ -413,7 +413,7 @@ def test_bag_info_on_a_handwritten_sqlite3_bag(tmp_path, capsys):
     assert (single["message_count"], single["start_ns"], single["duration_ns"]) == \
         (info["message_count"], info["start_ns"], info["duration_ns"])
     with pytest.raises(SystemExit) as e:
-        bag_info.main(["info", str(tmp_path / "missing")])
+        bag_cli.main(["info", str(tmp_path / "missing")])
     assert e.value.code == 2 and "missing" in capsys.readouterr().err
 
 

@@ -26,7 +26,7 @@ setup(
             'usvuav-run = usvuav_sim.run.launcher:main',
             'usvuav-replay = usvuav_sim.bag.replay:main',
             'usvuav-topic = usvuav_sim.tools.topic:main',
-            'usvuav-bag = usvuav_sim.bag.info:main',
+            'usvuav-bag = usvuav_sim.bag.cli:main',
             'usvuav-report = usvuav_sim.analysis.report:main',
             'usvuav-campaign = usvuav_sim.campaign.cli:main'
         ],

@@ -1,4 +1,4 @@
-"""`usvuav-bag info BAG`: what `ros2 bag info` prints, read with rosbags only (no ROS).
+"""`usvuav-bag info BAG`: what `ros2 bag info` prints, read with rosbags only (no ROS); the verbs: ``bag.cli``.
 
 A bag is a rosbag2 directory (metadata.yaml + MCAP or sqlite3 files) or one
 .mcap / .db3 file. A directory whose metadata.yaml is missing (a recorder that
@@ -12,8 +12,6 @@ present-day date and a large sim-seconds value.
 """
 from __future__ import annotations
 
-import argparse
-import sys
 from datetime import datetime, timezone
 from pathlib import Path
 
@@ -162,28 +160,3 @@ def format_info(info: dict) -> str:
         lines.append(f"{head}Topic: {t['name']:<{name_w}} | Type: {t['type']:<{type_w}} | "
                      f"Count: {t['count']} | Serialization Format: {t['serialization_format']}")
     return "\n".join(lines)
-
-
-def main(argv=None) -> None:
-    ap = argparse.ArgumentParser(prog="usvuav-bag", description="Inspect rosbag2 bags (rosbags, no ROS needed).")
-    sub = ap.add_subparsers(dest="verb", required=True)
-    p_info = sub.add_parser("info", help="summary of a bag, like `ros2 bag info`")
-    p_info.add_argument("bag", type=Path, help="bag directory, or a .mcap / .db3 file")
-    p_info.add_argument("--json", action="store_true", help="print the summary as JSON")
-    args = ap.parse_args(argv)
-    try:
-        info = bag_info(args.bag)
-    except BagError as e:
-        print(f"usvuav-bag: {e}", file=sys.stderr)
-        sys.exit(2)
-    if args.json:
-        import json
-
-        print(json.dumps(info, indent=2))
-    else:
-        print(format_info(info))
-    sys.exit(0)
-
-
-if __name__ == "__main__":
-    main()

@@ -1,0 +1,58 @@
+"""`usvuav-bag echo` and `usvuav-bag export`: a bag's numbers as CSV without replaying it, checked against
+the values a hand-written bag holds (tests/test_report.py's run of known poses and commands)."""
+import csv
+import io
+import math
+import subprocess
+import sys
+
+import pytest
+
+from test_report import SINGLE, write_run
+from usvuav_sim.bag import export as X
+from usvuav_sim.bag.info import BagError
+
+
+@pytest.fixture(scope="module")
+def bag(tmp_path_factory):
+    return write_run(tmp_path_factory.mktemp("bag") / "run", **SINGLE) / "bag"
+
+
+def test_echo_csv_has_the_stamp_first_and_a_column_per_field(bag):
+    out = io.StringIO()
+    n = X.echo(bag, "/usv/cmd", True, out)
+    rows = list(csv.reader(io.StringIO(out.getvalue())))
+    head, body = rows[0], rows[1:]
+    assert n == len(body) == 101 and head[:2] == ["stamp_s", "log_time_s"]
+    assert "wrench.force.x" in head and "wrench.torque.z" in head and "header.frame_id" in head
+    fx, tz = head.index("wrench.force.x"), head.index("wrench.torque.z")
+    assert [float(r[0]) for r in body[:3]] == pytest.approx([0.0, 0.1, 0.2])
+    assert [float(r[fx]) for r in body] == pytest.approx(list(SINGLE["tau_u"]))
+    assert [float(r[tz]) for r in body] == pytest.approx(list(SINGLE["tau_r"]))
+
+
+def test_echo_yaml_blocks_and_a_pose_quaternion(bag):
+    out = io.StringIO()
+    X.echo(bag, "/usv/pose", False, out)
+    first = out.getvalue().split("---\n")[0].splitlines()
+    fields = dict(line.split(": ", 1) for line in first)
+    assert float(fields["pose.position.x"]) == pytest.approx(10.0 - SINGLE["d"][0])
+    w, z = float(fields["pose.orientation.w"]), float(fields["pose.orientation.z"])
+    assert 2 * math.atan2(z, w) == pytest.approx(SINGLE["psi_e_rad"])
+
+
+def test_export_writes_one_csv_per_topic(bag, tmp_path):
+    done = X.export(bag, ["/usv/pose", "/guidance/status"], tmp_path / "csv")
+    assert {t: n for t, (_, n) in done.items()} == {"/usv/pose": 101, "/guidance/status": 101}
+    status = list(csv.DictReader(open(tmp_path / "csv" / "guidance_status.csv")))
+    assert "progress" in status[0]["status"] and "OK:" not in status[0]["status"]  # constants left out
+    every = X.export(bag, None, tmp_path / "all")
+    assert set(every) >= {"/usv/pose", "/usv/cmd", "/usv/reference/pose", "/guidance/status"}
+
+
+def test_a_topic_not_in_the_bag_is_refused_with_the_ones_it_has(bag):
+    with pytest.raises(BagError, match=r"no topic /nope in the bag \(it has: .*/usv/pose"):
+        X.echo(bag, "/nope", True, io.StringIO())
+    p = subprocess.run([sys.executable, "-m", "usvuav_sim.bag.cli", "echo", str(bag), "/nope"], capture_output=True,
+                       text=True, timeout=60)
+    assert p.returncode == 2 and len(p.stderr.strip().splitlines()) == 1
