@@ -394,6 +394,7 @@ recorder:
   ros__parameters:
     bag_path: runs/bag
     idle_drain_s: 0.5
+    flush_every_s: 5.0  # a recorder killed mid-run (SIGKILL) loses at most this much sim time
 
 # live viewing (run.sh --viz [--viz-host H] [--viz-port P]): a Foxglove WebSocket server
 foxglove_bridge:

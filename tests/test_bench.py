@@ -270,7 +270,9 @@ def test_the_real_nodes_make_17_publications_and_33_deliveries_a_step():
     assert sorted(t["/guidance/status"]["subscribers"]) == ["plant", "quantizer_channel", "recorder"]
     assert sorted(t["/uav/pose"]["subscribers"]) == ["guidance", "recorder", "uav_controller"]
     assert t["/usv/disturbance"]["subscribers"] == ["recorder"] and g["clock_owner"] == "plant"
-    assert set(t["/diagnostics"]["publishers"]) == {"plant", "usv_controller", "uav_controller", "quantizer_channel"}
+    # (the guidance's /diagnostics only when the LVS passes a waypoint: not a step's publication)
+    assert set(t["/diagnostics"]["publishers"]) == {"plant", "guidance", "usv_controller", "uav_controller",
+                                                    "quantizer_channel"}
     loop = [o for v in g["nodes"].values() for o in v["outputs"] if o["topic"] != "/diagnostics"]
     assert all(o["qos"]["reliability"] == "RELIABLE" and o["qos"]["depth"] == 10000 for o in loop)
     assert {o["topic"]: o["size"] for o in loop}["/clock"] == 12

@@ -2,6 +2,7 @@
 import json
 import os
 import random
+import re
 import signal
 import subprocess
 import time
@@ -100,10 +101,13 @@ def test_ctrl_c_at_a_random_moment_keeps_everything_recorded(tmp_path):
         time.sleep(random.uniform(3.0, 8.0))
         t_sig = time.monotonic()
         run.send_signal(signal.SIGINT)
-        assert gone_within(d, 5.0), "node processes still up 5 s after Ctrl-C"
+        assert gone_within(d, 2.0), "node processes still up 2 s after Ctrl-C"
         _, err = run.communicate(timeout=60)
     finally:
         cleanup(run, d)
+    assert "SIGINT: stopping the nodes, closing the bag and writing metrics.json; the report follows (Ctrl-C " \
+           "again to skip it)" in err and "run.sh: writing the report (Ctrl-C again to skip it)" in err
+    assert (d / "report" / "report.md").is_file() and "Traceback" not in err
     m = json.loads((d / "metrics.json").read_text())
     assert m["aborted"] and "interrupted" in m["reason"]
     stamps, n_pose = read_clock_stamps(d / "bag")
@@ -111,6 +115,32 @@ def test_ctrl_c_at_a_random_moment_keeps_everything_recorded(tmp_path):
     # the last recorded step is from the last second (of wall time) before the signal
     assert sim_at_signal - rate * 1.0 <= stamps[-1] <= sim_at_signal + rate * 0.5, (stamps[-1], sim_at_signal)
     assert n_pose == len(stamps)
+
+
+@pytest.mark.parametrize("second_after_s", [0.3, 1.5])
+def test_two_ctrl_c_stop_the_nodes_within_2_s_and_skip_the_report(tmp_path, second_after_s):
+    """Ctrl-C twice, the second 0.3 s after the first (while the nodes stop) or once they are gone
+    (while metrics.json or the report is written): the nodes gone within 2 s all the same, the bag
+    closed and metrics.json written, no report, no traceback."""
+    d = tmp_path / "twice"
+    run = start(d, offset=104 + int(2 * second_after_s))
+    try:
+        wait_started(d)
+        time.sleep(random.uniform(1.0, 3.0))
+        run.send_signal(signal.SIGINT)
+        t_sig = time.monotonic()
+        time.sleep(second_after_s)
+        run.send_signal(signal.SIGINT)
+        assert gone_within(d, 2.0 - (time.monotonic() - t_sig)), "node processes still up 2 s after Ctrl-C"
+        _, err = run.communicate(timeout=60)
+    finally:
+        cleanup(run, d)
+    assert run.returncode == 1 and "report skipped (Ctrl-C)" in err and "Traceback" not in err, err[-2000:]
+    assert not (d / "report" / "report.md").exists()
+    m = json.loads((d / "metrics.json").read_text())
+    assert m["aborted"] and m["reason"] == "interrupted by signal SIGINT" and m["steps"] > 0
+    stamps, n_pose = read_clock_stamps(d / "bag")  # closed by its recorder: readable without a reindex
+    assert (d / "bag" / "metadata.yaml").is_file() and n_pose == len(stamps) and abs(m["steps"] - len(stamps)) <= 1
 
 
 def test_killed_controller_is_respawned_and_the_path_completes(tmp_path):
@@ -137,3 +167,40 @@ def test_a_sigint_is_kept_when_a_sigterm_follows():
     assert stop_signal(None, signal.SIGTERM) == signal.SIGTERM
     assert stop_signal(signal.SIGINT, signal.SIGTERM) == signal.SIGINT
     assert stop_signal(signal.SIGTERM, signal.SIGINT) == signal.SIGINT
+
+
+def test_a_recorder_killed_at_a_random_step_loses_only_what_had_not_reached_its_disk(tmp_path):
+    """SIGKILL the recorder at a random moment of a paced run: run.sh says so, reindexes the bag (no
+    metadata.yaml, no MCAP summary) and computes the metrics of what was recorded, marked aborted. The
+    recorder puts its chunk on the disk every recorder.flush_every_s of sim time, so what is lost is at
+    most that, plus the one wall second of slack of the paced run (the recorder keeps up at 10x)."""
+    d = tmp_path / "rec"
+    rate = 10.0
+    run = start(d, "--realtime", "--rate", str(rate), offset=103)
+    delay = random.uniform(2.0, 6.0)
+    try:
+        t0 = wait_started(d)
+        time.sleep(delay)
+        pids = node_pids(d, "usvuav_sim.nodes.recorder_node")
+        assert len(pids) == 1
+        t_kill = time.monotonic()
+        os.kill(pids[0], signal.SIGKILL)
+        assert gone_within(d, 5.0), "node processes still up 5 s after the recorder's death"
+        _, err = run.communicate(timeout=120)
+    finally:
+        cleanup(run, d)
+    assert run.returncode == 1, err[-2000:]
+    assert "node recorder died with exit code -9 (killed by SIGKILL)" in err
+    assert "the recorder did not close the bag: reindexed" in err
+    m = json.loads((d / "metrics.json").read_text())
+    assert m["aborted"] and "node recorder died" in m["reason"] and "bag unreadable" not in m["reason"]
+    stamps, n_pose = read_clock_stamps(d / "bag")  # the reindexed bag reads like any other
+    flush_s = 5.0  # config/defaults.yaml recorder.flush_every_s
+    sim_at_kill = rate * (t_kill - t0)
+    assert sim_at_kill - flush_s - rate * 1.0 <= stamps[-1] <= sim_at_kill + rate * 0.5, (delay, stamps[-1])
+    # (the recorder takes each topic as it comes: the bag's last message may be a few steps past its last
+    # /clock, which the bag may not hold for the step the last chunk closed at)
+    assert stamps[-1] <= m["bag_reindexed"]["end_s"] <= stamps[-1] + 1.0 and stamps == sorted(stamps)
+    assert abs(m["steps"] - len(stamps)) <= 1 and n_pose >= len(stamps) - 1
+    report = (d / "report" / "report.md").read_text()
+    assert report.lstrip().startswith("#") and "**ABORTED**" in report and not re.search(r"\bnan\b", report, re.I)

@@ -15,6 +15,7 @@ setup(
         ('share/' + package_name + '/config/scenarios', glob('config/scenarios/*.yaml')),
         ('share/' + package_name + '/config/schemes', glob('config/schemes/*.yaml')),
         ('share/' + package_name + '/config/dask', glob('config/dask/*.yaml')),
+        ('share/' + package_name + '/config/dds', glob('config/dds/*.xml')),
     ],
     install_requires=['numpy', 'PyYAML', 'rosbags'],
     zip_safe=True,

@@ -166,6 +166,8 @@ SCHEMA = {
         **SHARED,
         "bag_path": S("directory of the rosbag2 MCAP bag to write (must not exist)"),
         "idle_drain_s": POS("on shutdown, keep taking messages until none came for this long [s]"),
+        "flush_every_s": Spec("float", "put the bag's open chunk on the disk every this much sim time, so a "
+                              "recorder killed mid-run loses at most that (0: 1 MiB chunks) [s]", 0.0, INF),
     },
     "foxglove_bridge": {
         **SHARED,

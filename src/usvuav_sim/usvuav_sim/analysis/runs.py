@@ -269,9 +269,25 @@ def implementations(cfg: dict) -> dict:
     return {"laws": laws, "links": {ch: q[f"{ch}.mode"] for ch in USV_CHANNELS + (UAV_CHANNELS if uav else ())}}
 
 
-def finish_metrics(run_dir: Path, cfg: dict, metrics: dict) -> dict:
+def finish_metrics(run_dir: Path, cfg: dict, metrics: dict, reached_s: float | None = None) -> dict:
     """``metrics`` (the run's own fields: scenario, scheme, seed, aborted, reason, ...) completed with
-    what the bag gives (:func:`compute_metrics`) and written; a bag that cannot be read aborts it."""
+    what the bag gives (:func:`compute_metrics`) and written; a bag that cannot be read aborts it. A bag
+    its recorder did not close (killed) is first made whole (`bag.reindex`), its metrics those of what
+    reached the disk; ``bag_reindexed`` says how much that was (and ``reached_s``, the sim time the run
+    had reached, as its supervisor last saw it)."""
+    from usvuav_sim.bag import reindex
+
+    bag = Path(run_dir) / "bag"
+    try:
+        if bag.is_dir() and not reindex.is_whole(bag):
+            r = reindex.reindex(bag)
+            metrics["bag_reindexed"] = {"messages": r["messages"], "end_s": r["end_ns"] / 1e9,
+                                        "unread_bytes": r["unread_bytes"]}
+            if reached_s is not None:
+                metrics["bag_reindexed"]["run_reached_s"] = reached_s
+            metrics["aborted"] = True
+    except Exception as e:  # (then reading it fails below, with its own reason)
+        metrics["reason"] = (metrics["reason"] + "; " if metrics.get("reason") else "") + f"reindex failed: {e}"
     try:
         metrics.update(compute_metrics(run_dir, cfg))
     except Exception as e:  # a bag that cannot be read is itself a result to report

@@ -48,7 +48,9 @@ def open_reader(path):
     try:
         reader.open()
     except (ReaderError, OSError, KeyError, ValueError) as e:
-        raise BagError(f"{p}: cannot read the bag: {e}") from None
+        hint = ("; its recorder did not close it: `usvuav-bag reindex` makes it whole"
+                if p.suffix == ".mcap" and "magic" in str(e) else "")
+        raise BagError(f"{p}: cannot read the bag: {str(e).rstrip('.')}{hint}") from None
     return reader
 
 

@@ -29,9 +29,14 @@ PIPE_CHUNK = 4096  # PIPE_BUF: a pipe select() calls writable takes this much wi
 
 
 class BagWriter:
-    """rosbag2 (MCAP storage) writer of raw CDR messages."""
+    """rosbag2 (MCAP storage) writer of raw CDR messages.
 
-    def __init__(self, path: Path, topic_types: dict):
+    rosbags keeps the open chunk (up to 1 MiB, about 40 s of a paper mission) in memory; every
+    ``flush_every_s`` of log time (sim time: the same seed gives the same file) the chunk is closed and
+    written to the disk, so a writer killed without closing (SIGKILL) loses at most that much: the rest
+    is recovered by `bag.reindex` (0: rosbags' own 1 MiB chunks)."""
+
+    def __init__(self, path: Path, topic_types: dict, flush_every_s: float = 0.0):
         from rosbags.rosbag2 import StoragePlugin, Writer
         from rosbags.typesys import Stores, get_typestore
 
@@ -42,6 +47,8 @@ class BagWriter:
         self.connections = {t: self.writer.add_connection(t, ty, typestore=store) for t, ty in topic_types.items()}
         self.count = 0
         self.closed = False
+        self.flush_every_ns = int(flush_every_s * 1e9)
+        self.flushed_ns = 0  # log time of the last flush
 
     def ready(self, timeout_s: float = 0.0) -> bool:
         """`BagWriterProcess.ready`'s interface: this writer has the bag open once it exists."""
@@ -50,6 +57,16 @@ class BagWriter:
     def write(self, topic: str, t_ns: int, data: bytes) -> None:
         self.writer.write(self.connections[topic], t_ns, data)
         self.count += 1
+        if self.flush_every_ns and t_ns - self.flushed_ns >= self.flush_every_ns:
+            self.flushed_ns = t_ns
+            self.flush()
+
+    def flush(self) -> None:
+        """The open chunk closed and on the disk (in the OS's hands: it outlives this process)."""
+        storage = self.writer.storage  # rosbags' McapWriter (pinned version: tests/test_bag_reindex.py)
+        if storage.chunk.bio.tell():
+            storage.close_chunk()
+        storage.bio.flush()
 
     def close(self) -> None:
         if not self.closed:
@@ -60,7 +77,7 @@ class BagWriter:
 class BagWriterProcess:
     """`BagWriter`'s interface; the writing happens in a child process."""
 
-    def __init__(self, path: Path, topic_types: dict, close_timeout_s: float = 120.0,
+    def __init__(self, path: Path, topic_types: dict, flush_every_s: float = 0.0, close_timeout_s: float = 120.0,
                  stall_timeout_s: float = 30.0):
         self.path = Path(path)
         self.index = {t: i for i, t in enumerate(topic_types)}
@@ -71,7 +88,8 @@ class BagWriterProcess:
         self._buf = bytearray()
         self._ready = False
         self.proc = subprocess.Popen(
-            [sys.executable, "-m", __spec__.name, str(self.path), json.dumps(list(topic_types.items()))],
+            [sys.executable, "-m", __spec__.name, str(self.path), json.dumps(list(topic_types.items())),
+             repr(float(flush_every_s))],
             stdin=subprocess.PIPE, stdout=subprocess.PIPE, start_new_session=True, bufsize=0)
 
     def _died(self) -> RuntimeError:
@@ -146,14 +164,15 @@ def _read_exact(stream, n: int) -> bytes | None:
 
 
 def main(argv=None) -> int:
-    """Child: frames from stdin into the bag at argv[0] with the topics of argv[1] (JSON pairs)."""
+    """Child: frames from stdin into the bag at argv[0] with the topics of argv[1] (JSON pairs), its
+    chunks flushed every argv[2] s of log time."""
     import signal
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent decides when the input ends
     argv = sys.argv[1:] if argv is None else argv
     path, topics = Path(argv[0]), json.loads(argv[1])
     names = [t for t, _ in topics]
-    writer = BagWriter(path, dict(topics))
+    writer = BagWriter(path, dict(topics), float(argv[2]) if len(argv) > 2 else 0.0)
     sys.stdout.write("ready\n")
     sys.stdout.flush()
     stream = sys.stdin.buffer

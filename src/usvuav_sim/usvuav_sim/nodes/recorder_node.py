@@ -63,7 +63,7 @@ class RecorderNode(Node):
             raise ConfigError(f"recorder.bag_path = {str(bag)!r}: the bag directory already exists")
         bag.parent.mkdir(parents=True, exist_ok=True)
         # tapped, the recorder shares its process with the loop: the writing goes to a child
-        self.bag = (BagWriterProcess if tap and bag_in_child else BagWriter)(bag, self.topic_types)
+        self.bag = (BagWriterProcess if tap and bag_in_child else BagWriter)(bag, self.topic_types, p["flush_every_s"])
         self.last_clock_ns = 0
         self.clock_topic = topics.resolve(topics.CLOCK, "" if ns == "/" else ns)
         self.last_message_wall = time.monotonic()

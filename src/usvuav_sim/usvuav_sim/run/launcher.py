@@ -16,6 +16,7 @@ from usvuav_msgs_py.params import ConfigError, scenario_meta, scenario_name, wri
 from usvuav_msgs_py.schemes import load_scheme
 
 from usvuav_sim.analysis.runs import finish_metrics, run_fields
+from usvuav_sim.run.interrupts import Interrupts, SkipReport
 from usvuav_sim.run.node_list import nodes_for
 from usvuav_sim.run.system import ProgressLine, load_system_config, print_summary, ros_env
 from usvuav_sim.viz.bridge import add_viz_arguments, check_viz_address, open_wide_warning, viewer_url
@@ -179,14 +180,41 @@ def run(args) -> int:
         if (d / "bag").exists():
             print(f"run.sh: {d}/bag already exists: choose another --out", file=sys.stderr)
             return 2
+    interrupts = Interrupts().install()
+    try:
+        return _run_variants(args, name, schemes, variants, dirs, top, interrupts)
+    finally:
+        interrupts.restore()
+
+
+def _run_variants(args, name: str, schemes, variants, dirs, top: Path, interrupts: Interrupts) -> int:
+    """The runs one after the other (a Ctrl-C ends the series), then their report unless skipped."""
     code = 0
     for (sch, cfg), d in zip(variants, dirs):
         if sch:
             print(f"run.sh: scheme {sch} ({schemes.index(sch) + 1}/{len(schemes)})", file=sys.stderr)
-        m = run_one(args, cfg, name, d, sch)
+        m = run_one(args, cfg, name, d, sch, interrupts)
         code = max(code, 0 if not m["aborted"] else 1)
-        if m["aborted"] and m["reason"].startswith("interrupted"):
+        if interrupts.first is not None:
             break
+    if interrupts.skip_report:
+        print("run.sh: report skipped (Ctrl-C)", file=sys.stderr)
+        return max(code, 1)
+    if interrupts.first is not None:
+        print("run.sh: writing the report (Ctrl-C again to skip it)", file=sys.stderr, flush=True)
+    interrupts.in_report = True
+    try:
+        return max(code, _write_report(args, dirs, top))
+    except SkipReport:
+        print("\nrun.sh: report skipped (Ctrl-C)", file=sys.stderr)
+        return max(code, 1)
+    finally:
+        interrupts.in_report = False
+
+
+def _write_report(args, dirs, top: Path) -> int:
+    """The report of the runs that wrote their metrics.json; 1 when it could not be written."""
+    code = 0
     try:
         from usvuav_sim.analysis.report import write_report
 
@@ -206,13 +234,15 @@ def run(args) -> int:
     return code
 
 
-def run_one(args, cfg: dict, name: str, run_dir: Path, scheme: str | None = None) -> dict:
+def run_one(args, cfg: dict, name: str, run_dir: Path, scheme: str | None = None,
+            interrupts: Interrupts | None = None) -> dict:
     """Start the nodes of one configuration (of ``scheme``, when the run was asked for one), supervise
     them, write the bag and metrics.json."""
+    interrupts = interrupts or Interrupts()
     if getattr(args, "single_process", False):
-        return run_one_in_process(args, cfg, name, run_dir, scheme)
+        return run_one_in_process(args, cfg, name, run_dir, scheme, interrupts)
     nodes, params, env = _prepare_run(args, cfg, name, run_dir)
-    processes = _NodeProcesses(args, run_dir, nodes, params, env)
+    processes = _NodeProcesses(args, run_dir, nodes, params, env, interrupts)
     wall = processes.run()
     reason = processes.reason
     procs = processes.procs
@@ -223,7 +253,7 @@ def run_one(args, cfg: dict, name: str, run_dir: Path, scheme: str | None = None
     metrics = run_fields(name, cfg, scheme, namespace=args.namespace, realtime_rate=cfg["plant"]["realtime_rate"],
                          respawns=processes.respawns, aborted=reason is not None, reason=reason or "", wall_time_s=wall)
     cfg["_namespace"] = args.namespace
-    finish_metrics(run_dir, cfg, metrics)
+    finish_metrics(run_dir, cfg, metrics, reached_s=processes.progress.t if processes.progress else None)
     print_summary(metrics, run_dir)
     return metrics
 
@@ -262,7 +292,9 @@ def death_reason(what: str, rc: int, log: Path) -> str:
     """``node guidance died with exit code 1: ValueError: ... (log: .../guidance.log)``: metrics.json's
     reason and the line run.sh prints."""
     why = last_error(log)
-    return f"{what} with exit code {rc}" + (f": {why}" if why else "") + f" (log: {log})"
+    how = f"exit code {rc}" + (f" (killed by {signal.Signals(-rc).name})" if rc < 0 and -rc in
+                               signal.valid_signals() else "")
+    return f"{what} with {how}" + (f": {why}" if why else "") + f" (log: {log})"
 
 
 def _print_log_tails(run_dir: Path, procs: dict) -> None:
@@ -277,23 +309,19 @@ class _NodeProcesses:
     """The node processes of one run: started, watched (a dead one respawned with --respawn), and
     stopped in order; ``reason`` says why the run ended early (None when it did not)."""
 
-    def __init__(self, args, run_dir: Path, nodes: list, params: Path, env: dict):
+    def __init__(self, args, run_dir: Path, nodes: list, params: Path, env: dict, interrupts: Interrupts):
         self.args, self.run_dir, self.nodes, self.params, self.env = args, run_dir, nodes, params, env
+        self.interrupts = interrupts  # run.sh's Ctrl-C: its first signal stops the run
         self.procs: dict = {}
         self.logs: dict = {}
         self.cmds: dict = {}
         self.respawns: list = []
-        self.sig = None  # the signal that interrupted the run
         self.reason = None
         self.progress = self.line = None
         self.t0 = None
 
-    def _on_signal(self, signum, frame) -> None:
-        self.sig = signum
-
     def run(self) -> float:
         """Start the nodes, supervise them to the end of the run, stop them; the wall time [s]."""
-        old = {s: signal.signal(s, self._on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
         self.t0 = time.monotonic()
         try:
             self._start()
@@ -304,8 +332,6 @@ class _NodeProcesses:
                 self.progress.close()
             for f in self.logs.values():
                 f.close()
-            for s, h in old.items():
-                signal.signal(s, h)
         wall = time.monotonic() - self.t0
         if self.line is not None:
             self.line.close()
@@ -330,8 +356,8 @@ class _NodeProcesses:
         last_print = 0.0
         while True:
             self.progress.spin(0.1)
-            if self.sig is not None:
-                self.reason = f"interrupted by signal {signal.Signals(self.sig).name}"
+            if self.interrupts.first is not None:
+                self.reason = f"interrupted by signal {signal.Signals(self.interrupts.first).name}"
                 break
             rc = procs["plant"].poll()
             if rc is not None:
@@ -372,7 +398,8 @@ class _NodeProcesses:
         _stop(self.procs, [n for n in sinks if n in self.procs], signal.SIGINT, 20.0)
 
 
-def run_one_in_process(args, cfg: dict, name: str, run_dir: Path, scheme: str | None = None) -> dict:
+def run_one_in_process(args, cfg: dict, name: str, run_dir: Path, scheme: str | None = None,
+                       interrupts: Interrupts | None = None) -> dict:
     """The --single-process mode: every node in this process (single_process.py)."""
     from usvuav_sim.run.single_process import run_single_process
 

@@ -34,6 +34,7 @@ from pathlib import Path
 from usvuav_msgs_py.params import ConfigError, scenario_name, write_params_file
 
 from usvuav_sim.analysis.runs import finish_metrics, run_fields
+from usvuav_sim.run.interrupts import Interrupts
 from usvuav_sim.run.intra_process import IntraProcessRoutes, Taps, in_process
 from usvuav_sim.run.node_list import MODULES, NODE_CLASSES, nodes_for
 from usvuav_sim.run.system import ProgressLine, default_domain_id, load_system_config, print_summary
@@ -137,6 +138,9 @@ class _SingleProcessRun:
 
     def _on_signal(self, signum, frame) -> None:
         self.stop_sig = signum
+        outer = self.old_handlers.get(signum)
+        if isinstance(outer, Interrupts):  # run.sh's: it counts the Ctrl-Cs (a second skips the report)
+            outer(signum, frame)
 
     def _start(self) -> None:
         """Signal handlers (from the main thread only), the run's Context, the progress line, ``out``."""

@@ -8,7 +8,7 @@ import sys
 import time
 
 from usvuav_guidance.checks import CHECKS
-from usvuav_msgs_py.params import load_config
+from usvuav_msgs_py.params import config_dir, load_config
 
 
 def load_system_config(scenario: str | None = None, overrides: dict | None = None, extra_files=()) -> dict:
@@ -40,10 +40,13 @@ def default_domain_id(jobs: int = 1) -> int:
 
 
 def ros_env() -> dict:
-    """The environment of a run's node processes: its domain, discovery on this host only."""
+    """The environment of a run's node processes: its domain, discovery on this host only, and the Fast DDS
+    profile of config/dds/fastdds.xml (heartbeats every 0.1 s: a node stops within 0.5 s), unless the
+    user set one of their own."""
     env = dict(os.environ)
     env["ROS_DOMAIN_ID"] = str(default_domain_id())
     env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    env.setdefault("FASTRTPS_DEFAULT_PROFILES_FILE", str(config_dir() / "dds" / "fastdds.xml"))
     env.setdefault("PYTHONUNBUFFERED", "1")
     return env
 
@@ -78,6 +81,11 @@ def print_summary(m: dict, run_dir) -> None:
     u = m.get("usv", {})
     print(f"run.sh: {'ABORTED: ' + m['reason'] if m['aborted'] else 'done'}: {m.get('steps', 0)} steps, "
           f"{m.get('sim_time_s', 0):.1f} s sim in {m['wall_time_s']:.1f} s wall", file=sys.stderr)
+    if "bag_reindexed" in m:
+        r = m["bag_reindexed"]
+        reached = f" of the {r['run_reached_s']:.1f} s the run had reached" if "run_reached_s" in r else ""
+        print(f"  the recorder did not close the bag: reindexed, {r['messages']} messages to t = {r['end_s']:.1f} s"
+              f"{reached} recovered (usvuav-bag reindex)", file=sys.stderr)
     a = m.get("uav", {})
     if a:
         print(f"  UAV: MAE x_ae {a['mae_x_ae_m']:.3f} m, y_ae {a['mae_y_ae_m']:.3f} m, z_ae {a['mae_z_ae_m']:.3f} m, "
