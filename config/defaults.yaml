@@ -134,6 +134,7 @@ guidance:
       accel_mps2: 0.5            # the detour's speed ramps from u_sl to eq (15)'s u_al (docs/equations.md)
       yaw_accel_max_rad_s2: 0.08   # psi_al's acceleration: half of tau_psi_max / I_zz (0.168)
       smoothing_s: 2.0           # tau of the LVA's reference smoother (docs/equations.md; 0: off)
+      start_max_m: 50.0          # the UAV starts on the ship: farther from its accompany point is refused
 
 usv_controller:
   ros__parameters:

@@ -14,11 +14,11 @@ WX, WY = [0.0, 1000.0, 2200.0, 2200.0], [2000.0, 2000.0, 200.0, 80.0]
 U_D, LOOKAHEAD, DT = 4.0, 100.0, 0.1
 MISSION = dict(w_start_s_m=1000.0 + 300.0, w_end_s_m=1000.0 + 1800.0, l_a_m=150.0, r_turn_m=30.0,
                w_set_m=1000.0, z_set_m=30.0, climb_rate_mps=1.0, side="left", offset_m=(0.0, 0.0),
-               rendezvous_radius_m=5.0, accel_mps2=0.5, yaw_accel_max_rad_s2=0.08, smoothing_s=0.0)
+               rendezvous_radius_m=5.0, accel_mps2=0.5, yaw_accel_max_rad_s2=0.08, smoothing_s=0.0, start_max_m=50.0)
 # a short single-leg path for the phase tests: 800 m along x
 SHORT = dict(w_start_s_m=100.0, w_end_s_m=500.0, l_a_m=50.0, r_turn_m=10.0, w_set_m=200.0,
              z_set_m=10.0, climb_rate_mps=2.0, side="left", offset_m=(0.0, 0.0), rendezvous_radius_m=5.0,
-             accel_mps2=0.5, yaw_accel_max_rad_s2=0.08, smoothing_s=0.0)
+             accel_mps2=0.5, yaw_accel_max_rad_s2=0.08, smoothing_s=0.0, start_max_m=50.0)
 
 
 def make(params: dict, wx=WX, wy=WY, speed=U_D, z0=0.0):

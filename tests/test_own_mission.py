@@ -164,3 +164,14 @@ def test_a_node_that_dies_says_why(tmp_path):
     report = (out / "report" / "report.md").read_text()
     assert report.splitlines()[2].startswith("**ABORTED**: " + line)
     assert not re.search(r"\bnan\b", report.lower())  # (n/a where a number is missing)
+
+
+def test_a_drone_that_starts_off_the_ship_is_refused_before_start(tmp_path):
+    """The drone's start against the ship's: its clean start joins its accompany point at up to
+    1.875 sqrt(a g / 6) (guidance.uav.start_max_m's rule); 300 m off would ask 9.4 m/s of it."""
+    f = tmp_path / "drone_off.yaml"
+    f.write_text("plant:\n  ros__parameters:\n    uav:\n      initial_state: [290.0, 2001.0, 0.0, 0.0, 0.0, 0.0]\n")
+    with pytest.raises(ConfigError, match=r"drone_off\.yaml: guidance: uav\.start_max_m = 50 m is not allowed for "
+                                          r"this start: the UAV starts 29\d m from its accompany point .* \(the join "
+                                          r"would fly at up to 9\.\d m/s\): start it on the ship"):
+        load_system_config("mission", extra_files=[str(f)])

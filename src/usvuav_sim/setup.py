@@ -28,7 +28,8 @@ setup(
             'usvuav-topic = usvuav_sim.tools.topic:main',
             'usvuav-bag = usvuav_sim.bag.cli:main',
             'usvuav-report = usvuav_sim.analysis.report:main',
-            'usvuav-campaign = usvuav_sim.campaign.cli:main'
+            'usvuav-campaign = usvuav_sim.campaign.cli:main',
+            'usvuav-scenario = usvuav_sim.run.scenario:main'
         ],
     },
 )

@@ -75,6 +75,10 @@ class LvaParams:
     yaw_accel_max_rad_s2 : the most the LVA's heading psi_al accelerates [rad/s^2], > 0: its
         heading follows the path's (whose rate steps where the detour's arcs begin and end) at
         most this fast, half of what tau_psi_max gives the drone (0.42 N m / I_zz 2.5 kg m^2)
+    start_max_m : the farthest the UAV may start from its accompany point (a clean start) [m], > 0:
+        the reference joins that point from the UAV over T = sqrt(6 g / accel_mps2), at a peak
+        speed of 1.875 g / T = 1.875 sqrt(accel_mps2 g / 6) relative to the ship (3.8 m/s at 50 m
+        with 0.5 m/s^2, below the paper mission's detour speed of 4.9 m/s); farther is refused
     """
 
     w_start_s_m: float = 1300.0
@@ -90,6 +94,7 @@ class LvaParams:
     accel_mps2: float = 0.5
     yaw_accel_max_rad_s2: float = 0.08
     smoothing_s: float = 0.0
+    start_max_m: float = 50.0
 
     @staticmethod
     def from_config(cfg: dict) -> "LvaParams":
@@ -134,7 +139,7 @@ class LvaParams:
             raise ValueError(f"offset_m must be two finite numbers [along, cross] in m, got {self.offset_m!r}")
         for name in ("w_start_s_m", "w_end_s_m", "l_a_m", "w_set_m", "r_turn_m", "z_set_m",
                      "climb_rate_mps", "rendezvous_radius_m", "accel_mps2",
-                     "yaw_accel_max_rad_s2", "smoothing_s"):
+                     "yaw_accel_max_rad_s2", "smoothing_s", "start_max_m"):
             if not math.isfinite(getattr(self, name)):
                 raise ValueError(f"{name} must be finite, got {getattr(self, name)}")
         if self.w_start_s_m < 0.0:
@@ -154,6 +159,8 @@ class LvaParams:
             raise ValueError(f"smoothing_s must be >= 0 s, got {self.smoothing_s}")
         if self.yaw_accel_max_rad_s2 <= 0.0:
             raise ValueError(f"yaw_accel_max_rad_s2 must be > 0 rad/s^2, got {self.yaw_accel_max_rad_s2}")
+        if self.start_max_m <= 0.0:
+            raise ValueError(f"start_max_m must be > 0 m, got {self.start_max_m}")
         if self.rendezvous_radius_m <= 0.0:
             raise ValueError(f"rendezvous_radius_m must be > 0 m, got {self.rendezvous_radius_m}")
         e, lw, r = self.excursion_m, self.l_w, self.r_turn_m
@@ -455,6 +462,7 @@ class LogicVirtualAircraft:
         self._fade_length = self.detour.primitives[2].sigma0  # out-turn + out-leg [m]
         if start is not None:  # a clean start: the reference begins where the UAV is, as it moves
             x, y, psi, vx, vy = start
+            self._check_start(x, y)
             self._start_blend(LvaState(x, y, self.z, psi, math.hypot(vx, vy), 0.0, vx, vy, 0.0, ACCOMPANY))
         self._state = self._compute()
         self._psi, self._r = self._state.psi, 0.0  # the governed heading and its rate (_govern_heading)
@@ -572,6 +580,19 @@ class LogicVirtualAircraft:
         self._psi = math.remainder(self._psi + self._r * dt, math.tau)
         return LvaState(state.x, state.y, state.z, self._psi, state.u, self._r, state.vx, state.vy, state.vz,
                         state.phase)
+
+    def _check_start(self, x: float, y: float) -> None:
+        """Refuse a UAV that starts farther than start_max_m from its accompany point."""
+        ax, ay, _, _ = self._accompany(self.lvs.state())
+        gap, lim = math.hypot(x - ax, y - ay), self.params.start_max_m
+        if gap > lim:
+            v = 1.875 * math.sqrt(self.params.accel_mps2 * gap / 6.0)
+            e = ValueError(f"uav.start_max_m = {lim:g} m is not allowed for this start: the UAV starts {gap:.0f} m "
+                           f"from its accompany point ({ax:.1f}, {ay:.1f}) m beside the ship's start (the join "
+                           f"would fly at up to {v:.1f} m/s): start it on the ship, plant.uav.initial_state "
+                           f"within {lim:g} m of that point, or raise uav.start_max_m")
+            e.node = "plant"  # the file to fix is the one that placed the vehicles
+            raise e
 
     def _start_blend(self, here: LvaState) -> None:
         """Join the accompany reference from ``here`` (the detour's reference at the hand-over, or

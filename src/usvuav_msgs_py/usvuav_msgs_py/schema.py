@@ -121,6 +121,8 @@ SCHEMA = {
         "uav.accel_mps2": POS("the LVA's acceleration: its detour speed ramp, its climb's start and end, its blends [m/s^2]"),
         "uav.yaw_accel_max_rad_s2": POS("bound on the LVA heading's acceleration |d r_al/dt| [rad/s^2]"),
         "uav.smoothing_s": NONNEG("time constant of the LVA's reference smoother (0: none) [s]"),
+        "uav.start_max_m": POS("the farthest the UAV may start from its accompany point beside the ship's start; "
+                               "farther is refused before start [m]"),
     },
     "usv_controller": {
         **SHARED,

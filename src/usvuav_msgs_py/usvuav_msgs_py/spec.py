@@ -37,7 +37,8 @@ class Spec:
             return self.kind
         lo = "(" if self.open_lo or self.lo == -INF else "["
         hi = ")" if self.open_hi or self.hi == INF else "]"
-        rng = f"{lo}{self.lo:g}, {self.hi:g}{hi}"
+        fmt = (lambda v: str(int(v)) if math.isfinite(v) else f"{v:g}") if self.kind == "int" else (lambda v: f"{v:g}")
+        rng = f"{lo}{fmt(self.lo)}, {fmt(self.hi)}{hi}"
         if self.kind == "float_array":
             return f"a list of at least {self.min_len} finite numbers in {rng}"
         return f"a finite {self.kind} in {rng}"

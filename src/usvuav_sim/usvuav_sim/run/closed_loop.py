@@ -77,13 +77,14 @@ class StartError(ValueError):
 
 @contextmanager
 def _built_by(node: str):
-    """Errors while building a part are the ``node``'s that builds it."""
+    """Errors while building a part are the ``node``'s that builds it (reported with the file of the node
+    the error names as its ``node``, when it does: the one whose parameter is to be fixed)."""
     try:
         yield
     except StartError:
         raise
     except (ValueError, KeyError, TypeError) as e:
-        raise StartError(node, f"{node}: {e}") from e
+        raise StartError(getattr(e, "node", node), f"{node}: {e}") from e
 
 
 class ClosedLoop:
