@@ -415,7 +415,10 @@ def run_one_in_process(args, cfg: dict, name: str, run_dir: Path, scheme: str | 
 
 
 def main(argv=None) -> None:
-    sys.exit(run(parse_args(argv)))
+    args = parse_args(argv)
+    for s in (signal.SIGINT, signal.SIGTERM):  # once the run's Interrupts are gone, run.sh is exiting:
+        signal.signal(s, lambda signum, frame: None)  # a late Ctrl-C must not turn that into a traceback
+    sys.exit(run(args))
 
 
 if __name__ == "__main__":
