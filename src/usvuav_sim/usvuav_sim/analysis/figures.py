@@ -98,10 +98,16 @@ def fig5_trajectories(run: Run, out_dir: Path, suffix: str = "") -> list[Path]:
     u = run.uav
     if u is not None and len(u["t"]):
         ax.plot(u["uav"][:, 0], u["uav"][:, 1], color="tab:blue", lw=1.2, label="UAV")
+        groups = []  # phases that begin within 2 s of each other share one label (rendezvous, accompany)
         for ph, x, y, _, t in _phase_marks(u):
+            if groups and t - groups[-1][3] < 2.0:
+                groups[-1][0].append(ph)
+            else:
+                groups.append([[ph], x, y, t])
+        for names, x, y, t in groups:
             ax.plot(x, y, "^", color="tab:blue", ms=5)
-            ax.annotate(f"{ph} ({t:.0f} s)", (x, y), textcoords="offset points", xytext=(5, -10), fontsize=7,
-                        color="tab:blue")
+            ax.annotate(f"{', '.join(names)} ({t:.0f} s)", (x, y), textcoords="offset points", xytext=(5, -10),
+                        fontsize=7, color="tab:blue")
     wp = _waypoints(run)
     if wp:
         ax.plot(wp[0], wp[1], "ks", ms=6, mfc="none", label="waypoints")
