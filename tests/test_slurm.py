@@ -125,12 +125,18 @@ def slurm(tmp_path_factory, monkeypatch):
 
 
 def test_campaign_on_slurm_gives_the_local_results(slurm, tmp_path):
-    """SLURMCluster (dask-jobqueue) submits two single-threaded workers as batch jobs; the campaign
-    runs on them with the local cluster's results.csv, every run once, each on one of the two jobs."""
+    """SLURMCluster (dask-jobqueue) submits two single-threaded workers as batch jobs, over mutual
+    TLS as the README's recipe (``security=cluster_security(folder)``); the campaign runs on them
+    with the local cluster's results.csv, every run once, each on one of the two jobs."""
     import json
 
     from dask_jobqueue import SLURMCluster
     from distributed import Client
+
+    from usvuav_sim.campaign.tls import cluster_security, make_tls_dir, security_of
+
+    tls = tmp_path / "tls"
+    make_tls_dir(tls)
 
     camp = write_tiny_campaign(tmp_path)
     local = tmp_path / "local"
@@ -139,9 +145,11 @@ def test_campaign_on_slurm_gives_the_local_results(slurm, tmp_path):
     with SLURMCluster(queue="compute", cores=1, processes=1, memory="1GB", walltime="00:15:00",
                       python=sys.executable, log_directory=str(slurm / "jobs"),
                       job_script_prologue=[f"export DASK_CONFIG={ROOT / 'config' / 'dask'}"],
-                      scheduler_options={"host": "127.0.0.1", "port": 0, "dashboard_address": ":0"}) as cluster:
+                      security=cluster_security(tls), protocol="tls://", worker_extra_args=["--no-dashboard"],
+                      scheduler_options={"host": "127.0.0.1", "port": 0, "dashboard_address": "127.0.0.1:0"}) as cluster:
         script = cluster.job_script()
         assert "#SBATCH -p compute" in script and "--nthreads 1" in script, script
+        assert f"--tls-ca-file {tls / 'ca.pem'}" in script and cluster.scheduler_address.startswith("tls://"), script
         cluster.scale(jobs=2)
         with Client(cluster, timeout=60) as c:
             c.wait_for_workers(2, timeout=120)
@@ -149,10 +157,11 @@ def test_campaign_on_slurm_gives_the_local_results(slurm, tmp_path):
         jobs = subprocess.run([BIN["squeue"], "-h", "-o", "%j %T"], capture_output=True, text=True, timeout=30).stdout
         assert jobs.split().count("RUNNING") == 2, jobs  # the workers are Slurm's jobs
         remote = tmp_path / "remote"
-        summary = engine.run_campaign(camp, out=remote, jobs=2, quiet=True, scheduler=cluster.scheduler_address)
+        summary = engine.run_campaign(camp, out=remote, jobs=2, quiet=True, scheduler=cluster.scheduler_address,
+                                      security=security_of(tls))
     assert (summary["executed"], summary["aborted"]) == (4, 0)
     rows_remote = T1.read_results_csv(remote / "results.csv")
     assert len({r["name"] for r in rows_remote}) == 4
     assert rows_remote == T1.read_results_csv(local / "results.csv")
     ran_on = {json.loads(f.read_text())["campaign"]["worker"] for f in remote.glob("*/metrics.json")}
-    assert ran_on <= workers, (ran_on, workers)
+    assert ran_on <= workers and all(w.startswith("tls://") for w in workers), (ran_on, workers)

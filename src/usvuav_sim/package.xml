@@ -16,6 +16,7 @@
   <exec_depend>python3-mcap-pip</exec_depend>
   <exec_depend>python3-dask-pip</exec_depend>
   <exec_depend>python3-distributed-pip</exec_depend>
+  <exec_depend>python3-cryptography</exec_depend>
   <exec_depend>python3-foxglove-sdk-pip</exec_depend>
   <exec_depend>python3-websockets</exec_depend>
   <exec_depend>usvuav_msgs_py</exec_depend>

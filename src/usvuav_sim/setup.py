@@ -29,7 +29,8 @@ setup(
             'usvuav-bag = usvuav_sim.bag.cli:main',
             'usvuav-report = usvuav_sim.analysis.report:main',
             'usvuav-campaign = usvuav_sim.campaign.cli:main',
-            'usvuav-scenario = usvuav_sim.run.scenario:main'
+            'usvuav-scenario = usvuav_sim.run.scenario:main',
+            'usvuav-tls = usvuav_sim.campaign.tls:main'
         ],
     },
 )

@@ -1,6 +1,7 @@
 """Campaigns: parameter sweeps over schemes and seeds, in parallel (`usvuav-campaign`, behind
 scripts/campaign.sh). The modules: ``spec`` (the file), ``engine`` (running it, results.csv),
-``dask_engine`` (the tasks on Dask), ``report`` and ``plots`` (its outputs), ``cli``.
+``dask_engine`` (the tasks on Dask), ``tls`` (the cluster's TLS folder, ``usvuav-tls``, and which
+schedulers a campaign connects to), ``report`` and ``plots`` (its outputs), ``cli``.
 
 A campaign file (YAML, e.g. ``config/campaigns/rho_tradeoff.yaml``)::
 
@@ -25,7 +26,7 @@ its own and those of every registered law and link, e.g. ``quantizer_channel.tau
 ``usv_controller.law``, ``usv_controller.los_pid.k_s``, ``plant.env.waves.hs_m``). Every combination scheme x grid point x seed is one run with
 every node in one process (``single_process.run_single_process``), as a task on Dask
 distributed (``dask_engine``: a LocalCluster of ``--jobs`` worker processes, or
-``--scheduler``), each worker with its own ``ROS_DOMAIN_ID`` (a per-host lock) and
+``--scheduler tls://HOST:PORT --tls-dir DIR``), each worker with its own ``ROS_DOMAIN_ID`` (a per-host lock) and
 ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``. A run whose ``metrics.json`` exists beside the
 params.yaml of the configuration it would run now is not run again (resume, ``is_done``).
 Outputs in ``runs/campaigns/<name>/`` (or ``--out``): one folder per run with its metrics.json

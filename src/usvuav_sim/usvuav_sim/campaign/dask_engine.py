@@ -1,5 +1,6 @@
-"""A campaign's runs on Dask distributed: a ``LocalCluster`` on this machine by default, or any
-scheduler (``--scheduler tcp://HOST:PORT``: ``dask scheduler`` / ``dask worker`` on other hosts).
+"""A campaign's runs on Dask distributed: a ``LocalCluster`` on this machine by default (every
+socket of it on 127.0.0.1), or any scheduler (``--scheduler tls://HOST:PORT --tls-dir DIR``:
+``dask scheduler`` / ``dask worker`` on other hosts, over mutual TLS, ``campaign.tls``).
 
 Workers need no shared disk: a task runs in a temporary folder on its worker and returns the run's
 metrics.json content and, when the campaign keeps bags, the bag as a tar's bytes; the client writes
@@ -40,12 +41,20 @@ def cluster_config() -> dict:
     return flatten(read_yaml_mapping(config_dir() / DASK_CONFIG_FILE, "Dask settings"))
 
 
+def loopback_profile() -> Path:
+    """config/dds/fastdds_loopback.xml: a run's DDS on this host's loopback and shared memory only."""
+    from usvuav_msgs_py.params import config_dir
+
+    return config_dir() / "dds" / "fastdds_loopback.xml"
+
+
 _DOMAIN = {"id": None, "lock": None}  # the worker process's claimed ROS domain and its lock file
 
 
 def claim_domain(base: int) -> int:
     """This worker process's ROS domain: the first id in 1..200 from ``base`` on whose lock file in the
-    system's temp folder no other process on this host holds a lock (held until the process ends)."""
+    system's temp folder no other process on this host holds a lock (held until the process ends);
+    its DDS on this host only (:func:`loopback_profile`)."""
     if _DOMAIN["id"] is not None:
         return _DOMAIN["id"]
     for i in range(200):
@@ -62,6 +71,8 @@ def claim_domain(base: int) -> int:
         _DOMAIN.update(id=d, lock=fd)
         os.environ["ROS_DOMAIN_ID"] = str(d)
         os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+        # DDS on loopback and shared memory only (the file says why), unless the host set a profile
+        os.environ.setdefault("FASTRTPS_DEFAULT_PROFILES_FILE", str(loopback_profile()))
         return d
     raise RuntimeError("no free ROS domain id on this host (1..200 all locked)")
 
@@ -131,21 +142,42 @@ def write_result(run_dir: Path, result: dict, params_yaml: str) -> None:
     write_metrics(run_dir, result["metrics"])
 
 
+class SchedulerError(RuntimeError):
+    """The scheduler could not be reached, or refused this client (one line, for the command line)."""
+
+
+def _connect(Client, scheduler, security):
+    """A Client on ``scheduler`` with ``security``; a refusal as :class:`SchedulerError` saying why."""
+    try:
+        return Client(scheduler, security=security)
+    except OSError as e:  # (distributed's CommClosedError and TimeoutError are OSErrors)
+        why = str(e).split(". Check")[0] or type(e).__name__
+        if "TLS certificate does not match" in str(e):
+            why = ("TLS certificate does not match: the scheduler's certificate and this client's --tls-dir "
+                   "are not signed by one CA (give every side the same `usvuav-tls new` folder)")
+        elif security is None and "reset by peer" in str(e):
+            why += " (a tls:// scheduler? then --scheduler tls://... --tls-dir DIR)"
+        raise SchedulerError(f"cannot use the scheduler at {scheduler}: {why}") from None
+
+
 @contextmanager
-def dask_client(jobs: int, scheduler: str | None = None):
-    """A Client on ``scheduler``, or on a LocalCluster of ``jobs`` single-threaded worker processes
-    (with :func:`cluster_config`; a scheduler of your own has its own settings) with its dashboard on
-    a free port of this host; both closed on leaving."""
+def dask_client(jobs: int, scheduler: str | None = None, security=None):
+    """A Client on ``scheduler`` (with ``security``, a ``distributed.security.Security``, for a tls://
+    one: ``tls.security_of``), or on a LocalCluster of ``jobs`` single-threaded worker processes
+    (with :func:`cluster_config`; a scheduler of your own has its own settings), every one of its
+    sockets and its dashboard on 127.0.0.1; both closed on leaving."""
     import dask
     from distributed import Client, LocalCluster
 
     cluster = None
     if scheduler is None:
         with dask.config.set(cluster_config()):
-            cluster = LocalCluster(n_workers=jobs, threads_per_worker=1, processes=True,
+            # host: the scheduler and the workers listen on loopback only (tests/test_campaign.py
+            # checks every listening socket of a local campaign)
+            cluster = LocalCluster(n_workers=jobs, threads_per_worker=1, processes=True, host="127.0.0.1",
                                    dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR)
     try:
-        client = Client(scheduler or cluster)
+        client = _connect(Client, scheduler or cluster, security)
         try:
             yield client
         finally:
@@ -200,10 +232,11 @@ def run_on(client, tasks: list, run_dirs: list, on_result) -> list:
     return results
 
 
-def run_tasks(tasks: list, run_dirs: list, jobs: int, scheduler: str | None, on_result, quiet: bool = False) -> list:
+def run_tasks(tasks: list, run_dirs: list, jobs: int, scheduler: str | None, on_result, quiet: bool = False,
+              security=None) -> list:
     """Run ``tasks`` on a LocalCluster of ``jobs`` workers, or on ``scheduler`` (:func:`dask_client`),
     writing each result as it arrives (:func:`run_on`); the dashboard line first, on stderr."""
-    with dask_client(jobs, scheduler) as client:
+    with dask_client(jobs, scheduler, security) as client:
         if not quiet:
             print(dashboard_line(client), file=sys.stderr, flush=True)
         return run_on(client, tasks, run_dirs, on_result)

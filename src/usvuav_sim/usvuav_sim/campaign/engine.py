@@ -87,9 +87,9 @@ def pending_tasks(camp: dict, specs: list, cfgs: list, out: Path, domain_base: i
         run_dirs.append(d)
     return tasks, run_dirs
 
-def run_campaign(path, out=None, jobs=None, quiet=False, scheduler=None) -> dict:
+def run_campaign(path, out=None, jobs=None, quiet=False, scheduler=None, security=None) -> dict:
     """Run (or resume) a campaign on Dask (``dask_engine``: a LocalCluster of ``jobs`` workers, or
-    ``scheduler``); returns {out, runs, executed, skipped, aborted, results, report, plot}."""
+    ``scheduler`` with ``security`` for a tls:// one, ``tls.security_of``); returns {out, runs, executed, skipped, aborted, results, report, plot}."""
     camp = load_campaign(path)
     specs = expand(camp)
     cfgs = [config_of(camp, s) for s in specs]  # every configuration validated before anything runs
@@ -108,7 +108,7 @@ def run_campaign(path, out=None, jobs=None, quiet=False, scheduler=None) -> dict
             bar.step(f"{r['status']} {r['name']}" if r["status"] != "done" else "")
 
         try:
-            results = run_tasks(tasks, run_dirs, min(jobs, len(tasks)), scheduler, on_result, quiet)
+            results = run_tasks(tasks, run_dirs, min(jobs, len(tasks)), scheduler, on_result, quiet, security)
         except KeyboardInterrupt:
             bar.close()
             print("campaign: interrupted; run it again to resume", file=sys.stderr)
