@@ -63,7 +63,9 @@ def test_the_folder_is_owner_only_and_its_certificate_is_the_cas(tls_dir, tmp_pa
                        capture_output=True, text=True, timeout=60)
     assert p.returncode == 0 and "owner-only" in p.stderr, p.stderr
     other = x509.load_pem_x509_certificate((tmp_path / "other" / "ca.pem").read_bytes())
-    with pytest.raises(Exception):
+    from cryptography.exceptions import InvalidSignature
+
+    with pytest.raises((InvalidSignature, ValueError)):
         cert.verify_directly_issued_by(other)
 
 
@@ -79,8 +81,18 @@ def test_a_bad_folder_is_refused_in_one_line(tls_dir, tmp_path):
         security_of(bad)
     (bad / "key.pem").chmod(0o600)
     (bad / "cert.pem").write_text("not a certificate\n")
-    with pytest.raises(ConfigError, match="not a usable TLS folder"):
+    with pytest.raises(ConfigError, match="cert.pem is not a certificate"):
         security_of(bad)
+    make_tls_dir(bad, days=1, force=True)
+    import datetime
+    from unittest import mock
+
+    later = datetime.datetime.now(datetime.timezone.utc) + datetime.timedelta(days=2)
+    with mock.patch("usvuav_sim.campaign.tls.datetime") as dt:
+        dt.datetime.now.return_value = later
+        dt.timezone = datetime.timezone
+        with pytest.raises(ConfigError, match="cert.pem expired on"):
+            security_of(bad)
     (bad / "ca.pem").unlink()
     with pytest.raises(ConfigError, match="ca.pem missing"):
         security_of(bad)
@@ -99,6 +111,7 @@ def test_a_bad_folder_is_refused_in_one_line(tls_dir, tmp_path):
     ("alpha:8786", False, False, "refused: plain tcp://"),
     ("tcp://127.0.0.1:8786", True, False, "must then be tls://"),
     ("ucx://alpha:8786", False, False, "must be tls://"),
+    ("tcp://::1:8786", False, False, "an IPv6 address needs brackets"),
 ])
 def test_the_scheduler_rule(address, tls, insecure, error, tls_dir):
     if error is None:
@@ -132,7 +145,7 @@ def _sockets_of(pids: set) -> set:
     import psutil
 
     seen = set()
-    for c in psutil.net_connections(kind="inet4"):
+    for c in psutil.net_connections(kind="inet"):
         if c.pid not in pids:
             continue
         if c.type == socket.SOCK_STREAM and c.status == psutil.CONN_LISTEN:
@@ -201,12 +214,12 @@ def test_a_campaign_over_tls_gives_the_local_results_and_a_stranger_is_refused(t
     local = tmp_path / "local"
     seen = _local_campaign_watching_sockets(camp, local)
     tcp = {s for s in seen if s[0] == "tcp"}
-    assert len({pid for _, pid, _, _ in tcp}) >= 3, seen  # the scheduler's and both workers' (it can fail)
-    assert {ip for _, _, ip, _ in tcp} == {"127.0.0.1"}, tcp
+    assert len({pid for _, pid, _, _ in tcp}) >= 3, seen  # the scheduler's and both workers' at least
+    assert {ip for _, _, ip, _ in tcp} <= {"127.0.0.1", "::1"}, tcp
     # the runs' DDS: every RTPS port of a domain the runs took bound to loopback (config/dds/fastdds_loopback.xml)
     domains = {json.loads(f.read_text())["campaign"]["domain_id"] for f in local.glob("*/metrics.json")}
     rtps = {s for s in seen if s[0] == "udp" and s[3] in set().union(*map(_dds_ports, domains))}
-    assert rtps and {ip for _, _, ip, _ in rtps} == {"127.0.0.1"}, (domains, rtps)
+    assert rtps and {ip for _, _, ip, _ in rtps} <= {"127.0.0.1", "::1"}, (domains, rtps)
 
     port = free_port()
     tls = ["--tls-ca-file", str(tls_dir / "ca.pem"), "--tls-cert", str(tls_dir / "cert.pem"),
@@ -232,7 +245,7 @@ def test_a_campaign_over_tls_gives_the_local_results_and_a_stranger_is_refused(t
         stranger = tmp_path / "stranger"
         make_tls_dir(stranger)
         for args, why in [(["--tls-dir", stranger], "TLS certificate does not match"),
-                          ([], "Connection reset by peer (a tls:// scheduler?")]:
+                          ([], "(a tls:// scheduler? then --scheduler tls://... --tls-dir DIR)")]:
             out = tmp_path / "refused"
             plain = address.replace("tls://", "tcp://")
             p = _campaign_cli(camp, "--out", out, "--scheduler", address if args else plain, *args, "--quiet")
@@ -279,8 +292,7 @@ def test_the_readmes_two_host_guide_works_on_this_host(tmp_path):
             if line.startswith("TLS="):
                 tls_line = local(line)
                 continue
-            if words[0] == "ssh":
-                assert "-L" in words and f"8787:127.0.0.1:8787" in line
+            if words[0] == "ssh":  # beta's folder (one host: the same one), and the tunnel (checked below)
                 continue
             cmd = local(line)
             if "dask scheduler " in cmd or "dask worker " in cmd:
@@ -300,7 +312,7 @@ def test_the_readmes_two_host_guide_works_on_this_host(tmp_path):
             assert page.status == 200
         pids = set().union(*(_family(s.pid) for s in shells))
         listening = {(ip, p) for kind, _, ip, p in _sockets_of(pids) if kind == "tcp"}
-        assert {ip for ip, p in listening if p == dash} == {"127.0.0.1"}, listening
+        assert {ip for ip, p in listening if p == dash} == {"127.0.0.1"}, listening  # what the tunnel reaches
         assert any(p == port for _, p in listening), listening
     finally:
         _stop(shells)

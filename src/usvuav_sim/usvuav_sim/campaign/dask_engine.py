@@ -152,7 +152,12 @@ def _connect(Client, scheduler, security):
         return Client(scheduler, security=security)
     except OSError as e:  # (distributed's CommClosedError and TimeoutError are OSErrors)
         why = str(e).split(". Check")[0] or type(e).__name__
-        if "TLS certificate does not match" in str(e):
+        if ">: " in why:  # distributed's "in <TCP (closed) local=... remote=...>: ConnectionResetError: ..."
+            why = why.split(">: ", 1)[1]
+        verify = str(getattr(e.__cause__, "verify_message", "") or "")  # the SSL error under distributed's
+        if "expired" in verify or "not yet valid" in verify:
+            why = f"TLS: {verify} (the scheduler's certificate: its folder needs renewing, usvuav-tls new)"
+        elif "TLS certificate does not match" in str(e) or verify:
             why = ("TLS certificate does not match: the scheduler's certificate and this client's --tls-dir "
                    "are not signed by one CA (give every side the same `usvuav-tls new` folder)")
         elif security is None and "reset by peer" in str(e):
@@ -172,7 +177,7 @@ def dask_client(jobs: int, scheduler: str | None = None, security=None):
     cluster = None
     if scheduler is None:
         with dask.config.set(cluster_config()):
-            # host: the scheduler and the workers listen on loopback only (tests/test_campaign.py
+            # host: the scheduler and the workers listen on loopback only (tests/test_campaign_tls.py
             # checks every listening socket of a local campaign)
             cluster = LocalCluster(n_workers=jobs, threads_per_worker=1, processes=True, host="127.0.0.1",
                                    dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR)

@@ -66,6 +66,8 @@ def check_scheduler(address: str, tls_dir: Path | None, insecure: bool) -> None:
         raise ConfigError(f"--scheduler {address}: the scheme must be tls:// (or tcp:// on this host), not {scheme}://")
     if tls_dir is not None:
         raise ConfigError(f"--tls-dir {tls_dir}: the scheduler address must then be tls://, not {address}")
+    if ":" in host and address.rpartition("://")[2].count(":") > 1 and "[" not in address:
+        raise ConfigError(f"--scheduler {address}: an IPv6 address needs brackets (e.g. tls://[::1]:8786)")
     if not _is_loopback(host) and not insecure:
         raise ConfigError(f"--scheduler {address}: refused: plain tcp:// lets anyone who reaches {host}'s port "
                           f"run code on every worker; use tls://{address.rpartition('://')[2]} with --tls-dir DIR "
@@ -93,6 +95,15 @@ def security_of(tls_dir: Path, roles=("client",)):
     if mode & 0o077:
         raise ConfigError(f"--tls-dir {tls_dir}: key.pem is readable by others (mode {mode:04o}): "
                           f"chmod 600 {paths['key']}")
+    try:
+        from cryptography import x509
+
+        ends = x509.load_pem_x509_certificate(paths["cert"].read_bytes()).not_valid_after_utc
+    except ValueError as e:
+        raise ConfigError(f"--tls-dir {tls_dir}: cert.pem is not a certificate ({e})") from None
+    if ends <= datetime.datetime.now(datetime.timezone.utc):
+        raise ConfigError(f"--tls-dir {tls_dir}: cert.pem expired on {ends:%Y-%m-%d}: make a new folder "
+                          f"(usvuav-tls new) and give it to every side")
     files = {f"tls_{role}_{k}": str(paths[k]) for role in roles for k in ("cert", "key")}
     sec = Security(tls_ca_file=str(paths["ca"]), require_encryption=True, **files)
     try:
@@ -103,7 +114,7 @@ def security_of(tls_dir: Path, roles=("client",)):
     return sec
 
 
-def cluster_security(tls_dir: Path):
+def cluster_security(tls_dir: str | os.PathLike):
     """The ``Security`` of every role (the scheduler, the workers, the client) from the folder: for
     ``SLURMCluster(security=..., protocol="tls://")`` (README, "Slurm"), whose workers' job scripts
     then name the folder's files (a folder on a disk the nodes share)."""
@@ -121,6 +132,8 @@ def make_tls_dir(folder: Path, hosts=(), days: int = DAYS, force: bool = False) 
     from cryptography.x509.oid import ExtendedKeyUsageOID, NameOID
 
     folder = Path(folder)
+    if folder.exists() and not folder.is_dir():
+        raise ConfigError(f"{folder}: not a folder")
     if folder.exists() and any(folder.iterdir()) and not force:
         raise ConfigError(f"{folder}: exists and is not empty (--force replaces its TLS files)")
     folder.mkdir(parents=True, exist_ok=True)
@@ -188,7 +201,7 @@ def main(argv=None) -> None:
         ap.error("--days must be >= 1")
     try:
         files = make_tls_dir(args.folder, args.host, args.days, args.force)
-    except ConfigError as e:
+    except (ConfigError, OSError, ValueError, OverflowError) as e:
         print(f"usvuav-tls: {e}", file=sys.stderr)
         sys.exit(2)
     print(f"usvuav-tls: wrote {', '.join(str(p) for p in files.values())} (valid {args.days} days, owner-only); "
