@@ -24,6 +24,22 @@ plant:
     stall_distance_m: 50.0     #   stall_distance_m from it, has not come this much nearer
     t_settle_s: 10.0           # metrics.json's "settled" block: t >= t_settle_s
     realtime_rate: 0.0         # 0 = as fast as the lock-step allows; run.sh --realtime [--rate R] sets it
+    command_ages: false        # set at load: true when any quantizer_channel.*.faults is on
+    # the vehicles' actuator interfaces (docs/equations.md, "Commands that grow old"): a command value
+    # older than max_age_s (sim time) is replaced by the vehicle's safe command
+    command_policy:
+      usv:
+        max_age_s: 1.0         # 10 periods: beyond the delays the link is tested with (4 steps + jitter)
+        thrust_ramp_s: 10.0    # tau_u ramps to 0 over this; tau_r = 0 at once (rudder amidships)
+      uav:
+        max_age_s: 0.5         # PX4's offboard-loss timeout is of this order
+        level_omega: 4.0       # the levelling law's attitude loop [rad/s] (the paper's law's: 4 to 5)
+        level_zeta: 0.9
+        climb_damping: 1.0     # [1/s]
+        yaw_damping: 2.0       # [1/s]
+        F_max: 49.05           # the drone's actuator limits (as uav_controller's) [N]
+        tau_rp_max: 12.26      # [N]
+        tau_psi_max: 0.42      # [N m]
     usv:
       # Section 5.1: [x, y, psi, u, v, r] = [-10 m, 2001 m, 17.2 deg, 0, 0, 0]
       initial_state: [-10.0, 2001.0, 17.2, 0.0, 0.0, 0.0]

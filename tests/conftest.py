@@ -42,8 +42,12 @@ wall_limit_s: 60
 
 
 def free_domain_id(offset: int = 0) -> int:
-    """A domain id for this test run: derived from the pid so concurrent runs differ."""
-    return 1 + (os.getpid() * 7 + offset) % 200
+    """A domain id for this test run: derived from the pid so concurrent runs differ, and the next
+    one no usvuav process on this host holds (a campaign's workers, a run: ``system.claim_domain``)."""
+    from usvuav_sim.run.system import domain_free
+
+    d0 = (os.getpid() * 7 + offset) % 200
+    return next((1 + (d0 + i) % 200 for i in range(200) if domain_free(1 + (d0 + i) % 200)), 1 + d0)
 
 
 @pytest.fixture

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import free_port, write_tiny_campaign
+from conftest import free_domain_id, free_port, write_tiny_campaign
 from usvuav_msgs_py.params import ConfigError
 from usvuav_sim.campaign import engine, spec
 from usvuav_sim.campaign import report as campaign_report
@@ -351,3 +351,27 @@ def test_a_figure_of_an_unknown_index_is_refused(tmp_path):
                  "figure: {x: uav.transmission_fraction_tau_phi, y: uav.mae_w_m}\n")
     with pytest.raises(ConfigError, match=r"'uav.mae_w_m' is not an index of results.csv"):
         spec.load_campaign(f)
+
+
+def test_a_domain_held_by_one_process_is_not_claimed_by_another():
+    """Every run takes its ROS domain through one per-host lock (``system.claim_domain``): a
+    domain a run holds (here a child process that claimed it) is skipped by the next claim, and
+    free again once that process is gone, however it ended."""
+    import subprocess
+    import sys
+
+    from usvuav_sim.run.system import claim_domain, domain_free
+
+    base = free_domain_id(150)
+    child = subprocess.Popen([sys.executable, "-c", "import sys, time\nfrom usvuav_sim.run.system import claim_domain\n"
+                              f"print(claim_domain({base}), flush=True)\ntime.sleep(60)"],
+                             stdout=subprocess.PIPE, text=True)
+    try:
+        held = int(child.stdout.readline())
+        assert held == base and not domain_free(held)
+        mine = claim_domain(held)
+        assert mine != held and not domain_free(mine)
+    finally:
+        child.kill()
+        child.wait(timeout=30)
+    assert domain_free(held)  # SIGKILLed: its lock went with it

@@ -21,7 +21,8 @@ CONTROL_LAYERS = {"laws": 0, "links": 0, "heading": 0, "tracking": 0, "interface
 ROSDEP = {"numpy": "python3-numpy", "yaml": "python3-yaml", "matplotlib": "python3-matplotlib",
           "scipy": "python3-scipy", "rosbags": "python3-rosbags-pip", "mcap": "python3-mcap-pip",
           "dask": "python3-dask-pip", "distributed": "python3-distributed-pip",
-          "foxglove": "python3-foxglove-sdk-pip", "websockets": "python3-websockets"}
+          "foxglove": "python3-foxglove-sdk-pip", "websockets": "python3-websockets",
+          "cryptography": "python3-cryptography"}
 
 
 def modules():

@@ -366,6 +366,8 @@ def load_config(scenario: str | None = None, overrides: dict | None = None, extr
             raise ConfigError(f"{sources[node]}: {node}.{e}") from None
     if out["plant"]["max_steps"] == 0:
         out["plant"]["max_steps"] = max_steps_from_reference(out)
+    # the plant waits for the link's command ages exactly when the link publishes them: when a fault is on
+    out["plant"]["command_ages"] = link_faults_on(out["quantizer_channel"])
     if start_check is not None:
         try:
             start_check(out)
@@ -379,6 +381,13 @@ def load_config(scenario: str | None = None, overrides: dict | None = None, extr
 def path_of(guidance: dict):
     """The path kind ``guidance.usv.mode`` names (``usvuav_guidance.interfaces.PathKind``)."""
     return implementation("guidance", SELECTORS["guidance"][0], guidance["usv.mode"])
+
+
+def link_faults_on(q: dict) -> bool:
+    """Whether any of the link's faults is on (quantizer_channel's parameters): then it publishes the
+    command ages (usvuav_control.links.faults.LinkFaultParams.active, on the parameters alone)."""
+    return any(q[f"{v}.faults.loss_probability"] > 0 or q[f"{v}.faults.delay_steps"] or
+               q[f"{v}.faults.delay_jitter_steps"] or q[f"{v}.faults.outage_start_s"] for v in ("usv", "uav"))
 
 
 def max_steps_from_reference(cfg: dict) -> int:

@@ -37,6 +37,22 @@ SCHEMA = {
         "stall_min_progress_m": POS("what counts as progress for the stall watchdog [m]"),
         "stall_distance_m": POS("ship-LVS distance beyond which the ship must keep closing in [m]"),
         "realtime_rate": NONNEG("0: lock-step as fast as the nodes allow; R > 0: sim time paced at R x wall time"),
+        "command_ages": Spec("bool", "wait each step for the link's command ages (usv/cmd_age, uav/cmd_age): set at "
+                             "load to whether any quantizer_channel.*.faults is on (a link without faults "
+                             "publishes none)"),
+        "command_policy.usv.max_age_s": POS("a ship command value older than this is replaced by the ship's safe "
+                                            "command (tau_r = 0, tau_u ramped to 0) [s]"),
+        "command_policy.usv.thrust_ramp_s": POS("the ship's safe thrust: tau_u from its last fresh value to 0 over "
+                                                "this long [s]"),
+        "command_policy.uav.max_age_s": POS("a drone command value older than this hands the rotors to its "
+                                            "levelling law [s]"),
+        "command_policy.uav.level_omega": POS("levelling law: attitude loop natural frequency w [rad/s]"),
+        "command_policy.uav.level_zeta": POS("levelling law: attitude loop damping ratio zeta"),
+        "command_policy.uav.climb_damping": NONNEG("levelling law: hover thrust m (g - k v_z) / (cos phi cos theta), k [1/s]"),
+        "command_policy.uav.yaw_damping": NONNEG("levelling law: tau_psi = -I_zz k r, k [1/s]"),
+        "command_policy.uav.F_max": POS("the drone's thrust limit, for its levelling law [N]"),
+        "command_policy.uav.tau_rp_max": POS("the drone's roll and pitch moment limit, for its levelling law [N]"),
+        "command_policy.uav.tau_psi_max": POS("the drone's yaw moment limit, for its levelling law [N m]"),
         "usv.initial_state": A("ship initial state [x m, y m, psi deg, u m/s, v m/s, r deg/s]", 6),
         "usv.m_u": POS("surge mass m_u [kg]"),
         "usv.m_v": POS("sway mass m_v [kg]"),

@@ -11,6 +11,9 @@ USV_REF_POSE = "usv/reference/pose"  # LVS pose (x_sl, y_sl, psi_sl)
 USV_REF_TWIST = "usv/reference/twist"  # LVS velocity (u_sl, 0, r_sl)
 USV_CMD_RAW = "usv/cmd_raw"  # geometry_msgs/WrenchStamped: controller output (tau_u, tau_r)
 USV_CMD = "usv/cmd"  # geometry_msgs/WrenchStamped: what the link delivers to the plant
+# WrenchStamped in /usv/cmd's layout: each value's age [s] (steps since its packet was sent); published
+# by a link with faults, and the plant (plant.command_ages) waits for it each step
+USV_CMD_AGE = "usv/cmd_age"
 USV_DISTURBANCE = "usv/disturbance"  # WrenchStamped: wave + wind loads the plant applied (body frame)
 USV_ERRORS = "usv/errors"  # geometry_msgs/Vector3Stamped: z_se [m] (eq 16), psi_se (eq 30), psi_s - psi_sl (eq 17) [rad]
 USV_PATH = "usv/path"  # nav_msgs/Path: the ship's planned path (latched: transient local, published once)
@@ -22,6 +25,7 @@ UAV_REF_POSE = "uav/reference/pose"  # LVA pose (x_al, y_al, z_al, psi_al)
 UAV_REF_TWIST = "uav/reference/twist"  # LVA velocity in its own frame (u_al, 0, z_dot_al; r_al)
 UAV_CMD_RAW = "uav/cmd_raw"  # geometry_msgs/WrenchStamped: F_f on force.z, torques on torque.x/y/z
 UAV_CMD = "uav/cmd"
+UAV_CMD_AGE = "uav/cmd_age"  # as usv/cmd_age, in /uav/cmd's layout
 UAV_DISTURBANCE = "uav/disturbance"  # WrenchStamped: wind force on the UAV (map frame)
 
 USV_FRAME = "usv/base_link"

@@ -3,7 +3,11 @@
 Per channel (tau_u, tau_r, and the drone's four) the link its ``<channel>.mode`` names (a
 registered link: eq (8) hysteresis quantizer, static event trigger, pass-through, ...) turns
 /usv/cmd_raw into /usv/cmd (and /uav/cmd_raw into /uav/cmd), same stamp, through the link's
-faults. Transmissions (changes of the delivered value) are reported on /diagnostics.
+faults. Transmissions (changes of the delivered value) are reported on /diagnostics. With a fault
+on, each delivered command comes with its values' ages (/usv/cmd_age, /uav/cmd_age, same stamp and
+layout: the seconds since each held value's packet was sent), which the plant's actuator
+interfaces need (usvuav_sim.plant.command_policy); without, there are none and the plant waits
+for none (plant.command_ages, set at load by ``params.link_faults_on``).
 """
 from __future__ import annotations
 
@@ -20,6 +24,7 @@ from usvuav_msgs_py.runtime import main_for
 
 import numpy as np
 
+from usvuav_msgs_py.params import link_faults_on
 from usvuav_msgs_py.schema import UAV_CHANNELS, USV_CHANNELS
 
 from ..factories import channel_links
@@ -40,16 +45,21 @@ class QuantizerChannelNode(Node):
             if ch in self.links and fp.active:
                 self.faults[ch] = FaultyChannel(fp, np.random.default_rng(streams[i]))
         self.dt_ns = int(round(p["control_period_s"] * cv.NS_PER_S))
+        self.ages = link_faults_on(p)  # (the plant's command_ages is set from the same parameters)
         self.samples = 0  # commands through the ship's link
         self.uav_samples = 0
         self.hygiene = Hygiene(self.get_logger(), self.publish_diagnostics)
         self.next_t = {"usv": None, "uav": None}  # stamp each link expects next (None: not started)
         self.diag_every = max(1, int(round(p["diagnostics_period_s"] / p["control_period_s"])))
         self.pub_cmd = self.create_publisher(WrenchStamped, topics.USV_CMD, qos.LOOP)
+        if self.ages:
+            self.pub_age = self.create_publisher(WrenchStamped, topics.USV_CMD_AGE, qos.LOOP)
         self.pub_diag = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, qos.LOOP)
         self.create_subscription(WrenchStamped, topics.USV_CMD_RAW, self.on_cmd_raw, qos.LOOP, raw=True)
         if p["uav_enabled"]:
             self.pub_uav_cmd = self.create_publisher(WrenchStamped, topics.UAV_CMD, qos.LOOP)
+            if self.ages:
+                self.pub_uav_age = self.create_publisher(WrenchStamped, topics.UAV_CMD_AGE, qos.LOOP)
             self.create_subscription(WrenchStamped, topics.UAV_CMD_RAW, self.on_uav_cmd_raw, qos.LOOP, raw=True)
         self.last_t = 0
         self.active_links = ("usv", "uav") if p["uav_enabled"] else ("usv",)
@@ -77,6 +87,8 @@ class QuantizerChannelNode(Node):
         self.next_t["usv"] = t + 1
         q_u = self._through("tau_u", t, self.links["tau_u"](tau_u))
         q_r = self._through("tau_r", t, self.links["tau_r"](tau_r))
+        if self.ages:  # (first: the plant moves on once it holds the command)
+            self.pub_age.publish(cv.ship_wrench(t, self._age("tau_u"), self._age("tau_r"), msg.frame))
         self.pub_cmd.publish(cv.ship_wrench(t, q_u, q_r, msg.frame))
         self.samples += 1
         self._step_counts("usv", t, USV_CHANNELS)
@@ -90,6 +102,8 @@ class QuantizerChannelNode(Node):
             return
         self.next_t["uav"] = t + 1
         q = [self._through(ch, t, self.links[ch](v)) for ch, v in zip(UAV_CHANNELS, raw)]
+        if self.ages:
+            self.pub_uav_age.publish(cv.uav_wrench(t, *(self._age(ch) for ch in UAV_CHANNELS), msg.frame))
         self.pub_uav_cmd.publish(cv.uav_wrench(t, *q, msg.frame))
         self.uav_samples += 1
         self._step_counts("uav", t, UAV_CHANNELS)
@@ -127,13 +141,18 @@ class QuantizerChannelNode(Node):
         f = self.faults.get(ch)
         return value if f is None else f.send(t / cv.NS_PER_S, t // self.dt_ns, value)
 
+    def _age(self, ch: str) -> float:
+        """Seconds since the packet of the value ``ch``'s actuator holds was sent (0 without faults)."""
+        f = self.faults.get(ch)
+        return 0.0 if f is None else f.age_steps() * self.dt_ns / cv.NS_PER_S
+
     def _channel_values(self, channels) -> dict:
         values = {}
         for ch in channels:
             values[f"transmissions_{ch}"] = self.links[ch].transmissions
             n = self.samples if ch in USV_CHANNELS else self.uav_samples
             stats = self.faults[ch].stats() if ch in self.faults else \
-                {"delivered": n, "dropped": 0, "late": 0, "outage_steps": 0}
+                {"delivered": n, "dropped": 0, "stale_discarded": 0, "late": 0, "held_steps": 0, "outage_steps": 0}
             for k, v in stats.items():
                 values[f"{k}_{ch}"] = v
         return values

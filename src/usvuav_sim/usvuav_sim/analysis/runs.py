@@ -140,10 +140,22 @@ def compute_metrics(run_dir: Path, cfg: dict) -> dict:
     link = bagio.diagnostics(d.diag, "quantizer_channel")
     usv["link"] = link_block(link[-1][1] if link else {}, USV_CHANNELS, cfg["quantizer_channel"], "usv")
     out = {"steps": d.steps, "sim_time_s": d.t_end_ns / 1e9, "usv": usv, "rejected_messages": hygiene_block(d.diag)}
+    out["safe_command"] = safe_command_block(last_plant)
     if last_plant.get("stalled"):  # the plant's stall watchdog stopped the run (exit code 5)
         out.update(aborted=True, reason=f"stalled: {last_plant['stalled']}")
     if cfg["plant"]["uav_enabled"] and d.has("uav_pose"):
         out["uav"] = uav_block(d, cfg, ship_k)
+    return out
+
+
+def safe_command_block(last_plant: dict) -> dict:
+    """Per vehicle, its actuator interface's safe command (usvuav_sim.plant.command_policy), from the
+    plant's last /diagnostics: engaged (times), safe_steps, longest_s, max_age_s."""
+    out: dict = {}
+    for key, v in last_plant.items():
+        if key.startswith("safe_command."):
+            _, vehicle, name = key.split(".", 2)
+            out.setdefault(vehicle, {})[name] = float(v) if name.endswith("_s") else int(float(v))
     return out
 
 
@@ -201,9 +213,11 @@ def hygiene_block(diag_msgs) -> dict:
 
 
 def link_block(diag: dict, channels, qcfg: dict, vehicle: str) -> dict:
-    """Per channel: commands delivered, dropped and late through the link, from its last
-    statistics on /diagnostics; plus the outage windows configured."""
-    out = {ch: {k: int(diag.get(f"{k}_{ch}", 0)) for k in ("delivered", "dropped", "late", "outage_steps")}
+    """Per channel: every packet's fate through the link (delivered, dropped, stale_discarded, late)
+    and the steps the actuator held its value (held_steps), from the link's last statistics on
+    /diagnostics (usvuav_control.links.faults); plus the outage windows configured."""
+    out = {ch: {k: int(diag.get(f"{k}_{ch}", 0)) for k in ("delivered", "dropped", "stale_discarded", "late",
+                                                            "held_steps", "outage_steps")}
            for ch in channels}
     out["outages_s"] = [list(w) for w in zip(qcfg[f"{vehicle}.faults.outage_start_s"],
                                              qcfg[f"{vehicle}.faults.outage_end_s"])]

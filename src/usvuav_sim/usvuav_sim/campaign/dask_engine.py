@@ -15,7 +15,6 @@ dashboard address at its start (``dashboard_line``; the LocalCluster's on a free
 """
 from __future__ import annotations
 
-import fcntl
 import io
 import logging
 import os
@@ -48,33 +47,24 @@ def loopback_profile() -> Path:
     return config_dir() / "dds" / "fastdds_loopback.xml"
 
 
-_DOMAIN = {"id": None, "lock": None}  # the worker process's claimed ROS domain and its lock file
+_DOMAIN = {"id": None}  # the worker process's ROS domain
 
 
 def claim_domain(base: int) -> int:
-    """This worker process's ROS domain: the first id in 1..200 from ``base`` on whose lock file in the
-    system's temp folder no other process on this host holds a lock (held until the process ends);
-    its DDS on this host only (:func:`loopback_profile`)."""
+    """This worker process's ROS domain (``system.claim_domain``: a per-host lock, held until the
+    process ends), with discovery on this host and its DDS on this host only
+    (:func:`loopback_profile`)."""
+    from usvuav_sim.run.system import claim_domain as claim
+
     if _DOMAIN["id"] is not None:
         return _DOMAIN["id"]
-    for i in range(200):
-        d = 1 + (base - 1 + i) % 200  # (never 0: the default domain, where a replay publishes)
-        try:
-            fd = os.open(Path(tempfile.gettempdir()) / f"usvuav-ros-domain-{d}.lock", os.O_RDWR | os.O_CREAT, 0o666)
-        except OSError:  # another user's file we may not open: that domain is taken
-            continue
-        try:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except OSError:
-            os.close(fd)
-            continue
-        _DOMAIN.update(id=d, lock=fd)
-        os.environ["ROS_DOMAIN_ID"] = str(d)
-        os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-        # DDS on loopback and shared memory only (the file says why), unless the host set a profile
-        os.environ.setdefault("FASTRTPS_DEFAULT_PROFILES_FILE", str(loopback_profile()))
-        return d
-    raise RuntimeError("no free ROS domain id on this host (1..200 all locked)")
+    d = claim(base)
+    _DOMAIN["id"] = d
+    os.environ["ROS_DOMAIN_ID"] = str(d)
+    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    # DDS on loopback and shared memory only (the file says why), unless the host set a profile
+    os.environ.setdefault("FASTRTPS_DEFAULT_PROFILES_FILE", str(loopback_profile()))
+    return d
 
 
 def run_remote(task: tuple) -> dict:

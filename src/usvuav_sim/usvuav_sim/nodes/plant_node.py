@@ -8,6 +8,10 @@ Step protocol (one control period dt per step k, t_k = k dt):
 A command that does not arrive within ``command_timeout_s`` of wall time is
 lost: the plant holds the last delivered command and counts the loss. The run
 ends after the step whose guidance status says the path is finished.
+
+What the vehicles apply is the delivered command through their actuator interfaces
+(``plant.command_policy``): with a faulty link (``command_ages``) the plant also waits for the
+command's ages, and a value older than its ``max_age_s`` is replaced by the vehicle's safe command.
 """
 from __future__ import annotations
 
@@ -23,6 +27,7 @@ from rosgraph_msgs.msg import Clock
 from usvuav_msgs_py import cdr
 from usvuav_msgs_py import conversions as cv
 from usvuav_msgs_py import qos, topics
+from usvuav_msgs_py.params import prefixed
 from usvuav_msgs_py.ros_params import declare_validated
 from usvuav_msgs_py.runtime import main_for
 from usvuav_msgs_py.hygiene import Hygiene
@@ -30,6 +35,8 @@ from usvuav_msgs_py.sync import StampSync
 
 from usvuav_guidance.watchdog import StallLimits, StallWatchdog
 
+from usvuav_sim.plant.command_policy import (AircraftCommandPolicy, AircraftPolicyParams, ShipCommandPolicy,
+                                             ShipPolicyParams)
 from usvuav_sim.plant.disturbances import Environment
 from usvuav_sim.plant.vehicles import initial_vehicles
 
@@ -49,7 +56,12 @@ class PlantNode(Node):
         self.k = 0
         self.cmd_usv = (0.0, 0.0)  # zero-order hold of the last delivered commands
         self.cmd_uav = (0.0, 0.0, 0.0, 0.0)
-        self.sync = StampSync(("cmd", "status") + (("uav_cmd",) if self.uav else ()))
+        self.ages = p["command_ages"]
+        self.sync = StampSync(("cmd", "status") + (("uav_cmd",) if self.uav else ())
+                              + (("age",) + (("uav_age",) if self.uav else ()) if self.ages else ()))
+        self.ship_policy = ShipCommandPolicy(ShipPolicyParams.from_config(prefixed(p, "command_policy.usv.")), self.dt)
+        self.uav_policy = AircraftCommandPolicy(AircraftPolicyParams.from_config(prefixed(p, "command_policy.uav.")),
+                                                self.uav.params, self.dt) if self.uav else None
         self.lost_commands = 0
         self.progress = 0.0  # the path fraction of the last guidance status
         self.diag_every = max(1, int(round(p["diagnostics_period_s"] / self.dt)))
@@ -75,12 +87,16 @@ class PlantNode(Node):
         self.pub_diag = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, qos.LOOP)
         self.pub_usv_dist = self.create_publisher(WrenchStamped, topics.USV_DISTURBANCE, qos.LOOP)
         self.create_subscription(WrenchStamped, topics.USV_CMD, self.on_cmd, qos.LOOP, raw=True)
+        if self.ages:
+            self.create_subscription(WrenchStamped, topics.USV_CMD_AGE, self.on_age, qos.LOOP, raw=True)
         if self.uav is not None:
             self.pub_uav_pose = self.create_publisher(PoseStamped, topics.UAV_POSE, qos.LOOP)
             self.pub_uav_twist = self.create_publisher(TwistStamped, topics.UAV_TWIST, qos.LOOP)
             self.pub_uav_dist = self.create_publisher(WrenchStamped, topics.UAV_DISTURBANCE, qos.LOOP)
             self.uav_k_d = np.array([self.uav.params.k_dx, self.uav.params.k_dy, self.uav.params.k_dz])
             self.create_subscription(WrenchStamped, topics.UAV_CMD, self.on_uav_cmd, qos.LOOP, raw=True)
+            if self.ages:
+                self.create_subscription(WrenchStamped, topics.UAV_CMD_AGE, self.on_uav_age, qos.LOOP, raw=True)
         self.create_subscription(DiagnosticArray, topics.GUIDANCE_STATUS, self.on_status, qos.LOOP, raw=True)
         self.recorder_ready = "recorder" not in p["wait_for_nodes"]
         self.create_subscription(DiagnosticArray, topics.RECORDER_STATUS, self.on_recorder_status, qos.LOOP)
@@ -109,6 +125,18 @@ class PlantNode(Node):
         if self._command_ok("uav command", msg, cmd, topics.UAV_FRAME):
             self._joined(self.sync.put("uav_cmd", msg.t_ns, cmd))
 
+    def on_age(self, data: bytes) -> None:
+        msg = cdr.decode_vector6(data)
+        ages = cv.unpack_ship_wrench(msg)
+        if self._command_ok("usv command age", msg, ages, topics.USV_FRAME):
+            self._joined(self.sync.put("age", msg.t_ns, ages))
+
+    def on_uav_age(self, data: bytes) -> None:
+        msg = cdr.decode_vector6(data)
+        ages = cv.unpack_uav_wrench(msg)
+        if self._command_ok("uav command age", msg, ages, topics.UAV_FRAME):
+            self._joined(self.sync.put("uav_age", msg.t_ns, ages))
+
     def on_recorder_status(self, msg: DiagnosticArray) -> None:
         if cv.diagnostic_values(msg).get("ready") == "True":
             self.recorder_ready = True
@@ -122,9 +150,10 @@ class PlantNode(Node):
             return
         status = done[1]["status"]
         self.progress = float(status.get("progress", self.progress))
-        self.cmd_usv = done[1]["cmd"]
+        # through the vehicles' actuator interfaces (without the link's ages every value is fresh)
+        self.cmd_usv = self.ship_policy.apply(*done[1]["cmd"], *done[1].get("age", (0.0, 0.0)))
         if self.uav is not None:
-            self.cmd_uav = done[1]["uav_cmd"]
+            self.cmd_uav = self.uav_policy.apply(done[1]["uav_cmd"], done[1].get("uav_age", (0.0,)), self.uav.x)
         if "s_m" in status and status.get("finished") != "True":
             self.stalled = self.watchdog.update(
                 self.t_ns / cv.NS_PER_S, float(status["s_m"]), float(status["off_path_m"]), float(status["eta_rad"]),
@@ -183,9 +212,11 @@ class PlantNode(Node):
             self._publish_state()
 
     def _publish_diagnostics(self) -> None:
+        policies = {"usv": self.ship_policy, "uav": self.uav_policy}
         self.pub_diag.publish(cv.diagnostic_array(self.t_ns, "plant", {
             "step": self.k, "progress": self.progress, "lost_commands": self.lost_commands,
-            **self.hygiene.values(), "finished": self.finished, "stalled": self.stalled}))
+            **self.hygiene.values(), "finished": self.finished, "stalled": self.stalled,
+            **{f"safe_command.{v}.{k}": x for v, pol in policies.items() if pol for k, x in pol.stats().items()}}))
 
     # ------------------------------------------------------------ wall-clock duties
     def _nodes_up(self) -> set:

@@ -3,9 +3,12 @@ its progress line and its summary (one copy each, for the launcher, the single-p
 campaigns, the benchmark and the closed loop). The nodes it starts: ``usvuav_sim.run.node_list``."""
 from __future__ import annotations
 
+import fcntl
 import os
 import sys
+import tempfile
 import time
+from pathlib import Path
 
 from usvuav_guidance.checks import CHECKS
 from usvuav_msgs_py.params import config_dir, load_config
@@ -33,10 +36,69 @@ def pid_domain_id(jobs: int = 1) -> int:
     return 1 + os.getpid() % max(1, 200 - jobs)
 
 
+_CLAIMED: dict = {}  # domain id -> the lock file this process holds on it (until it ends)
+
+
+def _lock_path(d: int) -> Path:
+    return Path(tempfile.gettempdir()) / f"usvuav-ros-domain-{d}.lock"
+
+
+def hold_domain(d: int) -> bool:
+    """Take this host's lock on ROS domain ``d`` for the rest of this process (a lock file in the
+    system's temp folder, flock: gone with the process, however it ends); False when another
+    process holds it."""
+    if d in _CLAIMED:
+        return True
+    try:
+        fd = os.open(_lock_path(d), os.O_RDWR | os.O_CREAT, 0o666)
+    except OSError:  # another user's file we may not open: that domain is taken
+        return False
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        os.close(fd)
+        return False
+    _CLAIMED[d] = fd
+    return True
+
+
+def domain_free(d: int) -> bool:
+    """Whether no process on this host holds domain ``d`` now (a probe: the lock is let go at once)."""
+    if d in _CLAIMED:
+        return False
+    try:
+        fd = os.open(_lock_path(d), os.O_RDWR | os.O_CREAT, 0o666)
+    except OSError:
+        return False
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        return True
+    except OSError:
+        return False
+    finally:
+        os.close(fd)  # (closing lets the lock go)
+
+
+def claim_domain(base: int) -> int:
+    """This process's ROS domain: the first id in 1..200 from ``base`` that no other usvuav process
+    on this host holds (:func:`hold_domain`), held until this process ends. Every run takes its
+    domain this way (run.sh, single-process runs, campaign workers), so a campaign's workers and
+    a run beside them never share one."""
+    for i in range(200):
+        d = 1 + (base - 1 + i) % 200  # (never 0: the default domain, where a replay publishes)
+        if hold_domain(d):
+            return d
+    raise RuntimeError("no free ROS domain id on this host (1..200 all held)")
+
+
 def default_domain_id(jobs: int = 1) -> int:
-    """$ROS_DOMAIN_ID, else :func:`pid_domain_id`."""
+    """$ROS_DOMAIN_ID (held for this process too, when free: a campaign's workers then keep out of
+    it), else the first free domain from :func:`pid_domain_id` (:func:`claim_domain`)."""
     env = os.environ.get("ROS_DOMAIN_ID")
-    return int(env) if env else pid_domain_id(jobs)
+    if env:
+        hold_domain(int(env))
+        return int(env)
+    return claim_domain(pid_domain_id(jobs))
 
 
 def ros_env() -> dict:

@@ -1,0 +1,146 @@
+"""The vehicles' actuator interfaces: what a vehicle does with a command that has grown old (pure).
+
+The link (usvuav_control.links.faults) decides each packet's fate on the way (delivered, lost,
+late, stale) and says, per channel and step, how old the value the vehicle holds is: the age of
+the newest packet its receiver applied. A real vessel's actuator drive and a multicopter's
+autopilot do not hold a command for seconds without a fresh one (PX4's offboard-loss failsafe,
+COM_OF_LOSS_T; an autopilot's command timeout): here a value older than ``max_age_s`` (sim time)
+is replaced by the vehicle's safe command, which belongs to the vehicle, not to the controller
+under test (docs/equations.md, "Commands that grow old"):
+
+- the ship (:class:`ShipCommandPolicy`), per channel: the yaw moment tau_r to zero at once (rudder
+  amidships); the thrust tau_u ramped linearly from its last fresh value to zero over
+  ``thrust_ramp_s`` (the drive spins down; the ship coasts on its own damping);
+- the drone (:class:`AircraftCommandPolicy`), when any of its four channels is old: an on-board
+  levelling law on its own state (IMU and barometer), attitude to level as
+  s^2 + 2 zeta w s + w^2, the hover thrust of the nominal mass with the climb rate damped, the yaw
+  rate damped, every output within the drone's actuator limits.
+
+A fresh value is applied at once. :meth:`stats` gives the counts metrics.json records per
+vehicle: engagements, the steps held on the safe command, the longest engagement.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class ShipPolicyParams:
+    max_age_s: float = 1.0  # a command value older than this is replaced [s]
+    thrust_ramp_s: float = 10.0  # tau_u from its last fresh value to zero over this long [s]
+
+    @staticmethod
+    def from_config(c: dict) -> "ShipPolicyParams":
+        return ShipPolicyParams(float(c["max_age_s"]), float(c["thrust_ramp_s"]))
+
+
+@dataclass(frozen=True)
+class AircraftPolicyParams:
+    max_age_s: float = 0.5  # PX4's offboard-loss timeout is of this order [s]
+    level_omega: float = 4.0  # levelling attitude loop s^2 + 2 zeta w s + w^2 [rad/s]
+    level_zeta: float = 0.9
+    climb_damping: float = 1.0  # hover thrust m (g - k v_z) / (cos phi cos theta) [1/s]
+    yaw_damping: float = 2.0  # tau_psi = -I_zz k r [1/s]
+    F_max: float = 49.05  # the drone's actuator limits [N], [N], [N m]
+    tau_rp_max: float = 12.26
+    tau_psi_max: float = 0.42
+
+    @staticmethod
+    def from_config(c: dict) -> "AircraftPolicyParams":
+        return AircraftPolicyParams(*(float(c[k]) for k in (
+            "max_age_s", "level_omega", "level_zeta", "climb_damping", "yaw_damping", "F_max", "tau_rp_max",
+            "tau_psi_max")))
+
+
+def _wrap(a: float) -> float:
+    """An angle in (-pi, pi]."""
+    return math.atan2(math.sin(a), math.cos(a))
+
+
+class _Engagements:
+    """Counts of one vehicle's safe command: engagements, steps on it, the longest engagement."""
+
+    def __init__(self, dt: float):
+        self.dt = dt
+        self.engaged = 0
+        self.safe_steps = 0
+        self._run = 0
+        self.longest_steps = 0
+
+    def step(self, safe: bool) -> None:
+        if safe:
+            if self._run == 0:
+                self.engaged += 1
+            self._run += 1
+            self.safe_steps += 1
+            self.longest_steps = max(self.longest_steps, self._run)
+        else:
+            self._run = 0
+
+    def stats(self) -> dict:
+        return {"engaged": self.engaged, "safe_steps": self.safe_steps,
+                "longest_s": round(self.longest_steps * self.dt, 6)}
+
+
+class ShipCommandPolicy:
+    """(tau_u, tau_r) and their ages -> what the ship's drives apply (module docstring)."""
+
+    def __init__(self, p: ShipPolicyParams, dt: float):
+        self.p = p
+        self.count = _Engagements(dt)
+        self.fresh_u = 0.0  # the last tau_u that was young enough to apply
+
+    def apply(self, tau_u: float, tau_r: float, age_u: float, age_r: float) -> tuple[float, float]:
+        p = self.p
+        if age_u <= p.max_age_s:
+            self.fresh_u = tau_u
+            out_u = tau_u
+        else:  # linear ramp to zero from the moment the value grew too old
+            out_u = self.fresh_u * max(0.0, 1.0 - (age_u - p.max_age_s) / p.thrust_ramp_s)
+        out_r = tau_r if age_r <= p.max_age_s else 0.0
+        self.count.step(age_u > p.max_age_s or age_r > p.max_age_s)
+        return out_u, out_r
+
+    def stats(self) -> dict:
+        return dict(self.count.stats(), max_age_s=self.p.max_age_s)
+
+
+class AircraftCommandPolicy:
+    """(F_f, tau_phi, tau_theta, tau_psi), their ages and the drone's state -> what its rotors
+    apply: the command while every value is young, else the levelling law (module docstring)."""
+
+    def __init__(self, p: AircraftPolicyParams, vehicle, dt: float):
+        self.p = p
+        self.v = vehicle  # QuadrotorParams: m, g, I_xx, I_yy, I_zz, d
+        self.count = _Engagements(dt)
+
+    def level(self, x) -> tuple[float, float, float, float]:
+        """The levelling law on state x = [x, y, z, phi, theta, psi, vx, vy, vz, phi', theta', psi']."""
+        p, v = self.p, self.v
+        phi, theta = _wrap(x[3]), _wrap(x[4])  # (after a flip: the short way back to level)
+        vz, dphi, dtheta, dpsi = x[8], x[9], x[10], x[11]
+        w2, zw2 = p.level_omega ** 2, 2.0 * p.level_zeta * p.level_omega
+        c = math.cos(phi) * math.cos(theta)  # the thrust axis's vertical component
+        hover = v.m * (v.g - p.climb_damping * vz)
+        # the vertical thrust m (g - k v_z) while tilted less than 60 deg; beyond, the thrust falls
+        # linearly to zero at 90 deg (2 m g at 60, none upside down: it would drive the drone down)
+        F = hover / c if c >= 0.5 else 4.0 * hover * max(c, 0.0)
+        F = min(max(F, 0.0), p.F_max)
+        # eq (2): the roll and pitch moments act as d tau / I
+        t_phi = -(v.I_xx / v.d) * (w2 * phi + zw2 * dphi)
+        t_theta = -(v.I_yy / v.d) * (w2 * theta + zw2 * dtheta)
+        t_psi = -v.I_zz * p.yaw_damping * dpsi
+
+        def clip(a, lim):
+            return min(max(a, -lim), lim)
+
+        return F, clip(t_phi, p.tau_rp_max), clip(t_theta, p.tau_rp_max), clip(t_psi, p.tau_psi_max)
+
+    def apply(self, cmd, ages, x) -> tuple:
+        old = max(ages) > self.p.max_age_s
+        self.count.step(old)
+        return self.level(x) if old else tuple(cmd)
+
+    def stats(self) -> dict:
+        return dict(self.count.stats(), max_age_s=self.p.max_age_s)
