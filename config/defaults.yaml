@@ -312,6 +312,13 @@ uav_controller:
     fls_phi_width: 0.5
     fls_theta_centres: [-2.0, -1.0, 0.0, 1.0, 2.0] # theta_dot [rad/s]
     fls_theta_width: 0.5
+    # the link's known delay carried over on the nominal drone (docs/equations.md, "Delay margins"):
+    # its roll / pitch loops stand one step of delay on their own, the link's nominal delay with it
+    predictor:
+      enabled: true
+      delay_steps: 0           # set at load: quantizer_channel.uav.faults.delay_steps
+      I_rp_over_d: 6.25        # I_xx / d of the nominal drone [kg m]
+      I_zz: 2.5                # [kg m^2]
     m: 2.0                     # mass used in eq (29) [kg] (the plant's nominal value)
     g: 9.81
     max_tilt_deg: 25.0

@@ -368,6 +368,9 @@ def load_config(scenario: str | None = None, overrides: dict | None = None, extr
         out["plant"]["max_steps"] = max_steps_from_reference(out)
     # the plant waits for the link's command ages exactly when the link publishes them: when a fault is on
     out["plant"]["command_ages"] = link_faults_on(out["quantizer_channel"])
+    # the drone's predictor carries the state over the link's known (nominal) delay
+    u = out["uav_controller"]
+    u["predictor.delay_steps"] = out["quantizer_channel"]["uav.faults.delay_steps"] if u["predictor.enabled"] else 0
     if start_check is not None:
         try:
             start_check(out)

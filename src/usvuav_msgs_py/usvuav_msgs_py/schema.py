@@ -158,6 +158,12 @@ SCHEMA = {
         "psi_los_distance_m": NONNEG("beyond this distance to the LVA the heading reference is the line of sight "
                                      "psi_ad (eq 15), closer the LVA heading [m]"),
         # the nominal vehicle and its limits: the same for every law
+        "predictor.enabled": Spec("bool", "carry the state over the link's known delay before the law sees it "
+                                  "(usvuav_control.predictor; the same for every law)"),
+        "predictor.delay_steps": I("the delay the predictor carries the state over [steps]: set at load to "
+                                   "quantizer_channel.uav.faults.delay_steps when predictor.enabled, else 0", 0, 1000),
+        "predictor.I_rp_over_d": POS("the predictor's nominal roll and pitch inertia over arm length I / d [kg m]"),
+        "predictor.I_zz": POS("the predictor's nominal yaw inertia [kg m^2]"),
         "m": POS("UAV mass the controller assumes (eq 29, the hover thrust) [kg]"),
         "g": POS("gravitational acceleration the controller assumes [m/s^2]"),
         "max_tilt_deg": Spec("float", "largest tilt of the thrust from vertical [deg]", 0.0, 89.0, True),

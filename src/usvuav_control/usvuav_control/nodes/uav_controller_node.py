@@ -14,6 +14,7 @@ from usvuav_msgs_py.runtime import main_for
 
 from ..factories import aircraft_controller
 from ..heading import heading_reference
+from ..predictor import AircraftDelayPredictor, AircraftModel
 from .controller_node import LockStepControllerNode
 
 
@@ -51,14 +52,19 @@ class UavControllerNode(LockStepControllerNode):
             ("ref_twist", TwistStamped, topics.UAV_REF_TWIST, topics.LVA_FRAME, _values)),
             keep_msg=True, **kwargs)
         self.controller = aircraft_controller(self.cfg)
+        c = self.cfg
+        self.predictor = AircraftDelayPredictor(AircraftModel(c["m"], c["g"], c["predictor.I_rp_over_d"],
+                                                              c["predictor.I_zz"]), c["predictor.delay_steps"], self.dt)
 
     def command(self, t: int, m: dict) -> None:
         state = cv.unpack_uav_state(m["pose"], m["twist"])
         ref = unpack_lva(m["ref_pose"], m["ref_twist"])
         if not self.hygiene.ok("state/reference", (*state, ref.x, ref.y, ref.z, ref.vx, ref.vy, ref.vz, ref.psi)):
             return
+        state, ref = self.predictor.predict(state, ref)  # (D = 0: both as they are)
         psi_ref = heading_reference(ref.x, ref.y, ref.psi, state[0], state[1], self.cfg["psi_los_distance_m"])
         f_f, t_phi, t_theta, t_psi = self.controller.compute(state, ref, psi_ref, self.dt)
+        self.predictor.sent((f_f, t_phi, t_theta, t_psi))
         self.pub_cmd.publish(cv.uav_wrench(t, f_f, t_phi, t_theta, t_psi, topics.UAV_FRAME))
 
 
