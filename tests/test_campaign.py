@@ -96,7 +96,7 @@ def test_unknown_grid_key_raises(tmp_path):
 
 def test_shipped_campaigns_expand():
     for name, n in (("rho_tradeoff", 120), ("sea_states", 120), ("adaptation_ablation", 40), ("tau_u_rho", 50),
-                    ("uav_attitude_front", 80)):
+                    ("uav_attitude_front", 80), ("bad_link", 40)):
         camp = spec.load_campaign(ROOT / "config" / "campaigns" / f"{name}.yaml")
         specs = spec.expand(camp)
         assert len(specs) == n and len({s["name"] for s in specs}) == n

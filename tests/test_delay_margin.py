@@ -100,3 +100,15 @@ def test_the_prediction_is_the_nominal_drone_ahead():
     assert (rs.x, rs.z, rs.psi) == pytest.approx((0.3, 20.15, 0.03))
     none = AircraftDelayPredictor(AircraftModel(qp.m, qp.g, 1.0, 1.0), 0, DT)
     assert none.predict(x0, ref) == (x0, ref)
+
+
+def test_the_known_delay_and_the_ages_are_set_from_the_link():
+    """plant.command_ages and uav_controller.predictor.delay_steps are set at load from the link's
+    faults (a value in a file is replaced): none without faults; the bad link's 2 steps with them,
+    and none when the predictor is off."""
+    nominal = load_config("mission")
+    assert not nominal["plant"]["command_ages"] and nominal["uav_controller"]["predictor.delay_steps"] == 0
+    bad = load_config("mission_bad_link", {"uav_controller": {"predictor.delay_steps": 7}})
+    assert bad["plant"]["command_ages"] and bad["uav_controller"]["predictor.delay_steps"] == 2
+    off = load_config("mission_bad_link", {"uav_controller": {"predictor.enabled": False}})
+    assert off["uav_controller"]["predictor.delay_steps"] == 0

@@ -1,0 +1,34 @@
+# The Section 5.1 mission (waves, wind, the drone) through a bad link: both links lose 20 % of their
+# packets, delay each by 2 steps plus a jitter of 0 or 1, and go down for 10 s at t = 450 s, while
+# the drone is away surveying. The vehicles' safe commands (plant.command_policy) take over what
+# grows old; the drone's predictor carries the known 2 steps (docs/equations.md, "Delay margins").
+#   ./scripts/run.sh --scenario mission_bad_link [--seed N]
+#   ./scripts/campaign.sh config/campaigns/bad_link.yaml     (10 seeds, both drone laws)
+scenario:
+  description: "Section 5.1 mission through a bad link: 20 % loss, delay 2 + jitter 1, a 10 s outage at 450 s"
+/**:
+  ros__parameters:
+    uav_enabled: true
+plant:
+  ros__parameters:
+    env:
+      waves:
+        enabled: true
+      wind:
+        enabled: true
+quantizer_channel:
+  ros__parameters:
+    usv:
+      faults:
+        loss_probability: 0.2
+        delay_steps: 2
+        delay_jitter_steps: 1
+        outage_start_s: [450.0]
+        outage_end_s: [460.0]
+    uav:
+      faults:
+        loss_probability: 0.2
+        delay_steps: 2
+        delay_jitter_steps: 1
+        outage_start_s: [450.0]
+        outage_end_s: [460.0]

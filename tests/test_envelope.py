@@ -1,0 +1,49 @@
+"""The fault envelope's reading of campaign results (usvuav_sim.campaign.envelope)."""
+import pytest
+
+from usvuav_sim.campaign.envelope import AXES, envelope, main, succeeded
+
+LOSS = "quantizer_channel.usv.faults.loss_probability"
+
+
+def _row(law, loss, seed, tilt=10.0, meet=0.5, completed="True", sat=0):
+    r = {"name": f"{law}{loss}{seed}", "scheme": "proposed", "seed": str(seed), "uav_controller.law": law,
+         LOSS: str(loss), "quantizer_channel.uav.faults.loss_probability": str(loss), "path_completed": completed,
+         "mae_z_se_m": str(5.0 + 10 * loss), "uav.max_tilt_deg": str(tilt), "uav.rendezvous_distance_m": str(meet),
+         "aborted": "False"}
+    r.update({k: "0" for k in ("saturated_steps.tau_u", "saturated_steps.tau_r", "uav.saturated_steps.f_f",
+                               "uav.saturated_steps.tau_phi", "uav.saturated_steps.tau_theta",
+                               "uav.saturated_steps.tau_psi")})
+    r["saturated_steps.tau_r"] = str(sat)
+    return r
+
+
+def test_success_needs_every_target():
+    assert succeeded(_row("a", 0.0, 1))
+    assert not succeeded(_row("a", 0.0, 1, tilt=35.1))
+    assert not succeeded(_row("a", 0.0, 1, meet=5.1))
+    assert not succeeded(_row("a", 0.0, 1, completed="False"))
+    assert not succeeded(_row("a", 0.0, 1, sat=1))  # one saturated step is a failure
+
+
+def test_the_envelope_groups_by_law_and_fault_level(tmp_path):
+    rows = [_row("cascaded_pid", lv, s, tilt=10 + 100 * lv * s) for lv in (0.0, 0.2) for s in (1, 2, 3)]
+    axis, laws = envelope(rows)
+    assert axis == LOSS and list(laws) == ["cascaded_pid"]
+    (x0, n0, ok0, z0, _), (x1, n1, ok1, z1, t1) = laws["cascaded_pid"]
+    assert (x0, n0, ok0) == (0.0, 3, 1.0) and x1 == pytest.approx(20.0) and n1 == 3
+    assert ok1 == pytest.approx(1 / 3)  # tilts 30, 50, 70: one within 35 deg
+    assert z1[0] == pytest.approx(7.0) and t1[0] == pytest.approx(50.0)
+    with pytest.raises(ValueError, match="not an envelope campaign"):
+        envelope([_row("a", 0.1, 1), _row("a", 0.1, 2)])  # nothing swept
+    import csv
+
+    d = tmp_path / "c"
+    d.mkdir()
+    with open(d / "results.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    main([str(tmp_path / "env.png"), str(d)])
+    assert (tmp_path / "env.png").stat().st_size > 10_000 and "| packet loss [%] | 20 |" in (tmp_path / "env.md").read_text()
+    assert set(AXES) >= {LOSS}
