@@ -1,5 +1,5 @@
 """Delay margins (usvuav_control.laws.delay_margin) and the predictor of the link's known delay
-(usvuav_control.predictor): the computed margins against closed-loop runs of the real laws at that
+(usvuav_control.laws.predictor): the computed margins against closed-loop runs of the real laws at that
 delay, and the predictor's hover behind a delayed link."""
 import math
 from collections import namedtuple
@@ -9,7 +9,7 @@ import pytest
 
 from usvuav_control.factories import aircraft_controller
 from usvuav_control.laws.delay_margin import continuous_margin, drone_loops, loop_margins, margin_steps, ship_loops
-from usvuav_control.predictor import AircraftDelayPredictor, AircraftModel
+from usvuav_control.laws.predictor import AircraftDelayPredictor, AircraftModel
 from usvuav_msgs_py.params import load_config, prefixed
 from usvuav_sim.plant.quadrotor_model import Quadrotor, QuadrotorParams
 

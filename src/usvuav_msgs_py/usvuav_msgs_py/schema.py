@@ -159,7 +159,7 @@ SCHEMA = {
                                      "psi_ad (eq 15), closer the LVA heading [m]"),
         # the nominal vehicle and its limits: the same for every law
         "predictor.enabled": Spec("bool", "carry the state over the link's known delay before the law sees it "
-                                  "(usvuav_control.predictor; the same for every law)"),
+                                  "(usvuav_control.laws.predictor; the same for every law)"),
         "predictor.delay_steps": I("the delay the predictor carries the state over [steps]: set at load to "
                                    "quantizer_channel.uav.faults.delay_steps when predictor.enabled, else 0", 0, 1000),
         "predictor.I_rp_over_d": POS("the predictor's nominal roll and pitch inertia over arm length I / d [kg m]"),

@@ -14,7 +14,7 @@ from usvuav_msgs_py.runtime import main_for
 
 from ..factories import aircraft_controller
 from ..heading import heading_reference
-from ..predictor import AircraftDelayPredictor, AircraftModel
+from ..laws.predictor import AircraftDelayPredictor, AircraftModel
 from .controller_node import LockStepControllerNode
 
 
