@@ -37,7 +37,7 @@ plant:
         level_zeta: 0.9
         climb_damping: 1.0     # [1/s]
         yaw_damping: 2.0       # [1/s]
-        F_max: 49.05           # the drone's actuator limits (as uav_controller's) [N]
+        F_max: 49.05           # the drone's actuator limits: set at load to uav_controller's [N]
         tau_rp_max: 12.26      # [N]
         tau_psi_max: 0.42      # [N m]
     usv:

@@ -45,6 +45,9 @@ def test_an_old_ship_command_goes_to_rudder_amidships_and_a_thrust_ramp():
     assert s["engaged"] == 1 and s["safe_steps"] == 120 and s["longest_s"] == pytest.approx(12.0)
     pol.apply(5e5, 1e5, 0.1, 3.0)  # one channel old is an engagement too
     assert pol.stats()["engaged"] == 2
+    # a newer packet that is still too old does not restart the ramp: it goes on from where it was
+    ramp = [pol.apply(9e5, 0.0, age, 0.0)[0] for age in (1.1, 1.2, 1.3, 1.15, 1.25)]
+    assert ramp == pytest.approx([5e5 * (1 - k * 0.1 / 10.0) for k in range(1, 6)])
 
 
 def _drone():

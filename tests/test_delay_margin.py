@@ -53,7 +53,7 @@ def _hover(law: str, delay: int, predict: int, t_end: float = 30.0) -> float:
     pred = AircraftDelayPredictor(AircraftModel(u_c["m"], u_c["g"], u_c["predictor.I_rp_over_d"],
                                                 u_c["predictor.I_zz"]), predict, DT)
     ref = Ref(0.0, 0.0, 20.0, 0.0, 0.0, 0.0, 0.0, 0.0)
-    line = [(qp.m * qp.g, 0.0, 0.0, 0.0)] * delay
+    line = [(0.0, 0.0, 0.0, 0.0)] * delay  # (as the link: zero until the first packet arrives)
     tilts = []
     for _ in range(int(t_end / DT)):
         xs, rs = pred.predict(quad.x, ref)

@@ -1,7 +1,7 @@
 """The fault envelope's reading of campaign results (usvuav_sim.campaign.envelope)."""
 import pytest
 
-from usvuav_sim.campaign.envelope import AXES, envelope, main, succeeded
+from usvuav_sim.campaign.envelope import AXES, envelope, main, saturated, succeeded
 
 LOSS = "quantizer_channel.usv.faults.loss_probability"
 
@@ -23,14 +23,15 @@ def test_success_needs_every_target():
     assert not succeeded(_row("a", 0.0, 1, tilt=35.1))
     assert not succeeded(_row("a", 0.0, 1, meet=5.1))
     assert not succeeded(_row("a", 0.0, 1, completed="False"))
-    assert not succeeded(_row("a", 0.0, 1, sat=1))  # one saturated step is a failure
+    assert succeeded(_row("a", 0.0, 1, sat=1)) and saturated(_row("a", 0.0, 1, sat=1))  # counted beside it
+    assert not saturated(_row("a", 0.0, 1))
 
 
 def test_the_envelope_groups_by_law_and_fault_level(tmp_path):
     rows = [_row("cascaded_pid", lv, s, tilt=10 + 100 * lv * s) for lv in (0.0, 0.2) for s in (1, 2, 3)]
     axis, laws = envelope(rows)
     assert axis == LOSS and list(laws) == ["cascaded_pid"]
-    (x0, n0, ok0, z0, _), (x1, n1, ok1, z1, t1) = laws["cascaded_pid"]
+    (x0, n0, ok0, z0, _, _), (x1, n1, ok1, z1, t1, s1) = laws["cascaded_pid"]
     assert (x0, n0, ok0) == (0.0, 3, 1.0) and x1 == pytest.approx(20.0) and n1 == 3
     assert ok1 == pytest.approx(1 / 3)  # tilts 30, 50, 70: one within 35 deg
     assert z1[0] == pytest.approx(7.0) and t1[0] == pytest.approx(50.0)

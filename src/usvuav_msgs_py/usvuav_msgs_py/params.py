@@ -371,6 +371,10 @@ def load_config(scenario: str | None = None, overrides: dict | None = None, extr
     # the drone's predictor carries the state over the link's known (nominal) delay
     u = out["uav_controller"]
     u["predictor.delay_steps"] = out["quantizer_channel"]["uav.faults.delay_steps"] if u["predictor.enabled"] else 0
+    # the drone's own levelling law works within the drone's limits, the ones its controllers know
+    pl = out["plant"]
+    pl["command_policy.uav.F_max"], pl["command_policy.uav.tau_rp_max"], pl["command_policy.uav.tau_psi_max"] = \
+        u["F_max"], min(u["tau_phi_max"], u["tau_theta_max"]), u["tau_psi_max"]
     if start_check is not None:
         try:
             start_check(out)

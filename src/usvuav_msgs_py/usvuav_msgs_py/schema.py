@@ -50,9 +50,12 @@ SCHEMA = {
         "command_policy.uav.level_zeta": POS("levelling law: attitude loop damping ratio zeta"),
         "command_policy.uav.climb_damping": NONNEG("levelling law: hover thrust m (g - k v_z) / (cos phi cos theta), k [1/s]"),
         "command_policy.uav.yaw_damping": NONNEG("levelling law: tau_psi = -I_zz k r, k [1/s]"),
-        "command_policy.uav.F_max": POS("the drone's thrust limit, for its levelling law [N]"),
-        "command_policy.uav.tau_rp_max": POS("the drone's roll and pitch moment limit, for its levelling law [N]"),
-        "command_policy.uav.tau_psi_max": POS("the drone's yaw moment limit, for its levelling law [N m]"),
+        "command_policy.uav.F_max": POS("the drone's thrust limit, for its levelling law [N]: set at load to "
+                                        "uav_controller.F_max"),
+        "command_policy.uav.tau_rp_max": POS("the drone's roll and pitch moment limit, for its levelling law [N]: set "
+                                             "at load to uav_controller.tau_phi_max / tau_theta_max (the smaller)"),
+        "command_policy.uav.tau_psi_max": POS("the drone's yaw moment limit, for its levelling law [N m]: set at load "
+                                              "to uav_controller.tau_psi_max"),
         "usv.initial_state": A("ship initial state [x m, y m, psi deg, u m/s, v m/s, r deg/s]", 6),
         "usv.m_u": POS("surge mass m_u [kg]"),
         "usv.m_v": POS("sway mass m_v [kg]"),

@@ -40,8 +40,8 @@ class AircraftDelayPredictor:
         self.model = model
         self.n = int(delay_steps)
         self.dt = float(dt)
-        hover = (model.m * model.g, 0.0, 0.0, 0.0)
-        self.in_flight = deque([hover] * self.n, maxlen=self.n) if self.n else deque()
+        # before the first packet arrives the link's actuators hold zero (links.faults.FaultyChannel.held)
+        self.in_flight = deque([(0.0, 0.0, 0.0, 0.0)] * self.n, maxlen=self.n) if self.n else deque()
 
     def sent(self, u) -> None:
         if self.n:

@@ -5,8 +5,11 @@ envelope campaigns (config/campaigns/envelope_{loss,delay,jitter,outage}.yaml: o
 both drone laws, 5 seeds) and draws, per axis (a column) and drone law (a line): the share of runs
 that succeed, the ship's MAE z_se and the drone's largest tilt (mean and 95 % interval across the
 seeds); beside the figure, OUT.md with the same numbers. A run succeeds when the ship completes
-the path, no command sits at its limit on any step (ship or drone), the drone's tilt stays within
-35 deg and it meets the ship within 5 m (the targets of docs/equations.md, "Delay margins").
+the path, the drone's tilt stays within 35 deg and it meets the ship within 5 m (the targets of
+docs/equations.md, "Delay margins"). Whether a controller's command reached its limit is counted
+beside it, not in it: during an outage the controllers, which do not know the link is down, wind
+their raw commands to the limits, commands no actuator receives (the share of runs with a
+saturated raw command is the table's last column).
 """
 from __future__ import annotations
 
@@ -35,10 +38,13 @@ def succeeded(row: dict) -> bool:
     """The mission's success in one run (module docstring)."""
     if as_number(row.get("aborted")) == 1 or as_number(row.get("path_completed")) != 1:
         return False
-    if any(as_number(row.get(k)) != 0 for k in SATURATION):
-        return False
     tilt, meet = as_number(row.get("uav.max_tilt_deg")), as_number(row.get("uav.rendezvous_distance_m"))
     return tilt <= MAX_TILT_DEG and meet <= RENDEZVOUS_M
+
+
+def saturated(row: dict) -> bool:
+    """Whether any raw command of the run (ship or drone) sat at its limit on a step."""
+    return any(as_number(row.get(k)) != 0 for k in SATURATION)
 
 
 def axis_of(rows: list) -> str:
@@ -50,7 +56,8 @@ def axis_of(rows: list) -> str:
 
 
 def envelope(rows: list) -> tuple[str, dict]:
-    """(axis, {law: [(x, n, share succeeded, MAE z_se (mean, half-width), tilt (mean, half-width))]})."""
+    """(axis, {law: [(x, n, share succeeded, MAE z_se (mean, half-width), tilt (mean, half-width),
+    share with a saturated raw command)]})."""
     axis = axis_of(rows)
     to_x = AXES[axis][1]
     out: dict = {}
@@ -61,7 +68,7 @@ def envelope(rows: list) -> tuple[str, dict]:
             ok = sum(succeeded(r) for r in g)
             z = mean_ci([as_number(r["mae_z_se_m"]) for r in g])
             tilt = mean_ci([as_number(r["uav.max_tilt_deg"]) for r in g])
-            points.append((to_x(v), len(g), ok / len(g), z[:2], tilt[:2]))
+            points.append((to_x(v), len(g), ok / len(g), z[:2], tilt[:2], sum(saturated(r) for r in g) / len(g)))
         out[law] = points
     return axis, out
 
@@ -93,7 +100,7 @@ def plot(envelopes: list, path: Path) -> Path:
         ax.grid(alpha=0.3)
     axes[0][0].legend(fontsize=8, loc="lower left")
     axes[2][0].set_yscale("log")
-    fig.suptitle(f"fault envelope of the Section 5.1 mission: success = completed, no saturated step, tilt <= "
+    fig.suptitle(f"fault envelope of the Section 5.1 mission: success = completed, tilt <= "
                  f"{MAX_TILT_DEG:g} deg, rendezvous <= {RENDEZVOUS_M:g} m (mean ± 95 % interval)", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
@@ -106,13 +113,13 @@ def _finite(v: float) -> float:
 
 
 def table(envelopes: list) -> str:
-    lines = ["| axis | value | drone law | runs | succeeded | ship MAE z_se [m] | drone largest tilt [deg] |",
-             "|---|---|---|---|---|---|---|"]
+    lines = ["| axis | value | drone law | runs | succeeded | ship MAE z_se [m] | drone largest tilt [deg] | "
+             "a raw command saturated |", "|---|---|---|---|---|---|---|---|"]
     for axis, laws in envelopes:
         for law, pts in laws.items():
-            for x, n, share, z, tilt in pts:
+            for x, n, share, z, tilt, sat in pts:
                 lines.append(f"| {AXES[axis][0]} | {x:g} | {law} | {n} | {100 * share:.0f} % | {z[0]:.2f} ± "
-                             f"{_finite(z[1]):.2f} | {tilt[0]:.1f} ± {_finite(tilt[1]):.1f} |")
+                             f"{_finite(z[1]):.2f} | {tilt[0]:.1f} ± {_finite(tilt[1]):.1f} | {100 * sat:.0f} % |")
     return "\n".join(lines) + "\n"
 
 

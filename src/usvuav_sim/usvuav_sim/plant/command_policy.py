@@ -13,7 +13,7 @@ under test (docs/equations.md, "Commands that grow old"):
   ``thrust_ramp_s`` (the drive spins down; the ship coasts on its own damping);
 - the drone (:class:`AircraftCommandPolicy`), when any of its four channels is old: an on-board
   levelling law on its own state (IMU and barometer), attitude to level as
-  s^2 + 2 zeta w s + w^2, the hover thrust of the nominal mass with the climb rate damped, the yaw
+  s^2 + 2 zeta w s + w^2, the hover thrust of its own mass with the climb rate damped, the yaw
   rate damped, every output within the drone's actuator limits.
 
 A fresh value is applied at once. :meth:`stats` gives the counts metrics.json records per
@@ -88,16 +88,19 @@ class ShipCommandPolicy:
 
     def __init__(self, p: ShipPolicyParams, dt: float):
         self.p = p
+        self.dt = dt
         self.count = _Engagements(dt)
         self.fresh_u = 0.0  # the last tau_u that was young enough to apply
+        self.stale_u_steps = 0  # steps tau_u has been too old (the ramp's clock)
 
     def apply(self, tau_u: float, tau_r: float, age_u: float, age_r: float) -> tuple[float, float]:
         p = self.p
         if age_u <= p.max_age_s:
-            self.fresh_u = tau_u
+            self.fresh_u, self.stale_u_steps = tau_u, 0
             out_u = tau_u
-        else:  # linear ramp to zero from the moment the value grew too old
-            out_u = self.fresh_u * max(0.0, 1.0 - (age_u - p.max_age_s) / p.thrust_ramp_s)
+        else:  # linear ramp to zero from the step the value grew too old (a newer packet still too old
+            self.stale_u_steps += 1  # does not restart it)
+            out_u = self.fresh_u * max(0.0, 1.0 - self.stale_u_steps * self.dt / p.thrust_ramp_s)
         out_r = tau_r if age_r <= p.max_age_s else 0.0
         self.count.step(age_u > p.max_age_s or age_r > p.max_age_s)
         return out_u, out_r

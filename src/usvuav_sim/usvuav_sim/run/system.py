@@ -55,9 +55,13 @@ def hold_domain(d: int) -> bool:
         return False
     try:
         fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-    except OSError:
+    except BlockingIOError:  # held by another process
         os.close(fd)
         return False
+    except OSError:  # a temp folder without locks (ENOLCK, EOPNOTSUPP): unguarded, as before locks
+        os.close(fd)
+        _CLAIMED[d] = None
+        return True
     _CLAIMED[d] = fd
     return True
 
@@ -73,8 +77,10 @@ def domain_free(d: int) -> bool:
     try:
         fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         return True
-    except OSError:
+    except BlockingIOError:
         return False
+    except OSError:  # no locks in this temp folder: nothing to go by
+        return True
     finally:
         os.close(fd)  # (closing lets the lock go)
 
