@@ -375,3 +375,15 @@ def test_a_domain_held_by_one_process_is_not_claimed_by_another():
         child.kill()
         child.wait(timeout=30)
     assert domain_free(held)  # SIGKILLed: its lock went with it
+
+
+def test_a_list_valued_grid_point_is_aggregated():
+    """A grid value that is a list (an outage window, envelope_outage.yaml) groups the runs like any
+    other value, and the aggregate keeps the list."""
+    from usvuav_sim.analysis.table1 import aggregate
+
+    rows = [{"scheme": "proposed", "seed": s, "q.outage_end_s": [450.0 + w], "mae_z_se_m": str(5.0 + w + s)}
+            for w in (5.0, 10.0) for s in (1, 2)]
+    agg = aggregate(rows, ["q.outage_end_s"])
+    assert [a["q.outage_end_s"] for a in agg] == [[455.0], [460.0]] and [a["n"] for a in agg] == [2, 2]
+    assert agg[1]["stats"]["mae_z_se_m"][0] == pytest.approx(16.5)

@@ -65,15 +65,19 @@ def aggregate(rows, params=None) -> list:
     for r in rows:
         if str(r.get("aborted", False)) == "True":
             continue
-        key = (r["scheme"],) + tuple(r.get(p, "") for p in params)
-        groups.setdefault(key, []).append(r)
+        key = (r["scheme"],) + tuple(_hashable(r.get(p, "")) for p in params)  # (a list value, e.g. an outage
+        groups.setdefault(key, []).append(r)                                  # window, as a tuple)
     out = []
     for key, rs in groups.items():
         stats = {i: mean_ci([as_number(r.get(i)) for r in rs]) for i in (*INDICES, *UAV_INDICES, *DERIVED)
                  if i in rs[0]}
-        out.append({"scheme": key[0], **dict(zip(params, key[1:])), "n": len(rs), "seeds": [r["seed"] for r in rs],
-                    "stats": stats})
+        out.append({"scheme": key[0], **{p: rs[0].get(p, "") for p in params}, "n": len(rs),
+                    "seeds": [r["seed"] for r in rs], "stats": stats})
     return out
+
+
+def _hashable(v):
+    return tuple(_hashable(x) for x in v) if isinstance(v, list) else v
 
 
 def pareto_front(points) -> list:

@@ -99,7 +99,7 @@ def plot(envelopes: list, path: Path) -> Path:
     for ax in axes.flat:
         ax.grid(alpha=0.3)
     axes[0][0].legend(fontsize=8, loc="lower left")
-    axes[2][0].set_yscale("log")
+    axes[0][0].set_ylim(-5.0, 105.0)
     fig.suptitle(f"fault envelope of the Section 5.1 mission: success = completed, tilt <= "
                  f"{MAX_TILT_DEG:g} deg, rendezvous <= {RENDEZVOUS_M:g} m (mean ± 95 % interval)", fontsize=10)
     fig.tight_layout()
