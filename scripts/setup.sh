@@ -13,6 +13,13 @@ want="$(stamp_of)"
 if [ -f "$venv/.usvuav-stamp" ] && [ "$(cat "$venv/.usvuav-stamp")" = "$want" ]; then
   exit 0
 fi
+# one setup at a time (parallel tests each start run.sh): the others wait, then find it done
+mkdir -p "$venv"
+exec 9>"$venv/.usvuav-setup.lock"
+flock 9
+if [ -f "$venv/.usvuav-stamp" ] && [ "$(cat "$venv/.usvuav-stamp")" = "$want" ]; then
+  exit 0
+fi
 if [ ! -x "$venv/bin/python" ]; then
   echo "setup: creating $venv" >&2
   "$python" -m venv "$venv"

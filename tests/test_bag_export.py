@@ -1,5 +1,6 @@
 """`usvuav-bag echo` and `usvuav-bag export`: a bag's numbers as CSV without replaying it, checked against
 the values a hand-written bag holds (tests/test_report.py's run of known poses and commands)."""
+
 import csv
 import io
 import math
@@ -7,8 +8,8 @@ import subprocess
 import sys
 
 import pytest
-
 from test_report import SINGLE, write_run
+
 from usvuav_sim.bag import export as X
 from usvuav_sim.bag.info import BagError
 
@@ -53,6 +54,10 @@ def test_export_writes_one_csv_per_topic(bag, tmp_path):
 def test_a_topic_not_in_the_bag_is_refused_with_the_ones_it_has(bag):
     with pytest.raises(BagError, match=r"no topic /nope in the bag \(it has: .*/usv/pose"):
         X.echo(bag, "/nope", True, io.StringIO())
-    p = subprocess.run([sys.executable, "-m", "usvuav_sim.bag.cli", "echo", str(bag), "/nope"], capture_output=True,
-                       text=True, timeout=60)
+    p = subprocess.run(
+        [sys.executable, "-m", "usvuav_sim.bag.cli", "echo", str(bag), "/nope"],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     assert p.returncode == 2 and len(p.stderr.strip().splitlines()) == 1

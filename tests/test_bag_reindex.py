@@ -1,5 +1,6 @@
 """`usvuav-bag reindex`: a bag its writer did not close (SIGKILL) made whole, every record that reached
 the disk kept; the writer's chunks on the disk every flush_every_s of log time."""
+
 import os
 import shutil
 import signal
@@ -8,14 +9,14 @@ import sys
 import textwrap
 
 import pytest
-from hypothesis import HealthCheck, given, settings, strategies as st
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 from rosbags.highlevel import AnyReader
+from test_bag_writer import TOPICS, _messages
 
 from usvuav_sim.bag import reindex as R
 from usvuav_sim.bag.info import BagError
 from usvuav_sim.bag.writer import BagWriter
-
-from test_bag_writer import TOPICS, _messages
 
 
 def _read(bag):
@@ -76,7 +77,7 @@ def test_a_file_cut_anywhere_gives_back_every_message_before_the_cut(closed_bag,
     for _, _, raw in everything:
         pos = data.index(raw, pos) + len(raw)
         ends.append(pos)
-    expect = everything[:sum(e <= at for e in ends)]
+    expect = everything[: sum(e <= at for e in ends)]
     bag = _cut(closed_bag, tmp_path, at)
     r = R.reindex(bag)
     assert r["messages"] == len(expect) and _file_order(bag) == expect
@@ -101,6 +102,7 @@ def test_a_killed_writer_loses_at_most_its_open_chunk(tmp_path):
     assert not (bag / "metadata.yaml").exists()
     with pytest.raises(BagError, match=r"end magic is invalid; its recorder did not close it: `usvuav-bag reindex`"):
         from usvuav_sim.bag.info import open_reader
+
         open_reader(bag)
     r = R.reindex(bag)
     # the flush comes with the first message 5 s after the last one: /clock of steps 50, 100, ..., 950
@@ -117,5 +119,8 @@ def test_the_command_line(closed_bag, tmp_path):
     assert p.returncode == 0 and "nothing to reindex" in p.stderr
     (tmp_path / "empty").mkdir()
     p = subprocess.run([*cli, "reindex", str(tmp_path / "empty")], capture_output=True, text=True, timeout=60)
-    assert p.returncode == 2 and p.stderr.strip() == f"usvuav-bag: {tmp_path / 'empty'}: 0 .mcap files, reindex " \
-                                                     "takes a bag of one (a sqlite3 bag needs none)"
+    assert (
+        p.returncode == 2
+        and p.stderr.strip()
+        == f"usvuav-bag: {tmp_path / 'empty'}: 0 .mcap files, reindex takes a bag of one (a sqlite3 bag needs none)"
+    )

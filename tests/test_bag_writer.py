@@ -1,4 +1,5 @@
 """The child-process bag writer: what it is handed is in the bag, also when its parent dies."""
+
 import os
 import select
 import signal
@@ -60,14 +61,16 @@ def test_parent_killed_bag_still_closed(tmp_path):
         time.sleep(60)
     """)
     helper = tmp_path / "tests_helper_msgs.py"
-    helper.write_text(textwrap.dedent("""
+    helper.write_text(
+        textwrap.dedent("""
         from usvuav_msgs_py import cdr
         def messages(n):
             for k in range(n):
                 t = k * 100_000_000
                 yield "/clock", t, cdr.encode_clock(t)
                 yield "/usv/pose", t, cdr.encode(t, "map", (float(k), 2.0, 0.0, 0.0, 0.0, 0.0, 1.0))
-    """))
+    """)
+    )
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(tmp_path), *sys.path]))
     p = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, text=True, env=env)
     child = None

@@ -1,6 +1,7 @@
 """The classic baselines on the cores, ROS-free: the PID axis and its pole placement, the ship's LOS-PID
 and the drone's cascaded PID in closed loop (they settle, no input at its limit, their loops ordered and
 at the paper's law's bandwidths), and the uniform and logarithmic links (their defining properties)."""
+
 import math
 
 import numpy as np
@@ -19,11 +20,14 @@ from usvuav_sim.run.closed_loop import ClosedLoop
 
 
 def run(scenario, scheme=None, overrides=None, seed=1):
-    cfg = load_config(scenario, dict(overrides or {}, **{"/**": {"seed": seed}}), [scheme_file(scheme)] if scheme else ())
+    cfg = load_config(
+        scenario, dict(overrides or {}, **{"/**": {"seed": seed}}), [scheme_file(scheme)] if scheme else ()
+    )
     return cfg, ClosedLoop(cfg).run()
 
 
 # --- the PID axis -----------------------------------------------------------------------------
+
 
 def test_conditional_integration_holds_the_integrator_at_the_limit():
     ax = PidAxis(PidGains(kp=1.0, ki=10.0))
@@ -53,6 +57,7 @@ def test_pole_placement_puts_the_poles_where_asked():
 
 # --- the ship's LOS-PID -----------------------------------------------------------------------
 
+
 def test_los_pid_heading_is_placed_at_the_paper_laws_heading_poles():
     """Equal bandwidth: on the nominal ship the PID's heading loop has the two poles of the paper's
     heading cascade s^2 + a s + a k_re (a = inner_rate_r + d_r1 / m_r), plus its slow integral pole."""
@@ -75,16 +80,33 @@ def test_los_pid_heading_is_placed_at_the_paper_laws_heading_poles():
 def test_los_pid_settles_in_the_comparison_without_saturation(scheme):
     cfg, log = run("comparison", scheme)
     c = cfg["usv_controller"]
-    m = M.usv_metrics(log.ship, log.lvs, log.usv_cmd, (0.0, 0.0), 1.0, True, 0, t=log.t,
-                      t_settle=10.0, raw=log.usv_raw, limits=(c["tau_u_max"], c["tau_r_max"]), surge=log.ship[:, 3])
+    m = M.usv_metrics(
+        log.ship,
+        log.lvs,
+        log.usv_cmd,
+        (0.0, 0.0),
+        1.0,
+        True,
+        0,
+        t=log.t,
+        t_settle=10.0,
+        raw=log.usv_raw,
+        limits=(c["tau_u_max"], c["tau_r_max"]),
+        surge=log.ship[:, 3],
+    )
     assert log.finished
     s = m["settled"]
     assert s["mae_z_se_m"] < c["delta"] + 0.5 and s["mae_psi_e_deg"] < 2.0
     assert m["saturated_steps"] == {"tau_u": 0, "tau_r": 0} and m["min_surge_mps"] >= 0.0
     assert m["max_abs_raw"]["tau_r"] < 0.7 * c["tau_r_max"] and m["max_abs_raw"]["tau_u"] < 0.7 * c["tau_u_max"]
     law = log.controllers["usv"]
-    assert set(law.diagnostics()) == {"tau_u.integral", "tau_u.integral.at_bound", "tau_r.integral",
-                                      "tau_r.integral.at_bound", "samples"}
+    assert set(law.diagnostics()) == {
+        "tau_u.integral",
+        "tau_u.integral.at_bound",
+        "tau_r.integral",
+        "tau_r.integral.at_bound",
+        "samples",
+    }
     # the speed integrator carries the drag the linear feed-forward misses: most of f_u(6 m/s), never clamped
     d = law.diagnostics()
     assert d["tau_u.integral"] > 0.3 * M.mci(log.usv_cmd[:, 0]) and d["tau_u.integral.at_bound"] == 0
@@ -103,28 +125,42 @@ def test_los_pid_integrator_matters_on_the_mismatched_ship():
 def test_a_bad_gain_of_a_law_names_the_law_and_the_parameter():
     with pytest.raises(ConfigError, match=r"usv_controller\.los_pid\.surge_omega = -1.0 is not allowed"):
         load_config(overrides={"usv_controller": {"law": "los_pid", "los_pid.surge_omega": -1.0}})
-    with pytest.raises(ConfigError, match=r"usv_controller\.los_pid\.surge_omega = 0\.05 is not allowed \(surge_zeta 1\): "
-                                          r"2 surge_zeta surge_omega must exceed prior_d_u1 / prior_m_u = 0\.179 1/s"):
+    with pytest.raises(
+        ConfigError,
+        match=r"usv_controller\.los_pid\.surge_omega = 0\.05 is not allowed \(surge_zeta 1\): "
+        r"2 surge_zeta surge_omega must exceed prior_d_u1 / prior_m_u = 0\.179 1/s",
+    ):
         load_config(overrides={"usv_controller": {"law": "los_pid", "los_pid.surge_omega": 0.05}})
-    with pytest.raises(ConfigError, match=r"los_pid\.heading_omega = 0\.05 is not allowed .* must be at least "
-                                          r"prior_d_r1 / prior_m_r = 0\.126 1/s"):
-        load_config(overrides={"usv_controller": {"law": "los_pid", "los_pid.heading_omega": 0.05,
-                                                  "los_pid.heading_zeta": 0.5}})
+    with pytest.raises(
+        ConfigError,
+        match=r"los_pid\.heading_omega = 0\.05 is not allowed .* must be at least "
+        r"prior_d_r1 / prior_m_r = 0\.126 1/s",
+    ):
+        load_config(
+            overrides={"usv_controller": {"law": "los_pid", "los_pid.heading_omega": 0.05, "los_pid.heading_zeta": 0.5}}
+        )
 
 
 # --- the drone's cascaded PID -----------------------------------------------------------------
 
+
 @pytest.mark.parametrize("links", ["hysteresis", "pass_through"])
 def test_cascaded_pid_flies_the_mission_within_its_limits(links):
-    cfg, log = run("mission_calm", overrides={
-        "uav_controller": {"law": "cascaded_pid"},
-        "quantizer_channel": {f"{ch}.mode": links for ch in ("f_f", "tau_phi", "tau_theta", "tau_psi")}})
+    cfg, log = run(
+        "mission_calm",
+        overrides={
+            "uav_controller": {"law": "cascaded_pid"},
+            "quantizer_channel": {f"{ch}.mode": links for ch in ("f_f", "tau_phi", "tau_theta", "tau_psi")},
+        },
+    )
     c = cfg["uav_controller"]
     assert log.finished
     tilt = M.tilt_deg(log.uav[:, 3], log.uav[:, 4])
     assert tilt.max() < 15.0
-    assert [M.saturated_steps(log.uav_raw[:, i], c[f"{ch}_max"]) for i, ch in
-            enumerate(("tau_phi", "tau_theta", "tau_psi"), start=1)] == [0, 0, 0]
+    assert [
+        M.saturated_steps(log.uav_raw[:, i], c[f"{ch}_max"])
+        for i, ch in enumerate(("tau_phi", "tau_theta", "tau_psi"), start=1)
+    ] == [0, 0, 0]
     assert log.uav_raw[:, 0].max() < c["F_max"] and log.uav_raw[:, 0].min() > c["F_min"]
     e = np.abs(log.uav[:, :3] - log.lva[:, :3]).mean(axis=0)
     assert e[0] < 1.0 and e[1] < 1.0 and e[2] < 0.1
@@ -168,6 +204,7 @@ def test_cascaded_pid_velocity_integrators_hold_where_the_tilt_limit_cuts():
 
 
 # --- the uniform and logarithmic links --------------------------------------------------------
+
 
 @settings(max_examples=300, deadline=None)
 @given(st.floats(-1e7, 1e7, allow_nan=False), st.floats(1e-3, 1e6))
@@ -243,8 +280,20 @@ def test_the_static_links_in_closed_loop_settle_without_saturation(scheme):
     on tau_u against its 3 %): they have no memory to hold a level."""
     cfg, log = run("comparison", scheme)
     c = cfg["usv_controller"]
-    m = M.usv_metrics(log.ship, log.lvs, log.usv_cmd, (0.0, 0.0), 1.0, True, 0, t=log.t, t_settle=10.0,
-                      raw=log.usv_raw, limits=(c["tau_u_max"], c["tau_r_max"]), surge=log.ship[:, 3])
+    m = M.usv_metrics(
+        log.ship,
+        log.lvs,
+        log.usv_cmd,
+        (0.0, 0.0),
+        1.0,
+        True,
+        0,
+        t=log.t,
+        t_settle=10.0,
+        raw=log.usv_raw,
+        limits=(c["tau_u_max"], c["tau_r_max"]),
+        surge=log.ship[:, 3],
+    )
     assert log.finished and m["saturated_steps"] == {"tau_u": 0, "tau_r": 0}
     assert m["settled"]["mae_z_se_m"] < c["delta"] + 1.0 and m["settled"]["mae_psi_e_deg"] < 2.0
     assert m["settled"]["transmission_fraction_tau_u"] > 0.1

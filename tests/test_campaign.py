@@ -1,19 +1,22 @@
 """Campaigns (issue 8): a tiny grid x seeds run in parallel, resume, statistics, validation."""
+
 import json
-import os
 import math
+import os
 import statistics
 import time
 from pathlib import Path
 
 import pytest
-
 from conftest import free_domain_id, free_port, write_tiny_campaign
+
 from usvuav_msgs_py.params import ConfigError
+from usvuav_sim.analysis import table1 as T1
 from usvuav_sim.campaign import engine, spec
 from usvuav_sim.campaign import report as campaign_report
 from usvuav_sim.campaign.dask_engine import dashboard_line, dask_client
-from usvuav_sim.analysis import table1 as T1
+
+pytestmark = pytest.mark.slow
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -95,8 +98,14 @@ def test_unknown_grid_key_raises(tmp_path):
 
 
 def test_shipped_campaigns_expand():
-    for name, n in (("rho_tradeoff", 120), ("sea_states", 120), ("adaptation_ablation", 40), ("tau_u_rho", 50),
-                    ("uav_attitude_front", 80), ("bad_link", 40)):
+    for name, n in (
+        ("rho_tradeoff", 120),
+        ("sea_states", 120),
+        ("adaptation_ablation", 40),
+        ("tau_u_rho", 50),
+        ("uav_attitude_front", 80),
+        ("bad_link", 40),
+    ):
         camp = spec.load_campaign(ROOT / "config" / "campaigns" / f"{name}.yaml")
         specs = spec.expand(camp)
         assert len(specs) == n and len({s["name"] for s in specs}) == n
@@ -164,12 +173,41 @@ def test_campaign_on_a_dask_scheduler_survives_a_killed_worker(tmp_path):
     engine.run_campaign(camp, out=local, jobs=2, quiet=True)
     port = free_port()
     env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
-    sched = subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1",
-                              "--port", str(port), "--no-dashboard"], env=env,
-                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    workers = [subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_worker", f"tcp://127.0.0.1:{port}",
-                                 "--nworkers", "1", "--nthreads", "1", "--no-dashboard", "--no-nanny"], env=env,
-                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL) for _ in range(2)]
+    sched = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "distributed.cli.dask_scheduler",
+            "--host",
+            "127.0.0.1",
+            "--port",
+            str(port),
+            "--no-dashboard",
+        ],
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    workers = [
+        subprocess.Popen(
+            [
+                sys.executable,
+                "-m",
+                "distributed.cli.dask_worker",
+                f"tcp://127.0.0.1:{port}",
+                "--nworkers",
+                "1",
+                "--nthreads",
+                "1",
+                "--no-dashboard",
+                "--no-nanny",
+            ],
+            env=env,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+        )
+        for _ in range(2)
+    ]
     try:
         from distributed import Client
 
@@ -236,8 +274,12 @@ def test_campaign_resumes_after_its_client_is_killed(tmp_path):
     camp = write_tiny_campaign(tmp_path)
     camp.write_text(camp.read_text().replace("seeds: [1, 2]", "seeds: [1, 2, 3, 4]"))
     out = tmp_path / "out"
-    p = subprocess.Popen([sys.executable, "-m", "usvuav_sim.campaign", str(camp), "--out", str(out), "--jobs", "2",
-                          "--quiet"], start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    p = subprocess.Popen(
+        [sys.executable, "-m", "usvuav_sim.campaign", str(camp), "--out", str(out), "--jobs", "2", "--quiet"],
+        start_new_session=True,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
     try:
         _wait_for(lambda: len(list(out.glob("*/metrics.json"))) >= 2 or p.poll() is not None, 180, "two runs")
     finally:
@@ -249,8 +291,9 @@ def test_campaign_resumes_after_its_client_is_killed(tmp_path):
     assert s["runs"] == 8 and s["skipped"] == len(before) and s["executed"] == 8 - len(before) and s["aborted"] == 0
     assert {f: f.stat().st_mtime_ns for f in before} == before  # the runs done before were not run again
     rows = T1.read_results_csv(out / "results.csv")
-    assert sorted((r["quantizer_channel.tau_r.rho"], r["seed"]) for r in rows) == \
-        sorted((rho, str(seed)) for rho in ("0.6", "0.9") for seed in (1, 2, 3, 4))
+    assert sorted((r["quantizer_channel.tau_r.rho"], r["seed"]) for r in rows) == sorted(
+        (rho, str(seed)) for rho in ("0.6", "0.9") for seed in (1, 2, 3, 4)
+    )
 
 
 def test_the_client_writes_the_params_file_that_resume_compares(tmp_path):
@@ -266,8 +309,9 @@ def test_the_client_writes_the_params_file_that_resume_compares(tmp_path):
     run = tmp_path / "run"
     run.mkdir()
     (run / "metrics.json").write_text("{}")  # a run made before with other parameters
-    write_result(run, {"metrics": {"aborted": False, "steps": 3}, "params_yaml": "worker's own text"},
-                 P.params_text(cfg))
+    write_result(
+        run, {"metrics": {"aborted": False, "steps": 3}, "params_yaml": "worker's own text"}, P.params_text(cfg)
+    )
     assert (run / "params.yaml").read_text() == P.params_text(cfg)
     assert json.loads((run / "metrics.json").read_text()) == {"aborted": False, "steps": 3}
     assert engine.is_done(run, cfg)
@@ -285,8 +329,14 @@ def test_run_on_writes_the_clients_params_text_not_the_workers(tmp_path, monkeyp
     from usvuav_sim.campaign import dask_engine as D
 
     def fake_run_remote(task):  # what a worker with another YAML writer would send back
-        return {"name": task[0]["run"], "status": "done", "metrics": {"aborted": False, "steps": 1},
-                "params_yaml": "worker: text\n", "bag_tar": None, "wall_s": 0.0}
+        return {
+            "name": task[0]["run"],
+            "status": "done",
+            "metrics": {"aborted": False, "steps": 1},
+            "params_yaml": "worker: text\n",
+            "bag_tar": None,
+            "wall_s": 0.0,
+        }
 
     monkeypatch.setattr(D, "run_remote", fake_run_remote)
     cfgs = [P.load_config("ship_short"), P.load_config("ship_waypoints")]
@@ -318,8 +368,11 @@ def test_a_campaign_with_the_drone_reports_its_links(tmp_path):
         d = out / s["name"]
         d.mkdir(parents=True)
         (d / "params.yaml").write_text(P.params_text(cfg))
-        uav = {"mae_x_ae_m": 0.04 + 0.01 * i, "transmission_fraction_tau_phi": 0.16 + 0.01 * i,
-               "saturated_steps": {"f_f": 0, "tau_phi": i, "tau_theta": 0, "tau_psi": 0}}
+        uav = {
+            "mae_x_ae_m": 0.04 + 0.01 * i,
+            "transmission_fraction_tau_phi": 0.16 + 0.01 * i,
+            "saturated_steps": {"f_f": 0, "tau_phi": i, "tau_theta": 0, "tau_psi": 0},
+        }
         (d / "metrics.json").write_text(json.dumps({"usv": {"mae_z_se_m": 5.0}, "uav": uav}))
     rows = engine.collect_rows(camp, specs, cfgs, out)
     assert [r["uav.transmission_fraction_tau_phi"] for r in rows] == [0.16, 0.17, 0.18, 0.19]
@@ -340,15 +393,18 @@ def test_a_campaign_with_the_drone_reports_its_links(tmp_path):
             r.pop(k)
     with open(T1.write_results_csv(rows, spec.grid_keys(camp), tmp_path / "ship.csv"), newline="") as f:
         assert next(csv.reader(f)) == [*T1.FIXED_COLUMNS, *spec.grid_keys(camp), *T1.INDICES, *T1.DERIVED, "aborted"]
-    text = campaign_report.write_campaign_report(camp, rows, T1.aggregate(rows, spec.grid_keys(camp)),
-                                   tmp_path / "ship_report.md").read_text()
+    text = campaign_report.write_campaign_report(
+        camp, rows, T1.aggregate(rows, spec.grid_keys(camp)), tmp_path / "ship_report.md"
+    ).read_text()
     assert "the drone" not in text and "## proposed" in text
 
 
 def test_a_figure_of_an_unknown_index_is_refused(tmp_path):
     f = tmp_path / "c.yaml"
-    f.write_text("name: c\nbase: mission\nschemes: [proposed]\nseeds: [1]\n"
-                 "figure: {x: uav.transmission_fraction_tau_phi, y: uav.mae_w_m}\n")
+    f.write_text(
+        "name: c\nbase: mission\nschemes: [proposed]\nseeds: [1]\n"
+        "figure: {x: uav.transmission_fraction_tau_phi, y: uav.mae_w_m}\n"
+    )
     with pytest.raises(ConfigError, match=r"'uav.mae_w_m' is not an index of results.csv"):
         spec.load_campaign(f)
 
@@ -363,9 +419,16 @@ def test_a_domain_held_by_one_process_is_not_claimed_by_another():
     from usvuav_sim.run.system import claim_domain, domain_free
 
     base = free_domain_id(150)
-    child = subprocess.Popen([sys.executable, "-c", "import sys, time\nfrom usvuav_sim.run.system import claim_domain\n"
-                              f"print(claim_domain({base}), flush=True)\ntime.sleep(60)"],
-                             stdout=subprocess.PIPE, text=True)
+    child = subprocess.Popen(
+        [
+            sys.executable,
+            "-c",
+            "import sys, time\nfrom usvuav_sim.run.system import claim_domain\n"
+            f"print(claim_domain({base}), flush=True)\ntime.sleep(60)",
+        ],
+        stdout=subprocess.PIPE,
+        text=True,
+    )
     try:
         held = int(child.stdout.readline())
         assert held == base and not domain_free(held)
@@ -382,8 +445,11 @@ def test_a_list_valued_grid_point_is_aggregated():
     other value, and the aggregate keeps the list."""
     from usvuav_sim.analysis.table1 import aggregate
 
-    rows = [{"scheme": "proposed", "seed": s, "q.outage_end_s": [450.0 + w], "mae_z_se_m": str(5.0 + w + s)}
-            for w in (5.0, 10.0) for s in (1, 2)]
+    rows = [
+        {"scheme": "proposed", "seed": s, "q.outage_end_s": [450.0 + w], "mae_z_se_m": str(5.0 + w + s)}
+        for w in (5.0, 10.0)
+        for s in (1, 2)
+    ]
     agg = aggregate(rows, ["q.outage_end_s"])
     assert [a["q.outage_end_s"] for a in agg] == [[455.0], [460.0]] and [a["n"] for a in agg] == [2, 2]
     assert agg[1]["stats"]["mae_z_se_m"][0] == pytest.approx(16.5)

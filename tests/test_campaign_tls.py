@@ -1,11 +1,12 @@
-"""Campaigns across hosts over mutual TLS (campaign/tls.py, README "Campaigns on several hosts").
+"""Campaigns across hosts over mutual TLS (campaign/tls.py, the guide's "Campaigns on several hosts" (docs/campaigns.md)).
 
 The TLS folder (owner-only, a CA and one certificate it signed); the scheduler rule of
 campaign.sh (tls:// needs the folder, tcp:// only on loopback unless --insecure); a campaign
 through a TLS scheduler and two TLS workers gives the local cluster's results; a client of another
-cluster is refused with nothing run; the local cluster listens on 127.0.0.1 only; the README's
+cluster is refused with nothing run; the local cluster listens on 127.0.0.1 only; the guide's
 multi-host block runs command by command on this host.
 """
+
 import json
 import os
 import re
@@ -19,19 +20,27 @@ import time
 import urllib.request
 
 import pytest
-
 from conftest import ROOT, free_port, write_tiny_campaign
+
 from usvuav_msgs_py.params import ConfigError
 from usvuav_sim.analysis import table1 as T1
 from usvuav_sim.campaign import engine
 from usvuav_sim.campaign.tls import check_scheduler, make_tls_dir, security_of, split_address
 
+pytestmark = pytest.mark.slow
+
 ENV = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
 
 
 def _campaign_cli(*args, cwd=None):
-    return subprocess.run([sys.executable, "-m", "usvuav_sim.campaign", *map(str, args)], cwd=cwd, env=ENV,
-                          capture_output=True, text=True, timeout=300)
+    return subprocess.run(
+        [sys.executable, "-m", "usvuav_sim.campaign", *map(str, args)],
+        cwd=cwd,
+        env=ENV,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
 
 
 @pytest.fixture(scope="module")
@@ -59,8 +68,12 @@ def test_the_folder_is_owner_only_and_its_certificate_is_the_cas(tls_dir, tmp_pa
     with pytest.raises(ConfigError, match="not empty"):
         make_tls_dir(tls_dir)
     # the command, a second folder: another CA, which does not sign the first folder's certificate
-    p = subprocess.run([sys.executable, "-m", "usvuav_sim.campaign.tls", "new", str(tmp_path / "other")],
-                       capture_output=True, text=True, timeout=60)
+    p = subprocess.run(
+        [sys.executable, "-m", "usvuav_sim.campaign.tls", "new", str(tmp_path / "other")],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     assert p.returncode == 0 and "owner-only" in p.stderr, p.stderr
     other = x509.load_pem_x509_certificate((tmp_path / "other" / "ca.pem").read_bytes())
     from cryptography.exceptions import InvalidSignature
@@ -87,7 +100,7 @@ def test_a_bad_folder_is_refused_in_one_line(tls_dir, tmp_path):
     import datetime
     from unittest import mock
 
-    later = datetime.datetime.now(datetime.timezone.utc) + datetime.timedelta(days=2)
+    later = datetime.datetime.now(datetime.UTC) + datetime.timedelta(days=2)
     with mock.patch("usvuav_sim.campaign.tls.datetime") as dt:
         dt.datetime.now.return_value = later
         dt.timezone = datetime.timezone
@@ -98,21 +111,24 @@ def test_a_bad_folder_is_refused_in_one_line(tls_dir, tmp_path):
         security_of(bad)
 
 
-@pytest.mark.parametrize("address,tls,insecure,error", [
-    ("tls://alpha:8786", True, False, None),
-    ("tcp://127.0.0.1:8786", False, False, None),
-    ("tcp://localhost:8786", False, False, None),
-    ("tcp://[::1]:8786", False, False, None),
-    ("127.0.0.1:8786", False, False, None),  # Dask's default scheme, tcp
-    ("tcp://alpha:8786", False, True, None),  # said so
-    ("tls://alpha:8786", False, False, "give the cluster's TLS folder with --tls-dir"),
-    ("tcp://alpha:8786", False, False, "refused: plain tcp:// lets anyone who reaches alpha's port run code"),
-    ("tcp://192.0.2.7:8786", False, False, "use tls://192.0.2.7:8786 with --tls-dir DIR"),
-    ("alpha:8786", False, False, "refused: plain tcp://"),
-    ("tcp://127.0.0.1:8786", True, False, "must then be tls://"),
-    ("ucx://alpha:8786", False, False, "must be tls://"),
-    ("tcp://::1:8786", False, False, "an IPv6 address needs brackets"),
-])
+@pytest.mark.parametrize(
+    "address,tls,insecure,error",
+    [
+        ("tls://alpha:8786", True, False, None),
+        ("tcp://127.0.0.1:8786", False, False, None),
+        ("tcp://localhost:8786", False, False, None),
+        ("tcp://[::1]:8786", False, False, None),
+        ("127.0.0.1:8786", False, False, None),  # Dask's default scheme, tcp
+        ("tcp://alpha:8786", False, True, None),  # said so
+        ("tls://alpha:8786", False, False, "give the cluster's TLS folder with --tls-dir"),
+        ("tcp://alpha:8786", False, False, "refused: plain tcp:// lets anyone who reaches alpha's port run code"),
+        ("tcp://192.0.2.7:8786", False, False, "use tls://192.0.2.7:8786 with --tls-dir DIR"),
+        ("alpha:8786", False, False, "refused: plain tcp://"),
+        ("tcp://127.0.0.1:8786", True, False, "must then be tls://"),
+        ("ucx://alpha:8786", False, False, "must be tls://"),
+        ("tcp://::1:8786", False, False, "an IPv6 address needs brackets"),
+    ],
+)
 def test_the_scheduler_rule(address, tls, insecure, error, tls_dir):
     if error is None:
         check_scheduler(address, tls_dir if tls else None, insecure)
@@ -133,8 +149,10 @@ def test_campaign_sh_refuses_plain_tcp_to_another_host_before_anything(tmp_path)
     p = _campaign_cli(camp, "--out", out, "--scheduler", "tcp://192.0.2.7:8786", "--quiet")
     assert p.returncode == 2, p.stderr
     (line,) = p.stderr.strip().splitlines()  # one line, no traceback
-    assert line.startswith("campaign: configuration error: --scheduler tcp://192.0.2.7:8786: refused") \
-        and "--insecure" in line, line
+    assert (
+        line.startswith("campaign: configuration error: --scheduler tcp://192.0.2.7:8786: refused")
+        and "--insecure" in line
+    ), line
     assert not out.exists()
     p = _campaign_cli(camp, "--out", out, "--tls-dir", tmp_path, "--quiet")
     assert p.returncode == 2 and "--tls-dir needs --scheduler" in p.stderr, p.stderr
@@ -187,8 +205,13 @@ def _dds_ports(domain: int) -> set:
 
 
 def _start(cmd: list, log) -> subprocess.Popen:
-    return subprocess.Popen(cmd, env=dict(ENV, DASK_CONFIG=str(ROOT / "config" / "dask")), stdout=log,
-                            stderr=subprocess.STDOUT, start_new_session=True)
+    return subprocess.Popen(
+        cmd,
+        env=dict(ENV, DASK_CONFIG=str(ROOT / "config" / "dask")),
+        stdout=log,
+        stderr=subprocess.STDOUT,
+        start_new_session=True,
+    )
 
 
 def _stop(procs) -> None:
@@ -222,17 +245,56 @@ def test_a_campaign_over_tls_gives_the_local_results_and_a_stranger_is_refused(t
     assert rtps and {ip for _, _, ip, _ in rtps} <= {"127.0.0.1", "::1"}, (domains, rtps)
 
     port = free_port()
-    tls = ["--tls-ca-file", str(tls_dir / "ca.pem"), "--tls-cert", str(tls_dir / "cert.pem"),
-           "--tls-key", str(tls_dir / "key.pem")]
+    tls = [
+        "--tls-ca-file",
+        str(tls_dir / "ca.pem"),
+        "--tls-cert",
+        str(tls_dir / "cert.pem"),
+        "--tls-key",
+        str(tls_dir / "key.pem"),
+    ]
     log = open(tmp_path / "cluster.log", "w")
-    procs = [_start([sys.executable, "-m", "distributed.cli.dask_scheduler", "--protocol", "tls", "--host",
-                     "127.0.0.1", "--port", str(port), "--no-dashboard", *tls], log)]
+    procs = [
+        _start(
+            [
+                sys.executable,
+                "-m",
+                "distributed.cli.dask_scheduler",
+                "--protocol",
+                "tls",
+                "--host",
+                "127.0.0.1",
+                "--port",
+                str(port),
+                "--no-dashboard",
+                *tls,
+            ],
+            log,
+        )
+    ]
     try:
         from distributed import Client
 
         address = f"tls://127.0.0.1:{port}"
-        procs += [_start([sys.executable, "-m", "distributed.cli.dask_worker", address, "--nworkers", "1",
-                          "--nthreads", "1", "--no-dashboard", "--no-nanny", *tls], log) for _ in range(2)]
+        procs += [
+            _start(
+                [
+                    sys.executable,
+                    "-m",
+                    "distributed.cli.dask_worker",
+                    address,
+                    "--nworkers",
+                    "1",
+                    "--nthreads",
+                    "1",
+                    "--no-dashboard",
+                    "--no-nanny",
+                    *tls,
+                ],
+                log,
+            )
+            for _ in range(2)
+        ]
         with Client(address, security=security_of(tls_dir), timeout=60) as c:
             c.wait_for_workers(2, timeout=60)
             workers = set(c.scheduler_info()["workers"])
@@ -244,8 +306,10 @@ def test_a_campaign_over_tls_gives_the_local_results_and_a_stranger_is_refused(t
 
         stranger = tmp_path / "stranger"
         make_tls_dir(stranger)
-        for args, why in [(["--tls-dir", stranger], "TLS certificate does not match"),
-                          ([], "(a tls:// scheduler? then --scheduler tls://... --tls-dir DIR)")]:
+        for args, why in [
+            (["--tls-dir", stranger], "TLS certificate does not match"),
+            ([], "(a tls:// scheduler? then --scheduler tls://... --tls-dir DIR)"),
+        ]:
             out = tmp_path / "refused"
             plain = address.replace("tls://", "tcp://")
             p = _campaign_cli(camp, "--out", out, "--scheduler", address if args else plain, *args, "--quiet")
@@ -259,14 +323,14 @@ def test_a_campaign_over_tls_gives_the_local_results_and_a_stranger_is_refused(t
 
 
 def _readme_block() -> list:
-    text = (ROOT / "README.md").read_text()
-    section = text[text.index("## Campaigns on several hosts"):].split("\n## ", 1)[0]
+    text = (ROOT / "docs" / "campaigns.md").read_text()
+    section = text[text.index("## Campaigns on several hosts") :].split("\n## ", 1)[0]
     block = re.search(r"\*\*Two hosts\*\*.*?```bash\n(.*?)```", section, re.S).group(1)
     return [ln for ln in block.splitlines() if ln.strip() and not ln.lstrip().startswith("#")]
 
 
-def test_the_readmes_two_host_guide_works_on_this_host(tmp_path):
-    """Every line of the README's two-host block, in order, on this host: `alpha` and `beta` are
+def test_the_guides_two_host_section_works_on_this_host(tmp_path):
+    """Every line of the guide's two-host block, in order, on this host: `alpha` and `beta` are
     127.0.0.1, the ports free ones, the home folder a temporary one, the campaign the tiny one. The
     scheduler and each worker are shells of their own (kept running); the clone and the copy to
     beta have nothing to do on one host; the tunnel is checked as what it needs: the dashboard
@@ -296,11 +360,27 @@ def test_the_readmes_two_host_guide_works_on_this_host(tmp_path):
                 continue
             cmd = local(line)
             if "dask scheduler " in cmd or "dask worker " in cmd:
-                shells.append(subprocess.Popen(["bash", "-c", f"{tls_line}\n{cmd}"], cwd=ROOT, env=env, stdout=log,
-                                               stderr=subprocess.STDOUT, start_new_session=True))
+                shells.append(
+                    subprocess.Popen(
+                        ["bash", "-c", f"{tls_line}\n{cmd}"],
+                        cwd=ROOT,
+                        env=env,
+                        stdout=log,
+                        stderr=subprocess.STDOUT,
+                        start_new_session=True,
+                    )
+                )
                 if "dask worker " in cmd:  # alpha's and beta's: the same command on one host, twice
-                    shells.append(subprocess.Popen(["bash", "-c", f"{tls_line}\n{cmd}"], cwd=ROOT, env=env,
-                                                   stdout=log, stderr=subprocess.STDOUT, start_new_session=True))
+                    shells.append(
+                        subprocess.Popen(
+                            ["bash", "-c", f"{tls_line}\n{cmd}"],
+                            cwd=ROOT,
+                            env=env,
+                            stdout=log,
+                            stderr=subprocess.STDOUT,
+                            start_new_session=True,
+                        )
+                    )
                 time.sleep(1.0)
                 assert all(s.poll() is None for s in shells), (tmp_path / "shells.log").read_text()[-3000:]
                 continue

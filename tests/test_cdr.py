@@ -1,5 +1,6 @@
 """The struct-packed CDR of the loop's messages equals rclpy's serialization, both ways
 (but for alignment padding, which Fast CDR leaves uninitialised)."""
+
 import math
 
 import pytest
@@ -18,8 +19,12 @@ def same_bytes(ours: bytes, ref: bytes, frame: str) -> bool:
     """Equal outside the padding between frame_id's NUL and the first float64 (which must be zeros in ours)."""
     start = 16 + len(frame) + 1
     end = start + (-(start - 4) % 8)
-    return len(ours) == len(ref) and ours[:start] == ref[:start] and ours[end:] == ref[end:] \
+    return (
+        len(ours) == len(ref)
+        and ours[:start] == ref[:start]
+        and ours[end:] == ref[end:]
         and ours[start:end] == bytes(end - start)
+    )
 
 
 def _pose(t_ns, frame, v):
@@ -83,15 +88,28 @@ def _typed_diagnostics(t_ns, statuses, frame=""):
     m = DiagnosticArray()
     m.header.stamp.sec, m.header.stamp.nanosec = divmod(t_ns, cdr.NS_PER_S)
     m.header.frame_id = frame
-    m.status = [DiagnosticStatus(level=bytes([lv]), name=n, message=msg, hardware_id="usvuav",
-                                 values=[KeyValue(key=k, value=v) for k, v in kv.items()])
-                for lv, n, msg, kv in statuses]
+    m.status = [
+        DiagnosticStatus(
+            level=bytes([lv]),
+            name=n,
+            message=msg,
+            hardware_id="usvuav",
+            values=[KeyValue(key=k, value=v) for k, v in kv.items()],
+        )
+        for lv, n, msg, kv in statuses
+    ]
     return m
 
 
-@pytest.mark.parametrize("values", [{}, {"finished": "False"}, {"progress": "0.123456", "finished": "True",
-                                                                "lvs_distance_m": "12.5", "phase": "survey"},
-                                    {"a" * k: "b" * (7 - k) for k in range(8)}])
+@pytest.mark.parametrize(
+    "values",
+    [
+        {},
+        {"finished": "False"},
+        {"progress": "0.123456", "finished": "True", "lvs_distance_m": "12.5", "phase": "survey"},
+        {"a" * k: "b" * (7 - k) for k in range(8)},
+    ],
+)
 @pytest.mark.parametrize("name", ["", "guidance", "quantizer_channel"])
 @pytest.mark.parametrize("level, message", [(0, ""), (2, "stale"), (3, "abc")])
 def test_diagnostics_equal_rclpy(values, name, level, message):
@@ -111,8 +129,7 @@ def test_diagnostics_equal_rclpy(values, name, level, message):
 @pytest.mark.parametrize("frame", ["", "a", "diag_frame"])
 def test_diagnostics_from_elsewhere_every_status(frame):
     """A DiagnosticArray from another publisher: a header frame, several statuses."""
-    statuses = [(0, "first", "", {"k": "v"}), (1, "plant", "warn", {"progress": "0.5", "x": ""}),
-                (2, "", "", {})]
+    statuses = [(0, "first", "", {"k": "v"}), (1, "plant", "warn", {"progress": "0.5", "x": ""}), (2, "", "", {})]
     data = serialize_message(_typed_diagnostics(7 * cdr.NS_PER_S + 5, statuses, frame))
     assert cdr.decode_statuses(data) == (7 * cdr.NS_PER_S + 5, [(n, kv) for _, n, _, kv in statuses])
     assert cdr.decode_diagnostics(data) == (7 * cdr.NS_PER_S + 5, "first", {"k": "v"})

@@ -1,14 +1,15 @@
 """The baseline question and the quantizer's cost, judged on hand-made campaign intervals: claims g-i
 (the adaptive fuzzy DSC against the LOS-PID), the paired differences against a hand computation
 (t_{0.975,2} = 4.3027), and the schemes that are not the paper's: no paper column for them."""
+
 import math
 
 import pytest
 
 from usvuav_sim.analysis import claims as CL
 from usvuav_sim.analysis import report as R
-from usvuav_sim.analysis import tables as TB
 from usvuav_sim.analysis import table1 as T1
+from usvuav_sim.analysis import tables as TB
 from usvuav_sim.analysis.paper import BASELINE_CLAIMS
 
 SCHEMES = ("proposed", "static_trigger", "adaptive_fuzzy", "los_pid", "los_pid_hysteresis")
@@ -26,10 +27,19 @@ def rows():
     out = []
     for s, vals in VALUES.items():
         for seed, (z, psi, tu, tr, fu) in enumerate(vals, start=1):
-            out.append({"name": f"{s}__seed{seed}", "scheme": s, "seed": str(seed), "aborted": "False",
-                        "settled.mae_z_se_m": str(z), "settled.mae_psi_e_deg": str(psi),
-                        "settled.transmissions_tau_u": str(tu), "settled.transmissions_tau_r": str(tr),
-                        "settled.transmission_fraction_tau_u": str(fu)})
+            out.append(
+                {
+                    "name": f"{s}__seed{seed}",
+                    "scheme": s,
+                    "seed": str(seed),
+                    "aborted": "False",
+                    "settled.mae_z_se_m": str(z),
+                    "settled.mae_psi_e_deg": str(psi),
+                    "settled.transmissions_tau_u": str(tu),
+                    "settled.transmissions_tau_r": str(tr),
+                    "settled.transmission_fraction_tau_u": str(fu),
+                }
+            )
     return out
 
 

@@ -1,6 +1,7 @@
 """The full-ROS path: `colcon build` of a copy of the tree, then a node started from the
 install space (`install/<pkg>/lib/<pkg>/<node>`, what `ros2 run` calls) finds its
 configuration through the ament index."""
+
 import os
 import shutil
 import subprocess
@@ -8,8 +9,9 @@ import sys
 from pathlib import Path
 
 import pytest
-
 from conftest import ROOT, free_domain_id
+
+pytestmark = pytest.mark.slow
 
 colcon = shutil.which("colcon", path=str(Path(sys.executable).parent) + os.pathsep + os.environ.get("PATH", ""))
 
@@ -34,22 +36,28 @@ def built(tmp_path_factory):
 
 
 def run_installed(ws, pkg, node, *ros_args, timeout=60):
-    script = f". {ws}/install/setup.sh && export AMENT_PREFIX_PATH=\"$AMENT_PREFIX_PATH:{sys.prefix}\" && " \
-             f"exec {ws}/install/{pkg}/lib/{pkg}/{node} --ros-args " + " ".join(ros_args)
+    script = (
+        f". {ws}/install/setup.sh && export AMENT_PREFIX_PATH=\"$AMENT_PREFIX_PATH:{sys.prefix}\" && "
+        f"exec {ws}/install/{pkg}/lib/{pkg}/{node} --ros-args " + " ".join(ros_args)
+    )
     env = dict(os.environ, ROS_DOMAIN_ID=str(free_domain_id(80)), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
     env.pop("USVUAV_CONFIG_DIR", None)
     return subprocess.run(["sh", "-c", script], cwd="/", env=env, capture_output=True, text=True, timeout=timeout)
 
 
 def test_colcon_build_installs_every_node_and_the_config(built):
-    for pkg, nodes in {"usvuav_sim": ["plant", "recorder"], "usvuav_guidance": ["guidance"],
-                       "usvuav_control": ["usv_controller", "uav_controller", "quantizer_channel"]}.items():
+    for pkg, nodes in {
+        "usvuav_sim": ["plant", "recorder"],
+        "usvuav_guidance": ["guidance"],
+        "usvuav_control": ["usv_controller", "uav_controller", "quantizer_channel"],
+    }.items():
         for n in nodes:
             assert (built / "install" / pkg / "lib" / pkg / n).is_file(), (pkg, n)
     share = built / "install" / "usvuav_msgs_py" / "share" / "usvuav_msgs_py" / "config"
     assert (share / "defaults.yaml").is_file() and (share / "scenarios" / "mission.yaml").is_file()
-    assert (built / "install" / "share" / "ament_index").exists() or \
-        (built / "install" / "usvuav_sim" / "share" / "ament_index" / "resource_index" / "packages" / "usvuav_sim").is_file()
+    assert (built / "install" / "share" / "ament_index").exists() or (
+        built / "install" / "usvuav_sim" / "share" / "ament_index" / "resource_index" / "packages" / "usvuav_sim"
+    ).is_file()
 
 
 def test_installed_node_starts_and_finds_its_config_through_the_ament_index(built):

@@ -2,6 +2,7 @@
 its age is replaced by the vehicle's safe command, a fresh one is applied at once; the drone's
 levelling law levels a tilted drone; and through the plant, a ship in a link outage no longer
 holds its last yaw moment."""
+
 import json
 import math
 import os
@@ -9,12 +10,16 @@ import subprocess
 
 import numpy as np
 import pytest
+from conftest import ROOT, free_domain_id
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from conftest import ROOT, free_domain_id
-from usvuav_sim.plant.command_policy import (AircraftCommandPolicy, AircraftPolicyParams, ShipCommandPolicy,
-                                             ShipPolicyParams)
+from usvuav_sim.plant.command_policy import (
+    AircraftCommandPolicy,
+    AircraftPolicyParams,
+    ShipCommandPolicy,
+    ShipPolicyParams,
+)
 from usvuav_sim.plant.quadrotor_model import Quadrotor, QuadrotorParams
 
 DT = 0.1
@@ -54,8 +59,10 @@ def _drone():
     return QuadrotorParams()
 
 
-@pytest.mark.parametrize("phi_deg, theta_deg, rates", [(30.0, -20.0, (1.0, -1.0, 2.0)), (-45.0, 40.0, (0.0, 0.0, 0.0)),
-                                                        (10.0, 0.0, (-1.5, 1.5, -1.0))])
+@pytest.mark.parametrize(
+    "phi_deg, theta_deg, rates",
+    [(30.0, -20.0, (1.0, -1.0, 2.0)), (-45.0, 40.0, (0.0, 0.0, 0.0)), (10.0, 0.0, (-1.5, 1.5, -1.0))],
+)
 def test_the_levelling_law_levels_a_tilted_drone(phi_deg, theta_deg, rates):
     """From a tilt with rates (within what the moment limits can stop before 90 deg: d tau_max /
     I_xx = 1.96 rad/s^2 stops 1.5 rad/s in 0.6 rad), in closed loop on the plant's model at the control period: level
@@ -98,9 +105,23 @@ def _run(tmp_path, name, extra: str, seed: int = 3) -> dict:
     scen = tmp_path / f"{name}.yaml"
     scen.write_text((ROOT / "config" / "scenarios" / "ship_short.yaml").read_text() + extra)
     env = dict(os.environ, ROS_DOMAIN_ID=str(free_domain_id(80)), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
-    p = subprocess.run([str(ROOT / "scripts" / "run.sh"), "--scenario", str(scen), "--out", str(tmp_path / name),
-                        "--single-process", "--quiet", "--seed", str(seed)],
-                       env=env, capture_output=True, text=True, timeout=600)
+    p = subprocess.run(
+        [
+            str(ROOT / "scripts" / "run.sh"),
+            "--scenario",
+            str(scen),
+            "--out",
+            str(tmp_path / name),
+            "--single-process",
+            "--quiet",
+            "--seed",
+            str(seed),
+        ],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert p.returncode == 0, p.stderr[-3000:]
     return json.loads((tmp_path / name / "metrics.json").read_text())
 
@@ -112,17 +133,23 @@ OUTAGE = """quantizer_channel:
 """
 
 
+@pytest.mark.slow
 def test_through_an_outage_the_ship_applies_its_safe_command(tmp_path):
     """ship_short with a 15 s outage of the ship's link at 30 s: the actuator interface engages once,
     for the outage less its age (14 s, within a step), and the ship, on zero yaw moment, turns less
     than with its last moment held for the whole outage (the ablation: max_age_s beyond the run),
     where the held moment drives it off its path."""
     safe = _run(tmp_path, "safe", OUTAGE)
-    held = _run(tmp_path, "held", OUTAGE + """plant:
+    held = _run(
+        tmp_path,
+        "held",
+        OUTAGE
+        + """plant:
   ros__parameters:
     command_policy:
       usv: {max_age_s: 1.0e+6}
-""")
+""",
+    )
     s = safe["safe_command"]["usv"]
     assert s["engaged"] == 1 and abs(s["longest_s"] - 14.0) <= DT + 1e-9, s
     assert held["safe_command"]["usv"]["engaged"] == 0

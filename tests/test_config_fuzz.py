@@ -2,6 +2,7 @@
 for a scalar, a mapping, NaN, a misspelt key, a bool as a word, a negative where only positives make
 sense) are each refused in one line naming the file, within a second; and through run.sh --check, with
 exit code 2 and no traceback. Derandomized: the same cases every run."""
+
 import copy
 import math
 import os
@@ -11,11 +12,11 @@ import time
 
 import pytest
 import yaml
+from conftest import ROOT, free_domain_id
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from conftest import ROOT, free_domain_id
-from usvuav_msgs_py.params import ConfigError, flatten, known_params
+from usvuav_msgs_py.params import ConfigError, known_params
 from usvuav_msgs_py.schema import SHARED
 from usvuav_sim.run.system import load_system_config
 
@@ -36,6 +37,7 @@ def leaves(data: dict) -> list:
                     walk(v, path + (k,))
                 else:
                     out.append((node, path + (k,)))
+
         walk(params, ())
     return out
 
@@ -70,9 +72,15 @@ def mutate(data: dict, node: str, path: tuple, how: str) -> dict:
     if how == "misspell":
         parent[leaf + "x"] = parent.pop(leaf)
         return d
-    wrong = {"word": lambda: "banana", "list": lambda: [1.0, 2.0], "mapping": lambda: {"a": 1.0},
-             "bool": lambda: True, "bool_word": lambda: "yes", "negative": lambda: -abs(value) - 1.0,
-             "nan": lambda: [math.nan] * max(1, len(value)) if isinstance(value, list) else math.nan}
+    wrong = {
+        "word": lambda: "banana",
+        "list": lambda: [1.0, 2.0],
+        "mapping": lambda: {"a": 1.0},
+        "bool": lambda: True,
+        "bool_word": lambda: "yes",
+        "negative": lambda: -abs(value) - 1.0,
+        "nan": lambda: [math.nan] * max(1, len(value)) if isinstance(value, list) else math.nan,
+    }
     parent[leaf] = wrong[how]()
     return d
 
@@ -84,6 +92,7 @@ def test_the_shipped_scenarios_have_leaves_to_mutate():
     assert len(SCENARIOS) >= 8 and len(CASES) >= 20
 
 
+@pytest.mark.serial  # each refusal within a second: a wall-clock bound
 @settings(derandomize=True, max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(st.data())
 def test_a_mutated_scenario_is_refused_in_one_line(tmp_path_factory, data):
@@ -101,8 +110,9 @@ def test_a_mutated_scenario_is_refused_in_one_line(tmp_path_factory, data):
         assert "unknown" in msg and "did you mean" in msg
 
 
-@pytest.mark.parametrize("how,words", [("word", "is not allowed"), ("misspell", "did you mean"),
-                                       ("bool_word", "must be bool")])
+@pytest.mark.parametrize(
+    "how,words", [("word", "is not allowed"), ("misspell", "did you mean"), ("bool_word", "must be bool")]
+)
 def test_run_sh_refuses_a_mutated_scenario_with_exit_2(tmp_path, how, words):
     f = ROOT / "config" / "scenarios" / "mission.yaml"
     data = yaml.safe_load(f.read_text())
@@ -110,7 +120,13 @@ def test_run_sh_refuses_a_mutated_scenario_with_exit_2(tmp_path, how, words):
     out = tmp_path / "mutated.yaml"
     out.write_text(yaml.safe_dump(mutate(data, node, path, how), sort_keys=False))
     env = dict(os.environ, ROS_DOMAIN_ID=str(free_domain_id(50)), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
-    p = subprocess.run([sys.executable, "-m", "usvuav_sim.run.launcher", "--scenario", str(out), "--check"],
-                       capture_output=True, text=True, timeout=120, env=env, cwd=ROOT)
+    p = subprocess.run(
+        [sys.executable, "-m", "usvuav_sim.run.launcher", "--scenario", str(out), "--check"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        env=env,
+        cwd=ROOT,
+    )
     assert p.returncode == 2 and len(p.stderr.strip().splitlines()) == 1 and "Traceback" not in p.stderr, p.stderr
     assert words in p.stderr and str(out) in p.stderr

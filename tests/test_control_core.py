@@ -1,5 +1,6 @@
 """The control core in closed loop, ROS-free (usvuav_sim.run.closed_loop): a clean start, the loops'
 time-scale ordering, adaptation that moves and matters, and the metrics issue 12 added."""
+
 import math
 
 import numpy as np
@@ -10,13 +11,14 @@ from usvuav_control.laws.ship_fuzzy_dsc import FuzzyDscShipParams
 from usvuav_msgs_py.params import load_config
 from usvuav_msgs_py.schemes import scheme_file
 from usvuav_sim.analysis import metrics as M
-from usvuav_sim.run.closed_loop import ClosedLoop
 from usvuav_sim.plant.ship_model import ShipParams
+from usvuav_sim.run.closed_loop import ClosedLoop
 
 
 def run(scenario, scheme=None, overrides=None, seed=1):
-    cfg = load_config(scenario, dict(overrides or {}, **{"/**": {"seed": seed}}),
-                      [scheme_file(scheme)] if scheme else ())
+    cfg = load_config(
+        scenario, dict(overrides or {}, **{"/**": {"seed": seed}}), [scheme_file(scheme)] if scheme else ()
+    )
     return cfg, ClosedLoop(cfg).run()
 
 
@@ -32,12 +34,24 @@ def mission_calm():
 
 def usv_block(cfg, log):
     c = cfg["usv_controller"]
-    return M.usv_metrics(log.ship, log.lvs, log.usv_cmd, (0.0, 0.0), 1.0, True, 0, t=log.t,
-                         t_settle=cfg["plant"]["t_settle_s"], raw=log.usv_raw,
-                         limits=(c["tau_u_max"], c["tau_r_max"]), surge=log.ship[:, 3])
+    return M.usv_metrics(
+        log.ship,
+        log.lvs,
+        log.usv_cmd,
+        (0.0, 0.0),
+        1.0,
+        True,
+        0,
+        t=log.t,
+        t_settle=cfg["plant"]["t_settle_s"],
+        raw=log.usv_raw,
+        limits=(c["tau_u_max"], c["tau_r_max"]),
+        surge=log.ship[:, 3],
+    )
 
 
 # --- a clean start ------------------------------------------------------------------------
+
 
 @pytest.mark.parametrize("fixture", ["comparison", "mission_calm"])
 def test_start_without_reversal_or_saturation(fixture, request):
@@ -116,6 +130,7 @@ def test_drone_starts_clean_and_stays_within_its_physical_limits(mission_calm):
     assert np.max(raw[:, 3]) < 0.6 * c["tau_psi_max"]
 
 
+@pytest.mark.slow
 def test_drone_fls_learns_the_mass_eq_29_misses():
     """uav_mismatch: a drone 30 % heavier than eq (29) assumes. With adaptation off it hangs about
     g (1 - 2.0/2.6) / (k_z k_ze) below its reference; the z channel's FLS weights (eq 22) learn
@@ -136,6 +151,7 @@ def test_drone_fls_learns_the_mass_eq_29_misses():
 
 
 # --- loops ------------------------------------------------------------------------------------
+
 
 def test_every_inner_loop_is_faster_than_the_loop_it_serves():
     cfg = load_config("comparison")
@@ -173,9 +189,9 @@ def test_surge_loop_rate_is_what_the_rule_gives():
     (what the FLS term supplies at cruise): the speed error decays at a_u + f_u'(u)/m_u (the rule
     hat-Gamma(0) = m_u a_u / k_u plus the ship's own damping slope), within 15 %; with the whole
     drag curve fed forward, at a_u alone."""
-    from usvuav_control.laws.fuzzy_dsc import AdaptiveFuzzyLoop
     from dataclasses import replace
 
+    from usvuav_control.laws.fuzzy_dsc import AdaptiveFuzzyLoop
     from usvuav_sim.plant.ship_model import Ship, steady_surge_force
 
     p = FuzzyDscShipParams.from_config(load_config()["usv_controller"])
@@ -198,12 +214,14 @@ def test_surge_loop_rate_is_what_the_rule_gives():
     f0 = steady_surge_force(ship, beta)
     r = ship_loop_rates(p, ship.m_u, ship.d_u, ship.m_r, ship.d_r, u0, p.delta)
     assert r["surge_with_damping"] == pytest.approx(
-        g.inner_rate + (ship.d_u[0] + 2 * ship.d_u[1] * u0 + 3 * ship.d_u[2] * u0 ** 2) / ship.m_u)
+        g.inner_rate + (ship.d_u[0] + 2 * ship.d_u[1] * u0 + 3 * ship.d_u[2] * u0**2) / ship.m_u
+    )
     assert decay_rate(lambda u: f0) == pytest.approx(r["surge_with_damping"], rel=0.15)
     assert decay_rate(lambda u: steady_surge_force(ship, u)) == pytest.approx(r["surge"], rel=0.15)
 
 
 # --- adaptation -------------------------------------------------------------------------------
+
 
 def test_estimates_move_and_stay_off_their_bounds(comparison):
     cfg, log = comparison
@@ -214,6 +232,7 @@ def test_estimates_move_and_stay_off_their_bounds(comparison):
         assert np.ptp(lam) > 0.1 and np.ptp(fls) > 100.0  # they move
     # the surge FLS term carries the drag: W^T phi Gamma ~ f_u(6 m/s) at cruise
     from usvuav_sim.plant.ship_model import steady_surge_force
+
     cruise = log.t > 60.0
     drag = steady_surge_force(ShipParams(), 6.0)
     fls_force = np.median(log.usv_est[("tau_u", "fls")][cruise]) * ctl.surge.gamma_hat
@@ -231,6 +250,7 @@ def test_adaptation_matters():
 
 
 # --- the metrics issue 12 added ------------------------------------------------------------
+
 
 def test_flip_backs_on_a_chattering_signal():
     q = np.array([0, 1, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 2, 2], float)
@@ -266,8 +286,20 @@ def test_settled_block_against_a_hand_computation():
     assert m2["transmissions_tau_u"] == 2 and m2["settled"]["transmissions_tau_u"] == 1
     assert m2["settled"]["transmissions_tau_r"] == 0
     # the settled block has the whole run's indexes (with raw, limits and surge given)
-    m3 = M.usv_metrics(ship, lvs, cmd, (0, 0), 1.0, True, 0, t=t, t_settle=10.0, raw=cmd,
-                       limits=(1.0e6, 1.0e6), surge=np.linspace(-1.0, 4.0, 200))
+    m3 = M.usv_metrics(
+        ship,
+        lvs,
+        cmd,
+        (0, 0),
+        1.0,
+        True,
+        0,
+        t=t,
+        t_settle=10.0,
+        raw=cmd,
+        limits=(1.0e6, 1.0e6),
+        surge=np.linspace(-1.0, 4.0, 200),
+    )
     assert m3["saturated_steps"] == {"tau_u": 100, "tau_r": 0} and m3["settled"]["saturated_steps"]["tau_u"] == 0
     assert m3["min_surge_mps"] == -1.0 and m3["settled"]["min_surge_mps"] > 1.4
 

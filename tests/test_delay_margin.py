@@ -1,6 +1,7 @@
 """Delay margins (usvuav_control.laws.delay_margin) and the predictor of the link's known delay
 (usvuav_control.laws.predictor): the computed margins against closed-loop runs of the real laws at that
 delay, and the predictor's hover behind a delayed link."""
+
 import math
 from collections import namedtuple
 
@@ -50,8 +51,9 @@ def _hover(law: str, delay: int, predict: int, t_end: float = 30.0) -> float:
     qp = QuadrotorParams.from_config(prefixed(cfg["plant"], "uav."))
     quad = Quadrotor(qp, [0, 0, 20, math.radians(5), math.radians(-3), 0.2, 0, 0, 0, 0, 0, 0], 0.02)
     u_c = cfg["uav_controller"]
-    pred = AircraftDelayPredictor(AircraftModel(u_c["m"], u_c["g"], u_c["predictor.I_rp_over_d"],
-                                                u_c["predictor.I_zz"]), predict, DT)
+    pred = AircraftDelayPredictor(
+        AircraftModel(u_c["m"], u_c["g"], u_c["predictor.I_rp_over_d"], u_c["predictor.I_zz"]), predict, DT
+    )
     ref = Ref(0.0, 0.0, 20.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     line = [(0.0, 0.0, 0.0, 0.0)] * delay  # (as the link: zero until the first packet arrives)
     tilts = []

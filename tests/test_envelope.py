@@ -1,4 +1,5 @@
 """The fault envelope's reading of campaign results (usvuav_sim.campaign.envelope)."""
+
 import pytest
 
 from usvuav_sim.campaign.envelope import AXES, envelope, main, saturated, succeeded
@@ -7,13 +8,32 @@ LOSS = "quantizer_channel.usv.faults.loss_probability"
 
 
 def _row(law, loss, seed, tilt=10.0, meet=0.5, completed="True", sat=0):
-    r = {"name": f"{law}{loss}{seed}", "scheme": "proposed", "seed": str(seed), "uav_controller.law": law,
-         LOSS: str(loss), "quantizer_channel.uav.faults.loss_probability": str(loss), "path_completed": completed,
-         "mae_z_se_m": str(5.0 + 10 * loss), "uav.max_tilt_deg": str(tilt), "uav.rendezvous_distance_m": str(meet),
-         "aborted": "False"}
-    r.update({k: "0" for k in ("saturated_steps.tau_u", "saturated_steps.tau_r", "uav.saturated_steps.f_f",
-                               "uav.saturated_steps.tau_phi", "uav.saturated_steps.tau_theta",
-                               "uav.saturated_steps.tau_psi")})
+    r = {
+        "name": f"{law}{loss}{seed}",
+        "scheme": "proposed",
+        "seed": str(seed),
+        "uav_controller.law": law,
+        LOSS: str(loss),
+        "quantizer_channel.uav.faults.loss_probability": str(loss),
+        "path_completed": completed,
+        "mae_z_se_m": str(5.0 + 10 * loss),
+        "uav.max_tilt_deg": str(tilt),
+        "uav.rendezvous_distance_m": str(meet),
+        "aborted": "False",
+    }
+    r.update(
+        {
+            k: "0"
+            for k in (
+                "saturated_steps.tau_u",
+                "saturated_steps.tau_r",
+                "uav.saturated_steps.f_f",
+                "uav.saturated_steps.tau_phi",
+                "uav.saturated_steps.tau_theta",
+                "uav.saturated_steps.tau_psi",
+            )
+        }
+    )
     r["saturated_steps.tau_r"] = str(sat)
     return r
 
@@ -46,5 +66,7 @@ def test_the_envelope_groups_by_law_and_fault_level(tmp_path):
         w.writeheader()
         w.writerows(rows)
     main([str(tmp_path / "env.png"), str(d)])
-    assert (tmp_path / "env.png").stat().st_size > 10_000 and "| packet loss [%] | 20 |" in (tmp_path / "env.md").read_text()
+    assert (tmp_path / "env.png").stat().st_size > 10_000 and "| packet loss [%] | 20 |" in (
+        tmp_path / "env.md"
+    ).read_text()
     assert set(AXES) >= {LOSS}

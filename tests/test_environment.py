@@ -1,10 +1,17 @@
 """Tests of the pure environment module: spectra, sampled series, loads, seeding."""
+
 import numpy as np
 import pytest
 
 from usvuav_sim.plant.environment import (
-    WaveField, WaveLoadParams, WindField, WindLoadParams, jonswap_spectrum,
-    norsok_mean_profile, norsok_wind_spectrum, ship_wind_loads,
+    WaveField,
+    WaveLoadParams,
+    WindField,
+    WindLoadParams,
+    jonswap_spectrum,
+    norsok_mean_profile,
+    norsok_wind_spectrum,
+    ship_wind_loads,
 )
 
 HS, W0 = 1.0, 1.4  # sea state 3 defaults (reference sheet section 4)
@@ -23,6 +30,7 @@ def sample(fn, ts, chunks=8):
 
 # --- spectra -----------------------------------------------------------------
 
+
 @pytest.mark.parametrize("w0", [0.8, 1.4, 2.0])
 def test_jonswap_peaks_at_w0(w0):
     dw = 1e-3
@@ -34,8 +42,8 @@ def test_jonswap_peaks_at_w0(w0):
 def test_jonswap_is_the_mss_form():
     # one point by hand: at w = w0 the peak factor is gamma
     g, gam = 9.81, 3.3
-    alpha = 0.2 * HS ** 2 * W0 ** 4 / g ** 2
-    expected = (1 - 0.287 * np.log(gam)) * alpha * g ** 2 * W0 ** -5 * np.exp(-1.25) * gam
+    alpha = 0.2 * HS**2 * W0**4 / g**2
+    expected = (1 - 0.287 * np.log(gam)) * alpha * g**2 * W0**-5 * np.exp(-1.25) * gam
     assert jonswap_spectrum(np.array([W0]), HS, W0)[0] == pytest.approx(expected, rel=1e-12)
     assert jonswap_spectrum(np.array([0.0, -1.0]), HS, W0).tolist() == [0.0, 0.0]
     # the MSS coefficient 0.2 gives 4 sqrt(m0) = 0.80 Hs, and m0 scales with Hs^2
@@ -66,6 +74,7 @@ def test_norsok_spectrum_values():
 
 
 # --- sampled series ------------------------------------------------------------
+
 
 @pytest.mark.parametrize("seed", [0, 1])
 def test_wave_elevation_variance_matches_spectrum(seed):
@@ -102,6 +111,7 @@ def test_gusts_follow_height():
 
 # --- seeding -----------------------------------------------------------------
 
+
 def series(seed):
     ts = np.arange(0.0, 600.0, 0.5)
     wf = WaveField(HS, W0, heading_rad=2.0, rng=rng(seed))
@@ -135,9 +145,10 @@ def test_rng_is_required():
 
 # --- wave loads --------------------------------------------------------------
 
+
 def rms_loads(wf, psi, duration=3600.0, dt=0.5):
     loads = np.array([wf.ship_loads(t, 0.0, 0.0, psi, 0.0) for t in np.arange(0.0, duration, dt)])
-    return np.sqrt(np.mean(loads ** 2, axis=0)), loads.mean(axis=0)
+    return np.sqrt(np.mean(loads**2, axis=0)), loads.mean(axis=0)
 
 
 def test_wave_loads_default_rms_sea_state_3():
@@ -158,7 +169,10 @@ def test_wave_loads_scale_with_hs():
     hi = WaveField(1.0, W0, heading_rad=np.pi, rng=rng(6), params=p)
     t = 123.4
     l_lo, l_hi = lo.ship_loads(t, 0, 0, 0), hi.ship_loads(t, 0, 0, 0)
-    first = lambda f, ls: ls[0] - p.C_X * 0.5 * p.rho_w * 9.81 * p.L * f.sum_a2 * np.cos(np.pi)
+
+    def first(f, ls):
+        return ls[0] - p.C_X * 0.5 * p.rho_w * 9.81 * p.L * f.sum_a2 * np.cos(np.pi)
+
     assert first(hi, l_hi) == pytest.approx(2 * first(lo, l_lo), rel=1e-9)  # linear in a
     assert hi.sum_a2 == pytest.approx(4 * lo.sum_a2, rel=1e-9)  # drift ~ a^2
 
@@ -177,6 +191,7 @@ def test_encounter_frequency_from_motion():
 
 
 # --- wind loads --------------------------------------------------------------
+
 
 def test_head_wind_negative_surge_no_sway():
     wind = WindField(U10, 0.3, rng=rng(10))
@@ -200,15 +215,14 @@ def test_beam_wind_sway_sign():
 
 def test_wind_loads_scale_with_vr_squared():
     for u_rw, v_rw in [(5.0, 0.0), (3.0, -2.0), (-1.0, 4.0)]:
-        np.testing.assert_allclose(ship_wind_loads(2 * u_rw, 2 * v_rw),
-                                   4 * ship_wind_loads(u_rw, v_rw), rtol=1e-12)
+        np.testing.assert_allclose(ship_wind_loads(2 * u_rw, 2 * v_rw), 4 * ship_wind_loads(u_rw, v_rw), rtol=1e-12)
     # through the field: steady head wind, ship at rest then at U10 -> V_r doubles
     steady = WindField(U10, 0.0, n_components=0, rng=rng(12))
     still = steady.ship_loads(0.0, 0.0, 0.0, 0.0)
     moving = steady.ship_loads(0.0, 0.0, U10, 0.0)
     assert moving[0] == pytest.approx(4 * still[0])
     p = WindLoadParams()
-    assert still[0] == pytest.approx(-0.5 * p.c_x * p.rho_a * U10 ** 2 * p.A_F)
+    assert still[0] == pytest.approx(-0.5 * p.c_x * p.rho_a * U10**2 * p.A_F)
 
 
 def test_wind_velocity_direction_and_uav_drag():

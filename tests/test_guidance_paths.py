@@ -3,9 +3,11 @@
 Turn angles from 0 to 175 deg, legs from 10 m to 1 km, up to 10 legs; hypothesis draws them
 deterministically (derandomize), so the same 200 paths run every time.
 """
+
 import math
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -34,8 +36,10 @@ def polylines(draw):
     return [p[0] for p in pts], [p[1] for p in pts]
 
 
-@settings(max_examples=200, derandomize=True, deadline=None, database=None,
-          suppress_health_check=[HealthCheck.too_slow])
+@pytest.mark.slow
+@settings(
+    max_examples=200, derandomize=True, deadline=None, database=None, suppress_health_check=[HealthCheck.too_slow]
+)
 @given(polylines())
 def test_lvs_reaches_the_end_of_any_polyline(path_xy):
     path = WaypointPath(*path_xy)
@@ -62,8 +66,10 @@ def test_lvs_reaches_the_end_of_any_polyline(path_xy):
     assert off <= bound, f"{off:.1f} m from W_n (last leg {path.lengths[-1]:.0f} m)"
 
 
-@settings(max_examples=200, derandomize=True, deadline=None, database=None,
-          suppress_health_check=[HealthCheck.too_slow])
+@pytest.mark.slow
+@settings(
+    max_examples=200, derandomize=True, deadline=None, database=None, suppress_health_check=[HealthCheck.too_slow]
+)
 @given(polylines(), st.floats(-0.3, 0.3))
 def test_the_shipped_clean_start_finishes_any_polyline_without_a_stall(path_xy, heading_error):
     # the LVS as the runs build it (from the ship at rest 6 m behind W_1, off the first leg's heading

@@ -1,10 +1,10 @@
 """Message hygiene in the nodes: bad messages are dropped, counted and published on
 /diagnostics; the node keeps working."""
+
 import math
 import time
 
 import pytest
-
 from conftest import overrides
 
 
@@ -16,6 +16,7 @@ def spin_for(ex, seconds, until=None):
 
 @pytest.fixture
 def usv_controller(ros_context):
+    import rclpy
     from diagnostic_msgs.msg import DiagnosticArray
     from geometry_msgs.msg import PoseStamped, TwistStamped, WrenchStamped
 
@@ -23,14 +24,14 @@ def usv_controller(ros_context):
     from usvuav_msgs_py import qos, topics
     from usvuav_msgs_py.runtime import make_executor
 
-    import rclpy
-
     node = UsvControllerNode(context=ros_context)
     test = rclpy.create_node("hygiene_test", context=ros_context)
-    pubs = {"pose": test.create_publisher(PoseStamped, topics.USV_POSE, qos.LOOP),
-            "twist": test.create_publisher(TwistStamped, topics.USV_TWIST, qos.LOOP),
-            "ref_pose": test.create_publisher(PoseStamped, topics.USV_REF_POSE, qos.LOOP),
-            "ref_twist": test.create_publisher(TwistStamped, topics.USV_REF_TWIST, qos.LOOP)}
+    pubs = {
+        "pose": test.create_publisher(PoseStamped, topics.USV_POSE, qos.LOOP),
+        "twist": test.create_publisher(TwistStamped, topics.USV_TWIST, qos.LOOP),
+        "ref_pose": test.create_publisher(PoseStamped, topics.USV_REF_POSE, qos.LOOP),
+        "ref_twist": test.create_publisher(TwistStamped, topics.USV_REF_TWIST, qos.LOOP),
+    }
     got = {"cmd": [], "diag": []}
     test.create_subscription(WrenchStamped, topics.USV_CMD_RAW, got["cmd"].append, qos.LOOP)
     test.create_subscription(DiagnosticArray, topics.DIAGNOSTICS, got["diag"].append, qos.LOOP)
@@ -57,8 +58,11 @@ BAD = [
     ("inf in a twist", "non_finite", lambda cv, T, t: ("twist", cv.planar_twist(t, math.inf, 0.0, 0.0, T.USV_FRAME))),
     ("wrong frame", "wrong_frame", lambda cv, T, t: ("pose", cv.planar_pose(t, 0.0, 2000.0, 0.0, "odom"))),
     ("stamp from the past", "stale_stamp", lambda cv, T, t: ("pose", cv.planar_pose(0, 0.0, 2000.0, 0.0, T.MAP_FRAME))),
-    ("stamp from the far future", "future_stamp",
-     lambda cv, T, t: ("pose", cv.planar_pose(t + 10**12, 0.0, 2000.0, 0.0, T.MAP_FRAME))),
+    (
+        "stamp from the far future",
+        "future_stamp",
+        lambda cv, T, t: ("pose", cv.planar_pose(t + 10**12, 0.0, 2000.0, 0.0, T.MAP_FRAME)),
+    ),
 ]
 
 
@@ -93,8 +97,10 @@ def test_plant_rejects_an_infinite_command(ros_context):
     from usvuav_msgs_py.runtime import make_executor
     from usvuav_sim.nodes.plant_node import PlantNode
 
-    plant = PlantNode(context=ros_context, parameter_overrides=overrides({"wait_for_nodes": ["hygiene_test"],
-                                                                          "startup_settle_s": 0.1}))
+    plant = PlantNode(
+        context=ros_context,
+        parameter_overrides=overrides({"wait_for_nodes": ["hygiene_test"], "startup_settle_s": 0.1}),
+    )
     test = rclpy.create_node("hygiene_test", context=ros_context)
     pub = test.create_publisher(WrenchStamped, topics.USV_CMD, qos.LOOP)
     ex = make_executor(ros_context)

@@ -1,10 +1,10 @@
 """All five nodes in one process on one executor close the ship's loop (no DDS traffic
 leaves the test's context)."""
+
 import time
 
 import numpy as np
 import pytest
-
 from conftest import overrides
 
 SHORT_PATH = {"usv.waypoints_x": [0.0, 150.0, 250.0], "usv.waypoints_y": [2000.0, 2000.0, 1900.0]}
@@ -74,8 +74,15 @@ def test_inprocess_closed_loop_few_hundred_steps(ros_context, tmp_path):
     assert np.hypot(ship[-1, 0] - 250.0, ship[-1, 1] - 1900.0) < 25.0
 
 
-UAV_SHORT = {"uav.w_start_s_m": 20.0, "uav.w_end_s_m": 130.0, "uav.l_a_m": 30.0, "uav.w_set_m": 60.0,
-             "uav.r_turn_m": 5.0, "uav.z_set_m": 10.0, "uav.climb_rate_mps": 1.0}
+UAV_SHORT = {
+    "uav.w_start_s_m": 20.0,
+    "uav.w_end_s_m": 130.0,
+    "uav.l_a_m": 30.0,
+    "uav.w_set_m": 60.0,
+    "uav.r_turn_m": 5.0,
+    "uav.z_set_m": 10.0,
+    "uav.climb_rate_mps": 1.0,
+}
 
 
 def test_inprocess_closed_loop_with_both_vehicles(ros_context, tmp_path):
@@ -85,8 +92,8 @@ def test_inprocess_closed_loop_with_both_vehicles(ros_context, tmp_path):
     from usvuav_control.nodes.uav_controller_node import UavControllerNode
     from usvuav_control.nodes.usv_controller_node import UsvControllerNode
     from usvuav_guidance.guidance_node import GuidanceNode
-    from usvuav_sim.bag import reader as bagio
     from usvuav_sim.analysis.metrics import phase_start_times
+    from usvuav_sim.bag import reader as bagio
     from usvuav_sim.nodes.plant_node import PlantNode
     from usvuav_sim.nodes.recorder_node import RecorderNode
 
@@ -97,9 +104,16 @@ def test_inprocess_closed_loop_with_both_vehicles(ros_context, tmp_path):
         UsvControllerNode(context=ros_context),
         UavControllerNode(context=ros_context, parameter_overrides=overrides(on)),
         QuantizerChannelNode(context=ros_context, parameter_overrides=overrides(on)),
-        PlantNode(context=ros_context, parameter_overrides=overrides({
-            **on, "startup_settle_s": 0.2,
-            "wait_for_nodes": ["guidance", "usv_controller", "uav_controller", "quantizer_channel", "recorder"]})),
+        PlantNode(
+            context=ros_context,
+            parameter_overrides=overrides(
+                {
+                    **on,
+                    "startup_settle_s": 0.2,
+                    "wait_for_nodes": ["guidance", "usv_controller", "uav_controller", "quantizer_channel", "recorder"],
+                }
+            ),
+        ),
     ]
     plant = nodes[-1]
     run_to_end(ros_context, nodes, 180.0)
@@ -118,9 +132,14 @@ def test_inprocess_closed_loop_with_both_vehicles(ros_context, tmp_path):
     assert np.max(uav[:, 1] - 2000.0) > 0.8 * UAV_SHORT["uav.l_a_m"]
 
 
-@pytest.mark.parametrize("order", [("clock", "uav", "uav_twist", "pose", "twist"),
-                                   ("pose", "twist", "clock", "uav_twist", "uav"),
-                                   ("uav", "clock", "twist", "pose", "uav_twist")])
+@pytest.mark.parametrize(
+    "order",
+    [
+        ("clock", "uav", "uav_twist", "pose", "twist"),
+        ("pose", "twist", "clock", "uav_twist", "uav"),
+        ("uav", "clock", "twist", "pose", "uav_twist"),
+    ],
+)
 def test_guidance_starts_from_the_ship_in_any_arrival_order(ros_context, order):
     """With the drone, the step-0 clock and UAV pose may arrive before the ship's first state (a
     multi-threaded DDS delivery order): the guidance waits for the ship's and the drone's states,
@@ -130,17 +149,21 @@ def test_guidance_starts_from_the_ship_in_any_arrival_order(ros_context, order):
     from usvuav_msgs_py import conversions as cv
     from usvuav_msgs_py import topics as T
 
-    node = GuidanceNode(context=ros_context, parameter_overrides=overrides(
-        {"uav_enabled": True, **SHORT_PATH, **UAV_SHORT}))
+    node = GuidanceNode(
+        context=ros_context, parameter_overrides=overrides({"uav_enabled": True, **SHORT_PATH, **UAV_SHORT})
+    )
     got = []
     from geometry_msgs.msg import PoseStamped
+
     node.create_subscription(PoseStamped, T.USV_REF_POSE, lambda m: got.append(m), 10)
     ship = (-10.0, 2001.0, 0.3, 0.0, 0.0, 0.0)
-    msgs = {"clock": lambda: node.on_clock(cv.clock_msg(0)),
-            "uav": lambda: node.on_uav_pose(cv.uav_pose(0, -5.0, 2005.0, 0.0, 0.0, 0.0, 0.0, T.MAP_FRAME)),
-            "pose": lambda: node._ship_cb("pose", 7)(cv.planar_pose(0, ship[0], ship[1], ship[2], T.MAP_FRAME)),
-            "twist": lambda: node._ship_cb("twist", 6)(cv.planar_twist(0, 0.0, 0.0, 0.0, T.USV_FRAME)),
-            "uav_twist": lambda: node._ship_cb("uav_twist", 6)(cv.planar_twist(0, 0.0, 0.0, 0.0, T.UAV_FRAME))}
+    msgs = {
+        "clock": lambda: node.on_clock(cv.clock_msg(0)),
+        "uav": lambda: node.on_uav_pose(cv.uav_pose(0, -5.0, 2005.0, 0.0, 0.0, 0.0, 0.0, T.MAP_FRAME)),
+        "pose": lambda: node._ship_cb("pose", 7)(cv.planar_pose(0, ship[0], ship[1], ship[2], T.MAP_FRAME)),
+        "twist": lambda: node._ship_cb("twist", 6)(cv.planar_twist(0, 0.0, 0.0, 0.0, T.USV_FRAME)),
+        "uav_twist": lambda: node._ship_cb("uav_twist", 6)(cv.planar_twist(0, 0.0, 0.0, 0.0, T.UAV_FRAME)),
+    }
     try:
         for name in order:
             msgs[name]()

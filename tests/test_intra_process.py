@@ -1,5 +1,6 @@
 """Intra-process delivery of the single-process mode: per-topic FIFO, transient-local history,
 callbacks never run inside publish, each message delivered once, DDS kept for outside readers."""
+
 import time
 
 from geometry_msgs.msg import PoseStamped

@@ -1,4 +1,5 @@
 """Link faults: loss, delay, jitter and outages, with the actuator's zero-order hold."""
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -14,8 +15,14 @@ def drive(p, values, seed=1, dt=0.1):
 
 def test_no_fault_is_transparent():
     ch, out = drive(LinkFaultParams(), [1.0, 2.0, 3.0])
-    assert out == [1.0, 2.0, 3.0] and ch.stats() == {"delivered": 3, "dropped": 0, "stale_discarded": 0, "late": 0,
-                                                     "held_steps": 0, "outage_steps": 0}
+    assert out == [1.0, 2.0, 3.0] and ch.stats() == {
+        "delivered": 3,
+        "dropped": 0,
+        "stale_discarded": 0,
+        "late": 0,
+        "held_steps": 0,
+        "outage_steps": 0,
+    }
     assert ch.age_steps() == 0
 
 
@@ -55,8 +62,14 @@ def test_outage_drops_exactly_the_window_and_holds():
 
 
 @settings(max_examples=200, deadline=None, derandomize=True)
-@given(loss=st.floats(0.0, 0.6), delay=st.integers(0, 4), jitter=st.integers(0, 3), n=st.integers(1, 300),
-       outage=st.tuples(st.floats(0.0, 20.0), st.floats(0.0, 10.0)), seed=st.integers(0, 2**31 - 1))
+@given(
+    loss=st.floats(0.0, 0.6),
+    delay=st.integers(0, 4),
+    jitter=st.integers(0, 3),
+    n=st.integers(1, 300),
+    outage=st.tuples(st.floats(0.0, 20.0), st.floats(0.0, 10.0)),
+    seed=st.integers(0, 2**31 - 1),
+)
 def test_every_packets_fate_is_one_of_four_and_the_oldest_is_never_applied(loss, delay, jitter, n, outage, seed):
     """Each packet is delivered, dropped, stale_discarded or still in flight, exactly one; every
     step applies one packet or holds (delivered + held_steps = steps); a packet older than the
@@ -85,10 +98,13 @@ def test_same_seed_same_faults():
     assert drive(p, vals, seed=7)[1] != drive(p, vals, seed=8)[1]
 
 
-@pytest.mark.parametrize("override, needle", [
-    ({"quantizer_channel": {"usv.faults.loss_probability": 1.0}}, "usv.faults.loss_probability"),
-    ({"quantizer_channel": {"usv.faults.outage_start_s": [10.0], "usv.faults.outage_end_s": [5.0]}}, "outage"),
-])
+@pytest.mark.parametrize(
+    "override, needle",
+    [
+        ({"quantizer_channel": {"usv.faults.loss_probability": 1.0}}, "usv.faults.loss_probability"),
+        ({"quantizer_channel": {"usv.faults.outage_start_s": [10.0], "usv.faults.outage_end_s": [5.0]}}, "outage"),
+    ],
+)
 def test_bad_fault_parameters_are_named(override, needle):
     from usvuav_msgs_py.params import ConfigError, load_config
 

@@ -1,5 +1,6 @@
 """A live system seen the ROS way: topic inspection during a real-time run, and two
 systems in two namespaces on one domain."""
+
 import json
 import os
 import re
@@ -7,35 +8,50 @@ import subprocess
 import sys
 import time
 
+import pytest
 from conftest import ROOT, free_domain_id
+
+pytestmark = pytest.mark.slow
 
 RUN = str(ROOT / "scripts" / "run.sh")
 
 
 def env_for(domain: int) -> dict:
-    return dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST",
-                PYTHONUNBUFFERED="1")
+    return dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST", PYTHONUNBUFFERED="1")
 
 
 def topic_tool(domain, *args, timeout=60):
-    return subprocess.run([sys.executable, "-m", "usvuav_sim.tools.topic", *args], env=env_for(domain),
-                          capture_output=True, text=True, timeout=timeout)
+    return subprocess.run(
+        [sys.executable, "-m", "usvuav_sim.tools.topic", *args],
+        env=env_for(domain),
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+    )
 
 
 def short_scenario(tmp_path, steps):
     f = tmp_path / "short.yaml"
-    f.write_text("plant:\n  ros__parameters:\n    max_steps: %d\n"
-                 "guidance:\n  ros__parameters:\n    usv:\n      waypoints_x: [0.0, 150.0, 250.0]\n"
-                 "      waypoints_y: [2000.0, 2000.0, 1900.0]\n" % steps)
+    f.write_text(
+        f"plant:\n  ros__parameters:\n    max_steps: {steps}\n"
+        "guidance:\n  ros__parameters:\n    usv:\n      waypoints_x: [0.0, 150.0, 250.0]\n"
+        "      waypoints_y: [2000.0, 2000.0, 1900.0]\n"
+    )
     return f
 
 
 # what `usvuav-topic list -t` must show during a ship-only run
-LIVE_TOPICS = {"/clock": "rosgraph_msgs/msg/Clock", "/usv/pose": "geometry_msgs/msg/PoseStamped",
-               "/usv/twist": "geometry_msgs/msg/TwistStamped", "/usv/reference/pose": "geometry_msgs/msg/PoseStamped",
-               "/usv/reference/twist": "geometry_msgs/msg/TwistStamped", "/usv/cmd_raw": "geometry_msgs/msg/WrenchStamped",
-               "/usv/cmd": "geometry_msgs/msg/WrenchStamped", "/guidance/status": "diagnostic_msgs/msg/DiagnosticArray",
-               "/diagnostics": "diagnostic_msgs/msg/DiagnosticArray"}
+LIVE_TOPICS = {
+    "/clock": "rosgraph_msgs/msg/Clock",
+    "/usv/pose": "geometry_msgs/msg/PoseStamped",
+    "/usv/twist": "geometry_msgs/msg/TwistStamped",
+    "/usv/reference/pose": "geometry_msgs/msg/PoseStamped",
+    "/usv/reference/twist": "geometry_msgs/msg/TwistStamped",
+    "/usv/cmd_raw": "geometry_msgs/msg/WrenchStamped",
+    "/usv/cmd": "geometry_msgs/msg/WrenchStamped",
+    "/guidance/status": "diagnostic_msgs/msg/DiagnosticArray",
+    "/diagnostics": "diagnostic_msgs/msg/DiagnosticArray",
+}
 
 
 def listed(listing: str, topic: str, mtype: str) -> bool:
@@ -45,9 +61,13 @@ def listed(listing: str, topic: str, mtype: str) -> bool:
 def test_inspection_during_a_realtime_run(tmp_path):
     domain = free_domain_id(90)
     scen = short_scenario(tmp_path, 400)  # 40 s of sim time, 40 s wall in real time
-    run = subprocess.Popen([RUN, "--scenario", str(scen), "--out", str(tmp_path / "rt"), "--quiet",
-                            "--realtime", "--rate", "1"], env=env_for(domain),
-                           stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    run = subprocess.Popen(
+        [RUN, "--scenario", str(scen), "--out", str(tmp_path / "rt"), "--quiet", "--realtime", "--rate", "1"],
+        env=env_for(domain),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     try:
         time.sleep(4.0)  # let the system come up (the tools below wait for discovery themselves)
         # discovery is gradual on a loaded machine: look again (bounded) until every topic is seen
@@ -80,10 +100,16 @@ def test_two_namespaced_systems_on_one_domain(tmp_path):
 
     domain = free_domain_id(95)
     scen = short_scenario(tmp_path, 300)
-    procs = {ns: subprocess.Popen([RUN, "--scenario", str(scen), "--out", str(tmp_path / ns), "--quiet",
-                                   "--namespace", ns, "--seed", "5"], env=env_for(domain),
-                                  stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-             for ns in ("alpha", "beta")}
+    procs = {
+        ns: subprocess.Popen(
+            [RUN, "--scenario", str(scen), "--out", str(tmp_path / ns), "--quiet", "--namespace", ns, "--seed", "5"],
+            env=env_for(domain),
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        for ns in ("alpha", "beta")
+    }
     results = {ns: p.communicate(timeout=240) for ns, p in procs.items()}
     metrics = {}
     for ns, p in procs.items():
@@ -93,9 +119,12 @@ def test_two_namespaced_systems_on_one_domain(tmp_path):
         assert names and all(n.startswith(f"/{ns}/") for n in names), names
         counts = {t["name"]: t["count"] for t in info["topics"]}
         # its own steps only, none of the other system's (on failure: what the recorder said)
-        rec_log = (tmp_path / ns / "logs" / "recorder.log")
-        assert counts[f"/{ns}/usv/pose"] == 300, (counts, rec_log.read_text()[-3000:] if rec_log.is_file() else "",
-                                                   results[ns][1][-2000:])
+        rec_log = tmp_path / ns / "logs" / "recorder.log"
+        assert counts[f"/{ns}/usv/pose"] == 300, (
+            counts,
+            rec_log.read_text()[-3000:] if rec_log.is_file() else "",
+            results[ns][1][-2000:],
+        )
         metrics[ns] = json.loads((tmp_path / ns / "metrics.json").read_text())
     a, b = metrics["alpha"], metrics["beta"]
     assert a["usv"] == b["usv"]  # same seed, same run, side by side
@@ -110,9 +139,13 @@ def test_two_runs_at_once_do_not_see_each_other(tmp_path):
     for i, steps in enumerate((200, 260)):
         (tmp_path / f"s{i}").mkdir()
         scen = short_scenario(tmp_path / f"s{i}", steps)
-        runs[steps] = subprocess.Popen([RUN, "--scenario", str(scen), "--out", str(tmp_path / f"r{steps}"),
-                                        "--quiet", "--seed", str(i + 1)], env=env_for(free_domain_id(97 + i)),
-                                       stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        runs[steps] = subprocess.Popen(
+            [RUN, "--scenario", str(scen), "--out", str(tmp_path / f"r{steps}"), "--quiet", "--seed", str(i + 1)],
+            env=env_for(free_domain_id(97 + i)),
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
     for steps, p in runs.items():
         _, err = p.communicate(timeout=240)
         assert p.returncode == 0, err[-2000:]

@@ -1,24 +1,54 @@
 """Tests of the pure LVA module (Section 3.2, eq 14-15): detour geometry, timing, phases, altitude."""
+
 import math
 
 import numpy as np
 import pytest
 
 from usvuav_guidance.lva import (
-    LogicVirtualAircraft, LvaParams, SeparationPath, separation_length_closed_form,
+    LogicVirtualAircraft,
+    LvaParams,
+    SeparationPath,
+    separation_length_closed_form,
 )
 from usvuav_guidance.lvs import LogicVirtualShip, WaypointPath
 
 # Section 5.1: W1 (0, 2000), W2 (1000, 2000), W3 (2200, 200), W4 (2200, 80); u_d = 4 m/s
 WX, WY = [0.0, 1000.0, 2200.0, 2200.0], [2000.0, 2000.0, 200.0, 80.0]
 U_D, LOOKAHEAD, DT = 4.0, 100.0, 0.1
-MISSION = dict(w_start_s_m=1000.0 + 300.0, w_end_s_m=1000.0 + 1800.0, l_a_m=150.0, r_turn_m=30.0,
-               w_set_m=1000.0, z_set_m=30.0, climb_rate_mps=1.0, side="left", offset_m=(0.0, 0.0),
-               rendezvous_radius_m=5.0, accel_mps2=0.5, yaw_accel_max_rad_s2=0.08, smoothing_s=0.0, start_max_m=50.0)
+MISSION = dict(
+    w_start_s_m=1000.0 + 300.0,
+    w_end_s_m=1000.0 + 1800.0,
+    l_a_m=150.0,
+    r_turn_m=30.0,
+    w_set_m=1000.0,
+    z_set_m=30.0,
+    climb_rate_mps=1.0,
+    side="left",
+    offset_m=(0.0, 0.0),
+    rendezvous_radius_m=5.0,
+    accel_mps2=0.5,
+    yaw_accel_max_rad_s2=0.08,
+    smoothing_s=0.0,
+    start_max_m=50.0,
+)
 # a short single-leg path for the phase tests: 800 m along x
-SHORT = dict(w_start_s_m=100.0, w_end_s_m=500.0, l_a_m=50.0, r_turn_m=10.0, w_set_m=200.0,
-             z_set_m=10.0, climb_rate_mps=2.0, side="left", offset_m=(0.0, 0.0), rendezvous_radius_m=5.0,
-             accel_mps2=0.5, yaw_accel_max_rad_s2=0.08, smoothing_s=0.0, start_max_m=50.0)
+SHORT = dict(
+    w_start_s_m=100.0,
+    w_end_s_m=500.0,
+    l_a_m=50.0,
+    r_turn_m=10.0,
+    w_set_m=200.0,
+    z_set_m=10.0,
+    climb_rate_mps=2.0,
+    side="left",
+    offset_m=(0.0, 0.0),
+    rendezvous_radius_m=5.0,
+    accel_mps2=0.5,
+    yaw_accel_max_rad_s2=0.08,
+    smoothing_s=0.0,
+    start_max_m=50.0,
+)
 
 
 def make(params: dict, wx=WX, wy=WY, speed=U_D, z0=0.0):
@@ -59,6 +89,7 @@ def phase_sequence(states) -> list:
 
 # --- geometry ----------------------------------------------------------------
 
+
 @pytest.mark.parametrize("side", ["left", "right"])
 def test_separation_length_is_eq15(side):
     p = LvaParams(**{**MISSION, "side": side})
@@ -89,8 +120,9 @@ def test_heading_and_curvature_match_the_points():
     h = 1e-4
     for s in np.linspace(0.5, det.length - 0.5, 301):
         d = (det.point_at(s + h) - det.point_at(s - h)) / (2 * h)
-        assert math.atan2(d[1], d[0]) == pytest.approx(math.atan2(math.sin(det.heading_at(s)),
-                                                                  math.cos(det.heading_at(s))), abs=1e-6)
+        assert math.atan2(d[1], d[0]) == pytest.approx(
+            math.atan2(math.sin(det.heading_at(s)), math.cos(det.heading_at(s))), abs=1e-6
+        )
         dpsi = (det.heading_at(s + h) - det.heading_at(s - h)) / (2 * h)
         if abs(det.curvature_at(s + h) - det.curvature_at(s - h)) < 1e-12:  # not at a joint
             assert dpsi == pytest.approx(det.curvature_at(s), abs=1e-9)
@@ -128,6 +160,7 @@ def test_psi_ad_is_the_line_of_sight():
 
 
 # --- the Section 5.1 mission -----------------------------------------------
+
 
 def test_mission_reaches_w_end_together():
     lvs, lva = make(MISSION)
@@ -170,6 +203,7 @@ def test_reference_is_continuous_and_velocity_consistent():
 
 # --- phases ------------------------------------------------------------------
 
+
 def test_phases_in_order_on_short_path():
     lvs, lva = make(SHORT, wx=[0.0, 800.0], wy=[0.0, 0.0], speed=10.0)
     ts, states, _ = run(lvs, lva, follow)
@@ -188,8 +222,7 @@ def test_phases_in_order_on_short_path():
             assert s.y == pytest.approx(50.0, abs=1e-9)  # on the line L_a from the path
             assert 150.0 <= s.x <= 450.0  # centred: (400 - 200) / 2 from the parallel leg ends
     names = [e.name for e in lva.events if e.name != "altitude_reached"]
-    assert names == ["w_start", "target_area_entered", "target_area_left", "detour_end", "w_end",
-                     "rendezvous_complete"]
+    assert names == ["w_start", "target_area_entered", "target_area_left", "detour_end", "w_end", "rendezvous_complete"]
 
 
 def test_rendezvous_waits_for_the_uav():
@@ -226,6 +259,7 @@ def test_stepping_contract_is_enforced():
 
 # --- altitude ----------------------------------------------------------------
 
+
 def test_altitude_climbs_at_rate_then_holds():
     lvs, lva = make(SHORT, wx=[0.0, 800.0], wy=[0.0, 0.0], speed=10.0, z0=1.0)
     ts, states, _ = run(lvs, lva, follow)
@@ -244,19 +278,23 @@ def test_altitude_climbs_at_rate_then_holds():
 
 # --- parameters --------------------------------------------------------------
 
-@pytest.mark.parametrize("change, name", [
-    (dict(w_start_s_m=2900.0), "w_start_s_m"),  # after W_end
-    (dict(l_a_m=0.0), "l_a_m"),
-    (dict(l_a_m=-50.0), "l_a_m"),
-    (dict(z_set_m=0.0), "z_set_m"),
-    (dict(climb_rate_mps=0.0), "climb_rate_mps"),
-    (dict(w_set_m=1500.0 - 2 * 30.0 + 1.0), "w_set_m"),  # longer than L_w - 2 r_turn
-    (dict(r_turn_m=80.0), "r_turn_m"),  # > L_a / 2
-    (dict(w_end_s_m=3270.0), "w_end_s_m"),  # closer than r_turn to W4, the path's end
-    (dict(w_start_s_m=1010.0), "w_start_s_m"),  # closer than r_turn to W2
-    (dict(side="up"), "side"),
-    (dict(rendezvous_radius_m=0.0), "rendezvous_radius_m"),
-])
+
+@pytest.mark.parametrize(
+    "change, name",
+    [
+        (dict(w_start_s_m=2900.0), "w_start_s_m"),  # after W_end
+        (dict(l_a_m=0.0), "l_a_m"),
+        (dict(l_a_m=-50.0), "l_a_m"),
+        (dict(z_set_m=0.0), "z_set_m"),
+        (dict(climb_rate_mps=0.0), "climb_rate_mps"),
+        (dict(w_set_m=1500.0 - 2 * 30.0 + 1.0), "w_set_m"),  # longer than L_w - 2 r_turn
+        (dict(r_turn_m=80.0), "r_turn_m"),  # > L_a / 2
+        (dict(w_end_s_m=3270.0), "w_end_s_m"),  # closer than r_turn to W4, the path's end
+        (dict(w_start_s_m=1010.0), "w_start_s_m"),  # closer than r_turn to W2
+        (dict(side="up"), "side"),
+        (dict(rendezvous_radius_m=0.0), "rendezvous_radius_m"),
+    ],
+)
 def test_bad_parameters_raise(change, name):
     with pytest.raises(ValueError, match=name):
         make({**MISSION, **change})
@@ -282,8 +320,18 @@ def test_from_config_round_trip_and_errors():
 # --- a window across a corner of the ship's path ------------------------------
 
 BEND = ([0.0, 800.0, 800.0 + 900.0 * math.cos(0.7)], [0.0, 0.0, 900.0 * math.sin(0.7)])  # 40 deg left at W2
-ACROSS = dict(w_start_s_m=300.0, w_end_s_m=1300.0, l_a_m=120.0, r_turn_m=30.0, w_set_m=600.0, z_set_m=20.0,
-              climb_rate_mps=2.0, side="left", offset_m=(0.0, 0.0), rendezvous_radius_m=5.0)
+ACROSS = dict(
+    w_start_s_m=300.0,
+    w_end_s_m=1300.0,
+    l_a_m=120.0,
+    r_turn_m=30.0,
+    w_set_m=600.0,
+    z_set_m=20.0,
+    climb_rate_mps=2.0,
+    side="left",
+    offset_m=(0.0, 0.0),
+    rendezvous_radius_m=5.0,
+)
 
 
 def distance_to_polyline(pt, wx, wy):
@@ -322,11 +370,14 @@ def bend(turn_deg):
     return [0.0, 800.0, 800.0 + 900.0 * math.cos(a)], [0.0, 0.0, 900.0 * math.sin(a)]
 
 
-@pytest.mark.parametrize("turn_deg, side, match", [
-    (100.0, "left", "turn of 100 deg at W_2, too sharp for it: .* lacks"),  # inside: the offset legs
-    (150.0, "left", "turn of 150 deg at W_2, too sharp for it"),  # cross before the corners fit
-    (180.0, "left", "reversal at W_2"),
-])
+@pytest.mark.parametrize(
+    "turn_deg, side, match",
+    [
+        (100.0, "left", "turn of 100 deg at W_2, too sharp for it: .* lacks"),  # inside: the offset legs
+        (150.0, "left", "turn of 150 deg at W_2, too sharp for it"),  # cross before the corners fit
+        (180.0, "left", "reversal at W_2"),
+    ],
+)
 def test_window_across_a_sharp_turn_is_refused(turn_deg, side, match):
     params = LvaParams(**{**ACROSS, "side": side, "w_start_s_m": 650.0, "w_end_s_m": 1000.0, "w_set_m": 50.0})
     with pytest.raises(ValueError, match=match):
@@ -336,11 +387,13 @@ def test_window_across_a_sharp_turn_is_refused(turn_deg, side, match):
 def test_window_outside_a_sharp_turn_fits():
     # outside the turn the detour goes round the corner at L_a: any turn fits, up to a reversal
     for turn in (60.0, 150.0, 179.0):
-        LvaParams(**{**ACROSS, "side": "right", "w_start_s_m": 650.0, "w_end_s_m": 1000.0,
-                     "w_set_m": 50.0}).validate(WaypointPath(*bend(turn)))
+        LvaParams(**{**ACROSS, "side": "right", "w_start_s_m": 650.0, "w_end_s_m": 1000.0, "w_set_m": 50.0}).validate(
+            WaypointPath(*bend(turn))
+        )
 
 
 # --- the reference smoother ---------------------------------------------------------------
+
 
 def test_smoother_passes_constant_acceleration_and_spreads_its_steps():
     """y = x - H^3 x keeps any quadratic in t exactly (1 - F has a triple zero at z = 1) and turns
@@ -368,6 +421,7 @@ def test_smoother_passes_constant_acceleration_and_spreads_its_steps():
 
 
 # --- a reference without steps: the blends and the heading governor ------------------------
+
 
 def _second_differences(states):
     xy = np.array([(s.x, s.y) for s in states])
@@ -414,6 +468,7 @@ def test_heading_governor_turns_within_its_bound_and_lags_no_position():
     assert np.max(np.abs(np.diff(r) / DT)) <= SHORT["yaw_accel_max_rad_s2"] * (1 + 1e-9)
     path_heading = np.unwrap([math.atan2(st.vy, st.vx) for st in states[1:]])
     assert np.max(np.abs(path_heading - psi[1:])) > math.radians(2.0)  # it did lag: the check can fail
-    ts2, states2, _ = run(*make({**SHORT, "yaw_accel_max_rad_s2": 100.0}, wx=[0.0, 800.0], wy=[0.0, 0.0],
-                                speed=10.0, z0=10.0), follow)
+    ts2, states2, _ = run(
+        *make({**SHORT, "yaw_accel_max_rad_s2": 100.0}, wx=[0.0, 800.0], wy=[0.0, 0.0], speed=10.0, z0=10.0), follow
+    )
     np.testing.assert_allclose([(s.x, s.y) for s in states], [(s.x, s.y) for s in states2], atol=1e-9)

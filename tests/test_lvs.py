@@ -1,12 +1,20 @@
 """Tests of the logic virtual ship (Section 3.1, eq 11-13) and the eq (59) profile reference."""
+
 import math
 
 import numpy as np
 import pytest
 
 from usvuav_guidance.lvs import (
-    LogicVirtualShip, LvsState, ProfileVirtualShip, WaypointPath, YawRateProfile, desired_heading,
-    PROGRESS_RATE, l1_lateral_acceleration, wrap_angle,
+    PROGRESS_RATE,
+    LogicVirtualShip,
+    LvsState,
+    ProfileVirtualShip,
+    WaypointPath,
+    YawRateProfile,
+    desired_heading,
+    l1_lateral_acceleration,
+    wrap_angle,
 )
 
 DT, SPEED, LOOKAHEAD = 0.1, 4.0, 100.0
@@ -30,6 +38,7 @@ def circumradius(a, b, c):
 
 
 # --- WaypointPath geometry -------------------------------------------------------
+
 
 def test_path_lengths_and_point_at():
     p = WaypointPath([0.0, 3.0, 3.0], [0.0, 4.0, 10.0])
@@ -80,6 +89,7 @@ def test_path_rejects_degenerate(xs, ys):
 
 # --- eq (11): the lateral-acceleration law -----------------------------------------
 
+
 @pytest.mark.parametrize("radius", [20.0, 70.0, 500.0])
 @pytest.mark.parametrize("eta", [0.05, 0.4, 1.2])
 @pytest.mark.parametrize("turn", [1.0, -1.0])
@@ -100,8 +110,10 @@ def test_l1_turns_to_a_target_far_behind_at_the_full_rate():
     assert l1_lateral_acceleration(4.0, 0.0, (0.0, 0.0), (-500.0, 1e-6), 100.0) == pytest.approx(0.32, rel=1e-9)
     # abeam it is eq (11) with L1 = the distance; in between L1 moves continuously from one to the other
     assert l1_lateral_acceleration(4.0, 0.0, (0.0, 0.0), (0.0, 500.0), 100.0) == pytest.approx(0.064, rel=1e-9)
-    a = [l1_lateral_acceleration(4.0, 0.0, (0.0, 0.0), (500.0 * math.cos(e), 500.0 * math.sin(e)), 100.0)
-         for e in np.linspace(math.pi / 2, math.pi - 1e-6, 200)]
+    a = [
+        l1_lateral_acceleration(4.0, 0.0, (0.0, 0.0), (500.0 * math.cos(e), 500.0 * math.sin(e)), 100.0)
+        for e in np.linspace(math.pi / 2, math.pi - 1e-6, 200)
+    ]
     assert np.all(np.diff(a) > 0.0) and np.max(np.diff(a)) < 0.01
 
 
@@ -114,6 +126,7 @@ def test_l1_straight_ahead_and_behind():
 
 
 # --- the LVS on waypoint paths ---------------------------------------------------
+
 
 def test_straight_leg_stays_on_the_line_and_advances():
     ang = math.atan2(800.0, 600.0)
@@ -179,7 +192,7 @@ def test_corner_path_is_an_arc_of_radius_u_over_r():
         radius = circumradius(xy[i - 1], xy[i], xy[i + 1])
         # lateral acceleration of the fitted arc V^2 / R against u r of the LVS over those steps
         r_mean = np.mean([states[j].r for j in (i - 1, i, i + 1)])
-        assert SPEED ** 2 / radius == pytest.approx(SPEED * r_mean, rel=0.01), i
+        assert SPEED**2 / radius == pytest.approx(SPEED * r_mean, rel=0.01), i
         checked += 1
     assert checked > 300
 
@@ -228,6 +241,7 @@ def test_final_heading_is_the_last_leg_heading(lookahead):
 
 
 # --- eq (59): the yaw-rate profile ----------------------------------------------
+
 
 def test_eq59_profile_values():
     assert EQ59(0.0) == pytest.approx(0.005, rel=1e-15)
@@ -278,6 +292,7 @@ def test_profile_constant_rate_part_is_a_circle():
 
 
 # --- psi_sd: the paper's arctan form --------------------------------------------
+
 
 def paper_psi_sd(x_sl, y_sl, x_s, y_s):
     """psi_sd = arctan(dy/dx) + [1 - sgn(dx)] sgn(dy) pi / 2, as printed (dx != 0)."""

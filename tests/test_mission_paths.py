@@ -1,5 +1,6 @@
 """The whole system on paths of the user's own, ROS-free (usvuav_sim.run.closed_loop): the ship on a
 lawnmower survey, the drone's separation window across a corner, and the stall watchdog."""
+
 import math
 
 import numpy as np
@@ -29,10 +30,19 @@ def test_ship_survey_completes_without_saturation():
 @pytest.mark.parametrize("side", ["left", "right"])  # outside the corner, and inside it
 def test_drone_separates_across_a_corner_and_meets_the_ship_again(side):
     turn = math.radians(-40.0)  # the ship turns right by 40 deg at s = 1000 m
-    cfg = load_config("mission", {"/**": {"uav_enabled": True}, "guidance": {
-        "usv": {"waypoints_x": [0.0, 1000.0, 1000.0 + 1500.0 * math.cos(turn)],
-                "waypoints_y": [2000.0, 2000.0, 2000.0 + 1500.0 * math.sin(turn)]},
-        "uav": {"w_start_s_m": 700.0, "w_end_s_m": 1900.0, "w_set_m": 600.0, "side": side}}})
+    cfg = load_config(
+        "mission",
+        {
+            "/**": {"uav_enabled": True},
+            "guidance": {
+                "usv": {
+                    "waypoints_x": [0.0, 1000.0, 1000.0 + 1500.0 * math.cos(turn)],
+                    "waypoints_y": [2000.0, 2000.0, 2000.0 + 1500.0 * math.sin(turn)],
+                },
+                "uav": {"w_start_s_m": 700.0, "w_end_s_m": 1900.0, "w_set_m": 600.0, "side": side},
+            },
+        },
+    )
     loop = ClosedLoop(cfg)
     log = loop.run()
     lva = loop.lva
@@ -61,16 +71,21 @@ def test_watchdog_names_what_stalled_and_where():
     # circling: s stuck, the distance from the path swinging between 10 and 90 m and the angle to the
     # reference point between 0.2 and 3 rad, never below their least
     dog = StallWatchdog(lim)
-    whys = [dog.update(0.1 * k, 50.0, 50.0 - 40.0 * math.cos(0.05 * k), 1.6 - 1.4 * math.cos(0.05 * k),
-                       (0.0, 0.0), (0.0, 0.0)) for k in range(700)]
+    whys = [
+        dog.update(
+            0.1 * k, 50.0, 50.0 - 40.0 * math.cos(0.05 * k), 1.6 - 1.4 * math.cos(0.05 * k), (0.0, 0.0), (0.0, 0.0)
+        )
+        for k in range(700)
+    ]
     assert whys[-1] is not None and whys.index(next(w for w in whys if w)) * 0.1 == pytest.approx(60.0, abs=1.5)
     # closing in on the path (s stuck at 0 while the LVS runs 400 m to it), or swinging wide round a
     # hairpin (s stuck, 90 s away from the path while turning toward its reference point), is progress
     dog = StallWatchdog(lim)
     assert all(dog.update(0.1 * k, 0.0, 400.0 - 0.4 * k, 0.1, (0.0, 0.0), (0.0, 0.0)) is None for k in range(1000))
     dog = StallWatchdog(lim)
-    assert all(dog.update(0.1 * k, 0.0, 0.2 * k, math.pi * (1 - k / 900), (0.0, 0.0), (0.0, 0.0)) is None
-               for k in range(900))
+    assert all(
+        dog.update(0.1 * k, 0.0, 0.2 * k, math.pi * (1 - k / 900), (0.0, 0.0), (0.0, 0.0)) is None for k in range(900)
+    )
     dog = StallWatchdog(lim)
     for k in range(600):  # the LVS runs on at 4 m/s, the ship 80 m behind it at the same speed
         s = 0.4 * k
@@ -89,12 +104,20 @@ def test_a_window_ending_in_the_lvs_stop_is_refused():
     from usvuav_sim.run.system import load_system_config
 
     # decel 0.1 m/s^2: the LVS stops over the last 4^2 / 0.2 = 80 m of the 2 km path
-    over = {"/**": {"uav_enabled": True},
-            "plant": {"usv": {"initial_state": [-10.0, 1.0, 0.0, 0.0, 0.0, 0.0]},  # (the path starts at W_1 = 0, 0)
-                      "uav": {"initial_state": [-5.0, 5.0, 0.0, 0.0, 0.0, 0.0]}},
-            "guidance": {"usv": {"waypoints_x": [0.0, 2000.0], "waypoints_y": [0.0, 0.0], "decel_mps2": 0.1},
-                         "uav": {"w_start_s_m": 500.0, "w_end_s_m": 1950.0}}}
-    with pytest.raises(ConfigError, match=r"guidance\.uav\.w_end_s_m = 1950 m lies in the LVS's stop .* must be <= 1920 m"):
+    over = {
+        "/**": {"uav_enabled": True},
+        "plant": {
+            "usv": {"initial_state": [-10.0, 1.0, 0.0, 0.0, 0.0, 0.0]},  # (the path starts at W_1 = 0, 0)
+            "uav": {"initial_state": [-5.0, 5.0, 0.0, 0.0, 0.0, 0.0]},
+        },
+        "guidance": {
+            "usv": {"waypoints_x": [0.0, 2000.0], "waypoints_y": [0.0, 0.0], "decel_mps2": 0.1},
+            "uav": {"w_start_s_m": 500.0, "w_end_s_m": 1950.0},
+        },
+    }
+    with pytest.raises(
+        ConfigError, match=r"guidance\.uav\.w_end_s_m = 1950 m lies in the LVS's stop .* must be <= 1920 m"
+    ):
         load_system_config("mission", over)
     over["guidance"]["uav"]["w_end_s_m"] = 1900.0
     load_system_config("mission", over)

@@ -1,20 +1,23 @@
 """A mission of one's own without traps: a path is sailed from W_1, in order, whatever the ship's start
 (a join leg from a start away from W_1, refused beyond usv.join_max_m), each waypoint's passing time
 in metrics.json, and everything a node would refuse at its start found by run.sh --check."""
+
 import json
-import re
 import os
+import re
 import subprocess
 import sys
 import textwrap
 
 import numpy as np
 import pytest
-
 from conftest import ROOT, free_domain_id
+
 from usvuav_msgs_py.params import ConfigError
 from usvuav_sim.run.closed_loop import ClosedLoop
 from usvuav_sim.run.system import load_system_config
+
+pytestmark = pytest.mark.slow
 
 ZIGZAG = {"usv": {"waypoints_x": [0.0, 600.0, 1200.0, 1800.0, 2400.0], "waypoints_y": [0.0, 400.0, 0.0, 400.0, 0.0]}}
 AWAY = [-300.0, -200.0, 90.0, 0.0, 0.0, 0.0]  # 357 m from W_1 once the LVS is placed 6 m ahead
@@ -55,7 +58,9 @@ def test_a_start_away_from_w1_joins_it_and_sails_every_waypoint_in_order(tmp_pat
     assert log.finished
     assert [i for i, _ in lvs.passed] == [1, 2, 3, 4, 5]
     steps = [k for _, k in lvs.passed]
-    assert steps == sorted(steps) and steps[0] > 0.8 * lvs.join_m / cfg["guidance"]["usv.u_d"] / 0.1  # W_1 after the join
+    assert (
+        steps == sorted(steps) and steps[0] > 0.8 * lvs.join_m / cfg["guidance"]["usv.u_d"] / 0.1
+    )  # W_1 after the join
     # the LVS passed each waypoint within the L1 law's corner cut (l = 100 m, the turns 67 deg)
     wp = np.column_stack([ZIGZAG["usv"]["waypoints_x"], ZIGZAG["usv"]["waypoints_y"]])
     closest = [np.min(np.hypot(*(log.lvs[:, :2] - w).T)) for w in wp]
@@ -69,22 +74,34 @@ def test_the_papers_start_does_not_join_and_is_unchanged():
 
 
 def test_a_start_too_far_from_w1_is_refused_before_start(tmp_path):
-    with pytest.raises(ConfigError, match=r"zigzag\.yaml: guidance: usv\.join_max_m = 500 m is not allowed for this "
-                                          r"start: the LVS would start 2003 m from W_1"):
+    with pytest.raises(
+        ConfigError,
+        match=r"zigzag\.yaml: guidance: usv\.join_max_m = 500 m is not allowed for this "
+        r"start: the LVS would start 2003 m from W_1",
+    ):
         load_system_config(zigzag_scenario(tmp_path, drone=False, ship=[-10.0, 2001.0, 17.2, 0.0, 0.0, 0.0]))
 
 
 def _run_sh(args, tmp_path, offset, timeout=300):
     env = dict(os.environ, ROS_DOMAIN_ID=str(free_domain_id(offset)), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
-    return subprocess.run([sys.executable, "-m", "usvuav_sim.run.launcher", *args], capture_output=True, text=True,
-                          timeout=timeout, env=env, cwd=ROOT)
+    return subprocess.run(
+        [sys.executable, "-m", "usvuav_sim.run.launcher", *args],
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        env=env,
+        cwd=ROOT,
+    )
 
 
 @pytest.mark.parametrize("drone", [False, True])
 def test_run_sh_sails_the_zigzag_from_w1_in_order(tmp_path, drone):
     out = tmp_path / "run"
-    p = _run_sh(["--scenario", zigzag_scenario(tmp_path, drone), "--single-process", "--quiet", "--out", str(out)],
-                tmp_path, 40 + drone)
+    p = _run_sh(
+        ["--scenario", zigzag_scenario(tmp_path, drone), "--single-process", "--quiet", "--out", str(out)],
+        tmp_path,
+        40 + drone,
+    )
     assert p.returncode == 0, p.stderr[-2000:]
     m = json.loads((out / "metrics.json").read_text())
     u = m["usv"]
@@ -96,16 +113,36 @@ def test_run_sh_sails_the_zigzag_from_w1_in_order(tmp_path, drone):
     if drone:
         a = m["uav"]
         assert a["rendezvous_distance_m"] < 5.0 and a["max_tilt_deg"] < 35.0
-        assert list(a["phase_times_s"]) == ["accompany", "separate", "survey", "return", "rendezvous",
-                                            "accompany_again"]
+        assert list(a["phase_times_s"]) == [
+            "accompany",
+            "separate",
+            "survey",
+            "return",
+            "rendezvous",
+            "accompany_again",
+        ]
 
 
 def test_check_validates_without_starting_anything(tmp_path):
-    ok = _run_sh(["--scenario", zigzag_scenario(tmp_path, drone=True), "--check", "--out", str(tmp_path / "a")],
-                 tmp_path, 43, timeout=120)
+    ok = _run_sh(
+        ["--scenario", zigzag_scenario(tmp_path, drone=True), "--check", "--out", str(tmp_path / "a")],
+        tmp_path,
+        43,
+        timeout=120,
+    )
     assert ok.returncode == 0 and "valid, nothing started" in ok.stderr and not (tmp_path / "a").exists()
-    bad = _run_sh(["--scenario", zigzag_scenario(tmp_path, drone=True, ship=[-10.0, 2001.0, 17.2, 0.0, 0.0, 0.0]),
-                   "--check", "--out", str(tmp_path / "b")], tmp_path, 44, timeout=120)
+    bad = _run_sh(
+        [
+            "--scenario",
+            zigzag_scenario(tmp_path, drone=True, ship=[-10.0, 2001.0, 17.2, 0.0, 0.0, 0.0]),
+            "--check",
+            "--out",
+            str(tmp_path / "b"),
+        ],
+        tmp_path,
+        44,
+        timeout=120,
+    )
     assert bad.returncode == 2 and len(bad.stderr.strip().splitlines()) == 1 and "Traceback" not in bad.stderr
     assert "usv.join_max_m = 500 m is not allowed" in bad.stderr and not (tmp_path / "b").exists()
 
@@ -113,8 +150,11 @@ def test_check_validates_without_starting_anything(tmp_path):
 def test_a_shared_parameter_set_for_one_node_only_is_refused(tmp_path):
     f = tmp_path / "half.yaml"
     f.write_text("plant:\n  ros__parameters:\n    uav_enabled: true\n")
-    with pytest.raises(ConfigError, match=r"uav_enabled = (True|False) but .*uav_enabled = (True|False): uav_enabled is "
-                                          r"shared by every node, set it once under /\*\*"):
+    with pytest.raises(
+        ConfigError,
+        match=r"uav_enabled = (True|False) but .*uav_enabled = (True|False): uav_enabled is "
+        r"shared by every node, set it once under /\*\*",
+    ):
         load_system_config(str(f))
 
 
@@ -124,7 +164,7 @@ def test_a_window_that_does_not_fit_the_path_is_found_before_start(tmp_path):
     file and the parameters."""
     f = zigzag_scenario(tmp_path, drone=True)
     text = open(f).read()
-    open(f, "w").write(text[:text.index("    uav:\n      w_start_s_m")])
+    open(f, "w").write(text[: text.index("    uav:\n      w_start_s_m")])
     p = _run_sh(["--scenario", f, "--check"], tmp_path, 45, timeout=120)
     assert p.returncode == 2 and len(p.stderr.strip().splitlines()) == 1, p.stderr
     assert f in p.stderr and "the separation window spans the turn of 67 deg at W_3" in p.stderr
@@ -138,7 +178,12 @@ def test_a_node_that_dies_says_why(tmp_path):
     from test_registry import fake_distribution
 
     site = tmp_path / "site"
-    fake_distribution(site, "boom_law", "usvuav.ship_controller", "boom = boom_law:Boom", '''\
+    fake_distribution(
+        site,
+        "boom_law",
+        "usvuav.ship_controller",
+        "boom = boom_law:Boom",
+        '''\
         from usvuav_control.laws.ship_los_pid import LosPidShipController
 
         class Boom(LosPidShipController):
@@ -147,15 +192,37 @@ def test_a_node_that_dies_says_why(tmp_path):
                 if self.n > 30:
                     raise RuntimeError("boom at step 30")
                 return super().compute(ship, ref, dt)
-        ''', "boom_law")
+        ''',
+        "boom_law",
+    )
     scen = tmp_path / "boom.yaml"
     scen.write_text("usv_controller:\n  ros__parameters:\n    law: boom\n")
     out = tmp_path / "run"
-    env = dict(os.environ, PYTHONPATH=str(site), ROS_DOMAIN_ID=str(free_domain_id(46)),
-               ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
-    p = subprocess.run([sys.executable, "-m", "usvuav_sim.run.launcher", "--scenario", "ship_short", "--quiet",
-                        "--out", str(out), "--schemes", str(scen)], capture_output=True, text=True, timeout=240,
-                       env=env, cwd=ROOT)
+    env = dict(
+        os.environ,
+        PYTHONPATH=str(site),
+        ROS_DOMAIN_ID=str(free_domain_id(46)),
+        ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST",
+    )
+    p = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "usvuav_sim.run.launcher",
+            "--scenario",
+            "ship_short",
+            "--quiet",
+            "--out",
+            str(out),
+            "--schemes",
+            str(scen),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=240,
+        env=env,
+        cwd=ROOT,
+    )
     log = out / "boom" / "logs" / "usv_controller.log"
     line = f"node usv_controller died with exit code 1: RuntimeError: boom at step 30 (log: {log})"
     assert p.returncode == 1 and line in p.stderr, p.stderr[-3000:]
@@ -171,7 +238,10 @@ def test_a_drone_that_starts_off_the_ship_is_refused_before_start(tmp_path):
     1.875 sqrt(a g / 6) (guidance.uav.start_max_m's rule); 300 m off would ask 9.4 m/s of it."""
     f = tmp_path / "drone_off.yaml"
     f.write_text("plant:\n  ros__parameters:\n    uav:\n      initial_state: [290.0, 2001.0, 0.0, 0.0, 0.0, 0.0]\n")
-    with pytest.raises(ConfigError, match=r"drone_off\.yaml: guidance: uav\.start_max_m = 50 m is not allowed for "
-                                          r"this start: the UAV starts 29\d m from its accompany point .* \(the join "
-                                          r"would fly at up to 9\.\d m/s\): start it on the ship"):
+    with pytest.raises(
+        ConfigError,
+        match=r"drone_off\.yaml: guidance: uav\.start_max_m = 50 m is not allowed for "
+        r"this start: the UAV starts 29\d m from its accompany point .* \(the join "
+        r"would fly at up to 9\.\d m/s\): start it on the ship",
+    ):
         load_system_config("mission", extra_files=[str(f)])

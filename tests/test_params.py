@@ -1,4 +1,5 @@
 """Tests of the parameter schema, config loading (defaults + scenario + overrides) and validation."""
+
 import math
 from pathlib import Path
 
@@ -6,8 +7,7 @@ import pytest
 import yaml
 
 from usvuav_control.laws.ship_fuzzy_dsc import FuzzyDscShipParams
-from usvuav_msgs_py.params import (SCHEMA, ConfigError, config_dir, known_params, load_config, node_schema,
-                                   validate_node)
+from usvuav_msgs_py.params import SCHEMA, ConfigError, config_dir, known_params, load_config, node_schema, validate_node
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -28,6 +28,7 @@ def node_file(node, params):
 
 
 # --- the defaults -----------------------------------------------------------------
+
 
 def test_defaults_validate():
     cfg = load_config()
@@ -129,18 +130,27 @@ def test_integer_parameter_must_be_integral():
     assert load_config(overrides={"plant": {"max_steps": 10.0}})["plant"]["max_steps"] == 10
 
 
-@pytest.mark.parametrize("override,words", [
-    ({"usv_controller": {"gamma_range_u": [2.0, 3.0]}}, "gamma_range_u = [2.0, 3.0] must be two multiples"),
-    ({"usv_controller": {"lambda0_r": 200.0}}, "lambda0_r must not exceed lambda_max_r"),
-    ({"plant": {"internal_step_s": 0.5}}, "internal_step_s must not exceed control_period_s"),
-    ({"usv_controller": {"delta": 8.0}}, "guidance.usv.start_ahead_m = 6 is not allowed: must be at least "
-                                         "usv_controller.delta = 8"),
-    ({"guidance": {"usv.waypoints_x": [0.0, 1.0, 2.0]}}, "must have the same length"),
-    ({"guidance": {"usv.waypoints_x": [0.0, 0.0, 1.0], "usv.waypoints_y": [0.0, 0.0, 1.0]}},
-     "consecutive waypoints must differ"),
-    ({"guidance": {"usv.mode": "yaw_rate_profile", "usv.profile_t_end": [30.0, 20.0, 170.0]}},
-     "must be increasing"),
-])
+@pytest.mark.parametrize(
+    "override,words",
+    [
+        ({"usv_controller": {"gamma_range_u": [2.0, 3.0]}}, "gamma_range_u = [2.0, 3.0] must be two multiples"),
+        ({"usv_controller": {"lambda0_r": 200.0}}, "lambda0_r must not exceed lambda_max_r"),
+        ({"plant": {"internal_step_s": 0.5}}, "internal_step_s must not exceed control_period_s"),
+        (
+            {"usv_controller": {"delta": 8.0}},
+            "guidance.usv.start_ahead_m = 6 is not allowed: must be at least usv_controller.delta = 8",
+        ),
+        ({"guidance": {"usv.waypoints_x": [0.0, 1.0, 2.0]}}, "must have the same length"),
+        (
+            {"guidance": {"usv.waypoints_x": [0.0, 0.0, 1.0], "usv.waypoints_y": [0.0, 0.0, 1.0]}},
+            "consecutive waypoints must differ",
+        ),
+        (
+            {"guidance": {"usv.mode": "yaw_rate_profile", "usv.profile_t_end": [30.0, 20.0, 170.0]}},
+            "must be increasing",
+        ),
+    ],
+)
 def test_cross_checks(override, words):
     with pytest.raises(ConfigError) as err:
         load_config(overrides=override)
@@ -148,6 +158,7 @@ def test_cross_checks(override, words):
 
 
 # --- file structure errors ----------------------------------------------------------
+
 
 def test_unknown_key_in_scenario_file(tmp_path):
     path = write_scenario(tmp_path, node_file("usv_controller", {"k_foo": 1.0}))
@@ -198,11 +209,14 @@ def test_missing_scenario_file(tmp_path):
         load_config(scenario="no_such_scenario")
 
 
-@pytest.mark.parametrize("text,words", [
-    ("usv_controller: [1, 2\n", "not valid YAML"),
-    ("- 1\n- 2\n", "top level must be a mapping"),
-    ("usv_controller:\n  k_u: 1.0\n", "must hold exactly one key, ros__parameters"),
-])
+@pytest.mark.parametrize(
+    "text,words",
+    [
+        ("usv_controller: [1, 2\n", "not valid YAML"),
+        ("- 1\n- 2\n", "top level must be a mapping"),
+        ("usv_controller:\n  k_u: 1.0\n", "must hold exactly one key, ros__parameters"),
+    ],
+)
 def test_malformed_scenario_file(tmp_path, text, words):
     path = tmp_path / "bad.yaml"
     path.write_text(text)
@@ -210,10 +224,13 @@ def test_malformed_scenario_file(tmp_path, text, words):
         load_config(scenario=str(path))
 
 
-@pytest.mark.parametrize("text,words", [
-    ("usv_controller:\n\t- 1\n", r"line 2, column 1: found character '\\t' that cannot start any token"),
-    ("usv_controller: *x\n", r"line 1, column 17: found undefined alias 'x'"),
-])
+@pytest.mark.parametrize(
+    "text,words",
+    [
+        ("usv_controller:\n\t- 1\n", r"line 2, column 1: found character '\\t' that cannot start any token"),
+        ("usv_controller: *x\n", r"line 1, column 17: found undefined alias 'x'"),
+    ],
+)
 def test_a_refused_file_is_explained_by_pyyamls_own_parser(tmp_path, text, words):
     """The fast parser (libyaml) reads the files; where it refuses one, the message is PyYAML's, which
     names the character and the alias, at the same line and column."""
@@ -250,11 +267,16 @@ def test_a_file_only_libyaml_refuses_is_read(tmp_path, monkeypatch):
 
 # --- what is applied ----------------------------------------------------------------
 
+
 def test_valid_override_is_applied():
     base = load_config()
-    cfg = load_config(overrides={"usv_controller": {"k_u": 200.0},
-                                 "quantizer_channel": {"tau_u.rho": 0.5},
-                                 "/**": {"control_period_s": 0.05}})
+    cfg = load_config(
+        overrides={
+            "usv_controller": {"k_u": 200.0},
+            "quantizer_channel": {"tau_u.rho": 0.5},
+            "/**": {"control_period_s": 0.05},
+        }
+    )
     assert cfg["usv_controller"]["k_u"] == 200.0
     assert cfg["quantizer_channel"]["tau_u.rho"] == 0.5
     assert all(cfg[n]["control_period_s"] == 0.05 for n in SCHEMA)  # shared: every node
@@ -263,10 +285,13 @@ def test_valid_override_is_applied():
 
 
 def test_layers_apply_in_order(tmp_path):
-    path = write_scenario(tmp_path, {
-        **node_file("usv_controller", {"k_u": 150.0, "k_r": 5.0e5}),
-        "scenario": {"description": "metadata block, ignored"},
-    })
+    path = write_scenario(
+        tmp_path,
+        {
+            **node_file("usv_controller", {"k_u": 150.0, "k_r": 5.0e5}),
+            "scenario": {"description": "metadata block, ignored"},
+        },
+    )
     cfg = load_config(scenario=str(path), overrides={"usv_controller": {"k_u": 170.0}})
     assert cfg["usv_controller"]["k_u"] == 170.0  # overrides beat the scenario
     assert cfg["usv_controller"]["k_r"] == 5.0e5  # the scenario beats the defaults

@@ -1,13 +1,29 @@
 """Quadrotor of eq (1)-(3) and the attitude references of eq (29)."""
-from dataclasses import replace
 
 import numpy as np
 import pytest
 
 from usvuav_control.laws.attitude import attitude_references
 from usvuav_sim.plant.quadrotor_model import (
-    ATT, PHI, POS, PSI, RATE, THETA, VEL, VZ, Z, P, Q, R, Quadrotor, QuadrotorParams,
-    hover_thrust, quadrotor_derivative, rotational_kinetic_energy, thrust_direction, tilt_angle,
+    ATT,
+    PHI,
+    POS,
+    PSI,
+    RATE,
+    THETA,
+    VEL,
+    VZ,
+    P,
+    Q,
+    Quadrotor,
+    QuadrotorParams,
+    R,
+    Z,
+    hover_thrust,
+    quadrotor_derivative,
+    rotational_kinetic_energy,
+    thrust_direction,
+    tilt_angle,
 )
 
 NO_DRAG = dict(k_dx=0.0, k_dy=0.0, k_dz=0.0, k_ax=0.0, k_ay=0.0, k_az=0.0)
@@ -15,8 +31,10 @@ NO_DRAG = dict(k_dx=0.0, k_dy=0.0, k_dz=0.0, k_ax=0.0, k_ay=0.0, k_az=0.0)
 
 def test_from_config_round_trip():
     p = QuadrotorParams()
-    cfg = {k: getattr(p, k) for k in ("m", "g", "I_xx", "I_yy", "I_zz", "k_dx", "k_dy",
-                                      "k_dz", "k_ax", "k_ay", "k_az", "d")}
+    cfg = {
+        k: getattr(p, k)
+        for k in ("m", "g", "I_xx", "I_yy", "I_zz", "k_dx", "k_dy", "k_dz", "k_ax", "k_ay", "k_az", "d")
+    }
     assert QuadrotorParams.from_config(cfg) == p
     assert QuadrotorParams.from_config({**cfg, "m": 3.0}).m == 3.0
 
@@ -113,7 +131,7 @@ def test_rotational_drag_dissipates_monotonically():
 def test_torque_labels_drive_their_own_axes():
     p = QuadrotorParams()
     x = np.zeros(12)
-    for k, axis in enumerate((P, Q, R)):
+    for k, _axis in enumerate((P, Q, R)):
         tau = [0.0, 0.0, 0.0]
         tau[k] = 1.0
         dx = quadrotor_derivative(p, x, hover_thrust(p), *tau)
@@ -187,8 +205,9 @@ def test_tilt_clamp():
     assert np.linalg.norm(a[:2]) < np.linalg.norm(chi[:2])
     # below the limit nothing changes
     small = (0.5, 0.3, 0.2)
-    assert attitude_references(*small, psi, p.g, p.m, max_tilt=max_tilt) == \
-        pytest.approx(attitude_references(*small, psi, p.g, p.m))
+    assert attitude_references(*small, psi, p.g, p.m, max_tilt=max_tilt) == pytest.approx(
+        attitude_references(*small, psi, p.g, p.m)
+    )
     without = attitude_references(*chi, psi, p.g, p.m)
     assert tilt_angle(without[1], without[2]) > max_tilt
 
@@ -196,8 +215,7 @@ def test_tilt_clamp():
 def test_lift_floor_keeps_thrust_positive():
     p = QuadrotorParams()
     for chi_z in (-p.g, -2.0 * p.g):
-        F_f, phi_d, theta_d = attitude_references(1.0, 0.5, chi_z, 0.2, p.g, p.m,
-                                                  max_tilt=np.radians(30.0))
+        F_f, phi_d, theta_d = attitude_references(1.0, 0.5, chi_z, 0.2, p.g, p.m, max_tilt=np.radians(30.0))
         assert F_f > 0.0 and np.isfinite(phi_d) and np.isfinite(theta_d)
         a = _accel(p, F_f, phi_d, theta_d, 0.2)
         assert a[2] == pytest.approx((0.1 - 1.0) * p.g, abs=1e-9)

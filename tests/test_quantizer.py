@@ -1,5 +1,6 @@
 """Tests of the link modes: eq (8) hysteresis quantizer (relay form), the static event
 trigger of [41] and pass-through [42] (reference sheet sections 3 and 6)."""
+
 import math
 
 import numpy as np
@@ -224,6 +225,7 @@ def test_invalid_u_min_raises(u_min):
 
 # --- static event trigger of [41] -------------------------------------------------
 
+
 def test_static_trigger_first_sample_always_sent():
     t = StaticEventTrigger(d=0.5, m=1.0)
     assert t(0.3) == 0.3  # far below m, still sent: first sample
@@ -238,9 +240,18 @@ def test_static_trigger_fires_exactly_at_the_rule():
         t(10.0)
         return t
 
-    for u, fires in ((22.0, True), (22.0 + 1e-9, True), (22.0 - 1e-9, False), (21.0, False),
-                     (6.0, True), (6.0 - 1e-9, True), (6.0 + 1e-9, False), (8.0, False),
-                     (-4.0, True), (10.0, False)):
+    for u, fires in (
+        (22.0, True),
+        (22.0 + 1e-9, True),
+        (22.0 - 1e-9, False),
+        (21.0, False),
+        (6.0, True),
+        (6.0 - 1e-9, True),
+        (6.0 + 1e-9, False),
+        (8.0, False),
+        (-4.0, True),
+        (10.0, False),
+    ):
         t = sent_at_10()
         assert t.fires(u) is fires, u
         assert t(u) == (u if fires else 10.0), u
@@ -267,6 +278,7 @@ def test_static_trigger_invalid(d, m):
 
 # --- pass-through of [42] and the factory ----------------------------------------
 
+
 def test_pass_through_counts_changes():
     p = PassThrough()
     seq = [0.0, 1.0, 1.0, 2.0, 2.0, 0.0, -3.5]
@@ -281,7 +293,9 @@ def test_make_link_modes():
     s = make_link("static_trigger", cfg)
     assert isinstance(s, StaticEventTrigger) and (s.d, s.m) == (0.1, 1e3)
     assert isinstance(make_link("pass_through", cfg), PassThrough)
-    with pytest.raises(PluginError, match="must be a registered link; known: .*hysteresis.*pass_through.*static_trigger"):
+    with pytest.raises(
+        PluginError, match="must be a registered link; known: .*hysteresis.*pass_through.*static_trigger"
+    ):
         make_link("log", cfg)
     with pytest.raises(PluginError, match="did you mean `hysteresis`"):
         make_link("Hysteresis", cfg)

@@ -5,6 +5,7 @@ eq (60) indexes are known in closed form: the ship sits d metres straight behind
 LVS with a constant heading offset, so z_se = d and psi_e = the offset; the delivered
 commands are step sequences, so MCI, MVC and the transmissions are sums of a few terms.
 """
+
 import json
 import math
 from pathlib import Path
@@ -15,10 +16,10 @@ import yaml
 
 from usvuav_msgs_py.schemes import PAPER_SCHEMES
 from usvuav_sim.analysis import claims as CL
+from usvuav_sim.analysis import figures as F
 from usvuav_sim.analysis import loading, paper
 from usvuav_sim.analysis import metric_table as MT
 from usvuav_sim.analysis import report as R
-from usvuav_sim.analysis import figures as F
 
 N = 101  # steps 0..100 at 0.1 s
 DT_NS = 100_000_000
@@ -45,8 +46,9 @@ class BagMaker:
 
     def header(self, t_ns, frame="map"):
         T = self.T
-        return T["std_msgs/msg/Header"](stamp=T["builtin_interfaces/msg/Time"](sec=t_ns // 10**9,
-                                                                               nanosec=t_ns % 10**9), frame_id=frame)
+        return T["std_msgs/msg/Header"](
+            stamp=T["builtin_interfaces/msg/Time"](sec=t_ns // 10**9, nanosec=t_ns % 10**9), frame_id=frame
+        )
 
     def write(self, topic, msgtype, t_ns, msg):
         if topic not in self.conns:
@@ -59,26 +61,40 @@ class BagMaker:
         T = self.T
         qx, qy, qz, qw = euler_to_quaternion(phi, theta, psi)
         msg = T["geometry_msgs/msg/PoseStamped"](
-            header=self.header(t_ns), pose=T["geometry_msgs/msg/Pose"](
+            header=self.header(t_ns),
+            pose=T["geometry_msgs/msg/Pose"](
                 position=T["geometry_msgs/msg/Point"](x=float(x), y=float(y), z=float(z)),
-                orientation=T["geometry_msgs/msg/Quaternion"](x=qx, y=qy, z=qz, w=qw)))
+                orientation=T["geometry_msgs/msg/Quaternion"](x=qx, y=qy, z=qz, w=qw),
+            ),
+        )
         self.write(topic, "geometry_msgs/msg/PoseStamped", t_ns, msg)
 
     def wrench(self, topic, t_ns, fx=0.0, fz=0.0, tx=0.0, ty=0.0, tz=0.0):
         T = self.T
         V = T["geometry_msgs/msg/Vector3"]
-        msg = T["geometry_msgs/msg/WrenchStamped"](header=self.header(t_ns, "base_link"), wrench=T[
-            "geometry_msgs/msg/Wrench"](force=V(x=float(fx), y=0.0, z=float(fz)),
-                                        torque=V(x=float(tx), y=float(ty), z=float(tz))))
+        msg = T["geometry_msgs/msg/WrenchStamped"](
+            header=self.header(t_ns, "base_link"),
+            wrench=T["geometry_msgs/msg/Wrench"](
+                force=V(x=float(fx), y=0.0, z=float(fz)), torque=V(x=float(tx), y=float(ty), z=float(tz))
+            ),
+        )
         self.write(topic, "geometry_msgs/msg/WrenchStamped", t_ns, msg)
 
     def diag(self, topic, t_ns, name, values: dict):
         T = self.T
         st = T["diagnostic_msgs/msg/DiagnosticStatus"](
-            level=0, name=name, message="", hardware_id="",
-            values=[T["diagnostic_msgs/msg/KeyValue"](key=k, value=str(v)) for k, v in values.items()])
-        self.write(topic, "diagnostic_msgs/msg/DiagnosticArray", t_ns,
-                   T["diagnostic_msgs/msg/DiagnosticArray"](header=self.header(t_ns, ""), status=[st]))
+            level=0,
+            name=name,
+            message="",
+            hardware_id="",
+            values=[T["diagnostic_msgs/msg/KeyValue"](key=k, value=str(v)) for k, v in values.items()],
+        )
+        self.write(
+            topic,
+            "diagnostic_msgs/msg/DiagnosticArray",
+            t_ns,
+            T["diagnostic_msgs/msg/DiagnosticArray"](header=self.header(t_ns, ""), status=[st]),
+        )
 
     def close(self):
         self.w.close()
@@ -111,8 +127,9 @@ def write_run(run_dir: Path, d, psi_e_rad, tau_u, tau_r, uav=False, params=None,
     finally:
         b.close()
     if params is not None:
-        (run_dir / "params.yaml").write_text(yaml.safe_dump(
-            {n: {"ros__parameters": p} for n, p in params.items()}, sort_keys=False))
+        (run_dir / "params.yaml").write_text(
+            yaml.safe_dump({n: {"ros__parameters": p} for n, p in params.items()}, sort_keys=False)
+        )
     if metrics is not None:
         (run_dir / "metrics.json").write_text(json.dumps(metrics, indent=2))
     return run_dir
@@ -120,15 +137,22 @@ def write_run(run_dir: Path, d, psi_e_rad, tau_u, tau_r, uav=False, params=None,
 
 PARAMS = {
     "plant": {"uav_enabled": True, "usv.completion_radius_m": 25.0},
-    "guidance": {"usv.mode": "waypoints", "usv.waypoints_x": [10.0, 40.0, 70.0],
-                 "usv.waypoints_y": [2000.0, 2000.0, 2000.0]},
+    "guidance": {
+        "usv.mode": "waypoints",
+        "usv.waypoints_x": [10.0, 40.0, 70.0],
+        "usv.waypoints_y": [2000.0, 2000.0, 2000.0],
+    },
     "uav_controller": {"psi_los_distance_m": 50.0},
     "quantizer_channel": {"tau_u.mode": "hysteresis", "tau_r.mode": "hysteresis"},
 }
 
 # single run, by hand: z_se = 5 + 0.01 k -> mean 5.5 m; psi_e = 0.1 rad
-SINGLE = dict(d=5.0 + 0.01 * np.arange(N), psi_e_rad=0.1,
-              tau_u=steps([(0, 1000.0), (30, 2000.0), (60, 1500.0)]), tau_r=steps([(10, 1.0e5)]))
+SINGLE = dict(
+    d=5.0 + 0.01 * np.arange(N),
+    psi_e_rad=0.1,
+    tau_u=steps([(0, 1000.0), (30, 2000.0), (60, 1500.0)]),
+    tau_r=steps([(10, 1.0e5)]),
+)
 SINGLE_EXPECTED = {
     "mae_z_se_m": 5.5,
     "mae_psi_e_deg": math.degrees(0.1),
@@ -139,11 +163,20 @@ SINGLE_EXPECTED = {
     "transmissions_tau_u": 3,  # the first non-zero value counts as one
     "transmissions_tau_r": 1,
 }
-UAV_EXPECTED = {"mae_x_ae_m": 1.0, "mae_y_ae_m": 2.0, "mae_z_ae_m": 0.5,
-                "mae_psi_ae_deg": math.degrees(0.2),  # 2.2 m from the LVA < 50 m: psi_ref = psi_al = 0
-                "mci_f_f": 19.62, "mvc_f_f": 0.0, "transmissions_f_f": 1,
-                "mci_tau_phi": 51 * 0.1 / 101, "mvc_tau_phi": 0.1 / 100, "transmissions_tau_phi": 1,
-                "transmissions_tau_theta": 0, "transmissions_tau_psi": 0}
+UAV_EXPECTED = {
+    "mae_x_ae_m": 1.0,
+    "mae_y_ae_m": 2.0,
+    "mae_z_ae_m": 0.5,
+    "mae_psi_ae_deg": math.degrees(0.2),  # 2.2 m from the LVA < 50 m: psi_ref = psi_al = 0
+    "mci_f_f": 19.62,
+    "mvc_f_f": 0.0,
+    "transmissions_f_f": 1,
+    "mci_tau_phi": 51 * 0.1 / 101,
+    "mvc_tau_phi": 0.1 / 100,
+    "transmissions_tau_phi": 1,
+    "transmissions_tau_theta": 0,
+    "transmissions_tau_psi": 0,
+}
 
 
 def md_table_rows(text: str, first_cells: tuple) -> list:
@@ -151,7 +184,7 @@ def md_table_rows(text: str, first_cells: tuple) -> list:
     out = []
     for line in text.splitlines():
         cells = [c.strip() for c in line.strip().strip("|").split("|")]
-        if tuple(cells[:len(first_cells)]) == first_cells:
+        if tuple(cells[: len(first_cells)]) == first_cells:
             out.append(cells)
     return out
 
@@ -167,7 +200,7 @@ def section(text: str, heading_start: str) -> str:
     end = text.find("\n### ", start + 1)
     end2 = text.find("\n## ", start + 1)
     ends = [e for e in (end, end2) if e != -1]
-    return text[start:min(ends) if ends else len(text)]
+    return text[start : min(ends) if ends else len(text)]
 
 
 def test_single_run_numbers_and_figures(tmp_path):
@@ -181,7 +214,8 @@ def test_single_run_numbers_and_figures(tmp_path):
     for k, v in UAV_EXPECTED.items():
         assert loaded.metrics["uav"][k] == pytest.approx(v, rel=1e-9, abs=1e-12), k
     assert loaded.metrics["uav"]["phase_times_s"] == pytest.approx(
-        {"accompany": 0.0, "separate": 3.0, "accompany_again": 7.0})
+        {"accompany": 0.0, "separate": 3.0, "accompany_again": 7.0}
+    )
     assert loaded.scheme == "proposed"  # from the link mode in params.yaml
 
     # the same numbers as printed (5 significant digits)
@@ -241,32 +275,86 @@ def test_change_intervals():
 # the comparison set: (d [m], psi_e [deg], tau_u per step, tau_r per step, hand-computed usv block)
 K = np.arange(N)
 SET = {
-    "proposed": (6.0, 3.0, steps([(0, 1000.0), (50, 1150.0)]), steps([(0, 2.5e5)]),
-                 {"mci_tau_u": (50 * 1000 + 51 * 1150) / 101, "mvc_tau_u": 150 / 100, "transmissions_tau_u": 2,
-                  "mci_tau_r": 2.5e5, "mvc_tau_r": 0.0, "transmissions_tau_r": 1}),
-    "static_trigger": (8.0, 4.0, steps([(0, 1000.0), (20, 1500.0), (40, 1000.0), (60, 1500.0), (80, 1000.0)]),
-                       steps([(0, 1e5), (30, 2e5), (60, 1e5)]),
-                       {"mci_tau_u": (20 * 1000 + 20 * 1500 + 20 * 1000 + 20 * 1500 + 21 * 1000) / 101,
-                        "mvc_tau_u": 4 * 500 / 100, "transmissions_tau_u": 5,
-                        "mci_tau_r": (30 * 1e5 + 30 * 2e5 + 41 * 1e5) / 101, "mvc_tau_r": 2 * 1e5 / 100,
-                        "transmissions_tau_r": 3}),
-    "adaptive_fuzzy": (2.0, 2.0, 1000.0 + 2.0 * K, 1e5 + 1e3 * K,
-                       {"mci_tau_u": 1100.0, "mvc_tau_u": 2.0, "transmissions_tau_u": 101,
-                        "mci_tau_r": 1.5e5, "mvc_tau_r": 1e3, "transmissions_tau_r": 101}),
+    "proposed": (
+        6.0,
+        3.0,
+        steps([(0, 1000.0), (50, 1150.0)]),
+        steps([(0, 2.5e5)]),
+        {
+            "mci_tau_u": (50 * 1000 + 51 * 1150) / 101,
+            "mvc_tau_u": 150 / 100,
+            "transmissions_tau_u": 2,
+            "mci_tau_r": 2.5e5,
+            "mvc_tau_r": 0.0,
+            "transmissions_tau_r": 1,
+        },
+    ),
+    "static_trigger": (
+        8.0,
+        4.0,
+        steps([(0, 1000.0), (20, 1500.0), (40, 1000.0), (60, 1500.0), (80, 1000.0)]),
+        steps([(0, 1e5), (30, 2e5), (60, 1e5)]),
+        {
+            "mci_tau_u": (20 * 1000 + 20 * 1500 + 20 * 1000 + 20 * 1500 + 21 * 1000) / 101,
+            "mvc_tau_u": 4 * 500 / 100,
+            "transmissions_tau_u": 5,
+            "mci_tau_r": (30 * 1e5 + 30 * 2e5 + 41 * 1e5) / 101,
+            "mvc_tau_r": 2 * 1e5 / 100,
+            "transmissions_tau_r": 3,
+        },
+    ),
+    "adaptive_fuzzy": (
+        2.0,
+        2.0,
+        1000.0 + 2.0 * K,
+        1e5 + 1e3 * K,
+        {
+            "mci_tau_u": 1100.0,
+            "mvc_tau_u": 2.0,
+            "transmissions_tau_u": 101,
+            "mci_tau_r": 1.5e5,
+            "mvc_tau_r": 1e3,
+            "transmissions_tau_r": 101,
+        },
+    ),
 }
 
 
 def write_set(root: Path) -> list:
     dirs = []
     for s, (d, psi_deg, tu, tr, usv) in SET.items():
-        usv = dict(usv, mae_z_se_m=d, mae_psi_e_deg=psi_deg,
-                   transmission_fraction_tau_u=usv["transmissions_tau_u"] / N,
-                   transmission_fraction_tau_r=usv["transmissions_tau_r"] / N,
-                   lost_commands=0, end_distance_m=d, path_completed=True)
-        metrics = {"scenario": "synthetic", "scheme": s, "seed": 1, "steps": N, "sim_time_s": 10.0,
-                   "wall_time_s": 0.1, "aborted": False, "reason": "", "usv": usv}
-        dirs.append(write_run(root / f"run_{s}", np.full(N, d), math.radians(psi_deg), tu, tr, metrics=metrics,
-                              params={"guidance": {"usv.mode": "yaw_rate_profile"}}))  # the comparison's reference
+        usv = dict(
+            usv,
+            mae_z_se_m=d,
+            mae_psi_e_deg=psi_deg,
+            transmission_fraction_tau_u=usv["transmissions_tau_u"] / N,
+            transmission_fraction_tau_r=usv["transmissions_tau_r"] / N,
+            lost_commands=0,
+            end_distance_m=d,
+            path_completed=True,
+        )
+        metrics = {
+            "scenario": "synthetic",
+            "scheme": s,
+            "seed": 1,
+            "steps": N,
+            "sim_time_s": 10.0,
+            "wall_time_s": 0.1,
+            "aborted": False,
+            "reason": "",
+            "usv": usv,
+        }
+        dirs.append(
+            write_run(
+                root / f"run_{s}",
+                np.full(N, d),
+                math.radians(psi_deg),
+                tu,
+                tr,
+                metrics=metrics,
+                params={"guidance": {"usv.mode": "yaw_rate_profile"}},
+            )
+        )  # the comparison's reference
     return dirs
 
 
@@ -279,10 +367,14 @@ def test_comparison_set_table_claims_figures(tmp_path, capsys):
     assert "disagree" not in text  # metrics.json (by hand) = the bag through metrics.py
 
     # Table 1: ours beside the paper's for each scheme
-    expect = {("MAE", "z_se (m)"): (6.0, 8.0, 2.0), ("MAE", "psi_e vs psi_sd, eq 30 (deg)"): (3.0, 4.0, 2.0),
-              ("MCI", "tau_u (N)"): (108650 / 101, 121000 / 101, 1100.0),
-              ("MCI", "tau_r (N m)"): (2.5e5, 131e5 / 101, 1.5e5),
-              ("MVC", "tau_u (N)"): (1.5, 20.0, 2.0), ("MVC", "tau_r (N m)"): (0.0, 2000.0, 1000.0)}
+    expect = {
+        ("MAE", "z_se (m)"): (6.0, 8.0, 2.0),
+        ("MAE", "psi_e vs psi_sd, eq 30 (deg)"): (3.0, 4.0, 2.0),
+        ("MCI", "tau_u (N)"): (108650 / 101, 121000 / 101, 1100.0),
+        ("MCI", "tau_r (N m)"): (2.5e5, 131e5 / 101, 1.5e5),
+        ("MVC", "tau_u (N)"): (1.5, 20.0, 2.0),
+        ("MVC", "tau_r (N m)"): (0.0, 2000.0, 1000.0),
+    }
     for (idx, item), ours in expect.items():
         row = md_table_rows(text, (idx, item))
         assert len(row) == 3, (idx, item)  # Table 1 over the whole run, over the settled part, the ratios
@@ -298,8 +390,14 @@ def test_comparison_set_table_claims_figures(tmp_path, capsys):
 
     # the claims as constructed
     verdicts = {c.letter: c.verdict for c in CL.claims(R.table1([loading.load_run(p) for p in dirs]))}
-    assert verdicts == {"a": "holds", "b": "does not hold", "c": "holds", "d": "holds", "e": "holds",
-                        "f": "does not hold"}
+    assert verdicts == {
+        "a": "holds",
+        "b": "does not hold",
+        "c": "holds",
+        "d": "holds",
+        "e": "holds",
+        "f": "does not hold",
+    }
     f = section(text, "### (f)")
     assert "these runs: **does not hold**" in f and "proposed 3 deg > [42] 2 deg" in f
     assert "paper: **holds**" in f and "1.6166 deg < [42] 2.5223 deg" in f
@@ -308,8 +406,12 @@ def test_comparison_set_table_claims_figures(tmp_path, capsys):
     assert "these runs: **holds**" in section(text, "### (a)")
     assert "proposed 2 < [42] 101" in section(text, "### (d)")
 
-    for name in ("fig9_comparison_trajectories", "fig10_comparison_errors", "fig11_comparison_inputs",
-                 "fig12_intervals"):
+    for name in (
+        "fig9_comparison_trajectories",
+        "fig10_comparison_errors",
+        "fig11_comparison_inputs",
+        "fig12_intervals",
+    ):
         png = out / f"{name}.png"
         assert png.is_file() and png.stat().st_size > 5000, name
         assert f"]({name}.png)" in text
@@ -318,8 +420,10 @@ def test_comparison_set_table_claims_figures(tmp_path, capsys):
 
 def test_worse_proposed_and_missing_scheme():
     """Claims from values alone: ties and larger values do not hold; a missing scheme cannot be judged."""
-    vals = {"proposed": {"mae_z_se_m": 3.0, "mae_psi_e_deg": 1.0},
-            "static_trigger": {"mae_z_se_m": 3.0, "mae_psi_e_deg": 2.0}}
+    vals = {
+        "proposed": {"mae_z_se_m": 3.0, "mae_psi_e_deg": 1.0},
+        "static_trigger": {"mae_z_se_m": 3.0, "mae_psi_e_deg": 2.0},
+    }
     cs = {c.letter: c for c in CL.claims(vals)}
     assert cs["a"].verdict == "does not hold" and "proposed 3 m = [41] 3 m" in cs["a"].ours
     assert cs["f"].verdict == "cannot be judged" and "no [42] number" in cs["f"].ours

@@ -7,6 +7,7 @@ tests with child processes give each its own ROS_DOMAIN_ID (offsets 40..49) with
 discovery on this host only, and the test's own context joins that domain.
 Every wait is bounded; timing is only checked as a loose sanity bound.
 """
+
 import csv
 import os
 import re
@@ -18,8 +19,9 @@ import time
 from contextlib import contextmanager
 
 import pytest
-
 from conftest import ROOT, free_domain_id
+
+pytestmark = pytest.mark.slow
 
 RUN = str(ROOT / "scripts" / "run.sh")
 REPLAYED = ["/clock", "/usv/pose", "/usv/cmd"]
@@ -28,8 +30,7 @@ HAND_N = 5
 
 
 def child_env(domain: int) -> dict:
-    return dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST",
-                PYTHONUNBUFFERED="1")
+    return dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST", PYTHONUNBUFFERED="1")
 
 
 def py_module(module: str, *args) -> list:
@@ -78,15 +79,19 @@ def write_hand_bag(path, storage: str) -> None:
         pose = writer.add_connection("/pose", "geometry_msgs/msg/PoseStamped", typestore=store)
         for k in range(HAND_N):
             t = HAND_START_NS + k * 100_000_000
-            writer.write(chatter, t, store.serialize_cdr(T["std_msgs/msg/String"](data=f"hello {k}"),
-                                                         "std_msgs/msg/String"))
+            writer.write(
+                chatter, t, store.serialize_cdr(T["std_msgs/msg/String"](data=f"hello {k}"), "std_msgs/msg/String")
+            )
             tp = t + 50_000_000
             msg = T["geometry_msgs/msg/PoseStamped"](
-                header=T["std_msgs/msg/Header"](stamp=T["builtin_interfaces/msg/Time"](
-                    sec=tp // 10**9, nanosec=tp % 10**9), frame_id="map"),
+                header=T["std_msgs/msg/Header"](
+                    stamp=T["builtin_interfaces/msg/Time"](sec=tp // 10**9, nanosec=tp % 10**9), frame_id="map"
+                ),
                 pose=T["geometry_msgs/msg/Pose"](
                     position=T["geometry_msgs/msg/Point"](x=float(k), y=2.0 * k, z=-1.0),
-                    orientation=T["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=0.0, w=1.0)))
+                    orientation=T["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=0.0, w=1.0),
+                ),
+            )
             writer.write(pose, tp, store.serialize_cdr(msg, "geometry_msgs/msg/PoseStamped"))
     finally:
         writer.close()
@@ -95,8 +100,12 @@ def write_hand_bag(path, storage: str) -> None:
 def transient_qos(depth=1000):
     from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth, reliability=ReliabilityPolicy.RELIABLE,
-                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_LAST,
+        depth=depth,
+        reliability=ReliabilityPolicy.RELIABLE,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL,
+    )
 
 
 class Listener:
@@ -165,13 +174,19 @@ def recorded_bag(tmp_path_factory):
     base = tmp_path_factory.mktemp("rec")
     scenario = base / "short_run.yaml"
     scenario.write_text(SHORT_RUN)
-    p = subprocess.run([RUN, "--scenario", str(scenario), "--out", str(base / "run"), "--quiet"],
-                       env=child_env(free_domain_id(40)), capture_output=True, text=True, timeout=180)
+    p = subprocess.run(
+        [RUN, "--scenario", str(scenario), "--out", str(base / "run"), "--quiet"],
+        env=child_env(free_domain_id(40)),
+        capture_output=True,
+        text=True,
+        timeout=180,
+    )
     assert p.returncode == 0, p.stderr[-3000:]
     return base / "run" / "bag"
 
 
 # ------------------------------------------------------------------ replay
+
 
 def test_replay_recorded_run_in_order_with_recorded_content_and_clock(ros_context, recorded_bag):
     from geometry_msgs.msg import PoseStamped, WrenchStamped
@@ -183,11 +198,21 @@ def test_replay_recorded_run_in_order_with_recorded_content_and_clock(ros_contex
     n_expected = sum(len(v) for v in expected.values())
     assert all(len(expected[t]) > 100 for t in REPLAYED)
     # reliable + volatile (a viewer's QoS) matches the replay's reliable + transient-local publishers
-    viewer = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=5000, reliability=ReliabilityPolicy.RELIABLE,
-                        durability=DurabilityPolicy.VOLATILE)
+    viewer = QoSProfile(
+        history=HistoryPolicy.KEEP_LAST,
+        depth=5000,
+        reliability=ReliabilityPolicy.RELIABLE,
+        durability=DurabilityPolicy.VOLATILE,
+    )
     lis = Listener(ros_context, dict(zip(REPLAYED, [Clock, PoseStamped, WrenchStamped])), viewer, raw=True)
-    th, stop, box = replay_in_thread(bag_path=recorded_bag, rate=10.0, topics=REPLAYED, context=ros_context,
-                                     wait_for_subscriber=REPLAYED, timeout_s=20.0)
+    th, stop, box = replay_in_thread(
+        bag_path=recorded_bag,
+        rate=10.0,
+        topics=REPLAYED,
+        context=ros_context,
+        wait_for_subscriber=REPLAYED,
+        timeout_s=20.0,
+    )
     try:
         lis.spin_until(lambda: not th.is_alive() and (lis.count() >= n_expected or "error" in box), 90.0)
     finally:
@@ -202,8 +227,9 @@ def test_replay_recorded_run_in_order_with_recorded_content_and_clock(ros_contex
         assert len(got) == len(expected[t]), t
         # byte for byte what the recorder wrote, in the recorded order
         assert got == [data for _, data in expected[t]], t
-    clock_ns = [m.clock.sec * 10**9 + m.clock.nanosec
-                for m in (deserialize_message(b, Clock) for b in lis.got["/clock"])]
+    clock_ns = [
+        m.clock.sec * 10**9 + m.clock.nanosec for m in (deserialize_message(b, Clock) for b in lis.got["/clock"])
+    ]
     assert clock_ns == [t for t, _ in expected["/clock"]]  # log time = the clock's own value
     assert all(b > a for a, b in zip(clock_ns, clock_ns[1:]))
     # rate 10: about a tenth of the recorded span (loose: only that scaling happens)
@@ -221,9 +247,13 @@ def test_replay_cli_plays_a_handwritten_mcap_bag(tmp_path, recorded_bag):
     with localhost_context(domain) as ctx:
         # transient-local subscribers: one that matches after the start still gets the history
         lis = Listener(ctx, {"/chatter": String, "/pose": PoseStamped}, transient_qos())
-        proc = subprocess.Popen(py_module("usvuav_sim.bag.replay", bag, "--rate", "2", "--wait-for-subscriber",
-                                          "--timeout", "30"),
-                                env=child_env(domain), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        proc = subprocess.Popen(
+            py_module("usvuav_sim.bag.replay", bag, "--rate", "2", "--wait-for-subscriber", "--timeout", "30"),
+            env=child_env(domain),
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
         try:
             lis.spin_until(lambda: lis.count() >= 2 * HAND_N or proc.poll() not in (None, 0), 45.0)
             out, err = proc.communicate(timeout=30)
@@ -236,8 +266,9 @@ def test_replay_cli_plays_a_handwritten_mcap_bag(tmp_path, recorded_bag):
     assert "replay: done" in err and "Traceback" not in err
     assert [m.data for m in lis.got["/chatter"]] == [f"hello {k}" for k in range(HAND_N)]
     poses = lis.got["/pose"]
-    assert [(p.pose.position.x, p.pose.position.y, p.pose.position.z) for p in poses] == \
-        [(float(k), 2.0 * k, -1.0) for k in range(HAND_N)]
+    assert [(p.pose.position.x, p.pose.position.y, p.pose.position.z) for p in poses] == [
+        (float(k), 2.0 * k, -1.0) for k in range(HAND_N)
+    ]
     assert all(p.header.frame_id == "map" and p.pose.orientation.w == 1.0 for p in poses)
     assert poses[0].header.stamp.sec == HAND_START_NS // 10**9
 
@@ -250,8 +281,14 @@ def test_replay_sqlite3_bag_from_a_start_offset(ros_context, tmp_path):
     write_hand_bag(bag, "sqlite3")
     assert (bag / "hand_db3.db3").exists()
     lis = Listener(ros_context, {"/chatter": String, "/pose": PoseStamped}, transient_qos())
-    th, stop, box = replay_in_thread(bag_path=bag, rate=4.0, start_offset_s=0.2, context=ros_context,
-                                     wait_for_subscriber=["/chatter", "/pose"], timeout_s=20.0)
+    th, stop, box = replay_in_thread(
+        bag_path=bag,
+        rate=4.0,
+        start_offset_s=0.2,
+        context=ros_context,
+        wait_for_subscriber=["/chatter", "/pose"],
+        timeout_s=20.0,
+    )
     try:
         lis.spin_until(lambda: not th.is_alive() and (lis.count() >= 6 or "error" in box), 30.0)
     finally:
@@ -271,8 +308,15 @@ def test_replay_loops_until_stopped(ros_context, tmp_path):
     bag = tmp_path / "hand"
     write_hand_bag(bag, "mcap")
     lis = Listener(ros_context, {"/chatter": String}, transient_qos())
-    th, stop, box = replay_in_thread(bag_path=bag, rate=5.0, topics=["/chatter"], loop=True, context=ros_context,
-                                     wait_for_subscriber="/chatter", timeout_s=20.0)
+    th, stop, box = replay_in_thread(
+        bag_path=bag,
+        rate=5.0,
+        topics=["/chatter"],
+        loop=True,
+        context=ros_context,
+        wait_for_subscriber="/chatter",
+        timeout_s=20.0,
+    )
     try:
         lis.spin_until(lambda: lis.count() >= 3 * HAND_N or "error" in box, 30.0)
     finally:
@@ -284,7 +328,7 @@ def test_replay_loops_until_stopped(ros_context, tmp_path):
     r = box["result"]
     assert r.interrupted and r.passes >= 3 and r.per_topic == {"/chatter": r.published}
     got = [m.data for m in lis.got["/chatter"]]
-    assert got[:3 * HAND_N] == [f"hello {k}" for k in range(HAND_N)] * 3
+    assert got[: 3 * HAND_N] == [f"hello {k}" for k in range(HAND_N)] * 3
 
 
 def test_replay_errors_are_named(tmp_path, recorded_bag):
@@ -297,8 +341,13 @@ def test_replay_errors_are_named(tmp_path, recorded_bag):
         replay(recorded_bag, topics=["/not_there"])
     with pytest.raises(ValueError, match="rate"):
         replay(recorded_bag, rate=0.0)
-    p = subprocess.run(py_module("usvuav_sim.bag.replay", recorded_bag, "--topics", "/not_there", "-q"),
-                       env=child_env(free_domain_id(42)), capture_output=True, text=True, timeout=60)
+    p = subprocess.run(
+        py_module("usvuav_sim.bag.replay", recorded_bag, "--topics", "/not_there", "-q"),
+        env=child_env(free_domain_id(42)),
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     assert p.returncode == 2 and "/not_there" in p.stderr and "Traceback" not in p.stderr
 
 
@@ -306,9 +355,15 @@ def test_replay_stops_cleanly_on_sigint_and_sigterm(tmp_path, recorded_bag):
     procs = {}
     for i, sig in enumerate((signal.SIGINT, signal.SIGTERM)):
         err = tmp_path / f"replay_{sig.name}.err"
-        procs[sig] = (subprocess.Popen(py_module("usvuav_sim.bag.replay", recorded_bag, "--rate", "1"),
-                                       env=child_env(free_domain_id(43 + i)), stdout=subprocess.DEVNULL,
-                                       stderr=open(err, "w")), err)
+        procs[sig] = (
+            subprocess.Popen(
+                py_module("usvuav_sim.bag.replay", recorded_bag, "--rate", "1"),
+                env=child_env(free_domain_id(43 + i)),
+                stdout=subprocess.DEVNULL,
+                stderr=open(err, "w"),
+            ),
+            err,
+        )
     try:
         end = time.monotonic() + 30.0
         while time.monotonic() < end and not all("replay: playing" in e.read_text() for _, e in procs.values()):
@@ -350,8 +405,9 @@ def test_a_stop_signal_never_deadlocks_on_the_event():
     stop event even when the signal lands while the main thread holds that event's lock. Calling
     event.set() in the handler, as both did, hangs there for good (the replay that once did not
     exit within 15 s of its signal, test above)."""
-    p = subprocess.run([sys.executable, "-c", _SIGNAL_WHILE_LOCKED, "helper"], capture_output=True, text=True,
-                       timeout=30)
+    p = subprocess.run(
+        [sys.executable, "-c", _SIGNAL_WHILE_LOCKED, "helper"], capture_output=True, text=True, timeout=30
+    )
     assert p.returncode == 0 and p.stdout.strip() == "stopped", (p.stdout, p.stderr)
     with pytest.raises(subprocess.TimeoutExpired):  # what the helper replaces: a lasting hang
         subprocess.run([sys.executable, "-c", _SIGNAL_WHILE_LOCKED, "naive"], capture_output=True, timeout=3)
@@ -359,19 +415,25 @@ def test_a_stop_signal_never_deadlocks_on_the_event():
 
 def test_wait_for_subscriber_is_bounded(recorded_bag):
     t0 = time.monotonic()
-    p = subprocess.run(py_module("usvuav_sim.bag.replay", recorded_bag, "--wait-for-subscriber", "/usv/pose",
-                                 "--timeout", "1"),
-                       env=child_env(free_domain_id(42)), capture_output=True, text=True, timeout=60)
+    p = subprocess.run(
+        py_module("usvuav_sim.bag.replay", recorded_bag, "--wait-for-subscriber", "/usv/pose", "--timeout", "1"),
+        env=child_env(free_domain_id(42)),
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     assert p.returncode == 1 and "no subscriber on /usv/pose within 1 s" in p.stderr, p.stderr
     assert time.monotonic() - t0 < 30.0
 
 
 # ------------------------------------------------------------------ bag info
 
+
 def test_bag_info_matches_what_rosbags_reads(recorded_bag, capsys):
     from collections import Counter
 
-    from usvuav_sim.bag import cli as bag_cli, info as bag_info
+    from usvuav_sim.bag import cli as bag_cli
+    from usvuav_sim.bag import info as bag_info
 
     raw = read_raw(recorded_bag)
     counts = Counter({t: len(v) for t, v in raw.items()})
@@ -397,7 +459,8 @@ def test_bag_info_matches_what_rosbags_reads(recorded_bag, capsys):
 
 
 def test_bag_info_on_a_handwritten_sqlite3_bag(tmp_path, capsys):
-    from usvuav_sim.bag import cli as bag_cli, info as bag_info
+    from usvuav_sim.bag import cli as bag_cli
+    from usvuav_sim.bag import info as bag_info
 
     bag = tmp_path / "hand"
     write_hand_bag(bag, "sqlite3")
@@ -407,11 +470,16 @@ def test_bag_info_on_a_handwritten_sqlite3_bag(tmp_path, capsys):
     assert info["duration_ns"] == (HAND_N - 1) * 100_000_000 + 50_000_000
     assert "Nov 14 2023" in info["start_date"]
     assert {(t["name"], t["type"], t["count"]) for t in info["topics"]} == {
-        ("/chatter", "std_msgs/msg/String", HAND_N), ("/pose", "geometry_msgs/msg/PoseStamped", HAND_N)}
+        ("/chatter", "std_msgs/msg/String", HAND_N),
+        ("/pose", "geometry_msgs/msg/PoseStamped", HAND_N),
+    }
     # one storage file on its own reads the same
     single = bag_info.bag_info(bag / "hand.db3")
-    assert (single["message_count"], single["start_ns"], single["duration_ns"]) == \
-        (info["message_count"], info["start_ns"], info["duration_ns"])
+    assert (single["message_count"], single["start_ns"], single["duration_ns"]) == (
+        info["message_count"],
+        info["start_ns"],
+        info["duration_ns"],
+    )
     with pytest.raises(SystemExit) as e:
         bag_cli.main(["info", str(tmp_path / "missing")])
     assert e.value.code == 2 and "missing" in capsys.readouterr().err
@@ -428,7 +496,6 @@ SILENT_TOPIC = "/tool_test/silent"  # advertised, never published
 def topic_tool_runs(tmp_path_factory):
     """Every usvuav-topic verb (child processes, a batch at a time) against a 20 Hz publisher here."""
     import rclpy
-
     from geometry_msgs.msg import PoseStamped
 
     from usvuav_msgs_py.conversions import planar_pose
@@ -438,13 +505,17 @@ def topic_tool_runs(tmp_path_factory):
     domain = free_domain_id(45)
     # two batches: the first has no subscriber on TOOL_TOPIC, so `info` counts exactly the talker
     batches = [
-        {"list": ["list", "-t", "--timeout", "15"],
-         "info": ["info", TOOL_TOPIC, "-v", "--timeout", "15"],
-         "missing": ["echo", "/no_such_topic", "--timeout", "2"],
-         "silent": ["hz", SILENT_TOPIC, "--duration", "1", "--timeout", "10"]},
-        {"echo": ["echo", TOOL_TOPIC, "--once", "--timeout", "15"],
-         "csv": ["echo", TOOL_TOPIC, "--csv", "-n", "3", "--timeout", "15"],
-         "hz": ["hz", TOOL_TOPIC, "--duration", "3", "--window", "40", "--timeout", "15"]},
+        {
+            "list": ["list", "-t", "--timeout", "15"],
+            "info": ["info", TOOL_TOPIC, "-v", "--timeout", "15"],
+            "missing": ["echo", "/no_such_topic", "--timeout", "2"],
+            "silent": ["hz", SILENT_TOPIC, "--duration", "1", "--timeout", "10"],
+        },
+        {
+            "echo": ["echo", TOOL_TOPIC, "--once", "--timeout", "15"],
+            "csv": ["echo", TOOL_TOPIC, "--csv", "-n", "3", "--timeout", "15"],
+            "hz": ["hz", TOOL_TOPIC, "--duration", "3", "--window", "40", "--timeout", "15"],
+        },
     ]
     with localhost_context(domain) as ctx:
         node = rclpy.create_node("tool_talker", context=ctx)
@@ -465,9 +536,12 @@ def topic_tool_runs(tmp_path_factory):
             for runs in batches:
                 for name, args in runs.items():
                     started[name] = time.monotonic()
-                    procs[name] = subprocess.Popen(py_module("usvuav_sim.tools.topic", *args), env=child_env(domain),
-                                                   stdout=open(base / f"{name}.out", "w"),
-                                                   stderr=open(base / f"{name}.err", "w"))
+                    procs[name] = subprocess.Popen(
+                        py_module("usvuav_sim.tools.topic", *args),
+                        env=child_env(domain),
+                        stdout=open(base / f"{name}.out", "w"),
+                        stderr=open(base / f"{name}.err", "w"),
+                    )
                 end = time.monotonic() + 45.0
                 while len(ended) < len(procs) and time.monotonic() < end:
                     for name, p in procs.items():
@@ -482,9 +556,15 @@ def topic_tool_runs(tmp_path_factory):
             stop.set()
             talker.join(5.0)
             node.destroy_node()
-    return {name: {"rc": procs[name].returncode, "out": (base / f"{name}.out").read_text(),
-                   "err": (base / f"{name}.err").read_text(),
-                   "wall_s": ended.get(name, float("inf")) - started[name]} for name in procs}
+    return {
+        name: {
+            "rc": procs[name].returncode,
+            "out": (base / f"{name}.out").read_text(),
+            "err": (base / f"{name}.err").read_text(),
+            "wall_s": ended.get(name, float("inf")) - started[name],
+        }
+        for name in procs
+    }
 
 
 def test_topic_list_shows_topic_and_type(topic_tool_runs):
@@ -498,8 +578,14 @@ def test_topic_echo_once_prints_readable_fields(topic_tool_runs):
     assert r["rc"] == 0, r["err"]
     out = r["out"]
     assert out.count("\n---\n") == 1 or out.rstrip().endswith("---")
-    for needle in ("header:\n  stamp:\n    sec:", "  frame_id: map", "pose:\n  position:\n    x: ", "    y: 2000.0",
-                   "  orientation:\n", "    w: "):
+    for needle in (
+        "header:\n  stamp:\n    sec:",
+        "  frame_id: map",
+        "pose:\n  position:\n    x: ",
+        "    y: 2000.0",
+        "  orientation:\n",
+        "    w: ",
+    ):
         assert needle in out, (needle, out)
 
 

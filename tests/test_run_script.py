@@ -1,21 +1,30 @@
 """End to end: scripts/run.sh starts five processes, records a bag, writes metrics.json."""
+
 import json
 import os
 import subprocess
 
 import numpy as np
 import pytest
-
 from conftest import ROOT, free_domain_id
 
+pytestmark = pytest.mark.slow
+
 RUN = str(ROOT / "scripts" / "run.sh")
-LOOP_TOPICS = ["/clock", "/usv/pose", "/usv/twist", "/usv/reference/pose", "/usv/reference/twist",
-               "/usv/cmd_raw", "/usv/cmd", "/guidance/status"]
+LOOP_TOPICS = [
+    "/clock",
+    "/usv/pose",
+    "/usv/twist",
+    "/usv/reference/pose",
+    "/usv/reference/twist",
+    "/usv/cmd_raw",
+    "/usv/cmd",
+    "/guidance/status",
+]
 
 
 def run_sh(*args, domain_offset=0, timeout=300):
-    env = dict(os.environ, ROS_DOMAIN_ID=str(free_domain_id(domain_offset)),
-               ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
+    env = dict(os.environ, ROS_DOMAIN_ID=str(free_domain_id(domain_offset)), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
     return subprocess.run([RUN, *args], env=env, capture_output=True, text=True, timeout=timeout)
 
 
@@ -40,8 +49,16 @@ def test_short_run_completes_and_reports(short_runs):
     assert m["scenario"] == "ship_short" and m["seed"] == 7 and not m["aborted"]
     u = m["usv"]
     assert u["path_completed"] and u["lost_commands"] == 0
-    for key in ("mae_z_se_m", "mae_psi_e_deg", "mci_tau_u", "mci_tau_r", "mvc_tau_u", "mvc_tau_r",
-                "transmissions_tau_u", "transmissions_tau_r"):
+    for key in (
+        "mae_z_se_m",
+        "mae_psi_e_deg",
+        "mci_tau_u",
+        "mci_tau_r",
+        "mvc_tau_u",
+        "mvc_tau_r",
+        "transmissions_tau_u",
+        "transmissions_tau_r",
+    ):
         assert np.isfinite(u[key])
     assert m["steps"] == round(m["sim_time_s"] / 0.1) + 1
 
@@ -88,9 +105,12 @@ def test_bag_is_rosbag2_mcap_with_definitions(short_runs):
     assert all(s.encoding == "ros2msg" and len(s.data) > 0 for s in schemas.values())
 
 
-@pytest.mark.parametrize("args, needle", [
-    (["--scenario", "no_such_scenario"], "not found"),
-])
+@pytest.mark.parametrize(
+    "args, needle",
+    [
+        (["--scenario", "no_such_scenario"], "not found"),
+    ],
+)
 def test_bad_scenario_stops_before_start(args, needle, tmp_path):
     p = run_sh(*args, "--out", str(tmp_path / "x"), domain_offset=5, timeout=60)
     assert p.returncode == 2
@@ -98,24 +118,42 @@ def test_bad_scenario_stops_before_start(args, needle, tmp_path):
     assert not (tmp_path / "x" / "bag").exists()
 
 
-@pytest.mark.parametrize("body, needle", [
-    ("usv_controller:\n  ros__parameters:\n    k_u: -1.0\n", "usv_controller.k_u"),
-    ("quantizer_channel:\n  ros__parameters:\n    tau_u:\n      rho: 1.0\n", "tau_u.rho"),
-    ("guidance:\n  ros__parameters:\n    usv:\n      waypoints_x: [0.0]\n      waypoints_y: [0.0]\n", "usv.waypoints_x"),
-    ("usv_controller:\n  ros__parameters:\n    k_ue: .nan\n", "not finite"),
-    # bad paths (issue: guidance for any path)
-    ("guidance:\n  ros__parameters:\n    usv:\n      waypoints_x: [0.0, 1.0, 2.0]\n      waypoints_y: [0.0, 1.0]\n",
-     "usv.waypoints_y has 2 values and usv.waypoints_x 3"),
-    ("guidance:\n  ros__parameters:\n    usv:\n      waypoints_x: [0.0, 5.0, 5.0]\n      waypoints_y: [0.0, 0.0, 0.0]\n",
-     "W_2 and W_3 are both (5, 0)"),
-    ("guidance:\n  ros__parameters:\n    usv:\n      waypoints_x: [0.0, .nan]\n      waypoints_y: [0.0, 0.0]\n",
-     "usv.waypoints_x = [0.0, nan]"),
-    ("/**:\n  ros__parameters:\n    uav_enabled: true\nguidance:\n  ros__parameters:\n    usv:\n"
-     "      waypoints_x: [0.0, 1000.0, 100.0]\n      waypoints_y: [0.0, 0.0, 300.0]\n    uav:\n"
-     "      w_start_s_m: 800.0\n      w_end_s_m: 1400.0\n      w_set_m: 100.0\n", "too sharp for it"),
-    ("/**:\n  ros__parameters:\n    uav_enabled: true\nguidance:\n  ros__parameters:\n    uav:\n"
-     "      w_start_s_m: 1300.0\n      w_end_s_m: 3300.0\n", "uav: w_end_s_m = 3300 m must lie on a leg"),
-])
+@pytest.mark.parametrize(
+    "body, needle",
+    [
+        ("usv_controller:\n  ros__parameters:\n    k_u: -1.0\n", "usv_controller.k_u"),
+        ("quantizer_channel:\n  ros__parameters:\n    tau_u:\n      rho: 1.0\n", "tau_u.rho"),
+        (
+            "guidance:\n  ros__parameters:\n    usv:\n      waypoints_x: [0.0]\n      waypoints_y: [0.0]\n",
+            "usv.waypoints_x",
+        ),
+        ("usv_controller:\n  ros__parameters:\n    k_ue: .nan\n", "not finite"),
+        # bad paths (issue: guidance for any path)
+        (
+            "guidance:\n  ros__parameters:\n    usv:\n      waypoints_x: [0.0, 1.0, 2.0]\n      waypoints_y: [0.0, 1.0]\n",
+            "usv.waypoints_y has 2 values and usv.waypoints_x 3",
+        ),
+        (
+            "guidance:\n  ros__parameters:\n    usv:\n      waypoints_x: [0.0, 5.0, 5.0]\n      waypoints_y: [0.0, 0.0, 0.0]\n",
+            "W_2 and W_3 are both (5, 0)",
+        ),
+        (
+            "guidance:\n  ros__parameters:\n    usv:\n      waypoints_x: [0.0, .nan]\n      waypoints_y: [0.0, 0.0]\n",
+            "usv.waypoints_x = [0.0, nan]",
+        ),
+        (
+            "/**:\n  ros__parameters:\n    uav_enabled: true\nguidance:\n  ros__parameters:\n    usv:\n"
+            "      waypoints_x: [0.0, 1000.0, 100.0]\n      waypoints_y: [0.0, 0.0, 300.0]\n    uav:\n"
+            "      w_start_s_m: 800.0\n      w_end_s_m: 1400.0\n      w_set_m: 100.0\n",
+            "too sharp for it",
+        ),
+        (
+            "/**:\n  ros__parameters:\n    uav_enabled: true\nguidance:\n  ros__parameters:\n    uav:\n"
+            "      w_start_s_m: 1300.0\n      w_end_s_m: 3300.0\n",
+            "uav: w_end_s_m = 3300 m must lie on a leg",
+        ),
+    ],
+)
 def test_bad_parameter_stops_with_named_message(body, needle, tmp_path):
     f = tmp_path / "bad.yaml"
     f.write_text(body)
@@ -125,12 +163,17 @@ def test_bad_parameter_stops_with_named_message(body, needle, tmp_path):
     assert not (tmp_path / "x").exists()
 
 
-@pytest.mark.parametrize("body, needle", [
-    ("guidance:\n  ros__parameters:\n    usv:\n      waypoints_x: [0.0, 100.0\n      waypoints_y: [0.0, 0.0]\n",
-     "not valid YAML at line 5, column 18"),
-    ("- guidance\n- plant\n", "top level must be a mapping"),
-    ("scenario: [1, 2]\n", "scenario must be a mapping"),
-])
+@pytest.mark.parametrize(
+    "body, needle",
+    [
+        (
+            "guidance:\n  ros__parameters:\n    usv:\n      waypoints_x: [0.0, 100.0\n      waypoints_y: [0.0, 0.0]\n",
+            "not valid YAML at line 5, column 18",
+        ),
+        ("- guidance\n- plant\n", "top level must be a mapping"),
+        ("scenario: [1, 2]\n", "scenario must be a mapping"),
+    ],
+)
 def test_bad_scenario_file_stops_with_one_line(body, needle, tmp_path):
     f = tmp_path / "bad.yaml"
     f.write_text(body)
@@ -171,16 +214,17 @@ def test_default_run_bag_holds_the_planned_path_and_markers(mission_run):
 
     with AnyReader([mission_run / "bag"]) as r:
         got = {}
-        for c, t, raw in r.messages(connections=[c for c in r.connections
-                                                 if c.topic in ("/usv/path", "/guidance/markers")]):
+        for c, t, raw in r.messages(
+            connections=[c for c in r.connections if c.topic in ("/usv/path", "/guidance/markers")]
+        ):
             got.setdefault(c.topic, []).append((t, r.deserialize(raw, c.msgtype)))
     assert {k: len(v) for k, v in got.items()} == {"/usv/path": 1, "/guidance/markers": 1}
     g = load_config("mission")["guidance"]
     wps = list(zip(g["usv.waypoints_x"], g["usv.waypoints_y"]))
-    (_, path), = got["/usv/path"]
+    ((_, path),) = got["/usv/path"]
     assert path.header.frame_id == "map"
     assert [(p.pose.position.x, p.pose.position.y) for p in path.poses] == wps
-    (t, markers), = got["/guidance/markers"]
+    ((t, markers),) = got["/guidance/markers"]
     assert t == 0
     by_ns = {m.ns: m for m in markers.markers}
     assert {"waypoints", "waypoint_labels", "separation_window", "detour", "target_area"} <= set(by_ns)
@@ -212,8 +256,7 @@ def test_default_mission_meets_the_bounds(mission_run):
     assert u["transmission_fraction_tau_u"] <= 0.05
     assert u["transmission_fraction_tau_r"] <= 0.05
     a = m["uav"]
-    assert list(a["phase_times_s"]) == ["accompany", "separate", "survey", "return", "rendezvous",
-                                        "accompany_again"]
+    assert list(a["phase_times_s"]) == ["accompany", "separate", "survey", "return", "rendezvous", "accompany_again"]
     times = list(a["phase_times_s"].values())
     assert times == sorted(times)
     assert a["mae_x_ae_m"] <= 5.0 and a["mae_y_ae_m"] <= 5.0 and a["mae_z_ae_m"] <= 0.5
@@ -243,19 +286,35 @@ def test_comparison_runs_three_schemes_and_writes_the_report(tmp_path):
     report = (out / "report" / "report.md").read_text()
     assert "Table 1" in report and "4.6514" in report  # the paper's number beside ours
     assert f"{schemes['proposed']['mae_z_se_m']:.4f}" in report
-    for fig in ("fig9_comparison_trajectories.png", "fig10_comparison_errors.png",
-                "fig11_comparison_inputs.png", "fig12_intervals.png"):
+    for fig in (
+        "fig9_comparison_trajectories.png",
+        "fig10_comparison_errors.png",
+        "fig11_comparison_inputs.png",
+        "fig12_intervals.png",
+    ):
         assert (out / "report" / fig).stat().st_size > 1000, fig
 
 
-@pytest.mark.parametrize("body, needle", [
-    ("/**:\n  ros__parameters:\n    uav_enabled: true\nguidance:\n  ros__parameters:\n    uav:\n"
-     "      w_start_s_m: 2900.0\n", "w_start_s_m"),
-    ("/**:\n  ros__parameters:\n    uav_enabled: true\nguidance:\n  ros__parameters:\n    uav:\n"
-     "      l_a_m: -5.0\n", "uav.l_a_m"),
-    ("/**:\n  ros__parameters:\n    uav_enabled: true\nguidance:\n  ros__parameters:\n    uav:\n"
-     "      z_set_m: 0.0\n", "uav.z_set_m"),
-])
+@pytest.mark.parametrize(
+    "body, needle",
+    [
+        (
+            "/**:\n  ros__parameters:\n    uav_enabled: true\nguidance:\n  ros__parameters:\n    uav:\n"
+            "      w_start_s_m: 2900.0\n",
+            "w_start_s_m",
+        ),
+        (
+            "/**:\n  ros__parameters:\n    uav_enabled: true\nguidance:\n  ros__parameters:\n    uav:\n"
+            "      l_a_m: -5.0\n",
+            "uav.l_a_m",
+        ),
+        (
+            "/**:\n  ros__parameters:\n    uav_enabled: true\nguidance:\n  ros__parameters:\n    uav:\n"
+            "      z_set_m: 0.0\n",
+            "uav.z_set_m",
+        ),
+    ],
+)
 def test_bad_uav_input_stops_with_named_message(body, needle, tmp_path):
     f = tmp_path / "bad_uav.yaml"
     f.write_text(body)

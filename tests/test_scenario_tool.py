@@ -1,6 +1,7 @@
 """`usvuav-scenario new` writes a scenario that runs: the ship at W_1 along the first leg, the drone on
 board with its window on the longest leg; every key it sets carries its meaning and range; what cannot
 work is refused in one line (exit 2). ROS-free: the closed loop of the cores."""
+
 import math
 import re
 import subprocess
@@ -18,8 +19,9 @@ CLI = [sys.executable, "-m", "usvuav_sim.run.scenario"]
 
 def _new(tmp_path, waypoints, *extra, name="mine.yaml"):
     out = tmp_path / name
-    p = subprocess.run([*CLI, "new", "--waypoints", waypoints, "--out", str(out), *extra], capture_output=True,
-                       text=True, timeout=120)
+    p = subprocess.run(
+        [*CLI, "new", "--waypoints", waypoints, "--out", str(out), *extra], capture_output=True, text=True, timeout=120
+    )
     return p, out
 
 
@@ -56,8 +58,7 @@ def test_the_ship_starts_at_w1_along_the_first_leg_and_the_window_is_on_the_long
     assert loop.lvs.join_m == 0.0
     log = loop.run()
     assert log.finished and [i for i, _ in loop.lvs.passed] == [1, 2, 3, 4]
-    assert list(loop.lva.phase_times) == ["accompany", "separate", "survey", "return", "rendezvous",
-                                          "accompany_again"]
+    assert list(loop.lva.phase_times) == ["accompany", "separate", "survey", "return", "rendezvous", "accompany_again"]
     paper = S._eq15_speed(200.0, 1500.0, 40.0, 4.0)
     assert loop.lva.u_al_sep <= paper + 1e-9
 
@@ -65,21 +66,27 @@ def test_the_ship_starts_at_w1_along_the_first_leg_and_the_window_is_on_the_long
 def test_a_leg_too_short_for_the_drone_is_refused_with_the_length_it_needs(tmp_path):
     p, out = _new(tmp_path, "0,0 400,0", "--drone")
     assert p.returncode == 2 and not out.exists()
-    m = re.fullmatch(r"usvuav-scenario: --drone: the longest leg \(leg 1, W_1 -> W_2, 400 m\) is too short for the "
-                     r"drone's separation window: a leg of at least (\d+) m is needed \(r_turn_m = 40 m\), or leave "
-                     r"the drone out", p.stderr.strip())
+    m = re.fullmatch(
+        r"usvuav-scenario: --drone: the longest leg \(leg 1, W_1 -> W_2, 400 m\) is too short for the "
+        r"drone's separation window: a leg of at least (\d+) m is needed \(r_turn_m = 40 m\), or leave "
+        r"the drone out",
+        p.stderr.strip(),
+    )
     assert m, p.stderr
     need = int(m.group(1))
     assert _new(tmp_path, f"0,0 {need + 2 * S.ROUND_M:g},0", "--drone", name="ok.yaml")[0].returncode == 0
     assert _new(tmp_path, "0,0 400,0", name="alone.yaml")[0].returncode == 0  # the ship alone: any leg
 
 
-@pytest.mark.parametrize("waypoints, message", [
-    ("0,0", r"--waypoints: 1 point\(s\) given: a path needs at least two"),
-    ("0,0 a,1", r"--waypoints: W_2 = 'a,1' is not allowed: must be x,y in m"),
-    ("0,0 5,5 5,5", r"--waypoints: W_2 and W_3 are both \(5, 5\): consecutive waypoints must differ"),
-    ("0,0 nan,1", r"--waypoints: W_2 = 'nan,1' is not allowed: must be finite"),
-])
+@pytest.mark.parametrize(
+    "waypoints, message",
+    [
+        ("0,0", r"--waypoints: 1 point\(s\) given: a path needs at least two"),
+        ("0,0 a,1", r"--waypoints: W_2 = 'a,1' is not allowed: must be x,y in m"),
+        ("0,0 5,5 5,5", r"--waypoints: W_2 and W_3 are both \(5, 5\): consecutive waypoints must differ"),
+        ("0,0 nan,1", r"--waypoints: W_2 = 'nan,1' is not allowed: must be finite"),
+    ],
+)
 def test_a_path_that_cannot_be_sailed_is_refused_in_one_line(tmp_path, waypoints, message):
     p, out = _new(tmp_path, waypoints)
     assert p.returncode == 2 and len(p.stderr.strip().splitlines()) == 1 and not out.exists()

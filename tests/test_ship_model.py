@@ -1,4 +1,5 @@
 """Tests of the pure ship model of eq (1)-(3) and the shared fixed-step integrators."""
+
 import math
 
 import numpy as np
@@ -6,7 +7,17 @@ import pytest
 
 from usvuav_sim.plant.integrators import integrate_zoh, rk4_step
 from usvuav_sim.plant.ship_model import (
-    PSI, R, U, V, X, Y, Ship, ShipParams, kinetic_energy, nonlinear_damping, ship_derivative,
+    PSI,
+    R,
+    Ship,
+    ShipParams,
+    U,
+    V,
+    X,
+    Y,
+    kinetic_energy,
+    nonlinear_damping,
+    ship_derivative,
     steady_surge_force,
 )
 
@@ -20,8 +31,15 @@ def test_defaults_are_the_reference_ship():
     assert P.d_u == pytest.approx((2.150e4, 0.2 * 2.150e4, 0.1 * 2.150e4), rel=1e-12)
     assert P.d_r == pytest.approx((8.020e6, 0.2 * 8.020e6, 0.1 * 8.020e6), rel=1e-12)
     assert steady_surge_force(P, 6.0) == pytest.approx(7.482e5, rel=1e-12)
-    cfg = {"m_u": 1.2e5, "m_v": 1.779e5, "m_r": 6.36e7, "d_u1": 2.15e4, "d_v1": 1.47e5,
-           "d_r1": 8.02e6, **{f"d_{k}{n}_ratio": r for k in "uvr" for n, r in (("2", 0.2), ("3", 0.1))}}
+    cfg = {
+        "m_u": 1.2e5,
+        "m_v": 1.779e5,
+        "m_r": 6.36e7,
+        "d_u1": 2.15e4,
+        "d_v1": 1.47e5,
+        "d_r1": 8.02e6,
+        **{f"d_{k}{n}_ratio": r for k in "uvr" for n, r in (("2", 0.2), ("3", 0.1))},
+    }
     assert ShipParams.from_config(cfg) == P
 
 
@@ -124,7 +142,7 @@ def test_rk4_exact_for_cubic_time():
     # x' = [1, 2 t, 3 t^2, 4 t^3] with x[0] = t: RK4 (Simpson) integrates cubics exactly
     def f(x):
         t = x[0]
-        return np.array([1.0, 2 * t, 3 * t * t, 4 * t ** 3, 5 * t ** 4])
+        return np.array([1.0, 2 * t, 3 * t * t, 4 * t**3, 5 * t**4])
 
     x = np.zeros(5)
     for _ in range(10):

@@ -1,5 +1,6 @@
 """Single-process mode (every node in one process, one executor) against the multi-process
 run.sh: same seed, same bag contents on the loop, same metrics. No timing assertions."""
+
 import json
 import os
 import signal
@@ -8,8 +9,9 @@ import sys
 import time
 
 import pytest
-
 from conftest import ROOT, free_domain_id
+
+pytestmark = pytest.mark.slow
 
 RUN = str(ROOT / "scripts" / "run.sh")
 SEED = 3
@@ -70,8 +72,13 @@ def both_modes(request, tmp_path_factory):
         (base / "uav_short.yaml").write_text(UAV_SHORT_YAML)
     offset = CASES[request.param]
     multi, single = base / "multi", base / "single"
-    p = subprocess.run([RUN, "--scenario", scenario, "--out", str(multi), "--seed", str(SEED), "--quiet"],
-                       env=ros_env(offset), capture_output=True, text=True, timeout=120)
+    p = subprocess.run(
+        [RUN, "--scenario", scenario, "--out", str(multi), "--seed", str(SEED), "--quiet"],
+        env=ros_env(offset),
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert p.returncode == 0, p.stderr[-3000:]
     cfg = load_config(scenario, {"/**": {"seed": SEED}})
     res = run_single_process(cfg, single, quiet=True, domain_id=free_domain_id(offset + 1), wall_limit_s=60.0)
@@ -134,8 +141,12 @@ def test_sigint_stops_and_closes_the_bag(tmp_path):
     out = tmp_path / "run"
     log = tmp_path / "stderr.txt"
     with open(log, "w") as err:
-        p = subprocess.Popen([sys.executable, "-m", "usvuav_sim.run.single_process", "--out", str(out),
-                              "--wall-limit", "120"], env=ros_env(64), stdout=subprocess.DEVNULL, stderr=err)
+        p = subprocess.Popen(
+            [sys.executable, "-m", "usvuav_sim.run.single_process", "--out", str(out), "--wall-limit", "120"],
+            env=ros_env(64),
+            stdout=subprocess.DEVNULL,
+            stderr=err,
+        )
     try:
         deadline = time.monotonic() + 30
         while "starting lock-step" not in log.read_text() and time.monotonic() < deadline and p.poll() is None:

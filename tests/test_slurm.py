@@ -1,4 +1,4 @@
-"""Campaigns on Slurm (issue 15): the README's dask-jobqueue recipe against a real Slurm.
+"""Campaigns on Slurm (issue 15): the guide's dask-jobqueue recipe (docs/campaigns.md) against a real Slurm.
 
 A one-node Slurm (munged, slurmctld, slurmd from Debian's packages, which `.ci/run` installs) is
 brought up in a temporary folder of its own (its own munge key and socket, its own ports, state and
@@ -7,6 +7,7 @@ worker, and the campaign runs on them through ``scheduler=``, as ``campaign.sh -
 Skipped, with the reason, where those programs are missing or the test does not run as root (a
 slurmd that starts jobs must).
 """
+
 import os
 import shutil
 import signal
@@ -17,20 +18,25 @@ import time
 from pathlib import Path
 
 import pytest
-
 from conftest import free_port, write_tiny_campaign
+
 from usvuav_sim.analysis import table1 as T1
 from usvuav_sim.campaign import engine
 
 ROOT = Path(__file__).resolve().parents[1]
 PROGRAMS = ("munged", "slurmctld", "slurmd", "sinfo", "squeue", "sbatch", "scancel")
 # the daemons live in /usr/sbin, which a user's PATH may not hold
-BIN = {p: shutil.which(p, path=os.pathsep.join([os.environ.get("PATH", ""), "/usr/sbin", "/sbin"]))
-       for p in PROGRAMS}
+BIN = {p: shutil.which(p, path=os.pathsep.join([os.environ.get("PATH", ""), "/usr/sbin", "/sbin"])) for p in PROGRAMS}
 _missing = [p for p, path in BIN.items() if path is None]
-pytestmark = pytest.mark.skipif(bool(_missing) or os.geteuid() != 0,
-                                reason=f"no Slurm here (missing: {', '.join(_missing)})" if _missing
-                                else "slurmd must run as root to start jobs")
+pytestmark = [
+    pytest.mark.slow,
+    pytest.mark.skipif(
+        bool(_missing) or os.geteuid() != 0,
+        reason=f"no Slurm here (missing: {', '.join(_missing)})"
+        if _missing
+        else "slurmd must run as root to start jobs",
+    ),
+]
 
 
 def _memory_mb() -> int:
@@ -42,20 +48,39 @@ def _memory_mb() -> int:
 
 
 def _slurm_conf(d: Path, host: str, munge_socket: Path) -> str:
-    return "\n".join([
-        # the node's name is the host's (slurmd checks it), its address loopback: no name lookup
-        "ClusterName=usvuav_test", f"SlurmctldHost={host}(127.0.0.1)", "SlurmUser=root", "SlurmdUser=root",
-        "AuthType=auth/munge", f"AuthInfo=socket={munge_socket}", "CredType=cred/munge",
-        f"SlurmctldPort={free_port()}", f"SlurmdPort={free_port()}",
-        f"StateSaveLocation={d / 'state'}", f"SlurmdSpoolDir={d / 'spool'}",
-        f"SlurmctldPidFile={d / 'slurmctld.pid'}", f"SlurmdPidFile={d / 'slurmd.pid'}",
-        f"SlurmctldLogFile={d / 'slurmctld.log'}", f"SlurmdLogFile={d / 'slurmd.log'}",
-        # no cgroups in a container or a small VM: plain process tracking, no task binding
-        "ProctrackType=proctrack/linuxproc", "TaskPlugin=task/none", "JobAcctGatherType=jobacct_gather/none",
-        "AccountingStorageType=accounting_storage/none", "MpiDefault=none", "SchedulerType=sched/backfill",
-        "SelectType=select/cons_tres", "SelectTypeParameters=CR_CPU", "ReturnToService=2",
-        f"NodeName={host} NodeAddr=127.0.0.1 CPUs={os.cpu_count()} RealMemory={_memory_mb()} State=UNKNOWN",
-        "PartitionName=compute Nodes=ALL Default=YES MaxTime=60 State=UP", ""])
+    return "\n".join(
+        [
+            # the node's name is the host's (slurmd checks it), its address loopback: no name lookup
+            "ClusterName=usvuav_test",
+            f"SlurmctldHost={host}(127.0.0.1)",
+            "SlurmUser=root",
+            "SlurmdUser=root",
+            "AuthType=auth/munge",
+            f"AuthInfo=socket={munge_socket}",
+            "CredType=cred/munge",
+            f"SlurmctldPort={free_port()}",
+            f"SlurmdPort={free_port()}",
+            f"StateSaveLocation={d / 'state'}",
+            f"SlurmdSpoolDir={d / 'spool'}",
+            f"SlurmctldPidFile={d / 'slurmctld.pid'}",
+            f"SlurmdPidFile={d / 'slurmd.pid'}",
+            f"SlurmctldLogFile={d / 'slurmctld.log'}",
+            f"SlurmdLogFile={d / 'slurmd.log'}",
+            # no cgroups in a container or a small VM: plain process tracking, no task binding
+            "ProctrackType=proctrack/linuxproc",
+            "TaskPlugin=task/none",
+            "JobAcctGatherType=jobacct_gather/none",
+            "AccountingStorageType=accounting_storage/none",
+            "MpiDefault=none",
+            "SchedulerType=sched/backfill",
+            "SelectType=select/cons_tres",
+            "SelectTypeParameters=CR_CPU",
+            "ReturnToService=2",
+            f"NodeName={host} NodeAddr=127.0.0.1 CPUs={os.cpu_count()} RealMemory={_memory_mb()} State=UNKNOWN",
+            "PartitionName=compute Nodes=ALL Default=YES MaxTime=60 State=UP",
+            "",
+        ]
+    )
 
 
 def _stop(pid_file: Path) -> None:
@@ -103,9 +128,20 @@ def slurm(tmp_path_factory, monkeypatch):
     conf.write_text(_slurm_conf(d, host, sock))
     monkeypatch.setenv("SLURM_CONF", str(conf))  # (undone after this fixture's teardown)
     try:
-        subprocess.run([BIN["munged"], "--force", f"--key-file={key}", f"--socket={sock}",
-                        f"--pid-file={m / 'munged.pid'}", f"--log-file={m / 'munged.log'}",
-                        f"--seed-file={m / 'munged.seed'}"], check=True, timeout=30, capture_output=True)
+        subprocess.run(
+            [
+                BIN["munged"],
+                "--force",
+                f"--key-file={key}",
+                f"--socket={sock}",
+                f"--pid-file={m / 'munged.pid'}",
+                f"--log-file={m / 'munged.log'}",
+                f"--seed-file={m / 'munged.seed'}",
+            ],
+            check=True,
+            timeout=30,
+            capture_output=True,
+        )
         subprocess.run([BIN["slurmctld"], "-f", str(conf)], check=True, timeout=30, capture_output=True)
         subprocess.run([BIN["slurmd"], "-f", str(conf), "-N", host], check=True, timeout=30, capture_output=True)
         t_end = time.monotonic() + 60
@@ -126,7 +162,7 @@ def slurm(tmp_path_factory, monkeypatch):
 
 def test_campaign_on_slurm_gives_the_local_results(slurm, tmp_path):
     """SLURMCluster (dask-jobqueue) submits two single-threaded workers as batch jobs, over mutual
-    TLS as the README's recipe (``security=cluster_security(folder)``); the campaign runs on them
+    TLS as the guide's recipe (``security=cluster_security(folder)``); the campaign runs on them
     with the local cluster's results.csv, every run once, each on one of the two jobs."""
     import json
 
@@ -142,11 +178,20 @@ def test_campaign_on_slurm_gives_the_local_results(slurm, tmp_path):
     local = tmp_path / "local"
     engine.run_campaign(camp, out=local, jobs=2, quiet=True)
 
-    with SLURMCluster(queue="compute", cores=1, processes=1, memory="1GB", walltime="00:15:00",
-                      python=sys.executable, log_directory=str(slurm / "jobs"),
-                      job_script_prologue=[f"export DASK_CONFIG={ROOT / 'config' / 'dask'}"],
-                      security=cluster_security(tls), protocol="tls://", worker_extra_args=["--no-dashboard"],
-                      scheduler_options={"host": "127.0.0.1", "port": 0, "dashboard_address": "127.0.0.1:0"}) as cluster:
+    with SLURMCluster(
+        queue="compute",
+        cores=1,
+        processes=1,
+        memory="1GB",
+        walltime="00:15:00",
+        python=sys.executable,
+        log_directory=str(slurm / "jobs"),
+        job_script_prologue=[f"export DASK_CONFIG={ROOT / 'config' / 'dask'}"],
+        security=cluster_security(tls),
+        protocol="tls://",
+        worker_extra_args=["--no-dashboard"],
+        scheduler_options={"host": "127.0.0.1", "port": 0, "dashboard_address": "127.0.0.1:0"},
+    ) as cluster:
         script = cluster.job_script()
         assert "#SBATCH -p compute" in script and "--nthreads 1" in script, script
         assert f"--tls-ca-file {tls / 'ca.pem'}" in script and cluster.scheduler_address.startswith("tls://"), script
@@ -157,8 +202,9 @@ def test_campaign_on_slurm_gives_the_local_results(slurm, tmp_path):
         jobs = subprocess.run([BIN["squeue"], "-h", "-o", "%j %T"], capture_output=True, text=True, timeout=30).stdout
         assert jobs.split().count("RUNNING") == 2, jobs  # the workers are Slurm's jobs
         remote = tmp_path / "remote"
-        summary = engine.run_campaign(camp, out=remote, jobs=2, quiet=True, scheduler=cluster.scheduler_address,
-                                      security=security_of(tls))
+        summary = engine.run_campaign(
+            camp, out=remote, jobs=2, quiet=True, scheduler=cluster.scheduler_address, security=security_of(tls)
+        )
     assert (summary["executed"], summary["aborted"]) == (4, 0)
     rows_remote = T1.read_results_csv(remote / "results.csv")
     assert len({r["name"] for r in rows_remote}) == 4

@@ -1,28 +1,47 @@
 """The house: imports go one way, no module imports another in a circle, and each package.xml
 declares what its package imports (read from the sources, not from a list kept by hand)."""
+
 import ast
 import subprocess
 import sys
 import xml.etree.ElementTree as ET
 
 import pytest
-
 from conftest import ROOT
 
 PACKAGES = ("usvuav_msgs_py", "usvuav_guidance", "usvuav_control", "usvuav_sim")
 # a package may import those below it only: run -> analysis -> control -> guidance -> msgs_py
 PACKAGE_RANK = {p: i for i, p in enumerate(PACKAGES)}
 # inside usvuav_sim: nodes, tools -> bag -> plant, viz; analysis -> bag; run -> everything below it;
-# bench -> everything (nothing imports bench)
-SIM_LAYERS = {"plant": 0, "viz": 0, "bag": 1, "nodes": 2, "tools": 2, "analysis": 3, "run": 4, "campaign": 5, "bench": 6}
+# bench, docs -> everything (nothing imports them)
+SIM_LAYERS = {
+    "plant": 0,
+    "viz": 0,
+    "bag": 1,
+    "nodes": 2,
+    "tools": 2,
+    "analysis": 3,
+    "run": 4,
+    "campaign": 5,
+    "bench": 6,
+    "docs": 6,
+}
 # inside usvuav_control: nodes -> factories -> interfaces; laws, links (apart from each other), heading, tracking
 CONTROL_LAYERS = {"laws": 0, "links": 0, "heading": 0, "tracking": 0, "interfaces": 1, "factories": 2, "nodes": 3}
 # import name -> the rosdep key a full ROS install resolves (pip-only libraries: the -pip keys)
-ROSDEP = {"numpy": "python3-numpy", "yaml": "python3-yaml", "matplotlib": "python3-matplotlib",
-          "scipy": "python3-scipy", "rosbags": "python3-rosbags-pip", "mcap": "python3-mcap-pip",
-          "dask": "python3-dask-pip", "distributed": "python3-distributed-pip",
-          "foxglove": "python3-foxglove-sdk-pip", "websockets": "python3-websockets",
-          "cryptography": "python3-cryptography"}
+ROSDEP = {
+    "numpy": "python3-numpy",
+    "yaml": "python3-yaml",
+    "matplotlib": "python3-matplotlib",
+    "scipy": "python3-scipy",
+    "rosbags": "python3-rosbags-pip",
+    "mcap": "python3-mcap-pip",
+    "dask": "python3-dask-pip",
+    "distributed": "python3-distributed-pip",
+    "foxglove": "python3-foxglove-sdk-pip",
+    "websockets": "python3-websockets",
+    "cryptography": "python3-cryptography",
+}
 
 
 def modules():
@@ -49,7 +68,7 @@ def imports_of(name: str, f) -> set:
         elif isinstance(node, ast.ImportFrom):
             if node.level:
                 parts = package.split(".")
-                target = ".".join(parts[:len(parts) - node.level + 1] + ([node.module] if node.module else []))
+                target = ".".join(parts[: len(parts) - node.level + 1] + ([node.module] if node.module else []))
             else:
                 target = node.module or ""
             for a in node.names:
@@ -71,7 +90,7 @@ def test_no_import_cycle():
         stack.append(v)
         for w in sorted(edges[v]):
             if state.get(w) == "open":
-                cycle = stack[stack.index(w):] + [w]
+                cycle = stack[stack.index(w) :] + [w]
                 pytest.fail("import cycle: " + " -> ".join(cycle))
             if w not in state:
                 visit(w)
@@ -105,13 +124,18 @@ def test_usvuav_control_is_in_layers():
 
 def test_usvuav_sim_is_in_layers():
     loose = [n for n in modules() if n.startswith("usvuav_sim.") and n.split(".")[1] not in SIM_LAYERS]
-    assert not loose, f"modules outside plant/, bag/, nodes/, tools/, analysis/, run/, campaign/, bench/: {loose}"
+    assert not loose, (
+        f"modules outside plant/, bag/, nodes/, tools/, analysis/, run/, campaign/, bench/, docs/: {loose}"
+    )
 
 
 @pytest.mark.parametrize("pkg", PACKAGES)
 def test_package_xml_declares_every_import(pkg):
-    declared = {e.text.strip() for e in ET.parse(ROOT / "src" / pkg / "package.xml").getroot()
-                if e.tag in ("depend", "exec_depend")}
+    declared = {
+        e.text.strip()
+        for e in ET.parse(ROOT / "src" / pkg / "package.xml").getroot()
+        if e.tag in ("depend", "exec_depend")
+    }
     needed = set()
     for name, (p, f) in modules().items():
         if p != pkg:
@@ -130,6 +154,6 @@ def test_every_module_imports_in_any_order(order):
     names = sorted(modules())
     if order == "reversed":
         names.reverse()
-    code = "import importlib\nfor n in %r:\n    importlib.import_module(n)\n" % names
+    code = f"import importlib\nfor n in {names!r}:\n    importlib.import_module(n)\n"
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert p.returncode == 0, p.stderr[-2000:]

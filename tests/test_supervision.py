@@ -1,4 +1,5 @@
 """Supervision: a node killed mid-run, Ctrl-C at a random moment; nothing recorded is lost."""
+
 import json
 import os
 import random
@@ -8,24 +9,33 @@ import subprocess
 import time
 
 import pytest
-
 from conftest import ROOT, free_domain_id
+
+pytestmark = [pytest.mark.slow, pytest.mark.serial]
 
 RUN = str(ROOT / "scripts" / "run.sh")
 
 
 def start(run_dir, *args, offset):
     env = dict(os.environ, ROS_DOMAIN_ID=str(free_domain_id(offset)), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
-    return subprocess.Popen([RUN, "--scenario", "ship_waypoints", "--out", str(run_dir), "--quiet", *args],
-                            env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    return subprocess.Popen(
+        [RUN, "--scenario", "ship_waypoints", "--out", str(run_dir), "--quiet", *args],
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
 
 
 def node_pids(run_dir, module=None):
     """pids of the node processes started for this run (their command line holds its params file)."""
     marker = str((run_dir / "params.yaml").resolve())
     out = subprocess.run(["ps", "-ww", "-eo", "pid=,args="], capture_output=True, text=True).stdout
-    return [int(line.split(None, 1)[0]) for line in out.splitlines()
-            if marker in line and (module is None or module in line)]
+    return [
+        int(line.split(None, 1)[0])
+        for line in out.splitlines()
+        if marker in line and (module is None or module in line)
+    ]
 
 
 def wait_started(run_dir, limit=60.0):
@@ -105,8 +115,12 @@ def test_ctrl_c_at_a_random_moment_keeps_everything_recorded(tmp_path):
         _, err = run.communicate(timeout=60)
     finally:
         cleanup(run, d)
-    assert "SIGINT: stopping the nodes, closing the bag and writing metrics.json; the report follows (Ctrl-C " \
-           "again to skip it)" in err and "run.sh: writing the report (Ctrl-C again to skip it)" in err
+    assert (
+        "SIGINT: stopping the nodes, closing the bag and writing metrics.json; the report follows (Ctrl-C "
+        "again to skip it)"
+        in err
+        and "run.sh: writing the report (Ctrl-C again to skip it)" in err
+    )
     assert (d / "report" / "report.md").is_file() and "Traceback" not in err
     m = json.loads((d / "metrics.json").read_text())
     assert m["aborted"] and "interrupted" in m["reason"]

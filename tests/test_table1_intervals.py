@@ -2,22 +2,23 @@
 campaign's own report, on a hand-written results.csv whose means and 95 % t half-widths are
 computed by hand below (t_{0.975,df} from the printed table: df 1 12.7062, df 2 4.3027,
 df 3 3.1824)."""
+
 import csv
 import math
 from pathlib import Path
 
 import pytest
+from test_report import write_set
 
-from test_report import md_table_rows, write_set
-from usvuav_sim.campaign import spec
-from usvuav_sim.campaign import report as campaign_report
-from usvuav_sim.analysis import table1 as T1
 from usvuav_msgs_py.schemes import PAPER_SCHEMES
 from usvuav_sim.analysis import claims as CL
-from usvuav_sim.analysis import paper
 from usvuav_sim.analysis import metric_table as MT
+from usvuav_sim.analysis import paper
 from usvuav_sim.analysis import report as R
+from usvuav_sim.analysis import table1 as T1
 from usvuav_sim.analysis import tables as TB
+from usvuav_sim.campaign import report as campaign_report
+from usvuav_sim.campaign import spec
 
 ROOT = Path(__file__).resolve().parents[1]
 COLS = [*T1.FIXED_COLUMNS, *T1.INDICES, *T1.DERIVED, "aborted"]
@@ -35,8 +36,16 @@ ROWS = [
     ("adaptive_fuzzy", 3, 3.0, 2.0, 7.0e5, 6.0e7, 2000.0, 8.0e4, 1701, 1701, False),
     ("adaptive_fuzzy", 4, 4.0, 2.0, 7.0e5, 6.0e7, 2000.0, 8.0e4, 1701, 1701, False),
 ]
-KEYS = ("mae_z_se_m", "mae_psi_e_deg", "mci_tau_u", "mci_tau_r", "mvc_tau_u", "mvc_tau_r",
-        "transmissions_tau_u", "transmissions_tau_r")
+KEYS = (
+    "mae_z_se_m",
+    "mae_psi_e_deg",
+    "mci_tau_u",
+    "mci_tau_r",
+    "mvc_tau_u",
+    "mvc_tau_r",
+    "transmissions_tau_u",
+    "transmissions_tau_r",
+)
 
 # By hand. proposed, n = 3, hw = 4.3027 s / sqrt(3):
 #   z_se 4, 5, 6: mean 5, s 1, hw 2.484; psi_e 1.5..1.7: mean 1.6, s 0.1, hw 0.2484;
@@ -51,12 +60,27 @@ KEYS = ("mae_z_se_m", "mae_psi_e_deg", "mci_tau_u", "mci_tau_r", "mvc_tau_u", "m
 # adaptive_fuzzy, n = 4: z_se 1..4: mean 2.5, s = sqrt(5/3) = 1.2910, hw 3.1824 * 1.2910 / 2 = 2.0542;
 #   every other index constant: hw 0.
 EXPECTED = {  # mean to 5 significant digits, hw rounded to 2
-    "proposed": ("5 ± 2.5", "1.6 ± 0.25", "7.1e+05 ± 43000", "2.5e+06 ± 0", "310 ± 25", "190 ± 25",
-                 "52 ± 5", "131 ± 4.3"),
-    "static_trigger": ("8 ± 13", "5.5 ± 6.4", "7.6e+05 ± 1.3e+05", "5.5e+07 ± 6.4e+07", "5500 ± 6400",
-                       "2000 (n = 1)", "42 ± 25", "510 ± 130"),
-    "adaptive_fuzzy": ("2.5 ± 2.1", "2 ± 0", "7e+05 ± 0", "6e+07 ± 0", "2000 ± 0", "80000 ± 0",
-                       "1701 ± 0", "1701 ± 0"),
+    "proposed": (
+        "5 ± 2.5",
+        "1.6 ± 0.25",
+        "7.1e+05 ± 43000",
+        "2.5e+06 ± 0",
+        "310 ± 25",
+        "190 ± 25",
+        "52 ± 5",
+        "131 ± 4.3",
+    ),
+    "static_trigger": (
+        "8 ± 13",
+        "5.5 ± 6.4",
+        "7.6e+05 ± 1.3e+05",
+        "5.5e+07 ± 6.4e+07",
+        "5500 ± 6400",
+        "2000 (n = 1)",
+        "42 ± 25",
+        "510 ± 130",
+    ),
+    "adaptive_fuzzy": ("2.5 ± 2.1", "2 ± 0", "7e+05 ± 0", "6e+07 ± 0", "2000 ± 0", "80000 ± 0", "1701 ± 0", "1701 ± 0"),
 }
 HAND = {  # (mean, hw) unrounded, for the numbers behind the strings
     ("proposed", "mae_z_se_m"): (5.0, 4.3027 / math.sqrt(3)),
@@ -73,8 +97,14 @@ def write_results(d: Path, rows=ROWS, campaign_yaml=True) -> Path:
         w = csv.DictWriter(f, fieldnames=COLS)
         w.writeheader()
         for s, seed, *vals, aborted in rows:
-            r = {"name": f"{s}__seed{seed}", "scheme": s, "seed": seed, "aborted": aborted,
-                 "path_completed": True, **dict(zip(KEYS, vals))}
+            r = {
+                "name": f"{s}__seed{seed}",
+                "scheme": s,
+                "seed": seed,
+                "aborted": aborted,
+                "path_completed": True,
+                **dict(zip(KEYS, vals)),
+            }
             r["transmissions_total"] = r["transmissions_tau_u"] + r["transmissions_tau_r"]
             w.writerow(r)
     if campaign_yaml:
@@ -88,7 +118,7 @@ def table1_columns(text: str) -> dict:
     i = next(k for k, line in enumerate(lines) if line.startswith("| Index | Item |"))
     header = [c.strip() for c in lines[i].strip().strip("|").split("|")]
     rows = []
-    for line in lines[i + 2:]:
+    for line in lines[i + 2 :]:
         if not line.startswith("|"):
             break
         rows.append([c.strip() for c in line.strip().strip("|").split("|")])
@@ -101,8 +131,12 @@ def interval_header(s: str) -> str:
 
 
 # the rows of the report's Table 1: the indexes, then transmissions and flip-backs per channel
-ROW_KEYS = [k for _, _, k, _ in MT.TABLE1_ROWS] + ["transmissions_tau_u", "flip_backs_tau_u",
-                                                   "transmissions_tau_r", "flip_backs_tau_r"]
+ROW_KEYS = [k for _, _, k, _ in MT.TABLE1_ROWS] + [
+    "transmissions_tau_u",
+    "flip_backs_tau_u",
+    "transmissions_tau_r",
+    "flip_backs_tau_r",
+]
 
 
 def check_intervals(cols: dict) -> None:
@@ -144,8 +178,9 @@ def test_report_without_campaign_keeps_its_table(tmp_path):
     dirs = write_set(tmp_path / "runs")
     rep = R.write_report(dirs, tmp_path / "rep", per_run_figures=False)
     cols = table1_columns(rep.read_text())
-    assert list(cols) == ["Index", "Item"] + [h for s in PAPER_SCHEMES for h in
-                                              (f"{TB.title(s)}: ours", f"{TB.short(s)}: paper")]
+    assert list(cols) == ["Index", "Item"] + [
+        h for s in PAPER_SCHEMES for h in (f"{TB.title(s)}: ours", f"{TB.short(s)}: paper")
+    ]
 
 
 def test_campaign_report_carries_table1(tmp_path):
@@ -189,8 +224,11 @@ def test_missing_results_csv(tmp_path, capsys):
 
 def test_no_rows_for_a_scheme(tmp_path):
     camp = write_results(tmp_path / "camp", [r for r in ROWS if r[0] != "adaptive_fuzzy"])
-    with pytest.raises(ValueError, match=r"no rows for scheme adaptive_fuzzy; it has rows for: proposed, "
-                                         r"static_trigger"):
+    with pytest.raises(
+        ValueError,
+        match=r"no rows for scheme adaptive_fuzzy; it has rows for: proposed, "
+        r"static_trigger",
+    ):
         T1.load_campaign_intervals(camp, PAPER_SCHEMES)
     only_aborted = write_results(tmp_path / "camp2", [r for r in ROWS if r[0] != "static_trigger" or r[-1]])
     with pytest.raises(ValueError, match=r"no completed rows \(1 aborted\) for scheme static_trigger"):
@@ -232,9 +270,11 @@ def test_claims_by_intervals_count_only_where_they_are_apart():
     """A comparison holds when the proposed interval lies wholly below the other's, fails when
     wholly above, and leaves the claim open when they overlap."""
     ci = T1.CampaignIntervals(source="x", name="c", n={"proposed": 10, "static_trigger": 10, "adaptive_fuzzy": 10})
-    ci.stats = {"proposed": {"settled.mae_z_se_m": (5.0, 0.5, 10), "settled.mae_psi_e_deg": (1.0, 0.1, 10)},
-                "static_trigger": {"settled.mae_z_se_m": (6.0, 0.4, 10), "settled.mae_psi_e_deg": (2.0, 0.1, 10)},
-                "adaptive_fuzzy": {"settled.mae_z_se_m": (4.0, 0.2, 10), "settled.mae_psi_e_deg": (1.05, 0.1, 10)}}
+    ci.stats = {
+        "proposed": {"settled.mae_z_se_m": (5.0, 0.5, 10), "settled.mae_psi_e_deg": (1.0, 0.1, 10)},
+        "static_trigger": {"settled.mae_z_se_m": (6.0, 0.4, 10), "settled.mae_psi_e_deg": (2.0, 0.1, 10)},
+        "adaptive_fuzzy": {"settled.mae_z_se_m": (4.0, 0.2, 10), "settled.mae_psi_e_deg": (1.05, 0.1, 10)},
+    }
     assert CL.compare_ci(ci, "mae_z_se_m", "proposed", "static_trigger")[1] is True  # 5.5 < 5.6
     assert CL.compare_ci(ci, "mae_z_se_m", "proposed", "adaptive_fuzzy")[1] is False  # 4.5 > 4.2
     text, ok = CL.compare_ci(ci, "mae_psi_e_deg", "proposed", "adaptive_fuzzy")

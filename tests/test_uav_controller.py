@@ -3,18 +3,25 @@
 Every closed loop is the quadrotor of ``usvuav_sim.plant.quadrotor_model`` (RK4, 0.01 s) behind a
 zero-order hold at the 0.1 s control period.
 """
+
 import math
 from dataclasses import dataclass, replace
 
 import numpy as np
 import pytest
 
-from usvuav_control.laws.fuzzy_dsc import GaussianFLS
 from usvuav_control.factories import link as make_link
 from usvuav_control.laws.aircraft_fuzzy_dsc import CHANNELS, FuzzyDscAircraftController, FuzzyDscAircraftParams
+from usvuav_control.laws.fuzzy_dsc import GaussianFLS
 from usvuav_msgs_py.params import load_config, prefixed
 from usvuav_sim.plant.quadrotor_model import (
-    PHI, PSI, THETA, Quadrotor, QuadrotorParams, hover_thrust, tilt_angle,
+    PHI,
+    PSI,
+    THETA,
+    Quadrotor,
+    QuadrotorParams,
+    hover_thrust,
+    tilt_angle,
 )
 
 DT, H_INT = 0.1, 0.01
@@ -23,20 +30,60 @@ MAX_TILT = math.radians(35.0)
 # The gains of config/defaults.yaml's uav_controller block (reasons: docs/equations.md, "UAV loops",
 # and the module docstring of usvuav_control.laws.aircraft_fuzzy_dsc)
 PROPOSED = {
-    "k_xe": 0.2, "k_ye": 0.2, "k_ze": 1.0, "k_psie": 1.0, "k_phie": 2.25, "k_thetae": 2.25,
-    "k_x": 4.0, "k_y": 4.0, "k_z": 4.0, "k_psi": 5.0, "k_phi": 4.0, "k_theta": 4.0,
-    "k_lambda_rate": 1.0, "k_lambda_leak": 0.05, "k_gamma_rate": 0.1, "k_gamma_leak": 1.0e3,
-    "eps_x": 0.1, "eps_y": 0.1, "eps_z": 0.1, "eps_psi": 0.05, "eps_phi": 0.05, "eps_theta": 0.05,
-    "m": 2.0, "g": 9.81, "max_tilt_deg": 25.0, "F_min": 0.0, "F_max": 49.05, "tau_phi_max": 12.26,
-    "tau_theta_max": 12.26, "tau_psi_max": 0.42,
+    "k_xe": 0.2,
+    "k_ye": 0.2,
+    "k_ze": 1.0,
+    "k_psie": 1.0,
+    "k_phie": 2.25,
+    "k_thetae": 2.25,
+    "k_x": 4.0,
+    "k_y": 4.0,
+    "k_z": 4.0,
+    "k_psi": 5.0,
+    "k_phi": 4.0,
+    "k_theta": 4.0,
+    "k_lambda_rate": 1.0,
+    "k_lambda_leak": 0.05,
+    "k_gamma_rate": 0.1,
+    "k_gamma_leak": 1.0e3,
+    "eps_x": 0.1,
+    "eps_y": 0.1,
+    "eps_z": 0.1,
+    "eps_psi": 0.05,
+    "eps_phi": 0.05,
+    "eps_theta": 0.05,
+    "m": 2.0,
+    "g": 9.81,
+    "max_tilt_deg": 25.0,
+    "F_min": 0.0,
+    "F_max": 49.05,
+    "tau_phi_max": 12.26,
+    "tau_theta_max": 12.26,
+    "tau_psi_max": 0.42,
 }
 PROPOSED["adaptation"] = "on"
-for _ch, _prior, _rate in (("x", 1.0, 0.5), ("y", 1.0, 0.5), ("z", 1.0, 4.0), ("psi", 2.5, 5.0), ("phi", 6.25, 4.0),
-                          ("theta", 6.25, 4.0)):
+for _ch, _prior, _rate in (
+    ("x", 1.0, 0.5),
+    ("y", 1.0, 0.5),
+    ("z", 1.0, 4.0),
+    ("psi", 2.5, 5.0),
+    ("phi", 6.25, 4.0),
+    ("theta", 6.25, 4.0),
+):
     # hat-Gamma(0) = prior * inner_rate / k (LoopGains.gamma0): 0.125 in x and y, the prior elsewhere
-    PROPOSED.update({f"prior_{_ch}": _prior, f"inner_rate_{_ch}": _rate, f"gamma_range_{_ch}": [0.5, 2.0],
-                     f"lambda0_{_ch}": 0.0, f"lambda_max_{_ch}": 0.25 if _ch == "psi" else 1.0,
-                     f"a_{_ch}": 0.7071, f"w_rate_{_ch}": 0.0, f"w_leak_{_ch}": 0.0, f"w_max_{_ch}": 1.0e6})
+    PROPOSED.update(
+        {
+            f"prior_{_ch}": _prior,
+            f"inner_rate_{_ch}": _rate,
+            f"gamma_range_{_ch}": [0.5, 2.0],
+            f"lambda0_{_ch}": 0.0,
+            f"lambda_max_{_ch}": 0.25 if _ch == "psi" else 1.0,
+            f"a_{_ch}": 0.7071,
+            f"w_rate_{_ch}": 0.0,
+            f"w_leak_{_ch}": 0.0,
+            f"w_max_{_ch}": 1.0e6,
+        }
+    )
 for _ch, _s in (("x", 4.0), ("y", 4.0), ("z", 2.0), ("psi", 1.0), ("phi", 1.0), ("theta", 1.0)):
     PROPOSED.update({f"fls_{_ch}_centres": [-2 * _s, -_s, 0.0, _s, 2 * _s], f"fls_{_ch}_width": _s / 2})
 
@@ -133,12 +180,14 @@ def speed_step_and_turn(t):
     x2, t_arc = x1 + 6.0 * (T_TURN - T_STEP), 0.5 * math.pi * R_TURN / 6.0
     if t < T_TURN + t_arc:
         a = 6.0 * (t - T_TURN) / R_TURN
-        return Ref(x2 + R_TURN * math.sin(a), R_TURN * (1.0 - math.cos(a)), 20.0,
-                   6.0 * math.cos(a), 6.0 * math.sin(a), 0.0), a
+        return Ref(
+            x2 + R_TURN * math.sin(a), R_TURN * (1.0 - math.cos(a)), 20.0, 6.0 * math.cos(a), 6.0 * math.sin(a), 0.0
+        ), a
     return Ref(x2 + R_TURN, R_TURN + 6.0 * (t - T_TURN - t_arc), 20.0, 0.0, 6.0, 0.0), 0.5 * math.pi
 
 
 # --- configuration ------------------------------------------------------------------
+
 
 def test_from_config_reads_every_channel():
     p = FuzzyDscAircraftParams.from_config(PROPOSED)
@@ -155,6 +204,7 @@ def test_from_config_reads_every_channel():
 
 
 # --- closed loops on the nominal quadrotor ----------------------------------------------
+
 
 def test_hover_holds_still(params):
     f = fly(params, state(z=10.0), hold(0.0, 0.0, 10.0), 60.0)
@@ -203,7 +253,10 @@ def test_errors_shrink_from_an_offset(params):
 def test_yaw_step(params_for_steps):
     params = params_for_steps
     t_step = 1.0
-    ref = lambda t: (Ref(0.0, 0.0, 10.0, 0.0, 0.0, 0.0), 0.5 * math.pi if t >= t_step else 0.0)
+
+    def ref(t):
+        return (Ref(0.0, 0.0, 10.0, 0.0, 0.0, 0.0), 0.5 * math.pi if t >= t_step else 0.0)
+
     f = fly(params, state(z=10.0), ref, 15.0)
     assert f.err[int(round(t_step / DT)), 3] == pytest.approx(-0.5 * math.pi)
     assert np.max(np.abs(f.err[f.t >= t_step + 10.0, 3])) < math.radians(2.0)
@@ -222,8 +275,10 @@ def test_yaw_error_is_wrapped(params):
     assert abs(f.err[-1, 3]) < math.radians(1.0)
 
 
-@pytest.mark.parametrize("plant", [QuadrotorParams(m=2.4), QuadrotorParams(I_xx=1.6, I_yy=1.6, I_zz=3.0),
-                                   QuadrotorParams(m=1.7, I_xx=1.0, I_yy=1.0)])
+@pytest.mark.parametrize(
+    "plant",
+    [QuadrotorParams(m=2.4), QuadrotorParams(I_xx=1.6, I_yy=1.6, I_zz=3.0), QuadrotorParams(m=1.7, I_xx=1.0, I_yy=1.0)],
+)
 def test_offset_on_a_mismatched_quadrotor(params, plant):
     # m and the inertias in the controller (eq 29, gamma0) are the nominal ones
     f = fly(params, state(x=5.0, y=-5.0, z=5.0), hold(0.0, 0.0, 10.0), 30.0, plant=plant)
@@ -234,6 +289,7 @@ def test_offset_on_a_mismatched_quadrotor(params, plant):
 
 # --- one sample by hand, eq (29), limits and reset ---------------------------------------
 
+
 def test_first_sample_by_hand(params):
     # at rest, level, 1 m past a still reference in x: beta(0) = alpha(0), so beta_dot = 0
     c = FuzzyDscAircraftController(params)
@@ -241,7 +297,7 @@ def test_first_sample_by_hand(params):
     F_f, tau_phi, tau_theta, tau_psi = c.compute(state(x=1.0, z=10.0), still, 0.0, DT)
     lx = params.loops["x"]
     gamma = c.fls["x"].norm(0.0) + 1.0  # eq (24)
-    kappa = gamma ** 2 / (2 * lx.a ** 2)
+    kappa = gamma**2 / (2 * lx.a**2)
     u_xe = 0.0 - (-params.k_e["x"] * 1.0)  # xdot - beta_x, beta_x = alpha_x of eq (18)
     chi_x = -lx.k * u_xe - lx.lambda0 * kappa * u_xe - 1.0  # eq (27), with its -x_ae
     a_x = lx.gamma0 * chi_x  # eq (26)
@@ -252,17 +308,22 @@ def test_first_sample_by_hand(params):
     lt = params.loops["theta"]
     theta_ae = -theta_al
     r_e = params.k_e["theta"] * theta_ae
-    kappa_t = (c.fls["theta"].norm(0.0) + 1.0) ** 2 / (2 * lt.a ** 2)
+    kappa_t = (c.fls["theta"].norm(0.0) + 1.0) ** 2 / (2 * lt.a**2)
     chi_t = -lt.k * r_e - lt.lambda0 * kappa_t * r_e - theta_ae
     assert tau_theta == pytest.approx(lt.gamma0 * chi_t, rel=1e-12)
     assert tau_phi == 0.0 and tau_psi == 0.0
 
 
-@pytest.mark.parametrize("psi,psi_ref,dx,dy,theta_sign,phi_sign", [
-    (0.0, 0.0, 1.0, 0.0, 1, 0), (0.0, 0.0, 0.0, 1.0, 0, -1), (0.5 * math.pi, 0.5 * math.pi, 0.0, 1.0, 1, 0),
-    (0.0, 0.5 * math.pi, 1.0, 0.0, 1, 0)])
-def test_attitude_references_point_the_thrust_at_the_reference(params, psi, psi_ref, dx, dy,
-                                                               theta_sign, phi_sign):
+@pytest.mark.parametrize(
+    "psi,psi_ref,dx,dy,theta_sign,phi_sign",
+    [
+        (0.0, 0.0, 1.0, 0.0, 1, 0),
+        (0.0, 0.0, 0.0, 1.0, 0, -1),
+        (0.5 * math.pi, 0.5 * math.pi, 0.0, 1.0, 1, 0),
+        (0.0, 0.5 * math.pi, 1.0, 0.0, 1, 0),
+    ],
+)
+def test_attitude_references_point_the_thrust_at_the_reference(params, psi, psi_ref, dx, dy, theta_sign, phi_sign):
     # reference ahead of a level hover: eq (29) at the measured yaw tilts the thrust toward it,
     # also while the yaw is still turning to psi_ref (last case)
     c = FuzzyDscAircraftController(params)
@@ -306,6 +367,7 @@ def test_reset_restores_initial_estimates(params):
 
 # --- the quantized attitude links (docs/equations.md, "UAV loops") ------------------------
 
+
 def _link(cfg: dict, ch: str, u_min_scale: float = 1.0):
     """Channel ``ch``'s hysteresis link as configured, its u_min scaled by ``u_min_scale``."""
     q = prefixed(cfg["quantizer_channel"], f"{ch}.")
@@ -331,7 +393,7 @@ def _roll_axis_share(p: FuzzyDscAircraftParams, link, phi0: float = 0.02, n: int
         sent.append(link(tau))
         acc = sent[-1] * b
         phi, rate = phi + rate * DT + 0.5 * acc * DT * DT, rate + acc * DT
-    s = np.array(sent[n // 4:])
+    s = np.array(sent[n // 4 :])
     return float(np.mean(np.diff(s) != 0.0))
 
 
@@ -371,7 +433,7 @@ def _dead_band_m(p: FuzzyDscAircraftParams, cfg: dict, lam: float) -> float:
     (kappa of eq 24 at zero speed), eq (29) theta_al = that / g, and eq (41) tau_theta =
     Gamma_theta K0 theta_al, K0 = k_theta k_thetae + 1."""
     lx, lt = p.loops["x"], p.loops["theta"]
-    kappa = (GaussianFLS(p.fls_centres["x"], p.fls_width["x"]).norm(0.0) + 1.0) ** 2 / (2.0 * lx.a ** 2)
+    kappa = (GaussianFLS(p.fls_centres["x"], p.fls_width["x"]).norm(0.0) + 1.0) ** 2 / (2.0 * lx.a**2)
     k0 = lt.k * p.k_e["theta"] + 1.0
     stiffness = lx.k * p.k_e["x"] + 1.0 + lam * kappa * p.k_e["x"]
     return cfg["quantizer_channel"]["tau_theta.u_min"] * p.g / (lt.gamma0 * k0 * lx.gamma0 * stiffness)

@@ -1,4 +1,5 @@
 """Tests of the ship's adaptive fuzzy DSC controller (Section 4, eq 16-42) and its parts."""
+
 import math
 from dataclasses import replace
 
@@ -90,8 +91,10 @@ def test_tau_limits_are_respected(params):
     # the limits were active (the unlimited run asks for more), so the check can fail
     assert np.count_nonzero(np.abs(tau_u) == p.tau_u_max) > 5
     assert np.count_nonzero(np.abs(tau_r) == p.tau_r_max) > 5
-    assert c.saturated == {"tau_u": int(np.count_nonzero(np.abs(tau_u) == p.tau_u_max)),
-                           "tau_r": int(np.count_nonzero(np.abs(tau_r) == p.tau_r_max))}
+    assert c.saturated == {
+        "tau_u": int(np.count_nonzero(np.abs(tau_u) == p.tau_u_max)),
+        "tau_r": int(np.count_nonzero(np.abs(tau_r) == p.tau_r_max)),
+    }
     assert c.surge.samples == 4000 and np.all(np.isfinite(log))
     # once the limits stop binding the ship settles as without them: delta behind at the LVS speed
     assert not np.any(np.abs(tau_r[-500:]) == p.tau_r_max) and ship.x[3] == pytest.approx(U_D, abs=1e-2)
@@ -113,6 +116,7 @@ def test_reset_restores_initial_estimates(params, nominal):
 
 
 # --- the parts ---------------------------------------------------------------------
+
 
 def test_dsc_filter_starts_at_alpha_and_responds_exponentially():
     f = DscFilter(eps=0.2)
@@ -174,7 +178,7 @@ def test_adaptive_loop_laws(params):
     loop = AdaptiveFuzzyLoop(params.surge)
     g = params.surge
     tau = loop.compute(e=-2.0, beta_dot=0.5, damping=1.5)
-    kappa = 1.5 ** 2 / (2 * g.a ** 2)
+    kappa = 1.5**2 / (2 * g.a**2)
     chi = -g.k * -2.0 + 0.5 - g.lambda0 * kappa * -2.0  # eq (27)
     assert tau == pytest.approx(g.gamma0 * chi, rel=1e-12)  # eq (26) (no FLS basis given: no W term)
     loop.adapt(DT)

@@ -4,6 +4,7 @@ WebSocket client (`websockets`), the shipped layout, and what it draws.
 The client (`usvuav_sim.viz.viewer.Viewer`, on `websockets`) speaks the Foxglove WebSocket
 protocol (subprotocol foxglove.sdk.v1), as the Foxglove app does.
 """
+
 import json
 import os
 import socket
@@ -11,9 +12,11 @@ import subprocess
 import time
 
 import pytest
-
 from conftest import ROOT, free_domain_id, free_port
+
 from usvuav_sim.viz.viewer import Viewer
+
+pytestmark = pytest.mark.slow
 
 RUN = str(ROOT / "scripts" / "run.sh")
 REPLAY = str(ROOT / "scripts" / "replay.sh")
@@ -43,8 +46,9 @@ def _assert_contiguous_part_of(received, recorded, what: str, min_count: int) ->
     its last one (a viewer that joined after the start misses only the beginning)."""
     assert len(received) >= min_count, f"{what}: only {len(received)} received"
     start = len(recorded) - len(received)
-    assert start >= 0 and received == recorded[start:], \
+    assert start >= 0 and received == recorded[start:], (
         f"{what}: not the bag's messages in the bag's order (received {len(received)}, bag {len(recorded)})"
+    )
 
 
 def _assert_served_the_bag(returncode: int, stderr: str, port: int, viewer, bag) -> None:
@@ -58,12 +62,20 @@ def _assert_served_the_bag(returncode: int, stderr: str, port: int, viewer, bag)
 
 # ----------------------------------------------------------------------- the core, without ROS
 
+
 def test_bridge_forwards_bytes_with_stamps_and_resends_latched_topics():
     from usvuav_msgs_py import cdr
     from usvuav_sim.viz.bridge import FoxgloveBridge
 
-    bridge = FoxgloveBridge({"/clock": "rosgraph_msgs/msg/Clock", "/usv/pose": "geometry_msgs/msg/PoseStamped",
-                             "/usv/path": "nav_msgs/msg/Path"}, port=0, latched=["/usv/path"])
+    bridge = FoxgloveBridge(
+        {
+            "/clock": "rosgraph_msgs/msg/Clock",
+            "/usv/pose": "geometry_msgs/msg/PoseStamped",
+            "/usv/path": "nav_msgs/msg/Path",
+        },
+        port=0,
+        latched=["/usv/path"],
+    )
     try:
         path = cdr.encode(0, "map", ())  # a header alone is a valid empty nav_msgs/Path
         bridge.forward("/usv/path", path + b"\x00\x00\x00\x00")
@@ -99,8 +111,10 @@ def test_marker_array_log_time_is_its_first_markers_stamp():
 
     m = Marker()
     m.header.stamp.sec, m.header.stamp.nanosec = 12, 500
-    assert cdr.log_time_ns("visualization_msgs/msg/MarkerArray", serialize_message(MarkerArray(markers=[m]))) \
+    assert (
+        cdr.log_time_ns("visualization_msgs/msg/MarkerArray", serialize_message(MarkerArray(markers=[m])))
         == 12 * 10**9 + 500
+    )
     assert cdr.log_time_ns("visualization_msgs/msg/MarkerArray", serialize_message(MarkerArray())) is None
     assert cdr.log_time_ns("rosgraph_msgs/msg/Clock", cdr.encode_clock(7)) == 7
 
@@ -160,6 +174,7 @@ def test_scene_of_the_profile_is_the_lvs_trajectory():
 
 # ------------------------------------------------------------------------------ the layout
 
+
 def test_shipped_layout_is_the_built_one_and_names_real_topics_and_fields():
     from rosbags.typesys import Stores, get_typestore
 
@@ -196,6 +211,7 @@ def test_shipped_layout_is_the_built_one_and_names_real_topics_and_fields():
 
 # ------------------------------------------------------------------------- live, end to end
 
+
 @pytest.mark.parametrize("mode", ["processes", "single_process"])
 def test_live_run_serves_the_bags_messages_to_a_viewer(mode, tmp_path):
     """A run with --viz --realtime: every loop topic advertised as cdr/ros2msg; the /usv/pose
@@ -207,8 +223,20 @@ def test_live_run_serves_the_bags_messages_to_a_viewer(mode, tmp_path):
     port = free_port()
     out = tmp_path / "viz"
     offset = 61 if mode == "processes" else 62
-    cmd = [RUN, "--scenario", "ship_short", "--out", str(out), "--viz", "--viz-port", str(port),
-           "--realtime", "--rate", "10", "--quiet"] + (["--single-process"] if mode == "single_process" else [])
+    cmd = [
+        RUN,
+        "--scenario",
+        "ship_short",
+        "--out",
+        str(out),
+        "--viz",
+        "--viz-port",
+        str(port),
+        "--realtime",
+        "--rate",
+        "10",
+        "--quiet",
+    ] + (["--single-process"] if mode == "single_process" else [])
     proc = subprocess.Popen(cmd, env=_env(offset), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         viewer = Viewer(port, timeout_s=90)
@@ -249,20 +277,35 @@ def test_live_run_serves_the_bags_messages_to_a_viewer(mode, tmp_path):
     assert viewer.times[-1] == clock[-1], "the server's time ends at the run's last /clock"
     m = json.loads((out / "metrics.json").read_text())
     assert not m["aborted"] and m["steps"] == len(clock) == 832
-    plain = subprocess.run([RUN, "--scenario", "ship_short", "--out", str(tmp_path / "plain"), "--single-process",
-                            "--quiet"], env=_env(offset + 2), capture_output=True, text=True, timeout=300)
+    plain = subprocess.run(
+        [RUN, "--scenario", "ship_short", "--out", str(tmp_path / "plain"), "--single-process", "--quiet"],
+        env=_env(offset + 2),
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert plain.returncode == 0, plain.stderr[-3000:]
     assert m["usv"] == json.loads((tmp_path / "plain" / "metrics.json").read_text())["usv"]
 
 
 def test_replay_serves_a_bag_to_a_viewer(tmp_path):
     out = tmp_path / "run"
-    p = subprocess.run([RUN, "--scenario", "ship_short", "--out", str(out), "--single-process", "--quiet"],
-                       env=_env(64), capture_output=True, text=True, timeout=300)
+    p = subprocess.run(
+        [RUN, "--scenario", "ship_short", "--out", str(out), "--single-process", "--quiet"],
+        env=_env(64),
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert p.returncode == 0, p.stderr[-3000:]
     port = free_port()
-    proc = subprocess.Popen([REPLAY, str(out / "bag"), "--viz", "--viz-port", str(port), "--rate", "10", "--quiet"],
-                            env=_env(65), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [REPLAY, str(out / "bag"), "--viz", "--viz-port", str(port), "--rate", "10", "--quiet"],
+        env=_env(65),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     try:
         viewer = Viewer(port, timeout_s=60)
         viewer.wait_for_topics(["/usv/pose", "/usv/path", "/clock"], 30)
@@ -283,10 +326,17 @@ def test_run_with_a_taken_viz_port_stops_before_start(tmp_path):
         s.bind(("127.0.0.1", 0))
         s.listen()
         port = s.getsockname()[1]
-        p = subprocess.run([RUN, "--scenario", "ship_short", "--out", str(tmp_path / "x"), "--viz", "--viz-port",
-                            str(port)], env=_env(66), capture_output=True, text=True, timeout=60)
+        p = subprocess.run(
+            [RUN, "--scenario", "ship_short", "--out", str(tmp_path / "x"), "--viz", "--viz-port", str(port)],
+            env=_env(66),
+            capture_output=True,
+            text=True,
+            timeout=60,
+        )
     assert p.returncode == 2
     lines = p.stderr.strip().splitlines()
-    assert lines[-1] == f"run.sh: --viz-host 127.0.0.1 --viz-port {port}: cannot listen there (Address already " \
-                        "in use); choose another port (0: any free one)"
+    assert (
+        lines[-1] == f"run.sh: --viz-host 127.0.0.1 --viz-port {port}: cannot listen there (Address already "
+        "in use); choose another port (0: any free one)"
+    )
     assert not (tmp_path / "x").exists()

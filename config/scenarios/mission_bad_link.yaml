@@ -1,7 +1,11 @@
 # The Section 5.1 mission (waves, wind, the drone) through a bad link: both links lose 20 % of their
 # packets, delay each by 2 steps plus a jitter of 0 or 1, and go down for 10 s at t = 450 s, while
 # the drone is away surveying. The vehicles' safe commands (plant.command_policy) take over what
-# grows old; the drone's predictor carries the known 2 steps (docs/equations.md, "Delay margins").
+# grows old; the drone's predictor carries the known 2 steps, and each drone law's attitude loop
+# runs at the largest gain that gives it 2 steps of sampled delay margin (laws/delay_margin.py) for
+# the jitter beyond the prediction: k_phie = k_thetae = 1.0 for the paper's law, k_att_rp = 1.5 for
+# the cascaded PID (both 1 step at the nominal 2.25). The same rule for both laws, the link-aware
+# tuning a deployment on a link known to jitter makes; its price: docs/equations.md, "Delay margins".
 #   ./scripts/run.sh --scenario mission_bad_link [--seed N]
 #   ./scripts/campaign.sh config/campaigns/bad_link.yaml     (10 seeds, both drone laws)
 scenario:
@@ -9,6 +13,12 @@ scenario:
 /**:
   ros__parameters:
     uav_enabled: true
+uav_controller:
+  ros__parameters:
+    k_phie: 1.0
+    k_thetae: 1.0
+    cascaded_pid:
+      k_att_rp: 1.5
 plant:
   ros__parameters:
     env:

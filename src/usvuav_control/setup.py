@@ -1,5 +1,3 @@
-from glob import glob
-
 from setuptools import find_packages, setup
 
 package_name = 'usvuav_control'
@@ -22,7 +20,7 @@ setup(
         'console_scripts': [
             'usv_controller = usvuav_control.nodes.usv_controller_node:main',
             'quantizer_channel = usvuav_control.nodes.quantizer_channel_node:main',
-            'uav_controller = usvuav_control.nodes.uav_controller_node:main'
+            'uav_controller = usvuav_control.nodes.uav_controller_node:main',
         ],
         # the extension points (usvuav_msgs_py.registry): the built-in laws and links register
         # here exactly as an outside package does in its own pyproject.toml

@@ -1,5 +1,3 @@
-from glob import glob
-
 from setuptools import find_packages, setup
 
 package_name = 'usvuav_guidance'
@@ -19,9 +17,7 @@ setup(
     description='Asynchronous separate guidance (LVS, LVA) of usvuav',
     license='Apache-2.0',
     entry_points={
-        'console_scripts': [
-            'guidance = usvuav_guidance.guidance_node:main'
-        ],
+        'console_scripts': ['guidance = usvuav_guidance.guidance_node:main'],
         # the kinds of path (usvuav_msgs_py.registry), registered as an outside package's would be
         'usvuav.path': [
             'waypoints = usvuav_guidance.paths.waypoints:Waypoints',

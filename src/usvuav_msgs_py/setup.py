@@ -24,8 +24,6 @@ setup(
     description='Topic names, QoS profiles, message packing and parameter schema of usvuav',
     license='Apache-2.0',
     entry_points={
-        'console_scripts': [
-            
-        ],
+        'console_scripts': [],
     },
 )

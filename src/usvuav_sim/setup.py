@@ -1,5 +1,3 @@
-from glob import glob
-
 from setuptools import find_packages, setup
 
 package_name = 'usvuav_sim'
@@ -12,7 +10,17 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
     ],
-    install_requires=['numpy', 'scipy', 'rosbags', 'mcap', 'matplotlib', 'PyYAML', 'distributed', 'foxglove-sdk', 'websockets'],
+    install_requires=[
+        'numpy',
+        'scipy',
+        'rosbags',
+        'mcap',
+        'matplotlib',
+        'PyYAML',
+        'distributed',
+        'foxglove-sdk',
+        'websockets',
+    ],
     zip_safe=True,
     maintainer='usvuav developers',
     maintainer_email='dev@usvuav.invalid',
@@ -30,7 +38,8 @@ setup(
             'usvuav-report = usvuav_sim.analysis.report:main',
             'usvuav-campaign = usvuav_sim.campaign.cli:main',
             'usvuav-scenario = usvuav_sim.run.scenario:main',
-            'usvuav-tls = usvuav_sim.campaign.tls:main'
+            'usvuav-tls = usvuav_sim.campaign.tls:main',
+            'usvuav-docs = usvuav_sim.docs.cli:main',
         ],
     },
 )

@@ -1,17 +1,17 @@
 """The example law, installed into the usvuav venv: found by name, validated with its defaults, and
 flown on the cores (ROS-free) in the comparison scenario behind its scheme."""
+
 import math
 
 import numpy as np
 import pytest
+from usvuav_example_law.law import PdShipController
 
 from usvuav_control.factories import ship_controller
 from usvuav_control.interfaces import ShipController
 from usvuav_msgs_py.params import ConfigError, load_config
 from usvuav_msgs_py.schemes import load_scheme, scheme_file
 from usvuav_sim.run.closed_loop import ClosedLoop
-
-from usvuav_example_law.law import PdShipController
 
 
 def test_the_law_is_found_by_name_with_its_defaults():

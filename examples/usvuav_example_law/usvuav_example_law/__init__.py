@@ -1,5 +1,6 @@
 """usvuav-example-law: an outside ship law for usvuav (``law.PdShipController``, registered as
 ``example_pd``) and its scheme, ``example_pd.yaml`` (``scheme_file``)."""
+
 from __future__ import annotations
 
 from pathlib import Path

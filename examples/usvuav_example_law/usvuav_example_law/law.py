@@ -8,6 +8,7 @@
 No integrator: a force the feed-forward misses (the waves' drift, a heavier ship) stays as a gap of
 at most (that force) / (k_u m_u k_s) beyond delta. Both outputs clipped to the node's tau_u_max, tau_r_max.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -16,22 +17,26 @@ from usvuav_control.laws.line_of_sight import SwayFilter, line_of_sight
 from usvuav_msgs_py.spec import NONNEG, POS
 
 PREFIX = "example_pd."
-PARAMS = {PREFIX + k: v for k, v in {
-    "k_s": POS("along-track gain: the closing speed per metre of gap beyond delta [1/s]", default=0.3),
-    "k_u": POS("rate of the speed loop on the nominal ship, at least 3 k_s [1/s]", default=1.0),
-    "k_heading": POS("yaw acceleration asked per radian of heading error [1/s^2]", default=0.22),
-    "k_rate": POS("yaw acceleration asked per rad/s of yaw-rate error [1/s]", default=0.75),
-    "prior_m_u": POS("surge mass m_u of the nominal ship [kg]", default=1.2e5),
-    "prior_d_u1": NONNEG("linear surge damping d_u1 of the nominal ship [kg/s]", default=2.15e4),
-    "prior_c_u2": NONNEG("quadratic surge damping over linear, d_u2 / d_u1 [s/m]", default=0.2),
-    "prior_c_u3": NONNEG("cubic surge damping over linear, d_u3 / d_u1 [s^2/m^2]", default=0.1),
-    "prior_m_r": POS("yaw inertia m_r of the nominal ship [kg m^2]", default=6.36e7),
-    "prior_d_r1": NONNEG("linear yaw damping d_r1 of the nominal ship [kg m^2/s]", default=8.02e6),
-    "prior_c_r2": NONNEG("quadratic yaw damping over linear, d_r2 / d_r1 [s]", default=0.2),
-    "prior_c_r3": NONNEG("cubic yaw damping over linear, d_r3 / d_r1 [s^2]", default=0.1),
-    "sway_filter_s": NONNEG("time constant of the low-pass on the sway v in the line of sight [s], 0 = none",
-                            default=5.0),
-}.items()}
+PARAMS = {
+    PREFIX + k: v
+    for k, v in {
+        "k_s": POS("along-track gain: the closing speed per metre of gap beyond delta [1/s]", default=0.3),
+        "k_u": POS("rate of the speed loop on the nominal ship, at least 3 k_s [1/s]", default=1.0),
+        "k_heading": POS("yaw acceleration asked per radian of heading error [1/s^2]", default=0.22),
+        "k_rate": POS("yaw acceleration asked per rad/s of yaw-rate error [1/s]", default=0.75),
+        "prior_m_u": POS("surge mass m_u of the nominal ship [kg]", default=1.2e5),
+        "prior_d_u1": NONNEG("linear surge damping d_u1 of the nominal ship [kg/s]", default=2.15e4),
+        "prior_c_u2": NONNEG("quadratic surge damping over linear, d_u2 / d_u1 [s/m]", default=0.2),
+        "prior_c_u3": NONNEG("cubic surge damping over linear, d_u3 / d_u1 [s^2/m^2]", default=0.1),
+        "prior_m_r": POS("yaw inertia m_r of the nominal ship [kg m^2]", default=6.36e7),
+        "prior_d_r1": NONNEG("linear yaw damping d_r1 of the nominal ship [kg m^2/s]", default=8.02e6),
+        "prior_c_r2": NONNEG("quadratic yaw damping over linear, d_r2 / d_r1 [s]", default=0.2),
+        "prior_c_r3": NONNEG("cubic yaw damping over linear, d_r3 / d_r1 [s^2]", default=0.1),
+        "sway_filter_s": NONNEG(
+            "time constant of the low-pass on the sway v in the line of sight [s], 0 = none", default=5.0
+        ),
+    }.items()
+}
 
 
 @dataclass(frozen=True)
@@ -62,15 +67,17 @@ class PdShipController:
     def check_params(params: dict) -> None:
         k_u, k_s = params[PREFIX + "k_u"], params[PREFIX + "k_s"]
         if k_u < 3.0 * k_s:
-            raise ValueError(f"{PREFIX}k_u = {k_u:g} must be at least 3 k_s = {3.0 * k_s:g} "
-                             "(the speed loop faster than the along-track loop it serves)")
+            raise ValueError(
+                f"{PREFIX}k_u = {k_u:g} must be at least 3 k_s = {3.0 * k_s:g} "
+                "(the speed loop faster than the along-track loop it serves)"
+            )
 
     @classmethod
-    def from_params(cls, params: dict) -> "PdShipController":
+    def from_params(cls, params: dict) -> PdShipController:
         return cls(params)
 
     def __init__(self, params: dict):
-        self.p = {k[len(PREFIX):]: float(v) for k, v in params.items() if k.startswith(PREFIX)}
+        self.p = {k[len(PREFIX) :]: float(v) for k, v in params.items() if k.startswith(PREFIX)}
         self.delta = float(params["delta"])
         self.limits = (float(params["tau_u_max"]), float(params["tau_r_max"]))
         self.sway_filter = SwayFilter(self.p["sway_filter_s"])
@@ -95,11 +102,15 @@ class PdShipController:
         x, y, psi, u, v, r = map(float, ship)
         _, _, z_se, _, psi_se, omega, psi_sd_dot = line_of_sight(x, y, psi, u, self.sway_filter(v, dt), ref)
         u_d = omega + p["k_s"] * (z_se - self.delta)
-        tau_u, sat_u = clip(damping(p["prior_d_u1"], p["prior_c_u2"], p["prior_c_u3"], u_d)
-                            + p["k_u"] * p["prior_m_u"] * (u_d - u), self.limits[0])
-        tau_r, sat_r = clip(damping(p["prior_d_r1"], p["prior_c_r2"], p["prior_c_r3"], psi_sd_dot)
-                            + p["prior_m_r"] * (p["k_heading"] * -psi_se + p["k_rate"] * (psi_sd_dot - r)),
-                            self.limits[1])
+        tau_u, sat_u = clip(
+            damping(p["prior_d_u1"], p["prior_c_u2"], p["prior_c_u3"], u_d) + p["k_u"] * p["prior_m_u"] * (u_d - u),
+            self.limits[0],
+        )
+        tau_r, sat_r = clip(
+            damping(p["prior_d_r1"], p["prior_c_r2"], p["prior_c_r3"], psi_sd_dot)
+            + p["prior_m_r"] * (p["k_heading"] * -psi_se + p["k_rate"] * (psi_sd_dot - r)),
+            self.limits[1],
+        )
         self.saturated["tau_u"] += sat_u
         self.saturated["tau_r"] += sat_r
         self.samples += 1

@@ -1,8 +1,9 @@
 """One factory per extension point, shared by the nodes and the ROS-free closed loop: the
 implementation a configuration names, found in the registry and built from its parameters."""
+
 from __future__ import annotations
 
-from typing import Mapping
+from collections.abc import Mapping
 
 from usvuav_msgs_py import registry
 from usvuav_msgs_py.params import prefixed

@@ -1,5 +1,6 @@
 """psi_ad of eq (15): the UAV's heading reference, one rule for the controller node, the ROS-free
 closed loop and the metrics (scalar and per-sample forms)."""
+
 from __future__ import annotations
 
 import math
@@ -9,8 +10,7 @@ import numpy as np
 from usvuav_guidance.lvs import desired_heading
 
 
-def heading_reference(x_al: float, y_al: float, psi_al: float, x_a: float, y_a: float,
-                      los_distance: float) -> float:
+def heading_reference(x_al: float, y_al: float, psi_al: float, x_a: float, y_a: float, los_distance: float) -> float:
     """The line of sight from the UAV (x_a, y_a) to the LVA (eq 15) while the UAV is farther than
     ``los_distance`` from it; closer, the line of sight is ill-defined and the LVA's own heading
     psi_al is used [rad]."""

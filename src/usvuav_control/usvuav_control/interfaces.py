@@ -13,9 +13,11 @@ Diagnostics: a mapping of names to numbers published on /diagnostics every
 bound) and ``samples`` become metrics.json's ``adaptation`` block (the fuzzy laws' hat-lambda,
 hat-Gamma and W^T phi; a PID's integrators).
 """
+
 from __future__ import annotations
 
-from typing import Mapping, Protocol, Sequence, runtime_checkable
+from collections.abc import Mapping, Sequence
+from typing import Protocol, runtime_checkable
 
 
 @runtime_checkable
@@ -25,7 +27,7 @@ class ShipController(Protocol):
     PARAMS: Mapping
 
     @classmethod
-    def from_params(cls, params: Mapping) -> "ShipController":
+    def from_params(cls, params: Mapping) -> ShipController:
         """The law from its node's validated parameters (its own and the node's: delta, the limits)."""
 
     def compute(self, ship: Sequence[float], ref, dt: float) -> tuple[float, float]:
@@ -51,7 +53,7 @@ class AircraftController(Protocol):
     PARAMS: Mapping
 
     @classmethod
-    def from_params(cls, params: Mapping) -> "AircraftController":
+    def from_params(cls, params: Mapping) -> AircraftController:
         """The law from its node's validated parameters (its own and the node's: m, g, the limits)."""
 
     def compute(self, uav: Sequence[float], ref, psi_ref: float, dt: float) -> tuple[float, float, float, float]:
@@ -78,7 +80,7 @@ class Link(Protocol):
     transmissions: int  # changes of the delivered value so far (a first non-zero value counts)
 
     @classmethod
-    def from_params(cls, params: Mapping) -> "Link":
+    def from_params(cls, params: Mapping) -> Link:
         """The link from its channel's validated parameters (keys without the ``<channel>.`` prefix)."""
 
     def __call__(self, u: float) -> float:

@@ -1,5 +1,6 @@
 """The ship's tracking errors every ship law is judged by, whatever errors the law itself uses:
 z_se (eq 16), psi_se against the line of sight to the LVS (eq 30) and psi_s - psi_sl (eq 17)."""
+
 from __future__ import annotations
 
 import math

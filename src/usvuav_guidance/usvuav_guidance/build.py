@@ -1,5 +1,6 @@
 """The guidance's reference generators built from its parameters: the one place that reads the
 `guidance` section (the node and the ROS-free closed loop both call these)."""
+
 from __future__ import annotations
 
 from usvuav_msgs_py.params import path_of, prefixed
@@ -24,8 +25,9 @@ def make_ship_reference(p: dict, ship=None):
     if needs_ship_state(p):
         if ship is None:
             raise ValueError("usv.start = from_ship needs the ship's initial state")
-        start = LvsStart(p["usv.start_ahead_m"], p["usv.accel_mps2"], p["usv.yaw_accel_max_rad_s2"],
-                         p["usv.decel_mps2"])
+        start = LvsStart(
+            p["usv.start_ahead_m"], p["usv.accel_mps2"], p["usv.yaw_accel_max_rad_s2"], p["usv.decel_mps2"]
+        )
     return path_of(p).build(p, start, ship)
 
 

@@ -1,5 +1,6 @@
 """The guidance's rules over its own parameters that need its geometry (run at load by the
 launchers through ``params.load_config(checks=...)``, and by the guidance node at its start)."""
+
 from __future__ import annotations
 
 from usvuav_msgs_py.params import path_of, prefixed
@@ -21,9 +22,11 @@ def check_guidance(p: dict) -> None:
     if p["usv.start"] == "from_ship":  # the LVS slows down to stop at W_n over u_d^2 / (2 decel)
         stop = path.total_length - p["usv.u_d"] ** 2 / (2.0 * p["usv.decel_mps2"])
         if p["uav.w_end_s_m"] > stop:
-            raise ValueError(f"uav.w_end_s_m = {p['uav.w_end_s_m']:g} m lies in the LVS's stop at the path's end "
-                             f"(the last u_d^2 / (2 decel_mps2) = {path.total_length - stop:g} m, where the detour "
-                             f"would outrun it): must be <= {stop:g} m")
+            raise ValueError(
+                f"uav.w_end_s_m = {p['uav.w_end_s_m']:g} m lies in the LVS's stop at the path's end "
+                f"(the last u_d^2 / (2 decel_mps2) = {path.total_length - stop:g} m, where the detour "
+                f"would outrun it): must be <= {stop:g} m"
+            )
 
 
 CHECKS = {"guidance": check_guidance}

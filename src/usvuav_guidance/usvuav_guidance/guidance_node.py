@@ -11,6 +11,7 @@ state at t = 0, and the LVA begins at the drone's: the node waits for the ship's
 (and the drone's) first pose and twist (stamped 0) before it publishes the
 reference of step 0, then drops those subscriptions.
 """
+
 from __future__ import annotations
 
 import math
@@ -22,17 +23,15 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from visualization_msgs.msg import MarkerArray
 
-from usvuav_msgs_py import cdr
+from usvuav_msgs_py import cdr, qos, topics
 from usvuav_msgs_py import conversions as cv
-from usvuav_msgs_py import qos, topics
+from usvuav_msgs_py.hygiene import Hygiene
 from usvuav_msgs_py.ros_params import declare_validated
 from usvuav_msgs_py.runtime import main_for
-
-from usvuav_msgs_py.hygiene import Hygiene
 from usvuav_msgs_py.sync import StampSync
 
-from .checks import check_guidance
 from .build import make_aircraft_reference, make_ship_reference, needs_ship_state
+from .checks import check_guidance
 from .scene import plan_scene
 
 
@@ -51,8 +50,10 @@ class GuidanceNode(Node):
         self.pub_diag = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, qos.LOOP)
         self.pub_path = self.create_publisher(Path, topics.USV_PATH, qos.LATCHED)
         self.pub_markers = self.create_publisher(MarkerArray, topics.GUIDANCE_MARKERS, qos.LATCHED)
-        self.hygiene = Hygiene(self.get_logger(), lambda: self.pub_diag.publish(
-            cv.diagnostic_array(self.k * self.dt_ns, "guidance", self.hygiene.values())))
+        self.hygiene = Hygiene(
+            self.get_logger(),
+            lambda: self.pub_diag.publish(cv.diagnostic_array(self.k * self.dt_ns, "guidance", self.hygiene.values())),
+        )
         self.create_subscription(Clock, topics.CLOCK, self.on_clock, qos.LOOP, raw=True)
         if p["uav_enabled"]:
             self.pub_uav_pose = self.create_publisher(PoseStamped, topics.UAV_REF_POSE, qos.LOOP)
@@ -66,11 +67,14 @@ class GuidanceNode(Node):
             self._ship0 = {}
             self._ship_subs = [
                 self.create_subscription(PoseStamped, topics.USV_POSE, self._ship_cb("pose", 7), qos.LOOP, raw=True),
-                self.create_subscription(TwistStamped, topics.USV_TWIST, self._ship_cb("twist", 6), qos.LOOP,
-                                         raw=True)]
+                self.create_subscription(TwistStamped, topics.USV_TWIST, self._ship_cb("twist", 6), qos.LOOP, raw=True),
+            ]
             if p["uav_enabled"]:  # (the drone's pose at t = 0 comes through on_uav_pose)
-                self._ship_subs.append(self.create_subscription(
-                    TwistStamped, topics.UAV_TWIST, self._ship_cb("uav_twist", 6), qos.LOOP, raw=True))
+                self._ship_subs.append(
+                    self.create_subscription(
+                        TwistStamped, topics.UAV_TWIST, self._ship_cb("uav_twist", 6), qos.LOOP, raw=True
+                    )
+                )
         else:
             self._start(None)
 
@@ -80,19 +84,30 @@ class GuidanceNode(Node):
         return self.lvs.progress if self.lvs is not None else 0.0
 
     def _ship_cb(self, slot: str, n_values: int):
-        frame = {"pose": topics.MAP_FRAME, "twist": topics.USV_FRAME, "uav_pose": topics.MAP_FRAME,
-                 "uav_twist": topics.UAV_FRAME}[slot]
+        frame = {
+            "pose": topics.MAP_FRAME,
+            "twist": topics.USV_FRAME,
+            "uav_pose": topics.MAP_FRAME,
+            "uav_twist": topics.UAV_FRAME,
+        }[slot]
 
         def cb(data: bytes) -> None:
             if self.lvs is not None:
                 return  # started: later states are not needed (single-process delivery keeps sending them)
             msg = cdr.decode(data, n_values)
-            values = cv.unpack_planar_pose(msg) if slot == "pose" else \
-                cv.unpack_planar_twist(msg) if slot == "twist" else msg.v
-            if msg.t_ns != 0 or not self.hygiene.ok(slot.replace("_", " ") if "uav" in slot else f"ship {slot}",
-                                                    values, msg.frame, frame, msg.t_ns, 0):
+            values = (
+                cv.unpack_planar_pose(msg)
+                if slot == "pose"
+                else cv.unpack_planar_twist(msg)
+                if slot == "twist"
+                else msg.v
+            )
+            if msg.t_ns != 0 or not self.hygiene.ok(
+                slot.replace("_", " ") if "uav" in slot else f"ship {slot}", values, msg.frame, frame, msg.t_ns, 0
+            ):
                 return
             self._store_start(slot, values if not slot.startswith("uav") else msg)
+
         return cb
 
     def _store_start(self, slot: str, value) -> None:
@@ -137,9 +152,16 @@ class GuidanceNode(Node):
         s = self.lvs.state()
         self.pub_pose.publish(cv.planar_pose(t, s.x, s.y, s.psi, topics.MAP_FRAME))
         self.pub_twist.publish(cv.planar_twist(t, s.u, 0.0, s.r, topics.LVS_FRAME))
-        status = {"progress": round(self.lvs.progress, 6), "finished": self.lvs.finished,
-                  "lvs_distance_m": round(self.lvs.distance, 3), "s_m": round(self.lvs.s, 3), "off_path_m": round(self.lvs.off_path, 3), "eta_rad": round(self.lvs.eta, 4),
-                  "x_sl": round(s.x, 3), "y_sl": round(s.y, 3)}
+        status = {
+            "progress": round(self.lvs.progress, 6),
+            "finished": self.lvs.finished,
+            "lvs_distance_m": round(self.lvs.distance, 3),
+            "s_m": round(self.lvs.s, 3),
+            "off_path_m": round(self.lvs.off_path, 3),
+            "eta_rad": round(self.lvs.eta, 4),
+            "x_sl": round(s.x, 3),
+            "y_sl": round(s.y, 3),
+        }
         passed = getattr(self.lvs, "passed", None)  # (a waypoint path's LVS: the waypoints it has passed)
         if passed is not None:
             status["waypoint"] = len(passed)  # W_1..W_k passed
@@ -151,8 +173,9 @@ class GuidanceNode(Node):
             c, sn = math.cos(a.psi), math.sin(a.psi)
             self.pub_uav_pose.publish(cv.uav_pose(t, a.x, a.y, a.z, 0.0, 0.0, a.psi, topics.MAP_FRAME))
             # reference velocity in the LVA frame (x along psi_al), yaw rate r_al
-            self.pub_uav_twist.publish(cv.planar_twist(t, c * a.vx + sn * a.vy, -sn * a.vx + c * a.vy, a.r,
-                                                       topics.LVA_FRAME, w=a.vz))
+            self.pub_uav_twist.publish(
+                cv.planar_twist(t, c * a.vx + sn * a.vy, -sn * a.vx + c * a.vy, a.r, topics.LVA_FRAME, w=a.vz)
+            )
             status["phase"] = a.phase
         self.pub_status.publish(cv.diagnostic_array(t, "guidance", status))
 
@@ -163,8 +186,10 @@ class GuidanceNode(Node):
             i, _ = passed[self._waypoints_told]
             self._waypoints_told += 1
             self.pub_diag.publish(cv.diagnostic_array(t, "guidance", {**self.hygiene.values(), "waypoint_passed": i}))
-            self.get_logger().info(f"t = {t / cv.NS_PER_S:.1f} s: W{i} passed" + (
-                f" (after a {self.lvs.join_m:.0f} m join leg)" if i == 1 and self.lvs.join_m > 0.0 else ""))
+            self.get_logger().info(
+                f"t = {t / cv.NS_PER_S:.1f} s: W{i} passed"
+                + (f" (after a {self.lvs.join_m:.0f} m join leg)" if i == 1 and self.lvs.join_m > 0.0 else "")
+            )
 
     def on_clock(self, data: bytes) -> None:
         t = cdr.decode_clock(data)

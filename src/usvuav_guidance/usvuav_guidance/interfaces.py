@@ -1,9 +1,11 @@
 """The extension point of usvuav_guidance: a kind of path for the ship's reference (registered by
 name in the entry-point group usvuav.path, selected by ``guidance.usv.mode``, its parameters under
 ``usv.``: ``usvuav_msgs_py.registry`` finds it, as it finds the laws and links of usvuav_control)."""
+
 from __future__ import annotations
 
-from typing import Mapping, Protocol, runtime_checkable
+from collections.abc import Mapping
+from typing import Protocol, runtime_checkable
 
 
 @runtime_checkable

@@ -14,6 +14,7 @@ back within a radius of it.
 Pure numpy/math: no rclpy here. The per-step reference is float math (numpy's
 per-call overhead dominates on 2-vectors); the public geometry returns arrays.
 """
+
 from __future__ import annotations
 
 import math
@@ -97,7 +98,7 @@ class LvaParams:
     start_max_m: float = 50.0
 
     @staticmethod
-    def from_config(cfg: dict) -> "LvaParams":
+    def from_config(cfg: dict) -> LvaParams:
         """Build from a dict of the field names (all required; unknown keys are errors)."""
         names = [f.name for f in fields(LvaParams)]
         unknown = set(cfg) - set(names)
@@ -126,7 +127,7 @@ class LvaParams:
         offset toward the detour side, so the target area stays L_a from the ship's path [m]."""
         return self.l_a_m - self.side_sign * self.offset_m[1]
 
-    def validate(self, path: WaypointPath | None = None) -> "LvaParams":
+    def validate(self, path: WaypointPath | None = None) -> LvaParams:
         """Raise ValueError naming the parameter and its allowed range; return self.
 
         With ``path``, also check that W_start and W_end each lie on a leg, at least r_turn_m
@@ -137,16 +138,29 @@ class LvaParams:
             raise ValueError(f"side must be 'left' or 'right', got {self.side!r}")
         if len(self.offset_m) != 2 or not all(math.isfinite(v) for v in self.offset_m):
             raise ValueError(f"offset_m must be two finite numbers [along, cross] in m, got {self.offset_m!r}")
-        for name in ("w_start_s_m", "w_end_s_m", "l_a_m", "w_set_m", "r_turn_m", "z_set_m",
-                     "climb_rate_mps", "rendezvous_radius_m", "accel_mps2",
-                     "yaw_accel_max_rad_s2", "smoothing_s", "start_max_m"):
+        for name in (
+            "w_start_s_m",
+            "w_end_s_m",
+            "l_a_m",
+            "w_set_m",
+            "r_turn_m",
+            "z_set_m",
+            "climb_rate_mps",
+            "rendezvous_radius_m",
+            "accel_mps2",
+            "yaw_accel_max_rad_s2",
+            "smoothing_s",
+            "start_max_m",
+        ):
             if not math.isfinite(getattr(self, name)):
                 raise ValueError(f"{name} must be finite, got {getattr(self, name)}")
         if self.w_start_s_m < 0.0:
             raise ValueError(f"w_start_s_m must be >= 0 m, got {self.w_start_s_m}")
         if self.w_end_s_m <= self.w_start_s_m:
-            raise ValueError(f"w_start_s_m ({self.w_start_s_m} m) must come before w_end_s_m "
-                             f"({self.w_end_s_m} m): need w_start_s_m < w_end_s_m")
+            raise ValueError(
+                f"w_start_s_m ({self.w_start_s_m} m) must come before w_end_s_m "
+                f"({self.w_end_s_m} m): need w_start_s_m < w_end_s_m"
+            )
         if self.l_a_m <= 0.0:
             raise ValueError(f"l_a_m (L_a) must be > 0 m, got {self.l_a_m}")
         if self.z_set_m <= 0.0:
@@ -165,17 +179,23 @@ class LvaParams:
             raise ValueError(f"rendezvous_radius_m must be > 0 m, got {self.rendezvous_radius_m}")
         e, lw, r = self.excursion_m, self.l_w, self.r_turn_m
         if e <= 0.0:
-            raise ValueError(f"offset_m cross-track ({self.offset_m[1]} m) puts the accompany line beyond "
-                             f"the target area: need side-ward offset < l_a_m = {self.l_a_m} m")
+            raise ValueError(
+                f"offset_m cross-track ({self.offset_m[1]} m) puts the accompany line beyond "
+                f"the target area: need side-ward offset < l_a_m = {self.l_a_m} m"
+            )
         r_max = min(e / 2.0, lw / 4.0)  # a quarter arc out and one back on each side
         if not 0.0 < r <= r_max:
-            raise ValueError(f"r_turn_m must be in (0, {r_max:g}] m = (0, min(L_a/2 = {e / 2:g}, "
-                             f"L_w/4 = {lw / 4:g})] (L_a less any side-ward offset), got {r}")
+            raise ValueError(
+                f"r_turn_m must be in (0, {r_max:g}] m = (0, min(L_a/2 = {e / 2:g}, "
+                f"L_w/4 = {lw / 4:g})] (L_a less any side-ward offset), got {r}"
+            )
         if path is not None:
             self._validate_on(path)  # W_set against the parallel leg on this path
         elif not 0.0 < self.w_set_m <= lw - 4.0 * r:
-            raise ValueError(f"w_set_m (W_set) must be in (0, L_w - 4 r_turn = {lw - 4 * r:g}] m "
-                             f"(the straight of the parallel leg on a straight window), got {self.w_set_m}")
+            raise ValueError(
+                f"w_set_m (W_set) must be in (0, L_w - 4 r_turn = {lw - 4 * r:g}] m "
+                f"(the straight of the parallel leg on a straight window), got {self.w_set_m}"
+            )
         return self
 
     def _validate_on(self, path: WaypointPath) -> None:
@@ -187,10 +207,13 @@ class LvaParams:
                 i -= 1
             lo, hi = cum[i] + r, cum[i + 1] - r
             if not lo <= v <= hi:
-                raise ValueError(f"{name} = {v:g} m must lie on a leg, r_turn_m = {r:g} m inside it (where the "
-                                 f"LVS's arc length s is exact): it is on leg {i + 1} (s in [{cum[i]:g}, "
-                                 f"{cum[i + 1]:g}] m), so in [{lo:g}, {hi:g}] m")
+                raise ValueError(
+                    f"{name} = {v:g} m must lie on a leg, r_turn_m = {r:g} m inside it (where the "
+                    f"LVS's arc length s is exact): it is on leg {i + 1} (s in [{cum[i]:g}, "
+                    f"{cum[i + 1]:g}] m), so in [{lo:g}, {hi:g}] m"
+                )
         SeparationPath.on_path(path, self)  # raises when the detour does not fit the path
+
 
 def separation_length_closed_form(l_a: float, l_w: float, r_turn: float) -> float:
     """2 L_a + L_w + (2 pi - 8) r_turn [m], the detour length of eq (15) on a straight window (the
@@ -217,8 +240,10 @@ class _Primitive:
         if self.kappa == 0.0:
             return x0 + l * math.cos(self.psi0), y0 + l * math.sin(self.psi0)
         psi1 = self.psi0 + self.kappa * l
-        return (x0 + (math.sin(psi1) - math.sin(self.psi0)) / self.kappa,
-                y0 - (math.cos(psi1) - math.cos(self.psi0)) / self.kappa)
+        return (
+            x0 + (math.sin(psi1) - math.sin(self.psi0)) / self.kappa,
+            y0 - (math.cos(psi1) - math.cos(self.psi0)) / self.kappa,
+        )
 
 
 class SeparationPath:
@@ -242,13 +267,29 @@ class SeparationPath:
     parallel : the parallel leg as (length, curvature) pieces; default one straight of L_w - 4 r
     """
 
-    def __init__(self, start, heading: float, l_w: float, excursion: float, r_turn: float,
-                 side_sign: float, w_set: float, parallel=None):
+    def __init__(
+        self,
+        start,
+        heading: float,
+        l_w: float,
+        excursion: float,
+        r_turn: float,
+        side_sign: float,
+        w_set: float,
+        parallel=None,
+    ):
         k = side_sign / r_turn
         quarter = 0.5 * math.pi * r_turn
         parallel = list(parallel) if parallel is not None else [(l_w - 4 * r_turn, 0.0)]
-        spec = [(quarter, k), (excursion - 2 * r_turn, 0.0), (quarter, -k), *parallel,
-                (quarter, -k), (excursion - 2 * r_turn, 0.0), (quarter, k)]
+        spec = [
+            (quarter, k),
+            (excursion - 2 * r_turn, 0.0),
+            (quarter, -k),
+            *parallel,
+            (quarter, -k),
+            (excursion - 2 * r_turn, 0.0),
+            (quarter, k),
+        ]
         prims, p, psi, sigma = [], np.asarray(start, float), float(heading), 0.0
         for length, kappa in spec:
             prim = _Primitive(sigma, length, (float(p[0]), float(p[1])), psi, kappa)
@@ -266,7 +307,7 @@ class SeparationPath:
         self._starts = tuple(float(q.sigma0) for q in prims)
 
     @staticmethod
-    def on_path(path: WaypointPath, params: "LvaParams") -> "SeparationPath":
+    def on_path(path: WaypointPath, params: LvaParams) -> SeparationPath:
         """The detour of ``params`` on the ship's ``path``, W_start and W_end on any legs.
 
         The parallel leg runs on the ship's legs offset by L_a to the detour's side, from 2 r_turn
@@ -293,9 +334,11 @@ class SeparationPath:
             turn = f"the turn of {math.degrees(abs(theta)):.0f} deg at W_{w}"
             if theta * side > 0.0:  # the detour inside the turn: its legs meet at the miter, rounded with r
                 if cos_t <= -1.0 + 1e-9:
-                    raise ValueError(f"the separation window (w_start_s_m = {p.w_start_s_m:g} m to w_end_s_m = "
-                                     f"{p.w_end_s_m:g} m) spans the reversal at W_{w}: a turn too sharp for a "
-                                     "detour inside it (it must lie on the other side, or off the corner)")
+                    raise ValueError(
+                        f"the separation window (w_start_s_m = {p.w_start_s_m:g} m to w_end_s_m = "
+                        f"{p.w_end_s_m:g} m) spans the reversal at W_{w}: a turn too sharp for a "
+                        "detour inside it (it must lie on the other side, or off the corner)"
+                    )
                 x = v + side * p.l_a_m * (n[j] + n[j + 1]) / (1.0 + cos_t)
                 t = r * math.tan(0.5 * abs(theta))
                 entry, leave, arc = x - t * d[j], x + t * d[j + 1], (r * abs(theta), math.copysign(1.0 / r, theta))
@@ -304,22 +347,27 @@ class SeparationPath:
                 arc = (p.l_a_m * abs(theta), math.copysign(1.0 / p.l_a_m, theta) if theta else 0.0)
             straight = float((entry - here) @ d[j])
             if straight < 0.0:
-                raise ValueError(f"the separation window spans {turn}, too sharp for it: the detour at l_a_m = "
-                                 f"{p.l_a_m:g} m with r_turn_m = {r:g} m lacks {-straight:.1f} m of its leg between "
-                                 f"{where} and that corner (the window must leave it that room, or l_a_m and "
-                                 "r_turn_m be smaller)")
+                raise ValueError(
+                    f"the separation window spans {turn}, too sharp for it: the detour at l_a_m = "
+                    f"{p.l_a_m:g} m with r_turn_m = {r:g} m lacks {-straight:.1f} m of its leg between "
+                    f"{where} and that corner (the window must leave it that room, or l_a_m and "
+                    "r_turn_m be smaller)"
+                )
             pieces += [(straight, 0.0), arc]
             here, where = leave, f"W_{w}"
         straight = float((f_pt - here) @ d[-1])
         if straight < 0.0:
-            raise ValueError(f"the separation window is too short for its corners: the detour at l_a_m = "
-                             f"{p.l_a_m:g} m with r_turn_m = {r:g} m lacks {-straight:.1f} m of its leg between "
-                             f"{where} and W_end (w_end_s_m = {p.w_end_s_m:g} m must leave it that room)")
+            raise ValueError(
+                f"the separation window is too short for its corners: the detour at l_a_m = "
+                f"{p.l_a_m:g} m with r_turn_m = {r:g} m lacks {-straight:.1f} m of its leg between "
+                f"{where} and W_end (w_end_s_m = {p.w_end_s_m:g} m must leave it that room)"
+            )
         pieces.append((straight, 0.0))
         par_length = sum(length for length, _ in pieces)
         if not 0.0 < p.w_set_m <= par_length:
-            raise ValueError(f"w_set_m (W_set) must be in (0, {par_length:g}] m (the parallel leg of this "
-                             f"window), got {p.w_set_m}")
+            raise ValueError(
+                f"w_set_m (W_set) must be in (0, {par_length:g}] m (the parallel leg of this window), got {p.w_set_m}"
+            )
         heading = math.atan2(d[0][1], d[0][0])
         return SeparationPath(start, heading, p.l_w, p.excursion_m, r, side, p.w_set_m, pieces)
 
@@ -438,9 +486,11 @@ class LogicVirtualAircraft:
         if not lvs.u_d > 0.0:
             raise ValueError(f"the LVS speed u_sl must be > 0 m/s for eq (15), got {lvs.u_d}")
         if lvs.s >= params.w_start_s_m:
-            raise ValueError(f"uav.w_start_s_m = {params.w_start_s_m:g} m is not allowed: the LVS starts at s = "
-                             f"{lvs.s:g} m on the path (placed from plant.usv.initial_state), past it: put the "
-                             "window after the LVS's start, or start the ship before W_start")
+            raise ValueError(
+                f"uav.w_start_s_m = {params.w_start_s_m:g} m is not allowed: the LVS starts at s = "
+                f"{lvs.s:g} m on the path (placed from plant.usv.initial_state), past it: put the "
+                "window after the LVS's start, or start the ship before W_start"
+            )
         self.lvs = lvs
         self.params = params
         path = lvs.path
@@ -539,8 +589,9 @@ class LogicVirtualAircraft:
                 self.phase, self.completed = ACCOMPANY, True
                 self.phase_times[ACCOMPANY_AGAIN] = float(t)
                 self._event("rendezvous_complete", t, (state.x, state.y))
-                state = LvaState(state.x, state.y, state.z, state.psi, state.u, state.r,
-                                 state.vx, state.vy, state.vz, ACCOMPANY)
+                state = LvaState(
+                    state.x, state.y, state.z, state.psi, state.u, state.r, state.vx, state.vy, state.vz, ACCOMPANY
+                )
         self._state = state
         return state
 
@@ -563,8 +614,9 @@ class LogicVirtualAircraft:
             return state
         if self._smooth is None:
             s0 = self._state
-            self._smooth = ReferenceSmoother(self.params.smoothing_s, dt, (s0.x, s0.y, s0.vx, s0.vy),
-                                             (s0.vx, s0.vy, 0.0, 0.0))
+            self._smooth = ReferenceSmoother(
+                self.params.smoothing_s, dt, (s0.x, s0.y, s0.vx, s0.vy), (s0.vx, s0.vy, 0.0, 0.0)
+            )
         x, y, vx, vy = self._smooth((state.x, state.y, state.vx, state.vy))
         return LvaState(x, y, state.z, state.psi, state.u, state.r, vx, vy, state.vz, state.phase)
 
@@ -578,8 +630,9 @@ class LogicVirtualAircraft:
         r_want = state.r + math.copysign(min(math.sqrt(2.0 * a * abs(e)), abs(e) / HEADING_TIME_S), e)
         self._r += min(max(r_want - self._r, -a * dt), a * dt)
         self._psi = math.remainder(self._psi + self._r * dt, math.tau)
-        return LvaState(state.x, state.y, state.z, self._psi, state.u, self._r, state.vx, state.vy, state.vz,
-                        state.phase)
+        return LvaState(
+            state.x, state.y, state.z, self._psi, state.u, self._r, state.vx, state.vy, state.vz, state.phase
+        )
 
     def _check_start(self, x: float, y: float) -> None:
         """Refuse a UAV that starts farther than start_max_m from its accompany point."""
@@ -587,10 +640,12 @@ class LogicVirtualAircraft:
         gap, lim = math.hypot(x - ax, y - ay), self.params.start_max_m
         if gap > lim:
             v = 1.875 * math.sqrt(self.params.accel_mps2 * gap / 6.0)
-            e = ValueError(f"uav.start_max_m = {lim:g} m is not allowed for this start: the UAV starts {gap:.0f} m "
-                           f"from its accompany point ({ax:.1f}, {ay:.1f}) m beside the ship's start (the join "
-                           f"would fly at up to {v:.1f} m/s): start it on the ship, plant.uav.initial_state "
-                           f"within {lim:g} m of that point, or raise uav.start_max_m")
+            e = ValueError(
+                f"uav.start_max_m = {lim:g} m is not allowed for this start: the UAV starts {gap:.0f} m "
+                f"from its accompany point ({ax:.1f}, {ay:.1f}) m beside the ship's start (the join "
+                f"would fly at up to {v:.1f} m/s): start it on the ship, plant.uav.initial_state "
+                f"within {lim:g} m of that point, or raise uav.start_max_m"
+            )
             e.node = "plant"  # the file to fix is the one that placed the vehicles
             raise e
 
@@ -621,8 +676,7 @@ class LogicVirtualAircraft:
         # acceleration at 0 and 1 (no step in the drone's attitude reference at either end)
         h0, h1 = 1 - 10 * s**3 + 15 * s**4 - 6 * s**5, s - 6 * s**3 + 8 * s**4 - 3 * s**5
         d0, d1 = (-30 * s**2 + 60 * s**3 - 30 * s**4) / T, (1 - 18 * s**2 + 32 * s**3 - 15 * s**4) / T
-        return (gx * h0 + dx * T * h1, gy * h0 + dy * T * h1,
-                gx * d0 + dx * T * d1, gy * d0 + dy * T * d1)
+        return (gx * h0 + dx * T * h1, gy * h0 + dy * T * h1, gx * d0 + dx * T * d1, gy * d0 + dy * T * d1)
 
     def _heading_blend_at(self) -> float:
         """The heading gap of the blend at the time since it began (0 once it is over)."""
@@ -640,8 +694,10 @@ class LogicVirtualAircraft:
 
     def _check_lvs_stepped(self, dt: float) -> None:
         if self.lvs.steps != self._last_steps + 1:
-            raise RuntimeError(f"the LVS was stepped {self.lvs.steps - self._last_steps} times since the last LVA "
-                               "step: step the LVS exactly once before LogicVirtualAircraft.step")
+            raise RuntimeError(
+                f"the LVS was stepped {self.lvs.steps - self._last_steps} times since the last LVA "
+                "step: step the LVS exactly once before LogicVirtualAircraft.step"
+            )
         self._last_steps = self.lvs.steps
 
     def _enter(self, phase: str, t: float, event: str) -> None:
@@ -702,8 +758,7 @@ class LogicVirtualAircraft:
             vx, vy = u * math.cos(psi), u * math.sin(psi)  # eq (14)
             if sig < self._fade_length:
                 vx, vy = vx - self._fade_xy[0] * u / self._fade_length, vy - self._fade_xy[1] * u / self._fade_length
-            return LvaState(x, y, self.z, math.atan2(math.sin(psi), math.cos(psi)), u, r,
-                            vx, vy, vz, self.phase)
+            return LvaState(x, y, self.z, math.atan2(math.sin(psi), math.cos(psi)), u, r, vx, vy, vz, self.phase)
         ls = self.lvs.state()
         x, y, vx, vy = self._accompany(ls)
         bx, by, bvx, bvy = self._blend_at()

@@ -7,6 +7,7 @@ point l ahead of its progress along the path: straight legs are followed exactly
 and the corners are rounded into arcs whose radius follows from the speed and the
 look-ahead distance, on any polyline (turns up to a reversal, legs shorter than l).
 """
+
 from __future__ import annotations
 
 import math
@@ -63,8 +64,13 @@ class LvsStart:
             raise ValueError("a clean start needs the ship's initial state")
         xs, ys, psi = float(ship[0]), float(ship[1]), float(ship[2])
         r = float(ship[5]) if len(ship) > 5 else 0.0
-        return (xs + self.ahead_m * math.cos(psi), ys + self.ahead_m * math.sin(psi), psi,
-                min(max(float(ship[3]), 0.0), u_d), r)
+        return (
+            xs + self.ahead_m * math.cos(psi),
+            ys + self.ahead_m * math.sin(psi),
+            psi,
+            min(max(float(ship[3]), 0.0), u_d),
+            r,
+        )
 
 
 def _slew(r_prev: float, r_want: float, limit: float, h: float) -> float:
@@ -219,8 +225,7 @@ def _advance_unicycle(x, y, psi, u, r, h):
     if abs(r) < 1e-12:
         return x + u * h * math.cos(psi), y + u * h * math.sin(psi), psi
     psi1 = psi + r * h
-    return (x + u / r * (math.sin(psi1) - math.sin(psi)),
-            y - u / r * (math.cos(psi1) - math.cos(psi)), psi1)
+    return (x + u / r * (math.sin(psi1) - math.sin(psi)), y - u / r * (math.cos(psi1) - math.cos(psi)), psi1)
 
 
 class LogicVirtualShip:
@@ -247,8 +252,16 @@ class LogicVirtualShip:
         first leg at full speed, no ramps.
     """
 
-    def __init__(self, path: WaypointPath, speed: float, lookahead: float, substeps: int = 5,
-                 start: LvsStart | None = None, ship=None, join_max_m: float = math.inf):
+    def __init__(
+        self,
+        path: WaypointPath,
+        speed: float,
+        lookahead: float,
+        substeps: int = 5,
+        start: LvsStart | None = None,
+        ship=None,
+        join_max_m: float = math.inf,
+    ):
         self.path = path  # the path asked for, W_1..W_n: s counts from W_1 on it
         self.u_d = float(speed)  # the cruise speed u_sl asked for
         self.speed = self.u_d  # u_sl now (ramps up from the ship's speed on a clean start)
@@ -269,8 +282,9 @@ class LogicVirtualShip:
             self.accel, self.yaw_accel_max, self.decel = start.accel_mps2, start.yaw_accel_max, start.decel_mps2
             self._join(join_max_m)
         # the reference point's arc length sigma (state, like s: it never goes back)
-        self.sigma = self._steer.circle_exit((self.x, self.y), self._s, self.lookahead,
-                                             self._s + REACH * self.lookahead)
+        self.sigma = self._steer.circle_exit(
+            (self.x, self.y), self._s, self.lookahead, self._s + REACH * self.lookahead
+        )
         self.distance = 0.0  # distance travelled by the LVS [m]
         self.steps = 0  # calls of step (the LVA checks it is stepped once per LVS step)
         self.finished = False
@@ -287,9 +301,11 @@ class LogicVirtualShip:
         if d <= self.lookahead and self._s <= 0.5 * self.lookahead:
             return  # on the path near W_1: steered as it is (the path's own start)
         if d > join_max_m:
-            raise ValueError(f"usv.join_max_m = {join_max_m:g} m is not allowed for this start: the LVS would start "
-                             f"{d:.0f} m from W_1 ({w1[0]:g}, {w1[1]:g}) (plant.usv.initial_state, usv.start_ahead_m "
-                             "ahead): start the ship nearer W_1, or raise usv.join_max_m to join from there")
+            raise ValueError(
+                f"usv.join_max_m = {join_max_m:g} m is not allowed for this start: the LVS would start "
+                f"{d:.0f} m from W_1 ({w1[0]:g}, {w1[1]:g}) (plant.usv.initial_state, usv.start_ahead_m "
+                "ahead): start the ship nearer W_1, or raise usv.join_max_m to join from there"
+            )
         self._steer = WaypointPath([self.x, *self.path.points[:, 0]], [self.y, *self.path.points[:, 1]])
         self._s0 = self.join_m = d
         self._s = 0.0
@@ -369,8 +385,7 @@ class LogicVirtualShip:
             # keeps the speed it needs to turn back onto it), never slower than one increment of
             # that ramp (so W_n is reached)
             left = max(total - self._s, math.hypot(xn - self.x, yn - self.y))
-            self.speed = min(self.u_d, u + self.accel * h,
-                             max(math.sqrt(2.0 * self.decel * left), self.decel * h))
+            self.speed = min(self.u_d, u + self.accel * h, max(math.sqrt(2.0 * self.decel * left), self.decel * h))
         if self.finished:
             self.r = 0.0
         elif self.yaw_accel_max == math.inf:
@@ -411,8 +426,17 @@ class ProfileVirtualShip:
     ahead of the ship on its heading, at its surge speed, and r_sl follows r_d(t) slew-limited.
     """
 
-    def __init__(self, profile: YawRateProfile, speed: float, x0=0.0, y0=0.0, psi0=0.0, substeps: int = 5,
-                 start: LvsStart | None = None, ship=None):
+    def __init__(
+        self,
+        profile: YawRateProfile,
+        speed: float,
+        x0=0.0,
+        y0=0.0,
+        psi0=0.0,
+        substeps: int = 5,
+        start: LvsStart | None = None,
+        ship=None,
+    ):
         self.profile = profile
         self.u_d = float(speed)
         self.speed = self.u_d
@@ -429,8 +453,9 @@ class ProfileVirtualShip:
         self.finished = False
 
     def state(self) -> LvsState:
-        return LvsState(self.x, self.y, self.psi, 0.0 if self.finished else self.speed,
-                        0.0 if self.finished else self.r)
+        return LvsState(
+            self.x, self.y, self.psi, 0.0 if self.finished else self.speed, 0.0 if self.finished else self.r
+        )
 
     @property
     def s(self) -> float:

@@ -2,6 +2,7 @@
 separation window and the drone's detour (Figure 3). The guidance node publishes it as
 nav_msgs/Path (/usv/path) and visualization_msgs/MarkerArray (/guidance/markers), once.
 """
+
 from __future__ import annotations
 
 import copy
@@ -17,6 +18,7 @@ from .lvs import LogicVirtualShip
 @dataclass(frozen=True)
 class Polyline:
     """A drawn line: ``points`` [(x, y, z)] in the map frame [m], its width [m] and RGBA colour."""
+
     name: str
     points: tuple
     width_m: float
@@ -27,6 +29,7 @@ class Polyline:
 class Scene:
     """The planned geometry of a run: the ship's path (what /usv/path carries), the waypoints
     with their labels, and (with the drone) the separation window on the path and the detour."""
+
     path: tuple  # [(x, y)] of the ship's path [m]
     waypoints: tuple = ()  # [(x, y)] W_1..W_n; empty for the eq (59) profile
     lines: tuple = field(default_factory=tuple)  # Polyline: the window, the detour, its target area
@@ -66,9 +69,16 @@ def plan_scene(lvs, lva: LogicVirtualAircraft | None = None, dt: float = 0.1, sp
         p, det, z = lva.params, lva.detour, lva.params.z_set_m
         window = _sampled(lambda s: (*lvs.path.point_at(p.w_start_s_m + s).tolist(), 0.0), p.l_w, spacing_m)
         lines.append(Polyline("separation_window", tuple(window), 6.0, (1.0, 0.55, 0.0, 0.9)))
-        lines.append(Polyline("detour", tuple(_sampled(lambda s: (*det.point_at(s).tolist(), z), det.length,
-                                                       spacing_m)), 3.0, (0.1, 0.6, 1.0, 0.9)))
-        area = _sampled(lambda s: (*det.point_at(det.survey_start + s).tolist(), z),
-                        det.survey_end - det.survey_start, spacing_m)
+        lines.append(
+            Polyline(
+                "detour",
+                tuple(_sampled(lambda s: (*det.point_at(s).tolist(), z), det.length, spacing_m)),
+                3.0,
+                (0.1, 0.6, 1.0, 0.9),
+            )
+        )
+        area = _sampled(
+            lambda s: (*det.point_at(det.survey_start + s).tolist(), z), det.survey_end - det.survey_start, spacing_m
+        )
         lines.append(Polyline("target_area", tuple(area), 8.0, (0.2, 0.85, 0.3, 0.9)))
     return Scene(scene_path, waypoints, tuple(lines))

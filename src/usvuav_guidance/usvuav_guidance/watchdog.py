@@ -11,6 +11,7 @@ Two things must keep happening while the path is not finished:
   within ``timeout_s``).
 All times are sim time. Pure: the plant node and the ROS-free closed loop both feed it.
 """
+
 from __future__ import annotations
 
 import math
@@ -33,7 +34,7 @@ class StallLimits:
                 raise ValueError(f"StallLimits.{name} must be > 0, got {getattr(self, name)!r}")
 
     @staticmethod
-    def from_config(p: dict) -> "StallLimits":
+    def from_config(p: dict) -> StallLimits:
         """From the plant's ``stall_timeout_s``, ``stall_min_progress_m``, ``stall_distance_m``."""
         return StallLimits(p["stall_timeout_s"], p["stall_min_progress_m"], p["stall_distance_m"])
 
@@ -48,8 +49,9 @@ class StallWatchdog:
         # the reference point, since the progress last grew
         self._d_ref = self._t_d = None  # nearest ship-LVS distance beyond the bound, and its time
 
-    def update(self, t: float, s: float, off_path: float, eta: float, lvs_xy, ship_xy,
-               total_m: float | None = None) -> str | None:
+    def update(
+        self, t: float, s: float, off_path: float, eta: float, lvs_xy, ship_xy, total_m: float | None = None
+    ) -> str | None:
         """t: sim time [s]; s: the LVS's progress [m] (of ``total_m`` on a path); off_path: its
         distance from the path's point at s [m]; eta: |angle| from its heading to its reference
         point [rad]; positions [m]."""
@@ -62,15 +64,22 @@ class StallWatchdog:
         d = math.hypot(lvs_xy[0] - ship_xy[0], lvs_xy[1] - ship_xy[1])
         if d <= lim.distance_m or self._d_ref is None or d <= self._d_ref - lim.min_progress_m:
             self._d_ref, self._t_d = d, t
-        where = f"s = {s:.1f} m" + (f" of {total_m:.1f} m" if total_m is not None else "") + \
-            f", {off_path:.1f} m off the path"
+        where = (
+            f"s = {s:.1f} m"
+            + (f" of {total_m:.1f} m" if total_m is not None else "")
+            + f", {off_path:.1f} m off the path"
+        )
         lvs_at = f"LVS at ({lvs_xy[0]:.1f}, {lvs_xy[1]:.1f}) m"
         if t - self._t_s >= lim.timeout_s:
-            return (f"the LVS's progress stalled: it advanced less than {lim.min_progress_m:g} m along the path, "
-                    f"came no nearer it and turned no more toward its reference point in {t - self._t_s:.0f} s "
-                    f"(t = {t:.1f} s, {where}, {lvs_at})")
+            return (
+                f"the LVS's progress stalled: it advanced less than {lim.min_progress_m:g} m along the path, "
+                f"came no nearer it and turned no more toward its reference point in {t - self._t_s:.0f} s "
+                f"(t = {t:.1f} s, {where}, {lvs_at})"
+            )
         if d > lim.distance_m and t - self._t_d >= lim.timeout_s:
-            return (f"the ship fell behind: {d:.1f} m from the LVS (more than {lim.distance_m:g} m) and not nearer "
-                    f"for {t - self._t_d:.0f} s (t = {t:.1f} s, ship at ({ship_xy[0]:.1f}, {ship_xy[1]:.1f}) m, "
-                    f"{lvs_at}, {where})")
+            return (
+                f"the ship fell behind: {d:.1f} m from the LVS (more than {lim.distance_m:g} m) and not nearer "
+                f"for {t - self._t_d:.0f} s (t = {t:.1f} s, ship at ({ship_xy[0]:.1f}, {ship_xy[1]:.1f}) m, "
+                f"{lvs_at}, {where})"
+            )
         return None

@@ -14,6 +14,7 @@ int32 sec, uint32 nanosec, uint32 length of frame_id including its NUL, the
 characters and the NUL, padding to 8, the float64 values. The test
 `tests/test_cdr.py` holds these bytes equal to rclpy's `serialize_message`.
 """
+
 from __future__ import annotations
 
 import struct
@@ -64,7 +65,7 @@ def decode(data: bytes, n: int) -> Stamped:
     """The stamp, frame and ``n`` float64 of a serialized stamped message."""
     sec, nsec, length = _HEADER.unpack_from(data, 4)
     end = 16 + length
-    frame = data[16:end - 1].decode()
+    frame = data[16 : end - 1].decode()
     offset = end + (-(end - 4) % 8)
     return Stamped(sec * NS_PER_S + nsec, frame, _DOUBLES[n].unpack_from(data, offset))
 
@@ -128,8 +129,9 @@ def _put_string(out: bytearray, text: str) -> None:
     out += b"\x00"
 
 
-def encode_diagnostics(t_ns: int, name: str, values: dict, level: int = 0, message: str = "",
-                       hardware_id: str = "usvuav", frame: str = "") -> bytes:
+def encode_diagnostics(
+    t_ns: int, name: str, values: dict, level: int = 0, message: str = "", hardware_id: str = "usvuav", frame: str = ""
+) -> bytes:
     """Serialized DiagnosticArray with one DiagnosticStatus whose key-values are ``values``
     (already strings)."""
     sec, nsec = divmod(t_ns, NS_PER_S)
@@ -154,7 +156,7 @@ def encode_diagnostics(t_ns: int, name: str, values: dict, level: int = 0, messa
 def _get_string(data: bytes, pos: int) -> tuple[str, int]:
     pos += -(pos - 4) % 4
     (n,) = _U32.unpack_from(data, pos)
-    return data[pos + 4:pos + 3 + n].decode(), pos + 4 + n
+    return data[pos + 4 : pos + 3 + n].decode(), pos + 4 + n
 
 
 def decode_statuses(data: bytes) -> tuple[int, list]:

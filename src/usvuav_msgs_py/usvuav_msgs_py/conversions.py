@@ -5,6 +5,7 @@ The geometry_msgs builders return serialized CDR (`cdr.py`), which a publisher o
 message type sends as it is; the unpackers take a `cdr.Stamped` (a raw subscription's
 bytes through `cdr.decode_pose` / `cdr.decode_vector6`, or any message through
 `stamped`)."""
+
 from __future__ import annotations
 
 import math
@@ -15,8 +16,14 @@ from rclpy.serialization import serialize_message
 
 from . import cdr
 from .cdr import NS_PER_S, Stamped
-from .frames import (body_rates_to_euler_rates, body_to_map, euler_rates_to_body_rates,
-                     euler_to_quaternion, map_to_body, quaternion_to_euler)
+from .frames import (
+    body_rates_to_euler_rates,
+    body_to_map,
+    euler_rates_to_body_rates,
+    euler_to_quaternion,
+    map_to_body,
+    quaternion_to_euler,
+)
 
 
 def stamped(msg) -> Stamped:
@@ -87,8 +94,8 @@ def diagnostic_values(arr: DiagnosticArray) -> dict:
 
 # ------------------------------------------------------------------ UAV (6 DOF)
 
-def uav_pose(t_ns: int, x: float, y: float, z: float, phi: float, theta: float, psi: float,
-             frame: str) -> bytes:
+
+def uav_pose(t_ns: int, x: float, y: float, z: float, phi: float, theta: float, psi: float, frame: str) -> bytes:
     return cdr.encode(t_ns, frame, (x, y, z, *euler_to_quaternion(phi, theta, psi)))
 
 
@@ -135,8 +142,10 @@ def uav_disturbance(t_ns: int, d, frame: str) -> bytes:
 
 # ------------------------------------------------------------------ what the guidance plans (drawn)
 
+
 def _time(t_ns: int):
     from builtin_interfaces.msg import Time
+
     return Time(sec=int(t_ns // NS_PER_S), nanosec=int(t_ns % NS_PER_S))
 
 
@@ -199,10 +208,15 @@ def scene_markers(t_ns: int, waypoints, lines, frame: str, waypoint_size_m: floa
         m.points = [Point(x=float(x), y=float(y), z=0.0) for x, y in waypoints]
         out.markers.append(m)
         for i, (x, y) in enumerate(waypoints):
-            label = _marker(t_ns, frame, "waypoint_labels", Marker.TEXT_VIEW_FACING, waypoint_size_m,
-                            (1.0, 1.0, 1.0, 1.0))
+            label = _marker(
+                t_ns, frame, "waypoint_labels", Marker.TEXT_VIEW_FACING, waypoint_size_m, (1.0, 1.0, 1.0, 1.0)
+            )
             label.id, label.text = i, f"W{i + 1}"
-            label.pose.position.x, label.pose.position.y, label.pose.position.z = float(x), float(y), 2 * waypoint_size_m
+            label.pose.position.x, label.pose.position.y, label.pose.position.z = (
+                float(x),
+                float(y),
+                2 * waypoint_size_m,
+            )
             out.markers.append(label)
     for line in lines:
         m = _marker(t_ns, frame, line.name, Marker.LINE_STRIP, line.width_m, line.rgba)

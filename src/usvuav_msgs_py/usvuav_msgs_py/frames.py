@@ -1,5 +1,6 @@
 """Rotations between the map frame and a body frame (ZYX Euler: yaw psi, pitch theta, roll phi),
 pure math (REP-103: body x forward, y left, z up; map x east, y north, z up)."""
+
 from __future__ import annotations
 
 import math
@@ -10,8 +11,12 @@ def euler_to_quaternion(phi: float, theta: float, psi: float) -> tuple[float, fl
     cr, sr = math.cos(0.5 * phi), math.sin(0.5 * phi)
     cp, sp = math.cos(0.5 * theta), math.sin(0.5 * theta)
     cy, sy = math.cos(0.5 * psi), math.sin(0.5 * psi)
-    return (sr * cp * cy - cr * sp * sy, cr * sp * cy + sr * cp * sy,
-            cr * cp * sy - sr * sp * cy, cr * cp * cy + sr * sp * sy)
+    return (
+        sr * cp * cy - cr * sp * sy,
+        cr * sp * cy + sr * cp * sy,
+        cr * cp * sy - sr * sp * cy,
+        cr * cp * cy + sr * sp * sy,
+    )
 
 
 def quaternion_to_euler(x: float, y: float, z: float, w: float) -> tuple[float, float, float]:
@@ -28,9 +33,11 @@ def rotation(phi: float, theta: float, psi: float) -> tuple:
     cf, sf = math.cos(phi), math.sin(phi)
     ct, st = math.cos(theta), math.sin(theta)
     cp, sp = math.cos(psi), math.sin(psi)
-    return ((cp * ct, cp * st * sf - sp * cf, cp * st * cf + sp * sf),
-            (sp * ct, sp * st * sf + cp * cf, sp * st * cf - cp * sf),
-            (-st, ct * sf, ct * cf))
+    return (
+        (cp * ct, cp * st * sf - sp * cf, cp * st * cf + sp * sf),
+        (sp * ct, sp * st * sf + cp * cf, sp * st * cf - cp * sf),
+        (-st, ct * sf, ct * cf),
+    )
 
 
 def body_to_map(phi: float, theta: float, psi: float, v) -> tuple[float, float, float]:

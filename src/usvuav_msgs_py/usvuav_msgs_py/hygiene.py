@@ -1,5 +1,6 @@
 """Message hygiene: a message with NaN or infinite values, a stamp from the past or too
 far in the future, or a wrong frame is dropped, counted and logged (throttled), never used."""
+
 from __future__ import annotations
 
 import math
@@ -23,14 +24,23 @@ class Hygiene:
 
     def reject(self, kind: str, what: str) -> bool:
         self.counts[kind] += 1
-        self.logger.warn(f"{what}: {kind.replace('_', ' ')} message dropped (total {self.counts[kind]})",
-                         throttle_duration_sec=1.0)
+        self.logger.warn(
+            f"{what}: {kind.replace('_', ' ')} message dropped (total {self.counts[kind]})", throttle_duration_sec=1.0
+        )
         if self.on_change is not None:
             self.on_change()
         return False
 
-    def ok(self, what: str, values, frame: str | None = None, expected_frame: str | None = None,
-           t_ns: int | None = None, now_ns: int | None = None, front_ns: int | None = None) -> bool:
+    def ok(
+        self,
+        what: str,
+        values,
+        frame: str | None = None,
+        expected_frame: str | None = None,
+        t_ns: int | None = None,
+        now_ns: int | None = None,
+        front_ns: int | None = None,
+    ) -> bool:
         """True if the message may be used; else counts the reason and returns False.
 
         ``now_ns`` is the step the node is at: stamps before it are stale, stamps more than

@@ -7,11 +7,12 @@ Values live only in `config/*.yaml` (an outside plugin's parameters may also def
 schema); this module knows what each parameter is and may be, so a bad value stops a node (or
 run.sh) before anything starts, with a message naming the file, the parameter and what is allowed.
 """
+
 from __future__ import annotations
 
 import math
 import os
-from functools import lru_cache
+from functools import cache
 from pathlib import Path
 
 import yaml
@@ -21,16 +22,18 @@ from .registry import PluginError, did_you_mean
 from .schema import SCHEMA, SELECTORS, SHARED, Selector
 from .spec import ConfigError, Spec, check_value  # noqa: F401 (ConfigError: the name every caller imports from here)
 
-
 # ---------------------------------------------------------------- implementations and their schemas
+
 
 def implementation(node: str, sel: Selector, name, source: str = ""):
     """The implementation ``name`` that ``node``'s selector ``sel`` names; ConfigError naming the file,
     the parameter and the known names (or the plugin's import error) when there is none."""
     where = f"{source}: " if source else ""
     if not isinstance(name, str):
-        raise ConfigError(f"{where}{node}.{sel.key} = {name!r} is not allowed: must be the name of a registered "
-                          f"{registry.WHAT[sel.group]}; known: {', '.join(registry.names(sel.group))}")
+        raise ConfigError(
+            f"{where}{node}.{sel.key} = {name!r} is not allowed: must be the name of a registered "
+            f"{registry.WHAT[sel.group]}; known: {', '.join(registry.names(sel.group))}"
+        )
     try:
         return registry.load(sel.group, name)
     except PluginError as e:
@@ -55,13 +58,15 @@ def node_schema(node: str, params: dict, source: str = "") -> dict:
         impl = implementation(node, sel, params[sel.key], source)
         for k, spec in implementation_params(impl).items():
             if sel.prefix + k in SCHEMA[node]:
-                raise ConfigError(f"{source}: {node}.{sel.key} = {params[sel.key]!r} declares {sel.prefix + k!r}, "
-                                  f"a parameter of {node} itself: rename it in the plugin")
+                raise ConfigError(
+                    f"{source}: {node}.{sel.key} = {params[sel.key]!r} declares {sel.prefix + k!r}, "
+                    f"a parameter of {node} itself: rename it in the plugin"
+                )
             schema[sel.prefix + k] = spec
     return schema
 
 
-@lru_cache(maxsize=None)
+@cache
 def _registered(node: str) -> tuple:
     """(((key, ((implementation name, Spec), ...)), ...), failures) over every registered implementation of
     every selector of ``node``: who declares each key, and the implementations that could not be read
@@ -130,8 +135,10 @@ def unknown_param(node: str, key: str, source: str) -> ConfigError:
     whose parameters are unknown because they could not be read."""
     known = known_params(node)
     failed = _registered(node)[1]
-    hint = "".join(f" (the {registry.WHAT.get(g, g)} {n!r} could not be read, so its parameters are unknown: {why})"
-                   for g, n, why in failed)
+    hint = "".join(
+        f" (the {registry.WHAT.get(g, g)} {n!r} could not be read, so its parameters are unknown: {why})"
+        for g, n, why in failed
+    )
     return ConfigError(f"{source}: unknown parameter {node}.{key}{did_you_mean(key, known)}{hint}")
 
 
@@ -167,14 +174,17 @@ def validate_node(node: str, params: dict, source: str = "") -> dict:
 
 def cross_checks(node: str, p: dict, source: str = "") -> None:
     """Constraints between a node's own parameters (an implementation's are its ``check_params``)."""
+
     def fail(msg):
         raise ConfigError(f"{source}: {node}.{msg}")
 
     if node == "guidance" and p["uav_enabled"]:
         path = implementation(node, SELECTORS["guidance"][0], p["usv.mode"], source)
         if not getattr(path, "HAS_LEGS", False):
-            fail(f"uav_enabled needs a path with legs (usv.mode = waypoints), not {p['usv.mode']}: the separation "
-                 "lies on a leg")
+            fail(
+                f"uav_enabled needs a path with legs (usv.mode = waypoints), not {p['usv.mode']}: the separation "
+                "lies on a leg"
+            )
     if node == "quantizer_channel":
         for v in ("usv", "uav"):
             a, b = p[f"{v}.faults.outage_start_s"], p[f"{v}.faults.outage_end_s"]
@@ -189,10 +199,11 @@ def cross_checks(node: str, p: dict, source: str = "") -> None:
 
 def prefixed(params: dict, prefix: str) -> dict:
     """The parameters under ``prefix`` (e.g. "usv."), without it: one node's sub-block."""
-    return {k[len(prefix):]: v for k, v in params.items() if k.startswith(prefix)}
+    return {k[len(prefix) :]: v for k, v in params.items() if k.startswith(prefix)}
 
 
 # ---------------------------------------------------------------- files
+
 
 def config_dir() -> Path:
     """Where `config/` is: $USVUAV_CONFIG_DIR, the ament index share, the source tree (a venv inside the
@@ -202,6 +213,7 @@ def config_dir() -> Path:
         return Path(env)
     try:
         from ament_index_python.packages import get_package_share_directory
+
         p = Path(get_package_share_directory("usvuav_msgs_py")) / "config"
         if (p / "defaults.yaml").is_file():
             return p
@@ -283,8 +295,10 @@ def read_params_file(path: Path) -> tuple[dict, dict]:
         if not isinstance(body, dict) or set(body) != {"ros__parameters"}:
             raise ConfigError(f"{path}: {node} must hold exactly one key, ros__parameters")
         if not isinstance(body["ros__parameters"] or {}, dict):
-            raise ConfigError(f"{path}: {node}.ros__parameters must be a mapping of parameter names to values, "
-                              f"not {body['ros__parameters']!r}")
+            raise ConfigError(
+                f"{path}: {node}.ros__parameters must be a mapping of parameter names to values, "
+                f"not {body['ros__parameters']!r}"
+            )
         layer[node] = body["ros__parameters"] or {}
     return _check_layer(str(path), layer)
 
@@ -301,8 +315,10 @@ def _check_layer(src: str, layer: dict) -> tuple[dict, dict]:
         if node == "/**":
             for key, value in params.items():
                 if key not in SHARED:
-                    raise ConfigError(f"{src}: unknown shared parameter /**.{key}{did_you_mean(key, SHARED)} "
-                                      f"(known: {', '.join(SHARED)})")
+                    raise ConfigError(
+                        f"{src}: unknown shared parameter /**.{key}{did_you_mean(key, SHARED)} "
+                        f"(known: {', '.join(SHARED)})"
+                    )
                 check_value("/**", key, value, SHARED[key], src)
             shared.update(params)
             continue
@@ -324,8 +340,13 @@ def scenario_path(name_or_file: str) -> Path:
     return config_dir() / "scenarios" / f"{name_or_file}.yaml"
 
 
-def load_config(scenario: str | None = None, overrides: dict | None = None, extra_files=(),
-                checks: dict | None = None, start_check=None) -> dict:
+def load_config(
+    scenario: str | None = None,
+    overrides: dict | None = None,
+    extra_files=(),
+    checks: dict | None = None,
+    start_check=None,
+) -> dict:
     """Defaults, then the scenario file, then each of `extra_files` (e.g. a scheme preset),
     then `overrides` ({node: {k: v}} or {"/**": {...}}).
 
@@ -373,15 +394,19 @@ def load_config(scenario: str | None = None, overrides: dict | None = None, extr
     u["predictor.delay_steps"] = out["quantizer_channel"]["uav.faults.delay_steps"] if u["predictor.enabled"] else 0
     # the drone's own levelling law works within the drone's limits, the ones its controllers know
     pl = out["plant"]
-    pl["command_policy.uav.F_max"], pl["command_policy.uav.tau_rp_max"], pl["command_policy.uav.tau_psi_max"] = \
-        u["F_max"], min(u["tau_phi_max"], u["tau_theta_max"]), u["tau_psi_max"]
+    pl["command_policy.uav.F_max"], pl["command_policy.uav.tau_rp_max"], pl["command_policy.uav.tau_psi_max"] = (
+        u["F_max"],
+        min(u["tau_phi_max"], u["tau_theta_max"]),
+        u["tau_psi_max"],
+    )
     if start_check is not None:
         try:
             start_check(out)
         except ValueError as e:
             node = getattr(e, "node", str(e).split(":", 1)[0])
-            raise ConfigError(f"{sources.get(node, 'the configuration')}: {e} (found before start, building what the "
-                              "nodes build)") from None
+            raise ConfigError(
+                f"{sources.get(node, 'the configuration')}: {e} (found before start, building what the nodes build)"
+            ) from None
     return out
 
 
@@ -393,8 +418,13 @@ def path_of(guidance: dict):
 def link_faults_on(q: dict) -> bool:
     """Whether any of the link's faults is on (quantizer_channel's parameters): then it publishes the
     command ages (usvuav_control.links.faults.LinkFaultParams.active, on the parameters alone)."""
-    return any(q[f"{v}.faults.loss_probability"] > 0 or q[f"{v}.faults.delay_steps"] or
-               q[f"{v}.faults.delay_jitter_steps"] or q[f"{v}.faults.outage_start_s"] for v in ("usv", "uav"))
+    return any(
+        q[f"{v}.faults.loss_probability"] > 0
+        or q[f"{v}.faults.delay_steps"]
+        or q[f"{v}.faults.delay_jitter_steps"]
+        or q[f"{v}.faults.outage_start_s"]
+        for v in ("usv", "uav")
+    )
 
 
 def max_steps_from_reference(cfg: dict) -> int:
@@ -414,13 +444,17 @@ def cross_node_checks(cfg: dict, sources: dict) -> None:
         if len(set(map(repr, values.values()))) > 1:
             first = next(iter(values))
             other = next(n for n, v in values.items() if repr(v) != repr(values[first]))
-            raise ConfigError(f"{sources[other]}: {other}.{key} = {values[other]!r} but {first}.{key} = "
-                              f"{values[first]!r}: {key} is shared by every node, set it once under /**")
+            raise ConfigError(
+                f"{sources[other]}: {other}.{key} = {values[other]!r} but {first}.{key} = "
+                f"{values[first]!r}: {key} is shared by every node, set it once under /**"
+            )
     g, c = cfg["guidance"], cfg["usv_controller"]
     if g["usv.start"] == "from_ship" and g["usv.start_ahead_m"] < c["delta"]:
-        raise ConfigError(f"{sources['guidance']}: guidance.usv.start_ahead_m = {g['usv.start_ahead_m']:g} is not "
-                          f"allowed: must be at least usv_controller.delta = {c['delta']:g} (the LVS starts that far "
-                          f"ahead of the ship, so z_se(0) >= delta and eq (18) asks for no reversal)")
+        raise ConfigError(
+            f"{sources['guidance']}: guidance.usv.start_ahead_m = {g['usv.start_ahead_m']:g} is not "
+            f"allowed: must be at least usv_controller.delta = {c['delta']:g} (the LVS starts that far "
+            f"ahead of the ship, so z_se(0) >= delta and eq (18) asks for no reversal)"
+        )
 
 
 def scenario_name(scenario: str | None) -> str:

@@ -8,10 +8,11 @@ packages' ``setup.py`` as an outside package does in its ``pyproject.toml``::
 Nothing here imports an implementation until it is asked for by name, so a plugin adds no
 import edge, and one that fails to import stops only the runs that select it.
 """
+
 from __future__ import annotations
 
 import difflib
-from functools import lru_cache
+from functools import cache
 from importlib.metadata import entry_points
 
 from .spec import ConfigError
@@ -22,21 +23,26 @@ AIRCRAFT_CONTROLLER = "usvuav.aircraft_controller"
 LINK = "usvuav.link"
 PATH = "usvuav.path"
 SCHEME = "usvuav.scheme"
-WHAT = {SHIP_CONTROLLER: "ship controller", AIRCRAFT_CONTROLLER: "aircraft controller", LINK: "link",
-        PATH: "path", SCHEME: "scheme"}
+WHAT = {
+    SHIP_CONTROLLER: "ship controller",
+    AIRCRAFT_CONTROLLER: "aircraft controller",
+    LINK: "link",
+    PATH: "path",
+    SCHEME: "scheme",
+}
 
 
 class PluginError(ConfigError):
     """An implementation asked for by name that is not registered, or whose module fails to import."""
 
 
-@lru_cache(maxsize=None)
+@cache
 def _all_entry_points():
     """Every installed distribution's entry points, read once (a scan per group costs ~20 ms)."""
     return entry_points()
 
 
-@lru_cache(maxsize=None)
+@cache
 def _entry_points(group: str) -> dict:
     """{name: EntryPoint} of ``group`` over every installed distribution (the first of a name wins,
     as importlib.metadata orders them)."""
@@ -61,11 +67,13 @@ def unknown_message(group: str, name: str) -> str:
     """``must be a registered ship controller (did you mean `x`?); known: a, b (entry-point group ...)``:
     the known names listed, as Gymnasium's registry does."""
     known = names(group)
-    return (f"must be a registered {WHAT.get(group, group)}{did_you_mean(name, known)}; known: "
-            f"{', '.join(known) or 'none'} (entry-point group {group})")
+    return (
+        f"must be a registered {WHAT.get(group, group)}{did_you_mean(name, known)}; known: "
+        f"{', '.join(known) or 'none'} (entry-point group {group})"
+    )
 
 
-@lru_cache(maxsize=None)
+@cache
 def _load(group: str, name: str):
     ep = _entry_points(group).get(name)
     if ep is None:
@@ -73,8 +81,9 @@ def _load(group: str, name: str):
     try:
         return ep.load()
     except Exception as e:  # any failure of the plugin's own import is the plugin's: say which
-        raise PluginError(f"its plugin ({ep.value}, entry-point group {group}) failed to import: "
-                          f"{type(e).__name__}: {e}") from None
+        raise PluginError(
+            f"its plugin ({ep.value}, entry-point group {group}) failed to import: {type(e).__name__}: {e}"
+        ) from None
 
 
 def load(group: str, name: str):

@@ -1,4 +1,5 @@
 """Declaring a node's parameters from the schema, with descriptors, and validating them at start."""
+
 from __future__ import annotations
 
 from rcl_interfaces.msg import ParameterDescriptor
@@ -7,8 +8,9 @@ from .params import SCHEMA, ConfigError, load_config, node_schema, validate_node
 
 
 def _declare(node, name: str, spec, default) -> None:
-    desc = ParameterDescriptor(name=name, description=spec.description,
-                               additional_constraints=f"must be {spec.allowed()}", dynamic_typing=True)
+    desc = ParameterDescriptor(
+        name=name, description=spec.description, additional_constraints=f"must be {spec.allowed()}", dynamic_typing=True
+    )
     node.declare_parameter(name, default, desc)
 
 

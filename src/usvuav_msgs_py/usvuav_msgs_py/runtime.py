@@ -3,6 +3,7 @@
 EventsExecutor.spin() is broken in rclpy 7.1 (busy loop, ignores signals) but its
 spin_once in a `while rclpy.ok()` loop works and is the fastest executor here.
 """
+
 from __future__ import annotations
 
 import signal
@@ -21,9 +22,11 @@ from .params import ConfigError
 def make_executor(context=None):
     try:
         from rclpy.experimental import EventsExecutor
+
         return EventsExecutor(context=context)
     except ImportError:  # pragma: no cover - older rclpy
         from rclpy.executors import SingleThreadedExecutor
+
         return SingleThreadedExecutor(context=context)
 
 
@@ -37,6 +40,7 @@ def stop_on_signals(event: threading.Event) -> dict:
     `test_a_stop_signal_never_deadlocks_on_the_event`). The handler starts a thread that sets the
     event as soon as the main thread lets the lock go.
     """
+
     def handler(signum, frame):
         # daemon: a non-daemon thread registers with threading's shutdown lock, which the main thread
         # may hold when the signal lands (joining threads at exit), and would hang the same way
@@ -127,6 +131,8 @@ def run_node(node_cls, args=None, ack_timeout_s: float = 0.5, drain_timeout_s: f
 
 def main_for(node_cls):
     """A console_scripts main() for ``node_cls``."""
+
     def main(args=None):
         sys.exit(run_node(node_cls, args if args is not None else sys.argv))
+
     return main

@@ -1,6 +1,7 @@
 """The base schema of every node: the parameters that are the node's own, whatever law, link or
 path it runs (each of those owns its parameters beside its code, found through the registry:
 ``SELECTORS``). Values live in config/*.yaml; params.py merges and validates them."""
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -23,39 +24,60 @@ SCHEMA = {
         **SHARED,
         "internal_step_s": POS("RK4 internal integration step [s]"),
         "command_timeout_s": POS("wall time to wait for a step's command before it counts as lost [s]"),
-        "diagnostics_period_s": POS("sim-time period of the plant's step, losses and path progress on "
-                                    "/diagnostics (the run's progress line follows them) [s]"),
+        "diagnostics_period_s": POS(
+            "sim-time period of the plant's step, losses and path progress on "
+            "/diagnostics (the run's progress line follows them) [s]"
+        ),
         "startup_timeout_s": POS("wall time to wait for the other nodes before giving up [s]"),
         "startup_settle_s": NONNEG("wall time to let discovery settle once every node is seen [s]"),
         "wait_for_nodes": Spec("str_array", "node names the plant waits for before step 0"),
-        "max_steps": I("hard cap on the number of steps; 0 = from the reference: (3 x its duration "
-                       "(path length / u_d, or the profile's length) + 60 s) / control_period_s, derived "
-                       "at load (a plant started alone with 0 has no cap; its stall watchdog still "
-                       "stops a run that cannot finish)", 0, 10**9),
-        "stall_timeout_s": POS("sim time without progress of the LVS, or without the ship coming nearer "
-                               "it while farther than stall_distance_m, after which the run stops [s]"),
+        "max_steps": I(
+            "hard cap on the number of steps; 0 = from the reference: (3 x its duration "
+            "(path length / u_d, or the profile's length) + 60 s) / control_period_s, derived "
+            "at load (a plant started alone with 0 has no cap; its stall watchdog still "
+            "stops a run that cannot finish)",
+            0,
+            10**9,
+        ),
+        "stall_timeout_s": POS(
+            "sim time without progress of the LVS, or without the ship coming nearer "
+            "it while farther than stall_distance_m, after which the run stops [s]"
+        ),
         "stall_min_progress_m": POS("what counts as progress for the stall watchdog [m]"),
         "stall_distance_m": POS("ship-LVS distance beyond which the ship must keep closing in [m]"),
         "realtime_rate": NONNEG("0: lock-step as fast as the nodes allow; R > 0: sim time paced at R x wall time"),
-        "command_ages": Spec("bool", "wait each step for the link's command ages (usv/cmd_age, uav/cmd_age): set at "
-                             "load to whether any quantizer_channel.*.faults is on (a link without faults "
-                             "publishes none)"),
-        "command_policy.usv.max_age_s": POS("a ship command value older than this is replaced by the ship's safe "
-                                            "command (tau_r = 0, tau_u ramped to 0) [s]"),
-        "command_policy.usv.thrust_ramp_s": POS("the ship's safe thrust: tau_u from its last fresh value to 0 over "
-                                                "this long [s]"),
-        "command_policy.uav.max_age_s": POS("a drone command value older than this hands the rotors to its "
-                                            "levelling law [s]"),
+        "command_ages": Spec(
+            "bool",
+            "wait each step for the link's command ages (usv/cmd_age, uav/cmd_age): set at "
+            "load to whether any quantizer_channel.*.faults is on (a link without faults "
+            "publishes none)",
+        ),
+        "command_policy.usv.max_age_s": POS(
+            "a ship command value older than this is replaced by the ship's safe "
+            "command (tau_r = 0, tau_u ramped to 0) [s]"
+        ),
+        "command_policy.usv.thrust_ramp_s": POS(
+            "the ship's safe thrust: tau_u from its last fresh value to 0 over this long [s]"
+        ),
+        "command_policy.uav.max_age_s": POS(
+            "a drone command value older than this hands the rotors to its levelling law [s]"
+        ),
         "command_policy.uav.level_omega": POS("levelling law: attitude loop natural frequency w [rad/s]"),
         "command_policy.uav.level_zeta": POS("levelling law: attitude loop damping ratio zeta"),
-        "command_policy.uav.climb_damping": NONNEG("levelling law: hover thrust m (g - k v_z) / (cos phi cos theta), k [1/s]"),
+        "command_policy.uav.climb_damping": NONNEG(
+            "levelling law: hover thrust m (g - k v_z) / (cos phi cos theta), k [1/s]"
+        ),
         "command_policy.uav.yaw_damping": NONNEG("levelling law: tau_psi = -I_zz k r, k [1/s]"),
-        "command_policy.uav.F_max": POS("the drone's thrust limit, for its levelling law [N]: set at load to "
-                                        "uav_controller.F_max"),
-        "command_policy.uav.tau_rp_max": POS("the drone's roll and pitch moment limit, for its levelling law [N]: set "
-                                             "at load to uav_controller.tau_phi_max / tau_theta_max (the smaller)"),
-        "command_policy.uav.tau_psi_max": POS("the drone's yaw moment limit, for its levelling law [N m]: set at load "
-                                              "to uav_controller.tau_psi_max"),
+        "command_policy.uav.F_max": POS(
+            "the drone's thrust limit, for its levelling law [N]: set at load to uav_controller.F_max"
+        ),
+        "command_policy.uav.tau_rp_max": POS(
+            "the drone's roll and pitch moment limit, for its levelling law [N]: set "
+            "at load to uav_controller.tau_phi_max / tau_theta_max (the smaller)"
+        ),
+        "command_policy.uav.tau_psi_max": POS(
+            "the drone's yaw moment limit, for its levelling law [N m]: set at load to uav_controller.tau_psi_max"
+        ),
         "usv.initial_state": A("ship initial state [x m, y m, psi deg, u m/s, v m/s, r deg/s]", 6),
         "usv.m_u": POS("surge mass m_u [kg]"),
         "usv.m_v": POS("sway mass m_v [kg]"),
@@ -63,11 +85,16 @@ SCHEMA = {
         "usv.d_u1": NONNEG("linear surge damping d_u1 [kg/s]"),
         "usv.d_v1": NONNEG("linear sway damping d_v1 [kg/s]"),
         "usv.d_r1": NONNEG("linear yaw damping d_r1 [kg m^2/s]"),
-        "usv.d_u2_ratio": NONNEG("d_u2 / d_u1"), "usv.d_u3_ratio": NONNEG("d_u3 / d_u1"),
-        "usv.d_v2_ratio": NONNEG("d_v2 / d_v1"), "usv.d_v3_ratio": NONNEG("d_v3 / d_v1"),
-        "usv.d_r2_ratio": NONNEG("d_r2 / d_r1"), "usv.d_r3_ratio": NONNEG("d_r3 / d_r1"),
+        "usv.d_u2_ratio": NONNEG("d_u2 / d_u1"),
+        "usv.d_u3_ratio": NONNEG("d_u3 / d_u1"),
+        "usv.d_v2_ratio": NONNEG("d_v2 / d_v1"),
+        "usv.d_v3_ratio": NONNEG("d_v3 / d_v1"),
+        "usv.d_r2_ratio": NONNEG("d_r2 / d_r1"),
+        "usv.d_r3_ratio": NONNEG("d_r3 / d_r1"),
         "t_settle_s": NONNEG("metrics.json's settled blocks cover t >= t_settle_s (after the start-up) [s]"),
-        "usv.completion_radius_m": POS("the path counts as completed when the ship ends this close to the last point [m]"),
+        "usv.completion_radius_m": POS(
+            "the path counts as completed when the ship ends this close to the last point [m]"
+        ),
         "uav.initial_state": A("UAV initial state [x m, y m, z m, phi deg, theta deg, psi deg]", 6),
         "uav.m": POS("UAV mass m [kg]"),
         "uav.g": POS("gravitational acceleration g [m/s^2]"),
@@ -115,15 +142,20 @@ SCHEMA = {
     },
     "guidance": {
         **SHARED,
-        "usv.mode": S("the ship's reference: a registered path (entry-point group usvuav.path: waypoints, "
-                      "yaw_rate_profile); its own parameters, under usv., are validated with it"),
+        "usv.mode": S(
+            "the ship's reference: a registered path (entry-point group usvuav.path: waypoints, "
+            "yaw_rate_profile); its own parameters, under usv., are validated with it"
+        ),
         "usv.u_d": POS("desired LVS surge speed u_sl [m/s]"),
         "usv.substeps": I("LVS integration sub-steps per control period", 1, 1000),
-        "usv.start": S("from_ship: the LVS starts start_ahead_m ahead of the ship's initial state at its speed "
-                       "and ramps up (a clean start); fixed: at W_1 (or profile_start) at u_d",
-                       ("from_ship", "fixed")),
-        "usv.start_ahead_m": POS("distance the LVS starts ahead of the ship (from_ship); at least the "
-                                 "controller's delta [m]"),
+        "usv.start": S(
+            "from_ship: the LVS starts start_ahead_m ahead of the ship's initial state at its speed "
+            "and ramps up (a clean start); fixed: at W_1 (or profile_start) at u_d",
+            ("from_ship", "fixed"),
+        ),
+        "usv.start_ahead_m": POS(
+            "distance the LVS starts ahead of the ship (from_ship); at least the controller's delta [m]"
+        ),
         "usv.accel_mps2": POS("rate at which the LVS speed ramps from the ship's to u_d (from_ship) [m/s^2]"),
         "usv.yaw_accel_max_rad_s2": POS("bound on the LVS's yaw acceleration |d r_sl/dt| (from_ship) [rad/s^2]"),
         "usv.decel_mps2": POS("rate at which the LVS slows down to stop at the last waypoint (from_ship) [m/s^2]"),
@@ -137,16 +169,22 @@ SCHEMA = {
         "uav.side": S("side of the ship path the target area lies on", ("left", "right")),
         "uav.offset_m": A("[along-track, cross-track] offset of the UAV reference from the LVS [m]", 2),
         "uav.rendezvous_radius_m": POS("rendezvous ends when the UAV is this close to its accompany reference [m]"),
-        "uav.accel_mps2": POS("the LVA's acceleration: its detour speed ramp, its climb's start and end, its blends [m/s^2]"),
+        "uav.accel_mps2": POS(
+            "the LVA's acceleration: its detour speed ramp, its climb's start and end, its blends [m/s^2]"
+        ),
         "uav.yaw_accel_max_rad_s2": POS("bound on the LVA heading's acceleration |d r_al/dt| [rad/s^2]"),
         "uav.smoothing_s": NONNEG("time constant of the LVA's reference smoother (0: none) [s]"),
-        "uav.start_max_m": POS("the farthest the UAV may start from its accompany point beside the ship's start; "
-                               "farther is refused before start [m]"),
+        "uav.start_max_m": POS(
+            "the farthest the UAV may start from its accompany point beside the ship's start; "
+            "farther is refused before start [m]"
+        ),
     },
     "usv_controller": {
         **SHARED,
-        "law": S("the ship's control law: a registered ship controller (entry-point group "
-                 "usvuav.ship_controller); its own parameters are validated with it"),
+        "law": S(
+            "the ship's control law: a registered ship controller (entry-point group "
+            "usvuav.ship_controller); its own parameters are validated with it"
+        ),
         "diagnostics_period_s": POS("sim-time period of the controller's estimates on /diagnostics [s]"),
         "delta": NONNEG("distance delta kept behind the LVS, eq (18) [m] (every ship law keeps it)"),
         # the vessel's actuator limits (docs/equations.md, "Actuator limits"): the same for every law
@@ -155,16 +193,27 @@ SCHEMA = {
     },
     "uav_controller": {
         **SHARED,
-        "law": S("the drone's control law: a registered aircraft controller (entry-point group "
-                 "usvuav.aircraft_controller); its own parameters are validated with it"),
+        "law": S(
+            "the drone's control law: a registered aircraft controller (entry-point group "
+            "usvuav.aircraft_controller); its own parameters are validated with it"
+        ),
         "diagnostics_period_s": POS("sim-time period of the controller's estimates on /diagnostics [s]"),
-        "psi_los_distance_m": NONNEG("beyond this distance to the LVA the heading reference is the line of sight "
-                                     "psi_ad (eq 15), closer the LVA heading [m]"),
+        "psi_los_distance_m": NONNEG(
+            "beyond this distance to the LVA the heading reference is the line of sight "
+            "psi_ad (eq 15), closer the LVA heading [m]"
+        ),
         # the nominal vehicle and its limits: the same for every law
-        "predictor.enabled": Spec("bool", "carry the state over the link's known delay before the law sees it "
-                                  "(usvuav_control.laws.predictor; the same for every law)"),
-        "predictor.delay_steps": I("the delay the predictor carries the state over [steps]: set at load to "
-                                   "quantizer_channel.uav.faults.delay_steps when predictor.enabled, else 0", 0, 1000),
+        "predictor.enabled": Spec(
+            "bool",
+            "carry the state over the link's known delay before the law sees it "
+            "(usvuav_control.laws.predictor; the same for every law)",
+        ),
+        "predictor.delay_steps": I(
+            "the delay the predictor carries the state over [steps]: set at load to "
+            "quantizer_channel.uav.faults.delay_steps when predictor.enabled, else 0",
+            0,
+            1000,
+        ),
         "predictor.I_rp_over_d": POS("the predictor's nominal roll and pitch inertia over arm length I / d [kg m]"),
         "predictor.I_zz": POS("the predictor's nominal yaw inertia [kg m^2]"),
         "m": POS("UAV mass the controller assumes (eq 29, the hover thrust) [kg]"),
@@ -178,23 +227,39 @@ SCHEMA = {
     },
     "quantizer_channel": {
         **SHARED,
-        **{f"{ch}.mode": S(f"the link of {ch}: a registered link (entry-point group usvuav.link); its own "
-                           "parameters, under the same channel, are validated with it") for ch in LINK_CHANNELS},
+        **{
+            f"{ch}.mode": S(
+                f"the link of {ch}: a registered link (entry-point group usvuav.link); its own "
+                "parameters, under the same channel, are validated with it"
+            )
+            for ch in LINK_CHANNELS
+        },
         "diagnostics_period_s": POS("sim-time period of the link statistics on /diagnostics [s]"),
-        **{f"{v}.faults.{k}": spec for v in ("usv", "uav") for k, spec in {
-            "loss_probability": Spec("float", f"probability that a {v} command packet is lost", 0.0, 1.0, False, True),
-            "delay_steps": I(f"fixed delay of the {v} link [control steps]", 0, 1000),
-            "delay_jitter_steps": I(f"random extra delay of the {v} link, uniform 0..N [control steps]", 0, 1000),
-            "outage_start_s": Spec("float_array", f"starts of the {v} link's outage windows [s]", 0.0, INF),
-            "outage_end_s": Spec("float_array", f"ends of the {v} link's outage windows [s]", 0.0, INF),
-        }.items()},
+        **{
+            f"{v}.faults.{k}": spec
+            for v in ("usv", "uav")
+            for k, spec in {
+                "loss_probability": Spec(
+                    "float", f"probability that a {v} command packet is lost", 0.0, 1.0, False, True
+                ),
+                "delay_steps": I(f"fixed delay of the {v} link [control steps]", 0, 1000),
+                "delay_jitter_steps": I(f"random extra delay of the {v} link, uniform 0..N [control steps]", 0, 1000),
+                "outage_start_s": Spec("float_array", f"starts of the {v} link's outage windows [s]", 0.0, INF),
+                "outage_end_s": Spec("float_array", f"ends of the {v} link's outage windows [s]", 0.0, INF),
+            }.items()
+        },
     },
     "recorder": {
         **SHARED,
         "bag_path": S("directory of the rosbag2 MCAP bag to write (must not exist)"),
         "idle_drain_s": POS("on shutdown, keep taking messages until none came for this long [s]"),
-        "flush_every_s": Spec("float", "put the bag's open chunk on the disk every this much sim time, so a "
-                              "recorder killed mid-run loses at most that (0: 1 MiB chunks) [s]", 0.0, INF),
+        "flush_every_s": Spec(
+            "float",
+            "put the bag's open chunk on the disk every this much sim time, so a "
+            "recorder killed mid-run loses at most that (0: 1 MiB chunks) [s]",
+            0.0,
+            INF,
+        ),
     },
     "foxglove_bridge": {
         **SHARED,
@@ -211,6 +276,7 @@ class Selector:
     """A parameter that names a registered implementation: ``key`` in its node, the entry-point
     ``group`` the name is looked up in, and the ``prefix`` the implementation's own parameters
     take in the node (``PARAMS`` of the implementation, keys relative to it)."""
+
     key: str
     group: str
     prefix: str = ""

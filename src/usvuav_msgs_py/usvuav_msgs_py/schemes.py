@@ -20,10 +20,11 @@ A scheme is found by name: ``config/schemes/NAME.yaml``, then an installed packa
 in the group ``usvuav.scheme`` (its object a path to the file, or a function returning one); or
 given as a path to a file.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from functools import lru_cache
+from functools import cache
 from pathlib import Path
 
 from . import registry
@@ -74,7 +75,7 @@ UAV_LINK_MODES = ("f_f.mode", "tau_phi.mode", "tau_theta.mode", "tau_psi.mode")
 SCHEME_NODES = ("usv_controller", "uav_controller", "quantizer_channel")  # what a scheme is made of (not the path)
 
 
-@lru_cache(maxsize=None)
+@cache
 def _default_selectors() -> tuple:
     """((node, selector key, its value in config/defaults.yaml), ...) of the laws and links."""
     nodes, _ = read_params_file(config_dir() / "defaults.yaml")
@@ -119,14 +120,17 @@ def scheme_path(name: str) -> Path:
         except PluginError as e:
             raise ConfigError(f"scheme {s!r}: {e}") from None
         except Exception as e:  # the entry point's object is not a path, or its function fails
-            raise ConfigError(f"scheme {s!r} (entry-point group {SCHEME}): its entry point gives no file: "
-                              f"{type(e).__name__}: {e}") from None
+            raise ConfigError(
+                f"scheme {s!r} (entry-point group {SCHEME}): its entry point gives no file: {type(e).__name__}: {e}"
+            ) from None
         if not path.is_file():
             raise ConfigError(f"scheme {s!r} (entry-point group {SCHEME}): its file {path} does not exist")
         return path
     known = known_names()
-    raise ConfigError(f"unknown scheme {s!r}{did_you_mean(s, known)}: known: {', '.join(known)} "
-                      f"(config/schemes/*.yaml, or a package's entry point in {SCHEME}, or a path to a file)")
+    raise ConfigError(
+        f"unknown scheme {s!r}{did_you_mean(s, known)}: known: {', '.join(known)} "
+        f"(config/schemes/*.yaml, or a package's entry point in {SCHEME}, or a path to a file)"
+    )
 
 
 def _display(path: Path, name: str, block) -> dict:
@@ -136,25 +140,40 @@ def _display(path: Path, name: str, block) -> dict:
         raise ConfigError(f"{path}: scheme must be a mapping ({', '.join(DISPLAY_KEYS)})")
     for k in block:
         if k not in DISPLAY_KEYS:
-            raise ConfigError(f"{path}: unknown key scheme.{k}{did_you_mean(k, DISPLAY_KEYS)} "
-                              f"(known: {', '.join(DISPLAY_KEYS)})")
-    out = {"title": str(block.get("title", name)), "short": str(block.get("short", block.get("title", name))),
-           "color": block.get("color"), "description": str(block.get("description", "")), "paper": block.get("paper")}
+            raise ConfigError(
+                f"{path}: unknown key scheme.{k}{did_you_mean(k, DISPLAY_KEYS)} (known: {', '.join(DISPLAY_KEYS)})"
+            )
+    out = {
+        "title": str(block.get("title", name)),
+        "short": str(block.get("short", block.get("title", name))),
+        "color": block.get("color"),
+        "description": str(block.get("description", "")),
+        "paper": block.get("paper"),
+    }
     if out["color"] is not None and not isinstance(out["color"], str):
         raise ConfigError(f"{path}: scheme.color must be a matplotlib colour name, e.g. tab:red")
     if out["paper"] is not None and out["paper"] not in PAPER_SCHEMES:
-        raise ConfigError(f"{path}: scheme.paper = {out['paper']!r} must be one of {', '.join(PAPER_SCHEMES)} "
-                          "(the column of the paper's Table 1 this scheme is), or left out")
+        raise ConfigError(
+            f"{path}: scheme.paper = {out['paper']!r} must be one of {', '.join(PAPER_SCHEMES)} "
+            "(the column of the paper's Table 1 this scheme is), or left out"
+        )
     line = block.get("line", ["-", 1.6])
-    if (not isinstance(line, (list, tuple)) or len(line) != 2 or line[0] not in LINE_STYLES
-            or isinstance(line[1], bool) or not isinstance(line[1], (int, float)) or not line[1] > 0):
-        raise ConfigError(f"{path}: scheme.line = {line!r} must be [style, width], style one of "
-                          f"{', '.join(LINE_STYLES)}, width > 0")
+    if (
+        not isinstance(line, (list, tuple))
+        or len(line) != 2
+        or line[0] not in LINE_STYLES
+        or isinstance(line[1], bool)
+        or not isinstance(line[1], (int, float))
+        or not line[1] > 0
+    ):
+        raise ConfigError(
+            f"{path}: scheme.line = {line!r} must be [style, width], style one of {', '.join(LINE_STYLES)}, width > 0"
+        )
     out["line"] = (line[0], float(line[1]))
     return out
 
 
-@lru_cache(maxsize=None)
+@cache
 def load_scheme(name: str) -> Scheme:
     """Scheme ``name`` (a name or a file), its settings checked against the nodes' parameters."""
     path = scheme_path(name)
@@ -171,8 +190,10 @@ def load_scheme(name: str) -> Scheme:
         except ConfigError:
             known = None
         if known is not None and known.resolve() != path.resolve():
-            raise ConfigError(f"{path}: a scheme file named {key!r} shadows the scheme {key!r} ({known}): rename "
-                              "the file (a scheme's name is its file's stem)")
+            raise ConfigError(
+                f"{path}: a scheme file named {key!r} shadows the scheme {key!r} ({known}): rename "
+                "the file (a scheme's name is its file's stem)"
+            )
         _FROM_FILES[key] = sch
     return sch
 

@@ -1,6 +1,7 @@
 """A parameter's specification (type, range, description, default) and the check of one value
 against it: the language every schema of usvuav is written in (the nodes' base schemas in
 ``schema``, each law's and link's own beside its code)."""
+
 from __future__ import annotations
 
 import math

@@ -1,4 +1,5 @@
 """Matching messages of several topics by stamp (the lock-step join)."""
+
 from __future__ import annotations
 
 

@@ -15,7 +15,9 @@ USV_CMD = "usv/cmd"  # geometry_msgs/WrenchStamped: what the link delivers to th
 # by a link with faults, and the plant (plant.command_ages) waits for it each step
 USV_CMD_AGE = "usv/cmd_age"
 USV_DISTURBANCE = "usv/disturbance"  # WrenchStamped: wave + wind loads the plant applied (body frame)
-USV_ERRORS = "usv/errors"  # geometry_msgs/Vector3Stamped: z_se [m] (eq 16), psi_se (eq 30), psi_s - psi_sl (eq 17) [rad]
+USV_ERRORS = (
+    "usv/errors"  # geometry_msgs/Vector3Stamped: z_se [m] (eq 16), psi_se (eq 30), psi_s - psi_sl (eq 17) [rad]
+)
 USV_PATH = "usv/path"  # nav_msgs/Path: the ship's planned path (latched: transient local, published once)
 GUIDANCE_MARKERS = "guidance/markers"  # visualization_msgs/MarkerArray: waypoints, separation window, detour (latched)
 

@@ -12,9 +12,11 @@ mass m of the node. Integrators: velocity and rate, each with anti-windup (``pid
 term bounded (integral_limit of g, or of the moment's limit). Reference rates of the attitude are 0,
 as in the paper's law (the LVA's motion enters through the velocity reference).
 """
+
 from __future__ import annotations
 
 import math
+
 from usvuav_guidance.lvs import wrap_angle
 from usvuav_msgs_py.params import prefixed
 from usvuav_msgs_py.spec import POS, Spec
@@ -23,22 +25,38 @@ from .attitude import AircraftErrors, attitude_references
 from .pid import PidAxis, PidGains, pid_diagnostics
 
 PREFIX = "cascaded_pid."
-PARAMS = {f"{PREFIX}{k}": v for k, v in {
-    "k_pos_xy": POS("position gain in x and y: the velocity asked per metre of error [1/s]"),
-    "k_pos_z": POS("position gain in z [1/s]"),
-    "vel_rate_xy": POS("bandwidth of the velocity loop in x and y (its proportional gain) [1/s]"),
-    "vel_rate_z": POS("bandwidth of the velocity loop in z [1/s]"),
-    "k_att_rp": POS("attitude gain in roll and pitch: the rate asked per radian of error [1/s]"),
-    "k_att_yaw": POS("attitude gain in yaw [1/s]"),
-    "rate_rp": POS("bandwidth of the roll and pitch rate loops [1/s]"),
-    "rate_yaw": POS("bandwidth of the yaw rate loop [1/s]"),
-    "integral_ratio": Spec("float", "each PI's integral gain over its proportional gain squared (its slow pole "
-                           "at about that fraction of the loop's bandwidth)", 0.0, 1.0, False, True),
-    "prior_roll_pitch": POS("nominal roll and pitch inertia over the arm, I/d [kg m^2/m]"),
-    "prior_yaw": POS("nominal yaw inertia I_zz [kg m^2]"),
-    "integral_limit": Spec("float", "bound on each integral term: a fraction of g (velocity loops) or of the "
-                           "moment's limit (rate loops)", 0.0, 1.0, True, False),
-}.items()}
+PARAMS = {
+    f"{PREFIX}{k}": v
+    for k, v in {
+        "k_pos_xy": POS("position gain in x and y: the velocity asked per metre of error [1/s]"),
+        "k_pos_z": POS("position gain in z [1/s]"),
+        "vel_rate_xy": POS("bandwidth of the velocity loop in x and y (its proportional gain) [1/s]"),
+        "vel_rate_z": POS("bandwidth of the velocity loop in z [1/s]"),
+        "k_att_rp": POS("attitude gain in roll and pitch: the rate asked per radian of error [1/s]"),
+        "k_att_yaw": POS("attitude gain in yaw [1/s]"),
+        "rate_rp": POS("bandwidth of the roll and pitch rate loops [1/s]"),
+        "rate_yaw": POS("bandwidth of the yaw rate loop [1/s]"),
+        "integral_ratio": Spec(
+            "float",
+            "each PI's integral gain over its proportional gain squared (its slow pole "
+            "at about that fraction of the loop's bandwidth)",
+            0.0,
+            1.0,
+            False,
+            True,
+        ),
+        "prior_roll_pitch": POS("nominal roll and pitch inertia over the arm, I/d [kg m^2/m]"),
+        "prior_yaw": POS("nominal yaw inertia I_zz [kg m^2]"),
+        "integral_limit": Spec(
+            "float",
+            "bound on each integral term: a fraction of g (velocity loops) or of the moment's limit (rate loops)",
+            0.0,
+            1.0,
+            True,
+            False,
+        ),
+    }.items()
+}
 
 
 def _pi(rate: float, ratio: float, scale: float, i_max: float) -> PidAxis:
@@ -53,7 +71,7 @@ class CascadedPidAircraftController:
     PARAMS = PARAMS
 
     @classmethod
-    def from_params(cls, params: dict) -> "CascadedPidAircraftController":
+    def from_params(cls, params: dict) -> CascadedPidAircraftController:
         return cls(params)
 
     def __init__(self, params: dict):
@@ -65,11 +83,16 @@ class CascadedPidAircraftController:
         self.tau_max = {ch: float(params[f"{ch}_max"]) for ch in ("tau_phi", "tau_theta", "tau_psi")}
         ratio, lim = p["integral_ratio"], p["integral_limit"]
         a_max = lim * self.g
-        self.velocity = {"x": _pi(p["vel_rate_xy"], ratio, 1.0, a_max), "y": _pi(p["vel_rate_xy"], ratio, 1.0, a_max),
-                         "z": _pi(p["vel_rate_z"], ratio, 1.0, a_max)}
-        self.rate = {"phi": _pi(p["rate_rp"], ratio, p["prior_roll_pitch"], lim * self.tau_max["tau_phi"]),
-                     "theta": _pi(p["rate_rp"], ratio, p["prior_roll_pitch"], lim * self.tau_max["tau_theta"]),
-                     "psi": _pi(p["rate_yaw"], ratio, p["prior_yaw"], lim * self.tau_max["tau_psi"])}
+        self.velocity = {
+            "x": _pi(p["vel_rate_xy"], ratio, 1.0, a_max),
+            "y": _pi(p["vel_rate_xy"], ratio, 1.0, a_max),
+            "z": _pi(p["vel_rate_z"], ratio, 1.0, a_max),
+        }
+        self.rate = {
+            "phi": _pi(p["rate_rp"], ratio, p["prior_roll_pitch"], lim * self.tau_max["tau_phi"]),
+            "theta": _pi(p["rate_rp"], ratio, p["prior_roll_pitch"], lim * self.tau_max["tau_theta"]),
+            "psi": _pi(p["rate_yaw"], ratio, p["prior_yaw"], lim * self.tau_max["tau_psi"]),
+        }
         self.axes = {**self.velocity, **self.rate}
         self.reset()
 
@@ -93,8 +116,11 @@ class CascadedPidAircraftController:
         c = max(acc[2] + self.g, 0.1 * self.g)  # attitude_references' lift floor
         tilted = math.hypot(acc[0], acc[1]) > c * math.tan(self.max_tilt)
         f_lo, f_hi = self.f_lim
-        held = (tilted and errors[0] * acc[0] > 0.0, tilted and errors[1] * acc[1] > 0.0,
-                (f_f > f_hi and errors[2] > 0.0) or (f_f < f_lo and errors[2] < 0.0))
+        held = (
+            tilted and errors[0] * acc[0] > 0.0,
+            tilted and errors[1] * acc[1] > 0.0,
+            (f_f > f_hi and errors[2] > 0.0) or (f_f < f_lo and errors[2] < 0.0),
+        )
         for ch, e, h in zip(("x", "y", "z"), errors, held):
             self.velocity[ch].advance(e, dt, h)
 
@@ -103,9 +129,11 @@ class CascadedPidAircraftController:
         p = self.p
         x, y, z, phi, theta, psi, vx, vy, vz, w_phi, w_theta, w_psi = map(float, uav)
         errors, acc = [], []
-        for ch, pos, vel, p_ref, v_ref, k in (("x", x, vx, ref.x, ref.vx, p["k_pos_xy"]),
-                                              ("y", y, vy, ref.y, ref.vy, p["k_pos_xy"]),
-                                              ("z", z, vz, ref.z, ref.vz, p["k_pos_z"])):
+        for ch, pos, vel, p_ref, v_ref, k in (
+            ("x", x, vx, ref.x, ref.vx, p["k_pos_xy"]),
+            ("y", y, vy, ref.y, ref.vy, p["k_pos_xy"]),
+            ("z", z, vz, ref.z, ref.vz, p["k_pos_z"]),
+        ):
             e_v = v_ref + k * (p_ref - pos) - vel  # position P (mc_pos_control), then the velocity error
             errors.append(e_v)
             acc.append(self.velocity[ch].output(e_v, 0.0, 0.0))  # velocity PI
@@ -116,14 +144,25 @@ class CascadedPidAircraftController:
         f_f = min(max(f_f, f_lo), f_hi)
         self.saturated["f_f"] += sat_f
         out = [f_f]
-        for ch, att, att_sp, w, k, tau in (("phi", phi, phi_al, w_phi, p["k_att_rp"], "tau_phi"),
-                                           ("theta", theta, theta_al, w_theta, p["k_att_rp"], "tau_theta"),
-                                           ("psi", psi, psi_ref, w_psi, p["k_att_yaw"], "tau_psi")):
+        for ch, att, att_sp, w, k, tau in (
+            ("phi", phi, phi_al, w_phi, p["k_att_rp"], "tau_phi"),
+            ("theta", theta, theta_al, w_theta, p["k_att_rp"], "tau_theta"),
+            ("psi", psi, psi_ref, w_psi, p["k_att_yaw"], "tau_psi"),
+        ):
             rate_sp = k * wrap_angle(att_sp - att)  # attitude P (mc_att_control)
             m = self.tau_max[tau]
             moment, sat = self.rate[ch](rate_sp - w, 0.0, dt, 0.0, -m, m)  # rate PI (mc_rate_control)
             self.saturated[tau] += sat
             out.append(moment)
-        self._errors = AircraftErrors(x - ref.x, y - ref.y, z - ref.z, wrap_angle(psi - psi_ref), wrap_angle(phi - phi_al),
-                                      wrap_angle(theta - theta_al), psi_ref, phi_al, theta_al)
+        self._errors = AircraftErrors(
+            x - ref.x,
+            y - ref.y,
+            z - ref.z,
+            wrap_angle(psi - psi_ref),
+            wrap_angle(phi - phi_al),
+            wrap_angle(theta - theta_al),
+            psi_ref,
+            phi_al,
+            theta_al,
+        )
         return out[0], out[1], out[2], out[3]

@@ -58,18 +58,27 @@ dt / (eps (1 - exp(-dt/eps))) times alpha_dot, 2.3 at eps = 0.05 s: continuous p
   (the rotors' drag torque, Q/T = 0.017 m for a 10-inch propeller, two rotors at full thrust against
   two at zero). docs/equations.md, "Actuator limits".
 """
+
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
 
 from usvuav_guidance.lvs import wrap_angle
-
 from usvuav_msgs_py.spec import POS, A
 
 from .attitude import AircraftErrors, attitude_references
-from .fuzzy_dsc import (AdaptiveFuzzyLoop, DscFilter, GaussianFLS, LoopGains, adaptation_values,
-                        adaptive_law_params, check_loop_params, clip_counted, loop_gain_params)
+from .fuzzy_dsc import (
+    AdaptiveFuzzyLoop,
+    DscFilter,
+    GaussianFLS,
+    LoopGains,
+    adaptation_values,
+    adaptive_law_params,
+    check_loop_params,
+    clip_counted,
+    loop_gain_params,
+)
 
 POSITION_CHANNELS = ("x", "y", "z")
 ATTITUDE_CHANNELS = ("psi", "phi", "theta")
@@ -80,13 +89,17 @@ INPUTS = ("f_f", "tau_phi", "tau_theta", "tau_psi")  # the outputs, in order
 # the law's own parameters (uav_controller.<key>); the nominal mass and the limits are the node's
 PARAMS = {
     **adaptive_law_params("28)/(42"),
-    **{k: v for ch in CHANNELS for k, v in {
-        **loop_gain_params(ch),
-        f"k_{ch}e": POS(f"virtual-control gain k_{ch}e of eq (18)/(32)"),
-        f"eps_{ch}": POS(f"DSC filter time constant eps_{ch} of eq (19)/(33) [s]"),
-        f"fls_{ch}_centres": A(f"FLS centres for the {ch} channel's rate", 2),
-        f"fls_{ch}_width": POS(f"FLS width for the {ch} channel's rate"),
-    }.items()},
+    **{
+        k: v
+        for ch in CHANNELS
+        for k, v in {
+            **loop_gain_params(ch),
+            f"k_{ch}e": POS(f"virtual-control gain k_{ch}e of eq (18)/(32)"),
+            f"eps_{ch}": POS(f"DSC filter time constant eps_{ch} of eq (19)/(33) [s]"),
+            f"fls_{ch}_centres": A(f"FLS centres for the {ch} channel's rate", 2),
+            f"fls_{ch}_width": POS(f"FLS width for the {ch} channel's rate"),
+        }.items()
+    },
 }
 
 
@@ -105,16 +118,20 @@ class FuzzyDscAircraftParams:
     tau_max: dict  # bound on |tau_phi|, |tau_theta| [N, the model's d tau form] and |tau_psi| [N m]
 
     @staticmethod
-    def from_config(c: dict) -> "FuzzyDscAircraftParams":
+    def from_config(c: dict) -> FuzzyDscAircraftParams:
         return FuzzyDscAircraftParams(
             k_e={ch: float(c[f"k_{ch}e"]) for ch in CHANNELS},
             eps={ch: float(c[f"eps_{ch}"]) for ch in CHANNELS},
             loops={ch: LoopGains.from_config(c, ch) for ch in CHANNELS},
             fls_centres={ch: tuple(float(v) for v in c[f"fls_{ch}_centres"]) for ch in CHANNELS},
             fls_width={ch: float(c[f"fls_{ch}_width"]) for ch in CHANNELS},
-            m=float(c["m"]), g=float(c["g"]), max_tilt=math.radians(float(c["max_tilt_deg"])),
-            F_min=float(c["F_min"]), F_max=float(c["F_max"]),
-            tau_max={ch: float(c[f"{ch}_max"]) for ch in TORQUES})
+            m=float(c["m"]),
+            g=float(c["g"]),
+            max_tilt=math.radians(float(c["max_tilt_deg"])),
+            F_min=float(c["F_min"]),
+            F_max=float(c["F_max"]),
+            tau_max={ch: float(c[f"{ch}_max"]) for ch in TORQUES},
+        )
 
 
 class FuzzyDscAircraftController:
@@ -124,7 +141,7 @@ class FuzzyDscAircraftController:
     PARAMS = PARAMS
 
     @classmethod
-    def from_params(cls, params: dict) -> "FuzzyDscAircraftController":
+    def from_params(cls, params: dict) -> FuzzyDscAircraftController:
         return cls(FuzzyDscAircraftParams.from_config(params))
 
     @staticmethod
@@ -201,7 +218,17 @@ class FuzzyDscAircraftController:
         for (_, filt, _, loop), alpha, h in zip(self._parts, (al_x, al_y, al_z, al_psi, al_phi, al_theta), held):
             loop.adapt(dt, h)  # eq (28)/(42)
             filt.advance(alpha, dt)
-        self._errors = (x_ae, y_ae, z_ae, psi_ae, phi_ae, theta_ae, psi_ref, phi_al, theta_al)  # AircraftErrors when read
+        self._errors = (
+            x_ae,
+            y_ae,
+            z_ae,
+            psi_ae,
+            phi_ae,
+            theta_ae,
+            psi_ref,
+            phi_al,
+            theta_al,
+        )  # AircraftErrors when read
         return F_f, tau_phi, tau_theta, tau_psi
 
 

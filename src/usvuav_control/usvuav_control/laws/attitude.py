@@ -5,15 +5,23 @@ A control law (the UAV controller's), so it lives here; the quadrotor plant
 (usvuav_sim.plant.quadrotor_model) uses the same ZYX Euler angles, and the round
 trip through the plant's R e3 is tested (tests/test_quadrotor.py).
 """
+
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
 
 
-def attitude_references(chi_x: float, chi_y: float, chi_z: float, psi_ref: float,
-                        g: float, m: float, max_tilt: float | None = None,
-                        min_lift_frac: float = 0.1) -> tuple[float, float, float]:
+def attitude_references(
+    chi_x: float,
+    chi_y: float,
+    chi_z: float,
+    psi_ref: float,
+    g: float,
+    m: float,
+    max_tilt: float | None = None,
+    min_lift_frac: float = 0.1,
+) -> tuple[float, float, float]:
     """Thrust and roll/pitch references from the position-loop accelerations, eq (29).
 
     Inverts ``chi = R(phi, theta, psi) e3 F_f / m - g e3`` for the ZYX Euler

@@ -14,6 +14,7 @@ Each loop's rate is the pole of its linearised error dynamics [1/s]:
   sight by y / z_se, so the heading reference moves at U / z_se per unit of lateral rate: the
   cross-track loop's rate. Its damping with the two yaw loops: :func:`lateral_mode`.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -45,8 +46,7 @@ def lateral_mode(u: float, z_se: float, k_re: float, yaw_rate: float) -> tuple[f
     state [y, psi, r] (cross-track offset, heading and yaw rate against the LVS's track), y' = u psi,
     psi' = r, r' = yaw_rate (beta_r - r) with beta_r = -k_re (psi + y / z_se) - u psi / z_se (eq 32
     with the line of sight's rate fed forward); waves, sway and sampling left out."""
-    a = np.array([[0.0, u, 0.0], [0.0, 0.0, 1.0],
-                  [-yaw_rate * k_re / z_se, -yaw_rate * (k_re + u / z_se), -yaw_rate]])
+    a = np.array([[0.0, u, 0.0], [0.0, 0.0, 1.0], [-yaw_rate * k_re / z_se, -yaw_rate * (k_re + u / z_se), -yaw_rate]])
     ev = np.linalg.eigvals(a)
     i = int(np.argmin([-e.real / abs(e) for e in ev]))
     return float(-ev[i].real / abs(ev[i])), float(abs(ev[i]))

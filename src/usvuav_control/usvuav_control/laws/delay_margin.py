@@ -16,6 +16,7 @@ link delays the command by whole control steps. Two margins:
 paper's law, eq (40)-(41) near rest: D = k + k_e, K0 = k k_e + 1 with hat-Gamma at its prior;
 the PIDs: s^2 + rate s + rate k).
 """
+
 from __future__ import annotations
 
 import math
@@ -25,7 +26,7 @@ import numpy as np
 
 def continuous_margin(a1: float, a0: float) -> dict:
     """{omega_c [rad/s], phase_margin_deg, delay_margin_s} of L(s) = (a1 s + a0) / s^2."""
-    x = (a1 * a1 + math.sqrt(a1 ** 4 + 4.0 * a0 * a0)) / 2.0  # |L(jw)| = 1: w^4 = a1^2 w^2 + a0^2
+    x = (a1 * a1 + math.sqrt(a1**4 + 4.0 * a0 * a0)) / 2.0  # |L(jw)| = 1: w^4 = a1^2 w^2 + a0^2
     w = math.sqrt(x)
     pm = math.atan2(a1 * w, a0)
     return {"omega_c": w, "phase_margin_deg": math.degrees(pm), "delay_margin_s": pm / w}
@@ -68,8 +69,13 @@ def loop_margins(a1: float, a0: float, dt: float) -> dict:
         steps, n = -1, 0
         while n <= 100 and _first_order_stable(a1, dt, n):
             steps, n = n, n + 1
-        return {"omega_c": a1, "phase_margin_deg": 90.0, "delay_margin_s": math.pi / 2.0 / a1, "steps": steps,
-                "poly": (a1, a0)}
+        return {
+            "omega_c": a1,
+            "phase_margin_deg": 90.0,
+            "delay_margin_s": math.pi / 2.0 / a1,
+            "steps": steps,
+            "poly": (a1, a0),
+        }
     return dict(continuous_margin(a1, a0), steps=margin_steps(a1, a0, dt), poly=(a1, a0))
 
 
@@ -92,10 +98,12 @@ def drone_loops(law: str, c: dict) -> dict:
         def pid(rate, k):
             return (rate, rate * k)
 
-        return {"x / y": (p["vel_rate_xy"], p["vel_rate_xy"] * p["k_pos_xy"]),
-                "z": pid(p["vel_rate_z"], p["k_pos_z"]),
-                "roll / pitch": pid(p["rate_rp"], p["k_att_rp"]),
-                "yaw": pid(p["rate_yaw"], p["k_att_yaw"])}
+        return {
+            "x / y": (p["vel_rate_xy"], p["vel_rate_xy"] * p["k_pos_xy"]),
+            "z": pid(p["vel_rate_z"], p["k_pos_z"]),
+            "roll / pitch": pid(p["rate_rp"], p["k_att_rp"]),
+            "yaw": pid(p["rate_yaw"], p["k_att_yaw"]),
+        }
 
     def dsc(k, ke):  # eq (40)-(41) near rest, hat-Gamma at its prior
         return (k + ke, k * ke + 1.0)
@@ -104,10 +112,12 @@ def drone_loops(law: str, c: dict) -> dict:
     # s^2 + (a + G k_xe) s + (a k_xe + G), a = inner_rate_x, G = hat-Gamma_x(0) = prior_x a / k_x
     # (docs/equations.md, "UAV loops": 0.525 and 0.225 at the defaults)
     a, g = c["inner_rate_x"], c["prior_x"] * c["inner_rate_x"] / c["k_x"]
-    return {"x / y": (a + g * c["k_xe"], a * c["k_xe"] + g),
-            "z": dsc(c["k_z"], c["k_ze"]),
-            "roll / pitch": dsc(c["k_phi"], c["k_phie"]),
-            "yaw": dsc(c["k_psi"], c["k_psie"])}
+    return {
+        "x / y": (a + g * c["k_xe"], a * c["k_xe"] + g),
+        "z": dsc(c["k_z"], c["k_ze"]),
+        "roll / pitch": dsc(c["k_phi"], c["k_phie"]),
+        "yaw": dsc(c["k_psi"], c["k_psie"]),
+    }
 
 
 def ship_loops(law: str, c: dict, m_r: float, d_r1: float) -> dict:

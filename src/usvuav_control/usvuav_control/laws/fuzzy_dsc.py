@@ -14,6 +14,7 @@ Everything here works on floats (the basis has a handful of rules, where numpy's
 per-call overhead would dominate); the decay factors exp(-dt/...) are computed once
 per sample period, not every sample.
 """
+
 from __future__ import annotations
 
 import math
@@ -104,8 +105,7 @@ def leaky_decay(k_rate: float, k_leak: float, dt: float) -> float | None:
 _COMPUTE = object()  # leaky_update: no decay given
 
 
-def leaky_update(x: float, x0: float, forcing: float, k_rate: float, k_leak: float, dt: float,
-                 decay=_COMPUTE) -> float:
+def leaky_update(x: float, x0: float, forcing: float, k_rate: float, k_leak: float, dt: float, decay=_COMPUTE) -> float:
     """Exact solution over dt of  x_dot = (forcing - k_leak (x - x0)) / k_rate  with forcing held.
 
     ``decay``: :func:`leaky_decay` of (k_rate, k_leak, dt) when the caller has it (it depends
@@ -163,27 +163,40 @@ class LoopGains:
         return self.prior * self.inner_rate / self.k
 
     @staticmethod
-    def from_config(c: dict, ch: str) -> "LoopGains":
+    def from_config(c: dict, ch: str) -> LoopGains:
         """Gains of channel ``ch`` from a controller's parameters (k_<ch>, prior_<ch>, ...,
         and the shared adaptive-law gains and ``adaptation`` switch)."""
         g0 = float(c[f"prior_{ch}"]) * float(c[f"inner_rate_{ch}"]) / float(c[f"k_{ch}"])
         lo, hi = (float(v) for v in c[f"gamma_range_{ch}"])
         return LoopGains(
-            k=float(c[f"k_{ch}"]), prior=float(c[f"prior_{ch}"]), inner_rate=float(c[f"inner_rate_{ch}"]),
-            k_lambda_rate=float(c["k_lambda_rate"]), k_lambda_leak=float(c["k_lambda_leak"]),
-            k_gamma_rate=float(c["k_gamma_rate"]), k_gamma_leak=float(c["k_gamma_leak"]),
-            lambda0=float(c[f"lambda0_{ch}"]), a=float(c[f"a_{ch}"]),
-            gamma_min=lo * g0, gamma_max=hi * g0, lambda_max=float(c[f"lambda_max_{ch}"]),
-            w_rate=float(c[f"w_rate_{ch}"]), w_leak=float(c[f"w_leak_{ch}"]), w_max=float(c[f"w_max_{ch}"]),
-            adaptive=c["adaptation"] == "on")
+            k=float(c[f"k_{ch}"]),
+            prior=float(c[f"prior_{ch}"]),
+            inner_rate=float(c[f"inner_rate_{ch}"]),
+            k_lambda_rate=float(c["k_lambda_rate"]),
+            k_lambda_leak=float(c["k_lambda_leak"]),
+            k_gamma_rate=float(c["k_gamma_rate"]),
+            k_gamma_leak=float(c["k_gamma_leak"]),
+            lambda0=float(c[f"lambda0_{ch}"]),
+            a=float(c[f"a_{ch}"]),
+            gamma_min=lo * g0,
+            gamma_max=hi * g0,
+            lambda_max=float(c[f"lambda_max_{ch}"]),
+            w_rate=float(c[f"w_rate_{ch}"]),
+            w_leak=float(c[f"w_leak_{ch}"]),
+            w_max=float(c[f"w_max_{ch}"]),
+            adaptive=c["adaptation"] == "on",
+        )
 
 
 ESTIMATES = ("lambda", "gamma", "fls")  # the adaptive estimates of one channel, as reported
 
 # ------------------------------------------------------------------ the parameters of a fuzzy DSC law
 
-ADAPTATION = S("on: the adaptive laws run; off: hat-lambda held at 0, hat-Gamma at hat-Gamma(0), "
-               "the FLS weights at 0 (the ablation)", ("on", "off"))
+ADAPTATION = S(
+    "on: the adaptive laws run; off: hat-lambda held at 0, hat-Gamma at hat-Gamma(0), "
+    "the FLS weights at 0 (the ablation)",
+    ("on", "off"),
+)
 
 
 def adaptive_law_params(eq: str) -> dict:
@@ -202,11 +215,19 @@ def loop_gain_params(ch: str) -> dict:
     """The parameters of channel ``ch``'s step 2 (:meth:`LoopGains.from_config` reads them)."""
     return {
         f"k_{ch}": POS(f"gain k_{ch} of eq (27)/(41)"),
-        f"prior_{ch}": POS(f"nominal inertia the controller assumes in channel {ch} (prior knowledge; "
-                           f"hat-Gamma_{ch}(0) = prior_{ch} inner_rate_{ch} / k_{ch}) [kg, kg m^2, ...]"),
+        f"prior_{ch}": POS(
+            f"nominal inertia the controller assumes in channel {ch} (prior knowledge; "
+            f"hat-Gamma_{ch}(0) = prior_{ch} inner_rate_{ch} / k_{ch}) [kg, kg m^2, ...]"
+        ),
         f"inner_rate_{ch}": POS(f"bandwidth a_{ch} wanted of the {ch} inner loop at the prior inertia [1/s]"),
-        f"gamma_range_{ch}": Spec("float_array", f"projection bounds of hat-Gamma_{ch} as [low, high] multiples "
-                                  f"of hat-Gamma_{ch}(0)", 0.0, INF, open_lo=True, min_len=2),
+        f"gamma_range_{ch}": Spec(
+            "float_array",
+            f"projection bounds of hat-Gamma_{ch} as [low, high] multiples of hat-Gamma_{ch}(0)",
+            0.0,
+            INF,
+            open_lo=True,
+            min_len=2,
+        ),
         f"lambda0_{ch}": NONNEG(f"initial hat-lambda_{ch}(0) of eq (28)/(42)"),
         f"lambda_max_{ch}": NONNEG(f"projection upper bound of hat-lambda_{ch}"),
         f"a_{ch}": POS(f"design constant a_{ch} of kappa = gamma^2/(2 a^2)"),
@@ -222,11 +243,12 @@ def check_loop_params(p: dict, channels) -> None:
     for ch in channels:
         lo_hi = p[f"gamma_range_{ch}"]
         if len(lo_hi) != 2 or not lo_hi[0] <= 1.0 <= lo_hi[1]:
-            raise ValueError(f"gamma_range_{ch} = {lo_hi} must be two multiples [low, high] with low <= 1 <= high "
-                             f"(hat-Gamma(0) inside its projection)")
+            raise ValueError(
+                f"gamma_range_{ch} = {lo_hi} must be two multiples [low, high] with low <= 1 <= high "
+                f"(hat-Gamma(0) inside its projection)"
+            )
         if p[f"lambda0_{ch}"] > p[f"lambda_max_{ch}"]:
             raise ValueError(f"lambda0_{ch} must not exceed lambda_max_{ch}")
-
 
 
 def clip_counted(x: float, lo: float, hi: float, counts: dict, key: str) -> tuple[float, bool]:
@@ -304,16 +326,18 @@ class AdaptiveFuzzyLoop:
             self._constants(dt)
         bound = self.at_bound
         # eq (28)/(42), lambda: mu_lambda e read as kappa e^2 (matches the proof, eq 45)
-        lh = leaky_update(self.lambda_hat, g.lambda0, self._kappa * e * e, g.k_lambda_rate, g.k_lambda_leak, dt,
-                          self._decay_lambda)
+        lh = leaky_update(
+            self.lambda_hat, g.lambda0, self._kappa * e * e, g.k_lambda_rate, g.k_lambda_leak, dt, self._decay_lambda
+        )
         if not 0.0 <= lh <= g.lambda_max:
             bound["lambda"] += 1
             lh = min(max(lh, 0.0), g.lambda_max)
         self.lambda_hat = lh
         # eq (28)/(42), Gamma: forcing -chi e (sign that makes V_dot of eq 44 negative); hat-Gamma in
         # the channel's units (kg, kg m^2): docs/equations.md, "hat-Gamma", for the dimensionless reading
-        gh = leaky_update(self.gamma_hat, g.gamma0, -self._chi * e, g.k_gamma_rate, g.k_gamma_leak, dt,
-                          self._decay_gamma)
+        gh = leaky_update(
+            self.gamma_hat, g.gamma0, -self._chi * e, g.k_gamma_rate, g.k_gamma_leak, dt, self._decay_gamma
+        )
         if not g.gamma_min <= gh <= g.gamma_max:
             bound["gamma"] += 1
             gh = min(max(gh, g.gamma_min), g.gamma_max)
@@ -330,8 +354,11 @@ class AdaptiveFuzzyLoop:
 
     def estimates(self) -> dict:
         """The channel's estimates now: hat-lambda, hat-Gamma and W^T phi at the last input."""
-        return {"lambda": self.lambda_hat, "gamma": self.gamma_hat,
-                "fls": self.fls_output(self._phi) if self._phi is not None else 0.0}
+        return {
+            "lambda": self.lambda_hat,
+            "gamma": self.gamma_hat,
+            "fls": self.fls_output(self._phi) if self._phi is not None else 0.0,
+        }
 
 
 def adaptation_values(loops: dict) -> dict:

@@ -10,6 +10,7 @@ what they follow.
 The sway velocity enters both through a low-pass (wave filtering, docs/equations.md): at short range
 the line of sight turns the sway's wave-frequency jitter into yaw-rate demands.
 """
+
 from __future__ import annotations
 
 import math

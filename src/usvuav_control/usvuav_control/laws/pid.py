@@ -6,6 +6,7 @@ the integrator holds while the output is clipped at an actuator limit and the er
 further; and the integral term is clamped to a fraction of the actuator's range, so that a long
 outage or a large transient never leaves a wound-up integrator behind.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass

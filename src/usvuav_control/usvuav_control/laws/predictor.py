@@ -16,6 +16,7 @@ moments as angular accelerations of the Euler angles (d tau / I for roll and pit
 yaw); drag, the gyroscopic terms and the wind are left out (a few steps of them are small).
 D = 0 hands the state and reference through unchanged.
 """
+
 from __future__ import annotations
 
 import math
@@ -63,8 +64,14 @@ class AircraftDelayPredictor:
         m = self.model
         F, t_phi, t_theta, t_psi = u
         phi, theta, psi = x[3], x[4], x[5]
-        cf, sf, ct, st, cp, sp = math.cos(phi), math.sin(phi), math.cos(theta), math.sin(theta), math.cos(psi), \
-            math.sin(psi)
+        cf, sf, ct, st, cp, sp = (
+            math.cos(phi),
+            math.sin(phi),
+            math.cos(theta),
+            math.sin(theta),
+            math.cos(psi),
+            math.sin(psi),
+        )
         a = F / m.m
         acc = ((cp * st * cf + sp * sf) * a, (sp * st * cf - cp * sf) * a, ct * cf * a - m.g)
         ang = (t_phi / m.I_rp_over_d, t_theta / m.I_rp_over_d, t_psi / m.I_zz)
@@ -79,5 +86,13 @@ class AircraftDelayPredictor:
 
 def _ahead(ref, t: float):
     """The reference's fields (x, y, z, vx, vy, vz, psi, r) t seconds ahead at its own velocity."""
-    return (ref.x + t * ref.vx, ref.y + t * ref.vy, ref.z + t * ref.vz, ref.vx, ref.vy, ref.vz,
-            ref.psi + t * ref.r, ref.r)
+    return (
+        ref.x + t * ref.vx,
+        ref.y + t * ref.vy,
+        ref.z + t * ref.vz,
+        ref.vx,
+        ref.vy,
+        ref.vz,
+        ref.psi + t * ref.r,
+        ref.r,
+    )

@@ -5,18 +5,27 @@ Inputs per sample: the ship state [x, y, psi, u, v, r] and the LVS reference
 (x_sl, y_sl, psi_sl, u_sl, r_sl). Outputs tau_u [N] and tau_r [N m].
 Each loop's bandwidth and every reading of the paper: docs/equations.md.
 """
+
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
 
 from usvuav_guidance.lvs import LvsState
-
 from usvuav_msgs_py.spec import NONNEG, POS, A, Spec
 
+from .fuzzy_dsc import (
+    AdaptiveFuzzyLoop,
+    DscFilter,
+    GaussianFLS,
+    LoopGains,
+    adaptation_values,
+    adaptive_law_params,
+    check_loop_params,
+    clip_counted,
+    loop_gain_params,
+)
 from .line_of_sight import SwayFilter, line_of_sight
-from .fuzzy_dsc import (AdaptiveFuzzyLoop, DscFilter, GaussianFLS, LoopGains, adaptation_values,
-                        adaptive_law_params, check_loop_params, clip_counted, loop_gain_params)
 
 CHANNELS = ("tau_u", "tau_r")  # the inputs, in output order
 
@@ -27,10 +36,12 @@ PARAMS = {
     "eps_u": POS("DSC filter time constant eps_u, eq (19) [s]"),
     "eps_r": POS("DSC filter time constant eps_r, eq (33) [s]"),
     "cos_min": Spec("float", "lower bound on cos(psi_se) in eq (18)", 0.0, 1.0, True, False),
-    "sway_filter_s": NONNEG("time constant of the low-pass on the sway v in omega (eq 17) and the "
-                            "line-of-sight rate (eq 32) [s], 0 = none"),
+    "sway_filter_s": NONNEG(
+        "time constant of the low-pass on the sway v in omega (eq 17) and the line-of-sight rate (eq 32) [s], 0 = none"
+    ),
     **adaptive_law_params("28"),
-    **loop_gain_params("u"), **loop_gain_params("r"),
+    **loop_gain_params("u"),
+    **loop_gain_params("r"),
     "fls_u_centres": A("FLS centres mu_l for the surge input u [m/s]", 2),
     "fls_u_width": POS("FLS width sigma for u [m/s]"),
     "fls_r_centres": A("FLS centres mu_l for the yaw-rate input r [rad/s]", 2),
@@ -57,15 +68,24 @@ class FuzzyDscShipParams:
     tau_r_max: float
 
     @staticmethod
-    def from_config(c: dict) -> "FuzzyDscShipParams":
+    def from_config(c: dict) -> FuzzyDscShipParams:
         return FuzzyDscShipParams(
-            k_ue=float(c["k_ue"]), k_re=float(c["k_re"]), delta=float(c["delta"]),
-            eps_u=float(c["eps_u"]), eps_r=float(c["eps_r"]), cos_min=float(c["cos_min"]),
+            k_ue=float(c["k_ue"]),
+            k_re=float(c["k_re"]),
+            delta=float(c["delta"]),
+            eps_u=float(c["eps_u"]),
+            eps_r=float(c["eps_r"]),
+            cos_min=float(c["cos_min"]),
             sway_filter_s=float(c["sway_filter_s"]),
-            surge=LoopGains.from_config(c, "u"), yaw=LoopGains.from_config(c, "r"),
-            fls_u_centres=tuple(float(v) for v in c["fls_u_centres"]), fls_u_width=float(c["fls_u_width"]),
-            fls_r_centres=tuple(float(v) for v in c["fls_r_centres"]), fls_r_width=float(c["fls_r_width"]),
-            tau_u_max=float(c["tau_u_max"]), tau_r_max=float(c["tau_r_max"]))
+            surge=LoopGains.from_config(c, "u"),
+            yaw=LoopGains.from_config(c, "r"),
+            fls_u_centres=tuple(float(v) for v in c["fls_u_centres"]),
+            fls_u_width=float(c["fls_u_width"]),
+            fls_r_centres=tuple(float(v) for v in c["fls_r_centres"]),
+            fls_r_width=float(c["fls_r_width"]),
+            tau_u_max=float(c["tau_u_max"]),
+            tau_r_max=float(c["tau_r_max"]),
+        )
 
 
 @dataclass(frozen=True)
@@ -90,7 +110,7 @@ class FuzzyDscShipController:
     PARAMS = PARAMS
 
     @classmethod
-    def from_params(cls, params: dict) -> "FuzzyDscShipController":
+    def from_params(cls, params: dict) -> FuzzyDscShipController:
         return cls(FuzzyDscShipParams.from_config(params))
 
     @staticmethod

@@ -16,6 +16,7 @@ Motion Control*, 2011: ch. 10.3 line of sight for target tracking, ch. 12.2 PID 
   s^2 + 2 zeta_u omega_u s + omega_u^2, the heading's at (s^2 + 2 zeta_r omega_r s + omega_r^2)(s +
   integral_ratio omega_r). Anti-windup: ``pid.PidAxis``.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -27,25 +28,32 @@ from .line_of_sight import SwayFilter, line_of_sight
 from .pid import PidAxis, PidGains, pi_first_order, pid_diagnostics, pid_second_order
 
 PREFIX = "los_pid."
-PARAMS = {f"{PREFIX}{k}": v for k, v in {
-    "k_s": POS("along-track gain k_s: the closing speed per metre of gap beyond delta [1/s]"),
-    "surge_omega": POS("natural frequency of the speed loop's poles [rad/s]"),
-    "surge_zeta": POS("damping ratio of the speed loop's poles"),
-    "heading_omega": POS("natural frequency of the heading loop's complex poles [rad/s]"),
-    "heading_zeta": POS("damping ratio of the heading loop's complex poles"),
-    "integral_ratio": Spec("float", "the heading's integral pole over heading_omega", 0.0, 1.0, False, True),
-    "prior_m_u": POS("surge mass m_u of the nominal ship the gains are placed on [kg]"),
-    "prior_d_u1": NONNEG("linear surge damping d_u1 of the nominal ship [kg/s]"),
-    "prior_m_r": POS("yaw inertia m_r of the nominal ship [kg m^2]"),
-    "prior_d_r1": NONNEG("linear yaw damping d_r1 of the nominal ship [kg m^2/s]"),
-    "sway_filter_s": NONNEG("time constant of the low-pass on the sway v in the line of sight [s], 0 = none"),
-    "rate_filter_s": NONNEG("time constant of the low-pass on the line of sight's rate, the heading's rate reference "
-                            "(the derivative filter of a PID) [s], 0 = none"),
-    "integral_limit_u": Spec("float", "bound on the speed loop's integral term, as a fraction of tau_u_max",
-                             0.0, 1.0, True, False),
-    "integral_limit_r": Spec("float", "bound on the heading loop's integral term, as a fraction of tau_r_max",
-                             0.0, 1.0, True, False),
-}.items()}
+PARAMS = {
+    f"{PREFIX}{k}": v
+    for k, v in {
+        "k_s": POS("along-track gain k_s: the closing speed per metre of gap beyond delta [1/s]"),
+        "surge_omega": POS("natural frequency of the speed loop's poles [rad/s]"),
+        "surge_zeta": POS("damping ratio of the speed loop's poles"),
+        "heading_omega": POS("natural frequency of the heading loop's complex poles [rad/s]"),
+        "heading_zeta": POS("damping ratio of the heading loop's complex poles"),
+        "integral_ratio": Spec("float", "the heading's integral pole over heading_omega", 0.0, 1.0, False, True),
+        "prior_m_u": POS("surge mass m_u of the nominal ship the gains are placed on [kg]"),
+        "prior_d_u1": NONNEG("linear surge damping d_u1 of the nominal ship [kg/s]"),
+        "prior_m_r": POS("yaw inertia m_r of the nominal ship [kg m^2]"),
+        "prior_d_r1": NONNEG("linear yaw damping d_r1 of the nominal ship [kg m^2/s]"),
+        "sway_filter_s": NONNEG("time constant of the low-pass on the sway v in the line of sight [s], 0 = none"),
+        "rate_filter_s": NONNEG(
+            "time constant of the low-pass on the line of sight's rate, the heading's rate reference "
+            "(the derivative filter of a PID) [s], 0 = none"
+        ),
+        "integral_limit_u": Spec(
+            "float", "bound on the speed loop's integral term, as a fraction of tau_u_max", 0.0, 1.0, True, False
+        ),
+        "integral_limit_r": Spec(
+            "float", "bound on the heading loop's integral term, as a fraction of tau_r_max", 0.0, 1.0, True, False
+        ),
+    }.items()
+}
 CHANNELS = ("tau_u", "tau_r")
 
 
@@ -64,7 +72,7 @@ class LosPidShipController:
     PARAMS = PARAMS
 
     @classmethod
-    def from_params(cls, params: dict) -> "LosPidShipController":
+    def from_params(cls, params: dict) -> LosPidShipController:
         return cls(params)
 
     @staticmethod
@@ -73,15 +81,19 @@ class LosPidShipController:
         p = prefixed(params, PREFIX)
         d_u = p["prior_d_u1"] / p["prior_m_u"]
         if 2.0 * p["surge_zeta"] * p["surge_omega"] <= d_u:
-            raise ValueError(f"{PREFIX}surge_omega = {p['surge_omega']:g} is not allowed (surge_zeta "
-                             f"{p['surge_zeta']:g}): 2 surge_zeta surge_omega must exceed prior_d_u1 / prior_m_u = "
-                             f"{d_u:.3g} 1/s, or the speed loop's proportional gain is negative")
+            raise ValueError(
+                f"{PREFIX}surge_omega = {p['surge_omega']:g} is not allowed (surge_zeta "
+                f"{p['surge_zeta']:g}): 2 surge_zeta surge_omega must exceed prior_d_u1 / prior_m_u = "
+                f"{d_u:.3g} 1/s, or the speed loop's proportional gain is negative"
+            )
         d_r = p["prior_d_r1"] / p["prior_m_r"]
         if (2.0 * p["heading_zeta"] + p["integral_ratio"]) * p["heading_omega"] < d_r:
-            raise ValueError(f"{PREFIX}heading_omega = {p['heading_omega']:g} is not allowed (heading_zeta "
-                             f"{p['heading_zeta']:g}, integral_ratio {p['integral_ratio']:g}): (2 heading_zeta + "
-                             f"integral_ratio) heading_omega must be at least prior_d_r1 / prior_m_r = {d_r:.3g} 1/s, "
-                             "or the heading's derivative gain is negative")
+            raise ValueError(
+                f"{PREFIX}heading_omega = {p['heading_omega']:g} is not allowed (heading_zeta "
+                f"{p['heading_zeta']:g}, integral_ratio {p['integral_ratio']:g}): (2 heading_zeta + "
+                f"integral_ratio) heading_omega must be at least prior_d_r1 / prior_m_r = {d_r:.3g} 1/s, "
+                "or the heading's derivative gain is negative"
+            )
 
     def __init__(self, params: dict):
         p = prefixed(params, PREFIX)
@@ -89,8 +101,13 @@ class LosPidShipController:
         self.delta = float(params["delta"])
         self.limits = (float(params["tau_u_max"]), float(params["tau_r_max"]))
         kp_u, ki_u = pi_first_order(p["prior_m_u"], p["prior_d_u1"], p["surge_omega"], p["surge_zeta"])
-        kp_r, ki_r, kd_r = pid_second_order(p["prior_m_r"], p["prior_d_r1"], p["heading_omega"], p["heading_zeta"],
-                                            p["integral_ratio"] * p["heading_omega"])
+        kp_r, ki_r, kd_r = pid_second_order(
+            p["prior_m_r"],
+            p["prior_d_r1"],
+            p["heading_omega"],
+            p["heading_zeta"],
+            p["integral_ratio"] * p["heading_omega"],
+        )
         self.surge = PidAxis(PidGains(kp_u, ki_u, 0.0, p["integral_limit_u"] * self.limits[0]))
         self.yaw = PidAxis(PidGains(kp_r, ki_r, kd_r, p["integral_limit_r"] * self.limits[1]))
         self.axes = {"tau_u": self.surge, "tau_r": self.yaw}
@@ -133,4 +150,3 @@ class LosPidShipController:
         self.saturated["tau_r"] += sat_r
         self._errors = LosPidErrors(z_se, psi_se, e_u)
         return tau_u, tau_r
-

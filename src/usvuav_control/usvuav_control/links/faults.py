@@ -21,6 +21,7 @@ value's packet is.
 
 Every draw comes from the generator given (one stream per link, from the run seed).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -37,9 +38,14 @@ class LinkFaultParams:
     outage_end_s: tuple = ()
 
     @staticmethod
-    def from_config(c: dict) -> "LinkFaultParams":
-        return LinkFaultParams(float(c["loss_probability"]), int(c["delay_steps"]), int(c["delay_jitter_steps"]),
-                               tuple(float(v) for v in c["outage_start_s"]), tuple(float(v) for v in c["outage_end_s"]))
+    def from_config(c: dict) -> LinkFaultParams:
+        return LinkFaultParams(
+            float(c["loss_probability"]),
+            int(c["delay_steps"]),
+            int(c["delay_jitter_steps"]),
+            tuple(float(v) for v in c["outage_start_s"]),
+            tuple(float(v) for v in c["outage_end_s"]),
+        )
 
     @property
     def active(self) -> bool:
@@ -104,5 +110,11 @@ class FaultyChannel:
         return self.k - self.newest_sent
 
     def stats(self) -> dict:
-        return {"delivered": self.delivered, "dropped": self.dropped, "stale_discarded": self.stale_discarded,
-                "late": self.late, "held_steps": self.held_steps, "outage_steps": self.outage_steps}
+        return {
+            "delivered": self.delivered,
+            "dropped": self.dropped,
+            "stale_discarded": self.stale_discarded,
+            "late": self.late,
+            "held_steps": self.held_steps,
+            "outage_steps": self.outage_steps,
+        }

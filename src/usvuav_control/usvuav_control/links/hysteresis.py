@@ -1,11 +1,11 @@
 """``hysteresis`` (entry-point group usvuav.link): the hysteresis quantizer of eq (8), the link of the
 paper's proposed scheme."""
+
 from __future__ import annotations
 
 import math
 
 from usvuav_msgs_py.spec import POS, Spec
-
 
 # eq (8)'s density and dead zone: the hysteresis quantizer's, and the static logarithmic one's (links/logarithmic.py)
 DENSITY_PARAMS = {
@@ -36,7 +36,7 @@ class HysteresisQuantizer:
     PARAMS = DENSITY_PARAMS
 
     @classmethod
-    def from_params(cls, p: dict) -> "HysteresisQuantizer":
+    def from_params(cls, p: dict) -> HysteresisQuantizer:
         return cls(p["rho"], p["u_min"])
 
     def __init__(self, rho: float, u_min: float):

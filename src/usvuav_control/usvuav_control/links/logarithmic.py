@@ -7,6 +7,7 @@ when u_j / (1 + delta) < |u| <= u_j / (1 - delta) (the intervals tile the axis),
 |u| <= u_min / (1 + delta), odd in u. It takes the channel's ``rho`` and ``u_min``, the hysteresis
 quantizer's (the same density rule).
 """
+
 from __future__ import annotations
 
 import math
@@ -20,7 +21,7 @@ class LogarithmicQuantizer:
     PARAMS = DENSITY_PARAMS  # the channel's rho and u_min, the hysteresis quantizer's
 
     @classmethod
-    def from_params(cls, p: dict) -> "LogarithmicQuantizer":
+    def from_params(cls, p: dict) -> LogarithmicQuantizer:
         return cls(p["rho"], p["u_min"])
 
     def __init__(self, rho: float, u_min: float):

@@ -1,5 +1,6 @@
 """``pass_through`` (entry-point group usvuav.link): every sample sent unchanged, the continuous link
 of the scheme [42] of Table 1."""
+
 from __future__ import annotations
 
 
@@ -9,7 +10,7 @@ class PassThrough:
     PARAMS: dict = {}
 
     @classmethod
-    def from_params(cls, p: dict) -> "PassThrough":
+    def from_params(cls, p: dict) -> PassThrough:
         return cls()
 
     def __init__(self):

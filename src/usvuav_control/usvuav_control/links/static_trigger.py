@@ -1,5 +1,6 @@
 """``static_trigger`` (entry-point group usvuav.link): the static event trigger of the comparison
 scheme [41] of Table 1."""
+
 from __future__ import annotations
 
 from usvuav_msgs_py.spec import POS, Spec
@@ -18,7 +19,7 @@ class StaticEventTrigger:
     }
 
     @classmethod
-    def from_params(cls, p: dict) -> "StaticEventTrigger":
+    def from_params(cls, p: dict) -> StaticEventTrigger:
         return cls(p["trigger_d"], p["trigger_m"])
 
     def __init__(self, d: float, m: float):

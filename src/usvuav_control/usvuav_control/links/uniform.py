@@ -2,6 +2,7 @@
 q(u) = step round(u / step), halves rounded away from zero: the baseline a reviewer puts beside a logarithmic one (levels evenly
 spaced, so the relative resolution is fine at large commands and coarse at small ones; the dead zone
 is |u| < step / 2)."""
+
 from __future__ import annotations
 
 import math
@@ -15,13 +16,15 @@ class UniformQuantizer:
     actuator keeps the last value)."""
 
     PARAMS = {
-        "step": POS("level spacing of the uniform quantizer [the channel's unit: N or N m]; by the density rule "
-                    "(docs/equations.md, \"Baselines\"): the hysteresis quantizer's level spacing at the channel's "
-                    "steady command"),
+        "step": POS(
+            "level spacing of the uniform quantizer [the channel's unit: N or N m]; by the density rule "
+            "(docs/equations.md, \"Baselines\"): the hysteresis quantizer's level spacing at the channel's "
+            "steady command"
+        ),
     }
 
     @classmethod
-    def from_params(cls, p: dict) -> "UniformQuantizer":
+    def from_params(cls, p: dict) -> UniformQuantizer:
         return cls(p["step"])
 
     def __init__(self, step: float):

@@ -3,15 +3,15 @@ on each input, one command per complete new step, and on /diagnostics the reject
 and, every ``diagnostics_period_s`` of sim time, the law's ``diagnostics()`` (the adaptive
 estimates, their values and how many samples each spent at a projection bound: metrics.json's
 ``adaptation`` block)."""
+
 from __future__ import annotations
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped, WrenchStamped
 from rclpy.node import Node
 
-from usvuav_msgs_py import cdr
+from usvuav_msgs_py import cdr, qos, topics
 from usvuav_msgs_py import conversions as cv
-from usvuav_msgs_py import qos, topics
 from usvuav_msgs_py.hygiene import Hygiene
 from usvuav_msgs_py.ros_params import declare_validated
 from usvuav_msgs_py.sync import StampSync
@@ -41,8 +41,9 @@ class LockStepControllerNode(Node):
         self.pub_diag = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, qos.LOOP)
         self.hygiene = Hygiene(self.get_logger(), self._publish_hygiene)
         for slot, mtype, topic, frame, values in inputs:
-            self.create_subscription(mtype, topic, self._make_cb(slot, 7 if mtype is PoseStamped else 6, frame, values),
-                                     qos.LOOP, raw=True)
+            self.create_subscription(
+                mtype, topic, self._make_cb(slot, 7 if mtype is PoseStamped else 6, frame, values), qos.LOOP, raw=True
+            )
 
     def _publish_status(self, t_ns: int) -> None:
         """The rejection counts and the controller's estimates (none before it exists) on /diagnostics."""
@@ -76,6 +77,7 @@ class LockStepControllerNode(Node):
                 # current step needs a command)
                 self.command(*done)
                 self.after_command(done[0])
+
         return cb
 
     def command(self, t: int, m: dict) -> None:

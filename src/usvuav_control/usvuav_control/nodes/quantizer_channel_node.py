@@ -9,22 +9,20 @@ layout: the seconds since each held value's packet was sent), which the plant's 
 interfaces need (usvuav_sim.plant.command_policy); without, there are none and the plant waits
 for none (plant.command_ages, set at load by ``params.link_faults_on``).
 """
+
 from __future__ import annotations
 
+import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import WrenchStamped
 from rclpy.node import Node
 
-from usvuav_msgs_py import cdr
+from usvuav_msgs_py import cdr, qos, topics
 from usvuav_msgs_py import conversions as cv
-from usvuav_msgs_py import qos, topics
-from usvuav_msgs_py.ros_params import declare_validated
 from usvuav_msgs_py.hygiene import Hygiene
-from usvuav_msgs_py.runtime import main_for
-
-import numpy as np
-
 from usvuav_msgs_py.params import link_faults_on
+from usvuav_msgs_py.ros_params import declare_validated
+from usvuav_msgs_py.runtime import main_for
 from usvuav_msgs_py.schema import UAV_CHANNELS, USV_CHANNELS
 
 from ..factories import channel_links
@@ -40,8 +38,13 @@ class QuantizerChannelNode(Node):
         streams = np.random.SeedSequence([p["seed"], 2]).spawn(len(USV_CHANNELS) + len(UAV_CHANNELS))
         self.faults = {}
         for i, ch in enumerate(USV_CHANNELS + UAV_CHANNELS):
-            fp = LinkFaultParams.from_config({k.split(".", 2)[2]: v for k, v in p.items()
-                                              if k.startswith(("usv." if ch in USV_CHANNELS else "uav.") + "faults.")})
+            fp = LinkFaultParams.from_config(
+                {
+                    k.split(".", 2)[2]: v
+                    for k, v in p.items()
+                    if k.startswith(("usv." if ch in USV_CHANNELS else "uav.") + "faults.")
+                }
+            )
             if ch in self.links and fp.active:
                 self.faults[ch] = FaultyChannel(fp, np.random.default_rng(streams[i]))
         self.dt_ns = int(round(p["control_period_s"] * cv.NS_PER_S))
@@ -80,8 +83,7 @@ class QuantizerChannelNode(Node):
         msg = cdr.decode_vector6(data)
         tau_u, tau_r = cv.unpack_ship_wrench(msg)
         t = msg.t_ns
-        if not self.hygiene.ok("usv command", (tau_u, tau_r), msg.frame, topics.USV_FRAME,
-                               t, self.next_t["usv"]):
+        if not self.hygiene.ok("usv command", (tau_u, tau_r), msg.frame, topics.USV_FRAME, t, self.next_t["usv"]):
             return
         self.last_t = t
         self.next_t["usv"] = t + 1
@@ -151,8 +153,11 @@ class QuantizerChannelNode(Node):
         for ch in channels:
             values[f"transmissions_{ch}"] = self.links[ch].transmissions
             n = self.samples if ch in USV_CHANNELS else self.uav_samples
-            stats = self.faults[ch].stats() if ch in self.faults else \
-                {"delivered": n, "dropped": 0, "stale_discarded": 0, "late": 0, "held_steps": 0, "outage_steps": 0}
+            stats = (
+                self.faults[ch].stats()
+                if ch in self.faults
+                else {"delivered": n, "dropped": 0, "stale_discarded": 0, "late": 0, "held_steps": 0, "outage_steps": 0}
+            )
             for k, v in stats.items():
                 values[f"{k}_{ch}"] = v
         return values

@@ -1,5 +1,6 @@
 """UAV controller node: UAV state + LVA reference (stamped t_k) -> /uav/cmd_raw (F_f and three torques), by
 the drone law ``uav_controller.law`` names."""
+
 from __future__ import annotations
 
 import math
@@ -8,8 +9,8 @@ from dataclasses import dataclass
 from geometry_msgs.msg import PoseStamped, TwistStamped
 
 from usvuav_msgs_py import conversions as cv
-from usvuav_msgs_py.cdr import Stamped
 from usvuav_msgs_py import topics
+from usvuav_msgs_py.cdr import Stamped
 from usvuav_msgs_py.runtime import main_for
 
 from ..factories import aircraft_controller
@@ -45,16 +46,25 @@ def _values(msg: Stamped) -> tuple:
 
 class UavControllerNode(LockStepControllerNode):
     def __init__(self, **kwargs):
-        super().__init__("uav_controller", topics.UAV_CMD_RAW, (
-            ("pose", PoseStamped, topics.UAV_POSE, topics.MAP_FRAME, _values),
-            ("twist", TwistStamped, topics.UAV_TWIST, topics.UAV_FRAME, _values),
-            ("ref_pose", PoseStamped, topics.UAV_REF_POSE, topics.MAP_FRAME, _values),
-            ("ref_twist", TwistStamped, topics.UAV_REF_TWIST, topics.LVA_FRAME, _values)),
-            keep_msg=True, **kwargs)
+        super().__init__(
+            "uav_controller",
+            topics.UAV_CMD_RAW,
+            (
+                ("pose", PoseStamped, topics.UAV_POSE, topics.MAP_FRAME, _values),
+                ("twist", TwistStamped, topics.UAV_TWIST, topics.UAV_FRAME, _values),
+                ("ref_pose", PoseStamped, topics.UAV_REF_POSE, topics.MAP_FRAME, _values),
+                ("ref_twist", TwistStamped, topics.UAV_REF_TWIST, topics.LVA_FRAME, _values),
+            ),
+            keep_msg=True,
+            **kwargs,
+        )
         self.controller = aircraft_controller(self.cfg)
         c = self.cfg
-        self.predictor = AircraftDelayPredictor(AircraftModel(c["m"], c["g"], c["predictor.I_rp_over_d"],
-                                                              c["predictor.I_zz"]), c["predictor.delay_steps"], self.dt)
+        self.predictor = AircraftDelayPredictor(
+            AircraftModel(c["m"], c["g"], c["predictor.I_rp_over_d"], c["predictor.I_zz"]),
+            c["predictor.delay_steps"],
+            self.dt,
+        )
 
     def command(self, t: int, m: dict) -> None:
         state = cv.unpack_uav_state(m["pose"], m["twist"])

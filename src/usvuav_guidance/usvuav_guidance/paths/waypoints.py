@@ -1,5 +1,6 @@
 """``waypoints`` (entry-point group usvuav.path): the LVS of Section 3.1 on a polyline W_1..W_n, the
 lateral-acceleration law of eq (11) toward a reference point l ahead (``lvs.LogicVirtualShip``)."""
+
 from __future__ import annotations
 
 import math
@@ -16,8 +17,10 @@ class Waypoints:
         "waypoints_x": A("waypoint x coordinates W_i [m]", 2),
         "waypoints_y": A("waypoint y coordinates W_i [m]", 2),
         "lookahead_m": POS("look-ahead l_i of the lateral-acceleration law, eq (11) [m]"),
-        "join_max_m": POS("a clean start away from W_1 joins the path at W_1 on a join leg (docs/equations.md, "
-                          "\"Joining the path\"); farther than this from W_1 it is refused [m]"),
+        "join_max_m": POS(
+            "a clean start away from W_1 joins the path at W_1 on a join leg (docs/equations.md, "
+            "\"Joining the path\"); farther than this from W_1 it is refused [m]"
+        ),
     }
     HAS_LEGS = True  # the drone's separation window lies on its legs (Section 3.2)
 
@@ -26,13 +29,17 @@ class Waypoints:
         """x and y of one length, no two equal consecutive waypoints (ValueError naming the key)."""
         nx, ny = len(p["waypoints_x"]), len(p["waypoints_y"])
         if nx != ny:
-            raise ValueError(f"waypoints_y has {ny} values and usv.waypoints_x {nx}: they must have the same "
-                             "length (one x and one y per waypoint)")
+            raise ValueError(
+                f"waypoints_y has {ny} values and usv.waypoints_x {nx}: they must have the same "
+                "length (one x and one y per waypoint)"
+            )
         pts = list(zip(p["waypoints_x"], p["waypoints_y"]))
         for i, (a, b) in enumerate(zip(pts, pts[1:])):
             if a == b:
-                raise ValueError(f"waypoints_x/y: W_{i + 1} and W_{i + 2} are both ({a[0]:g}, {a[1]:g}): consecutive "
-                                 "waypoints must differ")
+                raise ValueError(
+                    f"waypoints_x/y: W_{i + 1} and W_{i + 2} are both ({a[0]:g}, {a[1]:g}): consecutive "
+                    "waypoints must differ"
+                )
 
     @staticmethod
     def path(p: dict) -> WaypointPath:
@@ -41,8 +48,15 @@ class Waypoints:
     @staticmethod
     def build(p: dict, start, ship) -> LogicVirtualShip:
         """The LVS on the path (the guidance node's parameters ``p``; ``start``: the clean start or None)."""
-        return LogicVirtualShip(Waypoints.path(p), p["usv.u_d"], p["usv.lookahead_m"], p["usv.substeps"], start, ship,
-                                join_max_m=p["usv.join_max_m"])
+        return LogicVirtualShip(
+            Waypoints.path(p),
+            p["usv.u_d"],
+            p["usv.lookahead_m"],
+            p["usv.substeps"],
+            start,
+            ship,
+            join_max_m=p["usv.join_max_m"],
+        )
 
     @staticmethod
     def duration(p: dict, ship_xy=None) -> float:

@@ -1,5 +1,6 @@
 """``yaw_rate_profile`` (entry-point group usvuav.path): the reference of the Section 5.2 comparison,
 an LVS whose yaw rate follows eq (59) in time (``lvs.ProfileVirtualShip``)."""
+
 from __future__ import annotations
 
 import math

@@ -3,6 +3,7 @@ question a control reviewer asks first (``paper.BASELINE_CLAIMS``: the adaptive 
 tuned LOS-PID). A comparison "a lower than b on an index" is judged on one run's numbers (a ranking),
 or on a campaign's 95 % intervals (it counts only where the two intervals are apart); a claim holds
 when every judged comparison goes its way."""
+
 from __future__ import annotations
 
 import math

@@ -1,5 +1,6 @@
 """The paper's figures (Fig 5 to 12) of one run or of the comparison, in its style (PNG): plotting
 only; the runs (``analysis.runs.Run``) come from ``usvuav_sim.analysis.report.load_run``."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -10,14 +11,29 @@ from usvuav_msgs_py.schemes import display, in_order
 from usvuav_sim.analysis import metrics as M
 from usvuav_sim.analysis.runs import Run, cfg_get
 
-UAV_CHANNEL_LABEL = {"f_f": ("F_f", "N"), "tau_phi": ("tau_phi", "N m"), "tau_theta": ("tau_theta", "N m"),
-                     "tau_psi": ("tau_psi", "N m")}
+UAV_CHANNEL_LABEL = {
+    "f_f": ("F_f", "N"),
+    "tau_phi": ("tau_phi", "N m"),
+    "tau_theta": ("tau_theta", "N m"),
+    "tau_psi": ("tau_psi", "N m"),
+}
 DPI = 120
 
 
-TEX = {"z_se": r"$z_{se}$", "psi_e": r"$\psi_e$", "x_ae": r"$x_{ae}$", "y_ae": r"$y_{ae}$", "z_ae": r"$z_{ae}$",
-       "psi_ae": r"$\psi_{ae}$", "tau_u": r"$\tau_u$", "tau_r": r"$\tau_r$", "F_f": r"$F_f$",
-       "tau_phi": r"$\tau_\phi$", "tau_theta": r"$\tau_\theta$", "tau_psi": r"$\tau_\psi$"}
+TEX = {
+    "z_se": r"$z_{se}$",
+    "psi_e": r"$\psi_e$ (eq 30)",  # against the line of sight psi_sd; eq 17 is against the LVS heading
+    "x_ae": r"$x_{ae}$",
+    "y_ae": r"$y_{ae}$",
+    "z_ae": r"$z_{ae}$",
+    "psi_ae": r"$\psi_{ae}$",
+    "tau_u": r"$\tau_u$",
+    "tau_r": r"$\tau_r$",
+    "F_f": r"$F_f$",
+    "tau_phi": r"$\tau_\phi$",
+    "tau_theta": r"$\tau_\theta$",
+    "tau_psi": r"$\tau_\psi$",
+}
 
 
 def _lab(name: str, unit: str = "") -> str:
@@ -57,8 +73,15 @@ def _clip_transient(ax, *ys) -> None:
     span = hi - lo
     if span > 0 and v.max() - v.min() > 6.0 * span:
         ax.set_ylim(lo - 0.6 * span, hi + 0.6 * span)
-        ax.text(0.01, 0.97, f"axis zoomed: start-up peak {v.min():.3g} .. {v.max():.3g}", transform=ax.transAxes,
-                fontsize=7, va="top", color="0.3")
+        ax.text(
+            0.01,
+            0.97,
+            f"axis zoomed: start-up peak {v.min():.3g} .. {v.max():.3g}",
+            transform=ax.transAxes,
+            fontsize=7,
+            va="top",
+            color="0.3",
+        )
 
 
 def _save(fig, out_dir: Path, name: str) -> Path:
@@ -86,6 +109,18 @@ def _phase_marks(u: dict):
     return marks[1:]  # the first is the start
 
 
+def _phase_groups(u: dict, within_s: float):
+    """[(names, x, y, t)]: the phase marks, those that begin within ``within_s`` of the group's first
+    sharing one label ("rendezvous, accompany"), so no two labels are printed over each other."""
+    groups = []
+    for ph, x, y, _, t in _phase_marks(u):
+        if groups and t - groups[-1][3] < within_s:
+            groups[-1][0].append(ph)
+        else:
+            groups.append([[ph], x, y, t])
+    return groups
+
+
 def fig5_trajectories(run: Run, out_dir: Path, suffix: str = "") -> list[Path]:
     """Figure 5: (a) 2D top view of the ship, the LVS and the UAV, waypoints marked; (b) 3D with the UAV."""
     out = []
@@ -98,16 +133,16 @@ def fig5_trajectories(run: Run, out_dir: Path, suffix: str = "") -> list[Path]:
     u = run.uav
     if u is not None and len(u["t"]):
         ax.plot(u["uav"][:, 0], u["uav"][:, 1], color="tab:blue", lw=1.2, label="UAV")
-        groups = []  # phases that begin within 2 s of each other share one label (rendezvous, accompany)
-        for ph, x, y, _, t in _phase_marks(u):
-            if groups and t - groups[-1][3] < 2.0:
-                groups[-1][0].append(ph)
-            else:
-                groups.append([[ph], x, y, t])
-        for names, x, y, t in groups:
+        for names, x, y, t in _phase_groups(u, 2.0):
             ax.plot(x, y, "^", color="tab:blue", ms=5)
-            ax.annotate(f"{', '.join(names)} ({t:.0f} s)", (x, y), textcoords="offset points", xytext=(5, -10),
-                        fontsize=7, color="tab:blue")
+            ax.annotate(
+                f"{', '.join(names)} ({t:.0f} s)",
+                (x, y),
+                textcoords="offset points",
+                xytext=(5, -10),
+                fontsize=7,
+                color="tab:blue",
+            )
     wp = _waypoints(run)
     if wp:
         ax.plot(wp[0], wp[1], "ks", ms=6, mfc="none", label="waypoints")
@@ -141,26 +176,41 @@ def fig5_trajectories(run: Run, out_dir: Path, suffix: str = "") -> list[Path]:
 def fig6_errors(run: Run, out_dir: Path, suffix: str = "") -> list[Path]:
     """Figure 6: z_se, psi_e of the ship; x_ae, y_ae, z_ae, psi_ae of the UAV if present."""
     u = run.uav if run.uav is not None and len(run.uav["t"]) else None
-    panels = [(run.t, run.z_se, _lab("z_se", "m"), "tab:red"),
-              (run.t, np.degrees(run.psi_e), _lab("psi_e", "deg"), "tab:red")]
+    panels = [
+        (run.t, run.z_se, _lab("z_se", "m"), "tab:red"),
+        (run.t, np.degrees(run.psi_e), _lab("psi_e", "deg"), "tab:red"),
+    ]
     if u is not None:
         e = u["uav"][:, :3] - u["lva"][:, :3]
         psi_ae = np.degrees(M.wrap(u["uav"][:, 5] - u["psi_ref"]))
-        panels += [(u["t"], e[:, 0], _lab("x_ae", "m"), "tab:blue"), (u["t"], e[:, 1], _lab("y_ae", "m"), "tab:blue"),
-                   (u["t"], e[:, 2], _lab("z_ae", "m"), "tab:blue"),
-                   (u["t"], psi_ae, _lab("psi_ae", "deg"), "tab:blue")]
+        panels += [
+            (u["t"], e[:, 0], _lab("x_ae", "m"), "tab:blue"),
+            (u["t"], e[:, 1], _lab("y_ae", "m"), "tab:blue"),
+            (u["t"], e[:, 2], _lab("z_ae", "m"), "tab:blue"),
+            (u["t"], psi_ae, _lab("psi_ae", "deg"), "tab:blue"),
+        ]
     nrows = len(panels) // 2
     fig, axes = _figure(nrows, 2, size=(9.0, 2.3 * nrows + 0.6), sharex=True)
     for i, (ax, (t, y, lab, c)) in enumerate(zip(axes.flat, panels)):
         ax.plot(t, y, color=c, lw=1.1, label=lab.split(" [")[0])
         if i >= 2:  # UAV panels: where each phase begins
-            for ph, *_, tp in _phase_marks(u):
+            for _ph, *_, tp in _phase_marks(u):
                 ax.axvline(tp, color="0.5", ls=":", lw=0.8)
         _style(ax, "t [s]" if i >= len(panels) - 2 else "", lab)
     if u is not None:
-        for ph, *_, tp in _phase_marks(u):
-            axes[1, 0].annotate(ph, (tp, 1.0), xycoords=("data", "axes fraction"), fontsize=7, rotation=90,
-                                va="top", ha="right", color="0.35")
+        # labels closer than 4 % of the time axis would touch (rotated, 7 pt): they share one
+        span = float(u["t"][-1] - u["t"][0]) if len(u["t"]) > 1 else 1.0
+        for names, *_, tp in _phase_groups(u, 0.04 * span):
+            axes[1, 0].annotate(
+                ", ".join(names),
+                (tp, 1.0),
+                xycoords=("data", "axes fraction"),
+                fontsize=7,
+                rotation=90,
+                va="top",
+                ha="right",
+                color="0.35",
+            )
     fig.suptitle("Tracking errors" + (f" ({run.label})" if run.label else ""))
     return [_save(fig, out_dir, f"fig6_errors{suffix}")]
 
@@ -174,14 +224,55 @@ def _pre_post(ax, t_raw, raw, t, cmd, ylabel, raw_label, post_label):
     _style(ax, "t [s]", ylabel)
 
 
+ZOOM_S = 40.0  # the zoomed panels' window [s]: a few tens of the quantizer's steps
+
+
+def _busiest_window(t, cmd, width: float) -> tuple[float, float]:
+    """[t0, t0 + width] holding the most changes of the delivered command ``cmd`` (where its
+    staircase is densest), the run's start when it never changes."""
+    t = np.asarray(t, float)
+    if len(t) < 2:
+        return (0.0, width)
+    if t[-1] - t[0] <= width:  # a run shorter than the window: all of it
+        return float(t[0]), float(t[-1])
+    changes = np.concatenate([[0], np.cumsum(np.diff(np.asarray(cmd, float)) != 0)])
+    ends = np.searchsorted(t, t + width, side="right") - 1
+    i = int(np.argmax(changes[ends] - changes))
+    t0 = min(float(t[i]), float(t[-1]) - width)  # (the window inside the run)
+    return t0, t0 + width
+
+
 def fig7_usv_inputs(run: Run, out_dir: Path, suffix: str = "") -> list[Path]:
-    """Figure 7: tau_u, tau_r before (blue, /usv/cmd_raw) and after (red, /usv/cmd) the link."""
-    fig, axes = _figure(2, 1, size=(8.0, 5.5), sharex=True)
+    """Figure 7: tau_u, tau_r before (blue, /usv/cmd_raw) and after (red, /usv/cmd) the link; on the
+    right, each over the 40 s where its delivered staircase changes most, where the levels can be read."""
+    fig, axes = _figure(2, 2, size=(10.0, 5.5), gridspec_kw={"width_ratios": [2.2, 1.0]})
     for i, lab in enumerate((_lab("tau_u", "N"), _lab("tau_r", "N m"))):
-        _pre_post(axes[i, 0], run.t_raw, run.cmd_raw[:, i] if len(run.t_raw) else [], run.t,
-                  run.cmd[:, i] if len(run.t) else [], lab, "pre-quantization (/usv/cmd_raw)",
-                  "post-quantization (/usv/cmd)")
+        raw = run.cmd_raw[:, i] if len(run.t_raw) else []
+        cmd = run.cmd[:, i] if len(run.t) else []
+        _pre_post(
+            axes[i, 0],
+            run.t_raw,
+            raw,
+            run.t,
+            cmd,
+            lab,
+            "pre-quantization (/usv/cmd_raw)",
+            "post-quantization (/usv/cmd)",
+        )
+        t0, t1 = _busiest_window(run.t, cmd, ZOOM_S)
+        z = axes[i, 1]
+        sel_raw = (np.asarray(run.t_raw) >= t0) & (np.asarray(run.t_raw) <= t1) if len(run.t_raw) else []
+        sel = (np.asarray(run.t) >= t0) & (np.asarray(run.t) <= t1) if len(run.t) else []
+        if len(run.t_raw):
+            z.plot(np.asarray(run.t_raw)[sel_raw], np.asarray(raw)[sel_raw], color="tab:blue", lw=1.0)
+        if len(run.t):
+            z.plot(np.asarray(run.t)[sel], np.asarray(cmd)[sel], color="tab:red", lw=1.2, drawstyle="steps-post")
+        z.set_xlim(t0, t1)
+        z.set_title(f"{t0:.0f} to {t1:.0f} s", fontsize=8)
+        _style(z, "t [s]", "", legend=False)
+        axes[i, 0].axvspan(t0, t1, color="0.85", zorder=0)
     axes[0, 0].set_xlabel("")
+    axes[0, 1].set_xlabel("")
     fig.suptitle("USV control inputs" + (f" ({run.label})" if run.label else ""))
     return [_save(fig, out_dir, f"fig7_usv_inputs{suffix}")]
 
@@ -193,9 +284,16 @@ def fig8_uav_inputs(run: Run, out_dir: Path, suffix: str = "") -> list[Path]:
     for i, ch in enumerate(M.UAV_CHANNELS):
         name, unit = UAV_CHANNEL_LABEL[ch]
         ax = axes.flat[i]
-        _pre_post(ax, u["t_raw"], u["cmd_raw"][:, i] if len(u["t_raw"]) else [], u["t"],
-                  u["cmd"][:, i] if len(u["t"]) else [], _lab(name, unit), "pre-quantization (/uav/cmd_raw)",
-                  "post-quantization (/uav/cmd)")
+        _pre_post(
+            ax,
+            u["t_raw"],
+            u["cmd_raw"][:, i] if len(u["t_raw"]) else [],
+            u["t"],
+            u["cmd"][:, i] if len(u["t"]) else [],
+            _lab(name, unit),
+            "pre-quantization (/uav/cmd_raw)",
+            "post-quantization (/uav/cmd)",
+        )
         if i < 2:
             ax.set_xlabel("")
     fig.suptitle("UAV control inputs" + (f" ({run.label})" if run.label else ""))
@@ -220,8 +318,9 @@ def check_scheme_colors(names) -> None:
     for s in names:
         d = display(s)
         if d.color is not None and not is_color_like(d.color):
-            raise ValueError(f"{d.path}: scheme.color = {d.color!r} is not a matplotlib colour (e.g. tab:red, "
-                             "#1f77b4, C3)")
+            raise ValueError(
+                f"{d.path}: scheme.color = {d.color!r} is not a matplotlib colour (e.g. tab:red, #1f77b4, C3)"
+            )
 
 
 def _scheme_style(s: str, i: int) -> dict:

@@ -3,6 +3,7 @@ figures: the bag through ``runs.read_run_data`` (the one reader), the numbers fr
 is there, else from the bag with the launcher's own code (``runs.compute_metrics``, when params.yaml is
 there) or, for a bare bag, with ``metrics.usv_table1`` on the same samples (eq (60) has one
 implementation)."""
+
 from __future__ import annotations
 
 import json
@@ -21,8 +22,16 @@ from usvuav_sim.analysis.tables import fmt, num
 from usvuav_sim.bag import reader as bagio
 
 # the indexes metrics.json and the bag are checked against each other on (eq 60, the traffic)
-CHECKED = ("mae_z_se_m", "mae_psi_e_deg", "mci_tau_u", "mci_tau_r", "mvc_tau_u", "mvc_tau_r", "transmissions_tau_u",
-           "transmissions_tau_r")
+CHECKED = (
+    "mae_z_se_m",
+    "mae_psi_e_deg",
+    "mci_tau_u",
+    "mci_tau_r",
+    "mvc_tau_u",
+    "mvc_tau_r",
+    "transmissions_tau_u",
+    "transmissions_tau_r",
+)
 
 
 def read_params(path: Path) -> dict | None:
@@ -68,10 +77,17 @@ def _fill_arrays(run: Run, d: RunData) -> None:
         if los is None:
             run.notes.append("psi_ae taken against the LVA heading psi_al (no psi_los_distance_m in params.yaml)")
         t_r, raw = d.series["uav_raw"]
-        run.uav = {"t": t_a / 1e9, "uav": uav, "lva": lva, "lva_all": d.series["uav_ref"][1],
-                   "psi_ref": heading_references(lva, uav[:, :2], los) if len(t_a) else np.zeros(0),
-                   "cmd": cmd, "t_raw": t_r / 1e9, "cmd_raw": raw,
-                   "phases": [(t / 1e9, v["phase"]) for t, v in d.status if "phase" in v]}
+        run.uav = {
+            "t": t_a / 1e9,
+            "uav": uav,
+            "lva": lva,
+            "lva_all": d.series["uav_ref"][1],
+            "psi_ref": heading_references(lva, uav[:, :2], los) if len(t_a) else np.zeros(0),
+            "cmd": cmd,
+            "t_raw": t_r / 1e9,
+            "cmd_raw": raw,
+            "phases": [(t / 1e9, v["phase"]) for t, v in d.status if "phase" in v],
+        }
 
 
 def _partial_metrics(run: Run, d: RunData) -> dict:
@@ -79,8 +95,10 @@ def _partial_metrics(run: Run, d: RunData) -> dict:
     out: dict = {"steps": len(run.t), "sim_time_s": float(run.t[-1]) if len(run.t) else 0.0}
     if len(run.t):
         plant = bagio.diagnostics(d.diag, "plant")
-        out["usv"] = dict(M.usv_table1(run.ship, run.lvs, run.cmd),
-                          lost_commands=int(plant[-1][1].get("lost_commands", 0)) if plant else 0)
+        out["usv"] = dict(
+            M.usv_table1(run.ship, run.lvs, run.cmd),
+            lost_commands=int(plant[-1][1].get("lost_commands", 0)) if plant else 0,
+        )
     u = run.uav
     if u is not None and len(u["t"]):
         end = run.ship[-1, :2] if len(run.ship) else (math.nan, math.nan)
@@ -93,11 +111,18 @@ def _check_consistency(run: Run) -> None:
     if run.metrics_source != "metrics.json" or not run.usv or not len(run.t):
         return
     again = M.usv_table1(run.ship, run.lvs, run.cmd)
-    bad = [k for k in CHECKED if k in run.usv and num(run.usv[k]) is not None
-           and not math.isclose(num(run.usv[k]), again[k], rel_tol=1e-6, abs_tol=1e-9)]
+    bad = [
+        k
+        for k in CHECKED
+        if k in run.usv
+        and num(run.usv[k]) is not None
+        and not math.isclose(num(run.usv[k]), again[k], rel_tol=1e-6, abs_tol=1e-9)
+    ]
     if bad:
-        run.notes.append("metrics.json and the bag disagree on " + ", ".join(
-            f"{k} ({fmt(run.usv[k])} vs {fmt(again[k])} from the bag)" for k in bad))
+        run.notes.append(
+            "metrics.json and the bag disagree on "
+            + ", ".join(f"{k} ({fmt(run.usv[k])} vs {fmt(again[k])} from the bag)" for k in bad)
+        )
 
 
 def load_run(path) -> Run:

@@ -1,6 +1,7 @@
 """The one table of metrics: each index of metrics.json with its label, unit and vehicle, and where it
 appears (Table 1's rows, results.csv's columns, a run's metrics table). Every label, CSV column and
 Table 1 row derives from here; the numbers themselves come from ``analysis.metrics``."""
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -29,8 +30,19 @@ def _channel_metrics(channels, vehicle: str, units: dict) -> list:
     """MCI and MVC of eq (60) per channel (every MCI, then every MVC); the ship's are Table 1 rows and
     results.csv columns."""
     ship = vehicle == "usv"
-    return [Metric(f"{idx.lower()}_{ch}", f"{idx} {ch}", units[ch], vehicle, f"{idx}|{ch} ({units[ch]})" if ship else "",
-                   csv=ship, settled=ship) for idx in ("MCI", "MVC") for ch in channels]
+    return [
+        Metric(
+            f"{idx.lower()}_{ch}",
+            f"{idx} {ch}",
+            units[ch],
+            vehicle,
+            f"{idx}|{ch} ({units[ch]})" if ship else "",
+            csv=ship,
+            settled=ship,
+        )
+        for idx in ("MCI", "MVC")
+        for ch in channels
+    ]
 
 
 _USV_UNITS = {"tau_u": "N", "tau_r": "N m"}
@@ -39,14 +51,22 @@ _UAV_UNITS = {"f_f": "N", "tau_phi": "N m", "tau_theta": "N m", "tau_psi": "N m"
 # the ship's, in results.csv's order (the Table 1 rows keep the paper's order: TABLE1_ORDER)
 USV_METRICS = (
     Metric("mae_z_se_m", "MAE z_se", "m", table1="MAE|z_se (m)", settled=True),
-    Metric("mae_psi_e_deg", "MAE psi_e vs psi_sd, eq 30", "deg", table1="MAE|psi_e vs psi_sd, eq 30 (deg)",
-           settled=True),
-    Metric("mae_psi_e_lvs_deg", "MAE psi_e vs psi_sl, eq 17", "deg", table1="MAE|psi_e vs psi_sl, eq 17 (deg)",
-           settled=True),
+    Metric(
+        "mae_psi_e_deg", "MAE psi_e vs psi_sd, eq 30", "deg", table1="MAE|psi_e vs psi_sd, eq 30 (deg)", settled=True
+    ),
+    Metric(
+        "mae_psi_e_lvs_deg",
+        "MAE psi_e vs psi_sl, eq 17",
+        "deg",
+        table1="MAE|psi_e vs psi_sl, eq 17 (deg)",
+        settled=True,
+    ),
     *_channel_metrics(USV_CHANNELS, "usv", _USV_UNITS),
     *[Metric(f"transmissions_{c}", f"transmissions {c}", settled=True) for c in USV_CHANNELS],
-    *[Metric(f"transmission_fraction_{c}", f"{c} changes (fraction of steps)", settled=True, percent=True)
-      for c in USV_CHANNELS],
+    *[
+        Metric(f"transmission_fraction_{c}", f"{c} changes (fraction of steps)", settled=True, percent=True)
+        for c in USV_CHANNELS
+    ],
     *[Metric(f"flip_backs_{c}", f"flip-backs {c} (undone within 10 steps)", settled=True) for c in USV_CHANNELS],
     Metric("path_completed", "path completed"),
     Metric("min_surge_mps", "lowest surge speed, below 0 a reversal", "m/s"),
@@ -55,12 +75,16 @@ USV_METRICS = (
     Metric("end_distance_m", "distance to the end point", "m", csv=False),
 )
 UAV_METRICS = (
-    Metric("mae_x_ae_m", "UAV MAE x_ae", "m", "uav"), Metric("mae_y_ae_m", "UAV MAE y_ae", "m", "uav"),
-    Metric("mae_z_ae_m", "UAV MAE z_ae", "m", "uav"), Metric("mae_psi_ae_deg", "UAV MAE psi_ae", "deg", "uav"),
+    Metric("mae_x_ae_m", "UAV MAE x_ae", "m", "uav"),
+    Metric("mae_y_ae_m", "UAV MAE y_ae", "m", "uav"),
+    Metric("mae_z_ae_m", "UAV MAE z_ae", "m", "uav"),
+    Metric("mae_psi_ae_deg", "UAV MAE psi_ae", "deg", "uav"),
     Metric("max_tilt_deg", "UAV largest tilt", "deg", "uav"),
     Metric("rendezvous_distance_m", "UAV rendezvous distance (to the ship at the end)", "m", "uav"),
-    *[Metric(f"transmission_fraction_{c}", f"UAV {c} changes (fraction of steps)", vehicle="uav", percent=True)
-      for c in UAV_CHANNELS],
+    *[
+        Metric(f"transmission_fraction_{c}", f"UAV {c} changes (fraction of steps)", vehicle="uav", percent=True)
+        for c in UAV_CHANNELS
+    ],
     *[Metric(f"flip_backs_{c}", f"UAV flip-backs {c}", vehicle="uav") for c in UAV_CHANNELS],
     *[Metric(f"saturated_steps.{c}", f"UAV saturated steps {c}", vehicle="uav") for c in UAV_CHANNELS],
     *_channel_metrics(UAV_CHANNELS, "uav", _UAV_UNITS),
@@ -71,8 +95,12 @@ BY_COLUMN = {m.column: m for m in METRICS}
 
 # Table 1's rows in the paper's order: (index, item, key, unit)
 TABLE1_ORDER = ("mae_z_se_m", "mae_psi_e_lvs_deg", "mae_psi_e_deg", "mci_tau_u", "mci_tau_r", "mvc_tau_u", "mvc_tau_r")
-TABLE1_ROWS = tuple((m.table1.split("|")[0], m.table1.split("|")[1], m.key, m.unit)
-                    for k in TABLE1_ORDER for m in USV_METRICS if m.key == k)
+TABLE1_ROWS = tuple(
+    (m.table1.split("|")[0], m.table1.split("|")[1], m.key, m.unit)
+    for k in TABLE1_ORDER
+    for m in USV_METRICS
+    if m.key == k
+)
 TABLE1_KEYS = tuple(m.key for m in USV_METRICS if m.settled)  # the indexes with a settled block too
 # results.csv: the ship's whole-run columns, then the settled ones; the drone's where it flies
 INDICES = (*(m.key for m in USV_METRICS if m.csv), *(f"settled.{k}" for k in TABLE1_KEYS))

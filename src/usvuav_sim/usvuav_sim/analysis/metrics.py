@@ -4,6 +4,7 @@ MAE = mean |e|, MCI = mean |tau|, MVC = mean |tau(k+1) - tau(k)|, each at the
 control sample, on the signal the plant received. Transmissions = number of
 changes of the delivered value (a first non-zero value counts as one).
 """
+
 from __future__ import annotations
 
 import math
@@ -48,7 +49,7 @@ def flip_backs(tau, window: int = 10, before: float | None = None) -> int:
         return flip_backs(np.concatenate([[before], q]), window)
     n = 0
     for k in np.flatnonzero(np.diff(q)) + 1:
-        if np.any(q[k + 1:k + 1 + window] == q[k - 1]):
+        if np.any(q[k + 1 : k + 1 + window] == q[k - 1]):
             n += 1
     return n
 
@@ -70,8 +71,9 @@ def usv_errors(ship_xy_psi: np.ndarray, lvs_xy: np.ndarray) -> tuple[np.ndarray,
 USV_CHANNELS = ("tau_u", "tau_r")
 
 
-def usv_table1(ship: np.ndarray, lvs: np.ndarray, cmd: np.ndarray, before=(0.0, 0.0), raw=None, limits=None,
-               surge=None) -> dict:
+def usv_table1(
+    ship: np.ndarray, lvs: np.ndarray, cmd: np.ndarray, before=(0.0, 0.0), raw=None, limits=None, surge=None
+) -> dict:
     """The eq (60) indexes of Table 1, the link's traffic and (given raw, limits, surge) the
     actuator and reversal checks over the samples given; ``before``: the delivered [tau_u, tau_r]
     held before the first sample (0 at the start of a run).
@@ -80,8 +82,11 @@ def usv_table1(ship: np.ndarray, lvs: np.ndarray, cmd: np.ndarray, before=(0.0, 
     psi_e_lvs against the LVS heading psi_sl (eq 17's psi_se = psi_s - psi_sl)."""
     z_se, psi_e = usv_errors(ship, lvs)
     n = len(cmd)
-    out = {"mae_z_se_m": mae(z_se), "mae_psi_e_deg": math.degrees(mae(psi_e)),
-           "mae_psi_e_lvs_deg": math.degrees(mae(wrap(ship[:, 2] - lvs[:, 2])))}
+    out = {
+        "mae_z_se_m": mae(z_se),
+        "mae_psi_e_deg": math.degrees(mae(psi_e)),
+        "mae_psi_e_lvs_deg": math.degrees(mae(wrap(ship[:, 2] - lvs[:, 2]))),
+    }
     for i, ch in enumerate(USV_CHANNELS):
         tx = transmissions(cmd[:, i], before[i])
         out[f"mci_{ch}"] = mci(cmd[:, i])
@@ -90,18 +95,32 @@ def usv_table1(ship: np.ndarray, lvs: np.ndarray, cmd: np.ndarray, before=(0.0, 
         out[f"transmission_fraction_{ch}"] = tx / n if n else 0.0
         out[f"flip_backs_{ch}"] = flip_backs(cmd[:, i], before=before[i])
     if raw is not None and limits is not None:
-        out["saturated_steps"] = {ch: saturated_steps(raw[:, i], lim)
-                                  for i, (ch, lim) in enumerate(zip(USV_CHANNELS, limits))}
-        out["max_abs_raw"] = {ch: float(np.max(np.abs(raw[:, i]))) if len(raw) else 0.0
-                              for i, ch in enumerate(USV_CHANNELS)}
+        out["saturated_steps"] = {
+            ch: saturated_steps(raw[:, i], lim) for i, (ch, lim) in enumerate(zip(USV_CHANNELS, limits))
+        }
+        out["max_abs_raw"] = {
+            ch: float(np.max(np.abs(raw[:, i]))) if len(raw) else 0.0 for i, ch in enumerate(USV_CHANNELS)
+        }
     if surge is not None:
         out["min_surge_mps"] = float(np.min(surge)) if len(surge) else math.nan
     return out
 
 
-def usv_metrics(ship: np.ndarray, lvs: np.ndarray, cmd: np.ndarray, end_point, completion_radius: float,
-                guidance_finished: bool, lost_commands: int, *, t=None, t_settle: float = 0.0,
-                raw=None, limits=None, surge=None) -> dict:
+def usv_metrics(
+    ship: np.ndarray,
+    lvs: np.ndarray,
+    cmd: np.ndarray,
+    end_point,
+    completion_radius: float,
+    guidance_finished: bool,
+    lost_commands: int,
+    *,
+    t=None,
+    t_settle: float = 0.0,
+    raw=None,
+    limits=None,
+    surge=None,
+) -> dict:
     """The `usv` block of metrics.json. ship: [x, y, psi] per step; lvs: [x, y, psi];
     cmd: delivered [tau_u, tau_r] per step; t: the steps' times [s] (for the ``settled`` block,
     t >= t_settle, with the same keys as the whole run's indexes); raw: the controller's
@@ -113,15 +132,26 @@ def usv_metrics(ship: np.ndarray, lvs: np.ndarray, cmd: np.ndarray, end_point, c
         keep = np.asarray(t, float) >= t_settle
         k0 = int(np.argmax(keep)) if keep.any() else len(keep)
         before = tuple(cmd[k0 - 1]) if 0 < k0 <= len(cmd) else (0.0, 0.0)
-        out["settled"] = dict(usv_table1(ship[keep], lvs[keep], cmd[keep], before,
-                                         raw[keep] if raw is not None else None, limits,
-                                         surge[keep] if surge is not None else None),
-                              t_settle_s=float(t_settle), steps=int(np.count_nonzero(keep)))
-    out.update({
-        "lost_commands": int(lost_commands),
-        "end_distance_m": end_dist,
-        "path_completed": bool(guidance_finished and end_dist <= completion_radius),
-    })
+        out["settled"] = dict(
+            usv_table1(
+                ship[keep],
+                lvs[keep],
+                cmd[keep],
+                before,
+                raw[keep] if raw is not None else None,
+                limits,
+                surge[keep] if surge is not None else None,
+            ),
+            t_settle_s=float(t_settle),
+            steps=int(np.count_nonzero(keep)),
+        )
+    out.update(
+        {
+            "lost_commands": int(lost_commands),
+            "end_distance_m": end_dist,
+            "path_completed": bool(guidance_finished and end_dist <= completion_radius),
+        }
+    )
     return out
 
 
@@ -135,11 +165,13 @@ def adaptation_block(samples: dict, steps: int) -> dict:
         out[ch] = {}
         for name, (values, at_bound) in ests.items():
             v = np.asarray(values, float)
-            out[ch][name] = {"at_bound_fraction": at_bound / steps if steps else 0.0,
-                             "initial": float(v[0]) if v.size else math.nan,
-                             "final": float(v[-1]) if v.size else math.nan,
-                             "min": float(v.min()) if v.size else math.nan,
-                             "max": float(v.max()) if v.size else math.nan}
+            out[ch][name] = {
+                "at_bound_fraction": at_bound / steps if steps else 0.0,
+                "initial": float(v[0]) if v.size else math.nan,
+                "final": float(v[-1]) if v.size else math.nan,
+                "min": float(v.min()) if v.size else math.nan,
+                "max": float(v.max()) if v.size else math.nan,
+            }
     return out
 
 
@@ -163,8 +195,9 @@ def phase_start_times(samples) -> dict:
     return out
 
 
-def uav_metrics(uav: np.ndarray, lva: np.ndarray, psi_ref: np.ndarray, cmd: np.ndarray,
-                usv_xy_end, phase_times: dict) -> dict:
+def uav_metrics(
+    uav: np.ndarray, lva: np.ndarray, psi_ref: np.ndarray, cmd: np.ndarray, usv_xy_end, phase_times: dict
+) -> dict:
     """The `uav` block of metrics.json.
 
     uav: [x, y, z, phi, theta, psi] per step; lva: [x, y, z, psi_al]; psi_ref: the heading
@@ -176,7 +209,8 @@ def uav_metrics(uav: np.ndarray, lva: np.ndarray, psi_ref: np.ndarray, cmd: np.n
         "mae_psi_ae_deg": math.degrees(mae(wrap(uav[:, 5] - psi_ref))),
         "max_tilt_deg": float(np.max(tilt_deg(uav[:, 3], uav[:, 4]))) if len(uav) else math.nan,
         "rendezvous_distance_m": float(math.hypot(uav[-1, 0] - usv_xy_end[0], uav[-1, 1] - usv_xy_end[1]))
-        if len(uav) else math.nan,
+        if len(uav)
+        else math.nan,
         "phase_times_s": dict(phase_times),
     }
     n = len(cmd)

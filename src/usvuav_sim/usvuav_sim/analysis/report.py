@@ -12,6 +12,7 @@ law. With ``--campaign CAMPAIGN_DIR`` (a campaign of schemes x seeds, e.g.
 ``config/campaigns/table1_seeds.yaml``) the tables give the campaign's mean ± half-width of the 95 %
 t interval across its seeds, and the claims are judged on those intervals.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -21,17 +22,31 @@ from pathlib import Path
 from usvuav_msgs_py.schemes import PAPER_SCHEMES, in_order
 from usvuav_sim.analysis import claims as CL
 from usvuav_sim.analysis import tables as TB
-from usvuav_sim.analysis.figures import (fig5_trajectories, fig6_errors, fig7_usv_inputs, fig8_uav_inputs,
-                                          fig9_comparison_trajectories, fig10_comparison_errors,
-                                          fig11_comparison_inputs, fig12_intervals, ordered)
+from usvuav_sim.analysis.figures import (
+    fig5_trajectories,
+    fig6_errors,
+    fig7_usv_inputs,
+    fig8_uav_inputs,
+    fig9_comparison_trajectories,
+    fig10_comparison_errors,
+    fig11_comparison_inputs,
+    fig12_intervals,
+    ordered,
+)
 from usvuav_sim.analysis.loading import load_run
 from usvuav_sim.analysis.metric_table import TABLE1_ROWS
 from usvuav_sim.analysis.paper import BASELINE_CLAIMS, PAPER_CLAIMS
 from usvuav_sim.analysis.runs import Run, cfg_get
 from usvuav_sim.analysis.table1 import CampaignIntervals, load_campaign_intervals
 
-TX_KEYS = ("transmissions_tau_u", "transmissions_tau_r", "transmission_fraction_tau_u", "transmission_fraction_tau_r",
-           "flip_backs_tau_u", "flip_backs_tau_r")
+TX_KEYS = (
+    "transmissions_tau_u",
+    "transmissions_tau_r",
+    "transmission_fraction_tau_u",
+    "transmission_fraction_tau_r",
+    "flip_backs_tau_u",
+    "flip_backs_tau_r",
+)
 RUN_CAPTIONS = {
     "fig5b_": "Figure 5 (b): trajectories of the USV and the UAV in 3D",
     "fig5_": "Figure 5 (a): trajectories, top view (LVS reference dashed, waypoints marked)",
@@ -48,8 +63,10 @@ def by_scheme(runs: list[Run]) -> tuple[dict, list[str]]:
         if r.scheme is None:
             continue
         if r.scheme in out:
-            notes.append(f"{r.path}: a second {TB.title(r.scheme)} run, left out of Table 1 "
-                         f"(the table uses {out[r.scheme].path})")
+            notes.append(
+                f"{r.path}: a second {TB.title(r.scheme)} run, left out of Table 1 "
+                f"(the table uses {out[r.scheme].path})"
+            )
         else:
             out[r.scheme] = r
     return out, notes
@@ -60,8 +77,10 @@ def table1(runs: list[Run]) -> dict:
     run (``key``) and over the settled part (``settled.key``, metrics.json's settled block)."""
     sel, _ = by_scheme(runs)
     keys = [k for _, _, k, _ in TABLE1_ROWS] + list(TX_KEYS)
-    return {s: {**{k: r.usv.get(k) for k in keys}, **{f"settled.{k}": (r.usv.get("settled") or {}).get(k)
-                                                      for k in keys}} for s, r in sel.items()}
+    return {
+        s: {**{k: r.usv.get(k) for k in keys}, **{f"settled.{k}": (r.usv.get("settled") or {}).get(k) for k in keys}}
+        for s, r in sel.items()
+    }
 
 
 def _label_runs(runs: list[Run]) -> None:
@@ -73,20 +92,31 @@ def _label_runs(runs: list[Run]) -> None:
 
 # ----------------------------------------------------------------------------- sections
 
+
 def _header_lines(runs: list[Run]) -> list[str]:
     lines = ["# usvuav report", ""]
     for r in runs:  # an aborted run says so first: what follows is what it recorded
         if r.metrics.get("aborted"):
-            lines += [f"**ABORTED{f' ({r.label})' if len(runs) > 1 else ''}**: {r.metrics.get('reason') or 'no reason'}. "
-                      f"What follows is what was recorded until then ({r.metrics.get('steps', 0)} steps).", ""]
+            lines += [
+                f"**ABORTED{f' ({r.label})' if len(runs) > 1 else ''}**: {r.metrics.get('reason') or 'no reason'}. "
+                f"What follows is what was recorded until then ({r.metrics.get('steps', 0)} steps).",
+                "",
+            ]
     if len(runs) == 1:
         r, m = runs[0], runs[0].metrics
         laws = ", ".join(f"{k} {v}" for k, v in (m.get("laws") or {}).items()) or "n/a"
-        return lines + [f"- scenario: {m.get('scenario', 'n/a')}", f"- seed: {m.get('seed', 'n/a')}",
-                        f"- steps: {m.get('steps', 'n/a')}", f"- sim time: {TB.fmt(m.get('sim_time_s'), 's')}",
-                        f"- scheme: {TB.title(r.scheme) if r.scheme else 'n/a'}", f"- laws: {laws}",
-                        f"- guidance: {cfg_get(r.cfg, 'guidance', 'usv.mode', 'n/a')}",
-                        f"- numbers from: {r.metrics_source}", f"- folder: `{r.path}`", ""]
+        return lines + [
+            f"- scenario: {m.get('scenario', 'n/a')}",
+            f"- seed: {m.get('seed', 'n/a')}",
+            f"- steps: {m.get('steps', 'n/a')}",
+            f"- sim time: {TB.fmt(m.get('sim_time_s'), 's')}",
+            f"- scheme: {TB.title(r.scheme) if r.scheme else 'n/a'}",
+            f"- laws: {laws}",
+            f"- guidance: {cfg_get(r.cfg, 'guidance', 'usv.mode', 'n/a')}",
+            f"- numbers from: {r.metrics_source}",
+            f"- folder: `{r.path}`",
+            "",
+        ]
     return lines + ["## Runs", ""] + TB.runs_table(runs) + [""]
 
 
@@ -101,35 +131,56 @@ def _intervals_note(sel: dict, intervals: CampaignIntervals) -> str:
     seeds = {r.metrics.get("seed") for r in sel.values()}
     if len(seeds) == 1 and next(iter(seeds)) is not None:
         seed = next(iter(seeds))
-        text += (f" Our runs (seed {seed}) " + ("repeat one of these seeds." if str(seed) in
-                                                map(str, intervals.seeds) else "are not one of these seeds."))
+        text += f" Our runs (seed {seed}) " + (
+            "repeat one of these seeds." if str(seed) in map(str, intervals.seeds) else "are not one of these seeds."
+        )
     scen = {r.metrics.get("scenario") for r in sel.values()}
     if intervals.scenario and scen != {intervals.scenario}:
-        text += (f" Note: the campaign's base scenario is `{intervals.scenario}`, the runs' "
-                 f"{', '.join(f'`{x}`' for x in sorted(map(str, scen)))}.")
+        text += (
+            f" Note: the campaign's base scenario is `{intervals.scenario}`, the runs' "
+            f"{', '.join(f'`{x}`' for x in sorted(map(str, scen)))}."
+        )
     return text
 
 
 def _table1_section(sel: dict, values: dict, intervals, notes: list) -> list[str]:
-    lines = ["## Table 1: ours beside the paper's", "",
-             "The paper's numbers are its Table 1 (Section 5.2 comparison: yaw-rate profile eq (59), u_d = 6 m/s, "
-             "wind and JONSWAP waves), for its three schemes. Ours are for the runs above; compare the rankings, "
-             "and the magnitudes only where the runs reproduce that setting.", ""]
+    lines = [
+        "## Table 1: ours beside the paper's",
+        "",
+        "The paper's numbers are its Table 1 (Section 5.2 comparison: yaw-rate profile eq (59), u_d = 6 m/s, "
+        "wind and JONSWAP waves), for its three schemes. Ours are for the runs above; compare the rankings, "
+        "and the magnitudes only where the runs reproduce that setting.",
+        "",
+    ]
     modes = {cfg_get(r.cfg, "guidance", "usv.mode") for r in sel.values()}
     if modes != {"yaw_rate_profile"}:
-        lines += [f"Note: guidance mode of these runs: {', '.join(sorted(map(str, modes)))}, "
-                  "not the Section 5.2 yaw-rate profile.", ""]
+        lines += [
+            f"Note: guidance mode of these runs: {', '.join(sorted(map(str, modes)))}, "
+            "not the Section 5.2 yaw-rate profile.",
+            "",
+        ]
     if intervals is not None:
         lines += [_intervals_note(sel, intervals), ""]
     t_set = next((r.usv.get("settled", {}).get("t_settle_s") for r in sel.values() if r.usv.get("settled")), None)
     lines += ["### Over the whole run", ""] + TB.table1_lines(values, intervals) + [""]
-    lines += [f"### Over the settled part (t >= {TB.fmt(t_set, 's')}, after the start-up)", ""] \
-        + TB.table1_lines(values, intervals, "settled.") + [""]
+    lines += (
+        [f"### Over the settled part (t >= {TB.fmt(t_set, 's')}, after the start-up)", ""]
+        + TB.table1_lines(values, intervals, "settled.")
+        + [""]
+    )
     if "proposed" in in_order([*values, *(intervals.stats if intervals else [])]):
-        lines += ["### Ratios to the proposed scheme, settled part" +
-                  (" (campaign means)" if intervals is not None else ""), "",
-                  "Ours beside the paper's: the ratios compare, the absolute MCI and MVC do not "
-                  "(docs/equations.md, \"Table 1's MVC\").", ""] + TB.ratio_lines(values, intervals) + [""]
+        lines += (
+            [
+                "### Ratios to the proposed scheme, settled part"
+                + (" (campaign means)" if intervals is not None else ""),
+                "",
+                "Ours beside the paper's: the ratios compare, the absolute MCI and MVC do not "
+                "(docs/equations.md, \"Table 1's MVC\").",
+                "",
+            ]
+            + TB.ratio_lines(values, intervals)
+            + [""]
+        )
     return lines + [f"- {n}" for n in notes] + ([""] if notes else [])
 
 
@@ -148,32 +199,56 @@ def claims_section(values: dict, intervals) -> list[str]:
     paper = have & set(PAPER_SCHEMES)
     lines = ["## Claims of Section 5.2, checked on our runs", ""]
     if "proposed" not in paper or len(paper) < 2:
-        lines += [f"Not judged: the claims compare the proposed scheme with [41] and [42]; these runs have "
-                  f"{'; '.join(TB.title(s) for s in in_order(sorted(have))) or 'no scheme'} only.", ""]
+        lines += [
+            f"Not judged: the claims compare the proposed scheme with [41] and [42]; these runs have "
+            f"{'; '.join(TB.title(s) for s in in_order(sorted(have))) or 'no scheme'} only.",
+            "",
+        ]
     else:
         if intervals is not None:
-            lines += [f"Judged on the settled part by the 95 % intervals of campaign `{intervals.name}`: a "
-                      "comparison counts only where the two intervals are apart; a claim holds when every "
-                      "listed comparison goes its way, and cannot be judged where an interval overlap leaves "
-                      "one open.", ""]
+            lines += [
+                f"Judged on the settled part by the 95 % intervals of campaign `{intervals.name}`: a "
+                "comparison counts only where the two intervals are apart; a claim holds when every "
+                "listed comparison goes its way, and cannot be judged where an interval overlap leaves "
+                "one open.",
+                "",
+            ]
         else:
-            lines += ["One run per scheme, over the whole run: a ranking, not a claim. A claim holds only where "
-                      "the 10-seed intervals hold it: `--campaign runs/campaigns/table1_seeds` (after "
-                      "`./scripts/campaign.sh config/campaigns/table1_seeds.yaml`) judges each by them, on the "
-                      "settled part.", ""]
+            lines += [
+                "One run per scheme, over the whole run: a ranking, not a claim. A claim holds only where "
+                "the 10-seed intervals hold it: `--campaign runs/campaigns/table1_seeds` (after "
+                "`./scripts/campaign.sh config/campaigns/table1_seeds.yaml`) judges each by them, on the "
+                "settled part.",
+                "",
+            ]
         lines += _claim_lines(values, intervals, PAPER_CLAIMS)
     if CL.schemes_of(BASELINE_CLAIMS) <= have:
-        lines += ["## The baseline: does the adaptive fuzzy DSC beat a tuned PID?", "",
-                  "The LOS-PID (law `los_pid`, docs/equations.md \"Baselines\") follows the same line of sight to the "
-                  "same LVS, its gains placed on the nominal ship at the bandwidths of the paper's law; judged "
-                  "as the paper's claims are.", ""]
+        lines += [
+            "## The baseline: does the adaptive fuzzy DSC beat a tuned PID?",
+            "",
+            "The LOS-PID (law `los_pid`, docs/equations.md \"Baselines\") follows the same line of sight to the "
+            "same LVS, its gains placed on the nominal ship at the bandwidths of the paper's law; judged "
+            "as the paper's claims are.",
+            "",
+        ]
         lines += _claim_lines(values, intervals, BASELINE_CLAIMS)
         cost = TB.quantizer_cost_lines(values, intervals)
         if cost:
-            lines += ["### What the hysteresis quantizer costs each law", "",
-                      "Each law behind the quantizer minus the same law sending every sample, settled part"
-                      + (" (mean of the per-seed differences ± 95 % paired t half-width)." if intervals is not None
-                         else " (one run each: a difference, not an interval)."), ""] + cost + [""]
+            lines += (
+                [
+                    "### What the hysteresis quantizer costs each law",
+                    "",
+                    "Each law behind the quantizer minus the same law sending every sample, settled part"
+                    + (
+                        " (mean of the per-seed differences ± 95 % paired t half-width)."
+                        if intervals is not None
+                        else " (one run each: a difference, not an interval)."
+                    ),
+                    "",
+                ]
+                + cost
+                + [""]
+            )
     return lines
 
 
@@ -181,10 +256,12 @@ def _comparison_figures(sel: dict, out_dir: Path) -> list[str]:
     if len(ordered(sel)) < 2:
         return []
     lines = ["## Comparison figures", ""]
-    for fn, cap in ((fig9_comparison_trajectories, "Figure 9: USV trajectories under the schemes"),
-                    (fig10_comparison_errors, "Figure 10: position and heading errors"),
-                    (fig11_comparison_inputs, "Figure 11: delivered control inputs"),
-                    (fig12_intervals, "Figure 12: intervals between transmissions, proposed and [41]")):
+    for fn, cap in (
+        (fig9_comparison_trajectories, "Figure 9: USV trajectories under the schemes"),
+        (fig10_comparison_errors, "Figure 10: position and heading errors"),
+        (fig11_comparison_inputs, "Figure 11: delivered control inputs"),
+        (fig12_intervals, "Figure 12: intervals between transmissions, proposed and [41]"),
+    ):
         if fn is fig12_intervals and not ({"proposed", "static_trigger"} & set(sel)):
             continue
         for p in fn(sel, out_dir):
@@ -205,7 +282,11 @@ def _run_sections(runs: list[Run], out_dir: Path, per_run_figures: bool) -> list
         if not len(r.t) or not (per_run_figures or len(runs) == 1):
             continue
         suffix = f"_{r.label}" if len(runs) > 1 else ""
-        made = fig5_trajectories(r, out_dir, suffix) + fig6_errors(r, out_dir, suffix) + fig7_usv_inputs(r, out_dir, suffix)
+        made = (
+            fig5_trajectories(r, out_dir, suffix)
+            + fig6_errors(r, out_dir, suffix)
+            + fig7_usv_inputs(r, out_dir, suffix)
+        )
         if r.uav is not None and len(r.uav["t"]):
             made += fig8_uav_inputs(r, out_dir, suffix)
         for p in made:
@@ -257,15 +338,23 @@ def write_report(run_dirs, out_dir=None, per_run_figures: bool = True, campaign=
 
 
 def parse_args(argv=None):
-    ap = argparse.ArgumentParser(prog="usvuav-report",
-                                 description="Markdown report with the paper's figures and Table 1 for runs.")
+    ap = argparse.ArgumentParser(
+        prog="usvuav-report", description="Markdown report with the paper's figures and Table 1 for runs."
+    )
     ap.add_argument("runs", nargs="+", type=Path, metavar="RUN_DIR", help="run folder(s) or bag folder(s)")
-    ap.add_argument("--out", type=Path, help="output folder (default RUN_DIR/report, or "
-                                             "<parent>/comparison_report for several runs)")
+    ap.add_argument(
+        "--out",
+        type=Path,
+        help="output folder (default RUN_DIR/report, or <parent>/comparison_report for several runs)",
+    )
     ap.add_argument("--no-run-figures", action="store_true", help="with several runs: Figures 9-12 only")
-    ap.add_argument("--campaign", type=Path, metavar="CAMPAIGN_DIR",
-                    help="a campaign folder of schemes x seeds (its results.csv, e.g. runs/campaigns/table1_seeds): "
-                         "the tables give its mean ± 95 %% t half-width per scheme and index")
+    ap.add_argument(
+        "--campaign",
+        type=Path,
+        metavar="CAMPAIGN_DIR",
+        help="a campaign folder of schemes x seeds (its results.csv, e.g. runs/campaigns/table1_seeds): "
+        "the tables give its mean ± 95 %% t half-width per scheme and index",
+    )
     return ap.parse_args(argv)
 
 

@@ -1,6 +1,7 @@
 """A run read back from its bag (``read_run_data``: the one reader, every caller aligns the samples the
 same way) and its metrics.json (``compute_metrics``, for the launcher, the single-process mode,
 campaigns and the report; the one place that writes metrics.json)."""
+
 from __future__ import annotations
 
 import json
@@ -12,14 +13,22 @@ from pathlib import Path
 import numpy as np
 
 from usvuav_control.heading import heading_references
-from usvuav_sim.analysis.metrics import (UAV_CHANNELS, USV_CHANNELS, adaptation_block, phase_start_times,
-                                         saturated_steps, uav_metrics, usv_metrics)
+from usvuav_sim.analysis.metrics import (
+    UAV_CHANNELS,
+    USV_CHANNELS,
+    adaptation_block,
+    phase_start_times,
+    saturated_steps,
+    uav_metrics,
+    usv_metrics,
+)
 from usvuav_sim.bag import reader as bagio
 
 
 @dataclass
 class Run:
     """One run: its metrics and the arrays the figures need (times in s, SI units, angles in rad)."""
+
     path: Path
     label: str = ""
     scheme: str | None = None
@@ -68,6 +77,7 @@ class RunData:
     ``analysis.loading.load_run`` both start from it). Each series is (stamps [ns], values) as the
     bag has it; :meth:`aligned` gives the rows of several at the stamps all of them have (the one
     alignment of a run's samples). SI units, angles in radians."""
+
     steps: int  # the ship states the plant published
     t_end_ns: int
     series: dict  # pose [x, y, psi], twist [u, v, r], ref [x_sl, y_sl, psi_sl], cmd, raw [tau_u, tau_r];
@@ -84,10 +94,17 @@ class RunData:
         return len(self.series.get(name, ((), ()))[0]) > 0
 
 
-_SERIES = (("pose", "USV_POSE", "poses"), ("twist", "USV_TWIST", "twists"), ("ref", "USV_REF_POSE", "poses"),
-           ("cmd", "USV_CMD", "wrenches"), ("raw", "USV_CMD_RAW", "wrenches"), ("uav_pose", "UAV_POSE", "poses3d"),
-           ("uav_ref", "UAV_REF_POSE", "poses3d"), ("uav_cmd", "UAV_CMD", "uav_wrenches"),
-           ("uav_raw", "UAV_CMD_RAW", "uav_wrenches"))
+_SERIES = (
+    ("pose", "USV_POSE", "poses"),
+    ("twist", "USV_TWIST", "twists"),
+    ("ref", "USV_REF_POSE", "poses"),
+    ("cmd", "USV_CMD", "wrenches"),
+    ("raw", "USV_CMD_RAW", "wrenches"),
+    ("uav_pose", "UAV_POSE", "poses3d"),
+    ("uav_ref", "UAV_REF_POSE", "poses3d"),
+    ("uav_cmd", "UAV_CMD", "uav_wrenches"),
+    ("uav_raw", "UAV_CMD_RAW", "uav_wrenches"),
+)
 
 
 def read_run_data(bag: Path, namespace: str = "") -> RunData | None:
@@ -96,15 +113,20 @@ def read_run_data(bag: Path, namespace: str = "") -> RunData | None:
 
     data = bagio.read_bag(bag, decoded=True)
     ns = namespace
-    data = {k[len(ns):] if ns and k.startswith(ns + "/") else k: v for k, v in data.items()}
+    data = {k[len(ns) :] if ns and k.startswith(ns + "/") else k: v for k, v in data.items()}
     if T.resolve(T.USV_POSE) not in data:
         return None
-    series = {name: getattr(bagio, reader)(data.get(T.resolve(getattr(T, topic)), []))
-              for name, topic, reader in _SERIES}
+    series = {
+        name: getattr(bagio, reader)(data.get(T.resolve(getattr(T, topic)), [])) for name, topic, reader in _SERIES
+    }
     t_pose = series["pose"][0]
-    return RunData(steps=len(t_pose), t_end_ns=int(t_pose[-1]) if len(t_pose) else 0, series=series,
-                   diag=data.get(T.resolve(T.DIAGNOSTICS), []),
-                   status=bagio.diagnostics(data.get(T.resolve(T.GUIDANCE_STATUS), []), "guidance"))
+    return RunData(
+        steps=len(t_pose),
+        t_end_ns=int(t_pose[-1]) if len(t_pose) else 0,
+        series=series,
+        diag=data.get(T.resolve(T.DIAGNOSTICS), []),
+        status=bagio.diagnostics(data.get(T.resolve(T.GUIDANCE_STATUS), []), "guidance"),
+    )
 
 
 def compute_metrics(run_dir: Path, cfg: dict) -> dict:
@@ -128,14 +150,27 @@ def compute_metrics(run_dir: Path, cfg: dict) -> dict:
     if join["join_m"] > 0.0:  # a join leg to W_1: the metrics count from W_1 (the join leg is not the path)
         keep = t_k >= (join["w1_reached_ns"] if join["w1_reached_ns"] is not None else np.inf)
         t_k, ship_k, tw_k, lvs_k, cmd_k, raw_k = (a[keep] for a in (t_k, ship_k, tw_k, lvs_k, cmd_k, raw_k))
-    usv = usv_metrics(ship_k, lvs_k, cmd_k, end, cfg["plant"]["usv.completion_radius_m"], finished,
-                      int(last_plant.get("lost_commands", 0)), t=t_k / 1e9, t_settle=cfg["plant"]["t_settle_s"],
-                      raw=raw_k, limits=(c["tau_u_max"], c["tau_r_max"]), surge=tw_k[:, 0])
+    usv = usv_metrics(
+        ship_k,
+        lvs_k,
+        cmd_k,
+        end,
+        cfg["plant"]["usv.completion_radius_m"],
+        finished,
+        int(last_plant.get("lost_commands", 0)),
+        t=t_k / 1e9,
+        t_settle=cfg["plant"]["t_settle_s"],
+        raw=raw_k,
+        limits=(c["tau_u_max"], c["tau_r_max"]),
+        surge=tw_k[:, 0],
+    )
     passed = waypoints_passed(d.status)
     if passed is not None:
         usv["waypoints_passed_s"] = passed
-        usv["join"] = {"join_m": join["join_m"], "w1_reached_s": (join["w1_reached_ns"] / 1e9 if join["w1_reached_ns"]
-                                                                  is not None else None)}
+        usv["join"] = {
+            "join_m": join["join_m"],
+            "w1_reached_s": (join["w1_reached_ns"] / 1e9 if join["w1_reached_ns"] is not None else None),
+        }
     usv["adaptation"] = controller_adaptation(d.diag, "usv_controller")
     link = bagio.diagnostics(d.diag, "quantizer_channel")
     usv["link"] = link_block(link[-1][1] if link else {}, USV_CHANNELS, cfg["quantizer_channel"], "usv")
@@ -194,8 +229,10 @@ def controller_adaptation(diag_msgs, node: str) -> dict:
     for key in last:
         if key.count(".") == 1 and f"{key}.at_bound" in last:
             ch, name = key.split(".")
-            samples.setdefault(ch, {})[name] = ([float(v[key]) for v in series if key in v],
-                                                int(float(last[f"{key}.at_bound"])))
+            samples.setdefault(ch, {})[name] = (
+                [float(v[key]) for v in series if key in v],
+                int(float(last[f"{key}.at_bound"])),
+            )
     return adaptation_block(samples, steps)
 
 
@@ -216,11 +253,16 @@ def link_block(diag: dict, channels, qcfg: dict, vehicle: str) -> dict:
     """Per channel: every packet's fate through the link (delivered, dropped, stale_discarded, late)
     and the steps the actuator held its value (held_steps), from the link's last statistics on
     /diagnostics (usvuav_control.links.faults); plus the outage windows configured."""
-    out = {ch: {k: int(diag.get(f"{k}_{ch}", 0)) for k in ("delivered", "dropped", "stale_discarded", "late",
-                                                            "held_steps", "outage_steps")}
-           for ch in channels}
-    out["outages_s"] = [list(w) for w in zip(qcfg[f"{vehicle}.faults.outage_start_s"],
-                                             qcfg[f"{vehicle}.faults.outage_end_s"])]
+    out = {
+        ch: {
+            k: int(diag.get(f"{k}_{ch}", 0))
+            for k in ("delivered", "dropped", "stale_discarded", "late", "held_steps", "outage_steps")
+        }
+        for ch in channels
+    }
+    out["outages_s"] = [
+        list(w) for w in zip(qcfg[f"{vehicle}.faults.outage_start_s"], qcfg[f"{vehicle}.faults.outage_end_s"])
+    ]
     out["loss_probability"] = qcfg[f"{vehicle}.faults.loss_probability"]
     return out
 
@@ -231,15 +273,16 @@ def uav_block(d: RunData, cfg: dict, ship_k: np.ndarray) -> dict:
     lva_k = lva_k[:, [0, 1, 2, 5]]
     psi_ref = heading_references(lva_k, uav_k[:, :2], cfg["uav_controller"]["psi_los_distance_m"])
     phase_times = phase_start_times([(t / 1e9, v["phase"]) for t, v in d.status if "phase" in v])
-    out = uav_metrics(uav_k, lva_k, psi_ref, cmd_k, ship_k[-1, :2] if len(ship_k) else (math.nan, math.nan),
-                      phase_times)
+    out = uav_metrics(
+        uav_k, lva_k, psi_ref, cmd_k, ship_k[-1, :2] if len(ship_k) else (math.nan, math.nan), phase_times
+    )
     link = bagio.diagnostics(d.diag, "quantizer_channel")
     out["link"] = link_block(link[-1][1] if link else {}, UAV_CHANNELS, cfg["quantizer_channel"], "uav")
     c = cfg["uav_controller"]
-    out["saturated_steps"] = {"f_f": int(np.count_nonzero((raw_k[:, 0] >= c["F_max"] * (1 - 1e-12))
-                                                          | (raw_k[:, 0] <= c["F_min"]))),
-                              **{ch: saturated_steps(raw_k[:, i], c[f"{ch}_max"])
-                                 for i, ch in enumerate(UAV_CHANNELS[1:], start=1)}}
+    out["saturated_steps"] = {
+        "f_f": int(np.count_nonzero((raw_k[:, 0] >= c["F_max"] * (1 - 1e-12)) | (raw_k[:, 0] <= c["F_min"]))),
+        **{ch: saturated_steps(raw_k[:, i], c[f"{ch}_max"]) for i, ch in enumerate(UAV_CHANNELS[1:], start=1)},
+    }
     out["adaptation"] = controller_adaptation(d.diag, "uav_controller")
     return out
 
@@ -271,8 +314,13 @@ def run_fields(scenario: str, cfg: dict, scheme: str | None = None, **fields) ->
     laws and links the run used (their registered names), then ``fields``."""
     from usvuav_msgs_py.schemes import scheme_of
 
-    return {"scenario": scenario, "scheme": scheme or scheme_of(cfg), "seed": cfg["plant"]["seed"],
-            **implementations(cfg), **fields}
+    return {
+        "scenario": scenario,
+        "scheme": scheme or scheme_of(cfg),
+        "seed": cfg["plant"]["seed"],
+        **implementations(cfg),
+        **fields,
+    }
 
 
 def implementations(cfg: dict) -> dict:
@@ -295,8 +343,11 @@ def finish_metrics(run_dir: Path, cfg: dict, metrics: dict, reached_s: float | N
     try:
         if bag.is_dir() and not reindex.is_whole(bag):
             r = reindex.reindex(bag)
-            metrics["bag_reindexed"] = {"messages": r["messages"], "end_s": r["end_ns"] / 1e9,
-                                        "unread_bytes": r["unread_bytes"]}
+            metrics["bag_reindexed"] = {
+                "messages": r["messages"],
+                "end_s": r["end_ns"] / 1e9,
+                "unread_bytes": r["unread_bytes"],
+            }
             if reached_s is not None:
                 metrics["bag_reindexed"]["run_reached_s"] = reached_s
             metrics["aborted"] = True

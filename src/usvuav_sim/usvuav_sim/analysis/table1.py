@@ -1,6 +1,7 @@
 """Table 1 over seeds: a campaign's results.csv, its per-scheme aggregate, the 95 % t intervals and the
 paired differences between two schemes on the same seeds (the report and the campaign runner both read
 them from here). The columns: ``metric_table``."""
+
 from __future__ import annotations
 
 import csv
@@ -66,13 +67,21 @@ def aggregate(rows, params=None) -> list:
         if str(r.get("aborted", False)) == "True":
             continue
         key = (r["scheme"],) + tuple(_hashable(r.get(p, "")) for p in params)  # (a list value, e.g. an outage
-        groups.setdefault(key, []).append(r)                                  # window, as a tuple)
+        groups.setdefault(key, []).append(r)  # window, as a tuple)
     out = []
     for key, rs in groups.items():
-        stats = {i: mean_ci([as_number(r.get(i)) for r in rs]) for i in (*INDICES, *UAV_INDICES, *DERIVED)
-                 if i in rs[0]}
-        out.append({"scheme": key[0], **{p: rs[0].get(p, "") for p in params}, "n": len(rs),
-                    "seeds": [r["seed"] for r in rs], "stats": stats})
+        stats = {
+            i: mean_ci([as_number(r.get(i)) for r in rs]) for i in (*INDICES, *UAV_INDICES, *DERIVED) if i in rs[0]
+        }
+        out.append(
+            {
+                "scheme": key[0],
+                **{p: rs[0].get(p, "") for p in params},
+                "n": len(rs),
+                "seeds": [r["seed"] for r in rs],
+                "stats": stats,
+            }
+        )
     return out
 
 
@@ -88,8 +97,11 @@ def pareto_front(points) -> list:
     for i, (x, y) in enumerate(pts):
         if not (math.isfinite(x) and math.isfinite(y)):
             continue
-        if not any(j != i and a <= x and b <= y and (a < x or b < y) for j, (a, b) in enumerate(pts)
-                   if math.isfinite(a) and math.isfinite(b)):
+        if not any(
+            j != i and a <= x and b <= y and (a < x or b < y)
+            for j, (a, b) in enumerate(pts)
+            if math.isfinite(a) and math.isfinite(b)
+        ):
             front.append(i)
     return front
 
@@ -114,34 +126,41 @@ def read_results_csv(path) -> list:
 
 # ----------------------------------------------------------------------------- a campaign's intervals
 
+
 @dataclass
 class CampaignIntervals:
     """Table 1 statistics of a campaign of schemes x seeds (no grid)."""
-    source: str                  # the results.csv it came from
+
+    source: str  # the results.csv it came from
     name: str = ""
-    scenario: str = ""           # the campaign's base scenario
+    scenario: str = ""  # the campaign's base scenario
     seeds: list = field(default_factory=list)
-    n: dict = field(default_factory=dict)       # {scheme: runs in the statistics (aborted left out)}
-    stats: dict = field(default_factory=dict)   # {scheme: {key: (mean, half-width, n)}}
+    n: dict = field(default_factory=dict)  # {scheme: runs in the statistics (aborted left out)}
+    stats: dict = field(default_factory=dict)  # {scheme: {key: (mean, half-width, n)}}
     aborted: int = 0
-    rows: list = field(default_factory=list)    # the completed results.csv rows (for paired differences)
+    rows: list = field(default_factory=list)  # the completed results.csv rows (for paired differences)
 
     def text(self) -> str:
         """The sentence that says what the interval columns are."""
         seeds = sorted({int(s) for s in self.seeds})
-        span = f"{seeds[0]}..{seeds[-1]}" if seeds and seeds == list(range(seeds[0], seeds[-1] + 1)) \
+        span = (
+            f"{seeds[0]}..{seeds[-1]}"
+            if seeds and seeds == list(range(seeds[0], seeds[-1] + 1))
             else ", ".join(map(str, seeds))
-        return (f"Mean ± hw: campaign `{self.name}` ({self.source}; base scenario `{self.scenario or 'n/a'}`, "
-                f"seeds {span}), mean across its seeds ± half-width of the 95 % interval "
-                f"t_{{0.975,n-1}} s/sqrt(n)" + (f"; {self.aborted} aborted run(s) left out" if self.aborted else "")
-                + ".")
+        )
+        return (
+            f"Mean ± hw: campaign `{self.name}` ({self.source}; base scenario `{self.scenario or 'n/a'}`, "
+            f"seeds {span}), mean across its seeds ± half-width of the 95 % interval "
+            f"t_{{0.975,n-1}} s/sqrt(n)" + (f"; {self.aborted} aborted run(s) left out" if self.aborted else "") + "."
+        )
 
     def paired_difference(self, key: str, a: str, b: str):
         """(mean, 95 % half-width, n) of ``key`` of scheme a minus scheme b over the seeds both ran
         (scipy's paired t: the seeds give both schemes the same waves and wind), None without two seeds."""
         by = {s: {r["seed"]: as_number(r.get(key)) for r in self.rows if r["scheme"] == s} for s in (a, b)}
-        pairs = [(by[a][k], by[b][k]) for k in by[a] if k in by[b]
-                 and math.isfinite(by[a][k]) and math.isfinite(by[b][k])]
+        pairs = [
+            (by[a][k], by[b][k]) for k in by[a] if k in by[b] and math.isfinite(by[a][k]) and math.isfinite(by[b][k])
+        ]
         if len(pairs) < 2:
             return None
         xa, xb = zip(*pairs)
@@ -153,19 +172,27 @@ class CampaignIntervals:
         return m, 0.5 * (hi - lo), len(diff)
 
 
-def intervals_from_aggregate(agg: list, source: str, name: str = "", scenario: str = "", aborted: int = 0,
-                             rows=()) -> CampaignIntervals:
+def intervals_from_aggregate(
+    agg: list, source: str, name: str = "", scenario: str = "", aborted: int = 0, rows=()
+) -> CampaignIntervals:
     """CampaignIntervals from ``aggregate`` groups; ValueError unless each scheme has one group (a
     campaign whose grid is schemes x seeds)."""
-    out = CampaignIntervals(source=source, name=name, scenario=scenario, aborted=aborted,
-                            rows=[r for r in rows if str(r.get("aborted", False)) != "True"])
+    out = CampaignIntervals(
+        source=source,
+        name=name,
+        scenario=scenario,
+        aborted=aborted,
+        rows=[r for r in rows if str(r.get("aborted", False)) != "True"],
+    )
     for a in agg:
         s = a["scheme"]
         if s in out.stats:
             grid = {k: v for k, v in a.items() if k not in ("scheme", "n", "seeds", "stats")}
-            raise ValueError(f"{source}: scheme {s} has several grid points ({', '.join(grid) or 'grid columns'}); "
-                             "Table 1 intervals need a campaign of schemes x seeds only "
-                             "(e.g. config/campaigns/table1_seeds.yaml)")
+            raise ValueError(
+                f"{source}: scheme {s} has several grid points ({', '.join(grid) or 'grid columns'}); "
+                "Table 1 intervals need a campaign of schemes x seeds only "
+                "(e.g. config/campaigns/table1_seeds.yaml)"
+            )
         out.stats[s], out.n[s] = a["stats"], a["n"]
         out.seeds += [x for x in a["seeds"] if x not in out.seeds]
     return out
@@ -178,21 +205,25 @@ def load_campaign_intervals(campaign_dir, schemes=()) -> CampaignIntervals:
     d = Path(campaign_dir)
     csv_path = d / "results.csv"
     if not csv_path.is_file():
-        raise FileNotFoundError(f"--campaign {d}: no results.csv there (a campaign folder, e.g. "
-                                "runs/campaigns/table1_seeds after ./scripts/campaign.sh "
-                                "config/campaigns/table1_seeds.yaml)")
+        raise FileNotFoundError(
+            f"--campaign {d}: no results.csv there (a campaign folder, e.g. "
+            "runs/campaigns/table1_seeds after ./scripts/campaign.sh "
+            "config/campaigns/table1_seeds.yaml)"
+        )
     rows = read_results_csv(csv_path)
     meta = {}
     if (d / "campaign.yaml").is_file():
         meta = yaml.safe_load((d / "campaign.yaml").read_text()) or {}
     aborted = sum(str(r.get("aborted")) == "True" for r in rows)
     base = Path(str(meta["base"])).stem if meta.get("base") else ""  # as params.scenario_name
-    ci = intervals_from_aggregate(aggregate(rows), str(csv_path), str(meta.get("name") or d.name), base, aborted,
-                                  rows)
+    ci = intervals_from_aggregate(aggregate(rows), str(csv_path), str(meta.get("name") or d.name), base, aborted, rows)
     for s in schemes:
         if s not in ci.stats:
             have = sorted(ci.stats)
             n_ab = sum(r.get("scheme") == s for r in rows)
-            raise ValueError(f"{csv_path}: no " + (f"completed rows ({n_ab} aborted)" if n_ab else "rows")
-                             + f" for scheme {s}; it has rows for: {', '.join(have) or 'nothing'}")
+            raise ValueError(
+                f"{csv_path}: no "
+                + (f"completed rows ({n_ab} aborted)" if n_ab else "rows")
+                + f" for scheme {s}; it has rows for: {', '.join(have) or 'nothing'}"
+            )
     return ci

@@ -1,6 +1,7 @@
 """The report's Markdown tables and the formatting of their numbers: Table 1 ours beside the paper's,
 the ratios, the quantizer's cost per law, a run's metrics. Labels from ``metric_table``; schemes shown
 as their files say (``usvuav_msgs_py.schemes.display``)."""
+
 from __future__ import annotations
 
 import math
@@ -12,8 +13,8 @@ from usvuav_sim.analysis import metric_table as MT
 from usvuav_sim.analysis.paper import COST_KEYS, PAPER_TABLE1, QUANTIZER_COST
 from usvuav_sim.analysis.table1 import CampaignIntervals, as_number
 
-
 # ----------------------------------------------------------------------------- numbers
+
 
 def num(v):
     """A value as a float (table1.as_number), None when it is not a finite number."""
@@ -80,6 +81,7 @@ def paper_of(s):
 
 # ----------------------------------------------------------------------------- Table 1
 
+
 def _tx(values: dict, s: str, ch: str, part: str = "") -> str:
     """'count (fraction %)' of channel ch's transmissions for scheme s (``part``: "" or "settled.")."""
     n = values.get(s, {}).get(f"{part}transmissions_{ch}")
@@ -119,8 +121,11 @@ def table1_lines(values: dict, intervals: CampaignIntervals | None = None, part:
             out.append(paper_cell(s))
         return out
 
-    rows = [[idx, item] + [c for s in schemes for c in cells(s, key, lambda s: fmt_paper(PAPER_TABLE1[paper_of(s)][key]))]
-            for idx, item, key, _ in MT.TABLE1_ROWS]
+    rows = [
+        [idx, item]
+        + [c for s in schemes for c in cells(s, key, lambda s, key=key: fmt_paper(PAPER_TABLE1[paper_of(s)][key]))]
+        for idx, item, key, _ in MT.TABLE1_ROWS
+    ]
     for ch in ("tau_u", "tau_r"):
         for kind, name in (("transmissions", "transmissions"), ("flip_backs", "flip-backs (undone within 10 steps)")):
             row = [name, ch]
@@ -138,6 +143,7 @@ def ratio_lines(values: dict, intervals: CampaignIntervals | None = None, part: 
     ``intervals``, else the runs' ``values``), beside the paper's ratio for the paper's schemes: the
     paper's absolute MVC and MCI are not comparable with ours (docs/equations.md, "Table 1's MVC"),
     their ratios are."""
+
     def ours(s, key):
         if intervals is not None:
             st = intervals.stats.get(s, {}).get(part + key)
@@ -169,7 +175,7 @@ def quantizer_cost_lines(values: dict, intervals: CampaignIntervals | None = Non
     per-seed differences ± its 95 % half-width (paired t, the seeds the same waves for both)."""
     rows = []
     for law, cont, quant in QUANTIZER_COST:
-        have = (intervals.stats if intervals is not None else values)
+        have = intervals.stats if intervals is not None else values
         if cont not in have or quant not in have:
             continue
         for key in COST_KEYS:
@@ -201,15 +207,29 @@ def _as_points(cell: str) -> str:
 
 # ----------------------------------------------------------------------------- one run
 
+
 def adaptation_lines(block, vehicle: str) -> list[str]:
     """The adaptation block as a table: per channel and state, first, last, range, time at a bound."""
     if not block:
         return []
-    rows = [[ch, name, fmt(e["initial"]), fmt(e["final"]), f"{fmt(e['min'])} .. {fmt(e['max'])}",
-             f"{100 * e['at_bound_fraction']:.1f} %"] for ch, ests in block.items() for name, e in ests.items()]
-    return ["", f"{vehicle} law's states (the fuzzy laws' lambda: hat-lambda, gamma: hat-Gamma, fls: W^T phi of "
-                f"eq 22; a PID's integral terms):", ""] + \
-        md_table(["channel", "state", "first", "last", "range", "at a bound"], rows)
+    rows = [
+        [
+            ch,
+            name,
+            fmt(e["initial"]),
+            fmt(e["final"]),
+            f"{fmt(e['min'])} .. {fmt(e['max'])}",
+            f"{100 * e['at_bound_fraction']:.1f} %",
+        ]
+        for ch, ests in block.items()
+        for name, e in ests.items()
+    ]
+    return [
+        "",
+        f"{vehicle} law's states (the fuzzy laws' lambda: hat-lambda, gamma: hat-Gamma, fls: W^T phi of "
+        f"eq 22; a PID's integral terms):",
+        "",
+    ] + md_table(["channel", "state", "first", "last", "range", "at a bound"], rows)
 
 
 def _value(block: dict, key: str):
@@ -233,8 +253,11 @@ def _cell(m: MT.Metric, v) -> str:
 def usv_metrics_lines(u: dict) -> list[str]:
     """The ship's metrics table (whole run, and settled where metrics.json has it)."""
     st = u.get("settled") or {}
-    rows = [[_label(m), _cell(m, _value(u, m.key))] + ([_cell(m, st[m.key]) if m.key in st else ""] if st else [])
-            for m in MT.USV_METRICS if _value(u, m.key) is not None]
+    rows = [
+        [_label(m), _cell(m, _value(u, m.key))] + ([_cell(m, st[m.key]) if m.key in st else ""] if st else [])
+        for m in MT.USV_METRICS
+        if _value(u, m.key) is not None
+    ]
     head = ["quantity", "whole run"] + ([f"settled (t >= {fmt(st.get('t_settle_s'), 's')})"] if st else [])
     lines = ["USV (eq 60 on the delivered command, 0.1 s samples):", ""] + md_table(head, rows)
     mx = u.get("max_abs_raw")
@@ -250,8 +273,9 @@ def uav_metrics_lines(a: dict) -> list[str]:
     lines += adaptation_lines(a.get("adaptation"), "UAV")
     pt = a.get("phase_times_s") or {}
     if pt:
-        lines += ["", "UAV phases (start time):", ""] + md_table(["phase", "starts at (s)"],
-                                                                 [[k, fmt(v)] for k, v in pt.items()])
+        lines += ["", "UAV phases (start time):", ""] + md_table(
+            ["phase", "starts at (s)"], [[k, fmt(v)] for k, v in pt.items()]
+        )
     return lines
 
 
@@ -262,9 +286,36 @@ def runs_table(runs: list) -> list[str]:
         m = r.metrics
         status = ("ABORTED: " + m.get("reason", "")) if m.get("aborted") else "ok"
         laws = ", ".join(f"{k} {v}" for k, v in (m.get("laws") or {}).items()) or "-"
-        rows.append([r.label, title(r.scheme), laws, m.get("scenario", "-"), m.get("seed", "-"),
-                     (r.cfg or {}).get("guidance", {}).get("usv.mode", "-"), m.get("steps", "-"),
-                     fmt(m.get("sim_time_s")), fmt(m.get("wall_time_s")), status, r.metrics_source, f"`{r.path}`"])
-    return md_table(["run", "scheme", "laws", "scenario", "seed", "guidance", "steps", "sim time (s)",
-                     "wall time (s)", "status", "numbers from", "folder"], rows)
-
+        rows.append(
+            [
+                r.label,
+                title(r.scheme),
+                laws,
+                m.get("scenario", "-"),
+                m.get("seed", "-"),
+                (r.cfg or {}).get("guidance", {}).get("usv.mode", "-"),
+                m.get("steps", "-"),
+                fmt(m.get("sim_time_s")),
+                fmt(m.get("wall_time_s")),
+                status,
+                r.metrics_source,
+                f"`{r.path}`",
+            ]
+        )
+    return md_table(
+        [
+            "run",
+            "scheme",
+            "laws",
+            "scenario",
+            "seed",
+            "guidance",
+            "steps",
+            "sim time (s)",
+            "wall time (s)",
+            "status",
+            "numbers from",
+            "folder",
+        ],
+        rows,
+    )

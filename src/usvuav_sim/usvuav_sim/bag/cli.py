@@ -6,6 +6,7 @@
 - ``reindex BAG``: a bag its recorder did not close (killed) made whole again (``bag.reindex``).
 
 A bag that cannot be read ends the command with one line on stderr and exit code 2."""
+
 from __future__ import annotations
 
 import argparse
@@ -29,8 +30,11 @@ def _parser() -> argparse.ArgumentParser:
     p_exp.add_argument("bag", type=Path, help="bag directory, or a .mcap / .db3 file")
     p_exp.add_argument("--csv", type=Path, required=True, metavar="DIR", help="folder for the CSV files")
     p_exp.add_argument("--topics", nargs="+", help="the topics (default: every topic)")
-    p_re = sub.add_parser("reindex", help="make a bag its recorder did not close whole again, like "
-                                          "`ros2 bag reindex` (what reached the disk is kept)")
+    p_re = sub.add_parser(
+        "reindex",
+        help="make a bag its recorder did not close whole again, like "
+        "`ros2 bag reindex` (what reached the disk is kept)",
+    )
     p_re.add_argument("bag", type=Path, help="bag directory (one .mcap file, with or without metadata.yaml)")
     return ap
 
@@ -52,9 +56,11 @@ def _run(args) -> int:
             print(f"usvuav-bag: {args.bag}: closed by its recorder, nothing to reindex", file=sys.stderr)
             return 0
         r = reindex.reindex(args.bag)
-        print(f"usvuav-bag: {args.bag}: reindexed, {r['messages']} messages of {len(r['topics'])} topics, "
-              f"to log time {r['end_ns'] / 1e9:.3f} s ({r['unread_bytes']} bytes of a record cut short left out)",
-              file=sys.stderr)
+        print(
+            f"usvuav-bag: {args.bag}: reindexed, {r['messages']} messages of {len(r['topics'])} topics, "
+            f"to log time {r['end_ns'] / 1e9:.3f} s ({r['unread_bytes']} bytes of a record cut short left out)",
+            file=sys.stderr,
+        )
         return 0
     from usvuav_sim.bag import export
 

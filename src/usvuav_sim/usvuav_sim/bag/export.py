@@ -3,6 +3,7 @@ numbers without replaying it (rosbags, no ROS), the way `ros2 bag` and PlotJuggl
 one row per message, the stamp first (the header's, else the log time), then a column per field
 (dotted names; a fixed-size array a column per element, ``name[i]``; a variable-length one a cell of
 flow YAML)."""
+
 from __future__ import annotations
 
 import csv

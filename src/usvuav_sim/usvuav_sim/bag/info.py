@@ -10,9 +10,10 @@ stamp as log time, so they are both "seconds since the epoch" (1970 for a sim
 run) and sim seconds; both are shown. A bag recorded on wall time shows a
 present-day date and a large sim-seconds value.
 """
+
 from __future__ import annotations
 
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from pathlib import Path
 
 NS_PER_S = 1_000_000_000
@@ -48,8 +49,11 @@ def open_reader(path):
     try:
         reader.open()
     except (ReaderError, OSError, KeyError, ValueError) as e:
-        hint = ("; its recorder did not close it: `usvuav-bag reindex` makes it whole"
-                if p.suffix == ".mcap" and "magic" in str(e) else "")
+        hint = (
+            "; its recorder did not close it: `usvuav-bag reindex` makes it whole"
+            if p.suffix == ".mcap" and "magic" in str(e)
+            else ""
+        )
         raise BagError(f"{p}: cannot read the bag: {str(e).rstrip('.')}{hint}") from None
     return reader
 
@@ -65,7 +69,7 @@ def _human_size(n: int) -> str:
 def _date(t_ns: int) -> str:
     """Log time as a UTC date with nanoseconds (ros2 bag info style)."""
     s, ns = divmod(int(t_ns), NS_PER_S)
-    return datetime.fromtimestamp(s, tz=timezone.utc).strftime("%b %e %Y %H:%M:%S") + f".{ns:09d} UTC"
+    return datetime.fromtimestamp(s, tz=UTC).strftime("%b %e %Y %H:%M:%S") + f".{ns:09d} UTC"
 
 
 def bag_info(path) -> dict:
@@ -87,8 +91,16 @@ def bag_info(path) -> dict:
         topics: dict = {}
         for c in reader.connections:
             fmt = getattr(c.ext, "serialization_format", "cdr")
-            t = topics.setdefault(c.topic, {"name": c.topic, "type": c.msgtype, "count": 0,
-                                            "serialization_format": fmt, "type_hash": c.digest or ""})
+            t = topics.setdefault(
+                c.topic,
+                {
+                    "name": c.topic,
+                    "type": c.msgtype,
+                    "count": 0,
+                    "serialization_format": fmt,
+                    "type_hash": c.digest or "",
+                },
+            )
             t["count"] += c.msgcount
         meta = _directory_metadata(p)
         if meta is not None:
@@ -116,11 +128,22 @@ def bag_info(path) -> dict:
     size = sum(f["size_bytes"] for f in file_rows)  # the storage files, as ros2 bag info counts
     end = start + duration
     return {
-        "path": str(p), "files": file_rows, "bag_size_bytes": size, "storage_id": storage_id,
-        "ros_distro": ros_distro or "", "compression_format": compression[0], "compression_mode": compression[1],
-        "message_count": count, "start_ns": start, "end_ns": end, "duration_ns": duration,
-        "start_s": start / NS_PER_S, "end_s": end / NS_PER_S, "duration_s": duration / NS_PER_S,
-        "start_date": _date(start), "end_date": _date(end),
+        "path": str(p),
+        "files": file_rows,
+        "bag_size_bytes": size,
+        "storage_id": storage_id,
+        "ros_distro": ros_distro or "",
+        "compression_format": compression[0],
+        "compression_mode": compression[1],
+        "message_count": count,
+        "start_ns": start,
+        "end_ns": end,
+        "duration_ns": duration,
+        "start_s": start / NS_PER_S,
+        "end_s": end / NS_PER_S,
+        "duration_s": duration / NS_PER_S,
+        "start_date": _date(start),
+        "end_date": _date(end),
         "topics": list(topics.values()),
     }
 
@@ -159,6 +182,8 @@ def format_info(info: dict) -> str:
     type_w = max((len(t["type"]) for t in rows), default=0)
     for i, t in enumerate(rows):
         head = label("Topic information:") if i == 0 else " " * 19
-        lines.append(f"{head}Topic: {t['name']:<{name_w}} | Type: {t['type']:<{type_w}} | "
-                     f"Count: {t['count']} | Serialization Format: {t['serialization_format']}")
+        lines.append(
+            f"{head}Topic: {t['name']:<{name_w}} | Type: {t['type']:<{type_w}} | "
+            f"Count: {t['count']} | Serialization Format: {t['serialization_format']}"
+        )
     return "\n".join(lines)

@@ -1,4 +1,5 @@
 """Reading a run's bag back into arrays (rosbags, no ROS needed)."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -16,13 +17,20 @@ def read_bag(path: Path, topics: list[str] | None = None, decoded: bool = False)
     types stay rosbags objects. The functions below take the decoded form."""
     from rosbags.rosbag2 import Reader
     from rosbags.typesys import Stores, get_typestore
+
     from usvuav_msgs_py import cdr
 
-    decoders = {"geometry_msgs/msg/PoseStamped": cdr.decode_pose,
-                "geometry_msgs/msg/TwistStamped": cdr.decode_vector6,
-                "geometry_msgs/msg/WrenchStamped": cdr.decode_vector6,
-                "rosgraph_msgs/msg/Clock": cdr.decode_clock,
-                "diagnostic_msgs/msg/DiagnosticArray": cdr.decode_statuses} if decoded else {}
+    decoders = (
+        {
+            "geometry_msgs/msg/PoseStamped": cdr.decode_pose,
+            "geometry_msgs/msg/TwistStamped": cdr.decode_vector6,
+            "geometry_msgs/msg/WrenchStamped": cdr.decode_vector6,
+            "rosgraph_msgs/msg/Clock": cdr.decode_clock,
+            "diagnostic_msgs/msg/DiagnosticArray": cdr.decode_statuses,
+        }
+        if decoded
+        else {}
+    )
     store = get_typestore(Stores.ROS2_JAZZY)
     out: dict = {}
     with Reader(Path(path)) as reader:

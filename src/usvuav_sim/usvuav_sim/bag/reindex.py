@@ -15,6 +15,7 @@ reached the disk.
 The records are parsed by the ``mcap`` package's record classes; the new file is written by the same
 rosbags writer that records a run, so what reads a run's bag reads a reindexed one.
 """
+
 from __future__ import annotations
 
 import io
@@ -96,7 +97,7 @@ def _chunk_records(buf, body_start: int, body_end: int, whole: bool):
     if pos + 4 > body_end:
         return []
     (n,) = struct.unpack_from("<I", buf, pos)
-    compression = bytes(buf[pos + 4:pos + 4 + n]).decode()
+    compression = bytes(buf[pos + 4 : pos + 4 + n]).decode()
     data_start = pos + 4 + n + 8
     if compression:
         if not whole:
@@ -121,7 +122,7 @@ def read_through(path):
     if size < len(MAGIC):
         raise BagError(f"{path}: {size} bytes, not an MCAP file")
     with open(path, "rb") as fh, mmap.mmap(fh.fileno(), 0, access=mmap.ACCESS_READ) as buf:
-        if buf[:len(MAGIC)] != MAGIC:
+        if buf[: len(MAGIC)] != MAGIC:
             raise BagError(f"{path}: not an MCAP file (no magic at its start)")
         out, pos = [], len(MAGIC)
         while True:
@@ -142,11 +143,11 @@ def reindex(bag) -> dict:
     """Make ``bag`` (a directory with one .mcap file) whole: every record of its MCAP file that reached
     the disk written again, with the summary and metadata.yaml. The original file is replaced only once
     the new bag is closed. Returns {messages, topics: {topic: count}, end_ns, unread_bytes}."""
+    from mcap.records import Channel, Schema
     from rosbags.rosbag2 import StoragePlugin, Writer
     from rosbags.rosbag2.metadata import parse_qos
     from rosbags.typesys import Stores, get_typestore
     from rosbags.typesys.msg import get_types_from_msg
-    from mcap.records import Channel, Schema
 
     bag = Path(bag)
     if bag.is_file():
@@ -172,8 +173,12 @@ def reindex(bag) -> dict:
                 if schema.name not in store.fielddefs:  # a type of someone else's: from its definition
                     store.register(get_types_from_msg(schema.data.decode(), schema.name))
                 conns[rec.id] = writer.add_connection(
-                    rec.topic, schema.name, typestore=store, serialization_format=rec.message_encoding,
-                    offered_qos_profiles=parse_qos(rec.metadata.get("offered_qos_profiles", "")) or ())
+                    rec.topic,
+                    schema.name,
+                    typestore=store,
+                    serialization_format=rec.message_encoding,
+                    offered_qos_profiles=parse_qos(rec.metadata.get("offered_qos_profiles", "")) or (),
+                )
             elif rec.channel_id in conns:
                 conn = conns[rec.channel_id]
                 writer.write(conn, rec.log_time, rec.data)

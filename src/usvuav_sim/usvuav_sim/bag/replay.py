@@ -19,6 +19,7 @@
 - Ctrl-C and SIGTERM stop the replay between two messages: exit 0, no traceback.
 - Publishes on the ROS_DOMAIN_ID of the environment.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -38,8 +39,11 @@ from usvuav_sim.bag.info import BagError, open_reader
 NS_PER_S = 1_000_000_000
 
 REPLAY_QOS = QoSProfile(
-    history=HistoryPolicy.KEEP_LAST, depth=100,
-    reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    history=HistoryPolicy.KEEP_LAST,
+    depth=100,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.TRANSIENT_LOCAL,
+)
 
 
 class SubscriberTimeout(Exception):
@@ -116,8 +120,9 @@ class _Progress:
             return
         now = time.monotonic()
         frac = bag_t_s / self.span_s if self.span_s > 0 else 1.0
-        line = (f"replay: t = {bag_t_s:8.2f} / {self.span_s:.2f} s of bag (x{self.rate:g}), "
-                f"{n} messages" + (f", pass {pass_no}" if pass_no > 1 else ""))
+        line = f"replay: t = {bag_t_s:8.2f} / {self.span_s:.2f} s of bag (x{self.rate:g}), {n} messages" + (
+            f", pass {pass_no}" if pass_no > 1 else ""
+        )
         if self.tty:
             if force or now - self.last_wall > 0.25:
                 self.last_wall = now
@@ -131,10 +136,22 @@ class _Progress:
             print(("\n" if self.tty else "") + text, file=self.stream, flush=True)
 
 
-def replay(bag_path, rate: float = 1.0, topics=None, loop: bool = False, start_offset_s: float = 0.0,
-           context=None, node=None, stop_event: threading.Event | None = None,
-           wait_for_subscriber=None, timeout_s: float = 30.0, qos_profile: QoSProfile = REPLAY_QOS,
-           progress=None, ack_timeout_s: float = 2.0, sink=None) -> ReplayResult:
+def replay(
+    bag_path,
+    rate: float = 1.0,
+    topics=None,
+    loop: bool = False,
+    start_offset_s: float = 0.0,
+    context=None,
+    node=None,
+    stop_event: threading.Event | None = None,
+    wait_for_subscriber=None,
+    timeout_s: float = 30.0,
+    qos_profile: QoSProfile = REPLAY_QOS,
+    progress=None,
+    ack_timeout_s: float = 2.0,
+    sink=None,
+) -> ReplayResult:
     """Publish the messages of a bag with their recorded timing.
 
     Parameters
@@ -177,8 +194,10 @@ def replay(bag_path, rate: float = 1.0, topics=None, loop: bool = False, start_o
                 result.interrupted = True
                 return result
         if log:
-            log(f"replay: playing {Path(bag_path)}: {len(pubs)} topics, {result.span_s:.2f} s of bag "
-                f"at rate {rate:g}" + (" (loop)" if loop else "") + f", ROS_DOMAIN_ID={out.context.get_domain_id()}")
+            log(
+                f"replay: playing {Path(bag_path)}: {len(pubs)} topics, {result.span_s:.2f} s of bag "
+                f"at rate {rate:g}" + (" (loop)" if loop else "") + f", ROS_DOMAIN_ID={out.context.get_domain_id()}"
+            )
         _play(reader, conns, start_ns, out, result, rate=rate, loop=loop, stop_event=stop_event, progress=progress)
         return result
     finally:
@@ -245,8 +264,7 @@ class _Publishers:
                 self.own_context = rclpy.context.Context()
                 rclpy.init(context=self.own_context, signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
                 context = self.own_context
-            node = self.own_node = rclpy.create_node("usvuav_replay", context=context,
-                                                     start_parameter_services=False)
+            node = self.own_node = rclpy.create_node("usvuav_replay", context=context, start_parameter_services=False)
         self.node, self.context = node, node.context
         self.pubs = {t: node.create_publisher(cls, t, qos_profile) for t, cls in classes.items()}
         return self.pubs
@@ -278,8 +296,18 @@ class _Publishers:
             rclpy.try_shutdown(context=self.own_context)
 
 
-def _play(reader, conns: list, start_ns: int, out: _Publishers, result: ReplayResult, *, rate: float,
-          loop: bool, stop_event: threading.Event, progress) -> None:
+def _play(
+    reader,
+    conns: list,
+    start_ns: int,
+    out: _Publishers,
+    result: ReplayResult,
+    *,
+    rate: float,
+    loop: bool,
+    stop_event: threading.Event,
+    progress,
+) -> None:
     """Publish the messages of ``conns`` at their log times (from ``start_ns``) / ``rate``, one pass or,
     with ``loop``, pass after pass until stopped; counts, passes and wall time into ``result``."""
     context = out.context
@@ -310,8 +338,10 @@ def _play(reader, conns: list, start_ns: int, out: _Publishers, result: ReplayRe
     result.wall_s = last_publish - wall0
     if show.tty:
         show.update(bag_t, result.published, result.passes, force=True)
-    show.done(f"replay: {'stopped' if result.interrupted else 'done'}: {result.published} messages "
-              f"in {result.wall_s:.2f} s wall")
+    show.done(
+        f"replay: {'stopped' if result.interrupted else 'done'}: {result.published} messages "
+        f"in {result.wall_s:.2f} s wall"
+    )
 
 
 def _first_log_time(reader, conns) -> int | None:
@@ -337,7 +367,7 @@ def _last_log_time(reader, conns) -> int:
 
 def serve_bag_topics(bag_path, host: str, port: int, topics=None):
     """A Foxglove server for the topics of a bag (the latched ones and /clock found by name)."""
-    from usvuav_sim.viz.bridge import FoxgloveBridge, LATCHED_NAMES
+    from usvuav_sim.viz.bridge import LATCHED_NAMES, FoxgloveBridge
 
     reader = open_reader(bag_path)
     try:
@@ -353,16 +383,24 @@ def parse_args(argv=None):
     ap = argparse.ArgumentParser(
         prog="usvuav-replay",
         description="Replay a rosbag2 bag (MCAP or sqlite3) onto ROS topics with its recorded timing, "
-                    "like `ros2 bag play`. Publishes on the environment's ROS_DOMAIN_ID.")
+        "like `ros2 bag play`. Publishes on the environment's ROS_DOMAIN_ID.",
+    )
     ap.add_argument("bag", nargs="?", type=Path, help="bag directory, or a .mcap / .db3 file")
     ap.add_argument("-r", "--rate", type=float, default=1.0, help="playback speed factor (default 1)")
     ap.add_argument("-l", "--loop", action="store_true", help="start again at the end, until stopped")
     ap.add_argument("--topics", nargs="+", metavar="T", help="replay only these topics")
     ap.add_argument("--start-offset", type=float, default=0.0, metavar="S", help="skip the first S seconds of the bag")
-    ap.add_argument("--wait-for-subscriber", nargs="?", const=True, default=None, metavar="TOPIC",
-                    help="hold the start until TOPIC (default: any replayed topic) has a subscriber")
-    ap.add_argument("--timeout", type=float, default=30.0, metavar="S",
-                    help="bound of --wait-for-subscriber [s] (default 30)")
+    ap.add_argument(
+        "--wait-for-subscriber",
+        nargs="?",
+        const=True,
+        default=None,
+        metavar="TOPIC",
+        help="hold the start until TOPIC (default: any replayed topic) has a subscriber",
+    )
+    ap.add_argument(
+        "--timeout", type=float, default=30.0, metavar="S", help="bound of --wait-for-subscriber [s] (default 30)"
+    )
     ap.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
     from usvuav_sim.viz.bridge import add_viz_arguments
 
@@ -403,12 +441,24 @@ def main(argv=None) -> None:
                 if warning:
                     print(f"usvuav-replay: {warning}", file=sys.stderr)
                 bridge = serve_bag_topics(args.bag, args.viz_host, args.viz_port, args.topics)
-                print(f"usvuav-replay: Foxglove: open connection {bridge.url} "
-                      "(layout: config/foxglove/usvuav.json)", file=sys.stderr, flush=True)
-            replay(args.bag, rate=args.rate, topics=args.topics, loop=args.loop, start_offset_s=args.start_offset,
-                   stop_event=stop, wait_for_subscriber=args.wait_for_subscriber, timeout_s=args.timeout,
-                   context=rclpy.get_default_context(), progress=None if args.quiet else sys.stderr,
-                   sink=bridge.forward if bridge is not None else None)
+                print(
+                    f"usvuav-replay: Foxglove: open connection {bridge.url} (layout: config/foxglove/usvuav.json)",
+                    file=sys.stderr,
+                    flush=True,
+                )
+            replay(
+                args.bag,
+                rate=args.rate,
+                topics=args.topics,
+                loop=args.loop,
+                start_offset_s=args.start_offset,
+                stop_event=stop,
+                wait_for_subscriber=args.wait_for_subscriber,
+                timeout_s=args.timeout,
+                context=rclpy.get_default_context(),
+                progress=None if args.quiet else sys.stderr,
+                sink=bridge.forward if bridge is not None else None,
+            )
         except (BagError, ValueError) as e:
             print(f"usvuav-replay: {e}", file=sys.stderr)
             code = 2

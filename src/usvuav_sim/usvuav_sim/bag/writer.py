@@ -13,6 +13,7 @@ bag, so what was handed over is in the bag even when the parent is killed. It
 says ``ready`` on its stdout once the bag is open (`BagWriterProcess.ready`), and a
 child that died makes the parent's next write or `close` raise, with its exit code.
 """
+
 from __future__ import annotations
 
 import json
@@ -77,8 +78,14 @@ class BagWriter:
 class BagWriterProcess:
     """`BagWriter`'s interface; the writing happens in a child process."""
 
-    def __init__(self, path: Path, topic_types: dict, flush_every_s: float = 0.0, close_timeout_s: float = 120.0,
-                 stall_timeout_s: float = 30.0):
+    def __init__(
+        self,
+        path: Path,
+        topic_types: dict,
+        flush_every_s: float = 0.0,
+        close_timeout_s: float = 120.0,
+        stall_timeout_s: float = 30.0,
+    ):
         self.path = Path(path)
         self.index = {t: i for i, t in enumerate(topic_types)}
         self.count = 0
@@ -88,9 +95,19 @@ class BagWriterProcess:
         self._buf = bytearray()
         self._ready = False
         self.proc = subprocess.Popen(
-            [sys.executable, "-m", __spec__.name, str(self.path), json.dumps(list(topic_types.items())),
-             repr(float(flush_every_s))],
-            stdin=subprocess.PIPE, stdout=subprocess.PIPE, start_new_session=True, bufsize=0)
+            [
+                sys.executable,
+                "-m",
+                __spec__.name,
+                str(self.path),
+                json.dumps(list(topic_types.items())),
+                repr(float(flush_every_s)),
+            ],
+            stdin=subprocess.PIPE,
+            stdout=subprocess.PIPE,
+            start_new_session=True,
+            bufsize=0,
+        )
 
     def _died(self) -> RuntimeError:
         try:
@@ -125,10 +142,12 @@ class BagWriterProcess:
         while view:
             if not select.select([], [fd], [], self.stall_timeout_s)[1]:
                 self.proc.kill()
-                raise RuntimeError(f"the bag writer for {self.path} took nothing for {self.stall_timeout_s} s: "
-                                   "killed (the bag is not closed)")
+                raise RuntimeError(
+                    f"the bag writer for {self.path} took nothing for {self.stall_timeout_s} s: "
+                    "killed (the bag is not closed)"
+                )
             try:
-                view = view[os.write(fd, view[:PIPE_CHUNK]):]
+                view = view[os.write(fd, view[:PIPE_CHUNK]) :]
             except BrokenPipeError:
                 raise self._died() from None
         self._buf = bytearray()
@@ -150,8 +169,9 @@ class BagWriterProcess:
             except subprocess.TimeoutExpired:
                 self.proc.kill()
                 self.proc.wait()
-                raise RuntimeError(f"the bag writer for {self.path} did not finish within "
-                                   f"{self.close_timeout_s} s") from None
+                raise RuntimeError(
+                    f"the bag writer for {self.path} did not finish within {self.close_timeout_s} s"
+                ) from None
             finally:
                 self.proc.stdout.close()
         if code != 0:
@@ -184,8 +204,7 @@ def main(argv=None) -> int:
             i, t_ns, n = _FRAME.unpack(head)
             data = _read_exact(stream, n)
             if data is None:
-                print(f"bag_writer: input ended inside a message of {names[i]}; it is not written",
-                      file=sys.stderr)
+                print(f"bag_writer: input ended inside a message of {names[i]}; it is not written", file=sys.stderr)
                 break
             writer.write(names[i], t_ns, data)
     finally:

@@ -1,4 +1,5 @@
 """``python -m usvuav_sim.bench``: :func:`usvuav_sim.bench.cli.main`."""
+
 from usvuav_sim.bench.cli import main
 
 if __name__ == "__main__":

@@ -1,5 +1,6 @@
 """``python -m usvuav_sim.bench`` (what scripts/bench.sh execs): the command line, the blocks in
 their order, bench.json and the table. The blocks: :mod:`usvuav_sim.bench`."""
+
 from __future__ import annotations
 
 import argparse
@@ -26,25 +27,41 @@ BLOCKS = ("floor", "floor_graph", "full_system", "viz", "single_process", "cores
 
 
 def _parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(prog="bench.sh", description="Benchmark the closed loop against the ROS floor "
-                                 "(numbers only, no pass/fail).")
+    ap = argparse.ArgumentParser(
+        prog="bench.sh", description="Benchmark the closed loop against the ROS floor (numbers only, no pass/fail)."
+    )
     ap.add_argument("--out", type=Path, default=Path("bench.json"), help="where to write the results (bench.json)")
-    ap.add_argument("--quick", action="store_true", help="short scenario (ship_short), a short floor and floor "
-                    "graph, a 4-run campaign: ~70 s")
-    ap.add_argument("--scenario", help="scenario of full_system, single_process and cores (default mission, "
-                    "with --quick ship_short)")
+    ap.add_argument(
+        "--quick",
+        action="store_true",
+        help="short scenario (ship_short), a short floor and floor graph, a 4-run campaign: ~70 s",
+    )
+    ap.add_argument(
+        "--scenario",
+        help="scenario of full_system, single_process and cores (default mission, with --quick ship_short)",
+    )
     ap.add_argument("--seed", type=int, help="seed of the runs (default: the scenario's)")
     ap.add_argument("--only", default=",".join(BLOCKS), help="comma-separated subset of " + ", ".join(BLOCKS))
     ap.add_argument("--floor-steps", type=int, help="ring round trips timed (default 3000, --quick 1000)")
     ap.add_argument("--floor-repeats", type=int, help="ring runs (default 3, --quick 1)")
-    ap.add_argument("--graph-repeats", type=int, help="floor-graph runs, each followed by a full-system run of as "
-                    "many steps when full_system is measured too (default 5, --quick 1)")
+    ap.add_argument(
+        "--graph-repeats",
+        type=int,
+        help="floor-graph runs, each followed by a full-system run of as "
+        "many steps when full_system is measured too (default 5, --quick 1)",
+    )
     ap.add_argument("--campaign-runs", type=int, help="runs of the campaign block (default 20, --quick 4)")
-    ap.add_argument("--campaign-repeats", type=int,
-                    help="times the campaign block's pair (1, then 2 workers) is measured (default 5, --quick 1)")
+    ap.add_argument(
+        "--campaign-repeats",
+        type=int,
+        help="times the campaign block's pair (1, then 2 workers) is measured (default 5, --quick 1)",
+    )
     ap.add_argument("--keep", type=Path, help="keep the runs (bags, logs) in this folder")
-    ap.add_argument("--profile", type=Path, help="run single_process and cores under cProfile, .prof files here "
-                    "(their numbers are then not comparable)")
+    ap.add_argument(
+        "--profile",
+        type=Path,
+        help="run single_process and cores under cProfile, .prof files here (their numbers are then not comparable)",
+    )
     return ap
 
 
@@ -74,25 +91,40 @@ def _plan(ap: argparse.ArgumentParser, args) -> _Plan:
     if unknown:
         ap.error(f"--only: unknown {sorted(unknown)}")
     base = default_domain_id(7)
-    domains = {k: (base + i) % 233 for i, k in enumerate(("floor", "floor_ip", "full_system", "single_process",
-                                                          "floor_graph", "campaign", "viz"))}
-    return _Plan(only=frozenset(only), scenario=args.scenario or ("ship_short" if args.quick else "mission"),
-                 seed=args.seed, quick=args.quick, floor_steps=args.floor_steps or (1000 if args.quick else 3000),
-                 floor_repeats=args.floor_repeats or (1 if args.quick else 3),
-                 graph_repeats=args.graph_repeats or (1 if args.quick else 5),
-                 campaign_runs=args.campaign_runs or (4 if args.quick else 20),
-                 campaign_repeats=args.campaign_repeats or (1 if args.quick else 5),
-                 domains=domains, profile=args.profile)
+    domains = {
+        k: (base + i) % 233
+        for i, k in enumerate(("floor", "floor_ip", "full_system", "single_process", "floor_graph", "campaign", "viz"))
+    }
+    return _Plan(
+        only=frozenset(only),
+        scenario=args.scenario or ("ship_short" if args.quick else "mission"),
+        seed=args.seed,
+        quick=args.quick,
+        floor_steps=args.floor_steps or (1000 if args.quick else 3000),
+        floor_repeats=args.floor_repeats or (1 if args.quick else 3),
+        graph_repeats=args.graph_repeats or (1 if args.quick else 5),
+        campaign_runs=args.campaign_runs or (4 if args.quick else 20),
+        campaign_repeats=args.campaign_repeats or (1 if args.quick else 5),
+        domains=domains,
+        profile=args.profile,
+    )
 
 
 def _settings(p: _Plan) -> dict:
     """bench.json's ``settings``."""
-    return {"scenario": p.scenario, "seed": p.seed, "quick": p.quick,
-            "floor_steps": p.floor_steps, "floor_repeats": p.floor_repeats, "graph_repeats": p.graph_repeats,
-            "campaign_runs": p.campaign_runs,
-            "campaign_repeats": p.campaign_repeats,
-            "ros_domain_ids": p.domains, "profiled": bool(p.profile),
-            "discovery_range": os.environ.get("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")}
+    return {
+        "scenario": p.scenario,
+        "seed": p.seed,
+        "quick": p.quick,
+        "floor_steps": p.floor_steps,
+        "floor_repeats": p.floor_repeats,
+        "graph_repeats": p.graph_repeats,
+        "campaign_runs": p.campaign_runs,
+        "campaign_repeats": p.campaign_repeats,
+        "ros_domain_ids": p.domains,
+        "profiled": bool(p.profile),
+        "discovery_range": os.environ.get("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST"),
+    }
 
 
 def _work_dir(ap: argparse.ArgumentParser, keep: Path | None, graph_repeats: int) -> tuple:
@@ -120,17 +152,31 @@ def _floor(p: _Plan, work: Path) -> dict:
 
 def _floor_graph(p: _Plan, work: Path) -> dict:
     then = ", each followed by the full system for as many" if "full_system" in p.only else ""
-    _say(f"floor graph of {p.scenario} ({p.graph_repeats} x {p.floor_steps} steps{then}; before each, the "
-         "graph with the cores' arithmetic and as the bare nodes)")
+    _say(
+        f"floor graph of {p.scenario} ({p.graph_repeats} x {p.floor_steps} steps{then}; before each, the "
+        "graph with the cores' arithmetic and as the bare nodes)"
+    )
     # with the full system asked too, each floor-graph run is followed by a full-system run of as
     # many steps (the pairs whose median is full_system_over_floor_graph)
-    pair = paired_full_system(p.scenario, p.seed, p.domains["full_system"], p.floor_steps + 200, work) \
-        if "full_system" in p.only else None
+    pair = (
+        paired_full_system(p.scenario, p.seed, p.domains["full_system"], p.floor_steps + 200, work)
+        if "full_system" in p.only
+        else None
+    )
     # and, before that, by the floor graph with the cores' arithmetic in its nodes (their us a step
     # measured now), and with it and the messages' I/O
     cores_us = measure_cores(p.scenario, p.seed, work, 300, None).get("us_per_step")
-    return measure_floor_graph(p.scenario, p.seed, p.domains["floor_graph"], p.floor_steps, 200, p.graph_repeats,
-                               work, pair, with_cores=cores_work_by_node(cores_us) if cores_us else None)
+    return measure_floor_graph(
+        p.scenario,
+        p.seed,
+        p.domains["floor_graph"],
+        p.floor_steps,
+        200,
+        p.graph_repeats,
+        work,
+        pair,
+        with_cores=cores_work_by_node(cores_us) if cores_us else None,
+    )
 
 
 def _full_system(p: _Plan, work: Path) -> dict:
@@ -145,8 +191,14 @@ def _viz(p: _Plan, work: Path) -> dict:
 
 def _single_process(p: _Plan, work: Path) -> dict:
     _say(f"single process, scenario {p.scenario}")
-    return measure_single_process(p.scenario, p.seed, p.domains["single_process"], work, 900,
-                                  p.profile / "single_process.prof" if p.profile else None)
+    return measure_single_process(
+        p.scenario,
+        p.seed,
+        p.domains["single_process"],
+        work,
+        900,
+        p.profile / "single_process.prof" if p.profile else None,
+    )
 
 
 def _cores(p: _Plan, work: Path) -> dict:
@@ -156,13 +208,27 @@ def _cores(p: _Plan, work: Path) -> dict:
 
 def _campaign(p: _Plan, work: Path) -> dict:
     _say(f"campaign of {p.campaign_runs} ship_short runs on 1, then 2 workers, {p.campaign_repeats} times")
-    return measure_campaign("ship_short", p.campaign_runs, 100 if p.quick else None, 200 if p.quick else 1000,
-                            p.domains["campaign"], work, p.campaign_repeats)
+    return measure_campaign(
+        "ship_short",
+        p.campaign_runs,
+        100 if p.quick else None,
+        200 if p.quick else 1000,
+        p.domains["campaign"],
+        work,
+        p.campaign_repeats,
+    )
 
 
 # each block's measurement, by its name in BLOCKS
-_MEASURE = {"floor": _floor, "floor_graph": _floor_graph, "full_system": _full_system, "viz": _viz,
-            "single_process": _single_process, "cores": _cores, "campaign": _campaign}
+_MEASURE = {
+    "floor": _floor,
+    "floor_graph": _floor_graph,
+    "full_system": _full_system,
+    "viz": _viz,
+    "single_process": _single_process,
+    "cores": _cores,
+    "campaign": _campaign,
+}
 
 
 def _measure(p: _Plan, work: Path, results: dict) -> None:

@@ -1,5 +1,6 @@
 """What the measurements share: a child's command and environment, its JSON line, the lock-step
 window of a sampled run, the plant's log, and the block of a closed-loop run."""
+
 from __future__ import annotations
 
 import json
@@ -39,8 +40,13 @@ def run_json(cmd, domain, out_path: Path, timeout) -> dict:
         first = next(iter(procs.values()))
         first["peak_rss_mb"] = round(max(first["peak_rss_mb"], ru.ru_maxrss / 1024), 1)
         first["cpu_s"] = round(max(first["cpu_s"], ru.ru_utime + ru.ru_stime), 2)
-    return {"json": js, "processes": procs, "returncode": r["returncode"], "wall_s": r["wall_s"],
-            "other_load_cores": r["other_load_cores"]}
+    return {
+        "json": js,
+        "processes": procs,
+        "returncode": r["returncode"],
+        "wall_s": r["wall_s"],
+        "other_load_cores": r["other_load_cores"],
+    }
 
 
 _LOG_STAMP = re.compile(r"\[(\d+\.\d+)\] \[plant\]: (.*)")
@@ -68,23 +74,29 @@ def bag_mb(run_dir: Path) -> float:
     return sum(f.stat().st_size for f in (run_dir / "bag").rglob("*") if f.is_file()) / 2**20
 
 
-def run_block(m: dict, steps: int, lockstep: float | None, run_dir: Path, procs: dict,
-              plant_steps: int | None = None) -> dict:
+def run_block(
+    m: dict, steps: int, lockstep: float | None, run_dir: Path, procs: dict, plant_steps: int | None = None
+) -> dict:
     """steps: what the plant ran (its log), else what the bag holds; the bag's count beside it."""
     sim = m.get("sim_time_s", 0.0)
     bag = bag_mb(run_dir) if (run_dir / "bag").exists() else 0.0
     bag_steps = m.get("steps", 0)
     steps = plant_steps or steps
     return {
-        "steps": steps, "bag_steps": bag_steps, "bag_complete": bag_steps == steps,
-        "sim_time_s": sim, "lockstep_s": lockstep,
+        "steps": steps,
+        "bag_steps": bag_steps,
+        "bag_complete": bag_steps == steps,
+        "sim_time_s": sim,
+        "lockstep_s": lockstep,
         "steps_per_s": steps / lockstep if lockstep else None,
         "sim_time_factor": sim / lockstep if lockstep else None,
         "wall_time_s": m.get("wall_time_s"),
         "startup_and_shutdown_s": m["wall_time_s"] - lockstep if lockstep and "wall_time_s" in m else None,
-        "aborted": m.get("aborted"), "reason": m.get("reason"),
+        "aborted": m.get("aborted"),
+        "reason": m.get("reason"),
         "lost_commands": m.get("usv", {}).get("lost_commands"),
-        "bag_mb": round(bag, 2), "bag_mb_per_sim_min": round(bag / (sim / 60), 3) if sim else None,
+        "bag_mb": round(bag, 2),
+        "bag_mb_per_sim_min": round(bag / (sim / 60), 3) if sim else None,
         "peak_rss_mb_max": max((p["peak_rss_mb"] for p in procs.values()), default=None),
         "peak_rss_mb_sum": round(sum(p["peak_rss_mb"] for p in procs.values()), 1),
         "cpu_s_sum": round(sum(p["cpu_s"] for p in procs.values()), 2),
@@ -97,8 +109,10 @@ def window_block(sampler, t_start: float, t_end: float, steps: int) -> dict:
     w = sampler.window(t_start, t_end)
     for p in w.get("processes", {}).values():
         p["cpu_ms_per_step"] = round(1000 * p["cpu_s"] / steps, 3) if steps else None
-    w["note"] = ("CPU and largest sampled RSS of each process between the plant's start and end log lines "
-                 "(0.25 s sampling): the run itself, without the metrics computed after it")
+    w["note"] = (
+        "CPU and largest sampled RSS of each process between the plant's start and end log lines "
+        "(0.25 s sampling): the run itself, without the metrics computed after it"
+    )
     return w
 
 

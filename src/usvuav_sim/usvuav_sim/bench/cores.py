@@ -4,6 +4,7 @@ loop, timed per part, and the node of the full system that computes each part.
 ``python -m usvuav_sim.bench.cores --scenario NAME`` runs it and prints one JSON line (no rclpy
 imported: the line says so); :func:`measure_cores` starts it, sampled, in the bench's process.
 """
+
 from __future__ import annotations
 
 import json
@@ -29,10 +30,17 @@ def run_cores(cfg: dict, wall_limit_s: float = 600.0) -> dict:
     k = steps - 1
     if loop.uav is None:
         del parts["uav_controller"], parts["uav_model"]
-    return {"steps": steps, "sim_time_s": k * loop.dt, "lockstep_s": wall, "steps_per_s": steps / wall,
-            "sim_time_factor": k * loop.dt / wall, "finished": loop.finished, "build_s": t_build,
-            "us_per_step": {n: round(1e6 * v / steps, 1) for n, v in parts.items()},
-            "rclpy_imported": "rclpy" in sys.modules}
+    return {
+        "steps": steps,
+        "sim_time_s": k * loop.dt,
+        "lockstep_s": wall,
+        "steps_per_s": steps / wall,
+        "sim_time_factor": k * loop.dt / wall,
+        "finished": loop.finished,
+        "build_s": t_build,
+        "us_per_step": {n: round(1e6 * v / steps, 1) for n, v in parts.items()},
+        "rclpy_imported": "rclpy" in sys.modules,
+    }
 
 
 def measure_cores(scenario: str, seed, work: Path, timeout: float, profile_to: Path | None) -> dict:
@@ -40,10 +48,15 @@ def measure_cores(scenario: str, seed, work: Path, timeout: float, profile_to: P
     cmd = py(CORES, profile_to) + ["--scenario", scenario]
     cmd += ["--seed", str(seed)] if seed is not None else []
     res = run_json(cmd, 0, work / "cores.json", timeout)
-    block = {"scenario": scenario, "how": "guidance LVS (+LVA), both controllers, quantizers, ship and quadrotor "
-             "models, waves and wind called in a plain Python loop (no rclpy, no messages)",
-             **res["json"], "processes": res["processes"], "returncode": res["returncode"],
-             "other_load_cores": res["other_load_cores"]}
+    block = {
+        "scenario": scenario,
+        "how": "guidance LVS (+LVA), both controllers, quantizers, ship and quadrotor "
+        "models, waves and wind called in a plain Python loop (no rclpy, no messages)",
+        **res["json"],
+        "processes": res["processes"],
+        "returncode": res["returncode"],
+        "other_load_cores": res["other_load_cores"],
+    }
     block["peak_rss_mb"] = next(iter(res["processes"].values()), {}).get("peak_rss_mb")
     if profile_to is not None:
         block["profiled"] = str(profile_to)
@@ -51,9 +64,15 @@ def measure_cores(scenario: str, seed, work: Path, timeout: float, profile_to: P
 
 
 # which node of the full system computes each part of the cores (closed_loop.PARTS)
-NODE_OF_PART = {"environment": "plant", "ship_model": "plant", "uav_model": "plant", "guidance": "guidance",
-                "usv_controller": "usv_controller", "uav_controller": "uav_controller",
-                "quantizers": "quantizer_channel"}
+NODE_OF_PART = {
+    "environment": "plant",
+    "ship_model": "plant",
+    "uav_model": "plant",
+    "guidance": "guidance",
+    "usv_controller": "usv_controller",
+    "uav_controller": "uav_controller",
+    "quantizers": "quantizer_channel",
+}
 
 
 def cores_work_by_node(us_per_step: dict) -> dict:

@@ -29,6 +29,7 @@ Left out: endpoints that carry nothing in the steady state (the recorder's statu
 launcher's own process (its progress subscription to /diagnostics: one message per second of sim
 time).
 """
+
 from __future__ import annotations
 
 import json
@@ -50,14 +51,19 @@ NICE = {"recorder": 10}
 
 # ============================================================ tracing the real nodes
 
+
 def _type_name(msg_type) -> str:
     """'geometry_msgs/msg/PoseStamped' of a message class."""
     return f"{msg_type.__module__.split('.')[0]}/msg/{msg_type.__name__}"
 
 
 def _qos_dict(q) -> dict:
-    return {"history": q.history.name, "depth": q.depth, "reliability": q.reliability.name,
-            "durability": q.durability.name}
+    return {
+        "history": q.history.name,
+        "depth": q.depth,
+        "reliability": q.reliability.name,
+        "durability": q.durability.name,
+    }
 
 
 class TraceLog:
@@ -86,14 +92,23 @@ def _traced(cls, log: TraceLog):
         pub = super(sub, self).create_publisher(msg_type, topic, qos_profile, *args, **kwargs)
         node, name, publish = self.get_name(), pub.topic_name, pub.publish
         type_name = _type_name(msg_type)
-        log.endpoints.append({"node": node, "kind": "pub", "topic": name, "type": type_name,
-                              "qos": _qos_dict(pub.qos_profile), "raw": True})
+        log.endpoints.append(
+            {
+                "node": node,
+                "kind": "pub",
+                "topic": name,
+                "type": type_name,
+                "qos": _qos_dict(pub.qos_profile),
+                "raw": True,
+            }
+        )
 
         def traced_publish(msg):
             data = msg if isinstance(msg, bytes) else serialize_message(msg)
             log.publications.append((node, name, stamp_ns(type_name, data), len(data), log.current.get(node)))
             log.sample[(node, name)] = data
             publish(msg)
+
         pub.publish = traced_publish
         return pub
 
@@ -110,14 +125,30 @@ def _traced(cls, log: TraceLog):
             finally:
                 log.current.pop(node, None)
 
-        s = super(sub, self).create_subscription(msg_type, topic, traced_callback, qos_profile, *args, raw=raw,
-                                                 **kwargs)
-        log.endpoints.append({"node": node, "kind": "sub", "topic": s.topic_name, "type": _type_name(msg_type),
-                              "qos": _qos_dict(s.qos_profile), "raw": raw})
+        s = super(sub, self).create_subscription(
+            msg_type, topic, traced_callback, qos_profile, *args, raw=raw, **kwargs
+        )
+        log.endpoints.append(
+            {
+                "node": node,
+                "kind": "sub",
+                "topic": s.topic_name,
+                "type": _type_name(msg_type),
+                "qos": _qos_dict(s.qos_profile),
+                "raw": raw,
+            }
+        )
         return s
 
-    sub = type(cls.__name__, (cls,), {"create_publisher": create_publisher,
-                                      "create_subscription": create_subscription, "__module__": cls.__module__})
+    sub = type(
+        cls.__name__,
+        (cls,),
+        {
+            "create_publisher": create_publisher,
+            "create_subscription": create_subscription,
+            "__module__": cls.__module__,
+        },
+    )
     return sub
 
 
@@ -128,13 +159,12 @@ def trace_nodes(cfg: dict, steps: int, wall_limit_s: float = 120.0) -> dict:
 
     import rclpy
     from rclpy.context import Context
+    from rclpy.logging import LoggingSeverity, get_logger
     from rclpy.parameter import Parameter
     from rclpy.signals import SignalHandlerOptions
 
     from usvuav_msgs_py.runtime import make_executor
     from usvuav_sim.run.node_list import MODULES, NODE_CLASSES, nodes_for
-
-    from rclpy.logging import LoggingSeverity, get_logger
 
     names = [n for n, _ in nodes_for(cfg)]
     work = Path(tempfile.mkdtemp(prefix="usvuav-trace-"))
@@ -170,12 +200,19 @@ def trace_nodes(cfg: dict, steps: int, wall_limit_s: float = 120.0) -> dict:
             node.destroy_node()
         rclpy.try_shutdown(context=ctx)
         shutil.rmtree(work, ignore_errors=True)
-    return {"dt_ns": int(round(cfg["plant"]["control_period_s"] * 1e9)), "steps": steps, "nodes": names,
-            "endpoints": log.endpoints, "publications": log.publications, "deliveries": log.deliveries,
-            "samples": {f"{n} {t}": d.hex() for (n, t), d in log.sample.items()}}
+    return {
+        "dt_ns": int(round(cfg["plant"]["control_period_s"] * 1e9)),
+        "steps": steps,
+        "nodes": names,
+        "endpoints": log.endpoints,
+        "publications": log.publications,
+        "deliveries": log.deliveries,
+        "samples": {f"{n} {t}": d.hex() for (n, t), d in log.sample.items()},
+    }
 
 
 # ============================================================ the graph of the steady state
+
 
 def _cadence(steps: list, first: int, n: int, what: str) -> tuple[int, int]:
     """(every, phase) of the steps ``steps`` seen in the window first..first+n-1: every step, or
@@ -206,7 +243,8 @@ def topic_graph(trace: dict, first: int, last: int) -> dict:
         if t // dt in inside:
             pubs.setdefault((node, topic), []).append(t // dt)
             trig.setdefault((node, topic), set()).add(
-                None if trigger is None else (trigger[0], t // dt - trigger[1] // dt))
+                None if trigger is None else (trigger[0], t // dt - trigger[1] // dt)
+            )
     for node, topic, t in trace["deliveries"]:
         if t // dt in inside:
             subs.setdefault((node, topic), []).append(t // dt)
@@ -214,24 +252,40 @@ def topic_graph(trace: dict, first: int, last: int) -> dict:
     graph = {}
     for name in trace["nodes"]:
         # an input is every-step (one message a step) or not (e.g. /diagnostics from several publishers)
-        inputs = [dict(ends[(name, "sub", t)], every=int(sorted(s) == list(inside)), per_step=len(s) / n)
-                  for (nd, t), s in subs.items() if nd == name]
+        inputs = [
+            dict(ends[(name, "sub", t)], every=int(sorted(s) == list(inside)), per_step=len(s) / n)
+            for (nd, t), s in subs.items()
+            if nd == name
+        ]
         outputs = []
         for (nd, t), s in pubs.items():
             if nd == name:
                 every, phase = _cadence(s, first, n, f"{name} -> {t}")
                 data = trace["samples"][f"{name} {t}"]
-                outputs.append(dict(ends[(name, "pub", t)], every=every, phase=phase, data=data, size=len(data) // 2,
-                                    first_seen=min(i for i, p in enumerate(trace["publications"])
-                                                   if p[0] == name and p[1] == t and p[2] // dt == first + n // 2)
-                                    if every == 1 else 0))
+                outputs.append(
+                    dict(
+                        ends[(name, "pub", t)],
+                        every=every,
+                        phase=phase,
+                        data=data,
+                        size=len(data) // 2,
+                        first_seen=min(
+                            i
+                            for i, p in enumerate(trace["publications"])
+                            if p[0] == name and p[1] == t and p[2] // dt == first + n // 2
+                        )
+                        if every == 1
+                        else 0,
+                    )
+                )
         outputs.sort(key=lambda o: (o["every"] != 1, o["first_seen"]))  # the real order within a step
         graph[name] = _step_rule(name, inputs, outputs, {o["topic"]: trig[(name, o["topic"])] for o in outputs})
     topics_ = {}  # topic -> {type, publishers: {node: {size, every}}, subscribers}
     for name, g in graph.items():
         for o in g["outputs"]:
             topics_.setdefault(o["topic"], {"type": o["type"], "publishers": {}, "subscribers": []})["publishers"][
-                name] = {"size": o["size"], "every": o["every"]}
+                name
+            ] = {"size": o["size"], "every": o["every"]}
     for name, g in graph.items():
         for i in g["inputs"]:
             topics_[i["topic"]]["subscribers"].append(name)
@@ -239,12 +293,19 @@ def topic_graph(trace: dict, first: int, last: int) -> dict:
     periodic = [o for g in graph.values() for o in g["outputs"] if o["every"] > 1]
     ins = [i for g in graph.values() for i in g["inputs"]]
     clock = [o["topic"] for g in graph.values() for o in g["outputs"] if o["type"] == "rosgraph_msgs/msg/Clock"]
-    return {"nodes": graph, "topics": dict(sorted(topics_.items())), "window": [first, last],
-            "clock_owner": next(iter(topics_[clock[0]]["publishers"])) if clock else None,
-            "totals": {"publications_per_step": len(per_step), "deliveries_per_step": sum(i["every"] == 1 for i in ins),
-                       "periodic_publications_per_step": round(sum(1 / o["every"] for o in periodic), 4),
-                       "periodic_deliveries_per_step": round(sum(i["per_step"] for i in ins if i["every"] != 1), 4),
-                       "bytes_per_step": sum(o["size"] for o in per_step)}}
+    return {
+        "nodes": graph,
+        "topics": dict(sorted(topics_.items())),
+        "window": [first, last],
+        "clock_owner": next(iter(topics_[clock[0]]["publishers"])) if clock else None,
+        "totals": {
+            "publications_per_step": len(per_step),
+            "deliveries_per_step": sum(i["every"] == 1 for i in ins),
+            "periodic_publications_per_step": round(sum(1 / o["every"] for o in periodic), 4),
+            "periodic_deliveries_per_step": round(sum(i["per_step"] for i in ins if i["every"] != 1), 4),
+            "bytes_per_step": sum(o["size"] for o in per_step),
+        },
+    }
 
 
 def _step_rule(name: str, inputs: list, outputs: list, triggers: dict) -> dict:
@@ -272,24 +333,35 @@ def _step_rule(name: str, inputs: list, outputs: list, triggers: dict) -> dict:
 
 # ============================================================ one node of the floor graph
 
+
 def _qos(d: dict):
     from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-    return QoSProfile(history=HistoryPolicy[d["history"]], depth=d["depth"],
-                      reliability=ReliabilityPolicy[d["reliability"]], durability=DurabilityPolicy[d["durability"]])
+    return QoSProfile(
+        history=HistoryPolicy[d["history"]],
+        depth=d["depth"],
+        reliability=ReliabilityPolicy[d["reliability"]],
+        durability=DurabilityPolicy[d["durability"]],
+    )
 
 
 # what a node must do with a message of each type it takes (``--io``): the real nodes' decoders
-_DECODE = {"geometry_msgs/msg/PoseStamped": lambda d: cdr.decode(d, 7),
-           "geometry_msgs/msg/TwistStamped": lambda d: cdr.decode(d, 6),
-           "geometry_msgs/msg/WrenchStamped": lambda d: cdr.decode(d, 6),
-           "rosgraph_msgs/msg/Clock": cdr.stamp_ns,
-           "diagnostic_msgs/msg/DiagnosticArray": cdr.decode_diagnostics}
+_DECODE = {
+    "geometry_msgs/msg/PoseStamped": lambda d: cdr.decode(d, 7),
+    "geometry_msgs/msg/TwistStamped": lambda d: cdr.decode(d, 6),
+    "geometry_msgs/msg/WrenchStamped": lambda d: cdr.decode(d, 6),
+    "rosgraph_msgs/msg/Clock": cdr.stamp_ns,
+    "diagnostic_msgs/msg/DiagnosticArray": cdr.decode_diagnostics,
+}
 
 
 # the stamped types of the graph: a header and this many float64 (cdr's layout)
-_STAMPED_DOUBLES = {"geometry_msgs/msg/PoseStamped": 7, "geometry_msgs/msg/TwistStamped": 6,
-                    "geometry_msgs/msg/WrenchStamped": 6, "geometry_msgs/msg/Vector3Stamped": 3}
+_STAMPED_DOUBLES = {
+    "geometry_msgs/msg/PoseStamped": 7,
+    "geometry_msgs/msg/TwistStamped": 6,
+    "geometry_msgs/msg/WrenchStamped": 6,
+    "geometry_msgs/msg/Vector3Stamped": 3,
+}
 
 
 def io_codec(type_name: str, data: bytes):
@@ -352,8 +424,9 @@ def _renice(name: str) -> None:
             pass
 
 
-def _lockstep(g: dict, pubs: dict, steps: int, warmup: int, owner: bool, work_us: float, io: bool,
-              encode: dict) -> SimpleNamespace:
+def _lockstep(
+    g: dict, pubs: dict, steps: int, warmup: int, owner: bool, work_us: float, io: bool, encode: dict
+) -> SimpleNamespace:
     """One floor node's lock-step: its counters and its callbacks, plain closures over them (a message
     costs the node these calls and no more). ``on_message(topic)``: the raw subscription callback of
     that input; ``step_outputs(k)``: step k's outputs, published; ``set_bag(writer)``: what the sink
@@ -414,6 +487,7 @@ def _lockstep(g: dict, pubs: dict, steps: int, warmup: int, owner: bool, work_us
                     burn_cpu(work_us)
                 step_outputs(k + g["lead"])
                 st["next"] = k + 1
+
         return cb
 
     def set_bag(writer) -> None:
@@ -424,8 +498,17 @@ def _lockstep(g: dict, pubs: dict, steps: int, warmup: int, owner: bool, work_us
         if bag is not None:
             bag.close()
 
-    return SimpleNamespace(on_message=on_message, step_outputs=step_outputs, set_bag=set_bag, close_bag=close_bag,
-                           got=got, published=published, steady=steady, st=st, types=types)
+    return SimpleNamespace(
+        on_message=on_message,
+        step_outputs=step_outputs,
+        set_bag=set_bag,
+        close_bag=close_bag,
+        got=got,
+        published=published,
+        steady=steady,
+        st=st,
+        types=types,
+    )
 
 
 def _sink_bag(g: dict, io: bool, bag_dir: Path | None) -> tuple:
@@ -448,9 +531,10 @@ def _await_graph(node, ex, graph: dict, pubs: dict, subs: list, deadline: float)
     names = set(graph["nodes"])
     want_subs = {t: len(graph["topics"][t]["subscribers"]) for t in pubs}
     while time.monotonic() < deadline and not (
-            names <= set(node.get_node_names())
-            and all(pubs[t].get_subscription_count() >= want_subs[t] for t in pubs)
-            and all(s.get_publisher_count() >= 1 for s in subs)):
+        names <= set(node.get_node_names())
+        and all(pubs[t].get_subscription_count() >= want_subs[t] for t in pubs)
+        and all(s.get_publisher_count() >= 1 for s in subs)
+    ):
         ex.spin_once(timeout_sec=0.05)
     t_settle = time.monotonic() + 0.5
     while time.monotonic() < t_settle:
@@ -476,15 +560,24 @@ def _report(name: str, loop: SimpleNamespace, steps: int, warmup: int, owner: bo
     if owner:
         ok = st["t0"] is not None and st["t1"] is not None
         timed = steps - 1 - warmup
-        out.update(timed_steps=timed, t0=st["t0"], t1=st["t1"],
-                   steps_per_s=timed / (st["t1"] - st["t0"]) if ok else None)
+        out.update(
+            timed_steps=timed, t0=st["t0"], t1=st["t1"], steps_per_s=timed / (st["t1"] - st["t0"]) if ok else None
+        )
         done = done and ok
     print(json.dumps(out), flush=True)
     return 0 if done else 1
 
 
-def floor_node(name: str, graph: dict, steps: int, warmup: int, timeout: float, work_us: float = 0.0,
-               io: bool = False, bag_dir: Path | None = None) -> int:
+def floor_node(
+    name: str,
+    graph: dict,
+    steps: int,
+    warmup: int,
+    timeout: float,
+    work_us: float = 0.0,
+    io: bool = False,
+    bag_dir: Path | None = None,
+) -> int:
     """Node ``name`` of ``graph`` (:func:`topic_graph`) in this process, for ``steps`` steps (the
     first ``warmup`` untimed); prints one JSON line: what it published and was delivered per topic
     and, for the clock owner, the timed steps per second (unix times t0, t1 of the timed part).
@@ -510,8 +603,12 @@ def floor_node(name: str, graph: dict, steps: int, warmup: int, timeout: float, 
     pubs = {o["topic"]: node.create_publisher(_msg_class(o["type"]), o["topic"], _qos(o["qos"])) for o in g["outputs"]}
     loop = _lockstep(g, pubs, steps, warmup, owner, work_us, io, encode)
     writer, bag_path, own_dir = _sink_bag(g, io, bag_dir)
-    subs = [node.create_subscription(_msg_class(i["type"]), i["topic"], loop.on_message(i["topic"]), _qos(i["qos"]),
-                                     raw=True) for i in g["inputs"]]
+    subs = [
+        node.create_subscription(
+            _msg_class(i["type"]), i["topic"], loop.on_message(i["topic"]), _qos(i["qos"]), raw=True
+        )
+        for i in g["inputs"]
+    ]
     ex = make_executor()
     ex.add_node(node)
     deadline = time.monotonic() + timeout
@@ -565,17 +662,26 @@ def main(argv=None) -> None:
     ap.add_argument("--steps", type=int, default=3200, help="lock-step steps of the floor graph")
     ap.add_argument("--warmup", type=int, default=200, help="of which untimed")
     ap.add_argument("--timeout", type=float, default=120.0)
-    ap.add_argument("--io", action="store_true",
-                    help="decode what this node takes, encode what it sends, write the bag (the sink)")
-    ap.add_argument("--bag-dir", type=Path, help="with --io, the sink's bag goes into this folder (the bag removed "
-                    "at the end, the folder left)")
-    ap.add_argument("--work-us", type=float, default=0.0,
-                    help="CPU microseconds a step this node spends where the real one computes")
+    ap.add_argument(
+        "--io", action="store_true", help="decode what this node takes, encode what it sends, write the bag (the sink)"
+    )
+    ap.add_argument(
+        "--bag-dir",
+        type=Path,
+        help="with --io, the sink's bag goes into this folder (the bag removed at the end, the folder left)",
+    )
+    ap.add_argument(
+        "--work-us",
+        type=float,
+        default=0.0,
+        help="CPU microseconds a step this node spends where the real one computes",
+    )
     args = ap.parse_args(argv)
     if args.node:
         graph = json.loads(args.graph.read_text().strip().splitlines()[-1])
-        sys.exit(floor_node(args.node, graph, args.steps, args.warmup, args.timeout, args.work_us,
-                            args.io, args.bag_dir))
+        sys.exit(
+            floor_node(args.node, graph, args.steps, args.warmup, args.timeout, args.work_us, args.io, args.bag_dir)
+        )
     if not args.trace:
         ap.error("--trace SCENARIO or --node NAME --graph FILE")
     from usvuav_sim.run.system import load_system_config

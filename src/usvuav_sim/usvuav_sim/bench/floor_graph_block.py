@@ -2,6 +2,7 @@
 then run ``repeats`` times by one forwarding process per node; before each run the graph with the
 cores' arithmetic and as the bare nodes, after it the paired full system (see :mod:`usvuav_sim.bench`).
 """
+
 from __future__ import annotations
 
 import json
@@ -37,11 +38,27 @@ class _GraphRuns:
         for name in self.graph["nodes"]:
             outs[name] = self.work / f"graph{tag}_{name}.json"
             with open(outs[name], "w") as f:
-                ps.append(subprocess.Popen(py(FLOOR_GRAPH) + ["--node", name, "--graph", str(self.graph_file),
-                                                              "--steps", str(self.total), "--warmup", str(self.warmup),
-                                                              "--work-us", str(us.get(name, 0.0))]
-                                           + (["--io", "--bag-dir", str(self.work / f"bag{tag}")] if io else []),
-                                           env=env(self.domain), stdout=f, start_new_session=True))
+                ps.append(
+                    subprocess.Popen(
+                        py(FLOOR_GRAPH)
+                        + [
+                            "--node",
+                            name,
+                            "--graph",
+                            str(self.graph_file),
+                            "--steps",
+                            str(self.total),
+                            "--warmup",
+                            str(self.warmup),
+                            "--work-us",
+                            str(us.get(name, 0.0)),
+                        ]
+                        + (["--io", "--bag-dir", str(self.work / f"bag{tag}")] if io else []),
+                        env=env(self.domain),
+                        stdout=f,
+                        start_new_session=True,
+                    )
+                )
         return outs, ps
 
     def run(self, tag: str, us: dict, io: bool = False) -> tuple:
@@ -54,11 +71,15 @@ class _GraphRuns:
         res = []
         for name, f in outs.items():
             lines = f.read_text().strip().splitlines()
-            res.append(json.loads(lines[-1]) if lines else {"node": name, "done": False, "published": {},
-                                                             "delivered": {}})
+            res.append(
+                json.loads(lines[-1]) if lines else {"node": name, "done": False, "published": {}, "delivered": {}}
+            )
         owner = next(r for r in res if r["node"] == self.graph["clock_owner"])
-        run = {"steps_per_s": owner.get("steps_per_s"), "all_done": all(r["done"] for r in res),
-               **FG.delivered_per_step([r for r in res if r["published"] or r["delivered"]], self.graph, self.total)}
+        run = {
+            "steps_per_s": owner.get("steps_per_s"),
+            "all_done": all(r["done"] for r in res),
+            **FG.delivered_per_step([r for r in res if r["published"] or r["delivered"]], self.graph, self.total),
+        }
         window = window_block(s, owner["t0"], owner["t1"], self.steps) if owner.get("t1") else {}
         if window.get("processes"):
             run["cpu_ms_per_step"] = cpu_ms_per_step_total(window["processes"])
@@ -67,12 +88,19 @@ class _GraphRuns:
     def variant(self, tag: str, us: dict, io: bool) -> dict:
         """A variant's run (the cores' arithmetic ``us``; ``io``: the bare nodes), as its repeat keeps it."""
         r, win = self.run(tag, us, io)[:2]
-        return {**{k: r.get(k) for k in ("steps_per_s", "all_done", "cpu_ms_per_step")},
-                # per process: all threads and the Python thread alone, ms a step
-                "processes": {n: {"cpu_ms_per_step": p["cpu_ms_per_step"],
-                                  "main_ms_per_step": round(1000 * p["main_thread_cpu_s"] / self.steps, 3)
-                                  if p.get("main_thread_cpu_s") is not None else None}
-                              for n, p in (win.get("processes") or {}).items()}}
+        return {
+            **{k: r.get(k) for k in ("steps_per_s", "all_done", "cpu_ms_per_step")},
+            # per process: all threads and the Python thread alone, ms a step
+            "processes": {
+                n: {
+                    "cpu_ms_per_step": p["cpu_ms_per_step"],
+                    "main_ms_per_step": round(1000 * p["main_thread_cpu_s"] / self.steps, 3)
+                    if p.get("main_thread_cpu_s") is not None
+                    else None,
+                }
+                for n, p in (win.get("processes") or {}).items()
+            },
+        }
 
 
 def _trace(scenario: str, seed, domain: int, work: Path) -> tuple:
@@ -81,10 +109,13 @@ def _trace(scenario: str, seed, domain: int, work: Path) -> tuple:
     cmd = py(FLOOR_GRAPH) + ["--trace", scenario] + (["--seed", str(seed)] if seed is not None else [])
     graph_file = work / "graph.json"
     tr = run_json(cmd, domain, graph_file, 120)
-    block = {"how": "the topic graph of the real nodes traced in a short run (bench/floor_graph.py), then one "
-             "process per node with the same publishers, raw subscriptions and QoS, publishing real messages' "
-             "bytes in lock-step (deliveries counted per topic), no models, no control, no bag",
-             "scenario": scenario, "trace_returncode": tr["returncode"]}
+    block = {
+        "how": "the topic graph of the real nodes traced in a short run (bench/floor_graph.py), then one "
+        "process per node with the same publishers, raw subscriptions and QoS, publishing real messages' "
+        "bytes in lock-step (deliveries counted per topic), no models, no control, no bag",
+        "scenario": scenario,
+        "trace_returncode": tr["returncode"],
+    }
     return tr["json"], graph_file, block
 
 
@@ -106,8 +137,11 @@ def _repeat(runs: _GraphRuns, rep: int, with_cores: dict | None, bare_error: str
     nodes: that and the messages' I/O; their order alternates), then the floor graph, then its pair.
     Returns the floor graph's (run, window, processes, other load), the variants and the pair in its run."""
     order = ("with_cores", "bare_nodes") if rep % 2 == 0 else ("bare_nodes", "with_cores")
-    variants = {key: runs.variant(f"{rep}_{key}", with_cores, key == "bare_nodes") for key in
-                (order if with_cores else ()) if not (key == "bare_nodes" and bare_error)}
+    variants = {
+        key: runs.variant(f"{rep}_{key}", with_cores, key == "bare_nodes")
+        for key in (order if with_cores else ())
+        if not (key == "bare_nodes" and bare_error)
+    }
     run, window, summary, load = runs.run(str(rep), {})
     run.update(variants)
     if pair is not None:
@@ -115,26 +149,44 @@ def _repeat(runs: _GraphRuns, rep: int, with_cores: dict | None, bare_error: str
     return run, window, summary, load
 
 
-def _summary(graph: dict, runs: list, windows: list, procs: list, other: list, steps: int, warmup: int,
-             repeats: int) -> dict:
+def _summary(
+    graph: dict, runs: list, windows: list, procs: list, other: list, steps: int, warmup: int, repeats: int
+) -> dict:
     """The block's numbers over the repeats: the median run's CPU window and processes."""
     rates = [r["steps_per_s"] for r in runs if r["steps_per_s"]]
     med = sorted(range(len(runs)), key=lambda i: runs[i]["steps_per_s"] or 0)[len(runs) // 2]
     return {
-        "graph": {"totals": graph["totals"], "rules": {n: f"{g['rule']} (lead {g['lead']})"
-                                                       for n, g in graph["nodes"].items()},
-                  "topics": graph["topics"]},
+        "graph": {
+            "totals": graph["totals"],
+            "rules": {n: f"{g['rule']} (lead {g['lead']})" for n, g in graph["nodes"].items()},
+            "topics": graph["topics"],
+        },
         "steps_per_s": statistics.median(rates) if rates else None,
-        "steps_per_s_min": min(rates) if rates else None, "steps_per_s_max": max(rates) if rates else None,
-        "repeats": repeats, "steps": steps, "warmup_steps": warmup, "runs": runs,
+        "steps_per_s_min": min(rates) if rates else None,
+        "steps_per_s_max": max(rates) if rates else None,
+        "repeats": repeats,
+        "steps": steps,
+        "warmup_steps": warmup,
+        "runs": runs,
         "all_done": all(r["all_done"] for r in runs),
-        "lockstep_cpu": windows[med], "processes": procs[med],
+        "lockstep_cpu": windows[med],
+        "processes": procs[med],
         "other_load_cores": max((o for o in other if o is not None), default=None),
-        "other_load_cores_timed": windows[med].get("other_load_cores")}
+        "other_load_cores_timed": windows[med].get("other_load_cores"),
+    }
 
 
-def measure_floor_graph(scenario: str, seed, domain: int, steps: int, warmup: int, repeats: int, work: Path,
-                        pair=None, with_cores: dict | None = None) -> dict:
+def measure_floor_graph(
+    scenario: str,
+    seed,
+    domain: int,
+    steps: int,
+    warmup: int,
+    repeats: int,
+    work: Path,
+    pair=None,
+    with_cores: dict | None = None,
+) -> dict:
     """The real nodes' topic graph traced (``floor_graph.topic_graph``), then run ``repeats`` times by
     six forwarding processes for ``warmup + steps`` lock-step steps (the last ``steps`` timed).
 

@@ -2,6 +2,7 @@
 process of its own, timed by the plant's log lines; ``viz`` with ``--viz`` and a Foxglove viewer
 reading. And the floor graph's pairs' full system, capped at as many steps as the floor graph.
 """
+
 from __future__ import annotations
 
 import json
@@ -32,15 +33,21 @@ def measure_full_system(scenario: str, seed, domain: int, work: Path, timeout: f
     with open(work / f"{name}.out", "w") as out:
         r = run_tree(cmd, env(domain), timeout, stdout=out, stderr=subprocess.STDOUT)
     m = json.loads((run_dir / "metrics.json").read_text()) if (run_dir / "metrics.json").is_file() else {}
-    t_start, t_end, plant_steps = plant_log(run_dir / "logs" / "plant.log") \
-        if (run_dir / "logs" / "plant.log").is_file() else (None, None, None)
+    t_start, t_end, plant_steps = (
+        plant_log(run_dir / "logs" / "plant.log") if (run_dir / "logs" / "plant.log").is_file() else (None, None, None)
+    )
     lockstep = t_end - t_start if t_start is not None and t_end is not None else None
     steps = plant_steps or m.get("steps", 0)
     procs = r["sampler"].summary(steps)
-    block = {"scenario": scenario, "how": "python -m usvuav_sim.run.launcher (what scripts/run.sh execs), one process "
-             "per node, recording on; lock-step part from the plant log's start and end lines",
-             **run_block(m, steps, lockstep, run_dir, procs, plant_steps), "run_sh_wall_s": round(r["wall_s"], 2),
-             "returncode": r["returncode"], "other_load_cores": r["other_load_cores"]}
+    block = {
+        "scenario": scenario,
+        "how": "python -m usvuav_sim.run.launcher (what scripts/run.sh execs), one process "
+        "per node, recording on; lock-step part from the plant log's start and end lines",
+        **run_block(m, steps, lockstep, run_dir, procs, plant_steps),
+        "run_sh_wall_s": round(r["wall_s"], 2),
+        "returncode": r["returncode"],
+        "other_load_cores": r["other_load_cores"],
+    }
     if lockstep:
         w = block["lockstep_cpu"] = window_block(r["sampler"], t_start, t_end, steps)
         block["other_load_cores"] = w.get("other_load_cores")
@@ -50,11 +57,15 @@ def measure_full_system(scenario: str, seed, domain: int, work: Path, timeout: f
         thread, seen = viewer
         thread.join(30.0)
         got = sum(seen["counts"].values())
-        block["viewer"] = {"how": "a Foxglove WebSocket client (usvuav_sim.viz.viewer) subscribed to every "
-                           "advertised topic, reading from before step 0 to the end",
-                           "topics_subscribed": seen["subscribed"], "messages_received": got,
-                           "time_messages": seen["times"], "error": seen["error"],
-                           "per_topic": seen["counts"]}
+        block["viewer"] = {
+            "how": "a Foxglove WebSocket client (usvuav_sim.viz.viewer) subscribed to every "
+            "advertised topic, reading from before step 0 to the end",
+            "topics_subscribed": seen["subscribed"],
+            "messages_received": got,
+            "time_messages": seen["times"],
+            "error": seen["error"],
+            "per_topic": seen["counts"],
+        }
     return block
 
 
@@ -82,6 +93,11 @@ def paired_full_system(scenario: str, seed, domain: int, max_steps: int, work: P
         d = work / f"pair{rep}"
         d.mkdir(parents=True, exist_ok=True)
         b = measure_full_system(str(capped), seed, domain, d, 300)
-        return {"steps": b.get("steps"), "steps_per_s": b.get("steps_per_s"), "returncode": b.get("returncode"),
-                "cpu_ms_per_step": cpu_ms_per_step_total(b.get("lockstep_cpu", {}).get("processes", {}))}
+        return {
+            "steps": b.get("steps"),
+            "steps_per_s": b.get("steps_per_s"),
+            "returncode": b.get("returncode"),
+            "cpu_ms_per_step": cpu_ms_per_step_total(b.get("lockstep_cpu", {}).get("processes", {})),
+        }
+
     return run

@@ -1,4 +1,5 @@
 """The machine the bench runs on and the versions it runs (bench.json's ``machine`` and ``versions``)."""
+
 from __future__ import annotations
 
 import os
@@ -16,8 +17,14 @@ def machine_info() -> dict:
             cpu = line.split(":", 1)[1].strip()
             break
     mem = re.search(r"MemTotal:\s+(\d+)", read("/proc/meminfo"))
-    return {"cores": os.cpu_count(), "cpu_model": cpu, "mem_total_mb": int(mem.group(1)) // 1024 if mem else None,
-            "kernel": platform.release(), "platform": platform.platform(), "loadavg_at_start": os.getloadavg()}
+    return {
+        "cores": os.cpu_count(),
+        "cpu_model": cpu,
+        "mem_total_mb": int(mem.group(1)) // 1024 if mem else None,
+        "kernel": platform.release(),
+        "platform": platform.platform(),
+        "loadavg_at_start": os.getloadavg(),
+    }
 
 
 def versions() -> dict:
@@ -32,6 +39,12 @@ def versions() -> dict:
                 continue
         return None
 
-    return {"python": platform.python_version(), "rclpy": v("ros-rclpy", "ros-jazzy-rclpy", "rclpy"),
-            "numpy": v("numpy"), "rosbags": v("rosbags"), "mcap": v("mcap"), "fastdds": v("ros-fastrtps"),
-            "rmw": os.environ.get("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp") + " " + (v("ros-rmw-fastrtps-cpp") or "")}
+    return {
+        "python": platform.python_version(),
+        "rclpy": v("ros-rclpy", "ros-jazzy-rclpy", "rclpy"),
+        "numpy": v("numpy"),
+        "rosbags": v("rosbags"),
+        "mcap": v("mcap"),
+        "fastdds": v("ros-fastrtps"),
+        "rmw": os.environ.get("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp") + " " + (v("ros-rmw-fastrtps-cpp") or ""),
+    }

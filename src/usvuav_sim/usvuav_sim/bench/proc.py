@@ -1,5 +1,6 @@
 """/proc sampling of a process tree (peak RSS, CPU per process and per thread, the machine's
 other load) and a child run in a sampled session of its own; the labels its processes go by."""
+
 from __future__ import annotations
 
 import os
@@ -31,7 +32,7 @@ def read(path: str) -> str:
 
 def _stat_fields(text: str) -> list:
     """Fields of /proc/<pid>/stat after the comm (which may hold spaces and parentheses)."""
-    return text[text.rfind(")") + 2:].split() if text else []
+    return text[text.rfind(")") + 2 :].split() if text else []
 
 
 def _label(pid: int) -> str:
@@ -42,7 +43,7 @@ def _label(pid: int) -> str:
     if "-m" in argv:
         i = argv.index("-m")
         mod = argv[i + 1] if i + 1 < len(argv) else ""
-        if mod == "cProfile" and "-m" in argv[i + 1:]:  # profiled: the module after cProfile's -m
+        if mod == "cProfile" and "-m" in argv[i + 1 :]:  # profiled: the module after cProfile's -m
             j = argv.index("-m", i + 1)
             mod = argv[j + 1] if j + 1 < len(argv) else ""
         if mod in modules:
@@ -99,8 +100,13 @@ class ProcSampler(threading.Thread):
             rec = self.procs.get(pid)
             cmdline = read(f"/proc/{pid}/cmdline")
             if rec is None:
-                rec = self.procs[pid] = {"label": _label(pid), "cmdline": cmdline, "hwm_kb": 0, "cpu_ticks": 0,
-                                         "threads": {}}
+                rec = self.procs[pid] = {
+                    "label": _label(pid),
+                    "cmdline": cmdline,
+                    "hwm_kb": 0,
+                    "cpu_ticks": 0,
+                    "threads": {},
+                }
             elif cmdline != rec["cmdline"]:  # first seen between fork and exec (its parent's cmdline), or re-exec
                 rec["label"], rec["cmdline"] = _label(pid), cmdline
             rec["hwm_kb"] = max(rec["hwm_kb"], int(m.group(1)))
@@ -114,7 +120,7 @@ class ProcSampler(threading.Thread):
                 tf = _stat_fields(t)
                 if len(tf) < 13:
                     continue
-                comm = t[t.find("(") + 1:t.rfind(")")]
+                comm = t[t.find("(") + 1 : t.rfind(")")]
                 prev = rec["threads"].get(tid, (comm, 0))[1]
                 rec["threads"][tid] = (comm, max(prev, int(tf[11]) + int(tf[12])))
             snap[pid] = (rec["cpu_ticks"], rec["threads"].get(str(pid), ("", 0))[1], int(rss.group(1)) if rss else 0)
@@ -146,12 +152,18 @@ class ProcSampler(threading.Thread):
         for pid, (tk, main, _) in last.items():
             tk0, main0, _ = a.get(pid, (0, 0, 0))  # a process started in the window started from 0
             label = self.procs[pid]["label"]
-            out[label] = {"cpu_s": round((tk - tk0) / CLK_TCK, 2),
-                          "main_thread_cpu_s": round((main - main0) / CLK_TCK, 2),
-                          "peak_rss_mb": round(max(sn.get(pid, (0, 0, 0))[2] for sn in inside) / 1024, 1)}
+            out[label] = {
+                "cpu_s": round((tk - tk0) / CLK_TCK, 2),
+                "main_thread_cpu_s": round((main - main0) / CLK_TCK, 2),
+                "peak_rss_mb": round(max(sn.get(pid, (0, 0, 0))[2] for sn in inside) / 1024, 1),
+            }
             total += (tk - tk0) / CLK_TCK
-        return {"span_s": round(span, 2), "processes": out, "cores_busy": round(total / span, 2),
-                "other_load_cores": round(max(0.0, (busy_b - busy_a) / CLK_TCK - total) / span, 2)}
+        return {
+            "span_s": round(span, 2),
+            "processes": out,
+            "cores_busy": round(total / span, 2),
+            "other_load_cores": round(max(0.0, (busy_b - busy_a) / CLK_TCK - total) / span, 2),
+        }
 
     def summary(self, steps: int | None = None) -> dict:
         """{label: {peak_rss_mb, cpu_s, cpu_ms_per_step, main_thread_cpu_s, other_threads_cpu_s, threads}}"""
@@ -167,8 +179,11 @@ class ProcSampler(threading.Thread):
                 groups[key] = groups.get(key, 0.0) + tk / CLK_TCK
             cpu = r["cpu_ticks"] / CLK_TCK
             out[label] = {
-                "pid": pid, "peak_rss_mb": round(r["hwm_kb"] / 1024, 1), "cpu_s": round(cpu, 2),
-                "main_thread_cpu_s": round(main, 2), "other_threads_cpu_s": round(max(0.0, cpu - main), 2),
+                "pid": pid,
+                "peak_rss_mb": round(r["hwm_kb"] / 1024, 1),
+                "cpu_s": round(cpu, 2),
+                "main_thread_cpu_s": round(main, 2),
+                "other_threads_cpu_s": round(max(0.0, cpu - main), 2),
                 "threads_cpu_s": {k: round(v, 2) for k, v in sorted(groups.items(), key=lambda kv: -kv[1]) if v > 0},
             }
             if steps:
@@ -218,8 +233,13 @@ def run_tree(cmd: list, env: dict, timeout: float, stdout=None, stderr=None, int
     finally:
         s.stop()
     whole = s.window(s.timeline[0][0], s.timeline[-1][0]) if s.timeline else {}
-    return {"returncode": rc, "wall_s": time.monotonic() - t0, "sampler": s, "rusage": ru,
-            "other_load_cores": whole.get("other_load_cores")}
+    return {
+        "returncode": rc,
+        "wall_s": time.monotonic() - t0,
+        "sampler": s,
+        "rusage": ru,
+        "other_load_cores": whole.get("other_load_cores"),
+    }
 
 
 def sampled_wait(procs: list, timeout: float) -> ProcSampler:

@@ -5,6 +5,7 @@ path per step (see :mod:`usvuav_sim.bench`).
 starts the ring, times it and prints one JSON line); ``--inprocess``: the whole ring in one process.
 :func:`measure_floor` starts them, sampled, in the bench's process.
 """
+
 from __future__ import annotations
 
 import json
@@ -34,22 +35,26 @@ def _ring_starter(st: dict, steps: int, warmup: int, publish):
         out = Clock()
         out.clock.sec = k + 1
         publish(out)
+
     return cb
 
 
 def _ring_result(st: dict, steps: int, warmup: int) -> dict:
     ok = st["t0"] is not None and st["t1"] is not None
     n = steps - warmup
-    return {"steps": n, "time_s": st["t1"] - st["t0"] if ok else None,
-            "steps_per_s": n / (st["t1"] - st["t0"]) if ok else None}
+    return {
+        "steps": n,
+        "time_s": st["t1"] - st["t0"] if ok else None,
+        "steps_per_s": n / (st["t1"] - st["t0"]) if ok else None,
+    }
 
 
 def ring_node(index: int, size: int, steps: int, warmup: int, timeout: float) -> int:
     """One node of the ring (own process): forward each Clock to the next node; node 0
     starts the ring, times round trips warmup..steps and prints a JSON line."""
     import rclpy
-    from rosgraph_msgs.msg import Clock
     from rclpy.signals import SignalHandlerOptions
+    from rosgraph_msgs.msg import Clock
 
     from usvuav_msgs_py import qos
     from usvuav_msgs_py.runtime import make_executor
@@ -62,6 +67,7 @@ def ring_node(index: int, size: int, steps: int, warmup: int, timeout: float) ->
     if index == 0:
         cb = _ring_starter(st, steps, warmup, pub.publish)
     else:
+
         def cb(msg):
             pub.publish(msg)
             if msg.clock.sec >= steps:
@@ -77,8 +83,10 @@ def ring_node(index: int, size: int, steps: int, warmup: int, timeout: float) ->
         if index == 0:  # every ring node up and our two ends matched, then let discovery settle
             names = {f"bench_ring{i}" for i in range(size)}
             while time.monotonic() < deadline and not (
-                    names <= set(node.get_node_names()) and pub.get_subscription_count() >= 1
-                    and sub.get_publisher_count() >= 1):
+                names <= set(node.get_node_names())
+                and pub.get_subscription_count() >= 1
+                and sub.get_publisher_count() >= 1
+            ):
                 ex.spin_once(timeout_sec=0.05)
             t_settle = time.monotonic() + 0.5
             while time.monotonic() < t_settle:
@@ -104,8 +112,8 @@ def ring_node(index: int, size: int, steps: int, warmup: int, timeout: float) ->
 def ring_inprocess(size: int, steps: int, warmup: int, timeout: float) -> int:
     """The same ring with its nodes in one process, one Context, one EventsExecutor."""
     import rclpy
-    from rosgraph_msgs.msg import Clock
     from rclpy.signals import SignalHandlerOptions
+    from rosgraph_msgs.msg import Clock
 
     from usvuav_msgs_py import qos
     from usvuav_msgs_py.runtime import make_executor
@@ -120,15 +128,18 @@ def ring_inprocess(size: int, steps: int, warmup: int, timeout: float) -> int:
     def forward(i):
         return lambda msg: pubs[i].publish(msg)
 
-    subs = [n.create_subscription(Clock, f"bench_ring/hop{(i - 1) % size}", first if i == 0 else forward(i), qos.LOOP)
-            for i, n in enumerate(nodes)]
+    subs = [
+        n.create_subscription(Clock, f"bench_ring/hop{(i - 1) % size}", first if i == 0 else forward(i), qos.LOOP)
+        for i, n in enumerate(nodes)
+    ]
     ex = make_executor()
     for n in nodes:
         ex.add_node(n)
     deadline = time.monotonic() + timeout
     try:
-        while time.monotonic() < deadline and not (all(p.get_subscription_count() >= 1 for p in pubs)
-                                                   and all(s.get_publisher_count() >= 1 for s in subs)):
+        while time.monotonic() < deadline and not (
+            all(p.get_subscription_count() >= 1 for p in pubs) and all(s.get_publisher_count() >= 1 for s in subs)
+        ):
             ex.spin_once(timeout_sec=0.05)
         t_settle = time.monotonic() + 0.3
         while time.monotonic() < t_settle:
@@ -154,10 +165,21 @@ def measure_floor(domain: int, steps: int, warmup: int, repeats: int, work: Path
         out_f = work / f"ring{rep}.json"
         with open(out_f, "w") as out:
             for i in range(RING_SIZE):
-                cmd = py(RING) + ["--node", str(i), "--size", str(RING_SIZE), "--steps", str(steps),
-                                  "--warmup", str(warmup)]
-                ps.append(subprocess.Popen(cmd, env=env(domain), stdout=out if i == 0 else subprocess.DEVNULL,
-                                           start_new_session=True))
+                cmd = py(RING) + [
+                    "--node",
+                    str(i),
+                    "--size",
+                    str(RING_SIZE),
+                    "--steps",
+                    str(steps),
+                    "--warmup",
+                    str(warmup),
+                ]
+                ps.append(
+                    subprocess.Popen(
+                        cmd, env=env(domain), stdout=out if i == 0 else subprocess.DEVNULL, start_new_session=True
+                    )
+                )
             s = sampled_wait(ps, 90)
         line = out_f.read_text().strip().splitlines()
         r = json.loads(line[-1]) if line else {"steps_per_s": None}
@@ -170,16 +192,22 @@ def measure_floor(domain: int, steps: int, warmup: int, repeats: int, work: Path
     res = run_json(cmd, domain + 1, work / "ring_ip.json", 90)
     return {
         "ring": f"{RING_SIZE} processes ring0 -> ring1 -> ring2 -> ring0, one node each, one rosgraph_msgs/Clock "
-                "per hop, QoS usvuav_msgs_py.qos.LOOP, EventsExecutor spin_once, callback republishes",
+        "per hop, QoS usvuav_msgs_py.qos.LOOP, EventsExecutor spin_once, callback republishes",
         "steps_per_s": statistics.median(rates) if rates else None,
-        "steps_per_s_min": min(rates) if rates else None, "steps_per_s_max": max(rates) if rates else None,
-        "repeats": repeats, "steps": steps, "warmup_steps": warmup,
+        "steps_per_s_min": min(rates) if rates else None,
+        "steps_per_s_max": max(rates) if rates else None,
+        "repeats": repeats,
+        "steps": steps,
+        "warmup_steps": warmup,
         "hop_us": 1e6 / statistics.median(rates) / RING_SIZE if rates else None,
-        "processes": procs, "other_load_cores": max((o for o in other if o is not None), default=None),
-        "one_process": {"ring": f"the same {RING_SIZE} nodes in one process, one EventsExecutor",
-                        "steps_per_s": res["json"].get("steps_per_s"),
-                        "peak_rss_mb": res["processes"].get("ring_one_process", {}).get("peak_rss_mb"),
-                        "other_load_cores": res["other_load_cores"]},
+        "processes": procs,
+        "other_load_cores": max((o for o in other if o is not None), default=None),
+        "one_process": {
+            "ring": f"the same {RING_SIZE} nodes in one process, one EventsExecutor",
+            "steps_per_s": res["json"].get("steps_per_s"),
+            "peak_rss_mb": res["processes"].get("ring_one_process", {}).get("peak_rss_mb"),
+            "other_load_cores": res["other_load_cores"],
+        },
     }
 
 

@@ -1,6 +1,7 @@
 """Block ``single_process``: the same run with every node in one process on one executor
 (``python -m usvuav_sim.run.single_process``), timed by the same two plant log lines; and whether its
 metrics are the full system's."""
+
 from __future__ import annotations
 
 import json
@@ -11,8 +12,9 @@ from usvuav_sim.bench.common import env, plant_log, py, run_block, window_block
 from usvuav_sim.bench.proc import run_tree
 
 
-def measure_single_process(scenario: str, seed, domain: int, work: Path, timeout: float,
-                           profile_to: Path | None) -> dict:
+def measure_single_process(
+    scenario: str, seed, domain: int, work: Path, timeout: float, profile_to: Path | None
+) -> dict:
     """The single-process run of ``scenario`` (under cProfile if ``profile_to``), sampled."""
     run_dir = work / "single_process"
     # not --quiet: the plant's start and end log lines (on stderr here) time the lock-step part
@@ -31,13 +33,19 @@ def measure_single_process(scenario: str, seed, domain: int, work: Path, timeout
     lockstep = t_end - t_start if t_start is not None and t_end is not None else sp.get("lockstep_s")
     ru = r["rusage"]
     if ru is not None and "single_process" in procs:
-        procs["single_process"]["peak_rss_mb"] = round(max(procs["single_process"]["peak_rss_mb"],
-                                                           ru.ru_maxrss / 1024), 1)
+        procs["single_process"]["peak_rss_mb"] = round(
+            max(procs["single_process"]["peak_rss_mb"], ru.ru_maxrss / 1024), 1
+        )
         procs["single_process"]["cpu_s"] = round(max(procs["single_process"]["cpu_s"], ru.ru_utime + ru.ru_stime), 2)
-    block = {"scenario": scenario, "how": "python -m usvuav_sim.run.single_process: every node in one process, one "
-             "Context, one EventsExecutor, recording on; lock-step part from the plant's start and end log lines",
-             **run_block(m, steps, lockstep, run_dir, procs, steps), "returncode": r["returncode"],
-             "other_load_cores": r["other_load_cores"], "lockstep_s_reported_by_run": sp.get("lockstep_s")}
+    block = {
+        "scenario": scenario,
+        "how": "python -m usvuav_sim.run.single_process: every node in one process, one "
+        "Context, one EventsExecutor, recording on; lock-step part from the plant's start and end log lines",
+        **run_block(m, steps, lockstep, run_dir, procs, steps),
+        "returncode": r["returncode"],
+        "other_load_cores": r["other_load_cores"],
+        "lockstep_s_reported_by_run": sp.get("lockstep_s"),
+    }
     if t_start is not None and t_end is not None:
         block["lockstep_cpu"] = window_block(r["sampler"], t_start, t_end, steps)
         block["other_load_cores"] = block["lockstep_cpu"].get("other_load_cores")

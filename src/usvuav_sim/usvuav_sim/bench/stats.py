@@ -1,5 +1,6 @@
 """Medians of the repeats, their distribution-free intervals, and the ratios bench.json reports
 (pure: numbers in, numbers out)."""
+
 from __future__ import annotations
 
 import statistics
@@ -66,10 +67,12 @@ def full_system_over_bare_nodes(runs: list) -> list:
 
 
 # the repeat-by-repeat lists of the floor graph's block behind the ratios of the same names
-_REPEAT_RATIOS = {"full_system_over_floor_graph": "pair_ratios",
-                  "floor_graph_with_cores_over_floor_graph": "with_cores_ratios",
-                  "bare_nodes_over_floor_graph": "bare_nodes_ratios",
-                  "full_system_over_bare_nodes": "full_system_over_bare_nodes"}
+_REPEAT_RATIOS = {
+    "full_system_over_floor_graph": "pair_ratios",
+    "floor_graph_with_cores_over_floor_graph": "with_cores_ratios",
+    "bare_nodes_over_floor_graph": "bare_nodes_ratios",
+    "full_system_over_bare_nodes": "full_system_over_bare_nodes",
+}
 
 
 def ratios(r: dict) -> dict:
@@ -79,8 +82,11 @@ def ratios(r: dict) -> dict:
     ``floor_graph_with_cores_over_floor_graph``, ``bare_nodes_over_floor_graph`` and
     ``full_system_over_bare_nodes`` the medians of the floor graph's ``with_cores_ratios``,
     ``bare_nodes_ratios`` and ``full_system_over_bare_nodes``."""
-    sps = {k: r[k]["steps_per_s"] for k in ("floor", "floor_graph", "full_system", "single_process", "cores")
-           if isinstance(r.get(k), dict) and r[k].get("steps_per_s")}
+    sps = {
+        k: r[k]["steps_per_s"]
+        for k in ("floor", "floor_graph", "full_system", "single_process", "cores")
+        if isinstance(r.get(k), dict) and r[k].get("steps_per_s")
+    }
     fgb = r.get("floor_graph") or {}
     paired = [x for x in fgb.get("pair_ratios", []) if x is not None]
     out = {}
@@ -97,8 +103,9 @@ def ratios(r: dict) -> dict:
     if "floor" in sps:
         out["full_system_over_floor"] = full / sps["floor"]
     if "floor_graph" in sps:
-        out["full_system_over_floor_graph_blocks" if paired else "full_system_over_floor_graph"] = \
+        out["full_system_over_floor_graph_blocks" if paired else "full_system_over_floor_graph"] = (
             full / sps["floor_graph"]
+        )
     if "single_process" in sps:
         out["single_process_over_full_system"] = sps["single_process"] / full
     if "cores" in sps:

@@ -1,4 +1,5 @@
 """python -m usvuav_sim.campaign FILE: a campaign (usvuav_sim.campaign.cli)."""
+
 from usvuav_sim.campaign.cli import main
 
 if __name__ == "__main__":

@@ -13,6 +13,7 @@ writes nothing, so the next call of the campaign runs it again. A campaign print
 dashboard address at its start (``dashboard_line``; the LocalCluster's on a free port of
 127.0.0.1, bokeh is pinned).
 """
+
 from __future__ import annotations
 
 import io
@@ -92,23 +93,35 @@ def run_remote(task: tuple) -> dict:
         try:
             # the bag written in this process: a campaign keeps every core busy with a run of its own,
             # where a writer child's start and pipe are CPU taken from the runs (docs/performance.md)
-            res = run_single_process(cfg, work, quiet=True, domain_id=domain, wall_limit_s=wall_limit,
-                                     bag_in_child=False)
+            res = run_single_process(
+                cfg, work, quiet=True, domain_id=domain, wall_limit_s=wall_limit, bag_in_child=False
+            )
         except Exception as e:  # a run that cannot start is a result too
             res = {"aborted": True, "reason": f"{type(e).__name__}: {e}", "wall_time_s": time.monotonic() - t0}
         out = {"name": campaign_block["run"], "bag_tar": None}
-        metrics = run_fields(P.scenario_name(campaign_block["base"]), cfg, campaign_block["scheme"],
-                             aborted=bool(res.get("aborted")),
-                             reason=res.get("reason", ""), wall_time_s=res.get("wall_time_s", 0.0),
-                             single_process=res, campaign=dict(campaign_block, domain_id=domain, **where))
+        metrics = run_fields(
+            P.scenario_name(campaign_block["base"]),
+            cfg,
+            campaign_block["scheme"],
+            aborted=bool(res.get("aborted")),
+            reason=res.get("reason", ""),
+            wall_time_s=res.get("wall_time_s", 0.0),
+            single_process=res,
+            campaign=dict(campaign_block, domain_id=domain, **where),
+        )
         finish_metrics(work, cfg, metrics)
         if keep_bags and (work / "bag").is_dir():
             buf = io.BytesIO()
             with tarfile.open(fileobj=buf, mode="w:gz") as tar:
                 tar.add(work / "bag", arcname="bag")
             out["bag_tar"] = buf.getvalue()
-        return dict(out, status="aborted" if metrics["aborted"] else "done", metrics=metrics,
-                    reason=metrics["reason"], wall_s=time.monotonic() - t0)
+        return dict(
+            out,
+            status="aborted" if metrics["aborted"] else "done",
+            metrics=metrics,
+            reason=metrics["reason"],
+            wall_s=time.monotonic() - t0,
+        )
     finally:
         shutil.rmtree(work, ignore_errors=True)
 
@@ -148,8 +161,10 @@ def _connect(Client, scheduler, security):
         if "expired" in verify or "not yet valid" in verify:
             why = f"TLS: {verify} (the scheduler's certificate: its folder needs renewing, usvuav-tls new)"
         elif "TLS certificate does not match" in str(e) or verify:
-            why = ("TLS certificate does not match: the scheduler's certificate and this client's --tls-dir "
-                   "are not signed by one CA (give every side the same `usvuav-tls new` folder)")
+            why = (
+                "TLS certificate does not match: the scheduler's certificate and this client's --tls-dir "
+                "are not signed by one CA (give every side the same `usvuav-tls new` folder)"
+            )
         elif security is None and "reset by peer" in str(e):
             why += " (a tls:// scheduler? then --scheduler tls://... --tls-dir DIR)"
         raise SchedulerError(f"cannot use the scheduler at {scheduler}: {why}") from None
@@ -169,8 +184,14 @@ def dask_client(jobs: int, scheduler: str | None = None, security=None):
         with dask.config.set(cluster_config()):
             # host: the scheduler and the workers listen on loopback only (tests/test_campaign_tls.py
             # checks every listening socket of a local campaign)
-            cluster = LocalCluster(n_workers=jobs, threads_per_worker=1, processes=True, host="127.0.0.1",
-                                   dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR)
+            cluster = LocalCluster(
+                n_workers=jobs,
+                threads_per_worker=1,
+                processes=True,
+                host="127.0.0.1",
+                dashboard_address="127.0.0.1:0",
+                silence_logs=logging.ERROR,
+            )
     try:
         client = _connect(Client, scheduler or cluster, security)
         try:
@@ -186,6 +207,7 @@ def dashboard_line(client) -> str:
     """The line a campaign prints at its start: the scheduler's dashboard address, or why it has none
     (``client.dashboard_link`` alone cannot tell: without bokeh it still names the scheduler's bare
     HTTP server)."""
+
     def on_scheduler():  # (a local function: pickled by value, the scheduler need not import ours)
         import importlib.util
         import sys
@@ -216,8 +238,11 @@ def run_on(client, tasks: list, run_dirs: list, on_result) -> list:
         try:
             r = fut.result()
         except Exception as e:  # its workers died (KilledWorker) or its environment failed: nothing
-            r = {"name": task[0]["run"], "status": "failed",  # written, the next call runs it again
-                 "reason": f"task failed: {type(e).__name__}: {e}"}
+            r = {
+                "name": task[0]["run"],
+                "status": "failed",  # written, the next call runs it again
+                "reason": f"task failed: {type(e).__name__}: {e}",
+            }
         fut.release()
         if r["status"] in ("done", "aborted"):
             write_result(Path(run_dir), r, P.params_text(task[1]))
@@ -227,8 +252,9 @@ def run_on(client, tasks: list, run_dirs: list, on_result) -> list:
     return results
 
 
-def run_tasks(tasks: list, run_dirs: list, jobs: int, scheduler: str | None, on_result, quiet: bool = False,
-              security=None) -> list:
+def run_tasks(
+    tasks: list, run_dirs: list, jobs: int, scheduler: str | None, on_result, quiet: bool = False, security=None
+) -> list:
     """Run ``tasks`` on a LocalCluster of ``jobs`` workers, or on ``scheduler`` (:func:`dask_client`),
     writing each result as it arrives (:func:`run_on`); the dashboard line first, on stderr."""
     with dask_client(jobs, scheduler, security) as client:

@@ -1,5 +1,6 @@
 """Running a campaign: the runs not done yet as tasks on Dask (``dask_engine``), a progress bar, and
 the outputs when they are back: results.csv, the campaign's report and its figures."""
+
 from __future__ import annotations
 
 import json
@@ -11,7 +12,6 @@ import time
 from pathlib import Path
 
 from usvuav_msgs_py import params as P
-
 from usvuav_sim.analysis.table1 import INDICES, UAV_KEYS, aggregate, write_results_csv
 from usvuav_sim.campaign.plots import plot_figure, plot_tradeoff
 from usvuav_sim.campaign.report import write_campaign_report
@@ -48,9 +48,11 @@ class ProgressBar:
         eta = el / ran * (self.total - self.done) if ran else math.nan
         w = 30
         fill = int(w * self.done / self.total) if self.total else w
-        line = (f"campaign [{'#' * fill}{'-' * (w - fill)}] {self.done}/{self.total} runs"
-                f"{f' ({self.skipped} done before)' if self.skipped else ''} | {self._t(el)} elapsed"
-                f" | ETA {self._t(eta) if self.done < self.total else '0m00s'}{' | ' + note if note else ''}")
+        line = (
+            f"campaign [{'#' * fill}{'-' * (w - fill)}] {self.done}/{self.total} runs"
+            f"{f' ({self.skipped} done before)' if self.skipped else ''} | {self._t(el)} elapsed"
+            f" | ETA {self._t(eta) if self.done < self.total else '0m00s'}{' | ' + note if note else ''}"
+        )
         if self.tty:
             print("\r" + line + "\033[K", end="", file=sys.stderr, flush=True)
         else:
@@ -60,18 +62,20 @@ class ProgressBar:
         if self.tty and not self.quiet:
             print(file=sys.stderr)
 
+
 def _domain_base(jobs: int) -> int:
     env = os.environ.get("USVUAV_CAMPAIGN_DOMAIN_BASE")
     if env:
         return int(env)
     return pid_domain_id(jobs)
 
+
 def is_done(run_dir: Path, cfg: dict) -> bool:
     """A run is done when its folder has a metrics.json and the params.yaml of ``cfg``: a run made
     with other parameters (a default or a scenario edited since) is not."""
     params = run_dir / "params.yaml"
-    return ((run_dir / "metrics.json").is_file() and params.is_file()
-            and params.read_text() == P.params_text(cfg))
+    return (run_dir / "metrics.json").is_file() and params.is_file() and params.read_text() == P.params_text(cfg)
+
 
 def pending_tasks(camp: dict, specs: list, cfgs: list, out: Path, domain_base: int) -> tuple[list, list]:
     """The tasks (``dask_engine.run_remote``'s) of the runs of ``out`` not done (:func:`is_done`),
@@ -81,11 +85,18 @@ def pending_tasks(camp: dict, specs: list, cfgs: list, out: Path, domain_base: i
         d = out / s["name"]
         if is_done(d, cfg):
             continue
-        block = {"name": camp["name"], "run": s["name"], "base": camp["base"], "scheme": s["scheme"],
-                 "seed": s["seed"], "grid": s["grid"]}
+        block = {
+            "name": camp["name"],
+            "run": s["name"],
+            "base": camp["base"],
+            "scheme": s["scheme"],
+            "seed": s["seed"],
+            "grid": s["grid"],
+        }
         tasks.append((block, cfg, camp["keep_bags"], camp["wall_limit_s"], domain_base))
         run_dirs.append(d)
     return tasks, run_dirs
+
 
 def run_campaign(path, out=None, jobs=None, quiet=False, scheduler=None, security=None) -> dict:
     """Run (or resume) a campaign on Dask (``dask_engine``: a LocalCluster of ``jobs`` workers, or
@@ -128,17 +139,31 @@ def run_campaign(path, out=None, jobs=None, quiet=False, scheduler=None, securit
             plot_figure(camp, agg, out / camp["figure"]["file"])
         except Exception as e:
             print(f"campaign: {camp['figure']['file']} not written: {e}", file=sys.stderr)
-    summary = {"out": str(out), "runs": len(specs), "executed": len(results), "skipped": skipped,
-               "aborted": sum(r["status"] != "done" for r in results),
-               "failed": sum(r["status"] == "failed" for r in results), "results": str(csv_path),
-               "report": str(report), "plot": str(plot) if plot else None}
+    summary = {
+        "out": str(out),
+        "runs": len(specs),
+        "executed": len(results),
+        "skipped": skipped,
+        "aborted": sum(r["status"] != "done" for r in results),
+        "failed": sum(r["status"] == "failed" for r in results),
+        "results": str(csv_path),
+        "report": str(report),
+        "plot": str(plot) if plot else None,
+    }
     if not quiet:
         if summary["failed"]:
-            print(f"campaign: {summary['failed']} run(s) failed (their workers died, or their environment failed): "
-                  "run the campaign again to run them", file=sys.stderr)
-        print(f"campaign: {summary['executed']} run(s) executed, {skipped} already done, {summary['aborted']} aborted; "
-              f"{csv_path}, {report}" + (f", {plot}" if plot else ""), file=sys.stderr)
+            print(
+                f"campaign: {summary['failed']} run(s) failed (their workers died, or their environment failed): "
+                "run the campaign again to run them",
+                file=sys.stderr,
+            )
+        print(
+            f"campaign: {summary['executed']} run(s) executed, {skipped} already done, {summary['aborted']} aborted; "
+            f"{csv_path}, {report}" + (f", {plot}" if plot else ""),
+            file=sys.stderr,
+        )
     return summary
+
 
 def collect_rows(camp: dict, specs: list, cfgs: list, out: Path) -> list:
     """One results.csv row per run done with its current configuration (``is_done``), in campaign
@@ -161,6 +186,7 @@ def collect_rows(camp: dict, specs: list, cfgs: list, out: Path) -> list:
         row["aborted"] = bool(m.get("aborted"))
         rows.append(row)
     return rows
+
 
 def _index(block: dict, key: str):
     """``block[key]``, or block["settled"]["mae_z_se_m"] for "settled.mae_z_se_m" (nan when absent)."""

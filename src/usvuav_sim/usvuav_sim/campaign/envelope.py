@@ -11,6 +11,7 @@ beside it, not in it: during an outage the controllers, which do not know the li
 their raw commands to the limits, commands no actuator receives (the share of runs with a
 saturated raw command is the table's last column).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -30,8 +31,14 @@ AXES = {
     "quantizer_channel.usv.faults.delay_jitter_steps": ("jitter on a delay of 2 [steps]", float),
     "quantizer_channel.usv.faults.outage_end_s": ("outage from 450 s [s]", lambda v: json.loads(v)[0] - 450.0),
 }
-SATURATION = ("saturated_steps.tau_u", "saturated_steps.tau_r", "uav.saturated_steps.f_f",
-              "uav.saturated_steps.tau_phi", "uav.saturated_steps.tau_theta", "uav.saturated_steps.tau_psi")
+SATURATION = (
+    "saturated_steps.tau_u",
+    "saturated_steps.tau_r",
+    "uav.saturated_steps.f_f",
+    "uav.saturated_steps.tau_phi",
+    "uav.saturated_steps.tau_theta",
+    "uav.saturated_steps.tau_psi",
+)
 
 
 def succeeded(row: dict) -> bool:
@@ -73,13 +80,16 @@ def envelope(rows: list) -> tuple[str, dict]:
     return axis, out
 
 
-LAW_STYLE = {"adaptive_fuzzy_dsc": ("the paper's law (adaptive fuzzy DSC)", "tab:red", "-"),
-             "cascaded_pid": ("cascaded PID", "tab:blue", "--")}
+LAW_STYLE = {
+    "adaptive_fuzzy_dsc": ("the paper's law (adaptive fuzzy DSC)", "tab:red", "-"),
+    "cascaded_pid": ("cascaded PID", "tab:blue", "--"),
+}
 
 
 def plot(envelopes: list, path: Path) -> Path:
     """One column per axis: success share, the ship's MAE z_se, the drone's largest tilt."""
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
@@ -90,8 +100,17 @@ def plot(envelopes: list, path: Path) -> Path:
             x = [p[0] for p in pts]
             axes[0][j].plot(x, [100.0 * p[2] for p in pts], color=color, ls=ls, marker="o", label=label)
             for row, k in ((1, 3), (2, 4)):
-                axes[row][j].errorbar(x, [p[k][0] for p in pts], yerr=[_finite(p[k][1]) for p in pts], color=color,
-                                      ls=ls, marker="o", ms=4, capsize=3, label=label)
+                axes[row][j].errorbar(
+                    x,
+                    [p[k][0] for p in pts],
+                    yerr=[_finite(p[k][1]) for p in pts],
+                    color=color,
+                    ls=ls,
+                    marker="o",
+                    ms=4,
+                    capsize=3,
+                    label=label,
+                )
         axes[2][j].axhline(MAX_TILT_DEG, color="k", lw=0.8, ls=":")
         axes[2][j].set_xlabel(AXES[axis][0])
     for row, name in enumerate(("missions succeeded [%]", "ship MAE z_se [m]", "drone largest tilt [deg]")):
@@ -100,8 +119,11 @@ def plot(envelopes: list, path: Path) -> Path:
         ax.grid(alpha=0.3)
     axes[0][0].legend(fontsize=8, loc="lower left")
     axes[0][0].set_ylim(-5.0, 105.0)
-    fig.suptitle(f"fault envelope of the Section 5.1 mission: success = completed, tilt <= "
-                 f"{MAX_TILT_DEG:g} deg, rendezvous <= {RENDEZVOUS_M:g} m (mean ± 95 % interval)", fontsize=10)
+    fig.suptitle(
+        f"fault envelope of the Section 5.1 mission: success = completed, tilt <= "
+        f"{MAX_TILT_DEG:g} deg, rendezvous <= {RENDEZVOUS_M:g} m (mean ± 95 % interval)",
+        fontsize=10,
+    )
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
@@ -113,19 +135,26 @@ def _finite(v: float) -> float:
 
 
 def table(envelopes: list) -> str:
-    lines = ["| axis | value | drone law | runs | succeeded | ship MAE z_se [m] | drone largest tilt [deg] | "
-             "a raw command saturated |", "|---|---|---|---|---|---|---|---|"]
+    lines = [
+        "| axis | value | drone law | runs | succeeded | ship MAE z_se [m] | drone largest tilt [deg] | "
+        "a raw command saturated |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
     for axis, laws in envelopes:
         for law, pts in laws.items():
             for x, n, share, z, tilt, sat in pts:
-                lines.append(f"| {AXES[axis][0]} | {x:g} | {law} | {n} | {100 * share:.0f} % | {z[0]:.2f} ± "
-                             f"{_finite(z[1]):.2f} | {tilt[0]:.1f} ± {_finite(tilt[1]):.1f} | {100 * sat:.0f} % |")
+                lines.append(
+                    f"| {AXES[axis][0]} | {x:g} | {law} | {n} | {100 * share:.0f} % | {z[0]:.2f} ± "
+                    f"{_finite(z[1]):.2f} | {tilt[0]:.1f} ± {_finite(tilt[1]):.1f} | {100 * sat:.0f} % |"
+                )
     return "\n".join(lines) + "\n"
 
 
 def main(argv=None) -> None:
-    ap = argparse.ArgumentParser(prog="python -m usvuav_sim.campaign.envelope",
-                                 description="The fault envelope's figure and table from envelope campaigns.")
+    ap = argparse.ArgumentParser(
+        prog="python -m usvuav_sim.campaign.envelope",
+        description="The fault envelope's figure and table from envelope campaigns.",
+    )
     ap.add_argument("out", type=Path, help="the figure (PNG); the table beside it as .md")
     ap.add_argument("campaigns", type=Path, nargs="+", help="campaign folders (results.csv in each)")
     args = ap.parse_args(argv)

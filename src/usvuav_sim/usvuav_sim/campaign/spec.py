@@ -1,6 +1,7 @@
 """A campaign file: read, validated (every key and value before anything runs) and expanded into its
 runs (scheme x grid point x seed), each with its configuration. The file's format: the docstring of
 ``usvuav_sim.campaign``."""
+
 from __future__ import annotations
 
 import itertools
@@ -11,13 +12,23 @@ from usvuav_msgs_py.params import ConfigError
 from usvuav_msgs_py.registry import did_you_mean
 from usvuav_msgs_py.schema import SELECTORS
 from usvuav_msgs_py.schemes import load_scheme
-
 from usvuav_sim.analysis.table1 import INDICES, UAV_INDICES
 from usvuav_sim.run.system import load_system_config
 
+TOP_KEYS = (
+    "name",
+    "description",
+    "base",
+    "schemes",
+    "grid",
+    "scheme_grids",
+    "set",
+    "seeds",
+    "keep_bags",
+    "wall_limit_s",
+    "figure",
+)
 
-TOP_KEYS = ("name", "description", "base", "schemes", "grid", "scheme_grids", "set", "seeds", "keep_bags",
-            "wall_limit_s", "figure")
 
 def _split_key(key: str, src: str) -> tuple[str, str]:
     """'node.param' -> (node, param), checked against the node's known parameters (its own and those of
@@ -26,12 +37,17 @@ def _split_key(key: str, src: str) -> tuple[str, str]:
         raise ConfigError(f"{src}: grid key {key!r} must be 'node.param'")
     node, param = key.split(".", 1)
     if node not in P.SCHEMA:
-        raise ConfigError(f"{src}: unknown config key {key!r}: unknown node {node!r}"
-                          f"{did_you_mean(node, P.SCHEMA)} (known: {', '.join(P.SCHEMA)})")
+        raise ConfigError(
+            f"{src}: unknown config key {key!r}: unknown node {node!r}"
+            f"{did_you_mean(node, P.SCHEMA)} (known: {', '.join(P.SCHEMA)})"
+        )
     if param not in P.known_params(node):
-        raise ConfigError(f"{src}: unknown config key {key!r}: {node} has no parameter {param!r}"
-                          f"{did_you_mean(param, P.known_params(node))}")
+        raise ConfigError(
+            f"{src}: unknown config key {key!r}: {node} has no parameter {param!r}"
+            f"{did_you_mean(param, P.known_params(node))}"
+        )
     return node, param
+
 
 def _check(node: str, param: str, value, src: str):
     """One value of a grid or ``set`` against its parameter's Spec (a law's name: against the registry)."""
@@ -39,6 +55,7 @@ def _check(node: str, param: str, value, src: str):
     for sel in SELECTORS.get(node, ()):
         if sel.key == param:
             P.implementation(node, sel, value, src)
+
 
 def _check_grid(grid, src: str) -> list:
     """{'k1, k2': [values]} -> [((k1, k2), [values])], every key and value checked."""
@@ -58,6 +75,7 @@ def _check_grid(grid, src: str) -> list:
         axes.append((keys, list(values)))
     return axes
 
+
 def _check_figure(fig, src: str):
     """The optional ``figure`` block: {x: index, y: index or [indexes], paper: bool, file: name.png}."""
     if fig is None:
@@ -67,14 +85,17 @@ def _check_figure(fig, src: str):
     ys = fig["y"] if isinstance(fig["y"], list) else [fig["y"]]
     for k in [fig["x"], *ys]:
         if k not in INDICES and k not in UAV_INDICES:
-            raise ConfigError(f"{src}: {k!r} is not an index of results.csv (known: {', '.join(INDICES)}; "
-                              f"with the drone on: {', '.join(UAV_INDICES)})")
+            raise ConfigError(
+                f"{src}: {k!r} is not an index of results.csv (known: {', '.join(INDICES)}; "
+                f"with the drone on: {', '.join(UAV_INDICES)})"
+            )
     if not isinstance(fig.get("paper", False), bool):
         raise ConfigError(f"{src}: paper must be true or false")
     name = str(fig.get("file", "figure.png"))
     if "/" in name or not name.endswith(".png"):
         raise ConfigError(f"{src}: file {name!r} must be a .png name without folders")
     return {"x": fig["x"], "y": ys, "paper": bool(fig.get("paper", False)), "file": name}
+
 
 def load_campaign(path) -> dict:
     """Read and validate a campaign file; raises ConfigError naming the bad key."""
@@ -106,8 +127,10 @@ def load_campaign(path) -> dict:
                 s = str(path.parent / sp)  # a scheme file beside the campaign file
             sch = load_scheme(s)  # raises for an unknown scheme
             if sch.name in scheme_paths:
-                raise ConfigError(f"{path}: schemes: {sch.name!r} twice ({scheme_paths[sch.name]} and {sch.path}): "
-                                  "each scheme once (a scheme's name is its file's stem)")
+                raise ConfigError(
+                    f"{path}: schemes: {sch.name!r} twice ({scheme_paths[sch.name]} and {sch.path}): "
+                    "each scheme once (a scheme's name is its file's stem)"
+                )
             schemes[i] = sch.name
             scheme_paths[sch.name] = str(sch.path)
     from usvuav_sim.analysis.figures import check_scheme_colors
@@ -150,9 +173,22 @@ def load_campaign(path) -> dict:
     name = str(data.get("name") or path.stem)
     if not name or "/" in name:
         raise ConfigError(f"{path}: name {name!r} must be a non-empty folder name")
-    return {"name": name, "description": str(data.get("description", "")), "path": str(path), "base": base,
-            "schemes": schemes, "scheme_paths": scheme_paths, "grid": grid, "scheme_grids": scheme_grids, "set": dict(fixed),
-            "seeds": [int(s) for s in seeds], "keep_bags": keep, "wall_limit_s": float(wall), "figure": figure}
+    return {
+        "name": name,
+        "description": str(data.get("description", "")),
+        "path": str(path),
+        "base": base,
+        "schemes": schemes,
+        "scheme_paths": scheme_paths,
+        "grid": grid,
+        "scheme_grids": scheme_grids,
+        "set": dict(fixed),
+        "seeds": [int(s) for s in seeds],
+        "keep_bags": keep,
+        "wall_limit_s": float(wall),
+        "figure": figure,
+    }
+
 
 def grid_keys(campaign: dict) -> list:
     """Every config key any grid sweeps, in file order (the grid columns of results.csv)."""
@@ -161,8 +197,10 @@ def grid_keys(campaign: dict) -> list:
         out += [k for k in keys if k not in out]
     return out
 
+
 def _fmt(v) -> str:
     return f"{v:g}" if isinstance(v, float) else str(v)
+
 
 def expand(campaign: dict) -> list:
     """Every run of the campaign: [{name, scheme, seed, grid: {key: value}, overrides}]."""
@@ -177,10 +215,14 @@ def expand(campaign: dict) -> list:
                     node, param = k.split(".", 1)
                     ov.setdefault(node, {})[param] = v
                 ov.setdefault("/**", {})["seed"] = seed
-                label = "__".join([scheme or "base"] + [f"{'+'.join(k.split('.', 1)[1] for k in ks)}={_fmt(v)}" for (ks, _), v in
-                                                       zip(axes, point)] + [f"seed{seed}"])
+                label = "__".join(
+                    [scheme or "base"]
+                    + [f"{'+'.join(k.split('.', 1)[1] for k in ks)}={_fmt(v)}" for (ks, _), v in zip(axes, point)]
+                    + [f"seed{seed}"]
+                )
                 runs.append({"name": label, "scheme": scheme, "seed": seed, "grid": grid, "overrides": ov})
     return runs
+
 
 def config_of(campaign: dict, spec: dict) -> dict:
     extra = [campaign["scheme_paths"][spec["scheme"]]] if spec["scheme"] else []

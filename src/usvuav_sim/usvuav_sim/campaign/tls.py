@@ -11,6 +11,7 @@ key is not kept, so nothing outside the folder can sign another certificate the 
 :func:`check_scheduler` is the rule of ``campaign.sh --scheduler``: ``tls://`` needs ``--tls-dir``;
 ``tcp://`` only to this host's loopback, or anywhere with ``--insecure``.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -59,8 +60,10 @@ def check_scheduler(address: str, tls_dir: Path | None, insecure: bool) -> None:
         raise ConfigError(f"--scheduler {address}: no host in it (e.g. tls://alpha:8786)")
     if scheme == "tls":
         if tls_dir is None:
-            raise ConfigError(f"--scheduler {address}: give the cluster's TLS folder with --tls-dir DIR "
-                              f"(made by `usvuav-tls new DIR`)")
+            raise ConfigError(
+                f"--scheduler {address}: give the cluster's TLS folder with --tls-dir DIR "
+                f"(made by `usvuav-tls new DIR`)"
+            )
         return
     if scheme != "tcp":
         raise ConfigError(f"--scheduler {address}: the scheme must be tls:// (or tcp:// on this host), not {scheme}://")
@@ -69,9 +72,11 @@ def check_scheduler(address: str, tls_dir: Path | None, insecure: bool) -> None:
     if ":" in host and address.rpartition("://")[2].count(":") > 1 and "[" not in address:
         raise ConfigError(f"--scheduler {address}: an IPv6 address needs brackets (e.g. tls://[::1]:8786)")
     if not _is_loopback(host) and not insecure:
-        raise ConfigError(f"--scheduler {address}: refused: plain tcp:// lets anyone who reaches {host}'s port "
-                          f"run code on every worker; use tls://{address.rpartition('://')[2]} with --tls-dir DIR "
-                          f"(usvuav-tls new DIR), or say --insecure on a network only you reach")
+        raise ConfigError(
+            f"--scheduler {address}: refused: plain tcp:// lets anyone who reaches {host}'s port "
+            f"run code on every worker; use tls://{address.rpartition('://')[2]} with --tls-dir DIR "
+            f"(usvuav-tls new DIR), or say --insecure on a network only you reach"
+        )
 
 
 def security_of(tls_dir: Path, roles=("client",)):
@@ -89,21 +94,26 @@ def security_of(tls_dir: Path, roles=("client",)):
     paths = {k: tls_dir / f for k, f in FILES.items()}
     missing = [f.name for f in paths.values() if not f.is_file()]
     if missing:
-        raise ConfigError(f"--tls-dir {tls_dir}: {', '.join(missing)} missing (a folder of `usvuav-tls new` "
-                          f"holds {', '.join(FILES.values())})")
+        raise ConfigError(
+            f"--tls-dir {tls_dir}: {', '.join(missing)} missing (a folder of `usvuav-tls new` "
+            f"holds {', '.join(FILES.values())})"
+        )
     mode = stat.S_IMODE(paths["key"].stat().st_mode)
     if mode & 0o077:
-        raise ConfigError(f"--tls-dir {tls_dir}: key.pem is readable by others (mode {mode:04o}): "
-                          f"chmod 600 {paths['key']}")
+        raise ConfigError(
+            f"--tls-dir {tls_dir}: key.pem is readable by others (mode {mode:04o}): chmod 600 {paths['key']}"
+        )
     try:
         from cryptography import x509
 
         ends = x509.load_pem_x509_certificate(paths["cert"].read_bytes()).not_valid_after_utc
     except ValueError as e:
         raise ConfigError(f"--tls-dir {tls_dir}: cert.pem is not a certificate ({e})") from None
-    if ends <= datetime.datetime.now(datetime.timezone.utc):
-        raise ConfigError(f"--tls-dir {tls_dir}: cert.pem expired on {ends:%Y-%m-%d}: make a new folder "
-                          f"(usvuav-tls new) and give it to every side")
+    if ends <= datetime.datetime.now(datetime.UTC):
+        raise ConfigError(
+            f"--tls-dir {tls_dir}: cert.pem expired on {ends:%Y-%m-%d}: make a new folder "
+            f"(usvuav-tls new) and give it to every side"
+        )
     files = {f"tls_{role}_{k}": str(paths[k]) for role in roles for k in ("cert", "key")}
     sec = Security(tls_ca_file=str(paths["ca"]), require_encryption=True, **files)
     try:
@@ -138,20 +148,37 @@ def make_tls_dir(folder: Path, hosts=(), days: int = DAYS, force: bool = False) 
         raise ConfigError(f"{folder}: exists and is not empty (--force replaces its TLS files)")
     folder.mkdir(parents=True, exist_ok=True)
     folder.chmod(0o700)
-    now = datetime.datetime.now(datetime.timezone.utc)
+    now = datetime.datetime.now(datetime.UTC)
     start, end = now - datetime.timedelta(minutes=5), now + datetime.timedelta(days=days)
 
     ca_key = ec.generate_private_key(ec.SECP256R1())
     ca_name = x509.Name([x509.NameAttribute(NameOID.COMMON_NAME, "usvuav cluster CA")])
-    ca = (x509.CertificateBuilder().subject_name(ca_name).issuer_name(ca_name)
-          .public_key(ca_key.public_key()).serial_number(x509.random_serial_number())
-          .not_valid_before(start).not_valid_after(end)
-          .add_extension(x509.BasicConstraints(ca=True, path_length=0), critical=True)
-          .add_extension(x509.KeyUsage(digital_signature=False, content_commitment=False, key_encipherment=False,
-                                       data_encipherment=False, key_agreement=False, key_cert_sign=True,
-                                       crl_sign=True, encipher_only=False, decipher_only=False), critical=True)
-          .add_extension(x509.SubjectKeyIdentifier.from_public_key(ca_key.public_key()), critical=False)
-          .sign(ca_key, hashes.SHA256()))
+    ca = (
+        x509.CertificateBuilder()
+        .subject_name(ca_name)
+        .issuer_name(ca_name)
+        .public_key(ca_key.public_key())
+        .serial_number(x509.random_serial_number())
+        .not_valid_before(start)
+        .not_valid_after(end)
+        .add_extension(x509.BasicConstraints(ca=True, path_length=0), critical=True)
+        .add_extension(
+            x509.KeyUsage(
+                digital_signature=False,
+                content_commitment=False,
+                key_encipherment=False,
+                data_encipherment=False,
+                key_agreement=False,
+                key_cert_sign=True,
+                crl_sign=True,
+                encipher_only=False,
+                decipher_only=False,
+            ),
+            critical=True,
+        )
+        .add_extension(x509.SubjectKeyIdentifier.from_public_key(ca_key.public_key()), critical=False)
+        .sign(ca_key, hashes.SHA256())
+    )
 
     key = ec.generate_private_key(ec.SECP256R1())
     names = [x509.DNSName("localhost"), x509.IPAddress(ipaddress.ip_address("127.0.0.1"))]
@@ -160,20 +187,29 @@ def make_tls_dir(folder: Path, hosts=(), days: int = DAYS, force: bool = False) 
             names.append(x509.IPAddress(ipaddress.ip_address(h)))
         except ValueError:
             names.append(x509.DNSName(h))
-    cert = (x509.CertificateBuilder()
-            .subject_name(x509.Name([x509.NameAttribute(NameOID.COMMON_NAME, "usvuav cluster")]))
-            .issuer_name(ca_name).public_key(key.public_key()).serial_number(x509.random_serial_number())
-            .not_valid_before(start).not_valid_after(end)
-            .add_extension(x509.BasicConstraints(ca=False, path_length=None), critical=True)
-            .add_extension(x509.SubjectAlternativeName(names), critical=False)
-            .add_extension(x509.ExtendedKeyUsage([ExtendedKeyUsageOID.SERVER_AUTH, ExtendedKeyUsageOID.CLIENT_AUTH]),
-                           critical=False)
-            .add_extension(x509.AuthorityKeyIdentifier.from_issuer_public_key(ca_key.public_key()), critical=False)
-            .sign(ca_key, hashes.SHA256()))
+    cert = (
+        x509.CertificateBuilder()
+        .subject_name(x509.Name([x509.NameAttribute(NameOID.COMMON_NAME, "usvuav cluster")]))
+        .issuer_name(ca_name)
+        .public_key(key.public_key())
+        .serial_number(x509.random_serial_number())
+        .not_valid_before(start)
+        .not_valid_after(end)
+        .add_extension(x509.BasicConstraints(ca=False, path_length=None), critical=True)
+        .add_extension(x509.SubjectAlternativeName(names), critical=False)
+        .add_extension(
+            x509.ExtendedKeyUsage([ExtendedKeyUsageOID.SERVER_AUTH, ExtendedKeyUsageOID.CLIENT_AUTH]), critical=False
+        )
+        .add_extension(x509.AuthorityKeyIdentifier.from_issuer_public_key(ca_key.public_key()), critical=False)
+        .sign(ca_key, hashes.SHA256())
+    )
 
     pem = serialization.Encoding.PEM
-    contents = {"ca": ca.public_bytes(pem), "cert": cert.public_bytes(pem),
-                "key": key.private_bytes(pem, serialization.PrivateFormat.PKCS8, serialization.NoEncryption())}
+    contents = {
+        "ca": ca.public_bytes(pem),
+        "cert": cert.public_bytes(pem),
+        "key": key.private_bytes(pem, serialization.PrivateFormat.PKCS8, serialization.NoEncryption()),
+    }
     out = {}
     for k, data in contents.items():
         path = folder / FILES[k]
@@ -186,14 +222,22 @@ def make_tls_dir(folder: Path, hosts=(), days: int = DAYS, force: bool = False) 
 
 
 def main(argv=None) -> None:
-    ap = argparse.ArgumentParser(prog="usvuav-tls", description="The TLS folder of a Dask cluster for campaigns "
-                                 "on several hosts: a CA and one certificate, given to the scheduler, the workers "
-                                 "and campaign.sh --tls-dir.")
+    ap = argparse.ArgumentParser(
+        prog="usvuav-tls",
+        description="The TLS folder of a Dask cluster for campaigns "
+        "on several hosts: a CA and one certificate, given to the scheduler, the workers "
+        "and campaign.sh --tls-dir.",
+    )
     sub = ap.add_subparsers(dest="verb", required=True)
     new = sub.add_parser("new", help="make a folder: ca.pem, cert.pem, key.pem (owner-only)")
     new.add_argument("folder", type=Path)
-    new.add_argument("--host", action="append", default=[], help="a host name or address the certificate names "
-                     "(repeatable; informative: Dask checks the CA's signature, not the name)")
+    new.add_argument(
+        "--host",
+        action="append",
+        default=[],
+        help="a host name or address the certificate names "
+        "(repeatable; informative: Dask checks the CA's signature, not the name)",
+    )
     new.add_argument("--days", type=int, default=DAYS, help=f"validity in days (default {DAYS})")
     new.add_argument("--force", action="store_true", help="replace the TLS files of a folder that has some")
     args = ap.parse_args(argv)
@@ -204,9 +248,12 @@ def main(argv=None) -> None:
     except (ConfigError, OSError, ValueError, OverflowError) as e:
         print(f"usvuav-tls: {e}", file=sys.stderr)
         sys.exit(2)
-    print(f"usvuav-tls: wrote {', '.join(str(p) for p in files.values())} (valid {args.days} days, owner-only); "
-          f"copy {args.folder} to every host of the cluster (scp -rp), and give it to the scheduler, the workers "
-          f"and campaign.sh --tls-dir", file=sys.stderr)
+    print(
+        f"usvuav-tls: wrote {', '.join(str(p) for p in files.values())} (valid {args.days} days, owner-only); "
+        f"copy {args.folder} to every host of the cluster (scp -rp), and give it to the scheduler, the workers "
+        f"and campaign.sh --tls-dir",
+        file=sys.stderr,
+    )
 
 
 if __name__ == "__main__":

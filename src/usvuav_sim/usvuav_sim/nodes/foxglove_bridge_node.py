@@ -12,6 +12,7 @@
 - With ``tap=True`` (the single-process mode) it makes no subscriptions: the tapped publishers
   call :meth:`record` (see `usvuav_sim.run.intra_process`).
 """
+
 from __future__ import annotations
 
 import os
@@ -25,7 +26,6 @@ from usvuav_msgs_py import qos, topics
 from usvuav_msgs_py.params import ConfigError
 from usvuav_msgs_py.ros_params import declare_validated
 from usvuav_msgs_py.runtime import run_node
-
 from usvuav_sim.nodes.recorder_node import msg_class
 from usvuav_sim.viz.bridge import LATCHED_NAMES, FoxgloveBridge
 
@@ -39,9 +39,14 @@ class FoxgloveBridgeNode(Node):
         ns = "" if self.get_namespace() == "/" else self.get_namespace()
         self.topic_types = topics.recorded_topics(ns, uav=p["uav_enabled"])
         try:
-            self.bridge = FoxgloveBridge(self.topic_types, p["host"], p["port"],
-                                         clock_topic=topics.resolve(topics.CLOCK, ns),
-                                         latched=[topics.resolve(t, ns) for t in LATCHED_NAMES], backlog=p["backlog"])
+            self.bridge = FoxgloveBridge(
+                self.topic_types,
+                p["host"],
+                p["port"],
+                clock_topic=topics.resolve(topics.CLOCK, ns),
+                latched=[topics.resolve(t, ns) for t in LATCHED_NAMES],
+                backlog=p["backlog"],
+            )
         except Exception as e:  # the port is taken, the host not ours: one line, no traceback
             raise ConfigError(f"foxglove_bridge: cannot serve on {p['host']}:{p['port']}: {e}") from None
         self.record = self.bridge.forward  # (topic, data): the tapped publishers' entry

@@ -13,6 +13,7 @@ What the vehicles apply is the delivered command through their actuator interfac
 (``plant.command_policy``): with a faulty link (``command_ages``) the plant also waits for the
 command's ages, and a value older than its ``max_age_s`` is replaced by the vehicle's safe command.
 """
+
 from __future__ import annotations
 
 import math
@@ -24,19 +25,20 @@ from geometry_msgs.msg import PoseStamped, TwistStamped, WrenchStamped
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
-from usvuav_msgs_py import cdr
+from usvuav_guidance.watchdog import StallLimits, StallWatchdog
+from usvuav_msgs_py import cdr, qos, topics
 from usvuav_msgs_py import conversions as cv
-from usvuav_msgs_py import qos, topics
+from usvuav_msgs_py.hygiene import Hygiene
 from usvuav_msgs_py.params import prefixed
 from usvuav_msgs_py.ros_params import declare_validated
 from usvuav_msgs_py.runtime import main_for
-from usvuav_msgs_py.hygiene import Hygiene
 from usvuav_msgs_py.sync import StampSync
-
-from usvuav_guidance.watchdog import StallLimits, StallWatchdog
-
-from usvuav_sim.plant.command_policy import (AircraftCommandPolicy, AircraftPolicyParams, ShipCommandPolicy,
-                                             ShipPolicyParams)
+from usvuav_sim.plant.command_policy import (
+    AircraftCommandPolicy,
+    AircraftPolicyParams,
+    ShipCommandPolicy,
+    ShipPolicyParams,
+)
 from usvuav_sim.plant.disturbances import Environment
 from usvuav_sim.plant.vehicles import initial_vehicles
 
@@ -57,11 +59,19 @@ class PlantNode(Node):
         self.cmd_usv = (0.0, 0.0)  # zero-order hold of the last delivered commands
         self.cmd_uav = (0.0, 0.0, 0.0, 0.0)
         self.ages = p["command_ages"]
-        self.sync = StampSync(("cmd", "status") + (("uav_cmd",) if self.uav else ())
-                              + (("age",) + (("uav_age",) if self.uav else ()) if self.ages else ()))
+        self.sync = StampSync(
+            ("cmd", "status")
+            + (("uav_cmd",) if self.uav else ())
+            + (("age",) + (("uav_age",) if self.uav else ()) if self.ages else ())
+        )
         self.ship_policy = ShipCommandPolicy(ShipPolicyParams.from_config(prefixed(p, "command_policy.usv.")), self.dt)
-        self.uav_policy = AircraftCommandPolicy(AircraftPolicyParams.from_config(prefixed(p, "command_policy.uav.")),
-                                                self.uav.params, self.dt) if self.uav else None
+        self.uav_policy = (
+            AircraftCommandPolicy(
+                AircraftPolicyParams.from_config(prefixed(p, "command_policy.uav.")), self.uav.params, self.dt
+            )
+            if self.uav
+            else None
+        )
         self.lost_commands = 0
         self.progress = 0.0  # the path fraction of the last guidance status
         self.diag_every = max(1, int(round(p["diagnostics_period_s"] / self.dt)))
@@ -155,9 +165,17 @@ class PlantNode(Node):
         if self.uav is not None:
             self.cmd_uav = self.uav_policy.apply(done[1]["uav_cmd"], done[1].get("uav_age", (0.0,)), self.uav.x)
         if "s_m" in status and status.get("finished") != "True":
-            self.stalled = self.watchdog.update(
-                self.t_ns / cv.NS_PER_S, float(status["s_m"]), float(status["off_path_m"]), float(status["eta_rad"]),
-                (float(status["x_sl"]), float(status["y_sl"])), self.ship.x[:2]) or ""
+            self.stalled = (
+                self.watchdog.update(
+                    self.t_ns / cv.NS_PER_S,
+                    float(status["s_m"]),
+                    float(status["off_path_m"]),
+                    float(status["eta_rad"]),
+                    (float(status["x_sl"]), float(status["y_sl"])),
+                    self.ship.x[:2],
+                )
+                or ""
+            )
         self._advance(status.get("finished") == "True")
 
     def _publish_state(self) -> None:
@@ -192,7 +210,8 @@ class PlantNode(Node):
             self._publish_diagnostics()
             self.get_logger().info(
                 f"run ends at t = {self.t_ns / 1e9:.1f} s after {self.k + 1} steps "
-                f"({'path finished' if finished else 'max_steps reached'}), lost commands: {self.lost_commands}")
+                f"({'path finished' if finished else 'max_steps reached'}), lost commands: {self.lost_commands}"
+            )
             self.done = True
             return
         self.ship.step(self.cmd_usv[0], self.cmd_usv[1], self.dt, self.d_usv)
@@ -213,10 +232,23 @@ class PlantNode(Node):
 
     def _publish_diagnostics(self) -> None:
         policies = {"usv": self.ship_policy, "uav": self.uav_policy}
-        self.pub_diag.publish(cv.diagnostic_array(self.t_ns, "plant", {
-            "step": self.k, "progress": self.progress, "lost_commands": self.lost_commands,
-            **self.hygiene.values(), "finished": self.finished, "stalled": self.stalled,
-            **{f"safe_command.{v}.{k}": x for v, pol in policies.items() if pol for k, x in pol.stats().items()}}))
+        self.pub_diag.publish(
+            cv.diagnostic_array(
+                self.t_ns,
+                "plant",
+                {
+                    "step": self.k,
+                    "progress": self.progress,
+                    "lost_commands": self.lost_commands,
+                    **self.hygiene.values(),
+                    "finished": self.finished,
+                    "stalled": self.stalled,
+                    **{
+                        f"safe_command.{v}.{k}": x for v, pol in policies.items() if pol for k, x in pol.stats().items()
+                    },
+                },
+            )
+        )
 
     # ------------------------------------------------------------ wall-clock duties
     def _nodes_up(self) -> set:
@@ -254,8 +286,10 @@ class PlantNode(Node):
             return
         if self._t_published is not None and now - self._t_published > self.cfg["command_timeout_s"]:
             self.lost_commands += 1
-            self.get_logger().warn(f"step {self.k}: no command within {self.cfg['command_timeout_s']} s, "
-                                   "holding the last one", throttle_duration_sec=1.0)
+            self.get_logger().warn(
+                f"step {self.k}: no command within {self.cfg['command_timeout_s']} s, holding the last one",
+                throttle_duration_sec=1.0,
+            )
             status = self.sync.get("status", self.t_ns) or {}
             self.sync.last_done = self.t_ns  # this step is closed: a late command is ignored
             self._advance(status.get("finished") == "True")

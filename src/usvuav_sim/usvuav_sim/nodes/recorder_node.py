@@ -9,6 +9,7 @@
   taking messages until none came for ``idle_drain_s``, then closes the bag
   (rosbags' Writer aborts instead of closing when left by an exception).
 """
+
 from __future__ import annotations
 
 import importlib
@@ -21,15 +22,12 @@ import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.node import Node
 
-from usvuav_msgs_py import cdr
+from usvuav_msgs_py import cdr, qos, topics
 from usvuav_msgs_py import conversions as cv
-from usvuav_msgs_py import qos, topics
 from usvuav_msgs_py.params import ConfigError
 from usvuav_msgs_py.ros_params import declare_validated
 from usvuav_msgs_py.runtime import run_node
-
 from usvuav_sim.bag.writer import BagWriter, BagWriterProcess
-
 
 
 def msg_class(type_name: str):
@@ -40,7 +38,7 @@ def msg_class(type_name: str):
 def _relative(topic: str, ns: str) -> str:
     """The relative name of a resolved topic under namespace ``ns``."""
     ns = "" if ns == "/" else ns
-    return topic[len(ns) + 1:] if ns and topic.startswith(ns + "/") else topic.lstrip("/")
+    return topic[len(ns) + 1 :] if ns and topic.startswith(ns + "/") else topic.lstrip("/")
 
 
 class RecorderNode(Node):
@@ -72,9 +70,11 @@ class RecorderNode(Node):
         for topic, type_name in self.topic_types.items():
             if not tap:
                 self.subscriptions_by_topic[topic] = self.create_subscription(
-                    msg_class(type_name), topic, self.record_by_topic[topic], qos.RECORDER, raw=True)
-        self.expected_publishers = {t: topics.publisher_count(_relative(t, ns), p["uav_enabled"])
-                                    for t in self.topic_types}
+                    msg_class(type_name), topic, self.record_by_topic[topic], qos.RECORDER, raw=True
+                )
+        self.expected_publishers = {
+            t: topics.publisher_count(_relative(t, ns), p["uav_enabled"]) for t in self.topic_types
+        }
         self.pub_status = self.create_publisher(DiagnosticArray, topics.RECORDER_STATUS, qos.LOOP)
         self.ready = False
         self.get_logger().info(f"recording {len(self.topic_types)} topics to {bag}")
@@ -91,8 +91,11 @@ class RecorderNode(Node):
                 self.pub_status.publish(cv.diagnostic_array(0, "recorder", {"ready": True}))
                 self.get_logger().info("the bag writer has the bag open: ready")
             return
-        missing = [t for t, sub in self.subscriptions_by_topic.items()
-                   if sub.get_publisher_count() < self.expected_publishers[t]]
+        missing = [
+            t
+            for t, sub in self.subscriptions_by_topic.items()
+            if sub.get_publisher_count() < self.expected_publishers[t]
+        ]
         if not missing:
             self.ready = True
             self.pub_status.publish(cv.diagnostic_array(0, "recorder", {"ready": True}))
@@ -111,6 +114,7 @@ class RecorderNode(Node):
                 self.last_clock_ns = t
             self.bag.write(topic, t, data)
             self.last_message_wall = time.monotonic()
+
         return cb
 
     def drain(self, executor) -> None:
@@ -118,8 +122,11 @@ class RecorderNode(Node):
         been quiet for idle_drain_s, 10 s at most."""
         deadline = time.monotonic() + 10.0
         self.last_message_wall = time.monotonic()
-        while rclpy.ok(context=self.context) and time.monotonic() < deadline and \
-                time.monotonic() - self.last_message_wall < self.cfg["idle_drain_s"]:
+        while (
+            rclpy.ok(context=self.context)
+            and time.monotonic() < deadline
+            and time.monotonic() - self.last_message_wall < self.cfg["idle_drain_s"]
+        ):
             executor.spin_once(timeout_sec=0.05)
 
     def close(self) -> None:

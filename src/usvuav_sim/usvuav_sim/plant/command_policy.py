@@ -19,6 +19,7 @@ under test (docs/equations.md, "Commands that grow old"):
 A fresh value is applied at once. :meth:`stats` gives the counts metrics.json records per
 vehicle: engagements, the steps held on the safe command, the longest engagement.
 """
+
 from __future__ import annotations
 
 import math
@@ -31,7 +32,7 @@ class ShipPolicyParams:
     thrust_ramp_s: float = 10.0  # tau_u from its last fresh value to zero over this long [s]
 
     @staticmethod
-    def from_config(c: dict) -> "ShipPolicyParams":
+    def from_config(c: dict) -> ShipPolicyParams:
         return ShipPolicyParams(float(c["max_age_s"]), float(c["thrust_ramp_s"]))
 
 
@@ -47,10 +48,22 @@ class AircraftPolicyParams:
     tau_psi_max: float = 0.42
 
     @staticmethod
-    def from_config(c: dict) -> "AircraftPolicyParams":
-        return AircraftPolicyParams(*(float(c[k]) for k in (
-            "max_age_s", "level_omega", "level_zeta", "climb_damping", "yaw_damping", "F_max", "tau_rp_max",
-            "tau_psi_max")))
+    def from_config(c: dict) -> AircraftPolicyParams:
+        return AircraftPolicyParams(
+            *(
+                float(c[k])
+                for k in (
+                    "max_age_s",
+                    "level_omega",
+                    "level_zeta",
+                    "climb_damping",
+                    "yaw_damping",
+                    "F_max",
+                    "tau_rp_max",
+                    "tau_psi_max",
+                )
+            )
+        )
 
 
 def _wrap(a: float) -> float:
@@ -79,8 +92,11 @@ class _Engagements:
             self._run = 0
 
     def stats(self) -> dict:
-        return {"engaged": self.engaged, "safe_steps": self.safe_steps,
-                "longest_s": round(self.longest_steps * self.dt, 6)}
+        return {
+            "engaged": self.engaged,
+            "safe_steps": self.safe_steps,
+            "longest_s": round(self.longest_steps * self.dt, 6),
+        }
 
 
 class ShipCommandPolicy:
@@ -123,7 +139,7 @@ class AircraftCommandPolicy:
         p, v = self.p, self.v
         phi, theta = _wrap(x[3]), _wrap(x[4])  # (after a flip: the short way back to level)
         vz, dphi, dtheta, dpsi = x[8], x[9], x[10], x[11]
-        w2, zw2 = p.level_omega ** 2, 2.0 * p.level_zeta * p.level_omega
+        w2, zw2 = p.level_omega**2, 2.0 * p.level_zeta * p.level_omega
         c = math.cos(phi) * math.cos(theta)  # the thrust axis's vertical component
         hover = v.m * (v.g - p.climb_damping * vz)
         # the vertical thrust m (g - k v_z) while tilted less than 60 deg; beyond, the thrust falls

@@ -5,6 +5,7 @@ so the same seed gives the same sea and the same gusts. Loads are evaluated at
 the start of each control period and held over it (the wave peak period is
 ~4.5 s against the 0.1 s period).
 """
+
 from __future__ import annotations
 
 import math
@@ -28,12 +29,25 @@ class Environment:
         self.wind = None
         if w["enabled"]:
             self.waves = WaveField(
-                w["hs_m"], w["w0_rad_s"], w["gamma"], math.radians(w["heading_deg"]), int(w["n_components"]),
-                w["w_min_rad_s"], w["w_max_rad_s"], rng=rng,
-                params=WaveLoadParams.from_config({k: w[k] for k in WAVE_LOAD_KEYS}))
+                w["hs_m"],
+                w["w0_rad_s"],
+                w["gamma"],
+                math.radians(w["heading_deg"]),
+                int(w["n_components"]),
+                w["w_min_rad_s"],
+                w["w_max_rad_s"],
+                rng=rng,
+                params=WaveLoadParams.from_config({k: w[k] for k in WAVE_LOAD_KEYS}),
+            )
         if a["enabled"]:
-            self.wind = WindField(a["u10_mps"], math.radians(a["direction_deg"]), int(a["n_components"]),
-                                  a["f_min_hz"], a["f_max_hz"], rng=rng)
+            self.wind = WindField(
+                a["u10_mps"],
+                math.radians(a["direction_deg"]),
+                int(a["n_components"]),
+                a["f_min_hz"],
+                a["f_max_hz"],
+                rng=rng,
+            )
             self.wind_loads = WindLoadParams.from_config({k: a[k] for k in WIND_LOAD_KEYS})
 
     def usv(self, t: float, x: np.ndarray) -> np.ndarray:

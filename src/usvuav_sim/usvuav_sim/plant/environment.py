@@ -24,6 +24,7 @@ ship heading ``psi``. Body frame of the ship: x forward, y to port.
   A wind sea aligned with the wind travels where the wind blows to:
   ``heading_rad = direction_rad + pi``.
 """
+
 from __future__ import annotations
 
 import math
@@ -48,14 +49,17 @@ def _from_config(cls, cfg: dict):
 
 def _require_rng(rng) -> np.random.Generator:
     if not isinstance(rng, np.random.Generator):
-        raise TypeError("rng must be a seeded numpy.random.Generator "
-                        "(e.g. numpy.random.default_rng(seed)); no global random state is used")
+        raise TypeError(
+            "rng must be a seeded numpy.random.Generator "
+            "(e.g. numpy.random.default_rng(seed)); no global random state is used"
+        )
     return rng
 
 
 # ---------------------------------------------------------------------------
 # spectra
 # ---------------------------------------------------------------------------
+
 
 def jonswap_spectrum(w, hs: float, w0: float, gamma: float = 3.3, g: float = G) -> np.ndarray:
     """JONSWAP wave spectrum in Fossen's MSS ``waveSpectrum`` form (type 7).
@@ -95,11 +99,10 @@ def jonswap_spectrum(w, hs: float, w0: float, gamma: float = 3.3, g: float = G) 
     out = np.zeros_like(w)
     pos = w > 0.0
     wp = w[pos]
-    alpha = 0.2 * hs ** 2 * w0 ** 4 / g ** 2
+    alpha = 0.2 * hs**2 * w0**4 / g**2
     sigma = np.where(wp <= w0, 0.07, 0.09)
-    peak = gamma ** np.exp(-((wp - w0) ** 2) / (2.0 * sigma ** 2 * w0 ** 2))
-    out[pos] = ((1.0 - 0.287 * np.log(gamma)) * alpha * g ** 2 * wp ** -5
-                * np.exp(-1.25 * (w0 / wp) ** 4) * peak)
+    peak = gamma ** np.exp(-((wp - w0) ** 2) / (2.0 * sigma**2 * w0**2))
+    out[pos] = (1.0 - 0.287 * np.log(gamma)) * alpha * g**2 * wp**-5 * np.exp(-1.25 * (w0 / wp) ** 4) * peak
     return out
 
 
@@ -126,7 +129,7 @@ def norsok_wind_spectrum(f, u10: float, z: float) -> np.ndarray:
     f = np.asarray(f, dtype=float)
     n = NORSOK_N
     x = 172.0 * np.maximum(f, 0.0) * (z / 10.0) ** (2.0 / 3.0) * (u10 / 10.0) ** -0.75
-    s = 320.0 * (u10 / 10.0) ** 2 * (z / 10.0) ** 0.45 / (1.0 + x ** n) ** (5.0 / (3.0 * n))
+    s = 320.0 * (u10 / 10.0) ** 2 * (z / 10.0) ** 0.45 / (1.0 + x**n) ** (5.0 / (3.0 * n))
     return np.where(f >= 0.0, s, 0.0)
 
 
@@ -145,6 +148,7 @@ def norsok_mean_profile(u10: float, z: float) -> float:
 # ---------------------------------------------------------------------------
 # waves
 # ---------------------------------------------------------------------------
+
 
 @dataclass(frozen=True)
 class WaveLoadParams:
@@ -177,7 +181,7 @@ class WaveLoadParams:
     rho_w: float = RHO_WATER  # [kg/m^3]
 
     @staticmethod
-    def from_config(cfg: dict) -> "WaveLoadParams":
+    def from_config(cfg: dict) -> WaveLoadParams:
         return _from_config(WaveLoadParams, cfg)
 
 
@@ -224,11 +228,20 @@ class WaveField:
         Gravity [m/s^2].
     """
 
-    def __init__(self, hs: float, w0: float, gamma: float = 3.3, heading_rad: float = 0.0,
-                 n_components: int = 200, w_min: float = 0.4, w_max: float = 4.0,
-                 rng: np.random.Generator | None = None,
-                 params: WaveLoadParams = WaveLoadParams(),
-                 normalise_hs: bool = True, g: float = G):
+    def __init__(
+        self,
+        hs: float,
+        w0: float,
+        gamma: float = 3.3,
+        heading_rad: float = 0.0,
+        n_components: int = 200,
+        w_min: float = 0.4,
+        w_max: float = 4.0,
+        rng: np.random.Generator | None = None,
+        params: WaveLoadParams = WaveLoadParams(),
+        normalise_hs: bool = True,
+        g: float = G,
+    ):
         rng = _require_rng(rng)
         if not (0.0 < w_min < w_max) or n_components < 1:
             raise ValueError("need 0 < w_min < w_max and n_components >= 1")
@@ -243,17 +256,17 @@ class WaveField:
             # the spectrum is exp(-780) and above 30 w0 the w^-5 tail holds < 1e-6 of m0
             wf = np.geomspace(0.2 * w0, 30.0 * w0, 20001)
             m0 = np.trapezoid(jonswap_spectrum(wf, hs, w0, gamma, g), wf)
-            self.scale = hs ** 2 / (16.0 * m0)
+            self.scale = hs**2 / (16.0 * m0)
 
         edges = np.linspace(w_min, w_max, int(n_components) + 1)
         self.dw = np.diff(edges)
         self.w = edges[:-1] + rng.uniform(0.0, 1.0, self.dw.size) * self.dw
         self.phase = rng.uniform(0.0, 2.0 * np.pi, self.w.size)
         self.a = np.sqrt(2.0 * self.spectrum(self.w) * self.dw)  # [m]
-        self.k = self.w ** 2 / g  # deep-water dispersion [rad/m]
+        self.k = self.w**2 / g  # deep-water dispersion [rad/m]
         self._kx = self.k * np.cos(self.heading_rad)
         self._ky = self.k * np.sin(self.heading_rad)
-        self.sum_a2 = float(np.sum(self.a ** 2))  # = 2 m0 of the discretised sea [m^2]
+        self.sum_a2 = float(np.sum(self.a**2))  # = 2 m0 of the discretised sea [m^2]
         # work buffers of ship_loads (one control step at a time)
         self._th = np.empty(self.w.size)
         self._tmp = np.empty((2, self.w.size))
@@ -264,8 +277,7 @@ class WaveField:
 
     def _theta(self, t, x: float, y: float) -> np.ndarray:
         """Component phases, shape (N,) for scalar t or (len(t), N) for an array t [rad]."""
-        return np.multiply.outer(np.asarray(t, dtype=float), self.w) \
-            - (self._kx * x + self._ky * y) + self.phase
+        return np.multiply.outer(np.asarray(t, dtype=float), self.w) - (self._kx * x + self._ky * y) + self.phase
 
     def elevation(self, t, x: float = 0.0, y: float = 0.0):
         """Wave elevation ``zeta`` [m] at time ``t`` [s] (scalar or 1-D array) and point (x, y) [m]."""
@@ -275,8 +287,7 @@ class WaveField:
         """``w_e = w - k u cos(beta)`` per component [rad/s] for a ship at heading psi, speed u."""
         return self.w - self.k * u * np.cos(self.heading_rad - psi)
 
-    def ship_loads(self, t: float, x: float, y: float, psi: float,
-                   u: float | None = None) -> np.ndarray:
+    def ship_loads(self, t: float, x: float, y: float, psi: float, u: float | None = None) -> np.ndarray:
         """Wave loads on the ship ``[d_wu, d_wv, d_wr]`` in N, N, N m (body frame).
 
         With ``beta = heading - psi`` and, at the ship's position,
@@ -329,14 +340,17 @@ class WaveField:
         beta = self.heading_rad - psi
         cb, sb, s2b = math.cos(beta), math.sin(beta), math.sin(2.0 * beta)
         q = 0.5 * p.rho_w * self.g * p.L * self.sum_a2  # drift scale [N]
-        return (p.K_X * cb * s + p.C_X * q * cb,
-                p.K_Y * sb * s + p.C_Y * q * sb,
-                p.K_N * s2b * c + p.C_N * q * p.L * s2b)
+        return (
+            p.K_X * cb * s + p.C_X * q * cb,
+            p.K_Y * sb * s + p.C_Y * q * sb,
+            p.K_N * s2b * c + p.C_N * q * p.L * s2b,
+        )
 
 
 # ---------------------------------------------------------------------------
 # wind
 # ---------------------------------------------------------------------------
+
 
 @dataclass(frozen=True)
 class WindLoadParams:
@@ -360,7 +374,7 @@ class WindLoadParams:
     z_ref: float = 10.0  # height the ship's wind speed is taken at [m]
 
     @staticmethod
-    def from_config(cfg: dict) -> "WindLoadParams":
+    def from_config(cfg: dict) -> WindLoadParams:
         return _from_config(WindLoadParams, cfg)
 
 
@@ -383,9 +397,11 @@ def _ship_wind_loads(u_rw: float, v_rw: float, p: WindLoadParams) -> tuple[float
     """:func:`ship_wind_loads` on floats, as a tuple."""
     gam = -math.atan2(v_rw, u_rw)
     qa = 0.5 * p.rho_a * (u_rw * u_rw + v_rw * v_rw)  # dynamic pressure [Pa]
-    return (-p.c_x * math.cos(gam) * qa * p.A_F,
-            p.c_y * math.sin(gam) * qa * p.A_L,
-            p.c_n * math.sin(2.0 * gam) * qa * p.A_L * p.L)
+    return (
+        -p.c_x * math.cos(gam) * qa * p.A_F,
+        p.c_y * math.sin(gam) * qa * p.A_L,
+        p.c_n * math.sin(2.0 * gam) * qa * p.A_L * p.L,
+    )
 
 
 class WindField:
@@ -422,9 +438,15 @@ class WindField:
 
     _CACHE_SIZE = 8
 
-    def __init__(self, u10: float, direction_rad: float, n_components: int = 200,
-                 f_min: float = 1e-3, f_max: float = 1.0,
-                 rng: np.random.Generator | None = None):
+    def __init__(
+        self,
+        u10: float,
+        direction_rad: float,
+        n_components: int = 200,
+        f_min: float = 1e-3,
+        f_max: float = 1.0,
+        rng: np.random.Generator | None = None,
+    ):
         rng = _require_rng(rng)
         if not (0.0 < f_min < f_max) or n_components < 0:
             raise ValueError("need 0 < f_min < f_max and n_components >= 0")
@@ -508,8 +530,9 @@ class WindField:
         """Air velocity in the earth frame [m/s], shape (2,) (or (len(t), 2)); blows toward direction + pi."""
         return np.multiply.outer(self.speed(t, z), self.blow)
 
-    def ship_loads(self, t: float, psi: float, u: float, v: float,
-                   params: WindLoadParams = WindLoadParams()) -> np.ndarray:
+    def ship_loads(
+        self, t: float, psi: float, u: float, v: float, params: WindLoadParams = WindLoadParams()
+    ) -> np.ndarray:
         """Wind loads on the ship ``[tau_X, tau_Y, tau_N]`` (N, N, N m, body frame).
 
         The air velocity at ``params.z_ref`` is turned into the body frame of
@@ -518,8 +541,9 @@ class WindField:
         """
         return np.array(self._ship_loads(t, psi, u, v, params))
 
-    def _ship_loads(self, t: float, psi: float, u: float, v: float,
-                    params: WindLoadParams) -> tuple[float, float, float]:
+    def _ship_loads(
+        self, t: float, psi: float, u: float, v: float, params: WindLoadParams
+    ) -> tuple[float, float, float]:
         """:meth:`ship_loads` as a tuple of floats."""
         vx, vy = self._velocity_at(float(t), params.z_ref)
         c, s = math.cos(psi), math.sin(psi)

@@ -5,10 +5,11 @@ models (``Ship.step``, ``Quadrotor.step``) run the same classical RK4 written ou
 floats (numpy's per-call overhead dominates on 6 and 12 elements), with the period
 split by :func:`zoh_substeps`, so both paths take the same steps.
 """
+
 from __future__ import annotations
 
 import math
-from typing import Callable
+from collections.abc import Callable
 
 import numpy as np
 

@@ -17,11 +17,12 @@ earth frame (divided by m inside) and moments [N m] about the roll, pitch and ya
 axes (divided by I_xx, I_yy, I_zz inside), so it is a physical load like the
 ship's d_w rather than the acceleration that eq (2) adds directly.
 """
+
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 
@@ -51,9 +52,8 @@ class QuadrotorParams:
     ir_omega_r: float = 0.0  # rotor gyro term I_r omega_r [kg m^2/s]
 
     @staticmethod
-    def from_config(cfg: dict) -> "QuadrotorParams":
-        keys = ("m", "g", "I_xx", "I_yy", "I_zz", "k_dx", "k_dy", "k_dz",
-                "k_ax", "k_ay", "k_az", "d")
+    def from_config(cfg: dict) -> QuadrotorParams:
+        keys = ("m", "g", "I_xx", "I_yy", "I_zz", "k_dx", "k_dy", "k_dz", "k_ax", "k_ay", "k_az", "d")
         vals = {k: float(cfg[k]) for k in keys}
         return QuadrotorParams(**vals, ir_omega_r=float(cfg.get("ir_omega_r", 0.0)))
 
@@ -68,10 +68,25 @@ def thrust_direction(phi: float, theta: float, psi: float) -> np.ndarray:
 
 def _quadrotor_constants(p: QuadrotorParams) -> tuple:
     """The parameter combinations of eq (2)-(3), computed once per parameter set."""
-    return (p.m, p.g, p.k_dx, p.k_dy, p.k_dz,
-            (p.I_yy - p.I_zz) / p.I_xx, p.ir_omega_r / p.I_xx, p.k_ax / p.I_xx,
-            (p.I_zz - p.I_xx) / p.I_yy, p.ir_omega_r / p.I_yy, p.k_ay / p.I_yy,
-            (p.I_xx - p.I_yy) / p.I_zz, p.k_az / p.I_zz, p.d, p.I_xx, p.I_yy, p.I_zz)
+    return (
+        p.m,
+        p.g,
+        p.k_dx,
+        p.k_dy,
+        p.k_dz,
+        (p.I_yy - p.I_zz) / p.I_xx,
+        p.ir_omega_r / p.I_xx,
+        p.k_ax / p.I_xx,
+        (p.I_zz - p.I_xx) / p.I_yy,
+        p.ir_omega_r / p.I_yy,
+        p.k_ay / p.I_yy,
+        (p.I_xx - p.I_yy) / p.I_zz,
+        p.k_az / p.I_zz,
+        p.d,
+        p.I_xx,
+        p.I_yy,
+        p.I_zz,
+    )
 
 
 def _quadrotor_rates(c: tuple, F_f: float, tau_phi: float, tau_theta: float, tau_psi: float, dw) -> Callable:
@@ -94,18 +109,27 @@ def _quadrotor_rates(c: tuple, F_f: float, tau_phi: float, tau_theta: float, tau
         ct, st = cos(theta), sin(theta)
         cp, sp = cos(psi), sin(psi)
         # R e3 (thrust_direction) F_f / m - k_d v / m + F_w / m, eq (2), f_x..f_z of eq (3)
-        return ((cp * st * cf + sp * sf) * f_m - k_dx * vx / m + fx_m,
-                (sp * st * cf - cp * sf) * f_m - k_dy * vy / m + fy_m,
-                ct * cf * f_m - k_dz * vz / m + fz_m - g,
-                a_phi * wthe * wpsi - b_phi * wthe - c_phi * abs(wphi) * wphi + t_phi,  # f_phi, eq (3)
-                a_the * wphi * wpsi + b_the * wphi - c_the * abs(wthe) * wthe + t_the,  # f_theta, eq (3)
-                a_psi * wphi * wthe - c_psi * abs(wpsi) * wpsi + t_psi)  # f_psi, eq (3) (k_az/I_zz, not /I_xx)
+        return (
+            (cp * st * cf + sp * sf) * f_m - k_dx * vx / m + fx_m,
+            (sp * st * cf - cp * sf) * f_m - k_dy * vy / m + fy_m,
+            ct * cf * f_m - k_dz * vz / m + fz_m - g,
+            a_phi * wthe * wpsi - b_phi * wthe - c_phi * abs(wphi) * wphi + t_phi,  # f_phi, eq (3)
+            a_the * wphi * wpsi + b_the * wphi - c_the * abs(wthe) * wthe + t_the,  # f_theta, eq (3)
+            a_psi * wphi * wthe - c_psi * abs(wpsi) * wpsi + t_psi,
+        )  # f_psi, eq (3) (k_az/I_zz, not /I_xx)
+
     return rates
 
 
-def quadrotor_derivative(p: QuadrotorParams, x: np.ndarray, F_f: float, tau_phi: float,
-                         tau_theta: float, tau_psi: float,
-                         d_w: np.ndarray | None = None) -> np.ndarray:
+def quadrotor_derivative(
+    p: QuadrotorParams,
+    x: np.ndarray,
+    F_f: float,
+    tau_phi: float,
+    tau_theta: float,
+    tau_psi: float,
+    d_w: np.ndarray | None = None,
+) -> np.ndarray:
     """Right-hand side of eq (1)-(3) for the quadrotor, with the torque labels fixed.
 
     Roll and pitch moments enter as d/I (eq 2), yaw as 1/I_zz, as the paper
@@ -113,8 +137,9 @@ def quadrotor_derivative(p: QuadrotorParams, x: np.ndarray, F_f: float, tau_phi:
     """
     dw = (0.0,) * 6 if d_w is None else [float(v) for v in np.asarray(d_w, dtype=float)]
     s = [float(v) for v in x]
-    acc = _quadrotor_rates(_quadrotor_constants(p), float(F_f), float(tau_phi), float(tau_theta),
-                           float(tau_psi), dw)(*s[3:12])
+    acc = _quadrotor_rates(_quadrotor_constants(p), float(F_f), float(tau_phi), float(tau_theta), float(tau_psi), dw)(
+        *s[3:12]
+    )
     return np.array([*s[6:12], *acc])  # eq (1): d/dt position = velocity, d/dt angles = Euler rates
 
 
@@ -151,8 +176,9 @@ class Quadrotor:
         self.internal_step_s = float(internal_step_s)
         self._c_for, self._c = None, None
 
-    def step(self, F_f: float, tau_phi: float, tau_theta: float, tau_psi: float,
-             period_s: float, d_w=None) -> np.ndarray:
+    def step(
+        self, F_f: float, tau_phi: float, tau_theta: float, tau_psi: float, period_s: float, d_w=None
+    ) -> np.ndarray:
         if self._c_for is not self.params:
             self._c_for, self._c = self.params, _quadrotor_constants(self.params)
         dw = (0.0,) * 6 if d_w is None else [float(v) for v in d_w]

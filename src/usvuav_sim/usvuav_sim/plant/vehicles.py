@@ -1,5 +1,6 @@
 """The plant's two vehicles at t = 0 from the plant's parameters: the one place that reads
 ``usv.initial_state`` and ``uav.initial_state`` (degrees at the edge, radians inside)."""
+
 from __future__ import annotations
 
 import math

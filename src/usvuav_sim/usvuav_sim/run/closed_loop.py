@@ -10,6 +10,7 @@ it is the tool for tuning and for the tests of the control core, and the benchma
     loop = ClosedLoop(load_config("comparison"))
     log = loop.run()          # a Log: arrays per step
 """
+
 from __future__ import annotations
 
 import math
@@ -23,7 +24,6 @@ from usvuav_control.factories import aircraft_controller, channel_links, ship_co
 from usvuav_control.heading import heading_reference
 from usvuav_guidance.build import make_aircraft_reference, make_ship_reference
 from usvuav_guidance.watchdog import StallLimits, StallWatchdog
-
 from usvuav_sim.plant.disturbances import Environment
 from usvuav_sim.plant.vehicles import initial_vehicles
 
@@ -104,15 +104,20 @@ class ClosedLoop:
             self.env = Environment(p, np.random.default_rng(p["seed"]))
         with _built_by("guidance"):
             self.lvs = make_ship_reference(g, tuple(self.ship.x))
-            self.lva = make_aircraft_reference(g, self.lvs, z0=float(self.uav.x[2]),
-                                               uav=self.uav.x[[0, 1, 5, 6, 7]].tolist()) if self.uav is not None else None
+            self.lva = (
+                make_aircraft_reference(g, self.lvs, z0=float(self.uav.x[2]), uav=self.uav.x[[0, 1, 5, 6, 7]].tolist())
+                if self.uav is not None
+                else None
+            )
         with _built_by("usv_controller"):
             self.usv_ctl = ship_controller(cfg["usv_controller"])
         with _built_by("uav_controller"):
             self.uav_ctl = aircraft_controller(cfg["uav_controller"]) if self.uav is not None else None
         self.los = cfg["uav_controller"]["psi_los_distance_m"]
         with _built_by("quantizer_channel"):
-            self.links = channel_links(cfg["quantizer_channel"], USV_LINKS + (UAV_LINKS if self.uav is not None else ()))
+            self.links = channel_links(
+                cfg["quantizer_channel"], USV_LINKS + (UAV_LINKS if self.uav is not None else ())
+            )
         # the ship law's states recorded per step (Log.usv_est): its diagnostics' <channel>.<state> values
         self.usv_states = states_of(self.usv_ctl.diagnostics())
         self.max_steps = p["max_steps"] or math.inf
@@ -166,8 +171,13 @@ class ClosedLoop:
                 parts["quantizers"] += f - e
             if record:
                 diag = usv_ctl.diagnostics()
-                row = [ship_x, (ref.x, ref.y, ref.psi, ref.u, ref.r), (tau_u, tau_r), cmd_u,
-                       [diag[f"{ch}.{n}"] for ch, n in self.usv_states]]
+                row = [
+                    ship_x,
+                    (ref.x, ref.y, ref.psi, ref.u, ref.r),
+                    (tau_u, tau_r),
+                    cmd_u,
+                    [diag[f"{ch}.{n}"] for ch, n in self.usv_states],
+                ]
                 if uav is not None:
                     row += [uav_x[:6], (s.x, s.y, s.z, s.psi), raw_a, cmd_a]
                 rows.append(row)
@@ -202,9 +212,16 @@ class ClosedLoop:
         cols = list(zip(*rows))
         est = np.array(cols[4]).reshape(len(rows), len(self.usv_states))
         usv_est = {key: est[:, i] for i, key in enumerate(self.usv_states)}
-        log = Log(t=np.arange(len(rows)) * self.dt, ship=np.array(cols[0]), lvs=np.array(cols[1]),
-                  usv_raw=np.array(cols[2]), usv_cmd=np.array(cols[3]), usv_est=usv_est, finished=bool(finished),
-                  controllers={"usv": self.usv_ctl, "uav": self.uav_ctl})
+        log = Log(
+            t=np.arange(len(rows)) * self.dt,
+            ship=np.array(cols[0]),
+            lvs=np.array(cols[1]),
+            usv_raw=np.array(cols[2]),
+            usv_cmd=np.array(cols[3]),
+            usv_est=usv_est,
+            finished=bool(finished),
+            controllers={"usv": self.usv_ctl, "uav": self.uav_ctl},
+        )
         if self.uav is not None:
             log.uav, log.lva, log.uav_raw, log.uav_cmd = (np.array(c) for c in cols[5:9])
         return log

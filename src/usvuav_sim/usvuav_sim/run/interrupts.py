@@ -5,6 +5,7 @@ then the report follows; a second skips the report (sent while the report is wri
 once). Nothing recorded is lost either way: the nodes are always stopped in order (the recorder last,
 after it took what the others sent) and metrics.json is always written.
 """
+
 from __future__ import annotations
 
 import signal
@@ -31,17 +32,24 @@ class Interrupts:
             raise SkipReport()
         if self.count == 1:
             self.first = signum
-            print(f"\nrun.sh: {signal.Signals(signum).name}: stopping the nodes, closing the bag and writing "
-                  "metrics.json; the report follows (Ctrl-C again to skip it)", file=sys.stderr, flush=True)
+            print(
+                f"\nrun.sh: {signal.Signals(signum).name}: stopping the nodes, closing the bag and writing "
+                "metrics.json; the report follows (Ctrl-C again to skip it)",
+                file=sys.stderr,
+                flush=True,
+            )
         elif self.count == 2:
-            print("run.sh: the report will be skipped (the bag and metrics.json are still written)",
-                  file=sys.stderr, flush=True)
+            print(
+                "run.sh: the report will be skipped (the bag and metrics.json are still written)",
+                file=sys.stderr,
+                flush=True,
+            )
 
     @property
     def skip_report(self) -> bool:
         return self.count >= 2
 
-    def install(self) -> "Interrupts":
+    def install(self) -> Interrupts:
         self.old = {s: signal.signal(s, self) for s in (signal.SIGINT, signal.SIGTERM)}
         return self
 

@@ -25,6 +25,7 @@ before the controllers exist). Callbacks run from `IntraProcessRoutes.drain`,
 called by the single-process loop beside the executor's ``spin_once``; never from
 inside ``publish``, so a callback that publishes does not recurse.
 """
+
 from __future__ import annotations
 
 from collections import deque
@@ -109,6 +110,7 @@ def in_process(cls, routes: IntraProcessRoutes, recorder):
                 data = _serialized(msg)
                 record(name, data)
                 route(name, data, depth)
+
             pub.publish = publish_in_process
         return pub
 
@@ -117,10 +119,15 @@ def in_process(cls, routes: IntraProcessRoutes, recorder):
         if raw and name in routes.topics:
             routes.subscribe(name, callback, _depth(qos_profile))
             return None
-        return super(sub, self).create_subscription(msg_type, topic, callback, qos_profile, *args, raw=raw,
-                                                    **kwargs)
+        return super(sub, self).create_subscription(msg_type, topic, callback, qos_profile, *args, raw=raw, **kwargs)
 
-    sub = type(cls.__name__, (cls,), {"create_publisher": create_publisher,
-                                      "create_subscription": create_subscription,
-                                      "__module__": cls.__module__})
+    sub = type(
+        cls.__name__,
+        (cls,),
+        {
+            "create_publisher": create_publisher,
+            "create_subscription": create_subscription,
+            "__module__": cls.__module__,
+        },
+    )
     return sub

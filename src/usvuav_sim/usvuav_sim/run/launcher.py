@@ -1,6 +1,7 @@
 """`usvuav-run` (behind scripts/run.sh): start every node as its own process, show
 progress, stop them all at the end or on Ctrl-C, write the bag and metrics.json.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -14,12 +15,12 @@ from pathlib import Path
 
 from usvuav_msgs_py.params import ConfigError, scenario_meta, scenario_name, write_params_file
 from usvuav_msgs_py.schemes import load_scheme
-
 from usvuav_sim.analysis.runs import finish_metrics, run_fields
 from usvuav_sim.run.interrupts import Interrupts, SkipReport
 from usvuav_sim.run.node_list import nodes_for
 from usvuav_sim.run.system import ProgressLine, load_system_config, print_summary, ros_env
 from usvuav_sim.viz.bridge import add_viz_arguments, check_viz_address, open_wide_warning, viewer_url
+
 
 def parse_args(argv=None):
     ap = argparse.ArgumentParser(prog="run.sh", description="Run a usvuav scenario: five ROS 2 nodes, one bag.")
@@ -27,25 +28,48 @@ def parse_args(argv=None):
     ap.add_argument("--out", type=Path, help="run folder (default runs/<scenario>-<time>)")
     ap.add_argument("--seed", type=int, help="seed of the run's random generator (overrides the scenario)")
     ap.add_argument("--quiet", action="store_true", help="no progress line")
-    ap.add_argument("--realtime", action="store_true", help="pace sim time to the wall clock (default: lock-step, "
-                    "as fast as the nodes allow)")
+    ap.add_argument(
+        "--realtime",
+        action="store_true",
+        help="pace sim time to the wall clock (default: lock-step, as fast as the nodes allow)",
+    )
     ap.add_argument("--rate", type=float, default=1.0, help="with --realtime: sim seconds per wall second")
     ap.add_argument("--namespace", default="", help="put the whole system under this ROS namespace")
-    ap.add_argument("--single-process", action="store_true", help="all nodes in this one process on one executor "
-                    "(same topics, same lock-step, same metrics; for fast experiments)")
-    ap.add_argument("--respawn", action="store_true", help="restart a node that dies (guidance, controllers, link) "
-                    "instead of stopping the run")
-    ap.add_argument("--schemes", help="comma-separated schemes to run the scenario under, one run each (names "
-                    "from config/schemes/ or an installed package, or scheme files), instead of the scenario's own")
-    ap.add_argument("--check", action="store_true", help="validate the scenario (every check a node would make at its "
-                    "start) and exit without starting anything: 0 valid, 2 not")
-    ap.add_argument("--campaign", type=Path, help="a seeds campaign folder (e.g. runs/campaigns/table1_seeds): "
-                    "its mean ± 95 %% half-width beside Table 1 of the run's report")
+    ap.add_argument(
+        "--single-process",
+        action="store_true",
+        help="all nodes in this one process on one executor "
+        "(same topics, same lock-step, same metrics; for fast experiments)",
+    )
+    ap.add_argument(
+        "--respawn",
+        action="store_true",
+        help="restart a node that dies (guidance, controllers, link) instead of stopping the run",
+    )
+    ap.add_argument(
+        "--schemes",
+        help="comma-separated schemes to run the scenario under, one run each (names "
+        "from config/schemes/ or an installed package, or scheme files), instead of the scenario's own",
+    )
+    ap.add_argument(
+        "--check",
+        action="store_true",
+        help="validate the scenario (every check a node would make at its "
+        "start) and exit without starting anything: 0 valid, 2 not",
+    )
+    ap.add_argument(
+        "--campaign",
+        type=Path,
+        help="a seeds campaign folder (e.g. runs/campaigns/table1_seeds): "
+        "its mean ± 95 %% half-width beside Table 1 of the run's report",
+    )
     add_viz_arguments(ap)
     args = ap.parse_args(argv)
     if args.campaign is not None and not (args.campaign / "results.csv").is_file():
-        ap.error(f"--campaign {args.campaign}: no results.csv there (run ./scripts/campaign.sh "
-                 "config/campaigns/table1_seeds.yaml first)")
+        ap.error(
+            f"--campaign {args.campaign}: no results.csv there (run ./scripts/campaign.sh "
+            "config/campaigns/table1_seeds.yaml first)"
+        )
     if args.rate <= 0 or not math.isfinite(args.rate):
         ap.error("--rate must be a finite number > 0")
     if args.namespace and not args.namespace.startswith("/"):
@@ -60,6 +84,7 @@ class Progress:
     def __init__(self, env_domain: int, namespace: str = ""):
         import rclpy
         from diagnostic_msgs.msg import DiagnosticArray
+
         from usvuav_msgs_py import qos, topics
         from usvuav_msgs_py.runtime import make_executor
 
@@ -122,22 +147,25 @@ def load_variants(args, overrides: dict) -> tuple[list, list]:
     """(scheme names, [(scheme or None, validated config)]): one configuration per scheme the run asks
     for (``--schemes``, else the scenario's), each validated and its parts built; ConfigError else."""
     meta = scenario_meta(args.scenario)
-    schemes = [s.strip() for s in args.schemes.split(",") if s.strip()] if args.schemes else \
-        list(meta.get("schemes", []))
+    schemes = (
+        [s.strip() for s in args.schemes.split(",") if s.strip()] if args.schemes else list(meta.get("schemes", []))
+    )
     loaded = [load_scheme(sch) for sch in schemes]
     schemes = [sch.name for sch in loaded]
     twice = sorted({n for n in schemes if schemes.count(n) > 1})
     if twice:
-        raise ConfigError(f"--schemes: {', '.join(twice)} more than once: each scheme once (a scheme's name is "
-                          "its file's stem)")
+        raise ConfigError(
+            f"--schemes: {', '.join(twice)} more than once: each scheme once (a scheme's name is its file's stem)"
+        )
     from usvuav_sim.analysis.figures import check_scheme_colors
 
     try:
         check_scheme_colors(schemes)
     except ValueError as e:
         raise ConfigError(str(e)) from None
-    variants = [(sch.name, load_system_config(args.scenario, overrides, [sch.path])) for sch in loaded] or \
-        [(None, load_system_config(args.scenario, overrides))]
+    variants = [(sch.name, load_system_config(args.scenario, overrides, [sch.path])) for sch in loaded] or [
+        (None, load_system_config(args.scenario, overrides))
+    ]
     return schemes, variants
 
 
@@ -162,18 +190,24 @@ def run(args) -> int:
         print(f"run.sh: configuration error: {e}", file=sys.stderr)
         return 2
     if args.check:
-        print(f"run.sh: {args.scenario}: valid, nothing started ({len(variants)} run(s)"
-              + (f": {', '.join(schemes)}" if schemes else "") + ")", file=sys.stderr)
+        print(
+            f"run.sh: {args.scenario}: valid, nothing started ({len(variants)} run(s)"
+            + (f": {', '.join(schemes)}" if schemes else "")
+            + ")",
+            file=sys.stderr,
+        )
         return 0
     name = scenario_name(args.scenario)
     if args.viz:
         warning = open_wide_warning(args.viz_host)
         if warning:
             print(f"run.sh: {warning}", file=sys.stderr)
-        print(f"run.sh: watch live in Foxglove: open connection {viewer_url(args.viz_host, args.viz_port)} "
-              "(layout: config/foxglove/usvuav.json)" + ("" if args.realtime else
-                                                          "; --realtime paces the run to the wall clock"),
-              file=sys.stderr)
+        print(
+            f"run.sh: watch live in Foxglove: open connection {viewer_url(args.viz_host, args.viz_port)} "
+            "(layout: config/foxglove/usvuav.json)"
+            + ("" if args.realtime else "; --realtime paces the run to the wall clock"),
+            file=sys.stderr,
+        )
     top = args.out or Path("runs") / f"{name}-{datetime.now().strftime('%Y%m%d-%H%M%S')}"
     dirs = [top / sch if sch else top for sch, _ in variants]
     for d in dirs:
@@ -234,8 +268,9 @@ def _write_report(args, dirs, top: Path) -> int:
     return code
 
 
-def run_one(args, cfg: dict, name: str, run_dir: Path, scheme: str | None = None,
-            interrupts: Interrupts | None = None) -> dict:
+def run_one(
+    args, cfg: dict, name: str, run_dir: Path, scheme: str | None = None, interrupts: Interrupts | None = None
+) -> dict:
     """Start the nodes of one configuration (of ``scheme``, when the run was asked for one), supervise
     them, write the bag and metrics.json."""
     interrupts = interrupts or Interrupts()
@@ -250,8 +285,17 @@ def run_one(args, cfg: dict, name: str, run_dir: Path, scheme: str | None = None
         reason = reason or f"recorder exited with code {procs['recorder'].returncode}"
     if reason:
         _print_log_tails(run_dir, procs)
-    metrics = run_fields(name, cfg, scheme, namespace=args.namespace, realtime_rate=cfg["plant"]["realtime_rate"],
-                         respawns=processes.respawns, aborted=reason is not None, reason=reason or "", wall_time_s=wall)
+    metrics = run_fields(
+        name,
+        cfg,
+        scheme,
+        namespace=args.namespace,
+        realtime_rate=cfg["plant"]["realtime_rate"],
+        respawns=processes.respawns,
+        aborted=reason is not None,
+        reason=reason or "",
+        wall_time_s=wall,
+    )
     cfg["_namespace"] = args.namespace
     finish_metrics(run_dir, cfg, metrics, reached_s=processes.progress.t if processes.progress else None)
     print_summary(metrics, run_dir)
@@ -268,8 +312,10 @@ def _prepare_run(args, cfg: dict, name: str, run_dir: Path) -> tuple[list, Path,
     params = run_dir / "params.yaml"
     write_params_file(cfg, params, args.namespace)
     env = ros_env()
-    print(f"run.sh: scenario {name}, seed {cfg['plant']['seed']}, ROS_DOMAIN_ID={env['ROS_DOMAIN_ID']}, "
-          f"output {run_dir}", file=sys.stderr)
+    print(
+        f"run.sh: scenario {name}, seed {cfg['plant']['seed']}, ROS_DOMAIN_ID={env['ROS_DOMAIN_ID']}, output {run_dir}",
+        file=sys.stderr,
+    )
     return nodes, params, env
 
 
@@ -282,7 +328,7 @@ def last_error(log: Path) -> str:
         return ""
     tb = max((i for i, ln in enumerate(lines) if ln.startswith("Traceback (most recent call last)")), default=None)
     if tb is not None:
-        tail = [ln for ln in lines[tb + 1:] if ln and not ln[0].isspace()]
+        tail = [ln for ln in lines[tb + 1 :] if ln and not ln[0].isspace()]
         if tail:
             return tail[0]
     return next((ln for ln in reversed(lines) if "ERROR" in ln or "FATAL" in ln), "")
@@ -292,8 +338,9 @@ def death_reason(what: str, rc: int, log: Path) -> str:
     """``node guidance died with exit code 1: ValueError: ... (log: .../guidance.log)``: metrics.json's
     reason and the line run.sh prints."""
     why = last_error(log)
-    how = f"exit code {rc}" + (f" (killed by {signal.Signals(-rc).name})" if rc < 0 and -rc in
-                               signal.valid_signals() else "")
+    how = f"exit code {rc}" + (
+        f" (killed by {signal.Signals(-rc).name})" if rc < 0 and -rc in signal.valid_signals() else ""
+    )
     return f"{what} with {how}" + (f": {why}" if why else "") + f" (log: {log})"
 
 
@@ -393,22 +440,36 @@ class _NodeProcesses:
         # dead incarnation stays matched): SIGTERM, stop now
         dead = bool(self.respawns) or (self.reason is not None and " died " in self.reason)
         sinks = ("recorder", "foxglove_bridge")  # they take what the others sent: stopped after them
-        _stop(self.procs, [n for n, _ in self.nodes if n not in sinks], signal.SIGTERM if dead else signal.SIGINT,
-              5.0 if dead else 40.0)
+        _stop(
+            self.procs,
+            [n for n, _ in self.nodes if n not in sinks],
+            signal.SIGTERM if dead else signal.SIGINT,
+            5.0 if dead else 40.0,
+        )
         _stop(self.procs, [n for n in sinks if n in self.procs], signal.SIGINT, 20.0)
 
 
-def run_one_in_process(args, cfg: dict, name: str, run_dir: Path, scheme: str | None = None,
-                       interrupts: Interrupts | None = None) -> dict:
+def run_one_in_process(
+    args, cfg: dict, name: str, run_dir: Path, scheme: str | None = None, interrupts: Interrupts | None = None
+) -> dict:
     """The --single-process mode: every node in this process (single_process.py)."""
     from usvuav_sim.run.single_process import run_single_process
 
     run_dir.mkdir(parents=True, exist_ok=True)
     write_params_file(cfg, run_dir / "params.yaml", args.namespace)
     res = run_single_process(cfg, run_dir, quiet=args.quiet, namespace=args.namespace)
-    metrics = run_fields(name, cfg, scheme, namespace=args.namespace, realtime_rate=cfg["plant"]["realtime_rate"],
-                         mode="single_process", respawns=[], aborted=bool(res["aborted"]),
-                         reason=res.get("reason", ""), wall_time_s=res["wall_time_s"])
+    metrics = run_fields(
+        name,
+        cfg,
+        scheme,
+        namespace=args.namespace,
+        realtime_rate=cfg["plant"]["realtime_rate"],
+        mode="single_process",
+        respawns=[],
+        aborted=bool(res["aborted"]),
+        reason=res.get("reason", ""),
+        wall_time_s=res["wall_time_s"],
+    )
     finish_metrics(run_dir, dict(cfg, _namespace=args.namespace), metrics)
     print_summary(metrics, run_dir)
     return metrics

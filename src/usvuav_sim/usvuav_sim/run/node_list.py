@@ -1,4 +1,5 @@
 """The nodes of a run, in start order, with their modules (from the modules themselves) and classes."""
+
 from __future__ import annotations
 
 from usvuav_control.nodes import quantizer_channel_node, uav_controller_node, usv_controller_node

@@ -18,6 +18,7 @@ on its own and writes metrics.json like the launcher does.
 Node logs (rcutils) go to this process's stderr, not to run_dir/logs/ as in the
 multi-process mode; ``quiet`` also lowers the nodes' log level to WARN.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -32,7 +33,6 @@ from datetime import datetime
 from pathlib import Path
 
 from usvuav_msgs_py.params import ConfigError, scenario_name, write_params_file
-
 from usvuav_sim.analysis.runs import finish_metrics, run_fields
 from usvuav_sim.run.interrupts import Interrupts
 from usvuav_sim.run.intra_process import IntraProcessRoutes, Taps, in_process
@@ -62,9 +62,17 @@ def _node_params(cfg: dict, names: list, run_dir: Path) -> dict:
     return params
 
 
-def run_single_process(cfg: dict, run_dir: Path, quiet: bool = False, progress_cb=None, *,
-                       domain_id: int | None = None, namespace: str = "", wall_limit_s: float = 3600.0,
-                       bag_in_child: bool = True) -> dict:
+def run_single_process(
+    cfg: dict,
+    run_dir: Path,
+    quiet: bool = False,
+    progress_cb=None,
+    *,
+    domain_id: int | None = None,
+    namespace: str = "",
+    wall_limit_s: float = 3600.0,
+    bag_in_child: bool = True,
+) -> dict:
     """Run the system described by ``cfg`` with every node in this process; returns a summary.
 
     Parameters
@@ -94,16 +102,34 @@ def run_single_process(cfg: dict, run_dir: Path, quiet: bool = False, progress_c
     SIGINT and SIGTERM (when called from the main thread) stop the loop; the bag is closed
     in every case, also when a node raises.
     """
-    return _SingleProcessRun(cfg, run_dir, quiet, progress_cb, domain_id=domain_id, namespace=namespace,
-                             wall_limit_s=wall_limit_s, bag_in_child=bag_in_child).run()
+    return _SingleProcessRun(
+        cfg,
+        run_dir,
+        quiet,
+        progress_cb,
+        domain_id=domain_id,
+        namespace=namespace,
+        wall_limit_s=wall_limit_s,
+        bag_in_child=bag_in_child,
+    ).run()
 
 
 class _SingleProcessRun:
     """One call of `run_single_process`: its Context, the nodes built, their executor, and ``out``,
     the dict it returns (filled in as the run goes; its cleanup always closes the bag first)."""
 
-    def __init__(self, cfg: dict, run_dir: Path, quiet: bool, progress_cb, *, domain_id: int | None,
-                 namespace: str, wall_limit_s: float, bag_in_child: bool):
+    def __init__(
+        self,
+        cfg: dict,
+        run_dir: Path,
+        quiet: bool,
+        progress_cb,
+        *,
+        domain_id: int | None,
+        namespace: str,
+        wall_limit_s: float,
+        bag_in_child: bool,
+    ):
         self.t_call = time.monotonic()
         self.run_dir = Path(run_dir)
         self.quiet, self.progress_cb, self.namespace = quiet, progress_cb, namespace
@@ -151,13 +177,22 @@ class _SingleProcessRun:
         if threading.current_thread() is threading.main_thread():
             self.old_handlers = {s: signal.signal(s, self._on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
         self.ctx = Context()
-        rclpy.init(args=[], context=self.ctx, domain_id=self.domain_id,
-                   signal_handler_options=SignalHandlerOptions.NO)
+        rclpy.init(args=[], context=self.ctx, domain_id=self.domain_id, signal_handler_options=SignalHandlerOptions.NO)
         if self.progress_cb is None and not self.quiet:
             self.progress_cb = self.printer = ProgressLine()
-        self.out = {"steps": 0, "wall_time_s": 0.0, "startup_s": None, "lockstep_s": None, "aborted": True,
-                    "reason": "", "exit_code": 0, "lost_commands": 0, "bag_messages": 0, "nodes": self.names,
-                    "domain_id": self.domain_id}
+        self.out = {
+            "steps": 0,
+            "wall_time_s": 0.0,
+            "startup_s": None,
+            "lockstep_s": None,
+            "aborted": True,
+            "reason": "",
+            "exit_code": 0,
+            "lost_commands": 0,
+            "bag_messages": 0,
+            "nodes": self.names,
+            "domain_id": self.domain_id,
+        }
 
     def _build_nodes(self) -> bool:
         """The nodes in start order; False, ``out`` saying which and why, on a configuration error."""
@@ -178,17 +213,23 @@ class _SingleProcessRun:
         namespace = self.namespace
         if self.quiet:  # before the node exists: its constructor logs too
             rclpy.logging.get_logger(".".join([*namespace.strip("/").split("/"), n]).lstrip(".")).set_level(
-                LoggingSeverity.WARN)
+                LoggingSeverity.WARN
+            )
         if n in ("recorder", "foxglove_bridge"):  # the taps: fed by the publishers themselves
-            self.nodes[n] = cls(context=self.ctx, namespace=namespace or None,
-                                parameter_overrides=_overrides(self.params[n]), tap=True,
-                                **({"bag_in_child": self.bag_in_child} if n == "recorder" else {}))
+            self.nodes[n] = cls(
+                context=self.ctx,
+                namespace=namespace or None,
+                parameter_overrides=_overrides(self.params[n]),
+                tap=True,
+                **({"bag_in_child": self.bag_in_child} if n == "recorder" else {}),
+            )
             if n == "recorder":
                 self.routes = IntraProcessRoutes(self.nodes[n].topic_types)
             self.taps = Taps(*(self.nodes[t] for t in ("recorder", "foxglove_bridge") if t in self.nodes))
         else:
             self.nodes[n] = in_process(cls, self.routes, self.taps)(
-                context=self.ctx, namespace=namespace or None, parameter_overrides=_overrides(self.params[n]))
+                context=self.ctx, namespace=namespace or None, parameter_overrides=_overrides(self.params[n])
+            )
 
     def _attach_nodes(self) -> None:
         """Every node on the run's one executor."""
@@ -245,9 +286,13 @@ class _SingleProcessRun:
         if plant.done and plant.exit_code != 0:
             reason = f"plant exited with code {plant.exit_code}"
         # nothing to drain: the recorder took every message when it was published
-        self.out.update(steps=plant.k + 1 if plant.started else 0, aborted=bool(reason), reason=reason,
-                        exit_code=plant.exit_code if plant.exit_code else (1 if reason else 0),
-                        lost_commands=plant.lost_commands)
+        self.out.update(
+            steps=plant.k + 1 if plant.started else 0,
+            aborted=bool(reason),
+            reason=reason,
+            exit_code=plant.exit_code if plant.exit_code else (1 if reason else 0),
+            lost_commands=plant.lost_commands,
+        )
 
     def _clean_up(self) -> None:
         """Whatever happened: the bag closed first, then the viewers, the nodes, the Context, the
@@ -262,8 +307,11 @@ class _SingleProcessRun:
                 nodes["recorder"].close()
             except Exception as e:  # the bag writer failed: say so, and still clean up below
                 traceback.print_exc(file=sys.stderr)
-                out.update(aborted=True, exit_code=out["exit_code"] or 1,
-                           reason="; ".join(r for r in (out["reason"], f"bag not closed: {e}") if r))
+                out.update(
+                    aborted=True,
+                    exit_code=out["exit_code"] or 1,
+                    reason="; ".join(r for r in (out["reason"], f"bag not closed: {e}") if r),
+                )
             out["bag_messages"] = nodes["recorder"].bag.count
         if "foxglove_bridge" in nodes:
             try:
@@ -286,9 +334,12 @@ class _SingleProcessRun:
 
 # ---------------------------------------------------------------- command line
 
+
 def main(argv=None) -> None:
-    ap = argparse.ArgumentParser(prog="python -m usvuav_sim.run.single_process",
-                                 description="Run a usvuav scenario with every node in one process.")
+    ap = argparse.ArgumentParser(
+        prog="python -m usvuav_sim.run.single_process",
+        description="Run a usvuav scenario with every node in one process.",
+    )
     ap.add_argument("--scenario", default="mission", help="scenario name in config/scenarios or a YAML file")
     ap.add_argument("--out", type=Path, help="run folder (default runs/<scenario>-<time>-sp)")
     ap.add_argument("--seed", type=int, help="seed of the run's random generator (overrides the scenario)")
@@ -310,9 +361,16 @@ def main(argv=None) -> None:
     run_dir.mkdir(parents=True, exist_ok=True)
     write_params_file(cfg, run_dir / "params.yaml")
     res = run_single_process(cfg, run_dir, quiet=args.quiet, wall_limit_s=args.wall_limit)
-    metrics = run_fields(name, cfg, namespace="", realtime_rate=cfg["plant"]["realtime_rate"],
-                         aborted=res["aborted"], reason=res["reason"], wall_time_s=res["wall_time_s"],
-                         single_process=res)
+    metrics = run_fields(
+        name,
+        cfg,
+        namespace="",
+        realtime_rate=cfg["plant"]["realtime_rate"],
+        aborted=res["aborted"],
+        reason=res["reason"],
+        wall_time_s=res["wall_time_s"],
+        single_process=res,
+    )
     finish_metrics(run_dir, cfg, metrics)
     print_summary(metrics, run_dir)
     sys.exit(1 if metrics["aborted"] else 0)

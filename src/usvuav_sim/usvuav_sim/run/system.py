@@ -1,6 +1,7 @@
 """What every run shares, ROS-free: its configuration with every package's checks, its ROS domain,
 its progress line and its summary (one copy each, for the launcher, the single-process mode,
 campaigns, the benchmark and the closed loop). The nodes it starts: ``usvuav_sim.run.node_list``."""
+
 from __future__ import annotations
 
 import fcntl
@@ -147,23 +148,35 @@ class ProgressLine:
 def print_summary(m: dict, run_dir) -> None:
     """The few lines a finished run prints (metrics.json has the rest)."""
     u = m.get("usv", {})
-    print(f"run.sh: {'ABORTED: ' + m['reason'] if m['aborted'] else 'done'}: {m.get('steps', 0)} steps, "
-          f"{m.get('sim_time_s', 0):.1f} s sim in {m['wall_time_s']:.1f} s wall", file=sys.stderr)
+    print(
+        f"run.sh: {'ABORTED: ' + m['reason'] if m['aborted'] else 'done'}: {m.get('steps', 0)} steps, "
+        f"{m.get('sim_time_s', 0):.1f} s sim in {m['wall_time_s']:.1f} s wall",
+        file=sys.stderr,
+    )
     if "bag_reindexed" in m:
         r = m["bag_reindexed"]
         reached = f" of the {r['run_reached_s']:.1f} s the run had reached" if "run_reached_s" in r else ""
-        print(f"  the recorder did not close the bag: reindexed, {r['messages']} messages to t = {r['end_s']:.1f} s"
-              f"{reached} recovered (usvuav-bag reindex)", file=sys.stderr)
+        print(
+            f"  the recorder did not close the bag: reindexed, {r['messages']} messages to t = {r['end_s']:.1f} s"
+            f"{reached} recovered (usvuav-bag reindex)",
+            file=sys.stderr,
+        )
     a = m.get("uav", {})
     if a:
-        print(f"  UAV: MAE x_ae {a['mae_x_ae_m']:.3f} m, y_ae {a['mae_y_ae_m']:.3f} m, z_ae {a['mae_z_ae_m']:.3f} m, "
-              f"psi_ae {a['mae_psi_ae_deg']:.2f} deg, max tilt {a['max_tilt_deg']:.1f} deg, "
-              f"rendezvous distance {a['rendezvous_distance_m']:.2f} m, phases "
-              + ", ".join(f"{k} {v:.1f} s" for k, v in a["phase_times_s"].items()), file=sys.stderr)
+        print(
+            f"  UAV: MAE x_ae {a['mae_x_ae_m']:.3f} m, y_ae {a['mae_y_ae_m']:.3f} m, z_ae {a['mae_z_ae_m']:.3f} m, "
+            f"psi_ae {a['mae_psi_ae_deg']:.2f} deg, max tilt {a['max_tilt_deg']:.1f} deg, "
+            f"rendezvous distance {a['rendezvous_distance_m']:.2f} m, phases "
+            + ", ".join(f"{k} {v:.1f} s" for k, v in a["phase_times_s"].items()),
+            file=sys.stderr,
+        )
     if u:
-        print(f"  USV: path_completed {u['path_completed']}, MAE z_se {u['mae_z_se_m']:.3f} m, "
-              f"MAE psi_e {u['mae_psi_e_deg']:.3f} deg, MCI tau_u {u['mci_tau_u']:.4g} N, tau_r {u['mci_tau_r']:.4g} N m, "
-              f"transmissions tau_u {u['transmissions_tau_u']} ({100 * u['transmission_fraction_tau_u']:.1f} %), "
-              f"tau_r {u['transmissions_tau_r']} ({100 * u['transmission_fraction_tau_r']:.1f} %), "
-              f"lost {u['lost_commands']}", file=sys.stderr)
+        print(
+            f"  USV: path_completed {u['path_completed']}, MAE z_se {u['mae_z_se_m']:.3f} m, "
+            f"MAE psi_e {u['mae_psi_e_deg']:.3f} deg, MCI tau_u {u['mci_tau_u']:.4g} N, tau_r {u['mci_tau_r']:.4g} N m, "
+            f"transmissions tau_u {u['transmissions_tau_u']} ({100 * u['transmission_fraction_tau_u']:.1f} %), "
+            f"tau_r {u['transmissions_tau_r']} ({100 * u['transmission_fraction_tau_r']:.1f} %), "
+            f"lost {u['lost_commands']}",
+            file=sys.stderr,
+        )
     print(f"  bag: {run_dir / 'bag'}\n  metrics: {run_dir / 'metrics.json'}", file=sys.stderr)

@@ -17,6 +17,7 @@
   with EventsExecutor.spin_once; Ctrl-C / SIGTERM end the verb cleanly (exit 0;
   hz prints its last statistics).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -38,6 +39,7 @@ TRUNCATE = 128  # like ros2 topic echo: longer strings and arrays are cut
 
 
 # ------------------------------------------------------------------ formatting (pure, no rclpy)
+
 
 def is_message(v) -> bool:
     return hasattr(v, "get_fields_and_field_types")
@@ -99,7 +101,7 @@ def _yaml_lines(msg, indent: int, truncate) -> list[str]:
                 if is_message(item):
                     sub = _yaml_lines(item, indent + 2, truncate)
                     if sub:
-                        sub[0] = f"{pad}- " + sub[0][indent + 2:]
+                        sub[0] = f"{pad}- " + sub[0][indent + 2 :]
                         out += sub
                     else:
                         out.append(f"{pad}- {{}}")
@@ -160,16 +162,24 @@ def rate_stats(stamps) -> dict | None:
         return None
     d = [b - a for a, b in zip(t, t[1:])]
     mean = sum(d) / len(d)
-    return {"rate_hz": (1.0 / mean) if mean > 0 else math.inf, "min_s": min(d), "max_s": max(d),
-            "std_s": statistics.pstdev(d), "window": len(t)}
+    return {
+        "rate_hz": (1.0 / mean) if mean > 0 else math.inf,
+        "min_s": min(d),
+        "max_s": max(d),
+        "std_s": statistics.pstdev(d),
+        "window": len(t),
+    }
 
 
 def format_rate(s: dict) -> str:
-    return (f"average rate: {s['rate_hz']:.3f}\n"
-            f"\tmin: {s['min_s']:.3f}s max: {s['max_s']:.3f}s std dev: {s['std_s']:.5f}s window: {s['window']}")
+    return (
+        f"average rate: {s['rate_hz']:.3f}\n"
+        f"\tmin: {s['min_s']:.3f}s max: {s['max_s']:.3f}s std dev: {s['std_s']:.5f}s window: {s['window']}"
+    )
 
 
 # ------------------------------------------------------------------ ROS side
+
 
 class Session:
     """A fresh context, one hidden node, an EventsExecutor; SIGINT/SIGTERM set ``stop``."""
@@ -188,8 +198,9 @@ class Session:
         self.ctx = rclpy.context.Context()
         rclpy.init(args=ros_args, context=self.ctx, signal_handler_options=SignalHandlerOptions.NO)
         # a leading underscore hides the node, as the ros2 CLI does with its own
-        self.node = rclpy.create_node(f"_{name}_{os.getpid()}", context=self.ctx,
-                                      start_parameter_services=False, enable_rosout=False)
+        self.node = rclpy.create_node(
+            f"_{name}_{os.getpid()}", context=self.ctx, start_parameter_services=False, enable_rosout=False
+        )
         self.executor = make_executor(self.ctx)
         self.executor.add_node(self.node)
         self.domain_id = self.ctx.get_domain_id()
@@ -234,9 +245,12 @@ def absolute(topic: str) -> str:
 
 
 def not_found(session: Session, topic: str, timeout_s: float) -> int:
-    print(f"usvuav-topic: topic {topic} not seen on ROS_DOMAIN_ID={session.domain_id} within {timeout_s:g} s "
-          f"(is the publisher running on this domain id? ROS_AUTOMATIC_DISCOVERY_RANGE="
-          f"{os.environ.get('ROS_AUTOMATIC_DISCOVERY_RANGE', 'SUBNET (default)')})", file=sys.stderr)
+    print(
+        f"usvuav-topic: topic {topic} not seen on ROS_DOMAIN_ID={session.domain_id} within {timeout_s:g} s "
+        f"(is the publisher running on this domain id? ROS_AUTOMATIC_DISCOVERY_RANGE="
+        f"{os.environ.get('ROS_AUTOMATIC_DISCOVERY_RANGE', 'SUBNET (default)')})",
+        file=sys.stderr,
+    )
     return 1
 
 
@@ -250,19 +264,26 @@ def _import_type(type_name: str):
         return None
 
 
-def subscriber_qos(session: Session, topic: str, reliability: str = "auto", transient_local: bool = False,
-                   depth: int = 100):
+def subscriber_qos(
+    session: Session, topic: str, reliability: str = "auto", transient_local: bool = False, depth: int = 100
+):
     """A QoS that matches the topic's publishers (see the module docstring)."""
     from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
     pubs = session.node.get_publishers_info_by_topic(topic)
     if reliability == "auto":
-        rel = ReliabilityPolicy.RELIABLE if all(
-            p.qos_profile.reliability == ReliabilityPolicy.RELIABLE for p in pubs) else ReliabilityPolicy.BEST_EFFORT
+        rel = (
+            ReliabilityPolicy.RELIABLE
+            if all(p.qos_profile.reliability == ReliabilityPolicy.RELIABLE for p in pubs)
+            else ReliabilityPolicy.BEST_EFFORT
+        )
     else:
         rel = ReliabilityPolicy.RELIABLE if reliability == "reliable" else ReliabilityPolicy.BEST_EFFORT
-    dur = DurabilityPolicy.TRANSIENT_LOCAL if transient_local and pubs and all(
-        p.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for p in pubs) else DurabilityPolicy.VOLATILE
+    dur = (
+        DurabilityPolicy.TRANSIENT_LOCAL
+        if transient_local and pubs and all(p.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for p in pubs)
+        else DurabilityPolicy.VOLATILE
+    )
     return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth, reliability=rel, durability=dur)
 
 
@@ -285,8 +306,10 @@ def cmd_list(session: Session, args) -> int:
     while session.running() and not others() and time.monotonic() < deadline:
         session.spin(0.05)
     if not others():
-        print(f"usvuav-topic: no (visible) ROS node seen on ROS_DOMAIN_ID={session.domain_id} "
-              f"within {args.timeout:g} s", file=sys.stderr)
+        print(
+            f"usvuav-topic: no (visible) ROS node seen on ROS_DOMAIN_ID={session.domain_id} within {args.timeout:g} s",
+            file=sys.stderr,
+        )
     # let the rest of the graph arrive: until the topic list is quiet for 0.5 s
     session.settle(lambda: session.node.get_topic_names_and_types(), 0.5, max(0.5, deadline - time.monotonic()))
     for name, types in sorted(session.node.get_topic_names_and_types()):
@@ -294,15 +317,17 @@ def cmd_list(session: Session, args) -> int:
     return 0
 
 
-def _wait_first_message(session: Session, received, topic: str, type_name: str,
-                        timeout: float | None) -> int | None:
+def _wait_first_message(session: Session, received, topic: str, type_name: str, timeout: float | None) -> int | None:
     """Spin until ``received()`` counts a message: None once one came, else the exit code, 1 after
     ``timeout`` seconds (None: no bound) with a line naming the topic, 0 when stopped before."""
     deadline = time.monotonic() + timeout if timeout is not None else math.inf
     while session.running() and received() == 0:
         if time.monotonic() > deadline:
-            print(f"usvuav-topic: no message on {topic} [{type_name}] within {timeout:g} s "
-                  f"(publishers: {session.node.count_publishers(topic)})", file=sys.stderr)
+            print(
+                f"usvuav-topic: no message on {topic} [{type_name}] within {timeout:g} s "
+                f"(publishers: {session.node.count_publishers(topic)})",
+                file=sys.stderr,
+            )
             return 1
         session.spin(0.05)
     return None if received() else 0
@@ -396,17 +421,19 @@ def _endpoint_text(e) -> str:
 
     q = e.qos_profile
     hist = q.history.name + (f" ({q.depth})" if q.history == HistoryPolicy.KEEP_LAST else "")
-    return "\n".join([
-        f"Node name: {e.node_name}",
-        f"Node namespace: {e.node_namespace}",
-        f"Topic type: {e.topic_type}",
-        f"Endpoint type: {e.endpoint_type.name}",
-        "QoS profile:",
-        f"  Reliability: {q.reliability.name}",
-        f"  History (Depth): {hist}",
-        f"  Durability: {q.durability.name}",
-        f"  Liveliness: {q.liveliness.name}",
-    ])
+    return "\n".join(
+        [
+            f"Node name: {e.node_name}",
+            f"Node namespace: {e.node_namespace}",
+            f"Topic type: {e.topic_type}",
+            f"Endpoint type: {e.endpoint_type.name}",
+            "QoS profile:",
+            f"  Reliability: {q.reliability.name}",
+            f"  History (Depth): {hist}",
+            f"  Durability: {q.durability.name}",
+            f"  Liveliness: {q.liveliness.name}",
+        ]
+    )
 
 
 def cmd_info(session: Session, args) -> int:
@@ -443,9 +470,14 @@ def parse_args(argv):
     sub = ap.add_subparsers(dest="verb", required=True)
 
     def with_timeout(p):
-        p.add_argument("--timeout", type=float, default=DEFAULT_TIMEOUT_S, metavar="S",
-                       help=f"bound on the wait for the topic, and with echo -n/--once or hz --duration "
-                            f"for its first message [s] (default {DEFAULT_TIMEOUT_S:g})")
+        p.add_argument(
+            "--timeout",
+            type=float,
+            default=DEFAULT_TIMEOUT_S,
+            metavar="S",
+            help=f"bound on the wait for the topic, and with echo -n/--once or hz --duration "
+            f"for its first message [s] (default {DEFAULT_TIMEOUT_S:g})",
+        )
         return p
 
     p = with_timeout(sub.add_parser("list", help="topics in the graph"))
@@ -459,14 +491,20 @@ def parse_args(argv):
     p.add_argument("--no-header", action="store_true", help="with --csv: no header line")
     p.add_argument("--full-length", action="store_true", help=f"do not cut strings/arrays at {TRUNCATE}")
     p.add_argument("--qos-reliability", choices=["auto", "reliable", "best_effort"], default="auto")
-    p.add_argument("--transient-local", action="store_true",
-                   help="also take the history transient-local publishers keep")
+    p.add_argument(
+        "--transient-local", action="store_true", help="also take the history transient-local publishers keep"
+    )
 
     p = with_timeout(sub.add_parser("hz", help="receive rate of a topic"))
     p.add_argument("topic")
     p.add_argument("-w", "--window", type=int, default=10000, metavar="N", help="messages in the window")
-    p.add_argument("--duration", type=float, default=0.0, metavar="S",
-                   help="stop S seconds after the first message (default: run until stopped)")
+    p.add_argument(
+        "--duration",
+        type=float,
+        default=0.0,
+        metavar="S",
+        help="stop S seconds after the first message (default: run until stopped)",
+    )
     p.add_argument("--qos-reliability", choices=["auto", "reliable", "best_effort"], default="auto")
 
     p = with_timeout(sub.add_parser("info", help="type, publishers and subscriptions of a topic"))

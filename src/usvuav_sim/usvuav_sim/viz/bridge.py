@@ -11,6 +11,7 @@ What foxglove_bridge does for a ROS graph, for the bytes we already have:
 - the server (foxglove-sdk, Rust) sends from its own threads with a per-viewer backlog that drops
   the oldest message when a viewer is slow: ``forward`` never waits for a viewer.
 """
+
 from __future__ import annotations
 
 import ipaddress
@@ -30,10 +31,19 @@ LATCHED_NAMES = (topics.USV_PATH, topics.GUIDANCE_MARKERS)
 def add_viz_arguments(ap) -> None:
     """--viz, --viz-host, --viz-port: the same for run.sh and replay.sh."""
     ap.add_argument("--viz", action="store_true", help="serve the topics live to Foxglove (a WebSocket server)")
-    ap.add_argument("--viz-host", default=DEFAULT_HOST, metavar="H",
-                    help=f"with --viz: the address to listen on (default {DEFAULT_HOST}: this machine only)")
-    ap.add_argument("--viz-port", type=int, default=DEFAULT_PORT, metavar="P",
-                    help=f"with --viz: the port (default {DEFAULT_PORT}; 0: any free port)")
+    ap.add_argument(
+        "--viz-host",
+        default=DEFAULT_HOST,
+        metavar="H",
+        help=f"with --viz: the address to listen on (default {DEFAULT_HOST}: this machine only)",
+    )
+    ap.add_argument(
+        "--viz-port",
+        type=int,
+        default=DEFAULT_PORT,
+        metavar="P",
+        help=f"with --viz: the port (default {DEFAULT_PORT}; 0: any free port)",
+    )
 
 
 def check_viz_address(host: str, port: int) -> int:
@@ -48,8 +58,10 @@ def check_viz_address(host: str, port: int) -> int:
             s.bind(address)
             return s.getsockname()[1]
     except OSError as e:
-        raise ValueError(f"--viz-host {host} --viz-port {port}: cannot listen there ({e.strerror or e}); "
-                         "choose another port (0: any free one)") from None
+        raise ValueError(
+            f"--viz-host {host} --viz-port {port}: cannot listen there ({e.strerror or e}); "
+            "choose another port (0: any free one)"
+        ) from None
 
 
 def open_wide_warning(host: str) -> str:
@@ -58,8 +70,14 @@ def open_wide_warning(host: str) -> str:
         local = host == "localhost" or ipaddress.ip_address(host).is_loopback
     except ValueError:
         local = False
-    return "" if local else (f"WARNING: --viz-host {host}: the Foxglove server is open to every host that "
-                             "can reach this one; anyone there can watch the run (no authentication)")
+    return (
+        ""
+        if local
+        else (
+            f"WARNING: --viz-host {host}: the Foxglove server is open to every host that "
+            "can reach this one; anyone there can watch the run (no authentication)"
+        )
+    )
 
 
 def message_definition(type_name: str) -> str:
@@ -83,26 +101,43 @@ class FoxgloveBridge:
     message a new subscriber gets at once. ``port`` 0 picks a free port (see :attr:`port`).
     """
 
-    def __init__(self, topic_types: dict, host: str = DEFAULT_HOST, port: int = DEFAULT_PORT,
-                 clock_topic: str | None = "/clock", latched=(), name: str = "usvuav",
-                 backlog: int = 1024):
+    def __init__(
+        self,
+        topic_types: dict,
+        host: str = DEFAULT_HOST,
+        port: int = DEFAULT_PORT,
+        clock_topic: str | None = "/clock",
+        latched=(),
+        name: str = "usvuav",
+        backlog: int = 1024,
+    ):
         import foxglove
         from foxglove.websocket import Capability
 
         self.context = foxglove.Context()
         self.types = dict(topic_types)
         self.channels = {
-            topic: foxglove.Channel(topic, message_encoding="cdr", context=self.context,
-                                    schema=foxglove.Schema(name=ty, encoding="ros2msg",
-                                                           data=message_definition(ty).encode()))
-            for topic, ty in self.types.items()}
+            topic: foxglove.Channel(
+                topic,
+                message_encoding="cdr",
+                context=self.context,
+                schema=foxglove.Schema(name=ty, encoding="ros2msg", data=message_definition(ty).encode()),
+            )
+            for topic, ty in self.types.items()
+        }
         self.clock_topic = clock_topic
         self._lock = threading.Lock()
         self.latched = {t: None for t in latched if t in self.channels}  # topic -> (data, log time)
         self._by_channel_id = {ch.id(): topic for topic, ch in self.channels.items()}
         self.server = foxglove.start_server(
-            name=name, host=host, port=port, capabilities=[Capability.Time], context=self.context,
-            server_listener=_Listener(self), message_backlog_size=backlog)
+            name=name,
+            host=host,
+            port=port,
+            capabilities=[Capability.Time],
+            context=self.context,
+            server_listener=_Listener(self),
+            message_backlog_size=backlog,
+        )
         self.host = host
 
     @property
@@ -139,6 +174,7 @@ class FoxgloveBridge:
 
         def send(data: bytes) -> None:
             log(data, stamp(type_name, data), None)  # (foxglove.Channel.log without its type checks)
+
         return send
 
     def _on_subscribe(self, channel_id: int) -> None:

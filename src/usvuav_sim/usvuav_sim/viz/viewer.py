@@ -5,6 +5,7 @@ It speaks the Foxglove WebSocket protocol (subprotocol ``foxglove.sdk.v1``): JSO
 and ``advertise`` from the server, ``subscribe`` from the client, binary message data (op 1:
 uint32 subscription id, uint64 log time, payload) and time (op 2: uint64).
 """
+
 from __future__ import annotations
 
 import json
@@ -23,8 +24,14 @@ class Viewer:
     channels, subscribes, and collects message data by topic (``keep=False``: counts only)
     and the server's time."""
 
-    def __init__(self, port: int, host: str = "127.0.0.1", timeout_s: float = 60.0, keep: bool = True,
-                 subscribe_all: bool = False):
+    def __init__(
+        self,
+        port: int,
+        host: str = "127.0.0.1",
+        timeout_s: float = 60.0,
+        keep: bool = True,
+        subscribe_all: bool = False,
+    ):
         from websockets.sync.client import connect
         from websockets.typing import Subprotocol
 
@@ -32,8 +39,11 @@ class Viewer:
         self._stack = ExitStack()
         while True:
             try:
-                self.ws = self._stack.enter_context(connect(
-                    f"ws://{host}:{port}", subprotocols=[Subprotocol(SUBPROTOCOL)], open_timeout=5, max_size=None))
+                self.ws = self._stack.enter_context(
+                    connect(
+                        f"ws://{host}:{port}", subprotocols=[Subprotocol(SUBPROTOCOL)], open_timeout=5, max_size=None
+                    )
+                )
                 break
             except OSError:
                 if time.monotonic() > deadline:
