@@ -157,6 +157,8 @@ usv_controller:
     law: adaptive_fuzzy_dsc    # a registered ship law (docs/extending.md): adaptive_fuzzy_dsc (the paper's), los_pid
     adaptation: "on"           # on | off (the ablation: every estimate held at its initial value)
     diagnostics_period_s: 1.0  # sim time between the estimates on /diagnostics (metrics.json: adaptation)
+    applied_ages: false        # set at load: whether the link has faults (and publishes the applied ages)
+    applied_max_age_s: 1.0     # set at load: plant.command_policy.usv.max_age_s
     # eq (58), where they stand; the retuned ones say why in docs/equations.md ("Loops and bandwidths")
     k_ue: 0.3                  # eq (58) gives 5.1: the outer loop must be slower than the surge loop it drives
     k_re: 0.25                 # eq (58) gives 3.7: below a third of the yaw-rate loop it drives (0.88 1/s)

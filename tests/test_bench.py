@@ -431,6 +431,14 @@ def test_quick_floor_graph_and_campaign_blocks(tmp_path):
     r = json.loads(out.read_text())
     fg = r["floor_graph"]
     assert fg["all_done"] and fg["steps"] == 300 and fg["steps_per_s"] > 0
+    # the guide's benchmark page is this bench.json's table, row by row (usvuav-docs results --bench)
+    from usvuav_sim.bench.table import _rows
+    from usvuav_sim.docs.bench import page
+
+    text = page(r, "usvuav-docs results x --bench bench.json", [])
+    for row in _rows(r):
+        assert "| " + " | ".join(c.replace("|", "\\|") for c in row) + " |" in text, row
+    assert f"{r['machine']['cores']} cores" in text
     totals = fg["graph"]["totals"]
     # ship_short (no drone): 9 and 18, and /usv/errors to the recorder
     assert (totals["publications_per_step"], totals["deliveries_per_step"]) == (10, 19)

@@ -6,6 +6,7 @@ import time
 
 import pytest
 from conftest import overrides
+from geometry_msgs.msg import PoseStamped, TwistStamped
 
 
 def spin_for(ex, seconds, until=None):
@@ -142,3 +143,61 @@ def test_restarted_controller_catches_up_on_replayed_history(usv_controller):
     spin_for(ex, 5.0, lambda: len(got["cmd"]) >= 2)
     assert node.hygiene.rejected == 0, node.hygiene.counts
     assert len(got["cmd"]) == 2 and cv.stamped(got["cmd"][-1]).t_ns == t_now
+
+
+def test_with_ages_each_step_waits_for_the_ages_of_its_own_command_before(ros_context):
+    """usv_controller.applied_ages (a link with faults): step k joins the ages of what the ship applied
+    over step k-1 (/usv/cmd_age, stamped t_{k-1}) and waits for them only where it sent a command at
+    k-1; a step after a missed one (a respawn, a step the plant gave up on) does not wait; ages past
+    applied_max_age_s hold the law's estimates."""
+    import rclpy
+    from geometry_msgs.msg import WrenchStamped
+
+    from usvuav_control.nodes.usv_controller_node import UsvControllerNode
+    from usvuav_msgs_py import conversions as cv
+    from usvuav_msgs_py import qos, topics
+    from usvuav_msgs_py.runtime import make_executor
+
+    node = UsvControllerNode(context=ros_context, parameter_overrides=overrides({"applied_ages": True}))
+    test = rclpy.create_node("ages_test", context=ros_context)
+    pubs = {
+        "pose": test.create_publisher(PoseStamped, topics.USV_POSE, qos.LOOP),
+        "twist": test.create_publisher(TwistStamped, topics.USV_TWIST, qos.LOOP),
+        "ref_pose": test.create_publisher(PoseStamped, topics.USV_REF_POSE, qos.LOOP),
+        "ref_twist": test.create_publisher(TwistStamped, topics.USV_REF_TWIST, qos.LOOP),
+    }
+    age = test.create_publisher(WrenchStamped, topics.USV_CMD_AGE, qos.LOOP)
+    cmds = []
+    test.create_subscription(WrenchStamped, topics.USV_CMD_RAW, cmds.append, qos.LOOP)
+    ex = make_executor(ros_context)
+    ex.add_node(node)
+    ex.add_node(test)
+    dt = 100_000_000
+    stamps = lambda: [cv.stamped(c).t_ns for c in cmds]  # noqa: E731
+    try:
+        good_step(pubs, 0)  # step 0: nothing before it to wait for
+        spin_for(ex, 3.0, lambda: len(cmds) >= 1)
+        assert stamps() == [0]
+        good_step(pubs, dt)  # step 1 waits for the ages of step 0's command
+        spin_for(ex, 1.0, lambda: len(cmds) >= 2)
+        assert stamps() == [0]
+        age.publish(cv.ship_wrench(0, 0.2, 5.0, topics.USV_FRAME))  # tau_r's applied value 5 s old
+        spin_for(ex, 3.0, lambda: len(cmds) >= 2)
+        assert stamps() == [0, dt]
+        assert node.controller.held == {"tau_u": False, "tau_r": True}
+        # step 2's command goes unanswered (the link rejected it): step 3 waits for its ages; the
+        # plant, its command timeout past, moves on to step 4, which sent no command at step 3 and
+        # so does not wait: the loop goes on
+        age.publish(cv.ship_wrench(dt, 0.2, 0.3, topics.USV_FRAME))
+        good_step(pubs, 2 * dt)
+        spin_for(ex, 3.0, lambda: len(cmds) >= 3)
+        assert stamps() == [0, dt, 2 * dt] and node.controller.held == {"tau_u": False, "tau_r": False}
+        good_step(pubs, 3 * dt)
+        spin_for(ex, 1.0, lambda: len(cmds) >= 4)
+        assert stamps() == [0, dt, 2 * dt]
+        good_step(pubs, 4 * dt)
+        spin_for(ex, 3.0, lambda: len(cmds) >= 4)
+        assert stamps() == [0, dt, 2 * dt, 4 * dt]
+    finally:
+        node.destroy_node()
+        test.destroy_node()

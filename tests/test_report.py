@@ -427,3 +427,24 @@ def test_worse_proposed_and_missing_scheme():
     cs = {c.letter: c for c in CL.claims(vals)}
     assert cs["a"].verdict == "does not hold" and "proposed 3 m = [41] 3 m" in cs["a"].ours
     assert cs["f"].verdict == "cannot be judged" and "no [42] number" in cs["f"].ours
+
+
+def test_the_zoom_window_is_where_the_staircase_changes_most():
+    from usvuav_sim.analysis.figures import _busiest_window, _phase_groups
+
+    t = np.arange(0.0, 300.0, 0.1)
+    cmd = np.zeros_like(t)
+    cmd[(t > 100) & (t < 140)] = np.sign(np.sin(t[(t > 100) & (t < 140)] * 3.0))  # a burst of changes
+    t0, t1 = _busiest_window(t, cmd, 40.0)
+    assert t1 - t0 == pytest.approx(40.0) and 90.0 <= t0 <= 101.0
+    assert _busiest_window(t, np.ones_like(t), 40.0) == (0.0, 40.0)  # never changes: the start
+    assert _busiest_window(t[:200], cmd[:200], 40.0) == (0.0, pytest.approx(19.9))  # shorter: all of it
+    t0, t1 = _busiest_window(t, np.r_[np.zeros(len(t) - 5), [1, 0, 1, 0, 1]], 40.0)
+    assert t1 == pytest.approx(t[-1]) and t1 - t0 == pytest.approx(40.0)  # a burst at the end: inside the run
+    # phases that begin close together share one label
+    u = {
+        "t": t,
+        "uav": np.zeros((len(t), 6)),
+        "phases": [(0.0, "accompany"), (50.0, "separate"), (200.0, "rendezvous"), (200.1, "accompany")],
+    }
+    assert [g[0] for g in _phase_groups(u, 2.0)] == [["separate"], ["rendezvous", "accompany"]]

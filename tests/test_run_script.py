@@ -270,9 +270,12 @@ def test_default_mission_meets_the_bounds(mission_run):
 
 
 def test_comparison_runs_three_schemes_and_writes_the_report(tmp_path):
-    """Section 5.2: one run per scheme, one bag each, one report with Table 1 and figures."""
+    """Section 5.2: one run per scheme, one bag each, one report with Table 1 and figures (in one
+    process per run: the comparison's report is the point here; the node processes are the mission's)."""
     out = tmp_path / "cmp"
-    p = run_sh("--scenario", "comparison", "--out", str(out), "--quiet", domain_offset=11, timeout=900)
+    p = run_sh(
+        "--scenario", "comparison", "--single-process", "--out", str(out), "--quiet", domain_offset=11, timeout=900
+    )
     assert p.returncode == 0, p.stderr[-3000:]
     schemes = {}
     for sch in ("proposed", "static_trigger", "adaptive_fuzzy"):

@@ -13,7 +13,7 @@ PACKAGES = ("usvuav_msgs_py", "usvuav_guidance", "usvuav_control", "usvuav_sim")
 # a package may import those below it only: run -> analysis -> control -> guidance -> msgs_py
 PACKAGE_RANK = {p: i for i, p in enumerate(PACKAGES)}
 # inside usvuav_sim: nodes, tools -> bag -> plant, viz; analysis -> bag; run -> everything below it;
-# bench, docs -> everything (nothing imports them)
+# bench -> everything below it; docs -> everything (nothing imports docs)
 SIM_LAYERS = {
     "plant": 0,
     "viz": 0,
@@ -24,7 +24,7 @@ SIM_LAYERS = {
     "run": 4,
     "campaign": 5,
     "bench": 6,
-    "docs": 6,
+    "docs": 7,
 }
 # inside usvuav_control: nodes -> factories -> interfaces; laws, links (apart from each other), heading, tracking
 CONTROL_LAYERS = {"laws": 0, "links": 0, "heading": 0, "tracking": 0, "interfaces": 1, "factories": 2, "nodes": 3}

@@ -211,3 +211,40 @@ def test_fls_weights_learn_a_constant_drag(params):
         loop.adapt(DT)
     assert max(abs(v) for v in loop.weights) == 5.0 and loop.at_bound["fls"] > 0
     assert loop.at_bound["lambda"] == 0 and loop.estimates()["fls"] == pytest.approx(0.2 * 5.0 + 0.8 * 5.0)
+
+
+@pytest.mark.parametrize("law", ["adaptive_fuzzy_dsc", "los_pid"])
+def test_a_held_channel_keeps_its_estimates_and_the_other_adapts(law):
+    """hold_adaptation (the ship on its safe command, docs/equations.md "Commands that grow old"):
+    the held channel's estimates (the fuzzy law's hat-lambda, hat-Gamma, W; the PID's integral)
+    stay where they are, sample after sample, while the other channel's keep moving."""
+    from usvuav_control.factories import ship_controller
+
+    cfg = load_config(overrides={"usv_controller": {"law": law}})["usv_controller"]
+    c = ship_controller(cfg)
+    lvs = LogicVirtualShip(WaypointPath([0.0, 5000 * DIR[0]], [0.0, 5000 * DIR[1]]), U_D, 100.0)
+    ship = Ship(ShipParams(), [-10 * DIR[0], -10 * DIR[1], ANGLE + 0.2, 0.0, 0.0, 0.0], 0.02)
+    ref = lvs.state()
+    for _ in range(50):  # under way, the estimates moving
+        ship.step(*c.compute(ship.x, ref, DT), DT)
+        ref = lvs.step(DT)
+    weights = list(getattr(getattr(c, "surge", None), "weights", None) or [])
+    before = c.diagnostics()
+    c.hold_adaptation({"tau_u": True, "tau_r": False})
+    for _ in range(100):
+        ship.step(*c.compute(ship.x, ref, DT), DT)
+        ref = lvs.step(DT)
+    after = c.diagnostics()
+    # (the FLS term W^T phi(u) moves with u whatever W does: its weights are compared instead)
+    states = [k for k in before if isinstance(before[k], float) and not k.endswith(("at_bound", ".fls"))]
+    surge = [k for k in states if k.startswith("tau_u.")]
+    yaw = [k for k in states if k.startswith("tau_r.")]
+    assert surge and yaw, before
+    assert all(after[k] == before[k] for k in surge), {k: (before[k], after[k]) for k in surge}
+    assert list(getattr(getattr(c, "surge", None), "weights", None) or []) == weights
+    assert any(after[k] != before[k] for k in yaw)
+    c.hold_adaptation({"tau_u": False, "tau_r": False})  # released: it adapts again
+    for _ in range(20):
+        ship.step(*c.compute(ship.x, ref, DT), DT)
+        ref = lvs.step(DT)
+    assert any(c.diagnostics()[k] != after[k] for k in surge)

@@ -44,6 +44,11 @@ class ShipController(Protocol):
     def diagnostics(self) -> dict:
         """Its internal states now, as diagnostics key-values (module docstring)."""
 
+    # Optional (not part of the protocol's check): ``hold_adaptation(held: dict) -> None``, called before
+    # ``compute`` when the link has faults, ``held[ch]`` True where the ship applied an old command over
+    # the step before (its safe command): a law with estimates or integrators holds them on those
+    # channels, as at an actuator limit (usv_controller_node; docs/equations.md, "Commands that grow old").
+
 
 @runtime_checkable
 class AircraftController(Protocol):

@@ -389,6 +389,9 @@ def load_config(
         out["plant"]["max_steps"] = max_steps_from_reference(out)
     # the plant waits for the link's command ages exactly when the link publishes them: when a fault is on
     out["plant"]["command_ages"] = link_faults_on(out["quantizer_channel"])
+    # the ship's law holds its adaptation while what the ship applies is old (the ages of the step before)
+    out["usv_controller"]["applied_ages"] = out["plant"]["command_ages"]
+    out["usv_controller"]["applied_max_age_s"] = out["plant"]["command_policy.usv.max_age_s"]
     # the drone's predictor carries the state over the link's known (nominal) delay
     u = out["uav_controller"]
     u["predictor.delay_steps"] = out["quantizer_channel"]["uav.faults.delay_steps"] if u["predictor.enabled"] else 0

@@ -190,6 +190,17 @@ SCHEMA = {
         # the vessel's actuator limits (docs/equations.md, "Actuator limits"): the same for every law
         "tau_u_max": POS("actuator limit on |tau_u| [N]"),
         "tau_r_max": POS("actuator limit on |tau_r| [N m]"),
+        "applied_ages": Spec(
+            "bool",
+            "take each step the ages of the commands the ship applied (usv/cmd_age, from the step before) "
+            "and hold the law's adaptation while one is older than applied_max_age_s: set at load to "
+            "whether any quantizer_channel.*.faults is on (a link without faults publishes no ages)",
+        ),
+        "applied_max_age_s": POS(
+            "an applied command older than this holds the law's adaptation (its estimates, its "
+            "integrators) [s]: set at load to plant.command_policy.usv.max_age_s, the age past which "
+            "the ship applies its safe command"
+        ),
     },
     "uav_controller": {
         **SHARED,

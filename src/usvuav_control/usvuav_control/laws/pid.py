@@ -55,11 +55,14 @@ class PidAxis:
             i = g.i_max if i > 0.0 else -g.i_max
         self.integral = i
 
-    def __call__(self, e: float, e_rate: float, dt: float, ff: float, lo: float, hi: float) -> tuple[float, bool]:
+    def __call__(
+        self, e: float, e_rate: float, dt: float, ff: float, lo: float, hi: float, hold: bool = False
+    ) -> tuple[float, bool]:
         """(u clipped to [lo, hi], whether it was clipped) for error ``e`` and its rate ``e_rate``, one
-        sample of ``dt`` [s] with the integrator then advanced."""
+        sample of ``dt`` [s] with the integrator then advanced (not while ``hold``: the vehicle is not
+        applying this axis's command)."""
         u = self.output(e, e_rate, ff)
-        self.advance(e, dt, held=(u > hi and e > 0.0) or (u < lo and e < 0.0))
+        self.advance(e, dt, held=hold or (u > hi and e > 0.0) or (u < lo and e < 0.0))
         return (min(max(u, lo), hi), u > hi or u < lo)
 
 

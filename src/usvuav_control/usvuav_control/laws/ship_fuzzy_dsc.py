@@ -144,6 +144,13 @@ class FuzzyDscShipController:
         self._errors = None
         self.sway_filter.reset()
         self.saturated = dict.fromkeys(CHANNELS, 0)
+        self.held = dict.fromkeys(CHANNELS, False)
+
+    def hold_adaptation(self, held: dict) -> None:
+        """Hold channel ch's estimates (eq 28, 42) at the next sample while ``held[ch]``: what the ship
+        applies on it is not this law's command (the link is down, the ship is on its safe command),
+        so the error says nothing about the estimates (as at an actuator limit)."""
+        self.held = {ch: bool(held.get(ch, False)) for ch in CHANNELS}
 
     def diagnostics(self) -> dict:
         """The estimates and their bound counts, as diagnostics key-values (``fuzzy_dsc.adaptation_values``)."""
@@ -172,8 +179,8 @@ class FuzzyDscShipController:
         tau_u, sat_u = clip_counted(tau_u, -p.tau_u_max, p.tau_u_max, self.saturated, "tau_u")
         tau_r, sat_r = clip_counted(tau_r, -p.tau_r_max, p.tau_r_max, self.saturated, "tau_r")
 
-        self.surge.adapt(dt, sat_u)  # eq (28)
-        self.yaw.adapt(dt, sat_r)  # eq (42)
+        self.surge.adapt(dt, sat_u or self.held["tau_u"])  # eq (28)
+        self.yaw.adapt(dt, sat_r or self.held["tau_r"])  # eq (42)
         self.filter_u.advance(alpha_u, dt)
         self.filter_r.advance(alpha_r, dt)
         self._errors = (z_se, psi_se, psi_sd, u_ue, r_re)  # UsvErrors when read

@@ -131,6 +131,12 @@ class LosPidShipController:
         self.rate_filter.reset()
         self._errors = None
         self.saturated = dict.fromkeys(CHANNELS, 0)
+        self.held = dict.fromkeys(CHANNELS, False)
+
+    def hold_adaptation(self, held: dict) -> None:
+        """Hold channel ch's integrator at the next sample while ``held[ch]`` (the ship applies its safe
+        command, not this law's: integrating the error would wind it up)."""
+        self.held = {ch: bool(held.get(ch, False)) for ch in CHANNELS}
 
     def diagnostics(self) -> dict:
         return pid_diagnostics(self.axes)
@@ -142,10 +148,14 @@ class LosPidShipController:
         _, _, z_se, psi_sd, psi_se, omega, psi_sd_dot = line_of_sight(x, y, psi, u, self.sway_filter(v, dt), ref)
         u_d = omega + p["k_s"] * (z_se - self.delta)  # the speed the along-track gap asks for
         e_u = u_d - u
-        tau_u, sat_u = self.surge(e_u, 0.0, dt, p["prior_d_u1"] * u_d, -self.limits[0], self.limits[0])
+        tau_u, sat_u = self.surge(
+            e_u, 0.0, dt, p["prior_d_u1"] * u_d, -self.limits[0], self.limits[0], hold=self.held["tau_u"]
+        )
         e_psi = -psi_se  # psi_sd - psi, wrapped
         r_d = self.rate_filter(psi_sd_dot, dt)  # the rate reference, through the derivative filter
-        tau_r, sat_r = self.yaw(e_psi, r_d - r, dt, p["prior_d_r1"] * r_d, -self.limits[1], self.limits[1])
+        tau_r, sat_r = self.yaw(
+            e_psi, r_d - r, dt, p["prior_d_r1"] * r_d, -self.limits[1], self.limits[1], hold=self.held["tau_r"]
+        )
         self.saturated["tau_u"] += sat_u
         self.saturated["tau_r"] += sat_r
         self._errors = LosPidErrors(z_se, psi_se, e_u)

@@ -24,9 +24,14 @@ class LockStepControllerNode(Node):
     ``values(msg)`` gives the numbers the hygiene check looks at from the decoded
     `cdr.Stamped` (the subscriptions are raw); the joined step hands :meth:`command`
     each slot's ``values(msg)``, or the `cdr.Stamped` itself when ``keep_msg``.
+    ``lagged(cfg)``: inputs of the same form that step k+1 takes from step k (the ages of the
+    commands the vehicle applied, which the link publishes after step k's command), as the node's
+    validated parameters ask: each is joined at its stamp plus one period. A step whose step before
+    had no command of this node (step 0, a node respawned mid-run, a step the plant gave up on)
+    waits for no answer to it: it takes the slot's ``first`` values (:meth:`_fill_lagged`).
     """
 
-    def __init__(self, name: str, cmd_topic: str, inputs, keep_msg: bool = False, **kwargs):
+    def __init__(self, name: str, cmd_topic: str, inputs, keep_msg: bool = False, lagged=None, **kwargs):
         super().__init__(name, **kwargs)
         self.cfg = declare_validated(self, name)
         self.diag_name = name  # the name metrics.json looks for, whatever the node is remapped to
@@ -34,7 +39,13 @@ class LockStepControllerNode(Node):
         self.dt_ns = int(round(self.dt * cv.NS_PER_S))
         self.diag_every = max(1, round(self.cfg["diagnostics_period_s"] / self.dt))  # steps between estimates
         self.keep_msg = keep_msg
-        self.sync = StampSync(tuple(i[0] for i in inputs))
+        lagged = tuple(lagged(self.cfg)) if lagged else ()  # (slot, type, topic, frame, values, first)
+        self.regular = tuple(i[0] for i in inputs)
+        self.sync = StampSync(self.regular + tuple(i[0] for i in lagged))
+        self.lag_ns = {i[0]: self.dt_ns for i in lagged}
+        self.lag_first = {i[0]: i[5] for i in lagged}
+        self.last_cmd_t = None  # the stamp of this node's last command
+        inputs = (*inputs, *(i[:5] for i in lagged))
         self.front_ns = -1  # the newest stamp accepted on any input
         self.get_logger().info(f"law {self.cfg['law']}: its state initialised from the configuration")
         self.pub_cmd = self.create_publisher(WrenchStamped, cmd_topic, qos.LOOP)
@@ -64,21 +75,41 @@ class LockStepControllerNode(Node):
         return self.sync.last_done + 1 if self.sync.last_done >= 0 else None
 
     def _make_cb(self, slot, n_values, frame, values_of):
+        lag = self.lag_ns.get(slot, 0)
+
         def cb(data: bytes):
             msg = cdr.decode(data, n_values)
             values = values_of(msg)
-            t = msg.t_ns
+            t = msg.t_ns + lag  # (a lagged input serves the step after its own)
             if not self.hygiene.ok(slot, values, msg.frame, frame, t, self._now(), self.front_ns):
                 return
-            self.front_ns = max(self.front_ns, t)
+            if not lag:
+                self.front_ns = max(self.front_ns, t)
             done = self.sync.put(slot, t, msg if self.keep_msg else values)
+            if done is None and self.lag_ns and not lag:
+                done = self._fill_lagged(t)
             if done is not None and self.sync.newest("pose") <= done[0]:
                 # (a newer pose means history replayed to a (re)started node: only the
                 # current step needs a command)
                 self.command(*done)
+                self.last_cmd_t = done[0]
                 self.after_command(done[0])
 
         return cb
+
+    def _fill_lagged(self, t: int):
+        """Step ``t`` with every regular input in: when this node sent no command at the step before,
+        no answer to one will come, and each lagged slot still empty takes its ``first`` values (the
+        join of step t, or None)."""
+        if self.last_cmd_t == t - self.dt_ns:
+            return None  # the link answers our own command of the step before: wait for it
+        if any(self.sync.get(s, t) is None for s in self.regular):
+            return None
+        done = None
+        for slot, first in self.lag_first.items():
+            if self.sync.get(slot, t) is None:
+                done = self.sync.put(slot, t, first)
+        return done
 
     def command(self, t: int, m: dict) -> None:
         """Compute and publish the command of step ``t`` from the joined inputs ``m``."""

@@ -1,9 +1,16 @@
 """USV controller node: ship state + LVS reference (stamped t_k) -> /usv/cmd_raw (tau_u, tau_r), by the
-ship law ``usv_controller.law`` names; /usv/errors the errors every law is judged by."""
+ship law ``usv_controller.law`` names; /usv/errors the errors every law is judged by.
+
+With ``applied_ages`` (a link with faults) it also joins, into step k, the ages of the commands the
+ship applied over step k-1 (/usv/cmd_age) and tells a law that can hold its adaptation
+(``hold_adaptation(held)``, an optional method of the ShipController interface) which channels'
+applied commands are older than ``applied_max_age_s``: while the ship is on its safe command the
+law's estimates and integrators do not wind up against errors its commands no longer move
+(docs/equations.md, "Commands that grow old")."""
 
 from __future__ import annotations
 
-from geometry_msgs.msg import PoseStamped, TwistStamped, Vector3Stamped
+from geometry_msgs.msg import PoseStamped, TwistStamped, Vector3Stamped, WrenchStamped
 
 from usvuav_guidance.lvs import LvsState
 from usvuav_msgs_py import cdr, qos, topics
@@ -17,21 +24,28 @@ from .controller_node import LockStepControllerNode
 
 class UsvControllerNode(LockStepControllerNode):
     def __init__(self, **kwargs):
+        inputs = (
+            ("pose", PoseStamped, topics.USV_POSE, topics.MAP_FRAME, cv.unpack_planar_pose),
+            ("twist", TwistStamped, topics.USV_TWIST, topics.USV_FRAME, cv.unpack_planar_twist),
+            ("ref_pose", PoseStamped, topics.USV_REF_POSE, topics.MAP_FRAME, cv.unpack_planar_pose),
+            ("ref_twist", TwistStamped, topics.USV_REF_TWIST, topics.LVS_FRAME, cv.unpack_planar_twist),
+        )
+        ages = ("applied_age", WrenchStamped, topics.USV_CMD_AGE, topics.USV_FRAME, cv.unpack_ship_wrench, (0.0, 0.0))
         super().__init__(
             "usv_controller",
             topics.USV_CMD_RAW,
-            (
-                ("pose", PoseStamped, topics.USV_POSE, topics.MAP_FRAME, cv.unpack_planar_pose),
-                ("twist", TwistStamped, topics.USV_TWIST, topics.USV_FRAME, cv.unpack_planar_twist),
-                ("ref_pose", PoseStamped, topics.USV_REF_POSE, topics.MAP_FRAME, cv.unpack_planar_pose),
-                ("ref_twist", TwistStamped, topics.USV_REF_TWIST, topics.LVS_FRAME, cv.unpack_planar_twist),
-            ),
+            inputs,
+            lagged=lambda cfg: (ages,) if cfg["applied_ages"] else (),
             **kwargs,
         )
         self.controller = ship_controller(self.cfg)
+        self.hold = getattr(self.controller, "hold_adaptation", None) if self.cfg["applied_ages"] else None
         self.pub_errors = self.create_publisher(Vector3Stamped, topics.USV_ERRORS, qos.LOOP)
 
     def command(self, t: int, m: dict) -> None:
+        if self.hold is not None:  # which channels the ship applied an old command on, over the step before
+            max_age = self.cfg["applied_max_age_s"]
+            self.hold({ch: a > max_age for ch, a in zip(("tau_u", "tau_r"), m["applied_age"])})
         x, y, psi = m["pose"]
         u, v, r = m["twist"]
         xl, yl, psil = m["ref_pose"]

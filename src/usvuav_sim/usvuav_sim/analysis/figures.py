@@ -242,60 +242,50 @@ def _busiest_window(t, cmd, width: float) -> tuple[float, float]:
     return t0, t0 + width
 
 
-def fig7_usv_inputs(run: Run, out_dir: Path, suffix: str = "") -> list[Path]:
-    """Figure 7: tau_u, tau_r before (blue, /usv/cmd_raw) and after (red, /usv/cmd) the link; on the
-    right, each over the 40 s where its delivered staircase changes most, where the levels can be read."""
-    fig, axes = _figure(2, 2, size=(10.0, 5.5), gridspec_kw={"width_ratios": [2.2, 1.0]})
-    for i, lab in enumerate((_lab("tau_u", "N"), _lab("tau_r", "N m"))):
-        raw = run.cmd_raw[:, i] if len(run.t_raw) else []
-        cmd = run.cmd[:, i] if len(run.t) else []
+def _input_rows(axes, t_raw, cmd_raw, t, cmd, labels, topic: str) -> None:
+    """One row per input: the whole run before (blue) and after (red) the link, and beside it the
+    40 s where its delivered staircase changes most (shaded on the left), where the levels can be read."""
+    t_raw, t = np.asarray(t_raw, float), np.asarray(t, float)
+    for i, lab in enumerate(labels):
+        raw = cmd_raw[:, i] if len(t_raw) else []
+        sent = cmd[:, i] if len(t) else []
         _pre_post(
-            axes[i, 0],
-            run.t_raw,
-            raw,
-            run.t,
-            cmd,
-            lab,
-            "pre-quantization (/usv/cmd_raw)",
-            "post-quantization (/usv/cmd)",
+            axes[i, 0], t_raw, raw, t, sent, lab, f"pre-quantization ({topic}_raw)", f"post-quantization ({topic})"
         )
-        t0, t1 = _busiest_window(run.t, cmd, ZOOM_S)
+        if i and axes[i, 0].get_legend():  # one legend, on the first row
+            axes[i, 0].get_legend().remove()
+        t0, t1 = _busiest_window(t, sent, ZOOM_S)
         z = axes[i, 1]
-        sel_raw = (np.asarray(run.t_raw) >= t0) & (np.asarray(run.t_raw) <= t1) if len(run.t_raw) else []
-        sel = (np.asarray(run.t) >= t0) & (np.asarray(run.t) <= t1) if len(run.t) else []
-        if len(run.t_raw):
-            z.plot(np.asarray(run.t_raw)[sel_raw], np.asarray(raw)[sel_raw], color="tab:blue", lw=1.0)
-        if len(run.t):
-            z.plot(np.asarray(run.t)[sel], np.asarray(cmd)[sel], color="tab:red", lw=1.2, drawstyle="steps-post")
+        if len(t_raw):
+            sel = (t_raw >= t0) & (t_raw <= t1)
+            z.plot(t_raw[sel], np.asarray(raw)[sel], color="tab:blue", lw=1.0)
+        if len(t):
+            sel = (t >= t0) & (t <= t1)
+            z.plot(t[sel], np.asarray(sent)[sel], color="tab:red", lw=1.2, drawstyle="steps-post")
         z.set_xlim(t0, t1)
         z.set_title(f"{t0:.0f} to {t1:.0f} s", fontsize=8)
-        _style(z, "t [s]", "", legend=False)
+        _style(z, "t [s]" if i == len(labels) - 1 else "", "", legend=False)
         axes[i, 0].axvspan(t0, t1, color="0.85", zorder=0)
-    axes[0, 0].set_xlabel("")
-    axes[0, 1].set_xlabel("")
+        if i < len(labels) - 1:
+            axes[i, 0].set_xlabel("")
+
+
+def fig7_usv_inputs(run: Run, out_dir: Path, suffix: str = "") -> list[Path]:
+    """Figure 7: tau_u, tau_r before (blue, /usv/cmd_raw) and after (red, /usv/cmd) the link, each
+    beside its 40 s of most changes."""
+    fig, axes = _figure(2, 2, size=(10.0, 5.5), gridspec_kw={"width_ratios": [2.2, 1.0]})
+    _input_rows(axes, run.t_raw, run.cmd_raw, run.t, run.cmd, (_lab("tau_u", "N"), _lab("tau_r", "N m")), "/usv/cmd")
     fig.suptitle("USV control inputs" + (f" ({run.label})" if run.label else ""))
     return [_save(fig, out_dir, f"fig7_usv_inputs{suffix}")]
 
 
 def fig8_uav_inputs(run: Run, out_dir: Path, suffix: str = "") -> list[Path]:
-    """Figure 8: the UAV's F_f, tau_phi, tau_theta, tau_psi before and after the link."""
+    """Figure 8: the UAV's F_f, tau_phi, tau_theta, tau_psi before and after the link, each beside its
+    40 s of most changes."""
     u = run.uav
-    fig, axes = _figure(2, 2, size=(9.0, 5.5), sharex=True)
-    for i, ch in enumerate(M.UAV_CHANNELS):
-        name, unit = UAV_CHANNEL_LABEL[ch]
-        ax = axes.flat[i]
-        _pre_post(
-            ax,
-            u["t_raw"],
-            u["cmd_raw"][:, i] if len(u["t_raw"]) else [],
-            u["t"],
-            u["cmd"][:, i] if len(u["t"]) else [],
-            _lab(name, unit),
-            "pre-quantization (/uav/cmd_raw)",
-            "post-quantization (/uav/cmd)",
-        )
-        if i < 2:
-            ax.set_xlabel("")
+    fig, axes = _figure(4, 2, size=(10.0, 9.0), gridspec_kw={"width_ratios": [2.2, 1.0]})
+    labels = [_lab(*UAV_CHANNEL_LABEL[ch]) for ch in M.UAV_CHANNELS]
+    _input_rows(axes, u["t_raw"], u["cmd_raw"], u["t"], u["cmd"], labels, "/uav/cmd")
     fig.suptitle("UAV control inputs" + (f" ({run.label})" if run.label else ""))
     return [_save(fig, out_dir, f"fig8_uav_inputs{suffix}")]
 

@@ -30,6 +30,7 @@ def main(argv=None) -> None:
         metavar="CAMPAIGN_DIR",
         help="a campaign folder (./scripts/campaign.sh FILE --out DIR); once per campaign",
     )
+    r.add_argument("--bench", metavar="BENCH_JSON", help="a bench.json (./scripts/bench.sh): the benchmark page")
     args = ap.parse_args(argv)
     if args.verb == "results":
         sys.exit(_results(args))
@@ -51,6 +52,7 @@ def _results(args) -> int:
         p
         for p in ([Path(args.mission) / "metrics.json"] if args.mission else [])
         + [Path(c) / "campaign_report.md" for c in args.campaigns]
+        + ([Path(args.bench)] if args.bench else [])
         if not p.is_file()
     ]
     if missing:
@@ -60,9 +62,10 @@ def _results(args) -> int:
         [args.out_dir]
         + (["--mission", args.mission] if args.mission else [])
         + [a for c in args.campaigns for a in ("--campaign", c)]
+        + (["--bench", args.bench] if args.bench else [])
     )
     try:
-        written = results.pages(args.out_dir, args.mission, args.campaigns, command=command)
+        written = results.pages(args.out_dir, args.mission, args.campaigns, command=command, bench_json=args.bench)
     except ValueError as e:
         print(f"usvuav-docs: {e}", file=sys.stderr)
         return 2

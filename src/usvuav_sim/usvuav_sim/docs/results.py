@@ -6,6 +6,7 @@
   figures (Fig. 5 to 8, copied from its report/ folder);
 - ``<campaign>.md`` per campaign: its ``campaign_report.md`` (Table 1 with 95 % intervals, the claims
   judged on them, the grid tables, the Pareto front) with its figures;
+- ``bench.md`` from a bench.json (``./scripts/bench.sh``), when given: the benchmark's table;
 - ``index.md``: what each page is and the command that made its source.
 
 Every page is stamped with the commit of the code that wrote it and the date, and says which
@@ -98,7 +99,12 @@ def campaign_page(camp_dir: Path, img: Path, command: str, commit: str, date: st
 
 
 def pages(
-    out_dir, mission=None, campaigns=(), command: str = "usvuav-docs results", repo: Path | None = None
+    out_dir,
+    mission=None,
+    campaigns=(),
+    command: str = "usvuav-docs results",
+    repo: Path | None = None,
+    bench_json=None,
 ) -> list[Path]:
     """Write the results pages into ``out_dir`` (module docstring); returns the files written."""
     out = Path(out_dir)
@@ -124,6 +130,13 @@ def pages(
         p.write_text(text)
         written.append(p)
         index.append(f"| [{text.splitlines()[0].lstrip('# ')}]({name}.md) | `{Path(c).name}` |")
+    if bench_json:
+        from . import bench
+
+        p = out / "bench.md"
+        p.write_text(bench.page(json.loads(Path(bench_json).read_text()), command, stamp(command, commit, date)))
+        written.append(p)
+        index.append(f"| [Benchmark](bench.md) | `{Path(bench_json).name}` |")
     head = ["# Results", ""] + stamp(command, commit, date)
     head += [
         "What the current code gives, beside the paper's numbers where it has them. Each page is a run's",
