@@ -62,7 +62,10 @@ class PidAxis:
         sample of ``dt`` [s] with the integrator then advanced (not while ``hold``: the vehicle is not
         applying this axis's command)."""
         u = self.output(e, e_rate, ff)
-        self.advance(e, dt, held=hold or (u > hi and e > 0.0) or (u < lo and e < 0.0))
+        if hold:  # (not at a bound: the vehicle is on its safe command, the integral stays as it is)
+            self.samples += 1
+        else:
+            self.advance(e, dt, held=(u > hi and e > 0.0) or (u < lo and e < 0.0))
         return (min(max(u, lo), hi), u > hi or u < lo)
 
 
