@@ -10,14 +10,15 @@ stamp_of() {  # hash of everything an install depends on
   (cd "$root" && cat requirements.txt && find src config -type f \( -name '*.py' -o -name '*.xml' -o -name '*.cfg' -o -name '*.yaml' -o -path '*/resource/*' \) -print0 | sort -z | xargs -0 sha1sum) | sha1sum | cut -d' ' -f1
 }
 want="$(stamp_of)"
-if [ -f "$venv/.usvuav-stamp" ] && [ "$(cat "$venv/.usvuav-stamp")" = "$want" ]; then
+up_to_date() { [ -f "$venv/.usvuav-stamp" ] && [ "$(cat "$venv/.usvuav-stamp")" = "$want" ]; }
+if up_to_date; then
   exit 0
 fi
 # one setup at a time (parallel tests each start run.sh): the others wait, then find it done
 mkdir -p "$venv"
 exec 9>"$venv/.usvuav-setup.lock"
 flock 9
-if [ -f "$venv/.usvuav-stamp" ] && [ "$(cat "$venv/.usvuav-stamp")" = "$want" ]; then
+if up_to_date; then  # (another setup did it while this one waited)
   exit 0
 fi
 if [ ! -x "$venv/bin/python" ]; then

@@ -76,7 +76,8 @@ def free_domain_id(offset: int = 0) -> int:
 
     ids = worker_domains()
     d0 = (os.getpid() * 7 + offset) % len(ids)
-    return next((ids[(d0 + i) % len(ids)] for i in range(len(ids)) if domain_free(ids[(d0 + i) % len(ids)])), ids[d0])
+    order = [ids[(d0 + i) % len(ids)] for i in range(len(ids))]
+    return next((d for d in order if domain_free(d)), order[0])
 
 
 @pytest.fixture

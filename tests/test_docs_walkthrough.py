@@ -20,9 +20,12 @@ def _section():
     return (ROOT / "docs" / "own-mission.md").read_text()
 
 
-def _commands(section):
-    block = re.search(r"```bash\n(.*?)```", section, re.S).group(1)
-    return [ln for ln in block.splitlines() if ln.strip() and not ln.lstrip().startswith("#")]
+def _commands(text):
+    """The first bash block of ``text``: its commands, comments (whole lines and trailing) dropped."""
+    block = re.search(r"```bash\n(.*?)```", text, re.S).group(1)
+    return [
+        ln.split("  #", 1)[0].strip() for ln in block.splitlines() if ln.strip() and not ln.lstrip().startswith("#")
+    ]
 
 
 def _num(pattern, text):
@@ -89,11 +92,7 @@ def test_the_pages_numbers_are_the_runs(walked):
 
 
 def _block(path):
-    """The first bash block of a page: its commands, comments dropped."""
-    block = re.search(r"```bash\n(.*?)```", (ROOT / path).read_text(), re.S).group(1)
-    return [
-        ln.split("  #", 1)[0].strip() for ln in block.splitlines() if ln.strip() and not ln.lstrip().startswith("#")
-    ]
+    return _commands((ROOT / path).read_text())
 
 
 def test_getting_started_gives_the_readmes_two_commands_and_they_work(tmp_path):

@@ -15,11 +15,23 @@ def spin_for(ex, seconds, until=None):
         ex.spin_once(timeout_sec=0.02)
 
 
+def ship_inputs(node) -> dict:
+    """Publishers of the USV controller's four lock-step inputs, on ``node``."""
+    from usvuav_msgs_py import qos, topics
+
+    return {
+        "pose": node.create_publisher(PoseStamped, topics.USV_POSE, qos.LOOP),
+        "twist": node.create_publisher(TwistStamped, topics.USV_TWIST, qos.LOOP),
+        "ref_pose": node.create_publisher(PoseStamped, topics.USV_REF_POSE, qos.LOOP),
+        "ref_twist": node.create_publisher(TwistStamped, topics.USV_REF_TWIST, qos.LOOP),
+    }
+
+
 @pytest.fixture
 def usv_controller(ros_context):
     import rclpy
     from diagnostic_msgs.msg import DiagnosticArray
-    from geometry_msgs.msg import PoseStamped, TwistStamped, WrenchStamped
+    from geometry_msgs.msg import WrenchStamped
 
     from usvuav_control.nodes.usv_controller_node import UsvControllerNode
     from usvuav_msgs_py import qos, topics
@@ -27,12 +39,7 @@ def usv_controller(ros_context):
 
     node = UsvControllerNode(context=ros_context)
     test = rclpy.create_node("hygiene_test", context=ros_context)
-    pubs = {
-        "pose": test.create_publisher(PoseStamped, topics.USV_POSE, qos.LOOP),
-        "twist": test.create_publisher(TwistStamped, topics.USV_TWIST, qos.LOOP),
-        "ref_pose": test.create_publisher(PoseStamped, topics.USV_REF_POSE, qos.LOOP),
-        "ref_twist": test.create_publisher(TwistStamped, topics.USV_REF_TWIST, qos.LOOP),
-    }
+    pubs = ship_inputs(test)
     got = {"cmd": [], "diag": []}
     test.create_subscription(WrenchStamped, topics.USV_CMD_RAW, got["cmd"].append, qos.LOOP)
     test.create_subscription(DiagnosticArray, topics.DIAGNOSTICS, got["diag"].append, qos.LOOP)
@@ -160,12 +167,7 @@ def test_with_ages_each_step_waits_for_the_ages_of_its_own_command_before(ros_co
 
     node = UsvControllerNode(context=ros_context, parameter_overrides=overrides({"applied_ages": True}))
     test = rclpy.create_node("ages_test", context=ros_context)
-    pubs = {
-        "pose": test.create_publisher(PoseStamped, topics.USV_POSE, qos.LOOP),
-        "twist": test.create_publisher(TwistStamped, topics.USV_TWIST, qos.LOOP),
-        "ref_pose": test.create_publisher(PoseStamped, topics.USV_REF_POSE, qos.LOOP),
-        "ref_twist": test.create_publisher(TwistStamped, topics.USV_REF_TWIST, qos.LOOP),
-    }
+    pubs = ship_inputs(test)
     age = test.create_publisher(WrenchStamped, topics.USV_CMD_AGE, qos.LOOP)
     cmds = []
     test.create_subscription(WrenchStamped, topics.USV_CMD_RAW, cmds.append, qos.LOOP)

@@ -42,8 +42,7 @@ class LockStepControllerNode(Node):
         lagged = tuple(lagged(self.cfg)) if lagged else ()  # (slot, type, topic, frame, values, first)
         self.regular = tuple(i[0] for i in inputs)
         self.sync = StampSync(self.regular + tuple(i[0] for i in lagged))
-        self.lag_ns = {i[0]: self.dt_ns for i in lagged}
-        self.lag_first = {i[0]: i[5] for i in lagged}
+        self.lag_first = {i[0]: i[5] for i in lagged}  # lagged slot -> its values where no answer comes
         self.last_cmd_t = None  # the stamp of this node's last command
         inputs = (*inputs, *(i[:5] for i in lagged))
         self.front_ns = -1  # the newest stamp accepted on any input
@@ -75,7 +74,7 @@ class LockStepControllerNode(Node):
         return self.sync.last_done + 1 if self.sync.last_done >= 0 else None
 
     def _make_cb(self, slot, n_values, frame, values_of):
-        lag = self.lag_ns.get(slot, 0)
+        lag = self.dt_ns if slot in self.lag_first else 0
 
         def cb(data: bytes):
             msg = cdr.decode(data, n_values)
@@ -86,7 +85,7 @@ class LockStepControllerNode(Node):
             if not lag:
                 self.front_ns = max(self.front_ns, t)
             done = self.sync.put(slot, t, msg if self.keep_msg else values)
-            if done is None and self.lag_ns and not lag:
+            if done is None and self.lag_first and not lag:
                 done = self._fill_lagged(t)
             if done is not None and self.sync.newest("pose") <= done[0]:
                 # (a newer pose means history replayed to a (re)started node: only the

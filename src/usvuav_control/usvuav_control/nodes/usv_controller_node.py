@@ -16,6 +16,7 @@ from usvuav_guidance.lvs import LvsState
 from usvuav_msgs_py import cdr, qos, topics
 from usvuav_msgs_py import conversions as cv
 from usvuav_msgs_py.runtime import main_for
+from usvuav_msgs_py.schema import USV_CHANNELS
 
 from ..factories import ship_controller
 from ..tracking import ship_errors
@@ -45,7 +46,7 @@ class UsvControllerNode(LockStepControllerNode):
     def command(self, t: int, m: dict) -> None:
         if self.hold is not None:  # which channels the ship applied an old command on, over the step before
             max_age = self.cfg["applied_max_age_s"]
-            self.hold({ch: a > max_age for ch, a in zip(("tau_u", "tau_r"), m["applied_age"])})
+            self.hold({ch: a > max_age for ch, a in zip(USV_CHANNELS, m["applied_age"])})
         x, y, psi = m["pose"]
         u, v, r = m["twist"]
         xl, yl, psil = m["ref_pose"]

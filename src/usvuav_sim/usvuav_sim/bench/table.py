@@ -31,8 +31,13 @@ def _rss(procs: dict) -> str:
 def print_table(r: dict) -> None:
     """The results ``r`` (bench.json) on stdout: one row per block, then what each measured beside the
     rows (CPU per process, the floor graph's counts and pairs, the campaign, the ratios)."""
-    fs, fg = r.get("full_system"), r.get("floor_graph")
     _print_rows(_rows(r))
+    print_details(r)
+
+
+def print_details(r: dict) -> None:
+    """What each block measured beside its row (the part of :func:`print_table` below the rows)."""
+    fs, fg = r.get("full_system"), r.get("floor_graph")
     if fs and fs.get("lockstep_cpu", {}).get("processes"):
         _print_full_system_cpu(fs)
     if fg and fg.get("graph"):

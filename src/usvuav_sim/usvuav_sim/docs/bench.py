@@ -17,8 +17,8 @@ def page(r: dict, command: str, stamp_lines: list[str]) -> str:
     rows = table._rows(r)
     buf = io.StringIO()
     with redirect_stdout(buf):
-        table.print_table(r)
-    details = buf.getvalue().split("\n", len(rows) + 2)[-1].strip()  # below the table's own rows
+        table.print_details(r)
+    details = buf.getvalue().strip()
     lines = ["# Benchmark", "", *stamp_lines]
     lines += [
         f"Measured with `./scripts/bench.sh` on {m.get('cores', '?')} cores ({m.get('cpu_model', '?')}, "

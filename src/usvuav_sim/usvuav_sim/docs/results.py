@@ -86,11 +86,16 @@ def mission_page(run_dir: Path, img: Path, command: str, commit: str, date: str)
     return "\n".join(lines).rstrip() + "\n"
 
 
+def page_name(camp_dir) -> str:
+    """A campaign folder's page name: its own name, made safe for a file and a link."""
+    return re.sub(r"[^A-Za-z0-9_.-]", "_", Path(camp_dir).name)
+
+
 def campaign_page(camp_dir: Path, img: Path, command: str, commit: str, date: str) -> tuple[str, str]:
     """(name, page) of a campaign folder: its report with its figures."""
     report = (camp_dir / "campaign_report.md").read_text().splitlines()
     title = report[0].lstrip("# ").strip() if report else camp_dir.name
-    name = re.sub(r"[^A-Za-z0-9_.-]", "_", camp_dir.name)
+    name = page_name(camp_dir)
     lines = [f"# {title}", ""] + stamp(command, commit, date) + _demote(report[1:])
     for png in sorted(camp_dir.glob("*.png")):
         shutil.copyfile(png, img / f"{name}_{png.name}")
@@ -120,7 +125,7 @@ def pages(
         p.write_text(mission_page(Path(mission), img, command, commit, date))
         written.append(p)
         index.append(f"| [The mission, one seed](mission.md) | `{Path(mission).name}` |")
-    names = [re.sub(r"[^A-Za-z0-9_.-]", "_", Path(c).name) for c in campaigns]
+    names = [page_name(c) for c in campaigns]
     clash = sorted({n for n in names if names.count(n) > 1 or n in ("index", "mission")})
     if clash:
         raise ValueError(f"campaign folders named {', '.join(clash)}: their pages would overwrite others; rename them")
