@@ -9,6 +9,7 @@
     control_period_s: 0.1      # Section 5: 0.1 s sampling
     seed: 1                    # the run's one random generator
     uav_enabled: false         # the scenarios with the drone set it true
+    free_run: false            # run.sh --free-run: the plant runs at its own pace (docs/free-run.md)
 
 plant:
   ros__parameters:
@@ -24,6 +25,9 @@ plant:
     stall_distance_m: 50.0     #   stall_distance_m from it, has not come this much nearer
     t_settle_s: 10.0           # metrics.json's "settled" block: t >= t_settle_s
     realtime_rate: 0.0         # 0 = as fast as the lock-step allows; run.sh --realtime [--rate R] sets it
+    pace:                      # the free run (free_run: true)
+      state_rate_hz: 20.0      # the free run's integration step, pose, twist and /clock: 20 Hz of sim time
+      max_lag_s: 0.5           # a free run this far behind the wall clock drops the lost time
     command_ages: false        # set at load: true when any quantizer_channel.*.faults is on
     # the vehicles' actuator interfaces (docs/equations.md, "Commands that grow old"): a command value
     # older than max_age_s (sim time) is replaced by the vehicle's safe command
@@ -40,6 +44,14 @@ plant:
         F_max: 49.05           # the drone's actuator limits: set at load to uav_controller's [N]
         tau_rp_max: 12.26      # [N]
         tau_psi_max: 0.42      # [N m]
+        hold:                  # a link down longer: hold, then return (docs/equations.md, "The drone's hold")
+          after_s: 2.0         # a command this old: hold the position where the drone is
+          return_after_s: 6.0  # this old: return to above the ship, at the altitude held
+          position_gain: 0.3   # [1/s] v_des = v_ship + k_p e (a third of the velocity loop)
+          velocity_gain: 1.0   # [1/s] a_des = k_v (v_des - v) (a quarter of level_omega)
+          altitude_gain: 0.5   # [1/s] climb rate k_z (z_hold - z) (half the climb damping)
+          max_speed_m_s: 8.0   # twice the ship's 4 m/s: the drone catches it up
+          max_tilt_deg: 20.0
     usv:
       # Section 5.1: [x, y, psi, u, v, r] = [-10 m, 2001 m, 17.2 deg, 0, 0, 0]
       initial_state: [-10.0, 2001.0, 17.2, 0.0, 0.0, 0.0]
@@ -159,6 +171,8 @@ usv_controller:
     diagnostics_period_s: 1.0  # sim time between the estimates on /diagnostics (metrics.json: adaptation)
     applied_ages: false        # set at load: whether the link has faults (and publishes the applied ages)
     applied_max_age_s: 1.0     # set at load: plant.command_policy.usv.max_age_s
+    failsafe:
+      max_state_age_s: 0.3     # free run: 3 periods without a fresh state -> tau_u = tau_r = 0, ERROR
     # eq (58), where they stand; the retuned ones say why in docs/equations.md ("Loops and bandwidths")
     k_ue: 0.3                  # eq (58) gives 5.1: the outer loop must be slower than the surge loop it drives
     k_re: 0.25                 # eq (58) gives 3.7: below a third of the yaw-rate loop it drives (0.88 1/s)
@@ -224,6 +238,8 @@ uav_controller:
     law: adaptive_fuzzy_dsc    # a registered drone law: adaptive_fuzzy_dsc (the paper's), cascaded_pid
     adaptation: "on"
     diagnostics_period_s: 1.0
+    failsafe:
+      max_state_age_s: 0.3     # free run: 3 periods without a fresh state -> no setpoints (the drone holds), ERROR
     # eq (58), where they stand; the retuned ones say why in docs/equations.md ("UAV loops")
     k_x: 4.0                   # eq (58) gives 0.1 (was 0.5): with inner_rate_x 0.5, hat-Gamma_x(0) = 0.125 weighs
     k_y: 4.0                   # eq (27)'s -x_ae term at 0.125 1/s^2, not 1: roll/pitch changes 16 -> 9.4 % (docs)

@@ -78,7 +78,8 @@ def test_the_levelling_law_levels_a_tilted_drone(phi_deg, theta_deg, rates):
     pol = AircraftCommandPolicy(p, v, DT)
     z_min = 50.0
     for _ in range(50):
-        F, t_phi, t_theta, t_psi = pol.apply((0.0, 0.0, 0.0, 0.0), (9.9, 9.9, 9.9, 9.9), quad.x)
+        # (1 s: older than max_age_s, younger than hold.after_s: the levelling law, not yet the hold)
+        F, t_phi, t_theta, t_psi = pol.apply((0.0, 0.0, 0.0, 0.0), (1.0, 1.0, 1.0, 1.0), quad.x)
         assert 0.0 <= F <= p.F_max and abs(t_phi) <= p.tau_rp_max and abs(t_theta) <= p.tau_rp_max
         assert abs(t_psi) <= p.tau_psi_max
         quad.step(F, t_phi, t_theta, t_psi, DT)

@@ -60,7 +60,7 @@ def listed(listing: str, topic: str, mtype: str) -> bool:
 
 def test_inspection_during_a_realtime_run(tmp_path):
     domain = free_domain_id(90)
-    scen = short_scenario(tmp_path, 400)  # 40 s of sim time, 40 s wall in real time
+    scen = short_scenario(tmp_path, 600)  # 60 s of sim time, 60 s wall in real time
     run = subprocess.Popen(
         [RUN, "--scenario", str(scen), "--out", str(tmp_path / "rt"), "--quiet", "--realtime", "--rate", "1"],
         env=env_for(domain),
@@ -70,11 +70,13 @@ def test_inspection_during_a_realtime_run(tmp_path):
     )
     try:
         time.sleep(4.0)  # let the system come up (the tools below wait for discovery themselves)
-        # discovery is gradual on a loaded machine: look again (bounded) until every topic is seen
-        # (the run has more topics than these, so a count of lines says nothing)
-        for _ in range(5):
+        # run.sh's checks and five node start-ups can take 20 s on a loaded machine, and discovery is
+        # gradual: look again until every topic is seen, for at most 40 s of wall time (the run has
+        # more topics than these, so a count of lines says nothing)
+        deadline = time.monotonic() + 40.0
+        while True:
             listing = topic_tool(domain, "list", "-t", "--timeout", "20")
-            if all(listed(listing.stdout, t, m) for t, m in LIVE_TOPICS.items()):
+            if all(listed(listing.stdout, t, m) for t, m in LIVE_TOPICS.items()) or time.monotonic() > deadline:
                 break
             time.sleep(1.0)
         hz = topic_tool(domain, "hz", "/usv/pose", "--duration", "10", "--timeout", "20")

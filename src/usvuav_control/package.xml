@@ -10,6 +10,7 @@
   <exec_depend>rclpy</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
+  <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>usvuav_msgs_py</exec_depend>
   <exec_depend>usvuav_guidance</exec_depend>
   <exec_depend>python3-numpy</exec_depend>

@@ -10,11 +10,16 @@ With ``usv.start: from_ship`` (a clean start) the LVS is placed from the ship's
 state at t = 0, and the LVA begins at the drone's: the node waits for the ship's
 (and the drone's) first pose and twist (stamped 0) before it publishes the
 reference of step 0, then drops those subscriptions.
+
+With ``free_run: true`` the clock is the free-running plant's (or a vehicle's): on each reading the node
+takes every step it has passed, still one ahead (the reference of t_(k+1) once the clock reaches t_k),
+the LVA from the drone's newest pose.
 """
 
 from __future__ import annotations
 
 import math
+import time
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped, TwistStamped
@@ -25,6 +30,7 @@ from visualization_msgs.msg import MarkerArray
 
 from usvuav_msgs_py import cdr, qos, topics
 from usvuav_msgs_py import conversions as cv
+from usvuav_msgs_py.free_run import TimingStats
 from usvuav_msgs_py.hygiene import Hygiene
 from usvuav_msgs_py.ros_params import declare_validated
 from usvuav_msgs_py.runtime import main_for
@@ -50,10 +56,13 @@ class GuidanceNode(Node):
         self.pub_diag = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, qos.LOOP)
         self.pub_path = self.create_publisher(Path, topics.USV_PATH, qos.LATCHED)
         self.pub_markers = self.create_publisher(MarkerArray, topics.GUIDANCE_MARKERS, qos.LATCHED)
-        self.hygiene = Hygiene(
-            self.get_logger(),
-            lambda: self.pub_diag.publish(cv.diagnostic_array(self.k * self.dt_ns, "guidance", self.hygiene.values())),
-        )
+        self.hygiene = Hygiene(self.get_logger(), lambda: self._publish_diag(self.k * self.dt_ns))
+        self.free = p["free_run"]
+        if self.free:
+            self.timing = TimingStats(self.dt_ns / cv.NS_PER_S)
+            self.last_clock = -1
+            self.uav_xy = None  # the drone's newest (x, y)
+            self.diag_every = max(1, round(1.0 / (self.dt_ns / cv.NS_PER_S)))  # timing on /diagnostics every 1 s
         self.create_subscription(Clock, topics.CLOCK, self.on_clock, qos.LOOP, raw=True)
         if p["uav_enabled"]:
             self.pub_uav_pose = self.create_publisher(PoseStamped, topics.UAV_REF_POSE, qos.LOOP)
@@ -185,14 +194,42 @@ class GuidanceNode(Node):
         while self._waypoints_told < len(passed):
             i, _ = passed[self._waypoints_told]
             self._waypoints_told += 1
-            self.pub_diag.publish(cv.diagnostic_array(t, "guidance", {**self.hygiene.values(), "waypoint_passed": i}))
+            self._publish_diag(t, {"waypoint_passed": i})
             self.get_logger().info(
                 f"t = {t / cv.NS_PER_S:.1f} s: W{i} passed"
                 + (f" (after a {self.lvs.join_m:.0f} m join leg)" if i == 1 and self.lvs.join_m > 0.0 else "")
             )
 
+    def _publish_diag(self, t_ns: int, extra=None) -> None:
+        values = {**self.hygiene.values(), **(self.timing.values() if self.free else {}), **(extra or {})}
+        self.pub_diag.publish(cv.diagnostic_array(t_ns, "guidance", values))
+
+    def _on_free_clock(self, t: int) -> None:
+        """Every step the clock has passed (free run): the steps past the first are late (missed)."""
+        if t < self.last_clock:
+            self.hygiene.reject("stale_stamp", "clock")
+            return
+        self.last_clock = t
+        if self.lvs is None:
+            return  # the clean start waits for the states at t = 0
+        first = True
+        while self.k * self.dt_ns <= t:
+            if self.cfg["uav_enabled"] and self.uav_xy is None:
+                return
+            t0 = time.perf_counter()
+            self._advance(self.k * self.dt_ns, {"uav_pose": self.uav_xy} if self.cfg["uav_enabled"] else None)
+            self.timing.add(time.perf_counter() - t0)
+            if not first:
+                self.timing.missed_ticks += 1
+            first = False
+            if self.k % self.diag_every == 0:
+                self._publish_diag(self.k * self.dt_ns)
+
     def on_clock(self, data: bytes) -> None:
         t = cdr.decode_clock(data)
+        if self.free:
+            self._on_free_clock(t)
+            return
         if not self.hygiene.ok("clock", (), t_ns=t, now_ns=self.k * self.dt_ns):
             return
         if not self.cfg["uav_enabled"]:  # (not `self.lva is None`: before the start the LVA is None too)
@@ -206,6 +243,12 @@ class GuidanceNode(Node):
         msg = cdr.decode_pose(data)
         x, y = msg.v[0], msg.v[1]
         t = msg.t_ns
+        if self.free:  # the newest pose serves the next step
+            if self.hygiene.ok("uav pose", msg.v, msg.frame, topics.MAP_FRAME):
+                self.uav_xy = (x, y)
+                if self.lvs is None and t == 0 and needs_ship_state(self.cfg):
+                    self._store_start("uav_pose", msg)
+            return
         if not self.hygiene.ok("uav pose", msg.v, msg.frame, topics.MAP_FRAME, t, self.k * self.dt_ns):
             return
         if self.lvs is None and t == 0 and needs_ship_state(self.cfg):

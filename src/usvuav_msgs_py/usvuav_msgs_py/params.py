@@ -451,6 +451,20 @@ def cross_node_checks(cfg: dict, sources: dict) -> None:
                 f"{sources[other]}: {other}.{key} = {values[other]!r} but {first}.{key} = "
                 f"{values[first]!r}: {key} is shared by every node, set it once under /**"
             )
+    pl = cfg["plant"]
+    if pl["free_run"]:
+        if pl["realtime_rate"] <= 0:
+            raise ConfigError(
+                f"{sources['plant']}: plant.realtime_rate = {pl['realtime_rate']:g} is not allowed with "
+                "free_run: true: the free run's clock needs a rate R > 0 (run.sh --free-run --rate R)"
+            )
+        per_period = pl["pace.state_rate_hz"] * pl["control_period_s"]
+        if abs(per_period - round(per_period)) > 1e-9 or round(per_period) < 1:
+            raise ConfigError(
+                f"{sources['plant']}: plant.pace.state_rate_hz = {pl['pace.state_rate_hz']:g} is not "
+                f"allowed: must be a whole multiple of 1 / control_period_s = {1 / pl['control_period_s']:g} Hz "
+                "(the controllers' ticks fall on the plant's steps)"
+            )
     g, c = cfg["guidance"], cfg["usv_controller"]
     if g["usv.start"] == "from_ship" and g["usv.start_ahead_m"] < c["delta"]:
         raise ConfigError(

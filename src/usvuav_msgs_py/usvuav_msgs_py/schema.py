@@ -13,6 +13,12 @@ SHARED = {
     "control_period_s": Spec("float", "control (sample) period dt [s]", 0.0, 10.0, open_lo=True),
     "seed": I("seed of the run's one random generator", 0, 2**31 - 1),
     "uav_enabled": Spec("bool", "the UAV takes part (Section 5.1 mission)"),
+    "free_run": Spec(
+        "bool",
+        "off the lock-step: the plant (or an external vehicle) runs at its own pace and owns /clock, the "
+        "other nodes act on ticks of control_period_s in its time from the freshest message (run.sh "
+        "--free-run sets it; docs/free-run.md)",
+    ),
 }
 USV_CHANNELS = ("tau_u", "tau_r")  # the ship's inputs, in message order
 UAV_CHANNELS = ("f_f", "tau_phi", "tau_theta", "tau_psi")  # the drone's
@@ -45,7 +51,18 @@ SCHEMA = {
         ),
         "stall_min_progress_m": POS("what counts as progress for the stall watchdog [m]"),
         "stall_distance_m": POS("ship-LVS distance beyond which the ship must keep closing in [m]"),
-        "realtime_rate": NONNEG("0: lock-step as fast as the nodes allow; R > 0: sim time paced at R x wall time"),
+        "realtime_rate": NONNEG(
+            "0: lock-step as fast as the nodes allow; R > 0: sim time paced at R x wall time (the free run's "
+            "clock: R > 0 required)"
+        ),
+        "pace.state_rate_hz": POS(
+            "free run: the plant's integration step, and the rate of its pose, twist and /clock, per "
+            "second of sim time [Hz]: a whole multiple of 1 / control_period_s"
+        ),
+        "pace.max_lag_s": POS(
+            "free run: a plant this far behind its wall-clock schedule (paused, or a machine too slow for "
+            "the rate) drops the lost time instead of racing to catch up, and counts it [s of wall time]"
+        ),
         "command_ages": Spec(
             "bool",
             "wait each step for the link's command ages (usv/cmd_age, uav/cmd_age): set at "
@@ -62,6 +79,17 @@ SCHEMA = {
         "command_policy.uav.max_age_s": POS(
             "a drone command value older than this hands the rotors to its levelling law [s]"
         ),
+        "command_policy.uav.hold.after_s": POS(
+            "a drone command this old turns the levelling law into a position hold where the drone is [s]"
+        ),
+        "command_policy.uav.hold.return_after_s": POS(
+            "a drone command this old turns the hold into a return to above the ship, at the altitude held [s]"
+        ),
+        "command_policy.uav.hold.position_gain": POS("hold: v_des = v_target + k_p e, k_p [1/s]"),
+        "command_policy.uav.hold.velocity_gain": POS("hold: a_des = k_v (v_des - v), k_v [1/s]"),
+        "command_policy.uav.hold.altitude_gain": POS("hold: climb rate k_z (z_hold - z), k_z [1/s]"),
+        "command_policy.uav.hold.max_speed_m_s": POS("hold: the bound on |v_des - v_target| [m/s]"),
+        "command_policy.uav.hold.max_tilt_deg": Spec("float", "hold: the tilt bound [deg]", 0.0, 60.0, True),
         "command_policy.uav.level_omega": POS("levelling law: attitude loop natural frequency w [rad/s]"),
         "command_policy.uav.level_zeta": POS("levelling law: attitude loop damping ratio zeta"),
         "command_policy.uav.climb_damping": NONNEG(
@@ -196,6 +224,10 @@ SCHEMA = {
             "and hold the law's adaptation while one is older than applied_max_age_s: set at load to "
             "whether any quantizer_channel.*.faults is on (a link without faults publishes no ages)",
         ),
+        "failsafe.max_state_age_s": POS(
+            "free run: a state older than this (clock time), or none for this long over the rate (wall "
+            "time), engages the controller's failsafe: tau_u = tau_r = 0 (ERROR on /diagnostics) until a fresh one comes [s]"
+        ),
         "applied_max_age_s": POS(
             "an applied command older than this holds the law's adaptation (its estimates, its "
             "integrators) [s]: set at load to plant.command_policy.usv.max_age_s, the age past which "
@@ -209,6 +241,10 @@ SCHEMA = {
             "usvuav.aircraft_controller); its own parameters are validated with it"
         ),
         "diagnostics_period_s": POS("sim-time period of the controller's estimates on /diagnostics [s]"),
+        "failsafe.max_state_age_s": POS(
+            "free run: a state older than this (clock time), or none for this long over the rate (wall "
+            "time), engages the controller's failsafe: no setpoints, the drone's own hold takes over (ERROR on /diagnostics) until a fresh one comes [s]"
+        ),
         "psi_los_distance_m": NONNEG(
             "beyond this distance to the LVA the heading reference is the line of sight "
             "psi_ad (eq 15), closer the LVA heading [m]"

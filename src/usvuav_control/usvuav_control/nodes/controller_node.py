@@ -2,19 +2,45 @@
 on each input, one command per complete new step, and on /diagnostics the rejection counts
 and, every ``diagnostics_period_s`` of sim time, the law's ``diagnostics()`` (the adaptive
 estimates, their values and how many samples each spent at a projection bound: metrics.json's
-``adaptation`` block)."""
+``adaptation`` block).
+
+With ``free_run: true`` (docs/free-run.md) the node joins nothing: it acts on ticks of its period in
+the clock's time (:class:`FreeRunInputs`), from the newest message of each input stamped at or before
+the tick, stamps its command with the tick, and fails safe on a stale state (the subclass's
+:meth:`safe_command`), reporting ERROR on /diagnostics until a fresh state comes."""
 
 from __future__ import annotations
+
+import time
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped, WrenchStamped
 from rclpy.node import Node
+from rosgraph_msgs.msg import Clock
 
 from usvuav_msgs_py import cdr, qos, topics
 from usvuav_msgs_py import conversions as cv
+from usvuav_msgs_py.free_run import ClockTicks, Freshest, StateWatch, TimingStats
 from usvuav_msgs_py.hygiene import Hygiene
 from usvuav_msgs_py.ros_params import declare_validated
 from usvuav_msgs_py.sync import StampSync
+
+ERROR = 2  # diagnostic_msgs/DiagnosticStatus ERROR
+
+
+class ClockRate:
+    """The clock's average rate over the wall clock since its first reading (sim s per wall s): what
+    the stale-state watch scales its wall-time bound by, whoever owns the clock."""
+
+    def __init__(self):
+        self.first = None  # (sim s, wall s)
+        self.rate = None
+
+    def update(self, sim_s: float, wall_s: float) -> None:
+        if self.first is None:
+            self.first = (sim_s, wall_s)
+        elif wall_s - self.first[1] > 1.0:
+            self.rate = (sim_s - self.first[0]) / (wall_s - self.first[1])
 
 
 class LockStepControllerNode(Node):
@@ -50,19 +76,154 @@ class LockStepControllerNode(Node):
         self.pub_cmd = self.create_publisher(WrenchStamped, cmd_topic, qos.LOOP)
         self.pub_diag = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, qos.LOOP)
         self.hygiene = Hygiene(self.get_logger(), self._publish_hygiene)
+        self.free = self.cfg["free_run"]
+        if self.free:
+            self._init_free_run(inputs)
+            return
         for slot, mtype, topic, frame, values in inputs:
             self.create_subscription(
                 mtype, topic, self._make_cb(slot, 7 if mtype is PoseStamped else 6, frame, values), qos.LOOP, raw=True
             )
 
+    # ------------------------------------------------------------ the free run
+    def _init_free_run(self, inputs) -> None:
+        self.fresh = Freshest(i[0] for i in inputs)
+        self.ticks = ClockTicks(self.dt_ns)
+        self.clock_rate = ClockRate()
+        self.watch = StateWatch(self.cfg["failsafe.max_state_age_s"], 1.0)
+        self.timing = TimingStats(self.dt)  # (the budget is rescaled by the clock's rate once known)
+        self.last_state_wall = None  # wall time the newest state arrived
+        self.last_tick = 0
+        self.failsafe_commands = 0
+        for slot, mtype, topic, frame, values in inputs:
+            self.create_subscription(
+                mtype, topic, self._free_cb(slot, 7 if mtype is PoseStamped else 6, frame, values), qos.LOOP, raw=True
+            )
+        self.create_subscription(Clock, topics.CLOCK, self._on_clock, qos.LOOP, raw=True)
+        # a plant that ended the run stops the states on purpose: no failsafe for that
+        self.mission_done = False
+        self.create_subscription(DiagnosticArray, topics.DIAGNOSTICS, self._on_diagnostics, qos.LOOP, raw=True)
+        self.spin_timeout_s = 0.02
+
+    def _on_diagnostics(self, data: bytes) -> None:
+        if self.mission_done:
+            return
+        t, name, values = cdr.decode_diagnostics(data)
+        if name == "plant" and values.get("ended") == "True":
+            self.mission_done = True
+
+    def _free_cb(self, slot, n_values, frame, values_of):
+        def cb(data: bytes):
+            msg = cdr.decode(data, n_values)
+            values = values_of(msg)
+            if not self.hygiene.ok(slot, values, msg.frame, frame):
+                return
+            self.fresh.put(slot, msg.t_ns, msg if self.keep_msg else values)
+            if slot in ("pose", "twist"):
+                self.last_state_wall = time.monotonic()
+
+        return cb
+
+    def _on_clock(self, data: bytes) -> None:
+        t = cdr.decode_clock(data)
+        now = time.monotonic()
+        self.clock_rate.update(t / cv.NS_PER_S, now)
+        if self.clock_rate.rate:  # the wall-time bounds follow the clock's measured rate
+            self.watch.set_rate(self.clock_rate.rate)
+            self.timing.budget_s = self.dt / self.clock_rate.rate
+        due = self.ticks.due(t)
+        if not due:
+            return
+        self.timing.missed_ticks = self.ticks.missed
+        self._free_tick(due[-1], now)
+
+    def _free_tick(self, t: int, now: float) -> None:
+        """The command of tick ``t`` from the newest inputs stamped <= t, or the failsafe's."""
+        self.last_tick = t
+        m, stamps = {}, {}
+        for slot in self.fresh.data:
+            got = self.fresh.at(slot, t)
+            if got is None:
+                got = (None, self.lag_first[slot]) if slot in self.lag_first else None
+            if got is None:
+                if self.last_cmd_t is None:  # the start: take this tick again on the next clock reading
+                    self.ticks.next_ns = t
+                return  # an input not yet heard of: no command
+            stamps[slot], m[slot] = got
+        age = (t - min(stamps["pose"], stamps["twist"])) / cv.NS_PER_S
+        if self.last_cmd_t is not None and not self.mission_done and self._watch(age, now, t):
+            self.failsafe_commands += 1
+            self.safe_command(t)
+            return
+        t0 = time.perf_counter()
+        self.command(t, m)
+        self.timing.add(time.perf_counter() - t0, age, (t - stamps["ref_pose"]) / cv.NS_PER_S)
+        self.last_cmd_t = t
+        self.after_command(t)
+
+    def _watch(self, age, now: float, t: int) -> bool:
+        """Update the stale-state failsafe; True while it is engaged."""
+        since = None if self.last_state_wall is None else now - self.last_state_wall
+        change = self.watch.update(age, since, now)
+        if change == "engaged":
+            why = f"state {age:.2f} s old" if age is not None and age > self.watch.max_age_s else "no state"
+            self.get_logger().error(
+                f"t = {t / cv.NS_PER_S:.1f} s: failsafe engaged ({why}, more than "
+                f"{self.watch.max_age_s:g} s): {self.safe_action}"
+            )
+            self._publish_status(t)
+        elif change == "released":
+            self.get_logger().info(f"t = {t / cv.NS_PER_S:.1f} s: failsafe released (fresh state)")
+            self._publish_status(t)
+        return self.watch.engaged
+
+    def tick(self) -> None:
+        """Between callbacks: the wall-time side of the stale-state watch (a stopped plant stops its
+        clock, so no tick would come to notice it)."""
+        if not self.free or self.last_cmd_t is None or self.mission_done:
+            return  # (the failsafe arms with the node's first command)
+        if self.watch.update(None, self._wall_since(), time.monotonic()) == "engaged":
+            self.get_logger().error(
+                f"t = {self.last_tick / cv.NS_PER_S:.1f} s: failsafe engaged (no state for "
+                f"{self._wall_since():.2f} s of wall time): {self.safe_action}"
+            )
+            self._publish_status(self.last_tick)
+
+    def _wall_since(self):
+        return None if self.last_state_wall is None else time.monotonic() - self.last_state_wall
+
+    safe_action = "no command"
+
+    def safe_command(self, t: int) -> None:
+        """What the node commands at tick ``t`` while its failsafe is engaged (the subclass's)."""
+
+    def free_run_values(self) -> dict:
+        if not self.free:
+            return {}
+        now = time.monotonic()
+        return {
+            **{f"failsafe.{k}": v for k, v in self.watch.stats(now).items()},
+            "failsafe.commands": self.failsafe_commands,
+            **self.timing.values(),
+        }
+
     def _publish_status(self, t_ns: int) -> None:
         """The rejection counts and the controller's estimates (none before it exists) on /diagnostics."""
         c = getattr(self, "controller", None)
-        values = dict(self.hygiene.values(), **(c.diagnostics() if c is not None else {}))
-        self.pub_diag.publish(cv.diagnostic_array(t_ns, self.diag_name, values))
+        values = dict(self.hygiene.values(), **(c.diagnostics() if c is not None else {}), **self.free_run_values())
+        engaged = self.free and self.watch.engaged
+        self.pub_diag.publish(
+            cv.diagnostic_array(
+                t_ns,
+                self.diag_name,
+                values,
+                ERROR if engaged else 0,
+                f"failsafe: {self.safe_action}" if engaged else "",
+            )
+        )
 
     def _publish_hygiene(self) -> None:
-        self._publish_status(max(self.sync.last_done, 0))
+        self._publish_status(self.last_tick if self.free else max(self.sync.last_done, 0))
 
     def after_command(self, t: int) -> None:
         """Publish the estimates every diag_every steps (and at step 0)."""

@@ -66,6 +66,10 @@ class UavControllerNode(LockStepControllerNode):
             self.dt,
         )
 
+    # the free run's failsafe: no setpoints, as PX4's offboard mode expects of a companion computer that
+    # lost its state; past command_policy.uav.max_age_s the drone's own hold takes over (the plant's)
+    safe_action = "no setpoints (the drone's own hold takes over)"
+
     def command(self, t: int, m: dict) -> None:
         state = cv.unpack_uav_state(m["pose"], m["twist"])
         ref = unpack_lva(m["ref_pose"], m["ref_twist"])

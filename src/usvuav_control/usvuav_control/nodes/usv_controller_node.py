@@ -43,6 +43,12 @@ class UsvControllerNode(LockStepControllerNode):
         self.hold = getattr(self.controller, "hold_adaptation", None) if self.cfg["applied_ages"] else None
         self.pub_errors = self.create_publisher(Vector3Stamped, topics.USV_ERRORS, qos.LOOP)
 
+    safe_action = "tau_u = tau_r = 0 (the ship coasts)"
+
+    def safe_command(self, t: int) -> None:
+        """The free run's failsafe: no thrust, no yaw moment (the ship coasts on its own damping)."""
+        self.pub_cmd.publish(cv.ship_wrench(t, 0.0, 0.0, topics.USV_FRAME))
+
     def command(self, t: int, m: dict) -> None:
         if self.hold is not None:  # which channels the ship applied an old command on, over the step before
             max_age = self.cfg["applied_max_age_s"]

@@ -176,6 +176,9 @@ def compute_metrics(run_dir: Path, cfg: dict) -> dict:
     usv["link"] = link_block(link[-1][1] if link else {}, USV_CHANNELS, cfg["quantizer_channel"], "usv")
     out = {"steps": d.steps, "sim_time_s": d.t_end_ns / 1e9, "usv": usv, "rejected_messages": hygiene_block(d.diag)}
     out["safe_command"] = safe_command_block(last_plant)
+    if cfg["plant"].get("free_run"):
+        out["timing"] = timing_of_nodes(d.diag)
+        out["failsafe"] = failsafe_block(d.diag, out["safe_command"])
     if last_plant.get("stalled"):  # the plant's stall watchdog stopped the run (exit code 5)
         out.update(aborted=True, reason=f"stalled: {last_plant['stalled']}")
     if cfg["plant"]["uav_enabled"] and d.has("uav_pose"):
@@ -185,12 +188,58 @@ def compute_metrics(run_dir: Path, cfg: dict) -> dict:
 
 def safe_command_block(last_plant: dict) -> dict:
     """Per vehicle, its actuator interface's safe command (usvuav_sim.plant.command_policy), from the
-    plant's last /diagnostics: engaged (times), safe_steps, longest_s, max_age_s."""
+    plant's last /diagnostics: engaged (times), safe_steps, longest_s, max_age_s; the drone's also per
+    mode of its hold (hold, return: engaged, safe_steps, longest_s; return.closest_m)."""
     out: dict = {}
     for key, v in last_plant.items():
         if key.startswith("safe_command."):
             _, vehicle, name = key.split(".", 2)
-            out.setdefault(vehicle, {})[name] = float(v) if name.endswith("_s") else int(float(v))
+            d = out.setdefault(vehicle, {})
+            if "." in name:  # the drone's hold and return: {"hold": {...}, "return": {...}}
+                mode, name = name.split(".", 1)
+                d = d.setdefault(mode, {})
+            d[name] = float(v) if name.endswith(("_s", "_m")) else int(float(v))
+    return out
+
+
+FREE_RUN_NODES = ("plant", "guidance", "usv_controller", "uav_controller")
+
+
+def timing_of_nodes(diag_msgs) -> dict:
+    """metrics.json's ``timing`` (free run): per node, from the ``timing.*`` keys of its last /diagnostics
+    (usvuav_msgs_py.free_run): ticks, deadline misses, compute time per period [ms] against the budget,
+    the age of the state each command was computed from [ms]; the plant's command latency per vehicle
+    (stamp to first application [ms]), its pace misses and the wall time it dropped."""
+    from usvuav_msgs_py.free_run import timing_block
+
+    out = {}
+    for node in FREE_RUN_NODES:
+        d = [v for _, v in bagio.diagnostics(diag_msgs, node) if "timing.ticks" in v]
+        if d:
+            out[node] = timing_block(d[-1])
+    return out
+
+
+def failsafe_block(diag_msgs, safe_command: dict) -> dict:
+    """metrics.json's ``failsafe`` (free run): each controller's stale-state failsafe (engaged, total_s,
+    longest_s of wall time, reasons, commands sent on it) from its last /diagnostics, and each vehicle's
+    safe command (engaged, safe_steps, longest_s of sim time)."""
+    out = {}
+    for node in ("usv_controller", "uav_controller"):
+        d = [v for _, v in bagio.diagnostics(diag_msgs, node) if "failsafe.engaged" in v]
+        if d:
+            block: dict = {}
+            for k, v in d[-1].items():
+                if k.startswith("failsafe."):
+                    name = k.split(".", 1)[1]
+                    if name.startswith("reason."):
+                        block.setdefault("reasons", {})[name.split(".", 1)[1]] = int(float(v))
+                    elif name == "active":
+                        block[name] = v == "True"
+                    else:
+                        block[name] = float(v) if name.endswith("_s") else int(float(v))
+            out[node] = block
+    out["vehicles"] = safe_command
     return out
 
 

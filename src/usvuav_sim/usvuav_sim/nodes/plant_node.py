@@ -9,6 +9,9 @@ A command that does not arrive within ``command_timeout_s`` of wall time is
 lost: the plant holds the last delivered command and counts the loss. The run
 ends after the step whose guidance status says the path is finished.
 
+With ``free_run: true`` the plant does not wait at all: it runs at its own pace and owns the clock
+(plant_free_run.py).
+
 What the vehicles apply is the delivered command through their actuator interfaces
 (``plant.command_policy``): with a faulty link (``command_ages``) the plant also waits for the
 command's ages, and a value older than its ``max_age_s`` is replaced by the vehicle's safe command.
@@ -42,12 +45,17 @@ from usvuav_sim.plant.command_policy import (
 from usvuav_sim.plant.disturbances import Environment
 from usvuav_sim.plant.vehicles import initial_vehicles
 
+from .plant_free_run import FreeRunLoop
+
 
 class PlantNode(Node):
     def __init__(self, **kwargs):
         super().__init__("plant", **kwargs)
         p = self.cfg = declare_validated(self, "plant")
         self.dt_ns = int(round(p["control_period_s"] * cv.NS_PER_S))
+        control_dt_ns = self.dt_ns
+        if p["free_run"]:  # a plant step is the free run's integration step h, not a control period
+            self.dt_ns = int(round(cv.NS_PER_S / p["pace.state_rate_hz"]))
         self.dt = self.dt_ns / cv.NS_PER_S
         self.ship, self.uav = initial_vehicles(p)
         # the run's one random generator: everything random in the plant comes from it
@@ -90,6 +98,17 @@ class PlantNode(Node):
         self.realtime_rate = p["realtime_rate"]
         if self.realtime_rate > 0:
             self.spin_timeout_s = min(0.005, self.dt / self.realtime_rate / 10)
+        self.free = (
+            FreeRunLoop(
+                self,
+                self.dt,
+                self.realtime_rate,
+                p["pace.max_lag_s"],
+                int(min(self.max_steps * control_dt_ns / self.dt_ns, 2**62)),
+            )
+            if p["free_run"]
+            else None
+        )
 
         self.pub_clock = self.create_publisher(Clock, topics.CLOCK, qos.LOOP)
         self.pub_pose = self.create_publisher(PoseStamped, topics.USV_POSE, qos.LOOP)
@@ -119,33 +138,41 @@ class PlantNode(Node):
     def _command_ok(self, what: str, msg: cdr.Stamped, values, frame: str) -> bool:
         if not self.started:
             return False
+        if self.free is not None:  # (any stamp up to the plant's time: the newest is held)
+            return self.hygiene.ok(what, values, msg.frame, frame)
         if not self.hygiene.ok(what, values, msg.frame, frame, msg.t_ns, self.t_ns):
             return False
         return msg.t_ns == self.t_ns  # a stamp a little ahead cannot be a command of this step: wait
+
+    def _put(self, vehicle: str, slot: str, t_ns: int, values) -> None:
+        if self.free is not None:
+            self.free.command(vehicle, "age" if slot.endswith("age") else "cmd", t_ns, values)
+        else:
+            self._joined(self.sync.put(slot, t_ns, values))
 
     def on_cmd(self, data: bytes) -> None:
         msg = cdr.decode_vector6(data)
         tau = cv.unpack_ship_wrench(msg)
         if self._command_ok("usv command", msg, tau, topics.USV_FRAME):
-            self._joined(self.sync.put("cmd", msg.t_ns, tau))
+            self._put("usv", "cmd", msg.t_ns, tau)
 
     def on_uav_cmd(self, data: bytes) -> None:
         msg = cdr.decode_vector6(data)
         cmd = cv.unpack_uav_wrench(msg)
         if self._command_ok("uav command", msg, cmd, topics.UAV_FRAME):
-            self._joined(self.sync.put("uav_cmd", msg.t_ns, cmd))
+            self._put("uav", "uav_cmd", msg.t_ns, cmd)
 
     def on_age(self, data: bytes) -> None:
         msg = cdr.decode_vector6(data)
         ages = cv.unpack_ship_wrench(msg)
         if self._command_ok("usv command age", msg, ages, topics.USV_FRAME):
-            self._joined(self.sync.put("age", msg.t_ns, ages))
+            self._put("usv", "age", msg.t_ns, ages)
 
     def on_uav_age(self, data: bytes) -> None:
         msg = cdr.decode_vector6(data)
         ages = cv.unpack_uav_wrench(msg)
         if self._command_ok("uav command age", msg, ages, topics.UAV_FRAME):
-            self._joined(self.sync.put("uav_age", msg.t_ns, ages))
+            self._put("uav", "uav_age", msg.t_ns, ages)
 
     def on_recorder_status(self, msg: DiagnosticArray) -> None:
         if cv.diagnostic_values(msg).get("ready") == "True":
@@ -153,6 +180,10 @@ class PlantNode(Node):
 
     def on_status(self, data: bytes) -> None:
         t, _, values = cdr.decode_diagnostics(data)
+        if self.free is not None:
+            if self.started:
+                self.free.on_status(t, values)
+            return
         self._joined(self.sync.put("status", t, values))
 
     def _joined(self, done) -> None:
@@ -163,7 +194,9 @@ class PlantNode(Node):
         # through the vehicles' actuator interfaces (without the link's ages every value is fresh)
         self.cmd_usv = self.ship_policy.apply(*done[1]["cmd"], *done[1].get("age", (0.0, 0.0)))
         if self.uav is not None:
-            self.cmd_uav = self.uav_policy.apply(done[1]["uav_cmd"], done[1].get("uav_age", (0.0,)), self.uav.x)
+            self.cmd_uav = self.uav_policy.apply(
+                done[1]["uav_cmd"], done[1].get("uav_age", (0.0,)), self.uav.x, self.ship.x
+            )
         if "s_m" in status and status.get("finished") != "True":
             self.stalled = (
                 self.watchdog.update(
@@ -214,6 +247,18 @@ class PlantNode(Node):
             )
             self.done = True
             return
+        if not self.integrate():
+            return
+        if self.k % self.diag_every == 0:
+            self._publish_diagnostics()
+        if self.realtime_rate > 0:
+            self._t_due = self._t_start + self.k * self.dt / self.realtime_rate  # published by tick()
+        else:
+            self._publish_state()
+
+    def integrate(self) -> bool:
+        """Both vehicles over one plant step with the commands held, k += 1; False (the run ends, exit
+        code 3) when a state became non-finite."""
         self.ship.step(self.cmd_usv[0], self.cmd_usv[1], self.dt, self.d_usv)
         if self.uav is not None:
             self.uav.step(*self.cmd_uav, self.dt, self.d_uav)
@@ -221,14 +266,9 @@ class PlantNode(Node):
             self.get_logger().error(f"vehicle state became non-finite at t = {self.t_ns / 1e9:.1f} s")
             self.exit_code = 3
             self.done = True
-            return
+            return False
         self.k += 1
-        if self.k % self.diag_every == 0:
-            self._publish_diagnostics()
-        if self.realtime_rate > 0:
-            self._t_due = self._t_start + self.k * self.dt / self.realtime_rate  # published by tick()
-        else:
-            self._publish_state()
+        return True
 
     def _publish_diagnostics(self) -> None:
         policies = {"usv": self.ship_policy, "uav": self.uav_policy}
@@ -246,6 +286,7 @@ class PlantNode(Node):
                     **{
                         f"safe_command.{v}.{k}": x for v, pol in policies.items() if pol for k, x in pol.stats().items()
                     },
+                    **(self.free.values() if self.free is not None else {}),
                 },
             )
         )
@@ -270,14 +311,22 @@ class PlantNode(Node):
                     self.started = True
                     self._t_start = now
                     mode = f"paced at {self.realtime_rate} x real time" if self.realtime_rate > 0 else "lock-step"
+                    if self.free is not None:
+                        mode = f"free-running at {self.realtime_rate} x real time"
                     self.get_logger().info(f"all nodes up, starting {mode} at dt = {self.dt} s")
-                    self._publish_state()
+                    if self.free is not None:
+                        self.free.start(now)
+                    else:
+                        self._publish_state()
             elif now - self._t_wait0 > self.cfg["startup_timeout_s"]:
                 missing = set(self.cfg["wait_for_nodes"]) - self._nodes_up()
                 why = f"nodes not up: {sorted(missing)}" if missing else "the recorder never reported ready"
                 self.get_logger().error(f"after {self.cfg['startup_timeout_s']} s, {why}")
                 self.exit_code = 4
                 self.done = True
+            return
+        if self.free is not None:
+            self.free.tick(now)
             return
         if self._t_due is not None:
             if now >= self._t_due:

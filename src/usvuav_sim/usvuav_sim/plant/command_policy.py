@@ -14,7 +14,12 @@ under test (docs/equations.md, "Commands that grow old"):
 - the drone (:class:`AircraftCommandPolicy`), when any of its four channels is old: an on-board
   levelling law on its own state (IMU and barometer), attitude to level as
   s^2 + 2 zeta w s + w^2, the hover thrust of its own mass with the climb rate damped, the yaw
-  rate damped, every output within the drone's actuator limits.
+  rate damped, every output within the drone's actuator limits. A link that stays down longer
+  (``hold.after_s``) turns it into a position hold where the drone is (GNSS: the levelling law's
+  attitude loop then tracks the tilt a velocity loop asks for), and longer still
+  (``hold.return_after_s``) into a return to the ship: the hold point becomes the point above the
+  ship (the ship's position and velocity, as its beacon gives them), at the altitude held (PX4's
+  offboard loss: Hold, then Return).
 
 A fresh value is applied at once. :meth:`stats` gives the counts metrics.json records per
 vehicle: engagements, the steps held on the safe command, the longest engagement.
@@ -46,24 +51,36 @@ class AircraftPolicyParams:
     F_max: float = 49.05  # the drone's actuator limits [N], [N], [N m]
     tau_rp_max: float = 12.26
     tau_psi_max: float = 0.42
+    # the hold (docs/equations.md, "The drone's hold and return"): each loop slower than the one it drives
+    hold_after_s: float = 2.0  # a command this old: hold the position [s]
+    return_after_s: float = 6.0  # this old: return to the ship [s]
+    position_gain: float = 0.3  # v_des = v_target + k_p e, k_p [1/s] (velocity loop / 3)
+    velocity_gain: float = 1.0  # a_des = k_v (v_des - v), k_v [1/s] (attitude loop w / 4)
+    altitude_gain: float = 0.5  # v_z,des = k_z (z_hold - z) [1/s] (climb damping 1 / 2)
+    max_speed: float = 8.0  # |v_des - v_target| [m/s] (the ship sails at 4)
+    max_tilt_deg: float = 20.0  # the hold's tilt bound [deg]
+
+    KEYS = (
+        "max_age_s",
+        "level_omega",
+        "level_zeta",
+        "climb_damping",
+        "yaw_damping",
+        "F_max",
+        "tau_rp_max",
+        "tau_psi_max",
+        "hold.after_s",
+        "hold.return_after_s",
+        "hold.position_gain",
+        "hold.velocity_gain",
+        "hold.altitude_gain",
+        "hold.max_speed_m_s",
+        "hold.max_tilt_deg",
+    )
 
     @staticmethod
     def from_config(c: dict) -> AircraftPolicyParams:
-        return AircraftPolicyParams(
-            *(
-                float(c[k])
-                for k in (
-                    "max_age_s",
-                    "level_omega",
-                    "level_zeta",
-                    "climb_damping",
-                    "yaw_damping",
-                    "F_max",
-                    "tau_rp_max",
-                    "tau_psi_max",
-                )
-            )
-        )
+        return AircraftPolicyParams(*(float(c[k]) for k in AircraftPolicyParams.KEYS))
 
 
 def _wrap(a: float) -> float:
@@ -127,28 +144,40 @@ class ShipCommandPolicy:
 
 class AircraftCommandPolicy:
     """(F_f, tau_phi, tau_theta, tau_psi), their ages and the drone's state -> what its rotors
-    apply: the command while every value is young, else the levelling law (module docstring)."""
+    apply: the command while every value is young, else the levelling law, and past ``hold_after_s``
+    the hold, past ``return_after_s`` the return (module docstring)."""
+
+    MODES = ("command", "level", "hold", "return")
 
     def __init__(self, p: AircraftPolicyParams, vehicle, dt: float):
         self.p = p
         self.v = vehicle  # QuadrotorParams: m, g, I_xx, I_yy, I_zz, d
+        self.dt = dt
         self.count = _Engagements(dt)
+        self.mode = "command"
+        self.hold_point = None  # (x, y, z) held
+        self.holds = _Engagements(dt)
+        self.returns = _Engagements(dt)
+        self.return_closest_m = math.inf  # the nearest the drone came to above the ship while returning
 
-    def level(self, x) -> tuple[float, float, float, float]:
-        """The levelling law on state x = [x, y, z, phi, theta, psi, vx, vy, vz, phi', theta', psi']."""
+    def level(
+        self, x, phi_d: float = 0.0, theta_d: float = 0.0, vz_d: float = 0.0
+    ) -> tuple[float, float, float, float]:
+        """The levelling law on state x = [x, y, z, phi, theta, psi, vx, vy, vz, phi', theta', psi']: the
+        attitude to (phi_d, theta_d) (level by default), the climb rate to vz_d."""
         p, v = self.p, self.v
         phi, theta = _wrap(x[3]), _wrap(x[4])  # (after a flip: the short way back to level)
         vz, dphi, dtheta, dpsi = x[8], x[9], x[10], x[11]
         w2, zw2 = p.level_omega**2, 2.0 * p.level_zeta * p.level_omega
         c = math.cos(phi) * math.cos(theta)  # the thrust axis's vertical component
-        hover = v.m * (v.g - p.climb_damping * vz)
+        hover = v.m * (v.g - p.climb_damping * (vz - vz_d))
         # the vertical thrust m (g - k v_z) while tilted less than 60 deg; beyond, the thrust falls
         # linearly to zero at 90 deg (2 m g at 60, none upside down: it would drive the drone down)
         F = hover / c if c >= 0.5 else 4.0 * hover * max(c, 0.0)
         F = min(max(F, 0.0), p.F_max)
         # eq (2): the roll and pitch moments act as d tau / I
-        t_phi = -(v.I_xx / v.d) * (w2 * phi + zw2 * dphi)
-        t_theta = -(v.I_yy / v.d) * (w2 * theta + zw2 * dtheta)
+        t_phi = -(v.I_xx / v.d) * (w2 * (phi - phi_d) + zw2 * dphi)
+        t_theta = -(v.I_yy / v.d) * (w2 * (theta - theta_d) + zw2 * dtheta)
         t_psi = -v.I_zz * p.yaw_damping * dpsi
 
         def clip(a, lim):
@@ -156,10 +185,63 @@ class AircraftCommandPolicy:
 
         return F, clip(t_phi, p.tau_rp_max), clip(t_theta, p.tau_rp_max), clip(t_psi, p.tau_psi_max)
 
-    def apply(self, cmd, ages, x) -> tuple:
-        old = max(ages) > self.p.max_age_s
+    def hold(self, x, target_xy, target_v=(0.0, 0.0)) -> tuple[float, float, float, float]:
+        """Hold above ``target_xy`` (moving at ``target_v``, earth frame) at the hold point's altitude:
+        v_des = v_target + sat(k_p e), a_des = k_v (v_des - v) within the tilt bound, the tilt that
+        gives it (small angles, thrust ~ m g: a = g [theta cos psi + phi sin psi, theta sin psi -
+        phi cos psi]) tracked by the levelling law's attitude loop."""
+        p, g = self.p, self.v.g
+        ex, ey = target_xy[0] - x[0], target_xy[1] - x[1]
+        vx_d, vy_d = p.position_gain * ex, p.position_gain * ey
+        n = math.hypot(vx_d, vy_d)
+        if n > p.max_speed:
+            vx_d, vy_d = vx_d * p.max_speed / n, vy_d * p.max_speed / n
+        ax = p.velocity_gain * (target_v[0] + vx_d - x[6])
+        ay = p.velocity_gain * (target_v[1] + vy_d - x[7])
+        a_max = g * math.tan(math.radians(p.max_tilt_deg))
+        n = math.hypot(ax, ay)
+        if n > a_max:
+            ax, ay = ax * a_max / n, ay * a_max / n
+        c, s = math.cos(x[5]), math.sin(x[5])
+        theta_d = (ax * c + ay * s) / g
+        phi_d = (ax * s - ay * c) / g
+        return self.level(x, phi_d, theta_d, p.altitude_gain * (self.hold_point[2] - x[2]))
+
+    def apply(self, cmd, ages, x, ship=None) -> tuple:
+        """What the rotors apply; ``ship``: the ship's state [x, y, psi, u, v, r] (for the return)."""
+        p = self.p
+        age = max(ages)
+        old = age > p.max_age_s
         self.count.step(old)
-        return self.level(x) if old else tuple(cmd)
+        mode = (
+            "command"
+            if not old
+            else "return"
+            if age > p.return_after_s and ship is not None
+            else "hold"
+            if age > p.hold_after_s
+            else "level"
+        )
+        if mode in ("hold", "return") and self.mode not in ("hold", "return"):
+            self.hold_point = (float(x[0]), float(x[1]), float(x[2]))
+        self.mode = mode
+        self.holds.step(mode == "hold")
+        self.returns.step(mode == "return")
+        if mode == "command":
+            return tuple(cmd)
+        if mode == "level":
+            return self.level(x)
+        if mode == "hold":
+            return self.hold(x, self.hold_point[:2])
+        cs, sn = math.cos(ship[2]), math.sin(ship[2])
+        ship_v = (cs * ship[3] - sn * ship[4], sn * ship[3] + cs * ship[4])
+        self.return_closest_m = min(self.return_closest_m, math.hypot(ship[0] - x[0], ship[1] - x[1]))
+        return self.hold(x, ship[:2], ship_v)
 
     def stats(self) -> dict:
-        return dict(self.count.stats(), max_age_s=self.p.max_age_s)
+        out = dict(self.count.stats(), max_age_s=self.p.max_age_s)
+        out.update({f"hold.{k}": v for k, v in self.holds.stats().items()})
+        out.update({f"return.{k}": v for k, v in self.returns.stats().items()})
+        if math.isfinite(self.return_closest_m):
+            out["return.closest_m"] = round(self.return_closest_m, 3)
+        return out

@@ -33,7 +33,15 @@ def parse_args(argv=None):
         action="store_true",
         help="pace sim time to the wall clock (default: lock-step, as fast as the nodes allow)",
     )
-    ap.add_argument("--rate", type=float, default=1.0, help="with --realtime: sim seconds per wall second")
+    ap.add_argument(
+        "--free-run",
+        action="store_true",
+        help="off the lock-step: the plant runs at --rate x wall time and never waits, the other nodes act "
+        "on ticks of the control period in its clock (docs/free-run.md)",
+    )
+    ap.add_argument(
+        "--rate", type=float, default=1.0, help="with --realtime or --free-run: sim seconds per wall second"
+    )
     ap.add_argument("--namespace", default="", help="put the whole system under this ROS namespace")
     ap.add_argument(
         "--single-process",
@@ -72,6 +80,11 @@ def parse_args(argv=None):
         )
     if args.rate <= 0 or not math.isfinite(args.rate):
         ap.error("--rate must be a finite number > 0")
+    if args.free_run and (args.realtime or args.single_process):
+        ap.error(
+            "--free-run runs every node in its own process at its own pace: not with "
+            + ("--realtime (the lock-step paced)" if args.realtime else "--single-process (one executor)")
+        )
     if args.namespace and not args.namespace.startswith("/"):
         args.namespace = "/" + args.namespace
     return args
@@ -173,8 +186,10 @@ def run(args) -> int:
     """One run, or one run per scheme when the scenario lists schemes (Section 5.2)."""
     clean_shared_memory()
     overrides = {"/**": {"seed": args.seed}} if args.seed is not None else {}
-    if args.realtime:
+    if args.realtime or args.free_run:
         overrides["plant"] = {"realtime_rate": args.rate}
+    if args.free_run:
+        overrides["/**"] = dict(overrides.get("/**", {}), free_run=True)
     if args.viz:
         try:
             args.viz_port = check_viz_address(args.viz_host, args.viz_port)
@@ -205,7 +220,7 @@ def run(args) -> int:
         print(
             f"run.sh: watch live in Foxglove: open connection {viewer_url(args.viz_host, args.viz_port)} "
             "(layout: config/foxglove/usvuav.json)"
-            + ("" if args.realtime else "; --realtime paces the run to the wall clock"),
+            + ("" if args.realtime or args.free_run else "; --realtime paces the run to the wall clock"),
             file=sys.stderr,
         )
     top = args.out or Path("runs") / f"{name}-{datetime.now().strftime('%Y%m%d-%H%M%S')}"
@@ -291,6 +306,7 @@ def run_one(
         scheme,
         namespace=args.namespace,
         realtime_rate=cfg["plant"]["realtime_rate"],
+        **({"mode": "free_run"} if cfg["plant"]["free_run"] else {}),
         respawns=processes.respawns,
         aborted=reason is not None,
         reason=reason or "",

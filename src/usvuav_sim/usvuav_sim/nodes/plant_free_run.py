@@ -1,0 +1,178 @@
+"""The plant off the lock-step (``free_run: true``): it integrates in steps of h = 1 / pace.state_rate_hz
+of sim time, each due at R x wall time (usvuav_sim.plant.pacing), publishes the states and /clock after
+each step, and never waits for a command: each vehicle applies the newest delivered command it holds
+(zero-order hold) through its actuator interface, the command's age being the clock's time since its
+stamp plus the link's age of the value (a controller that stopped is therefore replaced by the
+vehicle's safe command after ``command_policy.*.max_age_s``). The run ends when the plant's clock has
+reached the step the guidance says the path is finished at, after max_steps control periods, or when
+the stall watchdog stops it.
+
+The clock starts once every vehicle holds a command answering the state at t = 0 (bounded by
+``startup_timeout_s``), as PX4 enters offboard mode only on a setpoint stream already flowing: the first
+period does not measure the nodes' first-call start-up.
+
+Recorded per vehicle: the latency of each command (the clock's time from its stamp to the plant step
+that first applies it), and the plant's own step compute times and pace misses (``timing.*`` on
+/diagnostics, metrics.json's ``timing``).
+"""
+
+from __future__ import annotations
+
+import time
+
+from usvuav_msgs_py import conversions as cv
+from usvuav_msgs_py.free_run import TimingStats, latency_values
+from usvuav_msgs_py.sync import StampSync
+from usvuav_sim.plant.pacing import WallPacer
+
+
+class HeldCommand:
+    """A vehicle's newest delivered command: (stamp, values, the link's ages of the values), joined with
+    its ages by stamp when the link publishes them; the latencies of first application."""
+
+    def __init__(self, n: int, with_ages: bool):
+        self.n = n
+        self.sync = StampSync(("cmd", "age")) if with_ages else None
+        self.stamp = None
+        self.values = (0.0,) * n
+        self.link_ages = (0.0,) * n
+        self.applied_stamp = None
+        self.latencies: list[float] = []
+
+    def put(self, slot: str, t_ns: int, values) -> None:
+        if self.sync is None:
+            self._take(t_ns, values, (0.0,) * self.n)
+            return
+        done = self.sync.put(slot, t_ns, values)
+        if done is not None:
+            self._take(done[0], done[1]["cmd"], done[1]["age"])
+
+    def _take(self, t_ns: int, values, ages) -> None:
+        if self.stamp is None or t_ns > self.stamp:
+            self.stamp, self.values, self.link_ages = t_ns, tuple(values), tuple(ages)
+
+    def ages_at(self, t_ns: int) -> tuple:
+        """Each value's age at plant time ``t_ns`` [s] (inf before any command), and the latency of a
+        command applied here for the first time."""
+        if self.stamp is None:
+            return (float("inf"),) * self.n
+        since = (t_ns - self.stamp) / cv.NS_PER_S
+        if self.applied_stamp != self.stamp:
+            self.applied_stamp = self.stamp
+            self.latencies.append(since)
+        return tuple(since + a for a in self.link_ages)
+
+
+class FreeRunLoop:
+    """The free-running plant's schedule and command holds (module docstring); ``node`` is the PlantNode."""
+
+    def __init__(self, node, h_s: float, rate: float, max_lag_s: float, control_steps: int):
+        self.node = node
+        self.pacer = WallPacer(h_s / rate, max_lag_s)
+        self.timing = TimingStats(h_s / rate)
+        self.max_physics_steps = control_steps
+        self.usv = HeldCommand(2, node.ages)
+        self.uav = HeldCommand(4, node.ages) if node.uav is not None else None
+        self.ended = False
+        self.status = {}  # the newest guidance status
+        self.status_t = -1
+
+    # ------------------------------------------------------------ inputs
+    def command(self, vehicle: str, slot: str, t_ns: int, values) -> None:
+        if t_ns > self.node.t_ns:  # a command stamped after the plant's time cannot be (clocks are ours)
+            self.node.hygiene.reject("future_stamp", f"{vehicle} command")
+            return
+        getattr(self, vehicle).put(slot, t_ns, values)
+
+    def on_status(self, t_ns: int, values: dict) -> None:
+        if t_ns < self.status_t:
+            return
+        self.status, self.status_t = values, t_ns
+        n = self.node
+        n.progress = float(values.get("progress", n.progress))
+        if "s_m" in values and values.get("finished") != "True":
+            n.stalled = (
+                n.watchdog.update(
+                    t_ns / cv.NS_PER_S,
+                    float(values["s_m"]),
+                    float(values["off_path_m"]),
+                    float(values["eta_rad"]),
+                    (float(values["x_sl"]), float(values["y_sl"])),
+                    n.ship.x[:2],
+                )
+                or ""
+            )
+
+    # ------------------------------------------------------------ the loop
+    def start(self, now: float) -> None:
+        """Publish the state at t = 0; the clock runs once the first commands are in (:meth:`armed`)."""
+        self.node._publish_state()
+        self.t_arm = now
+
+    def armed(self, now: float) -> bool:
+        if self.pacer.t0 is not None:
+            return True
+        vehicles = [v for v in (self.usv, self.uav) if v is not None]
+        if all(v.stamp is not None for v in vehicles):
+            self.pacer.start(now)
+            self.node.get_logger().info(f"first commands in after {now - self.t_arm:.2f} s: the clock runs")
+            return True
+        if now - getattr(self, "_t_clock0", self.t_arm) > 0.1:  # the clock of t = 0 again, for a node that
+            self._t_clock0 = now  # took its tick before the state had reached it
+            self.node.pub_clock.publish(cv.clock_msg(0))
+        if now - self.t_arm > self.node.cfg["startup_timeout_s"]:
+            self.node.get_logger().error(
+                f"no first command within startup_timeout_s = {self.node.cfg['startup_timeout_s']:g} s "
+                "of the state at t = 0: is the controller (or the link) running?"
+            )
+            self.node.exit_code, self.node.done = 4, True
+        return False
+
+    def tick(self, now: float) -> None:
+        """One step when it is due (the spin loop calls this between callbacks)."""
+        n = self.node
+        if n.stalled:
+            n.get_logger().error(f"run stopped by the stall watchdog: {n.stalled}")
+            self.ended = True
+            n._publish_diagnostics()
+            n.exit_code, n.done = 5, True
+            return
+        if not self.armed(now):
+            return
+        # (the guidance is a step ahead: its finished status is stamped at the step the plant ends on)
+        finished = self.status.get("finished") == "True" and n.t_ns >= self.status_t
+        if finished or n.k >= self.max_physics_steps:
+            n.finished = finished
+            self.ended = True  # (the controllers' failsafes stand down: the states stop on purpose)
+            n._publish_diagnostics()
+            n.get_logger().info(
+                f"free run ends at t = {n.t_ns / 1e9:.1f} s after {n.k} plant steps "
+                f"({'path finished' if finished else 'max_steps reached'}); "
+                f"pace misses {self.pacer.misses}, dropped {self.pacer.dropped_s:.2f} s of wall time"
+            )
+            n.done = True
+            return
+        if not self.pacer.due(now):
+            return
+        t0 = time.perf_counter()
+        t = n.t_ns
+        n.cmd_usv = n.ship_policy.apply(*self.usv.values, *self.usv.ages_at(t))
+        if self.uav is not None:
+            n.cmd_uav = n.uav_policy.apply(self.uav.values, self.uav.ages_at(t), n.uav.x, n.ship.x)
+        if not n.integrate():
+            return
+        n._publish_state()
+        self.timing.add(time.perf_counter() - t0)
+        self.pacer.stepped(time.monotonic())
+        if n.k % n.diag_every == 0:
+            n._publish_diagnostics()
+
+    def values(self) -> dict:
+        # the plant's deadline: each step within one step's wall time of its schedule (the pacer's misses)
+        out = {**self.timing.values(), **self.pacer.values(), "timing.deadline_misses": self.pacer.misses}
+        if self.ended:
+            out["ended"] = True
+        out.update(latency_values("usv", self.usv.latencies))
+        if self.uav is not None:
+            out.update(latency_values("uav", self.uav.latencies))
+        return out
