@@ -32,6 +32,7 @@ nav:
       - Your own law, link or scheme: extending.md
   - Campaigns, Dask and Slurm: campaigns.md
   - Watching live: live.md
+  - Off the lock-step: free-run.md
   - Bags, topics and tools: tools.md
   - The equations: equations.md
   - Results:

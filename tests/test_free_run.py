@@ -8,6 +8,7 @@ import math
 import os
 import signal
 import subprocess
+import sys
 import threading
 import time
 
@@ -89,12 +90,13 @@ def test_the_plant_pace_counts_late_steps_and_drops_a_long_lag():
 
 def test_timing_keys_nest_in_metrics():
     t = TimingStats(0.1)
+    t.add(0.5, 9.0, 9.0)  # the warm-up: reported apart, not a miss
     t.add(0.01, 0.0, 0.1)
     t.add(0.2, 0.05, 0.0)  # over budget: a miss
     t.missed_ticks = 2
     b = timing_block({**t.values(), "other": 1})
-    assert b["deadline_misses"] == 3 and b["ticks"] == 4 and b["reference_late"] == 1
-    assert b["compute_ms"]["max"] == 200.0 and b["state_age_ms"]["max"] == 50.0
+    assert b["deadline_misses"] == 3 and b["ticks"] == 5 and b["reference_late"] == 1
+    assert b["compute_ms"]["max"] == 200.0 and b["state_age_ms"]["max"] == 50.0 and b["first_compute_ms"] == 500.0
 
 
 def _hover_at(x, y, z, vx=0.0, vy=0.0):
@@ -391,3 +393,49 @@ def test_the_bag_of_a_free_run_replays(tmp_path, ros_context):
 
     res = replay(tmp_path / "fr" / "bag", rate=50.0, sink=sink, context=ros_context)
     assert res.published == sum(counts.values()) and seen == counts
+
+
+VESSEL = ["usv/pose:=/vessel/pose", "usv/twist:=/vessel/twist", "usv/cmd:=/vessel/cmd"]
+
+
+@pytest.mark.slow
+def test_an_external_vehicle_on_remapped_topics_closes_the_loop(tmp_path):
+    """run.sh --external-plant starts every node but the plant, their vehicle topics renamed by the
+    scenario's remappings; the project's own plant, started apart as a vehicle that publishes
+    /vessel/pose and /vessel/twist and takes /vessel/cmd, closes the loop: the path is sailed, the run
+    ends when the guidance says it is finished, and the bag holds the states under the system's own
+    names, at the vehicle's 20 Hz."""
+    scen = tmp_path / "vessel.yaml"
+    scen.write_text(
+        "scenario:\n  remappings: [" + ", ".join(f"'{r}'" for r in VESSEL) + "]\n"
+        "guidance:\n  ros__parameters:\n    usv:\n      waypoints_x: [0.0, 150.0, 250.0]\n"
+        "      waypoints_y: [2000.0, 2000.0, 1900.0]\n"
+    )
+    out = tmp_path / "ext"
+    domain = free_domain_id(80)
+    vehicle = {}
+
+    def start_vehicle(proc):
+        params = out / "params.yaml"
+        deadline = time.monotonic() + 60  # (the nodes start once the params file is whole)
+        while not (out / "logs" / "recorder.log").exists() and time.monotonic() < deadline:
+            time.sleep(0.1)
+        cmd = [sys.executable, "-m", "usvuav_sim.nodes.plant_node", "--ros-args", "--params-file", str(params)]
+        cmd += [a for r in VESSEL for a in ("-r", r)]
+        vehicle["p"] = subprocess.Popen(
+            cmd, env=env_for(domain), stdout=open(tmp_path / "vehicle.log", "w"), stderr=subprocess.STDOUT
+        )
+
+    try:
+        m = run_sh(out, "--scenario", str(scen), "--external-plant", "--rate", "4", domain=domain, during=start_vehicle)
+        vehicle["p"].wait(timeout=30)
+    finally:
+        if "p" in vehicle and vehicle["p"].poll() is None:
+            vehicle["p"].kill()
+    assert m["mode"] == "external_plant" and m["remappings"] == VESSEL
+    assert m["usv"]["path_completed"] and m["usv"]["mae_z_se_m"] < 8.0, m["usv"]
+    assert not (out / "logs" / "plant.log").exists()  # (not ours to start)
+    from usvuav_sim.bag.info import bag_info
+
+    counts = {t["name"]: t["count"] for t in bag_info(out / "bag")["topics"]}
+    assert counts["/usv/pose"] >= 2 * counts["/usv/cmd"] - 4, counts

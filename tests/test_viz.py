@@ -340,3 +340,30 @@ def test_run_with_a_taken_viz_port_stops_before_start(tmp_path):
         "in use); choose another port (0: any free one)"
     )
     assert not (tmp_path / "x").exists()
+
+
+@pytest.mark.slow
+def test_a_free_run_watched_live(tmp_path):
+    """run.sh --free-run --rate 4 --viz: a viewer gets the vehicles' states as the free-running plant
+    publishes them (20 Hz of its clock), its time following the plant's /clock; the run completes."""
+    port = free_port()
+    out = tmp_path / "free"
+    cmd = [RUN, "--scenario", "ship_short", "--out", str(out), "--viz", "--viz-port", str(port)]
+    cmd += ["--free-run", "--rate", "4", "--quiet"]
+    proc = subprocess.Popen(cmd, env=_env(63), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        viewer = Viewer(port, timeout_s=90)
+        viewer.wait_for_topics(["/usv/pose", "/usv/cmd"], 60)
+        viewer.subscribe(["/usv/pose", "/usv/cmd"])
+        viewer.read_until_closed(180)
+        _, stderr = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    assert proc.returncode == 0, stderr[-3000:]
+    poses, cmds = len(viewer.messages.get("/usv/pose", [])), len(viewer.messages.get("/usv/cmd", []))
+    assert poses > 1000 and poses >= 1.8 * cmds, (poses, cmds)
+    clock = [t for t, _ in _bag_messages(out / "bag", "/clock")]
+    assert viewer.times == sorted(viewer.times) and set(viewer.times) <= set(clock)
+    assert json.loads((out / "metrics.json").read_text())["usv"]["path_completed"]

@@ -13,7 +13,9 @@ reference of step 0, then drops those subscriptions.
 
 With ``free_run: true`` the clock is the free-running plant's (or a vehicle's): on each reading the node
 takes every step it has passed, still one ahead (the reference of t_(k+1) once the clock reaches t_k),
-the LVA from the drone's newest pose.
+the LVA from the drone's newest pose. The reference's time origin t_0 is then the vehicle's: the stamp
+of the first state (the clean start), or of the first clock reading, down to a multiple of the period
+(an external vehicle's clock need not start at 0); step k is stamped t_0 + k dt.
 """
 
 from __future__ import annotations
@@ -49,6 +51,7 @@ class GuidanceNode(Node):
         self.lvs = None
         self.lva = None
         self.k = 0
+        self.t0_ns = 0  # the reference's time origin (free run: the vehicle's first stamp)
         self._waypoints_told = 0  # waypoints passed and said on /diagnostics so far
         self.pub_pose = self.create_publisher(PoseStamped, topics.USV_REF_POSE, qos.LOOP)
         self.pub_twist = self.create_publisher(TwistStamped, topics.USV_REF_TWIST, qos.LOOP)
@@ -56,7 +59,7 @@ class GuidanceNode(Node):
         self.pub_diag = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, qos.LOOP)
         self.pub_path = self.create_publisher(Path, topics.USV_PATH, qos.LATCHED)
         self.pub_markers = self.create_publisher(MarkerArray, topics.GUIDANCE_MARKERS, qos.LATCHED)
-        self.hygiene = Hygiene(self.get_logger(), lambda: self._publish_diag(self.k * self.dt_ns))
+        self.hygiene = Hygiene(self.get_logger(), lambda: self._publish_diag(self._stamp(self.k)))
         self.free = p["free_run"]
         if self.free:
             self.timing = TimingStats(self.dt_ns / cv.NS_PER_S)
@@ -111,13 +114,20 @@ class GuidanceNode(Node):
                 if slot == "twist"
                 else msg.v
             )
-            if msg.t_ns != 0 or not self.hygiene.ok(
-                slot.replace("_", " ") if "uav" in slot else f"ship {slot}", values, msg.frame, frame, msg.t_ns, 0
+            self._origin(msg.t_ns)
+            if (msg.t_ns != self.t0_ns and not self.free) or not self.hygiene.ok(
+                slot.replace("_", " ") if "uav" in slot else f"ship {slot}", values, msg.frame, frame
             ):
                 return
             self._store_start(slot, values if not slot.startswith("uav") else msg)
 
         return cb
+
+    def _origin(self, t_ns: int) -> None:
+        """Free run: the first state of the clean start sets the reference's origin (module docstring)."""
+        if self.free and not getattr(self, "_origin_set", False):
+            self._origin_set = True
+            self.t0_ns = t_ns - t_ns % self.dt_ns
 
     def _store_start(self, slot: str, value) -> None:
         """Keep one of the states at t = 0 the clean start needs; with all of them, start."""
@@ -156,8 +166,12 @@ class GuidanceNode(Node):
         self.pub_path.publish(cv.nav_path(0, scene.path, topics.MAP_FRAME))
         self.pub_markers.publish(cv.scene_markers(0, scene.waypoints, scene.lines, topics.MAP_FRAME))
 
+    def _stamp(self, k: int) -> int:
+        """The stamp of step k: t_0 + k dt."""
+        return self.t0_ns + k * self.dt_ns
+
     def _publish(self, k: int) -> None:
-        t = k * self.dt_ns
+        t = self._stamp(k)
         s = self.lvs.state()
         self.pub_pose.publish(cv.planar_pose(t, s.x, s.y, s.psi, topics.MAP_FRAME))
         self.pub_twist.publish(cv.planar_twist(t, s.u, 0.0, s.r, topics.LVS_FRAME))
@@ -209,21 +223,25 @@ class GuidanceNode(Node):
         if t < self.last_clock:
             self.hygiene.reject("stale_stamp", "clock")
             return
+        if self.last_clock < 0 and not needs_ship_state(self.cfg) and t >= self.dt_ns:
+            # a fixed start on a clock that began before us: the origin is the clock's (step 0 again)
+            self.t0_ns = t - t % self.dt_ns
+            self._publish(0)
         self.last_clock = t
         if self.lvs is None:
-            return  # the clean start waits for the states at t = 0
+            return  # the clean start waits for the vehicles' first states
         first = True
-        while self.k * self.dt_ns <= t:
+        while self._stamp(self.k) <= t:
             if self.cfg["uav_enabled"] and self.uav_xy is None:
                 return
             t0 = time.perf_counter()
-            self._advance(self.k * self.dt_ns, {"uav_pose": self.uav_xy} if self.cfg["uav_enabled"] else None)
+            self._advance(self._stamp(self.k), {"uav_pose": self.uav_xy} if self.cfg["uav_enabled"] else None)
             self.timing.add(time.perf_counter() - t0)
             if not first:
                 self.timing.missed_ticks += 1
             first = False
             if self.k % self.diag_every == 0:
-                self._publish_diag(self.k * self.dt_ns)
+                self._publish_diag(self._stamp(self.k))
 
     def on_clock(self, data: bytes) -> None:
         t = cdr.decode_clock(data)
@@ -246,8 +264,9 @@ class GuidanceNode(Node):
         if self.free:  # the newest pose serves the next step
             if self.hygiene.ok("uav pose", msg.v, msg.frame, topics.MAP_FRAME):
                 self.uav_xy = (x, y)
-                if self.lvs is None and t == 0 and needs_ship_state(self.cfg):
-                    self._store_start("uav_pose", msg)
+                if self.lvs is None and needs_ship_state(self.cfg):
+                    self._origin(t)
+                    self._store_start("uav_pose", msg)  # (any stamp: the vehicle's clock is its own)
             return
         if not self.hygiene.ok("uav pose", msg.v, msg.frame, topics.MAP_FRAME, t, self.k * self.dt_ns):
             return
@@ -261,7 +280,7 @@ class GuidanceNode(Node):
         if self.lvs is None:  # the clock of step 0 before the ship's first state: wait for it
             self._pending = (t, joined)
             return
-        k = t // self.dt_ns
+        k = (t - self.t0_ns) // self.dt_ns
         if k != self.k:
             return  # not the step we are at (a duplicate or an out-of-order clock)
         dt = self.dt_ns / cv.NS_PER_S

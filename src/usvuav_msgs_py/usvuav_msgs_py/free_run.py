@@ -137,7 +137,9 @@ class TimingStats:
     """A node's timing in the free run: its compute time per period against its budget (the period in
     wall time, ``dt / rate``), deadline misses (a compute over budget, or a tick passed while the node
     was late), and per command the age of the state and of the reference it was computed from (the
-    clock's time from their stamps to the tick's)."""
+    clock's time from their stamps to the tick's). The first period is the node's warm-up (its first
+    call imports and allocates: 30 ms measured where a period takes 1 ms), before the plant's clock
+    runs: it is reported apart (``first_compute_ms``), not as a miss."""
 
     def __init__(self, budget_s: float):
         self.budget_s = budget_s
@@ -147,9 +149,13 @@ class TimingStats:
         self.ticks = 0
         self.missed_ticks = 0  # ticks passed while late (ClockTicks.missed)
         self.over_budget = 0
+        self.first_compute_s = None
 
     def add(self, compute_s: float, state_age_s: float | None = None, reference_age_s: float | None = None) -> None:
         self.ticks += 1
+        if self.ticks == 1:
+            self.first_compute_s = compute_s
+            return
         self.compute_s.append(compute_s)
         if compute_s > self.budget_s:
             self.over_budget += 1
@@ -169,6 +175,8 @@ class TimingStats:
             "timing.deadline_misses": self.deadline_misses,
             "timing.budget_ms": round(self.budget_s * 1e3, 3),
         }
+        if self.first_compute_s is not None:
+            out["timing.first_compute_ms"] = round(self.first_compute_s * 1e3, 3)
         out.update({f"timing.{k}": v for k, v in _summary("compute_ms", self.compute_s, 1e3).items()})
         for name, samples in (("state_age_ms", self.state_age_s), ("reference_age_ms", self.reference_age_s)):
             out.update({f"timing.{k}": v for k, v in _summary(name, samples, 1e3, (50, 95)).items()})

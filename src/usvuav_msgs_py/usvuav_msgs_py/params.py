@@ -11,6 +11,7 @@ run.sh) before anything starts, with a message naming the file, the parameter an
 from __future__ import annotations
 
 import math
+import re
 import os
 from functools import cache
 from pathlib import Path
@@ -504,7 +505,27 @@ def scenario_meta(scenario: str | None) -> dict:
     meta = read_yaml_mapping(path, "scenario", "a mapping of node names").get("scenario") or {}
     if not isinstance(meta, dict):
         raise ConfigError(f"{path}: scenario must be a mapping (description, schemes)")
-    unknown = set(meta) - {"description", "schemes"}
+    unknown = set(meta) - {"description", "schemes", "remappings"}
     if unknown:
-        raise ConfigError(f"{path}: unknown key(s) in scenario: {sorted(unknown)} (known: description, schemes)")
+        raise ConfigError(
+            f"{path}: unknown key(s) in scenario: {sorted(unknown)} (known: description, schemes, remappings)"
+        )
+    check_remappings(meta.get("remappings", []), path)
     return meta
+
+
+_ROS_NAME = re.compile(r"^[~/]?[A-Za-z_][A-Za-z0-9_]*(/[A-Za-z_][A-Za-z0-9_]*)*$")
+
+
+def check_remappings(rules, path) -> None:
+    """``scenario.remappings``: ROS remapping rules ``FROM:=TO`` (topic names), given to every node as
+    ``--ros-args -r FROM:=TO`` (an external vehicle's topic names: docs/free-run.md)."""
+    if not isinstance(rules, list):
+        raise ConfigError(f"{path}: scenario.remappings must be a list of 'from:=to' rules")
+    for r in rules:
+        parts = r.split(":=") if isinstance(r, str) else []
+        if len(parts) != 2 or not all(_ROS_NAME.match(x) for x in parts):
+            raise ConfigError(
+                f"{path}: scenario.remappings: {r!r} is not allowed: a ROS remapping rule 'from:=to' of two "
+                "topic names (e.g. 'usv/pose:=/wamv/pose')"
+            )

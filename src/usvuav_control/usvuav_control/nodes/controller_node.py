@@ -154,6 +154,7 @@ class LockStepControllerNode(Node):
         if self.last_cmd_t is not None and not self.mission_done and self._watch(age, now, t):
             self.failsafe_commands += 1
             self.safe_command(t)
+            self.after_command(t)  # (the ERROR status every diagnostics period while it lasts)
             return
         t0 = time.perf_counter()
         self.command(t, m)

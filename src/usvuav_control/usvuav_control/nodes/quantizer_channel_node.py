@@ -12,6 +12,8 @@ for none (plant.command_ages, set at load by ``params.link_faults_on``).
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import WrenchStamped
@@ -19,6 +21,7 @@ from rclpy.node import Node
 
 from usvuav_msgs_py import cdr, qos, topics
 from usvuav_msgs_py import conversions as cv
+from usvuav_msgs_py.free_run import TimingStats
 from usvuav_msgs_py.hygiene import Hygiene
 from usvuav_msgs_py.params import link_faults_on
 from usvuav_msgs_py.ros_params import declare_validated
@@ -52,6 +55,9 @@ class QuantizerChannelNode(Node):
         self.samples = 0  # commands through the ship's link
         self.uav_samples = 0
         self.hygiene = Hygiene(self.get_logger(), self.publish_diagnostics)
+        # free run: the time each command takes through the link (it has no period of its own: it acts
+        # on each command as it comes)
+        self.timing = TimingStats(float("inf")) if p["free_run"] else None
         self.next_t = {"usv": None, "uav": None}  # stamp each link expects next (None: not started)
         self.diag_every = max(1, int(round(p["diagnostics_period_s"] / p["control_period_s"])))
         self.pub_cmd = self.create_publisher(WrenchStamped, topics.USV_CMD, qos.LOOP)
@@ -80,6 +86,23 @@ class QuantizerChannelNode(Node):
             self._final_counts()
 
     def on_cmd_raw(self, data: bytes) -> None:
+        t0 = time.perf_counter()
+        self._on_cmd_raw(data)
+        if self.timing is not None:
+            self.timing.add(time.perf_counter() - t0)
+
+    def on_uav_cmd_raw(self, data: bytes) -> None:
+        t0 = time.perf_counter()
+        self._on_uav_cmd_raw(data)
+        if self.timing is not None:
+            self.timing.add(time.perf_counter() - t0)
+
+    def _timing_values(self) -> dict:
+        if self.timing is None:
+            return {}
+        return {k: v for k, v in self.timing.values().items() if k.startswith(("timing.compute_ms", "timing.ticks"))}
+
+    def _on_cmd_raw(self, data: bytes) -> None:
         msg = cdr.decode_vector6(data)
         tau_u, tau_r = cv.unpack_ship_wrench(msg)
         t = msg.t_ns
@@ -96,7 +119,7 @@ class QuantizerChannelNode(Node):
         self._step_counts("usv", t, USV_CHANNELS)
         self._final_counts()
 
-    def on_uav_cmd_raw(self, data: bytes) -> None:
+    def _on_uav_cmd_raw(self, data: bytes) -> None:
         msg = cdr.decode_vector6(data)
         raw = cv.unpack_uav_wrench(msg)
         t = msg.t_ns
@@ -122,7 +145,7 @@ class QuantizerChannelNode(Node):
             part["head"] = {"samples": self.samples, **self.hygiene.values()}
         if all(k in part for k in self.active_links):
             del self.pending[t]
-            values = part.pop("head")
+            values = {**part.pop("head"), **self._timing_values()}
             for k in self.active_links:
                 values.update(part[k])
             self.pub_diag.publish(cv.diagnostic_array(t, "quantizer_channel", values))
@@ -164,7 +187,12 @@ class QuantizerChannelNode(Node):
 
     def publish_diagnostics(self) -> None:
         """The counts now, every link's (on a rejected message, and the final counts)."""
-        values = {"samples": self.samples, **self.hygiene.values(), **self._channel_values(self.links)}
+        values = {
+            "samples": self.samples,
+            **self.hygiene.values(),
+            **self._channel_values(self.links),
+            **self._timing_values(),
+        }
         self.pub_diag.publish(cv.diagnostic_array(self.last_t, "quantizer_channel", values))
 
 

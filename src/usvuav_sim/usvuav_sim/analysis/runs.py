@@ -202,14 +202,15 @@ def safe_command_block(last_plant: dict) -> dict:
     return out
 
 
-FREE_RUN_NODES = ("plant", "guidance", "usv_controller", "uav_controller")
+FREE_RUN_NODES = ("plant", "guidance", "usv_controller", "uav_controller", "quantizer_channel")
 
 
 def timing_of_nodes(diag_msgs) -> dict:
     """metrics.json's ``timing`` (free run): per node, from the ``timing.*`` keys of its last /diagnostics
     (usvuav_msgs_py.free_run): ticks, deadline misses, compute time per period [ms] against the budget,
     the age of the state each command was computed from [ms]; the plant's command latency per vehicle
-    (stamp to first application [ms]), its pace misses and the wall time it dropped."""
+    (stamp to first application [ms]), its pace misses and the wall time it dropped; the link's compute
+    time per command (``ticks``: the commands it passed)."""
     from usvuav_msgs_py.free_run import timing_block
 
     out = {}

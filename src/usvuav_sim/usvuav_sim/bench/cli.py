@@ -15,6 +15,7 @@ from pathlib import Path
 from usvuav_sim.bench.campaign import measure_campaign
 from usvuav_sim.bench.cores import cores_work_by_node, measure_cores
 from usvuav_sim.bench.floor_graph_block import measure_floor_graph
+from usvuav_sim.bench.free_run import RATES, measure_free_run
 from usvuav_sim.bench.full_system import measure_full_system, paired_full_system
 from usvuav_sim.bench.machine import machine_info, versions
 from usvuav_sim.bench.ring import measure_floor
@@ -23,7 +24,7 @@ from usvuav_sim.bench.stats import ratio_intervals, ratios
 from usvuav_sim.bench.table import print_table
 
 # the blocks, in the order they are measured
-BLOCKS = ("floor", "floor_graph", "full_system", "viz", "single_process", "cores", "campaign")
+BLOCKS = ("floor", "floor_graph", "full_system", "viz", "single_process", "cores", "campaign", "free_run")
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -93,7 +94,9 @@ def _plan(ap: argparse.ArgumentParser, args) -> _Plan:
     base = default_domain_id(7)
     domains = {
         k: (base + i) % 233
-        for i, k in enumerate(("floor", "floor_ip", "full_system", "single_process", "floor_graph", "campaign", "viz"))
+        for i, k in enumerate(
+            ("floor", "floor_ip", "full_system", "single_process", "floor_graph", "campaign", "viz", "free_run")
+        )
     }
     return _Plan(
         only=frozenset(only),
@@ -206,6 +209,12 @@ def _cores(p: _Plan, work: Path) -> dict:
     return measure_cores(p.scenario, p.seed, work, 900, p.profile / "cores.prof" if p.profile else None)
 
 
+def _free_run(p: _Plan, work: Path) -> dict:
+    sim_s, rates = (10.0, (8.0, 1.0)) if p.quick else (120.0, RATES)
+    _say(f"free run of {p.scenario}'s first {sim_s:g} s at R = {', '.join(f'{r:g}' for r in rates)}")
+    return measure_free_run(p.scenario, p.seed, p.domains["free_run"], work, sim_s, rates)
+
+
 def _campaign(p: _Plan, work: Path) -> dict:
     _say(f"campaign of {p.campaign_runs} ship_short runs on 1, then 2 workers, {p.campaign_repeats} times")
     return measure_campaign(
@@ -228,6 +237,7 @@ _MEASURE = {
     "single_process": _single_process,
     "cores": _cores,
     "campaign": _campaign,
+    "free_run": _free_run,
 }
 
 

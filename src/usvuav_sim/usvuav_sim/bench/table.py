@@ -47,6 +47,8 @@ def print_details(r: dict) -> None:
     cp = r.get("campaign")
     if cp and cp.get("two_over_one"):
         _print_campaign(cp)
+    if r.get("free_run", {}).get("rates"):
+        _print_free_run(r["free_run"])
     _print_notes(r)
     if r.get("ratios"):
         _print_ratios(r)
@@ -257,6 +259,43 @@ def _print_campaign(cp: dict) -> None:
         f"{e['run_s']:.2f} s = {e['compute_s'] / 60:.1f} min (scheduler busy {e['scheduler_busy_s']:.0f} s, "
         f"{100 * e['scheduler_load']:.1f} % of it)"
     )
+
+
+def _lat(row: dict, v: str) -> str:
+    d = row.get(f"{v}_latency_ms")
+    return "-" if not d else f"{d['p50']:.0f} / {d['p95']:.0f} / {d['p99']:.0f} / {d['max']:.0f}"
+
+
+def _print_free_run(fr: dict) -> None:
+    """The free run per rate: misses per node, the plant's dropped time, the latencies."""
+    print(f"\nFree run of {fr['scenario']}'s first {fr['sim_s']:g} s (run.sh --free-run --rate R):")
+    rows = [
+        (
+            "R",
+            "achieved",
+            "deadline misses (per node)",
+            "dropped wall [s]",
+            "ship cmd latency p50/p95/p99/max [ms]",
+            "drone cmd latency [ms]",
+            "other load",
+        )
+    ]
+    for row in fr["rates"]:
+        misses = ", ".join(f"{n} {k}" for n, k in row["deadline_misses"].items() if k) or "none"
+        rows.append(
+            (
+                f"{row['rate']:g}",
+                _f(row.get("achieved_rate"), "{:.2f}"),
+                misses if not row.get("aborted") else "aborted",
+                _f(row.get("dropped_wall_s"), "{:.2f}"),
+                _lat(row, "usv"),
+                _lat(row, "uav"),
+                _f(row.get("other_load_cores"), "{:.2f}"),
+            )
+        )
+    _print_rows(rows)
+    best = fr.get("highest_rate_without_misses")
+    print(f"highest R without a deadline missed: {_f(best, '{:g}')} (a plant step: 50 ms of sim time)")
 
 
 def _print_notes(r: dict) -> None:

@@ -227,5 +227,10 @@ def expand(campaign: dict) -> list:
 def config_of(campaign: dict, spec: dict) -> dict:
     extra = [campaign["scheme_paths"][spec["scheme"]]] if spec["scheme"] else []
     cfg = load_system_config(campaign["base"], spec["overrides"], extra)
+    if cfg["plant"]["free_run"]:
+        raise ConfigError(
+            f"campaign {campaign['name']}: free_run is not allowed: a campaign's runs are lock-step, in one "
+            "process each (the free run is run.sh --free-run's, one process per node on the wall clock)"
+        )
     cfg["foxglove_bridge"]["enabled"] = False  # (a live viewer is run.sh --viz's: not one per campaign run)
     return cfg

@@ -40,6 +40,13 @@ def parse_args(argv=None):
         "on ticks of the control period in its clock (docs/free-run.md)",
     )
     ap.add_argument(
+        "--external-plant",
+        action="store_true",
+        help="the free run against a vehicle or simulator of your own: every node but the plant; the vehicle "
+        "publishes /clock and the states and takes the commands (the scenario's remappings rename them; "
+        "docs/free-run.md)",
+    )
+    ap.add_argument(
         "--rate", type=float, default=1.0, help="with --realtime or --free-run: sim seconds per wall second"
     )
     ap.add_argument("--namespace", default="", help="put the whole system under this ROS namespace")
@@ -80,6 +87,8 @@ def parse_args(argv=None):
         )
     if args.rate <= 0 or not math.isfinite(args.rate):
         ap.error("--rate must be a finite number > 0")
+    if args.external_plant:
+        args.free_run = True
     if args.free_run and (args.realtime or args.single_process):
         ap.error(
             "--free-run runs every node in its own process at its own pace: not with "
@@ -107,7 +116,9 @@ class Progress:
         self.node = rclpy.create_node("run_progress", context=self.ctx, namespace=namespace or None)
         self.t = 0.0
         self.progress = 0.0
+        self.finished = False  # (an external vehicle's run: the guidance says when the path is done)
         self.node.create_subscription(DiagnosticArray, topics.DIAGNOSTICS, self._cb, qos.VIEWER, raw=True)
+        self.node.create_subscription(DiagnosticArray, topics.GUIDANCE_STATUS, self._status, qos.VIEWER, raw=True)
         self.executor = make_executor(self.ctx)
         self.executor.add_node(self.node)
 
@@ -119,6 +130,16 @@ class Progress:
             if name == "plant" and "progress" in values:
                 self.t = t_ns / cdr.NS_PER_S
                 self.progress = float(values["progress"])
+
+    def _status(self, data: bytes) -> None:
+        from usvuav_msgs_py import cdr
+
+        t_ns, _, values = cdr.decode_diagnostics(data)
+        if values.get("finished") == "True":
+            self.finished = True
+        if "progress" in values and t_ns / cdr.NS_PER_S > self.t:
+            self.t = t_ns / cdr.NS_PER_S
+            self.progress = float(values["progress"])
 
     def spin(self, timeout: float) -> None:
         self.executor.spin_once(timeout_sec=timeout)
@@ -213,6 +234,7 @@ def run(args) -> int:
         )
         return 0
     name = scenario_name(args.scenario)
+    args.remappings = scenario_meta(args.scenario).get("remappings", [])
     if args.viz:
         warning = open_wide_warning(args.viz_host)
         if warning:
@@ -293,6 +315,7 @@ def run_one(
         return run_one_in_process(args, cfg, name, run_dir, scheme, interrupts)
     nodes, params, env = _prepare_run(args, cfg, name, run_dir)
     processes = _NodeProcesses(args, run_dir, nodes, params, env, interrupts)
+    processes.cfg_plant = cfg["plant"]
     wall = processes.run()
     reason = processes.reason
     procs = processes.procs
@@ -306,7 +329,8 @@ def run_one(
         scheme,
         namespace=args.namespace,
         realtime_rate=cfg["plant"]["realtime_rate"],
-        **({"mode": "free_run"} if cfg["plant"]["free_run"] else {}),
+        **({"mode": "external_plant" if args.external_plant else "free_run"} if cfg["plant"]["free_run"] else {}),
+        **({"remappings": args.remappings} if getattr(args, "remappings", None) else {}),
         respawns=processes.respawns,
         aborted=reason is not None,
         reason=reason or "",
@@ -324,6 +348,8 @@ def _prepare_run(args, cfg: dict, name: str, run_dir: Path) -> tuple[list, Path,
     (run_dir / "logs").mkdir(parents=True, exist_ok=True)
     cfg["recorder"]["bag_path"] = str((run_dir / "bag").resolve())
     nodes = nodes_for(cfg)
+    if getattr(args, "external_plant", False):  # the vehicle is someone else's (docs/free-run.md)
+        nodes = [(n, m) for n, m in nodes if n != "plant"]
     cfg["plant"]["wait_for_nodes"] = [n for n, _ in nodes if n != "plant"]
     params = run_dir / "params.yaml"
     write_params_file(cfg, params, args.namespace)
@@ -407,6 +433,8 @@ class _NodeProcesses:
             cmd = [sys.executable, "-m", module, "--ros-args", "--params-file", str(self.params)]
             if self.args.namespace:
                 cmd += ["-r", f"__ns:={self.args.namespace}"]
+            for rule in getattr(self.args, "remappings", []):
+                cmd += ["-r", rule]
             self.cmds[n] = cmd
             self.procs[n] = subprocess.Popen(cmd, env=self.env, stdout=self.logs[n], stderr=subprocess.STDOUT)
 
@@ -422,10 +450,13 @@ class _NodeProcesses:
             if self.interrupts.first is not None:
                 self.reason = f"interrupted by signal {signal.Signals(self.interrupts.first).name}"
                 break
-            rc = procs["plant"].poll()
-            if rc is not None:
-                if rc != 0:
-                    self.reason = death_reason("plant exited", rc, self.run_dir / "logs" / "plant.log")
+            if "plant" in procs:
+                rc = procs["plant"].poll()
+                if rc is not None:
+                    if rc != 0:
+                        self.reason = death_reason("plant exited", rc, self.run_dir / "logs" / "plant.log")
+                    break
+            elif self._external_done():
                 break
             dead = [(n, p.returncode) for n, p in procs.items() if n != "plant" and p.poll() is not None]
             if dead:
@@ -440,6 +471,15 @@ class _NodeProcesses:
             if now - last_print > 0.5:
                 last_print = now
                 self.line(self.progress.t, self.progress.progress)
+
+    def _external_done(self) -> bool:
+        """An external vehicle's run ends when the guidance says the path is finished, or at max_steps
+        control periods of the vehicle's clock (the end the plant would have made)."""
+        p = self.cfg_plant
+        end = self.progress.finished or self.progress.t >= p["max_steps"] * p["control_period_s"]
+        if end and getattr(self, "_t_end", None) is None:
+            self._t_end = time.monotonic()  # a moment for the last messages to reach the recorder
+        return end and time.monotonic() - self._t_end > 1.0
 
     def _respawn(self, n: str, rc: int) -> None:
         """Node ``n`` (dead with exit code ``rc``) started again, the same command, the same log."""

@@ -99,9 +99,16 @@ def run_single_process(
     ``startup_s`` (until the plant started step 0), ``lockstep_s`` (step 0 to the end),
     ``aborted``, ``reason``, ``exit_code``, ``lost_commands``, ``bag_messages``, ``nodes``.
 
+    Raises ConfigError for a free run (``free_run: true``): it needs a process per node on the wall clock.
+
     SIGINT and SIGTERM (when called from the main thread) stop the loop; the bag is closed
     in every case, also when a node raises.
     """
+    if cfg["plant"].get("free_run"):
+        raise ConfigError(
+            "free_run is not allowed in one process: the free run needs a process per node on the wall "
+            "clock (run.sh --free-run)"
+        )
     return _SingleProcessRun(
         cfg,
         run_dir,
