@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Benchmark the closed loop beside the ROS floor (numbers only, no pass/fail); writes bench.json.
 # Runs python -m usvuav_sim.bench (src/usvuav_sim/usvuav_sim/bench/: one module per block).
-#   ./scripts/bench.sh [--quick] [--out bench.json] [--scenario NAME] [--only floor,floor_graph,full_system,viz,single_process,cores,campaign]
-# About 8 minutes on a 2-core machine (--quick: ~70 s). Other load on the machine skews the
+#   ./scripts/bench.sh [--quick] [--out bench.json] [--scenario NAME] [--only floor,floor_graph,full_system,viz,single_process,cores,campaign,free_run]
+# About 13 minutes on a 2-core machine (--quick: ~100 s; the free run alone, --only free_run: ~5). Other load on the machine skews the
 # numbers: the table's "other load" column says how much there was.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"

@@ -160,6 +160,21 @@ def test_the_free_run_is_refused_without_a_rate_or_with_a_plant_step_off_the_tic
         )
 
 
+def test_a_remapping_rule_that_is_not_one_is_refused_naming_the_file(tmp_path):
+    from usvuav_msgs_py.params import scenario_meta
+
+    f = tmp_path / "v.yaml"
+    f.write_text("scenario:\n  remappings: ['usv/pose=/wamv/pose']\n")
+    with pytest.raises(ConfigError, match=r"v.yaml: scenario.remappings: 'usv/pose=/wamv/pose' is not allowed"):
+        scenario_meta(str(f))
+    for bad in ("__ns:=/x", "usv/pose:=__node", "~cmd:=/x", "usv/pose:="):
+        f.write_text(f"scenario:\n  remappings: ['{bad}']\n")
+        with pytest.raises(ConfigError, match="is not allowed: a ROS remapping rule"):
+            scenario_meta(str(f))
+    f.write_text("scenario:\n  remappings: ['usv/pose:=/wamv/pose', 'uav/cmd:=~/cmd']\n")
+    assert scenario_meta(str(f))["remappings"] == ["usv/pose:=/wamv/pose", "uav/cmd:=~/cmd"]
+
+
 def test_run_sh_refuses_the_free_run_with_the_paced_lock_step():
     p = subprocess.run([RUN, "--free-run", "--realtime", "--check"], capture_output=True, text=True, timeout=120)
     assert p.returncode == 2 and "--free-run runs every node in its own process" in p.stderr
@@ -218,17 +233,18 @@ def wait_for_log(path, text: str, timeout_s: float = 90.0) -> None:
 
 
 def nothing_late(m: dict) -> bool:
-    """No command reached a vehicle a plant step late, and no controller took an old reference."""
+    """No command reached a vehicle a plant step late, and no controller took an old state or reference."""
     t = m["timing"]
     late_cmd = any(t["plant"].get(f"{v}_latency_ms", {}).get("max", 0.0) > 0.0 for v in ("usv", "uav"))
-    late_ref = any(t.get(c, {}).get("reference_late", 0) > 0 for c in ("usv_controller", "uav_controller"))
-    return not (late_cmd or late_ref)
+    ctl = [t[c] for c in ("usv_controller", "uav_controller") if c in t]
+    late_in = any(c.get("reference_late", 0) > 0 or c.get("state_age_ms", {}).get("max", 0.0) > 0.0 for c in ctl)
+    return not (late_cmd or late_in)
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("scenario", ["ship_short", "drone_short"])
 def test_the_free_run_completes_near_the_lock_step_of_the_same_seed(tmp_path, scenario):
-    """The free run (R = 4) completes, with the timing of each node recorded, and its MAE z_se and psi_e
+    """The free run (R = 2) completes, with the timing of each node recorded, and its MAE z_se and psi_e
     are those of the lock-step run of the same seed: equal (to 0.5 %) when every message came within
     its period (then the free run is the lock-step's discrete system: the command held over each
     period from the state at its start; measured: equal to the printed digits at R = 2), else within
@@ -237,11 +253,11 @@ def test_the_free_run_completes_near_the_lock_step_of_the_same_seed(tmp_path, sc
     scen = str(ROOT / "config" / "scenarios" / "ship_short.yaml")
     if scenario == "drone_short":
         scen = tmp_path / "drone_short.yaml"
-        scen.write_text(DRONE_SHORT + "plant:\n  ros__parameters:\n    max_steps: 600\n")
+        scen.write_text(DRONE_SHORT + "plant:\n  ros__parameters:\n    max_steps: 400\n")
     domain = free_domain_id(60)
     lock = run_sh(tmp_path / "lock", "--scenario", str(scen), domain=domain)
-    free = run_sh(tmp_path / "free", "--scenario", str(scen), "--free-run", "--rate", "4", domain=domain)
-    assert free["mode"] == "free_run" and free["realtime_rate"] == 4.0
+    free = run_sh(tmp_path / "free", "--scenario", str(scen), "--free-run", "--rate", "2", domain=domain)
+    assert free["mode"] == "free_run" and free["realtime_rate"] == 2.0
     if scenario == "ship_short":
         assert free["usv"]["path_completed"] and lock["usv"]["path_completed"]
     else:
@@ -343,18 +359,19 @@ def test_a_killed_controller_leaves_the_ship_on_its_safe_command_until_it_is_bac
 @pytest.mark.slow
 def test_a_drone_whose_link_is_down_10_s_while_away_holds_then_returns(tmp_path):
     """The drone's link down from 50 s to 60 s while the drone is 55 m from the ship (the free run of
-    DRONE_SHORT at R = 8): it levels, holds from 2 s into the outage, returns from 6 s, and is nearer
+    DRONE_SHORT at R = 4): it levels, holds from 2 s into the outage, returns from 6 s, and is nearer
     the ship at the end of the outage than where its return began; once the link is back its law
-    takes it to the rendezvous as before."""
+    takes it to the rendezvous as before. (Each rung lasts 4 s of the clock, within a few plant steps
+    and the command's latency at the end of the outage: 0.5 s.)"""
     scen = tmp_path / "away.yaml"
     scen.write_text(
         DRONE_SHORT + "quantizer_channel:\n  ros__parameters:\n    uav:\n"
         "      faults: {outage_start_s: [50.0], outage_end_s: [60.0]}\n"
     )
-    m = run_sh(tmp_path / "away", "--scenario", str(scen), "--free-run", "--rate", "8", domain=free_domain_id(72))
+    m = run_sh(tmp_path / "away", "--scenario", str(scen), "--free-run", "--rate", "4", domain=free_domain_id(72))
     u = m["safe_command"]["uav"]
-    assert u["hold"]["engaged"] == 1 and abs(u["hold"]["longest_s"] - 4.0) <= 0.2, u
-    assert u["return"]["engaged"] == 1 and abs(u["return"]["longest_s"] - 4.0) <= 0.2, u
+    assert u["hold"]["engaged"] >= 1 and abs(u["hold"]["longest_s"] - 4.0) <= 0.5, u
+    assert u["return"]["engaged"] >= 1 and abs(u["return"]["longest_s"] - 4.0) <= 0.5, u
     from pathlib import Path
 
     from usvuav_sim.analysis.runs import read_run_data

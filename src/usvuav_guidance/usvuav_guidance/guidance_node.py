@@ -32,7 +32,7 @@ from visualization_msgs.msg import MarkerArray
 
 from usvuav_msgs_py import cdr, qos, topics
 from usvuav_msgs_py import conversions as cv
-from usvuav_msgs_py.free_run import TimingStats
+from usvuav_msgs_py.free_run import ClockRate, TimingStats
 from usvuav_msgs_py.hygiene import Hygiene
 from usvuav_msgs_py.ros_params import declare_validated
 from usvuav_msgs_py.runtime import main_for
@@ -62,7 +62,8 @@ class GuidanceNode(Node):
         self.hygiene = Hygiene(self.get_logger(), lambda: self._publish_diag(self._stamp(self.k)))
         self.free = p["free_run"]
         if self.free:
-            self.timing = TimingStats(self.dt_ns / cv.NS_PER_S)
+            self.timing = TimingStats(self.dt_ns / cv.NS_PER_S)  # (its budget: dt / the clock's rate)
+            self.clock_rate = ClockRate()
             self.last_clock = -1
             self.uav_xy = None  # the drone's newest (x, y)
             self.diag_every = max(1, round(1.0 / (self.dt_ns / cv.NS_PER_S)))  # timing on /diagnostics every 1 s
@@ -228,6 +229,8 @@ class GuidanceNode(Node):
             self.t0_ns = t - t % self.dt_ns
             self._publish(0)
         self.last_clock = t
+        if self.clock_rate.update(t / cv.NS_PER_S, time.monotonic()):
+            self.timing.budget_s = self.dt_ns / cv.NS_PER_S / self.clock_rate.rate
         if self.lvs is None:
             return  # the clean start waits for the vehicles' first states
         first = True

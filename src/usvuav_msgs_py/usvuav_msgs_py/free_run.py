@@ -10,6 +10,7 @@ clock's time from the freshest message they hold, as nodes beside Gazebo or on a
 from __future__ import annotations
 
 import math
+from collections import deque
 
 import numpy as np
 
@@ -39,6 +40,29 @@ class ClockTicks:
         self.ticks += n
         self.missed += n - 1
         return out
+
+
+class ClockRate:
+    """The clock's rate over the wall clock (sim s per wall s), whoever owns the clock: over the last
+    ``window_s`` of wall time in which the clock moved (readings that repeat a time, as the clock of
+    t = 0 while the plant waits for its first commands, or none at all, a paused plant, leave it as it
+    was), None until the window spans a second. What the free run's wall-time bounds scale by."""
+
+    def __init__(self, window_s: float = 5.0):
+        self.window_s = window_s
+        self.samples: deque = deque()  # (sim s, wall s) of readings that moved the clock
+        self.rate = None
+
+    def update(self, sim_s: float, wall_s: float) -> float | None:
+        if self.samples and sim_s <= self.samples[-1][0]:
+            return self.rate
+        self.samples.append((sim_s, wall_s))
+        while len(self.samples) > 2 and wall_s - self.samples[1][1] > self.window_s:
+            self.samples.popleft()
+        (s0, w0), (s1, w1) = self.samples[0], self.samples[-1]
+        if w1 - w0 >= 1.0:
+            self.rate = (s1 - s0) / (w1 - w0)
+        return self.rate
 
 
 class Freshest:

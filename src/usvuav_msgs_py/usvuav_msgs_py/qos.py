@@ -42,3 +42,13 @@ VIEWER = QoSProfile(
     reliability=ReliabilityPolicy.RELIABLE,
     durability=DurabilityPolicy.VOLATILE,
 )
+
+# the free run's readers (controllers on the clock's ticks): reliable and volatile, as deep as a
+# second of 20 Hz states. The newest message is all they act on, and a node (re)started mid-run must
+# not be handed the run's history (transient-local LOOP would replay it from t = 0)
+LIVE = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=20,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.VOLATILE,
+)

@@ -5,9 +5,11 @@ estimates, their values and how many samples each spent at a projection bound: m
 ``adaptation`` block).
 
 With ``free_run: true`` (docs/free-run.md) the node joins nothing: it acts on ticks of its period in
-the clock's time (:class:`FreeRunInputs`), from the newest message of each input stamped at or before
-the tick, stamps its command with the tick, and fails safe on a stale state (the subclass's
-:meth:`safe_command`), reporting ERROR on /diagnostics until a fresh state comes."""
+the clock's time (``free_run.ClockTicks``), from the newest message of each input stamped at or
+before the tick (``free_run.Freshest``), stamps its command with the tick, and fails safe on a stale
+state (the subclass's :meth:`safe_command`), reporting ERROR on /diagnostics until a fresh state
+comes. Its subscriptions are then volatile (``qos.LIVE``): a controller respawned mid-run starts on
+the clock's current tick, not on the run's history."""
 
 from __future__ import annotations
 
@@ -20,27 +22,12 @@ from rosgraph_msgs.msg import Clock
 
 from usvuav_msgs_py import cdr, qos, topics
 from usvuav_msgs_py import conversions as cv
-from usvuav_msgs_py.free_run import ClockTicks, Freshest, StateWatch, TimingStats
+from usvuav_msgs_py.free_run import ClockRate, ClockTicks, Freshest, StateWatch, TimingStats
 from usvuav_msgs_py.hygiene import Hygiene
 from usvuav_msgs_py.ros_params import declare_validated
 from usvuav_msgs_py.sync import StampSync
 
 ERROR = 2  # diagnostic_msgs/DiagnosticStatus ERROR
-
-
-class ClockRate:
-    """The clock's average rate over the wall clock since its first reading (sim s per wall s): what
-    the stale-state watch scales its wall-time bound by, whoever owns the clock."""
-
-    def __init__(self):
-        self.first = None  # (sim s, wall s)
-        self.rate = None
-
-    def update(self, sim_s: float, wall_s: float) -> None:
-        if self.first is None:
-            self.first = (sim_s, wall_s)
-        elif wall_s - self.first[1] > 1.0:
-            self.rate = (sim_s - self.first[0]) / (wall_s - self.first[1])
 
 
 class LockStepControllerNode(Node):
@@ -97,23 +84,32 @@ class LockStepControllerNode(Node):
         self.failsafe_commands = 0
         for slot, mtype, topic, frame, values in inputs:
             self.create_subscription(
-                mtype, topic, self._free_cb(slot, 7 if mtype is PoseStamped else 6, frame, values), qos.LOOP, raw=True
+                mtype, topic, self._free_cb(slot, 7 if mtype is PoseStamped else 6, frame, values), qos.LIVE, raw=True
             )
-        self.create_subscription(Clock, topics.CLOCK, self._on_clock, qos.LOOP, raw=True)
-        # a plant that ended the run stops the states on purpose: no failsafe for that
+        self.create_subscription(Clock, topics.CLOCK, self._on_clock, qos.LIVE, raw=True)
+        # the end of the run (the plant ended it, or the guidance finished the path; an external
+        # vehicle may then stop) stops the states on purpose: no failsafe for that
         self.mission_done = False
-        self.create_subscription(DiagnosticArray, topics.DIAGNOSTICS, self._on_diagnostics, qos.LOOP, raw=True)
+        self.create_subscription(DiagnosticArray, topics.DIAGNOSTICS, self._on_diagnostics, qos.LIVE, raw=True)
+        self.create_subscription(DiagnosticArray, topics.GUIDANCE_STATUS, self._on_status, qos.LIVE, raw=True)
         self.spin_timeout_s = 0.02
+        self.events = 0  # callbacks run (tick judges the wall-time bound on idle turns only)
+        self._events_seen = 0
 
     def _on_diagnostics(self, data: bytes) -> None:
-        if self.mission_done:
-            return
-        t, name, values = cdr.decode_diagnostics(data)
-        if name == "plant" and values.get("ended") == "True":
-            self.mission_done = True
+        self.events += 1
+        if not self.mission_done:
+            _, name, values = cdr.decode_diagnostics(data)
+            self.mission_done = name == "plant" and values.get("ended") == "True"
+
+    def _on_status(self, data: bytes) -> None:
+        self.events += 1
+        if not self.mission_done:
+            self.mission_done = cdr.decode_diagnostics(data)[2].get("finished") == "True"
 
     def _free_cb(self, slot, n_values, frame, values_of):
         def cb(data: bytes):
+            self.events += 1
             msg = cdr.decode(data, n_values)
             values = values_of(msg)
             if not self.hygiene.ok(slot, values, msg.frame, frame):
@@ -125,10 +121,10 @@ class LockStepControllerNode(Node):
         return cb
 
     def _on_clock(self, data: bytes) -> None:
+        self.events += 1
         t = cdr.decode_clock(data)
         now = time.monotonic()
-        self.clock_rate.update(t / cv.NS_PER_S, now)
-        if self.clock_rate.rate:  # the wall-time bounds follow the clock's measured rate
+        if self.clock_rate.update(t / cv.NS_PER_S, now):  # the wall-time bounds follow the clock's rate
             self.watch.set_rate(self.clock_rate.rate)
             self.timing.budget_s = self.dt / self.clock_rate.rate
         due = self.ticks.due(t)
@@ -163,9 +159,9 @@ class LockStepControllerNode(Node):
         self.after_command(t)
 
     def _watch(self, age, now: float, t: int) -> bool:
-        """Update the stale-state failsafe; True while it is engaged."""
-        since = None if self.last_state_wall is None else now - self.last_state_wall
-        change = self.watch.update(age, since, now)
+        """Update the stale-state failsafe at a tick; True while it is engaged. (A tick means the clock
+        moved: only the state's age in the clock's time is judged here, the wall time in tick().)"""
+        change = self.watch.update(age, None if self.last_state_wall is None else 0.0, now)
         if change == "engaged":
             why = f"state {age:.2f} s old" if age is not None and age > self.watch.max_age_s else "no state"
             self.get_logger().error(
@@ -180,10 +176,16 @@ class LockStepControllerNode(Node):
 
     def tick(self) -> None:
         """Between callbacks: the wall-time side of the stale-state watch (a stopped plant stops its
-        clock, so no tick would come to notice it)."""
-        if not self.free or self.last_cmd_t is None or self.mission_done:
+        clock, so no tick would come to notice it), judged on an idle turn only (no callback ran since
+        the last: nothing waits in the node's queue, so a node that was itself not running, on a loaded
+        machine, does not take the states waiting for it for states that do not come)."""
+        if not self.free:
+            return
+        idle, self._events_seen = self.events == self._events_seen, self.events
+        if self.last_cmd_t is None or self.mission_done or not idle:
             return  # (the failsafe arms with the node's first command)
-        if self.watch.update(None, self._wall_since(), time.monotonic()) == "engaged":
+        now = time.monotonic()
+        if self.watch.update(None, self._wall_since(), now) == "engaged":
             self.get_logger().error(
                 f"t = {self.last_tick / cv.NS_PER_S:.1f} s: failsafe engaged (no state for "
                 f"{self._wall_since():.2f} s of wall time): {self.safe_action}"

@@ -19,11 +19,12 @@ RATES = (32.0, 16.0, 8.0, 4.0, 2.0, 1.0)
 
 def _scenario_file(scenario: str, sim_s: float, work: Path) -> Path:
     """The scenario with plant.max_steps cut to ``sim_s`` seconds, as a file in ``work``."""
-    from usvuav_msgs_py.params import scenario_path
+    from usvuav_msgs_py.params import load_config, scenario_path
 
+    dt = load_config(scenario)["plant"]["control_period_s"]
     data = yaml.safe_load(scenario_path(scenario).read_text()) or {}
     plant = data.setdefault("plant", {}).setdefault("ros__parameters", {})
-    plant["max_steps"] = int(round(sim_s / 0.1))
+    plant["max_steps"] = int(round(sim_s / dt))
     out = work / f"free_run_{Path(scenario).stem}.yaml"
     out.write_text(yaml.safe_dump(data, sort_keys=False))
     return out
@@ -37,7 +38,8 @@ def _rate_row(m: dict, rate: float, wall_s: float) -> dict:
         "rate": rate,
         "sim_time_s": m.get("sim_time_s"),
         "wall_s": round(wall_s, 2),
-        "achieved_rate": round(m["sim_time_s"] / m["wall_time_s"], 2) if m.get("wall_time_s") else None,
+        # sim time over the wall time from the clock's start to its end (start-up and shutdown left out)
+        "achieved_rate": round(m["sim_time_s"] / plant["run_wall_s"], 2) if plant.get("run_wall_s") else None,
         "deadline_misses": nodes,
         "misses_total": sum(nodes.values()),
         "dropped_wall_s": plant.get("dropped_wall_s"),

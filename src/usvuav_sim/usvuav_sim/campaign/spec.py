@@ -8,7 +8,7 @@ import itertools
 from pathlib import Path
 
 from usvuav_msgs_py import params as P
-from usvuav_msgs_py.params import ConfigError
+from usvuav_msgs_py.params import ConfigError, scenario_meta
 from usvuav_msgs_py.registry import did_you_mean
 from usvuav_msgs_py.schema import SELECTORS
 from usvuav_msgs_py.schemes import load_scheme
@@ -231,6 +231,11 @@ def config_of(campaign: dict, spec: dict) -> dict:
         raise ConfigError(
             f"campaign {campaign['name']}: free_run is not allowed: a campaign's runs are lock-step, in one "
             "process each (the free run is run.sh --free-run's, one process per node on the wall clock)"
+        )
+    if scenario_meta(campaign["base"]).get("remappings"):
+        raise ConfigError(
+            f"campaign {campaign['name']}: the base scenario's remappings are not allowed: a campaign's runs "
+            "are the project's own nodes and plant, in one process each"
         )
     cfg["foxglove_bridge"]["enabled"] = False  # (a live viewer is run.sh --viz's: not one per campaign run)
     return cfg

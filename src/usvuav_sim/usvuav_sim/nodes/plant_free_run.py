@@ -115,6 +115,7 @@ class FreeRunLoop:
         vehicles = [v for v in (self.usv, self.uav) if v is not None]
         if all(v.stamp is not None for v in vehicles):
             self.pacer.start(now)
+            self.t_clock_start = now
             self.node.get_logger().info(f"first commands in after {now - self.t_arm:.2f} s: the clock runs")
             return True
         if now - getattr(self, "_t_clock0", self.t_arm) > 0.1:  # the clock of t = 0 again, for a node that
@@ -145,6 +146,7 @@ class FreeRunLoop:
             n.finished = finished
             self.ended = True  # (the controllers' failsafes stand down: the states stop on purpose)
             n._publish_diagnostics()
+            self.run_wall_s = now - self.t_clock_start
             n.get_logger().info(
                 f"free run ends at t = {n.t_ns / 1e9:.1f} s after {n.k} plant steps "
                 f"({'path finished' if finished else 'max_steps reached'}); "
@@ -172,6 +174,7 @@ class FreeRunLoop:
         out = {**self.timing.values(), **self.pacer.values(), "timing.deadline_misses": self.pacer.misses}
         if self.ended:
             out["ended"] = True
+            out["timing.run_wall_s"] = round(getattr(self, "run_wall_s", 0.0), 3)  # clock start to end
         out.update(latency_values("usv", self.usv.latencies))
         if self.uav is not None:
             out.update(latency_values("uav", self.uav.latencies))

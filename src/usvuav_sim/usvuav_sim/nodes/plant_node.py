@@ -104,7 +104,8 @@ class PlantNode(Node):
                 self.dt,
                 self.realtime_rate,
                 p["pace.max_lag_s"],
-                int(min(self.max_steps * control_dt_ns / self.dt_ns, 2**62)),
+                # (the lock-step's last state is that of step max_steps - 1: the same end)
+                int(min((self.max_steps - 1) * control_dt_ns / self.dt_ns, 2**62)),
             )
             if p["free_run"]
             else None

@@ -117,6 +117,7 @@ class Progress:
         self.t = 0.0
         self.progress = 0.0
         self.finished = False  # (an external vehicle's run: the guidance says when the path is done)
+        self.t_first = None  # the stamp of the guidance's first status [s] (a vehicle's clock need not start at 0)
         self.node.create_subscription(DiagnosticArray, topics.DIAGNOSTICS, self._cb, qos.VIEWER, raw=True)
         self.node.create_subscription(DiagnosticArray, topics.GUIDANCE_STATUS, self._status, qos.VIEWER, raw=True)
         self.executor = make_executor(self.ctx)
@@ -135,6 +136,8 @@ class Progress:
         from usvuav_msgs_py import cdr
 
         t_ns, _, values = cdr.decode_diagnostics(data)
+        if self.t_first is None:
+            self.t_first = t_ns / cdr.NS_PER_S
         if values.get("finished") == "True":
             self.finished = True
         if "progress" in values and t_ns / cdr.NS_PER_S > self.t:
@@ -235,6 +238,12 @@ def run(args) -> int:
         return 0
     name = scenario_name(args.scenario)
     args.remappings = scenario_meta(args.scenario).get("remappings", [])
+    if args.remappings and args.single_process:
+        print(
+            "run.sh: the scenario's remappings rename the topics between processes: not with --single-process",
+            file=sys.stderr,
+        )
+        return 2
     if args.viz:
         warning = open_wide_warning(args.viz_host)
         if warning:
@@ -475,8 +484,18 @@ class _NodeProcesses:
     def _external_done(self) -> bool:
         """An external vehicle's run ends when the guidance says the path is finished, or at max_steps
         control periods of the vehicle's clock (the end the plant would have made)."""
-        p = self.cfg_plant
-        end = self.progress.finished or self.progress.t >= p["max_steps"] * p["control_period_s"]
+        p, g = self.cfg_plant, self.progress
+        if g.t_first is None:  # no vehicle yet (the clean start waits for its first states)
+            if time.monotonic() - self.t0 > p["startup_timeout_s"]:
+                self.reason = (
+                    f"no vehicle: the guidance has not started within plant.startup_timeout_s = "
+                    f"{p['startup_timeout_s']:g} s (is the vehicle publishing /clock and the states, under "
+                    "the names the scenario's remappings give?)"
+                )
+                print(f"\nrun.sh: {self.reason}", file=sys.stderr)
+                return True
+            return False
+        end = g.finished or g.t - g.t_first >= (p["max_steps"] - 1) * p["control_period_s"]
         if end and getattr(self, "_t_end", None) is None:
             self._t_end = time.monotonic()  # a moment for the last messages to reach the recorder
         return end and time.monotonic() - self._t_end > 1.0
