@@ -67,13 +67,15 @@ class GuidanceNode(Node):
             self.last_clock = -1
             self.uav_xy = None  # the drone's newest (x, y)
             self.diag_every = max(1, round(1.0 / (self.dt_ns / cv.NS_PER_S)))  # timing on /diagnostics every 1 s
-        self.create_subscription(Clock, topics.CLOCK, self.on_clock, qos.LOOP, raw=True)
+        # (free run: the newest clock reading is all it needs, it takes every step passed by itself)
+        qos_live = qos.LIVE if p["free_run"] else qos.LOOP
+        self.create_subscription(Clock, topics.CLOCK, self.on_clock, qos_live, raw=True)
         if p["uav_enabled"]:
             self.pub_uav_pose = self.create_publisher(PoseStamped, topics.UAV_REF_POSE, qos.LOOP)
             self.pub_uav_twist = self.create_publisher(TwistStamped, topics.UAV_REF_TWIST, qos.LOOP)
             # the rendezvous needs the UAV's position: join the clock with the UAV pose of that step
             self.sync = StampSync(("clock", "uav_pose"))
-            self.create_subscription(PoseStamped, topics.UAV_POSE, self.on_uav_pose, qos.LOOP, raw=True)
+            self.create_subscription(PoseStamped, topics.UAV_POSE, self.on_uav_pose, qos_live, raw=True)
         self._pending = None  # a joined step that arrived before the LVS was placed
         if needs_ship_state(p):
             # the clean start: the ship's state at t = 0 places the LVS (module docstring)

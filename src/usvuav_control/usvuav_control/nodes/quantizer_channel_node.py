@@ -64,12 +64,14 @@ class QuantizerChannelNode(Node):
         if self.ages:
             self.pub_age = self.create_publisher(WrenchStamped, topics.USV_CMD_AGE, qos.LOOP)
         self.pub_diag = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, qos.LOOP)
-        self.create_subscription(WrenchStamped, topics.USV_CMD_RAW, self.on_cmd_raw, qos.LOOP, raw=True)
+        # (free run: a backlog behind a link that cannot keep up is dropped, not delivered late)
+        qos_in = qos.LIVE if p["free_run"] else qos.LOOP
+        self.create_subscription(WrenchStamped, topics.USV_CMD_RAW, self.on_cmd_raw, qos_in, raw=True)
         if p["uav_enabled"]:
             self.pub_uav_cmd = self.create_publisher(WrenchStamped, topics.UAV_CMD, qos.LOOP)
             if self.ages:
                 self.pub_uav_age = self.create_publisher(WrenchStamped, topics.UAV_CMD_AGE, qos.LOOP)
-            self.create_subscription(WrenchStamped, topics.UAV_CMD_RAW, self.on_uav_cmd_raw, qos.LOOP, raw=True)
+            self.create_subscription(WrenchStamped, topics.UAV_CMD_RAW, self.on_uav_cmd_raw, qos_in, raw=True)
         self.last_t = 0
         self.active_links = ("usv", "uav") if p["uav_enabled"] else ("usv",)
         self.final_published = False

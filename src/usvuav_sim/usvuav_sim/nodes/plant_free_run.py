@@ -145,8 +145,8 @@ class FreeRunLoop:
         if finished or n.k >= self.max_physics_steps:
             n.finished = finished
             self.ended = True  # (the controllers' failsafes stand down: the states stop on purpose)
-            n._publish_diagnostics()
             self.run_wall_s = now - self.t_clock_start
+            n._publish_diagnostics()
             n.get_logger().info(
                 f"free run ends at t = {n.t_ns / 1e9:.1f} s after {n.k} plant steps "
                 f"({'path finished' if finished else 'max_steps reached'}); "

@@ -111,23 +111,26 @@ class PlantNode(Node):
             else None
         )
 
+        # what the plant reads: in the free run only the newest matters, and a backlog must not build up
+        # behind a node that cannot keep up (volatile, shallow: usvuav_msgs_py.qos.LIVE)
+        self.qos_in = qos.LIVE if p["free_run"] else qos.LOOP
         self.pub_clock = self.create_publisher(Clock, topics.CLOCK, qos.LOOP)
         self.pub_pose = self.create_publisher(PoseStamped, topics.USV_POSE, qos.LOOP)
         self.pub_twist = self.create_publisher(TwistStamped, topics.USV_TWIST, qos.LOOP)
         self.pub_diag = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, qos.LOOP)
         self.pub_usv_dist = self.create_publisher(WrenchStamped, topics.USV_DISTURBANCE, qos.LOOP)
-        self.create_subscription(WrenchStamped, topics.USV_CMD, self.on_cmd, qos.LOOP, raw=True)
+        self.create_subscription(WrenchStamped, topics.USV_CMD, self.on_cmd, self.qos_in, raw=True)
         if self.ages:
-            self.create_subscription(WrenchStamped, topics.USV_CMD_AGE, self.on_age, qos.LOOP, raw=True)
+            self.create_subscription(WrenchStamped, topics.USV_CMD_AGE, self.on_age, self.qos_in, raw=True)
         if self.uav is not None:
             self.pub_uav_pose = self.create_publisher(PoseStamped, topics.UAV_POSE, qos.LOOP)
             self.pub_uav_twist = self.create_publisher(TwistStamped, topics.UAV_TWIST, qos.LOOP)
             self.pub_uav_dist = self.create_publisher(WrenchStamped, topics.UAV_DISTURBANCE, qos.LOOP)
             self.uav_k_d = np.array([self.uav.params.k_dx, self.uav.params.k_dy, self.uav.params.k_dz])
-            self.create_subscription(WrenchStamped, topics.UAV_CMD, self.on_uav_cmd, qos.LOOP, raw=True)
+            self.create_subscription(WrenchStamped, topics.UAV_CMD, self.on_uav_cmd, self.qos_in, raw=True)
             if self.ages:
-                self.create_subscription(WrenchStamped, topics.UAV_CMD_AGE, self.on_uav_age, qos.LOOP, raw=True)
-        self.create_subscription(DiagnosticArray, topics.GUIDANCE_STATUS, self.on_status, qos.LOOP, raw=True)
+                self.create_subscription(WrenchStamped, topics.UAV_CMD_AGE, self.on_uav_age, self.qos_in, raw=True)
+        self.create_subscription(DiagnosticArray, topics.GUIDANCE_STATUS, self.on_status, self.qos_in, raw=True)
         self.recorder_ready = "recorder" not in p["wait_for_nodes"]
         self.create_subscription(DiagnosticArray, topics.RECORDER_STATUS, self.on_recorder_status, qos.LOOP)
 
