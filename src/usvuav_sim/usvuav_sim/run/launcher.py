@@ -103,7 +103,7 @@ class Progress:
     """Follows the plant's periodic /diagnostics (step, path progress) from its own ROS
     node: off the loop's critical path, one message per plant diagnostics period."""
 
-    def __init__(self, env_domain: int, namespace: str = ""):
+    def __init__(self, env_domain: int, namespace: str = "", external: bool = False):
         import rclpy
         from diagnostic_msgs.msg import DiagnosticArray
 
@@ -119,7 +119,9 @@ class Progress:
         self.finished = False  # (an external vehicle's run: the guidance says when the path is done)
         self.t_first = None  # the stamp of the guidance's first status [s] (a vehicle's clock need not start at 0)
         self.node.create_subscription(DiagnosticArray, topics.DIAGNOSTICS, self._cb, qos.VIEWER, raw=True)
-        self.node.create_subscription(DiagnosticArray, topics.GUIDANCE_STATUS, self._status, qos.VIEWER, raw=True)
+        if external:  # (no plant: the guidance's status says where the run is; at 10 Hz of sim time, so
+            # not in a lock-step run, where it would cost the launcher CPU the nodes need)
+            self.node.create_subscription(DiagnosticArray, topics.GUIDANCE_STATUS, self._status, qos.VIEWER, raw=True)
         self.executor = make_executor(self.ctx)
         self.executor.add_node(self.node)
 
@@ -451,7 +453,9 @@ class _NodeProcesses:
         """Watch the nodes, with the progress line, until the plant exits, a signal comes or a node dies
         (and is not respawned)."""
         procs = self.procs
-        self.progress = Progress(int(self.env["ROS_DOMAIN_ID"]), self.args.namespace)
+        self.progress = Progress(
+            int(self.env["ROS_DOMAIN_ID"]), self.args.namespace, external=getattr(self.args, "external_plant", False)
+        )
         self.line = ProgressLine(self.args.quiet)
         last_print = 0.0
         while True:
