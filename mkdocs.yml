@@ -49,6 +49,7 @@ nav:
       - results/sea_states.md
       - results/uav_attitude_front.md
       - results/bad_link.md
+      - results/drone_failsafe.md
       - results/bench.md
   - Performance: performance.md
   - Parameter reference: reference/parameters.md
