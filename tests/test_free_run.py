@@ -18,7 +18,7 @@ from conftest import ROOT, free_domain_id
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from usvuav_msgs_py.free_run import ClockTicks, Freshest, StateWatch, TimingStats, timing_block
+from usvuav_msgs_py.free_run import ClockRate, ClockTicks, Freshest, StateWatch, TimingStats, timing_block
 from usvuav_msgs_py.params import ConfigError, load_config
 from usvuav_sim.plant.command_policy import AircraftCommandPolicy, AircraftPolicyParams
 from usvuav_sim.plant.pacing import WallPacer
@@ -75,6 +75,25 @@ def test_the_state_watch_engages_on_an_old_state_or_none_and_releases_on_a_fresh
     assert s["longest_s"] == 2.0 and s["total_s"] == 3.5 and not s["active"]
     # at 10 x real time the wall bound is 0.3 / 10, but never under MIN_WALL_S
     assert StateWatch(0.3, 10.0).max_wall_s == StateWatch.MIN_WALL_S
+
+
+def test_the_clock_rate_leaves_out_a_clock_that_stood_still():
+    """R = 4 after 2 s of the clock at 0 (the plant waiting for its first commands), then a 2 s pause:
+    the rate is 4 from the first second of a moving clock on, through and after the pause (within the
+    one repeated reading's period, 0.1 s, the clock may have stood still before it moved: 5 %)."""
+    r = ClockRate()
+    for i in range(20):
+        r.update(0.0, 0.1 * i)  # t = 0 repeated for 2 s
+    w = 2.0
+    for _ in range(40):  # the clock runs at 4 x wall time, a reading every 50 ms of wall
+        w += 0.05
+        r.update((w - 2.0) * 4.0, w)
+    assert r.rate == pytest.approx(4.0, rel=0.05)
+    paused_sim = (w - 2.0) * 4.0
+    w += 2.0  # the plant stopped: no reading for 2 s of wall
+    for k in range(1, 30):
+        r.update(paused_sim + 0.2 * k, w + 0.05 * k)
+        assert r.rate == pytest.approx(4.0, rel=0.05), k
 
 
 def test_the_plant_pace_counts_late_steps_and_drops_a_long_lag():
@@ -167,12 +186,12 @@ def test_a_remapping_rule_that_is_not_one_is_refused_naming_the_file(tmp_path):
     f.write_text("scenario:\n  remappings: ['usv/pose=/wamv/pose']\n")
     with pytest.raises(ConfigError, match=r"v.yaml: scenario.remappings: 'usv/pose=/wamv/pose' is not allowed"):
         scenario_meta(str(f))
-    for bad in ("__ns:=/x", "usv/pose:=__node", "~cmd:=/x", "usv/pose:="):
+    for bad in ("__ns:=/x", "usv/pose:=__node", "~cmd:=/x", "usv/pose:=~/cmd", "usv/pose:=", "a/__b:=/c"):
         f.write_text(f"scenario:\n  remappings: ['{bad}']\n")
         with pytest.raises(ConfigError, match="is not allowed: a ROS remapping rule"):
             scenario_meta(str(f))
-    f.write_text("scenario:\n  remappings: ['usv/pose:=/wamv/pose', 'uav/cmd:=~/cmd']\n")
-    assert scenario_meta(str(f))["remappings"] == ["usv/pose:=/wamv/pose", "uav/cmd:=~/cmd"]
+    f.write_text("scenario:\n  remappings: ['usv/pose:=/wamv/pose', 'uav/cmd:=wamv/uav_cmd']\n")
+    assert scenario_meta(str(f))["remappings"] == ["usv/pose:=/wamv/pose", "uav/cmd:=wamv/uav_cmd"]
 
 
 def test_run_sh_refuses_the_free_run_with_the_paced_lock_step():

@@ -188,6 +188,8 @@ class GuidanceNode(Node):
             "x_sl": round(s.x, 3),
             "y_sl": round(s.y, 3),
         }
+        if self.free:
+            status["step"] = k  # (the step, whatever the vehicle's clock began at: an external run's length)
         passed = getattr(self.lvs, "passed", None)  # (a waypoint path's LVS: the waypoints it has passed)
         if passed is not None:
             status["waypoint"] = len(passed)  # W_1..W_k passed

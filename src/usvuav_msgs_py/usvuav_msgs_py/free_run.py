@@ -46,16 +46,23 @@ class ClockRate:
     """The clock's rate over the wall clock (sim s per wall s), whoever owns the clock: over the last
     ``window_s`` of wall time in which the clock moved (readings that repeat a time, as the clock of
     t = 0 while the plant waits for its first commands, or none at all, a paused plant, leave it as it
-    was), None until the window spans a second. What the free run's wall-time bounds scale by."""
+    was, and the wall time it stood still is not counted), None until the window spans a second. What
+    the free run's wall-time bounds scale by."""
 
     def __init__(self, window_s: float = 5.0):
         self.window_s = window_s
         self.samples: deque = deque()  # (sim s, wall s) of readings that moved the clock
         self.rate = None
 
+    GAP_S = 1.0  # readings this far apart on the wall clock: the clock stopped (a pause), start again
+
     def update(self, sim_s: float, wall_s: float) -> float | None:
         if self.samples and sim_s <= self.samples[-1][0]:
+            # the clock did not move (t = 0 repeated while the plant waits): the window starts later
+            self.samples[-1] = (self.samples[-1][0], wall_s)
             return self.rate
+        if self.samples and wall_s - self.samples[-1][1] > self.GAP_S:
+            self.samples.clear()  # after a pause: a new window, the old rate until it spans a second
         self.samples.append((sim_s, wall_s))
         while len(self.samples) > 2 and wall_s - self.samples[1][1] > self.window_s:
             self.samples.popleft()

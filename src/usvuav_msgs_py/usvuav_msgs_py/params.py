@@ -460,7 +460,7 @@ def cross_node_checks(cfg: dict, sources: dict) -> None:
                 "free_run: true: the free run's clock needs a rate R > 0 (run.sh --free-run --rate R)"
             )
         dt_ns, h_ns = round(pl["control_period_s"] * 1e9), round(1e9 / pl["pace.state_rate_hz"])
-        if dt_ns % h_ns or h_ns > dt_ns:  # (in ns, as the nodes count: 30 Hz is not 0.1 s / 3)
+        if h_ns == 0 or dt_ns % h_ns or h_ns > dt_ns:  # (in ns, as the nodes count: 30 Hz is not 0.1 s / 3)
             raise ConfigError(
                 f"{sources['plant']}: plant.pace.state_rate_hz = {pl['pace.state_rate_hz']:g} is not "
                 f"allowed: must be a whole multiple of 1 / control_period_s = {1 / pl['control_period_s']:g} Hz "
@@ -514,7 +514,8 @@ def scenario_meta(scenario: str | None) -> dict:
     return meta
 
 
-_ROS_NAME = re.compile(r"^(~/|/)?[A-Za-z_][A-Za-z0-9_]*(/[A-Za-z_][A-Za-z0-9_]*)*$")  # a ROS 2 topic name
+# a ROS 2 topic name, absolute or relative (not private: a rule reaches every node, where ~ differs)
+_ROS_NAME = re.compile(r"^/?[A-Za-z][A-Za-z0-9_]*(/[A-Za-z][A-Za-z0-9_]*)*$")
 
 
 def check_remappings(rules, path) -> None:
@@ -524,8 +525,8 @@ def check_remappings(rules, path) -> None:
         raise ConfigError(f"{path}: scenario.remappings must be a list of 'from:=to' rules")
     for r in rules:
         parts = r.split(":=") if isinstance(r, str) else []
-        if len(parts) != 2 or not all(_ROS_NAME.match(x) and not x.lstrip("~/").startswith("__") for x in parts):
+        if len(parts) != 2 or not all(_ROS_NAME.match(x) and "__" not in x for x in parts):
             raise ConfigError(
                 f"{path}: scenario.remappings: {r!r} is not allowed: a ROS remapping rule 'from:=to' of two "
-                "topic names (e.g. 'usv/pose:=/wamv/pose')"
+                "topic names, absolute or relative, not private (e.g. 'usv/pose:=/wamv/pose')"
             )

@@ -43,7 +43,7 @@ VIEWER = QoSProfile(
     durability=DurabilityPolicy.VOLATILE,
 )
 
-# the free run's readers (controllers on the clock's ticks): reliable and volatile, as deep as a
+# the free run's readers (controllers, guidance, link, plant): reliable and volatile, as deep as a
 # second of 20 Hz states. The newest message is all they act on, and a node (re)started mid-run must
 # not be handed the run's history (transient-local LOOP would replay it from t = 0)
 LIVE = QoSProfile(

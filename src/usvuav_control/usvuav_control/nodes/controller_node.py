@@ -95,6 +95,7 @@ class LockStepControllerNode(Node):
         self.spin_timeout_s = 0.02
         self.events = 0  # callbacks run (tick judges the wall-time bound on idle turns only)
         self._events_seen = 0
+        self._prev_turn = None  # wall time of the node's last loop turn
 
     def _on_diagnostics(self, data: bytes) -> None:
         self.events += 1
@@ -181,10 +182,13 @@ class LockStepControllerNode(Node):
         machine, does not take the states waiting for it for states that do not come)."""
         if not self.free:
             return
+        now, prev = time.monotonic(), self._prev_turn
+        self._prev_turn = now
         idle, self._events_seen = self.events == self._events_seen, self.events
         if self.last_cmd_t is None or self.mission_done or not idle:
             return  # (the failsafe arms with the node's first command)
-        now = time.monotonic()
+        if prev is None or now - prev > 5 * self.spin_timeout_s:
+            return  # the node itself was not running (descheduled): its DDS queue may not be handed over yet
         if self.watch.update(None, self._wall_since(), now) == "engaged":
             self.get_logger().error(
                 f"t = {self.last_tick / cv.NS_PER_S:.1f} s: failsafe engaged (no state for "

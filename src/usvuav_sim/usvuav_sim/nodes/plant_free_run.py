@@ -76,6 +76,7 @@ class FreeRunLoop:
         self.ended = False
         self.status = {}  # the newest guidance status
         self.status_t = -1
+        self.finish_t = None  # the stamp of the first status that says the path is finished
 
     # ------------------------------------------------------------ inputs
     def command(self, vehicle: str, slot: str, t_ns: int, values) -> None:
@@ -85,6 +86,8 @@ class FreeRunLoop:
         getattr(self, vehicle).put(slot, t_ns, values)
 
     def on_status(self, t_ns: int, values: dict) -> None:
+        if self.finish_t is None and values.get("finished") == "True":
+            self.finish_t = t_ns  # (the first: the guidance, a step ahead, says it again on later steps)
         if t_ns < self.status_t:
             return
         self.status, self.status_t = values, t_ns
@@ -118,8 +121,9 @@ class FreeRunLoop:
             self.t_clock_start = now
             self.node.get_logger().info(f"first commands in after {now - self.t_arm:.2f} s: the clock runs")
             return True
-        if now - getattr(self, "_t_clock0", self.t_arm) > 0.1:  # the clock of t = 0 again, for a node that
-            self._t_clock0 = now  # took its tick before the state had reached it
+        if now - getattr(self, "_t_clock0", self.t_arm) > 0.1:  # the states and the clock of t = 0 again,
+            self._t_clock0 = now  # for a reader that matched after they were sent (the free run's are
+            self.node.publish_vehicle_states()  # volatile) or took its tick before the state reached it
             self.node.pub_clock.publish(cv.clock_msg(0))
         if now - self.t_arm > self.node.cfg["startup_timeout_s"]:
             self.node.get_logger().error(
@@ -141,7 +145,7 @@ class FreeRunLoop:
         if not self.armed(now):
             return
         # (the guidance is a step ahead: its finished status is stamped at the step the plant ends on)
-        finished = self.status.get("finished") == "True" and n.t_ns >= self.status_t
+        finished = self.finish_t is not None and n.t_ns >= self.finish_t
         if finished or n.k >= self.max_physics_steps:
             n.finished = finished
             self.ended = True  # (the controllers' failsafes stand down: the states stop on purpose)

@@ -215,17 +215,24 @@ class PlantNode(Node):
             )
         self._advance(status.get("finished") == "True")
 
-    def _publish_state(self) -> None:
+    def publish_vehicle_states(self) -> None:
+        """Both vehicles' pose and twist, stamped with the plant's time."""
         t = self.t_ns
         x = self.ship.x
-        # the states first (the controllers wait for them), then the clock (the guidance,
-        # one step ahead, is not on the critical path), then the loads for the next period
         self.pub_pose.publish(cv.planar_pose(t, x[0], x[1], x[2], topics.MAP_FRAME))
         self.pub_twist.publish(cv.planar_twist(t, x[3], x[4], x[5], topics.USV_FRAME))
         if self.uav is not None:
             q = self.uav.x
             self.pub_uav_pose.publish(cv.uav_pose(t, q[0], q[1], q[2], q[3], q[4], q[5], topics.MAP_FRAME))
             self.pub_uav_twist.publish(cv.uav_twist(t, q, topics.UAV_FRAME))
+
+    def _publish_state(self) -> None:
+        t = self.t_ns
+        x = self.ship.x
+        # the states first (the controllers wait for them), then the clock (the guidance,
+        # one step ahead, is not on the critical path), then the loads for the next period
+        self.publish_vehicle_states()
+        q = self.uav.x if self.uav is not None else None
         self.pub_clock.publish(cv.clock_msg(t))
         self._t_published = time.monotonic()
         # the loads held over the coming period, published with the state they act on

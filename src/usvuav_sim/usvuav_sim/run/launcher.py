@@ -117,7 +117,8 @@ class Progress:
         self.t = 0.0
         self.progress = 0.0
         self.finished = False  # (an external vehicle's run: the guidance says when the path is done)
-        self.t_first = None  # the stamp of the guidance's first status [s] (a vehicle's clock need not start at 0)
+        self.started = False  # (an external run: the guidance has taken a step of the vehicle's clock)
+        self.step = 0  # the guidance's newest step
         self.node.create_subscription(DiagnosticArray, topics.DIAGNOSTICS, self._cb, qos.VIEWER, raw=True)
         if external:  # (no plant: the guidance's status says where the run is; at 10 Hz of sim time, so
             # not in a lock-step run, where it would cost the launcher CPU the nodes need)
@@ -138,8 +139,10 @@ class Progress:
         from usvuav_msgs_py import cdr
 
         t_ns, _, values = cdr.decode_diagnostics(data)
-        if self.t_first is None:
-            self.t_first = t_ns / cdr.NS_PER_S
+        if "step" in values:  # (the free run's guidance: its step, from the vehicle's first stamp)
+            self.step = max(self.step, int(float(values["step"])))
+            if self.step > 0:
+                self.started = True
         if values.get("finished") == "True":
             self.finished = True
         if "progress" in values and t_ns / cdr.NS_PER_S > self.t:
@@ -489,7 +492,7 @@ class _NodeProcesses:
         """An external vehicle's run ends when the guidance says the path is finished, or at max_steps
         control periods of the vehicle's clock (the end the plant would have made)."""
         p, g = self.cfg_plant, self.progress
-        if g.t_first is None:  # no vehicle yet (the clean start waits for its first states)
+        if not g.started:  # no vehicle yet (the guidance waits for its first states and clock)
             if time.monotonic() - self.t0 > p["startup_timeout_s"]:
                 self.reason = (
                     f"no vehicle: the guidance has not started within plant.startup_timeout_s = "
@@ -499,7 +502,7 @@ class _NodeProcesses:
                 print(f"\nrun.sh: {self.reason}", file=sys.stderr)
                 return True
             return False
-        end = g.finished or g.t - g.t_first >= (p["max_steps"] - 1) * p["control_period_s"]
+        end = g.finished or g.step > p["max_steps"]  # (the guidance is a step ahead of the vehicle)
         if end and getattr(self, "_t_end", None) is None:
             self._t_end = time.monotonic()  # a moment for the last messages to reach the recorder
         return end and time.monotonic() - self._t_end > 1.0
