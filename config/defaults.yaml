@@ -238,6 +238,8 @@ uav_controller:
     law: adaptive_fuzzy_dsc    # a registered drone law: adaptive_fuzzy_dsc (the paper's), cascaded_pid
     adaptation: "on"
     diagnostics_period_s: 1.0
+    applied_ages: false        # set at load: whether the link has faults (and publishes the applied ages)
+    applied_max_age_s: 0.5     # set at load: plant.command_policy.uav.max_age_s
     failsafe:
       max_state_age_s: 0.3     # free run: 3 periods without a fresh state -> no setpoints (the drone holds), ERROR
     # eq (58), where they stand; the retuned ones say why in docs/equations.md ("UAV loops")

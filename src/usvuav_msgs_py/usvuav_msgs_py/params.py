@@ -393,6 +393,9 @@ def load_config(
     # the ship's law holds its adaptation while what the ship applies is old (the ages of the step before)
     out["usv_controller"]["applied_ages"] = out["plant"]["command_ages"]
     out["usv_controller"]["applied_max_age_s"] = out["plant"]["command_policy.usv.max_age_s"]
+    # and the drone's, while the drone flies on its own safe command (levelling, hold, return)
+    out["uav_controller"]["applied_ages"] = out["plant"]["command_ages"]
+    out["uav_controller"]["applied_max_age_s"] = out["plant"]["command_policy.uav.max_age_s"]
     # the drone's predictor carries the state over the link's known (nominal) delay
     u = out["uav_controller"]
     u["predictor.delay_steps"] = out["quantizer_channel"]["uav.faults.delay_steps"] if u["predictor.enabled"] else 0

@@ -245,6 +245,17 @@ SCHEMA = {
             "free run: a state older than this (clock time), or none for this long over the rate (wall "
             "time), engages the controller's failsafe: no setpoints, the drone's own hold takes over (ERROR on /diagnostics) until a fresh one comes [s]"
         ),
+        "applied_ages": Spec(
+            "bool",
+            "take each step the ages of the commands the drone applied (uav/cmd_age, from the step before) "
+            "and hold the law's adaptation while one is older than applied_max_age_s: set at load to "
+            "whether any quantizer_channel.*.faults is on (a link without faults publishes no ages)",
+        ),
+        "applied_max_age_s": POS(
+            "an applied command older than this holds the law's adaptation (its estimates, its "
+            "integrators) [s]: set at load to plant.command_policy.uav.max_age_s, the age past which "
+            "the drone flies on its own safe command"
+        ),
         "psi_los_distance_m": NONNEG(
             "beyond this distance to the LVA the heading reference is the line of sight "
             "psi_ad (eq 15), closer the LVA heading [m]"

@@ -105,6 +105,13 @@ class CascadedPidAircraftController:
             ax.reset()
         self._errors = None
         self.saturated = dict.fromkeys(("f_f", "tau_phi", "tau_theta", "tau_psi"), 0)
+        self.held = False
+
+    def hold_adaptation(self, held: dict) -> None:
+        """Hold every integrator at the next sample while any of ``held``'s channels is: the drone is on
+        its own safe command (levelling, holding, returning), so the errors say nothing of this law's
+        commands and integrating them would wind up (docs/equations.md, "The drone's hold and return")."""
+        self.held = any(bool(v) for v in held.values())
 
     def diagnostics(self) -> dict:
         return pid_diagnostics(self.axes)
@@ -122,7 +129,10 @@ class CascadedPidAircraftController:
             (f_f > f_hi and errors[2] > 0.0) or (f_f < f_lo and errors[2] < 0.0),
         )
         for ch, e, h in zip(("x", "y", "z"), errors, held):
-            self.velocity[ch].advance(e, dt, h)
+            if self.held:  # (the drone is on its safe command: not a sample at a bound)
+                self.velocity[ch].samples += 1
+            else:
+                self.velocity[ch].advance(e, dt, h)
 
     def compute(self, uav, ref, psi_ref: float, dt: float) -> tuple[float, float, float, float]:
         """F_f, tau_phi, tau_theta, tau_psi for the 12-vector ``uav``, the LVA's ``ref`` and ``psi_ref``."""
@@ -151,7 +161,7 @@ class CascadedPidAircraftController:
         ):
             rate_sp = k * wrap_angle(att_sp - att)  # attitude P (mc_att_control)
             m = self.tau_max[tau]
-            moment, sat = self.rate[ch](rate_sp - w, 0.0, dt, 0.0, -m, m)  # rate PI (mc_rate_control)
+            moment, sat = self.rate[ch](rate_sp - w, 0.0, dt, 0.0, -m, m, hold=self.held)  # rate PI (mc_rate_control)
             self.saturated[tau] += sat
             out.append(moment)
         self._errors = AircraftErrors(

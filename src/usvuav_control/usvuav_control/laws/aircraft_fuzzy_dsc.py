@@ -175,6 +175,12 @@ class FuzzyDscAircraftController:
             part.reset()
         self.errors = None
         self.saturated = dict.fromkeys(INPUTS, 0)
+        self.held = False
+
+    def hold_adaptation(self, held: dict) -> None:
+        """Hold every estimate (eq 28, 42) at the next sample while any of ``held``'s channels is: the
+        drone is on its own safe command, so the errors say nothing of the estimates (as at a limit)."""
+        self.held = any(bool(v) for v in held.values())
 
     def diagnostics(self) -> dict:
         """The estimates and their bound counts, as diagnostics key-values (``fuzzy_dsc.adaptation_values``)."""
@@ -213,8 +219,9 @@ class FuzzyDscAircraftController:
         tau_theta, sat_theta = clip_counted(t_theta, -m["tau_theta"], m["tau_theta"], sat, "tau_theta")
         tau_psi, sat_psi = clip_counted(t_psi, -m["tau_psi"], m["tau_psi"], sat, "tau_psi")
 
-        # estimates held while their input is clipped (x, y, z act through the thrust F_f)
-        held = (sat_f, sat_f, sat_f, sat_psi, sat_phi, sat_theta)
+        # estimates held while their input is clipped (x, y, z act through the thrust F_f), and all of
+        # them while the drone flies on its own safe command (hold_adaptation)
+        held = tuple(h or self.held for h in (sat_f, sat_f, sat_f, sat_psi, sat_phi, sat_theta))
         for (_, filt, _, loop), alpha, h in zip(self._parts, (al_x, al_y, al_z, al_psi, al_phi, al_theta), held):
             loop.adapt(dt, h)  # eq (28)/(42)
             filt.advance(alpha, dt)

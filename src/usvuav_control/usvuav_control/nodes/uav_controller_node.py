@@ -6,12 +6,13 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from geometry_msgs.msg import PoseStamped, TwistStamped
+from geometry_msgs.msg import PoseStamped, TwistStamped, WrenchStamped
 
 from usvuav_msgs_py import conversions as cv
 from usvuav_msgs_py import topics
 from usvuav_msgs_py.cdr import Stamped
 from usvuav_msgs_py.runtime import main_for
+from usvuav_msgs_py.schema import UAV_CHANNELS
 
 from ..factories import aircraft_controller
 from ..heading import heading_reference
@@ -56,9 +57,16 @@ class UavControllerNode(LockStepControllerNode):
                 ("ref_twist", TwistStamped, topics.UAV_REF_TWIST, topics.LVA_FRAME, _values),
             ),
             keep_msg=True,
+            lagged=lambda cfg: (
+                (("applied_age", WrenchStamped, topics.UAV_CMD_AGE, topics.UAV_FRAME, _values, (0.0,) * 4),)
+                if cfg["applied_ages"]
+                else ()
+            ),
             **kwargs,
         )
         self.controller = aircraft_controller(self.cfg)
+        # (a law that can hold its adaptation while the drone is on its own safe command: both shipped)
+        self.hold = getattr(self.controller, "hold_adaptation", None) if self.cfg["applied_ages"] else None
         c = self.cfg
         self.predictor = AircraftDelayPredictor(
             AircraftModel(c["m"], c["g"], c["predictor.I_rp_over_d"], c["predictor.I_zz"]),
@@ -71,6 +79,10 @@ class UavControllerNode(LockStepControllerNode):
     safe_action = "no setpoints (the drone's own hold takes over)"
 
     def command(self, t: int, m: dict) -> None:
+        if self.hold is not None:  # which channels the drone applied an old command on, over the step before
+            a = m["applied_age"]
+            ages = cv.unpack_uav_wrench(a) if isinstance(a, Stamped) else a
+            self.hold({ch: age > self.cfg["applied_max_age_s"] for ch, age in zip(UAV_CHANNELS, ages)})
         state = cv.unpack_uav_state(m["pose"], m["twist"])
         ref = unpack_lva(m["ref_pose"], m["ref_twist"])
         if not self.hygiene.ok("state/reference", (*state, ref.x, ref.y, ref.z, ref.vx, ref.vy, ref.vz, ref.psi)):
