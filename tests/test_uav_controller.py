@@ -471,3 +471,32 @@ def test_hover_behind_the_links_holds_the_dead_band_the_gains_give():
     assert _dead_band_m(stiff, cfg, c["lambda_max_x"]) < 0.25 * band
     f = _hover_with_links(stiff, cfg, 2.0, 1.0)
     assert np.all(_link_shares(f.u[late]) > 0.15)
+
+
+@pytest.mark.parametrize("law", ["adaptive_fuzzy_dsc", "cascaded_pid"])
+def test_a_drone_law_on_hold_keeps_its_estimates_and_adapts_again_once_released(law):
+    """hold_adaptation (the drone on its own safe command: docs/equations.md "The drone's hold and
+    return"): while held, every estimate of the law (the fuzzy law's hat-lambda, hat-Gamma, W; the
+    PID's integrals) stays where it is however far the reference runs away (the hold keeps the drone
+    still while its LVA goes on); released, they move again."""
+    from usvuav_control.factories import aircraft_controller
+
+    cfg = load_config(overrides={"/**": {"uav_enabled": True}, "uav_controller": {"law": law}})["uav_controller"]
+    c = aircraft_controller(cfg)
+    uav = Quadrotor(QuadrotorParams(), state(z=10.0), H_INT)
+    ref = Ref(5.0, 3.0, 12.0, 0.0, 0.0, 0.0)
+    for _ in range(50):  # flying to a point: the estimates moving
+        uav.step(*c.compute(uav.x, ref, 0.3, DT), period_s=DT)
+    before = c.diagnostics()
+    c.hold_adaptation({"f_f": False, "tau_phi": True, "tau_theta": False, "tau_psi": False})
+    far = Ref(80.0, -40.0, 12.0, 4.0, -2.0, 0.0)  # the LVA runs on
+    for _ in range(100):
+        c.compute(uav.x, far, 0.3, DT)  # (the drone does not apply these: it is on its own command)
+    after = c.diagnostics()
+    states = [k for k in before if isinstance(before[k], float) and not k.endswith(("at_bound", ".fls"))]
+    assert states, before
+    assert all(after[k] == before[k] for k in states), {k: (before[k], after[k]) for k in states}
+    c.hold_adaptation(dict.fromkeys(("f_f", "tau_phi", "tau_theta", "tau_psi"), False))
+    for _ in range(20):
+        c.compute(uav.x, far, 0.3, DT)
+    assert any(c.diagnostics()[k] != after[k] for k in states)
