@@ -74,8 +74,7 @@ class FreeRunLoop:
         self.usv = HeldCommand(2, node.ages)
         self.uav = HeldCommand(4, node.ages) if node.uav is not None else None
         self.ended = False
-        self.status = {}  # the newest guidance status
-        self.status_t = -1
+        self.status_t = -1  # the stamp of the newest guidance status
         self.finish_t = None  # the stamp of the first status that says the path is finished
 
     # ------------------------------------------------------------ inputs
@@ -89,22 +88,10 @@ class FreeRunLoop:
         if self.finish_t is None and values.get("finished") == "True":
             self.finish_t = t_ns  # (the first: the guidance, a step ahead, says it again on later steps)
         if t_ns < self.status_t:
-            return
-        self.status, self.status_t = values, t_ns
-        n = self.node
-        n.progress = float(values.get("progress", n.progress))
-        if "s_m" in values and values.get("finished") != "True":
-            n.stalled = (
-                n.watchdog.update(
-                    t_ns / cv.NS_PER_S,
-                    float(values["s_m"]),
-                    float(values["off_path_m"]),
-                    float(values["eta_rad"]),
-                    (float(values["x_sl"]), float(values["y_sl"])),
-                    n.ship.x[:2],
-                )
-                or ""
-            )
+            return  # (an older status, late: the newest one's progress stands)
+        self.status_t = t_ns
+        self.node.progress = float(values.get("progress", self.node.progress))
+        self.node.watch_stall(t_ns, values)
 
     # ------------------------------------------------------------ the loop
     def start(self, now: float) -> None:
@@ -137,10 +124,8 @@ class FreeRunLoop:
         """One step when it is due (the spin loop calls this between callbacks)."""
         n = self.node
         if n.stalled:
-            n.get_logger().error(f"run stopped by the stall watchdog: {n.stalled}")
-            self.ended = True
-            n._publish_diagnostics()
-            n.exit_code, n.done = 5, True
+            self.ended = True  # (first: the last diagnostics say so)
+            n.stop_stalled()
             return
         if not self.armed(now):
             return

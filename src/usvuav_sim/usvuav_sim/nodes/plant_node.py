@@ -201,10 +201,15 @@ class PlantNode(Node):
             self.cmd_uav = self.uav_policy.apply(
                 done[1]["uav_cmd"], done[1].get("uav_age", (0.0,)), self.uav.x, self.ship.x
             )
+        self.watch_stall(self.t_ns, status)
+        self._advance(status.get("finished") == "True")
+
+    def watch_stall(self, t_ns: int, status: dict) -> None:
+        """The stall watchdog on a guidance status stamped ``t_ns`` (``stalled``: its reason, "" if none)."""
         if "s_m" in status and status.get("finished") != "True":
             self.stalled = (
                 self.watchdog.update(
-                    self.t_ns / cv.NS_PER_S,
+                    t_ns / cv.NS_PER_S,
                     float(status["s_m"]),
                     float(status["off_path_m"]),
                     float(status["eta_rad"]),
@@ -213,7 +218,13 @@ class PlantNode(Node):
                 )
                 or ""
             )
-        self._advance(status.get("finished") == "True")
+
+    def stop_stalled(self) -> None:
+        """End the run for the stall watchdog (exit code 5), its reason in the log and on /diagnostics."""
+        self.get_logger().error(f"run stopped by the stall watchdog: {self.stalled}")
+        self._publish_diagnostics()
+        self.exit_code = 5
+        self.done = True
 
     def publish_vehicle_states(self) -> None:
         """Both vehicles' pose and twist, stamped with the plant's time."""
@@ -244,10 +255,7 @@ class PlantNode(Node):
 
     def _advance(self, finished: bool) -> None:
         if self.stalled:
-            self.get_logger().error(f"run stopped by the stall watchdog: {self.stalled}")
-            self._publish_diagnostics()
-            self.exit_code = 5
-            self.done = True
+            self.stop_stalled()
             return
         if finished or self.k + 1 >= self.max_steps:
             self.finished = finished
