@@ -127,6 +127,8 @@ def test_a_bad_folder_is_refused_in_one_line(tls_dir, tmp_path):
         ("tcp://127.0.0.1:8786", True, False, "must then be tls://"),
         ("ucx://alpha:8786", False, False, "must be tls://"),
         ("tcp://::1:8786", False, False, "an IPv6 address needs brackets"),
+        ("tls://::1:8786", True, False, "an IPv6 address needs brackets"),
+        ("tls://[::1]:8786", True, False, None),
     ],
 )
 def test_the_scheduler_rule(address, tls, insecure, error, tls_dir):
@@ -394,6 +396,11 @@ def test_the_guides_two_host_section_works_on_this_host(tmp_path):
         listening = {(ip, p) for kind, _, ip, p in _sockets_of(pids) if kind == "tcp"}
         assert {ip for ip, p in listening if p == dash} == {"127.0.0.1"}, listening  # what the tunnel reaches
         assert any(p == port for _, p in listening), listening
+        # only the ports asked for: outside loopback, nothing but TLS (the scheduler's port and the
+        # workers' and nannies' own, each logged as tls://...); no plain HTTP (health, metrics)
+        tls_ports = {int(p) for p in re.findall(r"tls://[^\s']+:(\d+)", (tmp_path / "shells.log").read_text())}
+        outside = {(ip, p) for ip, p in listening if ip not in ("127.0.0.1", "::1")}
+        assert {p for _, p in outside} <= tls_ports, (outside, tls_ports)
     finally:
         _stop(shells)
         log.close()

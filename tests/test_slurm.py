@@ -189,12 +189,13 @@ def test_campaign_on_slurm_gives_the_local_results(slurm, tmp_path):
         job_script_prologue=[f"export DASK_CONFIG={ROOT / 'config' / 'dask'}"],
         security=cluster_security(tls),
         protocol="tls://",
-        worker_extra_args=["--no-dashboard"],
+        worker_extra_args=["--no-dashboard", "--dashboard-address", "127.0.0.1:0"],  # as docs/campaigns.md
         scheduler_options={"host": "127.0.0.1", "port": 0, "dashboard_address": "127.0.0.1:0"},
     ) as cluster:
         script = cluster.job_script()
         assert "#SBATCH -p compute" in script and "--nthreads 1" in script, script
         assert f"--tls-ca-file {tls / 'ca.pem'}" in script and cluster.scheduler_address.startswith("tls://"), script
+        assert "--dashboard-address 127.0.0.1:0" in script, script  # the workers' HTTP server on loopback
         cluster.scale(jobs=2)
         with Client(cluster, timeout=60) as c:
             c.wait_for_workers(2, timeout=120)

@@ -6,6 +6,7 @@
 # the jitter beyond the prediction: k_phie = k_thetae = 1.0 for the paper's law, k_att_rp = 1.5 for
 # the cascaded PID (both 1 step at the nominal 2.25). The same rule for both laws, the link-aware
 # tuning a deployment on a link known to jitter makes; its price: docs/equations.md, "Delay margins".
+# For the same reason tau_r's link is one level finer (below).
 #   ./scripts/run.sh --scenario mission_bad_link [--seed N]
 #   ./scripts/campaign.sh config/campaigns/bad_link.yaml     (10 seeds, both drone laws)
 scenario:
@@ -28,6 +29,12 @@ plant:
         enabled: true
 quantizer_channel:
   ros__parameters:
+    # tau_r one level finer (rho 0.3 -> 0.4, gap 54 -> 43 %): behind the loss and the delay the
+    # coarse levels leave the heading's recovery after the outage so little damping that the ask
+    # hits tau_r_max (seed 6: 30 steps at 0.3, none at 0.4 in 10 seeds, the same traffic;
+    # docs/equations.md, "Delay margins")
+    tau_r:
+      rho: 0.4
     usv:
       faults:
         loss_probability: 0.2

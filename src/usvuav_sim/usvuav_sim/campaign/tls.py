@@ -58,6 +58,8 @@ def check_scheduler(address: str, tls_dir: Path | None, insecure: bool) -> None:
     scheme, host = split_address(address)
     if not host:
         raise ConfigError(f"--scheduler {address}: no host in it (e.g. tls://alpha:8786)")
+    if address.rpartition("://")[2].split("/", 1)[0].count(":") > 1 and "[" not in address:
+        raise ConfigError(f"--scheduler {address}: an IPv6 address needs brackets (e.g. tls://[::1]:8786)")
     if scheme == "tls":
         if tls_dir is None:
             raise ConfigError(
@@ -69,8 +71,6 @@ def check_scheduler(address: str, tls_dir: Path | None, insecure: bool) -> None:
         raise ConfigError(f"--scheduler {address}: the scheme must be tls:// (or tcp:// on this host), not {scheme}://")
     if tls_dir is not None:
         raise ConfigError(f"--tls-dir {tls_dir}: the scheduler address must then be tls://, not {address}")
-    if ":" in host and address.rpartition("://")[2].count(":") > 1 and "[" not in address:
-        raise ConfigError(f"--scheduler {address}: an IPv6 address needs brackets (e.g. tls://[::1]:8786)")
     if not _is_loopback(host) and not insecure:
         raise ConfigError(
             f"--scheduler {address}: refused: plain tcp:// lets anyone who reaches {host}'s port "
