@@ -46,7 +46,11 @@ def test_export_writes_one_csv_per_topic(bag, tmp_path):
     done = X.export(bag, ["/usv/pose", "/guidance/status"], tmp_path / "csv")
     assert {t: n for t, (_, n) in done.items()} == {"/usv/pose": 101, "/guidance/status": 101}
     status = list(csv.DictReader(open(tmp_path / "csv" / "guidance_status.csv")))
-    assert "progress" in status[0]["status"] and "OK:" not in status[0]["status"]  # constants left out
+    # a column per status and key, as PlotJuggler names them: the guidance's progress a number each row
+    progress = [k for k in status[0] if k.endswith("/progress")]
+    assert len(progress) == 1 and progress[0].split("/")[0] + "/level" in status[0], list(status[0])
+    values = [float(r[progress[0]]) for r in status]
+    assert values == sorted(values) and 0.0 <= values[0] < values[-1] <= 1.0, values
     every = X.export(bag, None, tmp_path / "all")
     assert set(every) >= {"/usv/pose", "/usv/cmd", "/usv/reference/pose", "/guidance/status"}
 

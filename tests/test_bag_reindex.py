@@ -116,7 +116,7 @@ def test_the_command_line(closed_bag, tmp_path):
     p = subprocess.run([*cli, "reindex", str(bag)], capture_output=True, text=True, timeout=60)
     assert p.returncode == 0 and "reindexed, 800 messages of 2 topics" in p.stderr  # only the summary was cut
     p = subprocess.run([*cli, "reindex", str(bag)], capture_output=True, text=True, timeout=60)
-    assert p.returncode == 0 and "nothing to reindex" in p.stderr
+    assert p.returncode == 0 and "already whole (closed by its recorder, or reindexed), nothing to do" in p.stderr
     (tmp_path / "empty").mkdir()
     p = subprocess.run([*cli, "reindex", str(tmp_path / "empty")], capture_output=True, text=True, timeout=60)
     assert (

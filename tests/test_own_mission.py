@@ -82,6 +82,22 @@ def test_a_start_too_far_from_w1_is_refused_before_start(tmp_path):
         load_system_config(zigzag_scenario(tmp_path, drone=False, ship=[-10.0, 2001.0, 17.2, 0.0, 0.0, 0.0]))
 
 
+@pytest.mark.parametrize("heading,refused", [(0.0, False), (89.0, False), (91.0, True), (170.0, True), (-120.0, True)])
+def test_a_ship_at_w1_facing_away_from_the_first_leg_is_refused_before_start(tmp_path, heading, refused):
+    """At W_1 the LVS starts on the path, on the ship's heading: facing more than 90 deg from the
+    first leg (here 33.7 deg), it would sail away from W_1 and back with the metrics counting."""
+    ship = [0.0, 0.0, 33.7 + heading, 0.0, 0.0, 0.0]
+    if not refused:
+        assert ClosedLoop(load_system_config(zigzag_scenario(tmp_path, drone=False, ship=ship))).lvs.join_m == 0.0
+        return
+    with pytest.raises(
+        ConfigError,
+        match=r"zigzag\.yaml: guidance: plant\.usv\.initial_state: the ship's heading "
+        rf"{33.7 + heading:.0f} deg is {abs(heading):.0f} deg off the first leg's 34 deg at W_1",
+    ):
+        load_system_config(zigzag_scenario(tmp_path, drone=False, ship=ship))
+
+
 def _run_sh(args, tmp_path, offset, timeout=300):
     env = dict(os.environ, ROS_DOMAIN_ID=str(free_domain_id(offset)), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
     return subprocess.run(
@@ -110,6 +126,13 @@ def test_run_sh_sails_the_zigzag_from_w1_in_order(tmp_path, drone):
     assert u["join"]["join_m"] == pytest.approx(357.3, abs=0.5) and u["join"]["w1_reached_s"] == passed[0]
     # the metrics count from W_1: the join leg's steps are not in them
     assert u["settled"]["steps"] <= round((m["sim_time_s"] - passed[0]) / 0.1) + 1
+    # each passing told on /diagnostics as it happened, in order, at the times metrics.json has
+    from usvuav_sim.bag import export as X
+
+    diag = [r for r in X.rows(out / "bag", "/diagnostics")]
+    col = diag[0].index("guidance/waypoint_passed")
+    told = [(int(r[col]), float(r[0])) for r in diag[1:] if r[col]]
+    assert [i for i, _ in told] == [1, 2, 3, 4, 5] and [t for _, t in told] == pytest.approx(passed, abs=0.11)
     if drone:
         a = m["uav"]
         assert a["rendezvous_distance_m"] < 5.0 and a["max_tilt_deg"] < 35.0
@@ -226,11 +249,51 @@ def test_a_node_that_dies_says_why(tmp_path):
     log = out / "boom" / "logs" / "usv_controller.log"
     line = f"node usv_controller died with exit code 1: RuntimeError: boom at step 30 (log: {log})"
     assert p.returncode == 1 and line in p.stderr, p.stderr[-3000:]
-    m = json.loads((out / "boom" / "metrics.json").read_text())
+    m = json.loads((out / "boom" / "metrics.json").read_text(), parse_constant=_no_nan)  # strict JSON
     assert m["aborted"] and m["reason"] == line
     report = (out / "report" / "report.md").read_text()
     assert report.splitlines()[2].startswith("**ABORTED**: " + line)
     assert not re.search(r"\bnan\b", report.lower())  # (n/a where a number is missing)
+
+
+def _no_nan(constant):
+    raise AssertionError(f"metrics.json holds {constant}: not JSON")
+
+
+def test_a_run_aborted_before_its_first_sample_writes_strict_json_and_says_n_a(tmp_path, capsys):
+    """What a run had no sample for (an abort in its first steps) is null in metrics.json, NaN again
+    for the tools that read it back (read_metrics), and n/a in run.sh's summary."""
+    from usvuav_sim.analysis.runs import read_metrics, write_metrics
+    from usvuav_sim.run.system import print_summary
+
+    m = {
+        "aborted": True,
+        "reason": "node guidance died with exit code -9",
+        "steps": 0,
+        "sim_time_s": 0.0,
+        "wall_time_s": 1.5,
+        "usv": {
+            "path_completed": False,
+            "mae_z_se_m": np.float64("nan"),
+            "mae_psi_e_deg": float("nan"),
+            "mci_tau_u": float("inf"),
+            "mci_tau_r": 0.0,
+            "transmissions_tau_u": 0,
+            "transmission_fraction_tau_u": float("nan"),
+            "transmissions_tau_r": 0,
+            "transmission_fraction_tau_r": float("nan"),
+            "lost_commands": 0,
+            "waypoints_passed_s": [1.0, float("nan")],
+        },
+    }
+    path = write_metrics(tmp_path, m)
+    strict = json.loads(path.read_text(), parse_constant=_no_nan)
+    assert strict["usv"]["mae_z_se_m"] is None and strict["usv"]["waypoints_passed_s"] == [1.0, None]
+    back = read_metrics(path)
+    assert np.isnan(back["usv"]["mae_psi_e_deg"]) and back["usv"]["mci_tau_r"] == 0.0 and back["steps"] == 0
+    print_summary(m, tmp_path)
+    err = capsys.readouterr().err
+    assert "MAE z_se n/a m" in err and "tau_u n/a N" in err and "nan" not in err.lower(), err
 
 
 def test_a_drone_that_starts_off_the_ship_is_refused_before_start(tmp_path):

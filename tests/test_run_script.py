@@ -150,7 +150,7 @@ def test_bad_scenario_stops_before_start(args, needle, tmp_path):
         (
             "/**:\n  ros__parameters:\n    uav_enabled: true\nguidance:\n  ros__parameters:\n    uav:\n"
             "      w_start_s_m: 1300.0\n      w_end_s_m: 3300.0\n",
-            "uav: w_end_s_m = 3300 m must lie on a leg",
+            "uav: w_end_s_m = 3300 m is off the path (the LVS's arc length s runs from 0 at W_1 to 3283.33 m",
         ),
     ],
 )

@@ -22,10 +22,19 @@ def check_guidance(p: dict) -> None:
     if p["usv.start"] == "from_ship":  # the LVS slows down to stop at W_n over u_d^2 / (2 decel)
         stop = path.total_length - p["usv.u_d"] ** 2 / (2.0 * p["usv.decel_mps2"])
         if p["uav.w_end_s_m"] > stop:
+            fix = (
+                f"must be <= {stop:g} m"
+                if stop > p["uav.w_start_s_m"]
+                else (
+                    f"no window fits before it: lower usv.u_d (at most "
+                    f"{(2.0 * p['usv.decel_mps2'] * (path.total_length - p['uav.w_end_s_m'])) ** 0.5:.3g} m/s "
+                    f"for this window) or raise usv.decel_mps2"
+                )
+            )
             raise ValueError(
                 f"uav.w_end_s_m = {p['uav.w_end_s_m']:g} m lies in the LVS's stop at the path's end "
                 f"(the last u_d^2 / (2 decel_mps2) = {path.total_length - stop:g} m, where the detour "
-                f"would outrun it): must be <= {stop:g} m"
+                f"would outrun it): {fix}"
             )
 
 

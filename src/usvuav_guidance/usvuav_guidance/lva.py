@@ -202,6 +202,12 @@ class LvaParams:
         cum, r = path.cumulative, self.r_turn_m
         for name in ("w_start_s_m", "w_end_s_m"):
             v = getattr(self, name)
+            if not 0.0 <= v <= cum[-1]:
+                raise ValueError(
+                    f"{name} = {v:g} m is off the path (the LVS's arc length s runs from 0 at W_1 to "
+                    f"{cum[-1]:g} m at W_n; legs {', '.join(f'[{a:g}, {b:g}]' for a, b in zip(cum[:-1], cum[1:]))} m): "
+                    f"it must lie on a leg, r_turn_m = {r:g} m inside it"
+                )
             i = path.segment_of(v)
             if name == "w_end_s_m" and v == cum[i] and i > 0:
                 i -= 1

@@ -299,7 +299,18 @@ class LogicVirtualShip:
         w1 = self.path.points[0]
         d = math.hypot(self.x - w1[0], self.y - w1[1])
         if d <= self.lookahead and self._s <= 0.5 * self.lookahead:
-            return  # on the path near W_1: steered as it is (the path's own start)
+            # on the path near W_1: steered as it is (the path's own start), so the ship must head
+            # along it: facing away, the LVS would first sail from W_1 and turn back, and the
+            # metrics, which count from t = 0 here, would hold the turn
+            off = abs(wrap_angle(self.psi - self.path.leg_heading(0)))
+            if off > 0.5 * math.pi:
+                raise ValueError(
+                    f"plant.usv.initial_state: the ship's heading {math.degrees(self.psi):.0f} deg is "
+                    f"{math.degrees(off):.0f} deg off the first leg's {math.degrees(self.path.leg_heading(0)):.0f} deg "
+                    "at W_1: the clean start begins on the ship's heading and would sail away from W_1 first; "
+                    "head the ship within 90 deg of the first leg (usvuav-scenario new places it along it)"
+                )
+            return
         if d > join_max_m:
             raise ValueError(
                 f"usv.join_max_m = {join_max_m:g} m is not allowed for this start: the LVS would start "

@@ -6,7 +6,6 @@ implementation)."""
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 
@@ -17,7 +16,7 @@ from usvuav_control.heading import heading_references
 from usvuav_msgs_py import params as P
 from usvuav_msgs_py import schemes as SCH
 from usvuav_sim.analysis import metrics as M
-from usvuav_sim.analysis.runs import Run, RunData, cfg_get, compute_metrics, read_run_data
+from usvuav_sim.analysis.runs import Run, RunData, cfg_get, compute_metrics, read_metrics, read_run_data
 from usvuav_sim.analysis.tables import fmt, num
 from usvuav_sim.bag import reader as bagio
 
@@ -138,7 +137,7 @@ def load_run(path) -> Run:
     if run_dir is not None:
         mfile = run_dir / "metrics.json"
         if mfile.is_file():
-            run.metrics, run.metrics_source = json.loads(mfile.read_text()), "metrics.json"
+            run.metrics, run.metrics_source = read_metrics(mfile), "metrics.json"
         run.cfg = read_params(run_dir / "params.yaml")
     d = read_run_data(bag)
     if d is not None:

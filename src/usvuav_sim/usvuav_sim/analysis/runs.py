@@ -349,11 +349,37 @@ def json_default(o):
     raise TypeError(type(o))
 
 
+def strict_json(o):
+    """``o`` with every non-finite number (a metric of a run aborted before it had a sample) as
+    None: metrics.json is strict JSON (null, not NaN, which jq and JSON.parse refuse)."""
+    if isinstance(o, dict):
+        return {k: strict_json(v) for k, v in o.items()}
+    if isinstance(o, (list, tuple)):
+        return [strict_json(v) for v in o]
+    if isinstance(o, (float, np.floating)):
+        return float(o) if math.isfinite(o) else None
+    return o
+
+
+def _nan_for_null(o):
+    if isinstance(o, dict):
+        return {k: _nan_for_null(v) for k, v in o.items()}
+    if isinstance(o, list):
+        return [_nan_for_null(v) for v in o]
+    return math.nan if o is None else o
+
+
+def read_metrics(path) -> dict:
+    """A run's metrics.json as the run computed it: its nulls (what the run had no sample for) NaN."""
+    return _nan_for_null(json.loads(Path(path).read_text()))
+
+
 def write_metrics(run_dir: Path, metrics: dict) -> Path:
-    """Write ``run_dir/metrics.json`` atomically (a reader never sees half a file)."""
+    """Write ``run_dir/metrics.json`` atomically (a reader never sees half a file), as strict JSON
+    (``strict_json``; ``read_metrics`` reads it back)."""
     path = Path(run_dir) / "metrics.json"
     tmp = path.with_name(f".metrics.json.{os.getpid()}.tmp")
-    tmp.write_text(json.dumps(metrics, indent=2, default=json_default) + "\n")
+    tmp.write_text(json.dumps(strict_json(metrics), indent=2, default=json_default, allow_nan=False) + "\n")
     os.replace(tmp, path)
     return path
 

@@ -53,7 +53,10 @@ def _run(args) -> int:
         from usvuav_sim.bag import reindex
 
         if reindex.is_whole(args.bag):
-            print(f"usvuav-bag: {args.bag}: closed by its recorder, nothing to reindex", file=sys.stderr)
+            print(
+                f"usvuav-bag: {args.bag}: already whole (closed by its recorder, or reindexed), nothing to do",
+                file=sys.stderr,
+            )
             return 0
         r = reindex.reindex(args.bag)
         print(

@@ -81,15 +81,40 @@ def messages(bag, topics=None):
         reader.close()
 
 
+DIAGNOSTIC_ARRAY = "diagnostic_msgs/msg/DiagnosticArray"
+
+
+def diagnostic_cells(msg) -> list[tuple[str, str]]:
+    """A DiagnosticArray's statuses as ``<name>/level``, ``<name>/message`` and ``<name>/<key>`` for
+    each of its key-values (PlotJuggler's names): the guidance's progress, a node's counts, a column
+    each."""
+    out = [("header.frame_id", msg.header.frame_id)]
+    for st in msg.status:
+        out += [(f"{st.name}/level", _cell(int(st.level))), (f"{st.name}/message", st.message)]
+        out += [(f"{st.name}/{kv.key}", kv.value) for kv in st.values]
+    return out
+
+
 def rows(bag, topic: str):
-    """The header and then one row per message of ``topic``: stamp_s, log_time_s, the fields."""
+    """The header and then one row per message of ``topic``: stamp_s, log_time_s, the fields. A
+    DiagnosticArray topic (/diagnostics, /guidance/status) gets a column per status and key
+    (``diagnostic_cells``) over all its messages, empty where a message does not have it."""
     header = None
+    diag: list = []
     for _, t, msg in messages(bag, [topic]):
+        if msg.__msgtype__ == DIAGNOSTIC_ARRAY:
+            diag.append((repr(stamp_s(msg, t)), repr(t / NS_PER_S), dict(diagnostic_cells(msg))))
+            continue
         cells = flatten(msg)
         if header is None:
             header = ["stamp_s", "log_time_s", *(k for k, _ in cells)]
             yield header
         yield [repr(stamp_s(msg, t)), repr(t / NS_PER_S), *(v for _, v in cells)]
+    if diag:
+        keys = list(dict.fromkeys(k for _, _, cells in diag for k in cells))  # in order of first appearance
+        yield ["stamp_s", "log_time_s", *keys]
+        for st, lt, cells in diag:
+            yield [st, lt, *(cells.get(k, "") for k in keys)]
 
 
 def echo(bag, topic: str, as_csv: bool, out=None) -> int:

@@ -3,7 +3,6 @@ the outputs when they are back: results.csv, the campaign's report and its figur
 
 from __future__ import annotations
 
-import json
 import math
 import os
 import shutil
@@ -12,6 +11,7 @@ import time
 from pathlib import Path
 
 from usvuav_msgs_py import params as P
+from usvuav_sim.analysis.runs import read_metrics
 from usvuav_sim.analysis.table1 import INDICES, UAV_KEYS, aggregate, write_results_csv
 from usvuav_sim.campaign.plots import plot_figure, plot_tradeoff
 from usvuav_sim.campaign.report import write_campaign_report
@@ -174,7 +174,7 @@ def collect_rows(camp: dict, specs: list, cfgs: list, out: Path) -> list:
         d = out / s["name"]
         if not is_done(d, cfg):
             continue
-        m = json.loads((d / "metrics.json").read_text())
+        m = read_metrics(d / "metrics.json")
         u = m.get("usv", {})
         row = {"name": s["name"], "scheme": s["scheme"] or m.get("scheme", ""), "seed": s["seed"]}
         row.update({k: s["grid"].get(k, "") for k in keys})

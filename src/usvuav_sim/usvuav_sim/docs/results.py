@@ -22,6 +22,7 @@ import shutil
 import subprocess
 from pathlib import Path
 
+from usvuav_sim.analysis.runs import read_metrics
 from usvuav_sim.analysis.tables import uav_metrics_lines, usv_metrics_lines
 
 RUN_FIGURES = ("fig5_trajectories", "fig6_errors", "fig7_usv_inputs", "fig8_uav_inputs")
@@ -64,7 +65,7 @@ def _demote(lines: list[str]) -> list[str]:
 
 
 def mission_page(run_dir: Path, img: Path, command: str, commit: str, date: str) -> str:
-    m = json.loads((run_dir / "metrics.json").read_text())
+    m = read_metrics(run_dir / "metrics.json")
     lines = [f"# The `{m.get('scenario', '?')}` run, seed {m.get('seed', '?')}", ""]
     lines += stamp(command, commit, date)
     lines += [

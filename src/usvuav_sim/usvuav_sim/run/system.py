@@ -5,6 +5,7 @@ campaigns, the benchmark and the closed loop). The nodes it starts: ``usvuav_sim
 from __future__ import annotations
 
 import fcntl
+import math
 import os
 import sys
 import tempfile
@@ -145,6 +146,11 @@ class ProgressLine:
             print(file=sys.stderr)
 
 
+def _n(x, spec: str) -> str:
+    """``x`` formatted by ``spec``, or n/a where the run had no sample for it (NaN, None)."""
+    return format(x, spec) if isinstance(x, (int, float)) and math.isfinite(x) else "n/a"
+
+
 def print_summary(m: dict, run_dir) -> None:
     """The few lines a finished run prints (metrics.json has the rest)."""
     u = m.get("usv", {})
@@ -164,18 +170,20 @@ def print_summary(m: dict, run_dir) -> None:
     a = m.get("uav", {})
     if a:
         print(
-            f"  UAV: MAE x_ae {a['mae_x_ae_m']:.3f} m, y_ae {a['mae_y_ae_m']:.3f} m, z_ae {a['mae_z_ae_m']:.3f} m, "
-            f"psi_ae {a['mae_psi_ae_deg']:.2f} deg, max tilt {a['max_tilt_deg']:.1f} deg, "
-            f"rendezvous distance {a['rendezvous_distance_m']:.2f} m, phases "
-            + ", ".join(f"{k} {v:.1f} s" for k, v in a["phase_times_s"].items()),
+            f"  UAV: MAE x_ae {_n(a['mae_x_ae_m'], '.3f')} m, y_ae {_n(a['mae_y_ae_m'], '.3f')} m, "
+            f"z_ae {_n(a['mae_z_ae_m'], '.3f')} m, psi_ae {_n(a['mae_psi_ae_deg'], '.2f')} deg, "
+            f"max tilt {_n(a['max_tilt_deg'], '.1f')} deg, "
+            f"rendezvous distance {_n(a['rendezvous_distance_m'], '.2f')} m, phases "
+            + ", ".join(f"{k} {_n(v, '.1f')} s" for k, v in a["phase_times_s"].items()),
             file=sys.stderr,
         )
     if u:
         print(
-            f"  USV: path_completed {u['path_completed']}, MAE z_se {u['mae_z_se_m']:.3f} m, "
-            f"MAE psi_e {u['mae_psi_e_deg']:.3f} deg, MCI tau_u {u['mci_tau_u']:.4g} N, tau_r {u['mci_tau_r']:.4g} N m, "
-            f"transmissions tau_u {u['transmissions_tau_u']} ({100 * u['transmission_fraction_tau_u']:.1f} %), "
-            f"tau_r {u['transmissions_tau_r']} ({100 * u['transmission_fraction_tau_r']:.1f} %), "
+            f"  USV: path_completed {u['path_completed']}, MAE z_se {_n(u['mae_z_se_m'], '.3f')} m, "
+            f"MAE psi_e {_n(u['mae_psi_e_deg'], '.3f')} deg, MCI tau_u {_n(u['mci_tau_u'], '.4g')} N, "
+            f"tau_r {_n(u['mci_tau_r'], '.4g')} N m, "
+            f"transmissions tau_u {u['transmissions_tau_u']} ({_n(100 * u['transmission_fraction_tau_u'], '.1f')} %), "
+            f"tau_r {u['transmissions_tau_r']} ({_n(100 * u['transmission_fraction_tau_r'], '.1f')} %), "
             f"lost {u['lost_commands']}",
             file=sys.stderr,
         )
