@@ -30,6 +30,9 @@ from usvuav_msgs_py.runtime import run_node
 from usvuav_sim.bag.writer import BagWriter, BagWriterProcess
 
 
+DRAIN_SPIN_S = 0.05  # [s] a spin of the drain (and the quiet it needs once the publishers are gone)
+
+
 def msg_class(type_name: str):
     pkg, _, name = type_name.split("/")
     return getattr(importlib.import_module(f"{pkg}.msg"), name)
@@ -117,17 +120,23 @@ class RecorderNode(Node):
 
         return cb
 
+    def _publishers_gone(self) -> bool:
+        """No publisher is left on any recorded topic (every other node has exited: nothing more
+        can come, once what is queued is taken)."""
+        subs = self.subscriptions_by_topic.values()
+        return bool(subs) and all(sub.get_publisher_count() == 0 for sub in subs)
+
     def drain(self, executor) -> None:
         """Once asked to stop (`runtime.run_node`): take what is still queued until the line has
-        been quiet for idle_drain_s, 10 s at most."""
+        been quiet for idle_drain_s, or for one spin once every publisher is gone (the nodes exit
+        within a second of a Ctrl-C: the bag is closed without waiting out the quiet), 10 s at most."""
         deadline = time.monotonic() + 10.0
         self.last_message_wall = time.monotonic()
-        while (
-            rclpy.ok(context=self.context)
-            and time.monotonic() < deadline
-            and time.monotonic() - self.last_message_wall < self.cfg["idle_drain_s"]
-        ):
-            executor.spin_once(timeout_sec=0.05)
+        while rclpy.ok(context=self.context) and time.monotonic() < deadline:
+            quiet = time.monotonic() - self.last_message_wall
+            if quiet >= self.cfg["idle_drain_s"] or (quiet >= DRAIN_SPIN_S and self._publishers_gone()):
+                return
+            executor.spin_once(timeout_sec=DRAIN_SPIN_S)
 
     def close(self) -> None:
         self.bag.close()
