@@ -14,6 +14,7 @@ import importlib.metadata
 import json
 import math
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -107,26 +108,48 @@ def comparison(tmp_path, title: str):
     assert title in (out / "report" / "report.md").read_text()
 
 
+def _page_block(lang: str, first: str) -> str:
+    """A block of docs/extending.md, the page these steps follow."""
+    text = (ROOT / "docs" / "extending.md").read_text()
+    return re.search(rf"```{lang}\n([ ]*{re.escape(first)}.*?)```", text, re.S).group(1)
+
+
 def campaign(tmp_path):
-    """(c) a two-seed campaign with the outside scheme beside proposed, cut to 600 steps."""
-    camp = tmp_path / "example_pd_seeds.yaml"
-    camp.write_text(
-        textwrap.dedent(f"""\
-        name: example_pd_seeds
-        base: comparison
-        schemes: [proposed, {SCHEME}]
-        set: {{plant.max_steps: 600}}
-        seeds: [1, 2]
-        wall_limit_s: 120
-        """)
-    )
+    """(c) the page's campaign (example_pd_heading.yaml: the outside scheme's grid beside proposed),
+    cut to two seeds of 600 steps; then the page's seeds campaign (example_pd_seeds.yaml, cut the
+    same way) and its report of the comparison with Table 1's intervals."""
+    spec = yaml.safe_load(_page_block("yaml", "# example_pd_heading.yaml"))
+    spec.update(seeds=[1, 2], set={"plant.max_steps": 600}, wall_limit_s=120)
+    camp = tmp_path / "example_pd_heading.yaml"
+    camp.write_text(yaml.safe_dump(spec))
     out = tmp_path / "camp"
     run([ROOT / "scripts" / "campaign.sh", camp, "--out", out, "--jobs", "2", "--quiet"], 63, 600)
     with open(out / "results.csv", newline="") as f:
         rows = [r for r in csv.DictReader(f) if r["scheme"] == SCHEME]
-    assert sorted(int(r["seed"]) for r in rows) == [1, 2]
+    assert sorted(int(r["seed"]) for r in rows) == [1, 1, 1, 2, 2, 2]  # the three k_heading values
     for r in rows:
         assert r["aborted"] == "False" and math.isfinite(float(r["mae_z_se_m"])), r
+    # the page's seeds campaign (cut the same way), and the comparison's report with its intervals
+    seeds = yaml.safe_load(_page_block("yaml", "# example_pd_seeds.yaml"))
+    seeds.update(seeds=[1, 2], set={"plant.max_steps": 600}, wall_limit_s=120)
+    (tmp_path / "example_pd_seeds.yaml").write_text(yaml.safe_dump(seeds))
+    block = _page_block("bash", "./scripts/campaign.sh example_pd_seeds.yaml").splitlines()
+    cmp, out_seeds = tmp_path / "cmp", tmp_path / "camp_seeds"
+    for cmd in (ln.split("  #")[0].strip() for ln in block if ln.strip() and not ln.startswith("#")):
+        cmd = cmd.replace("example_pd_seeds.yaml", f"{tmp_path / 'example_pd_seeds.yaml'} --out {out_seeds} --quiet")
+        cmd = cmd.replace("DIR/", f"{cmp}/").replace("runs/campaigns/example_pd_seeds", str(out_seeds))
+        cmd = cmd.replace("./scripts/", f"{ROOT / 'scripts'}/")
+        p = run(["bash", "-c", f"PATH={os.path.dirname(sys.executable)}:$PATH {cmd}"], 65, 600)
+    table = (cmp / "comparison_report" / "report.md").read_text()
+    assert "mean ± hw (95 % t, 2 seeds)" in table and "campaign `example_pd_seeds`" in table, p.stderr[-2000:]
+
+
+def the_pages_closed_loop():
+    """(f) the page's closed loop on the cores, as written, with the package on the path."""
+    code = _page_block("python", "from usvuav_msgs_py.params import load_config")
+    p = run([sys.executable, "-c", textwrap.dedent(code) + "\nprint(len(log.ship), log.finished)\n"], 66, 300)
+    steps, finished = p.stdout.split()[-2:]
+    assert int(steps) > 1000 and finished == "True", p.stdout
 
 
 def gone_after_uninstall():
@@ -165,6 +188,7 @@ def test_an_outside_package_plugs_in_and_out(tmp_path):
         own_test(tmp_path)
         comparison(tmp_path, title)
         campaign(tmp_path)
+        the_pages_closed_loop()
         # (e) the package removed, its folder still on the path: the law is gone
         shutil.rmtree(site)
         gone_after_uninstall()

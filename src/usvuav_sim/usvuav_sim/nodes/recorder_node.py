@@ -29,7 +29,6 @@ from usvuav_msgs_py.ros_params import declare_validated
 from usvuav_msgs_py.runtime import run_node
 from usvuav_sim.bag.writer import BagWriter, BagWriterProcess
 
-
 DRAIN_SPIN_S = 0.05  # [s] a spin of the drain (and the quiet it needs once the publishers are gone)
 
 
