@@ -70,3 +70,31 @@ def test_the_envelope_groups_by_law_and_fault_level(tmp_path):
         tmp_path / "env.md"
     ).read_text()
     assert set(AXES) >= {LOSS}
+
+
+def test_the_envelope_page_of_usvuav_docs_results(tmp_path):
+    """usvuav-docs results --envelope: one page with the envelope's table (its numbers those of the
+    campaigns' results.csv) and its figure, stamped, listed on the index."""
+    import csv
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    rows = [_row("cascaded_pid", lv, s, tilt=10 + 100 * lv * s) for lv in (0.0, 0.2) for s in (1, 2, 3)]
+    d = tmp_path / "envelope_loss"
+    d.mkdir()
+    with open(d / "results.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    out = tmp_path / "results"
+    docs = Path(sys.executable).parent / "usvuav-docs"
+    p = subprocess.run([docs, "results", out, "--envelope", d], capture_output=True, text=True, timeout=120)
+    assert p.returncode == 0, p.stderr
+    page = (out / "envelope.md").read_text()
+    assert page.startswith("# The fault envelope") and f"--envelope {d}`" in page
+    assert "| packet loss [%] | 20 | cascaded_pid | 3 | 33 % | 7.00 ± 0.00 | 50.0 ± 49.7 | 0 % |" in page, page
+    assert (out / "img" / "envelope.png").stat().st_size > 10_000
+    assert "[The fault envelope](envelope.md)" in (out / "index.md").read_text()
+    p = subprocess.run([docs, "results", out, "--envelope", tmp_path / "nope"], capture_output=True, text=True)
+    assert p.returncode == 2 and "results.csv not found" in p.stderr, p.stderr

@@ -30,6 +30,13 @@ def main(argv=None) -> None:
         metavar="CAMPAIGN_DIR",
         help="a campaign folder (./scripts/campaign.sh FILE --out DIR); once per campaign",
     )
+    r.add_argument(
+        "--envelope",
+        action="append",
+        default=[],
+        metavar="CAMPAIGN_DIR",
+        help="a fault-envelope campaign folder (config/campaigns/envelope_*.yaml); once per axis: one page",
+    )
     r.add_argument("--bench", metavar="BENCH_JSON", help="a bench.json (./scripts/bench.sh): the benchmark page")
     args = ap.parse_args(argv)
     if args.verb == "results":
@@ -52,6 +59,7 @@ def _results(args) -> int:
         p
         for p in ([Path(args.mission) / "metrics.json"] if args.mission else [])
         + [Path(c) / "campaign_report.md" for c in args.campaigns]
+        + [Path(c) / "results.csv" for c in args.envelope]
         + ([Path(args.bench)] if args.bench else [])
         if not p.is_file()
     ]
@@ -62,10 +70,13 @@ def _results(args) -> int:
         [args.out_dir]
         + (["--mission", args.mission] if args.mission else [])
         + [a for c in args.campaigns for a in ("--campaign", c)]
+        + [a for c in args.envelope for a in ("--envelope", c)]
         + (["--bench", args.bench] if args.bench else [])
     )
     try:
-        written = results.pages(args.out_dir, args.mission, args.campaigns, command=command, bench_json=args.bench)
+        written = results.pages(
+            args.out_dir, args.mission, args.campaigns, command=command, bench_json=args.bench, envelope=args.envelope
+        )
     except ValueError as e:
         print(f"usvuav-docs: {e}", file=sys.stderr)
         return 2

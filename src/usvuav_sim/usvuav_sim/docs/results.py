@@ -1,11 +1,13 @@
 """The results pages (docs/results/), written from what the runs wrote: no number on them is typed.
 
-``pages(out_dir, mission=RUN_DIR, campaigns=[CAMPAIGN_DIR, ...])`` writes
+``pages(out_dir, mission=RUN_DIR, campaigns=[CAMPAIGN_DIR, ...], envelope=[CAMPAIGN_DIR, ...])`` writes
 
 - ``mission.md``: the run's metrics tables (metrics.json, the same tables as its report) and its
   figures (Fig. 5 to 8, copied from its report/ folder);
 - ``<campaign>.md`` per campaign: its ``campaign_report.md`` (Table 1 with 95 % intervals, the claims
   judged on them, the grid tables, the Pareto front) with its figures;
+- ``envelope.md`` from the fault envelope's campaigns (``campaign.envelope``), when given: its figure
+  and its table;
 - ``bench.md`` from a bench.json (``./scripts/bench.sh``), when given: the benchmark's table;
 - ``index.md``: what each page is and the command that made its source.
 
@@ -104,6 +106,30 @@ def campaign_page(camp_dir: Path, img: Path, command: str, commit: str, date: st
     return name, "\n".join(lines).rstrip() + "\n"
 
 
+def envelope_page(camp_dirs: list, img: Path, command: str, commit: str, date: str) -> str:
+    """The fault envelope (``campaign.envelope``) of its campaigns: the figure and its table."""
+    from usvuav_sim.analysis.table1 import read_results_csv
+    from usvuav_sim.campaign import envelope as E
+
+    envelopes = [E.envelope(read_results_csv(Path(d) / "results.csv")) for d in camp_dirs]
+    E.plot(envelopes, img / "envelope.png")
+    names = ", ".join(f"`{Path(d).name}`" for d in camp_dirs)
+    lines = ["# The fault envelope", ""] + stamp(command, commit, date)
+    lines += [
+        f"The Section 5.1 mission through a faulty link, one fault axis per campaign ({names}; both drone",
+        "laws, the cells mean ± half-width of the 95 % t interval over the seeds). A run succeeds when the",
+        f"ship completes the path, the drone's tilt stays within {E.MAX_TILT_DEG:g} deg and it meets the ship",
+        f"within {E.RENDEZVOUS_M:g} m. The last column is the share of runs in which a controller's raw",
+        "command reached its limit on a step (during an outage the controllers, which do not know the link",
+        "is down, may ask for commands no actuator receives).",
+        "",
+        E.table(envelopes).rstrip(),
+        "",
+        "![envelope](img/envelope.png)",
+    ]
+    return "\n".join(lines) + "\n"
+
+
 def pages(
     out_dir,
     mission=None,
@@ -111,6 +137,7 @@ def pages(
     command: str = "usvuav-docs results",
     repo: Path | None = None,
     bench_json=None,
+    envelope=(),
 ) -> list[Path]:
     """Write the results pages into ``out_dir`` (module docstring); returns the files written."""
     out = Path(out_dir)
@@ -136,6 +163,11 @@ def pages(
         p.write_text(text)
         written.append(p)
         index.append(f"| [{text.splitlines()[0].lstrip('# ')}]({name}.md) | `{Path(c).name}` |")
+    if envelope:
+        p = out / "envelope.md"
+        p.write_text(envelope_page(list(envelope), img, command, commit, date))
+        written.append(p)
+        index.append(f"| [The fault envelope](envelope.md) | {', '.join(f'`{Path(c).name}`' for c in envelope)} |")
     if bench_json:
         from . import bench
 
