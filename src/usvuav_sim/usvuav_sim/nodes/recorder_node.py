@@ -29,8 +29,6 @@ from usvuav_msgs_py.ros_params import declare_validated
 from usvuav_msgs_py.runtime import run_node
 from usvuav_sim.bag.writer import BagWriter, BagWriterProcess
 
-DRAIN_SPIN_S = 0.05  # [s] a spin of the drain (and the quiet it needs once the publishers are gone)
-
 
 def msg_class(type_name: str):
     pkg, _, name = type_name.split("/")
@@ -119,23 +117,19 @@ class RecorderNode(Node):
 
         return cb
 
-    def _publishers_gone(self) -> bool:
-        """No publisher is left on any recorded topic (every other node has exited: nothing more
-        can come, once what is queued is taken)."""
-        subs = self.subscriptions_by_topic.values()
-        return bool(subs) and all(sub.get_publisher_count() == 0 for sub in subs)
-
     def drain(self, executor) -> None:
         """Once asked to stop (`runtime.run_node`): take what is still queued until the line has
-        been quiet for idle_drain_s, or for one spin once every publisher is gone (the nodes exit
-        within a second of a Ctrl-C: the bag is closed without waiting out the quiet), 10 s at most."""
+        been quiet for idle_drain_s, 10 s at most. (Not sooner once the publishers are gone: a
+        recorder the machine starves can still have their messages to take then:
+        ending after one empty spin lost the last 26 steps of a mission under the full suite once.)"""
         deadline = time.monotonic() + 10.0
         self.last_message_wall = time.monotonic()
-        while rclpy.ok(context=self.context) and time.monotonic() < deadline:
-            quiet = time.monotonic() - self.last_message_wall
-            if quiet >= self.cfg["idle_drain_s"] or (quiet >= DRAIN_SPIN_S and self._publishers_gone()):
-                return
-            executor.spin_once(timeout_sec=DRAIN_SPIN_S)
+        while (
+            rclpy.ok(context=self.context)
+            and time.monotonic() < deadline
+            and time.monotonic() - self.last_message_wall < self.cfg["idle_drain_s"]
+        ):
+            executor.spin_once(timeout_sec=0.05)
 
     def close(self) -> None:
         self.bag.close()
