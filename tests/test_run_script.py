@@ -339,7 +339,17 @@ def _mission_with(tmp_path, faults: str) -> str:
 
 def test_mission_survives_20_percent_packet_loss(mission_run, tmp_path):
     scen = _mission_with(tmp_path, "usv: {faults: {loss_probability: 0.2}}\nuav: {faults: {loss_probability: 0.2}}")
-    p = run_sh("--scenario", scen, "--out", str(tmp_path / "loss"), "--quiet", domain_offset=13, timeout=600)
+    # (one process: the link's faults are the quantizer_channel node's, the same on one executor)
+    p = run_sh(
+        "--scenario",
+        scen,
+        "--out",
+        str(tmp_path / "loss"),
+        "--quiet",
+        "--single-process",
+        domain_offset=13,
+        timeout=600,
+    )
     assert p.returncode == 0, p.stderr[-3000:]
     m, base = load_metrics(tmp_path / "loss"), load_metrics(mission_run)
     assert m["usv"]["path_completed"]
@@ -353,7 +363,16 @@ def test_mission_survives_20_percent_packet_loss(mission_run, tmp_path):
 
 def test_mission_survives_a_10_s_outage_of_the_ship_link(tmp_path):
     scen = _mission_with(tmp_path, "usv: {faults: {outage_start_s: [300.0], outage_end_s: [310.0]}}")
-    p = run_sh("--scenario", scen, "--out", str(tmp_path / "outage"), "--quiet", domain_offset=14, timeout=600)
+    p = run_sh(
+        "--scenario",
+        scen,
+        "--out",
+        str(tmp_path / "outage"),
+        "--quiet",
+        "--single-process",
+        domain_offset=14,
+        timeout=600,
+    )
     assert p.returncode == 0, p.stderr[-3000:]
     m = load_metrics(tmp_path / "outage")
     assert m["usv"]["path_completed"] and not m["aborted"]

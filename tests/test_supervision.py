@@ -11,7 +11,9 @@ import time
 import pytest
 from conftest import ROOT, free_domain_id
 
-pytestmark = [pytest.mark.slow, pytest.mark.serial]
+# the tests that bound a wall-clock time (nodes gone within 2 s or 5 s, a paced run's last step)
+# are `serial`: run alone, after the parallel part; the respawn is not bounded by the wall clock
+pytestmark = pytest.mark.slow
 
 RUN = str(ROOT / "scripts" / "run.sh")
 
@@ -85,6 +87,7 @@ def kill_usv_controller_mid_run(d):
     os.kill(pids[0], signal.SIGKILL)
 
 
+@pytest.mark.serial
 def test_killed_controller_aborts_the_run_cleanly(tmp_path):
     d = tmp_path / "kill"
     run = start(d, offset=100)
@@ -102,6 +105,7 @@ def test_killed_controller_aborts_the_run_cleanly(tmp_path):
     assert n_pose > 100 and stamps == sorted(stamps)
 
 
+@pytest.mark.serial
 def test_ctrl_c_at_a_random_moment_keeps_everything_recorded(tmp_path):
     d = tmp_path / "int"
     rate = 5.0  # paced: sim time = rate x wall time since the start, so the signal's sim time is known
@@ -131,6 +135,7 @@ def test_ctrl_c_at_a_random_moment_keeps_everything_recorded(tmp_path):
     assert n_pose == len(stamps)
 
 
+@pytest.mark.serial
 @pytest.mark.parametrize("second_after_s", [0.3, 1.5])
 def test_two_ctrl_c_stop_the_nodes_within_2_s_and_skip_the_report(tmp_path, second_after_s):
     """Ctrl-C twice, the second 0.3 s after the first (while the nodes stop) or once they are gone
@@ -183,6 +188,7 @@ def test_a_sigint_is_kept_when_a_sigterm_follows():
     assert stop_signal(signal.SIGTERM, signal.SIGINT) == signal.SIGINT
 
 
+@pytest.mark.serial
 def test_a_recorder_killed_at_a_random_step_loses_only_what_had_not_reached_its_disk(tmp_path):
     """SIGKILL the recorder at a random moment of a paced run: run.sh says so, reindexes the bag (no
     metadata.yaml, no MCAP summary) and computes the metrics of what was recorded, marked aborted. The
