@@ -65,3 +65,13 @@ def test_a_topic_not_in_the_bag_is_refused_with_the_ones_it_has(bag):
         timeout=60,
     )
     assert p.returncode == 2 and len(p.stderr.strip().splitlines()) == 1
+
+
+def test_echo_of_a_diagnostic_topic_prints_each_messages_own_keys(bag):
+    out = io.StringIO()
+    n = X.echo(bag, "/guidance/status", False, out)
+    blocks = [b for b in out.getvalue().split("---\n") if b.strip()]
+    assert n == len(blocks) == 101
+    first = dict(line.split(": ", 1) for line in blocks[0].splitlines())
+    assert first["stamp_s"] == "0.0" and any(k.endswith("/progress") for k in first), first
+    assert all(v != "" for k, v in first.items() if k.endswith("/progress"))

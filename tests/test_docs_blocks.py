@@ -17,6 +17,7 @@ from conftest import ROOT, free_domain_id, free_port
 
 DOCS = ROOT / "docs"
 TUTORIALS = [
+    "index.md",
     "getting-started.md",
     "own-mission.md",
     "schemes.md",
@@ -28,21 +29,20 @@ TUTORIALS = [
 ]
 
 # (page, command) -> the test that runs it (with the substitutions it names)
+GETTING_STARTED = "test_docs_walkthrough.py::test_getting_started_gives_the_readmes_two_commands_and_they_work"
 RUN_ELSEWHERE = {
-    (
-        "getting-started.md",
-        "./scripts/run.sh",
-    ): "test_docs_walkthrough.py::test_getting_started_gives_the_readmes_two_commands_and_they_work",
-    (
-        "getting-started.md",
-        "./scripts/test.sh",
-    ): "test_docs_walkthrough.py::test_getting_started_gives_the_readmes_two_commands_and_they_work",
+    **{
+        (page, c): GETTING_STARTED
+        for page in ("index.md", "getting-started.md")
+        for c in ("./scripts/run.sh", "./scripts/test.sh")
+    },
     **{
         ("own-mission.md", c): "test_docs_walkthrough.py::test_the_walkthrough_runs_and_writes_what_it_says"
         for c in (
             "./scripts/setup.sh",
             ".venv/bin/usvuav-scenario new",
-            "./scripts/run.sh",
+            "./scripts/run.sh --scenario my_path.yaml --check",
+            "./scripts/run.sh --scenario my_path.yaml --out runs/my_path",
             ".venv/bin/usvuav-bag export",
         )
     },
@@ -136,7 +136,12 @@ def commands(page: str) -> list[str]:
 
 
 def _key(page: str, cmd: str, table: dict):
-    return next((k for k in table if k[0] == page and cmd.startswith(k[1])), None)
+    """The entry of ``table`` for ``cmd`` of ``page``: the command itself, or its start up to a word's end."""
+
+    def fits(k: str) -> bool:  # ("TLS=" fits any assignment to TLS)
+        return cmd.startswith(k) and (len(cmd) == len(k) or cmd[len(k)] == " " or not k[-1].isalnum())
+
+    return next((k for k in table if k[0] == page and fits(k[1])), None)
 
 
 def test_every_tutorial_command_is_run_by_a_test():
@@ -254,8 +259,8 @@ def test_the_tools_pages_bag_and_report_commands(tmp_path):
         "usvuav-bag echo": "wrench.torque.z",
         "usvuav-bag export": "rows ->",
         "usvuav-bag reindex": "already whole",
-        "replay.sh": "",
-        "usvuav-report": "report",
+        "replay.sh": "replay",
+        "usvuav-report": "usvuav-report: report at",
     }
     for cmd in commands("tools.md"):
         tool = next((k for k in expect if k in cmd), None)

@@ -123,5 +123,8 @@ def test_a_window_ending_in_the_lvs_stop_is_refused():
     load_system_config("mission", over)
     # a speed whose stop leaves no room before the window: the fix named is the speed
     over["guidance"]["usv"]["u_d"] = 20.0  # stops over 20^2 / 0.2 = 2000 m: the whole path
-    with pytest.raises(ConfigError, match=r"no window fits before it: lower usv\.u_d \(at most 4\.47 m/s"):
+    with pytest.raises(
+        ConfigError,
+        match=r"this window, from w_start_s_m = 500 m, cannot end before it: lower usv\.u_d \(at most 4\.47 m/s",
+    ):
         load_system_config("mission", over)

@@ -31,8 +31,8 @@ quantizer_channel:
   ros__parameters:
     # tau_r one level finer (rho 0.3 -> 0.4, gap 54 -> 43 %): behind the loss and the delay the
     # coarse levels leave the heading's recovery after the outage so little damping that the ask
-    # hits tau_r_max (seed 6: 30 steps at 0.3, none at 0.4 in 10 seeds, the same traffic;
-    # docs/equations.md, "Delay margins")
+    # hits tau_r_max (seed 6: 30 steps at 0.3, none at 0.4 in 10 seeds, for 8 % more tau_r
+    # transmissions; docs/equations.md, "Delay margins")
     tau_r:
       rho: 0.4
     usv:

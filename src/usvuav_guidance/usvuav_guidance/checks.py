@@ -26,9 +26,11 @@ def check_guidance(p: dict) -> None:
                 f"must be <= {stop:g} m"
                 if stop > p["uav.w_start_s_m"]
                 else (
-                    f"no window fits before it: lower usv.u_d (at most "
+                    f"this window, from w_start_s_m = {p['uav.w_start_s_m']:g} m, cannot end before it: lower "
+                    f"usv.u_d (at most "
                     f"{(2.0 * p['usv.decel_mps2'] * (path.total_length - p['uav.w_end_s_m'])) ** 0.5:.3g} m/s "
                     f"for this window) or raise usv.decel_mps2"
+                    + (f", or move the window to end by {stop:g} m" if stop > 0.0 else "")
                 )
             )
             raise ValueError(

@@ -295,7 +295,8 @@ class LogicVirtualShip:
         """A start away from W_1 joins the path at W_1, as an autopilot's AUTO mode does: a join leg
         from the LVS's start to W_1 is steered along first, so that W_1..W_n are all sailed in order
         (never skipped). Away means farther than one look-ahead from W_1, or nearest to the path more
-        than half a look-ahead past W_1; farther than ``join_max_m`` from W_1 is refused (ValueError)."""
+        than half a look-ahead past W_1; farther than ``join_max_m`` from W_1 is refused (ValueError),
+        and so is a start near W_1 heading more than 90 deg off the first leg."""
         w1 = self.path.points[0]
         d = math.hypot(self.x - w1[0], self.y - w1[1])
         if d <= self.lookahead and self._s <= 0.5 * self.lookahead:

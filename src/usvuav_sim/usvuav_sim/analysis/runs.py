@@ -350,8 +350,8 @@ def json_default(o):
 
 
 def strict_json(o):
-    """``o`` with every non-finite number (a metric of a run aborted before it had a sample) as
-    None: metrics.json is strict JSON (null, not NaN, which jq and JSON.parse refuse)."""
+    """``o`` with every non-finite number (NaN: a metric of a run aborted before it had a sample;
+    inf) as None: metrics.json is strict JSON (null, not NaN, which jq and JSON.parse refuse)."""
     if isinstance(o, dict):
         return {k: strict_json(v) for k, v in o.items()}
     if isinstance(o, (list, tuple)):
@@ -370,7 +370,9 @@ def _nan_for_null(o):
 
 
 def read_metrics(path) -> dict:
-    """A run's metrics.json as the run computed it: its nulls (what the run had no sample for) NaN."""
+    """A run's metrics.json with every null NaN: a number the run had no sample for (``strict_json``)
+    is NaN again, as the run computed it; a field that is None by design (``usv.join.w1_reached_s``
+    before W_1, ``campaign.worker``) reads NaN too, which the tables show as n/a."""
     return _nan_for_null(json.loads(Path(path).read_text()))
 
 

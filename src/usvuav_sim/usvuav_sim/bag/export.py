@@ -91,6 +91,7 @@ def diagnostic_cells(msg) -> list[tuple[str, str]]:
     out = [("header.frame_id", msg.header.frame_id)]
     for st in msg.status:
         out += [(f"{st.name}/level", _cell(int(st.level))), (f"{st.name}/message", st.message)]
+        out += [(f"{st.name}/hardware_id", st.hardware_id)] if st.hardware_id else []
         out += [(f"{st.name}/{kv.key}", kv.value) for kv in st.values]
     return out
 
@@ -118,22 +119,21 @@ def rows(bag, topic: str):
 
 
 def echo(bag, topic: str, as_csv: bool, out=None) -> int:
-    """Every message of ``topic``: CSV rows, or one block of ``field: value`` lines each (``---`` between)."""
+    """Every message of ``topic``: CSV rows (``rows``), or one block of ``field: value`` lines each
+    (``---`` between), printed as it is read, a DiagnosticArray's with its own statuses and keys."""
     out = out or sys.stdout
     n = 0
-    writer = csv.writer(out, lineterminator="\n") if as_csv else None
-    header = None
-    for row in rows(bag, topic):
-        if header is None:
-            header = row
-            if writer:
-                writer.writerow(row)
-            continue
-        n += 1
-        if writer:
+    if as_csv:
+        writer = csv.writer(out, lineterminator="\n")
+        for i, row in enumerate(rows(bag, topic)):
             writer.writerow(row)
-        else:
-            out.write("\n".join(f"{k}: {v}" for k, v in zip(header, row)) + "\n---\n")
+            n = i
+        return n
+    for _, t, msg in messages(bag, [topic]):
+        cells = diagnostic_cells(msg) if msg.__msgtype__ == DIAGNOSTIC_ARRAY else flatten(msg)
+        head = [("stamp_s", repr(stamp_s(msg, t))), ("log_time_s", repr(t / NS_PER_S))]
+        out.write("\n".join(f"{k}: {v}" for k, v in head + cells) + "\n---\n")
+        n += 1
     return n
 
 
