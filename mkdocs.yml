@@ -50,6 +50,7 @@ nav:
       - results/uav_attitude_front.md
       - results/bad_link.md
       - results/drone_failsafe.md
+      - results/envelope.md
       - results/bench.md
   - Performance: performance.md
   - Parameter reference: reference/parameters.md
