@@ -38,6 +38,18 @@ def _row(law, loss, seed, tilt=10.0, meet=0.5, completed="True", sat=0):
     return r
 
 
+def _campaign_dir(d, rows):
+    """A campaign folder holding only its results.csv of ``rows``."""
+    import csv
+
+    d.mkdir()
+    with open(d / "results.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    return d
+
+
 def test_success_needs_every_target():
     assert succeeded(_row("a", 0.0, 1))
     assert not succeeded(_row("a", 0.0, 1, tilt=35.1))
@@ -57,14 +69,7 @@ def test_the_envelope_groups_by_law_and_fault_level(tmp_path):
     assert z1[0] == pytest.approx(7.0) and t1[0] == pytest.approx(50.0)
     with pytest.raises(ValueError, match="not an envelope campaign"):
         envelope([_row("a", 0.1, 1), _row("a", 0.1, 2)])  # nothing swept
-    import csv
-
-    d = tmp_path / "c"
-    d.mkdir()
-    with open(d / "results.csv", "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
+    d = _campaign_dir(tmp_path / "c", rows)
     main([str(tmp_path / "env.png"), str(d)])
     assert (tmp_path / "env.png").stat().st_size > 10_000 and "| packet loss [%] | 20 |" in (
         tmp_path / "env.md"
@@ -75,18 +80,12 @@ def test_the_envelope_groups_by_law_and_fault_level(tmp_path):
 def test_the_envelope_page_of_usvuav_docs_results(tmp_path):
     """usvuav-docs results --envelope: one page with the envelope's table (its numbers those of the
     campaigns' results.csv) and its figure, stamped, listed on the index."""
-    import csv
     import subprocess
     import sys
     from pathlib import Path
 
     rows = [_row("cascaded_pid", lv, s, tilt=10 + 100 * lv * s) for lv in (0.0, 0.2) for s in (1, 2, 3)]
-    d = tmp_path / "envelope_loss"
-    d.mkdir()
-    with open(d / "results.csv", "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
+    d = _campaign_dir(tmp_path / "envelope_loss", rows)
     out = tmp_path / "results"
     docs = Path(sys.executable).parent / "usvuav-docs"
     p = subprocess.run([docs, "results", out, "--envelope", d], capture_output=True, text=True, timeout=120)
