@@ -63,7 +63,8 @@ def test_the_envelope_groups_by_law_and_fault_level(tmp_path):
     rows = [_row("cascaded_pid", lv, s, tilt=10 + 100 * lv * s) for lv in (0.0, 0.2) for s in (1, 2, 3)]
     axis, laws = envelope(rows)
     assert axis == LOSS and list(laws) == ["cascaded_pid"]
-    (x0, n0, ok0, z0, _, _), (x1, n1, ok1, z1, t1, s1) = laws["cascaded_pid"]
+    (x0, n0, ok0, z0, _, _, strict0), (x1, n1, ok1, z1, t1, s1, _) = laws["cascaded_pid"]
+    assert strict0 == 1.0  # no saturated command in them
     assert (x0, n0, ok0) == (0.0, 3, 1.0) and x1 == pytest.approx(20.0) and n1 == 3
     assert ok1 == pytest.approx(1 / 3)  # tilts 30, 50, 70: one within 35 deg
     assert z1[0] == pytest.approx(7.0) and t1[0] == pytest.approx(50.0)
@@ -92,8 +93,15 @@ def test_the_envelope_page_of_usvuav_docs_results(tmp_path):
     assert p.returncode == 0, p.stderr
     page = (out / "envelope.md").read_text()
     assert page.startswith("# The fault envelope") and f"--envelope {d}`" in page
-    assert "| packet loss [%] | 20 | cascaded_pid | 3 | 33 % | 7.00 ± 0.00 | 50.0 ± 49.7 | 0 % |" in page, page
+    assert "| packet loss [%] | 20 | cascaded_pid | 3 | 33 % | 7.00 ± 0.00 | 50.0 ± 49.7 | 0 % | 33 % |" in page, page
     assert (out / "img" / "envelope.png").stat().st_size > 10_000
     assert "[The fault envelope](envelope.md)" in (out / "index.md").read_text()
     p = subprocess.run([docs, "results", out, "--envelope", tmp_path / "nope"], capture_output=True, text=True)
     assert p.returncode == 2 and "results.csv not found" in p.stderr, p.stderr
+
+
+def test_the_strict_share_leaves_out_a_run_with_a_command_at_its_limit():
+    """The issue's definition (success and no saturation) beside the envelope's (success)."""
+    rows = [_row("a", lv, s, sat=1 if s == 1 else 0) for lv in (0.0, 0.2) for s in (1, 2)]
+    _, laws = envelope(rows)
+    assert [(p[2], p[5], p[6]) for p in laws["a"]] == [(1.0, 0.5, 0.5), (1.0, 0.5, 0.5)]

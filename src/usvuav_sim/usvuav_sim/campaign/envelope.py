@@ -64,7 +64,7 @@ def axis_of(rows: list) -> str:
 
 def envelope(rows: list) -> tuple[str, dict]:
     """(axis, {law: [(x, n, share succeeded, MAE z_se (mean, half-width), tilt (mean, half-width),
-    share with a saturated raw command)]})."""
+    share with a saturated raw command, share succeeded with no raw command at its limit)]})."""
     axis = axis_of(rows)
     to_x = AXES[axis][1]
     out: dict = {}
@@ -75,7 +75,9 @@ def envelope(rows: list) -> tuple[str, dict]:
             ok = sum(succeeded(r) for r in g)
             z = mean_ci([as_number(r["mae_z_se_m"]) for r in g])
             tilt = mean_ci([as_number(r["uav.max_tilt_deg"]) for r in g])
-            points.append((to_x(v), len(g), ok / len(g), z[:2], tilt[:2], sum(saturated(r) for r in g) / len(g)))
+            strict = sum(succeeded(r) and not saturated(r) for r in g)  # the issue's own definition
+            sat = sum(saturated(r) for r in g) / len(g)
+            points.append((to_x(v), len(g), ok / len(g), z[:2], tilt[:2], sat, strict / len(g)))
         out[law] = points
     return axis, out
 
@@ -99,6 +101,14 @@ def plot(envelopes: list, path: Path) -> Path:
             label, color, ls = LAW_STYLE.get(law, (law, None, "-"))
             x = [p[0] for p in pts]
             axes[0][j].plot(x, [100.0 * p[2] for p in pts], color=color, ls=ls, marker="o", label=label)
+            axes[0][j].plot(
+                x,
+                [100.0 * p[6] for p in pts],
+                color=color,
+                ls=":",
+                marker="x",
+                label=f"{label}, and no raw command at its limit",
+            )
             for row, k in ((1, 3), (2, 4)):
                 axes[row][j].errorbar(
                     x,
@@ -137,15 +147,15 @@ def _finite(v: float) -> float:
 def table(envelopes: list) -> str:
     lines = [
         "| axis | value | drone law | runs | succeeded | ship MAE z_se [m] | drone largest tilt [deg] | "
-        "a raw command saturated |",
-        "|---|---|---|---|---|---|---|---|",
+        "a raw command saturated | succeeded, no raw command at its limit |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for axis, laws in envelopes:
         for law, pts in laws.items():
-            for x, n, share, z, tilt, sat in pts:
+            for x, n, share, z, tilt, sat, strict in pts:
                 lines.append(
                     f"| {AXES[axis][0]} | {x:g} | {law} | {n} | {100 * share:.0f} % | {z[0]:.2f} ± "
-                    f"{_finite(z[1]):.2f} | {tilt[0]:.1f} ± {_finite(tilt[1]):.1f} | {100 * sat:.0f} % |"
+                    f"{_finite(z[1]):.2f} | {tilt[0]:.1f} ± {_finite(tilt[1]):.1f} | {100 * sat:.0f} % | {100 * strict:.0f} % |"
                 )
     return "\n".join(lines) + "\n"
 
