@@ -127,14 +127,15 @@ def plot(envelopes: list, path: Path) -> Path:
         axes[row][0].set_ylabel(name)
     for ax in axes.flat:
         ax.grid(alpha=0.3)
-    axes[0][0].legend(fontsize=8, loc="lower left")
+    handles, labels = axes[0][0].get_legend_handles_labels()  # below the panels: it hides no line
+    fig.legend(handles, labels, fontsize=8, loc="lower center", ncol=2, frameon=False)
     axes[0][0].set_ylim(-5.0, 105.0)
     fig.suptitle(
         f"fault envelope of the Section 5.1 mission: success = completed, tilt <= "
         f"{MAX_TILT_DEG:g} deg, rendezvous <= {RENDEZVOUS_M:g} m (mean ± 95 % interval)",
         fontsize=10,
     )
-    fig.tight_layout()
+    fig.tight_layout(rect=(0.0, 0.07, 1.0, 1.0))
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return path
