@@ -67,11 +67,32 @@ def test_a_topic_not_in_the_bag_is_refused_with_the_ones_it_has(bag):
     assert p.returncode == 2 and len(p.stderr.strip().splitlines()) == 1
 
 
-def test_echo_of_a_diagnostic_topic_prints_each_messages_own_keys(bag):
+def test_echo_of_a_diagnostic_topic_prints_each_messages_own_keys(tmp_path):
+    """/diagnostics carries a status per node: echo prints each message with its own keys (and its
+    hardware_id), CSV a column for every key of the topic, empty where a message lacks it."""
+    from test_report import BagMaker
+
+    b = BagMaker(tmp_path / "bag")
+    T = b.T
+    for k, (name, hw, values) in enumerate([("plant", "", {"steps": 1}), ("guidance", "gps0", {"progress": 0.5})]):
+        st = T["diagnostic_msgs/msg/DiagnosticStatus"](
+            level=0,
+            name=name,
+            message="",
+            hardware_id=hw,
+            values=[T["diagnostic_msgs/msg/KeyValue"](key=key, value=str(v)) for key, v in values.items()],
+        )
+        msg = T["diagnostic_msgs/msg/DiagnosticArray"](header=b.header(k * 10**8, ""), status=[st])
+        b.write("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", k * 10**8, msg)
+    b.close()
     out = io.StringIO()
-    n = X.echo(bag, "/guidance/status", False, out)
-    blocks = [b for b in out.getvalue().split("---\n") if b.strip()]
-    assert n == len(blocks) == 101
-    first = dict(line.split(": ", 1) for line in blocks[0].splitlines())
-    assert first["stamp_s"] == "0.0" and any(k.endswith("/progress") for k in first), first
-    assert all(v != "" for k, v in first.items() if k.endswith("/progress"))
+    assert X.echo(tmp_path / "bag", "/diagnostics", False, out) == 2
+    first, second = (dict(ln.split(": ", 1) for ln in blk.splitlines()) for blk in out.getvalue().split("---\n")[:2])
+    assert first["plant/steps"] == "1" and not any(k.startswith("guidance/") for k in first), first
+    assert second["guidance/progress"] == "0.5" and second["guidance/hardware_id"] == "gps0", second
+    assert "plant/steps" not in second
+    out = io.StringIO()
+    assert X.echo(tmp_path / "bag", "/diagnostics", True, out) == 2
+    head, row1, row2 = list(csv.reader(io.StringIO(out.getvalue())))
+    assert row1[head.index("plant/steps")] == "1" and row1[head.index("guidance/progress")] == ""
+    assert row2[head.index("guidance/progress")] == "0.5" and row2[head.index("plant/steps")] == ""

@@ -259,7 +259,7 @@ def test_the_tools_pages_bag_and_report_commands(tmp_path):
         "usvuav-bag echo": "wrench.torque.z",
         "usvuav-bag export": "rows ->",
         "usvuav-bag reindex": "already whole",
-        "replay.sh": "replay",
+        "replay.sh": "replay: done",
         "usvuav-report": "usvuav-report: report at",
     }
     for cmd in commands("tools.md"):

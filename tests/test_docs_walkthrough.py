@@ -97,7 +97,7 @@ def _block(path):
 
 def test_getting_started_gives_the_readmes_two_commands_and_they_work(tmp_path):
     cmds = _block("docs/getting-started.md")
-    assert cmds == _block("README.md") == ["./scripts/run.sh", "./scripts/test.sh"]
+    assert cmds == _block("README.md") == _block("docs/index.md") == ["./scripts/run.sh", "./scripts/test.sh"]
     env = dict(os.environ, ROS_DOMAIN_ID=str(free_domain_id(61)), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
     short = {
         "./scripts/run.sh": f"./scripts/run.sh --scenario ship_short --quiet --out {tmp_path / 'run'}",

@@ -101,7 +101,10 @@ def test_the_envelope_page_of_usvuav_docs_results(tmp_path):
 
 
 def test_the_strict_share_leaves_out_a_run_with_a_command_at_its_limit():
-    """The issue's definition (success and no saturation) beside the envelope's (success)."""
+    """The stricter reading (success and no command at its limit) beside success."""
     rows = [_row("a", lv, s, sat=1 if s == 1 else 0) for lv in (0.0, 0.2) for s in (1, 2)]
+    rows += [_row("a", lv, 3, tilt=40.0, sat=1) for lv in (0.0, 0.2)]  # failed and saturated
+    rows += [_row("a", lv, 4, tilt=40.0) for lv in (0.0, 0.2)]  # failed, nothing saturated
     _, laws = envelope(rows)
-    assert [(p[2], p[5], p[6]) for p in laws["a"]] == [(1.0, 0.5, 0.5), (1.0, 0.5, 0.5)]
+    # succeeded 2 of 4; saturated 2 of 4; succeeded and unsaturated: seed 2 alone
+    assert [(p[2], p[5], p[6]) for p in laws["a"]] == [(0.5, 0.5, 0.25), (0.5, 0.5, 0.25)]

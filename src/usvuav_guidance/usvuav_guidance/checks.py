@@ -3,6 +3,8 @@ launchers through ``params.load_config(checks=...)``, and by the guidance node a
 
 from __future__ import annotations
 
+import math
+
 from usvuav_msgs_py.params import path_of, prefixed
 
 from .lva import LvaParams
@@ -22,15 +24,21 @@ def check_guidance(p: dict) -> None:
     if p["usv.start"] == "from_ship":  # the LVS slows down to stop at W_n over u_d^2 / (2 decel)
         stop = path.total_length - p["usv.u_d"] ** 2 / (2.0 * p["usv.decel_mps2"])
         if p["uav.w_end_s_m"] > stop:
+            l_w = p["uav.w_end_s_m"] - p["uav.w_start_s_m"]
+            # the largest speed whose stop begins at w_end, rounded down (a speed printed must pass)
+            u_fits = math.floor(100.0 * (2.0 * p["usv.decel_mps2"] * (path.total_length - p["uav.w_end_s_m"])) ** 0.5)
+            u_fits /= 100.0
             fix = (
                 f"must be <= {stop:g} m"
                 if stop > p["uav.w_start_s_m"]
                 else (
                     f"this window, from w_start_s_m = {p['uav.w_start_s_m']:g} m, cannot end before it: lower "
-                    f"usv.u_d (at most "
-                    f"{(2.0 * p['usv.decel_mps2'] * (path.total_length - p['uav.w_end_s_m'])) ** 0.5:.3g} m/s "
-                    f"for this window) or raise usv.decel_mps2"
-                    + (f", or move the window to end by {stop:g} m" if stop > 0.0 else "")
+                    f"usv.u_d (at most {u_fits:g} m/s for this window) or raise usv.decel_mps2"
+                    + (
+                        f", or move the window to end by {stop:g} m (w_start_s_m at most {stop - l_w:g} m)"
+                        if stop - l_w > 0.0
+                        else ""
+                    )
                 )
             )
             raise ValueError(

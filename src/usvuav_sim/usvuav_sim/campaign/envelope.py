@@ -8,8 +8,9 @@ seeds); beside the figure, OUT.md with the same numbers. A run succeeds when the
 the path, the drone's tilt stays within 35 deg and it meets the ship within 5 m (the targets of
 docs/equations.md, "Delay margins"). Whether a controller's command reached its limit is counted
 beside it, not in it: during an outage the controllers, which do not know the link is down, wind
-their raw commands to the limits, commands no actuator receives (the share of runs with a
-saturated raw command is the table's last column).
+their raw commands to the limits, commands no actuator receives. The share of runs with a
+saturated raw command is a column of the table; the stricter reading, success with no raw command
+at its limit, is its last column and the figure's dotted lines.
 """
 
 from __future__ import annotations
@@ -75,7 +76,7 @@ def envelope(rows: list) -> tuple[str, dict]:
             ok = sum(succeeded(r) for r in g)
             z = mean_ci([as_number(r["mae_z_se_m"]) for r in g])
             tilt = mean_ci([as_number(r["uav.max_tilt_deg"]) for r in g])
-            strict = sum(succeeded(r) and not saturated(r) for r in g)  # the issue's own definition
+            strict = sum(succeeded(r) and not saturated(r) for r in g)  # the stricter reading
             sat = sum(saturated(r) for r in g) / len(g)
             points.append((to_x(v), len(g), ok / len(g), z[:2], tilt[:2], sat, strict / len(g)))
         out[law] = points
