@@ -278,6 +278,13 @@ class LockStepControllerNode(Node):
                 done = self.sync.put(slot, t, first)
         return done
 
+    def hold_on_old_commands(self, channels, ages) -> None:
+        """With ``applied_ages``: tell the law (its optional ``hold_adaptation``) which of ``channels``
+        the vehicle applied a command older than ``applied_max_age_s`` on, over the step before."""
+        hold = getattr(self.controller, "hold_adaptation", None) if self.cfg["applied_ages"] else None
+        if hold is not None:
+            hold({ch: age > self.cfg["applied_max_age_s"] for ch, age in zip(channels, ages)})
+
     def command(self, t: int, m: dict) -> None:
         """Compute and publish the command of step ``t`` from the joined inputs ``m``."""
         raise TypeError(f"{type(self).__name__} must define command()")

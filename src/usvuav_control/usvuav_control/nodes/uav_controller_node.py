@@ -65,8 +65,6 @@ class UavControllerNode(LockStepControllerNode):
             **kwargs,
         )
         self.controller = aircraft_controller(self.cfg)
-        # (a law that can hold its adaptation while the drone is on its own safe command: both shipped)
-        self.hold = getattr(self.controller, "hold_adaptation", None) if self.cfg["applied_ages"] else None
         c = self.cfg
         self.predictor = AircraftDelayPredictor(
             AircraftModel(c["m"], c["g"], c["predictor.I_rp_over_d"], c["predictor.I_zz"]),
@@ -79,10 +77,9 @@ class UavControllerNode(LockStepControllerNode):
     safe_action = "no setpoints (the drone's own hold takes over)"
 
     def command(self, t: int, m: dict) -> None:
-        if self.hold is not None:  # which channels the drone applied an old command on, over the step before
+        if self.cfg["applied_ages"]:  # (kept as a message, but the first step's: its values)
             a = m["applied_age"]
-            ages = cv.unpack_uav_wrench(a) if isinstance(a, Stamped) else a
-            self.hold({ch: age > self.cfg["applied_max_age_s"] for ch, age in zip(UAV_CHANNELS, ages)})
+            self.hold_on_old_commands(UAV_CHANNELS, cv.unpack_uav_wrench(a) if isinstance(a, Stamped) else a)
         state = cv.unpack_uav_state(m["pose"], m["twist"])
         ref = unpack_lva(m["ref_pose"], m["ref_twist"])
         if not self.hygiene.ok("state/reference", (*state, ref.x, ref.y, ref.z, ref.vx, ref.vy, ref.vz, ref.psi)):

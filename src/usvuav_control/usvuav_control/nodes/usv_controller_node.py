@@ -40,7 +40,6 @@ class UsvControllerNode(LockStepControllerNode):
             **kwargs,
         )
         self.controller = ship_controller(self.cfg)
-        self.hold = getattr(self.controller, "hold_adaptation", None) if self.cfg["applied_ages"] else None
         self.pub_errors = self.create_publisher(Vector3Stamped, topics.USV_ERRORS, qos.LOOP)
 
     safe_action = "tau_u = tau_r = 0 (the ship coasts)"
@@ -50,9 +49,8 @@ class UsvControllerNode(LockStepControllerNode):
         self.pub_cmd.publish(cv.ship_wrench(t, 0.0, 0.0, topics.USV_FRAME))
 
     def command(self, t: int, m: dict) -> None:
-        if self.hold is not None:  # which channels the ship applied an old command on, over the step before
-            max_age = self.cfg["applied_max_age_s"]
-            self.hold({ch: a > max_age for ch, a in zip(USV_CHANNELS, m["applied_age"])})
+        if self.cfg["applied_ages"]:
+            self.hold_on_old_commands(USV_CHANNELS, m["applied_age"])
         x, y, psi = m["pose"]
         u, v, r = m["twist"]
         xl, yl, psil = m["ref_pose"]

@@ -349,31 +349,30 @@ def json_default(o):
     raise TypeError(type(o))
 
 
+def _map_leaves(o, f):
+    """``o`` (dicts and lists of leaves, as JSON holds) with ``f`` applied to every leaf."""
+    if isinstance(o, dict):
+        return {k: _map_leaves(v, f) for k, v in o.items()}
+    if isinstance(o, (list, tuple)):
+        return [_map_leaves(v, f) for v in o]
+    return f(o)
+
+
+def _finite_or_none(v):
+    return (float(v) if math.isfinite(v) else None) if isinstance(v, (float, np.floating)) else v
+
+
 def strict_json(o):
     """``o`` with every non-finite number (NaN: a metric of a run aborted before it had a sample;
     inf) as None: metrics.json is strict JSON (null, not NaN, which jq and JSON.parse refuse)."""
-    if isinstance(o, dict):
-        return {k: strict_json(v) for k, v in o.items()}
-    if isinstance(o, (list, tuple)):
-        return [strict_json(v) for v in o]
-    if isinstance(o, (float, np.floating)):
-        return float(o) if math.isfinite(o) else None
-    return o
-
-
-def _nan_for_null(o):
-    if isinstance(o, dict):
-        return {k: _nan_for_null(v) for k, v in o.items()}
-    if isinstance(o, list):
-        return [_nan_for_null(v) for v in o]
-    return math.nan if o is None else o
+    return _map_leaves(o, _finite_or_none)
 
 
 def read_metrics(path) -> dict:
     """A run's metrics.json with every null NaN: a number the run had no sample for (``strict_json``)
     is NaN again, as the run computed it; a field that is None by design (``usv.join.w1_reached_s``
     before W_1, ``campaign.worker``) reads NaN too, which the tables show as n/a."""
-    return _nan_for_null(json.loads(Path(path).read_text()))
+    return _map_leaves(json.loads(Path(path).read_text()), lambda v: math.nan if v is None else v)
 
 
 def write_metrics(run_dir: Path, metrics: dict) -> Path:

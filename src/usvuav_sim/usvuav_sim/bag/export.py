@@ -96,6 +96,11 @@ def diagnostic_cells(msg) -> list[tuple[str, str]]:
     return out
 
 
+def message_cells(msg) -> list[tuple[str, str]]:
+    """A message's (column, text) pairs: ``diagnostic_cells`` for a DiagnosticArray, else ``flatten``."""
+    return diagnostic_cells(msg) if msg.__msgtype__ == DIAGNOSTIC_ARRAY else flatten(msg)
+
+
 def rows(bag, topic: str):
     """The header and then one row per message of ``topic``: stamp_s, log_time_s, the fields. A
     DiagnosticArray topic (/diagnostics, /guidance/status) gets a column per status and key
@@ -103,10 +108,10 @@ def rows(bag, topic: str):
     header = None
     diag: list = []
     for _, t, msg in messages(bag, [topic]):
+        cells = message_cells(msg)
         if msg.__msgtype__ == DIAGNOSTIC_ARRAY:
-            diag.append((repr(stamp_s(msg, t)), repr(t / NS_PER_S), dict(diagnostic_cells(msg))))
+            diag.append((repr(stamp_s(msg, t)), repr(t / NS_PER_S), dict(cells)))
             continue
-        cells = flatten(msg)
         if header is None:
             header = ["stamp_s", "log_time_s", *(k for k, _ in cells)]
             yield header
@@ -130,7 +135,7 @@ def echo(bag, topic: str, as_csv: bool, out=None) -> int:
             n = i
         return n
     for _, t, msg in messages(bag, [topic]):
-        cells = diagnostic_cells(msg) if msg.__msgtype__ == DIAGNOSTIC_ARRAY else flatten(msg)
+        cells = message_cells(msg)
         head = [("stamp_s", repr(stamp_s(msg, t))), ("log_time_s", repr(t / NS_PER_S))]
         out.write("\n".join(f"{k}: {v}" for k, v in head + cells) + "\n---\n")
         n += 1

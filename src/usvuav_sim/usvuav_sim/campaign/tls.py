@@ -58,7 +58,7 @@ def check_scheduler(address: str, tls_dir: Path | None, insecure: bool) -> None:
     scheme, host = split_address(address)
     if not host:
         raise ConfigError(f"--scheduler {address}: no host in it (e.g. tls://alpha:8786)")
-    if address.rpartition("://")[2].split("/", 1)[0].count(":") > 1 and "[" not in address:
+    if ":" in host and "[" not in address:  # (split_address keeps an unbracketed IPv6 host:port whole)
         raise ConfigError(f"--scheduler {address}: an IPv6 address needs brackets (e.g. tls://[::1]:8786)")
     if scheme == "tls":
         if tls_dir is None:

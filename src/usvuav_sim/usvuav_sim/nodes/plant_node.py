@@ -243,14 +243,13 @@ class PlantNode(Node):
         # the states first (the controllers wait for them), then the clock (the guidance,
         # one step ahead, is not on the critical path), then the loads for the next period
         self.publish_vehicle_states()
-        q = self.uav.x if self.uav is not None else None
         self.pub_clock.publish(cv.clock_msg(t))
         self._t_published = time.monotonic()
         # the loads held over the coming period, published with the state they act on
         self.d_usv = self.env.usv(t / cv.NS_PER_S, x)
         self.pub_usv_dist.publish(cv.ship_disturbance(t, self.d_usv, topics.USV_FRAME))
         if self.uav is not None:
-            self.d_uav = self.env.uav(t / cv.NS_PER_S, q, self.uav_k_d)
+            self.d_uav = self.env.uav(t / cv.NS_PER_S, self.uav.x, self.uav_k_d)
             self.pub_uav_dist.publish(cv.uav_disturbance(t, self.d_uav, topics.MAP_FRAME))
 
     def _advance(self, finished: bool) -> None:
