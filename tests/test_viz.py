@@ -87,9 +87,8 @@ def test_bridge_forwards_bytes_with_stamps_and_resends_latched_topics():
         assert adv["/usv/pose"]["schema"].startswith("std_msgs/Header header\ngeometry_msgs/Pose pose")
         assert "time" in v.server_info["capabilities"]
         v.subscribe(["/clock", "/usv/pose", "/usv/path"])
+        v.wait_for_messages(["/usv/path"], 10)
         deadline = time.monotonic() + 10
-        while "/usv/path" not in v.messages and time.monotonic() < deadline:
-            v.pump(0.2)
         assert v.messages["/usv/path"] == [(0, path + b"\x00\x00\x00\x00")], "the latched path on subscribing"
         pose = cdr.encode(2_300_000_000, "map", (1.0, 2.0, 0.0, 0.0, 0.0, 0.0, 1.0))
         bridge.forward("/clock", cdr.encode_clock(2_300_000_000))
@@ -101,6 +100,25 @@ def test_bridge_forwards_bytes_with_stamps_and_resends_latched_topics():
         v.close()
     finally:
         bridge.close()
+
+
+def test_a_viewer_waiting_for_messages_hears_the_server_close():
+    """A run that ends before its first message on a topic: the wait stops with the topics, not at
+    its timeout."""
+    from usvuav_sim.viz.bridge import FoxgloveBridge
+
+    bridge = FoxgloveBridge({"/usv/pose": "geometry_msgs/msg/PoseStamped"}, port=0)
+    try:
+        v = Viewer(bridge.port, timeout_s=10)
+        v.wait_for_topics(["/usv/pose"], 10)
+        v.subscribe(["/usv/pose"])
+    finally:
+        bridge.close()
+    t0 = time.monotonic()
+    with pytest.raises(ConnectionError, match=r"the server closed before a message on \['/usv/pose'\]"):
+        v.wait_for_messages(["/usv/pose"], 60)
+    assert time.monotonic() - t0 < 30
+    v.close()
 
 
 def test_marker_array_log_time_is_its_first_markers_stamp():

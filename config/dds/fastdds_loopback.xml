@@ -7,7 +7,9 @@
      transport still binds its unicast ports on every interface (0.0.0.0:7400 + 250 d + 10 + 2 p ...):
      a datagram from another host reaches a run's readers. Shared memory first, and UDPv4 only on
      127.0.0.1 (interfaceWhiteList): those ports bind 127.0.0.1 (measured: tests/test_campaign_tls.py
-     watches a local campaign's sockets). -->
+     watches a local campaign's sockets). Under ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST rmw_fastrtps adds
+     its own UDPv4 transport after these: its reader binds fail on the ports this one holds, and its send
+     sockets take port 0 on 0.0.0.0 and on each interface, which Fast DDS never reads. -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
     <transport_descriptors>

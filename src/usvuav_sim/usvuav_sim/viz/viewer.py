@@ -57,6 +57,7 @@ class Viewer:
         self.messages: dict = {}  # topic -> [(log time, payload)] (keep=True)
         self.counts: dict = {}  # topic -> messages received
         self.times: list = []
+        self.closed = False  # the server closed the connection
 
     def topic_ids(self) -> dict:
         return {c["topic"]: i for i, c in self.channels.items()}
@@ -67,7 +68,10 @@ class Viewer:
 
         try:
             frame = self.ws.recv(timeout=timeout_s)
-        except (TimeoutError, ConnectionClosed):
+        except TimeoutError:
+            return False
+        except ConnectionClosed:
+            self.closed = True
             return False
         if isinstance(frame, str):
             msg = json.loads(frame)
@@ -99,6 +103,20 @@ class Viewer:
             if time.monotonic() > deadline:
                 raise TimeoutError(f"not advertised in {timeout_s} s: {sorted(set(topics) - set(self.topic_ids()))}")
             self.pump(0.5)
+
+    def wait_for_messages(self, topics, timeout_s: float = 60.0) -> None:
+        """Read until each of ``topics`` (subscribed) has a message: a served run advertises its
+        topics when the server starts, and its first messages come once its nodes step."""
+        deadline = time.monotonic() + timeout_s
+        while not all(self.counts.get(t, 0) for t in topics):
+            if time.monotonic() > deadline:
+                raise TimeoutError(
+                    f"no message in {timeout_s} s on {sorted(t for t in topics if not self.counts.get(t))}"
+                )
+            if not self.pump(0.5) and self.closed:
+                raise ConnectionError(
+                    f"the server closed before a message on {sorted(t for t in topics if not self.counts.get(t))}"
+                )
 
     def subscribe(self, topics) -> None:
         ids = self.topic_ids()
