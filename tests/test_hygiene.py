@@ -203,3 +203,39 @@ def test_with_ages_each_step_waits_for_the_ages_of_its_own_command_before(ros_co
     finally:
         node.destroy_node()
         test.destroy_node()
+
+
+def test_a_free_run_tick_with_a_reference_twist_a_step_old_counts_the_reference_late(ros_context):
+    """The free run's controller takes each input's newest message stamped <= the tick; the guidance
+    publishes the reference's pose and twist one after the other, so a tick can fall between them.
+    The reference's age is its older part's: a tick with the pose of step k and the twist of step
+    k - 1 counts as late (timing.reference_late; a free run with none is the lock-step's system)."""
+    from usvuav_control.nodes.usv_controller_node import UsvControllerNode
+    from usvuav_msgs_py import cdr, topics
+    from usvuav_msgs_py import conversions as cv
+
+    node = UsvControllerNode(context=ros_context, parameter_overrides=overrides({"free_run": True}))
+    try:
+        feed = {s.topic_name.lstrip("/"): s.callback for s in node.subscriptions}
+
+        def step(t_ns, parts):
+            msgs = {
+                topics.USV_POSE: cv.planar_pose(t_ns, 0.0, 2000.0, 0.0, topics.MAP_FRAME),
+                topics.USV_TWIST: cv.planar_twist(t_ns, 1.0, 0.0, 0.0, topics.USV_FRAME),
+                topics.USV_REF_POSE: cv.planar_pose(t_ns, 10.0, 2000.0, 0.0, topics.MAP_FRAME),
+                topics.USV_REF_TWIST: cv.planar_twist(t_ns, 4.0, 0.0, 0.0, topics.LVS_FRAME),
+            }
+            for topic in parts:
+                feed[topic.lstrip("/")](msgs[topic])  # (CDR bytes, as the raw subscriptions take them)
+            feed[topics.CLOCK.lstrip("/")](cdr.encode_clock(t_ns))
+
+        every = (topics.USV_POSE, topics.USV_TWIST, topics.USV_REF_POSE, topics.USV_REF_TWIST)
+        step(0, every)
+        step(100_000_000, every)
+        assert node.timing.values()["timing.reference_late"] == 0
+        step(200_000_000, every[:3])  # the twist of step 2 not in yet
+        v = node.timing.values()
+        assert v["timing.reference_late"] == 1 and v["timing.reference_age_ms.max"] == 100.0, v
+        assert node.last_tick == 200_000_000
+    finally:
+        node.destroy_node()

@@ -155,7 +155,8 @@ class LockStepControllerNode(Node):
             return
         t0 = time.perf_counter()
         self.command(t, m)
-        self.timing.add(time.perf_counter() - t0, age, (t - stamps["ref_pose"]) / cv.NS_PER_S)
+        ref = min(stamp for slot, stamp in stamps.items() if slot.startswith("ref_"))  # its oldest part
+        self.timing.add(time.perf_counter() - t0, age, (t - ref) / cv.NS_PER_S)
         self.last_cmd_t = t
         self.after_command(t)
 
