@@ -115,6 +115,7 @@ def _run(tmp_path, name, extra: str, seed: int = 3) -> dict:
             str(tmp_path / name),
             "--single-process",
             "--quiet",
+            "--no-report",
             "--seed",
             str(seed),
         ],

@@ -207,7 +207,7 @@ def env_for(domain: int) -> dict:
 def run_sh(out, *args, domain, timeout=400, during=None):
     """run.sh with ``args`` to ``out``; ``during(proc)`` is called while it runs. Its metrics.json."""
     proc = subprocess.Popen(
-        [RUN, "--out", str(out), "--quiet", *args],
+        [RUN, "--out", str(out), "--quiet", "--no-report", *args],  # (the metrics are what these tests read)
         env=env_for(domain),
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
@@ -274,7 +274,8 @@ def test_the_free_run_completes_near_the_lock_step_of_the_same_seed(tmp_path, sc
         scen = tmp_path / "drone_short.yaml"
         scen.write_text(DRONE_SHORT + "plant:\n  ros__parameters:\n    max_steps: 400\n")
     domain = free_domain_id(60)
-    lock = run_sh(tmp_path / "lock", "--scenario", str(scen), domain=domain)
+    # (the lock-step run in one process: its metrics are the multi-process run's, test_single_process.py)
+    lock = run_sh(tmp_path / "lock", "--scenario", str(scen), "--single-process", domain=domain)
     free = run_sh(tmp_path / "free", "--scenario", str(scen), "--free-run", "--rate", "2", domain=domain)
     assert free["mode"] == "free_run" and free["realtime_rate"] == 2.0
     if scenario == "ship_short":

@@ -62,7 +62,18 @@ def test_inspection_during_a_realtime_run(tmp_path):
     domain = free_domain_id(90)
     scen = short_scenario(tmp_path, 600)  # 60 s of sim time, 60 s wall in real time
     run = subprocess.Popen(
-        [RUN, "--scenario", str(scen), "--out", str(tmp_path / "rt"), "--quiet", "--realtime", "--rate", "1"],
+        [
+            RUN,
+            "--scenario",
+            str(scen),
+            "--out",
+            str(tmp_path / "rt"),
+            "--quiet",
+            "--no-report",
+            "--realtime",
+            "--rate",
+            "1",
+        ],
         env=env_for(domain),
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
@@ -104,7 +115,19 @@ def test_two_namespaced_systems_on_one_domain(tmp_path):
     scen = short_scenario(tmp_path, 300)
     procs = {
         ns: subprocess.Popen(
-            [RUN, "--scenario", str(scen), "--out", str(tmp_path / ns), "--quiet", "--namespace", ns, "--seed", "5"],
+            [
+                RUN,
+                "--scenario",
+                str(scen),
+                "--out",
+                str(tmp_path / ns),
+                "--quiet",
+                "--no-report",
+                "--namespace",
+                ns,
+                "--seed",
+                "5",
+            ],
             env=env_for(domain),
             stdout=subprocess.PIPE,
             stderr=subprocess.PIPE,
@@ -142,7 +165,17 @@ def test_two_runs_at_once_do_not_see_each_other(tmp_path):
         (tmp_path / f"s{i}").mkdir()
         scen = short_scenario(tmp_path / f"s{i}", steps)
         runs[steps] = subprocess.Popen(
-            [RUN, "--scenario", str(scen), "--out", str(tmp_path / f"r{steps}"), "--quiet", "--seed", str(i + 1)],
+            [
+                RUN,
+                "--scenario",
+                str(scen),
+                "--out",
+                str(tmp_path / f"r{steps}"),
+                "--quiet",
+                "--no-report",
+                "--seed",
+                str(i + 1),
+            ],
             env=env_for(free_domain_id(97 + i)),
             stdout=subprocess.PIPE,
             stderr=subprocess.PIPE,

@@ -114,7 +114,15 @@ def _run_sh(args, tmp_path, offset, timeout=300):
 def test_run_sh_sails_the_zigzag_from_w1_in_order(tmp_path, drone):
     out = tmp_path / "run"
     p = _run_sh(
-        ["--scenario", zigzag_scenario(tmp_path, drone), "--single-process", "--quiet", "--out", str(out)],
+        [
+            "--scenario",
+            zigzag_scenario(tmp_path, drone),
+            "--single-process",
+            "--quiet",
+            "--no-report",
+            "--out",
+            str(out),
+        ],
         tmp_path,
         40 + drone,
     )

@@ -448,3 +448,20 @@ def test_the_zoom_window_is_where_the_staircase_changes_most():
         "phases": [(0.0, "accompany"), (50.0, "separate"), (200.0, "rendezvous"), (200.1, "accompany")],
     }
     assert [g[0] for g in _phase_groups(u, 2.0)] == [["separate"], ["rendezvous", "accompany"]]
+
+
+def test_the_launchers_metrics_and_report_read_the_bag_once(tmp_path, monkeypatch):
+    """read_run_data keeps the last bag read: compute_metrics and then the report (load_run) of the
+    same run read its files once; a bag whose files changed is read again."""
+    from usvuav_sim.analysis import runs as R
+
+    reads = []
+    monkeypatch.setattr(R.bagio, "read_bag", lambda bag, decoded=True: reads.append(bag) or {})
+    monkeypatch.setattr(R, "_last_read", (None, None))
+    bag = tmp_path / "bag"
+    bag.mkdir()
+    (bag / "run_0.mcap").write_bytes(b"x")
+    assert R.read_run_data(bag) is None and R.read_run_data(bag) is None and len(reads) == 1
+    (bag / "run_0.mcap").write_bytes(b"xy")
+    R.read_run_data(bag)
+    assert len(reads) == 2

@@ -175,7 +175,7 @@ def recorded_bag(tmp_path_factory):
     scenario = base / "short_run.yaml"
     scenario.write_text(SHORT_RUN)
     p = subprocess.run(
-        [RUN, "--scenario", str(scenario), "--out", str(base / "run"), "--quiet"],
+        [RUN, "--scenario", str(scenario), "--out", str(base / "run"), "--quiet", "--no-report"],
         env=child_env(free_domain_id(40)),
         capture_output=True,
         text=True,

@@ -34,7 +34,8 @@ def short_runs(tmp_path_factory):
     out = []
     for i in range(2):
         d = base / f"run{i}"
-        p = run_sh("--scenario", "ship_short", "--out", str(d), "--seed", "7", "--quiet", domain_offset=i)
+        report = () if i == 0 else ("--no-report",)  # (the second: the same metrics without the report)
+        p = run_sh("--scenario", "ship_short", "--out", str(d), "--seed", "7", "--quiet", *report, domain_offset=i)
         assert p.returncode == 0, p.stderr[-3000:]
         out.append(d)
     return out
@@ -61,6 +62,10 @@ def test_short_run_completes_and_reports(short_runs):
     ):
         assert np.isfinite(u[key])
     assert m["steps"] == round(m["sim_time_s"] / 0.1) + 1
+    report = short_runs[0] / "report"
+    assert f"{u['mae_z_se_m']:.4f}" in (report / "report.md").read_text()
+    assert all((report / f).stat().st_size > 1000 for f in ("fig5_trajectories.png", "fig6_errors.png"))
+    assert not (short_runs[1] / "report").exists()  # --no-report
 
 
 def test_same_seed_same_metrics(short_runs):
@@ -109,6 +114,10 @@ def test_bag_is_rosbag2_mcap_with_definitions(short_runs):
     "args, needle",
     [
         (["--scenario", "no_such_scenario"], "not found"),
+        (
+            ["--no-report", "--campaign", str(ROOT / "config")],
+            "--campaign puts its intervals in the report: not with --no-report",
+        ),
     ],
 )
 def test_bad_scenario_stops_before_start(args, needle, tmp_path):
@@ -188,7 +197,16 @@ def test_a_reference_the_ship_cannot_follow_stops_with_its_reason(tmp_path):
     # u_d = 10 m/s is beyond the ship's top speed (tau_u_max = f_u(8 m/s)): it falls behind the LVS
     f = tmp_path / "too_fast.yaml"
     f.write_text("guidance:\n  ros__parameters:\n    usv:\n      u_d: 10.0\n")
-    p = run_sh("--scenario", str(f), "--out", str(tmp_path / "x"), "--quiet", domain_offset=7, timeout=300)
+    p = run_sh(
+        "--scenario",
+        str(f),
+        "--out",
+        str(tmp_path / "x"),
+        "--quiet",
+        "--no-report",
+        "--single-process",
+        domain_offset=7,
+    )
     assert p.returncode == 1, p.stderr[-3000:]
     assert "ABORTED: stalled: the ship fell behind" in p.stderr
     m = load_metrics(tmp_path / "x")
@@ -346,6 +364,7 @@ def test_mission_survives_20_percent_packet_loss(mission_run, tmp_path):
         "--out",
         str(tmp_path / "loss"),
         "--quiet",
+        "--no-report",
         "--single-process",
         domain_offset=13,
         timeout=600,
@@ -369,6 +388,7 @@ def test_mission_survives_a_10_s_outage_of_the_ship_link(tmp_path):
         "--out",
         str(tmp_path / "outage"),
         "--quiet",
+        "--no-report",
         "--single-process",
         domain_offset=14,
         timeout=600,

@@ -73,7 +73,7 @@ def both_modes(request, tmp_path_factory):
     offset = CASES[request.param]
     multi, single = base / "multi", base / "single"
     p = subprocess.run(
-        [RUN, "--scenario", scenario, "--out", str(multi), "--seed", str(SEED), "--quiet"],
+        [RUN, "--scenario", scenario, "--out", str(multi), "--seed", str(SEED), "--quiet", "--no-report"],
         env=ros_env(offset),
         capture_output=True,
         text=True,

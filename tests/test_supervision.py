@@ -90,7 +90,7 @@ def kill_usv_controller_mid_run(d):
 @pytest.mark.serial
 def test_killed_controller_aborts_the_run_cleanly(tmp_path):
     d = tmp_path / "kill"
-    run = start(d, offset=100)
+    run = start(d, "--no-report", offset=100)
     try:
         kill_usv_controller_mid_run(d)
         assert gone_within(d, 5.0), "node processes still up 5 s after the kill"
@@ -164,7 +164,7 @@ def test_two_ctrl_c_stop_the_nodes_within_2_s_and_skip_the_report(tmp_path, seco
 
 def test_killed_controller_is_respawned_and_the_path_completes(tmp_path):
     d = tmp_path / "respawn"
-    run = start(d, "--respawn", offset=102)
+    run = start(d, "--respawn", "--no-report", offset=102)
     try:
         kill_usv_controller_mid_run(d)
         _, err = run.communicate(timeout=300)
@@ -186,6 +186,20 @@ def test_a_sigint_is_kept_when_a_sigterm_follows():
     assert stop_signal(None, signal.SIGTERM) == signal.SIGTERM
     assert stop_signal(signal.SIGINT, signal.SIGTERM) == signal.SIGINT
     assert stop_signal(signal.SIGTERM, signal.SIGINT) == signal.SIGINT
+
+
+def test_ctrl_c_of_a_run_without_its_report_promises_none(capsys):
+    """run.sh --no-report: the first Ctrl-C says what is still written, no report after it; the
+    second says nothing of one."""
+    from usvuav_sim.run.interrupts import Interrupts
+
+    for report in (True, False):
+        it = Interrupts(report=report)
+        it(signal.SIGINT, None)
+        it(signal.SIGINT, None)
+        err = capsys.readouterr().err
+        assert "closing the bag and writing metrics.json" in err and it.first == signal.SIGINT
+        assert ("report" in err) == report, err
 
 
 @pytest.mark.serial

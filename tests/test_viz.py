@@ -254,6 +254,7 @@ def test_live_run_serves_the_bags_messages_to_a_viewer(mode, tmp_path):
         "--rate",
         "10",
         "--quiet",
+        "--no-report",
     ] + (["--single-process"] if mode == "single_process" else [])
     proc = subprocess.Popen(cmd, env=_env(offset), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
@@ -296,7 +297,16 @@ def test_live_run_serves_the_bags_messages_to_a_viewer(mode, tmp_path):
     m = json.loads((out / "metrics.json").read_text())
     assert not m["aborted"] and m["steps"] == len(clock) == 832
     plain = subprocess.run(
-        [RUN, "--scenario", "ship_short", "--out", str(tmp_path / "plain"), "--single-process", "--quiet"],
+        [
+            RUN,
+            "--scenario",
+            "ship_short",
+            "--out",
+            str(tmp_path / "plain"),
+            "--single-process",
+            "--quiet",
+            "--no-report",
+        ],
         env=_env(offset + 2),
         capture_output=True,
         text=True,
@@ -309,7 +319,7 @@ def test_live_run_serves_the_bags_messages_to_a_viewer(mode, tmp_path):
 def test_replay_serves_a_bag_to_a_viewer(tmp_path):
     out = tmp_path / "run"
     p = subprocess.run(
-        [RUN, "--scenario", "ship_short", "--out", str(out), "--single-process", "--quiet"],
+        [RUN, "--scenario", "ship_short", "--out", str(out), "--single-process", "--quiet", "--no-report"],
         env=_env(64),
         capture_output=True,
         text=True,
@@ -367,7 +377,7 @@ def test_a_free_run_watched_live(tmp_path):
     port = free_port()
     out = tmp_path / "free"
     cmd = [RUN, "--scenario", "ship_short", "--out", str(out), "--viz", "--viz-port", str(port)]
-    cmd += ["--free-run", "--rate", "4", "--quiet"]
+    cmd += ["--free-run", "--rate", "4", "--quiet", "--no-report"]
     proc = subprocess.Popen(cmd, env=_env(63), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         viewer = Viewer(port, timeout_s=90)

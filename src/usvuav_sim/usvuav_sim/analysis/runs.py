@@ -107,8 +107,28 @@ _SERIES = (
 )
 
 
+_last_read: tuple = (None, None)  # (key, RunData): the launcher's metrics and its report read one bag once
+
+
+def _bag_key(bag: Path, namespace: str) -> tuple:
+    """The bag's files as they are now (name, size, mtime): a bag written again reads again."""
+    files = sorted((f.name, f.stat().st_size, f.stat().st_mtime_ns) for f in Path(bag).iterdir() if f.is_file())
+    return str(Path(bag).resolve()), namespace, tuple(files)
+
+
 def read_run_data(bag: Path, namespace: str = "") -> RunData | None:
-    """The bag at ``bag`` read back (:class:`RunData`); None when it holds no ship pose."""
+    """The bag at ``bag`` read back (:class:`RunData`); None when it holds no ship pose. The last
+    bag read is kept (its callers read, never change it): a second read of the same files is free."""
+    global _last_read
+    key = _bag_key(bag, namespace) if Path(bag).is_dir() else None
+    if key is not None and _last_read[0] == key:
+        return _last_read[1]
+    d = _read_run_data(bag, namespace)
+    _last_read = (key, d)
+    return d
+
+
+def _read_run_data(bag: Path, namespace: str) -> RunData | None:
     from usvuav_msgs_py import topics as T
 
     data = bagio.read_bag(bag, decoded=True)

@@ -20,10 +20,11 @@ class SkipReport(BaseException):
 class Interrupts:
     """run.sh's SIGINT and SIGTERM handler for the whole of its run (`install`, `restore`)."""
 
-    def __init__(self):
+    def __init__(self, report: bool = True):
         self.first = None  # the signal that stopped the run
         self.count = 0
         self.in_report = False
+        self.report = report  # (run.sh --no-report: none follows)
         self.old = {}
 
     def __call__(self, signum, frame) -> None:
@@ -34,11 +35,11 @@ class Interrupts:
             self.first = signum
             print(
                 f"\nrun.sh: {signal.Signals(signum).name}: stopping the nodes, closing the bag and writing "
-                "metrics.json; the report follows (Ctrl-C again to skip it)",
+                "metrics.json" + ("; the report follows (Ctrl-C again to skip it)" if self.report else ""),
                 file=sys.stderr,
                 flush=True,
             )
-        elif self.count == 2:
+        elif self.count == 2 and self.report:
             print(
                 "run.sh: the report will be skipped (the bag and metrics.json are still written)",
                 file=sys.stderr,

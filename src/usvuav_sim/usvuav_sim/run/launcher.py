@@ -78,8 +78,16 @@ def parse_args(argv=None):
         help="a seeds campaign folder (e.g. runs/campaigns/table1_seeds): "
         "its mean ± 95 %% half-width beside Table 1 of the run's report",
     )
+    ap.add_argument(
+        "--no-report",
+        action="store_true",
+        help="the bag and metrics.json only, no report (a script that reads the metrics; "
+        "`usvuav-report RUN_DIR` writes it later)",
+    )
     add_viz_arguments(ap)
     args = ap.parse_args(argv)
+    if args.no_report and args.campaign is not None:
+        ap.error("--campaign puts its intervals in the report: not with --no-report")
     if args.campaign is not None and not (args.campaign / "results.csv").is_file():
         ap.error(
             f"--campaign {args.campaign}: no results.csv there (run ./scripts/campaign.sh "
@@ -265,7 +273,7 @@ def run(args) -> int:
         if (d / "bag").exists():
             print(f"run.sh: {d}/bag already exists: choose another --out", file=sys.stderr)
             return 2
-    interrupts = Interrupts().install()
+    interrupts = Interrupts(report=not args.no_report).install()
     try:
         return _run_variants(args, name, schemes, variants, dirs, top, interrupts)
     finally:
@@ -282,6 +290,8 @@ def _run_variants(args, name: str, schemes, variants, dirs, top: Path, interrupt
         code = max(code, 0 if not m["aborted"] else 1)
         if interrupts.first is not None:
             break
+    if args.no_report:
+        return code
     if interrupts.skip_report:
         print("run.sh: report skipped (Ctrl-C)", file=sys.stderr)
         return max(code, 1)
