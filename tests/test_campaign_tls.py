@@ -346,7 +346,7 @@ def test_a_campaign_over_tls_gives_the_local_results_and_a_stranger_is_refused(t
             assert p.returncode == 1, p.stderr
             (line,) = [ln for ln in p.stderr.splitlines() if ln.startswith("campaign:")]
             assert why in line and line.endswith("nothing run") and "Traceback" not in p.stderr, p.stderr
-            assert not list(out.glob("*/metrics.json"))
+            assert not out.exists()  # (the folder it would have made is gone again)
     finally:
         _stop(procs)
         log.close()

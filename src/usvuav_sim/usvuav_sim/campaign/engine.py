@@ -105,6 +105,7 @@ def run_campaign(path, out=None, jobs=None, quiet=False, scheduler=None, securit
     specs = expand(camp)
     cfgs = [config_of(camp, s) for s in specs]  # every configuration validated before anything runs
     out = Path(out) if out else Path("runs") / "campaigns" / camp["name"]
+    new = not out.exists()
     out.mkdir(parents=True, exist_ok=True)
     shutil.copyfile(camp["path"], out / "campaign.yaml")
     jobs = max(1, int(jobs or os.cpu_count() or 1))
@@ -113,13 +114,18 @@ def run_campaign(path, out=None, jobs=None, quiet=False, scheduler=None, securit
     bar = ProgressBar(len(specs), skipped, quiet)
     results = []
     if tasks:
-        from usvuav_sim.campaign.dask_engine import run_tasks
+        from usvuav_sim.campaign.dask_engine import SchedulerError, run_tasks
 
         def on_result(r):
             bar.step(f"{r['status']} {r['name']}" if r["status"] != "done" else "")
 
         try:
             results = run_tasks(tasks, run_dirs, min(jobs, len(tasks)), scheduler, on_result, quiet, security)
+        except SchedulerError:  # refused before anything ran: leave no folder this call made
+            bar.close()
+            if new and [f.name for f in out.iterdir()] == ["campaign.yaml"]:
+                shutil.rmtree(out)
+            raise
         except KeyboardInterrupt:
             bar.close()
             print("campaign: interrupted; run it again to resume", file=sys.stderr)
