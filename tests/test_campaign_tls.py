@@ -185,18 +185,19 @@ def _family(pid: int) -> set:
         return set()
 
 
-def _local_campaign_watching_sockets(camp, out) -> set:
+def _local_campaign_watching_sockets(camp, out) -> list:
     """The campaign on its local cluster; the sockets (:func:`_sockets_of`) its processes (this one
-    and its children: scheduler, workers, nannies) held, sampled every 50 ms while it ran."""
-    done, seen = [], set()
+    and its children: scheduler, workers, nannies) held, sampled every 50 ms while it ran: a set per
+    sample."""
+    done, samples = [], []
     th = threading.Thread(target=lambda: done.append(engine.run_campaign(camp, out=out, jobs=2, quiet=True)))
     th.start()
     while th.is_alive():
-        seen |= _sockets_of(_family(os.getpid()))
+        samples.append(_sockets_of(_family(os.getpid())))
         time.sleep(0.05)
     th.join()
     assert done and done[0]["executed"] == 4 and done[0]["aborted"] == 0
-    return seen
+    return samples
 
 
 def _dds_ports(domain: int) -> set:
@@ -207,20 +208,19 @@ def _dds_ports(domain: int) -> set:
 
 
 def _rtps_readers_outside_loopback(seen: set, domains: set) -> tuple[set, set]:
-    """(the loopback RTPS reader sockets, the sockets outside loopback on a reader port). A run's
-    participant p reads on 10 + 2 p and 11 + 2 p of its domain (and on 0 and 1 with multicast): its
-    reader ports are those its loopback sockets hold, and the multicast ones. Outside loopback a
-    process also holds Fast DDS's send sockets (rmw_fastrtps's own UDP transport under
+    """(the loopback RTPS reader sockets, the sockets outside loopback on a reader port) of one
+    sample ``seen``. A run's participant p reads on the pair 10 + 2 p, 11 + 2 p of its domain (with
+    multicast, on the pair 0, 1 too): its reader ports are those its loopback sockets hold. Outside
+    loopback a process also holds Fast DDS's send sockets (rmw_fastrtps's own UDP transport under
     ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST: port 0, so an ephemeral port on 0.0.0.0 and on each
-    interface, never read); the kernel gives none of them a port a reader holds, but one may land
-    in the 240-port range of :func:`_dds_ports`, so the range alone cannot tell them apart. A
-    participant bound outside loopback holds both ports of its pair there: that is flagged too."""
+    interface, never read); the kernel gives none of them a port a reader holds at that moment, but
+    one may land in the 240-port range of :func:`_dds_ports`, so the range alone cannot tell them
+    apart. A participant bound outside loopback holds both ports of a pair there: that is flagged."""
     loopback = {"127.0.0.1", "::1"}
     udp = {s for s in seen if s[0] == "udp"}
-    readers = {s for s in udp if s[2] in loopback and s[3] in set().union(*map(_dds_ports, domains))}
     in_range = set().union(*map(_dds_ports, domains))
-    multicast = {7400 + 250 * d + k for d in domains for k in (0, 1)}
-    pair = lambda port: {port, port + 1} if port % 2 == 0 else {port - 1, port}  # noqa: E731  10 + 2 p, 11 + 2 p
+    readers = {s for s in udp if s[2] in loopback and s[3] in in_range}
+    pair = lambda port: {port, port + 1} if port % 2 == 0 else {port - 1, port}  # noqa: E731  the 2 p, 2 p + 1 ports
     ports = {(pid, q) for _, pid, _, port in readers for q in pair(port)}
     wide = {(pid, port) for _, pid, ip, port in udp if ip not in loopback and port in in_range}
     outside = {
@@ -228,7 +228,7 @@ def _rtps_readers_outside_loopback(seen: set, domains: set) -> tuple[set, set]:
         for s in udp
         if s[2] not in loopback
         and (s[1], s[3]) in wide
-        and ((s[1], s[3]) in ports or s[3] in multicast or {(s[1], q) for q in pair(s[3])} <= wide)
+        and ((s[1], s[3]) in ports or {(s[1], q) for q in pair(s[3])} <= wide)
     }
     return readers, outside
 
@@ -264,14 +264,16 @@ def test_a_campaign_over_tls_gives_the_local_results_and_a_stranger_is_refused(t
     it runs, listens on 127.0.0.1 only."""
     camp = write_tiny_campaign(tmp_path)
     local = tmp_path / "local"
-    seen = _local_campaign_watching_sockets(camp, local)
+    samples = _local_campaign_watching_sockets(camp, local)
+    seen = set().union(*samples)
     tcp = {s for s in seen if s[0] == "tcp"}
     assert len({pid for _, pid, _, _ in tcp}) >= 3, seen  # the scheduler's and both workers' at least
     assert {ip for _, _, ip, _ in tcp} <= {"127.0.0.1", "::1"}, tcp
     # the runs' DDS: every RTPS reader port of a domain the runs took bound to loopback only
     # (config/dds/fastdds_loopback.xml)
     domains = {json.loads(f.read_text())["campaign"]["domain_id"] for f in local.glob("*/metrics.json")}
-    readers, outside = _rtps_readers_outside_loopback(seen, domains)
+    judged = [_rtps_readers_outside_loopback(sample, domains) for sample in samples]  # (each sample on its own)
+    readers, outside = (set().union(*(j[i] for j in judged)) for i in (0, 1))
     assert readers and not outside, (domains, readers, outside)
 
     port = free_port()
@@ -436,8 +438,9 @@ def test_the_guides_two_host_section_works_on_this_host(tmp_path):
 
 def test_the_dds_socket_check_flags_a_reader_outside_loopback_and_not_a_send_socket():
     """The CI sample of 2026-12-22: pid 1269's participant on domain 137 reads on 127.0.0.1:41660/41661
-    and holds a send socket on 0.0.0.0:41629 (inside domain 136's range): not a reader. The same
-    participant's reader on 0.0.0.0, a pair of reader ports on 0.0.0.0, or a multicast port, is."""
+    and holds a send socket on 0.0.0.0:41629 (inside domain 136's range): not a reader, nor is a lone
+    send socket on the multicast port 41400. The same participant's reader port on 0.0.0.0, or a pair
+    of ports outside loopback (unicast or multicast), is."""
     seen = {
         ("udp", 1269, "0.0.0.0", 41629),
         ("udp", 1269, "127.0.0.1", 41660),
@@ -447,7 +450,11 @@ def test_the_dds_socket_check_flags_a_reader_outside_loopback_and_not_a_send_soc
     }
     readers, outside = _rtps_readers_outside_loopback(seen, {136, 137})
     assert len(readers) == 4 and outside == set()
-    for bad in (("udp", 1269, "0.0.0.0", 41661), ("udp", 1273, "192.0.2.2", 41400)):
-        assert _rtps_readers_outside_loopback(seen | {bad}, {136, 137})[1] == {bad}
-    pair = {("udp", 1280, "0.0.0.0", 41412), ("udp", 1280, "0.0.0.0", 41413)}
-    assert _rtps_readers_outside_loopback(seen | pair, {136, 137})[1] == pair
+    bad = ("udp", 1269, "0.0.0.0", 41661)
+    assert _rtps_readers_outside_loopback(seen | {bad}, {136, 137})[1] == {bad}
+    for pair in (
+        {("udp", 1280, "0.0.0.0", 41412), ("udp", 1280, "0.0.0.0", 41413)},
+        {("udp", 1273, "192.0.2.2", 41400), ("udp", 1273, "192.0.2.2", 41401)},
+    ):
+        assert _rtps_readers_outside_loopback(seen | pair, {136, 137})[1] == pair
+    assert _rtps_readers_outside_loopback(seen | {("udp", 1273, "0.0.0.0", 41400)}, {136, 137})[1] == set()

@@ -122,7 +122,7 @@ def test_two_namespaced_systems_on_one_domain(tmp_path):
                 "--out",
                 str(tmp_path / ns),
                 "--quiet",
-                "--no-report",
+                *(() if ns == "alpha" else ("--no-report",)),  # (alpha's report: a namespaced bag's figures)
                 "--namespace",
                 ns,
                 "--seed",
@@ -153,6 +153,8 @@ def test_two_namespaced_systems_on_one_domain(tmp_path):
         metrics[ns] = json.loads((tmp_path / ns / "metrics.json").read_text())
     a, b = metrics["alpha"], metrics["beta"]
     assert a["usv"] == b["usv"]  # same seed, same run, side by side
+    report = tmp_path / "alpha" / "report"
+    assert (report / "fig5_trajectories.png").stat().st_size > 1000 and not (tmp_path / "beta" / "report").exists()
 
 
 def test_two_runs_at_once_do_not_see_each_other(tmp_path):

@@ -63,7 +63,9 @@ def test_short_run_completes_and_reports(short_runs):
         assert np.isfinite(u[key])
     assert m["steps"] == round(m["sim_time_s"] / 0.1) + 1
     report = short_runs[0] / "report"
-    assert f"{u['mae_z_se_m']:.4f}" in (report / "report.md").read_text()
+    from usvuav_sim.analysis.tables import fmt
+
+    assert f"| {fmt(u['mae_z_se_m'])} |" in (report / "report.md").read_text()
     assert all((report / f).stat().st_size > 1000 for f in ("fig5_trajectories.png", "fig6_errors.png"))
     assert not (short_runs[1] / "report").exists()  # --no-report
 
@@ -204,8 +206,8 @@ def test_a_reference_the_ship_cannot_follow_stops_with_its_reason(tmp_path):
         str(tmp_path / "x"),
         "--quiet",
         "--no-report",
-        "--single-process",
         domain_offset=7,
+        timeout=300,
     )
     assert p.returncode == 1, p.stderr[-3000:]
     assert "ABORTED: stalled: the ship fell behind" in p.stderr

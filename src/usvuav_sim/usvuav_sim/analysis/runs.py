@@ -111,14 +111,17 @@ _last_read: tuple = (None, None)  # (key, RunData): the launcher's metrics and i
 
 
 def _bag_key(bag: Path, namespace: str) -> tuple:
-    """The bag's files as they are now (name, size, mtime): a bag written again reads again."""
-    files = sorted((f.name, f.stat().st_size, f.stat().st_mtime_ns) for f in Path(bag).iterdir() if f.is_file())
+    """The bag's files as they are now (name, inode, size, mtime, ctime): a bag written again, or
+    another copied over it, reads again."""
+    stats = ((f.name, f.stat()) for f in Path(bag).iterdir() if f.is_file())
+    files = sorted((n, st.st_ino, st.st_size, st.st_mtime_ns, st.st_ctime_ns) for n, st in stats)
     return str(Path(bag).resolve()), namespace, tuple(files)
 
 
 def read_run_data(bag: Path, namespace: str = "") -> RunData | None:
-    """The bag at ``bag`` read back (:class:`RunData`); None when it holds no ship pose. The last
-    bag read is kept (its callers read, never change it): a second read of the same files is free."""
+    """The bag at ``bag`` read back (:class:`RunData`); None when it holds no ship pose. ``namespace``
+    "" takes the one the bag's topics are under, if any (a run of ``run.sh --namespace NS``). The
+    last bag read is kept, its arrays read-only: a second read of the same files is free."""
     global _last_read
     key = _bag_key(bag, namespace) if Path(bag).is_dir() else None
     if key is not None and _last_read[0] == key:
@@ -132,13 +135,20 @@ def _read_run_data(bag: Path, namespace: str) -> RunData | None:
     from usvuav_msgs_py import topics as T
 
     data = bagio.read_bag(bag, decoded=True)
+    pose = T.resolve(T.USV_POSE)
     ns = namespace
+    if not ns and pose not in data:
+        under = [k[: -len(pose)] for k in data if k.endswith(pose)]
+        ns = under[0] if len(under) == 1 else ""
     data = {k[len(ns) :] if ns and k.startswith(ns + "/") else k: v for k, v in data.items()}
-    if T.resolve(T.USV_POSE) not in data:
+    if pose not in data:
         return None
     series = {
         name: getattr(bagio, reader)(data.get(T.resolve(getattr(T, topic)), [])) for name, topic, reader in _SERIES
     }
+    for stamps, values in series.values():
+        stamps.setflags(write=False)
+        values.setflags(write=False)
     t_pose = series["pose"][0]
     return RunData(
         steps=len(t_pose),

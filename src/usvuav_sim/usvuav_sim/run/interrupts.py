@@ -1,8 +1,8 @@
 """Ctrl-C the way users expect of run.sh: the first stops the run, a second skips its report.
 
 The first SIGINT (or SIGTERM) stops the nodes, the recorder closes the bag and metrics.json is written,
-then the report follows; a second skips the report (sent while the report is written, it stops it at
-once). Nothing recorded is lost either way: the nodes are always stopped in order (the recorder last,
+then the report follows (none with ``run.sh --no-report``); a second skips the report (sent while the
+report is written, it stops it at once). Nothing recorded is lost either way: the nodes are always stopped in order (the recorder last,
 after it took what the others sent) and metrics.json is always written.
 """
 

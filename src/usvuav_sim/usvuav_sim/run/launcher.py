@@ -82,7 +82,7 @@ def parse_args(argv=None):
         "--no-report",
         action="store_true",
         help="the bag and metrics.json only, no report (a script that reads the metrics; "
-        "`usvuav-report RUN_DIR` writes it later)",
+        "`usvuav-report DIR` writes it later, `usvuav-report DIR/* --out DIR/report` for --schemes)",
     )
     add_viz_arguments(ap)
     args = ap.parse_args(argv)
