@@ -238,3 +238,33 @@ def test_a_recorder_killed_at_a_random_step_loses_only_what_had_not_reached_its_
     assert abs(m["steps"] - len(stamps)) <= 1 and n_pose >= len(stamps) - 1
     report = (d / "report" / "report.md").read_text()
     assert report.lstrip().startswith("#") and "**ABORTED**" in report and not re.search(r"\bnan\b", report, re.I)
+
+
+def test_a_ctrl_c_between_two_schemes_runs_no_more_and_exits_1(monkeypatch, tmp_path, capsys):
+    """--schemes a,b,c with a Ctrl-C just after a's run ended well: b and c are not run, run.sh
+    says so and exits 1 (the series is cut short, though no run aborted)."""
+    from types import SimpleNamespace
+
+    from usvuav_sim.run import launcher
+    from usvuav_sim.run.interrupts import Interrupts
+
+    it, ran = Interrupts(report=False), []
+
+    def run_one(args, cfg, name, d, sch, interrupts):
+        ran.append(sch)
+        interrupts(signal.SIGINT, None)  # the Ctrl-C lands as the run ends, not aborted
+        return {"aborted": False}
+
+    monkeypatch.setattr(launcher, "run_one", run_one)
+    schemes = ["a", "b", "c"]
+    code = launcher._run_variants(
+        SimpleNamespace(no_report=True),
+        "x",
+        schemes,
+        [(s, {}) for s in schemes],
+        [tmp_path / s for s in schemes],
+        tmp_path,
+        it,
+    )
+    assert code == 1 and ran == ["a"]
+    assert "run.sh: 2 of 3 schemes not run (interrupted)" in capsys.readouterr().err

@@ -282,14 +282,18 @@ def run(args) -> int:
 
 def _run_variants(args, name: str, schemes, variants, dirs, top: Path, interrupts: Interrupts) -> int:
     """The runs one after the other (a Ctrl-C ends the series), then their report unless skipped."""
-    code = 0
+    code, done = 0, 0
     for (sch, cfg), d in zip(variants, dirs):
         if sch:
             print(f"run.sh: scheme {sch} ({schemes.index(sch) + 1}/{len(schemes)})", file=sys.stderr)
         m = run_one(args, cfg, name, d, sch, interrupts)
+        done += 1
         code = max(code, 0 if not m["aborted"] else 1)
         if interrupts.first is not None:
             break
+    if done < len(variants):  # (a Ctrl-C just after a run ended well: the series is still cut short)
+        print(f"run.sh: {len(variants) - done} of {len(variants)} schemes not run (interrupted)", file=sys.stderr)
+        code = max(code, 1)
     if args.no_report:
         return code
     if interrupts.skip_report:
