@@ -212,6 +212,7 @@ def run_sh(out, *args, domain, timeout=400, during=None):
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
+        start_new_session=True,  # (its nodes in its process group: a run that times out leaves none behind)
     )
     try:
         if during is not None:
@@ -219,7 +220,7 @@ def run_sh(out, *args, domain, timeout=400, during=None):
         _, err = proc.communicate(timeout=timeout)
     finally:
         if proc.poll() is None:
-            proc.kill()
+            os.killpg(proc.pid, signal.SIGKILL)
             proc.communicate()
     assert proc.returncode == 0, err[-3000:]
     return json.loads((out / "metrics.json").read_text())

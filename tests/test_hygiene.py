@@ -239,3 +239,35 @@ def test_a_free_run_tick_with_a_reference_twist_a_step_old_counts_the_reference_
         assert node.last_tick == 200_000_000
     finally:
         node.destroy_node()
+
+
+def test_the_free_runs_first_references_come_again_while_the_clock_stands_at_its_start(ros_context):
+    """The references are volatile: a controller that matched the guidance after its first ones were
+    sent never gets them, and the vehicle waits for the first command with its clock at 0, sending
+    that clock again (a hang seen in the suite: a controller with no reference, a plant timing out).
+    The guidance sends what it published while the clock stood at its start again with each repeat of
+    it, and stops once the clock moves."""
+    from usvuav_guidance.guidance_node import GuidanceNode
+    from usvuav_msgs_py import cdr, topics
+    from usvuav_msgs_py import conversions as cv
+
+    node = GuidanceNode(context=ros_context, parameter_overrides=overrides({"free_run": True}))
+    try:
+        sent = []
+        for pub in (node.pub_pose, node.pub_twist, node.pub_status):
+            pub.publish = lambda data, topic=pub.topic_name: sent.append((topic, cdr.stamp_ns(data)))
+        feed = {s.topic_name.lstrip("/"): s.callback for s in node.subscriptions}
+        feed[topics.USV_POSE.lstrip("/")](cv.planar_pose(0, 0.0, 2000.0, 0.0, topics.MAP_FRAME))
+        feed[topics.USV_TWIST.lstrip("/")](cv.planar_twist(0, 0.0, 0.0, 0.0, topics.USV_FRAME))
+        clock = feed[topics.CLOCK.lstrip("/")]
+        clock(cdr.encode_clock(0))
+        first = list(sent)  # step 0 (the start) and step 1 (a step ahead of the clock)
+        ref = topics.resolve(topics.USV_REF_POSE)
+        assert [t for topic, t in first if topic == ref] == [0, 100_000_000]
+        clock(cdr.encode_clock(0))  # the vehicle still waits for its first command
+        assert sent[len(first) :] == first
+        clock(cdr.encode_clock(50_000_000))  # its clock runs: nothing again
+        clock(cdr.encode_clock(50_000_000))
+        assert len(sent) == 2 * len(first)
+    finally:
+        node.destroy_node()

@@ -465,3 +465,13 @@ def test_the_launchers_metrics_and_report_read_the_bag_once(tmp_path, monkeypatc
     (bag / "run_0.mcap").write_bytes(b"xy")
     R.read_run_data(bag)
     assert len(reads) == 2
+
+
+def test_a_stamp_the_bag_holds_twice_counts_once():
+    """The free run's start sends its t = 0 state and first references again until the first commands
+    are in: each stamp is taken once (its first message), or the copies weigh t = 0 in the MAE."""
+    from usvuav_sim.analysis.runs import _first_of_each_stamp
+
+    t, v = _first_of_each_stamp(np.array([0, 0, 0, 50, 100, 100]), np.array([[1.0], [1.0], [1.0], [2.0], [3.0], [9.0]]))
+    assert t.tolist() == [0, 50, 100] and v.ravel().tolist() == [1.0, 2.0, 3.0]
+    assert not t.flags.writeable and not v.flags.writeable

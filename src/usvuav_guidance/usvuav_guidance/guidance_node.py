@@ -66,6 +66,10 @@ class GuidanceNode(Node):
             self.clock_rate = ClockRate()
             self.last_clock = -1
             self.uav_xy = None  # the drone's newest (x, y)
+            # what was published while the vehicle's clock stood at its start (it waits for the first
+            # commands, sending that clock again): sent again with it, for a reader that matched after
+            # (the references are volatile; the plant does the same with its states), until it moves
+            self.held: list | None = []
             self.diag_every = max(1, round(1.0 / (self.dt_ns / cv.NS_PER_S)))  # timing on /diagnostics every 1 s
         # (free run: the newest clock reading is all it needs, it takes every step passed by itself)
         qos_live = qos.LIVE if p["free_run"] else qos.LOOP
@@ -173,11 +177,16 @@ class GuidanceNode(Node):
         """The stamp of step k: t_0 + k dt."""
         return self.t0_ns + k * self.dt_ns
 
+    def _send(self, pub, data: bytes) -> None:
+        pub.publish(data)
+        if self.free and self.held is not None:
+            self.held.append((pub, data))
+
     def _publish(self, k: int) -> None:
         t = self._stamp(k)
         s = self.lvs.state()
-        self.pub_pose.publish(cv.planar_pose(t, s.x, s.y, s.psi, topics.MAP_FRAME))
-        self.pub_twist.publish(cv.planar_twist(t, s.u, 0.0, s.r, topics.LVS_FRAME))
+        self._send(self.pub_pose, cv.planar_pose(t, s.x, s.y, s.psi, topics.MAP_FRAME))
+        self._send(self.pub_twist, cv.planar_twist(t, s.u, 0.0, s.r, topics.LVS_FRAME))
         status = {
             "progress": round(self.lvs.progress, 6),
             "finished": self.lvs.finished,
@@ -199,13 +208,14 @@ class GuidanceNode(Node):
         if self.lva is not None:
             a = self.lva.state()
             c, sn = math.cos(a.psi), math.sin(a.psi)
-            self.pub_uav_pose.publish(cv.uav_pose(t, a.x, a.y, a.z, 0.0, 0.0, a.psi, topics.MAP_FRAME))
+            self._send(self.pub_uav_pose, cv.uav_pose(t, a.x, a.y, a.z, 0.0, 0.0, a.psi, topics.MAP_FRAME))
             # reference velocity in the LVA frame (x along psi_al), yaw rate r_al
-            self.pub_uav_twist.publish(
-                cv.planar_twist(t, c * a.vx + sn * a.vy, -sn * a.vx + c * a.vy, a.r, topics.LVA_FRAME, w=a.vz)
+            self._send(
+                self.pub_uav_twist,
+                cv.planar_twist(t, c * a.vx + sn * a.vy, -sn * a.vx + c * a.vy, a.r, topics.LVA_FRAME, w=a.vz),
             )
             status["phase"] = a.phase
-        self.pub_status.publish(cv.diagnostic_array(t, "guidance", status))
+        self._send(self.pub_status, cv.diagnostic_array(t, "guidance", status))
 
     def _tell_waypoints(self, t: int, passed: list) -> None:
         """Each waypoint passed since the last step, on /diagnostics and in the log (metrics.json's
@@ -228,6 +238,12 @@ class GuidanceNode(Node):
         if t < self.last_clock:
             self.hygiene.reject("stale_stamp", "clock")
             return
+        if self.held is not None and self.last_clock >= 0:
+            if t == self.last_clock:  # the clock standing at its start: the references again
+                for pub, data in self.held:
+                    pub.publish(data)
+            else:
+                self.held = None  # it runs: every reader has had them
         if self.last_clock < 0 and not needs_ship_state(self.cfg) and t >= self.dt_ns:
             # a fixed start on a clock that began before us: the origin is the clock's (step 0 again)
             self.t0_ns = t - t % self.dt_ns

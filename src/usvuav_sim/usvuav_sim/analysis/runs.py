@@ -131,6 +131,19 @@ def read_run_data(bag: Path, namespace: str = "") -> RunData | None:
     return d
 
 
+def _first_of_each_stamp(stamps: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The series with each stamp once (its first message), in stamp order, read-only. A free run's
+    plant sends its state of t = 0, and the guidance its first references, again until the first
+    commands are in: copies, as many as that start took of wall time, which would weigh t = 0 in
+    every mean over the steps."""
+    if len(stamps) and np.any(np.diff(stamps) <= 0):
+        _, first = np.unique(stamps, return_index=True)
+        stamps, values = stamps[first], values[first]
+    stamps.setflags(write=False)
+    values.setflags(write=False)
+    return stamps, values
+
+
 def _read_run_data(bag: Path, namespace: str) -> RunData | None:
     from usvuav_msgs_py import topics as T
 
@@ -144,11 +157,9 @@ def _read_run_data(bag: Path, namespace: str) -> RunData | None:
     if pose not in data:
         return None
     series = {
-        name: getattr(bagio, reader)(data.get(T.resolve(getattr(T, topic)), [])) for name, topic, reader in _SERIES
+        name: _first_of_each_stamp(*getattr(bagio, reader)(data.get(T.resolve(getattr(T, topic)), [])))
+        for name, topic, reader in _SERIES
     }
-    for stamps, values in series.values():
-        stamps.setflags(write=False)
-        values.setflags(write=False)
     t_pose = series["pose"][0]
     return RunData(
         steps=len(t_pose),
