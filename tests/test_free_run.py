@@ -219,8 +219,11 @@ def run_sh(out, *args, domain, timeout=400, during=None):
             during(proc)
         _, err = proc.communicate(timeout=timeout)
     finally:
-        if proc.poll() is None:
+        try:  # (also a launcher that died on its own: none of its nodes stays behind)
             os.killpg(proc.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+        if proc.returncode is None:
             proc.communicate()
     assert proc.returncode == 0, err[-3000:]
     return json.loads((out / "metrics.json").read_text())

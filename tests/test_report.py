@@ -469,9 +469,14 @@ def test_the_launchers_metrics_and_report_read_the_bag_once(tmp_path, monkeypatc
 
 def test_a_stamp_the_bag_holds_twice_counts_once():
     """The free run's start sends its t = 0 state and first references again until the first commands
-    are in: each stamp is taken once (its first message), or the copies weigh t = 0 in the MAE."""
-    from usvuav_sim.analysis.runs import _first_of_each_stamp
+    are in: a copy (same stamp, same values) is taken once, or the copies weigh t = 0 in the MAE. A
+    message that differs is kept, in the bag's order, and so is the guidance status's first copy."""
+    from usvuav_sim.analysis.runs import _first_of_each_stamp, _without_copies
 
-    t, v = _first_of_each_stamp(np.array([0, 0, 0, 50, 100, 100]), np.array([[1.0], [1.0], [1.0], [2.0], [3.0], [9.0]]))
-    assert t.tolist() == [0, 50, 100] and v.ravel().tolist() == [1.0, 2.0, 3.0]
+    stamps = np.array([0, 0, 0, 50, 100, 100, 20])
+    values = np.array([[1.0], [1.0], [1.0], [2.0], [3.0], [9.0], [4.0]])
+    t, v = _first_of_each_stamp(stamps, values)
+    assert t.tolist() == [0, 50, 100, 100, 20] and v.ravel().tolist() == [1.0, 2.0, 3.0, 9.0, 4.0]
     assert not t.flags.writeable and not v.flags.writeable
+    status = [(0, {"step": "0"}), (100, {"step": "1"}), (0, {"step": "0"}), (100, {"step": "1"}), (200, {"step": "2"})]
+    assert _without_copies(status) == [(0, {"step": "0"}), (100, {"step": "1"}), (200, {"step": "2"})]

@@ -267,4 +267,4 @@ def test_a_ctrl_c_between_two_schemes_runs_no_more_and_exits_1(monkeypatch, tmp_
         it,
     )
     assert code == 1 and ran == ["a"]
-    assert "run.sh: 2 of 3 schemes not run (interrupted)" in capsys.readouterr().err
+    assert "run.sh: 2 of 3 schemes not run (interrupted): b, c" in capsys.readouterr().err

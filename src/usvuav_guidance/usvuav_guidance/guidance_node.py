@@ -247,6 +247,7 @@ class GuidanceNode(Node):
         if self.last_clock < 0 and not needs_ship_state(self.cfg) and t >= self.dt_ns:
             # a fixed start on a clock that began before us: the origin is the clock's (step 0 again)
             self.t0_ns = t - t % self.dt_ns
+            self.held = []  # (step 0 stamped 0, from the start, is not the reference any more)
             self._publish(0)
         self.last_clock = t
         if self.clock_rate.update(t / cv.NS_PER_S, time.monotonic()):

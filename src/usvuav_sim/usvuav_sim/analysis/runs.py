@@ -75,8 +75,9 @@ def align_by_stamp(*series):
 class RunData:
     """A run's bag read back: the one reader of a run (``compute_metrics`` and
     ``analysis.loading.load_run`` both start from it). Each series is (stamps [ns], values) as the
-    bag has it; :meth:`aligned` gives the rows of several at the stamps all of them have (the one
-    alignment of a run's samples). SI units, angles in radians."""
+    bag has it, without copies of a message (the free run's start sends some again); :meth:`aligned`
+    gives the rows of several at the stamps all of them have (the one alignment of a run's samples).
+    SI units, angles in radians."""
 
     steps: int  # the ship states the plant published
     t_end_ns: int
@@ -132,16 +133,33 @@ def read_run_data(bag: Path, namespace: str = "") -> RunData | None:
 
 
 def _first_of_each_stamp(stamps: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The series with each stamp once (its first message), in stamp order, read-only. A free run's
-    plant sends its state of t = 0, and the guidance its first references, again until the first
-    commands are in: copies, as many as that start took of wall time, which would weigh t = 0 in
-    every mean over the steps."""
-    if len(stamps) and np.any(np.diff(stamps) <= 0):
-        _, first = np.unique(stamps, return_index=True)
-        stamps, values = stamps[first], values[first]
+    """The series without the copies of a message already in it (same stamp, same values), read-only.
+    A free run's plant sends its state of t = 0, and the guidance its first references, again until
+    the first commands are in: copies, as many as that start took of wall time, which would weigh
+    t = 0 in every mean over the steps. Anything else is kept as the bag has it."""
+    if len(stamps) > 1 and np.any(np.diff(stamps) <= 0):
+        seen: dict = {}
+        keep = []
+        for i, t in enumerate(stamps.tolist()):
+            j = seen.setdefault(t, i)
+            if j == i or not np.array_equal(values[i], values[j]):
+                keep.append(i)
+        stamps, values = stamps[keep], values[keep]
     stamps.setflags(write=False)
     values.setflags(write=False)
     return stamps, values
+
+
+def _without_copies(status: list) -> list:
+    """The guidance's (t, values) without a copy of an earlier one (its first references, sent again
+    at the free run's start)."""
+    out, seen = [], set()
+    for t, v in status:
+        key = (t, tuple(sorted(v.items())))
+        if key not in seen:
+            seen.add(key)
+            out.append((t, v))
+    return out
 
 
 def _read_run_data(bag: Path, namespace: str) -> RunData | None:
@@ -166,7 +184,7 @@ def _read_run_data(bag: Path, namespace: str) -> RunData | None:
         t_end_ns=int(t_pose[-1]) if len(t_pose) else 0,
         series=series,
         diag=data.get(T.resolve(T.DIAGNOSTICS), []),
-        status=bagio.diagnostics(data.get(T.resolve(T.GUIDANCE_STATUS), []), "guidance"),
+        status=_without_copies(bagio.diagnostics(data.get(T.resolve(T.GUIDANCE_STATUS), []), "guidance")),
     )
 
 

@@ -292,7 +292,10 @@ def _run_variants(args, name: str, schemes, variants, dirs, top: Path, interrupt
         if interrupts.first is not None:
             break
     if done < len(variants):  # (a Ctrl-C just after a run ended well: the series is still cut short)
-        print(f"run.sh: {len(variants) - done} of {len(variants)} schemes not run (interrupted)", file=sys.stderr)
+        left = ", ".join(sch for sch, _ in variants[done:])
+        print(
+            f"run.sh: {len(variants) - done} of {len(variants)} schemes not run (interrupted): {left}", file=sys.stderr
+        )
         code = max(code, 1)
     if args.no_report:
         return code
