@@ -381,12 +381,15 @@ def test_a_killed_controller_leaves_the_ship_on_its_safe_command_until_it_is_bac
 
 
 @pytest.mark.slow
+@pytest.mark.serial
 def test_a_drone_whose_link_is_down_10_s_while_away_holds_then_returns(tmp_path):
     """The drone's link down from 50 s to 60 s while the drone is 55 m from the ship (the free run of
     DRONE_SHORT at R = 4): it levels, holds from 2 s into the outage, returns from 6 s, and is nearer
     the ship at the end of the outage than where its return began; once the link is back its law
     takes it to the rendezvous as before. (Each rung lasts 4 s of the clock, within a few plant steps
-    and the command's latency at the end of the outage: 0.5 s.)"""
+    and the command's latency at the end of the outage: 0.5 s.) Serial: the drone's loop at R = 4 needs
+    a host that keeps the pace; beside the parallel part it once missed it on 34 % of the plant's steps
+    (1156 of 3360), its commands came late and it tipped to 71 deg."""
     scen = tmp_path / "away.yaml"
     scen.write_text(
         DRONE_SHORT + "quantizer_channel:\n  ros__parameters:\n    uav:\n"
