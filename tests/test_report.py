@@ -471,11 +471,11 @@ def test_a_stamp_the_bag_holds_twice_counts_once():
     """The free run's start sends its t = 0 state and first references again until the first commands
     are in: a copy (same stamp, same values) is taken once, or the copies weigh t = 0 in the MAE. A
     message that differs is kept, in the bag's order, and so is the guidance status's first copy."""
-    from usvuav_sim.analysis.runs import _first_of_each_stamp, _without_copies
+    from usvuav_sim.analysis.runs import _series_without_copies, _without_copies
 
     stamps = np.array([0, 0, 0, 50, 100, 100, 20])
     values = np.array([[1.0], [1.0], [1.0], [2.0], [3.0], [9.0], [4.0]])
-    t, v = _first_of_each_stamp(stamps, values)
+    t, v = _series_without_copies(stamps, values)
     assert t.tolist() == [0, 50, 100, 100, 20] and v.ravel().tolist() == [1.0, 2.0, 3.0, 9.0, 4.0]
     assert not t.flags.writeable and not v.flags.writeable
     status = [(0, {"step": "0"}), (100, {"step": "1"}), (0, {"step": "0"}), (100, {"step": "1"}), (200, {"step": "2"})]

@@ -280,9 +280,10 @@ class LockStepControllerNode(Node):
         return done
 
     def hold_on_old_commands(self, channels, ages) -> None:
-        """With ``applied_ages``: tell the law (its optional ``hold_adaptation``) which of ``channels``
-        the vehicle applied a command older than ``applied_max_age_s`` on, over the step before."""
-        hold = getattr(self.controller, "hold_adaptation", None) if self.cfg["applied_ages"] else None
+        """With ``applied_ages`` (the caller's inputs hold them): tell the law (its optional
+        ``hold_adaptation``) which of ``channels`` the vehicle applied a command older than
+        ``applied_max_age_s`` on, over the step before."""
+        hold = getattr(self.controller, "hold_adaptation", None)
         if hold is not None:
             hold({ch: age > self.cfg["applied_max_age_s"] for ch, age in zip(channels, ages)})
 

@@ -132,7 +132,7 @@ def read_run_data(bag: Path, namespace: str = "") -> RunData | None:
     return d
 
 
-def _first_of_each_stamp(stamps: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _series_without_copies(stamps: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The series without the copies of a message already in it (same stamp, same values), read-only.
     A free run's plant sends its state of t = 0, and the guidance its first references, again until
     the first commands are in: copies, as many as that start took of wall time, which would weigh
@@ -175,7 +175,7 @@ def _read_run_data(bag: Path, namespace: str) -> RunData | None:
     if pose not in data:
         return None
     series = {
-        name: _first_of_each_stamp(*getattr(bagio, reader)(data.get(T.resolve(getattr(T, topic)), [])))
+        name: _series_without_copies(*getattr(bagio, reader)(data.get(T.resolve(getattr(T, topic)), [])))
         for name, topic, reader in _SERIES
     }
     t_pose = series["pose"][0]

@@ -108,15 +108,11 @@ class Viewer:
         """Read until each of ``topics`` (subscribed) has a message: a served run advertises its
         topics when the server starts, and its first messages come once its nodes step."""
         deadline = time.monotonic() + timeout_s
-        while not all(self.counts.get(t, 0) for t in topics):
+        while missing := sorted(t for t in topics if not self.counts.get(t)):
             if time.monotonic() > deadline:
-                raise TimeoutError(
-                    f"no message in {timeout_s} s on {sorted(t for t in topics if not self.counts.get(t))}"
-                )
+                raise TimeoutError(f"no message in {timeout_s} s on {missing}")
             if not self.pump(0.5) and self.closed:
-                raise ConnectionError(
-                    f"the server closed before a message on {sorted(t for t in topics if not self.counts.get(t))}"
-                )
+                raise ConnectionError(f"the server closed before a message on {missing}")
 
     def subscribe(self, topics) -> None:
         ids = self.topic_ids()
